@@ -1,0 +1,64 @@
+# Parallax: firmware for a stereo-camera diff-drive robot with a frozen DQN policy.
+#
+# Targets are grouped the way the architecture is: hal/ (interfaces + Linux backends),
+# firmware/ (the controller, depends on hal/ interfaces only), sim_hal/ (simulated
+# hardware), tools/ (host-only programs) and tests/. A cross build (toolchain/) sets
+# PARALLAX_FIRMWARE_ONLY so that only what runs on the robot is built and tested.
+cmake_minimum_required(VERSION 3.25)
+project(parallax VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(PARALLAX_FIRMWARE_ONLY "Build only the firmware libraries and their unit tests" OFF)
+option(PARALLAX_BUILD_TESTS "Build the test suites" ON)
+option(PARALLAX_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(PARALLAX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(PARALLAX_STATIC_VM_TESTS "Build the static test binary that runs inside the vcan VM" ON)
+option(PARALLAX_GTEST_FROM_SOURCE "Build GoogleTest from /usr/src/googletest (cross builds)" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(PARALLAX_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(PARALLAX_SANITIZED=1)
+  set(PARALLAX_STATIC_VM_TESTS OFF)
+endif()
+if(CMAKE_CROSSCOMPILING)
+  set(PARALLAX_STATIC_VM_TESTS OFF)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+
+if(PARALLAX_BUILD_TESTS)
+  enable_testing()
+  if(PARALLAX_GTEST_FROM_SOURCE)
+    set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+    set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
+    add_subdirectory(/usr/src/googletest ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
+    add_library(GTest::gtest ALIAS gtest)
+    add_library(GTest::gtest_main ALIAS gtest_main)
+  else()
+    find_package(GTest REQUIRED)
+  endif()
+  include(GoogleTest)
+endif()
+
+add_subdirectory(hal)
+add_subdirectory(firmware)
+if(NOT PARALLAX_FIRMWARE_ONLY)
+  find_package(nlohmann_json 3 REQUIRED)
+  add_subdirectory(sim_hal)
+  add_subdirectory(tools)
+endif()
+if(PARALLAX_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

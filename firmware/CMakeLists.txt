@@ -1,0 +1,12 @@
+# firmware: the controller. Each subfolder is one library; all depend on hal/ interfaces
+# (parallax_hal) only, never on a backend, sim_hal/ or tools/.
+add_library(parallax_can STATIC
+  can/e2e.cpp
+  can/signal.cpp
+  can/messages.cpp
+  can/candump_format.cpp)
+target_link_libraries(parallax_can PUBLIC parallax_hal)
+
+# Linked only into programs that want allocation counting (tests, parallax-fw).
+add_library(parallax_heap_monitor STATIC core/heap_monitor.cpp)
+target_include_directories(parallax_heap_monitor PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,30 @@
+// The firmware's only notion of time. Every periodic task is paced by sleep_until_ns() on
+// this interface, so a simulated clock that owns time (lockstep) makes a whole run
+// deterministic, and a POSIX clock makes it real.
+#pragma once
+
+#include <cstdint>
+
+namespace hal {
+
+// Monotonic nanoseconds since an arbitrary epoch (boot, or simulation start).
+using TimeNs = std::int64_t;
+
+inline constexpr TimeNs kNsPerUs = 1'000;
+inline constexpr TimeNs kNsPerMs = 1'000'000;
+inline constexpr TimeNs kNsPerS = 1'000'000'000;
+
+class Clock {
+ public:
+  virtual ~Clock() = default;
+
+  // Current monotonic time. Never goes backwards.
+  [[nodiscard]] virtual TimeNs now_ns() const = 0;
+
+  // Blocks until now_ns() >= deadline_ns. Returns at once when the deadline has passed.
+  // Returns false when the clock was shut down (a simulator that went away), which the
+  // caller treats like a stopped system, not as a spurious wake-up.
+  virtual bool sleep_until_ns(TimeNs deadline_ns) = 0;
+};
+
+}  // namespace hal

@@ -1,0 +1,175 @@
+#include "hal/linux/udp_can_bus.hpp"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "hal/linux/can_error_state.hpp"
+#include "hal/linux/deadline.hpp"
+
+namespace hal::linux_backend {
+
+namespace {
+
+sockaddr_in loopback(std::uint16_t port) {
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(port);
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  return a;
+}
+
+}  // namespace
+
+std::uint16_t UdpCanBus::base_port(const std::string& bus_name) {
+  std::uint32_t h = 2166136261U;  // FNV-1a, 32 bit
+  for (const char c : bus_name) {
+    h ^= static_cast<std::uint8_t>(c);
+    h *= 16777619U;
+  }
+  return static_cast<std::uint16_t>(kPortBase + (h % kPortBlocks) * kSlots);
+}
+
+UdpCanBus::UdpCanBus(const std::string& bus_name, UdpBusFaults faults)
+    : label_("udp:" + bus_name), base_(base_port(bus_name)) {
+  set_faults(faults);
+  if (bus_name.empty()) {
+    error_ = "udp bus needs a name (udp:NAME)";
+    return;
+  }
+  const int fd = socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  if (fd < 0) {
+    error_ = std::string("socket(AF_INET, SOCK_DGRAM): ") + std::strerror(errno);
+    return;
+  }
+  const int rcvbuf = 1 << 20;  // ~ 1 s of a fully loaded 500 kbit/s bus
+  (void)setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof(rcvbuf));
+  for (int s = 0; s < kSlots; ++s) {
+    const sockaddr_in a = loopback(static_cast<std::uint16_t>(base_ + s));
+    if (bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof(a)) == 0) {
+      slot_ = s;
+      break;
+    }
+  }
+  if (slot_ < 0) {
+    error_ = "udp bus '" + bus_name + "': all " + std::to_string(kSlots) + " node slots (ports " +
+             std::to_string(base_) + ".." + std::to_string(base_ + kSlots - 1) + ") are taken";
+    close(fd);
+    return;
+  }
+  fd_ = fd;
+  state_ = CanBusState::kErrorActive;
+}
+
+UdpCanBus::~UdpCanBus() {
+  if (fd_ >= 0) close(fd_);
+}
+
+void UdpCanBus::set_faults(const UdpBusFaults& faults) {
+  faults_ = faults;
+  rng_state_ = faults.seed;
+}
+
+double UdpCanBus::next_uniform() {  // splitmix64 → [0, 1)
+  std::uint64_t z = (rng_state_ += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30U)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27U)) * 0x94D049BB133111EBULL;
+  z ^= z >> 31U;
+  return static_cast<double>(z >> 11U) * 0x1.0p-53;
+}
+
+bool UdpCanBus::set_filters(std::span<const CanFilter> filters) {
+  if (filters.size() > kMaxCanFilters) return false;
+  n_filters_ = filters.size();
+  for (std::size_t i = 0; i < n_filters_; ++i) filters_[i] = filters[i];
+  return true;
+}
+
+bool UdpCanBus::passes_filters(const CanFrame& f) const {
+  if (n_filters_ == 0) return true;
+  for (std::size_t i = 0; i < n_filters_; ++i) {
+    if (filters_[i].accepts(f)) return true;
+  }
+  return false;
+}
+
+CanStatus UdpCanBus::send(const CanFrame& frame) {
+  if (fd_ < 0) return CanStatus::kClosed;
+  if (frame.len > kCanMaxDlen) return CanStatus::kInvalidFrame;
+  if (state_ == CanBusState::kBusOff && !frame.is_error()) {
+    ++counters_.tx_dropped;
+    return CanStatus::kBusOff;
+  }
+  CanFrame wire = frame;
+  if (faults_.loss_rate > 0.0 && next_uniform() < faults_.loss_rate) {
+    ++fault_counters_.injected_losses;
+    ++counters_.tx_frames;  // the sender believes it went out, as on a real bus
+    return CanStatus::kOk;
+  }
+  if (faults_.corrupt_rate > 0.0 && wire.len > 0 && next_uniform() < faults_.corrupt_rate) {
+    const auto bit = static_cast<unsigned>(next_uniform() * wire.len * 8);
+    wire.data[bit / 8] = static_cast<std::uint8_t>(wire.data[bit / 8] ^ (1U << (bit % 8)));
+    ++fault_counters_.injected_corruptions;
+  }
+  for (int s = 0; s < kSlots; ++s) {
+    if (s == slot_) continue;
+    const sockaddr_in a = loopback(static_cast<std::uint16_t>(base_ + s));
+    // An unbound slot answers with ICMP port-unreachable, which an unconnected UDP socket
+    // does not report: sending to empty slots is free of errors.
+    (void)sendto(fd_, &wire, sizeof(wire), 0, reinterpret_cast<const sockaddr*>(&a), sizeof(a));
+  }
+  ++counters_.tx_frames;
+  return CanStatus::kOk;
+}
+
+CanStatus UdpCanBus::receive(CanFrame& out, TimeNs timeout_ns) {
+  if (fd_ < 0) return CanStatus::kClosed;
+  const Deadline deadline(timeout_ns);
+  for (int i = 0; i < 64; ++i) {  // bounded, as in the SocketCAN backend
+    std::array<std::uint8_t, 64> buf{};
+    const ssize_t n = recv(fd_, buf.data(), buf.size(), 0);
+    if (n < 0) {
+      if (errno != EAGAIN && errno != EWOULDBLOCK && errno != ECONNREFUSED) {
+        ++counters_.io_errors;
+        return CanStatus::kIoError;
+      }
+      if (!deadline.wait_readable(fd_)) return CanStatus::kTimeout;
+      continue;
+    }
+    CanFrame f;
+    if (n != static_cast<ssize_t>(sizeof(f))) {
+      ++counters_.rx_malformed;
+      continue;
+    }
+    std::memcpy(&f, buf.data(), sizeof(f));
+    if (f.len > kCanMaxDlen) {
+      ++counters_.rx_malformed;
+      continue;
+    }
+    if (f.is_error()) {
+      state_ = apply_error_frame(f, state_, counters_);
+      continue;
+    }
+    if (!passes_filters(f)) {
+      ++counters_.rx_filtered;
+      continue;
+    }
+    ++counters_.rx_frames;
+    out = f;
+    return CanStatus::kOk;
+  }
+  return CanStatus::kTimeout;
+}
+
+bool UdpCanBus::recover() {
+  if (fd_ < 0) return false;
+  if (state_ == CanBusState::kBusOff) ++counters_.recoveries;
+  state_ = CanBusState::kErrorActive;
+  return true;
+}
+
+}  // namespace hal::linux_backend

@@ -1,0 +1,65 @@
+// The stereo camera as the firmware sees it: rectified-or-raw 8-bit grey left/right images
+// captured into buffers the caller owns (fixed, allocated once at init), with a frame
+// counter and the capture timestamp on the HAL clock.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "hal/clock.hpp"
+
+namespace hal {
+
+struct ImageGeometry {
+  std::uint16_t width_px = 0;
+  std::uint16_t height_px = 0;
+  [[nodiscard]] constexpr std::size_t bytes() const {
+    return static_cast<std::size_t>(width_px) * height_px;
+  }
+};
+
+// Views onto caller-owned storage; the camera writes width*height bytes into each.
+struct StereoFrameBuffers {
+  std::span<std::uint8_t> left;
+  std::span<std::uint8_t> right;
+};
+
+struct StereoFrameInfo {
+  std::uint64_t frame_counter = 0;  // increments by one per frame the camera produced
+  TimeNs capture_time_ns = 0;       // exposure midpoint, on the HAL clock
+  ImageGeometry geometry{};
+};
+
+enum class CameraStatus : std::uint8_t {
+  kOk,
+  kNoFrame,        // nothing new within the timeout
+  kBufferTooSmall, // caller's buffers are smaller than geometry().bytes()
+  kDisconnected,   // the source went away
+};
+
+const char* to_string(CameraStatus s);
+
+class StereoCamera {
+ public:
+  virtual ~StereoCamera() = default;
+
+  [[nodiscard]] virtual ImageGeometry geometry() const = 0;
+
+  // Copies the newest frame not yet returned into `buffers`. Frames older than the newest
+  // are skipped (the counter shows the gap): the firmware never works on a queue of stale
+  // frames.
+  virtual CameraStatus capture(StereoFrameBuffers buffers, StereoFrameInfo& info,
+                               TimeNs timeout_ns) = 0;
+};
+
+// Fixed storage for one stereo pair, capacity in the type.
+template <std::uint16_t W, std::uint16_t H>
+struct StereoFrameStorage {
+  static constexpr ImageGeometry kGeometry{W, H};
+  alignas(64) std::uint8_t left[static_cast<std::size_t>(W) * H];
+  alignas(64) std::uint8_t right[static_cast<std::size_t>(W) * H];
+  StereoFrameBuffers buffers() { return {std::span(left), std::span(right)}; }
+};
+
+}  // namespace hal

@@ -1,0 +1,1 @@
+# sim_hal: the simulated hardware (world, plant, motor controllers, camera, sim clock).

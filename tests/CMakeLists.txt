@@ -1,0 +1,40 @@
+# Test suites:
+#   parallax_unit_tests   firmware libraries only; also built and run for aarch64 (qemu)
+#   parallax_host_tests   host transports, DBC agreement, tools (host only)
+#   parallax_vcan_tests   static binary run inside the vcan VM (tools/parallax vcan-vm)
+# OBJECT, not STATIC: the TEST_P definitions must be linked even though nothing
+# references them by symbol.
+add_library(parallax_test_support OBJECT support/bus_conformance.cpp)
+target_link_libraries(parallax_test_support PUBLIC parallax_can parallax_hal_linux GTest::gtest)
+
+add_executable(parallax_unit_tests
+  unit/can/crc8_test.cpp
+  unit/can/e2e_test.cpp
+  unit/can/signal_test.cpp
+  unit/can/messages_test.cpp
+  unit/can/candump_format_test.cpp
+  unit/core/heap_monitor_test.cpp)
+target_link_libraries(parallax_unit_tests PRIVATE parallax_can parallax_heap_monitor
+                      GTest::gtest GTest::gtest_main)
+gtest_discover_tests(parallax_unit_tests DISCOVERY_MODE PRE_TEST)
+
+if(NOT PARALLAX_FIRMWARE_ONLY)
+  add_executable(parallax_host_tests
+    host/dbc_matches_codec_test.cpp
+    host/udp_can_bus_test.cpp)
+  target_compile_definitions(parallax_host_tests PRIVATE
+    PARALLAX_DBC_PATH="${PROJECT_SOURCE_DIR}/firmware/can/parallax.dbc")
+  target_link_libraries(parallax_host_tests PRIVATE parallax_test_support parallax_tools_can
+                        GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(parallax_host_tests DISCOVERY_MODE PRE_TEST)
+
+  add_test(NAME cannode_pair_on_udp_bus
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/cannode_pair.sh $<TARGET_FILE:parallax-cannode>
+                   ${CMAKE_CURRENT_BINARY_DIR}/cannode_pair)
+  add_test(NAME layout_hal_boundary
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/check_layout.sh ${PROJECT_SOURCE_DIR})
+
+  if(PARALLAX_STATIC_VM_TESTS)
+    add_subdirectory(vm)
+  endif()
+endif()

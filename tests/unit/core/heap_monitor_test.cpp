@@ -1,0 +1,66 @@
+// The allocation counter must see every kind of heap allocation, and see none where there
+// is none: the firmware's no-allocation-after-init guarantee rests on it.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "firmware/core/heap_monitor.hpp"
+
+namespace parallax::core {
+namespace {
+
+// Keeps the optimiser from eliding new/delete pairs (allowed since C++14).
+template <class T>
+void escape(T* p) {
+  asm volatile("" : : "g"(p) : "memory");
+}
+
+TEST(HeapMonitor, IsActive) { EXPECT_TRUE(heap_monitor_active()); }
+
+TEST(HeapMonitor, CatchesOperatorNew) {
+  HeapRegion region;
+  auto p = std::make_unique<int>(42);
+  escape(p.get());
+  EXPECT_GE(region.allocations(), 1U);
+}
+
+TEST(HeapMonitor, CatchesArrayNewAndContainers) {
+  HeapRegion region;
+  std::vector<double> v(1000, 1.0);
+  escape(v.data());
+  std::string s(200, 'x');  // longer than the small-string buffer
+  escape(s.data());
+  EXPECT_GE(region.allocations(), 2U);
+}
+
+TEST(HeapMonitor, CatchesMallocFamily) {
+  HeapRegion region;
+  void* a = std::malloc(64);
+  escape(a);
+  void* b = std::calloc(4, 16);
+  escape(b);
+  a = std::realloc(a, 4096);
+  escape(a);
+  std::free(a);
+  std::free(b);
+  EXPECT_GE(region.allocations(), 3U);
+}
+
+TEST(HeapMonitor, CountsNothingInAFixedAllocationRegion) {
+  std::array<int, 256> buf{};
+  HeapRegion region;
+  int sum = 0;
+  for (int i = 0; i < 256; ++i) {
+    buf[static_cast<std::size_t>(i)] = i * i;
+    sum += buf[static_cast<std::size_t>(i)];
+  }
+  escape(&sum);
+  EXPECT_EQ(region.allocations(), 0U);
+}
+
+}  // namespace
+}  // namespace parallax::core

@@ -1,0 +1,271 @@
+// parallax-cannode: stand-alone CAN nodes for the bus demonstration and the transport
+// tests, on any bus the HAL can open (udp:NAME or socketcan:IFACE).
+//
+//   parallax-cannode controller --can udp:demo --duration-s 3 --log demo.log
+//       sends WHEEL_CMD at 100 Hz (a slow sine), checks the feedback it gets back (E2E,
+//       DBC ranges), logs every frame it sends and receives in candump format, prints the
+//       decoded traffic, and exits non-zero when the feedback was missing or rejected.
+//   parallax-cannode wheels --can udp:demo --duration-s 4
+//       two minimal motor-controller emulations (first-order wheel speed, encoder ticks)
+//       answering with WHEEL_FB_L/R at 100 Hz and heartbeats at 10 Hz, braking when no
+//       valid command came for 200 ms. (The physical motor controllers are sim_hal's.)
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <string>
+
+#include "firmware/can/can_inbox.hpp"
+#include "firmware/can/candump_writer.hpp"
+#include "firmware/can/messages.hpp"
+#include "hal/linux/open_can_bus.hpp"
+#include "hal/linux/posix_clock.hpp"
+#include "tools/can/describe.hpp"
+
+namespace {
+
+using parallax::can::CanInbox;
+using parallax::can::RxVerdict;
+namespace can = parallax::can;
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int /*sig*/) { g_stop = 1; }
+
+struct Options {
+  std::string role;
+  std::string bus = "udp:demo";
+  double duration_s = 3.0;
+  std::string log_path;
+  bool quiet = false;
+  double print_period_s = 0.5;
+};
+
+hal::TimeNs wall_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<hal::TimeNs>(ts.tv_sec) * hal::kNsPerS + ts.tv_nsec;
+}
+
+int usage() {
+  std::fprintf(stderr,
+               "usage: parallax-cannode controller|wheels [--can udp:NAME|socketcan:IFACE]\n"
+               "       [--duration-s S] [--log FILE.log] [--quiet]\n");
+  return 2;
+}
+
+bool parse(int argc, char** argv, Options& o) {
+  if (argc < 2) return false;
+  o.role = argv[1];
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
+    if (a == "--can") {
+      const char* v = next();
+      if (v == nullptr) return false;
+      o.bus = v;
+    } else if (a == "--duration-s") {
+      const char* v = next();
+      if (v == nullptr) return false;
+      o.duration_s = std::atof(v);
+    } else if (a == "--log") {
+      const char* v = next();
+      if (v == nullptr) return false;
+      o.log_path = v;
+    } else if (a == "--quiet") {
+      o.quiet = true;
+    } else {
+      std::fprintf(stderr, "parallax-cannode: unknown option '%s'\n", a.c_str());
+      return false;
+    }
+  }
+  return (o.role == "controller" || o.role == "wheels") && o.duration_s > 0;
+}
+
+const char* iface_of(const std::string& spec) {
+  const auto c = spec.find(':');
+  return c == std::string::npos ? spec.c_str() : spec.c_str() + c + 1;
+}
+
+int run_controller(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) {
+  hal::linux_backend::PosixClock clock;
+  can::E2eSender cmd_e2e(can::e2e_data_id(can::ids::kWheelCmd));
+  CanInbox<4> inbox({can::ids::kWheelFbLeft, can::ids::kWheelFbRight, can::ids::kHeartbeatLeft,
+                     can::ids::kHeartbeatRight});
+  const hal::TimeNs start = clock.now_ns();
+  const hal::TimeNs period = 10 * hal::kNsPerMs;
+  const auto print_period = static_cast<hal::TimeNs>(o.print_period_s * 1e9);
+  hal::TimeNs next_print[4] = {0, 0, 0, 0};
+  std::int32_t first_ticks[2] = {0, 0};
+  std::int32_t last_ticks[2] = {0, 0};
+  bool seen_fb[2] = {false, false};
+  std::uint64_t sent = 0;
+  for (hal::TimeNs deadline = start; !g_stop; deadline += period) {
+    const hal::TimeNs now = clock.now_ns();
+    const double t = static_cast<double>(now - start) * 1e-9;
+    if (t >= o.duration_s) break;
+    can::WheelCommand cmd;
+    cmd.enable = true;
+    cmd.left_omega_rad_s = 4.0 + 2.0 * std::sin(2.0 * M_PI * 0.5 * t);
+    cmd.right_omega_rad_s = 4.0 - 2.0 * std::sin(2.0 * M_PI * 0.5 * t);
+    hal::CanFrame f = can::encode(cmd);
+    cmd_e2e.protect(f);
+    if (bus.send(f) == hal::CanStatus::kOk) {
+      ++sent;
+      log.write(wall_ns(), f);
+    }
+    hal::CanFrame rx;
+    for (int k = 0; k < 32 && bus.receive(rx, 0) == hal::CanStatus::kOk; ++k) {
+      log.write(wall_ns(), rx);
+      const auto r = inbox.accept(rx, now);
+      if (r.verdict != RxVerdict::kAccepted) {
+        if (!o.quiet) {
+          std::printf("  REJECTED %-14s %s\n", parallax::tools::describe_frame(rx).c_str(),
+                      r.verdict == RxVerdict::kE2eRejected ? can::to_string(r.e2e) : "");
+        }
+        continue;
+      }
+      if (r.stream < 2) {
+        can::WheelFeedback fb;
+        const auto w = r.stream == 0 ? can::Wheel::kLeft : can::Wheel::kRight;
+        if (can::decode(rx, w, fb) != can::DecodeStatus::kOk) {
+          inbox.note_decode_error();
+          continue;
+        }
+        if (!seen_fb[r.stream]) first_ticks[r.stream] = fb.encoder_ticks;
+        seen_fb[r.stream] = true;
+        last_ticks[r.stream] = fb.encoder_ticks;
+      }
+      if (!o.quiet && now >= next_print[r.stream]) {
+        next_print[r.stream] = now + print_period;
+        std::printf("  rx %6.2fs  %s\n", t, parallax::tools::describe_frame(rx).c_str());
+      }
+    }
+    if (!o.quiet && (sent % 50) == 1) {
+      std::printf("  tx %6.2fs  %s\n", t, parallax::tools::describe_frame(f).c_str());
+    }
+    clock.sleep_until_ns(deadline + period);
+  }
+  log.flush();
+  const auto& c = inbox.counters();
+  const auto& bc = bus.counters();
+  std::printf(
+      "controller on %s: sent %llu WHEEL_CMD; accepted %u frames (FB_L %u, FB_R %u, HB_L %u, "
+      "HB_R %u); rejected: e2e %u, length %u, unknown id %u; left wheel moved %d ticks, right "
+      "%d ticks; bus: tx %llu rx %llu\n",
+      bus.name(), static_cast<unsigned long long>(sent), c.accepted,
+      inbox.stream(0).e2e.counters().ok, inbox.stream(1).e2e.counters().ok,
+      inbox.stream(2).e2e.counters().ok, inbox.stream(3).e2e.counters().ok, c.e2e_rejected,
+      c.wrong_length, c.unknown_id, last_ticks[0] - first_ticks[0], last_ticks[1] - first_ticks[1],
+      static_cast<unsigned long long>(bc.tx_frames), static_cast<unsigned long long>(bc.rx_frames));
+  if (!log.is_open() && !o.log_path.empty()) return 1;
+  const bool ok = seen_fb[0] && seen_fb[1] && c.e2e_rejected == 0 &&
+                  last_ticks[0] - first_ticks[0] > 0 && last_ticks[1] - first_ticks[1] > 0;
+  if (!ok) std::printf("controller: FAILED (feedback missing, rejected or wheels not turning)\n");
+  return ok ? 0 : 1;
+}
+
+int run_wheels(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) {
+  hal::linux_backend::PosixClock clock;
+  CanInbox<2> inbox({can::ids::kWheelCmd, can::ids::kEStop});
+  can::E2eSender fb_e2e[2] = {can::E2eSender(can::e2e_data_id(can::ids::kWheelFbLeft)),
+                              can::E2eSender(can::e2e_data_id(can::ids::kWheelFbRight))};
+  can::E2eSender hb_e2e[2] = {can::E2eSender(can::e2e_data_id(can::ids::kHeartbeatLeft)),
+                              can::E2eSender(can::e2e_data_id(can::ids::kHeartbeatRight))};
+  constexpr double kTau_s = 0.05;
+  constexpr double kTicksPerRad = 4096.0 / (2.0 * M_PI);
+  constexpr hal::TimeNs kCmdTimeout = 200 * hal::kNsPerMs;
+  const hal::TimeNs start = clock.now_ns();
+  const hal::TimeNs period = 10 * hal::kNsPerMs;
+  double omega[2] = {0, 0};
+  double setpoint[2] = {0, 0};
+  double angle_rad[2] = {0, 0};
+  bool e2e_fault = false;
+  std::uint16_t timeouts = 0;
+  bool was_timed_out = true;
+  int tick = 0;
+  for (hal::TimeNs deadline = start; !g_stop; deadline += period, ++tick) {
+    const hal::TimeNs now = clock.now_ns();
+    if (static_cast<double>(now - start) * 1e-9 >= o.duration_s) break;
+    hal::CanFrame rx;
+    for (int k = 0; k < 32 && bus.receive(rx, 0) == hal::CanStatus::kOk; ++k) {
+      log.write(wall_ns(), rx);
+      const auto r = inbox.accept(rx, now);
+      e2e_fault = r.verdict == RxVerdict::kE2eRejected;
+      if (r.verdict != RxVerdict::kAccepted || r.stream != 0) continue;
+      can::WheelCommand cmd;
+      if (can::decode(rx, cmd) != can::DecodeStatus::kOk) {
+        inbox.note_decode_error();
+        continue;
+      }
+      setpoint[0] = cmd.enable ? cmd.left_omega_rad_s : 0.0;
+      setpoint[1] = cmd.enable ? cmd.right_omega_rad_s : 0.0;
+    }
+    const bool timed_out = !inbox.fresh(0, now, kCmdTimeout);
+    if (timed_out && !was_timed_out) ++timeouts;
+    was_timed_out = timed_out;
+    for (int w = 0; w < 2; ++w) {
+      const double target = timed_out ? 0.0 : setpoint[w];
+      omega[w] += (target - omega[w]) * (0.01 / kTau_s);
+      angle_rad[w] += omega[w] * 0.01;
+      can::WheelFeedback fb;
+      fb.omega_rad_s = omega[w];
+      fb.encoder_ticks = static_cast<std::int32_t>(std::lround(angle_rad[w] * kTicksPerRad));
+      fb.faults.command_timeout = timed_out;
+      fb.faults.e2e_error = e2e_fault;
+      const auto wheel = w == 0 ? can::Wheel::kLeft : can::Wheel::kRight;
+      hal::CanFrame f = can::encode(fb, wheel);
+      fb_e2e[w].protect(f);
+      if (bus.send(f) == hal::CanStatus::kOk) log.write(wall_ns(), f);
+      if (tick % 10 == 0) {
+        can::McHeartbeat hb;
+        hb.state = timed_out ? can::McState::kBraking : can::McState::kOperational;
+        hb.e2e_errors = static_cast<std::uint16_t>(inbox.counters().e2e_rejected);
+        hb.command_timeouts = timeouts;
+        hb.uptime_s = static_cast<std::uint16_t>((now - start) / hal::kNsPerS);
+        hal::CanFrame h = can::encode(hb, wheel);
+        hb_e2e[w].protect(h);
+        if (bus.send(h) == hal::CanStatus::kOk) log.write(wall_ns(), h);
+      }
+    }
+    clock.sleep_until_ns(deadline + period);
+  }
+  log.flush();
+  const auto& c = inbox.counters();
+  std::printf("wheels on %s: accepted %u commands; rejected: e2e %u, length %u, unknown id %u\n",
+              bus.name(), c.accepted, c.e2e_rejected, c.wrong_length, c.unknown_id);
+  (void)o;
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (!parse(argc, argv, o)) return usage();
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  auto opened = hal::linux_backend::open_can_bus(o.bus);
+  if (!opened.bus) {
+    std::fprintf(stderr, "parallax-cannode: %s\n", opened.error.c_str());
+    return 1;
+  }
+  std::FILE* lf = nullptr;
+  if (!o.log_path.empty()) {
+    lf = std::fopen(o.log_path.c_str(), "w");
+    if (lf == nullptr) {
+      std::fprintf(stderr, "parallax-cannode: cannot write log '%s': %s\n", o.log_path.c_str(),
+                   std::strerror(errno));
+      return 1;
+    }
+  }
+  int rc = 0;
+  {
+    can::CandumpWriter log(lf, iface_of(o.bus));
+    rc = o.role == "controller" ? run_controller(o, *opened.bus, log)
+                                : run_wheels(o, *opened.bus, log);
+  }
+  if (lf != nullptr) std::fclose(lf);
+  return rc;
+}
