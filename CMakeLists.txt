@@ -54,8 +54,14 @@ endif()
 
 add_subdirectory(hal)
 add_subdirectory(firmware)
+if(PARALLAX_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+endif()
+
 if(NOT PARALLAX_FIRMWARE_ONLY)
   find_package(nlohmann_json 3 REQUIRED)
+  # The simulator and tools may write images; the firmware uses core + imgproc only.
+  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
   add_subdirectory(sim_hal)
   add_subdirectory(tools)
 endif()

@@ -10,3 +10,6 @@ target_link_libraries(parallax_can PUBLIC parallax_hal)
 # Linked only into programs that want allocation counting (tests, parallax-fw).
 add_library(parallax_heap_monitor STATIC core/heap_monitor.cpp)
 target_include_directories(parallax_heap_monitor PUBLIC ${PROJECT_SOURCE_DIR})
+
+add_library(parallax_config STATIC config/robot_params.cpp)
+target_include_directories(parallax_config PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,1 +1,16 @@
-# sim_hal: the simulated hardware (world, plant, motor controllers, camera, sim clock).
+# sim_hal: the simulated hardware. One library per concept; parallax-sim ties them up.
+#   world/   arena, obstacles, JSON files, paper arenas, random feasible worlds, planner
+#   plant/   diff-drive ODE plant with DC motors (RK4, Eigen)
+#   motor/   emulated motor controllers on the CAN bus
+#   render/  stereo camera renderer with ground truth
+#   clock/   lockstep and realtime sim clocks
+#   camera/  shared-memory camera channel (writer here, HAL reader backend)
+foreach(part world plant render motor clock camera)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim_main.cpp)
+  add_executable(parallax-sim sim_main.cpp)
+  target_link_libraries(parallax-sim PRIVATE parallax_sim)
+endif()

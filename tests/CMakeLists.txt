@@ -34,6 +34,8 @@ if(NOT PARALLAX_FIRMWARE_ONLY)
   add_test(NAME layout_hal_boundary
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/check_layout.sh ${PROJECT_SOURCE_DIR})
 
+  add_subdirectory(sim)
+
   if(PARALLAX_STATIC_VM_TESTS)
     add_subdirectory(vm)
   endif()

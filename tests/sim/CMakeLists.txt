@@ -1,0 +1,6 @@
+# Simulator tests and benchmarks, one folder per sim_hal part.
+foreach(part world plant render motor clock camera)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()
