@@ -37,7 +37,9 @@ class DiffDrivePlant {
   // --- inputs (held until changed) ---
   void set_motor_voltage_v(double left_v, double right_v);
   void set_motor_voltage_v(Side side, double v);
-  // Switches to wheel-speed mode is the caller's choice: these only take effect there.
+  // Sets the present wheel speeds. In wheel-speed mode they stay until set again; in
+  // voltage mode they are an initial condition the motor dynamics carry on from. Ignored
+  // while blocked.
   void set_wheel_omega_rad_s(double left_rad_s, double right_rad_s);
   void set_wheel_omega_rad_s(Side side, double omega_rad_s);
   void set_input_mode(InputMode mode) { mode_ = mode; }
