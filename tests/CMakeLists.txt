@@ -40,3 +40,8 @@ if(NOT PARALLAX_FIRMWARE_ONLY)
     add_subdirectory(vm)
   endif()
 endif()
+
+if(PARALLAX_BUILD_BENCH)
+  add_executable(parallax_bench_can bench/can_codec_bench.cpp)
+  target_link_libraries(parallax_bench_can PRIVATE parallax_can benchmark::benchmark)
+endif()
