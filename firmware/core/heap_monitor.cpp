@@ -23,7 +23,11 @@ bool heap_monitor_active() { return true; }
 
 #if defined(PARALLAX_SANITIZED)
 
-#include <sanitizer/allocator_interface.h>
+// Declared here because GCC does not ship <sanitizer/allocator_interface.h>; libasan
+// exports the function for GCC and clang alike.
+extern "C" int __sanitizer_install_malloc_and_free_hooks(
+    void (*malloc_hook)(const volatile void*, std::size_t),
+    void (*free_hook)(const volatile void*));
 
 namespace {
 void on_malloc(const volatile void* /*ptr*/, std::size_t size) { note(size); }
