@@ -4,8 +4,10 @@
 #   motor/   emulated motor controllers on the CAN bus
 #   render/  stereo camera renderer with ground truth
 #   clock/   lockstep and realtime sim clocks
+#   ipc/     futex + named shared memory (the two cross-process primitives)
 #   camera/  shared-memory camera channel (writer here, HAL reader backend)
-foreach(part world plant render motor clock camera)
+#   lockstep/ cross-process lockstep time (simulator server, firmware clock backend)
+foreach(part ipc world plant render motor clock camera lockstep)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

@@ -1,0 +1,2 @@
+add_library(parallax_sim_camera STATIC camera_writer.cpp shm_stereo_camera.cpp)
+target_link_libraries(parallax_sim_camera PUBLIC parallax_sim_ipc parallax_hal)

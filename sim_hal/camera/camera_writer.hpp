@@ -1,0 +1,37 @@
+// parallax-sim's side of the camera channel: publishes rendered stereo pairs.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+
+#include "hal/clock.hpp"
+#include "sim_hal/camera/camera_channel.hpp"
+#include "sim_hal/ipc/shared_memory.hpp"
+
+namespace parallax::sim {
+
+class CameraWriter {
+ public:
+  // Creates the channel; on failure valid() is false and error() says why.
+  CameraWriter(const std::string& channel, std::uint16_t width_px, std::uint16_t height_px);
+  ~CameraWriter();
+  CameraWriter(const CameraWriter&) = delete;
+  CameraWriter& operator=(const CameraWriter&) = delete;
+
+  [[nodiscard]] bool valid() const { return shm_.valid(); }
+  [[nodiscard]] const std::string& error() const { return error_; }
+
+  // Publishes one pair (each width*height bytes). Frame counters start at 1 and increase.
+  bool publish(std::span<const std::uint8_t> left, std::span<const std::uint8_t> right,
+               hal::TimeNs capture_time_ns);
+  [[nodiscard]] std::uint64_t frames_published() const { return next_frame_ - 1; }
+
+ private:
+  CameraChannelHeader* header() const;
+  ipc::SharedMemory shm_;
+  std::string error_;
+  std::uint64_t next_frame_ = 1;
+};
+
+}  // namespace parallax::sim

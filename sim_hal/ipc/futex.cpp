@@ -1,0 +1,28 @@
+#include "sim_hal/ipc/futex.hpp"
+
+#include <linux/futex.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <climits>
+#include <ctime>
+
+namespace parallax::sim::ipc {
+
+void futex_wait(std::atomic<std::uint32_t>& word, std::uint32_t expected, hal::TimeNs timeout_ns) {
+  timespec ts{};
+  timespec* tp = nullptr;
+  if (timeout_ns >= 0) {
+    ts.tv_sec = static_cast<time_t>(timeout_ns / hal::kNsPerS);
+    ts.tv_nsec = static_cast<long>(timeout_ns % hal::kNsPerS);
+    tp = &ts;
+  }
+  syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), FUTEX_WAIT, expected, tp, nullptr, 0);
+}
+
+void futex_wake_all(std::atomic<std::uint32_t>& word) {
+  syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), FUTEX_WAKE, INT_MAX, nullptr, nullptr,
+          0);
+}
+
+}  // namespace parallax::sim::ipc

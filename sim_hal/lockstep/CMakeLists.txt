@@ -1,0 +1,2 @@
+add_library(parallax_sim_lockstep STATIC lockstep_channel.cpp)
+target_link_libraries(parallax_sim_lockstep PUBLIC parallax_sim_ipc parallax_hal)

@@ -1,0 +1,93 @@
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "sim_hal/camera/camera_writer.hpp"
+#include "sim_hal/camera/shm_stereo_camera.hpp"
+#include "sim_hal/ipc/shared_memory.hpp"
+
+namespace parallax::sim {
+namespace {
+
+constexpr std::uint16_t kW = 32;
+constexpr std::uint16_t kH = 24;
+
+std::string channel() { return "test-" + std::to_string(getpid()); }
+
+std::vector<std::uint8_t> image(std::uint8_t v) { return std::vector<std::uint8_t>(kW * kH, v); }
+
+TEST(CameraChannel, ReaderGetsNewestFrameAndCountsSkips) {
+  CameraWriter w(channel(), kW, kH);
+  ASSERT_TRUE(w.valid()) << w.error();
+  ShmStereoCamera cam(channel());
+  ASSERT_TRUE(cam.valid()) << cam.error();
+  EXPECT_EQ(cam.geometry().width_px, kW);
+  hal::StereoFrameStorage<kW, kH> buf;
+  hal::StereoFrameInfo info;
+  EXPECT_EQ(cam.capture(buf.buffers(), info, 0), hal::CameraStatus::kNoFrame);
+  ASSERT_TRUE(w.publish(image(1), image(101), 1000));
+  ASSERT_EQ(cam.capture(buf.buffers(), info, 0), hal::CameraStatus::kOk);
+  EXPECT_EQ(info.frame_counter, 1U);
+  EXPECT_EQ(info.capture_time_ns, 1000);
+  EXPECT_EQ(buf.left[0], 1);
+  EXPECT_EQ(buf.right[kW * kH - 1], 101);
+  EXPECT_EQ(cam.capture(buf.buffers(), info, 0), hal::CameraStatus::kNoFrame);  // nothing new
+  for (std::uint8_t i = 2; i <= 4; ++i) w.publish(image(i), image(i), 1000 * i);
+  ASSERT_EQ(cam.capture(buf.buffers(), info, 0), hal::CameraStatus::kOk);
+  EXPECT_EQ(info.frame_counter, 4U);  // the newest, never a queue of stale frames
+  EXPECT_EQ(buf.left[5], 4);
+  EXPECT_EQ(cam.counters().skipped, 2U);
+}
+
+TEST(CameraChannel, WaitsForAFrameFromAnotherProcess) {
+  CameraWriter w(channel(), kW, kH);
+  ASSERT_TRUE(w.valid());
+  const std::string name = channel();
+  const pid_t child = fork();
+  if (child == 0) {
+    ShmStereoCamera cam(name);
+    hal::StereoFrameStorage<kW, kH> buf;
+    hal::StereoFrameInfo info;
+    const auto st = cam.capture(buf.buffers(), info, 2 * hal::kNsPerS);
+    _exit(st == hal::CameraStatus::kOk && buf.left[0] == 77 ? 0 : 1);
+  }
+  usleep(100000);
+  w.publish(image(77), image(78), 5);
+  int status = 0;
+  waitpid(child, &status, 0);
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+}
+
+TEST(CameraChannel, ErrorsAreClear) {
+  ShmStereoCamera missing("no-such-channel-" + std::to_string(getpid()));
+  EXPECT_FALSE(missing.valid());
+  EXPECT_NE(missing.error().find("is parallax-sim running"), std::string::npos) << missing.error();
+  hal::StereoFrameStorage<kW, kH> buf;
+  hal::StereoFrameInfo info;
+  EXPECT_EQ(missing.capture(buf.buffers(), info, 0), hal::CameraStatus::kDisconnected);
+
+  std::string err;
+  auto bogus = ipc::SharedMemory::create(camera_shm_name(channel()), 4096, err);
+  ASSERT_TRUE(bogus.valid()) << err;
+  ShmStereoCamera wrong(channel());
+  EXPECT_FALSE(wrong.valid());
+  EXPECT_NE(wrong.error().find("magic"), std::string::npos) << wrong.error();
+}
+
+TEST(CameraChannel, SmallBuffersAndClosedWriter) {
+  auto w = std::make_unique<CameraWriter>(channel(), kW, kH);
+  ShmStereoCamera cam(channel());
+  ASSERT_TRUE(cam.valid());
+  hal::StereoFrameStorage<8, 8> small;
+  hal::StereoFrameInfo info;
+  EXPECT_EQ(cam.capture(small.buffers(), info, 0), hal::CameraStatus::kBufferTooSmall);
+  w.reset();
+  hal::StereoFrameStorage<kW, kH> buf;
+  EXPECT_EQ(cam.capture(buf.buffers(), info, 0), hal::CameraStatus::kDisconnected);
+}
+
+}  // namespace
+}  // namespace parallax::sim
