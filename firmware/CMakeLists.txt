@@ -13,3 +13,8 @@ target_include_directories(parallax_heap_monitor PUBLIC ${PROJECT_SOURCE_DIR})
 
 add_library(parallax_config STATIC config/robot_params.cpp)
 target_include_directories(parallax_config PUBLIC ${PROJECT_SOURCE_DIR})
+
+add_library(parallax_control STATIC
+  control/odometry.cpp
+  control/diff_drive_kinematics.cpp)
+target_include_directories(parallax_control PUBLIC ${PROJECT_SOURCE_DIR})
