@@ -18,8 +18,7 @@ MotorOutput dc_motor(const config::Motor& m, double command_v, double omega_rad_
 
 double motor_time_constant_s(const config::Motor& m, double inertia_kg_m2) {
   const double k = m.torque_constant_nm_a;
-  return inertia_kg_m2 * m.resistance_ohm /
-         (k * k + m.viscous_friction_nm_s * m.resistance_ohm);
+  return inertia_kg_m2 * m.resistance_ohm / (k * k + m.viscous_friction_nm_s * m.resistance_ohm);
 }
 
 double motor_dc_gain_rad_s_per_v(const config::Motor& m) {

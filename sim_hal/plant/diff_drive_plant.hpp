@@ -62,7 +62,7 @@ class DiffDrivePlant {
   // Motor voltage, current and torque at the present state and input (zeros in
   // wheel-speed mode, where no motor is modelled).
   [[nodiscard]] WheelPair<MotorOutput> motor() const;
-  [[nodiscard]] double linear_m_s() const;    // body forward speed of the axle centre
+  [[nodiscard]] double linear_m_s() const;     // body forward speed of the axle centre
   [[nodiscard]] double angular_rad_s() const;  // yaw rate
   [[nodiscard]] const State& state() const { return x_; }
   [[nodiscard]] double time_s() const { return time_s_; }

@@ -1,2 +1,24 @@
-add_library(parallax_sim_world STATIC world.cpp)
-target_link_libraries(parallax_sim_world PUBLIC parallax_hal parallax_config Eigen3::Eigen)
+# The simulated world: types, obstacle builders, geometry and collision, JSON files,
+# paper arenas, random feasible worlds, the grid planner and top-down maps.
+add_library(parallax_sim_world STATIC
+  world.cpp
+  obstacles.cpp
+  obstacle_motion.cpp
+  footprint.cpp
+  clearance.cpp
+  contact.cpp
+  occupancy_grid.cpp
+  grid_planner.cpp
+  world_check.cpp
+  validate.cpp
+  json_fields.cpp
+  world_json.cpp
+  world_compare.cpp
+  paper_arenas.cpp
+  random_world.cpp
+  make_world.cpp
+  map_image.cpp)
+target_link_libraries(parallax_sim_world
+  PUBLIC parallax_hal parallax_config Eigen3::Eigen ${OpenCV_LIBS}
+  PRIVATE nlohmann_json::nlohmann_json)
+target_include_directories(parallax_sim_world PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})

@@ -14,7 +14,8 @@ class Rng {
  public:
   explicit Rng(std::uint64_t seed) {
     std::uint64_t x = seed;
-    for (std::uint64_t& s : s_) s = splitmix64(x);
+    for (std::uint64_t& s : s_)
+      s = splitmix64(x);
   }
 
   std::uint64_t next_u64() {

@@ -31,7 +31,9 @@ using parallax::can::RxVerdict;
 namespace can = parallax::can;
 
 volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int /*sig*/) { g_stop = 1; }
+void on_signal(int /*sig*/) {
+  g_stop = 1;
+}
 
 struct Options {
   std::string role;

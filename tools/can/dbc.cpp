@@ -73,7 +73,8 @@ DbcParseResult parse_dbc(const std::string& text) {
       continue;
     }
     std::string line = raw.substr(b);
-    while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
+    while (!line.empty() && (line.back() == '\r' || line.back() == ' '))
+      line.pop_back();
     std::smatch m;
     try {
       if (std::regex_search(line, m, kVersion)) {
@@ -112,14 +113,17 @@ DbcParseResult parse_dbc(const std::string& text) {
       } else if (std::regex_search(line, m, kAttrDefault)) {
         dbc.attribute_defaults[m[1]] = std::stoll(m[2]);
       } else if (std::regex_search(line, m, kAttr)) {
-        auto* msg = const_cast<DbcMessage*>(dbc.message(static_cast<std::uint32_t>(std::stoul(m[2]))));
+        auto* msg =
+            const_cast<DbcMessage*>(dbc.message(static_cast<std::uint32_t>(std::stoul(m[2]))));
         if (msg == nullptr) return fail("BA_ for unknown message " + std::string(m[2]));
         msg->attributes[m[1]] = std::stoll(m[3]);
       } else if (std::regex_search(line, m, kMsgComment)) {
-        auto* msg = const_cast<DbcMessage*>(dbc.message(static_cast<std::uint32_t>(std::stoul(m[1]))));
+        auto* msg =
+            const_cast<DbcMessage*>(dbc.message(static_cast<std::uint32_t>(std::stoul(m[1]))));
         if (msg != nullptr) msg->comment = m[2];
       } else if (std::regex_match(line, m, kValTable)) {
-        auto* msg = const_cast<DbcMessage*>(dbc.message(static_cast<std::uint32_t>(std::stoul(m[1]))));
+        auto* msg =
+            const_cast<DbcMessage*>(dbc.message(static_cast<std::uint32_t>(std::stoul(m[1]))));
         if (msg == nullptr) return fail("VAL_ for unknown message");
         auto* sig = const_cast<DbcSignal*>(msg->signal(m[2]));
         if (sig == nullptr) return fail("VAL_ for unknown signal " + std::string(m[2]));
@@ -134,7 +138,8 @@ DbcParseResult parse_dbc(const std::string& text) {
     }
   }
   for (auto& msg : dbc.messages) {
-    for (const auto& [name, value] : dbc.attribute_defaults) msg.attributes.try_emplace(name, value);
+    for (const auto& [name, value] : dbc.attribute_defaults)
+      msg.attributes.try_emplace(name, value);
   }
   result.dbc = std::move(dbc);
   return result;

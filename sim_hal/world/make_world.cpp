@@ -1,0 +1,38 @@
+#include "sim_hal/world/make_world.hpp"
+
+#include "sim_hal/world/paper_arenas.hpp"
+#include "sim_hal/world/random_world.hpp"
+#include "sim_hal/world/validate.hpp"
+#include "sim_hal/world/world_json.hpp"
+
+namespace parallax::sim {
+
+LoadResult make_world(const std::string& spec) {
+  LoadResult r;
+  if (auto paper = paper_arena(spec)) {
+    r.world = std::move(paper);
+  } else if (spec.rfind("random:", 0) == 0) {
+    const RandomSpec parsed = parse_random_spec(spec);
+    if (!parsed.options) {
+      r.error = parsed.error;
+      return r;
+    }
+    return make_random_world(*parsed.options);  // validated while generating
+  } else if (spec.size() > 5 && spec.compare(spec.size() - 5, 5, ".json") == 0) {
+    r = load_world_file(spec);
+    if (!r.ok()) return r;
+  } else {
+    r.error = "unknown world \"" + spec +
+              "\" (expected paper6x6, paper7x10, random:SEED[,size=WxH][,obstacles=N][,moving=M] "
+              "or a .json file)";
+    return r;
+  }
+  const Validation v = validate_world(*r.world);
+  if (!v.ok) {
+    r.error = spec + ": " + v.error;
+    r.world.reset();
+  }
+  return r;
+}
+
+}  // namespace parallax::sim

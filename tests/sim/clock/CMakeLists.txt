@@ -1,0 +1,5 @@
+add_executable(parallax_sim_clock_tests
+  lockstep_clock_test.cpp
+  realtime_clock_test.cpp)
+target_link_libraries(parallax_sim_clock_tests PRIVATE parallax_sim_clock GTest::gtest GTest::gtest_main)
+gtest_discover_tests(parallax_sim_clock_tests DISCOVERY_MODE PRE_TEST)

@@ -1,0 +1,23 @@
+# Tests of the simulated world (sim_hal/world).
+add_executable(parallax_sim_world_tests
+  obstacles_test.cpp
+  geometry_test.cpp
+  contact_test.cpp
+  moving_person_test.cpp
+  planner_test.cpp
+  world_json_test.cpp
+  paper_arenas_test.cpp
+  random_world_test.cpp
+  validate_test.cpp
+  map_image_test.cpp)
+target_link_libraries(parallax_sim_world_tests PRIVATE parallax_sim_world nlohmann_json::nlohmann_json
+                      GTest::gtest GTest::gtest_main)
+# The map test writes its PNGs where a person can open them: <build>/maps/.
+target_compile_definitions(parallax_sim_world_tests PRIVATE
+  PARALLAX_MAPS_DIR="${CMAKE_BINARY_DIR}/maps")
+gtest_discover_tests(parallax_sim_world_tests DISCOVERY_MODE PRE_TEST)
+
+if(PARALLAX_BUILD_BENCH)
+  add_executable(parallax_bench_world world_bench.cpp)
+  target_link_libraries(parallax_bench_world PRIVATE parallax_sim_world benchmark::benchmark)
+endif()

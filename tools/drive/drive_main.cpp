@@ -1,0 +1,191 @@
+// parallax-drive: a scripted driver that stands in for the firmware on the CAN bus. It
+// plans the shortest path through the world, then follows it with pure pursuit on wheel
+// odometry computed from the motor controllers' encoder feedback — the same CAN messages,
+// E2E checks and odometry code the firmware uses — and stops at the goal.
+//
+//   parallax-drive --world paper6x6 --can udp:demo --clock lockstep:demo
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <string>
+
+#include "firmware/can/can_inbox.hpp"
+#include "firmware/can/messages.hpp"
+#include "firmware/config/robot_params.hpp"
+#include "firmware/control/diff_drive_kinematics.hpp"
+#include "firmware/control/odometry.hpp"
+#include "hal/linux/open_can_bus.hpp"
+#include "hal/linux/posix_clock.hpp"
+#include "sim_hal/lockstep/lockstep_channel.hpp"
+#include "sim_hal/world/grid_planner.hpp"
+#include "sim_hal/world/make_world.hpp"
+#include "tools/drive/pure_pursuit.hpp"
+
+namespace {
+
+namespace can = parallax::can;
+namespace control = parallax::control;
+using parallax::config::kDefaultRobot;
+
+struct Options {
+  std::string world = "paper6x6";
+  std::string bus = "udp:sim";
+  std::string clock = "realtime";
+  double duration_s = 120.0;
+  bool quiet = false;
+};
+
+int usage() {
+  std::fprintf(
+      stderr,
+      "usage: parallax-drive [--world W] [--can udp:NAME|socketcan:IFACE]\n"
+      "                      [--clock realtime|lockstep:NAME] [--duration-s S] [--quiet]\n");
+  return 2;
+}
+
+bool parse(int argc, char** argv, Options& o) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
+    if (a == "--quiet") {
+      o.quiet = true;
+      continue;
+    }
+    if (v == nullptr) return false;
+    ++i;
+    if (a == "--world") {
+      o.world = v;
+    } else if (a == "--can") {
+      o.bus = v;
+    } else if (a == "--clock") {
+      o.clock = v;
+    } else if (a == "--duration-s") {
+      o.duration_s = std::atof(v);
+    } else {
+      return false;
+    }
+  }
+  return true;
+}
+
+std::unique_ptr<hal::Clock> open_clock(const std::string& spec, std::string& error) {
+  if (spec == "realtime") return std::make_unique<hal::linux_backend::PosixClock>();
+  if (spec.rfind("lockstep:", 0) == 0) {
+    // The simulator creates the channel; give it a few seconds to appear.
+    for (int i = 0; i < 100; ++i) {
+      auto c = std::make_unique<parallax::sim::LockstepClient>(spec.substr(9));
+      if (c->valid()) return c;
+      error = c->error();
+      usleep(50000);
+    }
+    return nullptr;
+  }
+  error = "unknown clock '" + spec + "' (expected realtime or lockstep:NAME)";
+  return nullptr;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (!parse(argc, argv, o)) return usage();
+  const auto loaded = parallax::sim::make_world(o.world);
+  if (!loaded.ok()) {
+    std::fprintf(stderr, "parallax-drive: %s\n", loaded.error.c_str());
+    return 1;
+  }
+  const auto& world = *loaded.world;
+  // The shortest path hugs the obstacles grown by the footprint; a tracking controller
+  // needs margin, so plan for a larger disc, shrinking the margin if that is infeasible.
+  parallax::sim::PlanResult plan;
+  for (const double margin_m : {0.15, 0.10, 0.05, 0.0}) {
+    parallax::sim::PlannerOptions po;
+    po.robot.radius_m += margin_m;
+    plan = parallax::sim::plan_start_to_goal(world, po);
+    if (plan.feasible) break;
+  }
+  if (!plan.feasible) {
+    std::fprintf(stderr, "parallax-drive: %s\n", plan.message.c_str());
+    return 1;
+  }
+  auto opened = hal::linux_backend::open_can_bus(o.bus);
+  if (!opened.bus) {
+    std::fprintf(stderr, "parallax-drive: %s\n", opened.error.c_str());
+    return 1;
+  }
+  std::string err;
+  auto clock = open_clock(o.clock, err);
+  if (!clock) {
+    std::fprintf(stderr, "parallax-drive: %s\n", err.c_str());
+    return 1;
+  }
+  hal::CanBus& bus = *opened.bus;
+  const auto& chassis = kDefaultRobot.chassis;
+  const auto& lim = kDefaultRobot.limits;
+  const control::KinematicLimits klim{chassis.wheel_radius_m,    chassis.track_width_m,
+                                      lim.max_linear_m_s,        lim.max_angular_rad_s,
+                                      lim.max_linear_accel_m_s2, lim.max_angular_accel_rad_s2,
+                                      lim.max_wheel_rad_s};
+  control::Odometry odo(
+      {chassis.wheel_radius_m, chassis.track_width_m, chassis.encoder_ticks_per_rev});
+  parallax::tools::PurePursuit pursuit(plan.path_m, {});
+  can::CanInbox<2> inbox({can::ids::kWheelFbLeft, can::ids::kWheelFbRight});
+  can::E2eSender cmd_e2e(can::e2e_data_id(can::ids::kWheelCmd));
+  const control::Pose2 start{world.start.x_m, world.start.y_m, world.start.yaw_rad};
+  std::int32_t ticks[2] = {0, 0};
+  bool have[2] = {false, false};
+  control::BodyVelocity current{};
+  const hal::TimeNs period = 10 * hal::kNsPerMs;
+  const hal::TimeNs t0 = clock->now_ns();
+  int stopped_cycles = 0;
+  bool ended_by_sim = false;
+  if (!o.quiet) {
+    std::printf("parallax-drive: %s, planned path %.2f m with %zu vertices\n", world.name.c_str(),
+                plan.length_m, plan.path_m.size());
+  }
+  for (hal::TimeNs deadline = t0 + period;; deadline += period) {
+    if (!clock->sleep_until_ns(deadline)) {  // the simulator ended the run
+      ended_by_sim = true;
+      break;
+    }
+    const hal::TimeNs now = clock->now_ns();
+    hal::CanFrame f;
+    for (int k = 0; k < 32 && bus.receive(f, 0) == hal::CanStatus::kOk; ++k) {
+      const auto r = inbox.accept(f, now);
+      if (r.verdict != can::RxVerdict::kAccepted) continue;
+      can::WheelFeedback fb;
+      const auto w = r.stream == 0 ? can::Wheel::kLeft : can::Wheel::kRight;
+      if (can::decode(f, w, fb) != can::DecodeStatus::kOk) continue;
+      ticks[r.stream] = fb.encoder_ticks;
+      have[r.stream] = true;
+    }
+    if (have[0] && have[1]) {
+      if (!odo.initialised()) odo.reset(start, ticks[0], ticks[1]);
+      odo.update(ticks[0], ticks[1]);
+    }
+    control::BodyVelocity target{};
+    if (odo.initialised()) target = pursuit.command(odo.pose());
+    current = control::ramp_velocity(current, control::clamp_velocity(target, klim), klim, 0.01);
+    const control::WheelSpeeds ws =
+        control::to_wheels(current, chassis.wheel_radius_m, chassis.track_width_m);
+    hal::CanFrame cmd = can::encode(can::WheelCommand{ws.left_rad_s, ws.right_rad_s, true});
+    cmd_e2e.protect(cmd);
+    bus.send(cmd);
+    if (pursuit.done() && std::fabs(current.v_m_s) < 1e-6) ++stopped_cycles;
+    if (stopped_cycles > 50) break;  // held still for 0.5 s at the goal
+    if (static_cast<double>(now - t0) * 1e-9 > o.duration_s) break;
+  }
+  const auto& p = odo.pose();
+  std::printf(
+      "parallax-drive: %s; odometry pose (%.3f, %.3f, %.3f rad), %.2f m driven; feedback "
+      "accepted %u, rejected %u\n",
+      pursuit.done() ? "reached the goal (by odometry)"
+      : ended_by_sim ? "the simulator ended the run"
+                     : "stopped before the goal",
+      p.x_m, p.y_m, p.yaw_rad, odo.distance_m(), inbox.counters().accepted,
+      inbox.counters().e2e_rejected);
+  return pursuit.done() || ended_by_sim ? 0 : 1;
+}
