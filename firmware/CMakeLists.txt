@@ -16,5 +16,6 @@ target_include_directories(parallax_config PUBLIC ${PROJECT_SOURCE_DIR})
 
 add_library(parallax_control STATIC
   control/odometry.cpp
-  control/diff_drive_kinematics.cpp)
+  control/diff_drive_kinematics.cpp
+  control/state_builder.cpp)
 target_include_directories(parallax_control PUBLIC ${PROJECT_SOURCE_DIR})

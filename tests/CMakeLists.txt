@@ -14,7 +14,8 @@ add_executable(parallax_unit_tests
   unit/can/messages_test.cpp
   unit/can/candump_format_test.cpp
   unit/core/heap_monitor_test.cpp
-  unit/control/odometry_test.cpp)
+  unit/control/odometry_test.cpp
+  unit/control/state_builder_test.cpp)
 target_link_libraries(parallax_unit_tests PRIVATE parallax_can parallax_control parallax_heap_monitor
                       GTest::gtest GTest::gtest_main)
 gtest_discover_tests(parallax_unit_tests DISCOVERY_MODE PRE_TEST)
