@@ -19,3 +19,4 @@ add_library(parallax_control STATIC
   control/diff_drive_kinematics.cpp
   control/state_builder.cpp)
 target_include_directories(parallax_control PUBLIC ${PROJECT_SOURCE_DIR})
+add_subdirectory(perception)

@@ -19,6 +19,7 @@ add_executable(parallax_unit_tests
 target_link_libraries(parallax_unit_tests PRIVATE parallax_can parallax_control parallax_heap_monitor
                       GTest::gtest GTest::gtest_main)
 gtest_discover_tests(parallax_unit_tests DISCOVERY_MODE PRE_TEST)
+add_subdirectory(unit/perception)
 
 if(NOT PARALLAX_FIRMWARE_ONLY)
   add_executable(parallax_host_tests

@@ -1,0 +1,101 @@
+// Plain-data arguments of the kernels, shared by the reference and the optimised paths.
+// Deliberately free of templates and non-always_inline functions: the AVX2 translation unit
+// is compiled with -mavx2 and must not emit out-of-line copies of shared inline code.
+#pragma once
+
+#include <bit>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+#include "firmware/perception/capacities.hpp"
+
+namespace parallax::perception {
+
+static_assert(std::endian::native == std::endian::little, "model blobs are little-endian");
+
+// NHWC int8 tensor, batch 1.
+struct ConstTensor8 {
+  const std::int8_t* data;
+  int height;
+  int width;
+  int channels;
+};
+struct Tensor8 {
+  std::int8_t* data;
+  int height;
+  int width;
+  int channels;
+};
+
+// Element i of a little-endian int32 array stored in the model blob (no alignment needed).
+[[gnu::always_inline]] inline std::int32_t load_i32le(const std::uint8_t* p, int i) {
+  std::int32_t v = 0;
+  std::memcpy(&v, p + 4 * static_cast<std::ptrdiff_t>(i), sizeof v);
+  return v;
+}
+
+struct ConvParams {
+  int kernel;
+  int stride;
+  int pad;
+  std::int32_t input_zero_point;
+  std::int32_t output_zero_point;  // of the requantised value, i.e. before the table
+  const std::int8_t* weights;      // [out_c][kernel][kernel][in_c]
+  const std::uint8_t* bias;        // int32 LE [out_c]
+  const std::uint8_t* multiplier;  // int32 LE [out_c]
+  const std::uint8_t* shift;       // uint8 [out_c]
+  const std::int8_t* table;        // 256 entries, or nullptr for none
+};
+
+struct PoolParams {
+  int kernel;
+  int stride;
+  int pad;
+};
+
+struct AddParams {
+  std::int32_t a_zero_point;
+  std::int32_t b_zero_point;
+  std::int32_t a_multiplier;
+  std::int32_t b_multiplier;
+  int shift;
+  std::int32_t output_zero_point;  // before the table
+  const std::int8_t* table;        // or nullptr
+};
+
+struct ConcatParams {
+  int input_count;
+  ConstTensor8 inputs[kMaxLayerInputs];
+  std::int32_t zero_point[kMaxLayerInputs];
+  std::int32_t multiplier[kMaxLayerInputs];
+  int shift[kMaxLayerInputs];
+  std::int32_t output_zero_point;
+};
+
+struct SplitParams {
+  int output_count;
+  Tensor8 outputs[kMaxLayerOutputs];
+};
+
+// Working memory the optimised kernels may use, planned into the arena.
+struct Scratch {
+  std::uint8_t* data;
+  std::size_t bytes;
+};
+
+// Scratch sizes of the optimised kernels (the planner reserves the maximum over layers).
+// conv: int16 weights repacked into zero-padded rows of align16(K) for align4(out_c)
+// channels, two int16 im2col patches (two output pixels share each weight load), and per-channel
+// requantisation constants (40 bytes per channel at most); max-pool (stride 1): one row of vertical
+// maxima.
+[[gnu::always_inline]] inline std::size_t conv_scratch_bytes(int kernel, int in_c, int out_c) {
+  const std::size_t k_padded = (static_cast<std::size_t>(kernel * kernel * in_c) + 15U) & ~15U;
+  const std::size_t oc_padded = (static_cast<std::size_t>(out_c) + 3U) & ~3U;
+  return 2U * k_padded * (oc_padded + 2U) + 40U * oc_padded + 64U;
+}
+[[gnu::always_inline]] inline std::size_t max_pool_scratch_bytes(int width, int channels) {
+  return static_cast<std::size_t>(width) * static_cast<std::size_t>(channels) + 64U;
+}
+
+}  // namespace parallax::perception

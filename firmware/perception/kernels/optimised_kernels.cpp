@@ -1,0 +1,145 @@
+// Dispatcher for the optimised path plus its portable kernels (data movement needs no
+// SIMD: memcpy runs and 256-entry tables already beat per-element arithmetic).
+#include "firmware/perception/kernels/optimised_kernels.hpp"
+
+#include <array>
+#include <cstring>
+
+#include "firmware/perception/kernel_path.hpp"
+#include "firmware/perception/kernels/reference_kernels.hpp"
+#include "firmware/perception/kernels/simd_kernels.hpp"
+#include "firmware/perception/quant.hpp"
+
+namespace parallax::perception {
+
+namespace {
+std::size_t sz(int v) {
+  return static_cast<std::size_t>(v);
+}
+
+#if defined(PARALLAX_PERCEPTION_HAVE_AVX2_TU)
+bool cpu_has_avx2() {
+  // -mfma is part of the AVX2 file's flags, so require FMA too.
+  static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return has;
+}
+#endif
+}  // namespace
+
+const char* optimised_isa() {
+#if defined(PARALLAX_PERCEPTION_HAVE_AVX2_TU)
+  return cpu_has_avx2() ? "avx2" : "none";
+#elif defined(PARALLAX_PERCEPTION_HAVE_NEON_TU)
+  return "neon";
+#else
+  return "none";
+#endif
+}
+
+bool optimised_simd_available() {
+  return std::strcmp(optimised_isa(), "none") != 0;
+}
+
+namespace optimised {
+
+void conv2d(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch) {
+  // Never trust a short scratch: fall back rather than write past it.
+  if (scratch.bytes >= conv_scratch_bytes(p.kernel, in.channels, out.channels)) {
+#if defined(PARALLAX_PERCEPTION_HAVE_AVX2_TU)
+    if (cpu_has_avx2()) return simd::avx2::conv2d(p, in, out, scratch);
+#elif defined(PARALLAX_PERCEPTION_HAVE_NEON_TU)
+    return simd::neon::conv2d(p, in, out, scratch);
+#endif
+  }
+  reference::conv2d(p, in, out);
+}
+
+void max_pool(const PoolParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch) {
+  if (p.stride == 1 && scratch.bytes >= max_pool_scratch_bytes(in.width, in.channels)) {
+#if defined(PARALLAX_PERCEPTION_HAVE_AVX2_TU)
+    if (cpu_has_avx2()) return simd::avx2::max_pool_s1(p, in, out, scratch);
+#elif defined(PARALLAX_PERCEPTION_HAVE_NEON_TU)
+    return simd::neon::max_pool_s1(p, in, out, scratch);
+#endif
+  }
+  reference::max_pool(p, in, out);
+}
+
+void add(const AddParams& p, ConstTensor8 a, ConstTensor8 b, Tensor8 out) {
+#if defined(PARALLAX_PERCEPTION_HAVE_AVX2_TU)
+  if (cpu_has_avx2()) return simd::avx2::add(p, a, b, out);
+#elif defined(PARALLAX_PERCEPTION_HAVE_NEON_TU)
+  return simd::neon::add(p, a, b, out);
+#endif
+  reference::add(p, a, b, out);
+}
+
+void upsample_nearest(int factor, ConstTensor8 in, Tensor8 out) {
+  const std::size_t c = sz(in.channels);
+  const std::size_t out_row = sz(out.width) * c;
+  for (int iy = 0; iy < in.height; ++iy) {
+    std::int8_t* first = out.data + sz(iy * factor) * out_row;
+    const std::int8_t* src = in.data + sz(iy) * sz(in.width) * c;
+    for (int ix = 0; ix < in.width; ++ix) {
+      for (int f = 0; f < factor; ++f)
+        std::memcpy(first + sz(ix * factor + f) * c, src + sz(ix) * c, c);
+    }
+    for (int f = 1; f < factor; ++f)
+      std::memcpy(first + sz(f) * out_row, first, out_row);
+  }
+}
+
+void concat(const ConcatParams& p, Tensor8 out) {
+  // Requantisation of one int8 input is a function of 256 values: tabulate it with the
+  // reference rule, and copy runs outright where the table is the identity.
+  std::array<std::array<std::int8_t, 256>, kMaxLayerInputs> lut{};
+  std::array<bool, kMaxLayerInputs> identity{};
+  for (int i = 0; i < p.input_count; ++i) {
+    identity[sz(i)] = true;
+    for (int q = -128; q < 128; ++q) {
+      const std::int8_t r =
+          requantize(q - p.zero_point[i], p.multiplier[i], p.shift[i], p.output_zero_point);
+      lut[sz(i)][sz(q + 128)] = r;
+      identity[sz(i)] = identity[sz(i)] && r == q;
+    }
+  }
+  const std::size_t pixels = sz(out.height) * sz(out.width);
+  const std::size_t out_c = sz(out.channels);
+  std::size_t offset = 0;
+  for (int i = 0; i < p.input_count; ++i) {
+    const std::size_t c = sz(p.inputs[i].channels);
+    const std::int8_t* src = p.inputs[i].data;
+    std::int8_t* dst = out.data + offset;
+    if (identity[sz(i)]) {
+      for (std::size_t px = 0; px < pixels; ++px)
+        std::memcpy(dst + px * out_c, src + px * c, c);
+    } else {
+      const std::int8_t* t = lut[sz(i)].data();
+      for (std::size_t px = 0; px < pixels; ++px) {
+        for (std::size_t ch = 0; ch < c; ++ch)
+          dst[px * out_c + ch] = apply_table(t, src[px * c + ch]);
+      }
+    }
+    offset += c;
+  }
+}
+
+void split(ConstTensor8 in, const SplitParams& p) {
+  const std::size_t pixels = sz(in.height) * sz(in.width);
+  const std::size_t in_c = sz(in.channels);
+  std::size_t offset = 0;
+  for (int i = 0; i < p.output_count; ++i) {
+    const std::size_t c = sz(p.outputs[i].channels);
+    for (std::size_t px = 0; px < pixels; ++px) {
+      std::memcpy(p.outputs[i].data + px * c, in.data + px * in_c + offset, c);
+    }
+    offset += c;
+  }
+}
+
+void table_lookup(const std::int8_t* table, ConstTensor8 in, Tensor8 out) {
+  reference::table_lookup(table, in, out);  // already one load per element
+}
+
+}  // namespace optimised
+}  // namespace parallax::perception

@@ -1,0 +1,21 @@
+// Optimised kernels: same signatures and the same output bytes as reference_kernels.hpp.
+// Conv, stride-1 max-pool and add use SIMD (AVX2 / NEON) when the CPU has it; the data
+// movement ops use memcpy runs and 256-entry requantisation tables. Anything without a
+// faster version (e.g. max-pool with stride > 1) calls the reference kernel.
+#pragma once
+
+#include "firmware/perception/kernels/kernel_params.hpp"
+
+namespace parallax::perception::optimised {
+
+// scratch.bytes >= conv_scratch_bytes(kernel, in.channels, out.channels).
+void conv2d(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch);
+// scratch.bytes >= max_pool_scratch_bytes(in.width, in.channels).
+void max_pool(const PoolParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch);
+void upsample_nearest(int factor, ConstTensor8 in, Tensor8 out);
+void concat(const ConcatParams& p, Tensor8 out);
+void split(ConstTensor8 in, const SplitParams& p);
+void add(const AddParams& p, ConstTensor8 a, ConstTensor8 b, Tensor8 out);
+void table_lookup(const std::int8_t* table, ConstTensor8 in, Tensor8 out);
+
+}  // namespace parallax::perception::optimised

@@ -1,0 +1,28 @@
+// Internal: the ISA-specific kernels behind optimised_kernels.hpp. Each set lives in its
+// own translation unit (optimised_avx2.cpp, optimised_neon.cpp); only the dispatcher
+// (optimised_kernels.cpp) calls them, after checking the CPU.
+#pragma once
+
+#include "firmware/perception/kernels/kernel_params.hpp"
+
+namespace parallax::perception::simd {
+
+#if defined(__x86_64__)
+#define PARALLAX_PERCEPTION_HAVE_AVX2_TU 1
+namespace avx2 {
+void conv2d(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch);
+void max_pool_s1(const PoolParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch);
+void add(const AddParams& p, ConstTensor8 a, ConstTensor8 b, Tensor8 out);
+}  // namespace avx2
+#endif
+
+#if defined(__aarch64__) && defined(__ARM_NEON)
+#define PARALLAX_PERCEPTION_HAVE_NEON_TU 1
+namespace neon {
+void conv2d(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch);
+void max_pool_s1(const PoolParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch);
+void add(const AddParams& p, ConstTensor8 a, ConstTensor8 b, Tensor8 out);
+}  // namespace neon
+#endif
+
+}  // namespace parallax::perception::simd
