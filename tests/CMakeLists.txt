@@ -24,11 +24,12 @@ add_subdirectory(unit/perception)
 if(NOT PARALLAX_FIRMWARE_ONLY)
   add_executable(parallax_host_tests
     host/dbc_matches_codec_test.cpp
-    host/udp_can_bus_test.cpp)
+    host/udp_can_bus_test.cpp
+    host/dataset_writer_test.cpp)
   target_compile_definitions(parallax_host_tests PRIVATE
     PARALLAX_DBC_PATH="${PROJECT_SOURCE_DIR}/firmware/can/parallax.dbc")
   target_link_libraries(parallax_host_tests PRIVATE parallax_test_support parallax_tools_can
-                        GTest::gtest GTest::gtest_main)
+                        parallax_tools_dataset GTest::gtest GTest::gtest_main)
   gtest_discover_tests(parallax_host_tests DISCOVERY_MODE PRE_TEST)
 
   add_test(NAME cannode_pair_on_udp_bus

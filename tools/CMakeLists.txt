@@ -13,3 +13,10 @@ target_link_libraries(parallax-drive PRIVATE parallax_can parallax_control paral
 
 add_executable(parallax-candecode can/candecode_main.cpp)
 target_link_libraries(parallax-candecode PRIVATE parallax_tools_can parallax_can)
+
+# Detector dataset generation (Ultralytics YOLO layout) from random rendered worlds.
+add_library(parallax_tools_dataset STATIC dataset/dataset_writer.cpp)
+target_link_libraries(parallax_tools_dataset PUBLIC parallax_sim_render ${OpenCV_LIBS})
+add_executable(parallax-gen-dataset dataset/gen_dataset_main.cpp)
+target_link_libraries(parallax-gen-dataset PRIVATE parallax_tools_dataset parallax_sim_world
+                      parallax_sim_render)

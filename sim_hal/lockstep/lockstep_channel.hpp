@@ -9,6 +9,8 @@
 //   3. fw:   wakes when sim_time_ns >= its deadline, runs its tasks — reading CAN frames and
 //            camera frames the simulator produced up to t, sending its own — then calls
 //            sleep_until_ns(next deadline): fw_wake_ns = deadline, fw_seq += 1, wake the sim.
+//   4. sim:  only then computes tick t: reads the firmware's frames, steps the motor
+//            controllers and the plant, renders. The two sides never run at the same time.
 // Frames sent on the loopback CAN bus are in the receiver's socket queue when send
 // returns, so when the simulator sees the firmware asleep it has all of its frames: the run
 // is deterministic. On attach the firmware sets fw_wake_ns = sim_time (due at once), so the

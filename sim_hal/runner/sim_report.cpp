@@ -1,0 +1,47 @@
+#include "sim_hal/runner/sim_report.hpp"
+
+#include <nlohmann/json.hpp>
+
+namespace parallax::sim {
+
+std::string report_to_json(const SimReport& r) {
+  nlohmann::ordered_json j;
+  j["world"] = r.world;
+  j["outcome"] = r.outcome;
+  j["time_s"] = r.time_s;
+  j["path_length_m"] = r.path_length_m;
+  j["shortest_path_m"] = r.shortest_path_m;
+  j["path_ratio"] = r.path_ratio;
+  j["min_clearance_m"] = r.min_clearance_m;
+  j["final_goal_distance_m"] = r.final_goal_distance_m;
+  j["final_pose"] = {
+      {"x_m", r.final_pose.x_m}, {"y_m", r.final_pose.y_m}, {"yaw_rad", r.final_pose.yaw_rad}};
+  j["collision_time_s"] = r.collision_time_s;
+  j["collision_obstacle_id"] = r.collision_obstacle_id;
+  j["camera_frames"] = r.camera_frames;
+  char hash[20];
+  std::snprintf(hash, sizeof(hash), "%016llx", static_cast<unsigned long long>(r.image_hash));
+  j["image_hash"] = hash;
+  j["can_frames_logged"] = r.can_frames_logged;
+  j["firmware_steps"] = r.firmware_steps;
+  for (int w = 0; w < 2; ++w) {
+    const char* side = w == 0 ? "left" : "right";
+    j["motor_controllers"][side] = {{"commands_applied", r.mc_commands_applied[w]},
+                                    {"commands_rejected", r.mc_commands_rejected[w]},
+                                    {"command_timeouts", r.mc_command_timeouts[w]}};
+  }
+  return j.dump(2) + "\n";
+}
+
+std::string trajectory_to_json(const SimReport& r) {
+  nlohmann::json samples = nlohmann::json::array();
+  for (const auto& s : r.trajectory) {
+    samples.push_back({s.t_s, s.pose.x_m, s.pose.y_m, s.pose.yaw_rad});
+  }
+  nlohmann::ordered_json j;
+  j["columns"] = {"t_s", "x_m", "y_m", "yaw_rad"};
+  j["samples"] = std::move(samples);
+  return j.dump() + "\n";
+}
+
+}  // namespace parallax::sim

@@ -1,0 +1,43 @@
+// What a run of the simulator measured, written as JSON beside the map and the log.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sim_hal/world/world.hpp"
+
+namespace parallax::sim {
+
+struct TrajectorySample {
+  double t_s = 0.0;
+  Pose2d pose{};
+};
+
+struct SimReport {
+  std::string world;
+  std::string outcome = "running";  // goal | collision | timeout | firmware_hung |
+                                    // firmware_exited | no_firmware
+  double time_s = 0.0;
+  double path_length_m = 0.0;
+  double shortest_path_m = 0.0;
+  double path_ratio = 0.0;       // path_length / shortest_path (only meaningful at goal)
+  double min_clearance_m = 1e9;  // smallest footprint-to-obstacle distance seen
+  double final_goal_distance_m = 0.0;
+  Pose2d final_pose{};
+  double collision_time_s = -1.0;
+  int collision_obstacle_id = -1;  // 0 = wall
+  std::uint64_t camera_frames = 0;
+  std::uint64_t image_hash = 0;  // FNV-1a over every published image byte
+  std::uint64_t can_frames_logged = 0;
+  std::uint64_t firmware_steps = 0;
+  std::uint32_t mc_commands_applied[2] = {0, 0};
+  std::uint32_t mc_commands_rejected[2] = {0, 0};
+  std::uint32_t mc_command_timeouts[2] = {0, 0};
+  std::vector<TrajectorySample> trajectory;
+};
+
+std::string report_to_json(const SimReport& r);
+std::string trajectory_to_json(const SimReport& r);
+
+}  // namespace parallax::sim

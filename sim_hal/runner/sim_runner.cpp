@@ -1,0 +1,284 @@
+#include "sim_hal/runner/sim_runner.hpp"
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "firmware/can/candump_writer.hpp"
+#include "hal/linux/open_can_bus.hpp"
+#include "sim_hal/camera/camera_writer.hpp"
+#include "sim_hal/clock/realtime_clock.hpp"
+#include "sim_hal/lockstep/lockstep_channel.hpp"
+#include "sim_hal/motor/motor_controller.hpp"
+#include "sim_hal/plant/diff_drive_plant.hpp"
+#include "sim_hal/render/stereo_renderer.hpp"
+#include "sim_hal/world/clearance.hpp"
+#include "sim_hal/world/contact.hpp"
+#include "sim_hal/world/grid_planner.hpp"
+#include "sim_hal/world/make_world.hpp"
+#include "sim_hal/world/map_image.hpp"
+
+namespace parallax::sim {
+
+namespace {
+
+constexpr hal::TimeNs kTickNs = hal::kNsPerMs;  // plant and motor-controller rate: 1 kHz
+constexpr hal::TimeNs kTrajectoryPeriodNs = 10 * hal::kNsPerMs;
+
+hal::linux_backend::OpenedCanBus open_bus(const std::string& spec) {
+  return hal::linux_backend::open_can_bus(spec);
+}
+
+std::uint64_t fnv1a(std::uint64_t h, const std::vector<std::uint8_t>& bytes) {
+  for (const std::uint8_t b : bytes) {
+    h ^= b;
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+bool write_text(const std::string& path, const std::string& text) {
+  std::ofstream f(path);
+  f << text;
+  return static_cast<bool>(f);
+}
+
+}  // namespace
+
+struct SimRunner::Impl {
+  SimConfig cfg;
+  World world;
+  PlanResult plan;
+  std::unique_ptr<DiffDrivePlant> plant;
+  std::unique_ptr<hal::CanBus> mc_bus[2];
+  std::unique_ptr<hal::CanBus> log_bus;
+  std::unique_ptr<MotorController> mc[2];
+  std::unique_ptr<CameraWriter> camera;
+  std::unique_ptr<StereoRenderer> renderer;
+  RenderTarget frame;
+  std::unique_ptr<LockstepServer> lockstep;
+  std::unique_ptr<RealtimeClock> realtime;
+  std::FILE* log_file = nullptr;
+  std::unique_ptr<can::CandumpWriter> log;
+  std::string iface;
+  std::atomic<bool> stop{false};
+
+  ~Impl() {
+    log.reset();
+    if (log_file != nullptr) std::fclose(log_file);
+  }
+
+  void drain_log(hal::TimeNs t, SimReport& r) {
+    hal::CanFrame f;
+    for (int i = 0; i < 256 && log_bus->receive(f, 0) == hal::CanStatus::kOk; ++i) {
+      if (log) log->write(t, f);
+      ++r.can_frames_logged;
+    }
+  }
+};
+
+SimRunner::SimRunner(SimConfig config) : impl_(std::make_unique<Impl>()) {
+  impl_->cfg = std::move(config);
+}
+
+SimRunner::~SimRunner() = default;
+
+const World& SimRunner::world() const {
+  return impl_->world;
+}
+
+void SimRunner::request_stop() {
+  impl_->stop = true;
+}
+
+bool SimRunner::init() {
+  Impl& s = *impl_;
+  LoadResult loaded = make_world(s.cfg.world_spec);
+  if (!loaded.ok()) {
+    error_ = loaded.error;
+    return false;
+  }
+  s.world = std::move(*loaded.world);
+  s.plan = plan_start_to_goal(s.world);
+  PlantOptions po;
+  po.encoder_noise_ticks = s.cfg.encoder_noise_ticks;
+  po.seed = s.world.seed + 1;
+  s.plant = std::make_unique<DiffDrivePlant>(config::kDefaultRobot, po);
+  s.plant->set_pose(s.world.start);
+  for (int w = 0; w < 2; ++w) {
+    auto opened = open_bus(s.cfg.can_spec);
+    if (!opened.bus) {
+      error_ = opened.error;
+      return false;
+    }
+    s.mc_bus[w] = std::move(opened.bus);
+    s.mc[w] = std::make_unique<MotorController>(w == 0 ? can::Wheel::kLeft : can::Wheel::kRight,
+                                                *s.mc_bus[w], *s.plant);
+  }
+  auto opened = open_bus(s.cfg.can_spec);
+  if (!opened.bus) {
+    error_ = opened.error;
+    return false;
+  }
+  s.log_bus = std::move(opened.bus);
+  const auto colon = s.cfg.can_spec.find(':');
+  s.iface = colon == std::string::npos ? s.cfg.can_spec : s.cfg.can_spec.substr(colon + 1);
+  if (!s.cfg.can_log_path.empty()) {
+    s.log_file = std::fopen(s.cfg.can_log_path.c_str(), "w");
+    if (s.log_file == nullptr) {
+      error_ = "cannot write CAN log '" + s.cfg.can_log_path + "'";
+      return false;
+    }
+    s.log = std::make_unique<can::CandumpWriter>(s.log_file, s.iface);
+  }
+  RenderOptions ro;
+  ro.noise_sigma_grey = s.cfg.render_noise_sigma;
+  s.renderer =
+      std::make_unique<StereoRenderer>(StereoRig::from_config(config::kDefaultRobot.camera), ro);
+  s.frame.resize(s.renderer->rig().width_px, s.renderer->rig().height_px);
+  s.camera =
+      std::make_unique<CameraWriter>(s.cfg.channel, static_cast<std::uint16_t>(s.frame.width_px),
+                                     static_cast<std::uint16_t>(s.frame.height_px));
+  if (!s.camera->valid()) {
+    error_ = s.camera->error();
+    return false;
+  }
+  if (s.cfg.clock == SimClockMode::kLockstep) {
+    s.lockstep = std::make_unique<LockstepServer>(s.cfg.channel);
+    if (!s.lockstep->valid()) {
+      error_ = s.lockstep->error();
+      return false;
+    }
+  } else {
+    s.realtime = std::make_unique<RealtimeClock>(s.cfg.realtime_speed);
+  }
+  return true;
+}
+
+SimReport SimRunner::run() {
+  Impl& s = *impl_;
+  SimReport r;
+  r.world = s.world.name;
+  r.shortest_path_m = s.plan.feasible ? s.plan.length_m : 0.0;
+  if (s.lockstep) {
+    s.lockstep->publish_time(0);
+    if (!s.cfg.quiet)
+      std::printf("parallax-sim: waiting for a firmware on lockstep:%s\n", s.cfg.channel.c_str());
+    if (!s.lockstep->wait_for_attach(static_cast<hal::TimeNs>(s.cfg.attach_timeout_s * 1e9))) {
+      r.outcome = "no_firmware";
+      return r;
+    }
+  }
+  const hal::TimeNs camera_period =
+      static_cast<hal::TimeNs>(std::llround(1e9 / std::max(s.cfg.camera_rate_hz, 0.1)));
+  const hal::TimeNs end = static_cast<hal::TimeNs>(s.cfg.duration_s * 1e9);
+  const auto fw_timeout = static_cast<hal::TimeNs>(s.cfg.firmware_timeout_s * 1e9);
+  hal::TimeNs next_camera = 0;
+  hal::TimeNs next_sample = 0;
+  std::uint64_t frame_index = 0;
+  std::uint64_t hash = 14695981039346656037ULL;
+  bool collided = false;
+  hal::TimeNs t = 0;
+  for (; t <= end && !s.stop; t += kTickNs) {
+    const double t_s = static_cast<double>(t) * 1e-9;
+    if (s.lockstep) {
+      // Time first, then wait for the firmware if it is due: it runs on the world as it was
+      // at t, and the tick below sees everything it sent. Nothing runs concurrently.
+      s.lockstep->publish_time(t);
+      if (!s.lockstep->wait_for_firmware(t, fw_timeout)) {
+        r.outcome = "firmware_hung";
+        break;
+      }
+      if (!s.lockstep->firmware_attached()) {
+        r.outcome = r.outcome == "running" ? "firmware_exited" : r.outcome;
+        break;
+      }
+    } else if (!s.realtime->sleep_until_ns(t)) {
+      break;
+    }
+    s.drain_log(t, r);
+    s.mc[0]->step(t);
+    s.mc[1]->step(t);
+    s.drain_log(t, r);
+    // Plant: advance, then check the swept footprint; at first contact the robot stops.
+    const Pose2d before = s.plant->pose();
+    if (!collided) s.plant->advance_s(1e-3);
+    const Pose2d after = s.plant->pose();
+    if (!collided) {
+      const Contact c =
+          first_contact(s.world, {before.x_m, before.y_m}, {after.x_m, after.y_m}, t_s, t_s + 1e-3);
+      if (c.hit) {
+        collided = true;
+        s.plant->set_pose({c.robot_centre_m.x(), c.robot_centre_m.y(), after.yaw_rad});
+        s.plant->set_blocked(true);
+        r.collision_time_s = c.t_s;
+        r.collision_obstacle_id = c.obstacle_id;
+        r.outcome = "collision";
+      }
+    }
+    const Pose2d p = s.plant->pose();
+    r.path_length_m += std::hypot(p.x_m - before.x_m, p.y_m - before.y_m);
+    if (t >= next_sample) {
+      next_sample += kTrajectoryPeriodNs;
+      r.trajectory.push_back({t_s, p});
+      const Clearance cl = clearance_at(s.world, {p.x_m, p.y_m}, t_s);
+      r.min_clearance_m = std::min(r.min_clearance_m, cl.distance_m);
+    }
+    if (t >= next_camera) {
+      next_camera += camera_period;
+      s.renderer->render(s.world, p, t_s, frame_index++, s.frame);
+      s.camera->publish(s.frame.left, s.frame.right, t);
+      hash = fnv1a(fnv1a(hash, s.frame.left), s.frame.right);
+    }
+    const double goal_d = std::hypot(p.x_m - s.world.goal_m.x(), p.y_m - s.world.goal_m.y());
+    if (!s.cfg.quiet && t % (500 * hal::kNsPerMs) == 0) {
+      std::printf("\r  sim %6.1f s  pose (%5.2f, %5.2f) m  %5.2f m to goal  %4llu frames  ", t_s,
+                  p.x_m, p.y_m, goal_d, static_cast<unsigned long long>(frame_index));
+      std::fflush(stdout);
+    }
+    if (!collided && goal_d < s.world.goal_radius_m && r.outcome != "goal") {
+      r.outcome = "goal";
+      r.time_s = t_s;
+      if (s.cfg.stop_at_goal) break;
+    }
+    if (collided && s.cfg.stop_at_goal) {
+      r.time_s = t_s;
+      break;
+    }
+  }
+  if (!s.cfg.quiet) std::printf("\n");
+  if (r.outcome == "running") r.outcome = "timeout";
+  if (r.time_s == 0.0) r.time_s = static_cast<double>(std::min(t, end)) * 1e-9;
+  if (s.lockstep) {
+    r.firmware_steps = s.lockstep->firmware_steps();
+    s.lockstep->shutdown();
+  }
+  if (s.realtime) s.realtime->shutdown();
+  if (s.log) s.log->flush();
+  const Pose2d p = s.plant->pose();
+  r.final_pose = p;
+  r.final_goal_distance_m = std::hypot(p.x_m - s.world.goal_m.x(), p.y_m - s.world.goal_m.y());
+  r.path_ratio = r.shortest_path_m > 0 ? r.path_length_m / r.shortest_path_m : 0.0;
+  r.camera_frames = s.camera->frames_published();
+  r.image_hash = hash;
+  for (int w = 0; w < 2; ++w) {
+    const auto& c = s.mc[w]->counters();
+    r.mc_commands_applied[w] = c.commands_applied;
+    r.mc_commands_rejected[w] = c.command_rejected;
+    r.mc_command_timeouts[w] = s.mc[w]->command_timeouts();
+  }
+  if (!s.cfg.report_path.empty()) write_text(s.cfg.report_path, report_to_json(r));
+  if (!s.cfg.trajectory_path.empty()) write_text(s.cfg.trajectory_path, trajectory_to_json(r));
+  if (!s.cfg.map_path.empty()) {
+    MapImageOptions mo;
+    for (const auto& smp : r.trajectory)
+      mo.driven_path_m.emplace_back(smp.pose.x_m, smp.pose.y_m);
+    mo.title = s.world.name + ": " + r.outcome;
+    const std::string err = write_map_png(s.world, s.cfg.map_path, mo);
+    if (!err.empty()) std::fprintf(stderr, "parallax-sim: %s\n", err.c_str());
+  }
+  return r;
+}
+
+}  // namespace parallax::sim

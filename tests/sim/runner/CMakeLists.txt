@@ -1,0 +1,4 @@
+add_test(NAME sim_scripted_mission_and_determinism
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripted_mission.sh $<TARGET_FILE:parallax-sim>
+                 $<TARGET_FILE:parallax-drive> ${CMAKE_CURRENT_BINARY_DIR}/out)
+set_tests_properties(sim_scripted_mission_and_determinism PROPERTIES TIMEOUT 300)
