@@ -1,5 +1,7 @@
 #include "sim_hal/runner/sim_runner.hpp"
 
+#include <unistd.h>
+
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -63,6 +65,7 @@ struct SimRunner::Impl {
   std::unique_ptr<can::CandumpWriter> log;
   std::string iface;
   std::atomic<bool> stop{false};
+  bool tty = isatty(STDOUT_FILENO) != 0;
 
   ~Impl() {
     log.reset();
@@ -232,9 +235,11 @@ SimReport SimRunner::run() {
       hash = fnv1a(fnv1a(hash, s.frame.left), s.frame.right);
     }
     const double goal_d = std::hypot(p.x_m - s.world.goal_m.x(), p.y_m - s.world.goal_m.y());
-    if (!s.cfg.quiet && t % (500 * hal::kNsPerMs) == 0) {
-      std::printf("\r  sim %6.1f s  pose (%5.2f, %5.2f) m  %5.2f m to goal  %4llu frames  ", t_s,
-                  p.x_m, p.y_m, goal_d, static_cast<unsigned long long>(frame_index));
+    // Progress: one refreshing line on a terminal, a line every 5 s of sim time in a log.
+    if (!s.cfg.quiet && t % (s.tty ? 500 * hal::kNsPerMs : 5 * hal::kNsPerS) == 0) {
+      std::printf("%s  sim %6.1f s  pose (%5.2f, %5.2f) m  %5.2f m to goal  %4llu frames%s",
+                  s.tty ? "\r" : "", t_s, p.x_m, p.y_m, goal_d,
+                  static_cast<unsigned long long>(frame_index), s.tty ? "  " : "\n");
       std::fflush(stdout);
     }
     if (!collided && goal_d < s.world.goal_radius_m && r.outcome != "goal") {
@@ -247,7 +252,7 @@ SimReport SimRunner::run() {
       break;
     }
   }
-  if (!s.cfg.quiet) std::printf("\n");
+  if (!s.cfg.quiet && s.tty) std::printf("\n");
   if (r.outcome == "running") r.outcome = "timeout";
   if (r.time_s == 0.0) r.time_s = static_cast<double>(std::min(t, end)) * 1e-9;
   if (s.lockstep) {
