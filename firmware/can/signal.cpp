@@ -43,7 +43,7 @@ void insert_raw(Payload& data, const SignalSpec& s, std::uint64_t raw) {
 }
 
 std::int64_t raw_to_int(std::uint64_t raw, const SignalSpec& s) {
-  if (!s.is_signed || s.length >= 64) return static_cast<std::int64_t>(raw);
+  if (!s.is_signed || s.length == 0 || s.length >= 64) return static_cast<std::int64_t>(raw);
   const std::uint64_t sign = std::uint64_t{1} << (s.length - 1U);
   return static_cast<std::int64_t>((raw ^ sign) - sign);
 }

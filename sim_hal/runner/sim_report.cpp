@@ -40,7 +40,7 @@ std::string trajectory_to_json(const SimReport& r) {
   }
   nlohmann::ordered_json j;
   j["columns"] = {"t_s", "x_m", "y_m", "yaw_rad"};
-  j["samples"] = std::move(samples);
+  j["samples"] = samples;
   return j.dump() + "\n";
 }
 

@@ -103,7 +103,7 @@ int run_controller(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) 
   std::int32_t last_ticks[2] = {0, 0};
   bool seen_fb[2] = {false, false};
   std::uint64_t sent = 0;
-  for (hal::TimeNs deadline = start; !g_stop; deadline += period) {
+  for (hal::TimeNs deadline = start; g_stop == 0; deadline += period) {
     const hal::TimeNs now = clock.now_ns();
     const double t = static_cast<double>(now - start) * 1e-9;
     if (t >= o.duration_s) break;
@@ -187,7 +187,7 @@ int run_wheels(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) {
   std::uint16_t timeouts = 0;
   bool was_timed_out = true;
   int tick = 0;
-  for (hal::TimeNs deadline = start; !g_stop; deadline += period, ++tick) {
+  for (hal::TimeNs deadline = start; g_stop == 0; deadline += period, ++tick) {
     const hal::TimeNs now = clock.now_ns();
     if (static_cast<double>(now - start) * 1e-9 >= o.duration_s) break;
     hal::CanFrame rx;

@@ -178,7 +178,7 @@ double dbc_decode(const DbcSignal& s, const std::uint8_t data[8]) {
     }
   }
   std::int64_t v = static_cast<std::int64_t>(raw);
-  if (s.is_signed && s.length < 64 && ((raw >> (s.length - 1)) & 1U) != 0) {
+  if (s.is_signed && s.length > 0 && s.length < 64 && ((raw >> (s.length - 1)) & 1U) != 0) {
     v = static_cast<std::int64_t>(raw | (~std::uint64_t{0} << s.length));
   }
   return static_cast<double>(v) * s.factor + s.offset;
