@@ -20,6 +20,7 @@ target_link_libraries(parallax_unit_tests PRIVATE parallax_can parallax_control 
                       GTest::gtest GTest::gtest_main)
 gtest_discover_tests(parallax_unit_tests DISCOVERY_MODE PRE_TEST)
 add_subdirectory(unit/perception)
+add_subdirectory(unit/stereo)
 
 if(NOT PARALLAX_FIRMWARE_ONLY)
   add_executable(parallax_host_tests

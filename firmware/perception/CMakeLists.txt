@@ -34,3 +34,4 @@ set_source_files_properties(portable_exp.cpp detection_decoder.cpp PROPERTIES CO
 # Host-side writer of the model format (allocates): tests, benchmarks, the exporter.
 add_library(parallax_perception_writer STATIC model_writer.cpp)
 target_link_libraries(parallax_perception_writer PUBLIC parallax_perception)
+add_subdirectory(stereo)

@@ -1,0 +1,97 @@
+// Census block matcher: the one disparity kernel of parallax_stereo, used for the boxes,
+// the coarse lower band and the full-resolution dense map (Cones evaluation).
+//
+// Per pixel: 7×7 census transform (48 bits), Hamming cost for every candidate disparity
+// d in [0, max_disparity_px), cost aggregated over a (2r+1)² box window, optionally
+// refined by scanline optimisation (SGM-style, along the row in both directions and down
+// the image; streaming, so memory is O(width · disparities), not O(pixels · disparities)).
+// Winner-take-all, then checks: texture (mean |∂I/∂x| in the window), uniqueness (no
+// candidate more than 1 px away within uniqueness_percent of the best), left-right
+// consistency (the right image's best match for the matched pixel points back), and a
+// equiangular (V) fit for the sub-pixel disparity. A pixel that fails any check is kNoDisparity.
+//
+// Rows are streamed: costs are computed once per image row and kept in rings of 2r+1
+// rows. All buffers are sized by init() for the largest image; match() never allocates,
+// has no exceptions and bounded loops (width × height × disparities).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "firmware/perception/stereo/stereo_types.hpp"
+
+namespace parallax::perception {
+
+inline constexpr int kCensusRadius = 3;  // 7×7 census
+inline constexpr int kCensusBits = (2 * kCensusRadius + 1) * (2 * kCensusRadius + 1) - 1;  // 48
+inline constexpr int kMaxDisparityCandidates = 128;
+inline constexpr int kMaxWindowRadius = 5;
+
+struct MatcherConfig {
+  int max_disparity_px = 64;       // candidates 0 .. max_disparity_px − 1
+  int window_radius_px = 3;        // aggregation window (2r+1)², 0..kMaxWindowRadius
+  int uniqueness_percent = 10;     // runner-up (|Δd| > 1) must cost ≥ best·100/(100−u)
+  int lr_tolerance_px = 1;         // left-right check tolerance; < 0 disables the check
+  float texture_min_grey = 1.0F;   // mean |I(x+1) − I(x−1)| / 2 in the window, grey levels
+  bool search_left_border = true;  // x < max_disparity: search 0..x instead of rejecting
+  bool subpixel = true;            // equiangular fit on the aggregated cost
+  // Scanline optimisation on top of the box aggregation: 0 = off; otherwise paths along
+  // the row (→ and ←) and down the image (↓), with SGM penalties P1 (|Δd| = 1) and P2.
+  bool scanline = false;
+  int p1 = 8;
+  int p2 = 32;
+};
+
+struct MatchStats {
+  int pixels = 0;    // output pixels
+  int textured = 0;  // passed the texture check
+  int valid = 0;     // have a disparity
+};
+
+class CensusMatcher {
+ public:
+  // Sizes every buffer for images up to max_width_px wide (any height). Allocates; call
+  // once at start-up. Returns kBadInput for an unusable configuration.
+  StereoStatus init(int max_width_px, const MatcherConfig& config);
+
+  // Disparity of every left-image pixel in `roi` into `out`. The ROI is first clipped to
+  // the image; out is relative to the clipped ROI c: out.row(y − c.y0)[x − c.x0]. left and right
+  // must have the same size, at most the init width; out must be at least roi-sized. No allocation.
+  StereoStatus match(const GreyView& left, const GreyView& right, PixelRect roi,
+                     const DisparityView& out, MatchStats* stats = nullptr);
+
+  [[nodiscard]] bool initialised() const { return max_width_px_ > 0; }
+  [[nodiscard]] const MatcherConfig& config() const { return cfg_; }
+  // Changes the checks (not the sizes): max_disparity_px and window_radius_px must not
+  // exceed the init values.
+  StereoStatus reconfigure(const MatcherConfig& config);
+
+ private:
+  void census_row(const GreyView& img, int y, int xa, int xb, std::uint64_t* out) const;
+  void cost_row(int y_img, int xa, int xb, const GreyView& left, const GreyView& right,
+                std::uint16_t* h_out, std::uint16_t* t_out);
+  void scanline_row(int xa, int xb, bool first_row);
+  template <typename Cost>
+  void select_row(const Cost* cost, int x0, int x1, int xb, std::uint32_t tex_min, float* orow,
+                  MatchStats& st) const;
+
+  MatcherConfig cfg_{};
+  int max_width_px_ = 0;
+  int init_disparities_ = 0;
+  int init_radius_ = 0;
+  int d_ = 0;  // candidates in use
+  int r_ = 0;  // window radius in use
+
+  std::vector<std::uint64_t> census_l_;  // one row
+  std::vector<std::uint64_t> census_r_;
+  std::vector<std::uint8_t> pixel_cost_;  // width × d
+  std::vector<std::uint16_t> h_ring_;     // (2r+1) × width × d, horizontal window sums
+  std::vector<std::uint16_t> v_sum_;      // width × d, window sums (the aggregated cost)
+  std::vector<std::uint16_t> tex_ring_;   // (2r+1) × width, horizontal |gradient| sums
+  std::vector<std::uint32_t> tex_sum_;    // width
+  std::vector<std::uint16_t> sgm_prev_;   // width × d, ↓ path costs of the previous row
+  std::vector<std::uint16_t> sgm_lr_;     // width × d, → path
+  std::vector<std::uint32_t> sgm_total_;  // width × d, sum of paths (the cost WTA sees)
+};
+
+}  // namespace parallax::perception

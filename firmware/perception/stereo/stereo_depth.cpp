@@ -1,0 +1,359 @@
+#include "firmware/perception/stereo/stereo_depth.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace parallax::perception {
+
+namespace {
+
+inline int clampi(int v, int lo, int hi) {
+  return v < lo ? lo : (v > hi ? hi : v);
+}
+
+// Median of v[0, n) (reorders it); n > 0.
+float median_inplace(float* v, std::size_t n) {
+  std::nth_element(v, v + n / 2, v + n);
+  return v[n / 2];
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------
+
+StereoStatus BoxDepthEstimator::init(const StereoCalibration& calibration,
+                                     const BoxDepthConfig& config) {
+  ready_ = false;
+  if (calibration.check() != StereoStatus::kOk) return StereoStatus::kBadCalibration;
+  if (config.max_roi_width_px < 3 || config.max_roi_height_px < 3 ||
+      config.max_roi_width_px * config.max_roi_height_px > kMaxBoxRoiPx ||
+      !(config.shrink_x >= 0.0F && config.shrink_x < 0.5F) ||
+      !(config.shrink_top >= 0.0F && config.shrink_bottom >= 0.0F &&
+        config.shrink_top + config.shrink_bottom < 1.0F)) {
+    return StereoStatus::kBadInput;
+  }
+  const StereoStatus s = matcher_.init(calibration.width_px, config.matcher);
+  if (s != StereoStatus::kOk) return s;
+  cal_ = calibration;
+  cfg_ = config;
+  disp_.create(config.max_roi_height_px, config.max_roi_width_px, CV_32FC1);
+  samples_.assign(static_cast<std::size_t>(kMaxBoxRoiPx), 0.0F);
+  histogram_.assign(static_cast<std::size_t>(2 * config.matcher.max_disparity_px + 2), 0);
+  ready_ = true;
+  return StereoStatus::kOk;
+}
+
+BoxDepth BoxDepthEstimator::measure(const GreyView& left, const GreyView& right,
+                                    const Detection& det) {
+  BoxDepth r;
+  last_ = DisparityView{};
+  if (!ready_) return r;
+  r.status = StereoStatus::kBadInput;
+  if (!left.valid() || !right.valid() || left.width_px != cal_.width_px ||
+      left.height_px != cal_.height_px || right.width_px != left.width_px ||
+      right.height_px != left.height_px) {
+    return r;
+  }
+  if (!std::isfinite(det.x0) || !std::isfinite(det.x1) || !std::isfinite(det.y0) ||
+      !std::isfinite(det.y1)) {
+    return r;
+  }
+  const float w = static_cast<float>(left.width_px);
+  const float h = static_cast<float>(left.height_px);
+  const float bx0 = std::min(det.x0, det.x1);
+  const float bx1 = std::max(det.x0, det.x1);
+  const float by0 = std::min(det.y0, det.y1);
+  const float by1 = std::max(det.y0, det.y1);
+  if (bx1 < 0.0F || by1 < 0.0F || bx0 > w - 1.0F || by0 > h - 1.0F) {
+    r.status = StereoStatus::kOutsideImage;
+    return r;
+  }
+  // Clip, then shrink to the interior.
+  const float cx0 = std::max(bx0, 0.0F);
+  const float cx1 = std::min(bx1, w - 1.0F);
+  const float cy0 = std::max(by0, 0.0F);
+  const float cy1 = std::min(by1, h - 1.0F);
+  const float bw = cx1 - cx0 + 1.0F;
+  const float bh = cy1 - cy0 + 1.0F;
+  if (bw < static_cast<float>(cfg_.min_box_px) || bh < static_cast<float>(cfg_.min_box_px)) {
+    r.status = StereoStatus::kEmptyBox;
+    return r;
+  }
+  int x0 = static_cast<int>(std::lround(cx0 + cfg_.shrink_x * bw));
+  int x1 = static_cast<int>(std::lround(cx1 - cfg_.shrink_x * bw));
+  int y0 = static_cast<int>(std::lround(cy0 + cfg_.shrink_top * bh));
+  int y1 = static_cast<int>(std::lround(cy1 - cfg_.shrink_bottom * bh));
+  if (x1 < x0) x0 = x1 = (x0 + x1) / 2;
+  if (y1 < y0) y0 = y1 = (y0 + y1) / 2;
+  if (x1 - x0 + 1 > cfg_.max_roi_width_px) {
+    const int c = (x0 + x1) / 2;
+    x0 = c - cfg_.max_roi_width_px / 2;
+    x1 = x0 + cfg_.max_roi_width_px - 1;
+  }
+  if (y1 - y0 + 1 > cfg_.max_roi_height_px) {
+    const int c = (y0 + y1) / 2;
+    y0 = c - cfg_.max_roi_height_px / 2;
+    y1 = y0 + cfg_.max_roi_height_px - 1;
+  }
+  x0 = clampi(x0, 0, left.width_px - 1);
+  x1 = clampi(x1, 0, left.width_px - 1);
+  y0 = clampi(y0, 0, left.height_px - 1);
+  y1 = clampi(y1, 0, left.height_px - 1);
+  r.roi = PixelRect{x0, y0, x1, y1};
+  const DisparityView out{reinterpret_cast<float*>(disp_.data), r.roi.width_px(), r.roi.height_px(),
+                          disp_.step / sizeof(float)};
+  MatchStats st;
+  const StereoStatus ms = matcher_.match(left, right, r.roi, out, &st);
+  if (ms != StereoStatus::kOk) {
+    r.status = ms;
+    return r;
+  }
+  last_ = out;
+  r.roi_px = st.pixels;
+  r.textured_px = st.textured;
+  r.valid_px = st.valid;
+  if (static_cast<float>(st.textured) < cfg_.min_texture_fraction * static_cast<float>(st.pixels)) {
+    r.status = StereoStatus::kNoTexture;
+    return r;
+  }
+  if (st.valid < cfg_.min_valid_px ||
+      static_cast<float>(st.valid) < cfg_.min_valid_fraction * static_cast<float>(st.pixels)) {
+    r.status = StereoStatus::kNoValidDisparity;
+    return r;
+  }
+
+  // Histogram (0.5 px bins), nearest strong peak, median of the samples around it.
+  std::fill(histogram_.begin(), histogram_.end(), 0);
+  const int bins = static_cast<int>(histogram_.size());
+  std::size_t n = 0;
+  for (int y = 0; y < out.height_px; ++y) {
+    const float* row = out.row(y);
+    for (int x = 0; x < out.width_px; ++x) {
+      if (row[x] < 0.0F) continue;
+      samples_[n++] = row[x];
+      ++histogram_[static_cast<std::size_t>(clampi(static_cast<int>(row[x] * 2.0F), 0, bins - 1))];
+    }
+  }
+  auto smooth = [&](int b) {
+    int s = histogram_[static_cast<std::size_t>(b)];
+    if (b > 0) s += histogram_[static_cast<std::size_t>(b - 1)];
+    if (b + 1 < bins) s += histogram_[static_cast<std::size_t>(b + 1)];
+    return s;
+  };
+  int peak = 0;
+  for (int b = 0; b < bins; ++b)
+    peak = std::max(peak, smooth(b));
+  int chosen = -1;
+  const float keep = cfg_.cluster_keep_fraction * static_cast<float>(peak);
+  for (int b = bins - 1; b >= 0; --b) {
+    const int s = smooth(b);
+    if (static_cast<float>(s) < keep || s == 0) continue;
+    const bool local_max = (b + 1 >= bins || s >= smooth(b + 1)) && (b == 0 || s >= smooth(b - 1));
+    if (local_max) {
+      chosen = b;
+      break;
+    }
+  }
+  if (chosen < 0) {
+    r.status = StereoStatus::kNoValidDisparity;
+    return r;
+  }
+  const float centre = (static_cast<float>(chosen) + 0.5F) * 0.5F;
+  const float half = std::max(cfg_.inlier_halfwidth_px, 0.06F * centre);
+  std::size_t m = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (std::fabs(samples_[i] - centre) <= half) samples_[m++] = samples_[i];
+  }
+  if (m < static_cast<std::size_t>(std::max(3, cfg_.min_valid_px / 2))) {
+    r.status = StereoStatus::kNoValidDisparity;
+    return r;
+  }
+  const float d = median_inplace(samples_.data(), m);
+  for (std::size_t i = 0; i < m; ++i)
+    samples_[i] = std::fabs(samples_[i] - d);
+  r.spread_px = median_inplace(samples_.data(), m);
+  r.inliers = static_cast<int>(m);
+  r.disparity_px = d;
+  if (!(d >= cfg_.min_disparity_px)) {
+    r.status = StereoStatus::kOutOfRange;
+    return r;
+  }
+  r.distance_m = static_cast<float>(cal_.depth_m(static_cast<double>(d)));
+  r.status = StereoStatus::kOk;
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------
+
+StereoStatus ObstacleBand::init(const StereoCalibration& calibration, const BandConfig& config) {
+  ready_ = false;
+  if (calibration.check() != StereoStatus::kOk) return StereoStatus::kBadCalibration;
+  const int sw = calibration.width_px / 2;
+  if (sw > kMaxBandColumns || sw < 8 || config.min_support_px < 1 ||
+      !(config.max_height_m > config.min_height_m)) {
+    return StereoStatus::kBadInput;
+  }
+  cal_ = calibration;
+  cfg_ = config;
+  // The horizon row: where the floor disparity reaches 0.
+  const double horizon = cal_.cy_px - cal_.fy_px * std::tan(cal_.mount_pitch_rad);
+  top_ = clampi(static_cast<int>(std::floor(horizon)) - config.rows_above_horizon_px, 0,
+                cal_.height_px - 4);
+  top_ &= ~1;  // even, so that 2×2 cells align with full-resolution rows
+  const int sh = (cal_.height_px - top_) / 2;
+  const StereoStatus s = matcher_.init(sw, config.matcher);
+  if (s != StereoStatus::kOk) return s;
+  small_l_.create(sh, sw, CV_8UC1);
+  small_r_.create(sh, sw, CV_8UC1);
+  disp_.create(sh, sw, CV_32FC1);
+  mask_.create(sh, sw, CV_8UC1);
+  column_z_.assign(static_cast<std::size_t>(sh), 0.0F);
+  ready_ = true;
+  return StereoStatus::kOk;
+}
+
+double ObstacleBand::floor_disparity_px(double v_px) const {
+  const double k = (v_px - cal_.cy_px) / cal_.fy_px * std::cos(cal_.mount_pitch_rad) +
+                   std::sin(cal_.mount_pitch_rad);
+  return cal_.fx_px * cal_.baseline_m * k / cal_.mount_height_m;
+}
+
+double ObstacleBand::height_above_floor_m(double v_px, double depth_m) const {
+  // Ray through row v per unit depth drops k metres; the floor is mount_height below.
+  const double k = (v_px - cal_.cy_px) / cal_.fy_px * std::cos(cal_.mount_pitch_rad) +
+                   std::sin(cal_.mount_pitch_rad);
+  return cal_.mount_height_m - depth_m * k;
+}
+
+StereoStatus ObstacleBand::compute(const GreyView& left, const GreyView& right, BandResult& out) {
+  out = BandResult{};
+  if (!ready_) return out.status;
+  out.status = StereoStatus::kBadInput;
+  if (!left.valid() || !right.valid() || left.width_px != cal_.width_px ||
+      left.height_px != cal_.height_px || right.width_px != cal_.width_px ||
+      right.height_px != cal_.height_px) {
+    return out.status;
+  }
+  const int sw = small_l_.cols;
+  const int sh = small_l_.rows;
+  // 2×2 box average of the band (rounded).
+  for (int y = 0; y < sh; ++y) {
+    const std::uint8_t* la = left.row(top_ + 2 * y);
+    const std::uint8_t* lb = left.row(top_ + 2 * y + 1);
+    const std::uint8_t* ra = right.row(top_ + 2 * y);
+    const std::uint8_t* rb = right.row(top_ + 2 * y + 1);
+    std::uint8_t* sl = small_l_.ptr<std::uint8_t>(y);
+    std::uint8_t* sr = small_r_.ptr<std::uint8_t>(y);
+    for (int x = 0; x < sw; ++x) {
+      const int i = 2 * x;
+      sl[x] = static_cast<std::uint8_t>((la[i] + la[i + 1] + lb[i] + lb[i + 1] + 2) >> 2);
+      sr[x] = static_cast<std::uint8_t>((ra[i] + ra[i + 1] + rb[i] + rb[i + 1] + 2) >> 2);
+    }
+  }
+  const GreyView gl{small_l_.data, sw, sh, small_l_.step};
+  const GreyView gr{small_r_.data, sw, sh, small_r_.step};
+  const DisparityView dv{reinterpret_cast<float*>(disp_.data), sw, sh, disp_.step / sizeof(float)};
+  MatchStats st;
+  const StereoStatus s = matcher_.match(gl, gr, PixelRect{0, 0, sw - 1, sh - 1}, dv, &st);
+  if (s != StereoStatus::kOk) {
+    out.status = s;
+    return s;
+  }
+  out.valid_px = st.valid;
+  out.band_px = st.pixels;
+  out.columns = sw;
+  out.scale = 2;
+  out.top_row_px = top_;
+  for (int y = 0; y < sh; ++y)
+    std::fill_n(mask_.ptr<std::uint8_t>(y), sw, std::uint8_t{0});
+  for (int x = 0; x < sw; ++x) {
+    std::size_t n = 0;
+    for (int y = 0; y < sh; ++y) {
+      const float dh = dv.row(y)[x];
+      if (dh <= 0.0F) continue;
+      const double d_full = 2.0 * static_cast<double>(dh);
+      const double z = cal_.depth_m(d_full);
+      if (z > static_cast<double>(cfg_.max_range_m)) continue;
+      const double v = static_cast<double>(top_ + 2 * y) + 0.5;  // centre of the 2×2 cell
+      if (d_full < floor_disparity_px(v) + static_cast<double>(cfg_.min_floor_margin_px)) continue;
+      const double hgt = height_above_floor_m(v, z);
+      if (hgt < static_cast<double>(cfg_.min_height_m) ||
+          hgt > static_cast<double>(cfg_.max_height_m)) {
+        continue;
+      }
+      mask_.ptr<std::uint8_t>(y)[x] = 255;
+      column_z_[n++] = static_cast<float>(z);
+    }
+    out.obstacle_px += static_cast<int>(n);
+    if (n < static_cast<std::size_t>(cfg_.min_support_px)) continue;
+    // Nearest distance that min_support pixels agree on: the first run of min_support
+    // sorted depths spanning at most support_tolerance (isolated mismatches do not count).
+    const auto k = static_cast<std::size_t>(cfg_.min_support_px - 1);
+    std::sort(column_z_.begin(), column_z_.begin() + static_cast<std::ptrdiff_t>(n));
+    for (std::size_t i = 0; i + k < n; ++i) {
+      if (column_z_[i + k] <= column_z_[i] * (1.0F + cfg_.support_tolerance)) {
+        out.nearest_m[static_cast<std::size_t>(x)] = column_z_[i + k];
+        break;
+      }
+    }
+  }
+  out.status = StereoStatus::kOk;
+  return out.status;
+}
+
+// ---------------------------------------------------------------------------------------
+
+StereoStatus StereoDepth::init(const StereoCalibration& calibration,
+                               const StereoDepthConfig& config) {
+  ready_ = false;
+  StereoStatus s = rectifier_.init(calibration);
+  if (s != StereoStatus::kOk) return s;
+  s = boxes_.init(calibration, config.box);
+  if (s != StereoStatus::kOk) return s;
+  s = band_.init(calibration, config.band);
+  if (s != StereoStatus::kOk) return s;
+  cal_ = calibration;
+  cfg_ = config;
+  ready_ = true;
+  return StereoStatus::kOk;
+}
+
+StereoStatus StereoDepth::process(const GreyView& left_raw, const GreyView& right_raw,
+                                  const Detections& detections, StereoFrameDepth& out) {
+  out.box_count = 0;
+  out.band = BandResult{};
+  out.mode = cfg_.mode;
+  if (!ready_) {
+    out.status = StereoStatus::kNotInitialised;
+    return out.status;
+  }
+  out.status = rectifier_.rectify(left_raw, right_raw, rect_l_, rect_r_);
+  if (out.status != StereoStatus::kOk) return out.status;
+  const std::size_t n = std::min(detections.count, kMaxDetections);
+  for (std::size_t i = 0; i < n; ++i) {
+    out.boxes[i] = boxes_.measure(rect_l_, rect_r_, detections.items[i]);
+  }
+  out.box_count = n;
+  if (cfg_.mode == DepthMode::kFused) band_.compute(rect_l_, rect_r_, out.band);
+  return out.status;
+}
+
+void accumulate_sectors(const StereoFrameDepth& frame, const Detections& detections,
+                        control::SectorAccumulator& sectors) {
+  const std::size_t n = std::min({frame.box_count, detections.count, kMaxDetections});
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!frame.boxes[i].ok()) continue;
+    const Detection& d = detections.items[i];
+    sectors.add(static_cast<double>(d.x0), static_cast<double>(d.x1),
+                static_cast<double>(frame.boxes[i].distance_m));
+  }
+  if (frame.mode != DepthMode::kFused || frame.band.status != StereoStatus::kOk) return;
+  for (int c = 0; c < frame.band.columns && c < kMaxBandColumns; ++c) {
+    const float z = frame.band.nearest_m[static_cast<std::size_t>(c)];
+    if (z <= 0.0F) continue;
+    sectors.add(static_cast<double>(frame.band.column_left_px(c)),
+                static_cast<double>(frame.band.column_right_px(c)), static_cast<double>(z));
+  }
+}
+
+}  // namespace parallax::perception

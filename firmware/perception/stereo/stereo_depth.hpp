@@ -1,0 +1,199 @@
+// Stereo depth for the policy (issue item 6): distance of each detected box, a dense
+// coarse obstacle band, and the fusion of both into the state builder's sectors.
+//
+//   BoxDepthEstimator  census matching inside the box's shrunk interior (full resolution,
+//                      sub-pixel), robust aggregate = median of the nearest strong cluster
+//                      of the disparity histogram, Z = fx·T/d.
+//   ObstacleBand       the lower image band (horizon − margin .. bottom) at half resolution;
+//                      a pixel counts as an obstacle only if it stands above the floor plane
+//                      (the known camera height and pitch give every row's floor disparity);
+//                      per image column, the nearest supported obstacle distance.
+//   StereoDepth        rectify + both of the above for one frame, in "objects only" (the
+//                      paper) or "fused" mode; accumulate_sectors() feeds the policy.
+//
+// Distances are Z along the optical axis (what f·T/d measures), in metres. All buffers are
+// sized by init(); measure()/compute()/process() do not allocate, throw or loop unbounded.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "firmware/control/state_builder.hpp"
+#include "firmware/perception/detections.hpp"
+#include "firmware/perception/stereo/calibration.hpp"
+#include "firmware/perception/stereo/census_matcher.hpp"
+#include "firmware/perception/stereo/stereo_types.hpp"
+
+namespace parallax::perception {
+
+// ---------------------------------------------------------------------------------------
+// Per-box distance.
+
+struct BoxDepthConfig {
+  MatcherConfig matcher{};      // full resolution, 64 candidates by default
+  float shrink_x = 0.25F;       // fraction of the width cut from each side
+  float shrink_top = 0.15F;     // fraction of the height cut from the top
+  float shrink_bottom = 0.25F;  // ... and from the bottom (floor contact, shadows)
+  int max_roi_width_px = 96;    // interior cropped around its centre to at most this
+  int max_roi_height_px = 64;
+  int min_box_px = 4;                // boxes narrower or lower than this: kEmptyBox
+  int min_valid_px = 12;             // fewer valid disparities: no measurement
+  float min_valid_fraction = 0.05F;  // of the interior's pixels
+  float min_texture_fraction = 0.10F;
+  float min_disparity_px = 1.0F;       // smaller robust disparity: kOutOfRange (Z > fx·T)
+  float cluster_keep_fraction = 0.5F;  // nearest histogram peak at least this × the top peak
+  float inlier_halfwidth_px = 1.0F;    // around the chosen peak (or 6 % of d if larger)
+};
+
+struct BoxDepth {
+  StereoStatus status = StereoStatus::kNotInitialised;
+  float disparity_px = 0.0F;  // robust sub-pixel disparity (valid only when status == kOk)
+  float distance_m = 0.0F;    // fx·T / disparity_px
+  float spread_px = 0.0F;     // median absolute deviation of the inliers
+  PixelRect roi{};            // interior that was matched (left-image pixels)
+  int roi_px = 0;
+  int textured_px = 0;
+  int valid_px = 0;
+  int inliers = 0;
+  [[nodiscard]] bool ok() const { return status == StereoStatus::kOk; }
+};
+
+inline constexpr int kMaxBoxRoiPx = 128 * 96;
+
+class BoxDepthEstimator {
+ public:
+  StereoStatus init(const StereoCalibration& calibration, const BoxDepthConfig& config = {});
+  // Distance of the object in box `d` (left-image pixels) from a rectified pair.
+  BoxDepth measure(const GreyView& left, const GreyView& right, const Detection& d);
+  // The disparities of the last measure() (ROI-relative, roi_w × roi_h).
+  [[nodiscard]] DisparityView last_disparity() const { return last_; }
+  [[nodiscard]] const BoxDepthConfig& config() const { return cfg_; }
+
+ private:
+  StereoCalibration cal_{};
+  BoxDepthConfig cfg_{};
+  CensusMatcher matcher_;
+  cv::Mat disp_;                // max ROI, CV_32F
+  std::vector<float> samples_;  // kMaxBoxRoiPx
+  std::vector<int> histogram_;  // 2 bins per disparity px
+  DisparityView last_{};
+  bool ready_ = false;
+};
+
+// ---------------------------------------------------------------------------------------
+// Dense coarse band and floor removal.
+
+inline constexpr int kMaxBandColumns = 256;  // half-resolution columns (images ≤ 512 wide)
+
+struct BandConfig {
+  MatcherConfig matcher = [] {
+    MatcherConfig m;
+    m.max_disparity_px = 33;  // half resolution: 0..32 ≙ 0..64 px at full resolution
+    m.window_radius_px = 2;
+    m.texture_min_grey = 1.0F;
+    m.uniqueness_percent = 15;
+    return m;
+  }();
+  int rows_above_horizon_px = 24;  // full-resolution rows above the horizon included
+  float min_height_m = 0.06F;      // a point this far above the floor plane is an obstacle
+  float max_height_m = 0.60F;      // ... up to this height (above: cannot be hit)
+  // Far floor near the horizon has tiny disparities: a 1 px error there lifts it by
+  // centimetres. So a pixel must also be this much nearer than the floor at its row.
+  float min_floor_margin_px = 1.5F;  // full-resolution disparity above the floor's
+  int min_support_px = 4;            // agreeing obstacle pixels a column needs (half res.)
+  float support_tolerance = 0.10F;   // ... all within this relative depth of each other
+  float max_range_m = 8.0F;          // farther obstacle pixels are ignored
+};
+
+struct BandResult {
+  StereoStatus status = StereoStatus::kNotInitialised;
+  int columns = 0;     // half-resolution columns in use
+  int scale = 2;       // full-resolution pixels per band column
+  int top_row_px = 0;  // first full-resolution row of the band
+  // Nearest obstacle Z per column, 0 = nothing (or too little support) in that column.
+  std::array<float, kMaxBandColumns> nearest_m{};
+  int obstacle_px = 0;  // band pixels classified as standing above the floor
+  int valid_px = 0;
+  int band_px = 0;
+  // Column c covers full-resolution columns [c·scale, c·scale + scale − 1].
+  [[nodiscard]] float column_left_px(int c) const { return static_cast<float>(c * scale); }
+  [[nodiscard]] float column_right_px(int c) const {
+    return static_cast<float>(c * scale + scale - 1);
+  }
+};
+
+class ObstacleBand {
+ public:
+  StereoStatus init(const StereoCalibration& calibration, const BandConfig& config = {});
+  StereoStatus compute(const GreyView& left, const GreyView& right, BandResult& out);
+  // Floor disparity (full resolution) at full-resolution row v; ≤ 0 above the horizon.
+  [[nodiscard]] double floor_disparity_px(double v_px) const;
+  // Height above the floor of the point seen at row v_px with depth Z.
+  [[nodiscard]] double height_above_floor_m(double v_px, double depth_m) const;
+  [[nodiscard]] const cv::Mat& last_disparity() const { return disp_; }  // half resolution
+  [[nodiscard]] const cv::Mat& last_obstacle_mask() const { return mask_; }
+
+ private:
+  StereoCalibration cal_{};
+  BandConfig cfg_{};
+  CensusMatcher matcher_;
+  cv::Mat small_l_, small_r_, disp_, mask_;
+  std::vector<float> column_z_;  // band rows, per column scratch
+  int top_ = 0;
+  bool ready_ = false;
+};
+
+// ---------------------------------------------------------------------------------------
+// One frame.
+
+enum class DepthMode : std::uint8_t {
+  kObjectsOnly,  // the paper: sectors from detected boxes only
+  kFused,        // sectors: nearer of the detected boxes and the dense band
+};
+
+struct StereoDepthConfig {
+  BoxDepthConfig box{};
+  BandConfig band{};
+  DepthMode mode = DepthMode::kFused;
+};
+
+struct StereoFrameDepth {
+  std::array<BoxDepth, kMaxDetections> boxes{};  // boxes[i] belongs to detections.items[i]
+  std::size_t box_count = 0;
+  BandResult band{};  // status kNotInitialised in objects-only mode
+  DepthMode mode = DepthMode::kFused;
+  StereoStatus status = StereoStatus::kNotInitialised;  // rectification / input status
+};
+
+class StereoDepth {
+ public:
+  StereoStatus init(const StereoCalibration& calibration, const StereoDepthConfig& config = {});
+  // Raw pair (calibration-sized) → rectified → per-box distances (+ band in fused mode).
+  StereoStatus process(const GreyView& left_raw, const GreyView& right_raw,
+                       const Detections& detections, StereoFrameDepth& out);
+  void set_mode(DepthMode m) { cfg_.mode = m; }
+  [[nodiscard]] const StereoCalibration& calibration() const { return cal_; }
+  [[nodiscard]] GreyView rectified_left() const { return rect_l_; }
+  [[nodiscard]] const ObstacleBand& band() const { return band_; }
+  [[nodiscard]] const BoxDepthEstimator& box_estimator() const { return boxes_; }
+  [[nodiscard]] GreyView rectified_right() const { return rect_r_; }
+
+ private:
+  StereoCalibration cal_{};
+  StereoDepthConfig cfg_{};
+  Rectifier rectifier_;
+  BoxDepthEstimator boxes_;
+  ObstacleBand band_;
+  GreyView rect_l_{}, rect_r_{};
+  bool ready_ = false;
+};
+
+// Adds a frame's distances to the sectors: every ok box over its columns; in fused mode
+// also every band column with an obstacle. The accumulator keeps the nearest per sector.
+void accumulate_sectors(const StereoFrameDepth& frame, const Detections& detections,
+                        control::SectorAccumulator& sectors);
+
+}  // namespace parallax::perception
