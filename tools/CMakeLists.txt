@@ -20,3 +20,4 @@ target_link_libraries(parallax_tools_dataset PUBLIC parallax_sim_render ${OpenCV
 add_executable(parallax-gen-dataset dataset/gen_dataset_main.cpp)
 target_link_libraries(parallax-gen-dataset PRIVATE parallax_tools_dataset parallax_sim_world
                       parallax_sim_render)
+add_subdirectory(perception_eval)

@@ -9,11 +9,12 @@ add_executable(parallax_sim_stereo_tests
   rendered_depth_test.cpp
   cones_test.cpp)
 target_link_libraries(parallax_sim_stereo_tests PRIVATE parallax_stereo parallax_sim_render
-                      parallax_render_test_worlds parallax_heap_monitor
+                      parallax_render_test_worlds parallax_heap_monitor parallax_eval_cones
                       opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d
                       GTest::gtest GTest::gtest_main)
 target_include_directories(parallax_sim_stereo_tests PRIVATE ${PROJECT_SOURCE_DIR})
-set(PARALLAX_CONES_DIR "/work/shared/data/middlebury-cones" CACHE PATH
+# shared/ lies beside the checkout (as on the developers' machines and in CI).
+set(PARALLAX_CONES_DIR "${PROJECT_SOURCE_DIR}/../shared/data/middlebury-cones" CACHE PATH
     "Middlebury 2003 Cones, quarter size (left.png, right.png, disp_left.png); skipped if absent")
 target_compile_definitions(parallax_sim_stereo_tests PRIVATE
   PARALLAX_CONES_DIR="${PARALLAX_CONES_DIR}")
