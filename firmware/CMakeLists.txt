@@ -17,6 +17,10 @@ target_include_directories(parallax_config PUBLIC ${PROJECT_SOURCE_DIR})
 add_library(parallax_control STATIC
   control/odometry.cpp
   control/diff_drive_kinematics.cpp
-  control/state_builder.cpp)
+  control/state_builder.cpp
+  control/reward.cpp
+  control/actions.cpp
+  control/policy.cpp)
 target_include_directories(parallax_control PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(parallax_control PUBLIC Eigen3::Eigen)
 add_subdirectory(perception)

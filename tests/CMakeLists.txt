@@ -15,7 +15,10 @@ add_executable(parallax_unit_tests
   unit/can/candump_format_test.cpp
   unit/core/heap_monitor_test.cpp
   unit/control/odometry_test.cpp
-  unit/control/state_builder_test.cpp)
+  unit/control/state_builder_test.cpp
+  unit/control/reward_test.cpp
+  unit/control/actions_test.cpp
+  unit/control/policy_test.cpp)
 target_link_libraries(parallax_unit_tests PRIVATE parallax_can parallax_control parallax_heap_monitor
                       GTest::gtest GTest::gtest_main)
 gtest_discover_tests(parallax_unit_tests DISCOVERY_MODE PRE_TEST)
@@ -40,6 +43,7 @@ if(NOT PARALLAX_FIRMWARE_ONLY)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/check_layout.sh ${PROJECT_SOURCE_DIR})
 
   add_subdirectory(sim)
+  add_subdirectory(dqn)
 
   if(PARALLAX_STATIC_VM_TESTS)
     add_subdirectory(vm)

@@ -21,3 +21,4 @@ add_executable(parallax-gen-dataset dataset/gen_dataset_main.cpp)
 target_link_libraries(parallax-gen-dataset PRIVATE parallax_tools_dataset parallax_sim_world
                       parallax_sim_render)
 add_subdirectory(perception_eval)
+add_subdirectory(dqn)

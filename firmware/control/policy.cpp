@@ -1,0 +1,302 @@
+#include "firmware/control/policy.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "firmware/perception/crc32.hpp"
+
+namespace parallax::control {
+namespace {
+
+constexpr std::array<std::uint8_t, 4> kMagic{'P', 'X', 'P', 'L'};
+
+// Little-endian writer/reader over a span; bounds are checked by the callers (fixed sizes).
+class Writer {
+ public:
+  explicit Writer(std::span<std::uint8_t> out) : out_(out) {}
+  void u16(std::uint16_t v) {
+    out_[pos_++] = static_cast<std::uint8_t>(v & 0xFFU);
+    out_[pos_++] = static_cast<std::uint8_t>(v >> 8U);
+  }
+  void u32(std::uint32_t v) {
+    for (int i = 0; i < 4; ++i)
+      out_[pos_++] = static_cast<std::uint8_t>((v >> (8 * i)) & 0xFFU);
+  }
+  void f32(float f) {
+    std::uint32_t v = 0;
+    std::memcpy(&v, &f, sizeof v);
+    u32(v);
+  }
+  void bytes(std::span<const std::uint8_t> b) {
+    for (const std::uint8_t x : b)
+      out_[pos_++] = x;
+  }
+  [[nodiscard]] std::size_t pos() const { return pos_; }
+
+ private:
+  std::span<std::uint8_t> out_;
+  std::size_t pos_ = 0;
+};
+
+class Reader {
+ public:
+  explicit Reader(std::span<const std::uint8_t> in) : in_(in) {}
+  std::uint16_t u16() {
+    const auto v = static_cast<std::uint16_t>(in_[pos_] | (in_[pos_ + 1] << 8U));
+    pos_ += 2;
+    return v;
+  }
+  std::uint32_t u32() {
+    std::uint32_t v = 0;
+    for (int i = 0; i < 4; ++i)
+      v |= static_cast<std::uint32_t>(in_[pos_++]) << (8 * i);
+    return v;
+  }
+  float f32() {
+    const std::uint32_t v = u32();
+    float f = 0;
+    std::memcpy(&f, &v, sizeof f);
+    return f;
+  }
+  void seek(std::size_t p) { pos_ = p; }
+
+ private:
+  std::span<const std::uint8_t> in_;
+  std::size_t pos_ = 0;
+};
+
+template <typename M>
+void write_matrix(Writer& w, const M& m) {
+  for (Eigen::Index r = 0; r < m.rows(); ++r)
+    for (Eigen::Index c = 0; c < m.cols(); ++c)
+      w.f32(m(r, c));
+}
+
+template <typename M>
+bool read_matrix(Reader& rd, M& m) {
+  bool finite = true;
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    for (Eigen::Index c = 0; c < m.cols(); ++c) {
+      m(r, c) = rd.f32();
+      finite = finite && std::isfinite(m(r, c));
+    }
+  }
+  return finite;
+}
+
+bool close_rel(float a, double b) {
+  return std::fabs(static_cast<double>(a) - b) <= 1e-6 * std::max(1.0, std::fabs(b));
+}
+
+}  // namespace
+
+const char* to_string(PolicyStatus s) {
+  switch (s) {
+    case PolicyStatus::kOk:
+      return "ok";
+    case PolicyStatus::kTooShort:
+      return "policy file shorter than its header";
+    case PolicyStatus::kBadMagic:
+      return "not a policy file (magic is not \"PXPL\")";
+    case PolicyStatus::kUnsupportedVersion:
+      return "unsupported policy format version";
+    case PolicyStatus::kBadHeaderSize:
+      return "policy header size is not 124 bytes";
+    case PolicyStatus::kShapeMismatch:
+      return "network shape is not 7-32-32-5";
+    case PolicyStatus::kBadWeightCount:
+      return "weight count does not match the shape";
+    case PolicyStatus::kSizeMismatch:
+      return "policy file size does not match its header";
+    case PolicyStatus::kCrcMismatch:
+      return "policy file CRC-32 mismatch (corrupt file)";
+    case PolicyStatus::kNonFiniteValue:
+      return "policy file holds a NaN or infinite value";
+    case PolicyStatus::kBadNormalisation:
+      return "policy normalisation scale is zero";
+    case PolicyStatus::kStateConfigMismatch:
+      return "policy was trained with another state normalisation";
+    case PolicyStatus::kActionConfigMismatch:
+      return "policy was trained with another action table";
+    case PolicyStatus::kBufferTooSmall:
+      return "buffer too small for a policy file";
+    case PolicyStatus::kFileOpenFailed:
+      return "cannot open the policy file";
+    case PolicyStatus::kFileReadFailed:
+      return "cannot read the policy file";
+    case PolicyStatus::kNotLoaded:
+      return "no policy loaded";
+  }
+  return "unknown policy status";
+}
+
+PolicyMeta make_policy_meta(const StateConfig& s, const ActionConfig& a) {
+  PolicyMeta m;
+  m.min_range_m = static_cast<float>(s.min_range_m);
+  m.max_range_m = static_cast<float>(s.max_range_m);
+  m.goal_range_m = static_cast<float>(s.goal_range_m);
+  for (std::size_t i = 0; i < kActions; ++i)
+    m.angular_rad_s[i] = static_cast<float>(a.angular_rad_s[i]);
+  m.v_base_m_s = static_cast<float>(a.v_base_m_s);
+  m.min_speed_fraction = static_cast<float>(a.min_speed_fraction);
+  m.decision_period_s = static_cast<float>(a.decision_period_s);
+  return m;
+}
+
+std::size_t serialize_policy(const PolicyWeights& w, const PolicyMeta& m,
+                             std::span<std::uint8_t> out) {
+  if (out.size() < kPolicyFileBytes) return 0;
+  Writer wr(out);
+  wr.bytes(kMagic);
+  wr.u16(kPolicyFormatVersion);
+  wr.u16(static_cast<std::uint16_t>(kPolicyHeaderBytes));
+  wr.u16(static_cast<std::uint16_t>(kStateSize));
+  wr.u16(static_cast<std::uint16_t>(kHidden1));
+  wr.u16(static_cast<std::uint16_t>(kHidden2));
+  wr.u16(static_cast<std::uint16_t>(kActions));
+  wr.u32(0);
+  wr.f32(m.min_range_m);
+  wr.f32(m.max_range_m);
+  wr.f32(m.goal_range_m);
+  for (const float v : m.input_offset)
+    wr.f32(v);
+  for (const float v : m.input_scale)
+    wr.f32(v);
+  for (const float v : m.angular_rad_s)
+    wr.f32(v);
+  wr.f32(m.v_base_m_s);
+  wr.f32(m.min_speed_fraction);
+  wr.f32(m.decision_period_s);
+  wr.u32(static_cast<std::uint32_t>(kPolicyWeightCount));
+  write_matrix(wr, w.w1);
+  write_matrix(wr, w.b1);
+  write_matrix(wr, w.w2);
+  write_matrix(wr, w.b2);
+  write_matrix(wr, w.w3);
+  write_matrix(wr, w.b3);
+  const std::size_t body = wr.pos();
+  wr.u32(perception::crc32_ieee(out.first(body)));
+  return wr.pos();
+}
+
+PolicyStatus Policy::load(std::span<const std::uint8_t> bytes) {
+  loaded_ = false;
+  if (bytes.size() < kPolicyHeaderBytes) return PolicyStatus::kTooShort;
+  if (std::memcmp(bytes.data(), kMagic.data(), kMagic.size()) != 0) return PolicyStatus::kBadMagic;
+  Reader rd(bytes);
+  rd.seek(4);
+  if (rd.u16() != kPolicyFormatVersion) return PolicyStatus::kUnsupportedVersion;
+  if (rd.u16() != kPolicyHeaderBytes) return PolicyStatus::kBadHeaderSize;
+  const std::uint16_t n_in = rd.u16();
+  const std::uint16_t n_h1 = rd.u16();
+  const std::uint16_t n_h2 = rd.u16();
+  const std::uint16_t n_out = rd.u16();
+  if (n_in != kStateSize || n_h1 != kHidden1 || n_h2 != kHidden2 || n_out != kActions)
+    return PolicyStatus::kShapeMismatch;
+  rd.seek(120);
+  if (rd.u32() != kPolicyWeightCount) return PolicyStatus::kBadWeightCount;
+  if (bytes.size() != kPolicyFileBytes) return PolicyStatus::kSizeMismatch;
+  Reader crc_rd(bytes);
+  crc_rd.seek(kPolicyFileBytes - 4);
+  if (crc_rd.u32() != perception::crc32_ieee(bytes.first(kPolicyFileBytes - 4)))
+    return PolicyStatus::kCrcMismatch;
+
+  PolicyMeta m;
+  rd.seek(20);
+  m.min_range_m = rd.f32();
+  m.max_range_m = rd.f32();
+  m.goal_range_m = rd.f32();
+  bool finite =
+      std::isfinite(m.min_range_m) && std::isfinite(m.max_range_m) && std::isfinite(m.goal_range_m);
+  bool scales_ok = true;
+  for (float& v : m.input_offset)
+    finite = finite && std::isfinite(v = rd.f32());
+  for (float& v : m.input_scale) {
+    v = rd.f32();
+    finite = finite && std::isfinite(v);
+    scales_ok = scales_ok && v != 0.0F;
+  }
+  for (float& v : m.angular_rad_s)
+    finite = finite && std::isfinite(v = rd.f32());
+  m.v_base_m_s = rd.f32();
+  m.min_speed_fraction = rd.f32();
+  m.decision_period_s = rd.f32();
+  finite = finite && std::isfinite(m.v_base_m_s) && std::isfinite(m.min_speed_fraction) &&
+           std::isfinite(m.decision_period_s);
+  rd.seek(kPolicyHeaderBytes);
+  PolicyWeights w;
+  finite = read_matrix(rd, w.w1) && finite;
+  finite = read_matrix(rd, w.b1) && finite;
+  finite = read_matrix(rd, w.w2) && finite;
+  finite = read_matrix(rd, w.b2) && finite;
+  finite = read_matrix(rd, w.w3) && finite;
+  finite = read_matrix(rd, w.b3) && finite;
+  if (!finite) return PolicyStatus::kNonFiniteValue;
+  if (!scales_ok) return PolicyStatus::kBadNormalisation;
+  w_ = w;
+  meta_ = m;
+  loaded_ = true;
+  return PolicyStatus::kOk;
+}
+
+PolicyStatus Policy::load_file(const char* path, std::span<std::uint8_t> buffer) {
+  loaded_ = false;
+  if (buffer.size() < kPolicyFileBytes + 1) return PolicyStatus::kBufferTooSmall;
+  std::FILE* f = std::fopen(path, "rb");
+  if (f == nullptr) return PolicyStatus::kFileOpenFailed;
+  // One byte more than a valid file, so a longer file is seen as a size mismatch.
+  const std::size_t n = std::fread(buffer.data(), 1, kPolicyFileBytes + 1, f);
+  const bool err = std::ferror(f) != 0;
+  std::fclose(f);
+  if (err) return PolicyStatus::kFileReadFailed;
+  return load(buffer.first(n));
+}
+
+PolicyStatus Policy::check_compatible(const StateConfig& s, const ActionConfig& a) const {
+  if (!loaded_) return PolicyStatus::kNotLoaded;
+  if (!close_rel(meta_.min_range_m, s.min_range_m) ||
+      !close_rel(meta_.max_range_m, s.max_range_m) ||
+      !close_rel(meta_.goal_range_m, s.goal_range_m))
+    return PolicyStatus::kStateConfigMismatch;
+  for (std::size_t i = 0; i < kActions; ++i)
+    if (!close_rel(meta_.angular_rad_s[i], a.angular_rad_s[i]))
+      return PolicyStatus::kActionConfigMismatch;
+  if (!close_rel(meta_.v_base_m_s, a.v_base_m_s) ||
+      !close_rel(meta_.min_speed_fraction, a.min_speed_fraction) ||
+      !close_rel(meta_.decision_period_s, a.decision_period_s))
+    return PolicyStatus::kActionConfigMismatch;
+  return PolicyStatus::kOk;
+}
+
+QValues Policy::q_values(const PolicyState& state) const {
+  QValues q{};
+  if (!loaded_) return q;
+  Eigen::Matrix<float, kStateSize, 1> x;
+  for (std::size_t i = 0; i < kStateSize; ++i)
+    x(static_cast<Eigen::Index>(i)) = (state[i] - meta_.input_offset[i]) * meta_.input_scale[i];
+  // lazyProduct: coefficient-wise fixed-size kernels (no GEMV dispatch, no temporaries).
+  const Eigen::Matrix<float, kHidden1, 1> h1 = (w_.w1.lazyProduct(x) + w_.b1).cwiseMax(0.0F);
+  const Eigen::Matrix<float, kHidden2, 1> h2 = (w_.w2.lazyProduct(h1) + w_.b2).cwiseMax(0.0F);
+  const Eigen::Matrix<float, kActions, 1> out = w_.w3.lazyProduct(h2) + w_.b3;
+  for (std::size_t i = 0; i < kActions; ++i)
+    q[i] = out(static_cast<Eigen::Index>(i));
+  return q;
+}
+
+std::size_t Policy::greedy_action(const PolicyState& state) const {
+  if (!loaded_) return kActions / 2;
+  const QValues q = q_values(state);
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < kActions; ++i)
+    if (q[i] > q[best]) best = i;
+  return best;
+}
+
+void Policy::set(const PolicyWeights& w, const PolicyMeta& m) {
+  w_ = w;
+  meta_ = m;
+  loaded_ = true;
+}
+
+}  // namespace parallax::control

@@ -1,0 +1,125 @@
+// The frozen DQN policy: a 7 → 32 → 32 → 5 ReLU MLP (paper §2.2) run with fixed-size Eigen
+// (no heap, no exceptions), and its versioned file format (.pxpl).
+//
+// File format, version 1, all fields little-endian, total kPolicyFileBytes = 6036 bytes:
+//   off  size  field
+//     0     4  magic "PXPL"
+//     4     2  u16 version = 1
+//     6     2  u16 header_bytes = 124 (offset of the weights)
+//     8     8  u16 inputs = 7, hidden1 = 32, hidden2 = 32, outputs = 5
+//    16     4  u32 flags (0; reserved)
+//    20    12  f32 state min_range_m, max_range_m, goal_range_m (StateConfig it was trained on)
+//    32    28  f32 input_offset[7]   network input x' = (state − offset) · scale
+//    60    28  f32 input_scale[7]
+//    88    20  f32 action angular_rad_s[5] (ActionConfig it was trained with)
+//   108    12  f32 v_base_m_s, min_speed_fraction, decision_period_s
+//   120     4  u32 weight count = 1477
+//   124  5908  f32 W1[32][7] b1[32] W2[32][32] b2[32] W3[5][32] b3[5]  (row-major [out][in],
+//              PyTorch nn.Linear layout)
+//  6032     4  u32 CRC-32/ISO-HDLC of bytes [0, 6032)  (parallax::perception::crc32_ieee)
+// A dueling network is exported folded into this plain form (its head is linear in the
+// last hidden layer: Q = V + A − mean(A)), so the firmware needs one network shape only.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "firmware/control/actions.hpp"
+#include "firmware/control/state_builder.hpp"
+
+namespace parallax::control {
+
+inline constexpr std::size_t kHidden1 = 32;
+inline constexpr std::size_t kHidden2 = 32;
+inline constexpr std::uint16_t kPolicyFormatVersion = 1;
+inline constexpr std::size_t kPolicyHeaderBytes = 124;
+inline constexpr std::size_t kPolicyWeightCount = kHidden1 * kStateSize + kHidden1 +
+                                                  kHidden2 * kHidden1 + kHidden2 +
+                                                  kActions * kHidden2 + kActions;
+inline constexpr std::size_t kPolicyFileBytes = kPolicyHeaderBytes + 4 * kPolicyWeightCount + 4;
+
+enum class PolicyStatus : std::uint8_t {
+  kOk,
+  kTooShort,
+  kBadMagic,
+  kUnsupportedVersion,
+  kBadHeaderSize,
+  kShapeMismatch,
+  kBadWeightCount,
+  kSizeMismatch,
+  kCrcMismatch,
+  kNonFiniteValue,
+  kBadNormalisation,
+  kStateConfigMismatch,
+  kActionConfigMismatch,
+  kBufferTooSmall,
+  kFileOpenFailed,
+  kFileReadFailed,
+  kNotLoaded,
+};
+const char* to_string(PolicyStatus s);
+
+using QValues = std::array<float, kActions>;
+
+struct PolicyMeta {
+  float min_range_m = 0.2F;
+  float max_range_m = 5.0F;
+  float goal_range_m = 10.0F;
+  std::array<float, kStateSize> input_offset{};
+  std::array<float, kStateSize> input_scale{1, 1, 1, 1, 1, 1, 1};
+  std::array<float, kActions> angular_rad_s{1.5F, 0.75F, 0.0F, -0.75F, -1.5F};
+  float v_base_m_s = 0.5F;
+  float min_speed_fraction = 0.2F;
+  float decision_period_s = 0.1F;
+};
+
+PolicyMeta make_policy_meta(const StateConfig& s, const ActionConfig& a);
+
+struct PolicyWeights {
+  Eigen::Matrix<float, kHidden1, kStateSize, Eigen::RowMajor> w1 =
+      Eigen::Matrix<float, kHidden1, kStateSize, Eigen::RowMajor>::Zero();
+  Eigen::Matrix<float, kHidden1, 1> b1 = Eigen::Matrix<float, kHidden1, 1>::Zero();
+  Eigen::Matrix<float, kHidden2, kHidden1, Eigen::RowMajor> w2 =
+      Eigen::Matrix<float, kHidden2, kHidden1, Eigen::RowMajor>::Zero();
+  Eigen::Matrix<float, kHidden2, 1> b2 = Eigen::Matrix<float, kHidden2, 1>::Zero();
+  Eigen::Matrix<float, kActions, kHidden2, Eigen::RowMajor> w3 =
+      Eigen::Matrix<float, kActions, kHidden2, Eigen::RowMajor>::Zero();
+  Eigen::Matrix<float, kActions, 1> b3 = Eigen::Matrix<float, kActions, 1>::Zero();
+};
+
+// Writes the file image into `out` (at least kPolicyFileBytes); returns the byte count, or
+// 0 if `out` is too small. No heap.
+std::size_t serialize_policy(const PolicyWeights& w, const PolicyMeta& m,
+                             std::span<std::uint8_t> out);
+
+class Policy {
+ public:
+  // Parses and verifies a file image (magic, version, shapes, size, CRC, finite values,
+  // non-zero scales). On failure the policy is left unloaded.
+  PolicyStatus load(std::span<const std::uint8_t> bytes);
+  // Reads a file through `buffer` (≥ kPolicyFileBytes + 1, caller-owned) and loads it.
+  PolicyStatus load_file(const char* path, std::span<std::uint8_t> buffer);
+  // Refuses a policy trained with another state normalisation or action table (1e-6 rel).
+  [[nodiscard]] PolicyStatus check_compatible(const StateConfig& s, const ActionConfig& a) const;
+
+  // Q-values for a state from build_state(); all zero when not loaded.
+  [[nodiscard]] QValues q_values(const PolicyState& state) const;
+  // argmax of q_values (lowest index on ties); the straight action when not loaded.
+  [[nodiscard]] std::size_t greedy_action(const PolicyState& state) const;
+
+  [[nodiscard]] bool loaded() const { return loaded_; }
+  [[nodiscard]] const PolicyMeta& meta() const { return meta_; }
+  [[nodiscard]] const PolicyWeights& weights() const { return w_; }
+  // For tools and tests: install weights directly (marks the policy loaded).
+  void set(const PolicyWeights& w, const PolicyMeta& m);
+
+ private:
+  PolicyWeights w_{};
+  PolicyMeta meta_{};
+  bool loaded_ = false;
+};
+
+}  // namespace parallax::control

@@ -1,0 +1,20 @@
+# Tests of tools/dqn (host only): environment, observation, baselines, and with libtorch
+# the trainer's determinism and the firmware-vs-libtorch policy agreement. Wired in by
+# tests/CMakeLists.txt (add_subdirectory(dqn) inside if(NOT PARALLAX_FIRMWARE_ONLY)).
+add_executable(parallax_dqn_tests env_test.cpp)
+target_link_libraries(parallax_dqn_tests PRIVATE parallax_dqn_env GTest::gtest GTest::gtest_main)
+gtest_discover_tests(parallax_dqn_tests DISCOVERY_MODE PRE_TEST)
+
+# libtorch's imported targets are directory-scoped: find it here too.
+find_package(Torch QUIET)
+if(TARGET parallax_dqn_trainer AND Torch_FOUND)
+  add_executable(parallax_dqn_torch_tests policy_torch_match_test.cpp trainer_test.cpp)
+  target_link_libraries(parallax_dqn_torch_tests PRIVATE parallax_dqn_trainer GTest::gtest
+                        GTest::gtest_main)
+  gtest_discover_tests(parallax_dqn_torch_tests DISCOVERY_MODE PRE_TEST)
+endif()
+
+if(PARALLAX_BUILD_BENCH)
+  add_executable(parallax_bench_dqn_env ${CMAKE_CURRENT_SOURCE_DIR}/../bench/dqn_env_bench.cpp)
+  target_link_libraries(parallax_bench_dqn_env PRIVATE parallax_dqn_env benchmark::benchmark)
+endif()

@@ -1,0 +1,120 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sim_hal/world/make_world.hpp"
+#include "sim_hal/world/obstacles.hpp"
+#include "tools/dqn/env.hpp"
+
+namespace parallax::dqn {
+namespace {
+
+sim::World empty_world() {
+  sim::World w;
+  w.name = "empty";
+  w.size_x_m = 10;
+  w.size_y_m = 10;
+  w.start = {1, 5, 0};
+  w.goal_m = {9, 5};
+  return w;
+}
+
+EnvConfig quiet() {
+  EnvConfig c;
+  c.obs.disparity_noise_px = 0;
+  c.obs.dropout = 0;
+  return c;
+}
+
+TEST(Observation, PillarAheadIsInTheCentreSectorAtItsDepth) {
+  sim::World w = empty_world();
+  w.obstacles.push_back(sim::make_pillar(1, {4, 5}, 0.15, 2.0, 1));
+  AnalyticObsConfig oc = quiet().obs;
+  oc.include_walls = false;
+  AnalyticObservation obs(config::kDefaultRobot, {}, oc, false);
+  obs.reset(w, 1);
+  const auto d = obs.observe(w, {1, 5, 0}, 0).nearest_m;
+  // Eye 0.1 m ahead: depth 4 − 0.15 − 1.1 = 2.75 m.
+  EXPECT_NEAR(d[2], 2.75, 1e-9);
+  EXPECT_DOUBLE_EQ(d[0], 5.0);
+  EXPECT_DOUBLE_EQ(d[4], 5.0);
+  // Turned left by 25°: the pillar moves to the right half of the image.
+  const auto r = obs.observe(w, {1, 5, 25 * M_PI / 180}, 0).nearest_m;
+  EXPECT_LT(r[3] + r[4], 9.9);
+  EXPECT_DOUBLE_EQ(r[0], 5.0);
+}
+
+TEST(Observation, WallsAreSeenAtTheirDepth) {
+  sim::World w = empty_world();
+  AnalyticObservation obs(config::kDefaultRobot, {}, quiet().obs, false);
+  obs.reset(w, 1);
+  const auto d = obs.observe(w, {7, 5, 0}, 0).nearest_m;  // wall at x = 10, eye at 7.1
+  EXPECT_NEAR(d[2], 2.9, 1e-9);
+  EXPECT_NEAR(d[0], 2.9, 1e-9);
+}
+
+TEST(Env, DrivesStraightToTheGoalInAnEmptyWorld) {
+  NavEnv env(empty_world(), quiet(), 1);
+  env.reset();
+  StepResult r;
+  int steps = 0;
+  while (!(r = env.step(2)).done)
+    ++steps;
+  EXPECT_EQ(r.outcome, control::StepOutcome::kGoal);
+  EXPECT_DOUBLE_EQ(r.reward, 300.0);
+  // 7.75 m at 0.5 m/s after a 0.5 s ramp ≈ 15.75 s.
+  EXPECT_NEAR(steps, 157, 3);
+  EXPECT_NEAR(env.stats().path_length_m, 7.75, 0.06);
+}
+
+TEST(Env, CollisionEndsTheEpisodeAtContact) {
+  sim::World w = empty_world();
+  w.obstacles.push_back(sim::make_pillar(1, {4, 5}, 0.15, 2.0, 1));
+  NavEnv env(w, quiet(), 1);
+  env.reset();
+  StepResult r;
+  while (!(r = env.step(2)).done) {
+  }
+  EXPECT_EQ(r.outcome, control::StepOutcome::kCollision);
+  EXPECT_DOUBLE_EQ(r.reward, -100.0);
+  EXPECT_NEAR(env.pose().x_m, 4 - 0.35, 1e-6);
+}
+
+TEST(Env, TimeoutAfterMaxSteps) {
+  EnvConfig c = quiet();
+  c.max_steps = 20;
+  NavEnv env(empty_world(), c, 1);
+  env.reset();
+  StepResult r;
+  int n = 0;
+  while (!(r = env.step(0)).done)
+    ++n;
+  EXPECT_TRUE(r.timeout);
+  EXPECT_EQ(n + 1, 20);
+}
+
+TEST(Env, SameSeedSameTrajectoryAndVecEnvMatchesSerial) {
+  auto lr = sim::make_world("paper6x6");
+  ASSERT_TRUE(lr.ok());
+  auto run = [&](int threads) {
+    std::vector<std::unique_ptr<NavEnv>> envs;
+    for (int i = 0; i < 3; ++i)
+      envs.push_back(std::make_unique<NavEnv>(*lr.world, EnvConfig{}, 7 + i));
+    VecEnv v(std::move(envs), threads);
+    for (std::size_t i = 0; i < v.size(); ++i)
+      v.env(i).reset();
+    std::vector<StepResult> out;
+    std::vector<float> trace;
+    for (int k = 0; k < 40; ++k) {
+      v.step({static_cast<std::size_t>(k % 5), 1, 3}, out);
+      for (const auto& r : out)
+        trace.insert(trace.end(), r.state.begin(), r.state.end());
+    }
+    return trace;
+  };
+  EXPECT_EQ(run(1), run(1));
+  EXPECT_EQ(run(1), run(2));
+}
+
+}  // namespace
+}  // namespace parallax::dqn

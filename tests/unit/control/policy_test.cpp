@@ -1,0 +1,237 @@
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+
+#include "firmware/control/policy.hpp"
+#include "firmware/core/heap_monitor.hpp"
+#include "firmware/perception/crc32.hpp"
+
+namespace parallax::control {
+namespace {
+
+PolicyWeights random_weights(std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-0.5F, 0.5F);
+  PolicyWeights w;
+  for (Eigen::Index i = 0; i < w.w1.size(); ++i)
+    w.w1.data()[i] = u(rng);
+  for (Eigen::Index i = 0; i < w.b1.size(); ++i)
+    w.b1.data()[i] = u(rng);
+  for (Eigen::Index i = 0; i < w.w2.size(); ++i)
+    w.w2.data()[i] = u(rng);
+  for (Eigen::Index i = 0; i < w.b2.size(); ++i)
+    w.b2.data()[i] = u(rng);
+  for (Eigen::Index i = 0; i < w.w3.size(); ++i)
+    w.w3.data()[i] = u(rng);
+  for (Eigen::Index i = 0; i < w.b3.size(); ++i)
+    w.b3.data()[i] = u(rng);
+  return w;
+}
+
+// Straightforward double-precision reference of the MLP.
+std::array<double, kActions> reference_q(const PolicyWeights& w, const PolicyMeta& m,
+                                         const PolicyState& s) {
+  std::array<double, kStateSize> x{};
+  for (std::size_t i = 0; i < kStateSize; ++i)
+    x[i] = (double{s[i]} - m.input_offset[i]) * m.input_scale[i];
+  std::array<double, kHidden1> h1{};
+  for (std::size_t o = 0; o < kHidden1; ++o) {
+    double a = w.b1(static_cast<Eigen::Index>(o));
+    for (std::size_t i = 0; i < kStateSize; ++i)
+      a += double{w.w1(static_cast<Eigen::Index>(o), static_cast<Eigen::Index>(i))} * x[i];
+    h1[o] = std::max(a, 0.0);
+  }
+  std::array<double, kHidden2> h2{};
+  for (std::size_t o = 0; o < kHidden2; ++o) {
+    double a = w.b2(static_cast<Eigen::Index>(o));
+    for (std::size_t i = 0; i < kHidden1; ++i)
+      a += double{w.w2(static_cast<Eigen::Index>(o), static_cast<Eigen::Index>(i))} * h1[i];
+    h2[o] = std::max(a, 0.0);
+  }
+  std::array<double, kActions> q{};
+  for (std::size_t o = 0; o < kActions; ++o) {
+    double a = w.b3(static_cast<Eigen::Index>(o));
+    for (std::size_t i = 0; i < kHidden2; ++i)
+      a += double{w.w3(static_cast<Eigen::Index>(o), static_cast<Eigen::Index>(i))} * h2[i];
+    q[o] = a;
+  }
+  return q;
+}
+
+struct Image {
+  std::array<std::uint8_t, kPolicyFileBytes + 16> bytes{};
+  std::size_t size = 0;
+  std::span<std::uint8_t> span() { return {bytes.data(), size}; }
+};
+
+Image make_image(std::uint32_t seed, PolicyMeta m = {}) {
+  Image im;
+  im.size = serialize_policy(random_weights(seed), m, im.bytes);
+  return im;
+}
+
+void put_u32(std::span<std::uint8_t> b, std::size_t off, std::uint32_t v) {
+  for (std::size_t i = 0; i < 4; ++i)
+    b[off + i] = static_cast<std::uint8_t>(v >> (8 * i));
+}
+
+void refresh_crc(std::span<std::uint8_t> b) {
+  put_u32(b, b.size() - 4, perception::crc32_ieee(b.first(b.size() - 4)));
+}
+
+TEST(Policy, FileHasDocumentedSizeAndRoundTrips) {
+  EXPECT_EQ(kPolicyWeightCount, 1477U);
+  EXPECT_EQ(kPolicyFileBytes, 6036U);
+  PolicyMeta meta;
+  meta.input_offset[6] = 0.25F;
+  meta.input_scale[5] = 2.0F;
+  Image im = make_image(7, meta);
+  ASSERT_EQ(im.size, kPolicyFileBytes);
+  Policy p;
+  ASSERT_EQ(p.load(im.span()), PolicyStatus::kOk);
+  EXPECT_TRUE(p.loaded());
+  EXPECT_EQ(p.meta().input_offset[6], 0.25F);
+  EXPECT_EQ(p.meta().input_scale[5], 2.0F);
+  EXPECT_TRUE(p.weights().w2.isApprox(random_weights(7).w2, 0.0F));
+}
+
+TEST(Policy, MatchesDoubleReferenceOn1000RandomStates) {
+  PolicyMeta meta;
+  meta.input_offset[6] = 0.1F;
+  meta.input_scale[0] = 1.5F;
+  const PolicyWeights w = random_weights(11);
+  Policy p;
+  p.set(w, meta);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u01(0.0F, 1.0F);
+  std::uniform_real_distribution<float> u11(-1.0F, 1.0F);
+  double worst = 0;
+  for (int k = 0; k < 1000; ++k) {
+    PolicyState s{};
+    for (std::size_t i = 0; i < 6; ++i)
+      s[i] = u01(rng);
+    s[6] = u11(rng);
+    const QValues q = p.q_values(s);
+    const auto r = reference_q(w, meta, s);
+    for (std::size_t a = 0; a < kActions; ++a)
+      worst = std::max(worst, std::fabs(q[a] - r[a]));
+    std::size_t best = 0;
+    for (std::size_t a = 1; a < kActions; ++a)
+      if (q[a] > q[best]) best = a;
+    EXPECT_EQ(p.greedy_action(s), best);
+  }
+  EXPECT_LT(worst, 1e-5);
+}
+
+TEST(Policy, InferenceAndLoadDoNotAllocate) {
+  ASSERT_TRUE(core::heap_monitor_active());
+  Image im = make_image(5);
+  static Policy p;  // ~6 KB: static, as the firmware holds it
+  core::HeapRegion region;
+  ASSERT_EQ(p.load(im.span()), PolicyStatus::kOk);
+  float sum = 0;
+  for (int k = 0; k < 100; ++k) {
+    const PolicyState s{0.1F * static_cast<float>(k % 10), 0.5F, 0.5F, 0.5F, 0.5F, 0.3F, 0.0F};
+    sum += p.q_values(s)[0] + static_cast<float>(p.greedy_action(s));
+  }
+  EXPECT_EQ(region.allocations(), 0U);
+  EXPECT_TRUE(std::isfinite(sum));
+}
+
+TEST(Policy, RefusesCorruptFilesWithClearStatus) {
+  Policy p;
+  {
+    Image im = make_image(1);
+    EXPECT_EQ(p.load(im.span().first(100)), PolicyStatus::kTooShort);
+  }
+  {
+    Image im = make_image(1);
+    im.bytes[0] = 'X';
+    EXPECT_EQ(p.load(im.span()), PolicyStatus::kBadMagic);
+    EXPECT_STREQ(to_string(PolicyStatus::kBadMagic), "not a policy file (magic is not \"PXPL\")");
+  }
+  {
+    Image im = make_image(1);
+    im.bytes[4] = 2;
+    EXPECT_EQ(p.load(im.span()), PolicyStatus::kUnsupportedVersion);
+  }
+  {
+    Image im = make_image(1);
+    im.bytes[10] = 64;  // hidden1 = 64
+    EXPECT_EQ(p.load(im.span()), PolicyStatus::kShapeMismatch);
+  }
+  {
+    Image im = make_image(1);
+    put_u32(im.span(), 120, 1000);
+    EXPECT_EQ(p.load(im.span()), PolicyStatus::kBadWeightCount);
+  }
+  {
+    Image im = make_image(1);
+    EXPECT_EQ(p.load(im.span().first(kPolicyFileBytes - 1)), PolicyStatus::kSizeMismatch);
+    im.size = kPolicyFileBytes + 1;
+    EXPECT_EQ(p.load(im.span()), PolicyStatus::kSizeMismatch);
+  }
+  {
+    // Every single-bit flip in the body is caught by the CRC (or an earlier check).
+    Image im = make_image(1);
+    for (std::size_t byte = 0; byte < kPolicyFileBytes; byte += 97) {
+      im.bytes[byte] ^= 0x10U;
+      EXPECT_NE(p.load(im.span()), PolicyStatus::kOk) << "byte " << byte;
+      EXPECT_FALSE(p.loaded());
+      im.bytes[byte] ^= 0x10U;
+    }
+    im.bytes[2000] ^= 1U;
+    EXPECT_EQ(p.load(im.span()), PolicyStatus::kCrcMismatch);
+  }
+  {
+    Image im = make_image(1);
+    put_u32(im.span(), kPolicyHeaderBytes + 8, 0x7FC00000U);  // a NaN weight, valid CRC
+    refresh_crc(im.span());
+    EXPECT_EQ(p.load(im.span()), PolicyStatus::kNonFiniteValue);
+  }
+  {
+    Image im = make_image(1);
+    put_u32(im.span(), 60, 0);  // input_scale[0] = 0, valid CRC
+    refresh_crc(im.span());
+    EXPECT_EQ(p.load(im.span()), PolicyStatus::kBadNormalisation);
+  }
+  std::array<std::uint8_t, 16> small{};
+  EXPECT_EQ(serialize_policy(PolicyWeights{}, PolicyMeta{}, small), 0U);
+}
+
+TEST(Policy, CompatibilityWithStateAndActionConfig) {
+  Policy p;
+  EXPECT_EQ(p.check_compatible({}, {}), PolicyStatus::kNotLoaded);
+  EXPECT_EQ(p.greedy_action(PolicyState{}), 2U);
+  p.set(PolicyWeights{}, make_policy_meta(StateConfig{}, ActionConfig{}));
+  EXPECT_EQ(p.check_compatible({}, {}), PolicyStatus::kOk);
+  StateConfig s;
+  s.max_range_m = 4.0;
+  EXPECT_EQ(p.check_compatible(s, {}), PolicyStatus::kStateConfigMismatch);
+  ActionConfig a;
+  a.angular_rad_s[0] = 1.0;
+  EXPECT_EQ(p.check_compatible({}, a), PolicyStatus::kActionConfigMismatch);
+}
+
+TEST(Policy, LoadsFromFileThroughCallerBuffer) {
+  Image im = make_image(9);
+  const std::string path = ::testing::TempDir() + "policy_test.pxpl";
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  ASSERT_NE(f, nullptr);
+  ASSERT_EQ(std::fwrite(im.bytes.data(), 1, im.size, f), im.size);
+  std::fclose(f);
+  static std::array<std::uint8_t, kPolicyFileBytes + 1> buffer{};
+  Policy p;
+  EXPECT_EQ(p.load_file(path.c_str(), buffer), PolicyStatus::kOk);
+  EXPECT_EQ(p.load_file("/nonexistent/x.pxpl", buffer), PolicyStatus::kFileOpenFailed);
+  EXPECT_EQ(p.load_file(path.c_str(), std::span<std::uint8_t>(buffer).first(10)),
+            PolicyStatus::kBufferTooSmall);
+  std::remove(path.c_str());
+}
+
+}  // namespace
+}  // namespace parallax::control

@@ -1,0 +1,119 @@
+#include "tools/dqn/baselines.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace parallax::dqn {
+
+double sector_bearing_rad(std::size_t k, const EnvConfig& cfg) {
+  const double w = cfg.state.image_width_px;
+  const double u = w * (static_cast<double>(k) + 0.5) / control::kSectors;
+  const double cx = 0.5 * (w - 1.0);
+  return std::atan((cx - u) / cfg.robot.camera.fx_px());
+}
+
+control::BodyVelocity DqnController::act(const NavEnv& env) {
+  const std::size_t a = policy_.greedy_action(env.state());
+  return control::action_velocity(a, env.heading_error_rad(), env.config().actions);
+}
+
+namespace {
+// Sector distances and goal from the normalised state, the way any consumer of it must.
+struct Decoded {
+  std::array<double, control::kSectors> d_m{};
+  double goal_m = 0.0;
+  double heading_rad = 0.0;
+};
+Decoded decode(const NavEnv& env) {
+  const auto& s = env.state();
+  const auto& c = env.config().state;
+  Decoded d;
+  for (std::size_t k = 0; k < control::kSectors; ++k)
+    d.d_m[k] = s[k] * c.max_range_m;
+  d.goal_m = s[control::kSectors] * c.goal_range_m;
+  d.heading_rad = s[control::kSectors + 1] * M_PI;
+  return d;
+}
+}  // namespace
+
+control::BodyVelocity ApfController::act(const NavEnv& env) {
+  const Decoded d = decode(env);
+  const EnvConfig& cfg = env.config();
+  double fx = c_.attract_gain * std::cos(d.heading_rad);
+  double fy = c_.attract_gain * std::sin(d.heading_rad);
+  double nearest = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < control::kSectors; ++k) {
+    const double r = std::max(d.d_m[k] - cfg.robot.chassis.footprint_radius_m, 0.05);
+    nearest = std::min(nearest, d.d_m[k]);
+    if (d.d_m[k] >= c_.influence_m) continue;
+    const double mag = c_.repulse_gain * (1.0 / r - 1.0 / c_.influence_m) / (r * r);
+    const double th = sector_bearing_rad(k, cfg);
+    fx -= mag * std::cos(th);
+    fy -= mag * std::sin(th);
+  }
+  const double steer = std::atan2(fy, fx);
+  const double v_max = cfg.actions.v_base_m_s;
+  const double slow = std::clamp((nearest - 0.25) / 0.75, 0.15, 1.0);
+  const double v = v_max * std::max(std::cos(steer), 0.1) * slow;
+  const double w = std::clamp(c_.turn_gain * steer, -cfg.robot.limits.max_angular_rad_s,
+                              cfg.robot.limits.max_angular_rad_s);
+  return {v, w};
+}
+
+control::BodyVelocity DwaController::act(const NavEnv& env) {
+  const Decoded d = decode(env);
+  const EnvConfig& cfg = env.config();
+  const double dt = cfg.actions.decision_period_s;
+  const double vmax = cfg.robot.limits.max_linear_m_s;
+  const double wmax = cfg.robot.limits.max_angular_rad_s;
+  const double dv = cfg.robot.limits.max_linear_accel_m_s2 * dt;
+  const double dw = cfg.robot.limits.max_angular_accel_rad_s2 * dt;
+  const control::BodyVelocity cur = env.velocity();
+  // Obstacle points in the body frame (camera offset included), only real readings.
+  std::array<Eigen::Vector2d, control::kSectors> pts{};
+  std::array<bool, control::kSectors> real{};
+  for (std::size_t k = 0; k < control::kSectors; ++k) {
+    real[k] = d.d_m[k] < cfg.state.max_range_m - 1e-6;
+    const double th = sector_bearing_rad(k, cfg);
+    pts[k] = Eigen::Vector2d(cfg.robot.camera.mount_forward_m + d.d_m[k], d.d_m[k] * std::tan(th));
+  }
+  const Eigen::Vector2d goal(d.goal_m * std::cos(d.heading_rad),
+                             d.goal_m * std::sin(d.heading_rad));
+  double best = -std::numeric_limits<double>::infinity();
+  control::BodyVelocity pick{0.0, d.heading_rad > 0 ? wmax : -wmax};
+  const double radius = cfg.robot.chassis.footprint_radius_m;
+  for (int i = 0; i < c_.v_samples; ++i) {
+    const double v =
+        std::clamp(cur.v_m_s - dv + 2 * dv * i / std::max(c_.v_samples - 1, 1), 0.0, vmax);
+    for (int j = 0; j < c_.w_samples; ++j) {
+      const double w = std::clamp(cur.omega_rad_s - dw + 2 * dw * j / std::max(c_.w_samples - 1, 1),
+                                  -wmax, wmax);
+      double x = 0, y = 0, th = 0, clear = c_.clearance_cap_m;
+      const int steps = 10;
+      const double h = c_.horizon_s / steps;
+      for (int s = 0; s < steps; ++s) {
+        x += v * h * std::cos(th + 0.5 * w * h);
+        y += v * h * std::sin(th + 0.5 * w * h);
+        th += w * h;
+        for (std::size_t k = 0; k < control::kSectors; ++k) {
+          if (!real[k]) continue;
+          clear = std::min(clear, (pts[k] - Eigen::Vector2d(x, y)).norm() - radius);
+        }
+      }
+      if (clear <= 0.02) continue;  // inadmissible: would hit a reading
+      const double to_goal = std::atan2(goal.y() - y, goal.x() - x) - th;
+      const double head = 1.0 - std::fabs(std::remainder(to_goal, 2 * M_PI)) / M_PI;
+      const double score = c_.heading_weight * head +
+                           c_.clearance_weight * clear / c_.clearance_cap_m +
+                           c_.speed_weight * v / vmax;
+      if (score > best) {
+        best = score;
+        pick = {v, w};
+      }
+    }
+  }
+  return pick;
+}
+
+}  // namespace parallax::dqn

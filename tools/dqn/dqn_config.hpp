@@ -1,0 +1,61 @@
+// Every constant of the DQN environment and trainer, in one place (issue #5). Paper values
+// (Nguyen et al., §2–3) are marked "paper"; the others are our documented choices.
+#pragma once
+
+#include <cstdint>
+
+#include "firmware/config/robot_params.hpp"
+#include "firmware/control/actions.hpp"
+#include "firmware/control/diff_drive_kinematics.hpp"
+#include "firmware/control/reward.hpp"
+#include "firmware/control/state_builder.hpp"
+
+namespace parallax::dqn {
+
+// Analytic observation: what the camera + detector + stereo depth would report, computed
+// from ground-truth geometry (see observation.hpp).
+struct AnalyticObsConfig {
+  bool include_walls = true;         // walls as dense stereo columns (fused mode)
+  double disparity_noise_px = 0.25;  // σ of disparity → σ_Z = Z²·σ_d/(fx·B) (stereo model)
+  double dropout = 0.05;             // probability an obstacle is missed in a frame
+  double wall_dropout = 0.0;         // probability a sector's wall reading is missed
+};
+
+struct EnvConfig {
+  control::StateConfig state{};     // firmware defaults: 0.2 / 5 / 10 m
+  control::RewardConfig reward{};   // paper: −100 collision, +300 goal, 2^(d/D) gate
+  control::ActionConfig actions{};  // paper: ω ∈ {±1.5, ±0.75, 0}; v = v_base·h
+  config::RobotParams robot = config::kDefaultRobot;
+  AnalyticObsConfig obs{};
+  int max_steps = 300;           // paper: 300 steps per episode
+  int control_substeps = 10;     // 100 Hz control ramp inside a 0.1 s decision
+  int collision_chords = 2;      // straight sweeps per decision (arc error < 0.3 mm)
+  bool dynamic = false;          // walking persons move (eval); static otherwise
+  bool track_clearance = false;  // min clearance per episode (eval; costs time)
+};
+
+struct TrainerConfig {
+  int episodes = 1500;           // paper
+  int hidden = 32;               // paper: 7 → 32 → 32 → 5
+  double learning_rate = 1e-3;   // Adam (paper: Adam; rate ours)
+  double gamma = 0.99;           // ours (TurtleBot3 DQN value)
+  int batch_size = 64;           // ours
+  int replay_capacity = 100000;  // ours
+  int target_sync_steps = 500;   // hard copy of the policy net every N optimiser steps
+  double epsilon_start = 1.0;    // ε-greedy, linear in env steps, then constant
+  double epsilon_end = 0.05;
+  int epsilon_decay_steps = 15000;  // ≈ the first 60–100 episodes
+  int success_window = 100;         // rolling success for "episodes to 90 %"
+  int reward_window = 50;           // rolling mean reward that picks the "best" policy
+  int envs = 1;                     // environments stepped per tick (1 = paper)
+  int threads = 1;                  // worker threads stepping them
+  // Learner options (ablations): all off = the paper's DQN.
+  bool double_dqn = false;
+  bool huber = false;
+  bool dueling = false;
+  int n_step = 1;
+  double grad_clip = 10.0;  // global norm clip (ours; keeps MSE on ±300 stable)
+  int validate_every = 0;   // episodes; >0 with validation worlds: keep best by it
+};
+
+}  // namespace parallax::dqn

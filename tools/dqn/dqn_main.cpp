@@ -1,0 +1,250 @@
+// parallax-dqn: train-dqn, eval-policy, torch-golden (see tools/dqn/README.md).
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+
+#include "tools/dqn/baselines.hpp"
+#include "tools/dqn/evaluate.hpp"
+#include "tools/dqn/plots.hpp"
+#include "tools/dqn/trainer.hpp"
+
+namespace {
+
+using namespace parallax;
+using namespace parallax::dqn;
+using nlohmann::json;
+
+struct Args {
+  std::map<std::string, std::string> kv;
+  bool has(const std::string& k) const { return kv.count(k) != 0; }
+  std::string get(const std::string& k, const std::string& d = "") const {
+    auto it = kv.find(k);
+    return it == kv.end() ? d : it->second;
+  }
+};
+
+Args parse(int argc, char** argv, int from) {
+  Args a;
+  for (int i = from; i < argc; ++i) {
+    std::string k = argv[i];
+    if (k.rfind("--", 0) != 0) continue;
+    k = k.substr(2);
+    if (i + 1 < argc && std::strncmp(argv[i + 1], "--", 2) != 0)
+      a.kv[k] = argv[++i];
+    else
+      a.kv[k] = "1";
+  }
+  return a;
+}
+
+int fail(const std::string& m) {
+  std::fprintf(stderr, "parallax-dqn: error: %s\n", m.c_str());
+  return 1;
+}
+
+json summary_json(const EvalSummary& s) {
+  json j{{"episodes", s.episodes},
+         {"success_rate", s.success_rate},
+         {"collision_rate", s.collision_rate},
+         {"timeout_rate", s.timeout_rate},
+         {"path_ratio_median", s.path_ratio_median},
+         {"min_clearance_m_median", s.min_clearance_m_median},
+         {"time_to_goal_s_median", s.time_to_goal_s_median}};
+  json runs = json::array();
+  for (const auto& r : s.runs)
+    runs.push_back({{"world", r.world},
+                    {"outcome", r.outcome == control::StepOutcome::kGoal        ? "goal"
+                                : r.outcome == control::StepOutcome::kCollision ? "collision"
+                                                                                : "timeout"},
+                    {"steps", r.steps},
+                    {"path_m", r.path_m},
+                    {"shortest_m", r.shortest_m},
+                    {"min_clearance_m", r.min_clearance_m}});
+  j["runs"] = runs;
+  return j;
+}
+
+int train_cmd(const Args& a) {
+  const std::string world = a.get("world", "paper6x6");
+  std::string err;
+  TrainInputs in;
+  in.worlds = worlds_from_spec(world, err);
+  if (in.worlds.empty()) return fail(err);
+  if (a.has("validate")) {
+    in.validation_worlds = worlds_from_spec(a.get("validate"), err);
+    if (in.validation_worlds.empty()) return fail(err);
+    in.trainer.validate_every = std::stoi(a.get("validate-every", "50"));
+  }
+  in.seed = std::stoull(a.get("seed", "1"));
+  in.trainer.episodes = std::stoi(a.get("episodes", "1500"));
+  in.trainer.envs = std::stoi(a.get("envs", "1"));
+  in.trainer.threads = std::stoi(a.get("threads", "1"));
+  in.trainer.double_dqn = a.has("double");
+  in.trainer.huber = a.has("huber");
+  in.trainer.dueling = a.has("dueling");
+  in.trainer.n_step = std::stoi(a.get("nstep", "1"));
+  if (a.has("eps-decay-steps"))
+    in.trainer.epsilon_decay_steps = std::stoi(a.get("eps-decay-steps"));
+  if (a.has("lr")) in.trainer.learning_rate = std::stod(a.get("lr"));
+  in.progress = !a.has("quiet");
+  const TrainResult r = train(in);
+  const std::string report = a.get("report", "train_report.json");
+  const std::filesystem::path out_dir = std::filesystem::path(report).parent_path();
+  const std::string stem = std::filesystem::path(report).stem().string();
+  json j{{"world", world},
+         {"seed", in.seed},
+         {"episodes", in.trainer.episodes},
+         {"first_success_episode", r.first_success_episode},
+         {"episodes_to_90pct", r.episodes_to_90pct},
+         {"success_window", in.trainer.success_window},
+         {"wall_s", r.wall_s},
+         {"env_steps", r.env_steps},
+         {"env_steps_per_s", r.env_steps_per_s},
+         {"final_loss", r.final_loss},
+         {"best_episode", r.best_episode},
+         {"best_reason", r.best_reason},
+         {"learner",
+          {{"double_dqn", in.trainer.double_dqn},
+           {"huber", in.trainer.huber},
+           {"dueling", in.trainer.dueling},
+           {"n_step", in.trainer.n_step}}},
+         {"episode_rewards", r.episode_rewards},
+         {"episode_outcomes", r.episode_outcomes}};
+  int succ = 0;
+  for (int o : r.episode_outcomes)
+    succ += o == 2;
+  j["overall_success_rate"] = r.episode_outcomes.empty()
+                                  ? 0.0
+                                  : double(succ) / static_cast<double>(r.episode_outcomes.size());
+  // The best policy: file, reward plot, greedy path on the first training world.
+  const control::PolicyMeta meta = control::make_policy_meta(in.env.state, in.env.actions);
+  const std::string model = a.get("model", (out_dir / (stem + ".pxpl")).string());
+  if (auto e = write_policy_file(model, r.best, meta); !e.empty()) return fail(e);
+  j["model"] = model;
+  const std::string reward_png = (out_dir / (stem + "_reward.png")).string();
+  if (auto e = write_reward_plot(r.episode_rewards, 50, world + ": reward per episode", reward_png);
+      !e.empty())
+    return fail(e);
+  control::Policy p;
+  p.set(r.best, meta);
+  DqnController c(p);
+  NavEnv env(in.worlds[0], in.env, 4242);
+  const EpisodeRecord rec = run_episode(env, c, true);
+  const std::string path_png = (out_dir / (stem + "_path.png")).string();
+  if (auto e = write_path_map(in.worlds[0], rec.trajectory_m, in.worlds[0].name + ": learned path",
+                              path_png);
+      !e.empty())
+    return fail(e);
+  j["greedy_run"] = {{"outcome", rec.outcome == control::StepOutcome::kGoal ? "goal" : "fail"},
+                     {"steps", rec.steps},
+                     {"path_m", rec.path_m}};
+  j["plots"] = {reward_png, path_png};
+  std::ofstream(report) << j.dump(1) << "\n";
+  std::fprintf(
+      stderr, "[train] done: first success %d, episodes to 90%% %d, %.1f s, %.0f steps/s → %s\n",
+      r.first_success_episode, r.episodes_to_90pct, r.wall_s, r.env_steps_per_s, report.c_str());
+  return 0;
+}
+
+int eval_cmd(const Args& a) {
+  std::string err;
+  const auto worlds = worlds_from_spec(a.get("worlds", "random:1-100"), err);
+  if (worlds.empty()) return fail(err);
+  EnvConfig cfg;
+  cfg.dynamic = a.has("dynamic");
+  const std::string ctl = a.get("controller", "dqn");
+  control::Policy policy;
+  static std::array<std::uint8_t, control::kPolicyFileBytes + 1> buf{};
+  std::unique_ptr<Controller> c;
+  if (ctl == "dqn") {
+    const std::string m = a.get("model", "models/policy_dqn.pxpl");
+    const auto st = policy.load_file(m.c_str(), buf);
+    if (st != control::PolicyStatus::kOk) return fail(m + ": " + control::to_string(st));
+    const auto cs = policy.check_compatible(cfg.state, cfg.actions);
+    if (cs != control::PolicyStatus::kOk) return fail(m + ": " + control::to_string(cs));
+    c = std::make_unique<DqnController>(policy);
+  } else if (ctl == "apf") {
+    c = std::make_unique<ApfController>();
+  } else if (ctl == "dwa") {
+    c = std::make_unique<DwaController>();
+  } else {
+    return fail("unknown controller " + ctl);
+  }
+  const bool maps = a.has("maps");
+  const EvalSummary s = evaluate(worlds, *c, cfg, std::stoull(a.get("seed", "99")), maps);
+  json j = summary_json(s);
+  j["controller"] = ctl;
+  j["worlds"] = a.get("worlds", "random:1-100");
+  j["dynamic"] = cfg.dynamic;
+  if (maps) {
+    const std::string dir = a.get("maps");
+    std::filesystem::create_directories(dir);
+    for (std::size_t i = 0; i < std::min<std::size_t>(s.runs.size(), 12); ++i)
+      write_path_map(worlds[i], s.runs[i].trajectory_m, ctl + " on " + worlds[i].name,
+                     dir + "/" + ctl + "_" + std::to_string(i) + ".png");
+  }
+  std::ofstream(a.get("report", "eval_report.json")) << j.dump(1) << "\n";
+  std::printf(
+      "%s on %s%s: success %.1f%%, collision %.1f%%, timeout %.1f%%, path ratio %.3f, "
+      "min clearance %.3f m, time to goal %.1f s\n",
+      ctl.c_str(), a.get("worlds").c_str(), cfg.dynamic ? " (dynamic)" : "", 100 * s.success_rate,
+      100 * s.collision_rate, 100 * s.timeout_rate, s.path_ratio_median, s.min_clearance_m_median,
+      s.time_to_goal_s_median);
+  return 0;
+}
+
+// Golden data for the firmware's aarch64 test: a libtorch net's file image, 1000 states
+// and libtorch's Q-values, as a C++ include.
+int golden_cmd(const Args& a) {
+  torch::manual_seed(2024);
+  at::set_num_threads(1);
+  QNet net(32, false);
+  const control::PolicyMeta meta = control::make_policy_meta({}, {});
+  std::array<std::uint8_t, control::kPolicyFileBytes> img{};
+  control::serialize_policy(to_policy_weights(net), meta, img);
+  const torch::Tensor s = torch::rand({1000, 7});
+  s.select(1, 6).mul_(2).sub_(1);
+  const torch::Tensor q = net->forward(s).detach().contiguous();
+  std::ofstream o(a.get("out", "policy_torch_golden.inc"));
+  o << "// Generated by `parallax-dqn torch-golden`: libtorch 7-32-32-5 net (seed 2024) as a\n"
+       "// .pxpl image, 1000 states and libtorch's Q-values. Do not edit.\n";
+  o << "inline constexpr std::uint8_t kGoldenPolicy[] = {";
+  for (std::size_t i = 0; i < img.size(); ++i)
+    o << (i % 24 == 0 ? "\n" : "") << int(img[i]) << ",";
+  o << "};\ninline constexpr float kGoldenStates[1000][7] = {";
+  o.precision(9);
+  const float* ps = s.data_ptr<float>();
+  for (int i = 0; i < 7000; ++i)
+    o << (i % 7 == 0 ? "\n{" : "") << ps[i] << "F" << (i % 7 == 6 ? "}," : ",");
+  o << "};\ninline constexpr float kGoldenQ[1000][5] = {";
+  const float* pq = q.data_ptr<float>();
+  for (int i = 0; i < 5000; ++i)
+    o << (i % 5 == 0 ? "\n{" : "") << pq[i] << "F" << (i % 5 == 4 ? "}," : ",");
+  o << "};\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr,
+                 "usage: parallax-dqn train-dqn --world W --seed S --episodes N --report F.json "
+                 "[--envs K --threads T --double --huber --dueling --nstep N --validate SPEC]\n"
+                 "       parallax-dqn eval-policy --model M --worlds random:A-B [--dynamic] "
+                 "[--controller dqn|apf|dwa] --report F.json [--maps DIR]\n"
+                 "       parallax-dqn torch-golden --out FILE.inc\n");
+    return 2;
+  }
+  const std::string cmd = argv[1];
+  const Args a = parse(argc, argv, 2);
+  if (cmd == "train-dqn") return train_cmd(a);
+  if (cmd == "eval-policy") return eval_cmd(a);
+  if (cmd == "torch-golden") return golden_cmd(a);
+  return fail("unknown command " + cmd);
+}

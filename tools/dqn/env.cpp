@@ -1,0 +1,144 @@
+#include "tools/dqn/env.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+
+#include "sim_hal/world/clearance.hpp"
+#include "sim_hal/world/contact.hpp"
+
+namespace parallax::dqn {
+
+NavEnv::NavEnv(sim::World world, const EnvConfig& cfg, std::uint64_t seed,
+               std::unique_ptr<ObservationSource> source)
+    : world_(std::move(world)),
+      cfg_(cfg),
+      seed_(seed),
+      source_(std::move(source)),
+      plant_(limits_from(cfg.robot)) {
+  if (!source_)
+    source_ = std::make_unique<AnalyticObservation>(cfg_.robot, cfg_.state, cfg_.obs, cfg_.dynamic);
+  set_world(world_);
+}
+
+void NavEnv::set_world(sim::World w) {
+  world_ = std::move(w);
+  static_footprints_ = sim::robot_level_footprints(world_, 0.0, {}, sim::Movers::kInclude);
+}
+
+void NavEnv::observe() {
+  const control::Pose2& p = plant_.pose();
+  sectors_ = source_->observe(world_, {p.x_m, p.y_m, p.yaw_rad}, time_s_);
+  goal_ = control::goal_relative(p, world_.goal_m.x(), world_.goal_m.y());
+  state_ = control::build_state(sectors_, goal_, cfg_.state);
+}
+
+control::PolicyState NavEnv::reset() {
+  // Per-episode noise stream from (seed, episode): episodes are reproducible one by one.
+  const std::uint64_t s = seed_ * 0x9E3779B97F4A7C15ULL + (++episode_) * 0xBF58476D1CE4E5B9ULL;
+  source_->reset(world_, s);
+  plant_.reset({world_.start.x_m, world_.start.y_m, world_.start.yaw_rad});
+  time_s_ = 0.0;
+  done_ = false;
+  stats_ = {};
+  initial_goal_m_ = std::max(
+      std::hypot(world_.goal_m.x() - world_.start.x_m, world_.goal_m.y() - world_.start.y_m), 1e-3);
+  observe();
+  return state_;
+}
+
+StepResult NavEnv::step(std::size_t action) {
+  return step_velocity(control::action_velocity(action, goal_.heading_error_rad, cfg_.actions));
+}
+
+StepResult NavEnv::step_velocity(const control::BodyVelocity& target) {
+  StepResult r;
+  if (done_) {
+    r.state = state_;
+    r.done = true;
+    return r;
+  }
+  const double period = cfg_.actions.decision_period_s;
+  const int n = std::clamp(cfg_.control_substeps, 1, 16);
+  const KinematicStep ks = plant_.step(target, n, period / n);
+  // Collision: straight sweeps through every (n / chords)-th waypoint.
+  const int chords = std::clamp(cfg_.collision_chords, 1, n);
+  const double radius = cfg_.robot.chassis.footprint_radius_m;
+  bool collided = false;
+  int prev = 0;
+  for (int c = 1; c <= chords && !collided; ++c) {
+    const int idx = c == chords ? n : (c * n) / chords;
+    const control::Pose2& a = ks.waypoints[static_cast<std::size_t>(prev)];
+    const control::Pose2& b = ks.waypoints[static_cast<std::size_t>(idx)];
+    const Eigen::Vector2d pa(a.x_m, a.y_m);
+    const Eigen::Vector2d pb(b.x_m, b.y_m);
+    const double ta = time_s_ + period * prev / n;
+    const double tb = time_s_ + period * idx / n;
+    const sim::Contact hit =
+        cfg_.dynamic
+            ? sim::first_contact(world_, pa, pb, ta, tb, {radius, cfg_.robot.chassis.height_m})
+            : sim::first_contact_among(static_footprints_, world_.size_x_m, world_.size_y_m, pa, pb,
+                                       ta, tb, radius);
+    if (hit.hit) {
+      collided = true;
+      plant_.set_pose({hit.robot_centre_m.x(), hit.robot_centre_m.y(), b.yaw_rad});
+      plant_.stop();
+    }
+    prev = idx;
+  }
+  time_s_ += period;
+  stats_.path_length_m += ks.distance_m;
+  observe();
+  if (cfg_.track_clearance) {
+    const control::Pose2& p = plant_.pose();
+    const Eigen::Vector2d c(p.x_m, p.y_m);
+    const double cl =
+        cfg_.dynamic
+            ? sim::clearance_at(world_, c, time_s_, {radius, cfg_.robot.chassis.height_m})
+                  .distance_m
+            : sim::clearance_among(static_footprints_, world_.size_x_m, world_.size_y_m, c, radius)
+                  .distance_m;
+    stats_.min_clearance_m = std::min(stats_.min_clearance_m, cl);
+  }
+  const control::RewardResult rr = control::step_reward(
+      {goal_.distance_m, initial_goal_m_, goal_.heading_error_rad, collided}, cfg_.reward);
+  ++stats_.steps;
+  stats_.total_reward += rr.reward;
+  r.state = state_;
+  r.reward = rr.reward;
+  r.outcome = rr.outcome;
+  r.done = rr.outcome != control::StepOutcome::kRunning;
+  if (!r.done && stats_.steps >= cfg_.max_steps) {
+    r.done = true;
+    r.timeout = true;
+  }
+  stats_.outcome = rr.outcome;
+  stats_.timeout = r.timeout;
+  done_ = r.done;
+  return r;
+}
+
+VecEnv::VecEnv(std::vector<std::unique_ptr<NavEnv>> envs, int threads)
+    : envs_(std::move(envs)), threads_(std::max(threads, 1)) {}
+
+void VecEnv::step(const std::vector<std::size_t>& actions, std::vector<StepResult>& out) {
+  out.resize(envs_.size());
+  const std::size_t n = envs_.size();
+  const std::size_t t = std::min<std::size_t>(static_cast<std::size_t>(threads_), n);
+  auto run = [&](std::size_t lo, std::size_t hi) {
+    for (std::size_t i = lo; i < hi; ++i)
+      out[i] = envs_[i]->step(actions[i]);
+  };
+  if (t <= 1) {
+    run(0, n);
+    return;
+  }
+  std::vector<std::jthread> pool;
+  pool.reserve(t - 1);
+  const std::size_t chunk = (n + t - 1) / t;
+  for (std::size_t k = 1; k < t; ++k)
+    pool.emplace_back(run, std::min(k * chunk, n), std::min((k + 1) * chunk, n));
+  run(0, std::min(chunk, n));
+}
+
+}  // namespace parallax::dqn

@@ -1,0 +1,48 @@
+// Evaluation of a controller over a list of worlds: one episode per world, the metrics of
+// issue #5 (success/collision/timeout rates; medians of path ratio = driven ÷ planner
+// shortest, min clearance and time to goal over successful runs).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sim_hal/world/world.hpp"
+#include "tools/dqn/baselines.hpp"
+
+namespace parallax::dqn {
+
+struct EpisodeRecord {
+  std::string world;
+  control::StepOutcome outcome = control::StepOutcome::kRunning;
+  bool timeout = false;
+  int steps = 0;
+  double reward = 0.0;
+  double path_m = 0.0;
+  double shortest_m = 0.0;
+  double min_clearance_m = 0.0;
+  std::vector<Eigen::Vector2d> trajectory_m;
+};
+
+struct EvalSummary {
+  int episodes = 0;
+  double success_rate = 0.0;
+  double collision_rate = 0.0;
+  double timeout_rate = 0.0;
+  double path_ratio_median = 0.0;
+  double min_clearance_m_median = 0.0;
+  double time_to_goal_s_median = 0.0;
+  std::vector<EpisodeRecord> runs;
+};
+
+// "random:A-B[,size=WxH][,obstacles=N][,moving=M]" → worlds seeds A..B; or a single
+// make_world() spec. Empty result + error on failure.
+std::vector<sim::World> worlds_from_spec(const std::string& spec, std::string& error);
+
+EpisodeRecord run_episode(NavEnv& env, Controller& c, bool keep_trajectory);
+
+EvalSummary evaluate(const std::vector<sim::World>& worlds, Controller& c, const EnvConfig& cfg,
+                     std::uint64_t seed, bool keep_trajectories = false);
+
+double median(std::vector<double> v);
+
+}  // namespace parallax::dqn
