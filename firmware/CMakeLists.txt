@@ -20,7 +20,8 @@ add_library(parallax_control STATIC
   control/state_builder.cpp
   control/reward.cpp
   control/actions.cpp
-  control/policy.cpp)
+  control/policy.cpp
+  control/sector_memory.cpp)
 target_include_directories(parallax_control PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(parallax_control PUBLIC Eigen3::Eigen)
 add_subdirectory(perception)

@@ -18,7 +18,8 @@ add_executable(parallax_unit_tests
   unit/control/state_builder_test.cpp
   unit/control/reward_test.cpp
   unit/control/actions_test.cpp
-  unit/control/policy_test.cpp)
+  unit/control/policy_test.cpp
+  unit/control/sector_memory_test.cpp)
 target_link_libraries(parallax_unit_tests PRIVATE parallax_can parallax_control parallax_heap_monitor
                       GTest::gtest GTest::gtest_main)
 gtest_discover_tests(parallax_unit_tests DISCOVERY_MODE PRE_TEST)
@@ -44,6 +45,7 @@ if(NOT PARALLAX_FIRMWARE_ONLY)
 
   add_subdirectory(sim)
   add_subdirectory(dqn)
+  add_subdirectory(detector)
 
   if(PARALLAX_STATIC_VM_TESTS)
     add_subdirectory(vm)

@@ -22,3 +22,4 @@ target_link_libraries(parallax-gen-dataset PRIVATE parallax_tools_dataset parall
                       parallax_sim_render)
 add_subdirectory(perception_eval)
 add_subdirectory(dqn)
+add_subdirectory(detector)

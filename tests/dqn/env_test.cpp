@@ -4,7 +4,11 @@
 
 #include "sim_hal/world/make_world.hpp"
 #include "sim_hal/world/obstacles.hpp"
+#include "tools/dqn/baselines.hpp"
 #include "tools/dqn/env.hpp"
+
+#include <cstdio>
+#include <cstdlib>
 
 namespace parallax::dqn {
 namespace {

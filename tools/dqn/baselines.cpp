@@ -7,6 +7,10 @@
 namespace parallax::dqn {
 
 double sector_bearing_rad(std::size_t k, const EnvConfig& cfg) {
+  if (cfg.use_memory) {
+    const std::size_t i = std::min(k, control::kSectors - 1);
+    return 0.5 * (cfg.memory.edges_rad[i] + cfg.memory.edges_rad[i + 1]);
+  }
   const double w = cfg.state.image_width_px;
   const double u = w * (static_cast<double>(k) + 0.5) / control::kSectors;
   const double cx = 0.5 * (w - 1.0);
@@ -54,7 +58,7 @@ control::BodyVelocity ApfController::act(const NavEnv& env) {
   }
   const double steer = std::atan2(fy, fx);
   const double v_max = cfg.actions.v_base_m_s;
-  const double slow = std::clamp((nearest - 0.25) / 0.75, 0.15, 1.0);
+  const double slow = std::clamp((nearest - 0.25) / std::max(c_.slow_range_m, 1e-3), 0.15, 1.0);
   const double v = v_max * std::max(std::cos(steer), 0.1) * slow;
   const double w = std::clamp(c_.turn_gain * steer, -cfg.robot.limits.max_angular_rad_s,
                               cfg.robot.limits.max_angular_rad_s);
@@ -70,13 +74,34 @@ control::BodyVelocity DwaController::act(const NavEnv& env) {
   const double dv = cfg.robot.limits.max_linear_accel_m_s2 * dt;
   const double dw = cfg.robot.limits.max_angular_accel_rad_s2 * dt;
   const control::BodyVelocity cur = env.velocity();
-  // Obstacle points in the body frame (camera offset included), only real readings.
-  std::array<Eigen::Vector2d, control::kSectors> pts{};
-  std::array<bool, control::kSectors> real{};
+  // Obstacle points in the body frame, only real readings: each sector reading becomes an
+  // arc of kArc points across the sector's bearing span (the reading may be anywhere in
+  // it), at range d from the robot centre (memory sectors) or depth d from the eye
+  // (camera sectors).
+  constexpr int kArc = 5;
+  std::array<Eigen::Vector2d, control::kSectors * kArc> pts{};
+  std::array<bool, control::kSectors * kArc> real{};
+  const double w_px = cfg.state.image_width_px;
+  const double cx = 0.5 * (w_px - 1.0);
   for (std::size_t k = 0; k < control::kSectors; ++k) {
-    real[k] = d.d_m[k] < cfg.state.max_range_m - 1e-6;
-    const double th = sector_bearing_rad(k, cfg);
-    pts[k] = Eigen::Vector2d(cfg.robot.camera.mount_forward_m + d.d_m[k], d.d_m[k] * std::tan(th));
+    double hi = 0.0, lo = 0.0;  // bearing span
+    if (cfg.use_memory) {
+      hi = cfg.memory.edges_rad[k];
+      lo = cfg.memory.edges_rad[k + 1];
+    } else {
+      hi = std::atan((cx - w_px * static_cast<double>(k) / control::kSectors) /
+                     cfg.robot.camera.fx_px());
+      lo = std::atan((cx - w_px * static_cast<double>(k + 1) / control::kSectors) /
+                     cfg.robot.camera.fx_px());
+    }
+    for (int j = 0; j < kArc; ++j) {
+      const std::size_t i = k * kArc + static_cast<std::size_t>(j);
+      real[i] = d.d_m[k] < cfg.state.max_range_m - 1e-6;
+      const double th = hi + (lo - hi) * (j + 0.5) / kArc;
+      pts[i] = cfg.use_memory ? Eigen::Vector2d(d.d_m[k] * std::cos(th), d.d_m[k] * std::sin(th))
+                              : Eigen::Vector2d(cfg.robot.camera.mount_forward_m + d.d_m[k],
+                                                d.d_m[k] * std::tan(th));
+    }
   }
   const Eigen::Vector2d goal(d.goal_m * std::cos(d.heading_rad),
                              d.goal_m * std::sin(d.heading_rad));
@@ -96,7 +121,7 @@ control::BodyVelocity DwaController::act(const NavEnv& env) {
         x += v * h * std::cos(th + 0.5 * w * h);
         y += v * h * std::sin(th + 0.5 * w * h);
         th += w * h;
-        for (std::size_t k = 0; k < control::kSectors; ++k) {
+        for (std::size_t k = 0; k < pts.size(); ++k) {
           if (!real[k]) continue;
           clear = std::min(clear, (pts[k] - Eigen::Vector2d(x, y)).norm() - radius);
         }

@@ -35,9 +35,12 @@ class DqnController final : public Controller {
 
 struct ApfConfig {
   double attract_gain = 1.0;
-  double repulse_gain = 0.6;
-  double influence_m = 1.2;
-  double turn_gain = 2.0;  // ω = turn_gain · steering angle
+  // Tuned on random:1-100 with the memory state (README.md); the old values were
+  // repulse 0.6, influence 1.2, turn 2.0, slow 0.75.
+  double repulse_gain = 0.2;
+  double influence_m = 0.7;
+  double turn_gain = 3.0;  // ω = turn_gain · steering angle
+  double slow_range_m = 0.2;  // speed ramps from 15 % at 0.25 m to 100 % at 0.25 + this
 };
 
 class ApfController final : public Controller {
@@ -55,9 +58,10 @@ struct DwaConfig {
   int v_samples = 6;
   int w_samples = 11;
   double heading_weight = 1.0;
-  double clearance_weight = 1.2;
-  double speed_weight = 0.3;
-  double clearance_cap_m = 1.0;
+  // Tuned (README.md); the old 1.2 / 0.3 / 1.0 made stopping score best: robot did not move.
+  double clearance_weight = 0.5;
+  double speed_weight = 1.0;
+  double clearance_cap_m = 0.6;
 };
 
 class DwaController final : public Controller {

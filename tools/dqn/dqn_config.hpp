@@ -8,6 +8,7 @@
 #include "firmware/control/actions.hpp"
 #include "firmware/control/diff_drive_kinematics.hpp"
 #include "firmware/control/reward.hpp"
+#include "firmware/control/sector_memory.hpp"
 #include "firmware/control/state_builder.hpp"
 
 namespace parallax::dqn {
@@ -21,12 +22,27 @@ struct AnalyticObsConfig {
   double wall_dropout = 0.0;         // probability a sector's wall reading is missed
 };
 
+// Reward shaping added to the paper's step reward (a documented deviation, README.md):
+// a proximity penalty −proximity_gain·clamp((proximity_range_m − d)/(proximity_range_m −
+// footprint), 0, 1) with d the nearest state sector (robot-centre range with the memory),
+// applied on running steps only.
+struct ShapingConfig {
+  double proximity_gain = 0.0;
+  double proximity_range_m = 0.5;
+};
+
 struct EnvConfig {
   control::StateConfig state{};     // firmware defaults: 0.2 / 5 / 10 m
   control::RewardConfig reward{};   // paper: −100 collision, +300 goal, 2^(d/D) gate
   control::ActionConfig actions{};  // paper: ω ∈ {±1.5, ±0.75, 0}; v = v_base·h
   config::RobotParams robot = config::kDefaultRobot;
   AnalyticObsConfig obs{};
+  // Ego-centric sector memory (firmware/control/sector_memory.hpp): the state's 5 sectors
+  // are the memory's virtual sectors (±100°) instead of the camera's. Camera geometry and
+  // max range are filled from robot/state by NavEnv. Off = the paper's memoryless state.
+  bool use_memory = true;
+  control::SectorMemoryConfig memory{};
+  ShapingConfig shaping{};
   int max_steps = 300;           // paper: 300 steps per episode
   int control_substeps = 10;     // 100 Hz control ramp inside a 0.1 s decision
   int collision_chords = 2;      // straight sweeps per decision (arc error < 0.3 mm)

@@ -47,6 +47,17 @@ int fail(const std::string& m) {
   return 1;
 }
 
+// Environment options shared by train-dqn and eval-policy (the policy needs the state it
+// was trained on: memory on/off and its horizon).
+void env_options(const Args& a, EnvConfig& e) {
+  e.use_memory = !a.has("no-memory");
+  if (a.has("memory-horizon")) e.memory.horizon_s = std::stod(a.get("memory-horizon"));
+  if (a.has("proximity-gain")) e.shaping.proximity_gain = std::stod(a.get("proximity-gain"));
+  if (a.has("proximity-range")) e.shaping.proximity_range_m = std::stod(a.get("proximity-range"));
+  if (a.has("heading-gain")) e.reward.heading_gain = std::stod(a.get("heading-gain"));
+  if (a.has("max-range")) e.state.max_range_m = std::stod(a.get("max-range"));
+}
+
 json summary_json(const EvalSummary& s) {
   json j{{"episodes", s.episodes},
          {"success_rate", s.success_rate},
@@ -81,6 +92,10 @@ int train_cmd(const Args& a) {
     in.trainer.validate_every = std::stoi(a.get("validate-every", "50"));
   }
   in.seed = std::stoull(a.get("seed", "1"));
+  env_options(a, in.env);
+  if (a.has("gamma")) in.trainer.gamma = std::stod(a.get("gamma"));
+  if (a.has("target-sync")) in.trainer.target_sync_steps = std::stoi(a.get("target-sync"));
+  if (a.has("eps-end")) in.trainer.epsilon_end = std::stod(a.get("eps-end"));
   in.trainer.episodes = std::stoi(a.get("episodes", "1500"));
   in.trainer.envs = std::stoi(a.get("envs", "1"));
   in.trainer.threads = std::stoi(a.get("threads", "1"));
@@ -108,6 +123,13 @@ int train_cmd(const Args& a) {
          {"final_loss", r.final_loss},
          {"best_episode", r.best_episode},
          {"best_reason", r.best_reason},
+         {"env",
+          {{"use_memory", in.env.use_memory},
+           {"memory_horizon_s", in.env.memory.horizon_s},
+           {"proximity_gain", in.env.shaping.proximity_gain},
+           {"proximity_range_m", in.env.shaping.proximity_range_m},
+           {"heading_gain", in.env.reward.heading_gain},
+           {"max_range_m", in.env.state.max_range_m}}},
          {"learner",
           {{"double_dqn", in.trainer.double_dqn},
            {"huber", in.trainer.huber},
@@ -156,6 +178,7 @@ int eval_cmd(const Args& a) {
   const auto worlds = worlds_from_spec(a.get("worlds", "random:1-100"), err);
   if (worlds.empty()) return fail(err);
   EnvConfig cfg;
+  env_options(a, cfg);
   cfg.dynamic = a.has("dynamic");
   const std::string ctl = a.get("controller", "dqn");
   control::Policy policy;
@@ -169,9 +192,21 @@ int eval_cmd(const Args& a) {
     if (cs != control::PolicyStatus::kOk) return fail(m + ": " + control::to_string(cs));
     c = std::make_unique<DqnController>(policy);
   } else if (ctl == "apf") {
-    c = std::make_unique<ApfController>();
+    ApfConfig ac;
+    if (a.has("apf-attract")) ac.attract_gain = std::stod(a.get("apf-attract"));
+    if (a.has("apf-repulse")) ac.repulse_gain = std::stod(a.get("apf-repulse"));
+    if (a.has("apf-influence")) ac.influence_m = std::stod(a.get("apf-influence"));
+    if (a.has("apf-turn")) ac.turn_gain = std::stod(a.get("apf-turn"));
+    if (a.has("apf-slow")) ac.slow_range_m = std::stod(a.get("apf-slow"));
+    c = std::make_unique<ApfController>(ac);
   } else if (ctl == "dwa") {
-    c = std::make_unique<DwaController>();
+    DwaConfig dc;
+    if (a.has("dwa-heading")) dc.heading_weight = std::stod(a.get("dwa-heading"));
+    if (a.has("dwa-clear")) dc.clearance_weight = std::stod(a.get("dwa-clear"));
+    if (a.has("dwa-speed")) dc.speed_weight = std::stod(a.get("dwa-speed"));
+    if (a.has("dwa-cap")) dc.clearance_cap_m = std::stod(a.get("dwa-cap"));
+    if (a.has("dwa-horizon")) dc.horizon_s = std::stod(a.get("dwa-horizon"));
+    c = std::make_unique<DwaController>(dc);
   } else {
     return fail("unknown controller " + ctl);
   }
@@ -181,6 +216,7 @@ int eval_cmd(const Args& a) {
   j["controller"] = ctl;
   j["worlds"] = a.get("worlds", "random:1-100");
   j["dynamic"] = cfg.dynamic;
+  j["use_memory"] = cfg.use_memory;
   if (maps) {
     const std::string dir = a.get("maps");
     std::filesystem::create_directories(dir);

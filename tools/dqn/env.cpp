@@ -8,14 +8,24 @@
 #include "sim_hal/world/contact.hpp"
 
 namespace parallax::dqn {
+namespace {
+EnvConfig with_memory_geometry(EnvConfig c) {
+  c.memory.image_width_px = c.state.image_width_px;
+  c.memory.hfov_rad = c.robot.camera.hfov_rad;
+  c.memory.mount_forward_m = c.robot.camera.mount_forward_m;
+  c.memory.max_range_m = c.state.max_range_m;
+  return c;
+}
+}  // namespace
 
 NavEnv::NavEnv(sim::World world, const EnvConfig& cfg, std::uint64_t seed,
                std::unique_ptr<ObservationSource> source)
     : world_(std::move(world)),
-      cfg_(cfg),
+      cfg_(with_memory_geometry(cfg)),
       seed_(seed),
       source_(std::move(source)),
-      plant_(limits_from(cfg.robot)) {
+      plant_(limits_from(cfg.robot)),
+      memory_(cfg_.memory) {
   if (!source_)
     source_ = std::make_unique<AnalyticObservation>(cfg_.robot, cfg_.state, cfg_.obs, cfg_.dynamic);
   set_world(world_);
@@ -28,7 +38,13 @@ void NavEnv::set_world(sim::World w) {
 
 void NavEnv::observe() {
   const control::Pose2& p = plant_.pose();
-  sectors_ = source_->observe(world_, {p.x_m, p.y_m, p.yaw_rad}, time_s_);
+  camera_ = source_->observe(world_, {p.x_m, p.y_m, p.yaw_rad}, time_s_);
+  if (cfg_.use_memory) {
+    memory_.update(camera_, p, time_s_);
+    sectors_ = memory_.sectors(p);
+  } else {
+    sectors_ = camera_;
+  }
   goal_ = control::goal_relative(p, world_.goal_m.x(), world_.goal_m.y());
   state_ = control::build_state(sectors_, goal_, cfg_.state);
 }
@@ -38,6 +54,7 @@ control::PolicyState NavEnv::reset() {
   const std::uint64_t s = seed_ * 0x9E3779B97F4A7C15ULL + (++episode_) * 0xBF58476D1CE4E5B9ULL;
   source_->reset(world_, s);
   plant_.reset({world_.start.x_m, world_.start.y_m, world_.start.yaw_rad});
+  memory_.clear();
   time_s_ = 0.0;
   done_ = false;
   stats_ = {};
@@ -100,8 +117,16 @@ StepResult NavEnv::step_velocity(const control::BodyVelocity& target) {
                   .distance_m;
     stats_.min_clearance_m = std::min(stats_.min_clearance_m, cl);
   }
-  const control::RewardResult rr = control::step_reward(
+  control::RewardResult rr = control::step_reward(
       {goal_.distance_m, initial_goal_m_, goal_.heading_error_rad, collided}, cfg_.reward);
+  if (rr.outcome == control::StepOutcome::kRunning && cfg_.shaping.proximity_gain > 0.0) {
+    double dmin = cfg_.state.max_range_m;
+    for (double d : sectors_.nearest_m) dmin = std::min(dmin, d);
+    const double r0 = cfg_.robot.chassis.footprint_radius_m;
+    const double span = std::max(cfg_.shaping.proximity_range_m - r0, 1e-3);
+    rr.reward -= cfg_.shaping.proximity_gain *
+                 std::clamp((cfg_.shaping.proximity_range_m - dmin) / span, 0.0, 1.0);
+  }
   ++stats_.steps;
   stats_.total_reward += rr.reward;
   r.state = state_;

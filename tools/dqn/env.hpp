@@ -11,6 +11,7 @@
 
 #include "firmware/control/actions.hpp"
 #include "firmware/control/reward.hpp"
+#include "firmware/control/sector_memory.hpp"
 #include "firmware/control/state_builder.hpp"
 #include "sim_hal/world/footprint.hpp"
 #include "tools/dqn/dqn_config.hpp"
@@ -57,6 +58,9 @@ class NavEnv {
   [[nodiscard]] double time_s() const { return time_s_; }
   [[nodiscard]] double heading_error_rad() const { return goal_.heading_error_rad; }
   [[nodiscard]] const control::SectorDistances& sectors() const { return sectors_; }
+  // The camera's own sectors of the last frame (= sectors() without the memory).
+  [[nodiscard]] const control::SectorDistances& camera_sectors() const { return camera_; }
+  [[nodiscard]] const control::SectorMemory& memory() const { return memory_; }
   [[nodiscard]] bool done() const { return done_; }
 
  private:
@@ -68,6 +72,8 @@ class NavEnv {
   std::unique_ptr<ObservationSource> source_;
   KinematicPlant plant_;
   std::vector<sim::Footprint> static_footprints_;
+  control::SectorMemory memory_;
+  control::SectorDistances camera_{};
   control::SectorDistances sectors_{};
   control::GoalRelative goal_{};
   control::PolicyState state_{};

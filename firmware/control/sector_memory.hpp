@@ -1,0 +1,94 @@
+// Ego-centric short-term obstacle memory for the policy state (issue #5 follow-up).
+//
+// Problem it solves: the camera sees ±35°; an obstacle the robot has just turned away from
+// leaves every camera sector, the memoryless state reads "free", and the policy (driven by
+// the heading reward) turns back into it. SectorMemory keeps the obstacle points of the
+// last `horizon_s` seconds in the odometry frame and re-projects them into kSectors
+// *virtual* sectors spanning a wider field (default ±100°) around the robot, so the state
+// keeps its 7 values (5 sectors + goal distance + heading error) and the network its
+// paper shape 7 → 32 → 32 → 5.
+//
+// Per camera frame (update()):
+//   1. stored points that are older than horizon_s, farther than max_range_m from the
+//      robot, or inside the current camera field of view are removed (the current frame
+//      is the truth inside the FOV — no stale points in front of the camera);
+//   2. each camera sector with a reading < max_range_m adds points_per_sector points at
+//      its depth Z (depth along the optical axis from the eye), spread evenly across the
+//      sector's columns: camera point (Z, Z·tan θ), eye mount_forward_m ahead of the axle,
+//      then into the odometry frame with the pose of the frame.
+// Virtual sectors (sectors()): per point, bearing from the robot centre relative to the
+// heading and range from the robot centre; sector i holds bearings in
+// (edges_rad[i+1], edges_rad[i]] (edges descending: sector 0 left, sector 4 right, like the
+// camera sectors); each sector keeps the nearest range; empty sectors read max_range_m.
+// Distances are ranges from the robot centre, so with min_range_m = footprint radius the
+// normalised state reads its minimum exactly at contact.
+//
+// Fixed capacity (kMemoryCapacity points, oldest evicted first and counted), no heap, no
+// exceptions, every loop bounded by the capacity. The same class feeds the training
+// environment (tools/dqn) and the firmware's perception/decision task.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <numbers>
+
+#include "firmware/control/odometry.hpp"
+#include "firmware/control/state_builder.hpp"
+
+namespace parallax::control {
+
+inline constexpr std::size_t kMemoryCapacity = 512;
+inline constexpr std::size_t kMaxPointsPerSector = 8;
+
+struct SectorMemoryConfig {
+  int image_width_px = 320;
+  double hfov_rad = 70.0 * std::numbers::pi / 180.0;  // camera HFOV (robot_params.hpp)
+  double mount_forward_m = 0.10;                       // eye ahead of the axle
+  double max_range_m = 5.0;   // readings ≥ this are "free"; points beyond are dropped
+  double horizon_s = 3.0;     // lifetime of a point
+  std::size_t points_per_sector = 3;  // 1..kMaxPointsPerSector
+  // Virtual sector edges, bearing from the robot centre, CCW positive, descending.
+  std::array<double, kSectors + 1> edges_rad{
+      100.0 * std::numbers::pi / 180.0, 25.0 * std::numbers::pi / 180.0,
+      8.0 * std::numbers::pi / 180.0,   -8.0 * std::numbers::pi / 180.0,
+      -25.0 * std::numbers::pi / 180.0, -100.0 * std::numbers::pi / 180.0};
+};
+
+struct MemoryPoint {
+  double x_m = 0.0;  // odometry frame
+  double y_m = 0.0;
+  double t_s = 0.0;  // time it was observed
+};
+
+class SectorMemory {
+ public:
+  explicit SectorMemory(const SectorMemoryConfig& c = {}) : cfg_(c) { clear(); }
+
+  void clear();
+  // One camera frame: `camera` = the camera sectors (SectorAccumulator's output, depth
+  // from the eye), seen from `pose` (odometry frame) at time t_s (non-decreasing).
+  void update(const SectorDistances& camera, const Pose2& pose, double t_s);
+  // The virtual sectors around `pose` from the stored points.
+  [[nodiscard]] SectorDistances sectors(const Pose2& pose) const;
+
+  [[nodiscard]] std::size_t size() const { return size_; }
+  [[nodiscard]] std::size_t evicted() const { return evicted_; }  // overflow, total
+  [[nodiscard]] const SectorMemoryConfig& config() const { return cfg_; }
+  [[nodiscard]] const MemoryPoint& point(std::size_t i) const { return pts_[i]; }
+  // Bearing (rad, CCW) of camera column u_px as seen from the eye.
+  [[nodiscard]] double column_bearing_rad(double u_px) const;
+  // Centre bearing of virtual sector k (for consumers such as the potential field).
+  [[nodiscard]] double sector_centre_rad(std::size_t k) const;
+
+ private:
+  void push(double x_m, double y_m, double t_s);
+  SectorMemoryConfig cfg_;
+  std::array<MemoryPoint, kMemoryCapacity> pts_{};  // oldest first
+  std::size_t size_ = 0;
+  std::size_t evicted_ = 0;
+  double fx_px_ = 1.0;
+  double cx_px_ = 0.0;
+  double tan_half_fov_ = 0.0;
+};
+
+}  // namespace parallax::control

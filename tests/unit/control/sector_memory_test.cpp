@@ -1,0 +1,128 @@
+#include "firmware/control/sector_memory.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace parallax::control {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+SectorDistances free_frame() {
+  SectorDistances d;
+  d.nearest_m.fill(5.0);
+  return d;
+}
+
+TEST(SectorMemory, FrameInFrontShowsInTheCentreVirtualSectorsAsCentreRange) {
+  SectorMemory m;
+  SectorDistances cam = free_frame();
+  cam.nearest_m[2] = 2.0;  // centre camera sector, depth 2 m from the eye
+  const Pose2 p{1.0, 1.0, 0.0};
+  m.update(cam, p, 0.0);
+  EXPECT_EQ(m.size(), 3U);
+  const auto v = m.sectors(p).nearest_m;
+  // Eye 0.1 m ahead: the centre point lies 2.1 m ahead of the robot centre.
+  EXPECT_NEAR(v[2], 2.1, 1e-4);  // the middle point sits 0.5 px off the optical axis
+  EXPECT_DOUBLE_EQ(v[0], 5.0);
+  EXPECT_DOUBLE_EQ(v[4], 5.0);
+}
+
+TEST(SectorMemory, ObstacleThatLeftTheFovIsRememberedInTheSideSector) {
+  SectorMemory m;
+  SectorDistances cam = free_frame();
+  cam.nearest_m[0] = 1.0;  // left edge of the image, 1 m
+  m.update(cam, {0, 0, 0}, 0.0);
+  // Turn right by 60°: the obstacle is now at about +85° bearing, outside the camera.
+  const Pose2 turned{0, 0, -60.0 * kPi / 180.0};
+  m.update(free_frame(), turned, 0.5);
+  EXPECT_GT(m.size(), 0U);
+  const auto v = m.sectors(turned).nearest_m;
+  EXPECT_LT(v[0], 1.3);  // left virtual sector (25°..100°)
+  EXPECT_DOUBLE_EQ(v[2], 5.0);
+  EXPECT_DOUBLE_EQ(v[4], 5.0);
+}
+
+TEST(SectorMemory, CurrentFrameReplacesPointsInsideTheFov) {
+  SectorMemory m;
+  SectorDistances cam = free_frame();
+  cam.nearest_m[2] = 1.0;
+  m.update(cam, {0, 0, 0}, 0.0);
+  m.update(free_frame(), {0, 0, 0}, 0.1);  // the obstacle is gone (or was a false reading)
+  EXPECT_EQ(m.size(), 0U);
+  EXPECT_DOUBLE_EQ(m.sectors({0, 0, 0}).nearest_m[2], 5.0);
+}
+
+TEST(SectorMemory, PointsExpireAfterTheHorizon) {
+  SectorMemoryConfig c;
+  c.horizon_s = 1.0;
+  SectorMemory m(c);
+  SectorDistances cam = free_frame();
+  cam.nearest_m[4] = 1.0;
+  m.update(cam, {0, 0, 0}, 0.0);
+  const Pose2 turned{0, 0, kPi / 2};  // turned left: the points are behind-right, off camera
+  m.update(free_frame(), turned, 0.9);
+  EXPECT_EQ(m.size(), 3U);
+  m.update(free_frame(), turned, 1.01);
+  EXPECT_EQ(m.size(), 0U);
+}
+
+TEST(SectorMemory, PointsMoveWithTheRobotInTheOdometryFrame) {
+  SectorMemory m;
+  SectorDistances cam = free_frame();
+  cam.nearest_m[2] = 1.0;  // point ≈ (1.1, 0)
+  m.update(cam, {0, 0, 0}, 0.0);
+  // Drive to (1.1, -0.6) facing +x: the point is at +90° on the left, 0.6 m away.
+  const Pose2 p{1.1, -0.6, 0.0};
+  m.update(free_frame(), p, 0.2);
+  const auto v = m.sectors(p).nearest_m;
+  EXPECT_NEAR(v[0], 0.505, 0.01);  // nearest of the three points (lateral ±0.095 m)
+  EXPECT_DOUBLE_EQ(v[2], 5.0);
+}
+
+TEST(SectorMemory, FarPointsAndNonFiniteReadingsAreIgnored) {
+  SectorMemory m;
+  SectorDistances cam = free_frame();
+  cam.nearest_m[1] = NAN;
+  cam.nearest_m[3] = -1.0;
+  cam.nearest_m[0] = 4.0;
+  m.update(cam, {0, 0, 0}, 0.0);
+  EXPECT_EQ(m.size(), 3U);
+  m.update(free_frame(), {-3.0, 0, kPi}, 0.1);  // 7 m away now: beyond max range
+  EXPECT_EQ(m.size(), 0U);
+}
+
+TEST(SectorMemory, CapacityIsFixedOldestEvicted) {
+  SectorMemoryConfig c;
+  c.horizon_s = 1e9;
+  c.points_per_sector = 8;
+  c.max_range_m = 1000.0;
+  SectorMemory m(c);
+  SectorDistances cam;
+  cam.nearest_m.fill(1.0);
+  // Jump 2 m sideways (−y) per frame facing +x: every frame's 40 points leave the FOV at
+  // once and accumulate: 100 frames overflow the capacity.
+  for (int i = 0; i < 100; ++i) m.update(cam, {0, -2.0 * i, 0}, 0.1 * i);
+  EXPECT_EQ(m.size(), kMemoryCapacity);
+  EXPECT_EQ(m.evicted(), 100U * 40U - kMemoryCapacity);
+  // The newest survive: the previous frame's points at about 60° left, 1.7–2.5 m.
+  const auto v = m.sectors({0, -198.0, 0}).nearest_m;
+  EXPECT_LT(v[0], 2.6);
+  EXPECT_LT(v[2], 1.2);  // the current frame
+}
+
+TEST(SectorMemory, BehindTheWideFieldIsNotInAnySector) {
+  SectorMemory m;
+  SectorDistances cam = free_frame();
+  cam.nearest_m[2] = 1.0;
+  m.update(cam, {0, 0, 0}, 0.0);
+  const Pose2 back{0, 0, kPi};  // the points are now straight behind
+  m.update(free_frame(), back, 0.1);
+  EXPECT_EQ(m.size(), 3U);
+  for (double d : m.sectors(back).nearest_m) EXPECT_DOUBLE_EQ(d, 5.0);
+}
+
+}  // namespace
+}  // namespace parallax::control
