@@ -24,11 +24,11 @@ const char* to_string(CanBusState s);
 
 enum class CanStatus : std::uint8_t {
   kOk,
-  kTimeout,      // receive: nothing arrived in time
-  kWouldBlock,   // send: transmit queue full, frame not sent (counted)
-  kBusOff,       // send refused while bus-off
-  kInvalidFrame, // send: dlc > 8 or id out of range
-  kIoError,      // the OS reported an error (counted, errno kept)
+  kTimeout,       // receive: nothing arrived in time
+  kWouldBlock,    // send: transmit queue full, frame not sent (counted)
+  kBusOff,        // send refused while bus-off
+  kInvalidFrame,  // send: dlc > 8 or id out of range
+  kIoError,       // the OS reported an error (counted, errno kept)
   kClosed,
 };
 
@@ -36,11 +36,11 @@ const char* to_string(CanStatus s);
 
 struct CanCounters {
   std::uint64_t tx_frames = 0;
-  std::uint64_t rx_frames = 0;       // data frames delivered to the caller
-  std::uint64_t rx_filtered = 0;     // frames dropped by the acceptance filters
-  std::uint64_t rx_error_frames = 0; // error frames seen (bus errors, controller state)
-  std::uint64_t rx_malformed = 0;    // datagrams / frames that were not a valid CAN frame
-  std::uint64_t tx_dropped = 0;      // send attempts that did not reach the bus
+  std::uint64_t rx_frames = 0;        // data frames delivered to the caller
+  std::uint64_t rx_filtered = 0;      // frames dropped by the acceptance filters
+  std::uint64_t rx_error_frames = 0;  // error frames seen (bus errors, controller state)
+  std::uint64_t rx_malformed = 0;     // datagrams / frames that were not a valid CAN frame
+  std::uint64_t tx_dropped = 0;       // send attempts that did not reach the bus
   std::uint64_t io_errors = 0;
   std::uint64_t bus_off_events = 0;
   std::uint64_t recoveries = 0;

@@ -51,7 +51,8 @@ constexpr CanFrame make_frame(std::uint32_t id, const std::uint8_t* payload, std
   CanFrame f;
   f.can_id = id & kCanSffMask;
   f.len = static_cast<std::uint8_t>(n > kCanMaxDlen ? kCanMaxDlen : n);
-  for (std::size_t i = 0; i < f.len; ++i) f.data[i] = payload[i];
+  for (std::size_t i = 0; i < f.len; ++i)
+    f.data[i] = payload[i];
   return f;
 }
 

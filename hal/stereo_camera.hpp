@@ -33,9 +33,9 @@ struct StereoFrameInfo {
 
 enum class CameraStatus : std::uint8_t {
   kOk,
-  kNoFrame,        // nothing new within the timeout
-  kBufferTooSmall, // caller's buffers are smaller than geometry().bytes()
-  kDisconnected,   // the source went away
+  kNoFrame,         // nothing new within the timeout
+  kBufferTooSmall,  // caller's buffers are smaller than geometry().bytes()
+  kDisconnected,    // the source went away
 };
 
 const char* to_string(CameraStatus s);

@@ -6,34 +6,50 @@ namespace hal {
 
 const char* to_string(CanBusState s) {
   switch (s) {
-    case CanBusState::kErrorActive: return "error-active";
-    case CanBusState::kErrorWarning: return "error-warning";
-    case CanBusState::kErrorPassive: return "error-passive";
-    case CanBusState::kBusOff: return "bus-off";
-    case CanBusState::kClosed: return "closed";
+    case CanBusState::kErrorActive:
+      return "error-active";
+    case CanBusState::kErrorWarning:
+      return "error-warning";
+    case CanBusState::kErrorPassive:
+      return "error-passive";
+    case CanBusState::kBusOff:
+      return "bus-off";
+    case CanBusState::kClosed:
+      return "closed";
   }
   return "?";
 }
 
 const char* to_string(CanStatus s) {
   switch (s) {
-    case CanStatus::kOk: return "ok";
-    case CanStatus::kTimeout: return "timeout";
-    case CanStatus::kWouldBlock: return "would-block";
-    case CanStatus::kBusOff: return "bus-off";
-    case CanStatus::kInvalidFrame: return "invalid-frame";
-    case CanStatus::kIoError: return "io-error";
-    case CanStatus::kClosed: return "closed";
+    case CanStatus::kOk:
+      return "ok";
+    case CanStatus::kTimeout:
+      return "timeout";
+    case CanStatus::kWouldBlock:
+      return "would-block";
+    case CanStatus::kBusOff:
+      return "bus-off";
+    case CanStatus::kInvalidFrame:
+      return "invalid-frame";
+    case CanStatus::kIoError:
+      return "io-error";
+    case CanStatus::kClosed:
+      return "closed";
   }
   return "?";
 }
 
 const char* to_string(CameraStatus s) {
   switch (s) {
-    case CameraStatus::kOk: return "ok";
-    case CameraStatus::kNoFrame: return "no-frame";
-    case CameraStatus::kBufferTooSmall: return "buffer-too-small";
-    case CameraStatus::kDisconnected: return "disconnected";
+    case CameraStatus::kOk:
+      return "ok";
+    case CameraStatus::kNoFrame:
+      return "no-frame";
+    case CameraStatus::kBufferTooSmall:
+      return "buffer-too-small";
+    case CameraStatus::kDisconnected:
+      return "disconnected";
   }
   return "?";
 }

@@ -23,11 +23,11 @@ std::size_t format_candump_line(char* buf, std::size_t size, hal::TimeNs time_ns
   const long long sec = time_ns / hal::kNsPerS;
   const long long usec = (time_ns % hal::kNsPerS) / hal::kNsPerUs;
   const bool long_id = f.is_extended() || f.is_error();
-  const std::uint32_t id = f.is_error() ? (f.can_id & (hal::kCanErrFlag | hal::kCanEffMask))
-                                        : f.id();
-  const int head = std::snprintf(buf, size, long_id ? "(%lld.%06lld) %.*s %08X#"
-                                                     : "(%lld.%06lld) %.*s %03X#",
-                                 sec, usec, static_cast<int>(iface.size()), iface.data(), id);
+  const std::uint32_t id =
+      f.is_error() ? (f.can_id & (hal::kCanErrFlag | hal::kCanEffMask)) : f.id();
+  const int head =
+      std::snprintf(buf, size, long_id ? "(%lld.%06lld) %.*s %08X#" : "(%lld.%06lld) %.*s %03X#",
+                    sec, usec, static_cast<int>(iface.size()), iface.data(), id);
   if (head < 0 || static_cast<std::size_t>(head) >= size) return 0;
   std::size_t n = static_cast<std::size_t>(head);
   const std::size_t need = f.is_remote() ? 2 : static_cast<std::size_t>(f.len) * 2 + 1;
@@ -46,7 +46,8 @@ std::size_t format_candump_line(char* buf, std::size_t size, hal::TimeNs time_ns
 }
 
 bool parse_candump_line(std::string_view line, CandumpRecord& out) {
-  while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.remove_suffix(1);
+  while (!line.empty() && (line.back() == '\n' || line.back() == '\r'))
+    line.remove_suffix(1);
   CandumpRecord r;
   if (line.size() < 4 || line[0] != '(') return false;
   std::size_t i = 1;

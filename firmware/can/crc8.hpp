@@ -15,7 +15,8 @@ constexpr std::array<std::uint8_t, 256> make_crc8_j1850_table() {
   std::array<std::uint8_t, 256> t{};
   for (unsigned i = 0; i < 256; ++i) {
     unsigned c = i;
-    for (int b = 0; b < 8; ++b) c = (c & 0x80U) != 0 ? ((c << 1U) ^ 0x1DU) : (c << 1U);
+    for (int b = 0; b < 8; ++b)
+      c = (c & 0x80U) != 0 ? ((c << 1U) ^ 0x1DU) : (c << 1U);
     t[i] = static_cast<std::uint8_t>(c & 0xFFU);
   }
   return t;
@@ -27,10 +28,13 @@ inline constexpr auto kCrc8J1850Table = make_crc8_j1850_table();
 // then crc8_final(crc).
 inline constexpr std::uint8_t kCrc8Init = 0xFF;
 constexpr std::uint8_t crc8_update(std::uint8_t crc, std::span<const std::uint8_t> bytes) {
-  for (const std::uint8_t b : bytes) crc = detail::kCrc8J1850Table[crc ^ b];
+  for (const std::uint8_t b : bytes)
+    crc = detail::kCrc8J1850Table[crc ^ b];
   return crc;
 }
-constexpr std::uint8_t crc8_final(std::uint8_t crc) { return static_cast<std::uint8_t>(crc ^ 0xFFU); }
+constexpr std::uint8_t crc8_final(std::uint8_t crc) {
+  return static_cast<std::uint8_t>(crc ^ 0xFFU);
+}
 
 constexpr std::uint8_t crc8_j1850(std::span<const std::uint8_t> bytes) {
   return crc8_final(crc8_update(kCrc8Init, bytes));

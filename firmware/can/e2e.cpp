@@ -30,8 +30,8 @@ E2eStatus E2eReceiver::check(const hal::CanFrame& frame) {
     return E2eStatus::kWrongCrc;
   }
   const std::uint8_t counter = frame.data[1] & 0x0FU;
-  const auto delta = static_cast<std::uint8_t>((counter + kE2eCounterModulo - last_counter_) %
-                                               kE2eCounterModulo);
+  const auto delta =
+      static_cast<std::uint8_t>((counter + kE2eCounterModulo - last_counter_) % kE2eCounterModulo);
   switch (state_) {
     case State::kWaitFirst:
       state_ = State::kRunning;
@@ -78,14 +78,22 @@ E2eStatus E2eReceiver::check(const hal::CanFrame& frame) {
 
 const char* to_string(E2eStatus s) {
   switch (s) {
-    case E2eStatus::kOk: return "ok";
-    case E2eStatus::kOkSomeLost: return "ok-some-lost";
-    case E2eStatus::kInitial: return "initial";
-    case E2eStatus::kWrongCrc: return "wrong-crc";
-    case E2eStatus::kRepeated: return "repeated";
-    case E2eStatus::kWrongSequence: return "wrong-sequence";
-    case E2eStatus::kSyncing: return "syncing";
-    case E2eStatus::kBadLength: return "bad-length";
+    case E2eStatus::kOk:
+      return "ok";
+    case E2eStatus::kOkSomeLost:
+      return "ok-some-lost";
+    case E2eStatus::kInitial:
+      return "initial";
+    case E2eStatus::kWrongCrc:
+      return "wrong-crc";
+    case E2eStatus::kRepeated:
+      return "repeated";
+    case E2eStatus::kWrongSequence:
+      return "wrong-sequence";
+    case E2eStatus::kSyncing:
+      return "syncing";
+    case E2eStatus::kBadLength:
+      return "bad-length";
   }
   return "?";
 }

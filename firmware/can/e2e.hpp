@@ -39,14 +39,14 @@ class E2eSender {
 };
 
 enum class E2eStatus : std::uint8_t {
-  kOk,            // CRC good, counter advanced by exactly one
-  kOkSomeLost,    // CRC good, counter advanced by 2..max_delta (frames lost, data usable)
-  kInitial,       // first frame after start or after resync completed: accepted
-  kWrongCrc,      // rejected
-  kRepeated,      // rejected: same counter as the last accepted frame
-  kWrongSequence, // rejected: counter jumped by more than max_delta
-  kSyncing,       // rejected: in sequence again but not yet for sync_frames frames
-  kBadLength,     // rejected: frame too short to carry CRC and counter
+  kOk,             // CRC good, counter advanced by exactly one
+  kOkSomeLost,     // CRC good, counter advanced by 2..max_delta (frames lost, data usable)
+  kInitial,        // first frame after start or after resync completed: accepted
+  kWrongCrc,       // rejected
+  kRepeated,       // rejected: same counter as the last accepted frame
+  kWrongSequence,  // rejected: counter jumped by more than max_delta
+  kSyncing,        // rejected: in sequence again but not yet for sync_frames frames
+  kBadLength,      // rejected: frame too short to carry CRC and counter
 };
 
 const char* to_string(E2eStatus s);

@@ -4,7 +4,9 @@ namespace parallax::can {
 
 namespace {
 
-const MessageSpec& spec_of(std::uint32_t id) { return *find_message(id); }
+const MessageSpec& spec_of(std::uint32_t id) {
+  return *find_message(id);
+}
 
 // Builds frames signal by signal; remembers whether anything was clamped.
 class FrameWriter {
@@ -60,7 +62,9 @@ class FrameReader {
   DecodeStatus status_ = DecodeStatus::kOk;
 };
 
-bool flag(double v) { return v > 0.5; }
+bool flag(double v) {
+  return v > 0.5;
+}
 
 }  // namespace
 
@@ -154,11 +158,16 @@ DecodeStatus decode(const hal::CanFrame& f, EStop& out) {
 
 const char* to_string(DecodeStatus s) {
   switch (s) {
-    case DecodeStatus::kOk: return "ok";
-    case DecodeStatus::kWrongId: return "wrong-id";
-    case DecodeStatus::kWrongLength: return "wrong-length";
-    case DecodeStatus::kOutOfRange: return "out-of-range";
-    case DecodeStatus::kBadFrame: return "bad-frame";
+    case DecodeStatus::kOk:
+      return "ok";
+    case DecodeStatus::kWrongId:
+      return "wrong-id";
+    case DecodeStatus::kWrongLength:
+      return "wrong-length";
+    case DecodeStatus::kOutOfRange:
+      return "out-of-range";
+    case DecodeStatus::kBadFrame:
+      return "bad-frame";
   }
   return "?";
 }

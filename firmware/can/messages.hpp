@@ -44,7 +44,11 @@ struct McHeartbeat {
 };
 
 enum class EStopReason : std::uint8_t {
-  kNone = 0, kOperator = 1, kSupervisor = 2, kCollision = 3, kRemote = 4
+  kNone = 0,
+  kOperator = 1,
+  kSupervisor = 2,
+  kCollision = 3,
+  kRemote = 4
 };
 
 struct EStop {

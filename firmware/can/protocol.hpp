@@ -37,19 +37,22 @@ inline constexpr SignalSpec kCrc{"CRC", 0, 8, BO::kLittleEndian, false, 1, 0, 0,
 inline constexpr SignalSpec kCounter{"Counter", 8, 4, BO::kLittleEndian, false, 1, 0, 0, 15, ""};
 
 inline constexpr std::array kEStop{
-    kCrc, kCounter,
+    kCrc,
+    kCounter,
     SignalSpec{"Latch", 12, 1, BO::kLittleEndian, false, 1, 0, 0, 1, ""},
     SignalSpec{"Reason", 16, 8, BO::kLittleEndian, false, 1, 0, 0, 255, ""},
     SignalSpec{"Source", 24, 8, BO::kLittleEndian, false, 1, 0, 0, 255, ""},
 };
 inline constexpr std::array kWheelCmd{
-    kCrc, kCounter,
+    kCrc,
+    kCounter,
     SignalSpec{"Enable", 12, 1, BO::kLittleEndian, false, 1, 0, 0, 1, ""},
     SignalSpec{"LeftOmega", 16, 16, BO::kLittleEndian, true, 0.001, 0, -30, 30, "rad/s"},
     SignalSpec{"RightOmega", 32, 16, BO::kLittleEndian, true, 0.001, 0, -30, 30, "rad/s"},
 };
 inline constexpr std::array kWheelFb{
-    kCrc, kCounter,
+    kCrc,
+    kCounter,
     SignalSpec{"FaultCmdTimeout", 12, 1, BO::kLittleEndian, false, 1, 0, 0, 1, ""},
     SignalSpec{"FaultE2E", 13, 1, BO::kLittleEndian, false, 1, 0, 0, 1, ""},
     SignalSpec{"FaultStall", 14, 1, BO::kLittleEndian, false, 1, 0, 0, 1, ""},
@@ -59,7 +62,8 @@ inline constexpr std::array kWheelFb{
     SignalSpec{"Omega", 48, 16, BO::kLittleEndian, true, 0.001, 0, -32.768, 32.767, "rad/s"},
 };
 inline constexpr std::array kHeartbeat{
-    kCrc, kCounter,
+    kCrc,
+    kCounter,
     SignalSpec{"State", 12, 4, BO::kLittleEndian, false, 1, 0, 0, 15, ""},
     SignalSpec{"E2EErrors", 16, 16, BO::kLittleEndian, false, 1, 0, 0, 65535, ""},
     SignalSpec{"CmdTimeouts", 32, 16, BO::kLittleEndian, false, 1, 0, 0, 65535, ""},

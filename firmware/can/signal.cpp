@@ -13,7 +13,8 @@ unsigned bit_position(const SignalSpec& s, unsigned i_from_lsb) {
   if (s.order == ByteOrder::kLittleEndian) return s.start_bit + i_from_lsb;
   const unsigned i_from_msb = s.length - 1U - i_from_lsb;
   unsigned pos = s.start_bit;
-  for (unsigned k = 0; k < i_from_msb; ++k) pos = (pos % 8U == 0U) ? pos + 15U : pos - 1U;
+  for (unsigned k = 0; k < i_from_msb; ++k)
+    pos = (pos % 8U == 0U) ? pos + 15U : pos - 1U;
   return pos;
 }
 

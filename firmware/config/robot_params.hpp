@@ -13,9 +13,9 @@ namespace parallax::config {
 
 struct Chassis {
   double wheel_radius_m = 0.05;
-  double track_width_m = 0.30;      // distance between the wheel contact points
-  double footprint_radius_m = 0.20; // circle used for collision and planning
-  double height_m = 0.30;           // obstacles' parts above this cannot touch the robot
+  double track_width_m = 0.30;       // distance between the wheel contact points
+  double footprint_radius_m = 0.20;  // circle used for collision and planning
+  double height_m = 0.30;            // obstacles' parts above this cannot touch the robot
   double mass_kg = 4.0;
   double yaw_inertia_kg_m2 = 0.08;
   std::int32_t encoder_ticks_per_rev = 4096;
@@ -32,10 +32,10 @@ struct Limits {
 // DC motor + gearbox, referred to the wheel shaft.
 struct Motor {
   double supply_voltage_v = 12.0;
-  double torque_constant_nm_a = 0.35;   // = back-EMF constant in V·s/rad
+  double torque_constant_nm_a = 0.35;  // = back-EMF constant in V·s/rad
   double resistance_ohm = 2.0;
-  double max_current_a = 4.0;           // driver current limit → torque limit
-  double rotor_inertia_kg_m2 = 0.004;   // reflected to the wheel
+  double max_current_a = 4.0;          // driver current limit → torque limit
+  double rotor_inertia_kg_m2 = 0.004;  // reflected to the wheel
   double viscous_friction_nm_s = 0.01;
 };
 
@@ -45,8 +45,8 @@ struct StereoCamera {
   double baseline_m = 0.12;
   double hfov_rad = 1.2217304763960306;  // 70°
   double mount_height_m = 0.25;
-  double mount_pitch_rad = 0.0;          // positive pitches the camera down
-  double mount_forward_m = 0.10;         // ahead of the wheel axle
+  double mount_pitch_rad = 0.0;   // positive pitches the camera down
+  double mount_forward_m = 0.10;  // ahead of the wheel axle
   double rate_hz = 10.0;
   // Focal length in pixels from the horizontal field of view.
   [[nodiscard]] double fx_px() const;

@@ -27,7 +27,8 @@ double SectorMemory::sector_centre_rad(std::size_t k) const {
 
 void SectorMemory::push(double x_m, double y_m, double t_s) {
   if (size_ == kMemoryCapacity) {  // evict the oldest (index 0)
-    for (std::size_t i = 1; i < kMemoryCapacity; ++i) pts_[i - 1] = pts_[i];
+    for (std::size_t i = 1; i < kMemoryCapacity; ++i)
+      pts_[i - 1] = pts_[i];
     --size_;
     ++evicted_;
   }
@@ -50,7 +51,7 @@ void SectorMemory::update(const SectorDistances& camera, const Pose2& pose, doub
     if (rx * rx + ry * ry > max_r2) continue;
     const double dx = p.x_m - ex;
     const double dy = p.y_m - ey;
-    const double z = c * dx + s * dy;    // forward, camera frame
+    const double z = c * dx + s * dy;     // forward, camera frame
     const double lat = -s * dx + c * dy;  // left
     if (z > 0.0 && std::fabs(lat) <= z * tan_half_fov_) continue;
     pts_[keep++] = p;
@@ -64,8 +65,8 @@ void SectorMemory::update(const SectorDistances& camera, const Pose2& pose, doub
     const double z = camera.nearest_m[k];
     if (!std::isfinite(z) || z <= 0.0 || z >= cfg_.max_range_m - 1e-9) continue;
     for (std::size_t j = 0; j < n; ++j) {
-      const double u = band * (static_cast<double>(k) +
-                               (static_cast<double>(j) + 0.5) / static_cast<double>(n));
+      const double u =
+          band * (static_cast<double>(k) + (static_cast<double>(j) + 0.5) / static_cast<double>(n));
       const double lat = z * (cx_px_ - u) / fx_px_;  // left component, camera frame
       push(ex + c * z - s * lat, ey + s * z + c * lat, t_s);
     }
@@ -85,7 +86,8 @@ SectorDistances SectorMemory::sectors(const Pose2& pose) const {
     const double b = std::atan2(lat, fwd);
     if (b > cfg_.edges_rad[0] || b <= cfg_.edges_rad[kSectors]) continue;
     std::size_t k = 0;
-    while (k + 1 < kSectors && b <= cfg_.edges_rad[k + 1]) ++k;
+    while (k + 1 < kSectors && b <= cfg_.edges_rad[k + 1])
+      ++k;
     out.nearest_m[k] = std::min(out.nearest_m[k], std::hypot(dx, dy));
   }
   return out;

@@ -43,9 +43,9 @@ inline constexpr std::size_t kMaxPointsPerSector = 8;
 struct SectorMemoryConfig {
   int image_width_px = 320;
   double hfov_rad = 70.0 * std::numbers::pi / 180.0;  // camera HFOV (robot_params.hpp)
-  double mount_forward_m = 0.10;                       // eye ahead of the axle
-  double max_range_m = 5.0;   // readings ≥ this are "free"; points beyond are dropped
-  double horizon_s = 3.0;     // lifetime of a point
+  double mount_forward_m = 0.10;                      // eye ahead of the axle
+  double max_range_m = 5.0;           // readings ≥ this are "free"; points beyond are dropped
+  double horizon_s = 3.0;             // lifetime of a point
   std::size_t points_per_sector = 3;  // 1..kMaxPointsPerSector
   // Virtual sector edges, bearing from the robot centre, CCW positive, descending.
   std::array<double, kSectors + 1> edges_rad{

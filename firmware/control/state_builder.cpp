@@ -26,7 +26,8 @@ void SectorAccumulator::add(double u_left_px, double u_right_px, double distance
   const double d = std::clamp(distance_m, cfg_.min_range_m, cfg_.max_range_m);
   const std::size_t a = sector_of(std::min(u_left_px, u_right_px));
   const std::size_t b = sector_of(std::max(u_left_px, u_right_px));
-  for (std::size_t s = a; s <= b; ++s) d_.nearest_m[s] = std::min(d_.nearest_m[s], d);
+  for (std::size_t s = a; s <= b; ++s)
+    d_.nearest_m[s] = std::min(d_.nearest_m[s], d);
 }
 
 GoalRelative goal_relative(const Pose2& pose, double goal_x_m, double goal_y_m) {

@@ -16,21 +16,29 @@ inline void note(std::size_t n) {
 }  // namespace
 
 namespace parallax::core {
-std::uint64_t heap_allocations() { return g_allocs.load(std::memory_order_relaxed); }
-std::uint64_t heap_bytes_allocated() { return g_bytes.load(std::memory_order_relaxed); }
-bool heap_monitor_active() { return true; }
+std::uint64_t heap_allocations() {
+  return g_allocs.load(std::memory_order_relaxed);
+}
+std::uint64_t heap_bytes_allocated() {
+  return g_bytes.load(std::memory_order_relaxed);
+}
+bool heap_monitor_active() {
+  return true;
+}
 }  // namespace parallax::core
 
 #if defined(PARALLAX_SANITIZED)
 
 // Declared here because GCC does not ship <sanitizer/allocator_interface.h>; libasan
 // exports the function for GCC and clang alike.
-extern "C" int __sanitizer_install_malloc_and_free_hooks(
-    void (*malloc_hook)(const volatile void*, std::size_t),
-    void (*free_hook)(const volatile void*));
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*,
+                                                                             std::size_t),
+                                                         void (*free_hook)(const volatile void*));
 
 namespace {
-void on_malloc(const volatile void* /*ptr*/, std::size_t size) { note(size); }
+void on_malloc(const volatile void* /*ptr*/, std::size_t size) {
+  note(size);
+}
 void on_free(const volatile void* /*ptr*/) {}
 [[maybe_unused]] const int g_installed =
     __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free);
@@ -57,7 +65,9 @@ void* realloc(void* p, std::size_t n) {
   note(n);
   return __libc_realloc(p, n);
 }
-void free(void* p) { __libc_free(p); }
+void free(void* p) {
+  __libc_free(p);
+}
 void* memalign(std::size_t align, std::size_t n) {
   note(n);
   return __libc_memalign(align, n);
@@ -106,12 +116,24 @@ void* operator new[](std::size_t n, std::align_val_t a) {
   note(n);
   return checked(__libc_memalign(static_cast<std::size_t>(a), n == 0 ? 1 : n));
 }
-void operator delete(void* p) noexcept { __libc_free(p); }
-void operator delete[](void* p) noexcept { __libc_free(p); }
-void operator delete(void* p, std::size_t /*n*/) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::size_t /*n*/) noexcept { __libc_free(p); }
-void operator delete(void* p, std::align_val_t /*a*/) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::align_val_t /*a*/) noexcept { __libc_free(p); }
+void operator delete(void* p) noexcept {
+  __libc_free(p);
+}
+void operator delete[](void* p) noexcept {
+  __libc_free(p);
+}
+void operator delete(void* p, std::size_t /*n*/) noexcept {
+  __libc_free(p);
+}
+void operator delete[](void* p, std::size_t /*n*/) noexcept {
+  __libc_free(p);
+}
+void operator delete(void* p, std::align_val_t /*a*/) noexcept {
+  __libc_free(p);
+}
+void operator delete[](void* p, std::align_val_t /*a*/) noexcept {
+  __libc_free(p);
+}
 void operator delete(void* p, std::size_t /*n*/, std::align_val_t /*a*/) noexcept {
   __libc_free(p);
 }

@@ -46,8 +46,8 @@ bool SocketCanBus::open_socket() {
   }
   const unsigned idx = if_nametoindex(ifname_.c_str());
   if (idx == 0) {
-    error_ = "CAN interface '" + ifname_ + "' not found (is it up? ip link add dev " +
-             ifname_ + " type vcan)";
+    error_ = "CAN interface '" + ifname_ + "' not found (is it up? ip link add dev " + ifname_ +
+             " type vcan)";
     close(fd);
     return false;
   }
@@ -79,7 +79,8 @@ bool SocketCanBus::apply_filters() {
     kf[0] = {0, 0};
     n = 1;
   } else {
-    for (std::size_t i = 0; i < n; ++i) kf[i] = {filters_[i].id, filters_[i].mask};
+    for (std::size_t i = 0; i < n; ++i)
+      kf[i] = {filters_[i].id, filters_[i].mask};
   }
   const auto bytes = static_cast<socklen_t>(n * sizeof(can_filter));
   if (setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, kf.data(), bytes) != 0) {
@@ -92,7 +93,8 @@ bool SocketCanBus::apply_filters() {
 bool SocketCanBus::set_filters(std::span<const CanFilter> filters) {
   if (filters.size() > kMaxCanFilters) return false;
   n_filters_ = filters.size();
-  for (std::size_t i = 0; i < n_filters_; ++i) filters_[i] = filters[i];
+  for (std::size_t i = 0; i < n_filters_; ++i)
+    filters_[i] = filters[i];
   return fd_ < 0 || apply_filters();
 }
 

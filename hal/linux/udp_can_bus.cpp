@@ -85,7 +85,8 @@ double UdpCanBus::next_uniform() {  // splitmix64 → [0, 1)
 bool UdpCanBus::set_filters(std::span<const CanFilter> filters) {
   if (filters.size() > kMaxCanFilters) return false;
   n_filters_ = filters.size();
-  for (std::size_t i = 0; i < n_filters_; ++i) filters_[i] = filters[i];
+  for (std::size_t i = 0; i < n_filters_; ++i)
+    filters_[i] = filters[i];
   return true;
 }
 

@@ -33,8 +33,8 @@ struct UdpBusCounters {
 
 class UdpCanBus final : public CanBus {
  public:
-  static constexpr int kSlots = 16;             // nodes per bus
-  static constexpr std::uint16_t kPortBase = 10000;  // below Linux's ephemeral range
+  static constexpr int kSlots = 16;                   // nodes per bus
+  static constexpr std::uint16_t kPortBase = 10000;   // below Linux's ephemeral range
   static constexpr std::uint16_t kPortBlocks = 1400;  // ports 10000..32399
 
   explicit UdpCanBus(const std::string& bus_name, UdpBusFaults faults = {});

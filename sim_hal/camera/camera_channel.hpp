@@ -48,7 +48,9 @@ struct alignas(64) CameraSlotHeader {
   std::int64_t capture_time_ns;
 };
 
-constexpr std::uint64_t align64(std::uint64_t n) { return (n + 63U) & ~std::uint64_t{63}; }
+constexpr std::uint64_t align64(std::uint64_t n) {
+  return (n + 63U) & ~std::uint64_t{63};
+}
 constexpr std::uint64_t camera_slot_bytes(std::uint16_t w, std::uint16_t h) {
   return align64(sizeof(CameraSlotHeader) + 2ULL * w * h);
 }
@@ -56,6 +58,8 @@ constexpr std::uint64_t camera_channel_bytes(std::uint16_t w, std::uint16_t h) {
   return align64(sizeof(CameraChannelHeader)) + kCameraSlots * camera_slot_bytes(w, h);
 }
 
-inline std::string camera_shm_name(const std::string& channel) { return "parallax-cam-" + channel; }
+inline std::string camera_shm_name(const std::string& channel) {
+  return "parallax-cam-" + channel;
+}
 
 }  // namespace parallax::sim

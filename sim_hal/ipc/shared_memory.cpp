@@ -12,10 +12,14 @@
 namespace parallax::sim::ipc {
 
 namespace {
-std::string shm_path(const std::string& name) { return "/" + name; }
+std::string shm_path(const std::string& name) {
+  return "/" + name;
+}
 }  // namespace
 
-SharedMemory::~SharedMemory() { release(); }
+SharedMemory::~SharedMemory() {
+  release();
+}
 
 SharedMemory::SharedMemory(SharedMemory&& o) noexcept
     : name_(std::move(o.name_)), data_(o.data_), size_(o.size_), owner_(o.owner_) {

@@ -25,7 +25,9 @@ LockstepServer::LockstepServer(const std::string& name) {
   block_->magic = kLockstepMagic;
 }
 
-LockstepServer::~LockstepServer() { shutdown(); }
+LockstepServer::~LockstepServer() {
+  shutdown();
+}
 
 void LockstepServer::publish_time(hal::TimeNs t_ns) {
   if (block_ == nullptr) return;

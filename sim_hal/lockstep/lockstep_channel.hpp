@@ -43,7 +43,9 @@ struct alignas(64) LockstepBlock {
   std::atomic<std::uint64_t> fw_steps;  // how often the firmware went to sleep
 };
 
-inline std::string lockstep_shm_name(const std::string& n) { return "parallax-lockstep-" + n; }
+inline std::string lockstep_shm_name(const std::string& n) {
+  return "parallax-lockstep-" + n;
+}
 
 // The simulator's side.
 class LockstepServer {

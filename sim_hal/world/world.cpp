@@ -7,9 +7,12 @@ namespace parallax::sim {
 
 const char* to_string(ObstacleKind k) {
   switch (k) {
-    case ObstacleKind::kPerson: return "person";
-    case ObstacleKind::kBox: return "box";
-    case ObstacleKind::kPillar: return "pillar";
+    case ObstacleKind::kPerson:
+      return "person";
+    case ObstacleKind::kBox:
+      return "box";
+    case ObstacleKind::kPillar:
+      return "pillar";
   }
   return "?";
 }
@@ -19,7 +22,8 @@ Pose2d obstacle_pose_at(const Obstacle& o, double t_s) {
   // Walk the polyline forth and back (ping-pong) at constant speed.
   const auto& w = o.waypoints_m;
   double total_m = 0.0;
-  for (std::size_t i = 1; i < w.size(); ++i) total_m += (w[i] - w[i - 1]).norm();
+  for (std::size_t i = 1; i < w.size(); ++i)
+    total_m += (w[i] - w[i - 1]).norm();
   if (total_m <= 0.0) return {w[0].x(), w[0].y(), o.yaw_rad};
   double s = std::fmod(o.speed_m_s * std::max(t_s, 0.0), 2.0 * total_m);
   bool back = false;

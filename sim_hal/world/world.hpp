@@ -27,11 +27,11 @@ enum class Texture : std::uint8_t { kPlain, kStripes, kChecker, kNoise, kCloth }
 struct Part {
   enum class Shape : std::uint8_t { kCylinder, kBox };
   Shape shape = Shape::kCylinder;
-  std::string name;                 // "leg_l", "torso", "head", "body", ...
-  Eigen::Vector2d centre_m{0, 0};   // in the obstacle frame
-  double radius_m = 0.1;            // cylinder
+  std::string name;                         // "leg_l", "torso", "head", "body", ...
+  Eigen::Vector2d centre_m{0, 0};           // in the obstacle frame
+  double radius_m = 0.1;                    // cylinder
   Eigen::Vector2d half_extent_m{0.1, 0.1};  // box, along its own axes
-  double yaw_rad = 0.0;             // box orientation in the obstacle frame
+  double yaw_rad = 0.0;                     // box orientation in the obstacle frame
   double z_min_m = 0.0;
   double z_max_m = 1.0;
   Rgb colour{};
@@ -65,8 +65,8 @@ struct World {
   Eigen::Vector2d goal_m{5, 5};
   double goal_radius_m = 0.25;  // the mission succeeds inside this distance
   std::vector<Obstacle> obstacles;
-  std::uint64_t seed = 0;        // texture and lighting variation
-  double light_level = 1.0;      // overall brightness factor (0.5..1.5)
+  std::uint64_t seed = 0;    // texture and lighting variation
+  double light_level = 1.0;  // overall brightness factor (0.5..1.5)
 };
 
 // An obstacle's part in the world frame at time t_s (moving persons advance along their

@@ -26,7 +26,8 @@ TEST(DetectorGolden, CommittedModelReproducesTheTrainingToolsBytes) {
   const auto file = read_file(PARALLAX_DETECTOR_MODEL);
   const auto input = read_file(std::string(PARALLAX_DETECTOR_GOLDEN) + "/input_320x256.gray");
   const auto heads = read_file(std::string(PARALLAX_DETECTOR_GOLDEN) + "/heads.i8");
-  if (file.empty() || input.empty() || heads.empty()) GTEST_SKIP() << "no committed model / golden pair";
+  if (file.empty() || input.empty() || heads.empty())
+    GTEST_SKIP() << "no committed model / golden pair";
   pp::Model m;
   const pp::Status s = m.load(file);
   ASSERT_TRUE(s.ok()) << s.what();
@@ -63,10 +64,12 @@ TEST(DetectorGolden, CommittedModelReproducesTheTrainingToolsBytes) {
       const pp::HeadLevel h = e.head_level(l);
       for (const pp::TensorView* v : {&h.box, &h.cls}) {
         std::vector<float> f(v->shape.elements());
-        for (std::size_t i = 0; i < f.size(); ++i) f[i] = v->quant.scale * static_cast<float>(v->data[i] - v->quant.zero_point);
+        for (std::size_t i = 0; i < f.size(); ++i)
+          f[i] = v->quant.scale * static_cast<float>(v->data[i] - v->quant.zero_point);
         store.push_back(std::move(f));
       }
-      lv.push_back({store[store.size() - 2].data(), store.back().data(), h.box.shape.height, h.box.shape.width, h.stride_px});
+      lv.push_back({store[store.size() - 2].data(), store.back().data(), h.box.shape.height,
+                    h.box.shape.width, h.stride_px});
     }
     pd::decode_float(lv, m.reg_max(), m.class_count(), in.width, in.height, opt, fl);
     ASSERT_EQ(fw.count, fl.count);
@@ -82,13 +85,15 @@ TEST(DetectorGolden, CommittedModelReproducesTheTrainingToolsBytes) {
 
 pp::Detections dets(std::initializer_list<pp::Detection> d) {
   pp::Detections out;
-  for (const auto& x : d) out.items[out.count++] = x;
+  for (const auto& x : d)
+    out.items[out.count++] = x;
   return out;
 }
 
 TEST(DetectorMap, PerfectAndImperfectDetections) {
   pd::MapAccumulator a(2);
-  a.add_image(dets({{0, 0, 10, 10, 0.9F, 0}, {20, 20, 30, 30, 0.8F, 1}}), {{0, 0, 0, 10, 10}, {1, 20, 20, 30, 30}});
+  a.add_image(dets({{0, 0, 10, 10, 0.9F, 0}, {20, 20, 30, 30, 0.8F, 1}}),
+              {{0, 0, 0, 10, 10}, {1, 20, 20, 30, 30}});
   EXPECT_DOUBLE_EQ(a.map(), 1.0);
   pd::MapAccumulator b(1);
   // a higher-scored false positive, then the true positive: AP = 0.5; a missed box halves recall
@@ -99,7 +104,8 @@ TEST(DetectorMap, PerfectAndImperfectDetections) {
   EXPECT_NEAR(c.map(), 0.5, 1e-12);
   // duplicates count as false positives; IoU < 0.5 does not match
   pd::MapAccumulator e(1);
-  e.add_image(dets({{0, 0, 10, 10, 0.8F, 0}, {0, 0, 10, 10, 0.7F, 0}, {5, 0, 15, 10, 0.6F, 0}}), {{0, 0, 0, 10, 10}});
+  e.add_image(dets({{0, 0, 10, 10, 0.8F, 0}, {0, 0, 10, 10, 0.7F, 0}, {5, 0, 15, 10, 0.6F, 0}}),
+              {{0, 0, 0, 10, 10}});
   EXPECT_NEAR(e.map(), 1.0, 1e-12);  // precision envelope at recall 1 is 1
 }
 

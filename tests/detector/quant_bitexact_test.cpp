@@ -54,7 +54,8 @@ std::vector<pd::Sample> images(const pd::DetectorConfig& c, int n, std::uint64_t
       for (int xx = 0; xx < c.input_width; ++xx) {
         int v = (a * xx) / c.input_width + (b * y) / c.input_height + u(rng) / 8;
         if ((xx / 16 + y / 16) % 3 == 0) v = u(rng) / 2 + 60;
-        x.pixels[static_cast<std::size_t>(y * c.input_width + xx)] = static_cast<std::uint8_t>(std::clamp(v, 0, 255));
+        x.pixels[static_cast<std::size_t>(y * c.input_width + xx)] =
+            static_cast<std::uint8_t>(std::clamp(v, 0, 255));
       }
   }
   return s;
@@ -75,8 +76,10 @@ Built build(pd::Detector& d, const std::vector<pd::Sample>& calib) {
   std::vector<std::size_t> idx(calib.size());
   std::iota(idx.begin(), idx.end(), 0);
   std::vector<torch::Tensor> v, pre;
-  pd::run_folded(b.folded, pd::pixels_batch(calib, idx, c.input_width, c.input_height).to(torch::kFloat64) / 255.0,
-                 v, &pre, torch::kFloat64);
+  pd::run_folded(
+      b.folded,
+      pd::pixels_batch(calib, idx, c.input_width, c.input_height).to(torch::kFloat64) / 255.0, v,
+      &pre, torch::kFloat64);
   cal.observe(v, pre);
   b.q = pd::quantise(b.folded, cal);
   b.file = pd::export_model(b.q);
@@ -88,7 +91,8 @@ TEST(DetectorExport, FoldingPreservesTheFloatModel) {
   auto d = random_detector(c, 3);
   auto s = images(c, 2, 5);
   torch::NoGradGuard ng;
-  const auto x = pd::pixels_batch(s, {0, 1}, c.input_width, c.input_height).to(torch::kFloat) / 255.0;
+  const auto x =
+      pd::pixels_batch(s, {0, 1}, c.input_width, c.input_height).to(torch::kFloat) / 255.0;
   const auto ref = d->forward(x);
   const auto f = pd::fold(d);
   std::vector<torch::Tensor> v;
@@ -96,7 +100,11 @@ TEST(DetectorExport, FoldingPreservesTheFloatModel) {
   const auto got = pd::folded_heads(f, v);
   for (std::size_t l = 0; l < ref.size(); ++l)
     for (int k = 0; k < 2; ++k)
-      EXPECT_LT((ref[l][static_cast<std::size_t>(k)] - got[l][static_cast<std::size_t>(k)]).abs().max().item<float>(), 1e-3F);
+      EXPECT_LT((ref[l][static_cast<std::size_t>(k)] - got[l][static_cast<std::size_t>(k)])
+                    .abs()
+                    .max()
+                    .item<float>(),
+                1e-3F);
 }
 
 TEST(DetectorExport, EngineIsBitExactWithTheIntegerTorchModel) {
@@ -156,7 +164,8 @@ TEST(DetectorLoss, AssignsAndDecreasesTowardsTheTarget) {
   std::vector<pd::Sample> s = images(c, 2, 3);
   s[0].boxes = {{0, 10, 8, 40, 50}, {2, 60, 5, 80, 60}};
   s[1].boxes = {{1, 20, 20, 70, 44}};
-  const auto x = pd::pixels_batch(s, {0, 1}, c.input_width, c.input_height).to(torch::kFloat) / 255.0;
+  const auto x =
+      pd::pixels_batch(s, {0, 1}, c.input_width, c.input_height).to(torch::kFloat) / 255.0;
   const auto t = pd::targets_batch(s, {0, 1});
   torch::optim::Adam opt(d->parameters(), 3e-3);
   double first = 0, last = 0;

@@ -120,7 +120,7 @@ TEST(DbcParser, ReadsMotorolaSignals) {
   const auto& s = r.dbc->messages[0].signals[0];
   EXPECT_FALSE(s.little_endian);
   const std::uint8_t data[8] = {0xFF, 0xFE, 0, 0, 0, 0, 0, 0};  // raw -2
-  EXPECT_DOUBLE_EQ(tools::dbc_decode(s, data), 0.0);              // -2*0.5+1
+  EXPECT_DOUBLE_EQ(tools::dbc_decode(s, data), 0.0);            // -2*0.5+1
 }
 
 }  // namespace

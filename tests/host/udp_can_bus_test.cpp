@@ -20,8 +20,12 @@ namespace {
 
 using hal::linux_backend::UdpCanBus;
 
-std::string unique_bus() { return "test-" + std::to_string(getpid()); }
-std::string udp_spec() { return "udp:" + unique_bus(); }
+std::string unique_bus() {
+  return "test-" + std::to_string(getpid());
+}
+std::string udp_spec() {
+  return "udp:" + unique_bus();
+}
 
 INSTANTIATE_TEST_SUITE_P(UserSpace, BusConformance,
                          ::testing::Values(BusParam{"udp", &udp_spec, true}), param_name);
@@ -58,7 +62,8 @@ TEST(UdpCanBus, InjectedLossAndCorruptionAreSeededAndCounted) {
     }
     hal::CanFrame f;
     while (rx.receive(f, 50 * hal::kNsPerMs) == hal::CanStatus::kOk) {
-      seen += std::to_string(f.data[0]) + ":" + std::to_string(f.data[1] | f.data[2] | f.data[3]) + ",";
+      seen +=
+          std::to_string(f.data[0]) + ":" + std::to_string(f.data[1] | f.data[2] | f.data[3]) + ",";
     }
     EXPECT_GT(tx.fault_counters().injected_losses, 15U);
     EXPECT_LT(tx.fault_counters().injected_losses, 45U);

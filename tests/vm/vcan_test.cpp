@@ -24,7 +24,9 @@ namespace {
 
 namespace can = parallax::can;
 
-std::string vcan_spec() { return "socketcan:vcan0"; }
+std::string vcan_spec() {
+  return "socketcan:vcan0";
+}
 INSTANTIATE_TEST_SUITE_P(SocketCan, BusConformance,
                          ::testing::Values(BusParam{"vcan0", &vcan_spec, true}), param_name);
 
@@ -41,7 +43,8 @@ pid_t spawn(const std::vector<std::string>& argv, const std::string& stdout_path
       if (f == nullptr) _exit(126);
     }
     std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    for (const auto& a : argv)
+      args.push_back(const_cast<char*>(a.c_str()));
     args.push_back(nullptr);
     execv(args[0], args.data());
     _exit(127);

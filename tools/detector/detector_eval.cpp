@@ -29,7 +29,8 @@ std::vector<Sample> load_split(const std::string& dir, const std::string& split,
     return {};
   }
   std::sort(files.begin(), files.end());
-  if (limit >= 0 && files.size() > static_cast<size_t>(limit)) files.resize(static_cast<size_t>(limit));
+  if (limit >= 0 && files.size() > static_cast<size_t>(limit))
+    files.resize(static_cast<size_t>(limit));
   for (const auto& f : files) {
     cv::Mat m = cv::imread(f.string(), cv::IMREAD_GRAYSCALE);
     if (m.empty() || m.cols != iw || m.rows > ih) {
@@ -66,7 +67,8 @@ void augment(Sample& s, int iw, int rows, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const auto w = static_cast<size_t>(iw);
   if (u(rng) < 0.5) {
-    for (int y = 0; y < rows; ++y) std::reverse(s.pixels.begin() + y * iw, s.pixels.begin() + (y + 1) * iw);
+    for (int y = 0; y < rows; ++y)
+      std::reverse(s.pixels.begin() + y * iw, s.pixels.begin() + (y + 1) * iw);
     for (GtBox& b : s.boxes) {
       const float x0 = static_cast<float>(iw) - b.x1;
       b.x1 = static_cast<float>(iw) - b.x0;
@@ -78,7 +80,8 @@ void augment(Sample& s, int iw, int rows, std::mt19937_64& rng) {
   const double gamma = 0.8 + 0.4 * u(rng);
   const double sigma = 4.0 * u(rng);
   std::array<double, 256> lut{};
-  for (int p = 0; p < 256; ++p) lut[static_cast<size_t>(p)] = 255.0 * std::pow(p / 255.0, gamma) * gain + offset;
+  for (int p = 0; p < 256; ++p)
+    lut[static_cast<size_t>(p)] = 255.0 * std::pow(p / 255.0, gamma) * gain + offset;
   std::normal_distribution<double> noise(0.0, 1.0);
   for (size_t i = 0; i < w * static_cast<size_t>(rows); ++i) {
     const double v = lut[s.pixels[i]] + sigma * noise(rng);
@@ -111,7 +114,8 @@ void decode_float(const std::vector<FloatLevel>& levels, int reg_max, int classe
     const auto S = static_cast<float>(l.stride);
     for (int y = 0; y < l.height; ++y) {
       for (int x = 0; x < l.width; ++x) {
-        const size_t cell = static_cast<size_t>(y) * static_cast<size_t>(l.width) + static_cast<size_t>(x);
+        const size_t cell =
+            static_cast<size_t>(y) * static_cast<size_t>(l.width) + static_cast<size_t>(x);
         const float* c = l.cls + cell * static_cast<size_t>(classes);
         int best = 0;
         for (int k = 1; k < classes; ++k)
@@ -131,12 +135,14 @@ void decode_float(const std::vector<FloatLevel>& levels, int reg_max, int classe
           }
           d[static_cast<size_t>(side)] = sie / se;
         }
-        const float cx = (static_cast<float>(x) + 0.5F) * S, cy = (static_cast<float>(y) + 0.5F) * S;
+        const float cx = (static_cast<float>(x) + 0.5F) * S,
+                    cy = (static_cast<float>(y) + 0.5F) * S;
         std::array<float, 4> box{std::clamp(cx - d[0] * S, 0.0F, static_cast<float>(iw)),
                                  std::clamp(cy - d[1] * S, 0.0F, static_cast<float>(ih)),
                                  std::clamp(cx + d[2] * S, 0.0F, static_cast<float>(iw)),
                                  std::clamp(cy + d[3] * S, 0.0F, static_cast<float>(ih))};
-        cands.push_back({score, base + static_cast<std::uint32_t>(cell), static_cast<std::uint8_t>(best), box});
+        cands.push_back(
+            {score, base + static_cast<std::uint32_t>(cell), static_cast<std::uint8_t>(best), box});
       }
     }
     base += static_cast<std::uint32_t>(l.height * l.width);
@@ -156,11 +162,13 @@ void decode_float(const std::vector<FloatLevel>& levels, int reg_max, int classe
     const Cand& c = cands[i];
     out.items[out.count++] = {c.box[0], c.box[1], c.box[2], c.box[3], c.score, c.cls};
     for (size_t j = i + 1; j < cands.size(); ++j)
-      if (!dead[j] && cands[j].cls == c.cls && iou(c.box, cands[j].box) > opt.iou_threshold) dead[j] = true;
+      if (!dead[j] && cands[j].cls == c.cls && iou(c.box, cands[j].box) > opt.iou_threshold)
+        dead[j] = true;
   }
 }
 
-void MapAccumulator::add_image(const perception::Detections& d, const std::vector<GtBox>& gt, float thr) {
+void MapAccumulator::add_image(const perception::Detections& d, const std::vector<GtBox>& gt,
+                               float thr) {
   for (const GtBox& g : gt)
     if (g.cls >= 0 && g.cls < classes_) ++gt_count_[static_cast<size_t>(g.cls)];
   std::vector<bool> used(gt.size(), false);
@@ -192,7 +200,8 @@ std::vector<double> MapAccumulator::per_class_ap() const {
       continue;
     }
     auto d = dets_[c];
-    std::stable_sort(d.begin(), d.end(), [](const Det& a, const Det& b) { return a.score > b.score; });
+    std::stable_sort(d.begin(), d.end(),
+                     [](const Det& a, const Det& b) { return a.score > b.score; });
     std::vector<double> rec, prec;
     double tp = 0, fp = 0;
     for (const Det& x : d) {
@@ -206,9 +215,11 @@ std::vector<double> MapAccumulator::per_class_ap() const {
     mpre.insert(mpre.end(), prec.begin(), prec.end());
     mrec.push_back(1.0);
     mpre.push_back(0.0);
-    for (size_t i = mpre.size() - 1; i > 0; --i) mpre[i - 1] = std::max(mpre[i - 1], mpre[i]);
+    for (size_t i = mpre.size() - 1; i > 0; --i)
+      mpre[i - 1] = std::max(mpre[i - 1], mpre[i]);
     double a = 0;
-    for (size_t i = 1; i < mrec.size(); ++i) a += (mrec[i] - mrec[i - 1]) * mpre[i];
+    for (size_t i = 1; i < mrec.size(); ++i)
+      a += (mrec[i] - mrec[i - 1]) * mpre[i];
     ap[c] = a;
   }
   return ap;
@@ -225,7 +236,8 @@ double MapAccumulator::map() const {
   return n ? s / n : 0.0;
 }
 
-bool plot_png(const std::string& path, const std::string& title, const std::vector<Series>& series) {
+bool plot_png(const std::string& path, const std::string& title,
+              const std::vector<Series>& series) {
   const int W = 800, H = 500, L = 70, R = 20, T = 40, B = 50;
   cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
   size_t n = 0;
@@ -241,8 +253,12 @@ bool plot_png(const std::string& path, const std::string& title, const std::vect
   if (n == 0) return false;
   lo = std::min(lo, 0.0);
   if (hi <= lo) hi = lo + 1;
-  auto px = [&](size_t i) { return L + static_cast<int>((W - L - R) * (n > 1 ? double(i) / double(n - 1) : 0.5)); };
-  auto py = [&](double v) { return T + static_cast<int>((H - T - B) * (1.0 - (v - lo) / (hi - lo))); };
+  auto px = [&](size_t i) {
+    return L + static_cast<int>((W - L - R) * (n > 1 ? double(i) / double(n - 1) : 0.5));
+  };
+  auto py = [&](double v) {
+    return T + static_cast<int>((H - T - B) * (1.0 - (v - lo) / (hi - lo)));
+  };
   cv::rectangle(img, {L, T}, {W - R, H - B}, cv::Scalar(0, 0, 0), 1);
   for (int k = 0; k <= 5; ++k) {
     const double v = lo + (hi - lo) * k / 5.0;
@@ -255,15 +271,19 @@ bool plot_png(const std::string& path, const std::string& title, const std::vect
     cv::putText(img, std::to_string(i + 1), {px(i) - 5, H - B + 18}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
                 cv::Scalar(0, 0, 0), 1);
   }
-  cv::putText(img, "epoch", {W / 2 - 20, H - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1);
+  cv::putText(img, "epoch", {W / 2 - 20, H - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
+              cv::Scalar(0, 0, 0), 1);
   cv::putText(img, title, {L, 25}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1);
   int ly = T + 20;
   for (const Series& s : series) {
     const cv::Scalar col(s.bgr[0], s.bgr[1], s.bgr[2]);
-    for (size_t i = 1; i < s.y.size(); ++i) cv::line(img, {px(i - 1), py(s.y[i - 1])}, {px(i), py(s.y[i])}, col, 2);
-    for (size_t i = 0; i < s.y.size(); ++i) cv::circle(img, {px(i), py(s.y[i])}, 3, col, -1);
+    for (size_t i = 1; i < s.y.size(); ++i)
+      cv::line(img, {px(i - 1), py(s.y[i - 1])}, {px(i), py(s.y[i])}, col, 2);
+    for (size_t i = 0; i < s.y.size(); ++i)
+      cv::circle(img, {px(i), py(s.y[i])}, 3, col, -1);
     cv::line(img, {W - R - 170, ly - 4}, {W - R - 145, ly - 4}, col, 2);
-    cv::putText(img, s.name, {W - R - 140, ly}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1);
+    cv::putText(img, s.name, {W - R - 140, ly}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0),
+                1);
     ly += 18;
   }
   return cv::imwrite(path, img);

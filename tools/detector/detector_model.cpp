@@ -10,10 +10,11 @@ namespace F = torch::nn::functional;
 ConvUnitImpl::ConvUnitImpl(int cin, int cout, int k, int s, bool act)
     : kernel(k), stride(s), bn_act(act) {
   conv = register_module(
-      "conv", torch::nn::Conv2d(torch::nn::Conv2dOptions(cin, cout, k).stride(s).padding(k / 2).bias(!act)));
+      "conv", torch::nn::Conv2d(
+                  torch::nn::Conv2dOptions(cin, cout, k).stride(s).padding(k / 2).bias(!act)));
   if (act) {
-    bn = register_module("bn", torch::nn::BatchNorm2d(
-                                   torch::nn::BatchNormOptions(cout).eps(1e-3).momentum(0.03)));
+    bn = register_module(
+        "bn", torch::nn::BatchNorm2d(torch::nn::BatchNormOptions(cout).eps(1e-3).momentum(0.03)));
   }
 }
 
@@ -37,7 +38,12 @@ class GraphBuilder {
     const int idx = static_cast<int>(d_.convs.size());
     ConvUnit u(in.channels, cout, k, s, act);
     d_.convs.push_back(d_.register_module("conv" + std::to_string(idx), u));
-    return push({NodeOp::kConv, {src}, idx, 0, cout, (in.height + 2 * p - k) / s + 1,
+    return push({NodeOp::kConv,
+                 {src},
+                 idx,
+                 0,
+                 cout,
+                 (in.height + 2 * p - k) / s + 1,
                  (in.width + 2 * p - k) / s + 1});
   }
   std::array<int, 2> split2(int src) {
@@ -52,7 +58,8 @@ class GraphBuilder {
   }
   int concat(const std::vector<int>& srcs) {
     int c = 0;
-    for (int s : srcs) c += d_.nodes[static_cast<std::size_t>(s)].channels;
+    for (int s : srcs)
+      c += d_.nodes[static_cast<std::size_t>(s)].channels;
     const Node in = d_.nodes[static_cast<std::size_t>(srcs[0])];
     return push({NodeOp::kConcat, srcs, -1, 0, c, in.height, in.width});
   }
@@ -118,7 +125,8 @@ DetectorImpl::DetectorImpl(const DetectorConfig& c) : cfg(c) {
     head.push_back({box, cls, kStrides[i]});
     // Ultralytics Detect.bias_init: box logits 1, class prior ~5 objects per image.
     torch::NoGradGuard ng;
-    convs[static_cast<std::size_t>(nodes[static_cast<std::size_t>(box)].conv)]->conv->bias.fill_(1.0);
+    convs[static_cast<std::size_t>(nodes[static_cast<std::size_t>(box)].conv)]->conv->bias.fill_(
+        1.0);
     const double cells = (cfg.input_width / kStrides[i]) * (cfg.input_height / kStrides[i]);
     convs[static_cast<std::size_t>(nodes[static_cast<std::size_t>(cls)].conv)]->conv->bias.fill_(
         std::log(5.0 / kClasses / cells));
@@ -133,23 +141,37 @@ std::vector<std::array<torch::Tensor, 2>> DetectorImpl::forward(const torch::Ten
       return v[static_cast<std::size_t>(n.inputs[k])];
     };
     switch (n.op) {
-      case NodeOp::kInput: v[i] = x; break;
-      case NodeOp::kConv: v[i] = convs[static_cast<std::size_t>(n.conv)]->forward(in(0)); break;
-      case NodeOp::kSplit: v[i] = in(0).chunk(2, 1)[static_cast<std::size_t>(n.split_part)]; break;
-      case NodeOp::kAdd: v[i] = in(0) + in(1); break;
+      case NodeOp::kInput:
+        v[i] = x;
+        break;
+      case NodeOp::kConv:
+        v[i] = convs[static_cast<std::size_t>(n.conv)]->forward(in(0));
+        break;
+      case NodeOp::kSplit:
+        v[i] = in(0).chunk(2, 1)[static_cast<std::size_t>(n.split_part)];
+        break;
+      case NodeOp::kAdd:
+        v[i] = in(0) + in(1);
+        break;
       case NodeOp::kConcat: {
         std::vector<torch::Tensor> xs;
-        for (std::size_t k = 0; k < n.inputs.size(); ++k) xs.push_back(in(k));
+        for (std::size_t k = 0; k < n.inputs.size(); ++k)
+          xs.push_back(in(k));
         v[i] = torch::cat(xs, 1);
         break;
       }
-      case NodeOp::kUpsample: v[i] = in(0).repeat_interleave(2, 2).repeat_interleave(2, 3); break;
-      case NodeOp::kMaxPool: v[i] = torch::max_pool2d(in(0), {5, 5}, {1, 1}, {2, 2}); break;
+      case NodeOp::kUpsample:
+        v[i] = in(0).repeat_interleave(2, 2).repeat_interleave(2, 3);
+        break;
+      case NodeOp::kMaxPool:
+        v[i] = torch::max_pool2d(in(0), {5, 5}, {1, 1}, {2, 2});
+        break;
     }
   }
   std::vector<std::array<torch::Tensor, 2>> out;
   for (const HeadOutput& h : head)
-    out.push_back({v[static_cast<std::size_t>(h.box_node)], v[static_cast<std::size_t>(h.cls_node)]});
+    out.push_back(
+        {v[static_cast<std::size_t>(h.box_node)], v[static_cast<std::size_t>(h.cls_node)]});
   return out;
 }
 
@@ -157,16 +179,19 @@ void copy_state(Detector& dst, const Detector& src) {
   torch::NoGradGuard ng;
   auto dp = dst->named_parameters(true);
   auto sp = src->named_parameters(true);
-  for (auto& kv : sp) dp[kv.key()].copy_(kv.value());
+  for (auto& kv : sp)
+    dp[kv.key()].copy_(kv.value());
   auto db = dst->named_buffers(true);
   auto sb = src->named_buffers(true);
-  for (auto& kv : sb) db[kv.key()].copy_(kv.value());
+  for (auto& kv : sb)
+    db[kv.key()].copy_(kv.value());
 }
 
 void ema_update(Detector& ema, const Detector& model, double d) {
   torch::NoGradGuard ng;
   auto ep = ema->named_parameters(true);
-  for (auto& kv : model->named_parameters(true)) ep[kv.key()].mul_(d).add_(kv.value(), 1.0 - d);
+  for (auto& kv : model->named_parameters(true))
+    ep[kv.key()].mul_(d).add_(kv.value(), 1.0 - d);
   auto eb = ema->named_buffers(true);
   for (auto& kv : model->named_buffers(true)) {
     if (kv.value().is_floating_point()) {
@@ -181,15 +206,17 @@ void ema_update(Detector& ema, const Detector& model, double d) {
 
 namespace {
 
-using torch::indexing::Slice;
-using torch::indexing::None;
 using torch::indexing::Ellipsis;
+using torch::indexing::None;
+using torch::indexing::Slice;
 
 // CIoU of boxes (..., 4) xyxy, broadcasting.
 torch::Tensor ciou(const torch::Tensor& b1, const torch::Tensor& b2) {
   constexpr double eps = 1e-7;
-  auto b1x1 = b1.select(-1, 0), b1y1 = b1.select(-1, 1), b1x2 = b1.select(-1, 2), b1y2 = b1.select(-1, 3);
-  auto b2x1 = b2.select(-1, 0), b2y1 = b2.select(-1, 1), b2x2 = b2.select(-1, 2), b2y2 = b2.select(-1, 3);
+  auto b1x1 = b1.select(-1, 0), b1y1 = b1.select(-1, 1), b1x2 = b1.select(-1, 2),
+       b1y2 = b1.select(-1, 3);
+  auto b2x1 = b2.select(-1, 0), b2y1 = b2.select(-1, 1), b2x2 = b2.select(-1, 2),
+       b2y2 = b2.select(-1, 3);
   auto w1 = b1x2 - b1x1, h1 = b1y2 - b1y1 + eps;
   auto w2 = b2x2 - b2x1, h2 = b2y2 - b2y1 + eps;
   auto inter = (torch::minimum(b1x2, b2x2) - torch::maximum(b1x1, b2x1)).clamp_min(0) *
@@ -232,7 +259,7 @@ Assigned assign(const torch::Tensor& pd_scores, const torch::Tensor& pd_bboxes,
   auto mask_gt = t.mask;  // B x M x 1
   auto mask = (mask_in * mask_gt).to(torch::kBool);
   // metrics
-  auto lab = t.labels.clamp_min(0).expand({B, M, A});                    // B x M x A
+  auto lab = t.labels.clamp_min(0).expand({B, M, A});                     // B x M x A
   auto bbox_scores = pd_scores.permute({0, 2, 1}).gather(1, lab) * mask;  // B x M x A
   auto ov = ciou(t.boxes.unsqueeze(2), pd_bboxes.unsqueeze(1)).clamp_min(0) * mask;
   auto align = bbox_scores.pow(lc.alpha) * ov.pow(lc.beta);
@@ -257,8 +284,8 @@ Assigned assign(const torch::Tensor& pd_scores, const torch::Tensor& pd_bboxes,
   auto gt_idx = mask_pos.argmax(-2);  // B x A
   auto batch = torch::arange(B, torch::kLong).unsqueeze(-1);
   auto flat = gt_idx + batch * M;
-  auto tl = t.labels.flatten().index({flat});                 // B x A
-  auto tb = t.boxes.view({-1, 4}).index({flat});              // B x A x 4
+  auto tl = t.labels.flatten().index({flat});     // B x A
+  auto tb = t.boxes.view({-1, 4}).index({flat});  // B x A x 4
   auto ts = torch::one_hot(tl.clamp_min(0), C).to(torch::kFloat) * (fg.unsqueeze(-1) > 0);
   // normalise
   align = align * mask_pos;
@@ -286,16 +313,17 @@ LossParts detection_loss(const std::vector<std::array<torch::Tensor, 2>>& out, c
     anchors.push_back(torch::stack({grid[1].flatten(), grid[0].flatten()}, -1));
     strides.push_back(torch::full({H * W, 1}, static_cast<float>(kStrides[l])));
   }
-  auto pd = torch::cat(boxes, 1);   // B x A x 64
-  auto ps = torch::cat(clss, 1);    // B x A x C
+  auto pd = torch::cat(boxes, 1);     // B x A x 64
+  auto ps = torch::cat(clss, 1);      // B x A x C
   auto anc = torch::cat(anchors, 0);  // A x 2 (grid units)
   auto st = torch::cat(strides, 0);   // A x 1
   const int64_t B = pd.size(0), A = pd.size(1);
   auto proj = torch::arange(kRegMax, torch::kFloat);
   auto dist = pd.view({B, A, 4, kRegMax}).softmax(-1).matmul(proj);  // B x A x 4 (ltrb)
   auto a2 = anc.unsqueeze(0);
-  auto pb = torch::cat({a2 - dist.index({Ellipsis, Slice(None, 2)}),
-                        a2 + dist.index({Ellipsis, Slice(2, None)})}, -1);  // grid units
+  auto pb = torch::cat(
+      {a2 - dist.index({Ellipsis, Slice(None, 2)}), a2 + dist.index({Ellipsis, Slice(2, None)})},
+      -1);  // grid units
   Assigned as;
   {
     torch::NoGradGuard ng;
@@ -304,25 +332,29 @@ LossParts detection_loss(const std::vector<std::array<torch::Tensor, 2>>& out, c
   auto tb = as.bboxes / st;  // grid units
   auto tss = torch::clamp_min(as.scores.sum(), 1.0);
   auto loss_cls =
-      torch::binary_cross_entropy_with_logits(ps, as.scores, {}, {}, at::Reduction::None).sum() / tss;
+      torch::binary_cross_entropy_with_logits(ps, as.scores, {}, {}, at::Reduction::None).sum() /
+      tss;
   torch::Tensor loss_box = torch::zeros({}), loss_dfl = torch::zeros({});
   if (as.fg.any().item<bool>()) {
     auto weight = as.scores.sum(-1).index({as.fg}).unsqueeze(-1);  // N x 1
     auto iou = ciou(pb.index({as.fg}), tb.index({as.fg}));
     loss_box = ((1.0 - iou).unsqueeze(-1) * weight).sum() / tss;
     auto ltrb = torch::cat({a2 - tb.index({Ellipsis, Slice(None, 2)}),
-                            tb.index({Ellipsis, Slice(2, None)}) - a2}, -1)
+                            tb.index({Ellipsis, Slice(2, None)}) - a2},
+                           -1)
                     .clamp(0, kRegMax - 1 - 0.01);
-    auto target = ltrb.index({as.fg});                         // N x 4
-    auto pred = pd.index({as.fg}).view({-1, kRegMax});         // N*4 x 16
+    auto target = ltrb.index({as.fg});                  // N x 4
+    auto pred = pd.index({as.fg}).view({-1, kRegMax});  // N*4 x 16
     auto tl = target.to(torch::kLong);
     auto tr = tl + 1;
     auto wl = tr.to(torch::kFloat) - target;
     auto wr = 1 - wl;
-    auto ce_l = F::cross_entropy(pred, tl.view(-1), F::CrossEntropyFuncOptions().reduction(torch::kNone))
-                    .view(tl.sizes());
-    auto ce_r = F::cross_entropy(pred, tr.view(-1), F::CrossEntropyFuncOptions().reduction(torch::kNone))
-                    .view(tl.sizes());
+    auto ce_l =
+        F::cross_entropy(pred, tl.view(-1), F::CrossEntropyFuncOptions().reduction(torch::kNone))
+            .view(tl.sizes());
+    auto ce_r =
+        F::cross_entropy(pred, tr.view(-1), F::CrossEntropyFuncOptions().reduction(torch::kNone))
+            .view(tl.sizes());
     auto dfl = (ce_l * wl + ce_r * wr).mean(-1, true);
     loss_dfl = (dfl * weight).sum() / tss;
   }

@@ -20,7 +20,7 @@ inline constexpr std::array<int, 3> kStrides{8, 16, 32};
 
 struct DetectorConfig {
   int input_width = 320;
-  int input_height = 256;  // 240 camera rows + 16 zero rows at the bottom
+  int input_height = 256;                         // 240 camera rows + 16 zero rows at the bottom
   std::array<int, 5> widths{16, 32, 48, 64, 96};  // channels at strides 2, 4, 8, 16, 32
   int depth = 1;                                  // bottlenecks per C2f
   int head_box = 32;                              // box branch width (YOLOv8: max(16, w/4, 64))
@@ -32,8 +32,8 @@ enum class NodeOp : std::uint8_t { kInput, kConv, kMaxPool, kUpsample, kConcat, 
 struct Node {
   NodeOp op = NodeOp::kInput;
   std::vector<int> inputs;
-  int conv = -1;         // kConv: index into Detector::convs
-  int split_part = 0;    // kSplit: which half (the two halves are consecutive nodes)
+  int conv = -1;       // kConv: index into Detector::convs
+  int split_part = 0;  // kSplit: which half (the two halves are consecutive nodes)
   int channels = 0;
   int height = 0;
   int width = 0;

@@ -10,7 +10,9 @@ namespace pp = parallax::perception;
 using std::size_t;
 
 namespace {
-size_t z(int v) { return static_cast<size_t>(v); }
+size_t z(int v) {
+  return static_cast<size_t>(v);
+}
 
 torch::Tensor upsample2(const torch::Tensor& x) {
   return x.repeat_interleave(2, 2).repeat_interleave(2, 3);
@@ -24,8 +26,12 @@ pp::QuantParams range_quant(double lo, double hi) {
   const long zp = std::lround(-128.0 - lo / scale);
   return {static_cast<float>(scale), static_cast<std::int32_t>(std::clamp(zp, -128L, 127L))};
 }
-double qmin(const pp::QuantParams& q) { return q.scale * (-128.0 - q.zero_point); }
-double qmax(const pp::QuantParams& q) { return q.scale * (127.0 - q.zero_point); }
+double qmin(const pp::QuantParams& q) {
+  return q.scale * (-128.0 - q.zero_point);
+}
+double qmax(const pp::QuantParams& q) {
+  return q.scale * (127.0 - q.zero_point);
+}
 
 torch::Tensor i64(const std::vector<std::int64_t>& v, int64_t co) {
   return torch::tensor(v, torch::kLong).view({1, co, 1, 1});
@@ -75,7 +81,9 @@ void run_folded(const FoldedModel& m, const torch::Tensor& x, std::vector<torch:
     const Node& n = m.nodes[i];
     auto in = [&](size_t k) -> const torch::Tensor& { return v[z(n.inputs[k])]; };
     switch (n.op) {
-      case NodeOp::kInput: v[i] = x.to(dt); break;
+      case NodeOp::kInput:
+        v[i] = x.to(dt);
+        break;
       case NodeOp::kConv: {
         const FoldedConv& c = m.convs[z(n.conv)];
         auto y = torch::conv2d(in(0), c.weight.to(dt), c.bias.to(dt), c.stride, c.pad);
@@ -86,16 +94,25 @@ void run_folded(const FoldedModel& m, const torch::Tensor& x, std::vector<torch:
         v[i] = y;
         break;
       }
-      case NodeOp::kSplit: v[i] = in(0).chunk(2, 1)[z(n.split_part)]; break;
-      case NodeOp::kAdd: v[i] = in(0) + in(1); break;
+      case NodeOp::kSplit:
+        v[i] = in(0).chunk(2, 1)[z(n.split_part)];
+        break;
+      case NodeOp::kAdd:
+        v[i] = in(0) + in(1);
+        break;
       case NodeOp::kConcat: {
         std::vector<torch::Tensor> xs;
-        for (size_t k = 0; k < n.inputs.size(); ++k) xs.push_back(in(k));
+        for (size_t k = 0; k < n.inputs.size(); ++k)
+          xs.push_back(in(k));
         v[i] = torch::cat(xs, 1);
         break;
       }
-      case NodeOp::kUpsample: v[i] = upsample2(in(0)); break;
-      case NodeOp::kMaxPool: v[i] = torch::max_pool2d(in(0), {5, 5}, {1, 1}, {2, 2}); break;
+      case NodeOp::kUpsample:
+        v[i] = upsample2(in(0));
+        break;
+      case NodeOp::kMaxPool:
+        v[i] = torch::max_pool2d(in(0), {5, 5}, {1, 1}, {2, 2});
+        break;
     }
   }
 }
@@ -103,7 +120,8 @@ void run_folded(const FoldedModel& m, const torch::Tensor& x, std::vector<torch:
 std::vector<std::array<torch::Tensor, 2>> folded_heads(const FoldedModel& m,
                                                        const std::vector<torch::Tensor>& v) {
   std::vector<std::array<torch::Tensor, 2>> out;
-  for (const HeadOutput& h : m.head) out.push_back({v[z(h.box_node)], v[z(h.cls_node)]});
+  for (const HeadOutput& h : m.head)
+    out.push_back({v[z(h.box_node)], v[z(h.cls_node)]});
   return out;
 }
 
@@ -134,15 +152,19 @@ QuantModel quantise(const FoldedModel& f, const Calibration& cal) {
     QNode& qn = m.q[i];
     auto inq = [&](size_t k) -> const pp::QuantParams& { return m.q[z(n.inputs[k])].q; };
     switch (n.op) {
-      case NodeOp::kInput: qn.q = {1.0F / 255.0F, -128}; break;
+      case NodeOp::kInput:
+        qn.q = {1.0F / 255.0F, -128};
+        break;
       case NodeOp::kSplit:
       case NodeOp::kMaxPool:
-      case NodeOp::kUpsample: qn.q = inq(0); break;
+      case NodeOp::kUpsample:
+        qn.q = inq(0);
+        break;
       case NodeOp::kAdd: {
         qn.q = range_quant(cal.lo[i], cal.hi[i]);
         qn.add_shift = 1;
-        const auto mm = pp::quantize_multiplier_pair(inq(0).scale / double{qn.q.scale},
-                                                     inq(1).scale / double{qn.q.scale}, qn.add_shift);
+        const auto mm = pp::quantize_multiplier_pair(
+            inq(0).scale / double{qn.q.scale}, inq(1).scale / double{qn.q.scale}, qn.add_shift);
         qn.add_ma = mm[0];
         qn.add_mb = mm[1];
         break;
@@ -158,8 +180,9 @@ QuantModel quantise(const FoldedModel& f, const Calibration& cal) {
         qn.q = same ? inq(0) : range_quant(lo, hi);
         for (size_t k = 0; k < n.inputs.size(); ++k) {
           const bool ident = inq(k).scale == qn.q.scale && inq(k).zero_point == qn.q.zero_point;
-          qn.concat_rq.push_back(ident ? pp::FixedMultiplier{1 << 30, 30}
-                                       : pp::quantize_multiplier(inq(k).scale / double{qn.q.scale}));
+          qn.concat_rq.push_back(ident
+                                     ? pp::FixedMultiplier{1 << 30, 30}
+                                     : pp::quantize_multiplier(inq(k).scale / double{qn.q.scale}));
         }
         break;
       }
@@ -185,7 +208,8 @@ QuantModel quantise(const FoldedModel& f, const Calibration& cal) {
           double amax = 0;
           for (int a = 0; a < ci; ++a)
             for (int y = 0; y < k; ++y)
-              for (int x = 0; x < k; ++x) amax = std::max(amax, std::abs(wa[o][a][y][x]));
+              for (int x = 0; x < k; ++x)
+                amax = std::max(amax, std::abs(wa[o][a][y][x]));
           const double sw = amax > 0 ? amax / 127.0 : 1.0;
           for (int a = 0; a < ci; ++a)
             for (int y = 0; y < k; ++y)
@@ -195,7 +219,8 @@ QuantModel quantise(const FoldedModel& f, const Calibration& cal) {
                     static_cast<std::int8_t>(r);
                 wq_nchw[((z(o) * z(ci) + z(a)) * z(k) + z(y)) * z(k) + z(x)] = r;
               }
-          const double bq = std::clamp(std::round(bp[o] / (s_in * sw)), -1073741824.0, 1073741824.0);
+          const double bq =
+              std::clamp(std::round(bp[o] / (s_in * sw)), -1073741824.0, 1073741824.0);
           q.bias[z(o)] = static_cast<std::int32_t>(bq);
           q.requant[z(o)] = pp::quantize_multiplier(s_in * sw / double{pre.scale});
           b64[z(o)] = q.bias[z(o)];
@@ -231,17 +256,24 @@ std::vector<torch::Tensor> run_int(const QuantModel& m, const torch::Tensor& pix
     auto in = [&](size_t k) -> const torch::Tensor& { return v[z(n.inputs[k])]; };
     auto zin = [&](size_t k) -> std::int64_t { return m.q[z(n.inputs[k])].q.zero_point; };
     switch (n.op) {
-      case NodeOp::kInput: v[i] = pixels.to(torch::kLong) - 128; break;
-      case NodeOp::kSplit: v[i] = in(0).chunk(2, 1)[z(n.split_part)].contiguous(); break;
-      case NodeOp::kUpsample: v[i] = upsample2(in(0)); break;
+      case NodeOp::kInput:
+        v[i] = pixels.to(torch::kLong) - 128;
+        break;
+      case NodeOp::kSplit:
+        v[i] = in(0).chunk(2, 1)[z(n.split_part)].contiguous();
+        break;
+      case NodeOp::kUpsample:
+        v[i] = upsample2(in(0));
+        break;
       case NodeOp::kMaxPool:
-        v[i] = torch::max_pool2d(in(0).to(torch::kFloat64), {5, 5}, {1, 1}, {2, 2}).to(torch::kLong);
+        v[i] =
+            torch::max_pool2d(in(0).to(torch::kFloat64), {5, 5}, {1, 1}, {2, 2}).to(torch::kLong);
         break;
       case NodeOp::kConcat: {
         std::vector<torch::Tensor> xs;
         for (size_t k = 0; k < n.inputs.size(); ++k) {
           const auto& r = qn.concat_rq[k];
-          auto p = (in(k) - zin(k)) * static_cast<std::int64_t>(r.multiplier);
+          auto p = (in(k)-zin(k)) * static_cast<std::int64_t>(r.multiplier);
           auto t = torch::full({}, static_cast<std::int64_t>(r.shift), torch::kLong);
           auto h = torch::full({}, std::int64_t{1} << (r.shift - 1), torch::kLong);
           xs.push_back(requant(p, h, t, qn.q.zero_point));
@@ -285,18 +317,25 @@ std::vector<std::uint8_t> export_model(const QuantModel& m) {
     const QNode& qn = m.q[i];
     auto in = [&](size_t k) { return tid[z(n.inputs[k])]; };
     switch (n.op) {
-      case NodeOp::kInput: w.set_input(tid[i]); break;
+      case NodeOp::kInput:
+        w.set_input(tid[i]);
+        break;
       case NodeOp::kSplit:
         if (n.split_part == 0) {
           const std::array<std::uint16_t, 2> outs{tid[i], tid[i + 1]};
           w.add_split(in(0), outs);
         }
         break;
-      case NodeOp::kUpsample: w.add_upsample(in(0), tid[i], 2); break;
-      case NodeOp::kMaxPool: w.add_max_pool(in(0), tid[i], 5, 1, 2); break;
+      case NodeOp::kUpsample:
+        w.add_upsample(in(0), tid[i], 2);
+        break;
+      case NodeOp::kMaxPool:
+        w.add_max_pool(in(0), tid[i], 5, 1, 2);
+        break;
       case NodeOp::kConcat: {
         std::vector<std::uint16_t> ins;
-        for (size_t k = 0; k < n.inputs.size(); ++k) ins.push_back(in(k));
+        for (size_t k = 0; k < n.inputs.size(); ++k)
+          ins.push_back(in(k));
         w.add_concat(ins, tid[i], qn.concat_rq);
         break;
       }
@@ -307,12 +346,14 @@ std::vector<std::uint8_t> export_model(const QuantModel& m) {
         const FoldedConv& c = m.f.convs[z(n.conv)];
         const QConv& q = qn.conv;
         w.add_conv(in(0), tid[i], c.kernel, c.stride, c.pad, q.weights, q.bias, q.requant, q.zr,
-                   q.table.empty() ? std::span<const std::int8_t>() : std::span<const std::int8_t>(q.table));
+                   q.table.empty() ? std::span<const std::int8_t>()
+                                   : std::span<const std::int8_t>(q.table));
         break;
       }
     }
   }
-  for (const HeadOutput& h : m.f.head) w.add_level(tid[z(h.box_node)], tid[z(h.cls_node)], h.stride);
+  for (const HeadOutput& h : m.f.head)
+    w.add_level(tid[z(h.box_node)], tid[z(h.cls_node)], h.stride);
   return w.serialize();
 }
 
@@ -330,13 +371,15 @@ torch::Tensor pixels_batch(const std::vector<Sample>& s, const std::vector<std::
   auto t = torch::empty({static_cast<int64_t>(idx.size()), 1, ih, iw}, torch::kUInt8);
   std::uint8_t* p = t.data_ptr<std::uint8_t>();
   const std::size_t n = static_cast<std::size_t>(iw) * static_cast<std::size_t>(ih);
-  for (std::size_t i = 0; i < idx.size(); ++i) std::copy_n(s[idx[i]].pixels.data(), n, p + i * n);
+  for (std::size_t i = 0; i < idx.size(); ++i)
+    std::copy_n(s[idx[i]].pixels.data(), n, p + i * n);
   return t;
 }
 
 Targets targets_batch(const std::vector<Sample>& s, const std::vector<std::size_t>& idx) {
   std::size_t m = 0;
-  for (std::size_t i : idx) m = std::max(m, s[i].boxes.size());
+  for (std::size_t i : idx)
+    m = std::max(m, s[i].boxes.size());
   const auto B = static_cast<int64_t>(idx.size());
   const auto M = static_cast<int64_t>(m);
   Targets t;
@@ -401,7 +444,8 @@ bool EngineRunner::init(std::vector<std::uint8_t> bytes) {
 
 bool EngineRunner::run(const std::uint8_t* pixels, int w, int h, perception::KernelPath path) {
   const perception::Status s =
-      engine.set_input(std::span<const std::uint8_t>(pixels, static_cast<std::size_t>(w) * static_cast<std::size_t>(h)),
+      engine.set_input(std::span<const std::uint8_t>(
+                           pixels, static_cast<std::size_t>(w) * static_cast<std::size_t>(h)),
                        w, h, static_cast<std::size_t>(w));
   if (!s.ok()) {
     error = std::string("set_input: ") + s.what();
@@ -422,7 +466,8 @@ std::size_t head_mismatches(const EngineRunner& e, const QuantModel& q,
       const int64_t* p = t.data_ptr<int64_t>();
       const std::size_t n = view->shape.elements();
       if (static_cast<std::size_t>(t.numel()) != n) return n + 1;
-      for (std::size_t i = 0; i < n; ++i) bad += (view->data[i] != p[i]) ? 1 : 0;
+      for (std::size_t i = 0; i < n; ++i)
+        bad += (view->data[i] != p[i]) ? 1 : 0;
     }
   }
   return bad;

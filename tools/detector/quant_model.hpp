@@ -48,14 +48,14 @@ struct QConv {
   std::int32_t zr = 0;
   std::vector<std::int8_t> table;  // 256 or empty
   // torch copies for run_int
-  torch::Tensor w;                       // Co x Ci x k x k float64 integer-valued
-  torch::Tensor b, mult, half, shift;    // int64 1 x Co x 1 x 1
-  torch::Tensor table_t;                 // int64 256
+  torch::Tensor w;                     // Co x Ci x k x k float64 integer-valued
+  torch::Tensor b, mult, half, shift;  // int64 1 x Co x 1 x 1
+  torch::Tensor table_t;               // int64 256
 };
 
 struct QNode {
-  perception::QuantParams q;     // output quantisation
-  QConv conv;                    // kConv
+  perception::QuantParams q;                           // output quantisation
+  QConv conv;                                          // kConv
   std::vector<perception::FixedMultiplier> concat_rq;  // kConcat
   std::int32_t add_ma = 0, add_mb = 0;                 // kAdd
   int add_shift = 1;

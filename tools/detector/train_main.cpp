@@ -38,7 +38,8 @@ using Clock = std::chrono::steady_clock;
 
 struct Args {
   std::string mode, data, run, model, golden;
-  int epochs = 20, batch = 32, threads = 2, depth = 1, head = 32, limit = -1, calib = 256, bench = 30;
+  int epochs = 20, batch = 32, threads = 2, depth = 1, head = 32, limit = -1, calib = 256,
+      bench = 30;
   double lr = 0.002;
   std::uint64_t seed = 1;
   std::array<int, 5> widths{16, 32, 48, 64, 96};
@@ -51,25 +52,41 @@ bool parse(int argc, char** argv, Args& a) {
   for (int i = 2; i < argc; ++i) {
     const std::string k = argv[i];
     auto val = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
-    if (k == "--data") a.data = val();
-    else if (k == "--run") a.run = val();
-    else if (k == "--model") a.model = val();
-    else if (k == "--golden" || k == "--split") a.golden = val();
-    else if (k == "--epochs") a.epochs = std::stoi(val());
-    else if (k == "--batch") a.batch = std::stoi(val());
-    else if (k == "--threads") a.threads = std::stoi(val());
-    else if (k == "--depth") a.depth = std::stoi(val());
-    else if (k == "--head") a.head = std::stoi(val());
-    else if (k == "--limit") a.limit = std::stoi(val());
-    else if (k == "--calib") a.calib = std::stoi(val());
-    else if (k == "--bench") a.bench = std::stoi(val());
-    else if (k == "--lr") a.lr = std::stod(val());
-    else if (k == "--seed") a.seed = std::stoull(val());
-    else if (k == "--resume") a.resume = true;
+    if (k == "--data")
+      a.data = val();
+    else if (k == "--run")
+      a.run = val();
+    else if (k == "--model")
+      a.model = val();
+    else if (k == "--golden" || k == "--split")
+      a.golden = val();
+    else if (k == "--epochs")
+      a.epochs = std::stoi(val());
+    else if (k == "--batch")
+      a.batch = std::stoi(val());
+    else if (k == "--threads")
+      a.threads = std::stoi(val());
+    else if (k == "--depth")
+      a.depth = std::stoi(val());
+    else if (k == "--head")
+      a.head = std::stoi(val());
+    else if (k == "--limit")
+      a.limit = std::stoi(val());
+    else if (k == "--calib")
+      a.calib = std::stoi(val());
+    else if (k == "--bench")
+      a.bench = std::stoi(val());
+    else if (k == "--lr")
+      a.lr = std::stod(val());
+    else if (k == "--seed")
+      a.seed = std::stoull(val());
+    else if (k == "--resume")
+      a.resume = true;
     else if (k == "--widths") {
       std::stringstream ss(val());
       std::string t;
-      for (int j = 0; j < 5 && std::getline(ss, t, ','); ++j) a.widths[static_cast<std::size_t>(j)] = std::stoi(t);
+      for (int j = 0; j < 5 && std::getline(ss, t, ','); ++j)
+        a.widths[static_cast<std::size_t>(j)] = std::stoi(t);
     } else {
       std::fprintf(stderr, "unknown option %s\n", k.c_str());
       return false;
@@ -80,8 +97,9 @@ bool parse(int argc, char** argv, Args& a) {
 }
 
 json config_json(const pd::DetectorConfig& c) {
-  return {{"input_width", c.input_width}, {"input_height", c.input_height}, {"widths", c.widths},
-          {"depth", c.depth}, {"head_box", c.head_box}, {"head_cls", c.head_cls}};
+  return {{"input_width", c.input_width}, {"input_height", c.input_height},
+          {"widths", c.widths},           {"depth", c.depth},
+          {"head_box", c.head_box},       {"head_cls", c.head_cls}};
 }
 pd::DetectorConfig config_from(const json& j) {
   pd::DetectorConfig c;
@@ -101,7 +119,9 @@ std::string hms(double s) {
   return b;
 }
 
-torch::Tensor to_float(const torch::Tensor& px) { return px.to(torch::kFloat).div_(255.0); }
+torch::Tensor to_float(const torch::Tensor& px) {
+  return px.to(torch::kFloat).div_(255.0);
+}
 
 struct EvalResult {
   double map = 0, loss = 0;
@@ -109,8 +129,9 @@ struct EvalResult {
 };
 
 // fp32 evaluation of a module (eval mode) or of the folded graph.
-EvalResult eval_fp32(pd::Detector* net, const pd::FoldedModel* folded, const std::vector<pd::Sample>& s,
-                     const pd::DetectorConfig& cfg, int batch, bool with_loss) {
+EvalResult eval_fp32(pd::Detector* net, const pd::FoldedModel* folded,
+                     const std::vector<pd::Sample>& s, const pd::DetectorConfig& cfg, int batch,
+                     bool with_loss) {
   torch::NoGradGuard ng;
   if (net) (*net)->eval();
   pd::MapAccumulator acc(pd::kClasses);
@@ -119,7 +140,8 @@ EvalResult eval_fp32(pd::Detector* net, const pd::FoldedModel* folded, const std
   pp::Detections d;
   for (std::size_t b0 = 0; b0 < s.size(); b0 += static_cast<std::size_t>(batch)) {
     std::vector<std::size_t> idx;
-    for (std::size_t i = b0; i < std::min(s.size(), b0 + static_cast<std::size_t>(batch)); ++i) idx.push_back(i);
+    for (std::size_t i = b0; i < std::min(s.size(), b0 + static_cast<std::size_t>(batch)); ++i)
+      idx.push_back(i);
     auto x = to_float(pd::pixels_batch(s, idx, cfg.input_width, cfg.input_height));
     std::vector<std::array<torch::Tensor, 2>> out;
     if (net) {
@@ -142,7 +164,8 @@ EvalResult eval_fp32(pd::Detector* net, const pd::FoldedModel* folded, const std
   return {acc.map(), nb ? loss / nb : 0.0, acc.per_class_ap()};
 }
 
-EvalResult eval_int8(pd::EngineRunner& e, const std::vector<pd::Sample>& s, const pd::DetectorConfig& cfg) {
+EvalResult eval_int8(pd::EngineRunner& e, const std::vector<pd::Sample>& s,
+                     const pd::DetectorConfig& cfg) {
   pp::DetectionDecoder dec;
   (void)dec.configure(e.engine);
   pd::MapAccumulator acc(pd::kClasses);
@@ -177,13 +200,17 @@ int train(const Args& a) {
   pd::Detector net(cfg), ema(cfg);
   pd::copy_state(ema, net);
   std::int64_t params = 0;
-  for (const auto& p : net->parameters()) params += p.numel();
-  std::fprintf(stderr, "detector: %zu nodes, %zu convs, %lld parameters; train %zu, val %zu images\n",
-               net->nodes.size(), net->convs.size(), static_cast<long long>(params), train_set.size(),
-               val_set.size());
-  torch::optim::AdamW opt(net->parameters(), torch::optim::AdamWOptions(a.lr).betas({0.9, 0.999}).weight_decay(5e-4));
+  for (const auto& p : net->parameters())
+    params += p.numel();
+  std::fprintf(stderr,
+               "detector: %zu nodes, %zu convs, %lld parameters; train %zu, val %zu images\n",
+               net->nodes.size(), net->convs.size(), static_cast<long long>(params),
+               train_set.size(), val_set.size());
+  torch::optim::AdamW opt(net->parameters(),
+                          torch::optim::AdamWOptions(a.lr).betas({0.9, 0.999}).weight_decay(5e-4));
   const fs::path run(a.run);
-  json state = {{"epoch", 0}, {"step", 0}, {"history", json::array()}, {"best_map", -1.0}, {"seconds", 0.0}};
+  json state = {
+      {"epoch", 0}, {"step", 0}, {"history", json::array()}, {"best_map", -1.0}, {"seconds", 0.0}};
   if (a.resume && fs::exists(run / "state.json")) {
     std::ifstream f(run / "state.json");
     f >> state;
@@ -193,11 +220,17 @@ int train(const Args& a) {
     std::fprintf(stderr, "resumed after epoch %d\n", state["epoch"].get<int>());
   }
   write_json(run / "config.json", {{"model", config_json(cfg)},
-                                    {"args", {{"data", a.data}, {"epochs", a.epochs}, {"batch", a.batch},
-                                              {"lr", a.lr}, {"seed", a.seed}, {"threads", a.threads},
-                                              {"limit", a.limit}}}});
+                                   {"args",
+                                    {{"data", a.data},
+                                     {"epochs", a.epochs},
+                                     {"batch", a.batch},
+                                     {"lr", a.lr},
+                                     {"seed", a.seed},
+                                     {"threads", a.threads},
+                                     {"limit", a.limit}}}});
   const std::size_t n = train_set.size();
-  const std::size_t steps_per_epoch = (n + static_cast<std::size_t>(a.batch) - 1) / static_cast<std::size_t>(a.batch);
+  const std::size_t steps_per_epoch =
+      (n + static_cast<std::size_t>(a.batch) - 1) / static_cast<std::size_t>(a.batch);
   const std::size_t total_steps = steps_per_epoch * static_cast<std::size_t>(a.epochs);
   const std::size_t warmup = std::min<std::size_t>(steps_per_epoch, 300);
   std::size_t step = state["step"];
@@ -215,9 +248,11 @@ int train(const Args& a) {
     for (std::size_t k = 0; k < steps_per_epoch; ++k) {
       std::vector<pd::Sample> batch;
       std::vector<std::size_t> idx;
-      for (std::size_t i = k * static_cast<std::size_t>(a.batch); i < std::min(n, (k + 1) * static_cast<std::size_t>(a.batch)); ++i) {
+      for (std::size_t i = k * static_cast<std::size_t>(a.batch);
+           i < std::min(n, (k + 1) * static_cast<std::size_t>(a.batch)); ++i) {
         pd::Sample s = train_set[order[i]];
-        std::mt19937_64 r(a.seed ^ (static_cast<std::uint64_t>(epoch) << 32) ^ (order[i] * 0x9E3779B97F4A7C15ULL));
+        std::mt19937_64 r(a.seed ^ (static_cast<std::uint64_t>(epoch) << 32) ^
+                          (order[i] * 0x9E3779B97F4A7C15ULL));
         pd::augment(s, cfg.input_width, camera_rows, r);
         idx.push_back(batch.size());
         batch.push_back(std::move(s));
@@ -227,10 +262,12 @@ int train(const Args& a) {
       if (step < warmup) {
         lr *= (static_cast<double>(step) + 1) / static_cast<double>(warmup);
       } else {
-        const double p = static_cast<double>(step - warmup) / static_cast<double>(std::max<std::size_t>(1, total_steps - warmup));
+        const double p = static_cast<double>(step - warmup) /
+                         static_cast<double>(std::max<std::size_t>(1, total_steps - warmup));
         lr *= 0.05 + 0.95 * 0.5 * (1 + std::cos(3.141592653589793 * p));
       }
-      for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
+      for (auto& g : opt.param_groups())
+        static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
       auto x = to_float(pd::pixels_batch(batch, idx, cfg.input_width, cfg.input_height));
       auto out = net->forward(x);
       auto loss = pd::detection_loss(out, pd::targets_batch(batch, idx), cfg, {});
@@ -242,26 +279,33 @@ int train(const Args& a) {
       ++steps_this_run;
       const double decay = 0.999 * (1.0 - std::exp(-static_cast<double>(step) / 300.0));
       pd::ema_update(ema, net, decay);
-      sb += loss.box; sc += loss.cls; sd += loss.dfl; st += loss.total.item<double>();
+      sb += loss.box;
+      sc += loss.cls;
+      sd += loss.dfl;
+      st += loss.total.item<double>();
       ++cnt;
       if (k % 10 == 0 || k + 1 == steps_per_epoch) {
         const double el = std::chrono::duration<double>(Clock::now() - t0).count();
         const double rate = static_cast<double>(steps_this_run) / el;
         const double eta = static_cast<double>(total_steps - step) / rate;
         std::fprintf(stderr,
-                     "epoch %d/%d step %zu/%zu loss %.4f (box %.4f cls %.4f dfl %.4f) lr %.5f  %.2f it/s %.1f img/s  elapsed %s ETA %s\n",
-                     epoch, a.epochs, k + 1, steps_per_epoch, st / cnt, sb / cnt, sc / cnt, sd / cnt, lr, rate,
-                     rate * a.batch, hms(el + prior_seconds).c_str(), hms(eta).c_str());
+                     "epoch %d/%d step %zu/%zu loss %.4f (box %.4f cls %.4f dfl %.4f) lr %.5f  "
+                     "%.2f it/s %.1f img/s  elapsed %s ETA %s\n",
+                     epoch, a.epochs, k + 1, steps_per_epoch, st / cnt, sb / cnt, sc / cnt,
+                     sd / cnt, lr, rate, rate * a.batch, hms(el + prior_seconds).c_str(),
+                     hms(eta).c_str());
       }
     }
     const auto v = eval_fp32(&ema, nullptr, val_set, cfg, 32, true);
     const double el = std::chrono::duration<double>(Clock::now() - t0).count() + prior_seconds;
-    json h = {{"epoch", epoch}, {"train_loss", st / cnt}, {"train_box", sb / cnt}, {"train_cls", sc / cnt},
-              {"train_dfl", sd / cnt}, {"val_loss", v.loss}, {"val_map50", v.map}, {"val_ap50", v.ap},
-              {"seconds", el}};
+    json h = {{"epoch", epoch},        {"train_loss", st / cnt}, {"train_box", sb / cnt},
+              {"train_cls", sc / cnt}, {"train_dfl", sd / cnt},  {"val_loss", v.loss},
+              {"val_map50", v.map},    {"val_ap50", v.ap},       {"seconds", el}};
     state["history"].push_back(h);
-    std::fprintf(stderr, "epoch %d done: train loss %.4f val loss %.4f val mAP@0.5 %.4f (AP %.3f %.3f %.3f) [%s]\n",
-                 epoch, st / cnt, v.loss, v.map, v.ap[0], v.ap[1], v.ap[2], hms(el).c_str());
+    std::fprintf(
+        stderr,
+        "epoch %d done: train loss %.4f val loss %.4f val mAP@0.5 %.4f (AP %.3f %.3f %.3f) [%s]\n",
+        epoch, st / cnt, v.loss, v.map, v.ap[0], v.ap[1], v.ap[2], hms(el).c_str());
     torch::save(net, (run / "ckpt_model.pt").string());
     torch::save(ema, (run / "ckpt_ema.pt").string());
     torch::save(opt, (run / "ckpt_optim.pt").string());
@@ -277,16 +321,28 @@ int train(const Args& a) {
     // report + plots
     std::vector<double> tl, vl, tb, tc, td, vm;
     for (const auto& e : state["history"]) {
-      tl.push_back(e["train_loss"]); vl.push_back(e["val_loss"]); tb.push_back(e["train_box"]);
-      tc.push_back(e["train_cls"]); td.push_back(e["train_dfl"]); vm.push_back(e["val_map50"]);
+      tl.push_back(e["train_loss"]);
+      vl.push_back(e["val_loss"]);
+      tb.push_back(e["train_box"]);
+      tc.push_back(e["train_cls"]);
+      td.push_back(e["train_dfl"]);
+      vm.push_back(e["val_map50"]);
     }
     pd::plot_png((run / "loss.png").string(), "detector loss (total = 7.5 box + 0.5 cls + 1.5 dfl)",
-                 {{"train total", tl, {200, 0, 0}}, {"val total", vl, {0, 0, 200}}, {"train box (CIoU)", tb, {0, 150, 0}},
-                  {"train cls (BCE)", tc, {150, 0, 150}}, {"train dfl", td, {0, 150, 200}}});
-    pd::plot_png((run / "map.png").string(), "val mAP@0.5 (fp32, EMA weights)", {{"val mAP@0.5", vm, {200, 0, 0}}});
-    write_json(run / "report.json", {{"config", config_json(cfg)}, {"seed", a.seed}, {"data", a.data},
-                                     {"best_map50", state["best_map"]}, {"best_epoch", state.value("best_epoch", 0)},
-                                     {"train_seconds", el}, {"history", state["history"]}});
+                 {{"train total", tl, {200, 0, 0}},
+                  {"val total", vl, {0, 0, 200}},
+                  {"train box (CIoU)", tb, {0, 150, 0}},
+                  {"train cls (BCE)", tc, {150, 0, 150}},
+                  {"train dfl", td, {0, 150, 200}}});
+    pd::plot_png((run / "map.png").string(), "val mAP@0.5 (fp32, EMA weights)",
+                 {{"val mAP@0.5", vm, {200, 0, 0}}});
+    write_json(run / "report.json", {{"config", config_json(cfg)},
+                                     {"seed", a.seed},
+                                     {"data", a.data},
+                                     {"best_map50", state["best_map"]},
+                                     {"best_epoch", state.value("best_epoch", 0)},
+                                     {"train_seconds", el},
+                                     {"history", state["history"]}});
   }
   return 0;
 }
@@ -308,7 +364,8 @@ int export_mode(const Args& a) {
   }
   const pd::DetectorConfig cfg = config_from(cj["model"]);
   pd::Detector net(cfg);
-  const fs::path wpath = fs::exists(run / "best_ema.pt") ? run / "best_ema.pt" : run / "ckpt_ema.pt";
+  const fs::path wpath =
+      fs::exists(run / "best_ema.pt") ? run / "best_ema.pt" : run / "ckpt_ema.pt";
   torch::load(net, wpath.string());
   net->eval();
   std::string err;
@@ -321,10 +378,12 @@ int export_mode(const Args& a) {
   pd::Calibration cal;
   for (std::size_t b0 = 0; b0 < calib.size(); b0 += 32) {
     std::vector<std::size_t> idx;
-    for (std::size_t i = b0; i < std::min(calib.size(), b0 + 32); ++i) idx.push_back(i);
+    for (std::size_t i = b0; i < std::min(calib.size(), b0 + 32); ++i)
+      idx.push_back(i);
     std::vector<torch::Tensor> v, pre;
-    pd::run_folded(folded, to_float(pd::pixels_batch(calib, idx, cfg.input_width, cfg.input_height)), v, &pre,
-                   torch::kFloat64);
+    pd::run_folded(folded,
+                   to_float(pd::pixels_batch(calib, idx, cfg.input_width, cfg.input_height)), v,
+                   &pre, torch::kFloat64);
     cal.observe(v, pre);
   }
   const pd::QuantModel qm = pd::quantise(folded, cal);
@@ -332,12 +391,14 @@ int export_mode(const Args& a) {
   {
     fs::create_directories(fs::path(a.model).parent_path());
     std::ofstream f(a.model, std::ios::binary);
-    f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    f.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
   }
   pd::EngineRunner eng;
   if (!eng.init(bytes)) return std::fprintf(stderr, "%s\n", eng.error.c_str()), 1;
-  std::fprintf(stderr, "wrote %s: %zu bytes, %zu layers, %zu tensors, arena %zu bytes\n", a.model.c_str(),
-               bytes.size(), eng.model.layer_count(), eng.model.tensor_count(), eng.model.arena_bytes_required());
+  std::fprintf(stderr, "wrote %s: %zu bytes, %zu layers, %zu tensors, arena %zu bytes\n",
+               a.model.c_str(), bytes.size(), eng.model.layer_count(), eng.model.tensor_count(),
+               eng.model.arena_bytes_required());
   // bit-exactness: engine (both kernel paths) vs the integer torch reference on val images
   std::size_t mismatches = 0, checked = 0;
   const std::size_t nchk = std::min<std::size_t>(8, val.size());
@@ -356,17 +417,20 @@ int export_mode(const Args& a) {
     if (!a.golden.empty()) {  // golden pair for the firmware tests: input + head bytes
       fs::create_directories(a.golden);
       std::ofstream in(fs::path(a.golden) / "input_320x256.gray", std::ios::binary);
-      in.write(reinterpret_cast<const char*>(val[0].pixels.data()), static_cast<std::streamsize>(val[0].pixels.size()));
+      in.write(reinterpret_cast<const char*>(val[0].pixels.data()),
+               static_cast<std::streamsize>(val[0].pixels.size()));
       std::ofstream out(fs::path(a.golden) / "heads.i8", std::ios::binary);
       for (const auto& h : qm.f.head) {
         for (int node : {h.box_node, h.cls_node}) {
-          auto t = vals[static_cast<std::size_t>(node)][0].permute({1, 2, 0}).contiguous().to(torch::kInt8);
+          auto t = vals[static_cast<std::size_t>(node)][0].permute({1, 2, 0}).contiguous().to(
+              torch::kInt8);
           out.write(reinterpret_cast<const char*>(t.data_ptr<std::int8_t>()), t.numel());
         }
       }
     }
   }
-  std::fprintf(stderr, "bit-exact check: %zu runs, %zu mismatching head bytes\n", checked, mismatches);
+  std::fprintf(stderr, "bit-exact check: %zu runs, %zu mismatching head bytes\n", checked,
+               mismatches);
   // accuracy
   const auto v32 = eval_fp32(&net, nullptr, val, cfg, 32, false);
   const auto v32f = eval_fp32(nullptr, &folded, val, cfg, 32, false);
@@ -376,7 +440,8 @@ int export_mode(const Args& a) {
     t32 = eval_fp32(&net, nullptr, test, cfg, 32, false);
     t8 = eval_int8(eng, test, cfg);
   }
-  std::fprintf(stderr, "val  mAP@0.5 fp32 %.4f (folded %.4f) int8 %.4f\n", v32.map, v32f.map, v8.map);
+  std::fprintf(stderr, "val  mAP@0.5 fp32 %.4f (folded %.4f) int8 %.4f\n", v32.map, v32f.map,
+               v8.map);
   std::fprintf(stderr, "test mAP@0.5 fp32 %.4f int8 %.4f\n", t32.map, t8.map);
   // latency, one thread each, same input
   at::set_num_threads(1);
@@ -397,19 +462,40 @@ int export_mode(const Args& a) {
     t_int.push_back(std::chrono::duration<double, std::milli>(s3 - s2).count());
   }
   const double mf = median_ms(t_fold), mm = median_ms(t_mod), mi = median_ms(t_int);
-  std::fprintf(stderr, "latency (1 thread, median of %d): libtorch fp32 folded %.2f ms, fp32 module (BN) %.2f ms, int8 engine (%s) %.2f ms -> %.2fx\n",
+  std::fprintf(stderr,
+               "latency (1 thread, median of %d): libtorch fp32 folded %.2f ms, fp32 module (BN) "
+               "%.2f ms, int8 engine (%s) %.2f ms -> %.2fx\n",
                a.bench, mf, mm, pp::optimised_isa(), mi, mf / mi);
-  json rep = {{"model_file", a.model}, {"bytes", bytes.size()}, {"weights", wpath.string()},
-              {"layers", eng.model.layer_count()}, {"tensors", eng.model.tensor_count()},
-              {"arena_bytes", eng.model.arena_bytes_required()}, {"calibration_images", calib.size()},
-              {"bitexact_runs", checked}, {"bitexact_mismatching_bytes", mismatches},
-              {"val", {{"fp32_map50", v32.map}, {"fp32_folded_map50", v32f.map}, {"int8_map50", v8.map},
-                       {"fp32_ap50", v32.ap}, {"int8_ap50", v8.ap}, {"images", val.size()}}},
-              {"test", {{"fp32_map50", t32.map}, {"int8_map50", t8.map}, {"fp32_ap50", t32.ap},
-                        {"int8_ap50", t8.ap}, {"images", test.size()}}},
-              {"latency_ms", {{"threads", 1}, {"runs", a.bench}, {"libtorch_fp32_folded", mf},
-                              {"libtorch_fp32_module", mm}, {"int8_engine_optimised", mi},
-                              {"isa", pp::optimised_isa()}, {"speedup_vs_folded", mf / mi}}}};
+  json rep = {{"model_file", a.model},
+              {"bytes", bytes.size()},
+              {"weights", wpath.string()},
+              {"layers", eng.model.layer_count()},
+              {"tensors", eng.model.tensor_count()},
+              {"arena_bytes", eng.model.arena_bytes_required()},
+              {"calibration_images", calib.size()},
+              {"bitexact_runs", checked},
+              {"bitexact_mismatching_bytes", mismatches},
+              {"val",
+               {{"fp32_map50", v32.map},
+                {"fp32_folded_map50", v32f.map},
+                {"int8_map50", v8.map},
+                {"fp32_ap50", v32.ap},
+                {"int8_ap50", v8.ap},
+                {"images", val.size()}}},
+              {"test",
+               {{"fp32_map50", t32.map},
+                {"int8_map50", t8.map},
+                {"fp32_ap50", t32.ap},
+                {"int8_ap50", t8.ap},
+                {"images", test.size()}}},
+              {"latency_ms",
+               {{"threads", 1},
+                {"runs", a.bench},
+                {"libtorch_fp32_folded", mf},
+                {"libtorch_fp32_module", mm},
+                {"int8_engine_optimised", mi},
+                {"isa", pp::optimised_isa()},
+                {"speedup_vs_folded", mf / mi}}}};
   write_json(run / "export_report.json", rep);
   return mismatches == 0 ? 0 : 3;
 }
@@ -420,7 +506,8 @@ int export_mode(const Args& a) {
 int eval_mode(const Args& a, const std::string& split) {
   at::set_num_threads(a.threads);
   std::ifstream f(a.model, std::ios::binary);
-  std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+  std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(f),
+                                  std::istreambuf_iterator<char>()};
   pd::EngineRunner eng;
   if (!eng.init(bytes)) return std::fprintf(stderr, "%s\n", eng.error.c_str()), 1;
   const auto& in = eng.model.tensor(eng.model.input_tensor()).shape;
@@ -431,10 +518,10 @@ int eval_mode(const Args& a, const std::string& split) {
   auto s = pd::load_split(a.data, split, cfg.input_width, cfg.input_height, err);
   if (s.empty()) return std::fprintf(stderr, "%s\n", err.c_str()), 1;
   const auto r8 = eval_int8(eng, s, cfg);
-  json rep = {{"model", a.model}, {"data", a.data}, {"split", split}, {"images", s.size()},
-              {"int8_map50", r8.map}, {"int8_ap50", r8.ap}};
-  std::fprintf(stderr, "%s (%zu images): int8 mAP@0.5 %.4f (AP person %.4f box %.4f pillar %.4f)\n", split.c_str(),
-               s.size(), r8.map, r8.ap[0], r8.ap[1], r8.ap[2]);
+  json rep = {{"model", a.model},   {"data", a.data},       {"split", split},
+              {"images", s.size()}, {"int8_map50", r8.map}, {"int8_ap50", r8.ap}};
+  std::fprintf(stderr, "%s (%zu images): int8 mAP@0.5 %.4f (AP person %.4f box %.4f pillar %.4f)\n",
+               split.c_str(), s.size(), r8.map, r8.ap[0], r8.ap[1], r8.ap[2]);
   if (!a.run.empty() && a.run != "-") {
     json cj;
     std::ifstream cf(fs::path(a.run) / "config.json");
@@ -442,11 +529,14 @@ int eval_mode(const Args& a, const std::string& split) {
     const pd::DetectorConfig c2 = config_from(cj["model"]);
     pd::Detector net(c2);
     const fs::path run(a.run);
-    torch::load(net, (fs::exists(run / "best_ema.pt") ? run / "best_ema.pt" : run / "ckpt_ema.pt").string());
+    torch::load(
+        net,
+        (fs::exists(run / "best_ema.pt") ? run / "best_ema.pt" : run / "ckpt_ema.pt").string());
     const auto r32 = eval_fp32(&net, nullptr, s, c2, 32, false);
     rep["fp32_map50"] = r32.map;
     rep["fp32_ap50"] = r32.ap;
-    std::fprintf(stderr, "%s: fp32 mAP@0.5 %.4f (AP %.4f %.4f %.4f)\n", split.c_str(), r32.map, r32.ap[0], r32.ap[1], r32.ap[2]);
+    std::fprintf(stderr, "%s: fp32 mAP@0.5 %.4f (AP %.4f %.4f %.4f)\n", split.c_str(), r32.map,
+                 r32.ap[0], r32.ap[1], r32.ap[2]);
   }
   std::printf("%s\n", rep.dump().c_str());
   return 0;
@@ -457,17 +547,22 @@ int eval_mode(const Args& a, const std::string& split) {
 int main(int argc, char** argv) {
   Args a;
   if (!parse(argc, argv, a)) {
-    std::fprintf(stderr,
-                 "usage: parallax-train-detector train --data DIR --run RUN [--epochs N] [--batch B] [--lr X]\n"
-                 "         [--seed S] [--threads T] [--widths a,b,c,d,e] [--depth N] [--head C] [--limit N] [--resume]\n"
-                 "       parallax-train-detector export --data DIR --run RUN --model OUT.pxq8 [--calib N]\n"
-                 "         [--golden DIR] [--bench N]\n"
-                 "       parallax-train-detector eval --data DIR --model F.pxq8 [--run RUN] [--split test]\n");
+    std::fprintf(
+        stderr,
+        "usage: parallax-train-detector train --data DIR --run RUN [--epochs N] [--batch B] [--lr "
+        "X]\n"
+        "         [--seed S] [--threads T] [--widths a,b,c,d,e] [--depth N] [--head C] [--limit N] "
+        "[--resume]\n"
+        "       parallax-train-detector export --data DIR --run RUN --model OUT.pxq8 [--calib N]\n"
+        "         [--golden DIR] [--bench N]\n"
+        "       parallax-train-detector eval --data DIR --model F.pxq8 [--run RUN] [--split "
+        "test]\n");
     return 2;
   }
   if (a.mode == "train") return train(a);
   if (a.mode == "export") return a.model.empty() ? 2 : export_mode(a);
-  if (a.mode == "eval") return a.model.empty() ? 2 : eval_mode(a, a.golden.empty() ? "test" : a.golden);
+  if (a.mode == "eval")
+    return a.model.empty() ? 2 : eval_mode(a, a.golden.empty() ? "test" : a.golden);
   std::fprintf(stderr, "unknown mode %s\n", a.mode.c_str());
   return 2;
 }

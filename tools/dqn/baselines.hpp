@@ -39,7 +39,7 @@ struct ApfConfig {
   // repulse 0.6, influence 1.2, turn 2.0, slow 0.75.
   double repulse_gain = 0.2;
   double influence_m = 0.7;
-  double turn_gain = 3.0;  // ω = turn_gain · steering angle
+  double turn_gain = 3.0;     // ω = turn_gain · steering angle
   double slow_range_m = 0.2;  // speed ramps from 15 % at 0.25 m to 100 % at 0.25 + this
 };
 

@@ -121,7 +121,8 @@ StepResult NavEnv::step_velocity(const control::BodyVelocity& target) {
       {goal_.distance_m, initial_goal_m_, goal_.heading_error_rad, collided}, cfg_.reward);
   if (rr.outcome == control::StepOutcome::kRunning && cfg_.shaping.proximity_gain > 0.0) {
     double dmin = cfg_.state.max_range_m;
-    for (double d : sectors_.nearest_m) dmin = std::min(dmin, d);
+    for (double d : sectors_.nearest_m)
+      dmin = std::min(dmin, d);
     const double r0 = cfg_.robot.chassis.footprint_radius_m;
     const double span = std::max(cfg_.shaping.proximity_range_m - r0, 1e-3);
     rr.reward -= cfg_.shaping.proximity_gain *

@@ -15,9 +15,13 @@ namespace {
 constexpr std::uint16_t kW = 32;
 constexpr std::uint16_t kH = 24;
 
-std::string channel() { return "test-" + std::to_string(getpid()); }
+std::string channel() {
+  return "test-" + std::to_string(getpid());
+}
 
-std::vector<std::uint8_t> image(std::uint8_t v) { return std::vector<std::uint8_t>(kW * kH, v); }
+std::vector<std::uint8_t> image(std::uint8_t v) {
+  return std::vector<std::uint8_t>(kW * kH, v);
+}
 
 TEST(CameraChannel, ReaderGetsNewestFrameAndCountsSkips) {
   CameraWriter w(channel(), kW, kH);
@@ -35,7 +39,8 @@ TEST(CameraChannel, ReaderGetsNewestFrameAndCountsSkips) {
   EXPECT_EQ(buf.left[0], 1);
   EXPECT_EQ(buf.right[kW * kH - 1], 101);
   EXPECT_EQ(cam.capture(buf.buffers(), info, 0), hal::CameraStatus::kNoFrame);  // nothing new
-  for (std::uint8_t i = 2; i <= 4; ++i) w.publish(image(i), image(i), 1000 * i);
+  for (std::uint8_t i = 2; i <= 4; ++i)
+    w.publish(image(i), image(i), 1000 * i);
   ASSERT_EQ(cam.capture(buf.buffers(), info, 0), hal::CameraStatus::kOk);
   EXPECT_EQ(info.frame_counter, 4U);  // the newest, never a queue of stale frames
   EXPECT_EQ(buf.left[5], 4);

@@ -14,7 +14,9 @@
 namespace parallax::sim {
 namespace {
 
-std::string name() { return "test-" + std::to_string(getpid()); }
+std::string name() {
+  return "test-" + std::to_string(getpid());
+}
 
 TEST(Lockstep, FirmwareInAnotherProcessRunsExactlyAtItsDeadlines) {
   const std::string n = name();

@@ -54,10 +54,11 @@ TEST(Candump, ParseRoundTrip) {
 
 TEST(Candump, ParseRefusesMalformedLines) {
   CandumpRecord rec;
-  for (const char* bad : {"", "1.0 can0 100#00", "(1.00) can0 100#00", "(1.000000)can0 100#00",
-                          "(1.000000) can0 1000#00", "(1.000000) can0 100#0", "(1.000000) can0 800#",
-                          "(1.000000) can0 100#001122334455667788", "(1.000000) can0 10G#00",
-                          "(1.000000) can0 100#R1", "(1.000000) averyveryverylongifname 100#00"}) {
+  for (const char* bad :
+       {"", "1.0 can0 100#00", "(1.00) can0 100#00", "(1.000000)can0 100#00",
+        "(1.000000) can0 1000#00", "(1.000000) can0 100#0", "(1.000000) can0 800#",
+        "(1.000000) can0 100#001122334455667788", "(1.000000) can0 10G#00",
+        "(1.000000) can0 100#R1", "(1.000000) averyveryverylongifname 100#00"}) {
     EXPECT_FALSE(parse_candump_line(bad, rec)) << bad;
   }
 }

@@ -31,7 +31,8 @@ TEST(Crc8J1850, AutosarCrcLibraryTable) {
       {{0x92, 0x6B, 0x55}, 0x8C},
       {{0xFF, 0xFF, 0xFF, 0xFF}, 0x74},
   };
-  for (const auto& v : table) EXPECT_EQ(crc8_j1850(v.data), v.crc);
+  for (const auto& v : table)
+    EXPECT_EQ(crc8_j1850(v.data), v.crc);
 }
 
 TEST(Crc8J1850, PiecewiseEqualsWhole) {

@@ -11,7 +11,8 @@ hal::CanFrame payload(std::uint8_t seed) {
   hal::CanFrame f;
   f.can_id = 0x100;
   f.len = 8;
-  for (std::uint8_t i = 0; i < 8; ++i) f.data[i] = static_cast<std::uint8_t>(seed + 17 * i);
+  for (std::uint8_t i = 0; i < 8; ++i)
+    f.data[i] = static_cast<std::uint8_t>(seed + 17 * i);
   return f;
 }
 
@@ -116,7 +117,8 @@ TEST(E2e, ResetMakesNextFrameInitial) {
   tx.protect(f);
   ASSERT_EQ(rx.check(f), E2eStatus::kInitial);
   rx.reset();
-  for (int i = 0; i < 7; ++i) tx.protect(f);  // a long silence
+  for (int i = 0; i < 7; ++i)
+    tx.protect(f);  // a long silence
   EXPECT_EQ(rx.check(f), E2eStatus::kInitial);
 }
 

@@ -84,10 +84,12 @@ TEST(Kinematics, RoundTripAndLimits) {
 TEST(Kinematics, RampRespectsAccelerationLimits) {
   const KinematicLimits lim;
   BodyVelocity v{};
-  for (int i = 0; i < 10; ++i) v = ramp_velocity(v, {0.5, -2.0}, lim, 0.01);
-  EXPECT_NEAR(v.v_m_s, 0.1, 1e-12);        // 1 m/s² × 0.1 s
-  EXPECT_NEAR(v.omega_rad_s, -0.6, 1e-12); // 6 rad/s² × 0.1 s
-  for (int i = 0; i < 100; ++i) v = ramp_velocity(v, {0.5, -2.0}, lim, 0.01);
+  for (int i = 0; i < 10; ++i)
+    v = ramp_velocity(v, {0.5, -2.0}, lim, 0.01);
+  EXPECT_NEAR(v.v_m_s, 0.1, 1e-12);         // 1 m/s² × 0.1 s
+  EXPECT_NEAR(v.omega_rad_s, -0.6, 1e-12);  // 6 rad/s² × 0.1 s
+  for (int i = 0; i < 100; ++i)
+    v = ramp_velocity(v, {0.5, -2.0}, lim, 0.01);
   EXPECT_DOUBLE_EQ(v.v_m_s, 0.5);
   EXPECT_DOUBLE_EQ(v.omega_rad_s, -2.0);
 }

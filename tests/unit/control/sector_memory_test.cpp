@@ -104,7 +104,8 @@ TEST(SectorMemory, CapacityIsFixedOldestEvicted) {
   cam.nearest_m.fill(1.0);
   // Jump 2 m sideways (−y) per frame facing +x: every frame's 40 points leave the FOV at
   // once and accumulate: 100 frames overflow the capacity.
-  for (int i = 0; i < 100; ++i) m.update(cam, {0, -2.0 * i, 0}, 0.1 * i);
+  for (int i = 0; i < 100; ++i)
+    m.update(cam, {0, -2.0 * i, 0}, 0.1 * i);
   EXPECT_EQ(m.size(), kMemoryCapacity);
   EXPECT_EQ(m.evicted(), 100U * 40U - kMemoryCapacity);
   // The newest survive: the previous frame's points at about 60° left, 1.7–2.5 m.
@@ -121,7 +122,8 @@ TEST(SectorMemory, BehindTheWideFieldIsNotInAnySector) {
   const Pose2 back{0, 0, kPi};  // the points are now straight behind
   m.update(free_frame(), back, 0.1);
   EXPECT_EQ(m.size(), 3U);
-  for (double d : m.sectors(back).nearest_m) EXPECT_DOUBLE_EQ(d, 5.0);
+  for (double d : m.sectors(back).nearest_m)
+    EXPECT_DOUBLE_EQ(d, 5.0);
 }
 
 }  // namespace

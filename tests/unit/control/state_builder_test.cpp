@@ -40,7 +40,8 @@ TEST(StateBuilder, BadMeasurementsAreRejectedAndCounted) {
   acc.add(NAN, 10, 1.0);
   acc.add(0, INFINITY, 1.0);
   EXPECT_EQ(acc.rejected(), 4U);
-  for (const double d : acc.distances().nearest_m) EXPECT_DOUBLE_EQ(d, 5.0);
+  for (const double d : acc.distances().nearest_m)
+    EXPECT_DOUBLE_EQ(d, 5.0);
 }
 
 TEST(StateBuilder, GoalRelativeAndNormalisation) {

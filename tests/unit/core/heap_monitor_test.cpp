@@ -19,7 +19,9 @@ void escape(T* p) {
   asm volatile("" : : "g"(p) : "memory");
 }
 
-TEST(HeapMonitor, IsActive) { EXPECT_TRUE(heap_monitor_active()); }
+TEST(HeapMonitor, IsActive) {
+  EXPECT_TRUE(heap_monitor_active());
+}
 
 TEST(HeapMonitor, CatchesOperatorNew) {
   HeapRegion region;
