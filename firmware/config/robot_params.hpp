@@ -48,8 +48,12 @@ struct StereoCamera {
   double mount_pitch_rad = 0.0;   // positive pitches the camera down
   double mount_forward_m = 0.10;  // ahead of the wheel axle
   double rate_hz = 10.0;
-  // Focal length in pixels from the horizontal field of view.
+  // Focal length in pixels from the horizontal field of view (square pixels: fy = fx).
   [[nodiscard]] double fx_px() const;
+  // Principal point at the image centre, pixel centres at integer coordinates. The renderer
+  // and the identity calibration both take it from here, so they cannot disagree.
+  [[nodiscard]] double cx_px() const { return 0.5 * (width_px - 1); }
+  [[nodiscard]] double cy_px() const { return 0.5 * (height_px - 1); }
 };
 
 struct Timing {

@@ -15,6 +15,17 @@ namespace {
 std::string shm_path(const std::string& name) {
   return "/" + name;
 }
+
+// Maps `bytes` of fd read-write and closes fd; nullptr with `error` set on failure.
+void* map_and_close(int fd, std::size_t bytes, const std::string& name, std::string& error) {
+  void* p = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+  close(fd);
+  if (p == MAP_FAILED) {
+    error = "mmap(" + name + "): " + std::strerror(errno);
+    return nullptr;
+  }
+  return p;
+}
 }  // namespace
 
 SharedMemory::~SharedMemory() {
@@ -59,12 +70,8 @@ SharedMemory SharedMemory::create(const std::string& name, std::size_t bytes, st
     close(fd);
     return m;
   }
-  void* p = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
-  close(fd);
-  if (p == MAP_FAILED) {
-    error = "mmap(" + name + "): " + std::strerror(errno);
-    return m;
-  }
+  void* p = map_and_close(fd, bytes, name, error);
+  if (p == nullptr) return m;
   m.name_ = name;
   m.data_ = p;
   m.size_ = bytes;
@@ -87,12 +94,8 @@ SharedMemory SharedMemory::open(const std::string& name, std::string& error) {
     return m;
   }
   const auto bytes = static_cast<std::size_t>(st.st_size);
-  void* p = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
-  close(fd);
-  if (p == MAP_FAILED) {
-    error = "mmap(" + name + "): " + std::strerror(errno);
-    return m;
-  }
+  void* p = map_and_close(fd, bytes, name, error);
+  if (p == nullptr) return m;
   m.name_ = name;
   m.data_ = p;
   m.size_ = bytes;

@@ -10,8 +10,8 @@ StereoRig StereoRig::from_config(const config::StereoCamera& c) {
   r.height_px = c.height_px;
   r.fx_px = c.fx_px();
   r.fy_px = r.fx_px;
-  r.cx_px = 0.5 * (c.width_px - 1);
-  r.cy_px = 0.5 * (c.height_px - 1);
+  r.cx_px = c.cx_px();
+  r.cy_px = c.cy_px();
   r.baseline_m = c.baseline_m;
   r.mount_height_m = c.mount_height_m;
   r.mount_forward_m = c.mount_forward_m;

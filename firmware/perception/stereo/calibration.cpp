@@ -59,8 +59,8 @@ StereoCalibration StereoCalibration::identity(const config::StereoCamera& camera
   c.height_px = camera.height_px;
   c.fx_px = camera.fx_px();
   c.fy_px = c.fx_px;
-  c.cx_px = 0.5 * (camera.width_px - 1);
-  c.cy_px = 0.5 * (camera.height_px - 1);
+  c.cx_px = camera.cx_px();
+  c.cy_px = camera.cy_px();
   c.baseline_m = camera.baseline_m;
   c.mount_height_m = camera.mount_height_m;
   c.mount_pitch_rad = camera.mount_pitch_rad;
