@@ -9,17 +9,13 @@
 // facing an obstacle. The same arguments give the same files.
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <numbers>
-#include <random>
 #include <string>
 
 #include "sim_hal/render/stereo_renderer.hpp"
-#include "sim_hal/world/clearance.hpp"
-#include "sim_hal/world/random_world.hpp"
 #include "tools/dataset/dataset_writer.hpp"
+#include "tools/dataset/scene_sampler.hpp"
 
 namespace {
 
@@ -32,25 +28,6 @@ struct Options {
   std::uint64_t seed = 1;
   int views_per_world = 8;
 };
-
-Pose2d random_pose(const World& w, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> ux(0.3, w.size_x_m - 0.3);
-  std::uniform_real_distribution<double> uy(0.3, w.size_y_m - 0.3);
-  std::uniform_real_distribution<double> uyaw(-std::numbers::pi, std::numbers::pi);
-  std::uniform_real_distribution<double> jitter(-0.6, 0.6);
-  std::uniform_real_distribution<double> u01(0.0, 1.0);
-  for (int attempt = 0; attempt < 200; ++attempt) {
-    const Eigen::Vector2d p(ux(rng), uy(rng));
-    if (parallax::sim::clearance_at(w, p, 0.0).distance_m < 0.05) continue;
-    double yaw = uyaw(rng);
-    if (!w.obstacles.empty() && u01(rng) < 0.8) {  // mostly look at something
-      const auto& o = w.obstacles[rng() % w.obstacles.size()];
-      yaw = std::atan2(o.position_m.y() - p.y(), o.position_m.x() - p.x()) + jitter(rng);
-    }
-    return {p.x(), p.y(), yaw};
-  }
-  return w.start;
-}
 
 }  // namespace
 
@@ -96,33 +73,15 @@ int main(int argc, char** argv) {
   long labels = 0;
   const auto t0 = std::chrono::steady_clock::now();
   for (int s = 0; s < 3; ++s) {
-    std::mt19937_64 rng(o.seed * 7919 + static_cast<std::uint64_t>(s));
-    std::uniform_int_distribution<int> obstacles(3, 14);
-    std::uniform_real_distribution<double> size(4.0, 9.0);
+    parallax::tools::SceneSampler sampler(o.seed, s, o.views_per_world);
     World world;
     for (int k = 0; k < o.counts[s]; ++k) {
-      if (k % o.views_per_world == 0) {
-        parallax::sim::RandomWorldOptions wo;
-        wo.seed = o.seed * 1000000 + static_cast<std::uint64_t>(s) * 100000 +
-                  static_cast<std::uint64_t>(k / o.views_per_world);
-        wo.size_x_m = std::round(size(rng) * 2) / 2;
-        wo.size_y_m = std::round(size(rng) * 2) / 2;
-        wo.obstacles = obstacles(rng);
-        wo.moving = static_cast<int>(rng() % 3);
-        auto made = parallax::sim::make_random_world(wo);
-        if (!made.ok()) {
-          wo.size_x_m = wo.size_y_m = 8.0;
-          made = parallax::sim::make_random_world(wo);
-        }
-        if (!made.ok()) {
-          std::fprintf(stderr, "parallax-gen-dataset: %s\n", made.error.c_str());
-          return 1;
-        }
-        world = std::move(*made.world);
-        world.light_level = std::uniform_real_distribution<double>(0.6, 1.4)(rng);
+      Pose2d pose;
+      double t_s = 0.0;
+      if (!sampler.next(k, world, pose, t_s, err)) {
+        std::fprintf(stderr, "parallax-gen-dataset: %s\n", err.c_str());
+        return 1;
       }
-      const Pose2d pose = random_pose(world, rng);
-      const double t_s = std::uniform_real_distribution<double>(0.0, 20.0)(rng);
       renderer.render(world, pose, t_s, static_cast<std::uint64_t>(k), frame);
       char stem[16];
       std::snprintf(stem, sizeof(stem), "%06d", k);

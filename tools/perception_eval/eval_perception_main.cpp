@@ -1,0 +1,478 @@
+// parallax-eval-perception: the perception stack end to end on rendered test frames.
+//
+//   parallax-eval-perception --seed S --count N --report FILE.json [--run DIR]
+//                            [--model FILE.pxq8] [--cones DIR]
+//
+// Frames are the test split of parallax-gen-dataset for the same seed (random worlds and
+// poses, tools/dataset/scene_sampler.hpp). Reports mAP@0.5 of the int8 engine (firmware
+// decode + NMS) and, with --run, of the fp32 libtorch model; latencies (one thread,
+// median); box distance errors of the stereo stage on detector boxes and on ground-truth
+// boxes; the Middlebury Cones scores. A strip of frames with boxes goes to FILE.png.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
+
+#include "firmware/perception/detection_decoder.hpp"
+#include "firmware/perception/engine.hpp"
+#include "firmware/perception/model.hpp"
+#include "firmware/perception/stereo/stereo_depth.hpp"
+#include "sim_hal/render/stereo_renderer.hpp"
+#include "tools/dataset/dataset_writer.hpp"
+#include "tools/dataset/scene_sampler.hpp"
+#include "tools/detector/detector_eval.hpp"
+#include "tools/perception_eval/cones_eval.hpp"
+#ifdef PARALLAX_EVAL_TORCH
+#include <nlohmann/json.hpp>
+
+#include "tools/detector/detector_tools.hpp"
+#endif
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace pp = parallax::perception;
+namespace pd = parallax::detector;
+using Clock = std::chrono::steady_clock;
+
+constexpr int kInputW = 320;
+constexpr int kInputH = 256;
+
+struct Options {
+  std::uint64_t seed = 777;
+  int count = 300;
+  std::string report;
+  std::string run;
+  std::string model;
+  std::string cones;
+};
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(std::min<double>(
+      static_cast<double>(v.size() - 1), std::floor(p * static_cast<double>(v.size()))));
+  return v[i];
+}
+
+float iou(const pp::Detection& a, const pd::GtBox& b) {
+  const float ix = std::max(0.0F, std::min(a.x1, b.x1) - std::max(a.x0, b.x0));
+  const float iy = std::max(0.0F, std::min(a.y1, b.y1) - std::max(a.y0, b.y0));
+  const float inter = ix * iy;
+  const float u = (a.x1 - a.x0) * (a.y1 - a.y0) + (b.x1 - b.x0) * (b.y1 - b.y0) - inter;
+  return u > 0.0F ? inter / u : 0.0F;
+}
+
+// Ground-truth distance "at the object": median depth of the object's own pixels inside
+// the interior the estimator matched (as tests/sim/stereo/rendered_depth_test.cpp).
+double truth_at_object(const parallax::sim::RenderTarget& t, int id, const pp::PixelRect& roi) {
+  std::vector<float> z;
+  for (int y = std::max(0, roi.y0); y <= std::min(t.height_px - 1, roi.y1); ++y) {
+    for (int x = std::max(0, roi.x0); x <= std::min(t.width_px - 1, roi.x1); ++x) {
+      if (t.instance[t.index(x, y)] == id) z.push_back(t.depth_m[t.index(x, y)]);
+    }
+  }
+  if (z.empty()) return std::nan("");
+  std::nth_element(z.begin(), z.begin() + static_cast<long>(z.size() / 2), z.end());
+  return z[z.size() / 2];
+}
+
+// Labelled objects (the dataset's label policy), in input pixels, with their instance id.
+struct Truth {
+  pd::GtBox box;
+  int id = 0;
+  float nearest_m = 0.0F;
+  bool clear = false;  // nothing in front of it and not cut by the image border
+};
+std::vector<Truth> truths(const parallax::sim::RenderTarget& f) {
+  const parallax::tools::LabelPolicy policy;
+  std::vector<Truth> out;
+  for (const auto& o : f.obstacles) {
+    if (o.visible_fraction < policy.min_visible_fraction) continue;
+    if (o.box.width_px() < policy.min_box_px || o.box.height_px() < policy.min_box_px) continue;
+    Truth t;
+    t.box = {static_cast<int>(o.kind), static_cast<float>(o.box.x_min),
+             static_cast<float>(o.box.y_min), static_cast<float>(o.box.x_max + 1),
+             static_cast<float>(o.box.y_max + 1)};
+    t.id = o.id;
+    t.nearest_m = o.nearest_depth_m;
+    t.clear = o.visible_fraction >= 0.95 && !o.touches_border;
+    out.push_back(t);
+  }
+  return out;
+}
+
+void put_json(std::FILE* f, const char* key, double v, bool last = false) {
+  if (std::isfinite(v)) {
+    std::fprintf(f, "  \"%s\": %.6g%s\n", key, v, last ? "" : ",");
+  } else {
+    std::fprintf(f, "  \"%s\": null%s\n", key, last ? "" : ",");
+  }
+}
+
+std::string json_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    o += c;
+  }
+  return o;
+}
+
+const char* kClassNames[3] = {"person", "box", "pillar"};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  const fs::path exe_root = fs::path(PARALLAX_SOURCE_DIR);
+  o.model = (exe_root / "models/detector_int8.pxq8").string();
+  o.cones = (exe_root / "../shared/data/middlebury-cones").lexically_normal().string();
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i];
+    const char* v = argv[i + 1];
+    if (a == "--seed") {
+      o.seed = std::strtoull(v, nullptr, 10);
+    } else if (a == "--count") {
+      o.count = std::max(1, std::atoi(v));
+    } else if (a == "--report") {
+      o.report = v;
+    } else if (a == "--run") {
+      o.run = v;
+    } else if (a == "--model") {
+      o.model = v;
+    } else if (a == "--cones") {
+      o.cones = v;
+    } else {
+      std::fprintf(stderr, "parallax-eval-perception: unknown option '%s'\n", a.c_str());
+      return 2;
+    }
+  }
+  if (o.report.empty()) {
+    std::fprintf(stderr,
+                 "usage: parallax-eval-perception --seed S --count N --report FILE.json "
+                 "[--run DIR] [--model FILE.pxq8] [--cones DIR]\n");
+    return 2;
+  }
+  std::vector<std::string> notes;
+
+  // ---- int8 engine -------------------------------------------------------------------
+  std::vector<std::uint8_t> file;
+  {
+    std::ifstream f(o.model, std::ios::binary);
+    if (!f) {
+      std::fprintf(stderr, "parallax-eval-perception: cannot read %s\n", o.model.c_str());
+      return 1;
+    }
+    file.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+  }
+  pp::Model model;
+  if (const pp::Status s = model.load(file); !s.ok()) {
+    std::fprintf(stderr, "parallax-eval-perception: model load: %s\n", s.what());
+    return 1;
+  }
+  std::vector<std::uint8_t> arena(model.arena_bytes_required(), 0);
+  pp::Engine engine;
+  if (const pp::Status s = engine.init(model, arena); !s.ok()) {
+    std::fprintf(stderr, "parallax-eval-perception: engine init: %s\n", s.what());
+    return 1;
+  }
+  pp::DetectionDecoder decoder;
+  if (const pp::Status s = decoder.configure(engine); !s.ok()) {
+    std::fprintf(stderr, "parallax-eval-perception: decoder: %s\n", s.what());
+    return 1;
+  }
+  pp::DecodeOptions map_opt;  // mAP: low threshold, firmware NMS otherwise
+  map_opt.score_threshold = 0.001F;
+  const pp::DecodeOptions run_opt;  // deployment threshold (depth, picture)
+
+  // ---- stereo ----------------------------------------------------------------------
+  const pp::StereoCalibration cal =
+      pp::StereoCalibration::identity(parallax::config::StereoCamera{});
+  pp::BoxDepthEstimator est;
+  if (est.init(cal) != pp::StereoStatus::kOk) {
+    std::fprintf(stderr, "parallax-eval-perception: stereo init failed\n");
+    return 1;
+  }
+
+  parallax::sim::StereoRenderer renderer;
+  parallax::sim::RenderTarget frame;
+  parallax::tools::SceneSampler sampler(o.seed, 2, 8);  // the test split of gen-dataset
+  parallax::sim::World world;
+  pd::MapAccumulator map8(3);
+  std::vector<pd::Sample> samples;  // for the fp32 model
+  std::vector<double> lat_opt, lat_ref, err_det, err_gt, err_gt_clear;
+  int depth_objects = 0, depth_missed_det = 0, depth_no_measure = 0;
+  std::vector<cv::Mat> tiles;
+  const int tile_every = std::max(1, o.count / 6);
+  std::vector<std::uint8_t> input(static_cast<std::size_t>(kInputW) * kInputH, 0);
+  pp::Detections dets, dets_run;
+  const auto t0 = Clock::now();
+  for (int k = 0; k < o.count; ++k) {
+    parallax::sim::Pose2d pose;
+    double t_s = 0.0;
+    std::string err;
+    if (!sampler.next(k, world, pose, t_s, err)) {
+      std::fprintf(stderr, "\nparallax-eval-perception: %s\n", err.c_str());
+      return 1;
+    }
+    renderer.render(world, pose, t_s, static_cast<std::uint64_t>(k), frame);
+    const int cam_h = std::min(frame.height_px, kInputH);
+    std::fill(input.begin(), input.end(), std::uint8_t{0});
+    for (int y = 0; y < cam_h; ++y) {
+      std::copy_n(frame.left.data() + frame.index(0, y), std::min(frame.width_px, kInputW),
+                  input.data() + static_cast<std::size_t>(y) * kInputW);
+    }
+    const std::vector<Truth> gt = truths(frame);
+    std::vector<pd::GtBox> gt_boxes;
+    for (const auto& t : gt)
+      gt_boxes.push_back(t.box);
+
+    // optimised path (timed every frame), reference path (timed on the first 30)
+    auto s0 = Clock::now();
+    (void)engine.set_input(input, kInputW, kInputH, kInputW);
+    engine.invoke(pp::KernelPath::kOptimised);
+    lat_opt.push_back(ms_since(s0));
+    decoder.decode(engine, map_opt, dets);
+    decoder.decode(engine, run_opt, dets_run);
+    map8.add_image(dets, gt_boxes);
+    if (k < 30) {
+      s0 = Clock::now();
+      (void)engine.set_input(input, kInputW, kInputH, kInputW);
+      engine.invoke(pp::KernelPath::kReference);
+      lat_ref.push_back(ms_since(s0));
+    }
+    if (!o.run.empty()) samples.push_back({input, gt_boxes});
+
+    // stereo distances of obstacles whose nearest true depth is 0.5-5 m
+    const pp::GreyView left{frame.left.data(), frame.width_px, frame.height_px,
+                            static_cast<std::size_t>(frame.width_px)};
+    const pp::GreyView right{frame.right.data(), frame.width_px, frame.height_px,
+                             static_cast<std::size_t>(frame.width_px)};
+    std::vector<float> drawn_dist(dets_run.count, -1.0F);
+    for (const auto& t : gt) {
+      if (!(t.nearest_m >= 0.5F && t.nearest_m <= 5.0F)) continue;
+      ++depth_objects;
+      pp::Detection gd;
+      gd.x0 = t.box.x0;
+      gd.y0 = t.box.y0;
+      gd.x1 = t.box.x1 - 1.0F;  // inclusive pixel bounds, as the renderer's boxes
+      gd.y1 = t.box.y1 - 1.0F;
+      gd.score = 1.0F;
+      gd.class_id = static_cast<std::uint8_t>(t.box.cls);
+      const pp::BoxDepth rg = est.measure(left, right, gd);
+      if (rg.ok()) {
+        const double truth = truth_at_object(frame, t.id, rg.roi);
+        if (std::isfinite(truth) && truth > 0.0) {
+          err_gt.push_back(std::fabs(rg.distance_m - truth) / truth);
+          if (t.clear) err_gt_clear.push_back(err_gt.back());
+        }
+      }
+      float best = 0.0F;
+      std::size_t bi = dets_run.count;
+      for (std::size_t d = 0; d < dets_run.count; ++d) {
+        const float v = iou(dets_run.items[d], t.box);
+        if (v > best) best = v, bi = d;
+      }
+      if (best < 0.5F) {
+        ++depth_missed_det;
+        continue;
+      }
+      const pp::BoxDepth rd = est.measure(left, right, dets_run.items[bi]);
+      if (!rd.ok()) {
+        ++depth_no_measure;
+        continue;
+      }
+      drawn_dist[bi] = rd.distance_m;
+      const double truth = truth_at_object(frame, t.id, rd.roi);
+      if (std::isfinite(truth) && truth > 0.0)
+        err_det.push_back(std::fabs(rd.distance_m - truth) / truth);
+    }
+
+    if (k % tile_every == 0 && tiles.size() < 6) {
+      cv::Mat grey(frame.height_px, frame.width_px, CV_8UC1, frame.left.data());
+      cv::Mat tile;
+      cv::cvtColor(grey, tile, cv::COLOR_GRAY2BGR);
+      const cv::Scalar colours[3] = {{60, 60, 255}, {40, 200, 40}, {255, 160, 40}};
+      for (std::size_t d = 0; d < dets_run.count; ++d) {
+        const pp::Detection& b = dets_run.items[d];
+        if (drawn_dist[d] < 0.0F) {  // not one of the 0.5-5 m matches: measure it anyway
+          const pp::BoxDepth r = est.measure(left, right, b);
+          if (r.ok()) drawn_dist[d] = r.distance_m;
+        }
+        const int c = std::min<int>(b.class_id, 2);
+        cv::rectangle(tile, cv::Point(static_cast<int>(b.x0), static_cast<int>(b.y0)),
+                      cv::Point(static_cast<int>(b.x1), static_cast<int>(b.y1)), colours[c], 1);
+        char text[48];
+        if (drawn_dist[d] > 0.0F) {
+          std::snprintf(text, sizeof text, "%s %.2fm", kClassNames[c],
+                        static_cast<double>(drawn_dist[d]));
+        } else {
+          std::snprintf(text, sizeof text, "%s ?", kClassNames[c]);
+        }
+        cv::putText(tile, text,
+                    cv::Point(static_cast<int>(b.x0), std::max(9, static_cast<int>(b.y0) - 2)),
+                    cv::FONT_HERSHEY_PLAIN, 0.8, colours[c], 1);
+      }
+      tiles.push_back(tile);
+    }
+    if ((k + 1) % 20 == 0 || k + 1 == o.count) {
+      const double el = ms_since(t0) / 1000.0;
+      const double rate = (k + 1) / std::max(el, 1e-9);
+      std::printf("\r  eval-perception %5d/%d frames  %5.1f frames/s  ETA %5.1f s  ", k + 1,
+                  o.count, rate, (o.count - k - 1) / rate);
+      std::fflush(stdout);
+    }
+  }
+  std::printf("\n");
+
+  // ---- fp32 (libtorch) ---------------------------------------------------------------
+  double map32 = std::nan(""), lat32 = std::nan("");
+  if (o.run.empty()) {
+    notes.push_back("map50_fp32 and latency_ms_torch_fp32 are null: no --run DIR given");
+  } else {
+#ifdef PARALLAX_EVAL_TORCH
+    const fs::path run(o.run);
+    std::ifstream cf(run / "config.json");
+    const fs::path wpath =
+        fs::exists(run / "best_ema.pt") ? run / "best_ema.pt" : run / "ckpt_ema.pt";
+    if (!cf || !fs::exists(wpath)) {
+      notes.push_back("map50_fp32 is null: no config.json / best_ema.pt in " + o.run);
+    } else {
+      nlohmann::json cj;
+      cf >> cj;
+      const auto& m = cj.at("model");
+      pd::DetectorConfig cfg;
+      cfg.input_width = m.at("input_width");
+      cfg.input_height = m.at("input_height");
+      cfg.widths = m.at("widths").get<std::array<int, 5>>();
+      cfg.depth = m.at("depth");
+      cfg.head_box = m.at("head_box");
+      cfg.head_cls = m.at("head_cls");
+      at::set_num_threads(1);
+      pd::Detector net(cfg);
+      torch::load(net, wpath.string());
+      net->eval();
+      torch::NoGradGuard ng;
+      pd::MapAccumulator map_f(3);
+      pp::Detections d32;
+      for (std::size_t b0 = 0; b0 < samples.size(); b0 += 16) {
+        std::vector<std::size_t> idx;
+        for (std::size_t i = b0; i < std::min(samples.size(), b0 + 16); ++i)
+          idx.push_back(i);
+        const auto x = pd::pixels_batch(samples, idx, cfg.input_width, cfg.input_height)
+                           .to(torch::kFloat)
+                           .div_(255.0);
+        const auto heads = net->forward(x);
+        for (std::size_t j = 0; j < idx.size(); ++j) {
+          pd::decode_float_heads(heads, static_cast<int>(j), cfg, pd::map_decode_options(), d32);
+          map_f.add_image(d32, samples[idx[j]].boxes);
+        }
+      }
+      map32 = map_f.map();
+      std::vector<double> t32;
+      const auto x1 = pd::pixels_batch(samples, {0}, cfg.input_width, cfg.input_height)
+                          .to(torch::kFloat)
+                          .div_(255.0);
+      for (int i = 0; i < 33; ++i) {
+        const auto s0 = Clock::now();
+        const auto out = net->forward(x1);
+        if (i >= 3) t32.push_back(ms_since(s0));
+      }
+      lat32 = percentile(t32, 0.5);
+    }
+#else
+    notes.push_back("map50_fp32 is null: built without libtorch");
+#endif
+  }
+
+  // ---- Middlebury Cones ----------------------------------------------------------------
+  const parallax::eval::ConesResult cones = parallax::eval::evaluate_cones(o.cones);
+  if (!cones.ok) notes.push_back("cones_* are null: " + cones.error);
+
+  // ---- picture and report ---------------------------------------------------------------
+  const fs::path report(o.report);
+  if (report.has_parent_path()) fs::create_directories(report.parent_path());
+  fs::path png = report;
+  png.replace_extension(".png");
+  if (!tiles.empty()) {
+    std::vector<cv::Mat> rows;
+    for (std::size_t i = 0; i < tiles.size(); i += 3) {
+      std::vector<cv::Mat> row(tiles.begin() + static_cast<long>(i),
+                               tiles.begin() + static_cast<long>(std::min(tiles.size(), i + 3)));
+      while (row.size() < 3)
+        row.push_back(cv::Mat::zeros(tiles[0].size(), tiles[0].type()));
+      cv::Mat r;
+      cv::hconcat(row, r);
+      rows.push_back(r);
+    }
+    cv::Mat strip;
+    cv::vconcat(rows, strip);
+    if (!cv::imwrite(png.string(), strip)) notes.push_back("cannot write " + png.string());
+  }
+  std::FILE* f = std::fopen(o.report.c_str(), "w");
+  if (f == nullptr) {
+    std::fprintf(stderr, "parallax-eval-perception: cannot write %s\n", o.report.c_str());
+    return 1;
+  }
+  const double nan = std::nan("");
+  std::fprintf(f, "{\n  \"seed\": %llu,\n  \"count\": %d,\n",
+               static_cast<unsigned long long>(o.seed), o.count);
+  std::fprintf(f, "  \"model\": \"%s\",\n  \"run\": %s%s%s,\n", json_escape(o.model).c_str(),
+               o.run.empty() ? "" : "\"", o.run.empty() ? "null" : json_escape(o.run).c_str(),
+               o.run.empty() ? "" : "\"");
+  std::fprintf(f, "  \"kernel_path_optimised\": \"%s\",\n", pp::optimised_isa());
+  put_json(f, "map50_int8", map8.map());
+  const auto ap = map8.per_class_ap();
+  std::fprintf(f, "  \"ap50_int8_per_class\": [%.6g, %.6g, %.6g],\n", ap[0], ap[1], ap[2]);
+  put_json(f, "map50_fp32", map32);
+  put_json(f, "latency_ms_int8", percentile(lat_opt, 0.5));
+  put_json(f, "latency_ms_int8_reference", percentile(lat_ref, 0.5));
+  put_json(f, "latency_ms_torch_fp32", lat32);
+  put_json(f, "depth_rel_err_median", percentile(err_det, 0.5));
+  put_json(f, "depth_rel_err_p95", percentile(err_det, 0.95));
+  put_json(f, "depth_rel_err_median_gt_boxes", percentile(err_gt, 0.5));
+  put_json(f, "depth_rel_err_p95_gt_boxes", percentile(err_gt, 0.95));
+  put_json(f, "depth_rel_err_median_gt_boxes_unoccluded", percentile(err_gt_clear, 0.5));
+  put_json(f, "depth_rel_err_p95_gt_boxes_unoccluded", percentile(err_gt_clear, 0.95));
+  std::fprintf(f, "  \"depth_measured_gt_boxes_unoccluded\": %zu,\n", err_gt_clear.size());
+  std::fprintf(f, "  \"depth_objects\": %d,\n  \"depth_measured\": %zu,\n", depth_objects,
+               err_det.size());
+  std::fprintf(f, "  \"depth_measured_gt_boxes\": %zu,\n", err_gt.size());
+  std::fprintf(f, "  \"depth_no_matching_detection\": %d,\n  \"depth_no_measurement\": %d,\n",
+               depth_missed_det, depth_no_measure);
+  put_json(f, "cones_bad2", cones.ok ? cones.ours.bad2 : nan);
+  put_json(f, "cones_density", cones.ok ? cones.ours.density : nan);
+  put_json(f, "cones_ms", cones.ok ? cones.ours.ms : nan);
+  put_json(f, "cones_bad2_strip", cones.ok ? cones.ours_strip.bad2 : nan);
+  put_json(f, "cones_density_strip", cones.ok ? cones.ours_strip.density : nan);
+  put_json(f, "cones_bad2_sgbm", cones.ok ? cones.sgbm.bad2 : nan);
+  put_json(f, "cones_density_sgbm", cones.ok ? cones.sgbm.density : nan);
+  put_json(f, "cones_ms_sgbm", cones.ok ? cones.sgbm.ms : nan);
+  put_json(f, "cones_bad2_bm", cones.ok ? cones.bm.bad2 : nan);
+  put_json(f, "cones_density_bm", cones.ok ? cones.bm.density : nan);
+  put_json(f, "cones_ms_bm", cones.ok ? cones.bm.ms : nan);
+  std::fprintf(f, "  \"picture\": \"%s\",\n  \"notes\": [", json_escape(png.string()).c_str());
+  for (std::size_t i = 0; i < notes.size(); ++i)
+    std::fprintf(f, "%s\"%s\"", i ? ", " : "", json_escape(notes[i]).c_str());
+  std::fprintf(f, "]\n}\n");
+  std::fclose(f);
+  std::printf(
+      "parallax-eval-perception: mAP@0.5 int8 %.4f, %.2f ms/frame, depth error median %.2f %% "
+      "(gt boxes %.2f %%); wrote %s and %s\n",
+      map8.map(), percentile(lat_opt, 0.5), 100 * percentile(err_det, 0.5),
+      100 * percentile(err_gt, 0.5), o.report.c_str(), png.string().c_str());
+  return 0;
+}
