@@ -137,12 +137,19 @@ TEST(RenderedStereo, BoxDistancesOfObstaclesWithinBudget) {
   EXPECT_LE(no_measurement, 2);
 }
 
-TEST(RenderedStereo, FloorIsNotAnObstacleInFusedMode) {
+// The simulated camera's identity calibration, a StereoDepth on it, a renderer and one
+// frame: what the whole-frame tests below share.
+class RenderedFrameDepth : public ::testing::Test {
+ protected:
+  void SetUp() override { ASSERT_EQ(depth.init(cal), StereoStatus::kOk); }
+
   const StereoCalibration cal = StereoCalibration::identity(config::StereoCamera{});
   StereoDepth depth;
-  ASSERT_EQ(depth.init(cal), StereoStatus::kOk);
   sim::StereoRenderer renderer;
   Frame f;
+};
+
+TEST_F(RenderedFrameDepth, FloorIsNotAnObstacleInFusedMode) {
   Detections none;
   StereoFrameDepth out;
   int frames = 0;
@@ -182,12 +189,7 @@ TEST(RenderedStereo, FloorIsNotAnObstacleInFusedMode) {
   std::printf("fused frame (rectify + band, no boxes): %.2f ms\n", ms / frames);
 }
 
-TEST(RenderedStereo, WallAheadIsReported) {
-  const StereoCalibration cal = StereoCalibration::identity(config::StereoCamera{});
-  StereoDepth depth;
-  ASSERT_EQ(depth.init(cal), StereoStatus::kOk);
-  sim::StereoRenderer renderer;
-  Frame f;
+TEST_F(RenderedFrameDepth, WallAheadIsReported) {
   Detections none;
   StereoFrameDepth out;
   for (double gap : {0.8, 1.9, 3.5}) {
@@ -217,12 +219,7 @@ TEST(RenderedStereo, WallAheadIsReported) {
   }
 }
 
-TEST(RenderedStereo, FusedSeesUnlabelledObstaclesObjectsOnlyDoesNot) {
-  const StereoCalibration cal = StereoCalibration::identity(config::StereoCamera{});
-  StereoDepth depth;
-  ASSERT_EQ(depth.init(cal), StereoStatus::kOk);
-  sim::StereoRenderer renderer;
-  Frame f;
+TEST_F(RenderedFrameDepth, FusedSeesUnlabelledObstaclesObjectsOnlyDoesNot) {
   World w = sim::test::empty_room(20.0, 12.0, 1.0, 4);
   w.obstacles.push_back(sim::test::pillar(1, kCamX + 2.0, 6.0 + 0.9, 0.15, 1.2));  // detected, left
   w.obstacles.push_back(
