@@ -1,0 +1,159 @@
+// The timing budgets of the firmware: one constexpr table, per stage and per task, used by
+// the deterministic CI check (tests/budget: instruction counts under callgrind), the
+// wall-time benchmark (parallax_bench_stages) and its report (tests/budget/stage_report.py).
+//
+// Per stage, four figures:
+//   measured_ir   instructions (callgrind Ir) of one run of the stage on the probe's fixed
+//                 input (tests/budget/stage_pipeline.hpp: the demo room, 5 detections),
+//                 x86-64 release build, GCC 12, AVX2 kernels, at the tree of 2026-12-16
+//                 14:20 UTC (control_cycle with the safety supervisor). Repeated runs give
+//                 identical counts (callgrind is deterministic); a change of the code or the
+//                 compiler moves them, so re-measure (check_stage_budgets.sh prints them)
+//                 when a budget is deliberately changed.
+//   instructions  the CI budget: measured_ir + 15 % (kIrMarginPercent), rounded up. It is
+//                 a regression fence for this input, not a worst case: depth grows with the
+//                 number and size of the boxes (at most kMaxDetections boxes of at most
+//                 kMaxBoxRoiPx pixels), the detector does not (fixed graph).
+//   host_us       wall-time budget on this host class (2-core x86-64 VM, AMD EPYC): 1.5×
+//                 the larger thread-CPU-time p99 of two parallax_bench_stages runs on the
+//                 loaded shared VM (load average ~10 on 2 cores), rounded up; stages
+//                 below 10 µs get 10-20 µs (the timer's own cost is ~1.5 µs here).
+//   a72_us        ESTIMATED need on a Cortex-A72-class target (Raspberry Pi 4: 1.5 GHz),
+//                 derived, not measured (no A72 here): a72_us(ir, simd_factor) =
+//                 ir × simd_factor × 1.15 / (1.2 instructions/cycle × 1500 cycles/µs).
+//                 1.2 IPC is a deliberately low sustained rate for a 3-wide A72 on these
+//                 loops; simd_factor = 2 where the x86 build uses 256-bit AVX2 (the int8
+//                 detector kernels) and NEON has 128 bits, 1 where the x86 code is 128-bit
+//                 SSE or scalar (census matcher x86-64-v2, remap, Eigen, control).
+//
+// Per task: period, and the execution-time budget C (the sum of its stages plus an
+// allowance for what the probe does not run: HAL I/O, hand-over, telemetry).
+//
+// Result, stated plainly: on the host the two tasks use U = Σ C/T = 0.27, far below the
+// Liu–Layland bound for two tasks (0.828). On an A72 the perception task's estimate is
+// ~184 ms per frame (detector 122 ms, depth 55 ms): it does NOT fit a 100 ms period on one
+// core. Options (not done): a smaller detector or input, 5 Hz decisions, or the detector
+// and depth on separate cores (pipelined, one frame of extra latency).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "hal/clock.hpp"
+
+namespace parallax::exec {
+
+enum class BudgetTask : std::uint8_t { kControl = 0, kPerception = 1 };
+
+inline constexpr std::uint64_t kIrMarginPercent = 15;
+inline constexpr std::uint64_t kA72CyclesPerUs = 1500;  // 1.5 GHz
+inline constexpr std::uint64_t kA72IpcTenths = 12;      // 1.2 instructions per cycle
+
+// measured + 15 %, rounded up to a multiple of 100 instructions.
+constexpr std::uint64_t ir_budget(std::uint64_t measured_ir) {
+  const std::uint64_t with_margin = (measured_ir * (100 + kIrMarginPercent) + 99) / 100;
+  return (with_margin + 99) / 100 * 100;
+}
+
+// The A72 estimate (see the header comment), rounded up to whole µs.
+constexpr std::uint32_t a72_us(std::uint64_t measured_ir, std::uint64_t simd_factor) {
+  const std::uint64_t num = measured_ir * simd_factor * (100 + kIrMarginPercent) * 10;
+  const std::uint64_t den = 100 * kA72IpcTenths * kA72CyclesPerUs;
+  return static_cast<std::uint32_t>((num + den - 1) / den);
+}
+
+struct StageBudget {
+  const char* name;
+  BudgetTask task;
+  std::uint64_t measured_ir;
+  std::uint64_t instructions;  // CI budget (callgrind Ir)
+  std::uint32_t host_us;
+  std::uint32_t a72_us;
+};
+
+struct TaskBudget {
+  const char* name;
+  hal::TimeNs period_ns;
+  std::uint32_t host_us;  // execution-time budget C on the host
+  std::uint32_t a72_us;   // estimated C on the A72
+};
+
+struct TimingBudget {
+  std::array<StageBudget, 7> stages;
+  std::array<TaskBudget, 2> tasks;  // indexed by BudgetTask
+};
+
+namespace budget_detail {
+constexpr StageBudget stage(const char* name, BudgetTask task, std::uint64_t measured_ir,
+                            std::uint32_t host_us, std::uint64_t simd_factor) {
+  return {
+      name, task, measured_ir, ir_budget(measured_ir), host_us, a72_us(measured_ir, simd_factor)};
+}
+}  // namespace budget_detail
+
+// Stage order = execution order of one perception job; control_cycle is the control job.
+inline constexpr TimingBudget kTimingBudget{
+    {{
+        // capture: side-by-side YUYV 640×240 → two grey 320×240 images (V4L2 backend)
+        budget_detail::stage("capture", BudgetTask::kPerception, 105'476, 50, 1),
+        // rectify: fixed-point remap of both eyes (Rectifier, camera_sim.yaml)
+        budget_detail::stage("rectify", BudgetTask::kPerception, 9'094'629, 1'400, 1),
+        // detect: int8 detector 320×256 (optimised kernels) + decode + NMS
+        budget_detail::stage("detect", BudgetTask::kPerception, 95'788'947, 13'100, 2),
+        // depth: census box depth of every detection + the dense lower band
+        budget_detail::stage("depth", BudgetTask::kPerception, 86'160'502, 8'600, 1),
+        // state: sector fusion, goal relative to the odometry pose, 7-value state
+        budget_detail::stage("state", BudgetTask::kPerception, 15'707, 20, 1),
+        // policy: 7→32→32→5 MLP + argmax
+        budget_detail::stage("policy", BudgetTask::kPerception, 2'303, 10, 1),
+        // control_cycle: decode + E2E-check 2 feedback frames, odometry, safety supervisor
+        // step, limits + ramp, wheel speeds, encode + protect WHEEL_CMD (no HAL I/O)
+        budget_detail::stage("control_cycle", BudgetTask::kControl, 5'293, 10, 1),
+    }},
+    {{
+        // 10 µs of stage + 190 µs for CAN receive ×2 / send (syscalls), hand-over and stats;
+        // the A72 allowance is 2.5× that. To be replaced by parallax-fw's measured job time.
+        {"control", 10 * hal::kNsPerMs, 200, 500},
+        // the perception stages' sum (+6 %) for I/O, hand-over, telemetry
+        {"perception", 100 * hal::kNsPerMs, 24'500, 195'000},
+    }},
+};
+
+// Σ C/T of the two tasks, and the Liu–Layland bound n(2^(1/n) − 1) for n = 2.
+constexpr double utilisation_host() {
+  double u = 0.0;
+  for (const TaskBudget& t : kTimingBudget.tasks)
+    u += static_cast<double>(t.host_us) * 1000.0 / static_cast<double>(t.period_ns);
+  return u;
+}
+constexpr double utilisation_a72() {
+  double u = 0.0;
+  for (const TaskBudget& t : kTimingBudget.tasks)
+    u += static_cast<double>(t.a72_us) * 1000.0 / static_cast<double>(t.period_ns);
+  return u;
+}
+inline constexpr double kLiuLaylandBound2 = 0.8284271247461903;  // 2 (√2 − 1)
+
+// Each task's budget covers its stages.
+constexpr bool tasks_cover_stages() {
+  for (std::size_t t = 0; t < kTimingBudget.tasks.size(); ++t) {
+    std::uint64_t host = 0;
+    std::uint64_t a72 = 0;
+    for (const StageBudget& s : kTimingBudget.stages) {
+      if (static_cast<std::size_t>(s.task) != t) continue;
+      host += s.host_us;
+      a72 += s.a72_us;
+    }
+    if (host > kTimingBudget.tasks[t].host_us || a72 > kTimingBudget.tasks[t].a72_us) return false;
+  }
+  return true;
+}
+static_assert(tasks_cover_stages(), "a task's budget must cover the sum of its stages");
+static_assert(utilisation_host() <= kLiuLaylandBound2,
+              "host budgets must be rate-monotonic schedulable (Liu-Layland, 2 tasks)");
+// On the A72 estimate the perception task alone exceeds its period (see the top comment):
+// recorded here so a change that fixes it (or makes it worse) is visible in review.
+static_assert(utilisation_a72() > 1.0, "A72 estimate changed: update the header comment");
+
+}  // namespace parallax::exec
