@@ -1,14 +1,24 @@
 // parallax-eval-perception: the perception stack end to end on rendered test frames.
 //
 //   parallax-eval-perception --seed S --count N --report FILE.json [--run DIR]
-//                            [--model FILE.pxq8] [--cones DIR]
+//                            [--model FILE.pxq8] [--cones DIR] [--objects FILE.csv]
+//                            [--occlusion on|off] [--box KEY=VALUE ...]
 //
 // Frames are the test split of parallax-gen-dataset for the same seed (random worlds and
 // poses, tools/dataset/scene_sampler.hpp). Reports mAP@0.5 of the int8 engine (firmware
 // decode + NMS) and, with --run, of the fp32 libtorch model; latencies (one thread,
 // median); box distance errors of the stereo stage on detector boxes and on ground-truth
 // boxes; the Middlebury Cones scores. A strip of frames with boxes goes to FILE.png.
+//
+// Box distances are measured as the firmware does (BoxDepthEstimator::measure_frame, the
+// call inside StereoDepth::process): all boxes of a frame together, nearest first, each
+// without the pixels of the nearer boxes; a box left with too little is kOccluded and
+// counted (depth_occluded*), not scored. The detector path uses all deployment-threshold
+// detections of the frame, the ground-truth path all labelled boxes of the frame.
+// `--occlusion off` measures every box alone (measure(), the behaviour before masking).
+// `--objects FILE.csv` writes one line per scored object (for looking at the tail).
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -53,7 +63,36 @@ struct Options {
   std::string run;
   std::string model;
   std::string cones;
+  std::string objects;
+  bool occlusion = true;
+  pp::BoxDepthConfig box{};  // --box KEY=VALUE overrides (for sweeps; defaults = firmware's)
 };
+
+// --box KEY=VALUE: one BoxDepthConfig field. Returns false for an unknown key.
+bool set_box_option(pp::BoxDepthConfig& c, const std::string& kv) {
+  const auto eq = kv.find('=');
+  if (eq == std::string::npos) return false;
+  const std::string k = kv.substr(0, eq);
+  const float v = std::strtof(kv.c_str() + eq + 1, nullptr);
+  if (k == "min_valid_fraction") {
+    c.min_valid_fraction = v;
+  } else if (k == "min_visible_fraction") {
+    c.min_visible_fraction = v;
+  } else if (k == "occluder_margin_px") {
+    c.occluder_margin_px = static_cast<int>(v);
+  } else if (k == "occluder_band_fraction") {
+    c.occluder_band_fraction = v;
+  } else if (k == "cluster_keep_fraction") {
+    c.cluster_keep_fraction = v;
+  } else if (k == "search_left_border") {
+    c.matcher.search_left_border = v != 0.0F;
+  } else if (k == "min_texture_fraction") {
+    c.min_texture_fraction = v;
+  } else {
+    return false;
+  }
+  return true;
+}
 
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -75,8 +114,11 @@ float iou(const pp::Detection& a, const pd::GtBox& b) {
   return u > 0.0F ? inter / u : 0.0F;
 }
 
-// Ground-truth distance "at the object": median depth of the object's own pixels inside
-// the interior the estimator matched (as tests/sim/stereo/rendered_depth_test.cpp).
+// Ground-truth distance "at the object": median depth (Z along the optical axis, the
+// quantity f·T/d measures) of the object's own visible pixels inside the interior the
+// estimator matched (as tests/sim/stereo/rendered_depth_test.cpp). That is what the
+// estimator aims at: the median disparity of the object's pixels in that interior; pixels
+// of an occluder there have another instance id and are not part of the truth.
 double truth_at_object(const parallax::sim::RenderTarget& t, int id, const pp::PixelRect& roi) {
   std::vector<float> z;
   for (int y = std::max(0, roi.y0); y <= std::min(t.height_px - 1, roi.y1); ++y) {
@@ -155,6 +197,15 @@ int main(int argc, char** argv) {
       o.model = v;
     } else if (a == "--cones") {
       o.cones = v;
+    } else if (a == "--objects") {
+      o.objects = v;
+    } else if (a == "--box") {
+      if (!set_box_option(o.box, v)) {
+        std::fprintf(stderr, "parallax-eval-perception: unknown --box option '%s'\n", v);
+        return 2;
+      }
+    } else if (a == "--occlusion") {
+      o.occlusion = std::string(v) != "off";
     } else {
       std::fprintf(stderr, "parallax-eval-perception: unknown option '%s'\n", a.c_str());
       return 2;
@@ -163,7 +214,8 @@ int main(int argc, char** argv) {
   if (o.report.empty()) {
     std::fprintf(stderr,
                  "usage: parallax-eval-perception --seed S --count N --report FILE.json "
-                 "[--run DIR] [--model FILE.pxq8] [--cones DIR]\n");
+                 "[--run DIR] [--model FILE.pxq8] [--cones DIR] [--objects FILE.csv] "
+                 "[--occlusion on|off] [--box KEY=VALUE]\n");
     return 2;
   }
   std::vector<std::string> notes;
@@ -202,7 +254,7 @@ int main(int argc, char** argv) {
   const pp::StereoCalibration cal =
       pp::StereoCalibration::identity(parallax::config::StereoCamera{});
   pp::BoxDepthEstimator est;
-  if (est.init(cal) != pp::StereoStatus::kOk) {
+  if (est.init(cal, o.box) != pp::StereoStatus::kOk) {
     std::fprintf(stderr, "parallax-eval-perception: stereo init failed\n");
     return 1;
   }
@@ -215,6 +267,29 @@ int main(int argc, char** argv) {
   std::vector<pd::Sample> samples;  // for the fp32 model
   std::vector<double> lat_opt, lat_ref, err_det, err_gt, err_gt_clear;
   int depth_objects = 0, depth_missed_det = 0, depth_no_measure = 0;
+  int depth_occluded = 0, depth_occluded_gt = 0, depth_partly_gt = 0;
+  std::FILE* objects_csv = nullptr;
+  if (!o.objects.empty()) {
+    objects_csv = std::fopen(o.objects.c_str(), "w");
+    if (objects_csv == nullptr) {
+      std::fprintf(stderr, "parallax-eval-perception: cannot write %s\n", o.objects.c_str());
+      return 1;
+    }
+    std::fprintf(objects_csv,
+                 "frame,id,class,visible_fraction,clear,nearest_m,gt_status,gt_truth_m,gt_est_m,"
+                 "gt_kept,det_iou,det_status,det_truth_m,det_est_m,det_kept\n");
+  }
+  // Per-frame box distances, measured as the firmware does (see the top of this file).
+  std::array<pp::BoxDepth, pp::kMaxDetections> gt_depth{}, det_depth{};
+  auto measure_all = [&](const pp::GreyView& l, const pp::GreyView& r, const pp::Detections& ds,
+                         std::array<pp::BoxDepth, pp::kMaxDetections>& out) {
+    if (o.occlusion) {
+      est.measure_frame(l, r, ds, out);
+    } else {
+      for (std::size_t i = 0; i < std::min(ds.count, pp::kMaxDetections); ++i)
+        out[i] = est.measure(l, r, ds.items[i]);
+    }
+  };
   std::vector<cv::Mat> tiles;
   const int tile_every = std::max(1, o.count / 6);
   std::vector<std::uint8_t> input(static_cast<std::size_t>(kInputW) * kInputH, 0);
@@ -262,23 +337,34 @@ int main(int argc, char** argv) {
     const pp::GreyView right{frame.right.data(), frame.width_px, frame.height_px,
                              static_cast<std::size_t>(frame.width_px)};
     std::vector<float> drawn_dist(dets_run.count, -1.0F);
-    for (const auto& t : gt) {
+    pp::Detections gt_dets;  // every labelled box of the frame (the occluders included)
+    for (std::size_t g = 0; g < gt.size() && g < pp::kMaxDetections; ++g) {
+      pp::Detection& gd = gt_dets.items[g];
+      gd.x0 = gt[g].box.x0;
+      gd.y0 = gt[g].box.y0;
+      gd.x1 = gt[g].box.x1 - 1.0F;  // inclusive pixel bounds, as the renderer's boxes
+      gd.y1 = gt[g].box.y1 - 1.0F;
+      gd.score = 1.0F;
+      gd.class_id = static_cast<std::uint8_t>(gt[g].box.cls);
+      gt_dets.count = g + 1;
+    }
+    measure_all(left, right, gt_dets, gt_depth);
+    measure_all(left, right, dets_run, det_depth);
+    for (std::size_t g = 0; g < gt_dets.count; ++g) {
+      const Truth& t = gt[g];
       if (!(t.nearest_m >= 0.5F && t.nearest_m <= 5.0F)) continue;
       ++depth_objects;
-      pp::Detection gd;
-      gd.x0 = t.box.x0;
-      gd.y0 = t.box.y0;
-      gd.x1 = t.box.x1 - 1.0F;  // inclusive pixel bounds, as the renderer's boxes
-      gd.y1 = t.box.y1 - 1.0F;
-      gd.score = 1.0F;
-      gd.class_id = static_cast<std::uint8_t>(t.box.cls);
-      const pp::BoxDepth rg = est.measure(left, right, gd);
+      const pp::BoxDepth& rg = gt_depth[g];
+      double truth_g = std::nan("");
       if (rg.ok()) {
-        const double truth = truth_at_object(frame, t.id, rg.roi);
-        if (std::isfinite(truth) && truth > 0.0) {
-          err_gt.push_back(std::fabs(rg.distance_m - truth) / truth);
+        truth_g = truth_at_object(frame, t.id, rg.roi);
+        if (std::isfinite(truth_g) && truth_g > 0.0) {
+          err_gt.push_back(std::fabs(rg.distance_m - truth_g) / truth_g);
           if (t.clear) err_gt_clear.push_back(err_gt.back());
+          if (rg.partly_occluded()) ++depth_partly_gt;
         }
+      } else if (rg.occluded()) {
+        ++depth_occluded_gt;
       }
       float best = 0.0F;
       std::size_t bi = dets_run.count;
@@ -286,19 +372,38 @@ int main(int argc, char** argv) {
         const float v = iou(dets_run.items[d], t.box);
         if (v > best) best = v, bi = d;
       }
+      auto csv = [&](const pp::BoxDepth* rd, double truth_d) {
+        if (objects_csv == nullptr) return;
+        std::fprintf(objects_csv,
+                     "%d,%d,%d,%.3f,%d,%.3f,%s,%.4f,%.4f,%.3f,%.3f,%s,%.4f,%.4f,%.3f\n", k, t.id,
+                     t.box.cls, frame.find(t.id)->visible_fraction, t.clear ? 1 : 0,
+                     static_cast<double>(t.nearest_m), pp::to_string(rg.status), truth_g,
+                     rg.ok() ? static_cast<double>(rg.distance_m) : std::nan(""),
+                     static_cast<double>(rg.visible_fraction), static_cast<double>(best),
+                     rd != nullptr ? pp::to_string(rd->status) : "no detection", truth_d,
+                     rd != nullptr && rd->ok() ? static_cast<double>(rd->distance_m) : std::nan(""),
+                     rd != nullptr ? static_cast<double>(rd->visible_fraction) : std::nan(""));
+      };
       if (best < 0.5F) {
         ++depth_missed_det;
+        csv(nullptr, std::nan(""));
         continue;
       }
-      const pp::BoxDepth rd = est.measure(left, right, dets_run.items[bi]);
+      const pp::BoxDepth& rd = det_depth[bi];
       if (!rd.ok()) {
-        ++depth_no_measure;
+        if (rd.occluded()) {
+          ++depth_occluded;
+        } else {
+          ++depth_no_measure;
+        }
+        csv(&rd, std::nan(""));
         continue;
       }
       drawn_dist[bi] = rd.distance_m;
       const double truth = truth_at_object(frame, t.id, rd.roi);
       if (std::isfinite(truth) && truth > 0.0)
         err_det.push_back(std::fabs(rd.distance_m - truth) / truth);
+      csv(&rd, truth);
     }
 
     if (k % tile_every == 0 && tiles.size() < 6) {
@@ -308,10 +413,7 @@ int main(int argc, char** argv) {
       const cv::Scalar colours[3] = {{60, 60, 255}, {40, 200, 40}, {255, 160, 40}};
       for (std::size_t d = 0; d < dets_run.count; ++d) {
         const pp::Detection& b = dets_run.items[d];
-        if (drawn_dist[d] < 0.0F) {  // not one of the 0.5-5 m matches: measure it anyway
-          const pp::BoxDepth r = est.measure(left, right, b);
-          if (r.ok()) drawn_dist[d] = r.distance_m;
-        }
+        if (drawn_dist[d] < 0.0F && det_depth[d].ok()) drawn_dist[d] = det_depth[d].distance_m;
         const int c = std::min<int>(b.class_id, 2);
         cv::rectangle(tile, cv::Point(static_cast<int>(b.x0), static_cast<int>(b.y0)),
                       cv::Point(static_cast<int>(b.x1), static_cast<int>(b.y1)), colours[c], 1);
@@ -337,6 +439,7 @@ int main(int argc, char** argv) {
     }
   }
   std::printf("\n");
+  if (objects_csv != nullptr) std::fclose(objects_csv);
 
   // ---- fp32 (libtorch) ---------------------------------------------------------------
   double map32 = std::nan(""), lat32 = std::nan("");
@@ -453,6 +556,10 @@ int main(int argc, char** argv) {
   std::fprintf(f, "  \"depth_measured_gt_boxes\": %zu,\n", err_gt.size());
   std::fprintf(f, "  \"depth_no_matching_detection\": %d,\n  \"depth_no_measurement\": %d,\n",
                depth_missed_det, depth_no_measure);
+  std::fprintf(f, "  \"depth_occlusion_masking\": %s,\n", o.occlusion ? "true" : "false");
+  std::fprintf(f, "  \"depth_occluded\": %d,\n  \"depth_occluded_gt_boxes\": %d,\n", depth_occluded,
+               depth_occluded_gt);
+  std::fprintf(f, "  \"depth_partly_occluded_measured_gt_boxes\": %d,\n", depth_partly_gt);
   put_json(f, "cones_bad2", cones.ok ? cones.ours.bad2 : nan);
   put_json(f, "cones_density", cones.ok ? cones.ours.density : nan);
   put_json(f, "cones_ms", cones.ok ? cones.ours.ms : nan);

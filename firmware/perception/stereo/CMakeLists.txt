@@ -49,6 +49,7 @@ endif()
 add_library(parallax_stereo STATIC
   census_matcher.cpp
   calibration.cpp
+  box_occlusion.cpp
   stereo_depth.cpp)
 target_include_directories(parallax_stereo PUBLIC ${PARALLAX_STEREO_ROOT})
 target_compile_features(parallax_stereo PUBLIC cxx_std_20)

@@ -330,8 +330,13 @@ StereoStatus CensusMatcher::match(const GreyView& left, const GreyView& right, P
   const int r = r_;
   const auto du = static_cast<std::size_t>(d);
   const int k_rows = 2 * r + 1;
-  const int xa = x0;
-  const int xb = std::min(w - 1, x1 + d - 1);  // extra columns for the left-right check
+  // Extra columns on both sides for the left-right check: right pixel xr = x − best is
+  // compared with left columns xr .. xr + d − 1, which reach down to x0 − (d − 1) and up to
+  // x1 + d − 1. (Computing from x0 only left the costs of columns below x0 stale from an
+  // earlier call, so a box's pixels with x − best < x0 failed the check on garbage: close
+  // objects in narrow boxes came out nearly empty.)
+  const int xa = std::max(0, x0 - (d - 1));
+  const int xb = std::min(w - 1, x1 + d - 1);
   const auto wd = static_cast<std::size_t>(max_width_px_) * du;
   const float area = static_cast<float>(k_rows * k_rows);
   const auto tex_min =
@@ -401,6 +406,8 @@ const char* to_string(StereoStatus s) {
       return "capacity exceeded";
     case StereoStatus::kBadCalibration:
       return "bad calibration";
+    case StereoStatus::kOccluded:
+      return "occluded";
   }
   return "?";
 }

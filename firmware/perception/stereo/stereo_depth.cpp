@@ -45,6 +45,27 @@ StereoStatus BoxDepthEstimator::init(const StereoCalibration& calibration,
 
 BoxDepth BoxDepthEstimator::measure(const GreyView& left, const GreyView& right,
                                     const Detection& det) {
+  return measure(left, right, det, std::span<const Occluder>{});
+}
+
+std::size_t BoxDepthEstimator::measure_frame(const GreyView& left, const GreyView& right,
+                                             const Detections& dets,
+                                             std::array<BoxDepth, kMaxDetections>& out) {
+  const std::size_t n = occlusion_order(dets, order_);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = order_[k];
+    const Detection& d = dets.items[i];
+    out[i] = measure(left, right, d, std::span<const Occluder>(occluders_.data(), k));
+    const BoxDepth& r = out[i];
+    occluders_[k] = make_occluder(d, r.ok(), r.disparity_px, r.distance_m, cfg_.occluder_margin_px,
+                                  cfg_.occluder_band_fraction, cfg_.occluder_band_px, cal_.width_px,
+                                  cal_.height_px);
+  }
+  return n;
+}
+
+BoxDepth BoxDepthEstimator::measure(const GreyView& left, const GreyView& right,
+                                    const Detection& det, std::span<const Occluder> nearer) {
   BoxDepth r;
   last_ = DisparityView{};
   if (!ready_) return r;
@@ -117,9 +138,20 @@ BoxDepth BoxDepthEstimator::measure(const GreyView& left, const GreyView& right,
     return r;
   }
   if (st.valid < cfg_.min_valid_px ||
-      static_cast<float>(st.valid) < cfg_.min_valid_fraction * static_cast<float>(st.pixels)) {
+      static_cast<float>(st.valid) < cfg_.min_valid_fraction * static_cast<float>(st.textured)) {
     r.status = StereoStatus::kNoValidDisparity;
     return r;
+  }
+  if (!nearer.empty()) {
+    const MaskResult mk = mask_occluded(out, r.roi, nearer);
+    const int kept = st.valid - mk.masked_px;
+    r.occluded_px = mk.masked_px;
+    r.occluder_m = mk.nearest_m;
+    r.visible_fraction = static_cast<float>(kept) / static_cast<float>(st.valid);
+    if (kept < cfg_.min_valid_px || r.visible_fraction < cfg_.min_visible_fraction) {
+      r.status = StereoStatus::kOccluded;
+      return r;
+    }
   }
 
   // Histogram (0.5 px bins), nearest strong peak, median of the samples around it.
@@ -329,11 +361,7 @@ StereoStatus StereoDepth::process(const GreyView& left_raw, const GreyView& righ
   }
   out.status = rectifier_.rectify(left_raw, right_raw, rect_l_, rect_r_);
   if (out.status != StereoStatus::kOk) return out.status;
-  const std::size_t n = std::min(detections.count, kMaxDetections);
-  for (std::size_t i = 0; i < n; ++i) {
-    out.boxes[i] = boxes_.measure(rect_l_, rect_r_, detections.items[i]);
-  }
-  out.box_count = n;
+  out.box_count = boxes_.measure_frame(rect_l_, rect_r_, detections, out.boxes);
   if (cfg_.mode == DepthMode::kFused) band_.compute(rect_l_, rect_r_, out.band);
   return out.status;
 }

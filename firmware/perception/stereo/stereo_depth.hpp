@@ -3,7 +3,11 @@
 //
 //   BoxDepthEstimator  census matching inside the box's shrunk interior (full resolution,
 //                      sub-pixel), robust aggregate = median of the nearest strong cluster
-//                      of the disparity histogram, Z = fx·T/d.
+//                      of the disparity histogram, Z = fx·T/d. measure_frame() measures a
+//                      frame's boxes nearest first and removes from each box the pixels of
+//                      the nearer boxes (box_occlusion.hpp) before aggregating; a box with
+//                      too little left is kOccluded instead of getting the occluder's
+//                      distance.
 //   ObstacleBand       the lower image band (horizon − margin .. bottom) at half resolution;
 //                      a pixel counts as an obstacle only if it stands above the floor plane
 //                      (the known camera height and pitch give every row's floor disparity);
@@ -19,10 +23,12 @@
 #include <cstddef>
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <span>
 #include <vector>
 
 #include "firmware/control/state_builder.hpp"
 #include "firmware/perception/detections.hpp"
+#include "firmware/perception/stereo/box_occlusion.hpp"
 #include "firmware/perception/stereo/calibration.hpp"
 #include "firmware/perception/stereo/census_matcher.hpp"
 #include "firmware/perception/stereo/stereo_types.hpp"
@@ -39,13 +45,28 @@ struct BoxDepthConfig {
   float shrink_bottom = 0.25F;  // ... and from the bottom (floor contact, shadows)
   int max_roi_width_px = 96;    // interior cropped around its centre to at most this
   int max_roi_height_px = 64;
-  int min_box_px = 4;                // boxes narrower or lower than this: kEmptyBox
-  int min_valid_px = 12;             // fewer valid disparities: no measurement
-  float min_valid_fraction = 0.05F;  // of the interior's pixels
+  int min_box_px = 4;     // boxes narrower or lower than this: kEmptyBox
+  int min_valid_px = 12;  // fewer valid disparities: no measurement
+  // Of the interior's textured pixels. Where fewer match, the survivors are mostly false:
+  // half-occluded pixels at the left image border (their match lies outside the right
+  // image). parallax-eval-perception, 300 frames, detector boxes, p95 distance error on
+  // seeds 777 / 4242: 9.2 / 5.6 % at 0.10, 5.4 / 4.5 % at 0.20 (5 % fewer objects measured);
+  // tools/perception_eval/README.md has the record.
+  float min_valid_fraction = 0.20F;
   float min_texture_fraction = 0.10F;
   float min_disparity_px = 1.0F;       // smaller robust disparity: kOutOfRange (Z > fx·T)
   float cluster_keep_fraction = 0.5F;  // nearest histogram peak at least this × the top peak
   float inlier_halfwidth_px = 1.0F;    // around the chosen peak (or 6 % of d if larger)
+  // Occlusion by nearer boxes (measure_frame / measure with occluders): a nearer box,
+  // grown by the margin (the census window's foreground fattening reaches window radius
+  // + 1 px past a silhouette), claims its pixels with disparity ≥ its own − max(band_px,
+  // band_fraction·d) (its pixels, including a slanted face's farther side).
+  int occluder_margin_px = 4;
+  float occluder_band_fraction = 0.10F;
+  float occluder_band_px = 1.0F;
+  // Fewer of the interior's valid disparities left than this fraction (or than
+  // min_valid_px): kOccluded.
+  float min_visible_fraction = 0.40F;
 };
 
 struct BoxDepth {
@@ -58,7 +79,14 @@ struct BoxDepth {
   int textured_px = 0;
   int valid_px = 0;
   int inliers = 0;
+  // Occlusion by nearer detected boxes (1 / 0 / 0 when measured without occluders).
+  float visible_fraction = 1.0F;  // valid disparities kept / valid disparities matched
+  int occluded_px = 0;            // valid disparities removed as a nearer box's
+  float occluder_m = 0.0F;        // nearest measured occluder that removed any (0: none); with
+                                  // kOccluded a lower bound of this object's distance
   [[nodiscard]] bool ok() const { return status == StereoStatus::kOk; }
+  [[nodiscard]] bool occluded() const { return status == StereoStatus::kOccluded; }
+  [[nodiscard]] bool partly_occluded() const { return occluded_px > 0; }
 };
 
 inline constexpr int kMaxBoxRoiPx = 128 * 96;
@@ -66,8 +94,16 @@ inline constexpr int kMaxBoxRoiPx = 128 * 96;
 class BoxDepthEstimator {
  public:
   StereoStatus init(const StereoCalibration& calibration, const BoxDepthConfig& config = {});
-  // Distance of the object in box `d` (left-image pixels) from a rectified pair.
+  // Distance of the object in box `d` (left-image pixels) from a rectified pair, alone.
   BoxDepth measure(const GreyView& left, const GreyView& right, const Detection& d);
+  // ... without the pixels that the nearer boxes `nearer` claim.
+  BoxDepth measure(const GreyView& left, const GreyView& right, const Detection& d,
+                   std::span<const Occluder> nearer);
+  // Every box of one frame, nearest first (occlusion_order), each without the pixels of
+  // the boxes measured before it. out[i] belongs to dets.items[i]; returns the count
+  // (min(dets.count, kMaxDetections)).
+  std::size_t measure_frame(const GreyView& left, const GreyView& right, const Detections& dets,
+                            std::array<BoxDepth, kMaxDetections>& out);
   // The disparities of the last measure() (ROI-relative, roi_w × roi_h).
   [[nodiscard]] DisparityView last_disparity() const { return last_; }
   [[nodiscard]] const BoxDepthConfig& config() const { return cfg_; }
@@ -79,6 +115,8 @@ class BoxDepthEstimator {
   cv::Mat disp_;                // max ROI, CV_32F
   std::vector<float> samples_;  // kMaxBoxRoiPx
   std::vector<int> histogram_;  // 2 bins per disparity px
+  std::array<Occluder, kMaxDetections> occluders_{};
+  std::array<std::uint8_t, kMaxDetections> order_{};
   DisparityView last_{};
   bool ready_ = false;
 };
@@ -171,7 +209,8 @@ struct StereoFrameDepth {
 class StereoDepth {
  public:
   StereoStatus init(const StereoCalibration& calibration, const StereoDepthConfig& config = {});
-  // Raw pair (calibration-sized) → rectified → per-box distances (+ band in fused mode).
+  // Raw pair (calibration-sized) → rectified → per-box distances (measure_frame: nearest
+  // first, occluders removed) (+ band in fused mode).
   StereoStatus process(const GreyView& left_raw, const GreyView& right_raw,
                        const Detections& detections, StereoFrameDepth& out);
   void set_mode(DepthMode m) { cfg_.mode = m; }
@@ -193,6 +232,10 @@ class StereoDepth {
 
 // Adds a frame's distances to the sectors: every ok box over its columns; in fused mode
 // also every band column with an obstacle. The accumulator keeps the nearest per sector.
+// A kOccluded box adds nothing, like any box without a measurement: its occluder is a
+// detected box of its own and holds the sector minimum over the columns they share; its
+// other columns come from the band in fused mode (and its occluder_m lower bound is left to
+// callers that want it).
 void accumulate_sectors(const StereoFrameDepth& frame, const Detections& detections,
                         control::SectorAccumulator& sectors);
 

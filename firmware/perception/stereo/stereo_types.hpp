@@ -69,6 +69,8 @@ enum class StereoStatus : std::uint8_t {
   kOutOfRange,        // robust disparity below the minimum (farther than the max range)
   kCapacityExceeded,  // request larger than the buffers sized at init
   kBadCalibration,    // calibration file missing, malformed or inconsistent
+  kOccluded,          // too little of the object is left once nearer detected boxes are
+                      // removed (BoxDepth::occluder_m is a lower bound of its distance)
 };
 
 const char* to_string(StereoStatus s);

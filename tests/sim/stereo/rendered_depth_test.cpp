@@ -266,5 +266,62 @@ TEST_F(RenderedFrameDepth, FusedSeesUnlabelledObstaclesObjectsOnlyDoesNot) {
   EXPECT_EQ(region.allocations(), 0U);
 }
 
+// A wide crate partly hidden behind a nearer pillar: measured alone, the crate's box can
+// report the pillar (the nearest strong cluster in its interior); measured with the frame's
+// boxes (StereoDepth::process, nearest first, the pillar's pixels removed) it gets its own
+// distance, or kOccluded when too little of it is left, never the pillar's.
+TEST_F(RenderedFrameDepth, PartlyOccludedObjectGetsItsOwnDistanceOrIsFlagged) {
+  int own = 0;
+  int flagged = 0;
+  int alone_wrong = 0;
+  std::uint64_t frame = 40;
+  for (double lateral : {0.0, 0.2, 0.35, 0.5}) {
+    for (double far_z : {2.0, 2.5, 3.5}) {
+      World w = sim::test::empty_room(20.0, 12.0, 1.0, 11 + frame);
+      w.obstacles.push_back(sim::test::pillar(1, kCamX + 1.2, 6.0, 0.15, 1.2));
+      w.obstacles.push_back(
+          sim::test::crate(2, kCamX + far_z + 0.2, 6.0 + lateral, 0.0, 0.2, 0.5, 0.5));
+      renderer.render(w, kRobot, 0.0, frame++, f.target);
+      const ObstacleTruth* pillar = f.target.find(1);
+      const ObstacleTruth* crate = f.target.find(2);
+      ASSERT_NE(pillar, nullptr);
+      ASSERT_NE(crate, nullptr);
+      Detections dets;
+      dets.items[0] = truth_box(*crate);  // the farther one first in the list
+      dets.items[1] = truth_box(*pillar);
+      dets.count = 2;
+      StereoFrameDepth out;
+      depth.set_mode(DepthMode::kObjectsOnly);
+      ASSERT_EQ(depth.process(f.left(), f.right(), dets, out), StereoStatus::kOk);
+      ASSERT_TRUE(out.boxes[1].ok());
+      const double pillar_z = out.boxes[1].distance_m;
+      BoxDepthEstimator single;
+      ASSERT_EQ(single.init(cal), StereoStatus::kOk);
+      const BoxDepth a = single.measure(f.left(), f.right(), dets.items[0]);
+      if (a.ok() && std::fabs(a.distance_m - pillar_z) < 0.05 * pillar_z) ++alone_wrong;
+      const BoxDepth& r = out.boxes[0];
+      std::printf(
+          "crate %.0f %% visible at %.1f m, lateral %.2f: alone %s %.2f m, frame %s %.2f m "
+          "(kept %.2f, lower bound %.2f m)\n",
+          100 * crate->visible_fraction, far_z, lateral, to_string(a.status),
+          static_cast<double>(a.distance_m), to_string(r.status), static_cast<double>(r.distance_m),
+          static_cast<double>(r.visible_fraction), static_cast<double>(r.occluder_m));
+      if (r.occluded()) {
+        ++flagged;
+        EXPECT_NEAR(r.occluder_m, pillar_z, 1e-6);
+        continue;
+      }
+      if (!r.ok()) continue;  // no measurement for another reason (too small, no matches)
+      const double truth = truth_at_object(f.target, 2, r.roi);
+      EXPECT_NEAR(r.distance_m, truth, 0.08 * truth) << "lateral " << lateral << " z " << far_z;
+      ++own;
+    }
+  }
+  std::printf("occluded crate: %d own distance, %d flagged; alone %d got the pillar's\n", own,
+              flagged, alone_wrong);
+  EXPECT_GE(own, 4);
+  EXPECT_GE(alone_wrong, 2);  // the scene does exercise the failure the masking fixes
+}
+
 }  // namespace
 }  // namespace parallax::perception

@@ -121,5 +121,36 @@ TEST(CensusMatcher, BadRequestsGiveStatus) {
   EXPECT_EQ(m.init(kW, bad), StereoStatus::kBadInput);
 }
 
+// A narrow ROI whose pixels match right pixels left of the ROI: the left-right check needs
+// the costs of columns below roi.x0 (down to x0 − (d − 1)). They used to be left stale from
+// the previous call, so such ROIs came out mostly empty and depended on what ran before.
+TEST(CensusMatcher, NarrowRoiAtLargeDisparityIsDenseAndIndependentOfHistory) {
+  test::Texture tex(9);
+  std::vector<std::uint8_t> l;
+  std::vector<std::uint8_t> r;
+  test::make_pair(
+      tex, kW, kH, [](int, int) { return 30.0; }, l, r);
+  CensusMatcher m;
+  ASSERT_EQ(m.init(kW, MatcherConfig{}), StereoStatus::kOk);
+  const PixelRect roi{90, 20, 101, 40};  // 12 wide: every x − 30 lies left of x0
+  std::vector<float> first(12 * 21, 0.0F);
+  std::vector<float> second(12 * 21, 0.0F);
+  MatchStats st;
+  ASSERT_EQ(m.match(view(l), view(r), roi, DisparityView{first.data(), 12, 21, 12}, &st),
+            StereoStatus::kOk);
+  EXPECT_GT(st.valid, st.pixels * 9 / 10);
+  for (float v : first) {
+    if (v >= 0.0F) EXPECT_NEAR(v, 30.0, 0.25);
+  }
+  // Another ROI (other costs in the buffers), then the first again: bit-identical.
+  std::vector<float> other(40 * 40, 0.0F);
+  ASSERT_EQ(m.match(view(l), view(r), PixelRect{10, 10, 49, 49},
+                    DisparityView{other.data(), 40, 40, 40}, nullptr),
+            StereoStatus::kOk);
+  ASSERT_EQ(m.match(view(l), view(r), roi, DisparityView{second.data(), 12, 21, 12}, nullptr),
+            StereoStatus::kOk);
+  EXPECT_EQ(first, second);
+}
+
 }  // namespace
 }  // namespace parallax::perception
