@@ -100,7 +100,8 @@ const char* to_string(PolicyStatus s) {
     case PolicyStatus::kBadMagic:
       return "not a policy file (magic is not \"PXPL\")";
     case PolicyStatus::kUnsupportedVersion:
-      return "unsupported policy format version";
+      return "unsupported policy format version (this firmware reads version 2; a version-1 "
+             "file does not record its state source: re-export it with parallax-dqn)";
     case PolicyStatus::kBadHeaderSize:
       return "policy header size is not 124 bytes";
     case PolicyStatus::kShapeMismatch:
@@ -119,6 +120,12 @@ const char* to_string(PolicyStatus s) {
       return "policy was trained with another state normalisation";
     case PolicyStatus::kActionConfigMismatch:
       return "policy was trained with another action table";
+    case PolicyStatus::kUnknownFlags:
+      return "policy header has unknown flag bits (written by a newer tool)";
+    case PolicyStatus::kStateSourceMismatch:
+      return "policy was trained with another state source (sector memory on/off differs)";
+    case PolicyStatus::kShieldMismatch:
+      return "policy was trained with another action shield setting (shield on/off differs)";
     case PolicyStatus::kBufferTooSmall:
       return "buffer too small for a policy file";
     case PolicyStatus::kFileOpenFailed:
@@ -131,8 +138,9 @@ const char* to_string(PolicyStatus s) {
   return "unknown policy status";
 }
 
-PolicyMeta make_policy_meta(const StateConfig& s, const ActionConfig& a) {
+PolicyMeta make_policy_meta(const StateConfig& s, const ActionConfig& a, std::uint32_t flags) {
   PolicyMeta m;
+  m.flags = flags;
   m.min_range_m = static_cast<float>(s.min_range_m);
   m.max_range_m = static_cast<float>(s.max_range_m);
   m.goal_range_m = static_cast<float>(s.goal_range_m);
@@ -155,7 +163,7 @@ std::size_t serialize_policy(const PolicyWeights& w, const PolicyMeta& m,
   wr.u16(static_cast<std::uint16_t>(kHidden1));
   wr.u16(static_cast<std::uint16_t>(kHidden2));
   wr.u16(static_cast<std::uint16_t>(kActions));
-  wr.u32(0);
+  wr.u32(m.flags);
   wr.f32(m.min_range_m);
   wr.f32(m.max_range_m);
   wr.f32(m.goal_range_m);
@@ -203,7 +211,9 @@ PolicyStatus Policy::load(std::span<const std::uint8_t> bytes) {
     return PolicyStatus::kCrcMismatch;
 
   PolicyMeta m;
-  rd.seek(20);
+  rd.seek(16);
+  m.flags = rd.u32();
+  if ((m.flags & ~kPolicyKnownFlags) != 0) return PolicyStatus::kUnknownFlags;
   m.min_range_m = rd.f32();
   m.max_range_m = rd.f32();
   m.goal_range_m = rd.f32();
@@ -266,6 +276,16 @@ PolicyStatus Policy::check_compatible(const StateConfig& s, const ActionConfig& 
       !close_rel(meta_.min_speed_fraction, a.min_speed_fraction) ||
       !close_rel(meta_.decision_period_s, a.decision_period_s))
     return PolicyStatus::kActionConfigMismatch;
+  return PolicyStatus::kOk;
+}
+
+PolicyStatus Policy::check_compatible(const StateConfig& s, const ActionConfig& a,
+                                      std::uint32_t flags) const {
+  const PolicyStatus st = check_compatible(s, a);
+  if (st != PolicyStatus::kOk) return st;
+  if (((meta_.flags ^ flags) & kPolicyFlagSectorMemory) != 0)
+    return PolicyStatus::kStateSourceMismatch;
+  if (((meta_.flags ^ flags) & kPolicyFlagActionShield) != 0) return PolicyStatus::kShieldMismatch;
   return PolicyStatus::kOk;
 }
 

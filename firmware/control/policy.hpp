@@ -1,13 +1,17 @@
 // The frozen DQN policy: a 7 → 32 → 32 → 5 ReLU MLP (paper §2.2) run with fixed-size Eigen
 // (no heap, no exceptions), and its versioned file format (.pxpl).
 //
-// File format, version 1, all fields little-endian, total kPolicyFileBytes = 6036 bytes:
+// File format, version 2, all fields little-endian, total kPolicyFileBytes = 6036 bytes:
 //   off  size  field
 //     0     4  magic "PXPL"
-//     4     2  u16 version = 1
+//     4     2  u16 version = 2
 //     6     2  u16 header_bytes = 124 (offset of the weights)
 //     8     8  u16 inputs = 7, hidden1 = 32, hidden2 = 32, outputs = 5
-//    16     4  u32 flags (0; reserved)
+//    16     4  u32 flags: bit 0 kPolicyFlagSectorMemory = the state's 5 sectors were the
+//              SectorMemory's virtual sectors (sector_memory.hpp, default config), not the
+//              camera's; bit 1 kPolicyFlagActionShield = the actions were masked by
+//              action_shield.hpp (default ShieldConfig) in training and must be in use;
+//              other bits must be 0 (a file with unknown flags is refused)
 //    20    12  f32 state min_range_m, max_range_m, goal_range_m (StateConfig it was trained on)
 //    32    28  f32 input_offset[7]   network input x' = (state − offset) · scale
 //    60    28  f32 input_scale[7]
@@ -17,6 +21,8 @@
 //   124  5908  f32 W1[32][7] b1[32] W2[32][32] b2[32] W3[5][32] b3[5]  (row-major [out][in],
 //              PyTorch nn.Linear layout)
 //  6032     4  u32 CRC-32/ISO-HDLC of bytes [0, 6032)  (parallax::perception::crc32_ieee)
+// Version 1 (same layout, flags always 0) did not record the state source and is refused
+// (kUnsupportedVersion): the consumer could not know which state the policy expects.
 // A dueling network is exported folded into this plain form (its head is linear in the
 // last hidden layer: Q = V + A − mean(A)), so the firmware needs one network shape only.
 #pragma once
@@ -34,7 +40,12 @@ namespace parallax::control {
 
 inline constexpr std::size_t kHidden1 = 32;
 inline constexpr std::size_t kHidden2 = 32;
-inline constexpr std::uint16_t kPolicyFormatVersion = 1;
+inline constexpr std::uint16_t kPolicyFormatVersion = 2;
+// Header flag bits (offset 16).
+inline constexpr std::uint32_t kPolicyFlagSectorMemory = 1U << 0U;
+inline constexpr std::uint32_t kPolicyFlagActionShield = 1U << 1U;
+inline constexpr std::uint32_t kPolicyKnownFlags =
+    kPolicyFlagSectorMemory | kPolicyFlagActionShield;
 inline constexpr std::size_t kPolicyHeaderBytes = 124;
 inline constexpr std::size_t kPolicyWeightCount = kHidden1 * kStateSize + kHidden1 +
                                                   kHidden2 * kHidden1 + kHidden2 +
@@ -55,6 +66,9 @@ enum class PolicyStatus : std::uint8_t {
   kBadNormalisation,
   kStateConfigMismatch,
   kActionConfigMismatch,
+  kUnknownFlags,
+  kStateSourceMismatch,
+  kShieldMismatch,
   kBufferTooSmall,
   kFileOpenFailed,
   kFileReadFailed,
@@ -74,9 +88,13 @@ struct PolicyMeta {
   float v_base_m_s = 0.5F;
   float min_speed_fraction = 0.2F;
   float decision_period_s = 0.1F;
+  std::uint32_t flags = 0;  // kPolicyFlag* bits
+  [[nodiscard]] bool uses_sector_memory() const { return (flags & kPolicyFlagSectorMemory) != 0; }
+  [[nodiscard]] bool uses_action_shield() const { return (flags & kPolicyFlagActionShield) != 0; }
 };
 
-PolicyMeta make_policy_meta(const StateConfig& s, const ActionConfig& a);
+// flags = 0 (camera sectors, no shield) unless given (kPolicyFlag* bits).
+PolicyMeta make_policy_meta(const StateConfig& s, const ActionConfig& a, std::uint32_t flags = 0);
 
 struct PolicyWeights {
   Eigen::Matrix<float, kHidden1, kStateSize, Eigen::RowMajor> w1 =
@@ -104,6 +122,11 @@ class Policy {
   PolicyStatus load_file(const char* path, std::span<std::uint8_t> buffer);
   // Refuses a policy trained with another state normalisation or action table (1e-6 rel).
   [[nodiscard]] PolicyStatus check_compatible(const StateConfig& s, const ActionConfig& a) const;
+  // The same, and also refuses a policy whose flags differ from the consumer's `flags`
+  // (kPolicyFlag* bits it uses): kStateSourceMismatch (sector memory on/off),
+  // kShieldMismatch (action shield on/off).
+  [[nodiscard]] PolicyStatus check_compatible(const StateConfig& s, const ActionConfig& a,
+                                              std::uint32_t flags) const;
 
   // Q-values for a state from build_state(); all zero when not loaded.
   [[nodiscard]] QValues q_values(const PolicyState& state) const;

@@ -44,8 +44,11 @@ struct SectorMemoryConfig {
   int image_width_px = 320;
   double hfov_rad = 70.0 * std::numbers::pi / 180.0;  // camera HFOV (robot_params.hpp)
   double mount_forward_m = 0.10;                      // eye ahead of the axle
-  double max_range_m = 5.0;           // readings ≥ this are "free"; points beyond are dropped
-  double horizon_s = 3.0;             // lifetime of a point
+  double max_range_m = 5.0;  // readings ≥ this are "free"; points beyond are dropped
+  // Lifetime of a point. 6 s (was 3 s): with 3 s an obstacle passed slowly on the side had
+  // expired before the robot was past it (tools/dqn/README.md, failure analysis); the shipped
+  // policy (models/policy_dqn.pxpl) was trained with 6 s.
+  double horizon_s = 6.0;
   std::size_t points_per_sector = 3;  // 1..kMaxPointsPerSector
   // Virtual sector edges, bearing from the robot centre, CCW positive, descending.
   std::array<double, kSectors + 1> edges_rad{

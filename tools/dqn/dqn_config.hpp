@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "firmware/config/robot_params.hpp"
+#include "firmware/control/action_shield.hpp"
 #include "firmware/control/actions.hpp"
 #include "firmware/control/diff_drive_kinematics.hpp"
 #include "firmware/control/reward.hpp"
@@ -43,6 +44,11 @@ struct EnvConfig {
   bool use_memory = true;
   control::SectorMemoryConfig memory{};
   ShapingConfig shaping{};
+  // Action shield (firmware/control/action_shield.hpp) over the memory's points: the
+  // policy (training and evaluation) may only take the actions it allows. Needs use_memory.
+  // Footprint radius filled from robot by NavEnv.
+  bool use_shield = false;
+  control::ShieldConfig shield{};
   int max_steps = 300;           // paper: 300 steps per episode
   int control_substeps = 10;     // 100 Hz control ramp inside a 0.1 s decision
   int collision_chords = 2;      // straight sweeps per decision (arc error < 0.3 mm)

@@ -8,6 +8,7 @@
 #include <map>
 #include <string>
 
+#include "sim_hal/world/clearance.hpp"
 #include "tools/dqn/baselines.hpp"
 #include "tools/dqn/evaluate.hpp"
 #include "tools/dqn/plots.hpp"
@@ -56,6 +57,11 @@ void env_options(const Args& a, EnvConfig& e) {
   if (a.has("proximity-range")) e.shaping.proximity_range_m = std::stod(a.get("proximity-range"));
   if (a.has("heading-gain")) e.reward.heading_gain = std::stod(a.get("heading-gain"));
   if (a.has("max-range")) e.state.max_range_m = std::stod(a.get("max-range"));
+  e.use_shield = a.has("shield");
+  if (a.has("shield-horizon")) e.shield.horizon_s = std::stod(a.get("shield-horizon"));
+  if (a.has("shield-margin")) e.shield.margin_m = std::stod(a.get("shield-margin"));
+  if (a.has("shield-levels")) e.shield.speed_levels = std::stoi(a.get("shield-levels"));
+  if (a.has("shield-memory")) e.shield.memory_horizon_s = std::stod(a.get("shield-memory"));
 }
 
 json summary_json(const EvalSummary& s) {
@@ -93,6 +99,8 @@ int train_cmd(const Args& a) {
   }
   in.seed = std::stoull(a.get("seed", "1"));
   env_options(a, in.env);
+  // --validate-shield: learn without the shield, select (and deploy) with it.
+  in.validate_with_shield = a.has("validate-shield");
   if (a.has("gamma")) in.trainer.gamma = std::stod(a.get("gamma"));
   if (a.has("target-sync")) in.trainer.target_sync_steps = std::stoi(a.get("target-sync"));
   if (a.has("eps-end")) in.trainer.epsilon_end = std::stod(a.get("eps-end"));
@@ -129,7 +137,13 @@ int train_cmd(const Args& a) {
            {"proximity_gain", in.env.shaping.proximity_gain},
            {"proximity_range_m", in.env.shaping.proximity_range_m},
            {"heading_gain", in.env.reward.heading_gain},
-           {"max_range_m", in.env.state.max_range_m}}},
+           {"max_range_m", in.env.state.max_range_m},
+           {"use_shield", in.env.use_shield},
+           {"shield_horizon_s", in.env.shield.horizon_s},
+           {"shield_margin_m", in.env.shield.margin_m},
+           {"shield_speed_levels", in.env.shield.speed_levels},
+           {"shield_memory_horizon_s", in.env.shield.memory_horizon_s},
+           {"validate_with_shield", in.validate_with_shield}}},
          {"learner",
           {{"double_dqn", in.trainer.double_dqn},
            {"huber", in.trainer.huber},
@@ -144,7 +158,10 @@ int train_cmd(const Args& a) {
                                   ? 0.0
                                   : double(succ) / static_cast<double>(r.episode_outcomes.size());
   // The best policy: file, reward plot, greedy path on the first training world.
-  const control::PolicyMeta meta = control::make_policy_meta(in.env.state, in.env.actions);
+  const control::PolicyMeta meta = control::make_policy_meta(
+      in.env.state, in.env.actions,
+      NavEnv::policy_flags(in.env) |
+          (in.validate_with_shield ? control::kPolicyFlagActionShield : 0U));
   const std::string model = a.get("model", (out_dir / (stem + ".pxpl")).string());
   if (auto e = write_policy_file(model, r.best, meta); !e.empty()) return fail(e);
   j["model"] = model;
@@ -173,6 +190,56 @@ int train_cmd(const Args& a) {
   return 0;
 }
 
+// Diagnostics (--trace K): the last K decisions of every failed DQN episode: pose, action,
+// shield mask, state sectors, and the true clearance to the nearest obstacle.
+int trace_failures(const std::vector<sim::World>& worlds, const control::Policy& policy,
+                   const EnvConfig& cfg, const Args& a) {
+  const int k = std::stoi(a.get("trace"));
+  const std::uint64_t seed = std::stoull(a.get("seed", "99"));
+  for (std::size_t w = 0; w < worlds.size(); ++w) {
+    NavEnv env(worlds[w], cfg, seed + w);
+    env.reset();
+    std::vector<std::string> lines;
+    while (!env.done()) {
+      const control::QValues q = policy.q_values(env.state());
+      const control::ShieldResult sh = env.shield(q);
+      const std::size_t act =
+          cfg.use_shield ? control::shielded_greedy(q, sh) : policy.greedy_action(env.state());
+      char b[480];
+      const auto& p = env.pose();
+      const auto& st = env.state();
+      const auto fp =
+          sim::robot_level_footprints(env.world(), env.time_s(), {}, sim::Movers::kInclude);
+      const sim::Clearance clr =
+          sim::clearance_among(fp, env.world().size_x_m, env.world().size_y_m, {p.x_m, p.y_m},
+                               cfg.robot.chassis.footprint_radius_m);
+      const double cl = clr.distance_m;
+      const double nb = control::wrap_angle_rad(
+          std::atan2(clr.nearest_m.y() - p.y_m, clr.nearest_m.x() - p.x_m) - p.yaw_rad);
+      std::snprintf(b, sizeof b,
+                    "t=%4.1f x=%.2f y=%.2f yaw=%+.2f v=%.2f | sec %.2f %.2f %.2f %.2f %.2f g=%.2f "
+                    "h=%+.2f | a=%zu mask=%d%d%d%d%d safe=%d | clear=%.3f obst=%d@%+.0fdeg mem=%zu",
+                    env.time_s(), p.x_m, p.y_m, p.yaw_rad, env.velocity().v_m_s, st[0] * 5,
+                    st[1] * 5, st[2] * 5, st[3] * 5, st[4] * 5, st[5] * 10, st[6] * 3.14159, act,
+                    sh.allowed[0], sh.allowed[1], sh.allowed[2], sh.allowed[3], sh.allowed[4],
+                    sh.any_safe, cl, clr.obstacle_id, nb * 57.2958, env.memory().size());
+      lines.emplace_back(b);
+      env.step_velocity(cfg.use_shield
+                            ? control::shielded_velocity(act, sh, cfg.actions)
+                            : control::action_velocity(act, env.heading_error_rad(), cfg.actions));
+    }
+    const auto oc = env.stats().outcome;
+    if (oc == control::StepOutcome::kGoal) continue;
+    std::printf("== %s: %s after %d steps\n", worlds[w].name.c_str(),
+                oc == control::StepOutcome::kCollision ? "COLLISION" : "timeout",
+                env.stats().steps);
+    for (std::size_t i = lines.size() > static_cast<std::size_t>(k) ? lines.size() - k : 0;
+         i < lines.size(); ++i)
+      std::printf("  %s\n", lines[i].c_str());
+  }
+  return 0;
+}
+
 int eval_cmd(const Args& a) {
   std::string err;
   const auto worlds = worlds_from_spec(a.get("worlds", "random:1-100"), err);
@@ -188,8 +255,23 @@ int eval_cmd(const Args& a) {
     const std::string m = a.get("model", "models/policy_dqn.pxpl");
     const auto st = policy.load_file(m.c_str(), buf);
     if (st != control::PolicyStatus::kOk) return fail(m + ": " + control::to_string(st));
-    const auto cs = policy.check_compatible(cfg.state, cfg.actions);
-    if (cs != control::PolicyStatus::kOk) return fail(m + ": " + control::to_string(cs));
+    // The file says how it must be run (memory, shield); an explicit option that
+    // contradicts it is refused below.
+    if (!a.has("no-memory") && !a.has("memory"))
+      cfg.use_memory = policy.meta().uses_sector_memory();
+    if (!a.has("shield") && !a.has("no-shield"))
+      cfg.use_shield = policy.meta().uses_action_shield();
+    const auto cs = policy.check_compatible(cfg.state, cfg.actions, NavEnv::policy_flags(cfg));
+    if (cs != control::PolicyStatus::kOk)
+      return fail(
+          m + ": " + control::to_string(cs) +
+          (cs == control::PolicyStatus::kStateSourceMismatch
+               ? (policy.meta().uses_sector_memory() ? " (the file was trained with the memory)"
+                                                     : " (the file was trained without the memory)")
+           : cs == control::PolicyStatus::kShieldMismatch
+               ? (policy.meta().uses_action_shield() ? " (the file was trained with the shield)"
+                                                     : " (the file was trained without the shield)")
+               : ""));
     c = std::make_unique<DqnController>(policy);
   } else if (ctl == "apf") {
     ApfConfig ac;
@@ -210,6 +292,7 @@ int eval_cmd(const Args& a) {
   } else {
     return fail("unknown controller " + ctl);
   }
+  if (a.has("trace") && ctl == "dqn") return trace_failures(worlds, policy, cfg, a);
   const bool maps = a.has("maps");
   const EvalSummary s = evaluate(worlds, *c, cfg, std::stoull(a.get("seed", "99")), maps);
   json j = summary_json(s);
@@ -217,6 +300,7 @@ int eval_cmd(const Args& a) {
   j["worlds"] = a.get("worlds", "random:1-100");
   j["dynamic"] = cfg.dynamic;
   j["use_memory"] = cfg.use_memory;
+  j["use_shield"] = cfg.use_shield;
   if (maps) {
     const std::string dir = a.get("maps");
     std::filesystem::create_directories(dir);
@@ -271,9 +355,10 @@ int main(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(stderr,
                  "usage: parallax-dqn train-dqn --world W --seed S --episodes N --report F.json "
-                 "[--envs K --threads T --double --huber --dueling --nstep N --validate SPEC]\n"
+                 "[--envs K --threads T --double --huber --dueling --nstep N --validate SPEC\n"
+                 "        --validate-shield --shield --no-memory --memory-horizon S]\n"
                  "       parallax-dqn eval-policy --model M --worlds random:A-B [--dynamic] "
-                 "[--controller dqn|apf|dwa] --report F.json [--maps DIR]\n"
+                 "[--controller dqn|apf|dwa] --report F.json [--maps DIR] [--trace K]\n"
                  "       parallax-dqn torch-golden --out FILE.inc\n");
     return 2;
   }

@@ -14,9 +14,33 @@ EnvConfig with_memory_geometry(EnvConfig c) {
   c.memory.hfov_rad = c.robot.camera.hfov_rad;
   c.memory.mount_forward_m = c.robot.camera.mount_forward_m;
   c.memory.max_range_m = c.state.max_range_m;
+  c.shield.footprint_radius_m = c.robot.chassis.footprint_radius_m;
+  c.shield.accel_m_s2 = c.robot.limits.max_linear_accel_m_s2;
   return c;
 }
 }  // namespace
+
+control::SectorMemoryConfig NavEnv::shield_memory_config(const EnvConfig& c) {
+  control::SectorMemoryConfig m = c.memory;
+  m.horizon_s = c.shield.memory_horizon_s;
+  return m;
+}
+
+std::uint32_t NavEnv::policy_flags(const EnvConfig& c) {
+  return (c.use_memory ? control::kPolicyFlagSectorMemory : 0U) |
+         (c.use_shield ? control::kPolicyFlagActionShield : 0U);
+}
+
+control::ShieldResult NavEnv::shield(const control::QValues& q) const {
+  if (!cfg_.use_shield || !cfg_.use_memory) {
+    control::ShieldResult r;
+    r.allowed.fill(true);
+    r.any_safe = true;
+    return r;
+  }
+  return control::shield_actions(shield_memory_, plant_.pose(), goal_.heading_error_rad,
+                                 plant_.velocity().v_m_s, cfg_.actions, cfg_.shield, q);
+}
 
 NavEnv::NavEnv(sim::World world, const EnvConfig& cfg, std::uint64_t seed,
                std::unique_ptr<ObservationSource> source)
@@ -25,7 +49,8 @@ NavEnv::NavEnv(sim::World world, const EnvConfig& cfg, std::uint64_t seed,
       seed_(seed),
       source_(std::move(source)),
       plant_(limits_from(cfg.robot)),
-      memory_(cfg_.memory) {
+      memory_(cfg_.memory),
+      shield_memory_(shield_memory_config(cfg_)) {
   if (!source_)
     source_ = std::make_unique<AnalyticObservation>(cfg_.robot, cfg_.state, cfg_.obs, cfg_.dynamic);
   set_world(world_);
@@ -41,6 +66,7 @@ void NavEnv::observe() {
   camera_ = source_->observe(world_, {p.x_m, p.y_m, p.yaw_rad}, time_s_);
   if (cfg_.use_memory) {
     memory_.update(camera_, p, time_s_);
+    if (cfg_.use_shield) shield_memory_.update(camera_, p, time_s_);
     sectors_ = memory_.sectors(p);
   } else {
     sectors_ = camera_;
@@ -55,6 +81,7 @@ control::PolicyState NavEnv::reset() {
   source_->reset(world_, s);
   plant_.reset({world_.start.x_m, world_.start.y_m, world_.start.yaw_rad});
   memory_.clear();
+  shield_memory_.clear();
   time_s_ = 0.0;
   done_ = false;
   stats_ = {};
@@ -65,6 +92,8 @@ control::PolicyState NavEnv::reset() {
 }
 
 StepResult NavEnv::step(std::size_t action) {
+  if (cfg_.use_shield && cfg_.use_memory)  // the governed speed (independent of Q)
+    return step_velocity(control::shielded_velocity(action, shield({}), cfg_.actions));
   return step_velocity(control::action_velocity(action, goal_.heading_error_rad, cfg_.actions));
 }
 

@@ -9,7 +9,9 @@
 #include <memory>
 #include <vector>
 
+#include "firmware/control/action_shield.hpp"
 #include "firmware/control/actions.hpp"
+#include "firmware/control/policy.hpp"
 #include "firmware/control/reward.hpp"
 #include "firmware/control/sector_memory.hpp"
 #include "firmware/control/state_builder.hpp"
@@ -62,6 +64,13 @@ class NavEnv {
   [[nodiscard]] const control::SectorDistances& camera_sectors() const { return camera_; }
   [[nodiscard]] const control::SectorMemory& memory() const { return memory_; }
   [[nodiscard]] bool done() const { return done_; }
+  // The shield's mask for the current state (all allowed when use_shield is off); q orders
+  // the fallback when no action is safe.
+  [[nodiscard]] control::ShieldResult shield(const control::QValues& q) const;
+  // kPolicyFlag* bits a policy for this configuration carries.
+  [[nodiscard]] static std::uint32_t policy_flags(const EnvConfig& c);
+  // The shield's memory: the state's memory config with the shield's horizon.
+  [[nodiscard]] static control::SectorMemoryConfig shield_memory_config(const EnvConfig& c);
 
  private:
   void observe();
@@ -73,6 +82,7 @@ class NavEnv {
   KinematicPlant plant_;
   std::vector<sim::Footprint> static_footprints_;
   control::SectorMemory memory_;
+  control::SectorMemory shield_memory_;  // horizon ShieldConfig::memory_horizon_s
   control::SectorDistances camera_{};
   control::SectorDistances sectors_{};
   control::GoalRelative goal_{};

@@ -30,25 +30,27 @@ namespace {
 
 constexpr std::size_t kS = control::kStateSize;
 
-// Fixed-capacity ring of (s, a, R, s', done, γ^n) transitions.
+// Fixed-capacity ring of (s, a, R, s', done, γ^n, shield mask of s') transitions.
 class Replay {
  public:
   explicit Replay(std::size_t cap)
-      : cap_(cap), s_(cap * kS), s2_(cap * kS), a_(cap), r_(cap), d_(cap), g_(cap) {}
+      : cap_(cap), s_(cap * kS), s2_(cap * kS), a_(cap), r_(cap), d_(cap), g_(cap), m_(cap) {}
   void push(const control::PolicyState& s, std::size_t a, double r, const control::PolicyState& s2,
-            bool done, double disc) {
+            bool done, double disc, std::uint8_t mask2) {
     std::copy(s.begin(), s.end(), s_.begin() + static_cast<std::ptrdiff_t>(head_ * kS));
     std::copy(s2.begin(), s2.end(), s2_.begin() + static_cast<std::ptrdiff_t>(head_ * kS));
     a_[head_] = static_cast<int64_t>(a);
     r_[head_] = static_cast<float>(r);
     d_[head_] = done ? 1.0F : 0.0F;
     g_[head_] = static_cast<float>(disc);
+    m_[head_] = mask2;
     head_ = (head_ + 1) % cap_;
     size_ = std::min(size_ + 1, cap_);
   }
   [[nodiscard]] std::size_t size() const { return size_; }
   void sample(std::mt19937_64& rng, std::size_t n, torch::Tensor& s, torch::Tensor& a,
-              torch::Tensor& r, torch::Tensor& s2, torch::Tensor& d, torch::Tensor& g) {
+              torch::Tensor& r, torch::Tensor& s2, torch::Tensor& d, torch::Tensor& g,
+              torch::Tensor* mask2) {
     s = torch::empty({static_cast<int64_t>(n), static_cast<int64_t>(kS)});
     s2 = torch::empty({static_cast<int64_t>(n), static_cast<int64_t>(kS)});
     a = torch::empty({static_cast<int64_t>(n), 1}, torch::kInt64);
@@ -61,6 +63,11 @@ class Replay {
     float* pr = r.data_ptr<float>();
     float* pd = d.data_ptr<float>();
     float* pg = g.data_ptr<float>();
+    float* pm = nullptr;
+    if (mask2 != nullptr) {
+      *mask2 = torch::empty({static_cast<int64_t>(n), static_cast<int64_t>(control::kActions)});
+      pm = mask2->data_ptr<float>();
+    }
     std::uniform_int_distribution<std::size_t> u(0, size_ - 1);
     for (std::size_t i = 0; i < n; ++i) {
       const std::size_t k = u(rng);
@@ -70,6 +77,9 @@ class Replay {
       pr[i] = r_[k];
       pd[i] = d_[k];
       pg[i] = g_[k];
+      if (pm != nullptr)
+        for (std::size_t b = 0; b < control::kActions; ++b)
+          pm[i * control::kActions + b] = (m_[k] >> b) & 1U ? 0.0F : -1e9F;  // additive mask
     }
   }
 
@@ -78,7 +88,15 @@ class Replay {
   std::vector<float> s_, s2_;
   std::vector<int64_t> a_;
   std::vector<float> r_, d_, g_;
+  std::vector<std::uint8_t> m_;
 };
+
+std::uint8_t mask_bits(const control::ShieldResult& r) {
+  std::uint8_t m = 0;
+  for (std::size_t b = 0; b < control::kActions; ++b)
+    if (r.allowed[b]) m = static_cast<std::uint8_t>(m | (1U << b));
+  return m;
+}
 
 struct Pending {
   control::PolicyState s{};
@@ -140,7 +158,9 @@ TrainResult train(const TrainInputs& in) {
   std::vector<std::size_t> actions(n_envs);
   std::vector<StepResult> results;
   control::Policy val_policy;
-  const control::PolicyMeta meta = control::make_policy_meta(in.env.state, in.env.actions);
+  const bool shielded = in.env.use_shield && in.env.use_memory;
+  const control::PolicyMeta meta =
+      control::make_policy_meta(in.env.state, in.env.actions, NavEnv::policy_flags(in.env));
 
   auto epsilon = [&]() {
     const double f =
@@ -156,13 +176,30 @@ TrainResult train(const TrainInputs& in) {
       float* px = x.data_ptr<float>();
       for (std::size_t i = 0; i < n_envs; ++i)
         std::copy(states[i].begin(), states[i].end(), px + i * kS);
-      const torch::Tensor q = net->forward(x).argmax(1);
+      const torch::Tensor qv = net->forward(x).contiguous();
+      const torch::Tensor q = qv.argmax(1);
       const int64_t* pq = q.data_ptr<int64_t>();
+      const float* pqv = qv.data_ptr<float>();
       const double eps = epsilon();
       for (std::size_t i = 0; i < n_envs; ++i) {
         const bool explore = u01(rng) < eps;
         const std::size_t ra = uact(rng);
-        actions[i] = explore ? ra : static_cast<std::size_t>(pq[i]);
+        if (!shielded) {
+          actions[i] = explore ? ra : static_cast<std::size_t>(pq[i]);
+          continue;
+        }
+        // Shielded: greedy over the allowed actions; exploration picks the ra-th allowed one
+        // (cyclically), so the RNG stream is the same as unshielded.
+        control::QValues qa{};
+        std::copy_n(pqv + i * control::kActions, control::kActions, qa.begin());
+        const control::ShieldResult sh = vec.env(i).shield(qa);
+        std::size_t pick = control::shielded_greedy(qa, sh);
+        if (explore) {
+          pick = ra;
+          while (!sh.allowed[pick])
+            pick = (pick + 1) % control::kActions;
+        }
+        actions[i] = pick;
       }
     }
     vec.step(actions, results);
@@ -172,13 +209,15 @@ TrainResult train(const TrainInputs& in) {
       auto& q = nstep[i];
       q.push_back({states[i], actions[i], r.reward});
       const bool terminal = r.done && !r.timeout;  // timeouts bootstrap
+      // The shield's mask of s' (fallback order without Q: lowest contact-latest index).
+      const std::uint8_t mask2 = shielded && !terminal ? mask_bits(vec.env(i).shield({})) : 0x1FU;
       auto emit_front = [&](const control::PolicyState& s2, bool term) {
         double ret = 0.0, g = 1.0;
         for (const Pending& p : q) {
           ret += g * p.r;
           g *= tc.gamma;
         }
-        mem.push(q.front().s, q.front().a, ret, s2, term, g);
+        mem.push(q.front().s, q.front().a, ret, s2, term, g, mask2);
         q.pop_front();
       };
       if (static_cast<int>(q.size()) >= n) emit_front(r.state, terminal);
@@ -215,7 +254,9 @@ TrainResult train(const TrainInputs& in) {
             episodes % tc.validate_every == 0) {
           val_policy.set(to_policy_weights(net), meta);
           DqnController c(val_policy);
-          const EvalSummary s = evaluate(in.validation_worlds, c, in.env, 777);
+          EnvConfig vcfg = in.env;
+          vcfg.use_shield = vcfg.use_shield || in.validate_with_shield;
+          const EvalSummary s = evaluate(in.validation_worlds, c, vcfg, 777);
           const double score = s.success_rate - 0.5 * s.collision_rate;
           if (score > res.best_validation_success) {
             res.best_validation_success = score;
@@ -235,17 +276,23 @@ TrainResult train(const TrainInputs& in) {
       }
       // One optimisation step per env step once the memory holds a minibatch.
       if (mem.size() >= static_cast<std::size_t>(tc.batch_size)) {
-        torch::Tensor s, a, rw, s2, d, g;
-        mem.sample(rng, static_cast<std::size_t>(tc.batch_size), s, a, rw, s2, d, g);
+        torch::Tensor s, a, rw, s2, d, g, m2;
+        mem.sample(rng, static_cast<std::size_t>(tc.batch_size), s, a, rw, s2, d, g,
+                   shielded ? &m2 : nullptr);
         torch::Tensor y;
         {
           torch::NoGradGuard ng;
           torch::Tensor next;
+          // With the shield, the max runs over the actions allowed in s' only.
           if (tc.double_dqn) {
-            const torch::Tensor a2 = net->forward(s2).argmax(1, true);
+            torch::Tensor qn = net->forward(s2);
+            if (shielded) qn = qn + m2;
+            const torch::Tensor a2 = qn.argmax(1, true);
             next = target->forward(s2).gather(1, a2).squeeze(1);
           } else {
-            next = std::get<0>(target->forward(s2).max(1));
+            torch::Tensor qt = target->forward(s2);
+            if (shielded) qt = qt + m2;
+            next = std::get<0>(qt.max(1));
           }
           y = rw + g * (1 - d) * next;
         }

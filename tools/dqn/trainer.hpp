@@ -54,6 +54,9 @@ struct TrainInputs {
   TrainerConfig trainer{};
   std::uint64_t seed = 1;
   bool progress = true;
+  // Validation (model selection) runs with the action shield on although training does not
+  // (the shield is then part of the deployed controller).
+  bool validate_with_shield = false;
 };
 
 TrainResult train(const TrainInputs& in);

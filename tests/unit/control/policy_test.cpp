@@ -154,10 +154,18 @@ TEST(Policy, RefusesCorruptFilesWithClearStatus) {
     EXPECT_EQ(p.load(im.span()), PolicyStatus::kBadMagic);
     EXPECT_STREQ(to_string(PolicyStatus::kBadMagic), "not a policy file (magic is not \"PXPL\")");
   }
+  for (const int version : {1, 3}) {  // 1: the old format without the state source
+    Image im = make_image(1);
+    im.bytes[4] = static_cast<std::uint8_t>(version);
+    refresh_crc(im.span());
+    EXPECT_EQ(p.load(im.span()), PolicyStatus::kUnsupportedVersion) << version;
+    EXPECT_FALSE(p.loaded());
+  }
   {
     Image im = make_image(1);
-    im.bytes[4] = 2;
-    EXPECT_EQ(p.load(im.span()), PolicyStatus::kUnsupportedVersion);
+    put_u32(im.span(), 16, kPolicyFlagSectorMemory | 0x80U);  // an unknown flag, valid CRC
+    refresh_crc(im.span());
+    EXPECT_EQ(p.load(im.span()), PolicyStatus::kUnknownFlags);
   }
   {
     Image im = make_image(1);
@@ -201,6 +209,29 @@ TEST(Policy, RefusesCorruptFilesWithClearStatus) {
   }
   std::array<std::uint8_t, 16> small{};
   EXPECT_EQ(serialize_policy(PolicyWeights{}, PolicyMeta{}, small), 0U);
+}
+
+TEST(Policy, HeaderRecordsTheStateSource) {
+  EXPECT_EQ(kPolicyFormatVersion, 2U);
+  for (std::uint32_t flags = 0; flags < 4; ++flags) {
+    Image im = make_image(3, make_policy_meta(StateConfig{}, ActionConfig{}, flags));
+    EXPECT_EQ(im.bytes[4], 2U);
+    EXPECT_EQ(im.bytes[16], flags);  // flags: bit 0 memory, bit 1 shield
+    Policy p;
+    ASSERT_EQ(p.load(im.span()), PolicyStatus::kOk);
+    EXPECT_EQ(p.meta().uses_sector_memory(), (flags & 1U) != 0);
+    EXPECT_EQ(p.meta().uses_action_shield(), (flags & 2U) != 0);
+    EXPECT_EQ(p.check_compatible({}, {}, flags), PolicyStatus::kOk);
+    EXPECT_EQ(p.check_compatible({}, {}, flags ^ kPolicyFlagSectorMemory),
+              PolicyStatus::kStateSourceMismatch);
+    EXPECT_EQ(p.check_compatible({}, {}, flags ^ kPolicyFlagActionShield),
+              PolicyStatus::kShieldMismatch);
+    EXPECT_EQ(p.check_compatible({}, {}), PolicyStatus::kOk);  // ignores the flags
+  }
+  EXPECT_NE(std::string(to_string(PolicyStatus::kStateSourceMismatch)).find("sector memory"),
+            std::string::npos);
+  EXPECT_NE(std::string(to_string(PolicyStatus::kUnsupportedVersion)).find("version 2"),
+            std::string::npos);
 }
 
 TEST(Policy, CompatibilityWithStateAndActionConfig) {

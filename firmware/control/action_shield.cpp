@@ -1,0 +1,92 @@
+#include "firmware/control/action_shield.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace parallax::control {
+namespace {
+
+// First rollout step (1-based) whose pose touches a memory point; steps + 1 if none.
+int first_contact(const SectorMemory& memory, const Pose2& pose, double v_now, double v_target,
+                  double omega, const ShieldConfig& c, int steps) {
+  const double dt = std::max(c.horizon_s, 0.0) / steps;
+  const double reach = c.footprint_radius_m + c.margin_m;
+  const double reach2 = reach * reach;
+  const double dv = std::max(c.accel_m_s2, 1e-6) * dt;
+  const std::size_t n = memory.size();
+  double x = pose.x_m;
+  double y = pose.y_m;
+  double th = pose.yaw_rad;
+  double v = v_now;
+  for (int s = 1; s <= steps; ++s) {
+    const double v_next = std::clamp(v_target, v - dv, v + dv);
+    const double vm = 0.5 * (v + v_next);
+    const double thm = th + 0.5 * omega * dt;
+    x += vm * dt * std::cos(thm);
+    y += vm * dt * std::sin(thm);
+    th += omega * dt;
+    v = v_next;
+    for (std::size_t i = 0; i < n; ++i) {
+      const MemoryPoint& p = memory.point(i);
+      const double dx = p.x_m - x;
+      const double dy = p.y_m - y;
+      if (dx * dx + dy * dy < reach2) return s;
+    }
+  }
+  return steps + 1;
+}
+
+}  // namespace
+
+ShieldResult shield_actions(const SectorMemory& memory, const Pose2& pose, double heading_error_rad,
+                            double speed_m_s, const ActionConfig& a, const ShieldConfig& c,
+                            const std::array<float, kActions>& q) {
+  ShieldResult r;
+  const int steps = std::clamp(c.rollout_steps, 1, kMaxShieldSteps);
+  const int levels = std::clamp(c.speed_levels, 1, kMaxSpeedLevels);
+  const double v_now = std::isfinite(speed_m_s) ? std::max(speed_m_s, 0.0) : 0.0;
+  const double floor_m_s = a.min_speed_fraction * a.v_base_m_s;
+  for (std::size_t k = 0; k < kActions; ++k) {
+    const BodyVelocity bv = action_velocity(k, heading_error_rad, a);
+    const double v_min = std::min(bv.v_m_s, floor_m_s);
+    r.speed_m_s[k] = v_min;
+    r.contact_step[k] = 0;
+    for (int j = 0; j < levels; ++j) {
+      const double v = levels == 1 ? bv.v_m_s : bv.v_m_s - (bv.v_m_s - v_min) * j / (levels - 1);
+      const int contact = first_contact(memory, pose, v_now, v, bv.omega_rad_s, c, steps);
+      r.contact_step[k] = contact;
+      r.speed_m_s[k] = v;
+      if (contact > steps) {
+        r.allowed[k] = true;
+        break;
+      }
+    }
+    r.any_safe = r.any_safe || r.allowed[k];
+  }
+  if (!r.any_safe) {
+    std::size_t best = 0;
+    for (std::size_t k = 1; k < kActions; ++k) {
+      if (r.contact_step[k] > r.contact_step[best] ||
+          (r.contact_step[k] == r.contact_step[best] && q[k] > q[best]))
+        best = k;
+    }
+    r.allowed[best] = true;
+  }
+  return r;
+}
+
+std::size_t shielded_greedy(const std::array<float, kActions>& q, const ShieldResult& r) {
+  std::size_t best = kActions;
+  for (std::size_t k = 0; k < kActions; ++k) {
+    if (!r.allowed[k]) continue;
+    if (best == kActions || q[k] > q[best]) best = k;
+  }
+  return best == kActions ? kActions / 2 : best;
+}
+
+BodyVelocity shielded_velocity(std::size_t action, const ShieldResult& r, const ActionConfig& a) {
+  const std::size_t k = action < kActions ? action : kActions / 2;
+  return {r.speed_m_s[k], a.angular_rad_s[k]};
+}
+
+}  // namespace parallax::control

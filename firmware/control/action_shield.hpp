@@ -1,0 +1,77 @@
+// Action shield: forbids the policy's actions whose short rollout would touch a remembered
+// obstacle point (a deviation from the paper, tools/dqn/README.md). One implementation for
+// the trainer (which learns with the mask), the evaluation and the firmware.
+//
+// Why: the paper's actions keep the robot moving (v = v_base·h, floored) and most learned
+// policies' failures were late turns into an obstacle that the state had already shown
+// (tools/dqn/README.md, "failure analysis"). A geometric check over the next second is
+// cheap and exact for what the robot has seen, so the network only has to learn where to
+// go, not the last-moment avoidance it learns badly from −100 rewards alone.
+//
+// It is also a speed governor (the paper's Eq. 7 speed depends on the heading only, so a
+// hard turn towards the goal runs at 0.45 m/s even with an obstacle 0.3 m away: the
+// failure analysis found most remaining collisions there).
+//
+// Per decision, for every action a with (v_a, ω_a) = action_velocity(a, γ): candidate
+// speeds from v_a down to the floor v_min = min(v_a, min_speed_fraction·v_base) in
+// speed_levels even steps. For each candidate speed the rollout starts at the current speed
+// and ramps towards the candidate at accel_m_s2 (the firmware's ramp), turning at ω_a; it is
+// sampled rollout_steps times over horizon_s and each sample is tested against every
+// SectorMemory point (the camera sectors' readings, spread across each sector at its
+// nearest depth, so they over-cover an obstacle). Contact = centre distance <
+// footprint_radius_m + margin_m. The action's speed is the fastest contact-free candidate;
+// the action is allowed when one exists. When no action is allowed, the single fallback is
+// the action whose first contact (at v_min) comes latest (ties: higher Q, lower index), at
+// v_min. The speeds do not depend on Q.
+//
+// Bounded: kActions × speed_levels (≤ kMaxSpeedLevels) × rollout_steps (≤ kMaxShieldSteps)
+// × kMemoryCapacity distance tests, no heap, no exceptions.
+#pragma once
+
+#include <array>
+#include <cstddef>
+
+#include "firmware/control/actions.hpp"
+#include "firmware/control/odometry.hpp"
+#include "firmware/control/sector_memory.hpp"
+
+namespace parallax::control {
+
+inline constexpr int kMaxShieldSteps = 32;
+inline constexpr int kMaxSpeedLevels = 8;
+
+struct ShieldConfig {
+  double horizon_s = 1.0;
+  int rollout_steps = 10;  // 1..kMaxShieldSteps
+  double footprint_radius_m = 0.20;
+  double margin_m = 0.03;
+  int speed_levels = 4;     // 1..kMaxSpeedLevels; 1 = no governor (forbid only)
+  double accel_m_s2 = 1.0;  // robot_params max_linear_accel_m_s2
+  // Horizon of the shield's own SectorMemory (the caller keeps one, fed with the same
+  // camera sectors as the state's): longer than the state's 3 s, because an obstacle passed
+  // slowly on the side expired from a 3 s memory before the robot was past it (failure
+  // analysis). The policy's state memory stays as trained.
+  double memory_horizon_s = 6.0;
+};
+
+struct ShieldResult {
+  std::array<bool, kActions> allowed{};      // the actions the policy may take (≥ 1 is true)
+  std::array<int, kActions> contact_step{};  // at the chosen speed; rollout_steps+1 = none
+  std::array<double, kActions> speed_m_s{};  // the governed forward speed of each action
+  bool any_safe = false;                     // false: only the fallback is allowed
+};
+
+// The mask for the current decision. `memory` = the shield's memory (memory_horizon_s);
+// `heading_error_rad` as for action_velocity;
+// `speed_m_s` = the robot's current forward speed (odometry). `q` orders the fallback.
+ShieldResult shield_actions(const SectorMemory& memory, const Pose2& pose, double heading_error_rad,
+                            double speed_m_s, const ActionConfig& a, const ShieldConfig& c,
+                            const std::array<float, kActions>& q);
+
+// argmax of q over the allowed actions (lowest index on ties).
+std::size_t shielded_greedy(const std::array<float, kActions>& q, const ShieldResult& r);
+
+// The command for `action`: (governed speed, ω of the action).
+BodyVelocity shielded_velocity(std::size_t action, const ShieldResult& r, const ActionConfig& a);
+
+}  // namespace parallax::control

@@ -1,0 +1,81 @@
+#include "firmware/control/action_shield.hpp"
+
+#include <gtest/gtest.h>
+
+#include "firmware/core/heap_monitor.hpp"
+
+namespace parallax::control {
+namespace {
+
+SectorDistances free_frame() {
+  SectorDistances d;
+  d.nearest_m.fill(5.0);
+  return d;
+}
+
+constexpr std::array<float, kActions> kPreferStraight{0, 1, 5, 1, 0};
+
+TEST(ActionShield, EmptyMemoryAllowsEverything) {
+  const SectorMemory m;
+  const ShieldResult r = shield_actions(m, {0, 0, 0}, 0.0, 0.5, {}, {}, kPreferStraight);
+  EXPECT_TRUE(r.any_safe);
+  for (const bool a : r.allowed)
+    EXPECT_TRUE(a);
+  EXPECT_EQ(shielded_greedy(kPreferStraight, r), 2U);
+}
+
+TEST(ActionShield, WallAheadSlowsOrForbidsStraightButNotHardTurns) {
+  SectorMemory m;
+  SectorDistances cam = free_frame();
+  cam.nearest_m[1] = cam.nearest_m[2] = cam.nearest_m[3] = 0.5;  // 0.6 m from the centre
+  m.update(cam, {0, 0, 0}, 0.0);
+  // Goal straight ahead: straight at 0.5 m/s drives into the wall within 1 s; a hard turn
+  // (0.45 m/s, radius 0.3 m) never gets more than 0.33 m ahead.
+  ShieldConfig forbid_only;
+  forbid_only.speed_levels = 1;
+  const ShieldResult f = shield_actions(m, {0, 0, 0}, 0.0, 0.3, {}, forbid_only, kPreferStraight);
+  EXPECT_FALSE(f.allowed[2]);
+  EXPECT_TRUE(f.allowed[0]);
+  EXPECT_TRUE(f.allowed[4]);
+  EXPECT_NE(shielded_greedy(kPreferStraight, f), 2U);
+  // With the governor, straight stays allowed at a lower speed; the turns keep theirs.
+  const ShieldResult g = shield_actions(m, {0, 0, 0}, 0.0, 0.3, {}, {}, kPreferStraight);
+  EXPECT_TRUE(g.allowed[2]);
+  EXPECT_LT(g.speed_m_s[2], action_velocity(2, 0.0, {}).v_m_s);  // slowed from 0.5 m/s
+  EXPECT_GE(g.speed_m_s[2], 0.1 - 1e-12);
+  EXPECT_NEAR(g.speed_m_s[0], action_velocity(0, 0.0, {}).v_m_s, 1e-12);
+  const BodyVelocity v = shielded_velocity(2, g, {});
+  EXPECT_EQ(v.v_m_s, g.speed_m_s[2]);
+  EXPECT_EQ(v.omega_rad_s, 0.0);
+}
+
+TEST(ActionShield, NoSafeActionLeavesTheLatestContactAsFallback) {
+  SectorMemory m;
+  SectorDistances cam = free_frame();
+  cam.nearest_m.fill(0.12);  // everything in view touches the footprint almost at once
+  m.update(cam, {0, 0, 0}, 0.0);
+  const ShieldResult r = shield_actions(m, {0, 0, 0}, 0.0, 0.5, {}, {}, kPreferStraight);
+  EXPECT_FALSE(r.any_safe);
+  int allowed = 0;
+  for (const bool a : r.allowed)
+    allowed += a ? 1 : 0;
+  EXPECT_EQ(allowed, 1);
+  const std::size_t pick = shielded_greedy(kPreferStraight, r);
+  for (std::size_t k = 0; k < kActions; ++k)
+    EXPECT_LE(r.contact_step[k], r.contact_step[pick]);
+}
+
+TEST(ActionShield, DoesNotAllocate) {
+  ASSERT_TRUE(core::heap_monitor_active());
+  static SectorMemory m;
+  SectorDistances cam = free_frame();
+  cam.nearest_m[2] = 1.0;
+  core::HeapRegion region;
+  m.update(cam, {0, 0, 0}, 0.0);
+  const ShieldResult r = shield_actions(m, {0, 0, 0}, 0.0, 0.5, {}, {}, kPreferStraight);
+  EXPECT_EQ(region.allocations(), 0U);
+  EXPECT_TRUE(r.any_safe);
+}
+
+}  // namespace
+}  // namespace parallax::control
