@@ -1,2 +1,4 @@
-add_library(parallax_sim_camera STATIC camera_writer.cpp shm_stereo_camera.cpp)
-target_link_libraries(parallax_sim_camera PUBLIC parallax_sim_ipc parallax_hal)
+# The writer of the shared-memory camera channel; the reader is the HAL backend
+# parallax_hal_sim (hal/sim/shm_stereo_camera.hpp), which also holds the layout.
+add_library(parallax_sim_camera STATIC camera_writer.cpp)
+target_link_libraries(parallax_sim_camera PUBLIC parallax_hal_sim parallax_hal)

@@ -3,39 +3,42 @@
 #include <unistd.h>
 
 #include <cstring>
+#include <ctime>
 
-#include "sim_hal/ipc/futex.hpp"
+#include "hal/sim/futex.hpp"
 
 namespace parallax::sim {
 
+namespace sb = hal::sim_backend;
+
 CameraWriter::CameraWriter(const std::string& channel, std::uint16_t width_px,
                            std::uint16_t height_px) {
-  shm_ = ipc::SharedMemory::create(camera_shm_name(channel),
-                                   camera_channel_bytes(width_px, height_px), error_);
+  shm_ = sb::SharedMemory::create(sb::camera_shm_name(channel),
+                                  sb::camera_channel_bytes(width_px, height_px), error_);
   if (!shm_.valid()) return;
   auto* h = new (shm_.data()) CameraChannelHeader{};
-  h->version = kCameraChannelVersion;
-  h->slot_count = kCameraSlots;
+  h->version = sb::kCameraChannelVersion;
+  h->slot_count = sb::kCameraSlots;
   h->width_px = width_px;
   h->height_px = height_px;
-  h->header_bytes = align64(sizeof(CameraChannelHeader));
-  h->slot_bytes = camera_slot_bytes(width_px, height_px);
+  h->header_bytes = sb::align64(sizeof(CameraChannelHeader));
+  h->slot_bytes = sb::camera_slot_bytes(width_px, height_px);
   h->writer_pid = static_cast<std::int32_t>(getpid());
   auto* base = static_cast<std::uint8_t*>(shm_.data());
-  for (std::uint32_t i = 0; i < kCameraSlots; ++i) {
-    new (base + h->header_bytes + i * h->slot_bytes) CameraSlotHeader{};
+  for (std::uint32_t i = 0; i < sb::kCameraSlots; ++i) {
+    new (base + h->header_bytes + i * h->slot_bytes) sb::CameraSlotHeader{};
   }
-  h->writer_state.store(static_cast<std::uint32_t>(WriterState::kRunning));
+  h->writer_state.store(static_cast<std::uint32_t>(sb::WriterState::kRunning));
   // The magic goes last: a reader that sees it sees a fully initialised header.
   std::atomic_thread_fence(std::memory_order_release);
-  h->magic = kCameraChannelMagic;
+  h->magic = sb::kCameraChannelMagic;
 }
 
 CameraWriter::~CameraWriter() {
   if (!shm_.valid()) return;
-  header()->writer_state.store(static_cast<std::uint32_t>(WriterState::kClosed));
+  header()->writer_state.store(static_cast<std::uint32_t>(sb::WriterState::kClosed));
   header()->publish_seq.fetch_add(1);
-  ipc::futex_wake_all(header()->publish_seq);
+  sb::futex_wake_all(header()->publish_seq);
 }
 
 CameraChannelHeader* CameraWriter::header() const {
@@ -51,19 +54,22 @@ bool CameraWriter::publish(std::span<const std::uint8_t> left, std::span<const s
   const std::uint64_t frame = next_frame_++;
   auto* slot_base = static_cast<std::uint8_t*>(shm_.data()) + h->header_bytes +
                     (frame % h->slot_count) * h->slot_bytes;
-  auto* slot = reinterpret_cast<CameraSlotHeader*>(slot_base);
-  std::uint8_t* pixels = slot_base + sizeof(CameraSlotHeader);
+  auto* slot = reinterpret_cast<sb::CameraSlotHeader*>(slot_base);
+  std::uint8_t* pixels = slot_base + sizeof(sb::CameraSlotHeader);
   const std::uint64_t s = slot->seq.load(std::memory_order_relaxed);
   slot->seq.store(s + 1, std::memory_order_relaxed);  // odd: being written
   std::atomic_thread_fence(std::memory_order_release);
   slot->frame_counter = frame;
   slot->capture_time_ns = capture_time_ns;
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  slot->publish_monotonic_ns = static_cast<std::int64_t>(ts.tv_sec) * hal::kNsPerS + ts.tv_nsec;
   std::memcpy(pixels, left.data(), image_bytes);
   std::memcpy(pixels + image_bytes, right.data(), image_bytes);
   slot->seq.store(s + 2, std::memory_order_release);  // even: complete
   h->latest_frame.store(frame, std::memory_order_release);
   h->publish_seq.fetch_add(1, std::memory_order_release);
-  ipc::futex_wake_all(h->publish_seq);
+  sb::futex_wake_all(h->publish_seq);
   return true;
 }
 

@@ -1,4 +1,6 @@
-// parallax-sim's side of the camera channel: publishes rendered stereo pairs.
+// parallax-sim's side of the camera channel: publishes rendered stereo pairs. The layout
+// and protocol are in hal/sim/camera_channel.hpp; the reader is the HAL camera backend
+// hal/sim/shm_stereo_camera.hpp.
 #pragma once
 
 #include <cstdint>
@@ -6,10 +8,12 @@
 #include <string>
 
 #include "hal/clock.hpp"
-#include "sim_hal/camera/camera_channel.hpp"
-#include "sim_hal/ipc/shared_memory.hpp"
+#include "hal/sim/camera_channel.hpp"
+#include "hal/sim/shared_memory.hpp"
 
 namespace parallax::sim {
+
+using hal::sim_backend::CameraChannelHeader;
 
 class CameraWriter {
  public:
@@ -29,7 +33,7 @@ class CameraWriter {
 
  private:
   CameraChannelHeader* header() const;
-  ipc::SharedMemory shm_;
+  hal::sim_backend::SharedMemory shm_;
   std::string error_;
   std::uint64_t next_frame_ = 1;
 };

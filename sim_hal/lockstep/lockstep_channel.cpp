@@ -1,10 +1,19 @@
 #include "sim_hal/lockstep/lockstep_channel.hpp"
 
+#include <unistd.h>
+
 #include <ctime>
 
-#include "sim_hal/ipc/futex.hpp"
+#include "hal/sim/futex.hpp"
 
 namespace parallax::sim {
+
+using hal::sim_backend::futex_wait;
+using hal::sim_backend::futex_wake_all;
+using hal::sim_backend::kLockstepMagic;
+using hal::sim_backend::kLockstepVersion;
+using hal::sim_backend::lockstep_shm_name;
+using hal::sim_backend::SharedMemory;
 
 namespace {
 hal::TimeNs mono_ns() {
@@ -16,11 +25,12 @@ constexpr hal::TimeNs kPollSliceNs = 20 * hal::kNsPerMs;  // re-check period whi
 }  // namespace
 
 LockstepServer::LockstepServer(const std::string& name) {
-  shm_ = ipc::SharedMemory::create(lockstep_shm_name(name), sizeof(LockstepBlock), error_);
+  shm_ = SharedMemory::create(lockstep_shm_name(name), sizeof(LockstepBlock), error_);
   if (!shm_.valid()) return;
   block_ = new (shm_.data()) LockstepBlock{};
   block_->version = kLockstepVersion;
   block_->fw_wake_ns.store(-1);
+  block_->sim_pid = static_cast<std::int32_t>(getpid());
   std::atomic_thread_fence(std::memory_order_release);
   block_->magic = kLockstepMagic;
 }
@@ -33,7 +43,7 @@ void LockstepServer::publish_time(hal::TimeNs t_ns) {
   if (block_ == nullptr) return;
   block_->sim_time_ns.store(t_ns, std::memory_order_release);
   block_->time_seq.fetch_add(1, std::memory_order_acq_rel);
-  ipc::futex_wake_all(block_->time_seq);
+  futex_wake_all(block_->time_seq);
 }
 
 bool LockstepServer::firmware_attached() const {
@@ -45,7 +55,7 @@ bool LockstepServer::wait_for_attach(hal::TimeNs timeout_ns) {
   while (!firmware_attached()) {
     const std::uint32_t seen = block_->fw_seq.load(std::memory_order_acquire);
     if (mono_ns() >= end) return false;
-    ipc::futex_wait(block_->fw_seq, seen, kPollSliceNs);
+    futex_wait(block_->fw_seq, seen, kPollSliceNs);
   }
   return true;
 }
@@ -58,7 +68,7 @@ bool LockstepServer::wait_for_firmware(hal::TimeNs t_ns, hal::TimeNs timeout_ns)
     if (block_->fw_attached.load(std::memory_order_acquire) == 0) return true;
     if (block_->fw_wake_ns.load(std::memory_order_acquire) > t_ns) return true;
     if (mono_ns() >= end) return false;
-    ipc::futex_wait(block_->fw_seq, seen, kPollSliceNs);
+    futex_wait(block_->fw_seq, seen, kPollSliceNs);
   }
 }
 
@@ -66,53 +76,11 @@ void LockstepServer::shutdown() {
   if (block_ == nullptr) return;
   block_->shutdown.store(1, std::memory_order_release);
   block_->time_seq.fetch_add(1);
-  ipc::futex_wake_all(block_->time_seq);
+  futex_wake_all(block_->time_seq);
 }
 
 std::uint64_t LockstepServer::firmware_steps() const {
   return block_ == nullptr ? 0 : block_->fw_steps.load();
-}
-
-LockstepClient::LockstepClient(const std::string& name) {
-  shm_ = ipc::SharedMemory::open(lockstep_shm_name(name), error_);
-  if (!shm_.valid()) return;
-  auto* b = static_cast<LockstepBlock*>(shm_.data());
-  if (shm_.size() < sizeof(LockstepBlock) || b->magic != kLockstepMagic ||
-      b->version != kLockstepVersion) {
-    error_ = "lockstep channel '" + name + "' has the wrong magic or version";
-    return;
-  }
-  block_ = b;
-  // Due at once: the simulator waits for our initialisation before advancing time.
-  block_->fw_wake_ns.store(block_->sim_time_ns.load());
-  block_->fw_attached.store(1, std::memory_order_release);
-  block_->fw_seq.fetch_add(1);
-  ipc::futex_wake_all(block_->fw_seq);
-}
-
-LockstepClient::~LockstepClient() {
-  if (block_ == nullptr) return;
-  block_->fw_attached.store(0, std::memory_order_release);
-  block_->fw_seq.fetch_add(1);
-  ipc::futex_wake_all(block_->fw_seq);
-}
-
-hal::TimeNs LockstepClient::now_ns() const {
-  return block_ == nullptr ? 0 : block_->sim_time_ns.load(std::memory_order_acquire);
-}
-
-bool LockstepClient::sleep_until_ns(hal::TimeNs deadline_ns) {
-  if (block_ == nullptr) return false;
-  block_->fw_wake_ns.store(deadline_ns, std::memory_order_release);
-  block_->fw_steps.fetch_add(1, std::memory_order_relaxed);
-  block_->fw_seq.fetch_add(1, std::memory_order_acq_rel);
-  ipc::futex_wake_all(block_->fw_seq);
-  for (;;) {
-    const std::uint32_t seen = block_->time_seq.load(std::memory_order_acquire);
-    if (block_->shutdown.load(std::memory_order_acquire) != 0) return false;
-    if (block_->sim_time_ns.load(std::memory_order_acquire) >= deadline_ns) return true;
-    ipc::futex_wait(block_->time_seq, seen, kPollSliceNs);
-  }
 }
 
 }  // namespace parallax::sim

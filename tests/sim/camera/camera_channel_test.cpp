@@ -5,12 +5,16 @@
 
 #include <vector>
 
+#include "hal/sim/shared_memory.hpp"
+#include "hal/sim/shm_stereo_camera.hpp"
 #include "sim_hal/camera/camera_writer.hpp"
-#include "sim_hal/camera/shm_stereo_camera.hpp"
-#include "sim_hal/ipc/shared_memory.hpp"
 
 namespace parallax::sim {
 namespace {
+
+using hal::sim_backend::camera_shm_name;
+using hal::sim_backend::ShmStereoCamera;
+namespace ipc = hal::sim_backend;
 
 constexpr std::uint16_t kW = 32;
 constexpr std::uint16_t kH = 24;

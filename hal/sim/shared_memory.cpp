@@ -1,4 +1,4 @@
-#include "sim_hal/ipc/shared_memory.hpp"
+#include "hal/sim/shared_memory.hpp"
 
 #include <fcntl.h>
 #include <sys/mman.h>
@@ -9,7 +9,7 @@
 #include <cstring>
 #include <utility>
 
-namespace parallax::sim::ipc {
+namespace hal::sim_backend {
 
 namespace {
 std::string shm_path(const std::string& name) {
@@ -102,4 +102,4 @@ SharedMemory SharedMemory::open(const std::string& name, std::string& error) {
   return m;
 }
 
-}  // namespace parallax::sim::ipc
+}  // namespace hal::sim_backend

@@ -4,11 +4,11 @@
 
 #include <string>
 
+#include "hal/sim/camera_channel.hpp"
+#include "hal/sim/shared_memory.hpp"
 #include "hal/stereo_camera.hpp"
-#include "sim_hal/camera/camera_channel.hpp"
-#include "sim_hal/ipc/shared_memory.hpp"
 
-namespace parallax::sim {
+namespace hal::sim_backend {
 
 struct CameraReaderCounters {
   std::uint64_t frames = 0;
@@ -16,11 +16,17 @@ struct CameraReaderCounters {
   std::uint64_t torn_retries = 0;
 };
 
+// Which time the reader reports as StereoFrameInfo::capture_time_ns, so that it is on the
+// firmware's clock: the simulated time (the firmware runs on the lockstep clock) or the
+// writer's CLOCK_MONOTONIC publish instant (the firmware runs on the POSIX clock).
+enum class ShmTimestamps : std::uint8_t { kSimulated, kMonotonic };
+
 class ShmStereoCamera final : public hal::StereoCamera {
  public:
   // Opens the channel; on failure valid() is false and error() says why (not running,
   // wrong magic or version).
-  explicit ShmStereoCamera(const std::string& channel);
+  explicit ShmStereoCamera(const std::string& channel,
+                           ShmTimestamps timestamps = ShmTimestamps::kSimulated);
 
   [[nodiscard]] bool valid() const { return header_ != nullptr; }
   [[nodiscard]] const std::string& error() const { return error_; }
@@ -28,15 +34,16 @@ class ShmStereoCamera final : public hal::StereoCamera {
 
   [[nodiscard]] hal::ImageGeometry geometry() const override;
   hal::CameraStatus capture(hal::StereoFrameBuffers buffers, hal::StereoFrameInfo& info,
-                            hal::TimeNs timeout_ns) override;
+                            TimeNs timeout_ns) override;
 
  private:
   [[nodiscard]] bool writer_gone() const;
-  ipc::SharedMemory shm_;
+  SharedMemory shm_;
   const CameraChannelHeader* header_ = nullptr;
+  ShmTimestamps timestamps_ = ShmTimestamps::kSimulated;
   std::string error_;
   std::uint64_t last_frame_ = 0;
   CameraReaderCounters counters_{};
 };
 
-}  // namespace parallax::sim
+}  // namespace hal::sim_backend

@@ -1,4 +1,4 @@
-#include "sim_hal/camera/shm_stereo_camera.hpp"
+#include "hal/sim/shm_stereo_camera.hpp"
 
 #include <signal.h>
 
@@ -6,20 +6,21 @@
 #include <cstring>
 #include <ctime>
 
-#include "sim_hal/ipc/futex.hpp"
+#include "hal/sim/futex.hpp"
 
-namespace parallax::sim {
+namespace hal::sim_backend {
 
 namespace {
-hal::TimeNs mono_ns() {
+TimeNs mono_ns() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<hal::TimeNs>(ts.tv_sec) * hal::kNsPerS + ts.tv_nsec;
+  return static_cast<TimeNs>(ts.tv_sec) * kNsPerS + ts.tv_nsec;
 }
 }  // namespace
 
-ShmStereoCamera::ShmStereoCamera(const std::string& channel) {
-  shm_ = ipc::SharedMemory::open(camera_shm_name(channel), error_);
+ShmStereoCamera::ShmStereoCamera(const std::string& channel, ShmTimestamps timestamps)
+    : timestamps_(timestamps) {
+  shm_ = SharedMemory::open(camera_shm_name(channel), error_);
   if (!shm_.valid()) return;
   const auto* h = static_cast<const CameraChannelHeader*>(shm_.data());
   if (shm_.size() < sizeof(CameraChannelHeader) || h->magic != kCameraChannelMagic) {
@@ -49,13 +50,13 @@ bool ShmStereoCamera::writer_gone() const {
 }
 
 hal::CameraStatus ShmStereoCamera::capture(hal::StereoFrameBuffers buffers,
-                                           hal::StereoFrameInfo& info, hal::TimeNs timeout_ns) {
+                                           hal::StereoFrameInfo& info, TimeNs timeout_ns) {
   if (header_ == nullptr) return hal::CameraStatus::kDisconnected;
   const std::size_t image_bytes = geometry().bytes();
   if (buffers.left.size() < image_bytes || buffers.right.size() < image_bytes) {
     return hal::CameraStatus::kBufferTooSmall;
   }
-  const hal::TimeNs end = mono_ns() + (timeout_ns > 0 ? timeout_ns : 0);
+  const TimeNs end = mono_ns() + (timeout_ns > 0 ? timeout_ns : 0);
   auto* mutable_header = const_cast<CameraChannelHeader*>(header_);
   // Bounded: each pass either copies a frame, waits on the futex, or retries a torn copy.
   for (int pass = 0; pass < 64; ++pass) {
@@ -63,9 +64,9 @@ hal::CameraStatus ShmStereoCamera::capture(hal::StereoFrameBuffers buffers,
     const std::uint64_t latest = header_->latest_frame.load(std::memory_order_acquire);
     if (latest == 0 || latest <= last_frame_) {
       if (writer_gone()) return hal::CameraStatus::kDisconnected;
-      const hal::TimeNs left = end - mono_ns();
+      const TimeNs left = end - mono_ns();
       if (left <= 0) return hal::CameraStatus::kNoFrame;
-      ipc::futex_wait(mutable_header->publish_seq, seen_seq, left);
+      futex_wait(mutable_header->publish_seq, seen_seq, left);
       continue;
     }
     const auto* slot_base = static_cast<const std::uint8_t*>(shm_.data()) + header_->header_bytes +
@@ -77,7 +78,8 @@ hal::CameraStatus ShmStereoCamera::capture(hal::StereoFrameBuffers buffers,
       continue;
     }
     const std::uint64_t frame = slot->frame_counter;
-    const hal::TimeNs t = slot->capture_time_ns;
+    const TimeNs t = timestamps_ == ShmTimestamps::kSimulated ? slot->capture_time_ns
+                                                              : slot->publish_monotonic_ns;
     std::memcpy(buffers.left.data(), slot_base + sizeof(CameraSlotHeader), image_bytes);
     std::memcpy(buffers.right.data(), slot_base + sizeof(CameraSlotHeader) + image_bytes,
                 image_bytes);
@@ -97,4 +99,4 @@ hal::CameraStatus ShmStereoCamera::capture(hal::StereoFrameBuffers buffers,
   return hal::CameraStatus::kNoFrame;
 }
 
-}  // namespace parallax::sim
+}  // namespace hal::sim_backend

@@ -5,7 +5,7 @@
 #include <cstddef>
 #include <string>
 
-namespace parallax::sim::ipc {
+namespace hal::sim_backend {
 
 class SharedMemory {
  public:
@@ -34,4 +34,4 @@ class SharedMemory {
   bool owner_ = false;
 };
 
-}  // namespace parallax::sim::ipc
+}  // namespace hal::sim_backend

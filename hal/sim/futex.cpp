@@ -1,4 +1,4 @@
-#include "sim_hal/ipc/futex.hpp"
+#include "hal/sim/futex.hpp"
 
 #include <linux/futex.h>
 #include <sys/syscall.h>
@@ -7,14 +7,14 @@
 #include <climits>
 #include <ctime>
 
-namespace parallax::sim::ipc {
+namespace hal::sim_backend {
 
-void futex_wait(std::atomic<std::uint32_t>& word, std::uint32_t expected, hal::TimeNs timeout_ns) {
+void futex_wait(std::atomic<std::uint32_t>& word, std::uint32_t expected, TimeNs timeout_ns) {
   timespec ts{};
   timespec* tp = nullptr;
   if (timeout_ns >= 0) {
-    ts.tv_sec = static_cast<time_t>(timeout_ns / hal::kNsPerS);
-    ts.tv_nsec = static_cast<long>(timeout_ns % hal::kNsPerS);
+    ts.tv_sec = static_cast<time_t>(timeout_ns / kNsPerS);
+    ts.tv_nsec = static_cast<long>(timeout_ns % kNsPerS);
     tp = &ts;
   }
   syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), FUTEX_WAIT, expected, tp, nullptr, 0);
@@ -25,4 +25,4 @@ void futex_wake_all(std::atomic<std::uint32_t>& word) {
           0);
 }
 
-}  // namespace parallax::sim::ipc
+}  // namespace hal::sim_backend

@@ -8,11 +8,11 @@
 
 #include "hal/clock.hpp"
 
-namespace parallax::sim::ipc {
+namespace hal::sim_backend {
 
 // Sleeps while *word == expected, at most timeout_ns (<0: no limit). Returns on a wake,
 // a value change, the timeout or a signal; the caller re-checks its condition.
-void futex_wait(std::atomic<std::uint32_t>& word, std::uint32_t expected, hal::TimeNs timeout_ns);
+void futex_wait(std::atomic<std::uint32_t>& word, std::uint32_t expected, TimeNs timeout_ns);
 // Wakes every waiter on the word.
 void futex_wake_all(std::atomic<std::uint32_t>& word);
 
@@ -22,4 +22,4 @@ static_assert(sizeof(std::atomic<std::uint32_t>) == 4 &&
 static_assert(std::atomic<std::uint64_t>::is_always_lock_free,
               "shared-memory counters must be lock-free");
 
-}  // namespace parallax::sim::ipc
+}  // namespace hal::sim_backend

@@ -1,7 +1,10 @@
-// The shared-memory camera channel between parallax-sim (writer) and the firmware's
-// simulated stereo camera (reader), at /dev/shm/parallax-cam-<NAME>.
+// The shared-memory camera channel between parallax-sim (writer: sim_hal/camera/
+// camera_writer.hpp) and the firmware's simulated stereo camera (reader: the HAL backend
+// shm_stereo_camera.hpp next to this file), at /dev/shm/parallax-cam-<NAME>. The layout
+// lives here, in the HAL backend, so the simulator includes the firmware side's layout and
+// not the other way round.
 //
-// Layout (version 1, native endianness, offsets from the start of the mapping):
+// Layout (version 2, native endianness, offsets from the start of the mapping):
 //   CameraChannelHeader                                   at 0
 //   slot i: CameraSlotHeader, then left[W*H], right[W*H]  at header_bytes + i*slot_bytes
 // Images are 8-bit grey, row-major, no padding. Frames go to slot (frame_counter mod
@@ -20,10 +23,10 @@
 #include <cstdint>
 #include <string>
 
-namespace parallax::sim {
+namespace hal::sim_backend {
 
 inline constexpr std::uint32_t kCameraChannelMagic = 0x4D414358;  // "XCAM"
-inline constexpr std::uint32_t kCameraChannelVersion = 1;
+inline constexpr std::uint32_t kCameraChannelVersion = 2;         // 2: publish_monotonic_ns
 inline constexpr std::uint32_t kCameraSlots = 4;
 
 enum class WriterState : std::uint32_t { kStarting = 0, kRunning = 1, kClosed = 2 };
@@ -45,7 +48,8 @@ struct alignas(64) CameraChannelHeader {
 struct alignas(64) CameraSlotHeader {
   std::atomic<std::uint64_t> seq;  // odd while being written
   std::uint64_t frame_counter;
-  std::int64_t capture_time_ns;
+  std::int64_t capture_time_ns;       // simulated time of the exposure
+  std::int64_t publish_monotonic_ns;  // writer's CLOCK_MONOTONIC when the frame was published
 };
 
 constexpr std::uint64_t align64(std::uint64_t n) {
@@ -62,4 +66,4 @@ inline std::string camera_shm_name(const std::string& channel) {
   return "parallax-cam-" + channel;
 }
 
-}  // namespace parallax::sim
+}  // namespace hal::sim_backend
