@@ -21,7 +21,15 @@ add_library(parallax_control STATIC
   control/reward.cpp
   control/actions.cpp
   control/policy.cpp
-  control/sector_memory.cpp)
+  control/sector_memory.cpp
+  control/action_shield.cpp)
 target_include_directories(parallax_control PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(parallax_control PUBLIC Eigen3::Eigen)
 add_subdirectory(perception)
+add_subdirectory(exec)
+add_subdirectory(telemetry)
+if(PARALLAX_WITH_DDS)
+  add_subdirectory(telemetry/dds)
+endif()
+add_subdirectory(app)
+add_subdirectory(main)

@@ -1,0 +1,270 @@
+#include "firmware/app/control_task.hpp"
+
+#include <cmath>
+
+#include "firmware/can/messages.hpp"
+#include "firmware/can/protocol.hpp"
+#include "firmware/control/state_builder.hpp"
+
+namespace parallax::app {
+
+namespace {
+constexpr std::size_t kStreamEStop = 2;
+constexpr std::size_t kStreamHeartbeatLeft = 3;
+constexpr double kStoppedSpeed = 1e-6;
+}  // namespace
+
+const char* to_string(MissionEnd e) {
+  switch (e) {
+    case MissionEnd::kRunning:
+      return "running";
+    case MissionEnd::kGoalReached:
+      return "goal_reached";
+    case MissionEnd::kTimeLimit:
+      return "time_limit";
+  }
+  return "?";
+}
+
+ControlTask::ControlTask(const ControlConfig& config, hal::Clock& clock, hal::CanBus& bus,
+                         exec::SafetySupervisor& supervisor,
+                         const exec::DoubleBuffer<Decision>& decisions,
+                         const exec::DoubleBuffer<CameraHealth>& camera,
+                         exec::DoubleBuffer<PoseSample>& pose, MissionHost& host,
+                         telemetry::TelemetryQueue* telemetry)
+    : cfg_(config),
+      clock_(clock),
+      bus_(bus),
+      supervisor_(supervisor),
+      decisions_(decisions),
+      camera_(camera),
+      pose_out_(pose),
+      host_(host),
+      telemetry_(telemetry),
+      inbox_({can::ids::kWheelFbLeft, can::ids::kWheelFbRight, can::ids::kEStop,
+              can::ids::kHeartbeatLeft, can::ids::kHeartbeatRight}),
+      cmd_e2e_(can::e2e_data_id(can::ids::kWheelCmd)),
+      odo_(config.odometry) {}
+
+std::uint32_t ControlTask::e2e_errors() const {
+  return inbox_.counters().e2e_rejected;
+}
+
+void ControlTask::run(hal::TimeNs /*release_ns*/) {
+  const hal::TimeNs t0 = prof_ != nullptr ? prof_->now_ns() : 0;
+  step(clock_.now_ns(), true);
+  if (prof_ != nullptr) exec_real_.record(prof_->now_ns() - t0);
+}
+
+void ControlTask::final_cycle(bool clock_ok) {
+  final_ = true;
+  step(clock_.now_ns(), clock_ok);
+}
+
+void ControlTask::receive_frames(hal::TimeNs now_ns) {
+  hal::CanFrame f;
+  int k = 0;
+  for (; k < kMaxFramesPerCycle; ++k) {
+    if (bus_.receive(f, 0) != hal::CanStatus::kOk) break;
+    ++counters_.rx_frames;
+    const can::RxResult r = inbox_.accept(f, now_ns);
+    if (r.verdict != can::RxVerdict::kAccepted) continue;
+    if (r.stream < 2) {
+      const auto wheel = r.stream == 0 ? can::Wheel::kLeft : can::Wheel::kRight;
+      can::WheelFeedback fb;
+      if (can::decode(f, wheel, fb) != can::DecodeStatus::kOk) {
+        inbox_.note_decode_error();
+        ++counters_.decode_errors;
+        continue;
+      }
+      ticks_[r.stream] = fb.encoder_ticks;
+      have_ticks_[r.stream] = true;
+      // A command timeout is the controller braking for lack of commands (our problem, seen
+      // as stale commands); stall and encoder faults are the motor's.
+      motor_fault_[r.stream] = fb.faults.stall || fb.faults.encoder;
+      ++counters_.feedback_frames[r.stream];
+    } else if (r.stream == kStreamEStop) {
+      can::EStop e;
+      if (can::decode(f, e) != can::DecodeStatus::kOk) {
+        inbox_.note_decode_error();
+        ++counters_.decode_errors;
+        continue;
+      }
+      ++counters_.estop_frames;
+      if (e.latch) estop_latched_ = true;  // a release frame does not clear the latch
+    } else {
+      const auto wheel = r.stream == kStreamHeartbeatLeft ? can::Wheel::kLeft : can::Wheel::kRight;
+      can::McHeartbeat hb;
+      if (can::decode(f, wheel, hb) != can::DecodeStatus::kOk) {
+        inbox_.note_decode_error();
+        ++counters_.decode_errors;
+        continue;
+      }
+      ++counters_.heartbeat_frames;
+      if (hb.state == can::McState::kFault) motor_fault_[r.stream - kStreamHeartbeatLeft] = true;
+    }
+  }
+  if (k == kMaxFramesPerCycle) ++counters_.rx_budget_exhausted;
+}
+
+void ControlTask::update_odometry(hal::TimeNs now_ns) {
+  if (have_ticks_[0] && have_ticks_[1]) {
+    if (!odo_.initialised()) {
+      odo_.reset(cfg_.start, ticks_[0], ticks_[1]);
+    } else {
+      odo_.update(ticks_[0], ticks_[1]);
+    }
+  }
+  pose_out_.write(PoseSample{now_ns, odo_.pose(), current_.v_m_s, odo_.initialised()});
+  if (odo_.initialised()) {
+    const control::GoalRelative g =
+        control::goal_relative(odo_.pose(), cfg_.goal_x_m, cfg_.goal_y_m);
+    if (g.distance_m < cfg_.goal_radius_m) goal_reached_ = true;  // latched: the mission ends
+  }
+}
+
+exec::SafetyInputs ControlTask::safety_inputs(hal::TimeNs now_ns, bool clock_ok) const {
+  exec::SafetyInputs in;
+  in.now_ns = now_ns;
+  in.models_ok = cfg_.models_ok;
+  // The mission starts once perception has produced its first decision (before that the
+  // robot has nothing to drive on). Raised only in READY: the supervisor acts on the
+  // rising edge, which must not be spent while still in BOOT.
+  in.start_requested = cfg_.models_ok && have_decision_ && !goal_reached_ &&
+                       supervisor_.state() == exec::SafetyState::kReady;
+  in.goal_reached = goal_reached_;
+  in.last_frame_time_ns = camera_health_.last_frame_time_ns;
+  in.frozen_frames = camera_health_.frozen_frames;
+  in.last_feedback_ns = {inbox_.stream(0).last_accepted_ns, inbox_.stream(1).last_accepted_ns};
+  in.motor_fault = {motor_fault_[0], motor_fault_[1]};
+  in.e2e_errors = inbox_.counters().e2e_rejected;
+  in.consecutive_deadline_misses = host_.control_consecutive_misses();
+  in.estop_latched = estop_latched_;
+  in.clock_ok = clock_ok;
+  return in;
+}
+
+control::BodyVelocity ControlTask::target_velocity(hal::TimeNs now_ns) {
+  if (!have_decision_ || goal_reached_) return {};
+  if (now_ns - decision_.t_capture_ns > cfg_.decision_max_age_ns) {
+    ++counters_.decisions_stale;
+    return {};
+  }
+  const double s = supervisor_.speed_scale();
+  return {decision_.v_m_s * s, decision_.w_rad_s * s};
+}
+
+void ControlTask::push_telemetry(const telemetry::TelemetryRecord& r) {
+  if (telemetry_ == nullptr) return;
+  if (!telemetry_->try_push(r)) ++counters_.telemetry_dropped;
+}
+
+void ControlTask::send_command(hal::TimeNs now_ns, const control::BodyVelocity& target) {
+  // (target is already zero for a stale decision or at the goal.)
+  const bool enabled = supervisor_.wheels_enabled() && !final_;
+  if (enabled) {
+    const double dt_s = static_cast<double>(cfg_.period_ns) * 1e-9;
+    current_ = control::ramp_velocity(current_, control::clamp_velocity(target, cfg_.limits),
+                                      cfg_.limits, dt_s);
+  } else {
+    current_ = {};  // the motor controllers brake; the ramp restarts from rest
+  }
+  const control::WheelSpeeds ws =
+      control::to_wheels(current_, cfg_.limits.wheel_radius_m, cfg_.limits.track_width_m);
+  last_cmd_ =
+      can::WheelCommand{enabled ? ws.left_rad_s : 0.0, enabled ? ws.right_rad_s : 0.0, enabled};
+  hal::CanFrame cmd = can::encode(last_cmd_);
+  cmd_e2e_.protect(cmd);
+  if (bus_.send(cmd) == hal::CanStatus::kOk) {
+    ++counters_.commands_sent;
+    if (enabled) ++counters_.commands_enabled;
+  } else {
+    ++counters_.send_errors;
+  }
+  // End-to-end latency: the first wheel command that drives on a decision.
+  if (enabled && have_decision_ && decision_.sequence != last_used_sequence_) {
+    last_used_sequence_ = decision_.sequence;
+    ++counters_.decisions_used;
+    end_to_end_.record(clock_.now_ns() - decision_.t_capture_ns);
+    telemetry::TelemetryRecord r;
+    r.kind = telemetry::RecordKind::kDecision;
+    r.supervisor_state = static_cast<std::uint8_t>(supervisor_.state());
+    r.t_ns = now_ns;
+    r.pose = odo_.pose();
+    r.v_m_s = current_.v_m_s;
+    r.w_rad_s = current_.omega_rad_s;
+    r.decision = decision_;
+    push_telemetry(r);
+  }
+}
+
+void ControlTask::step(hal::TimeNs now_ns, bool clock_ok) {
+  if (first_run_ns_ < 0) {
+    first_run_ns_ = now_ns;
+    next_diagnostics_ns_ = now_ns;
+    host_.on_first_cycle();
+  }
+  ++counters_.cycles;
+  receive_frames(now_ns);
+  update_odometry(now_ns);
+  (void)camera_.read(camera_health_);
+  Decision d;
+  if (decisions_.read_if_new(d)) {
+    decision_ = d;
+    have_decision_ = true;
+  }
+  const exec::SafetyState state = supervisor_.step(safety_inputs(now_ns, clock_ok));
+  if (state != prev_state_) {
+    telemetry::TelemetryRecord r;
+    r.kind = telemetry::RecordKind::kTransition;
+    r.supervisor_state = static_cast<std::uint8_t>(state);
+    r.previous_state = static_cast<std::uint8_t>(prev_state_);
+    r.cause = static_cast<std::uint8_t>(supervisor_.last_cause());
+    r.t_ns = now_ns;
+    r.pose = odo_.pose();
+    push_telemetry(r);
+    prev_state_ = state;
+  }
+  const control::BodyVelocity target = target_velocity(now_ns);
+  send_command(now_ns, target);
+
+  if (now_ns >= next_diagnostics_ns_) {
+    next_diagnostics_ns_ += cfg_.diagnostics_period_ns;
+    telemetry::TelemetryRecord r;
+    r.kind = telemetry::RecordKind::kDiagnostics;
+    r.supervisor_state = static_cast<std::uint8_t>(state);
+    r.t_ns = now_ns;
+    r.pose = odo_.pose();
+    r.v_m_s = current_.v_m_s;
+    r.w_rad_s = current_.omega_rad_s;
+    const hal::CanCounters& c = bus_.counters();
+    r.diagnostics = {counters_.cycles,
+                     c.rx_frames,
+                     c.tx_frames,
+                     c.io_errors + c.tx_dropped + c.rx_error_frames + c.rx_malformed,
+                     inbox_.counters().e2e_rejected,
+                     camera_health_.frames,
+                     camera_health_.dropped_late,
+                     decisions_.writes(),
+                     counters_.telemetry_dropped};
+    push_telemetry(r);
+  }
+
+  // Mission end: at the goal and standing still for stop_hold_cycles, or the time limit.
+  if (goal_reached_ && std::fabs(current_.v_m_s) < kStoppedSpeed &&
+      std::fabs(current_.omega_rad_s) < kStoppedSpeed) {
+    ++stopped_cycles_;
+  }
+  if (!stop_requested_ && goal_reached_ && stopped_cycles_ >= cfg_.stop_hold_cycles) {
+    end_ = MissionEnd::kGoalReached;
+    stop_requested_ = true;
+    host_.request_stop();
+  }
+  if (!stop_requested_ && cfg_.end_time_ns >= 0 && now_ns >= cfg_.end_time_ns) {
+    end_ = MissionEnd::kTimeLimit;
+    stop_requested_ = true;
+    host_.request_stop();
+  }
+}
+
+}  // namespace parallax::app

@@ -1,0 +1,151 @@
+// The 100 Hz control task (DESIGN.md "Two periodic tasks"): per job
+//   1. drain the CAN receive queue (bounded), E2E-checking every frame (can::CanInbox):
+//      wheel feedback → encoder ticks and fault bits, ESTOP → latch (never released here);
+//   2. odometry from the encoder ticks (started at the configured start pose once both
+//      wheels reported), published to perception through a DoubleBuffer;
+//   3. SafetyInputs → SafetySupervisor::step;
+//   4. the newest Decision (DoubleBuffer from perception) → (v, ω) × speed_scale → zero at
+//      the goal or for a stale decision → clamp_velocity + ramp_velocity → wheel speeds →
+//      WHEEL_CMD with E2E counter and CRC → send. When the supervisor does not enable the
+//      wheels: zero speed with the enable bit off, and the ramp state reset to zero;
+//   5. telemetry records into the SPSC queue (never blocks; a full queue drops and counts).
+// Mission end: goal reached by odometry → the robot is stopped → after stop_hold_cycles
+// the host is asked to stop. Nothing allocates after construction.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "firmware/app/app_channels.hpp"
+#include "firmware/app/mission_host.hpp"
+#include "firmware/can/can_inbox.hpp"
+#include "firmware/can/e2e.hpp"
+#include "firmware/can/messages.hpp"
+#include "firmware/control/diff_drive_kinematics.hpp"
+#include "firmware/control/odometry.hpp"
+#include "firmware/exec/double_buffer.hpp"
+#include "firmware/exec/latency_stats.hpp"
+#include "firmware/exec/safety_supervisor.hpp"
+#include "firmware/exec/task.hpp"
+#include "firmware/telemetry/telemetry_drain.hpp"
+#include "hal/can_bus.hpp"
+#include "hal/clock.hpp"
+
+namespace parallax::app {
+
+struct ControlConfig {
+  hal::TimeNs period_ns = 10 * hal::kNsPerMs;
+  control::Pose2 start{};  // world frame: odometry starts here
+  double goal_x_m = 0.0;
+  double goal_y_m = 0.0;
+  double goal_radius_m = 0.25;  // goal reached by odometry inside this distance
+  // A decision older than this (capture time to now) is not driven on: zero target.
+  hal::TimeNs decision_max_age_ns = 500 * hal::kNsPerMs;
+  int stop_hold_cycles = 50;     // held still at the goal this long, then the mission ends
+  hal::TimeNs end_time_ns = -1;  // clock time at which the run ends (-1: no limit)
+  bool models_ok = true;
+  control::KinematicLimits limits{};
+  control::OdometryGeometry odometry{};
+  hal::TimeNs diagnostics_period_ns = hal::kNsPerS;
+};
+
+struct ControlCounters {
+  std::uint64_t cycles = 0;
+  std::uint64_t rx_frames = 0;
+  std::uint64_t rx_budget_exhausted = 0;  // cycles that left frames in the queue
+  std::uint64_t feedback_frames[2] = {0, 0};
+  std::uint64_t decode_errors = 0;
+  std::uint64_t estop_frames = 0;
+  std::uint64_t heartbeat_frames = 0;
+  std::uint64_t commands_sent = 0;
+  std::uint64_t commands_enabled = 0;
+  std::uint64_t send_errors = 0;
+  std::uint64_t decisions_used = 0;     // distinct decisions that reached a wheel command
+  std::uint64_t decisions_stale = 0;    // cycles whose newest decision was too old
+  std::uint64_t telemetry_dropped = 0;  // records the full queue refused
+};
+
+enum class MissionEnd : std::uint8_t { kRunning, kGoalReached, kTimeLimit };
+const char* to_string(MissionEnd e);
+
+class ControlTask final : public exec::Runnable {
+ public:
+  static constexpr int kMaxFramesPerCycle = 32;  // bounded receive loop
+
+  ControlTask(const ControlConfig& config, hal::Clock& clock, hal::CanBus& bus,
+              exec::SafetySupervisor& supervisor, const exec::DoubleBuffer<Decision>& decisions,
+              const exec::DoubleBuffer<CameraHealth>& camera, exec::DoubleBuffer<PoseSample>& pose,
+              MissionHost& host, telemetry::TelemetryQueue* telemetry);
+
+  void run(hal::TimeNs release_ns) override;
+  // Init only: times every job on this clock (real time) into exec_real().
+  void set_profiling_clock(hal::Clock& clock) { prof_ = &clock; }
+
+  // Init only: the clock time at which the run ends (time limit).
+  void set_end_time(hal::TimeNs t_ns) { cfg_.end_time_ns = t_ns; }
+
+  // After the run: one last job without the executive. Steps the supervisor with
+  // clock_ok (false when the clock was lost, which it turns into SAFE_STOP) and sends zero
+  // wheel speed with the enable bit off, whatever the supervisor's state: the firmware is
+  // leaving, the motor controllers must brake.
+  void final_cycle(bool clock_ok);
+
+  [[nodiscard]] const ControlCounters& counters() const { return counters_; }
+  [[nodiscard]] const can::InboxCounters& inbox_counters() const { return inbox_.counters(); }
+  [[nodiscard]] std::uint32_t e2e_errors() const;
+  [[nodiscard]] const exec::LatencyStats& end_to_end() const { return end_to_end_; }
+  [[nodiscard]] const exec::LatencyStats& exec_real() const { return exec_real_; }
+  [[nodiscard]] const control::Odometry& odometry() const { return odo_; }
+  [[nodiscard]] MissionEnd mission_end() const { return end_; }
+  [[nodiscard]] bool goal_reached() const { return goal_reached_; }
+  [[nodiscard]] const can::WheelCommand& last_command() const { return last_cmd_; }
+  [[nodiscard]] hal::TimeNs heap_baseline_time_ns() const { return first_run_ns_; }
+
+ private:
+  void receive_frames(hal::TimeNs now_ns);
+  void update_odometry(hal::TimeNs now_ns);
+  exec::SafetyInputs safety_inputs(hal::TimeNs now_ns, bool clock_ok) const;
+  control::BodyVelocity target_velocity(hal::TimeNs now_ns);
+  void send_command(hal::TimeNs now_ns, const control::BodyVelocity& target);
+  void push_telemetry(const telemetry::TelemetryRecord& r);
+  void step(hal::TimeNs now_ns, bool clock_ok);
+
+  ControlConfig cfg_;
+  hal::Clock& clock_;
+  hal::CanBus& bus_;
+  exec::SafetySupervisor& supervisor_;
+  const exec::DoubleBuffer<Decision>& decisions_;
+  const exec::DoubleBuffer<CameraHealth>& camera_;
+  exec::DoubleBuffer<PoseSample>& pose_out_;
+  MissionHost& host_;
+  telemetry::TelemetryQueue* telemetry_;
+
+  // Streams: 0 WHEEL_FB_L, 1 WHEEL_FB_R, 2 ESTOP, 3 MC_HEARTBEAT_L, 4 MC_HEARTBEAT_R.
+  can::CanInbox<5> inbox_;
+  can::E2eSender cmd_e2e_;
+  control::Odometry odo_;
+  std::array<std::int32_t, 2> ticks_{0, 0};
+  std::array<bool, 2> have_ticks_{false, false};
+  std::array<bool, 2> motor_fault_{false, false};
+  bool estop_latched_ = false;
+  CameraHealth camera_health_{};
+  Decision decision_{};
+  bool have_decision_ = false;
+  std::uint64_t last_used_sequence_ = 0;
+  control::BodyVelocity current_{};
+  can::WheelCommand last_cmd_{};
+  bool goal_reached_ = false;
+  int stopped_cycles_ = 0;
+  MissionEnd end_ = MissionEnd::kRunning;
+  bool stop_requested_ = false;
+  bool final_ = false;
+  hal::TimeNs first_run_ns_ = -1;
+  hal::TimeNs next_diagnostics_ns_ = 0;
+  exec::SafetyState prev_state_ = exec::SafetyState::kBoot;
+  exec::LatencyStats end_to_end_;
+  hal::Clock* prof_ = nullptr;
+  exec::LatencyStats exec_real_;
+  ControlCounters counters_{};
+};
+
+}  // namespace parallax::app

@@ -1,0 +1,294 @@
+#include "firmware/app/perception_task.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+
+namespace parallax::app {
+
+namespace {
+
+template <class... Args>
+PerceptionTask::InitError init_error(const char* format, Args... args) {
+  PerceptionTask::InitError e;
+  std::snprintf(e.message.data(), e.message.size(), format, args...);
+  if (e.message[0] == '\0') e.message[0] = '?';
+  return e;
+}
+
+// The rectified pinhole as a calibration of its own: already rectified, so StereoDepth's
+// internal rectification is the identity (the task rectifies once, before the detector).
+perception::StereoCalibration rectified_only(const perception::StereoCalibration& c) {
+  perception::StereoCalibration r = c;
+  for (perception::EyeCalibration* e : {&r.left, &r.right}) {
+    *e = perception::EyeCalibration{};
+    e->fx_px = c.fx_px;
+    e->fy_px = c.fy_px;
+    e->cx_px = c.cx_px;
+    e->cy_px = c.cy_px;
+  }
+  return r;
+}
+
+}  // namespace
+
+PerceptionTask::PerceptionTask(const PerceptionConfig& config, hal::Clock& clock,
+                               hal::Clock& profiling_clock, hal::StereoCamera& camera,
+                               exec::DoubleBuffer<Decision>& decisions,
+                               exec::DoubleBuffer<CameraHealth>& health,
+                               const exec::DoubleBuffer<PoseSample>& pose)
+    : cfg_(config),
+      clock_(clock),
+      prof_(profiling_clock),
+      camera_(camera),
+      decisions_out_(decisions),
+      health_out_(health),
+      pose_in_(pose) {}
+
+PerceptionTask::InitError PerceptionTask::init(const perception::Model& model,
+                                               const perception::StereoCalibration& calibration,
+                                               const control::Policy& policy) {
+  geometry_ = camera_.geometry();
+  if (geometry_.width_px == 0 || geometry_.height_px == 0 ||
+      geometry_.width_px > kMaxFrameWidthPx || geometry_.height_px > kMaxFrameHeightPx) {
+    return init_error("camera geometry %ux%u is outside the supported 1..%ux1..%u",
+                      geometry_.width_px, geometry_.height_px, kMaxFrameWidthPx, kMaxFrameHeightPx);
+  }
+  if (calibration.width_px != geometry_.width_px || calibration.height_px != geometry_.height_px) {
+    return init_error("calibration is for %dx%d images, the camera delivers %ux%u",
+                      calibration.width_px, calibration.height_px, geometry_.width_px,
+                      geometry_.height_px);
+  }
+  if (!model.loaded()) return init_error("detector model not loaded");
+  const perception::Shape in = model.tensor(model.input_tensor()).shape;
+  input_w_ = in.width;
+  input_h_ = in.height;
+  if (in.channels != 1 || input_w_ != geometry_.width_px || input_h_ < geometry_.height_px ||
+      in.elements() > input_.size()) {
+    return init_error("detector input %dx%dx%d does not fit %ux%u grey frames", in.height, in.width,
+                      in.channels, geometry_.width_px, geometry_.height_px);
+  }
+  if (const perception::Status s = engine_.init(model, arena_); !s.ok()) {
+    return init_error("detector engine: %s", s.what());
+  }
+  if (const perception::Status s = decoder_.configure(engine_); !s.ok()) {
+    return init_error("detector decoder: %s", s.what());
+  }
+  if (rectifier_.init(calibration) != perception::StereoStatus::kOk) {
+    return init_error("rectification maps could not be built from the calibration");
+  }
+  perception::StereoDepthConfig dc;
+  dc.mode = cfg_.depth_mode;
+  if (depth_.init(rectified_only(calibration), dc) != perception::StereoStatus::kOk) {
+    return init_error("stereo depth could not be initialised from the calibration");
+  }
+  if (!policy.loaded()) return init_error("policy not loaded");
+  if (const control::PolicyStatus s =
+          policy.check_compatible(cfg_.state, cfg_.actions,
+                                  (cfg_.use_memory ? control::kPolicyFlagSectorMemory : 0U) |
+                                      (cfg_.use_shield ? control::kPolicyFlagActionShield : 0U));
+      s != control::PolicyStatus::kOk) {
+    return init_error(
+        "policy does not match the firmware's state (sector memory %s, action shield %s) or "
+        "action tables: %s",
+        cfg_.use_memory ? "on" : "off", cfg_.use_shield ? "on" : "off", control::to_string(s));
+  }
+  policy_ = &policy;
+  control::SectorMemoryConfig mc = cfg_.memory;
+  mc.image_width_px = geometry_.width_px;
+  mc.max_range_m = cfg_.state.max_range_m;
+  memory_ = control::SectorMemory(mc);
+  cfg_.state.image_width_px = geometry_.width_px;
+  pose_.pose = cfg_.start;
+  return {};
+}
+
+std::uint64_t PerceptionTask::image_hash(const std::uint8_t* a, const std::uint8_t* b,
+                                         std::size_t n) {
+  // FNV-1a over 8-byte words: cheap (about 0.1 ms for a 320x240 pair) and any change of a
+  // pixel changes it.
+  std::uint64_t h = 14695981039346656037ULL;
+  for (const std::uint8_t* p : {a, b}) {
+    std::size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+      std::uint64_t w = 0;
+      std::memcpy(&w, p + i, 8);
+      h = (h ^ w) * 1099511628211ULL;
+    }
+    for (; i < n; ++i)
+      h = (h ^ p[i]) * 1099511628211ULL;
+  }
+  return h;
+}
+
+void PerceptionTask::run(hal::TimeNs /*release_ns*/) {
+  ++counters_.jobs;
+  if (policy_ == nullptr) return;  // init() failed: the supervisor holds FAULT
+  const hal::TimeNs t0 = prof_.now_ns();
+  const std::size_t n = geometry_.bytes();
+  hal::StereoFrameInfo info;
+  const hal::CameraStatus st =
+      camera_.capture({std::span(left_.data(), n), std::span(right_.data(), n)}, info, 0);
+  health_.disconnected = st == hal::CameraStatus::kDisconnected;
+  if (st != hal::CameraStatus::kOk) {
+    if (st == hal::CameraStatus::kNoFrame) {
+      ++counters_.no_frame;
+    } else if (st == hal::CameraStatus::kDisconnected) {
+      ++counters_.disconnected;
+    } else {
+      ++counters_.camera_errors;
+    }
+    health_out_.write(health_);
+    return;
+  }
+  if (info.frame_counter <= last_counter_) {
+    ++counters_.not_newer;
+    return;
+  }
+  if (last_counter_ != 0 && info.frame_counter > last_counter_ + 1) {
+    counters_.skipped_frames += info.frame_counter - last_counter_ - 1;
+  }
+  last_counter_ = info.frame_counter;
+  stages_.capture.record(prof_.now_ns() - t0);
+  const hal::TimeNs now = clock_.now_ns();
+  if (now - info.capture_time_ns > cfg_.camera_period_ns) {
+    ++counters_.dropped_late;
+    health_.dropped_late = counters_.dropped_late;
+    health_out_.write(health_);
+    return;
+  }
+  const std::uint64_t h = image_hash(left_.data(), right_.data(), n);
+  const bool frozen = have_hash_ && h == last_hash_ && info.capture_time_ns > last_capture_ns_;
+  last_hash_ = h;
+  have_hash_ = true;
+  last_capture_ns_ = info.capture_time_ns;
+  health_.last_frame_time_ns = info.capture_time_ns;
+  if (frozen) {
+    ++counters_.frozen;
+    ++health_.frozen_frames;
+    health_out_.write(health_);
+    return;  // no new information: no new decision
+  }
+  health_.frozen_frames = 0;
+  if (process(info, t0)) ++health_.frames;
+  health_out_.write(health_);
+}
+
+bool PerceptionTask::process(const hal::StereoFrameInfo& info, hal::TimeNs t_start) {
+  using perception::GreyView;
+  const int w = geometry_.width_px;
+  const int hgt = geometry_.height_px;
+  const GreyView raw_l{left_.data(), w, hgt, static_cast<std::size_t>(w)};
+  const GreyView raw_r{right_.data(), w, hgt, static_cast<std::size_t>(w)};
+  hal::TimeNs t = prof_.now_ns();
+  GreyView rect_l;
+  GreyView rect_r;
+  if (rectifier_.rectify(raw_l, raw_r, rect_l, rect_r) != perception::StereoStatus::kOk) {
+    ++counters_.rectify_errors;
+    return false;
+  }
+  hal::TimeNs t_next = prof_.now_ns();
+  stages_.rectify.record(t_next - t);
+  t = t_next;
+
+  // Detector input: the frame in the top rows, the rows below it zero (the model's input
+  // is taller than the camera frame; the training data were padded the same way).
+  for (int y = 0; y < hgt; ++y) {
+    std::memcpy(input_.data() + static_cast<std::size_t>(y) * input_w_, rect_l.row(y),
+                static_cast<std::size_t>(w));
+  }
+  const std::size_t input_px = static_cast<std::size_t>(input_w_) * input_h_;
+  std::fill(input_.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(hgt) * input_w_),
+            input_.begin() + static_cast<std::ptrdiff_t>(input_px), std::uint8_t{0});
+  if (!engine_
+           .set_input(std::span<const std::uint8_t>(input_.data(), input_px), input_w_, input_h_,
+                      static_cast<std::size_t>(input_w_))
+           .ok() ||
+      !engine_.invoke(perception::KernelPath::kOptimised)) {
+    ++counters_.detector_errors;
+    return false;
+  }
+  decoder_.decode(engine_, cfg_.decode, detections_);
+  counters_.detections += detections_.count;
+  t_next = prof_.now_ns();
+  stages_.detect.record(t_next - t);
+  t = t_next;
+
+  if (depth_.process(rect_l, rect_r, detections_, frame_depth_) != perception::StereoStatus::kOk) {
+    ++counters_.depth_errors;
+    return false;
+  }
+  t_next = prof_.now_ns();
+  stages_.depth.record(t_next - t);
+  t = t_next;
+
+  control::SectorAccumulator acc(cfg_.state);
+  perception::accumulate_sectors(frame_depth_, detections_, acc);
+  PoseSample p;
+  if (pose_in_.read(p) && p.valid) pose_ = p;
+  const control::Pose2 pose = pose_.pose;
+  control::SectorDistances sectors = acc.distances();
+  if (cfg_.use_memory || cfg_.use_shield) {
+    memory_.update(sectors, pose, static_cast<double>(info.capture_time_ns) * 1e-9);
+  }
+  if (cfg_.use_memory) sectors = memory_.sectors(pose);
+  const control::GoalRelative goal = control::goal_relative(pose, cfg_.goal_x_m, cfg_.goal_y_m);
+  const control::PolicyState state = control::build_state(sectors, goal, cfg_.state);
+  t_next = prof_.now_ns();
+  stages_.state.record(t_next - t);
+  t = t_next;
+
+  const control::QValues q = policy_->q_values(state);
+  std::size_t action = 0;
+  std::uint8_t allowed_mask = 0x1F;
+  bool fallback = false;
+  if (cfg_.use_shield) {
+    const control::ShieldResult r = control::shield_actions(
+        memory_, pose, goal.heading_error_rad, pose_.v_m_s, cfg_.actions, cfg_.shield, q);
+    action = control::shielded_greedy(q, r);
+    allowed_mask = 0;
+    for (std::size_t a = 0; a < control::kActions; ++a) {
+      if (r.allowed[a]) allowed_mask = static_cast<std::uint8_t>(allowed_mask | (1U << a));
+    }
+    fallback = !r.any_safe;
+  } else {
+    for (std::size_t a = 1; a < q.size(); ++a) {
+      if (q[a] > q[action]) action = a;  // lowest index on ties, as Policy::greedy_action
+    }
+  }
+  const control::BodyVelocity vel =
+      control::action_velocity(action, goal.heading_error_rad, cfg_.actions);
+  t_next = prof_.now_ns();
+  stages_.policy.record(t_next - t);
+
+  Decision& d = decision_;
+  d.sequence = ++counters_.decisions;
+  d.frame_counter = info.frame_counter;
+  d.t_capture_ns = info.capture_time_ns;
+  d.t_decided_ns = clock_.now_ns();
+  d.v_m_s = vel.v_m_s;
+  d.w_rad_s = vel.omega_rad_s;
+  d.state = state;
+  d.q = q;
+  d.action = static_cast<std::uint8_t>(action);
+  d.allowed_mask = allowed_mask;
+  d.shield_fallback = fallback;
+  d.pose = pose;
+  d.goal_distance_m = goal.distance_m;
+  d.heading_error_rad = goal.heading_error_rad;
+  d.detection_count = static_cast<std::uint8_t>(std::min<std::size_t>(detections_.count, 255));
+  d.detections_kept =
+      static_cast<std::uint8_t>(std::min<std::size_t>(detections_.count, kDecisionDetections));
+  for (std::size_t i = 0; i < d.detections_kept; ++i) {
+    const perception::Detection& det = detections_.items[i];
+    const perception::BoxDepth& bd = frame_depth_.boxes[i];
+    d.detections[i] = {
+        det.x0, det.y0, det.x1, det.y1, det.score, bd.ok() ? bd.distance_m : -1.0F, det.class_id};
+  }
+  decisions_out_.write(d);
+  ++counters_.processed;
+  stages_.total.record(prof_.now_ns() - t_start);
+  return true;
+}
+
+}  // namespace parallax::app

@@ -1,0 +1,158 @@
+// The perception/decision task, at the camera rate (10 Hz): per job
+//   capture the newest stereo pair (timeout 0: a frame not newer than the last one means
+//   nothing to do) → drop it if older than one camera period (counted) → frozen check (same
+//   image hash as the previous frame with a newer timestamp: counted, not processed) →
+//   rectify (calibration file) → int8 detector + decode/NMS → stereo depth (per-box
+//   distances, plus the dense band in fused mode) → camera sectors → SectorMemory (when
+//   configured) → 7-value state (goal from control's odometry pose) → frozen DQN →
+//   [action shield] → action → (v, ω) → Decision to control (DoubleBuffer); camera health to
+//   control.
+// Every stage is timed on the profiling clock (real time, also under lockstep where the
+// firmware clock stands still while a job runs). Storage (frames, detector input, engine
+// arena, depth buffers) is fixed at init(); run() does not allocate.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "firmware/app/app_channels.hpp"
+#include "firmware/config/robot_params.hpp"
+#include "firmware/control/action_shield.hpp"
+#include "firmware/control/actions.hpp"
+#include "firmware/control/policy.hpp"
+#include "firmware/control/sector_memory.hpp"
+#include "firmware/control/state_builder.hpp"
+#include "firmware/exec/double_buffer.hpp"
+#include "firmware/exec/latency_stats.hpp"
+#include "firmware/exec/task.hpp"
+#include "firmware/perception/detection_decoder.hpp"
+#include "firmware/perception/detections.hpp"
+#include "firmware/perception/engine.hpp"
+#include "firmware/perception/model.hpp"
+#include "firmware/perception/stereo/calibration.hpp"
+#include "firmware/perception/stereo/stereo_depth.hpp"
+#include "hal/clock.hpp"
+#include "hal/stereo_camera.hpp"
+
+namespace parallax::app {
+
+// Capacities (in the type: the task object is allocated once, at init).
+inline constexpr std::uint16_t kMaxFrameWidthPx = 640;
+inline constexpr std::uint16_t kMaxFrameHeightPx = 480;
+inline constexpr std::size_t kMaxFramePx = std::size_t{kMaxFrameWidthPx} * kMaxFrameHeightPx;
+inline constexpr std::size_t kMaxDetectorInputPx = 640 * 512;
+inline constexpr std::size_t kDetectorArenaBytes = 2U << 20;
+
+struct PerceptionConfig {
+  hal::TimeNs camera_period_ns = 100 * hal::kNsPerMs;
+  double goal_x_m = 0.0;
+  double goal_y_m = 0.0;
+  control::Pose2 start{};  // used until control's odometry is valid
+  // SectorMemory sectors in the state; must match the policy file's flag (init refuses a
+  // mismatch).
+  bool use_memory = true;
+  // The action shield (action_shield.hpp) masks the policy's actions; must match the
+  // policy file's flag too. Needs the SectorMemory, which is kept even with use_memory off.
+  bool use_shield = false;
+  control::ShieldConfig shield{};
+  perception::DepthMode depth_mode = perception::DepthMode::kFused;
+  perception::DecodeOptions decode{};
+  control::StateConfig state{};
+  control::ActionConfig actions{};
+  control::SectorMemoryConfig memory{};
+};
+
+struct PerceptionCounters {
+  std::uint64_t jobs = 0;
+  std::uint64_t no_frame = 0;      // nothing new (timeout 0)
+  std::uint64_t not_newer = 0;     // the camera returned a frame not newer than the last
+  std::uint64_t dropped_late = 0;  // older than one camera period
+  std::uint64_t frozen = 0;        // identical image with a newer timestamp
+  std::uint64_t disconnected = 0;
+  std::uint64_t camera_errors = 0;  // other capture failures
+  std::uint64_t processed = 0;
+  std::uint64_t rectify_errors = 0;
+  std::uint64_t detector_errors = 0;
+  std::uint64_t depth_errors = 0;
+  std::uint64_t detections = 0;
+  std::uint64_t decisions = 0;
+  std::uint64_t skipped_frames = 0;  // frame-counter gaps (frames the camera made, unseen)
+};
+
+struct StageStats {
+  exec::LatencyStats capture{};
+  exec::LatencyStats rectify{};
+  exec::LatencyStats detect{};
+  exec::LatencyStats depth{};
+  exec::LatencyStats state{};
+  exec::LatencyStats policy{};
+  exec::LatencyStats total{};  // capture → decision published
+};
+
+class PerceptionTask final : public exec::Runnable {
+ public:
+  struct InitError {
+    std::array<char, 200> message{};
+    [[nodiscard]] bool ok() const { return message[0] == '\0'; }
+  };
+
+  PerceptionTask(const PerceptionConfig& config, hal::Clock& clock, hal::Clock& profiling_clock,
+                 hal::StereoCamera& camera, exec::DoubleBuffer<Decision>& decisions,
+                 exec::DoubleBuffer<CameraHealth>& health,
+                 const exec::DoubleBuffer<PoseSample>& pose);
+
+  // Init only (allocates the depth and rectification buffers). `model` and `policy` must
+  // outlive the task. Fails (message set) on a geometry, calibration, arena or model
+  // mismatch.
+  InitError init(const perception::Model& model, const perception::StereoCalibration& calibration,
+                 const control::Policy& policy);
+
+  void run(hal::TimeNs release_ns) override;
+
+  [[nodiscard]] const PerceptionCounters& counters() const { return counters_; }
+  [[nodiscard]] const StageStats& stages() const { return stages_; }
+  [[nodiscard]] const CameraHealth& health() const { return health_; }
+  [[nodiscard]] const Decision& last_decision() const { return decision_; }
+
+ private:
+  bool process(const hal::StereoFrameInfo& info, hal::TimeNs t_start);
+  static std::uint64_t image_hash(const std::uint8_t* a, const std::uint8_t* b, std::size_t n);
+
+  PerceptionConfig cfg_;
+  hal::Clock& clock_;
+  hal::Clock& prof_;
+  hal::StereoCamera& camera_;
+  exec::DoubleBuffer<Decision>& decisions_out_;
+  exec::DoubleBuffer<CameraHealth>& health_out_;
+  const exec::DoubleBuffer<PoseSample>& pose_in_;
+
+  const control::Policy* policy_ = nullptr;
+  perception::Engine engine_;
+  perception::DetectionDecoder decoder_;
+  perception::Rectifier rectifier_;
+  perception::StereoDepth depth_;
+  control::SectorMemory memory_;
+  hal::ImageGeometry geometry_{};
+  int input_w_ = 0;
+  int input_h_ = 0;
+
+  std::uint64_t last_counter_ = 0;
+  hal::TimeNs last_capture_ns_ = -1;
+  std::uint64_t last_hash_ = 0;
+  bool have_hash_ = false;
+  PoseSample pose_{};
+  CameraHealth health_{};
+  Decision decision_{};
+  perception::Detections detections_{};
+  perception::StereoFrameDepth frame_depth_{};
+  PerceptionCounters counters_{};
+  StageStats stages_{};
+
+  alignas(64) std::array<std::uint8_t, kMaxFramePx> left_{};
+  alignas(64) std::array<std::uint8_t, kMaxFramePx> right_{};
+  alignas(64) std::array<std::uint8_t, kMaxDetectorInputPx> input_{};
+  alignas(64) std::array<std::uint8_t, kDetectorArenaBytes> arena_{};
+};
+
+}  // namespace parallax::app

@@ -1,0 +1,15 @@
+# parallax-fw: the controller program. The composition root includes only hal/ interfaces
+# (hal/board.hpp, hal/realtime.hpp) and firmware/ headers; the backends come in by linking
+# parallax_hal_board (hal/board_linux.cpp: hal/linux + hal/sim).
+if(NOT TARGET parallax_app)
+  return()
+endif()
+# Command line and report (init/exit time only), a library so the tests can use them.
+add_library(parallax_fw_support STATIC fw_options.cpp fw_report.cpp)
+target_compile_definitions(parallax_fw_support PRIVATE
+                           PARALLAX_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+target_link_libraries(parallax_fw_support PUBLIC parallax_app parallax_hal)
+
+add_executable(parallax-fw fw_main.cpp)
+target_link_libraries(parallax-fw PRIVATE parallax_fw_support parallax_app parallax_telemetry
+                      parallax_hal_board parallax_heap_monitor)

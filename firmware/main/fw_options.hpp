@@ -1,0 +1,46 @@
+// parallax-fw's command line: parsed and validated once at start-up (allocates: init only).
+// Every number is checked (finite, in range); a bad value is refused with a message naming
+// the option, never silently replaced.
+#pragma once
+
+#include <string>
+
+#include "hal/board.hpp"
+
+namespace parallax::fw {
+
+struct Options {
+  hal::BoardConfig board{};
+  std::string models_dir;   // default: the repository's models/ (set at build time)
+  std::string detector;     // default: <models>/detector_int8.pxq8
+  std::string policy;       // default: <models>/policy_dqn.pxpl
+  std::string calibration;  // default: <models>/camera_sim.yaml
+  double start_x_m = 0.0;
+  double start_y_m = 0.0;
+  double start_yaw_rad = 0.0;
+  double goal_x_m = 0.0;
+  double goal_y_m = 0.0;
+  double goal_radius_m = 0.25;
+  double duration_s = 120.0;
+  std::string report;     // --report FILE.json (empty: none)
+  std::string telemetry;  // --telemetry FILE.jsonl (empty: none)
+  bool realtime = false;  // SCHED_FIFO + mlockall + affinity, threaded executive
+  bool fused_depth = true;
+  int memory = -1;  // -1: as the policy file says (default on), 0 off, 1 on
+  // Safety supervisor's wheel-feedback timeout override (ms, -1: its default, 20 ms). Only
+  // for bench runs against a simulator that is not itself real-time.
+  double feedback_timeout_ms = -1.0;
+  // Action shield's clearance margin override (m, <0: ShieldConfig's default, as evaluated
+  // by eval-policy). The rendered pipeline reports an object's median depth, so its nearest
+  // parts can be nearer than the state says (README, "Firmware").
+  double shield_margin_m = -1.0;
+  bool quiet = false;
+};
+
+enum class ParseResult { kOk, kHelp, kError };
+
+// Fills `o`; on kError `error` says which option was wrong and why.
+ParseResult parse_options(int argc, char** argv, Options& o, std::string& error);
+const char* usage_text();
+
+}  // namespace parallax::fw

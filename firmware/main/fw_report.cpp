@@ -1,0 +1,273 @@
+#include "firmware/main/fw_report.hpp"
+
+#include <cinttypes>
+#include <cstdio>
+
+namespace parallax::fw {
+
+namespace {
+
+// A tiny JSON writer: enough for flat objects of numbers, strings and nested objects.
+class Json {
+ public:
+  void open(const char* key = nullptr) {
+    sep();
+    if (key != nullptr) name(key);
+    s_ += '{';
+    first_ = true;
+  }
+  void close() {
+    s_ += '}';
+    first_ = false;
+  }
+  void open_array(const char* key) {
+    sep();
+    name(key);
+    s_ += '[';
+    first_ = true;
+  }
+  void close_array() {
+    s_ += ']';
+    first_ = false;
+  }
+  void str(const char* key, const std::string& v) {
+    sep();
+    if (key != nullptr) name(key);
+    quoted(v);
+  }
+  void num(const char* key, double v) {
+    sep();
+    if (key != nullptr) name(key);
+    char b[40];
+    std::snprintf(b, sizeof b, "%.6g", v);
+    s_ += b;
+  }
+  void u64(const char* key, std::uint64_t v) {
+    sep();
+    if (key != nullptr) name(key);
+    s_ += std::to_string(v);
+  }
+  void boolean(const char* key, bool v) {
+    sep();
+    name(key);
+    s_ += v ? "true" : "false";
+  }
+  [[nodiscard]] const std::string& text() const { return s_; }
+
+ private:
+  void sep() {
+    if (!first_) s_ += ',';
+    first_ = false;
+  }
+  void name(const char* k) {
+    quoted(k);
+    s_ += ':';
+  }
+  void quoted(const std::string& v) {
+    s_ += '"';
+    for (const char c : v) {
+      if (c == '"' || c == '\\') {
+        s_ += '\\';
+        s_ += c;
+      } else if (static_cast<unsigned char>(c) < 0x20) {
+        s_ += ' ';
+      } else {
+        s_ += c;
+      }
+    }
+    s_ += '"';
+  }
+  std::string s_;
+  bool first_ = true;
+};
+
+void latency(Json& j, const char* key, const exec::LatencyStats& l) {
+  j.open(key);
+  j.u64("count", l.count());
+  j.num("p50_us", static_cast<double>(l.percentile_ns(0.5)) * 1e-3);
+  j.num("p99_us", static_cast<double>(l.percentile_ns(0.99)) * 1e-3);
+  j.num("max_us", static_cast<double>(l.max_ns()) * 1e-3);
+  j.num("mean_us", l.mean_ns() * 1e-3);
+  j.close();
+}
+
+void task(Json& j, const char* key, const exec::TaskStats& s) {
+  j.open(key);
+  j.u64("releases", s.releases);
+  j.u64("deadline_misses", s.deadline_misses);
+  j.u64("skipped_releases", s.skipped_releases);
+  j.u64("max_consecutive_misses", s.max_consecutive_misses);
+  latency(j, "exec_firmware_clock", s.exec);
+  latency(j, "response_firmware_clock", s.response);
+  j.close();
+}
+
+}  // namespace
+
+std::string report_json(const RunFacts& f, const RunParts& p) {
+  Json j;
+  j.open();
+  j.str("outcome", f.outcome);
+  j.u64("exit_code", static_cast<std::uint64_t>(f.exit_code));
+  j.str("message", f.message);
+  j.open("config");
+  j.str("can", f.can_spec);
+  j.str("clock", f.clock_spec);
+  j.str("camera", f.camera_spec);
+  j.str("executive", f.executive);
+  j.str("detector", f.detector);
+  j.str("policy", f.policy);
+  j.str("calibration", f.calibration);
+  j.boolean("memory", f.memory);
+  j.str("depth", f.fused_depth ? "fused" : "objects");
+  j.open_array("start");
+  for (double v : f.start)
+    j.num(nullptr, v);
+  j.close_array();
+  j.open_array("goal");
+  for (double v : f.goal)
+    j.num(nullptr, v);
+  j.close_array();
+  j.str("realtime", f.realtime);
+  j.num("feedback_timeout_ms", f.feedback_timeout_ms);
+  j.close();
+  j.str("clock_loss", f.clock_loss);
+  j.num("t_start_s", f.t_start_s);
+  j.num("firmware_time_s", f.firmware_time_s);
+  j.num("wall_time_s", f.wall_time_s);
+  j.open("heap");
+  j.boolean("monitor_active", f.heap_monitor_active);
+  j.u64("allocations_after_init", f.heap_allocations_after_init);
+  j.u64("bytes_after_init", f.heap_bytes_after_init);
+  j.close();
+  if (p.supervisor != nullptr) {
+    const exec::SafetySupervisor& s = *p.supervisor;
+    j.open("supervisor");
+    j.str("final_state", exec::to_string(s.state()));
+    j.str("last_cause", exec::to_string(s.last_cause()));
+    j.u64("transitions", s.transitions());
+    j.open_array("history");
+    for (std::size_t i = 0; i < s.history_size(); ++i) {
+      const exec::TransitionRecord& r = s.history(i);
+      j.open();
+      j.num("t_s", static_cast<double>(r.t_ns) * 1e-9);
+      j.str("from", exec::to_string(r.from));
+      j.str("to", exec::to_string(r.to));
+      j.str("cause", exec::to_string(r.cause));
+      j.close();
+    }
+    j.close_array();
+    j.open("cause_counts");
+    for (std::size_t c = 0; c < exec::kSafetyCauseCount; ++c) {
+      const auto cause = static_cast<exec::SafetyCause>(c);
+      if (s.cause_count(cause) != 0) j.u64(exec::to_string(cause), s.cause_count(cause));
+    }
+    j.close();
+    j.close();
+  }
+  if (p.control != nullptr) {
+    const app::ControlTask& c = *p.control;
+    const app::ControlCounters& k = c.counters();
+    j.open("control");
+    j.str("mission_end", app::to_string(c.mission_end()));
+    j.boolean("goal_reached_by_odometry", c.goal_reached());
+    const control::Pose2& pose = c.odometry().pose();
+    j.open_array("odometry_pose");
+    j.num(nullptr, pose.x_m);
+    j.num(nullptr, pose.y_m);
+    j.num(nullptr, pose.yaw_rad);
+    j.close_array();
+    j.num("odometry_distance_m", c.odometry().distance_m());
+    j.u64("cycles", k.cycles);
+    j.u64("commands_sent", k.commands_sent);
+    j.u64("commands_enabled", k.commands_enabled);
+    j.u64("send_errors", k.send_errors);
+    j.u64("rx_frames", k.rx_frames);
+    j.u64("rx_budget_exhausted", k.rx_budget_exhausted);
+    j.u64("feedback_frames_left", k.feedback_frames[0]);
+    j.u64("feedback_frames_right", k.feedback_frames[1]);
+    j.u64("heartbeat_frames", k.heartbeat_frames);
+    j.u64("estop_frames", k.estop_frames);
+    j.u64("decode_errors", k.decode_errors);
+    j.u64("decisions_used", k.decisions_used);
+    j.u64("decision_stale_cycles", k.decisions_stale);
+    j.u64("telemetry_dropped", k.telemetry_dropped);
+    const can::WheelCommand& w = c.last_command();
+    j.open("last_wheel_command");
+    j.num("left_rad_s", w.left_omega_rad_s);
+    j.num("right_rad_s", w.right_omega_rad_s);
+    j.boolean("enable", w.enable);
+    j.close();
+    if (p.control_stats != nullptr) task(j, "task", *p.control_stats);
+    if (p.control_exec_real != nullptr) latency(j, "exec_real", *p.control_exec_real);
+    j.close();
+    const can::InboxCounters& in = c.inbox_counters();
+    j.open("can");
+    j.u64("accepted", in.accepted);
+    j.u64("unknown_id", in.unknown_id);
+    j.u64("bad_frame", in.bad_frame);
+    j.u64("wrong_length", in.wrong_length);
+    j.u64("e2e_rejected", in.e2e_rejected);
+    j.u64("decode_errors", in.decode_errors);
+    if (p.can != nullptr) {
+      j.u64("bus_tx_frames", p.can->tx_frames);
+      j.u64("bus_rx_frames", p.can->rx_frames);
+      j.u64("bus_rx_filtered", p.can->rx_filtered);
+      j.u64("bus_rx_error_frames", p.can->rx_error_frames);
+      j.u64("bus_rx_malformed", p.can->rx_malformed);
+      j.u64("bus_tx_dropped", p.can->tx_dropped);
+      j.u64("bus_io_errors", p.can->io_errors);
+      j.u64("bus_off_events", p.can->bus_off_events);
+    }
+    j.close();
+    j.u64("e2e_errors", c.e2e_errors());
+    latency(j, "end_to_end_latency", c.end_to_end());
+  }
+  if (p.perception != nullptr) {
+    const app::PerceptionCounters& k = p.perception->counters();
+    j.open("perception");
+    j.u64("jobs", k.jobs);
+    j.u64("processed", k.processed);
+    j.u64("decisions", k.decisions);
+    j.u64("no_frame", k.no_frame);
+    j.u64("not_newer", k.not_newer);
+    j.u64("dropped_late", k.dropped_late);
+    j.u64("skipped_by_camera", k.skipped_frames);
+    j.u64("frozen", k.frozen);
+    j.u64("disconnected", k.disconnected);
+    j.u64("camera_errors", k.camera_errors);
+    j.u64("rectify_errors", k.rectify_errors);
+    j.u64("detector_errors", k.detector_errors);
+    j.u64("depth_errors", k.depth_errors);
+    j.u64("detections", k.detections);
+    const app::StageStats& st = p.perception->stages();
+    j.open("stages_real");
+    latency(j, "capture", st.capture);
+    latency(j, "rectify", st.rectify);
+    latency(j, "detect", st.detect);
+    latency(j, "depth", st.depth);
+    latency(j, "state", st.state);
+    latency(j, "policy", st.policy);
+    latency(j, "total", st.total);
+    j.close();
+    if (p.perception_stats != nullptr) task(j, "task", *p.perception_stats);
+    j.close();
+  }
+  j.num("utilisation_firmware_clock", p.utilisation);
+  j.open("telemetry");
+  j.str("file", f.telemetry_file);
+  j.u64("written", f.telemetry_written);
+  j.u64("dropped", f.telemetry_dropped);
+  j.close();
+  j.close();
+  return j.text() + "\n";
+}
+
+bool write_report(const std::string& path, const std::string& json) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) return false;
+  const bool ok = std::fwrite(json.data(), 1, json.size(), f) == json.size();
+  return std::fclose(f) == 0 && ok;
+}
+
+}  // namespace parallax::fw

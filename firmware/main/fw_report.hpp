@@ -1,0 +1,58 @@
+// parallax-fw's run report (--report FILE.json), written once at exit (allocation is fine
+// there). Durations in microseconds; "sim" times on the firmware clock in seconds.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "firmware/app/control_task.hpp"
+#include "firmware/app/perception_task.hpp"
+#include "firmware/exec/safety_supervisor.hpp"
+#include "firmware/exec/task.hpp"
+#include "hal/can_bus.hpp"
+
+namespace parallax::fw {
+
+struct RunFacts {
+  std::string outcome;  // goal_reached | time_limit | sim_ended | clock_lost | ...
+  int exit_code = 0;
+  std::string message;  // one line for humans
+  std::string clock_spec;
+  std::string can_spec;
+  std::string camera_spec;
+  std::string executive;   // cyclic | threaded
+  std::string clock_loss;  // hal::to_string(ClockLoss)
+  std::string detector, policy, calibration;
+  bool memory = true;
+  bool fused_depth = true;
+  double start[3] = {0, 0, 0};
+  double goal[2] = {0, 0};
+  double t_start_s = 0.0;        // firmware clock at the start (supervisor times are absolute)
+  double firmware_time_s = 0.0;  // firmware clock, start → end
+  double wall_time_s = 0.0;
+  bool heap_monitor_active = false;
+  std::uint64_t heap_allocations_after_init = 0;
+  std::uint64_t heap_bytes_after_init = 0;
+  std::string realtime;  // "off", "granted", or what was not granted
+  double feedback_timeout_ms = 20.0;
+  std::uint64_t telemetry_written = 0;
+  std::uint64_t telemetry_dropped = 0;
+  std::string telemetry_file;
+};
+
+struct RunParts {
+  const app::ControlTask* control = nullptr;
+  const app::PerceptionTask* perception = nullptr;
+  const exec::SafetySupervisor* supervisor = nullptr;
+  const exec::TaskStats* control_stats = nullptr;
+  const exec::TaskStats* perception_stats = nullptr;
+  const exec::LatencyStats* control_exec_real = nullptr;  // control job time, real clock
+  const hal::CanCounters* can = nullptr;
+  double utilisation = 0.0;
+};
+
+// The report as JSON text (parts may be null when the run never started).
+std::string report_json(const RunFacts& facts, const RunParts& parts);
+bool write_report(const std::string& path, const std::string& json);
+
+}  // namespace parallax::fw

@@ -1,0 +1,97 @@
+#include "firmware/telemetry/jsonl_sink.hpp"
+
+#include <cinttypes>
+
+#include "firmware/exec/safety_supervisor.hpp"
+
+namespace parallax::telemetry {
+
+namespace {
+const char* state_name(std::uint8_t s) {
+  return exec::to_string(static_cast<exec::SafetyState>(s));
+}
+double seconds(hal::TimeNs t) {
+  return static_cast<double>(t) * 1e-9;
+}
+}  // namespace
+
+JsonlSink::~JsonlSink() {
+  if (file_ != nullptr) std::fclose(file_);
+}
+
+bool JsonlSink::open(const char* path) {
+  file_ = std::fopen(path, "w");
+  if (file_ == nullptr) return false;
+  std::setvbuf(file_, buffer_.data(), _IOFBF, buffer_.size());
+  return true;
+}
+
+void JsonlSink::write(const TelemetryRecord& r) {
+  if (file_ == nullptr) return;
+  std::FILE* f = file_;
+  const double t = seconds(r.t_ns);
+  switch (r.kind) {
+    case RecordKind::kDecision: {
+      const app::Decision& d = r.decision;
+      std::fprintf(f,
+                   "{\"kind\":\"decision\",\"t\":%.4f,\"state\":\"%s\",\"pose\":[%.4f,%.4f,%.4f],"
+                   "\"v\":%.4f,\"w\":%.4f,\"seq\":%" PRIu64 ",\"frame\":%" PRIu64
+                   ",\"t_capture\":%.4f,\"state7\":[",
+                   t, state_name(r.supervisor_state), r.pose.x_m, r.pose.y_m, r.pose.yaw_rad,
+                   r.v_m_s, r.w_rad_s, d.sequence, d.frame_counter, seconds(d.t_capture_ns));
+      for (std::size_t i = 0; i < d.state.size(); ++i) {
+        std::fprintf(f, "%s%.5f", i == 0 ? "" : ",", static_cast<double>(d.state[i]));
+      }
+      std::fprintf(f, "],\"q\":[");
+      for (std::size_t i = 0; i < d.q.size(); ++i) {
+        std::fprintf(f, "%s%.5f", i == 0 ? "" : ",", static_cast<double>(d.q[i]));
+      }
+      std::fprintf(f,
+                   "],\"action\":%u,\"allowed\":%u,\"shield_fallback\":%s,\"cmd\":[%.4f,%.4f],"
+                   "\"detection_count\":%u,\"detections\":[",
+                   static_cast<unsigned>(d.action), static_cast<unsigned>(d.allowed_mask),
+                   d.shield_fallback ? "true" : "false", d.v_m_s, d.w_rad_s,
+                   static_cast<unsigned>(d.detection_count));
+      for (std::size_t i = 0; i < d.detections_kept && i < d.detections.size(); ++i) {
+        const app::DetectionSummary& s = d.detections[i];
+        std::fprintf(f,
+                     "%s{\"class\":%u,\"score\":%.3f,\"box\":[%.1f,%.1f,%.1f,%.1f],"
+                     "\"distance_m\":%.3f}",
+                     i == 0 ? "" : ",", static_cast<unsigned>(s.class_id),
+                     static_cast<double>(s.score), static_cast<double>(s.x0_px),
+                     static_cast<double>(s.y0_px), static_cast<double>(s.x1_px),
+                     static_cast<double>(s.y1_px), static_cast<double>(s.distance_m));
+      }
+      std::fprintf(f, "]}\n");
+      break;
+    }
+    case RecordKind::kTransition:
+      std::fprintf(f,
+                   "{\"kind\":\"transition\",\"t\":%.4f,\"from\":\"%s\",\"to\":\"%s\","
+                   "\"cause\":\"%s\",\"pose\":[%.4f,%.4f,%.4f]}\n",
+                   t, state_name(r.previous_state), state_name(r.supervisor_state),
+                   exec::to_string(static_cast<exec::SafetyCause>(r.cause)), r.pose.x_m, r.pose.y_m,
+                   r.pose.yaw_rad);
+      break;
+    case RecordKind::kDiagnostics: {
+      const Diagnostics& g = r.diagnostics;
+      std::fprintf(f,
+                   "{\"kind\":\"diagnostics\",\"t\":%.4f,\"state\":\"%s\",\"pose\":[%.4f,%.4f,"
+                   "%.4f],\"control_cycles\":%" PRIu64 ",\"can_rx\":%" PRIu64 ",\"can_tx\":%" PRIu64
+                   ",\"can_errors\":%" PRIu64 ",\"e2e_errors\":%" PRIu64 ",\"frames\":%" PRIu64
+                   ",\"frames_dropped_late\":%" PRIu64 ",\"decisions\":%" PRIu64
+                   ",\"telemetry_dropped\":%" PRIu64 "}\n",
+                   t, state_name(r.supervisor_state), r.pose.x_m, r.pose.y_m, r.pose.yaw_rad,
+                   g.control_cycles, g.can_rx_frames, g.can_tx_frames, g.can_errors, g.e2e_errors,
+                   g.frames, g.frames_dropped_late, g.decisions, g.telemetry_dropped);
+      break;
+    }
+  }
+  ++lines_;
+}
+
+void JsonlSink::flush() {
+  if (file_ != nullptr) std::fflush(file_);
+}
+
+}  // namespace parallax::telemetry

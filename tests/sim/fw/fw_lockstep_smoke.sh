@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# parallax-fw against parallax-sim in lockstep, as two processes: the plumbing end to end.
+#   1. a run to its end: exit 0, decisions made and driven on, no deadline misses, no heap
+#      allocation after init, a report and a telemetry file;
+#   2. the same run twice gives the same decisions (lockstep determinism);
+#   3. the simulator killed mid-run: the firmware notices within a second, commands zero
+#      with the enable bit off, writes its report and exits 1 (clock lost).
+# Uses a hand-made plumbing policy (parallax_make_test_policy), not a trained one: whether
+# the robot reaches the goal is not checked here.
+#   fw_lockstep_smoke.sh PARALLAX-SIM PARALLAX-FW MAKE-TEST-POLICY OUTDIR
+set -euo pipefail
+sim=$1 fw=$2 mkpol=$3 out=$4
+rm -rf "$out"
+mkdir -p "$out"
+"$mkpol" "$out/policy.pxpl"
+fail() { echo "FAIL: $*"; exit 1; }
+field() { python3 -c "import json,sys; r=json.load(open('$1')); print(eval('r' + sys.argv[1]))" "$2"; }
+
+run() {  # run NAME DURATION_S
+  local n="fwsmoke-$$-$1"
+  "$sim" --world paper6x6 --clock lockstep --channel "$n" --can "udp:$n" --duration-s "$2" \
+    --quiet --report "$out/$1.sim.json" > "$out/$1.sim.txt" 2>&1 &
+  local simpid=$!
+  local rc=0
+  "$fw" --can "udp:$n" --clock "lockstep:$n" --camera "shm:$n" --policy "$out/policy.pxpl" \
+    --start 0.5 0.5 0.7853981634 --goal 5.5 5.5 --duration-s 60 --quiet \
+    --report "$out/$1.fw.json" --telemetry "$out/$1.fw.jsonl" > "$out/$1.fw.txt" 2>&1 || rc=$?
+  wait "$simpid" || true
+  echo "$rc"
+}
+
+for k in a b; do
+  rc=$(run "$k" 3)
+  [ "$rc" -eq 0 ] || fail "run $k: parallax-fw exited $rc: $(cat "$out/$k.fw.txt")"
+  r="$out/$k.fw.json"
+  [ "$(field "$r" "['heap']['allocations_after_init']")" -eq 0 ] || fail "heap allocations"
+  [ "$(field "$r" "['control']['task']['deadline_misses']")" -eq 0 ] || fail "deadline misses"
+  [ "$(field "$r" "['perception']['decisions']")" -ge 25 ] || fail "too few decisions"
+  [ "$(field "$r" "['control']['decisions_used']")" -ge 25 ] || fail "decisions not driven on"
+  [ "$(field "$r" "['e2e_errors']")" -eq 0 ] || fail "e2e errors"
+  grep -q '"kind":"decision"' "$out/$k.fw.jsonl" || fail "no decision telemetry"
+done
+cmp <(grep '"kind":"decision"' "$out/a.fw.jsonl") <(grep '"kind":"decision"' "$out/b.fw.jsonl") ||
+  fail "two lockstep runs made different decisions"
+
+# The simulator dies mid-run.
+n="fwsmoke-$$-kill"
+# (--no-stop-at-goal: it keeps running after a collision of the plumbing policy, so it is
+# still alive when killed.)
+"$sim" --world paper6x6 --clock lockstep --channel "$n" --can "udp:$n" --duration-s 120 --quiet \
+  --no-stop-at-goal > "$out/kill.sim.txt" 2>&1 &
+simpid=$!
+"$fw" --can "udp:$n" --clock "lockstep:$n" --camera "shm:$n" --policy "$out/policy.pxpl" \
+  --start 0.5 0.5 0.7853981634 --goal 5.5 5.5 --duration-s 60 --quiet \
+  --report "$out/kill.fw.json" > "$out/kill.fw.txt" 2>&1 &
+fwpid=$!
+sleep 1.5
+kill -KILL "$simpid" || fail "the simulator ended before it could be killed"
+wait "$simpid" 2>/dev/null || true
+rm -f "/dev/shm/parallax-lockstep-$n" "/dev/shm/parallax-cam-$n"
+rc=0
+timeout 10 tail --pid="$fwpid" -f /dev/null || fail "parallax-fw still running 10 s after the sim died"
+wait "$fwpid" || rc=$?
+[ "$rc" -eq 1 ] || fail "clock loss: exit $rc, expected 1"
+[ "$(field "$out/kill.fw.json" "['outcome']")" = clock_lost ] || fail "outcome not clock_lost"
+[ "$(field "$out/kill.fw.json" "['control']['last_wheel_command']['enable']")" = False ] ||
+  fail "wheels still enabled after clock loss"
+echo "fw lockstep smoke ok: $(tail -1 "$out/a.fw.txt")"

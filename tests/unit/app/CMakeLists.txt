@@ -1,0 +1,18 @@
+# Tests of the firmware application (firmware/app, firmware/telemetry, parallax-fw's command
+# line) with fake HAL objects. Firmware-only: also builds for aarch64.
+if(NOT TARGET parallax_fw_support)
+  return()
+endif()
+add_executable(parallax_app_tests
+  control_task_test.cpp
+  perception_task_test.cpp
+  telemetry_test.cpp
+  fw_options_test.cpp)
+target_link_libraries(parallax_app_tests PRIVATE parallax_fw_support parallax_app
+                      parallax_telemetry parallax_perception_test_models parallax_heap_monitor
+                      GTest::gtest GTest::gtest_main)
+gtest_discover_tests(parallax_app_tests DISCOVERY_MODE PRE_TEST)
+
+# A hand-made policy file for plumbing runs of parallax-fw (not a model; never shipped).
+add_executable(parallax_make_test_policy make_test_policy.cpp)
+target_link_libraries(parallax_make_test_policy PRIVATE parallax_control)

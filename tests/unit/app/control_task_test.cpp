@@ -1,0 +1,259 @@
+// The control task against fake HAL objects: it drives on decisions only while the safety
+// supervisor enables the wheels, commands zero with the enable bit off otherwise, reacts to
+// lost feedback within 3 cycles, latches e-stops, ends the mission at the goal, and does
+// not allocate once running.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "firmware/app/control_task.hpp"
+#include "firmware/can/messages.hpp"
+#include "firmware/core/heap_monitor.hpp"
+#include "tests/unit/app/fakes.hpp"
+
+namespace parallax::app {
+namespace {
+
+using testing::FakeCanBus;
+using testing::FakeClock;
+using testing::FakeHost;
+constexpr hal::TimeNs kPeriod = 10 * hal::kNsPerMs;
+
+class ControlFixture : public ::testing::Test {
+ protected:
+  ControlFixture()
+      : task_(make_config(), clock_, bus_, sup_, decisions_, camera_, pose_, host_, &queue_) {}
+
+  static ControlConfig make_config() {
+    ControlConfig c;
+    c.start = {0.5, 0.5, 0.0};
+    c.goal_x_m = 5.0;
+    c.goal_y_m = 0.5;
+    return c;
+  }
+
+  // One 10 ms cycle: the motor controllers' feedback (unless off), a fresh camera and a
+  // new decision every 10 cycles, then the job.
+  void cycle() {
+    clock_.advance(kPeriod);
+    const hal::TimeNs now = clock_.now_ns();
+    if (feedback_) {
+      for (const can::Wheel w : {can::Wheel::kLeft, can::Wheel::kRight}) {
+        const std::size_t i = static_cast<std::size_t>(w);
+        ticks_[i] += 20;
+        can::WheelFeedback fb;
+        fb.encoder_ticks = ticks_[i];
+        fb.omega_rad_s = 3.0;
+        hal::CanFrame f = can::encode(fb, w);
+        fb_e2e_[i].protect(f);
+        bus_.inject(f);
+      }
+    }
+    camera_.write(CameraHealth{now, 0, ++frames_, 0, false});
+    if (decisions_on_ && cycles_ % 10 == 0) {
+      Decision d;
+      d.sequence = ++seq_;
+      d.t_capture_ns = now;
+      d.v_m_s = 0.3;
+      d.w_rad_s = 0.2;
+      decisions_.write(d);
+    }
+    ++cycles_;
+    task_.run(now);
+  }
+
+  can::WheelCommand last_command() {
+    can::WheelCommand c;
+    EXPECT_EQ(can::decode(bus_.last_sent(), c), can::DecodeStatus::kOk);
+    return c;
+  }
+
+  void send_estop(bool latch) {
+    hal::CanFrame f = can::encode(can::EStop{latch, can::EStopReason::kOperator, 7});
+    estop_e2e_.protect(f);
+    bus_.inject(f);
+  }
+
+  void run_until_driving() {
+    for (int i = 0; i < 30; ++i)
+      cycle();
+    ASSERT_EQ(sup_.state(), exec::SafetyState::kRun) << exec::to_string(sup_.last_cause());
+    const can::WheelCommand c = last_command();
+    ASSERT_TRUE(c.enable);
+    ASSERT_GT(c.left_omega_rad_s + c.right_omega_rad_s, 0.5);
+  }
+
+  FakeClock clock_;
+  FakeCanBus bus_;
+  FakeHost host_;
+  exec::SafetySupervisor sup_;
+  exec::DoubleBuffer<Decision> decisions_;
+  exec::DoubleBuffer<CameraHealth> camera_;
+  exec::DoubleBuffer<PoseSample> pose_;
+  telemetry::TelemetryQueue queue_;
+  ControlTask task_;
+  std::array<can::E2eSender, 2> fb_e2e_{can::E2eSender(can::e2e_data_id(can::ids::kWheelFbLeft)),
+                                        can::E2eSender(can::e2e_data_id(can::ids::kWheelFbRight))};
+  can::E2eSender estop_e2e_{can::e2e_data_id(can::ids::kEStop)};
+  std::array<std::int32_t, 2> ticks_{0, 0};
+  bool feedback_ = true;
+  bool decisions_on_ = true;
+  std::uint64_t frames_ = 0;
+  std::uint64_t seq_ = 0;
+  int cycles_ = 0;
+};
+
+TEST_F(ControlFixture, NoWheelMotionBeforeTheSupervisorEnablesIt) {
+  decisions_on_ = false;  // no decision: the mission never starts
+  for (int i = 0; i < 20; ++i)
+    cycle();
+  EXPECT_NE(sup_.state(), exec::SafetyState::kRun);
+  const can::WheelCommand c = last_command();
+  EXPECT_FALSE(c.enable);
+  EXPECT_EQ(c.left_omega_rad_s, 0.0);
+  EXPECT_EQ(c.right_omega_rad_s, 0.0);
+  EXPECT_EQ(bus_.sent(), 20U);  // a command every cycle, even when disabled
+}
+
+TEST_F(ControlFixture, DrivesOnDecisionsAndTracksOdometry) {
+  run_until_driving();
+  EXPECT_TRUE(task_.odometry().initialised());
+  EXPECT_GT(task_.odometry().distance_m(), 0.0);
+  EXPECT_GT(task_.counters().decisions_used, 0U);
+  EXPECT_GT(task_.end_to_end().count(), 0U);
+  PoseSample p;
+  ASSERT_TRUE(pose_.read(p));
+  EXPECT_TRUE(p.valid);
+}
+
+TEST_F(ControlFixture, FeedbackLossStopsTheWheelsWithinThreeCycles) {
+  run_until_driving();
+  feedback_ = false;
+  int cycles_to_stop = 0;
+  while (sup_.state() != exec::SafetyState::kSafeStop && cycles_to_stop < 10) {
+    cycle();
+    ++cycles_to_stop;
+  }
+  EXPECT_EQ(sup_.state(), exec::SafetyState::kSafeStop);
+  EXPECT_LE(cycles_to_stop, 3);
+  EXPECT_EQ(sup_.last_cause(), exec::SafetyCause::kCanFeedbackTimeout);
+  const can::WheelCommand c = last_command();
+  EXPECT_FALSE(c.enable);
+  EXPECT_EQ(c.left_omega_rad_s, 0.0);
+  EXPECT_EQ(c.right_omega_rad_s, 0.0);
+}
+
+TEST_F(ControlFixture, EstopFrameLatchesEvenAfterARelease) {
+  run_until_driving();
+  send_estop(true);
+  cycle();
+  EXPECT_EQ(sup_.state(), exec::SafetyState::kSafeStop);
+  EXPECT_EQ(sup_.last_cause(), exec::SafetyCause::kEstop);
+  send_estop(false);
+  for (int i = 0; i < 50; ++i)
+    cycle();
+  EXPECT_EQ(sup_.state(), exec::SafetyState::kSafeStop);
+  EXPECT_EQ(task_.counters().estop_frames, 2U);
+  EXPECT_FALSE(last_command().enable);
+}
+
+TEST_F(ControlFixture, CorruptedFeedbackIsRejectedAndCounted) {
+  run_until_driving();
+  can::WheelFeedback fb;
+  hal::CanFrame f = can::encode(fb, can::Wheel::kLeft);
+  fb_e2e_[0].protect(f);
+  f.data[0] ^= 0x5A;  // wrong CRC
+  bus_.inject(f);
+  cycle();
+  EXPECT_GE(task_.e2e_errors(), 1U);
+}
+
+TEST_F(ControlFixture, StaleDecisionIsNotDrivenOn) {
+  run_until_driving();
+  decisions_on_ = false;  // perception stops deciding; the camera still looks healthy
+  for (int i = 0; i < 80; ++i)
+    cycle();
+  EXPECT_GT(task_.counters().decisions_stale, 0U);
+  const can::WheelCommand c = last_command();
+  EXPECT_NEAR(c.left_omega_rad_s, 0.0, 1e-3);
+  EXPECT_NEAR(c.right_omega_rad_s, 0.0, 1e-3);
+}
+
+TEST_F(ControlFixture, ClockLossAtTheEndSafeStopsAndZeroesTheWheels) {
+  run_until_driving();
+  task_.final_cycle(false);
+  EXPECT_EQ(sup_.state(), exec::SafetyState::kSafeStop);
+  EXPECT_EQ(sup_.last_cause(), exec::SafetyCause::kClockLost);
+  const can::WheelCommand c = last_command();
+  EXPECT_FALSE(c.enable);
+  EXPECT_EQ(c.left_omega_rad_s, 0.0);
+}
+
+TEST_F(ControlFixture, TimeLimitAsksTheHostToStopOnce) {
+  task_.set_end_time(200 * hal::kNsPerMs);
+  for (int i = 0; i < 40; ++i)
+    cycle();
+  EXPECT_EQ(host_.stop_requests, 1);
+  EXPECT_EQ(task_.mission_end(), MissionEnd::kTimeLimit);
+}
+
+TEST_F(ControlFixture, TransitionsAndDecisionsReachTheTelemetryQueue) {
+  run_until_driving();
+  telemetry::TelemetryRecord r;
+  int transitions = 0;
+  int decisions = 0;
+  while (queue_.try_pop(r)) {
+    transitions += r.kind == telemetry::RecordKind::kTransition ? 1 : 0;
+    decisions += r.kind == telemetry::RecordKind::kDecision ? 1 : 0;
+  }
+  EXPECT_GE(transitions, 2);  // BOOT → READY → RUN
+  EXPECT_GE(decisions, 1);
+}
+
+TEST_F(ControlFixture, NoHeapAllocationAfterInitOver3000Cycles) {
+  ASSERT_TRUE(core::heap_monitor_active());
+  cycle();  // first job: init is over
+  while (queue_.try_push(telemetry::TelemetryRecord{})) {
+  }  // a full queue: every record of the loop below is dropped
+  const std::uint64_t dropped_before = queue_.dropped();
+  const core::HeapRegion region;
+  for (int i = 0; i < 1000; ++i)
+    cycle();  // the telemetry queue fills and drops: no heap
+  EXPECT_EQ(region.allocations(), 0U);
+  EXPECT_NE(sup_.state(), exec::SafetyState::kSafeStop);
+  EXPECT_GT(queue_.dropped(), dropped_before);
+  EXPECT_GT(task_.counters().telemetry_dropped, 0U);
+}
+
+TEST_F(ControlFixture, GoalReachedStopsTheRobotThenEndsTheMission) {
+  run_until_driving();
+  // Re-run a task whose start is inside the goal radius.
+  ControlConfig c = make_config();
+  c.start = {c.goal_x_m - 0.1, c.goal_y_m, 0.0};
+  c.stop_hold_cycles = 5;
+  exec::SafetySupervisor sup;
+  FakeHost host;
+  ControlTask at_goal(c, clock_, bus_, sup, decisions_, camera_, pose_, host, nullptr);
+  for (int i = 0; i < 30; ++i) {
+    clock_.advance(kPeriod);
+    for (const can::Wheel w : {can::Wheel::kLeft, can::Wheel::kRight}) {
+      const std::size_t k = static_cast<std::size_t>(w);
+      can::WheelFeedback fb;
+      fb.encoder_ticks = ticks_[k];
+      hal::CanFrame f = can::encode(fb, w);
+      fb_e2e_[k].protect(f);
+      bus_.inject(f);
+    }
+    camera_.write(CameraHealth{clock_.now_ns(), 0, ++frames_, 0, false});
+    at_goal.run(clock_.now_ns());
+  }
+  EXPECT_TRUE(at_goal.goal_reached());
+  EXPECT_EQ(at_goal.mission_end(), MissionEnd::kGoalReached);
+  EXPECT_EQ(host.stop_requests, 1);
+  const can::WheelCommand cmd = last_command();
+  EXPECT_EQ(cmd.left_omega_rad_s, 0.0);
+  EXPECT_EQ(cmd.right_omega_rad_s, 0.0);
+}
+
+}  // namespace
+}  // namespace parallax::app

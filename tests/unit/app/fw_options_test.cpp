@@ -1,0 +1,70 @@
+// parallax-fw's command line: required poses, finite numbers only, clear messages.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "firmware/main/fw_options.hpp"
+
+namespace parallax::fw {
+namespace {
+
+ParseResult parse(std::vector<std::string> args, Options& o, std::string& err) {
+  args.insert(args.begin(), "parallax-fw");
+  std::vector<char*> argv;
+  for (auto& a : args)
+    argv.push_back(a.data());
+  return parse_options(static_cast<int>(argv.size()), argv.data(), o, err);
+}
+
+TEST(FwOptions, ParsesTheHilCommandLine) {
+  Options o;
+  std::string err;
+  ASSERT_EQ(
+      parse({"--can",  "udp:x",       "--clock", "lockstep:x",   "--camera", "shm:x",    "--start",
+             "0.5",    "0.5",         "0.785",   "--goal",       "5.5",      "5.5",      "--report",
+             "r.json", "--telemetry", "t.jsonl", "--duration-s", "30",       "--models", "/m"},
+            o, err),
+      ParseResult::kOk)
+      << err;
+  EXPECT_EQ(o.board.can, "udp:x");
+  EXPECT_EQ(o.board.clock, "lockstep:x");
+  EXPECT_EQ(o.board.camera, "shm:x");
+  EXPECT_DOUBLE_EQ(o.start_yaw_rad, 0.785);
+  EXPECT_DOUBLE_EQ(o.goal_y_m, 5.5);
+  EXPECT_EQ(o.detector, "/m/detector_int8.pxq8");
+  EXPECT_EQ(o.policy, "/m/policy_dqn.pxpl");
+  EXPECT_EQ(o.calibration, "/m/camera_sim.yaml");
+  EXPECT_DOUBLE_EQ(o.duration_s, 30.0);
+}
+
+TEST(FwOptions, NonFiniteNumbersAreRefusedByName) {
+  for (const char* bad : {"nan", "inf", "-inf", "1e999", "abc", ""}) {
+    Options o;
+    std::string err;
+    EXPECT_EQ(parse({"--start", "0", bad, "0", "--goal", "1", "1"}, o, err), ParseResult::kError)
+        << bad;
+    EXPECT_NE(err.find("--start"), std::string::npos) << err;
+  }
+  Options o;
+  std::string err;
+  EXPECT_EQ(parse({"--start", "0", "0", "0", "--goal", "1", "NaN"}, o, err), ParseResult::kError);
+  EXPECT_NE(err.find("--goal"), std::string::npos);
+}
+
+TEST(FwOptions, PosesAreRequiredAndRangesChecked) {
+  Options o;
+  std::string err;
+  EXPECT_EQ(parse({"--goal", "1", "1"}, o, err), ParseResult::kError);
+  EXPECT_NE(err.find("--start"), std::string::npos);
+  EXPECT_EQ(parse({"--start", "0", "0", "0", "--goal", "1", "1", "--duration-s", "-1"}, o, err),
+            ParseResult::kError);
+  EXPECT_EQ(parse({"--start", "0", "0", "--goal", "1", "1"}, o, err), ParseResult::kError);
+  EXPECT_EQ(parse({"--start", "0", "0", "0", "--goal", "1", "1", "--bogus"}, o, err),
+            ParseResult::kError);
+  EXPECT_NE(err.find("--bogus"), std::string::npos);
+  EXPECT_EQ(parse({"--help"}, o, err), ParseResult::kHelp);
+}
+
+}  // namespace
+}  // namespace parallax::fw

@@ -1,0 +1,205 @@
+// The perception/decision task against a fake camera, with a small random-weight detector
+// in the real model format (tests/unit/perception/synthetic_detector.hpp) and a
+// random-weight policy: frame handling (late, frozen, not newer), the decision it hands to
+// control, and no heap allocation once running.
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "firmware/app/perception_task.hpp"
+#include "firmware/core/heap_monitor.hpp"
+#include "tests/unit/app/fakes.hpp"
+#include "tests/unit/perception/synthetic_detector.hpp"
+
+namespace parallax::app {
+namespace {
+
+using testing::FakeCamera;
+using testing::FakeClock;
+constexpr hal::TimeNs kMs = hal::kNsPerMs;
+
+control::Policy random_policy() {
+  std::mt19937 rng(7);
+  std::normal_distribution<float> n(0.0F, 0.3F);
+  control::PolicyWeights w;
+  w.w1 = w.w1.unaryExpr([&](float) { return n(rng); });
+  w.w2 = w.w2.unaryExpr([&](float) { return n(rng); });
+  w.w3 = w.w3.unaryExpr([&](float) { return n(rng); });
+  control::Policy p;
+  p.set(w, control::make_policy_meta(control::StateConfig{}, control::ActionConfig{},
+                                     control::kPolicyFlagSectorMemory));
+  return p;
+}
+
+class PerceptionFixture : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    perception::testing::SyntheticDetectorConfig dc;  // 64 x 64 input
+    file_ = perception::testing::build_synthetic_detector(dc);
+    ASSERT_TRUE(model_.load(file_).ok());
+    config::StereoCamera cam;
+    cam.width_px = FakeCamera::kW;
+    cam.height_px = FakeCamera::kH;
+    calibration_ = perception::StereoCalibration::identity(cam);
+    policy_ = random_policy();
+    PerceptionConfig pc;
+    pc.goal_x_m = 5.0;
+    pc.goal_y_m = 5.0;
+    pc.start = {0.5, 0.5, 0.0};
+    task_ =
+        std::make_unique<PerceptionTask>(pc, clock_, clock_, camera_, decisions_, health_, pose_);
+    const auto e = task_->init(model_, calibration_, policy_);
+    ASSERT_TRUE(e.ok()) << e.message.data();
+    set_images(1);
+  }
+
+  void set_images(std::uint64_t seed) {
+    const auto img = perception::testing::synthetic_image(FakeCamera::kW, FakeCamera::kH, seed);
+    std::copy(img.begin(), img.end(), camera_.left().begin());
+    // The right eye sees the scene 2 px further left (a plane at constant disparity).
+    for (int y = 0; y < FakeCamera::kH; ++y) {
+      for (int x = 0; x < FakeCamera::kW; ++x) {
+        camera_.right()[static_cast<std::size_t>(y * FakeCamera::kW + x)] =
+            img[static_cast<std::size_t>(y * FakeCamera::kW + std::min(x + 2, FakeCamera::kW - 1))];
+      }
+    }
+  }
+
+  // Stages frame `counter` captured at capture_ms and runs one job at now_ms.
+  void job(std::uint64_t counter, hal::TimeNs capture_ms, hal::TimeNs now_ms) {
+    camera_.stage(counter, capture_ms * kMs);
+    clock_.set(now_ms * kMs);
+    task_->run(now_ms * kMs);
+  }
+
+  FakeClock clock_;
+  FakeCamera camera_;
+  exec::DoubleBuffer<Decision> decisions_;
+  exec::DoubleBuffer<CameraHealth> health_;
+  exec::DoubleBuffer<PoseSample> pose_;
+  std::vector<std::uint8_t> file_;
+  perception::Model model_;
+  perception::StereoCalibration calibration_;
+  control::Policy policy_;
+  std::unique_ptr<PerceptionTask> task_;
+};
+
+TEST_F(PerceptionFixture, FreshFrameGivesADecisionForControl) {
+  job(1, 0, 1);
+  Decision d;
+  ASSERT_TRUE(decisions_.read(d));
+  EXPECT_EQ(d.sequence, 1U);
+  EXPECT_EQ(d.frame_counter, 1U);
+  EXPECT_EQ(d.t_capture_ns, 0);
+  EXPECT_LT(d.action, control::kActions);
+  for (const float s : d.state) {
+    EXPECT_GE(s, -1.0F);
+    EXPECT_LE(s, 1.0F);
+  }
+  CameraHealth h;
+  ASSERT_TRUE(health_.read(h));
+  EXPECT_EQ(h.last_frame_time_ns, 0);
+  EXPECT_EQ(h.frames, 1U);
+  EXPECT_EQ(task_->stages().detect.count(), 1U);
+  EXPECT_EQ(task_->stages().total.count(), 1U);
+}
+
+TEST_F(PerceptionFixture, FrameOlderThanOneCameraPeriodIsDroppedAndCounted) {
+  job(1, 0, 150);
+  EXPECT_EQ(task_->counters().dropped_late, 1U);
+  Decision d;
+  EXPECT_FALSE(decisions_.read(d));
+  CameraHealth h;
+  ASSERT_TRUE(health_.read(h));
+  EXPECT_EQ(h.dropped_late, 1U);
+  EXPECT_EQ(h.last_frame_time_ns, -1);  // a dropped frame does not count as fresh
+}
+
+TEST_F(PerceptionFixture, IdenticalImageWithNewTimestampIsFrozen) {
+  job(1, 0, 1);
+  job(2, 100, 101);  // same pixels
+  EXPECT_EQ(task_->counters().frozen, 1U);
+  CameraHealth h;
+  ASSERT_TRUE(health_.read(h));
+  EXPECT_EQ(h.frozen_frames, 1U);
+  EXPECT_EQ(task_->counters().decisions, 1U);  // no decision from a frozen frame
+  set_images(2);
+  job(3, 200, 201);
+  ASSERT_TRUE(health_.read(h));
+  EXPECT_EQ(h.frozen_frames, 0U);
+  EXPECT_EQ(task_->counters().decisions, 2U);
+}
+
+TEST_F(PerceptionFixture, NothingNewIsNothingToDo) {
+  clock_.set(1 * kMs);
+  task_->run(1 * kMs);
+  EXPECT_EQ(task_->counters().no_frame, 1U);
+  job(1, 0, 1);
+  job(1, 0, 2);  // the same frame counter again
+  EXPECT_EQ(task_->counters().not_newer, 1U);
+  EXPECT_EQ(task_->counters().decisions, 1U);
+}
+
+TEST_F(PerceptionFixture, PolicyTrainedWithoutMemoryIsRefusedWhenMemoryIsOn) {
+  control::Policy camera_only;
+  camera_only.set(policy_.weights(), control::make_policy_meta(control::StateConfig{},
+                                                               control::ActionConfig{}, false));
+  PerceptionTask other({}, clock_, clock_, camera_, decisions_, health_, pose_);
+  const auto e = other.init(model_, calibration_, camera_only);
+  EXPECT_FALSE(e.ok());
+  EXPECT_NE(std::string(e.message.data()).find("sector memory on"), std::string::npos)
+      << e.message.data();
+}
+
+TEST_F(PerceptionFixture, ShieldedPolicyDecidesAmongTheAllowedActions) {
+  control::Policy shielded;
+  shielded.set(policy_.weights(),
+               control::make_policy_meta(
+                   control::StateConfig{}, control::ActionConfig{},
+                   control::kPolicyFlagSectorMemory | control::kPolicyFlagActionShield));
+  PerceptionConfig pc;
+  pc.use_shield = true;
+  PerceptionTask shield_task(pc, clock_, clock_, camera_, decisions_, health_, pose_);
+  const auto e = shield_task.init(model_, calibration_, shielded);
+  ASSERT_TRUE(e.ok()) << e.message.data();
+  camera_.stage(1, 0);
+  clock_.set(kMs);
+  shield_task.run(kMs);
+  Decision d;
+  ASSERT_TRUE(decisions_.read(d));
+  EXPECT_NE(d.allowed_mask, 0);
+  EXPECT_NE(d.allowed_mask & (1U << d.action), 0U);  // the action taken is an allowed one
+  // The same policy without the shield in use is refused.
+  PerceptionTask unshielded({}, clock_, clock_, camera_, decisions_, health_, pose_);
+  EXPECT_FALSE(unshielded.init(model_, calibration_, shielded).ok());
+}
+
+TEST_F(PerceptionFixture, MismatchedCalibrationIsRefusedAtInit) {
+  PerceptionTask other({}, clock_, clock_, camera_, decisions_, health_, pose_);
+  const auto e =
+      other.init(model_, perception::StereoCalibration::identity(config::StereoCamera{}), policy_);
+  EXPECT_FALSE(e.ok());
+  EXPECT_NE(std::string(e.message.data()).find("calibration"), std::string::npos);
+}
+
+TEST_F(PerceptionFixture, NoHeapAllocationAfterInitOver100Frames) {
+  ASSERT_TRUE(core::heap_monitor_active());
+  job(1, 0, 1);  // first job
+  std::array<std::vector<std::uint8_t>, 2> imgs{
+      perception::testing::synthetic_image(FakeCamera::kW, FakeCamera::kH, 11),
+      perception::testing::synthetic_image(FakeCamera::kW, FakeCamera::kH, 12)};
+  const core::HeapRegion region;
+  for (std::uint64_t k = 2; k < 102; ++k) {
+    const auto& img = imgs[k % 2];
+    std::copy(img.begin(), img.end(), camera_.left().begin());
+    camera_.left()[0] = static_cast<std::uint8_t>(k);  // never identical to the last frame
+    job(k, static_cast<hal::TimeNs>(k) * 100, static_cast<hal::TimeNs>(k) * 100 + 1);
+  }
+  EXPECT_EQ(region.allocations(), 0U);
+  EXPECT_EQ(task_->counters().decisions, 101U);
+}
+
+}  // namespace
+}  // namespace parallax::app

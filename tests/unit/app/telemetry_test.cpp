@@ -1,0 +1,89 @@
+// The telemetry path: the SPSC queue drops (and counts) instead of blocking, keeps order
+// across threads, and the JSON-lines sink writes one parsable line per record.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "firmware/telemetry/jsonl_sink.hpp"
+#include "firmware/telemetry/telemetry_drain.hpp"
+#include "firmware/telemetry/telemetry_queue.hpp"
+
+namespace parallax::telemetry {
+namespace {
+
+TEST(SpscQueue, FullQueueDropsAndCountsInsteadOfBlocking) {
+  SpscQueue<int, 4> q;
+  for (int i = 0; i < 4; ++i)
+    EXPECT_TRUE(q.try_push(i));
+  EXPECT_FALSE(q.try_push(99));
+  EXPECT_EQ(q.dropped(), 1U);
+  int v = -1;
+  ASSERT_TRUE(q.try_pop(v));
+  EXPECT_EQ(v, 0);
+  EXPECT_TRUE(q.try_push(4));
+  for (int want = 1; want <= 4; ++want) {
+    ASSERT_TRUE(q.try_pop(v));
+    EXPECT_EQ(v, want);
+  }
+  EXPECT_FALSE(q.try_pop(v));
+}
+
+TEST(SpscQueue, KeepsOrderBetweenTwoThreads) {
+  static SpscQueue<std::uint64_t, 64> q;
+  constexpr std::uint64_t kN = 200000;
+  std::thread producer([] {
+    for (std::uint64_t i = 0; i < kN;) {
+      if (q.try_push(i)) ++i;
+    }
+  });
+  std::uint64_t next = 0;
+  bool in_order = true;
+  while (next < kN) {
+    std::uint64_t v = 0;
+    if (q.try_pop(v)) {
+      in_order = in_order && v == next;
+      ++next;
+    }
+  }
+  producer.join();
+  EXPECT_TRUE(in_order);
+}
+
+TEST(JsonlSink, WritesOneLinePerRecordThroughTheDrain) {
+  const std::string path = "/tmp/parallax-telemetry-" + std::to_string(getpid()) + ".jsonl";
+  auto queue = std::make_unique<TelemetryQueue>();
+  JsonlSink sink;
+  ASSERT_TRUE(sink.open(path.c_str()));
+  TelemetryRecord r;
+  r.kind = RecordKind::kDecision;
+  r.decision.sequence = 3;
+  r.decision.detections_kept = 1;
+  r.decision.detections[0].class_id = 2;
+  ASSERT_TRUE(queue->try_push(r));
+  r.kind = RecordKind::kTransition;
+  ASSERT_TRUE(queue->try_push(r));
+  r.kind = RecordKind::kDiagnostics;
+  ASSERT_TRUE(queue->try_push(r));
+  TelemetryDrain drain(*queue, sink);
+  drain.start();
+  drain.stop();
+  EXPECT_EQ(drain.written(), 3U);
+  std::ifstream in(path);
+  std::string line;
+  int lines = 0;
+  while (std::getline(in, line)) {
+    ++lines;
+    EXPECT_EQ(line.front(), '{');
+    EXPECT_EQ(line.back(), '}');
+  }
+  EXPECT_EQ(lines, 3);
+  std::remove(path.c_str());
+}
+
+}  // namespace
+}  // namespace parallax::telemetry
