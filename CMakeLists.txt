@@ -18,6 +18,21 @@ option(PARALLAX_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(PARALLAX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PARALLAX_STATIC_VM_TESTS "Build the static test binary that runs inside the vcan VM" ON)
 option(PARALLAX_GTEST_FROM_SOURCE "Build GoogleTest from /usr/src/googletest (cross builds)" OFF)
+# Telemetry and commands over Cyclone DDS (firmware/telemetry/dds), ON when the host has
+# CycloneDDS (Debian: cyclonedds-dev cyclonedds-tools). OFF in the aarch64 cross build for
+# now: it would need libddsc0debian:arm64 + cyclonedds-dev:arm64 (multiarch) and the host's
+# idlc (cyclonedds-tools:amd64), which ParallaxRosIdl.cmake already looks for when cross.
+find_package(CycloneDDS QUIET)
+if(CycloneDDS_FOUND AND NOT CMAKE_CROSSCOMPILING)
+  set(PARALLAX_WITH_DDS_DEFAULT ON)
+else()
+  set(PARALLAX_WITH_DDS_DEFAULT OFF)
+endif()
+option(PARALLAX_WITH_DDS "Build the Cyclone DDS telemetry (ROS 2 wire-compatible)"
+       ${PARALLAX_WITH_DDS_DEFAULT})
+if(PARALLAX_WITH_DDS AND NOT CycloneDDS_FOUND)
+  find_package(CycloneDDS REQUIRED)
+endif()
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)

@@ -1,0 +1,220 @@
+// parallax-monitor: the robot's state, decision, detections and diagnostics over DDS on one
+// refreshing terminal screen (like htop), and commands to it.
+//
+//   parallax-monitor [--domain N] [--config FILE] [--once SECONDS] [--no-colour]
+//   parallax-monitor --goal X Y [--frame F] [--watch]     send a goal (rt/goal_pose)
+//   parallax-monitor --estop | --release [--watch]        engage / release the stop
+//
+// Domain: --domain, else ROS_DOMAIN_ID, else 0. Configuration: --config, else
+// CYCLONEDDS_URI, else the repository's loopback file. --once: watch for SECONDS, print
+// one plain screen (no ANSI) and exit, for scripts and tests. Exit 3: a command found no
+// subscriber within 5 s (it is still written).
+#include <signal.h>
+#include <time.h>
+
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "diagnostic_msgs/msg/DiagnosticArray.h"
+#include "firmware/telemetry/dds/dds_participant.hpp"
+#include "firmware/telemetry/dds/dds_reader.hpp"
+#include "firmware/telemetry/dds/dds_writer.hpp"
+#include "firmware/telemetry/dds/ros_conventions.hpp"
+#include "firmware/telemetry/dds/ros_messages.hpp"
+#include "std_msgs/msg/Bool.h"
+#include "tools/monitor/monitor_state.hpp"
+#include "tools/monitor/monitor_view.hpp"
+
+namespace {
+
+namespace td = parallax::telemetry::dds;
+using parallax::monitor::Clock_ns;
+
+std::atomic<bool> g_stop{false};
+void on_signal(int /*sig*/) {
+  g_stop = true;
+}
+
+Clock_ns clock_ns(clockid_t id) {
+  timespec ts{};
+  clock_gettime(id, &ts);
+  return static_cast<Clock_ns>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+void sleep_ms(long ms) {
+  timespec ts{ms / 1000, (ms % 1000) * 1'000'000};
+  nanosleep(&ts, nullptr);
+}
+
+struct Args {
+  unsigned domain = 0;
+  std::string config;
+  double once_s = 0.0;
+  bool colour = true;
+  bool watch = false;
+  bool send_goal = false;
+  double goal_x = 0.0, goal_y = 0.0;
+  std::string frame = td::kWorldFrame;
+  int estop = -1;  // 1 engage, 0 release
+  double rate_hz = 5.0;
+};
+
+[[noreturn]] void usage(const char* argv0) {
+  std::fprintf(stderr,
+               "usage: %s [--domain N] [--config FILE] [--once SECONDS] [--no-colour]\n"
+               "          [--goal X Y [--frame F]] [--estop | --release] [--watch]\n",
+               argv0);
+  std::exit(2);
+}
+
+Args parse(int argc, char** argv) {
+  Args a;
+  if (const char* d = std::getenv("ROS_DOMAIN_ID")) a.domain = static_cast<unsigned>(std::atoi(d));
+  if (const char* u = std::getenv("CYCLONEDDS_URI")) a.config = u;
+  if (a.config.empty()) a.config = PARALLAX_DDS_LOOPBACK_XML;
+  for (int i = 1; i < argc; ++i) {
+    const std::string s = argv[i];
+    auto next = [&]() -> const char* {
+      if (i + 1 >= argc) usage(argv[0]);
+      return argv[++i];
+    };
+    if (s == "--domain") {
+      a.domain = static_cast<unsigned>(std::atoi(next()));
+    } else if (s == "--config") {
+      a.config = next();
+    } else if (s == "--once") {
+      a.once_s = std::atof(next());
+    } else if (s == "--no-colour" || s == "--no-color") {
+      a.colour = false;
+    } else if (s == "--watch") {
+      a.watch = true;
+    } else if (s == "--goal") {
+      a.send_goal = true;
+      a.goal_x = std::atof(next());
+      a.goal_y = std::atof(next());
+    } else if (s == "--frame") {
+      a.frame = next();
+    } else if (s == "--estop") {
+      a.estop = 1;
+    } else if (s == "--release") {
+      a.estop = 0;
+    } else if (s == "--rate") {
+      a.rate_hz = std::atof(next());
+    } else {
+      usage(argv[0]);
+    }
+  }
+  if (a.rate_hz <= 0.0 || a.rate_hz > 50.0) a.rate_hz = 5.0;
+  return a;
+}
+
+// Waits (bounded) for a subscriber, writes, waits for its acknowledgement.
+bool send(td::DdsWriter& w, const void* sample, std::string& report, const char* what) {
+  bool matched = false;
+  for (int i = 0; i < 500 && !g_stop; ++i) {
+    if (w.matched() > 0) {
+      matched = true;
+      break;
+    }
+    sleep_ms(10);
+  }
+  const bool wrote = w.write(sample);
+  if (wrote && matched) dds_wait_for_acks(w.handle(), DDS_SECS(2));
+  report = std::string(what) + (wrote ? " sent" : " NOT sent (write failed)") +
+           (matched ? "" : ", but no subscriber was found within 5 s");
+  return wrote && matched;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Args args = parse(argc, argv);
+  signal(SIGINT, on_signal);
+  signal(SIGTERM, on_signal);
+
+  td::DdsParticipant pp(td::DdsConfig{args.domain, args.config.c_str()});
+  if (!pp.ok()) {
+    std::fprintf(stderr, "parallax-monitor: DDS participant failed: %s (config %s)\n",
+                 dds_strretcode(pp.error()), args.config.c_str());
+    return 1;
+  }
+
+  int rc = 0;
+  std::string status;
+  const bool commanding = args.send_goal || args.estop >= 0;
+  if (args.send_goal) {
+    td::DdsWriter w(pp.handle(), &geometry_msgs_msg_dds__PoseStamped__desc, td::kTopicGoalPose);
+    geometry_msgs_msg_dds__PoseStamped_ g{};
+    g.header.stamp = td::ros_stamp(clock_ns(CLOCK_REALTIME));
+    g.header.frame_id = td::wire_string(args.frame.c_str());
+    g.pose.position.x = args.goal_x;
+    g.pose.position.y = args.goal_y;
+    g.pose.orientation.w = 1.0;
+    char what[96];
+    std::snprintf(what, sizeof what, "goal (%.3f, %.3f) in %s", args.goal_x, args.goal_y,
+                  args.frame.c_str());
+    if (!send(w, &g, status, what)) rc = 3;
+  }
+  if (args.estop >= 0) {
+    td::DdsWriter w(pp.handle(), &std_msgs_msg_dds__Bool__desc, td::kTopicEstop);
+    std_msgs_msg_dds__Bool_ b{};
+    b.data = args.estop == 1;
+    std::string s;
+    if (!send(w, &b, s, args.estop == 1 ? "estop ENGAGE" : "estop release")) rc = 3;
+    status += status.empty() ? s : "; " + s;
+  }
+  if (commanding && !args.watch) {
+    std::printf("%s\n", status.c_str());
+    return rc;
+  }
+
+  td::DdsReader odom(pp.handle(), &nav_msgs_msg_dds__Odometry__desc, td::kTopicOdom);
+  td::DdsReader cmd_vel(pp.handle(), &geometry_msgs_msg_dds__Twist__desc, td::kTopicCmdVel);
+  td::DdsReader decision(pp.handle(), &parallax_msgs_msg_dds__Decision__desc, td::kTopicDecision);
+  td::DdsReader detections(pp.handle(), &vision_msgs_msg_dds__Detection2DArray__desc,
+                           td::kTopicDetections);
+  td::DdsReader diagnostics(pp.handle(), &diagnostic_msgs_msg_dds__DiagnosticArray__desc,
+                            td::kTopicDiagnostics);
+  parallax::monitor::MonitorState state;
+  parallax::monitor::ViewOptions view;
+  view.colour = args.colour && args.once_s <= 0.0;
+  view.domain = args.domain;
+  view.status_line = status;
+
+  const Clock_ns start = clock_ns(CLOCK_MONOTONIC);
+  const auto period_ms = static_cast<long>(1000.0 / args.rate_hz);
+  if (args.once_s <= 0.0) std::printf("\x1b[?25l");  // hide the cursor while refreshing
+  while (!g_stop) {
+    const Clock_ns now = clock_ns(CLOCK_MONOTONIC);
+    odom.take([&](const void* p) {
+      state.on_odom(*static_cast<const nav_msgs_msg_dds__Odometry_*>(p), now);
+    });
+    cmd_vel.take([&](const void* p) {
+      state.on_cmd_vel(*static_cast<const geometry_msgs_msg_dds__Twist_*>(p), now);
+    });
+    decision.take([&](const void* p) {
+      state.on_decision(*static_cast<const parallax_msgs_msg_dds__Decision_*>(p), now);
+    });
+    detections.take([&](const void* p) {
+      state.on_detections(*static_cast<const vision_msgs_msg_dds__Detection2DArray_*>(p), now);
+    });
+    diagnostics.take([&](const void* p) {
+      state.on_diagnostics(*static_cast<const diagnostic_msgs_msg_dds__DiagnosticArray_*>(p), now);
+    });
+    if (args.once_s > 0.0) {
+      if (1e-9 * static_cast<double>(now - start) >= args.once_s) {
+        std::fputs(parallax::monitor::render(state, now, view).c_str(), stdout);
+        return rc;
+      }
+    } else {
+      std::printf("\x1b[H\x1b[2J%s", parallax::monitor::render(state, now, view).c_str());
+      std::fflush(stdout);
+    }
+    sleep_ms(args.once_s > 0.0 ? 20 : period_ms);
+  }
+  std::printf("\x1b[?25h\n");
+  return rc;
+}
