@@ -34,6 +34,10 @@ int usage() {
       "  --trajectory FILE    pose samples at 100 Hz (JSON)\n"
       "  --map FILE.png       top-down map with the driven path\n"
       "  --encoder-noise T    encoder noise, ticks (1 sigma)\n"
+      "  --save-frames DIR    left camera frames as DIR/left_<frame counter>.png\n"
+      "  --save-every N       ... every N-th camera frame (default 10; frames 1, N+1, ...)\n"
+      "  --progress FILE      JSON lines {t_s, x_m, y_m, goal_m, frames} while running\n"
+      "  --progress-every-s S sim time between progress lines (default 0.1)\n"
       "  --quiet\n");
   return 2;
 }
@@ -86,6 +90,14 @@ int main(int argc, char** argv) {
       cfg.map_path = v;
     } else if (a == "--encoder-noise") {
       cfg.encoder_noise_ticks = std::atof(v.c_str());
+    } else if (a == "--save-frames") {
+      cfg.frames_dir = v;
+    } else if (a == "--save-every") {
+      cfg.frames_every = std::atoi(v.c_str());
+    } else if (a == "--progress") {
+      cfg.progress_path = v;
+    } else if (a == "--progress-every-s") {
+      cfg.progress_period_s = std::atof(v.c_str());
     } else {
       std::fprintf(stderr, "parallax-sim: unknown option '%s'\n", a.c_str());
       return usage();

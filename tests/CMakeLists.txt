@@ -19,12 +19,15 @@ add_executable(parallax_unit_tests
   unit/control/reward_test.cpp
   unit/control/actions_test.cpp
   unit/control/policy_test.cpp
-  unit/control/sector_memory_test.cpp)
+  unit/control/sector_memory_test.cpp
+  unit/control/action_shield_test.cpp)
 target_link_libraries(parallax_unit_tests PRIVATE parallax_can parallax_control parallax_heap_monitor
                       GTest::gtest GTest::gtest_main)
 gtest_discover_tests(parallax_unit_tests DISCOVERY_MODE PRE_TEST)
 add_subdirectory(unit/perception)
 add_subdirectory(unit/stereo)
+add_subdirectory(unit/app)
+add_subdirectory(unit/exec)
 
 if(NOT PARALLAX_FIRMWARE_ONLY)
   add_executable(parallax_host_tests
@@ -37,6 +40,16 @@ if(NOT PARALLAX_FIRMWARE_ONLY)
                         parallax_tools_dataset GTest::gtest GTest::gtest_main)
   gtest_discover_tests(parallax_host_tests DISCOVERY_MODE PRE_TEST)
 
+  # hal/linux backends without hardware: V4L2 camera (split, timestamps, open errors) and
+  # the realtime settings (reported, never fatal).
+  add_executable(parallax_hal_linux_tests
+    host/v4l2_stereo_camera_test.cpp
+    host/realtime_test.cpp)
+  target_link_libraries(parallax_hal_linux_tests PRIVATE parallax_hal_linux GTest::gtest
+                        GTest::gtest_main)
+  gtest_discover_tests(parallax_hal_linux_tests DISCOVERY_MODE PRE_TEST)
+  add_subdirectory(budget)
+
   add_test(NAME cannode_pair_on_udp_bus
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/cannode_pair.sh $<TARGET_FILE:parallax-cannode>
                    ${CMAKE_CURRENT_BINARY_DIR}/cannode_pair)
@@ -44,6 +57,10 @@ if(NOT PARALLAX_FIRMWARE_ONLY)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/check_layout.sh ${PROJECT_SOURCE_DIR})
 
   add_subdirectory(sim)
+  if(PARALLAX_WITH_DDS)
+    add_subdirectory(dds)
+  endif()
+  add_subdirectory(hil)
   add_subdirectory(dqn)
   add_subdirectory(detector)
 

@@ -23,3 +23,7 @@ target_link_libraries(parallax-gen-dataset PRIVATE parallax_tools_dataset parall
 add_subdirectory(perception_eval)
 add_subdirectory(dqn)
 add_subdirectory(detector)
+if(PARALLAX_WITH_DDS)
+  add_subdirectory(monitor)
+endif()
+add_subdirectory(hil)

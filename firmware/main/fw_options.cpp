@@ -31,7 +31,7 @@ const char* usage_text() {
          "  --attach-timeout-s S  wait this long for the simulator's channels (default 5)\n"
          "  --depth objects|fused sectors from boxes only, or boxes + dense band (fused)\n"
          "  --memory on|off       sector memory (default: as the policy file says)\n"
-         "  --shield-margin-m M   action shield clearance margin (default 0.03, as evaluated)\n"
+         "  --shield-margin-m M   action shield clearance margin (default 0.10)\n"
          "  --feedback-timeout-ms MS  wheel feedback older than this = lost (default 20;\n"
          "                        larger only for bench runs against a non-real-time sim)\n"
          "  --quiet\n"

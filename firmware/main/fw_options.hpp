@@ -30,10 +30,12 @@ struct Options {
   // Safety supervisor's wheel-feedback timeout override (ms, -1: its default, 20 ms). Only
   // for bench runs against a simulator that is not itself real-time.
   double feedback_timeout_ms = -1.0;
-  // Action shield's clearance margin override (m, <0: ShieldConfig's default, as evaluated
-  // by eval-policy). The rendered pipeline reports an object's median depth, so its nearest
-  // parts can be nearer than the state says (README, "Firmware").
-  double shield_margin_m = -1.0;
+  // Action shield's clearance margin (m). eval-policy's analytic observation uses
+  // ShieldConfig's 0.03 m; the firmware's rendered pipeline reports an object's median
+  // depth, so a person's arms and legs can be up to ~0.3 m nearer than the state says, and
+  // 0.10 m did better in host-in-the-loop runs (paper6x6 reached, 0.03 m collides; README,
+  // "The firmware"). Negative: ShieldConfig's default.
+  double shield_margin_m = 0.10;
   bool quiet = false;
 };
 

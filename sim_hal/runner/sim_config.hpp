@@ -28,6 +28,14 @@ struct SimConfig {
   std::string report_path;      // JSON summary
   std::string map_path;         // top-down PNG with the driven path
   std::string trajectory_path;  // JSON samples (t, x, y, yaw) at 100 Hz
+  // Left camera frames as PNG, every frames_every-th camera frame, named by the frame
+  // counter the firmware sees (DIR/left_<counter>.png), for pictures of what it saw.
+  std::string frames_dir;
+  int frames_every = 10;
+  // Progress as JSON lines (t_s, x_m, y_m, goal_m, frames), one per progress_period_s of
+  // sim time, flushed per line, so a supervising process (parallax-hil) can follow the run.
+  std::string progress_path;
+  double progress_period_s = 0.1;
   bool quiet = false;
 };
 

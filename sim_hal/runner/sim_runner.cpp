@@ -5,7 +5,10 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "firmware/can/candump_writer.hpp"
 #include "hal/linux/open_can_bus.hpp"
@@ -40,6 +43,17 @@ std::uint64_t fnv1a(std::uint64_t h, const std::vector<std::uint8_t>& bytes) {
   return h;
 }
 
+// DIR/left_000123.png: the counter is the camera frame counter (the firmware's
+// StereoFrameInfo::frame_counter), so telemetry can be matched to the picture.
+void save_left_frame(const std::string& dir, std::uint64_t counter, const RenderTarget& frame) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "/left_%06llu.png", static_cast<unsigned long long>(counter));
+  const cv::Mat img(frame.height_px, frame.width_px, CV_8UC1,
+                    const_cast<std::uint8_t*>(frame.left.data()));
+  if (!cv::imwrite(dir + name, img))
+    std::fprintf(stderr, "parallax-sim: cannot write %s%s\n", dir.c_str(), name);
+}
+
 bool write_text(const std::string& path, const std::string& text) {
   std::ofstream f(path);
   f << text;
@@ -62,6 +76,7 @@ struct SimRunner::Impl {
   std::unique_ptr<LockstepServer> lockstep;
   std::unique_ptr<RealtimeClock> realtime;
   std::FILE* log_file = nullptr;
+  std::FILE* progress_file = nullptr;
   std::unique_ptr<can::CandumpWriter> log;
   std::string iface;
   std::atomic<bool> stop{false};
@@ -70,6 +85,7 @@ struct SimRunner::Impl {
   ~Impl() {
     log.reset();
     if (log_file != nullptr) std::fclose(log_file);
+    if (progress_file != nullptr) std::fclose(progress_file);
   }
 
   void drain_log(hal::TimeNs t, SimReport& r) {
@@ -135,6 +151,22 @@ bool SimRunner::init() {
     }
     s.log = std::make_unique<can::CandumpWriter>(s.log_file, s.iface);
   }
+  if (!s.cfg.progress_path.empty()) {
+    s.progress_file = std::fopen(s.cfg.progress_path.c_str(), "w");
+    if (s.progress_file == nullptr) {
+      error_ = "cannot write progress file '" + s.cfg.progress_path + "'";
+      return false;
+    }
+  }
+  if (!s.cfg.frames_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(s.cfg.frames_dir, ec);
+    if (ec || s.cfg.frames_every < 1) {
+      error_ = "cannot save frames in '" + s.cfg.frames_dir + "' every " +
+               std::to_string(s.cfg.frames_every) + " frames";
+      return false;
+    }
+  }
   RenderOptions ro;
   ro.noise_sigma_grey = s.cfg.render_noise_sigma;
   s.renderer =
@@ -168,7 +200,12 @@ SimReport SimRunner::run() {
     s.lockstep->publish_time(0);
     if (!s.cfg.quiet)
       std::printf("parallax-sim: waiting for a firmware on lockstep:%s\n", s.cfg.channel.c_str());
-    if (!s.lockstep->wait_for_attach(static_cast<hal::TimeNs>(s.cfg.attach_timeout_s * 1e9))) {
+    // In slices, so that a stop request (SIGTERM) is honoured while waiting.
+    bool attached = false;
+    for (double waited_s = 0.0; !attached && !s.stop && waited_s < s.cfg.attach_timeout_s;
+         waited_s += 0.1)
+      attached = s.lockstep->wait_for_attach(100 * hal::kNsPerMs);
+    if (!attached) {
       r.outcome = "no_firmware";
       return r;
     }
@@ -179,6 +216,9 @@ SimReport SimRunner::run() {
   const auto fw_timeout = static_cast<hal::TimeNs>(s.cfg.firmware_timeout_s * 1e9);
   hal::TimeNs next_camera = 0;
   hal::TimeNs next_sample = 0;
+  hal::TimeNs next_progress = 0;
+  const auto progress_period =
+      std::max<hal::TimeNs>(kTickNs, static_cast<hal::TimeNs>(s.cfg.progress_period_s * 1e9));
   std::uint64_t frame_index = 0;
   std::uint64_t hash = 14695981039346656037ULL;
   bool collided = false;
@@ -233,8 +273,18 @@ SimReport SimRunner::run() {
       s.renderer->render(s.world, p, t_s, frame_index++, s.frame);
       s.camera->publish(s.frame.left, s.frame.right, t);
       hash = fnv1a(fnv1a(hash, s.frame.left), s.frame.right);
+      const std::uint64_t counter = s.camera->frames_published();
+      if (!s.cfg.frames_dir.empty() && (counter - 1) % s.cfg.frames_every == 0)
+        save_left_frame(s.cfg.frames_dir, counter, s.frame);
     }
     const double goal_d = std::hypot(p.x_m - s.world.goal_m.x(), p.y_m - s.world.goal_m.y());
+    if (s.progress_file != nullptr && t >= next_progress) {
+      next_progress += progress_period;
+      std::fprintf(s.progress_file,
+                   "{\"t_s\":%.3f,\"x_m\":%.4f,\"y_m\":%.4f,\"goal_m\":%.4f,\"frames\":%llu}\n",
+                   t_s, p.x_m, p.y_m, goal_d, static_cast<unsigned long long>(frame_index));
+      std::fflush(s.progress_file);
+    }
     // Progress: one refreshing line on a terminal, a line every 5 s of sim time in a log.
     if (!s.cfg.quiet && t % (s.tty ? 500 * hal::kNsPerMs : 5 * hal::kNsPerS) == 0) {
       std::printf("%s  sim %6.1f s  pose (%5.2f, %5.2f) m  %5.2f m to goal  %4llu frames%s",

@@ -7,7 +7,10 @@
 //   realtime: sleep until t
 //   log the frames the firmware sent; motor controllers step (PI, feedback, heartbeat)
 //   plant advances 1 ms; the swept footprint is checked for first contact
-//   every camera period: render the view at the pose, publish it
+//   every camera period: render the view at the pose, publish it (and, with --save-frames,
+//   write every N-th left image as left_<frame counter>.png)
+//   with --progress: a JSON line {t_s, x_m, y_m, goal_m, frames} every progress period,
+//   flushed, for a supervising process (parallax-hil)
 #pragma once
 
 #include <memory>

@@ -1,0 +1,27 @@
+# Host-in-the-loop tests (host only).
+#   parallax_hil_tests          report merger, path ratio, telemetry parsing, pictures
+#   parallax_hil_mission_tests  parallax-hil runs with parallax-sim and the firmware as
+#                               processes (parallax-fw when it is built, else the scripted
+#                               stand-in parallax-drive; see mission_test.cpp)
+add_executable(parallax_hil_tests
+  report_merge_test.cpp
+  telemetry_test.cpp
+  json_lines_test.cpp)
+target_link_libraries(parallax_hil_tests PRIVATE parallax_tools_hil GTest::gtest GTest::gtest_main)
+gtest_discover_tests(parallax_hil_tests DISCOVERY_MODE PRE_TEST)
+
+add_executable(parallax_hil_mission_tests mission_test.cpp)
+target_link_libraries(parallax_hil_mission_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest
+                      GTest::gtest_main)
+target_compile_definitions(parallax_hil_mission_tests PRIVATE
+  PARALLAX_HIL_BIN="$<TARGET_FILE:parallax-hil>"
+  PARALLAX_SIM_BIN="$<TARGET_FILE:parallax-sim>"
+  PARALLAX_DRIVE_BIN="$<TARGET_FILE:parallax-drive>"
+  PARALLAX_FW_BIN="$<$<TARGET_EXISTS:parallax-fw>:$<TARGET_FILE:parallax-fw>>"
+  PARALLAX_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
+  PARALLAX_HIL_OUT="${CMAKE_CURRENT_BINARY_DIR}/out")
+add_dependencies(parallax_hil_mission_tests parallax-hil parallax-sim parallax-drive)
+if(TARGET parallax-fw)
+  add_dependencies(parallax_hil_mission_tests parallax-fw)
+endif()
+gtest_discover_tests(parallax_hil_mission_tests DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 240)

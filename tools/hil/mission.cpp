@@ -1,0 +1,443 @@
+#include "tools/hil/mission.hpp"
+
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "hal/sim/camera_channel.hpp"
+#include "hal/sim/lockstep_block.hpp"
+#include "sim_hal/world/grid_planner.hpp"
+#include "sim_hal/world/make_world.hpp"
+#include "tools/hil/child_process.hpp"
+#include "tools/hil/hil_plots.hpp"
+#include "tools/hil/json_lines.hpp"
+#include "tools/hil/json_lookup.hpp"
+#include "tools/hil/report_merge.hpp"
+#include "tools/hil/telemetry.hpp"
+
+namespace parallax::hil {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+std::atomic<bool> g_stop{false};
+
+double since_s(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+json read_json_file(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) return nullptr;
+  json j = json::parse(f, nullptr, false);
+  return j.is_discarded() ? json(nullptr) : j;
+}
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof(b), f, v);
+  return b;
+}
+
+// What parallax-hil knows about the run while it goes: the simulator's progress lines
+// (ground truth) and the firmware's telemetry (its supervisor state).
+struct Progress {
+  double sim_t_s = 0.0;
+  double goal_m = -1.0;
+  std::uint64_t frames = 0;
+  std::string supervisor;
+  std::uint64_t decisions = 0;
+
+  void update(JsonLinesTail& sim, JsonLinesTail& telemetry, bool finished = false) {
+    for (const auto& j : sim.read_new(finished)) {
+      sim_t_s = number_or(j, {"t_s"}, sim_t_s);
+      goal_m = number_or(j, {"goal_m"}, goal_m);
+      frames = static_cast<std::uint64_t>(number_or(j, {"frames"}, static_cast<double>(frames)));
+    }
+    for (const auto& j : telemetry.read_new(finished)) {
+      const TelemetryRecord r = parse_telemetry(j);
+      decisions += r.kind == "decision" ? 1 : 0;
+      if (!r.supervisor.empty()) supervisor = r.supervisor;
+    }
+  }
+};
+
+class ProgressLine {
+ public:
+  explicit ProgressLine(bool quiet) : quiet_(quiet), tty_(isatty(STDOUT_FILENO) != 0) {}
+  void show(const Progress& p, double wall_s, bool force = false) {
+    if (quiet_) return;
+    const double every_s = tty_ ? 0.25 : 5.0;
+    if (!force && wall_s < next_s_) return;
+    next_s_ = wall_s + every_s;
+    const double rate = wall_s > 0 ? p.sim_t_s / wall_s : 0.0;
+    std::printf(
+        "%s[hil] sim %6.1f s  wall %6.1f s  x%.2f  %s to goal  %llu frames  %llu "
+        "decisions  supervisor %s%s",
+        tty_ ? "\r" : "", p.sim_t_s, wall_s, rate,
+        p.goal_m >= 0 ? fmt("%5.2f m", p.goal_m).c_str() : "  ?   ",
+        static_cast<unsigned long long>(p.frames), static_cast<unsigned long long>(p.decisions),
+        p.supervisor.empty() ? "?" : p.supervisor.c_str(), tty_ ? "   " : "\n");
+    std::fflush(stdout);
+    shown_ = true;
+  }
+  void end() {
+    if (!quiet_ && tty_ && shown_) std::printf("\n");
+  }
+
+ private:
+  bool quiet_, tty_;
+  bool shown_ = false;
+  double next_s_ = 0.0;
+};
+
+std::string detect_kind(const MissionOptions& o) {
+  if (o.firmware_kind != "auto")
+    return o.firmware_kind == "drive" ? "parallax-drive" : "parallax-fw";
+  return fs::path(o.firmware_path).filename().string().find("drive") != std::string::npos
+             ? "parallax-drive"
+             : "parallax-fw";
+}
+
+std::vector<Eigen::Vector2d> driven_path(const json& trajectory, const std::string& progress) {
+  std::vector<Eigen::Vector2d> out;
+  if (trajectory.is_object() && trajectory.contains("samples")) {
+    for (const auto& s : trajectory["samples"]) {
+      if (s.is_array() && s.size() >= 3) out.emplace_back(s[1].get<double>(), s[2].get<double>());
+    }
+  }
+  if (out.empty()) {  // the simulator died: its progress lines still show the path
+    for (const auto& j : read_json_lines(progress))
+      out.emplace_back(number_or(j, {"x_m"}, 0.0), number_or(j, {"y_m"}, 0.0));
+  }
+  return out;
+}
+
+// The last lines of a child's log, so that a failed run says why without opening files.
+void print_tail(const std::string& path, std::size_t lines) {
+  std::ifstream f(path);
+  std::vector<std::string> last;
+  for (std::string l; std::getline(f, l);) {
+    if (l.find('\r') != std::string::npos) l = l.substr(l.rfind('\r') + 1);
+    if (l.empty()) continue;
+    last.push_back(l);
+    if (last.size() > lines) last.erase(last.begin());
+  }
+  for (const auto& l : last)
+    std::printf("[hil]   %s: %s\n", fs::path(path).filename().c_str(), l.c_str());
+}
+
+// A killed simulator writes no report: what its progress lines showed stands in for it
+// (no clearance; the CAN count is the lines of its candump log that reached the disk).
+json report_from_progress(const std::string& progress, const std::string& can_log) {
+  const auto lines = read_json_lines(progress);
+  if (lines.empty()) return nullptr;
+  double length_m = 0.0;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    length_m +=
+        std::hypot(number_or(lines[i], {"x_m"}, 0.0) - number_or(lines[i - 1], {"x_m"}, 0.0),
+                   number_or(lines[i], {"y_m"}, 0.0) - number_or(lines[i - 1], {"y_m"}, 0.0));
+  }
+  json r;
+  r["outcome"] = "sim_died";
+  r["time_s"] = number_or(lines.back(), {"t_s"}, 0.0);
+  r["path_length_m"] = length_m;
+  r["final_goal_distance_m"] = number_or(lines.back(), {"goal_m"}, 0.0);
+  r["camera_frames"] = number_or(lines.back(), {"frames"}, 0.0);
+  r["from_progress_lines"] = true;
+  std::ifstream log(can_log);
+  std::uint64_t frames = 0;
+  for (std::string l; std::getline(log, l);)
+    frames += l.empty() ? 0 : 1;
+  r["can_frames_logged"] = frames;
+  return r;
+}
+
+// The merged report's stage latencies and the end-to-end latency, for the bar chart.
+json latency_summaries(const nlohmann::ordered_json& report) {
+  json out = json::object();
+  if (report["latency_us"].is_object()) {
+    for (auto it = report["latency_us"].begin(); it != report["latency_us"].end(); ++it)
+      out[it.key()] = json(it.value());
+  }
+  if (report["e2e_latency_us"].is_object()) out["end-to-end"] = json(report["e2e_latency_us"]);
+  return out;
+}
+
+}  // namespace
+
+void request_mission_stop() {
+  g_stop = true;
+}
+
+int run_mission(const MissionOptions& o) {
+  std::string spec = o.world;
+  if (spec == "random") {
+    if (o.seed < 0) {
+      std::fprintf(stderr, "parallax-hil: --world random needs --seed\n");
+      return 1;
+    }
+    spec = "random:" + std::to_string(o.seed);
+  }
+  const auto loaded = sim::make_world(spec);
+  if (!loaded.ok()) {
+    std::fprintf(stderr, "parallax-hil: %s\n", loaded.error.c_str());
+    return 1;
+  }
+  const sim::World& world = *loaded.world;
+  const sim::PlanResult plan = sim::plan_start_to_goal(world);
+  const std::string name = o.channel.empty() ? "hil" + std::to_string(getpid()) : o.channel;
+  std::string can_spec;
+  if (o.can == "udp") {
+    can_spec = "udp:" + name;
+  } else if (o.can == "vcan") {
+    can_spec = "socketcan:vcan0";
+  } else {
+    std::fprintf(stderr, "parallax-hil: --can must be udp or vcan, not '%s'\n", o.can.c_str());
+    return 1;
+  }
+  if (o.clock != "lockstep" && o.clock != "realtime") {
+    std::fprintf(stderr, "parallax-hil: --clock must be lockstep or realtime\n");
+    return 1;
+  }
+  const std::string dir = o.out_dir.empty() ? "out/hil/" + world.name : o.out_dir;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "parallax-hil: cannot create '%s': %s\n", dir.c_str(),
+                 ec.message().c_str());
+    return 1;
+  }
+  // Stale outputs of an earlier run must not pass for this run's.
+  for (const char* f : {"sim.json", "firmware.json", "telemetry.jsonl", "progress.jsonl",
+                        "trajectory.json", "can.log", "map.png", "frames.png", "latency.png"})
+    fs::remove(fs::path(dir) / f, ec);
+  fs::remove_all(fs::path(dir) / "frames", ec);
+  const std::string report_path = o.report_path.empty() ? dir + "/report.json" : o.report_path;
+  const std::string p_sim = dir + "/sim.json", p_fw = dir + "/firmware.json",
+                    p_tel = dir + "/telemetry.jsonl", p_prog = dir + "/progress.jsonl",
+                    p_traj = dir + "/trajectory.json", p_log = dir + "/can.log",
+                    p_frames = dir + "/frames";
+
+  std::vector<std::string> sim_argv = {o.sim_path,
+                                       "--world",
+                                       spec,
+                                       "--clock",
+                                       o.clock,
+                                       "--channel",
+                                       name,
+                                       "--can",
+                                       can_spec,
+                                       "--log",
+                                       p_log,
+                                       "--report",
+                                       p_sim,
+                                       "--trajectory",
+                                       p_traj,
+                                       "--duration-s",
+                                       std::to_string(o.timeout_s),
+                                       "--progress",
+                                       p_prog,
+                                       "--progress-every-s",
+                                       "0.01"};
+  if (o.save_every > 0) {
+    for (const auto& a : {std::string("--save-frames"), p_frames, std::string("--save-every"),
+                          std::to_string(o.save_every)})
+      sim_argv.push_back(a);
+  }
+  const std::string kind = detect_kind(o);
+  const std::string fw_clock = o.clock == "lockstep" ? "lockstep:" + name : "realtime";
+  // The firmware gets more simulated time than the simulator: the simulator ends the run.
+  const std::string fw_duration = std::to_string(o.timeout_s + 10.0);
+  std::vector<std::string> fw_argv = {o.firmware_path, "--can", can_spec, "--clock", fw_clock};
+  if (kind == "parallax-drive") {
+    for (const auto& a : {std::string("--world"), spec, std::string("--duration-s"), fw_duration})
+      fw_argv.push_back(a);
+  } else {
+    const auto num = [](double v) { return fmt("%.6f", v); };
+    for (const auto& a :
+         {std::string("--camera"), "shm:" + name, std::string("--start"), num(world.start.x_m),
+          num(world.start.y_m), num(world.start.yaw_rad), std::string("--goal"),
+          num(world.goal_m.x()), num(world.goal_m.y()), std::string("--duration-s"), fw_duration,
+          std::string("--report"), p_fw, std::string("--telemetry"), p_tel})
+      fw_argv.push_back(a);
+    if (!o.models_dir.empty()) {
+      fw_argv.emplace_back("--models");
+      fw_argv.push_back(o.models_dir);
+    }
+  }
+  for (const auto& a : o.firmware_args)
+    fw_argv.push_back(a);
+
+  if (!o.quiet) {
+    std::printf("[hil] %s (%s), shortest path %.2f m; %s on %s, %s clock; outputs in %s\n",
+                world.name.c_str(), spec.c_str(), plan.feasible ? plan.length_m : 0.0, kind.c_str(),
+                can_spec.c_str(), o.clock.c_str(), dir.c_str());
+    std::fflush(stdout);
+  }
+  const double wall_limit_s =
+      o.wall_timeout_s > 0
+          ? o.wall_timeout_s
+          : (o.clock == "lockstep" ? 20.0 * o.timeout_s + 60.0 : o.timeout_s + 30.0);
+  ChildProcess sim_proc, fw_proc;
+  if (!sim_proc.start(sim_argv, dir + "/sim.txt")) {
+    std::fprintf(stderr, "parallax-hil: %s\n", sim_proc.error().c_str());
+    return 1;
+  }
+  if (!fw_proc.start(fw_argv, dir + "/firmware.txt")) {
+    std::fprintf(stderr, "parallax-hil: %s\n", fw_proc.error().c_str());
+    sim_proc.stop(2.0);
+    return 1;
+  }
+  const auto t0 = Clock::now();
+  JsonLinesTail sim_tail(p_prog), tel_tail(p_tel);
+  Progress prog;
+  ProgressLine line(o.quiet);
+  MissionInfo info;
+  double sim_done_at = -1.0, fw_done_at = -1.0, killed_at_wall = -1.0;
+  while (true) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    prog.update(sim_tail, tel_tail);
+    const double wall = since_s(t0);
+    line.show(prog, wall);
+    const bool sim_live = !sim_proc.poll();
+    const bool fw_live = !fw_proc.poll();
+    if (!sim_live && !fw_live) break;
+    if (!sim_live && sim_done_at < 0) sim_done_at = wall;
+    if (!fw_live && fw_done_at < 0) fw_done_at = wall;
+    if (g_stop && info.stopped_by.empty()) {
+      info.stopped_by = "interrupted";
+      // The simulator first: it ends the run in order, the firmware sees the clock stop.
+      sim_proc.stop(5.0);
+    }
+    if (wall > wall_limit_s && info.stopped_by.empty()) {
+      info.stopped_by = "wall_timeout";
+      sim_proc.stop(5.0);
+    }
+    if (o.kill_sim_at_s >= 0 && sim_live && info.sim_killed_at_s < 0 &&
+        prog.sim_t_s >= o.kill_sim_at_s) {
+      sim_proc.send(SIGKILL);
+      sim_proc.wait_for(5.0);
+      prog.update(sim_tail, tel_tail, true);
+      info.stopped_by = "sim_killed";
+      info.sim_killed_at_s = prog.sim_t_s;
+      killed_at_wall = since_s(t0);
+    }
+    // One side is gone: give the other a few seconds to notice and finish in order.
+    // A firmware that quit before the mission started (refused its models) needs no wait.
+    const double grace_s = killed_at_wall >= 0 ? 15.0 : prog.sim_t_s <= 0.0 ? 3.0 : 10.0;
+    if (!sim_live && fw_live && wall - sim_done_at > grace_s) fw_proc.stop(5.0);
+    if (!fw_live && sim_live && wall - fw_done_at > grace_s) sim_proc.stop(5.0);
+  }
+  prog.update(sim_tail, tel_tail, true);
+  info.wall_s = since_s(t0);
+  line.show(prog, info.wall_s, true);
+  line.end();
+  // A simulator that was killed leaves its shared memory behind.
+  shm_unlink(("/" + hal::sim_backend::camera_shm_name(name)).c_str());
+  shm_unlink(("/" + hal::sim_backend::lockstep_shm_name(name)).c_str());
+
+  info.world = spec;
+  info.world_name = world.name;
+  info.seed = world.seed;
+  info.clock = o.clock;
+  info.can = can_spec;
+  info.firmware = o.firmware_path;
+  info.firmware_kind = kind;
+  info.shortest_path_m = plan.feasible ? plan.length_m : 0.0;
+  info.sim_exit = sim_proc.exit_code();
+  info.firmware_exit = fw_proc.exit_code();
+  json sim_report = read_json_file(p_sim);
+  if (sim_report.is_null()) sim_report = report_from_progress(p_prog, p_log);
+  const json fw_report = read_json_file(p_fw);
+  const auto telemetry = load_telemetry(p_tel);
+  nlohmann::ordered_json report = merge_reports(sim_report, fw_report, info);
+
+  // Pictures; a failure is reported but does not fail the mission.
+  nlohmann::ordered_json outputs;
+  auto picture = [&](const char* key, const std::string& path, const std::string& err) {
+    if (err.empty()) {
+      outputs[key] = path;
+    } else {
+      outputs[key] = nullptr;
+      std::fprintf(stderr, "parallax-hil: %s: %s\n", key, err.c_str());
+    }
+  };
+  const std::string title =
+      world.name + ": " + report["outcome"].get<std::string>() + " (" + kind + ", " + o.clock + ")";
+  picture("map", dir + "/map.png",
+          write_mission_map(world, driven_path(read_json_file(p_traj), p_prog), telemetry, title,
+                            dir + "/map.png"));
+  if (o.save_every > 0) {
+    picture("frames", dir + "/frames.png",
+            write_frame_strip(p_frames, telemetry, 0.1, dir + "/frames.png", o.strip_frames));
+  }
+  picture("latency", dir + "/latency.png",
+          write_latency_histogram(fw_report, telemetry, latency_summaries(report),
+                                  dir + "/latency.png"));
+  outputs["can_log"] = p_log;
+  outputs["sim_report"] = p_sim;
+  outputs["firmware_report"] =
+      fw_report.is_null() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(p_fw);
+  outputs["telemetry"] =
+      telemetry.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(p_tel);
+  outputs["frames_dir"] =
+      o.save_every > 0 ? nlohmann::ordered_json(p_frames) : nlohmann::ordered_json(nullptr);
+  outputs["logs"] = {dir + "/sim.txt", dir + "/firmware.txt"};
+  report["outputs"] = outputs;
+  {
+    std::ofstream f(report_path);
+    f << report.dump(2) << "\n";
+    if (!f) {
+      std::fprintf(stderr, "parallax-hil: cannot write %s\n", report_path.c_str());
+      return 1;
+    }
+  }
+  const std::string outcome = report["outcome"].get<std::string>();
+  if (!o.quiet) {
+    auto num = [&](const char* k) {
+      return report[k].is_number() ? fmt("%.3f", report[k].get<double>()) : std::string("n/a");
+    };
+    auto count = [&](const char* k) {
+      return report[k].is_number() ? std::to_string(report[k].get<long long>())
+                                   : std::string("n/a");
+    };
+    std::printf(
+        "[hil] %s after %.2f s sim (%.1f s wall): path %s m, ratio %s, min clearance %s m\n",
+        outcome.c_str(), report["time_s"].get<double>(), info.wall_s, num("path_length_m").c_str(),
+        num("path_ratio").c_str(), num("min_clearance_m").c_str());
+    std::printf(
+        "[hil] deadline misses %s, dropped frames %s, heap allocs after init %s, CAN "
+        "frames %s, CAN errors %s, supervisor %s\n",
+        count("deadline_misses").c_str(), count("dropped_frames").c_str(),
+        count("heap_allocs_after_init").c_str(), count("can_frames").c_str(),
+        count("can_errors").c_str(),
+        report["supervisor"]["final_state"].is_string()
+            ? report["supervisor"]["final_state"].get<std::string>().c_str()
+            : "n/a");
+    const auto& e2e = report["e2e_latency_us"];
+    if (e2e.is_object()) {
+      std::printf("[hil] end-to-end latency p50 %s / p99 %s / max %s us\n",
+                  e2e["p50"].dump().c_str(), e2e["p99"].dump().c_str(), e2e["max"].dump().c_str());
+    }
+    if (outcome != "goal") {
+      for (const std::string& log : {dir + "/sim.txt", dir + "/firmware.txt"})
+        print_tail(log, 3);
+    }
+    std::printf("[hil] report %s\n", report_path.c_str());
+  }
+  return outcome == "goal" ? 0 : 3;
+}
+
+}  // namespace parallax::hil

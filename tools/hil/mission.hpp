@@ -1,0 +1,39 @@
+// One host-in-the-loop mission: parallax-sim and the firmware as two processes joined only
+// by the CAN bus, the shared-memory camera channel and the (lockstep or real) clock;
+// parallax-hil watches them, stops them, and merges what they report.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace parallax::hil {
+
+struct MissionOptions {
+  std::string world = "paper6x6";  // make_world spec; "random" takes --seed
+  std::string can = "udp";         // udp (user-space bus) | vcan (socketcan:vcan0)
+  std::string clock = "lockstep";  // lockstep | realtime
+  std::string out_dir;             // default out/hil/<world>
+  std::string report_path;         // default <out_dir>/report.json
+  std::string firmware_path;
+  std::string firmware_kind = "auto";  // auto | fw (parallax-fw) | drive (parallax-drive)
+  std::string sim_path;
+  std::string models_dir;        // passed to parallax-fw as --models when set
+  std::string channel;           // shared-memory / bus name; default hil<pid> (unique per run)
+  double timeout_s = 90.0;       // simulated mission time limit (outcome "timeout")
+  double wall_timeout_s = -1.0;  // real-time watchdog; < 0: derived from timeout_s
+  long long seed = -1;           // < 0: none
+  int save_every = 10;           // left frame every N camera frames (0: none)
+  int strip_frames = 8;
+  double kill_sim_at_s = -1.0;             // test hook: SIGKILL the simulator at this sim time
+  std::vector<std::string> firmware_args;  // extra arguments for the firmware
+  bool quiet = false;
+};
+
+// Runs the mission and writes the outputs. Returns 0 when the goal was reached, 3 when
+// the mission ended otherwise, 1 when it could not be run.
+int run_mission(const MissionOptions& options);
+
+// Asks a running mission to stop (async-signal-safe).
+void request_mission_stop();
+
+}  // namespace parallax::hil
