@@ -1,0 +1,108 @@
+// parallax_bench_stages: wall time of each firmware stage on this host, on the same fixed
+// inputs as the instruction-count probe (tests/budget/stage_pipeline.hpp). Every
+// iteration is timed on its own, so each benchmark reports the distribution, not only the
+// mean: counters p50_us, p99_us and max_us (wall time, steady_clock) and cpu_p50_us,
+// cpu_p99_us, cpu_max_us (the thread's CPU time: on a loaded shared machine the wall time
+// also holds the time other processes ran), next to the stage's budgets from
+// firmware/exec/timing_budget.hpp (budget_host_us, budget_a72_us) and its task's period
+// (period_us, task 0 = control, 1 = perception). tests/budget/stage_report.py turns the
+// JSON (tools/parallax bench → out/bench/parallax_bench_stages.json) into the per-stage
+// table and the Liu–Layland check of the two tasks.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "firmware/exec/timing_budget.hpp"
+#include "tests/budget/stage_pipeline.hpp"
+
+namespace {
+
+namespace pb = parallax::budget;
+namespace pe = parallax::exec;
+
+pb::Pipeline& pipeline() {
+  static pb::Pipeline* p = [] {
+    static pb::Pipeline storage;
+    if (!pb::setup(storage, PARALLAX_MODELS_DIR)) std::fprintf(stderr, "stage setup failed\n");
+    for (const pb::StageFn& s : pb::kStages)
+      (void)s.fn(storage);  // every stage's inputs exist before any one is repeated
+    return &storage;
+  }();
+  return *p;
+}
+
+double thread_cpu_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) * 1e-3;
+}
+
+double quantile_us(std::vector<double>& v, double q) {
+  if (v.empty()) return 0.0;
+  const auto i = static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)));
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(i), v.end());
+  return v[i];
+}
+
+void BM_Stage(benchmark::State& state, std::size_t index) {
+  pb::Pipeline& p = pipeline();
+  const pb::StageFn& stage = pb::kStages[index];
+  const pe::StageBudget& budget = pe::kTimingBudget.stages[index];
+  std::vector<double> wall_us, cpu_us;
+  wall_us.reserve(1 << 16);
+  cpu_us.reserve(1 << 16);
+  for (auto _ : state) {
+    const double c0 = thread_cpu_us();
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool ok = stage.fn(p);
+    const auto t1 = std::chrono::steady_clock::now();
+    const double c1 = thread_cpu_us();
+    benchmark::DoNotOptimize(ok);
+    if (wall_us.size() < wall_us.capacity()) {
+      wall_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+      cpu_us.push_back(c1 - c0);
+    }
+  }
+  if (stage.fn == pb::stage_control_cycle) pb::reset_control(p);
+  for (auto& [v, prefix] : {std::pair{&wall_us, ""}, std::pair{&cpu_us, "cpu_"}}) {
+    const std::string pre = prefix;
+    state.counters[pre + "max_us"] = v->empty() ? 0.0 : *std::max_element(v->begin(), v->end());
+    state.counters[pre + "p50_us"] = quantile_us(*v, 0.50);
+    state.counters[pre + "p99_us"] = quantile_us(*v, 0.99);
+  }
+  state.counters["budget_host_us"] = budget.host_us;
+  state.counters["budget_a72_us"] = budget.a72_us;
+  const auto task = static_cast<std::size_t>(budget.task);
+  state.counters["task"] = static_cast<double>(task);
+  state.counters["period_us"] =
+      static_cast<double>(pe::kTimingBudget.tasks[task].period_ns) / 1000.0;
+  state.counters["task_budget_host_us"] = pe::kTimingBudget.tasks[task].host_us;
+  state.counters["task_budget_a72_us"] = pe::kTimingBudget.tasks[task].a72_us;
+}
+
+void register_stages() {
+  for (std::size_t i = 0; i < pb::kStages.size(); ++i) {
+    const std::string name = std::string("BM_Stage/") + pb::kStages[i].name;
+    benchmark::RegisterBenchmark(name.c_str(), BM_Stage, i)
+        ->Unit(benchmark::kMicrosecond)
+        ->MinTime(1.0);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  register_stages();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

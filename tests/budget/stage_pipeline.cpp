@@ -1,0 +1,205 @@
+#include "tests/budget/stage_pipeline.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+
+#include "hal/linux/v4l2_stereo_camera.hpp"
+#include "sim_hal/render/stereo_renderer.hpp"
+#include "tests/sim/render/test_worlds.hpp"
+
+namespace parallax::budget {
+
+namespace {
+
+std::vector<std::uint8_t> read_file(const std::string& p) {
+  std::ifstream f(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+}  // namespace
+
+bool setup(Pipeline& p, const std::string& models_dir) {
+  // The frame: rendered once, packed as a side-by-side YUYV frame for the capture stage.
+  parallax::sim::StereoRenderer renderer;
+  parallax::sim::RenderTarget target;
+  const parallax::sim::World world = parallax::sim::test::demo_room();
+  renderer.render(world, world.start, 0.0, 0, target);
+  if (target.width_px != kW || target.height_px != kH) {
+    std::fprintf(stderr, "probe: renderer gave %dx%d, expected %dx%d\n", target.width_px,
+                 target.height_px, kW, kH);
+    return false;
+  }
+  p.yuyv.assign(std::size_t{4} * kW * kH, 0x80);
+  for (int y = 0; y < kH; ++y) {
+    for (int x = 0; x < kW; ++x) {
+      const std::size_t row = std::size_t{4} * kW * static_cast<std::size_t>(y);
+      p.yuyv[row + 2U * x] = target.left[target.index(x, y)];
+      p.yuyv[row + 2U * (x + kW)] = target.right[target.index(x, y)];
+    }
+  }
+  pp::StereoCalibration cal;
+  std::array<char, 128> err{};
+  const std::string cal_path = models_dir + "/camera_sim.yaml";
+  if (pp::load_calibration(cal_path.c_str(), cal, &err) != pp::StereoStatus::kOk) {
+    std::fprintf(stderr, "probe: %s: %s\n", cal_path.c_str(), err.data());
+    return false;
+  }
+  if (p.rectifier.init(cal) != pp::StereoStatus::kOk ||
+      p.boxes.init(cal) != pp::StereoStatus::kOk || p.band.init(cal) != pp::StereoStatus::kOk) {
+    std::fprintf(stderr, "probe: stereo init failed\n");
+    return false;
+  }
+  p.model_file = read_file(models_dir + "/detector_int8.pxq8");
+  if (const pp::Status s = p.model.load(p.model_file); !s.ok()) {
+    std::fprintf(stderr, "probe: detector_int8.pxq8: %s\n", s.what());
+    return false;
+  }
+  const auto& in = p.model.tensor(p.model.input_tensor()).shape;
+  if (in.width != kW || in.height != kInputH) {
+    std::fprintf(stderr, "probe: detector input %dx%d, expected %dx%d\n", in.width, in.height, kW,
+                 kInputH);
+    return false;
+  }
+  p.arena.assign(p.model.arena_bytes_required(), 0);
+  if (!p.engine.init(p.model, p.arena).ok() || !p.decoder.configure(p.engine).ok()) {
+    std::fprintf(stderr, "probe: engine init failed\n");
+    return false;
+  }
+  std::array<std::uint8_t, pc::kPolicyFileBytes + 1> buf{};
+  const std::string policy_path = models_dir + "/policy_dqn.pxpl";
+  if (p.policy.load_file(policy_path.c_str(), buf) != pc::PolicyStatus::kOk) {
+    pc::PolicyWeights w;  // fixed pseudo-random weights in [-0.5, 0.5)
+    std::uint32_t s = 12345;
+    auto next = [&s] {
+      s = s * 1664525U + 1013904223U;
+      return static_cast<float>(s >> 8U) / 16777216.0F - 0.5F;
+    };
+    for (int i = 0; i < w.w1.size(); ++i)
+      w.w1.data()[i] = next();
+    for (int i = 0; i < w.w2.size(); ++i)
+      w.w2.data()[i] = next();
+    for (int i = 0; i < w.w3.size(); ++i)
+      w.w3.data()[i] = next();
+    p.policy.set(w, pc::make_policy_meta(p.state_config, pc::ActionConfig{}));
+    std::printf("probe: no %s, using a synthetic policy\n", policy_path.c_str());
+  }
+  // Control: odometry started, two feedback frames as the motor controllers send them.
+  p.odometry.reset({0.5, 0.5, 0.785}, 1000, 2000);
+  for (int wheel = 0; wheel < 2; ++wheel) {
+    pcan::WheelFeedback fb;
+    fb.encoder_ticks = wheel == 0 ? 1040 : 2046;
+    fb.omega_rad_s = wheel == 0 ? 6.1 : 6.9;
+    const auto wh = wheel == 0 ? pcan::Wheel::kLeft : pcan::Wheel::kRight;
+    p.feedback[static_cast<std::size_t>(wheel)] = pcan::encode(fb, wh);
+    pcan::e2e_protect(p.feedback[static_cast<std::size_t>(wheel)],
+                      pcan::e2e_data_id(pcan::feedback_id(wh)), 0);
+  }
+  return true;
+}
+
+void reset_control(Pipeline& p) {
+  p.odometry.reset({0.5, 0.5, 0.785}, 1000, 2000);
+  p.commanded = {};
+}
+
+// ---- the stages (each one function in callgrind's call graph) ---------------------
+
+bool stage_capture(Pipeline& p) {
+  return hal::linux_backend::split_side_by_side(p.yuyv, std::size_t{4} * kW,
+                                                hal::linux_backend::SideBySideFormat::kYuyv,
+                                                {kW, kH}, p.raw.buffers());
+}
+
+bool stage_rectify(Pipeline& p) {
+  const pp::GreyView l{p.raw.left, kW, kH, kW};
+  const pp::GreyView r{p.raw.right, kW, kH, kW};
+  return p.rectifier.rectify(l, r, p.rect_l, p.rect_r) == pp::StereoStatus::kOk;
+}
+
+bool stage_detect(Pipeline& p) {
+  for (int y = 0; y < kH; ++y)
+    std::memcpy(p.input.data() + static_cast<std::size_t>(y) * kW, p.rect_l.row(y), kW);
+  if (!p.engine.set_input(p.input, kW, kInputH, kW).ok()) return false;
+  if (!p.engine.invoke(pp::KernelPath::kOptimised)) return false;
+  p.decoder.decode(p.engine, pp::DecodeOptions{}, p.detections);
+  return true;
+}
+
+// What StereoDepth::process() does after rectifying (rectify is its own stage here): the
+// frame's boxes through measure_frame() (occlusion-aware, nearest first) where the
+// estimator has it, else box by box, then the dense band.
+template <class Estimator>
+std::size_t measure_boxes(Estimator& est, Pipeline& p) {
+  if constexpr (requires { est.measure_frame(p.rect_l, p.rect_r, p.detections, p.depth.boxes); }) {
+    return est.measure_frame(p.rect_l, p.rect_r, p.detections, p.depth.boxes);
+  } else {
+    const std::size_t n = std::min(p.detections.count, pp::kMaxDetections);
+    for (std::size_t i = 0; i < n; ++i)
+      p.depth.boxes[i] = est.measure(p.rect_l, p.rect_r, p.detections.items[i]);
+    return n;
+  }
+}
+
+bool stage_depth(Pipeline& p) {
+  p.depth.box_count = measure_boxes(p.boxes, p);
+  p.depth.mode = pp::DepthMode::kFused;
+  p.depth.status = pp::StereoStatus::kOk;
+  return p.band.compute(p.rect_l, p.rect_r, p.depth.band) == pp::StereoStatus::kOk;
+}
+
+bool stage_state(Pipeline& p) {
+  p.sectors.clear();
+  pp::accumulate_sectors(p.depth, p.detections, p.sectors);
+  const pc::GoalRelative goal = pc::goal_relative(p.odometry.pose(), 5.0, 5.0);
+  p.state = pc::build_state(p.sectors.distances(), goal, p.state_config);
+  return true;
+}
+
+bool stage_policy(Pipeline& p) {
+  p.action = p.policy.greedy_action(p.state);
+  return p.action < pc::kActions;
+}
+
+// One 10 ms control cycle without the HAL I/O: decode + E2E-check both feedback frames,
+// odometry, (safety supervisor,) limits and ramp, wheel speeds, encode + protect the
+// command.
+bool stage_control_cycle(Pipeline& p) {
+  std::array<pcan::WheelFeedback, 2> fb{};
+  bool ok = true;
+  for (int wheel = 0; wheel < 2; ++wheel) {
+    const auto i = static_cast<std::size_t>(wheel);
+    const auto wh = wheel == 0 ? pcan::Wheel::kLeft : pcan::Wheel::kRight;
+    ok = ok && pcan::decode(p.feedback[i], wh, fb[i]) == pcan::DecodeStatus::kOk;
+    pcan::E2eReceiver& rx = wheel == 0 ? p.e2e_left : p.e2e_right;
+    rx.reset();  // every run sees the same (initial) frame
+    ok = ok && pcan::e2e_accepted(rx.check(p.feedback[i]));
+  }
+  p.odometry.update(fb[0].encoder_ticks, fb[1].encoder_ticks);
+  double scale = 1.0;
+#ifdef PARALLAX_PROBE_HAVE_SUPERVISOR
+  parallax::exec::SafetyInputs in;
+  in.now_ns = 1 * hal::kNsPerS;
+  in.models_ok = true;
+  in.last_frame_time_ns = in.now_ns - 50 * hal::kNsPerMs;
+  in.last_feedback_ns = {in.now_ns - 5 * hal::kNsPerMs, in.now_ns - 5 * hal::kNsPerMs};
+  (void)p.supervisor.step(in);
+  scale = p.supervisor.wheels_enabled() ? p.supervisor.speed_scale() : 1.0;
+#endif
+  const pc::KinematicLimits lim;
+  const pc::BodyVelocity target = pc::clamp_velocity({0.4 * scale, 0.75}, lim);
+  p.commanded = pc::ramp_velocity(p.commanded, target, lim, 0.01);
+  const pc::WheelSpeeds w = pc::to_wheels(p.commanded, lim.wheel_radius_m, lim.track_width_m);
+  pcan::WheelCommand cmd;
+  cmd.left_omega_rad_s = w.left_rad_s;
+  cmd.right_omega_rad_s = w.right_rad_s;
+  cmd.enable = true;
+  p.command = pcan::encode(cmd);
+  p.e2e_cmd.protect(p.command);
+  ++p.cycle;
+  return ok;
+}
+
+}  // namespace parallax::budget

@@ -1,0 +1,109 @@
+// The firmware stages on fixed inputs, shared by parallax_stage_probe (instruction counts
+// under callgrind, checked against firmware/exec/timing_budget.hpp) and
+// parallax_bench_stages (wall time per stage on this host).
+//
+// Inputs: the simulator's renderer draws tests/sim/render's demo room (3 persons, a crate,
+// a pillar) from its start pose, packed as the side-by-side YUYV frame a V4L2 stereo camera
+// delivers; the shipped int8 detector (models/detector_int8.pxq8) runs on the rectified
+// left image; the frame's detections feed the stereo depth; the policy is
+// models/policy_dqn.pxpl when it exists, else a fixed pseudo-random 7→32→32→5 network (the
+// same instruction count: the MLP has no data-dependent control flow beyond ReLU).
+// Stages read what the previous ones produced, so run them in kStages order once before
+// repeating any one of them.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "firmware/can/e2e.hpp"
+#include "firmware/can/messages.hpp"
+#include "firmware/control/diff_drive_kinematics.hpp"
+#include "firmware/control/odometry.hpp"
+#include "firmware/control/policy.hpp"
+#include "firmware/control/state_builder.hpp"
+#include "firmware/perception/detection_decoder.hpp"
+#include "firmware/perception/engine.hpp"
+#include "firmware/perception/model.hpp"
+#include "firmware/perception/stereo/stereo_depth.hpp"
+#include "hal/stereo_camera.hpp"
+#ifdef PARALLAX_PROBE_HAVE_SUPERVISOR
+#include "firmware/exec/safety_supervisor.hpp"
+#endif
+
+namespace parallax::budget {
+
+namespace pp = parallax::perception;
+namespace pc = parallax::control;
+namespace pcan = parallax::can;
+
+inline constexpr int kW = 320;
+inline constexpr int kH = 240;
+inline constexpr int kInputH = 256;  // the detector's input: the frame, zero rows below
+
+// Everything the stages work on, set up (and allocated) before any stage is measured.
+struct Pipeline {
+  std::vector<std::uint8_t> yuyv;  // side-by-side 640×240 YUYV frame (what V4L2 delivers)
+  hal::StereoFrameStorage<kW, kH> raw{};
+  pp::Rectifier rectifier;
+  pp::GreyView rect_l{}, rect_r{};
+  std::vector<std::uint8_t> model_file;
+  pp::Model model;
+  std::vector<std::uint8_t> arena;
+  pp::Engine engine;
+  pp::DetectionDecoder decoder;
+  std::vector<std::uint8_t> input = std::vector<std::uint8_t>(std::size_t{kW} * kInputH, 0);
+  pp::Detections detections;
+  pp::BoxDepthEstimator boxes;
+  pp::ObstacleBand band;
+  pp::StereoFrameDepth depth;
+  pc::StateConfig state_config;
+  pc::SectorAccumulator sectors{state_config};
+  pc::PolicyState state{};
+  pc::Policy policy;
+  std::size_t action = 0;
+  // control cycle
+  pc::Odometry odometry{pc::OdometryGeometry{}};
+  pcan::E2eReceiver e2e_left{{pcan::e2e_data_id(pcan::ids::kWheelFbLeft)}};
+  pcan::E2eReceiver e2e_right{{pcan::e2e_data_id(pcan::ids::kWheelFbRight)}};
+  pcan::E2eSender e2e_cmd{pcan::e2e_data_id(pcan::ids::kWheelCmd)};
+  std::array<hal::CanFrame, 2> feedback{};
+  pc::BodyVelocity commanded{};
+  hal::CanFrame command{};
+  std::uint32_t cycle = 0;
+#ifdef PARALLAX_PROBE_HAVE_SUPERVISOR
+  parallax::exec::SafetySupervisor supervisor;
+#endif
+};
+
+// Renders the frame, loads the models and initialises every stage (allocates). False with
+// a message on stderr when an input is missing or unusable.
+bool setup(Pipeline& p, const std::string& models_dir);
+// Puts the control-cycle state back to what setup() left (odometry, commanded speed).
+void reset_control(Pipeline& p);
+
+struct StageFn {
+  const char* name;
+  bool (*fn)(Pipeline&);
+};
+
+bool stage_capture(Pipeline& p);
+bool stage_rectify(Pipeline& p);
+bool stage_detect(Pipeline& p);
+bool stage_depth(Pipeline& p);
+bool stage_state(Pipeline& p);
+bool stage_policy(Pipeline& p);
+bool stage_control_cycle(Pipeline& p);
+
+inline constexpr std::array<StageFn, 7> kStages{{
+    {"capture", stage_capture},
+    {"rectify", stage_rectify},
+    {"detect", stage_detect},
+    {"depth", stage_depth},
+    {"state", stage_state},
+    {"policy", stage_policy},
+    {"control_cycle", stage_control_cycle},
+}};
+
+}  // namespace parallax::budget
