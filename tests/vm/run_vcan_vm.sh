@@ -1,22 +1,49 @@
 #!/usr/bin/env bash
 # Boots Debian's stock kernel under qemu-system-x86_64 (TCG) with a generated initramfs,
-# creates vcan0 inside, runs the SocketCAN suite there and exits with the guest's result.
+# creates vcan0 inside, runs the SocketCAN suite there, then one host-in-the-loop mission
+# (parallax-sim + parallax-fw as two processes, lockstep clock) over that real vcan0, and
+# exits non-zero unless the suite passes and the mission reaches the goal.
 #
 #   tests/vm/run_vcan_vm.sh BUILD_DIR WORK_DIR
 #
 # The kernel is Debian's linux-image-<ver>-amd64 (the version linux-image-amd64 depends
 # on), fetched with `apt-get download` and unpacked with dpkg -x — never installed. The
-# initramfs holds busybox-static, the can, can-raw, can-dev and vcan modules, can-utils
-# (with the libraries ldd names) and our static test binaries.
+# initramfs holds busybox-static, the CAN, virtio and 9p modules, can-utils (with the
+# libraries ldd names) and our static test binaries. The mission's programs are dynamic
+# and parallax-sim alone needs ~140 libraries (OpenCV imgcodecs pulls in GDAL), far too
+# many to copy, so the guest mounts the host's /usr, /etc, the repository and the build
+# tree read-only over virtio-9p and chroots into them; WORK_DIR/vm-mission is shared
+# writable for the mission's outputs. The same mission also runs on the host over the
+# user-space bus; lockstep makes both runs deterministic, so their outcomes and CAN
+# frame logs (timestamps, ids, data) must be equal.
 set -euo pipefail
 
-build=$1
+# The mission world. It must be one the shipped policy reaches: paper6x6 once
+# models/policy_dqn.pxpl does; until then a small random world with two persons near the
+# start-to-goal line (reached with 0.4 m clearance in ~11 s of simulated time).
+HIL_WORLD=${PARALLAX_VM_WORLD:-random:2,size=4x4,obstacles=2}
+HIL_TIMEOUT_S=${PARALLAX_VM_MISSION_S:-30}  # simulated time limit: the paper's 300 decisions
+HIL_WALL_S=600                               # wall-clock watchdog of the mission in the guest
+# The firmware's lockstep watchdog (a simulator silent this long in real time = clock lost;
+# 200 ms by default) is far too tight for an emulated CPU that loads OpenCV over 9p.
+HIL_CLOCK_STALL_MS=10000
+
+build=$(cd "$1" && pwd)
 work=$2
 mkdir -p "$work"
 work=$(cd "$work" && pwd)
+repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 
 log() { printf '\033[1m[vcan-vm]\033[0m %s\n' "$*"; }
 die() { printf '\033[1;31m[vcan-vm] error:\033[0m %s\n' "$*" >&2; exit 1; }
+
+hil=$build/tools/hil/parallax-hil
+sim=$build/sim_hal/parallax-sim
+fw=$build/firmware/main/parallax-fw
+for exe in "$hil" "$sim" "$fw"; do
+  [ -x "$exe" ] || die "$exe is missing (build parallax-hil, parallax-sim and parallax-fw)"
+done
+[ -f "$repo/models/policy_dqn.pxpl" ] || die "models/policy_dqn.pxpl is missing"
 
 # --- kernel -------------------------------------------------------------------------
 pkg=$(apt-cache depends linux-image-amd64 2>/dev/null | awk '/Depends: linux-image-[0-9]/ {print $2; exit}')
@@ -39,9 +66,23 @@ root=$work/initramfs
 rm -rf "$root"
 mkdir -p "$root"/{bin,lib/modules,proc,sys,dev,tmp,lib64,lib/x86_64-linux-gnu}
 cp /bin/busybox "$root/bin/busybox"
-for m in net/can/can.ko net/can/can-raw.ko drivers/net/can/dev/can-dev.ko drivers/net/can/vcan.ko; do
-  cp "$mods/$m" "$root/lib/modules/"
-done
+
+# Modules in load order, each after the modules its depends= field names (the unpacked
+# package has no modules.dep; several virtio and 9p pieces are modules in Debian's config).
+module_order=()
+add_module() {
+  local name=${1//-/_} file dep
+  for m in "${module_order[@]}"; do [ "${m//-/_}" = "$name" ] && return 0; done
+  file=$(find "$mods" -name "$name.ko" -o -name "${name//_/-}.ko" | head -n1)
+  [ -n "$file" ] || die "kernel module $name not found in $pkg"
+  for dep in $(tr '\0' '\n' < "$file" | sed -n 's/^depends=//p' | tr ',' ' '); do
+    add_module "$dep"
+  done
+  cp "$file" "$root/lib/modules/"
+  module_order+=("$(basename "$file" .ko)")
+}
+for m in can can-raw can-dev vcan virtio_pci 9pnet_virtio 9p; do add_module "$m"; done
+
 copy_with_libs() {
   local exe=$1
   cp "$exe" "$root/bin/"
@@ -57,6 +98,66 @@ done
 cp "$build/tests/vm/parallax_vcan_tests" "$root/bin/"
 cp "$build/tests/vm/parallax-cannode-static" "$root/bin/parallax-cannode"
 
+# The mission's root: the host's /usr and /etc, the repository, the build tree (when it is
+# not inside the repository) and the output share, at their host paths. Debian has merged
+# /usr, so /bin, /lib, /lib64 and /sbin are the host's symlinks into usr/.
+out=$work/vm-mission
+rm -rf "$out"
+mkdir -p "$out"
+newroot=$root/newroot
+mkdir -p "$newroot"/{usr,etc,proc,sys,dev,tmp}
+for d in bin sbin lib lib32 lib64 libx32; do
+  if [ -L "/$d" ]; then
+    cp -P "/$d" "$newroot/$d"
+  elif [ -e "/$d" ]; then
+    die "/$d is not a symlink into /usr; the guest mounts only the host's /usr and /etc"
+  fi
+done
+shares=(usr:/usr etc:/etc repo:"$repo")
+case "$build/" in "$repo"/*) ;; *) shares+=(build:"$build") ;; esac
+shares+=(out:"$out")
+virtfs=()
+for s in "${shares[@]}"; do
+  tag=${s%%:*} path=${s#*:}
+  mkdir -p "$newroot$path"
+  ro=,readonly=on
+  [ "$tag" = out ] && ro=
+  virtfs+=(-virtfs "local,path=$path,mount_tag=$tag,security_model=none$ro")
+done
+{
+  echo "MODULES='${module_order[*]}'"
+  echo "SHARES='${shares[*]}'"
+} > "$root/vm.env"
+cat > "$newroot/mission.sh" <<EOF
+#!/bin/sh
+# Runs inside the chroot: candump records vcan0 while parallax-hil flies the mission.
+# Lockstep relies on a sent frame being in the receiver's socket queue when send returns.
+# SocketCAN loops frames back through the NET_RX softirq, which a busy (TCG-slow) guest
+# defers to ksoftirqd; a real-time ksoftirqd runs before the sender continues.
+for p in /proc/[0-9]*; do
+  case \$(cat \$p/comm 2>/dev/null) in ksoftirqd/*) chrt -f -p 50 \${p#/proc/} ;; esac
+done
+cd /tmp
+candump -L vcan0 > '$out/candump.log' &
+dump=\$!
+sleep 0.3
+start=\$(date +%s.%N)
+{
+  '$hil' --world '$HIL_WORLD' --can vcan --clock lockstep --channel vmhil \\
+    --out '$out/mission' --sim '$sim' --firmware '$fw' --models '$repo/models' \\
+    --timeout-s $HIL_TIMEOUT_S --wall-timeout-s $HIL_WALL_S --save-every 0 \\
+    --fw-arg --clock-timeout-ms --fw-arg $HIL_CLOCK_STALL_MS 2>&1
+  echo \$? > /tmp/hil.rc
+} | tr '\\r' '\\n' | grep -v '^\\[hil\\] sim '
+rc=\$(cat /tmp/hil.rc)
+end=\$(date +%s.%N)
+sleep 0.3
+kill \$dump
+wait \$dump
+echo "PARALLAX-VM-HIL rc=\$rc wall_s=\$(awk "BEGIN{printf \\"%.1f\\", \$end - \$start}")"
+EOF
+chmod +x "$newroot/mission.sh"
+
 cat > "$root/init" <<'EOF'
 #!/bin/busybox sh
 /bin/busybox --install -s /bin
@@ -64,7 +165,8 @@ mount -t proc proc /proc
 mount -t sysfs sys /sys
 mount -t devtmpfs dev /dev
 mount -t tmpfs tmp /tmp
-for m in can can-raw can-dev vcan; do
+. /vm.env
+for m in $MODULES; do
   insmod /lib/modules/$m.ko || echo "PARALLAX-VM: insmod $m failed"
 done
 ip link add dev vcan0 type vcan && ip link set up vcan0
@@ -72,6 +174,22 @@ echo "PARALLAX-VM: kernel $(uname -r), $(ip -o link show vcan0 | cut -d' ' -f2-3
 cd /tmp
 PARALLAX_VM_BIN=/bin /bin/parallax_vcan_tests --gtest_color=no
 echo "PARALLAX-VM-RESULT rc=$?"
+
+n=/newroot
+for s in $SHARES; do
+  tag=${s%%:*}
+  opts=trans=virtio,version=9p2000.L,msize=262144
+  [ "$tag" = out ] || opts=$opts,ro,cache=loose
+  mount -t 9p -o $opts $tag $n${s#*:} || echo "PARALLAX-VM: mount $tag failed"
+done
+mount -t proc proc $n/proc
+mount -t sysfs sys $n/sys
+mount -t devtmpfs dev $n/dev
+mkdir -p $n/dev/shm
+mount -t tmpfs shm $n/dev/shm
+mount -t tmpfs tmp $n/tmp
+chroot $n /mission.sh
+sync
 poweroff -f
 EOF
 chmod +x "$root/init"
@@ -79,10 +197,14 @@ chmod +x "$root/init"
 
 # --- boot ---------------------------------------------------------------------------
 log "booting $kver under qemu-system-x86_64 (TCG) — guest output follows"
+log "mission in the guest: $HIL_WORLD over socketcan:vcan0, lockstep clock"
+# -cpu max: TCG's default qemu64 lacks SSE4.2/POPCNT, and the stereo matcher is built for
+# x86-64-v2 (parallax-fw dies with SIGILL). 1.5 GB holds the simulator, the firmware and
+# the 9p page cache of their libraries.
 start=$(date +%s.%N)
-timeout 600 qemu-system-x86_64 -accel tcg -m 512 -smp 1 -nographic -no-reboot -net none \
-  -kernel "$kdir/boot/vmlinuz-$kver" -initrd "$work/initrd.gz" \
-  -append "console=ttyS0 quiet panic=-1" < /dev/null 2>&1 | tr -d '\r' | tee "$work/console.log" \
+timeout 900 qemu-system-x86_64 -accel tcg -cpu max -m 1536 -smp 1 -nographic -no-reboot -net none \
+  -kernel "$kdir/boot/vmlinuz-$kver" -initrd "$work/initrd.gz" "${virtfs[@]}" \
+  -append "console=ttyS0 quiet panic=-1 preempt=full" < /dev/null 2>&1 | tr -d '\r' | tee "$work/console.log" \
   | sed 's/^/  guest| /'
 end=$(date +%s.%N)
 result=$(grep -o 'PARALLAX-VM-RESULT rc=[0-9]*' "$work/console.log" | tail -n1 | cut -d= -f2)
@@ -90,3 +212,33 @@ result=$(grep -o 'PARALLAX-VM-RESULT rc=[0-9]*' "$work/console.log" | tail -n1 |
 log "guest finished in $(awk "BEGIN{printf \"%.1f\", $end - $start}") s with rc=$result"
 [ "$result" -eq 0 ] || die "SocketCAN suite failed inside the VM"
 grep -q '\[  PASSED  \]' "$work/console.log" || die "no passing tests reported by the guest"
+
+# --- the mission: VM over vcan0 against the host over the user-space bus -------------
+hil_line=$(grep -o 'PARALLAX-VM-HIL rc=[0-9]* wall_s=[0-9.]*' "$work/console.log" | tail -n1)
+[ -n "$hil_line" ] || die "the guest did not report the mission (see $work/console.log)"
+outcome_of() { sed -n 's/^  "outcome": "\([a-z_]*\)",$/\1/p' "$1" | head -n1; }
+vm_outcome=$(outcome_of "$out/mission/report.json")
+log "mission in the VM over vcan0: ${vm_outcome:-no report} (${hil_line#PARALLAX-VM-HIL })"
+host_out=$work/host-mission
+"$hil" --world "$HIL_WORLD" --can udp --clock lockstep --channel "vmhil$$" --out "$host_out" \
+  --sim "$sim" --firmware "$fw" --models "$repo/models" --timeout-s "$HIL_TIMEOUT_S" \
+  --save-every 0 --fw-arg --clock-timeout-ms --fw-arg "$HIL_CLOCK_STALL_MS" --quiet || true
+host_outcome=$(outcome_of "$host_out/report.json")
+log "same mission on the host over udp: ${host_outcome:-no report}"
+[ "$vm_outcome" = goal ] || die "the mission in the VM did not reach the goal (see $out/mission)"
+[ "$vm_outcome" = "$host_outcome" ] || die "VM and host missions differ: $vm_outcome vs $host_outcome"
+# The simulator's logs without the interface column: lockstep makes them equal.
+frames() { cut -d' ' -f1,3 "$1"; }
+cmp -s <(frames "$out/mission/can.log") <(frames "$host_out/can.log") \
+  || die "the CAN logs of the VM and host missions differ ($out/mission/can.log, $host_out/can.log)"
+# candump's capture of vcan0 (wall-clock stamps: compare id#data) is the simulator's log in
+# the same order, then at most the few commands the firmware sends after the simulator
+# has stopped (its final zero / disable command).
+n_sim=$(wc -l < "$out/mission/can.log")
+cmp -s <(cut -d' ' -f3 "$out/candump.log" | head -n "$n_sim") <(cut -d' ' -f3 "$out/mission/can.log") \
+  || die "candump on vcan0 and the simulator's log disagree ($out/candump.log)"
+extra=$(tail -n +"$((n_sim + 1))" "$out/candump.log" | cut -d' ' -f3 | grep -vc '^100#' || true)
+if [ "$extra" -ne 0 ] || [ "$(wc -l < "$out/candump.log")" -gt $((n_sim + 5)) ]; then
+  die "candump on vcan0 saw frames after the simulator's log ended ($out/candump.log)"
+fi
+log "mission: goal in the VM and on the host, identical CAN logs ($(wc -l < "$out/candump.log") frames on vcan0)"
