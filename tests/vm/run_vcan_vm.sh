@@ -176,10 +176,14 @@ PARALLAX_VM_BIN=/bin /bin/parallax_vcan_tests --gtest_color=no
 echo "PARALLAX-VM-RESULT rc=$?"
 
 n=/newroot
+# /tmp first: the repository (a CI clone, say) may itself live under /tmp, and its share
+# must land on top of the tmpfs, not under it.
+mount -t tmpfs tmp $n/tmp
 for s in $SHARES; do
   tag=${s%%:*}
   opts=trans=virtio,version=9p2000.L,msize=262144
   [ "$tag" = out ] || opts=$opts,ro,cache=loose
+  mkdir -p $n${s#*:}
   mount -t 9p -o $opts $tag $n${s#*:} || echo "PARALLAX-VM: mount $tag failed"
 done
 mount -t proc proc $n/proc
@@ -187,7 +191,6 @@ mount -t sysfs sys $n/sys
 mount -t devtmpfs dev $n/dev
 mkdir -p $n/dev/shm
 mount -t tmpfs shm $n/dev/shm
-mount -t tmpfs tmp $n/tmp
 chroot $n /mission.sh
 sync
 poweroff -f

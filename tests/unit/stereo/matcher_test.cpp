@@ -140,7 +140,9 @@ TEST(CensusMatcher, NarrowRoiAtLargeDisparityIsDenseAndIndependentOfHistory) {
             StereoStatus::kOk);
   EXPECT_GT(st.valid, st.pixels * 9 / 10);
   for (float v : first) {
-    if (v >= 0.0F) EXPECT_NEAR(v, 30.0, 0.25);
+    if (v >= 0.0F) {
+      EXPECT_NEAR(v, 30.0, 0.25);
+    }
   }
   // Another ROI (other costs in the buffers), then the first again: bit-identical.
   std::vector<float> other(40 * 40, 0.0F);
