@@ -5,15 +5,14 @@
 #include <cerrno>
 #include <ctime>
 
+#include "hal/linux/deadline.hpp"
 #include "hal/sim/futex.hpp"
 
 namespace hal::sim_backend {
 
 namespace {
 TimeNs mono_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<TimeNs>(ts.tv_sec) * kNsPerS + ts.tv_nsec;
+  return linux_backend::Deadline::mono_ns();
 }
 }  // namespace
 
