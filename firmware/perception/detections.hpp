@@ -14,6 +14,21 @@ inline constexpr std::size_t kMaxDetections = 32;
 enum class DetectorClass : std::uint8_t { kPerson = 0, kBox = 1, kPillar = 2 };
 inline constexpr int kDetectorClassCount = 3;
 
+// The class's name ("person", "box", "pillar"), or "unknown" for an id out of range; the one
+// place telemetry, DDS and the tools take it from.
+constexpr const char* detector_class_name(int class_id) {
+  switch (class_id) {
+    case static_cast<int>(DetectorClass::kPerson):
+      return "person";
+    case static_cast<int>(DetectorClass::kBox):
+      return "box";
+    case static_cast<int>(DetectorClass::kPillar):
+      return "pillar";
+    default:
+      return "unknown";
+  }
+}
+
 struct Detection {
   // Box corners in input-image pixels, x0 <= x1, y0 <= y1, clipped to the image.
   float x0 = 0.0F;

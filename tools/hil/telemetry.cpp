@@ -1,4 +1,5 @@
 #include "tools/hil/telemetry.hpp"
+#include "firmware/perception/detections.hpp"
 
 #include <cctype>
 
@@ -44,16 +45,8 @@ TelemetryDetection parse_detection(const json& d) {
 }  // namespace
 
 std::string detector_class_name(int id) {
-  switch (id) {
-    case 0:
-      return "person";
-    case 1:
-      return "box";
-    case 2:
-      return "pillar";
-    default:
-      return std::to_string(id);
-  }
+  return id >= 0 && id < perception::kDetectorClassCount ? perception::detector_class_name(id)
+                                                         : std::to_string(id);
 }
 
 TelemetryRecord parse_telemetry(const json& line) {

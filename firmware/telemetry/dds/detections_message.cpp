@@ -2,22 +2,14 @@
 
 #include <algorithm>
 
+#include "firmware/perception/detections.hpp"
 #include "firmware/telemetry/dds/ros_conventions.hpp"
 #include "firmware/telemetry/dds/ros_messages.hpp"
 
 namespace parallax::telemetry::dds {
 
 const char* detector_class_name(std::uint8_t class_id) {
-  switch (class_id) {  // order of perception::DetectorClass
-    case 0:
-      return "person";
-    case 1:
-      return "box";
-    case 2:
-      return "pillar";
-    default:
-      return "unknown";
-  }
+  return perception::detector_class_name(class_id);
 }
 
 const vision_msgs_msg_dds__Detection2DArray_& DetectionsMessage::fill(const DetectionsSample& s) {
