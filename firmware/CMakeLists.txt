@@ -4,8 +4,14 @@ add_library(parallax_can STATIC
   can/e2e.cpp
   can/signal.cpp
   can/messages.cpp
-  can/candump_format.cpp)
-target_link_libraries(parallax_can PUBLIC parallax_hal)
+  can/candump_format.cpp
+  can/cmac.cpp
+  can/secoc.cpp)
+# mbed TLS (Debian libmbedtls-dev; libmbedtls-dev:arm64 for the cross build) computes the
+# AES-128-CMAC of the authenticated wheel commands (can/SECOC.md).
+find_path(PARALLAX_MBEDTLS_INCLUDE mbedtls/cmac.h REQUIRED)
+target_include_directories(parallax_can PUBLIC ${PARALLAX_MBEDTLS_INCLUDE})
+target_link_libraries(parallax_can PUBLIC parallax_hal mbedcrypto)
 
 # Linked only into programs that want allocation counting (tests, parallax-fw).
 add_library(parallax_heap_monitor STATIC core/heap_monitor.cpp)

@@ -12,7 +12,8 @@ add_library(parallax_hal_linux STATIC
   linux/udp_can_bus.cpp
   linux/open_can_bus.cpp
   linux/v4l2_stereo_camera.cpp
-  linux/realtime.cpp)
+  linux/realtime.cpp
+  linux/key_file.cpp)
 target_link_libraries(parallax_hal_linux PUBLIC parallax_hal)
 
 # The simulator's hardware as HAL backends (the firmware side of parallax-sim's channels):

@@ -72,7 +72,8 @@ class CanInbox {
         r.verdict = RxVerdict::kWrongLength;
         return r;
       }
-      r.e2e = s.e2e.check(f);
+      // A message without an E2E data id (WHEEL_CMD) is authenticated by its consumer.
+      r.e2e = s.spec->e2e_data_id != 0 ? s.e2e.check(f) : E2eStatus::kOk;
       if (!e2e_accepted(r.e2e)) {
         ++counters_.e2e_rejected;
         r.verdict = RxVerdict::kE2eRejected;

@@ -1,5 +1,6 @@
 #include "firmware/can/candump_format.hpp"
 
+#include <cstdint>
 #include <cstdio>
 
 namespace parallax::can {
@@ -53,14 +54,16 @@ bool parse_candump_line(std::string_view line, CandumpRecord& out) {
   std::size_t i = 1;
   long long sec = 0;
   long long usec = 0;
+  // At most 10 digits, and no more seconds than int64 nanoseconds hold (year 2262).
   int sec_digits = 0;
-  while (i < line.size() && line[i] >= '0' && line[i] <= '9' && sec_digits < 19) {
+  while (i < line.size() && line[i] >= '0' && line[i] <= '9' && sec_digits < 10) {
     sec = sec * 10 + (line[i++] - '0');
     ++sec_digits;
   }
-  if (sec_digits == 0 || i >= line.size() || line[i++] != '.') return false;
+  if (sec_digits == 0 || sec >= INT64_MAX / hal::kNsPerS) return false;
+  if (i >= line.size() || line[i++] != '.') return false;
   int usec_digits = 0;
-  while (i < line.size() && line[i] >= '0' && line[i] <= '9') {
+  while (i < line.size() && line[i] >= '0' && line[i] <= '9' && usec_digits < 7) {
     usec = usec * 10 + (line[i++] - '0');
     ++usec_digits;
   }
@@ -72,6 +75,7 @@ bool parse_candump_line(std::string_view line, CandumpRecord& out) {
   std::size_t k = 0;
   while (i < line.size() && line[i] != ' ') {
     if (k >= sizeof(r.iface) - 1) return false;
+    if (line[i] < '!' || line[i] > '~') return false;  // a NUL would cut the name short
     r.iface[k++] = line[i++];
   }
   if (k == 0 || i >= line.size()) return false;

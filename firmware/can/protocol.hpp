@@ -16,9 +16,9 @@ struct MessageSpec {
   std::string_view prefix;  // DBC signal-name prefix ("WheelCmd" for WheelCmd_Counter)
   std::uint32_t id;
   std::uint8_t dlc;
-  std::string_view sender;  // DBC node
-  std::uint16_t e2e_data_id;
-  std::uint16_t cycle_ms;  // 0 = event-driven
+  std::string_view sender;    // DBC node
+  std::uint16_t e2e_data_id;  // 0: no E2E (WHEEL_CMD is authenticated instead, SECOC.md)
+  std::uint16_t cycle_ms;     // 0 = event-driven
   std::span<const SignalSpec> signals;
 };
 
@@ -43,12 +43,14 @@ inline constexpr std::array kEStop{
     SignalSpec{"Reason", 16, 8, BO::kLittleEndian, false, 1, 0, 0, 255, ""},
     SignalSpec{"Source", 24, 8, BO::kLittleEndian, false, 1, 0, 0, 255, ""},
 };
+// Secured (SECOC.md): no E2E CRC or counter; the freshness value and the MAC take their
+// place. secoc.cpp static_asserts its layout constants against the last two signals.
 inline constexpr std::array kWheelCmd{
-    kCrc,
-    kCounter,
-    SignalSpec{"Enable", 12, 1, BO::kLittleEndian, false, 1, 0, 0, 1, ""},
-    SignalSpec{"LeftOmega", 16, 16, BO::kLittleEndian, true, 0.001, 0, -30, 30, "rad/s"},
-    SignalSpec{"RightOmega", 32, 16, BO::kLittleEndian, true, 0.001, 0, -30, 30, "rad/s"},
+    SignalSpec{"LeftOmega", 0, 16, BO::kLittleEndian, true, 0.001, 0, -30, 30, "rad/s"},
+    SignalSpec{"RightOmega", 16, 16, BO::kLittleEndian, true, 0.001, 0, -30, 30, "rad/s"},
+    SignalSpec{"Enable", 32, 1, BO::kLittleEndian, false, 1, 0, 0, 1, ""},
+    SignalSpec{"Freshness", 33, 7, BO::kLittleEndian, false, 1, 0, 0, 127, ""},
+    SignalSpec{"MAC", 40, 24, BO::kLittleEndian, false, 1, 0, 0, 16777215, ""},
 };
 inline constexpr std::array kWheelFb{
     kCrc,
@@ -73,7 +75,7 @@ inline constexpr std::array kHeartbeat{
 
 inline constexpr std::array<MessageSpec, 6> kMessages{{
     {"ESTOP", "EStop", ids::kEStop, 4, "FW", 0x0A80, 0, sig::kEStop},
-    {"WHEEL_CMD", "WheelCmd", ids::kWheelCmd, 8, "FW", 0x0B00, 10, sig::kWheelCmd},
+    {"WHEEL_CMD", "WheelCmd", ids::kWheelCmd, 8, "FW", 0, 10, sig::kWheelCmd},  // SecOC
     {"WHEEL_FB_L", "WheelFbL", ids::kWheelFbLeft, 8, "MCL", 0x0B81, 10, sig::kWheelFb},
     {"WHEEL_FB_R", "WheelFbR", ids::kWheelFbRight, 8, "MCR", 0x0B82, 10, sig::kWheelFb},
     {"MC_HEARTBEAT_L", "HbL", ids::kHeartbeatLeft, 8, "MCL", 0x0F01, 100, sig::kHeartbeat},

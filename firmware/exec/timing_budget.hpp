@@ -108,8 +108,9 @@ inline constexpr TimingBudget kTimingBudget{
         // policy: 7→32→32→5 MLP + argmax
         budget_detail::stage("policy", BudgetTask::kPerception, 2'303, 10, 1),
         // control_cycle: decode + E2E-check 2 feedback frames, odometry, safety supervisor
-        // step, limits + ramp, wheel speeds, encode + protect WHEEL_CMD (no HAL I/O)
-        budget_detail::stage("control_cycle", BudgetTask::kControl, 5'293, 10, 1),
+        // step, limits + ramp, wheel speeds, encode + authenticate WHEEL_CMD (AES-128-CMAC,
+        // ~1'600 Ir of it; can/SECOC.md) (no HAL I/O)
+        budget_detail::stage("control_cycle", BudgetTask::kControl, 6'888, 10, 1),
     }},
     {{
         // 10 µs of stage + 190 µs for CAN receive ×2 / send (syscalls), hand-over and stats;

@@ -105,6 +105,19 @@ void MotorController::handle_frame(const hal::CanFrame& frame, hal::TimeNs now_n
 }
 
 void MotorController::on_command(const hal::CanFrame& frame, hal::TimeNs now_ns) {
+  const can::SecOcStatus auth = secoc_.verify(frame);
+  if (auth != can::SecOcStatus::kOk) {
+    // Ignored: the setpoint stays, and the command timeout brakes if no authentic command
+    // follows. Reported like an E2E failure (FaultE2E, heartbeat E2EErrors).
+    ++counters_.command_rejected;
+    if (auth == can::SecOcStatus::kReplayed) ++counters_.command_replayed;
+    if (auth == can::SecOcStatus::kNoKey) ++counters_.command_unkeyed;
+    if (auth == can::SecOcStatus::kBadMac || auth == can::SecOcStatus::kBadFrame)
+      ++counters_.command_spoofed;
+    e2e_fault_ = true;
+    e2e_fault_reported_ = false;
+    return;
+  }
   can::WheelCommand cmd;
   if (can::decode(frame, cmd) != can::DecodeStatus::kOk) {
     inbox_.note_decode_error();
@@ -140,8 +153,8 @@ void MotorController::update_timeout(hal::TimeNs now_ns) {
   const bool timed_out = now_ns - last_valid_command_ns_ > config_.command_timeout_ns;
   if (timed_out && !timed_out_ && any_command_) {
     command_timeouts_ = saturate_u16(std::int64_t{command_timeouts_} + 1);
-    // The sender has gone away (or restarted): its next frame starts a new sequence.
-    inbox_.stream(kCmdStream).e2e.reset();
+    // The command freshness is not reset here: a reset would let a recorded command be
+    // replayed after any pause (SECOC.md, resynchronisation).
   }
   timed_out_ = timed_out;
 }
@@ -195,7 +208,8 @@ void MotorController::send_feedback() {
 void MotorController::send_heartbeat(hal::TimeNs now_ns) {
   can::McHeartbeat hb;
   hb.state = state();
-  hb.e2e_errors = saturate_u16(inbox_.counters().e2e_rejected);
+  hb.e2e_errors =
+      saturate_u16(std::int64_t{inbox_.counters().e2e_rejected} + secoc_.counters().rejected());
   hb.command_timeouts = command_timeouts_;
   hb.uptime_s = saturate_u16((now_ns - boot_ns_) / hal::kNsPerS);
   hal::CanFrame f = can::encode(hb, wheel_);

@@ -2,7 +2,10 @@
 // stand-in for the robot's two motor drivers. One instance per wheel; both drive the same
 // DiffDrivePlant, each its own motor.
 //
-//   receives  WHEEL_CMD (its wheel's setpoint) and ESTOP, E2E-checked via CanInbox
+//   receives  WHEEL_CMD (its wheel's setpoint), authenticated (firmware/can/SECOC.md: MAC
+//             and freshness; a forged or replayed command is counted and ignored), and
+//             ESTOP, E2E-checked via CanInbox. Without a key (set_key) it refuses every
+//             command and stays braked.
 //   runs      a velocity PI on the encoder-measured speed, output = plant motor voltage
 //   sends     WHEEL_FB_L/R every 10 ms, MC_HEARTBEAT_L/R every 100 ms (periods from the DBC)
 //   brakes    (setpoint 0) when no valid command came for command_timeout_ns, while an
@@ -22,6 +25,7 @@
 
 #include "firmware/can/can_inbox.hpp"
 #include "firmware/can/messages.hpp"
+#include "firmware/can/secoc.hpp"
 #include "hal/can_bus.hpp"
 #include "sim_hal/motor/motor_controller_config.hpp"
 #include "sim_hal/motor/pi_controller.hpp"
@@ -32,7 +36,10 @@ namespace parallax::sim {
 
 struct MotorControllerCounters {
   std::uint32_t commands_applied = 0;  // WHEEL_CMD accepted and decoded
-  std::uint32_t command_rejected = 0;  // WHEEL_CMD failed E2E, length or DBC range
+  std::uint32_t command_rejected = 0;  // WHEEL_CMD failed authentication, length or DBC range
+  std::uint32_t command_spoofed = 0;   // ... of which: MAC wrong (forged, wrong key, corrupted)
+  std::uint32_t command_replayed = 0;  // ... of which: MAC right for an old freshness value
+  std::uint32_t command_unkeyed = 0;   // ... of which: refused because this node has no key
   std::uint32_t feedback_sent = 0;
   std::uint32_t heartbeats_sent = 0;
   std::uint32_t tx_failed = 0;  // bus.send() did not return kOk
@@ -47,6 +54,10 @@ class MotorController {
                   const MotorControllerConfig& config);
   // Defaults from the plant's parameters (motor_controller_config).
   MotorController(can::Wheel wheel, hal::CanBus& bus, DiffDrivePlant& plant);
+
+  // Init: the WHEEL_CMD authentication key (allocates in mbed TLS). False if refused.
+  bool set_key(const can::SecOcKey& key) { return secoc_.set_key(key); }
+  [[nodiscard]] bool keyed() const { return secoc_.keyed(); }
 
   // Receive what is on the bus, run the speed loop, set the motor voltage, send feedback
   // and heartbeat when due. now_ns must not decrease; the first call is the node's boot.
@@ -63,9 +74,13 @@ class MotorController {
   [[nodiscard]] double measured_omega_rad_s() const { return speed_.omega_rad_s(); }
   [[nodiscard]] double voltage_v() const { return voltage_v_; }
   [[nodiscard]] std::uint16_t command_timeouts() const { return command_timeouts_; }
-  [[nodiscard]] std::uint32_t e2e_errors() const { return inbox_.counters().e2e_rejected; }
+  // E2E rejections (ESTOP) plus refused commands (authentication), as the heartbeat reports.
+  [[nodiscard]] std::uint32_t e2e_errors() const {
+    return inbox_.counters().e2e_rejected + secoc_.counters().rejected();
+  }
   [[nodiscard]] const can::InboxCounters& inbox_counters() const { return inbox_.counters(); }
   [[nodiscard]] const MotorControllerCounters& counters() const { return counters_; }
+  [[nodiscard]] const can::SecOcCounters& secoc_counters() const { return secoc_.counters(); }
   [[nodiscard]] const MotorControllerConfig& config() const { return config_; }
   [[nodiscard]] can::Wheel wheel() const { return wheel_; }
 
@@ -88,6 +103,7 @@ class MotorController {
   DiffDrivePlant& plant_;
   MotorControllerConfig config_;
   can::CanInbox<2> inbox_;
+  can::SecOcReceiver secoc_{can::ids::kWheelCmd};
   can::E2eSender feedback_e2e_;
   can::E2eSender heartbeat_e2e_;
   PiController pi_;

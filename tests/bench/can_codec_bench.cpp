@@ -4,12 +4,15 @@
 
 #include "firmware/can/can_inbox.hpp"
 #include "firmware/can/messages.hpp"
+#include "firmware/can/secoc.hpp"
 
 namespace parallax::can {
 namespace {
 
-void BM_EncodeProtectWheelCommand(benchmark::State& state) {
-  E2eSender tx(e2e_data_id(ids::kWheelCmd));
+// WHEEL_CMD: encode + authenticate (AES-128-CMAC, firmware/can/SECOC.md).
+void BM_EncodeAuthenticateWheelCommand(benchmark::State& state) {
+  SecOcSender tx;
+  tx.set_key(SecOcKey{1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16});
   double w = 0.0;
   for (auto _ : state) {
     hal::CanFrame f = encode(WheelCommand{w, -w, true});
@@ -19,7 +22,21 @@ void BM_EncodeProtectWheelCommand(benchmark::State& state) {
     if (w > 20.0) w = 0.0;
   }
 }
-BENCHMARK(BM_EncodeProtectWheelCommand);
+BENCHMARK(BM_EncodeAuthenticateWheelCommand);
+
+void BM_VerifyWheelCommand(benchmark::State& state) {
+  const SecOcKey key{1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16};
+  SecOcSender tx;
+  SecOcReceiver rx(ids::kWheelCmd);
+  tx.set_key(key);
+  rx.set_key(key);
+  for (auto _ : state) {
+    hal::CanFrame f = encode(WheelCommand{1.0, -1.0, true});
+    tx.protect(f);
+    benchmark::DoNotOptimize(rx.verify(f));
+  }
+}
+BENCHMARK(BM_VerifyWheelCommand);
 
 void BM_AcceptDecodeWheelFeedback(benchmark::State& state) {
   E2eSender tx(e2e_data_id(ids::kWheelFbLeft));

@@ -22,6 +22,7 @@ std::vector<std::uint8_t> read_file(const std::string& p) {
 }  // namespace
 
 bool setup(Pipeline& p, const std::string& models_dir) {
+  p.secoc_cmd.set_key(pcan::SecOcKey{1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16});
   // The frame: rendered once, packed as a side-by-side YUYV frame for the capture stage.
   parallax::sim::StereoRenderer renderer;
   parallax::sim::RenderTarget target;
@@ -197,7 +198,7 @@ bool stage_control_cycle(Pipeline& p) {
   cmd.right_omega_rad_s = w.right_rad_s;
   cmd.enable = true;
   p.command = pcan::encode(cmd);
-  p.e2e_cmd.protect(p.command);
+  p.secoc_cmd.protect(p.command);
   ++p.cycle;
   return ok;
 }

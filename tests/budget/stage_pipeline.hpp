@@ -19,6 +19,7 @@
 
 #include "firmware/can/e2e.hpp"
 #include "firmware/can/messages.hpp"
+#include "firmware/can/secoc.hpp"
 #include "firmware/control/diff_drive_kinematics.hpp"
 #include "firmware/control/odometry.hpp"
 #include "firmware/control/policy.hpp"
@@ -67,7 +68,7 @@ struct Pipeline {
   pc::Odometry odometry{pc::OdometryGeometry{}};
   pcan::E2eReceiver e2e_left{{pcan::e2e_data_id(pcan::ids::kWheelFbLeft)}};
   pcan::E2eReceiver e2e_right{{pcan::e2e_data_id(pcan::ids::kWheelFbRight)}};
-  pcan::E2eSender e2e_cmd{pcan::e2e_data_id(pcan::ids::kWheelCmd)};
+  pcan::SecOcSender secoc_cmd;  // keyed by setup(): the MAC is part of the cycle
   std::array<hal::CanFrame, 2> feedback{};
   pc::BodyVelocity commanded{};
   hal::CanFrame command{};

@@ -7,12 +7,19 @@ node=$1
 out=$2
 mkdir -p "$out"
 bus="udp:pair-$$"
+# A per-run WHEEL_CMD key (firmware/can/SECOC.md), owner-only as the nodes demand.
+export PARALLAX_CAN_KEY="$out/can.key"
+rm -f "$PARALLAX_CAN_KEY"
+(umask 077 && head -c 16 /dev/urandom > "$PARALLAX_CAN_KEY")
 "$node" wheels --can "$bus" --duration-s 3 --quiet > "$out/wheels.txt" &
 wheels=$!
 sleep 0.2
 "$node" controller --can "$bus" --duration-s 2 --log "$out/pair.log" --quiet | tee "$out/controller.txt"
 wait "$wheels"
 cat "$out/wheels.txt"
+accepted=$(sed -n 's/.*accepted \([0-9]*\) commands.*/\1/p' "$out/wheels.txt")
+[ "${accepted:-0}" -gt 100 ] || { echo "the wheels accepted ${accepted:-no} authenticated commands"; exit 1; }
+grep -q "forged 0, replayed 0" "$out/wheels.txt" || { echo "commands were refused"; exit 1; }
 lines=$(wc -l < "$out/pair.log")
 [ "$lines" -gt 300 ] || { echo "log too short: $lines lines"; exit 1; }
 if command -v log2asc > /dev/null; then

@@ -9,6 +9,7 @@
 
 #include "firmware/can/messages.hpp"
 #include "firmware/can/protocol.hpp"
+#include "firmware/can/secoc.hpp"
 #include "tools/can/dbc.hpp"
 
 namespace parallax {
@@ -64,12 +65,24 @@ TEST(DbcMatchesCodec, EverySignalAgreesFieldByField) {
 TEST(DbcMatchesCodec, E2eLayoutIsTheSameForEveryMessage) {
   for (const auto& m : dbc().messages) {
     SCOPED_TRACE(m.name);
+    if (m.attribute("SecOC_MacBits").value_or(0) > 0) continue;  // authenticated instead
     ASSERT_GE(m.signals.size(), 2U);
     EXPECT_EQ(m.signals[0].start_bit, 0U);  // CRC in byte 0
     EXPECT_EQ(m.signals[0].length, 8U);
     EXPECT_EQ(m.signals[1].start_bit, 8U);  // counter in the low nibble of byte 1
     EXPECT_EQ(m.signals[1].length, 4U);
     EXPECT_GT(m.attribute("E2E_DataID").value_or(0), 0);
+  }
+}
+
+TEST(DbcMatchesCodec, OnlyWheelCmdIsSecuredWithTheSecOcLayout) {
+  for (const auto& m : dbc().messages) {
+    SCOPED_TRACE(m.name);
+    const bool secured = m.id == can::ids::kWheelCmd;
+    EXPECT_EQ(m.attribute("SecOC_MacBits").value_or(0), secured ? 8 * can::kSecOcMacBytes : 0);
+    EXPECT_EQ(m.attribute("SecOC_FreshnessTxBits").value_or(0),
+              secured ? can::kSecOcFreshnessTxBits : 0);
+    if (secured) EXPECT_EQ(m.attribute("E2E_DataID").value_or(0), 0);
   }
 }
 
@@ -85,9 +98,20 @@ TEST(DbcMatchesCodec, EncodedFramesDecodeWithReferenceDecoder) {
   std::uniform_int_distribution<std::int32_t> ticks(INT32_MIN, INT32_MAX);
   const auto& cmd_m = *dbc().message(can::ids::kWheelCmd);
   const auto& fb_m = *dbc().message(can::ids::kWheelFbRight);
+  const can::SecOcKey key{1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16};
+  can::SecOcSender tx(125);  // the low bits wrap during the loop
+  ASSERT_TRUE(tx.set_key(key));
+  can::Cmac cmac;
+  ASSERT_TRUE(cmac.set_key(key));
   for (int i = 0; i < 500; ++i) {
     const can::WheelCommand c{omega(rng), omega(rng), (i % 2) == 0};
-    const hal::CanFrame f = can::encode(c);
+    hal::CanFrame f = can::encode(c);
+    tx.protect(f);  // the secured fields must not disturb the speeds or the enable bit
+    const can::SecOcMacInput in = can::secoc_mac_input(f, tx.next_freshness() - 1);
+    can::CmacTag tag;
+    ASSERT_TRUE(cmac.compute(in, tag));
+    EXPECT_EQ(dbc_value(cmd_m, "WheelCmd_Freshness", f), (tx.next_freshness() - 1) % 128);
+    EXPECT_EQ(dbc_value(cmd_m, "WheelCmd_MAC", f), tag[0] | (tag[1] << 8) | (tag[2] << 16));
     EXPECT_NEAR(dbc_value(cmd_m, "WheelCmd_LeftOmega", f), c.left_omega_rad_s, 0.0005);
     EXPECT_NEAR(dbc_value(cmd_m, "WheelCmd_RightOmega", f), c.right_omega_rad_s, 0.0005);
     EXPECT_EQ(dbc_value(cmd_m, "WheelCmd_Enable", f), c.enable ? 1.0 : 0.0);

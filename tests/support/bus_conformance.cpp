@@ -5,6 +5,7 @@
 
 #include "firmware/can/can_inbox.hpp"
 #include "firmware/can/messages.hpp"
+#include "firmware/can/secoc.hpp"
 #include "hal/linux/can_error_state.hpp"
 #include "hal/linux/open_can_bus.hpp"
 
@@ -93,11 +94,16 @@ TEST_P(BusConformance, ReceiveHonoursTimeout) {
   EXPECT_EQ(a->receive(f, 0), hal::CanStatus::kTimeout);  // poll
 }
 
-TEST_P(BusConformance, CodecAndE2eOverTheBus) {
+constexpr can::SecOcKey kBusTestKey{0xb0, 0x5c, 0x0f, 0xf1, 0xce, 0x00, 0x11, 0x22,
+                                    0x33, 0x44, 0x55, 0x66, 0x77, 0x88, 0x99, 0xaa};
+
+TEST_P(BusConformance, CodecAndAuthenticationOverTheBus) {
   auto a = open_node();
   auto b = open_node();
   ASSERT_TRUE(a && b);
-  can::E2eSender tx(can::e2e_data_id(can::ids::kWheelCmd));
+  can::SecOcSender tx;
+  can::SecOcReceiver auth(can::ids::kWheelCmd);
+  ASSERT_TRUE(tx.set_key(kBusTestKey) && auth.set_key(kBusTestKey));
   can::CanInbox<1> inbox({can::ids::kWheelCmd});
   for (int i = 0; i < 20; ++i) {
     hal::CanFrame f = can::encode(can::WheelCommand{0.1 * i, -0.2 * i, true});
@@ -106,11 +112,55 @@ TEST_P(BusConformance, CodecAndE2eOverTheBus) {
     hal::CanFrame r;
     ASSERT_TRUE(receive_id(*b, can::ids::kWheelCmd, r));
     ASSERT_EQ(inbox.accept(r, i).verdict, can::RxVerdict::kAccepted);
+    ASSERT_EQ(auth.verify(r), can::SecOcStatus::kOk);
     can::WheelCommand cmd;
     ASSERT_EQ(can::decode(r, cmd), can::DecodeStatus::kOk);
     EXPECT_NEAR(cmd.left_omega_rad_s, 0.1 * i, 1e-9);
     EXPECT_NEAR(cmd.right_omega_rad_s, -0.2 * i, 1e-9);
   }
+}
+
+// A rogue node on the bus (firmware/can/SECOC.md): its forged commands (wrong key, guessed
+// MAC) and its replays of commands it recorded are refused and counted by kind, while the
+// genuine stream is accepted without a loss.
+TEST_P(BusConformance, RogueNodeForgedAndReplayedWheelCommandsAreRefusedAndCounted) {
+  auto fw = open_node();
+  auto rogue = open_node();
+  auto mc = open_node();
+  ASSERT_TRUE(fw && rogue && mc);
+  can::SecOcSender tx;
+  can::SecOcSender wrong_key;
+  can::SecOcKey other = kBusTestKey;
+  other[7] ^= 0x01;
+  can::SecOcReceiver auth(can::ids::kWheelCmd);
+  ASSERT_TRUE(tx.set_key(kBusTestKey) && wrong_key.set_key(other) && auth.set_key(kBusTestKey));
+  std::vector<hal::CanFrame> recorded;
+  int genuine = 0, forged = 0, replayed = 0;
+  for (int i = 0; i < 30; ++i) {
+    hal::CanFrame f = can::encode(can::WheelCommand{0.5, 0.5, true});
+    tx.protect(f);
+    ASSERT_EQ(fw->send(f), hal::CanStatus::kOk);
+    ++genuine;
+    recorded.push_back(f);
+    hal::CanFrame g = can::encode(can::WheelCommand{20.0, -20.0, true});
+    wrong_key.protect(g);
+    ASSERT_EQ(rogue->send(g), hal::CanStatus::kOk);
+    ++forged;
+    ASSERT_EQ(rogue->send(recorded[static_cast<std::size_t>(i) / 2]), hal::CanStatus::kOk);
+    ++replayed;
+    for (int k = 0; k < 3; ++k) {
+      hal::CanFrame r;
+      ASSERT_TRUE(receive_id(*mc, can::ids::kWheelCmd, r));
+      const can::SecOcStatus s = auth.verify(r);
+      can::WheelCommand cmd;
+      ASSERT_EQ(can::decode(r, cmd), can::DecodeStatus::kOk);
+      if (s == can::SecOcStatus::kOk) EXPECT_EQ(cmd.left_omega_rad_s, 0.5);
+    }
+  }
+  EXPECT_EQ(auth.counters().accepted, static_cast<std::uint32_t>(genuine));
+  EXPECT_EQ(auth.counters().lost_frames, 0U);
+  EXPECT_EQ(auth.counters().bad_mac, static_cast<std::uint32_t>(forged));
+  EXPECT_EQ(auth.counters().replayed, static_cast<std::uint32_t>(replayed));
 }
 
 // The acceptance check: a frame with a flipped bit, a repeated counter or an

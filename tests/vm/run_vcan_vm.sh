@@ -104,6 +104,9 @@ cp "$build/tests/vm/parallax-cannode-static" "$root/bin/parallax-cannode"
 out=$work/vm-mission
 rm -rf "$out"
 mkdir -p "$out"
+# One WHEEL_CMD key (firmware/can/SECOC.md) for the VM and the host mission, made per run
+# (no key is shipped): the MACs, and so the two CAN logs, are then the same.
+(umask 077 && head -c 16 /dev/urandom > "$out/can.key")
 newroot=$root/newroot
 mkdir -p "$newroot"/{usr,etc,proc,sys,dev,tmp}
 for d in bin sbin lib lib32 lib64 libx32; do
@@ -146,7 +149,7 @@ start=\$(date +%s.%N)
   '$hil' --world '$HIL_WORLD' --can vcan --clock lockstep --channel vmhil \\
     --out '$out/mission' --sim '$sim' --firmware '$fw' --models '$repo/models' \\
     --timeout-s $HIL_TIMEOUT_S --wall-timeout-s $HIL_WALL_S --save-every 0 \\
-    --fw-arg --clock-timeout-ms --fw-arg $HIL_CLOCK_STALL_MS 2>&1
+    --fw-arg --clock-timeout-ms --fw-arg $HIL_CLOCK_STALL_MS --can-key '$out/can.key' 2>&1
   echo \$? > /tmp/hil.rc
 } | tr '\\r' '\\n' | grep -v '^\\[hil\\] sim '
 rc=\$(cat /tmp/hil.rc)
@@ -225,7 +228,8 @@ log "mission in the VM over vcan0: ${vm_outcome:-no report} (${hil_line#PARALLAX
 host_out=$work/host-mission
 "$hil" --world "$HIL_WORLD" --can udp --clock lockstep --channel "vmhil$$" --out "$host_out" \
   --sim "$sim" --firmware "$fw" --models "$repo/models" --timeout-s "$HIL_TIMEOUT_S" \
-  --save-every 0 --fw-arg --clock-timeout-ms --fw-arg "$HIL_CLOCK_STALL_MS" --quiet || true
+  --save-every 0 --fw-arg --clock-timeout-ms --fw-arg "$HIL_CLOCK_STALL_MS" --quiet \
+  --can-key "$out/can.key" || true
 host_outcome=$(outcome_of "$host_out/report.json")
 log "same mission on the host over udp: ${host_outcome:-no report}"
 [ "$vm_outcome" = goal ] || die "the mission in the VM did not reach the goal (see $out/mission)"

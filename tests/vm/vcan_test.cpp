@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -16,6 +17,8 @@
 #include "firmware/can/can_inbox.hpp"
 #include "firmware/can/candump_writer.hpp"
 #include "firmware/can/messages.hpp"
+#include "firmware/can/secoc.hpp"
+#include "hal/key_file.hpp"
 #include "hal/linux/socketcan_bus.hpp"
 #include "tests/support/bus_conformance.hpp"
 
@@ -79,7 +82,7 @@ TEST(VcanInterop, CandumpCapturesExactlyWhatOurLogSays) {
   ASSERT_NE(f, nullptr);
   {
     can::CandumpWriter ours(f, "vcan0");
-    can::E2eSender tx(can::e2e_data_id(can::ids::kWheelCmd));
+    can::SecOcSender tx;  // unkeyed: the MAC stays zero; only the bytes matter here
     for (int i = 0; i < 30; ++i) {
       hal::CanFrame fr = can::encode(can::WheelCommand{0.05 * i, -0.05 * i, true});
       tx.protect(fr);
@@ -137,12 +140,19 @@ TEST(VcanInterop, CanplayerReplaysOurLogAndEveryFrameIsAccepted) {
 }
 
 TEST(VcanInterop, TwoOfOurNodesTalkOverVcan0) {
+  // A per-run WHEEL_CMD key for both nodes (firmware/can/SECOC.md), mode 0600.
+  std::array<std::uint8_t, 16> key{};
+  std::string err;
+  ASSERT_TRUE(hal::random_key(key));
+  ASSERT_EQ(hal::write_key_file("/tmp/vcan.key", key, err), hal::KeyFileStatus::kOk) << err;
   const pid_t wheels = spawn({bin("parallax-cannode"), "wheels", "--can", "socketcan:vcan0",
-                              "--duration-s", "2.5", "--quiet"});
+                              "--duration-s", "2.5", "--quiet", "--can-key", "/tmp/vcan.key"},
+                             "/tmp/wheels.txt");
   usleep(200000);
-  const pid_t ctl = spawn({bin("parallax-cannode"), "controller", "--can", "socketcan:vcan0",
-                           "--duration-s", "1.5", "--quiet", "--log", "/tmp/nodes.log"},
-                          "/tmp/controller.txt");
+  const pid_t ctl =
+      spawn({bin("parallax-cannode"), "controller", "--can", "socketcan:vcan0", "--duration-s",
+             "1.5", "--quiet", "--log", "/tmp/nodes.log", "--can-key", "/tmp/vcan.key"},
+            "/tmp/controller.txt");
   const int rc = wait_exit(ctl);
   wait_exit(wheels);
   std::ifstream in("/tmp/controller.txt");
@@ -150,6 +160,11 @@ TEST(VcanInterop, TwoOfOurNodesTalkOverVcan0) {
   std::printf("%s", summary.c_str());
   EXPECT_EQ(rc, 0) << summary;
   EXPECT_NE(summary.find("rejected: e2e 0"), std::string::npos) << summary;
+  std::ifstream w("/tmp/wheels.txt");
+  const std::string wheels_summary((std::istreambuf_iterator<char>(w)),
+                                   std::istreambuf_iterator<char>());
+  std::printf("%s", wheels_summary.c_str());
+  EXPECT_NE(wheels_summary.find("forged 0, replayed 0"), std::string::npos) << wheels_summary;
   EXPECT_GT(frames_of("/tmp/nodes.log").size(), 200U);
 }
 

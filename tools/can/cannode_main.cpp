@@ -20,6 +20,8 @@
 #include "firmware/can/can_inbox.hpp"
 #include "firmware/can/candump_writer.hpp"
 #include "firmware/can/messages.hpp"
+#include "firmware/can/secoc.hpp"
+#include "hal/key_file.hpp"
 #include "hal/linux/open_can_bus.hpp"
 #include "hal/linux/posix_clock.hpp"
 #include "tools/can/describe.hpp"
@@ -42,6 +44,8 @@ struct Options {
   std::string log_path;
   bool quiet = false;
   double print_period_s = 0.5;
+  std::string can_key;  // WHEEL_CMD key (firmware/can/SECOC.md); default $PARALLAX_CAN_KEY
+  can::SecOcKey key{};
 };
 
 hal::TimeNs wall_ns() {
@@ -53,7 +57,8 @@ hal::TimeNs wall_ns() {
 int usage() {
   std::fprintf(stderr,
                "usage: parallax-cannode controller|wheels [--can udp:NAME|socketcan:IFACE]\n"
-               "       [--duration-s S] [--log FILE.log] [--quiet]\n");
+               "       [--duration-s S] [--log FILE.log] [--quiet]\n"
+               "       [--can-key FILE (WHEEL_CMD key, default $PARALLAX_CAN_KEY)]\n");
   return 2;
 }
 
@@ -75,6 +80,10 @@ bool parse(int argc, char** argv, Options& o) {
       const char* v = next();
       if (v == nullptr) return false;
       o.log_path = v;
+    } else if (a == "--can-key") {
+      const char* v = next();
+      if (v == nullptr) return false;
+      o.can_key = v;
     } else if (a == "--quiet") {
       o.quiet = true;
     } else {
@@ -92,7 +101,8 @@ const char* iface_of(const std::string& spec) {
 
 int run_controller(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) {
   hal::linux_backend::PosixClock clock;
-  can::E2eSender cmd_e2e(can::e2e_data_id(can::ids::kWheelCmd));
+  can::SecOcSender cmd_secoc;
+  cmd_secoc.set_key(o.key);
   CanInbox<4> inbox({can::ids::kWheelFbLeft, can::ids::kWheelFbRight, can::ids::kHeartbeatLeft,
                      can::ids::kHeartbeatRight});
   const hal::TimeNs start = clock.now_ns();
@@ -112,7 +122,7 @@ int run_controller(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) 
     cmd.left_omega_rad_s = 4.0 + 2.0 * std::sin(2.0 * M_PI * 0.5 * t);
     cmd.right_omega_rad_s = 4.0 - 2.0 * std::sin(2.0 * M_PI * 0.5 * t);
     hal::CanFrame f = can::encode(cmd);
-    cmd_e2e.protect(f);
+    cmd_secoc.protect(f);
     if (bus.send(f) == hal::CanStatus::kOk) {
       ++sent;
       log.write(wall_ns(), f);
@@ -171,6 +181,8 @@ int run_controller(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) 
 int run_wheels(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) {
   hal::linux_backend::PosixClock clock;
   CanInbox<2> inbox({can::ids::kWheelCmd, can::ids::kEStop});
+  can::SecOcReceiver auth(can::ids::kWheelCmd);
+  auth.set_key(o.key);
   can::E2eSender fb_e2e[2] = {can::E2eSender(can::e2e_data_id(can::ids::kWheelFbLeft)),
                               can::E2eSender(can::e2e_data_id(can::ids::kWheelFbRight))};
   can::E2eSender hb_e2e[2] = {can::E2eSender(can::e2e_data_id(can::ids::kHeartbeatLeft)),
@@ -196,6 +208,10 @@ int run_wheels(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) {
       const auto r = inbox.accept(rx, now);
       e2e_fault = r.verdict == RxVerdict::kE2eRejected;
       if (r.verdict != RxVerdict::kAccepted || r.stream != 0) continue;
+      if (auth.verify(rx) != can::SecOcStatus::kOk) {  // forged or replayed: ignored
+        e2e_fault = true;
+        continue;
+      }
       can::WheelCommand cmd;
       if (can::decode(rx, cmd) != can::DecodeStatus::kOk) {
         inbox.note_decode_error();
@@ -223,7 +239,8 @@ int run_wheels(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) {
       if (tick % 10 == 0) {
         can::McHeartbeat hb;
         hb.state = timed_out ? can::McState::kBraking : can::McState::kOperational;
-        hb.e2e_errors = static_cast<std::uint16_t>(inbox.counters().e2e_rejected);
+        hb.e2e_errors =
+            static_cast<std::uint16_t>(inbox.counters().e2e_rejected + auth.counters().rejected());
         hb.command_timeouts = timeouts;
         hb.uptime_s = static_cast<std::uint16_t>((now - start) / hal::kNsPerS);
         hal::CanFrame h = can::encode(hb, wheel);
@@ -235,8 +252,11 @@ int run_wheels(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) {
   }
   log.flush();
   const auto& c = inbox.counters();
-  std::printf("wheels on %s: accepted %u commands; rejected: e2e %u, length %u, unknown id %u\n",
-              bus.name(), c.accepted, c.e2e_rejected, c.wrong_length, c.unknown_id);
+  std::printf(
+      "wheels on %s: accepted %u commands; rejected: e2e %u, forged %u, replayed %u, length %u, "
+      "unknown id %u\n",
+      bus.name(), auth.counters().accepted, c.e2e_rejected, auth.counters().bad_mac,
+      auth.counters().replayed, c.wrong_length, c.unknown_id);
   (void)o;
   return 0;
 }
@@ -245,7 +265,13 @@ int run_wheels(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) {
 
 int main(int argc, char** argv) {
   Options o;
+  if (const char* env = std::getenv("PARALLAX_CAN_KEY"); env != nullptr) o.can_key = env;
   if (!parse(argc, argv, o)) return usage();
+  std::string key_error;
+  if (hal::load_key_file(o.can_key, o.key, key_error) != hal::KeyFileStatus::kOk) {
+    std::fprintf(stderr, "parallax-cannode: %s (see --can-key)\n", key_error.c_str());
+    return 1;
+  }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   auto opened = hal::linux_backend::open_can_bus(o.bus);

@@ -29,7 +29,9 @@ std::string describe_frame(const hal::CanFrame& f) {
     if (s.name == "CRC") continue;
     const std::int64_t raw = can::raw_to_int(can::extract_raw(data, s), s);
     const double v = static_cast<double>(raw) * s.factor + s.offset;
-    if (std::fabs(s.factor - 1.0) < 1e-12 && s.offset == 0.0) {
+    if (s.name == "MAC") {  // bytes, not a quantity (firmware/can/SECOC.md)
+      std::snprintf(buf, sizeof(buf), " MAC=%02X%02X%02X", f.data[5], f.data[6], f.data[7]);
+    } else if (std::fabs(s.factor - 1.0) < 1e-12 && s.offset == 0.0) {
       std::snprintf(buf, sizeof(buf), " %.*s=%lld%.*s", static_cast<int>(s.name.size()),
                     s.name.data(), static_cast<long long>(raw), static_cast<int>(s.unit.size()),
                     s.unit.data());

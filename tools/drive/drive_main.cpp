@@ -14,9 +14,11 @@
 
 #include "firmware/can/can_inbox.hpp"
 #include "firmware/can/messages.hpp"
+#include "firmware/can/secoc.hpp"
 #include "firmware/config/robot_params.hpp"
 #include "firmware/control/diff_drive_kinematics.hpp"
 #include "firmware/control/odometry.hpp"
+#include "hal/key_file.hpp"
 #include "hal/linux/open_can_bus.hpp"
 #include "hal/linux/posix_clock.hpp"
 #include "hal/sim/lockstep_client.hpp"
@@ -35,14 +37,15 @@ struct Options {
   std::string bus = "udp:sim";
   std::string clock = "realtime";
   double duration_s = 120.0;
+  std::string can_key;  // WHEEL_CMD key (firmware/can/SECOC.md); default $PARALLAX_CAN_KEY
   bool quiet = false;
 };
 
 int usage() {
-  std::fprintf(
-      stderr,
-      "usage: parallax-drive [--world W] [--can udp:NAME|socketcan:IFACE]\n"
-      "                      [--clock realtime|lockstep:NAME] [--duration-s S] [--quiet]\n");
+  std::fprintf(stderr,
+               "usage: parallax-drive [--world W] [--can udp:NAME|socketcan:IFACE]\n"
+               "                      [--clock realtime|lockstep:NAME] [--duration-s S] [--quiet]\n"
+               "                      [--can-key FILE (default $PARALLAX_CAN_KEY)]\n");
   return 2;
 }
 
@@ -64,6 +67,8 @@ bool parse(int argc, char** argv, Options& o) {
       o.clock = v;
     } else if (a == "--duration-s") {
       o.duration_s = std::atof(v);
+    } else if (a == "--can-key") {
+      o.can_key = v;
     } else {
       return false;
     }
@@ -91,7 +96,14 @@ std::unique_ptr<hal::Clock> open_clock(const std::string& spec, std::string& err
 
 int main(int argc, char** argv) {
   Options o;
+  if (const char* env = std::getenv("PARALLAX_CAN_KEY"); env != nullptr) o.can_key = env;
   if (!parse(argc, argv, o)) return usage();
+  can::SecOcKey key{};
+  std::string key_error;
+  if (hal::load_key_file(o.can_key, key, key_error) != hal::KeyFileStatus::kOk) {
+    std::fprintf(stderr, "parallax-drive: %s (see --can-key)\n", key_error.c_str());
+    return 1;
+  }
   const auto loaded = parallax::sim::make_world(o.world);
   if (!loaded.ok()) {
     std::fprintf(stderr, "parallax-drive: %s\n", loaded.error.c_str());
@@ -133,7 +145,8 @@ int main(int argc, char** argv) {
       {chassis.wheel_radius_m, chassis.track_width_m, chassis.encoder_ticks_per_rev});
   parallax::tools::PurePursuit pursuit(plan.path_m, {});
   can::CanInbox<2> inbox({can::ids::kWheelFbLeft, can::ids::kWheelFbRight});
-  can::E2eSender cmd_e2e(can::e2e_data_id(can::ids::kWheelCmd));
+  can::SecOcSender cmd_secoc;
+  cmd_secoc.set_key(key);
   const control::Pose2 start{world.start.x_m, world.start.y_m, world.start.yaw_rad};
   std::int32_t ticks[2] = {0, 0};
   bool have[2] = {false, false};
@@ -172,7 +185,7 @@ int main(int argc, char** argv) {
     const control::WheelSpeeds ws =
         control::to_wheels(current, chassis.wheel_radius_m, chassis.track_width_m);
     hal::CanFrame cmd = can::encode(can::WheelCommand{ws.left_rad_s, ws.right_rad_s, true});
-    cmd_e2e.protect(cmd);
+    cmd_secoc.protect(cmd);
     bus.send(cmd);
     if (pursuit.done() && std::fabs(current.v_m_s) < 1e-6) ++stopped_cycles;
     if (stopped_cycles > 50) break;  // held still for 0.5 s at the goal

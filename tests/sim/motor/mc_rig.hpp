@@ -1,5 +1,7 @@
 // Test rig: the two emulated motor controllers on one plant, with the test playing the
 // firmware on the same bus (sends WHEEL_CMD / ESTOP, receives and checks the feedback).
+// The WHEEL_CMDs are authenticated with a fixed test key that both nodes have (unless
+// key_nodes is false).
 // Everything is stepped in lockstep at 1 kHz from the test thread: per millisecond the
 // firmware sends (every 10 ms), both nodes step, the plant advances, the firmware drains.
 #pragma once
@@ -13,6 +15,7 @@
 
 #include "firmware/can/can_inbox.hpp"
 #include "firmware/can/messages.hpp"
+#include "firmware/can/secoc.hpp"
 #include "hal/linux/udp_can_bus.hpp"
 #include "sim_hal/motor/motor_controller.hpp"
 #include "sim_hal/plant/diff_drive_plant.hpp"
@@ -32,10 +35,11 @@ class McRig {
   static constexpr hal::TimeNs kStepNs = hal::kNsPerMs;
   static constexpr hal::TimeNs kCmdPeriodNs = 10 * hal::kNsPerMs;
 
-  explicit McRig(Transport t, PlantOptions plant_options = {})
+  explicit McRig(Transport t, PlantOptions plant_options = {}, bool key_nodes = true)
       : plant_(config::kDefaultRobot, plant_options) {
     if (t == Transport::kUdp) {
       const std::string name = unique_bus_name();
+      udp_name_ = name;
       for (auto& b : udp_)
         b = std::make_unique<hal::linux_backend::UdpCanBus>(name);
       fw_ = udp_[0].get();
@@ -48,7 +52,15 @@ class McRig {
     }
     left_ = std::make_unique<MotorController>(can::Wheel::kLeft, *left_bus_, plant_);
     right_ = std::make_unique<MotorController>(can::Wheel::kRight, *right_bus_, plant_);
+    // The firmware's and both nodes' WHEEL_CMD key (a fixed test key: runs are compared).
+    cmd_secoc_.set_key(kTestKey);
+    if (key_nodes) {
+      left_->set_key(kTestKey);
+      right_->set_key(kTestKey);
+    }
   }
+  static constexpr can::SecOcKey kTestKey{0x5e, 0xc0, 0xc0, 0x01, 0x02, 0x03, 0x04, 0x05,
+                                          0x06, 0x07, 0x08, 0x09, 0x0a, 0x0b, 0x0c, 0x0d};
 
   [[nodiscard]] bool open() const {
     for (const auto& b : udp_) {
@@ -80,7 +92,7 @@ class McRig {
 
   hal::CanFrame protected_command(const can::WheelCommand& c) {
     hal::CanFrame f = can::encode(c);
-    cmd_e2e_.protect(f);
+    cmd_secoc_.protect(f);
     return f;
   }
   void send_command(const can::WheelCommand& c) { send_raw(protected_command(c)); }
@@ -92,6 +104,15 @@ class McRig {
     estop_e2e_.protect(f);
     send_raw(f);
     return f;
+  }
+  // Another node on the same bus (a rogue one in the authentication tests).
+  hal::CanBus& extra_node() {
+    if (udp_[0]) {
+      if (!rogue_udp_) rogue_udp_ = std::make_unique<hal::linux_backend::UdpCanBus>(udp_name_);
+      return *rogue_udp_;
+    }
+    if (rogue_mem_ == nullptr) rogue_mem_ = &hub_.add();
+    return *rogue_mem_;
   }
   void send_raw(const hal::CanFrame& f) {
     fw_->send(f);
@@ -147,12 +168,15 @@ class McRig {
   DiffDrivePlant plant_;
   MemoryHub hub_;
   std::array<std::unique_ptr<hal::linux_backend::UdpCanBus>, 3> udp_{};
+  std::string udp_name_;
+  std::unique_ptr<hal::linux_backend::UdpCanBus> rogue_udp_;
+  hal::CanBus* rogue_mem_ = nullptr;
   hal::CanBus* fw_ = nullptr;
   hal::CanBus* left_bus_ = nullptr;
   hal::CanBus* right_bus_ = nullptr;
   std::unique_ptr<MotorController> left_;
   std::unique_ptr<MotorController> right_;
-  can::E2eSender cmd_e2e_{can::e2e_data_id(can::ids::kWheelCmd)};
+  can::SecOcSender cmd_secoc_;
   can::E2eSender estop_e2e_{can::e2e_data_id(can::ids::kEStop)};
   can::CanInbox<4> inbox_{{can::ids::kWheelFbLeft, can::ids::kWheelFbRight,
                            can::ids::kHeartbeatLeft, can::ids::kHeartbeatRight}};

@@ -63,6 +63,23 @@ TEST(Candump, ParseRefusesMalformedLines) {
   }
 }
 
+// Found by the CAN fuzzer (tests/fuzz): seconds whose nanoseconds overflow int64 (undefined
+// behaviour before), and an interface name with a control byte, which read back as "" and
+// could not be written again.
+TEST(Candump, ParseRefusesOverflowingTimesAndControlBytesInTheInterface) {
+  CandumpRecord rec;
+  for (const std::string_view bad : {std::string_view("(9999999999999999999.000000) can0 100#00"),
+                                     std::string_view("(9223372037.000000) can0 100#00"),
+                                     std::string_view("(99999999999.000000) can0 100#00"),
+                                     std::string_view("(1.0000000000000000000000) can0 100#00"),
+                                     std::string_view("(1.000000) \0can0 100#00", 23),
+                                     std::string_view("(1.000000) ca\tn0 100#00")}) {
+    EXPECT_FALSE(parse_candump_line(bad, rec)) << bad;
+  }
+  ASSERT_TRUE(parse_candump_line("(9223372035.999999) can0 100#00", rec));
+  EXPECT_EQ(rec.time_ns, 9223372035LL * 1'000'000'000 + 999'999'000);
+}
+
 TEST(Candump, RefusesTooSmallBuffer) {
   char buf[10];
   EXPECT_EQ(format_candump_line(buf, sizeof(buf), 0, "vcan0", hal::CanFrame{}), 0U);

@@ -13,9 +13,10 @@ TEST(Codec, WheelCommandRoundTripAndWireScaling) {
   hal::CanFrame f = encode(c);
   EXPECT_EQ(f.can_id, ids::kWheelCmd);
   EXPECT_EQ(f.len, 8);
-  EXPECT_EQ(f.data[1] & 0x10, 0x10);  // Enable at bit 12
-  EXPECT_EQ(f.data[2] | (f.data[3] << 8), 1250);
-  EXPECT_EQ(static_cast<std::int16_t>(f.data[4] | (f.data[5] << 8)), -500);
+  EXPECT_EQ(f.data[0] | (f.data[1] << 8), 1250);
+  EXPECT_EQ(static_cast<std::int16_t>(f.data[2] | (f.data[3] << 8)), -500);
+  EXPECT_EQ(f.data[4], 0x01);  // Enable at bit 32; freshness and MAC come from SecOcSender
+  EXPECT_EQ(f.data[5] | f.data[6] | f.data[7], 0);
   WheelCommand out;
   ASSERT_EQ(decode(f, out), DecodeStatus::kOk);
   EXPECT_DOUBLE_EQ(out.left_omega_rad_s, 1.25);
@@ -138,10 +139,10 @@ TEST(Inbox, ClassifiesAndCountsEveryRejection) {
 }
 
 TEST(Inbox, FreshnessFollowsLastAcceptedFrame) {
-  CanInbox<1> inbox({ids::kWheelCmd});
+  CanInbox<1> inbox({ids::kWheelFbLeft});
   EXPECT_FALSE(inbox.fresh(0, 0, 200));
-  E2eSender tx(e2e_data_id(ids::kWheelCmd));
-  hal::CanFrame f = encode(WheelCommand{});
+  E2eSender tx(e2e_data_id(ids::kWheelFbLeft));
+  hal::CanFrame f = encode(WheelFeedback{}, Wheel::kLeft);
   tx.protect(f);
   ASSERT_EQ(inbox.accept(f, 1000).verdict, RxVerdict::kAccepted);
   EXPECT_TRUE(inbox.fresh(0, 1200, 200));

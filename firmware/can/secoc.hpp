@@ -1,0 +1,109 @@
+// Authenticated WHEEL_CMD in the manner of AUTOSAR SecOC (see SECOC.md for the layout, the
+// freshness rules and what this does not protect against).
+//
+// Secured frame (8 bytes): the authentic part (wheel speeds + enable, bits 0..32), the low
+// kSecOcFreshnessTxBits of a 64-bit freshness value, and the first kSecOcMacBytes of
+// AES-128-CMAC(key, CAN id (4 bytes, big-endian) | authentic part (5 bytes, freshness
+// bits zeroed) | full freshness value (8 bytes, big-endian)).
+//
+// The sender counts up from 1; the receiver rebuilds the full value from the low bits and
+// its own last accepted value and accepts only a strictly newer one inside a window.
+// Nothing here allocates after set_key().
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "firmware/can/cmac.hpp"
+#include "hal/can_frame.hpp"
+
+namespace parallax::can {
+
+using SecOcKey = CmacKey;
+
+inline constexpr unsigned kSecOcFreshnessTxBits = 7;  // WheelCmd_Freshness
+inline constexpr std::uint64_t kSecOcFreshnessTxModulo = std::uint64_t{1} << kSecOcFreshnessTxBits;
+inline constexpr std::size_t kSecOcMacBytes = 3;        // WheelCmd_MAC: 24 bits
+inline constexpr std::size_t kSecOcAuthenticBytes = 5;  // bytes 0..4, byte 4 masked below
+inline constexpr std::uint8_t kSecOcAuthenticLastByteMask = 0x01;  // WheelCmd_Enable
+inline constexpr std::size_t kSecOcMacOffset = 5;                  // bytes 5..7
+// id (4) + authentic part (5) + freshness (8): the data the MAC covers.
+inline constexpr std::size_t kSecOcMacInputBytes = 4 + kSecOcAuthenticBytes + 8;
+
+using SecOcMacInput = std::array<std::uint8_t, kSecOcMacInputBytes>;
+SecOcMacInput secoc_mac_input(const hal::CanFrame& frame, std::uint64_t freshness);
+// The low freshness bits carried by a secured frame.
+std::uint8_t secoc_freshness_tx(const hal::CanFrame& frame);
+
+// Sender side: owns the freshness counter of the WHEEL_CMD stream.
+class SecOcSender {
+ public:
+  explicit SecOcSender(std::uint64_t first_freshness = 1) : next_(first_freshness) {}
+  bool set_key(const SecOcKey& key) { return cmac_.set_key(key); }
+  [[nodiscard]] bool keyed() const { return cmac_.keyed(); }
+
+  // Writes the freshness bits and the MAC into an encoded WHEEL_CMD and advances the
+  // counter. Unkeyed (or mbed TLS failed): the MAC is left zero, which no receiver
+  // accepts, and false is returned for the caller to count.
+  bool protect(hal::CanFrame& frame);
+  [[nodiscard]] std::uint64_t next_freshness() const { return next_; }
+
+ private:
+  Cmac cmac_;
+  std::uint64_t next_;
+};
+
+enum class SecOcStatus : std::uint8_t {
+  kOk,        // MAC right for a freshness value newer than the last accepted one
+  kBadMac,    // no freshness value in the window makes the MAC right: forged or corrupted
+  kReplayed,  // the MAC is right for an already-used (older) freshness value
+  kNoKey,     // this receiver has no key: every command is refused
+  kBadFrame,  // not a data frame of the secured id and length
+};
+const char* to_string(SecOcStatus s);
+
+struct SecOcCounters {
+  std::uint32_t accepted = 0;
+  std::uint32_t lost_frames = 0;  // freshness values skipped between accepted frames
+  std::uint32_t bad_mac = 0;
+  std::uint32_t replayed = 0;
+  std::uint32_t no_key = 0;
+  std::uint32_t bad_frame = 0;
+  [[nodiscard]] std::uint32_t rejected() const { return bad_mac + replayed + no_key + bad_frame; }
+};
+
+struct SecOcReceiverConfig {
+  // Largest step of the freshness value still accepted (frames lost in between), and how
+  // far back a MAC is tried to tell a replay from a forgery. 1024 = 10.24 s at 100 Hz.
+  std::uint32_t window_frames = 1024;
+  // Before the first accepted frame: how far ahead of 0 the sender may already be (a
+  // controller that boots while the firmware runs). 16384 = 164 s at 100 Hz.
+  std::uint32_t boot_window_frames = 16384;
+};
+
+// Receiver side: keeps its own freshness (the last accepted value) for one stream.
+class SecOcReceiver {
+ public:
+  explicit SecOcReceiver(std::uint32_t can_id, SecOcReceiverConfig config = {})
+      : can_id_(can_id), config_(config) {}
+  bool set_key(const SecOcKey& key) { return cmac_.set_key(key); }
+  [[nodiscard]] bool keyed() const { return cmac_.keyed(); }
+
+  SecOcStatus verify(const hal::CanFrame& frame);
+
+  [[nodiscard]] std::uint64_t last_freshness() const { return last_; }
+  [[nodiscard]] const SecOcCounters& counters() const { return counters_; }
+
+ private:
+  bool mac_matches(const hal::CanFrame& frame, std::uint64_t freshness);
+  SecOcStatus count(SecOcStatus s);
+
+  std::uint32_t can_id_;
+  SecOcReceiverConfig config_;
+  Cmac cmac_;
+  std::uint64_t last_ = 0;  // 0: nothing accepted yet (the sender starts at 1)
+  SecOcCounters counters_{};
+};
+
+}  // namespace parallax::can

@@ -1,0 +1,113 @@
+// Authenticated wheel commands at the emulated motor controllers (firmware/can/SECOC.md):
+// a rogue node on the same bus (the user-space UDP bus, and the in-memory bus) forges and
+// replays WHEEL_CMDs during a run; no wheel speed changes and every attempt is counted.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "firmware/can/secoc.hpp"
+#include "tests/sim/motor/mc_rig.hpp"
+
+namespace parallax::sim::testing {
+namespace {
+
+constexpr hal::TimeNs kMs = hal::kNsPerMs;
+
+struct RunResult {
+  DiffDrivePlant::State plant = DiffDrivePlant::State::Zero();
+  std::vector<double> setpoints;  // left, right per tick after the first command
+  MotorControllerCounters left{}, right{};
+};
+
+// 0.3 s at (2, 2) rad/s, then 2 s at (4, -3); with `rogue`, from 0.5 s on, every 10 ms
+// (5 ms after the genuine command) the rogue sends: a command made with a wrong key, one
+// with the MAC guessed as zero, a replay of a recorded (2, 2) command and a replay of the
+// latest genuine command.
+RunResult run(Transport t, bool rogue, int* attempts = nullptr) {
+  McRig rig(t);
+  EXPECT_TRUE(rig.open());
+  RunResult r;
+  std::vector<hal::CanFrame> recorded;
+  can::SecOcSender wrong_key(1000);
+  can::SecOcKey other = McRig::kTestKey;
+  other[0] ^= 0x80;
+  wrong_key.set_key(other);
+  int sent = 0;
+  rig.drive(2.0, 2.0);
+  for (int ms = 0; ms < 2300; ++ms) {
+    if (ms == 300) rig.drive(4.0, -3.0);
+    if (ms < 300 && ms % 10 == 1) recorded.push_back(rig.last_sent());
+    if (rogue && ms >= 500 && ms % 10 == 5) {
+      hal::CanBus& bus = rig.extra_node();
+      hal::CanFrame forged = can::encode(can::WheelCommand{15.0, 15.0, true});
+      wrong_key.protect(forged);
+      bus.send(forged);
+      hal::CanFrame zero = can::encode(can::WheelCommand{-15.0, 15.0, true});
+      zero.data[4] = static_cast<std::uint8_t>(zero.data[4] | (rig.last_sent().data[4] & 0xFE));
+      bus.send(zero);
+      bus.send(recorded[static_cast<std::size_t>(ms) % recorded.size()]);
+      bus.send(rig.last_sent());
+      sent += 4;
+    }
+    rig.tick();
+    if (ms >= 1) {
+      r.setpoints.push_back(rig.left().setpoint_rad_s());
+      r.setpoints.push_back(rig.right().setpoint_rad_s());
+    }
+  }
+  rig.settle();
+  r.plant = rig.plant().state();
+  r.left = rig.left().counters();
+  r.right = rig.right().counters();
+  if (attempts != nullptr) *attempts = sent;
+  return r;
+}
+
+class RogueNode : public ::testing::TestWithParam<Transport> {};
+
+TEST_P(RogueNode, ForgedAndReplayedCommandsChangeNoWheelAndAreCounted) {
+  int attempts = 0;
+  const RunResult clean = run(GetParam(), false);
+  const RunResult attacked = run(GetParam(), true, &attempts);
+  ASSERT_EQ(attempts, 180 * 4);
+  // Every setpoint, tick by tick, is the genuine one.
+  EXPECT_EQ(attacked.setpoints, clean.setpoints);
+  EXPECT_EQ(attacked.left.commands_applied, clean.left.commands_applied);
+  EXPECT_EQ(attacked.left.commands_applied, 230U);
+  for (const MotorControllerCounters& c : {attacked.left, attacked.right}) {
+    EXPECT_EQ(c.command_rejected, static_cast<std::uint32_t>(attempts));
+    EXPECT_EQ(c.command_spoofed, static_cast<std::uint32_t>(attempts / 2));
+    EXPECT_EQ(c.command_replayed, static_cast<std::uint32_t>(attempts / 2));
+  }
+  EXPECT_EQ(clean.left.command_rejected, 0U);
+  // The in-memory bus is synchronous: then even the plant is the same, bit for bit.
+  if (GetParam() == Transport::kMemory) {
+    EXPECT_EQ(attacked.plant, clean.plant);
+  }
+}
+
+std::string transport_name(const ::testing::TestParamInfo<Transport>& p) {
+  return p.param == Transport::kUdp ? "Udp" : "Memory";
+}
+INSTANTIATE_TEST_SUITE_P(Bus, RogueNode, ::testing::Values(Transport::kUdp, Transport::kMemory),
+                         transport_name);
+
+// A node without a key (its key file was refused) applies no command: the wheels stay
+// braked and every command is counted as refused.
+TEST(MotorControllerSecOc, NodeWithoutKeyRefusesAllCommandsAndStaysBraked) {
+  McRig rig(Transport::kMemory, {}, false);
+  rig.drive(6.0, 6.0);
+  rig.run_for(500 * kMs);
+  rig.settle();
+  EXPECT_FALSE(rig.left().keyed());
+  EXPECT_EQ(rig.left().counters().commands_applied, 0U);
+  EXPECT_EQ(rig.left().counters().command_unkeyed, 50U);
+  EXPECT_EQ(rig.right().counters().command_unkeyed, 50U);
+  EXPECT_EQ(rig.left().state(), can::McState::kBoot);
+  EXPECT_EQ(rig.plant().wheel_omega_rad_s().left, 0.0);
+  EXPECT_EQ(rig.plant().wheel_omega_rad_s().right, 0.0);
+  EXPECT_TRUE(rig.feedback[0].faults.e2e_error);
+}
+
+}  // namespace
+}  // namespace parallax::sim::testing
