@@ -49,12 +49,29 @@ struct Decision {
   std::array<DetectionSummary, kDecisionDetections> detections{};
 };
 
-// Control's odometry, for the state builder.
+// Control's odometry, for the state builder, and the goal control is driving to: perception
+// takes the goal from here rather than from its own copy, so the state's goal distance and
+// heading always refer to the goal control tests for "reached" (one owner, no disagreement
+// after an operator's new goal).
 struct PoseSample {
   hal::TimeNs t_ns = 0;
   control::Pose2 pose{};
-  double v_m_s = 0.0;  // commanded forward speed (after ramps) at t_ns
-  bool valid = false;  // false until both wheels' feedback initialised the odometry
+  double v_m_s = 0.0;     // commanded forward speed (after ramps) at t_ns
+  bool valid = false;     // false until both wheels' feedback initialised the odometry
+  bool has_goal = false;  // goal_x_m/goal_y_m set (false: use the configured goal)
+  double goal_x_m = 0.0;
+  double goal_y_m = 0.0;
+};
+
+// Operator commands that arrived off the hot path (DDS, on the telemetry drain thread),
+// already validated, for the control task. Cumulative, so that a command overwritten in the
+// DoubleBuffer by a newer one is never lost: the newest goal wins, and any e-stop engage
+// since the last read shows as a larger count.
+struct OperatorCommand {
+  std::uint64_t goal_sequence = 0;  // accepted goals so far (0 = none: keep the configured goal)
+  double goal_x_m = 0.0;            // the newest accepted goal, world frame
+  double goal_y_m = 0.0;
+  std::uint64_t estop_engages = 0;  // accepted e-stop "true" messages so far
 };
 
 // Perception's view of the camera, for the safety supervisor.

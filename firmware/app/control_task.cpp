@@ -43,7 +43,6 @@ ControlTask::ControlTask(const ControlConfig& config, hal::Clock& clock, hal::Ca
       telemetry_(telemetry),
       inbox_({can::ids::kWheelFbLeft, can::ids::kWheelFbRight, can::ids::kEStop,
               can::ids::kHeartbeatLeft, can::ids::kHeartbeatRight}),
-      cmd_e2e_(can::e2e_data_id(can::ids::kWheelCmd)),
       odo_(config.odometry) {}
 
 std::uint32_t ControlTask::e2e_errors() const {
@@ -107,6 +106,26 @@ void ControlTask::receive_frames(hal::TimeNs now_ns) {
   if (k == kMaxFramesPerCycle) ++counters_.rx_budget_exhausted;
 }
 
+void ControlTask::take_operator_commands() {
+  OperatorCommand c;
+  if (operator_in_ == nullptr || !operator_in_->read_if_new(c)) return;
+  if (c.estop_engages > operator_seen_.estop_engages) {
+    estop_latched_ = true;  // like an ESTOP frame: latched here, released only by a reset
+    ++counters_.operator_estops;
+  }
+  if (c.goal_sequence != operator_seen_.goal_sequence && c.goal_sequence != 0) {
+    cfg_.goal_x_m = c.goal_x_m;
+    cfg_.goal_y_m = c.goal_y_m;
+    ++counters_.operator_goals;
+    // Re-arm: drive to the new goal, unless the run is already ending.
+    if (!stop_requested_) {
+      goal_reached_ = false;
+      stopped_cycles_ = 0;
+    }
+  }
+  operator_seen_ = c;
+}
+
 void ControlTask::update_odometry(hal::TimeNs now_ns) {
   if (have_ticks_[0] && have_ticks_[1]) {
     if (!odo_.initialised()) {
@@ -115,7 +134,8 @@ void ControlTask::update_odometry(hal::TimeNs now_ns) {
       odo_.update(ticks_[0], ticks_[1]);
     }
   }
-  pose_out_.write(PoseSample{now_ns, odo_.pose(), current_.v_m_s, odo_.initialised()});
+  pose_out_.write(PoseSample{now_ns, odo_.pose(), current_.v_m_s, odo_.initialised(), true,
+                             cfg_.goal_x_m, cfg_.goal_y_m});
   if (odo_.initialised()) {
     const control::GoalRelative g =
         control::goal_relative(odo_.pose(), cfg_.goal_x_m, cfg_.goal_y_m);
@@ -174,7 +194,7 @@ void ControlTask::send_command(hal::TimeNs now_ns, const control::BodyVelocity& 
   last_cmd_ =
       can::WheelCommand{enabled ? ws.left_rad_s : 0.0, enabled ? ws.right_rad_s : 0.0, enabled};
   hal::CanFrame cmd = can::encode(last_cmd_);
-  cmd_e2e_.protect(cmd);
+  if (!cmd_secoc_.protect(cmd)) ++counters_.commands_unauthenticated;
   if (bus_.send(cmd) == hal::CanStatus::kOk) {
     ++counters_.commands_sent;
     if (enabled) ++counters_.commands_enabled;
@@ -206,6 +226,7 @@ void ControlTask::step(hal::TimeNs now_ns, bool clock_ok) {
   }
   ++counters_.cycles;
   receive_frames(now_ns);
+  take_operator_commands();
   update_odometry(now_ns);
   (void)camera_.read(camera_health_);
   Decision d;
@@ -247,6 +268,15 @@ void ControlTask::step(hal::TimeNs now_ns, bool clock_ok) {
                      camera_health_.dropped_late,
                      decisions_.writes(),
                      counters_.telemetry_dropped};
+    const DeadlineMisses misses = host_.deadline_misses();
+    r.diagnostics.control_deadline_misses = misses.control;
+    r.diagnostics.perception_deadline_misses = misses.perception;
+    r.diagnostics.control_exec_mean_ns = exec_real_.mean_ns();
+    r.diagnostics.control_exec_max_ns = exec_real_.max_ns();
+    r.diagnostics.end_to_end_mean_ns = end_to_end_.mean_ns();
+    r.diagnostics.end_to_end_max_ns = end_to_end_.max_ns();
+    r.diagnostics.operator_goals = counters_.operator_goals;
+    r.diagnostics.operator_estops = counters_.operator_estops;
     push_telemetry(r);
   }
 

@@ -21,6 +21,7 @@
 #include "firmware/can/can_inbox.hpp"
 #include "firmware/can/e2e.hpp"
 #include "firmware/can/messages.hpp"
+#include "firmware/can/secoc.hpp"
 #include "firmware/control/diff_drive_kinematics.hpp"
 #include "firmware/control/odometry.hpp"
 #include "firmware/exec/double_buffer.hpp"
@@ -60,9 +61,12 @@ struct ControlCounters {
   std::uint64_t commands_sent = 0;
   std::uint64_t commands_enabled = 0;
   std::uint64_t send_errors = 0;
-  std::uint64_t decisions_used = 0;     // distinct decisions that reached a wheel command
-  std::uint64_t decisions_stale = 0;    // cycles whose newest decision was too old
-  std::uint64_t telemetry_dropped = 0;  // records the full queue refused
+  std::uint64_t commands_unauthenticated = 0;  // sent without a valid MAC (no key)
+  std::uint64_t decisions_used = 0;            // distinct decisions that reached a wheel command
+  std::uint64_t decisions_stale = 0;           // cycles whose newest decision was too old
+  std::uint64_t telemetry_dropped = 0;         // records the full queue refused
+  std::uint64_t operator_goals = 0;            // new goals taken from OperatorCommand
+  std::uint64_t operator_estops = 0;           // e-stop engages taken from OperatorCommand
 };
 
 enum class MissionEnd : std::uint8_t { kRunning, kGoalReached, kTimeLimit };
@@ -80,9 +84,17 @@ class ControlTask final : public exec::Runnable {
   void run(hal::TimeNs release_ns) override;
   // Init only: times every job on this clock (real time) into exec_real().
   void set_profiling_clock(hal::Clock& clock) { prof_ = &clock; }
+  // Init: the WHEEL_CMD key. Without one the commands carry no valid MAC and the motor
+  // controllers refuse them (counted in commands_unauthenticated).
+  bool set_command_key(const can::SecOcKey& key) { return cmd_secoc_.set_key(key); }
 
   // Init only: the clock time at which the run ends (time limit).
   void set_end_time(hal::TimeNs t_ns) { cfg_.end_time_ns = t_ns; }
+  // Init only: validated operator commands (goal, e-stop) written by the telemetry drain
+  // thread; read without waiting once per job. A new goal re-arms a mission that reached
+  // its goal (until the host was asked to stop); an engage latches the e-stop like an
+  // ESTOP frame does (a release does nothing: see SAFETY.md).
+  void set_operator_commands(const exec::DoubleBuffer<OperatorCommand>* in) { operator_in_ = in; }
 
   // After the run: one last job without the executive. Steps the supervisor with
   // clock_ok (false when the clock was lost, which it turns into SAFE_STOP) and sends zero
@@ -98,11 +110,14 @@ class ControlTask final : public exec::Runnable {
   [[nodiscard]] const control::Odometry& odometry() const { return odo_; }
   [[nodiscard]] MissionEnd mission_end() const { return end_; }
   [[nodiscard]] bool goal_reached() const { return goal_reached_; }
+  [[nodiscard]] double goal_x_m() const { return cfg_.goal_x_m; }  // the goal driven to now
+  [[nodiscard]] double goal_y_m() const { return cfg_.goal_y_m; }
   [[nodiscard]] const can::WheelCommand& last_command() const { return last_cmd_; }
   [[nodiscard]] hal::TimeNs heap_baseline_time_ns() const { return first_run_ns_; }
 
  private:
   void receive_frames(hal::TimeNs now_ns);
+  void take_operator_commands();
   void update_odometry(hal::TimeNs now_ns);
   exec::SafetyInputs safety_inputs(hal::TimeNs now_ns, bool clock_ok) const;
   control::BodyVelocity target_velocity(hal::TimeNs now_ns);
@@ -119,10 +134,12 @@ class ControlTask final : public exec::Runnable {
   exec::DoubleBuffer<PoseSample>& pose_out_;
   MissionHost& host_;
   telemetry::TelemetryQueue* telemetry_;
+  const exec::DoubleBuffer<OperatorCommand>* operator_in_ = nullptr;
+  OperatorCommand operator_seen_{};
 
   // Streams: 0 WHEEL_FB_L, 1 WHEEL_FB_R, 2 ESTOP, 3 MC_HEARTBEAT_L, 4 MC_HEARTBEAT_R.
   can::CanInbox<5> inbox_;
-  can::E2eSender cmd_e2e_;
+  can::SecOcSender cmd_secoc_;  // WHEEL_CMD authentication (firmware/can/SECOC.md)
   control::Odometry odo_;
   std::array<std::int32_t, 2> ticks_{0, 0};
   std::array<bool, 2> have_ticks_{false, false};

@@ -6,6 +6,11 @@
 
 namespace parallax::app {
 
+struct DeadlineMisses {
+  std::uint64_t control = 0;
+  std::uint64_t perception = 0;
+};
+
 class MissionHost {
  public:
   virtual ~MissionHost() = default;
@@ -16,6 +21,8 @@ class MissionHost {
   // Called at the start of the control task's first job: init is over (the host takes its
   // "heap allocations after init" baseline here).
   virtual void on_first_cycle() {}
+  // Deadline misses per task so far, for telemetry (any thread's counters may be read).
+  [[nodiscard]] virtual DeadlineMisses deadline_misses() const { return {}; }
 };
 
 }  // namespace parallax::app

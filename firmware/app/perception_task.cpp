@@ -225,7 +225,14 @@ bool PerceptionTask::process(const hal::StereoFrameInfo& info, hal::TimeNs t_sta
   control::SectorAccumulator acc(cfg_.state);
   perception::accumulate_sectors(frame_depth_, detections_, acc);
   PoseSample p;
-  if (pose_in_.read(p) && p.valid) pose_ = p;
+  if (pose_in_.read(p)) {
+    if (p.valid) pose_ = p;
+    // Control owns the goal (an operator may have moved it); the configured one until then.
+    if (p.has_goal) {
+      cfg_.goal_x_m = p.goal_x_m;
+      cfg_.goal_y_m = p.goal_y_m;
+    }
+  }
   const control::Pose2 pose = pose_.pose;
   control::SectorDistances sectors = acc.distances();
   if (cfg_.use_memory || cfg_.use_shield) {

@@ -8,10 +8,16 @@
 namespace {
 std::atomic<std::uint64_t> g_allocs{0};
 std::atomic<std::uint64_t> g_bytes{0};
+std::atomic<std::uint64_t> g_hot_allocs{0};
+// initial-exec: this library is linked statically into executables, so the variable lives
+// in the static TLS block and reading it inside malloc never calls __tls_get_addr (which
+// may itself allocate).
+__attribute__((tls_model("initial-exec"))) thread_local bool t_hot = false;
 
 inline void note(std::size_t n) {
   g_allocs.fetch_add(1, std::memory_order_relaxed);
   g_bytes.fetch_add(n, std::memory_order_relaxed);
+  if (t_hot) g_hot_allocs.fetch_add(1, std::memory_order_relaxed);
 }
 }  // namespace
 
@@ -21,6 +27,15 @@ std::uint64_t heap_allocations() {
 }
 std::uint64_t heap_bytes_allocated() {
   return g_bytes.load(std::memory_order_relaxed);
+}
+std::uint64_t hot_thread_heap_allocations() {
+  return g_hot_allocs.load(std::memory_order_relaxed);
+}
+void mark_this_thread_hot() {
+  t_hot = true;
+}
+bool this_thread_is_hot() {
+  return t_hot;
 }
 bool heap_monitor_active() {
   return true;

@@ -14,6 +14,15 @@ namespace parallax::core {
 
 // Allocations (not bytes) since program start, all threads.
 std::uint64_t heap_allocations();
+// Allocations made by threads that called mark_this_thread_hot(), since program start.
+// Why a second count: a program that also runs third-party threads (Cyclone DDS's
+// receive threads, the telemetry drain that calls dds_write) allocates process-wide by
+// design; the firmware's guarantee is about its control and perception threads only.
+std::uint64_t hot_thread_heap_allocations();
+// Marks the calling thread as a hot-path thread (idempotent; there is no unmarking: a
+// hot thread stays one until it exits).
+void mark_this_thread_hot();
+[[nodiscard]] bool this_thread_is_hot();
 // Bytes requested by those allocations.
 std::uint64_t heap_bytes_allocated();
 // True when the interposition is active in this program (it always is when linked).

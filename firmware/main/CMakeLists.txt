@@ -13,3 +13,10 @@ target_link_libraries(parallax_fw_support PUBLIC parallax_app parallax_hal)
 add_executable(parallax-fw fw_main.cpp)
 target_link_libraries(parallax-fw PRIVATE parallax_fw_support parallax_app parallax_telemetry
                       parallax_hal_board parallax_heap_monitor)
+# --dds: the DDS sink beside the JSON-lines one (firmware/telemetry/dds), where it is built.
+if(TARGET parallax_dds_sink)
+  target_compile_definitions(parallax_fw_support PRIVATE
+                             PARALLAX_DDS_LOOPBACK_XML="${PARALLAX_DDS_LOOPBACK_XML}")
+  target_compile_definitions(parallax-fw PRIVATE PARALLAX_FW_DDS=1)
+  target_link_libraries(parallax-fw PRIVATE parallax_dds_sink)
+endif()

@@ -5,6 +5,11 @@
 //
 //   parallax-fw --can udp:X --clock lockstep:X --camera shm:X
 //               --start 0.5 0.5 0.7854 --goal 5.5 5.5 --report fw.json --telemetry fw.jsonl
+//               [--dds [cyclonedds.xml]]
+//
+// Telemetry leaves through the lock-free queue to the drain thread, which writes JSON lines
+// and/or DDS (--dds); the drain thread also polls DDS goals and e-stops and hands the
+// accepted ones to the control task through a DoubleBuffer. The tasks never call DDS.
 //
 // A lockstep clock runs the tasks on one thread (Executive::run_cyclic: deterministic); the
 // realtime clock runs one thread per task (run_threaded), with SCHED_FIFO/affinity/mlockall
@@ -32,8 +37,13 @@
 #include "firmware/main/fw_options.hpp"
 #include "firmware/main/fw_report.hpp"
 #include "firmware/telemetry/jsonl_sink.hpp"
+#include "firmware/telemetry/tee_sink.hpp"
 #include "firmware/telemetry/telemetry_drain.hpp"
+#if PARALLAX_FW_DDS
+#include "firmware/telemetry/dds/dds_sink.hpp"
+#endif
 #include "hal/board.hpp"
+#include "hal/key_file.hpp"
 #include "hal/realtime.hpp"
 
 namespace {
@@ -48,6 +58,7 @@ constexpr int kExitStopped = 1;
 constexpr int kExitUsage = 2;
 constexpr int kExitModels = 3;
 constexpr int kExitBoard = 4;
+constexpr int kExitKey = 5;  // the WHEEL_CMD key file was refused (firmware/can/SECOC.md)
 
 constexpr std::size_t kControlTask = 0;  // add() order
 constexpr std::size_t kPerceptionTask = 1;
@@ -74,21 +85,30 @@ class Host final : public app::MissionHost {
   }
   void request_stop() override { exec_.request_stop(); }
   void on_first_cycle() override {
+    hot_allocs_ = parallax::core::hot_thread_heap_allocations();
     heap_allocs_ = parallax::core::heap_allocations();
     heap_bytes_ = parallax::core::heap_bytes_allocated();
   }
+  [[nodiscard]] app::DeadlineMisses deadline_misses() const override {
+    return {exec_.live_deadline_misses(kControlTask), exec_.live_deadline_misses(kPerceptionTask)};
+  }
   std::uint64_t heap_allocs_ = 0;
+  std::uint64_t hot_allocs_ = 0;
   std::uint64_t heap_bytes_ = 0;
 
  private:
   Exec& exec_;
 };
 
-// SCHED_FIFO priorities rate-monotonic (control above perception), both pinned to the last
-// CPU so the priorities decide who runs; memory locked once.
-class RealtimeHook final : public exec::ThreadHook {
+// Each task thread is marked hot for the heap monitor (its allocations after init are the
+// ones the no-heap rule is about; Cyclone's threads and the drain thread are not). With
+// --realtime: SCHED_FIFO priorities rate-monotonic (control above perception), both pinned
+// to the last CPU so the priorities decide who runs; memory locked once.
+class TaskThreadHook final : public exec::ThreadHook {
  public:
   void on_thread_start(std::size_t task_index, const exec::TaskSpec& spec) override {
+    parallax::core::mark_this_thread_hot();
+    if (!realtime_) return;
     hal::RealtimeRequest r;
     r.priority = task_index == kControlTask ? 80 : 60;
     r.cpu = cpu_;
@@ -98,6 +118,7 @@ class RealtimeHook final : public exec::ThreadHook {
                 res.all_granted() ? "granted" : res.text());
     if (!res.all_granted()) all_granted_ = false;
   }
+  bool realtime_ = false;
   int cpu_ = 0;  // set to the last online CPU in main()
   bool all_granted_ = true;
 };
@@ -110,8 +131,56 @@ struct Mission {
   exec::DoubleBuffer<app::PoseSample> pose;
   exec::SafetySupervisor supervisor;
   exec::DoubleBuffer<app::Decision> decisions;
+  exec::DoubleBuffer<app::OperatorCommand> operator_commands;  // drain thread → control
   Exec executive;
 };
+
+#if PARALLAX_FW_DDS
+namespace dds = parallax::telemetry::dds;
+
+// The DDS sink for --dds: ROS stamps on the shared simulation time under lockstep, on
+// system time (what ROS nodes stamp with) in real time.
+std::unique_ptr<dds::DdsSink> make_dds_sink(const fw::Options& o, hal::Clock& clock, bool lockstep,
+                                            Mission& m) {
+  dds::DdsSinkConfig c;
+  c.telemetry.dds.domain_id = static_cast<std::uint32_t>(o.dds_domain);
+  c.telemetry.dds.cyclonedds_config = o.dds_config.c_str();
+  c.telemetry.goal.arena.x_min_m = o.dds_arena_m[0];
+  c.telemetry.goal.arena.y_min_m = o.dds_arena_m[1];
+  c.telemetry.goal.arena.x_max_m = o.dds_arena_m[2];
+  c.telemetry.goal.arena.y_max_m = o.dds_arena_m[3];
+  c.telemetry.goal.arena.wall_margin_m = kDefaultRobot.chassis.footprint_radius_m;
+  if (!lockstep) {
+    timespec ts{};
+    clock_gettime(CLOCK_REALTIME, &ts);
+    c.stamp_offset_ns =
+        static_cast<hal::TimeNs>(ts.tv_sec) * hal::kNsPerS + ts.tv_nsec - clock.now_ns();
+  }
+  c.image_width_px = kDefaultRobot.camera.width_px;
+  c.image_height_px = kDefaultRobot.camera.height_px;
+  c.hfov_rad = kDefaultRobot.camera.hfov_rad;
+  return std::make_unique<dds::DdsSink>(c, clock, m.operator_commands);
+}
+
+void dds_facts(const fw::Options& o, const dds::DdsSink& s, fw::DdsFacts& f) {
+  f.enabled = true;
+  f.ok = s.ok();
+  f.config = o.dds_config;
+  f.domain = static_cast<unsigned>(o.dds_domain);
+  const dds::CommandStats& c = s.dds().command_stats();
+  f.records = s.counters().records;
+  f.write_failures = c.write_failures;
+  f.goals_accepted = c.goals_accepted;
+  f.estops_accepted = c.estops_accepted;
+  f.goals_forwarded = s.counters().goals_forwarded;
+  f.estops_forwarded = s.counters().estops_forwarded;
+  f.rejected_total = c.rejected.total();
+  for (std::size_t r = 1; r < dds::kInputRejectCount; ++r) {
+    const auto reason = static_cast<dds::InputReject>(r);
+    f.rejected.emplace_back(dds::to_string(reason), c.rejected.get(reason));
+  }
+}
+#endif
 
 fw::RunFacts base_facts(const fw::Options& o) {
   fw::RunFacts f;
@@ -160,6 +229,17 @@ int refuse_models(const fw::Options& o, Mission& m, const std::string& why) {
   return kExitModels;
 }
 
+// A refused key file: no wheel command would be accepted, so no mission is started.
+int refuse_key(const fw::Options& o, const std::string& why) {
+  fw::RunFacts f = base_facts(o);
+  f.outcome = "can_key_refused";
+  f.exit_code = kExitKey;
+  f.message = "mission refused: " + why + " (see --can-key)";
+  std::fprintf(stderr, "parallax-fw: %s\n", f.message.c_str());
+  finish(o, f, fw::RunParts{});
+  return kExitKey;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -187,6 +267,10 @@ int main(int argc, char** argv) {
   // ---- models: checked before anything touches the hardware ---------------------------
   const app::ModelPaths paths{o.detector.c_str(), o.policy.c_str(), o.calibration.c_str()};
   if (!m->models.load(paths)) return refuse_models(o, *m, m->models.error());
+  parallax::can::SecOcKey can_key{};
+  std::string key_error;
+  if (hal::load_key_file(o.can_key, can_key, key_error) != hal::KeyFileStatus::kOk)
+    return refuse_key(o, key_error);
 
   // ---- board ---------------------------------------------------------------------------
   hal::OpenedBoard opened = hal::open_board(o.board);
@@ -218,11 +302,20 @@ int main(int argc, char** argv) {
   cc.odometry = {robot.chassis.wheel_radius_m, robot.chassis.track_width_m,
                  robot.chassis.encoder_ticks_per_rev};
   cc.models_ok = true;
-  const bool telemetry_on = !o.telemetry.empty();
+#if !PARALLAX_FW_DDS
+  if (o.dds) {
+    std::fprintf(stderr, "parallax-fw: --dds: this build has no Cyclone DDS\n");
+    return kExitUsage;
+  }
+#endif
+  const bool telemetry_on = !o.telemetry.empty() || o.dds;
   auto control = std::make_unique<app::ControlTask>(cc, board.clock(), board.can(), m->supervisor,
                                                     m->decisions, m->camera_health, m->pose, host,
                                                     telemetry_on ? &m->telemetry : nullptr);
   control->set_profiling_clock(board.profiling_clock());
+  if (!control->set_command_key(can_key)) return refuse_key(o, "mbed TLS refused the CAN key");
+  can_key.fill(0);  // the cipher context holds the schedule; no other copy stays around
+  if (o.dds) control->set_operator_commands(&m->operator_commands);
 
   app::PerceptionConfig pc;
   pc.camera_period_ns = camera_period;
@@ -261,13 +354,31 @@ int main(int argc, char** argv) {
 
   // ---- telemetry -----------------------------------------------------------------------
   parallax::telemetry::JsonlSink sink;
+  parallax::telemetry::TeeSink<2> sinks;
+#if PARALLAX_FW_DDS
+  std::unique_ptr<dds::DdsSink> dds_sink;
+#endif
   std::unique_ptr<parallax::telemetry::TelemetryDrain> drain;
-  if (telemetry_on) {
+  if (!o.telemetry.empty()) {
     if (!sink.open(o.telemetry.c_str())) {
       std::fprintf(stderr, "parallax-fw: cannot write telemetry %s\n", o.telemetry.c_str());
       return kExitUsage;
     }
-    drain = std::make_unique<parallax::telemetry::TelemetryDrain>(m->telemetry, sink);
+    sinks.add(sink);
+  }
+#if PARALLAX_FW_DDS
+  if (o.dds) {
+    dds_sink = make_dds_sink(o, board.clock(), lockstep, *m);
+    // Telemetry is not worth refusing the mission for: say so, run, and report dds.ok.
+    if (!dds_sink->ok()) {
+      std::fprintf(stderr, "parallax-fw: --dds: DDS could not start (config %s, domain %d)\n",
+                   o.dds_config.c_str(), o.dds_domain);
+    }
+    sinks.add(*dds_sink);
+  }
+#endif
+  if (telemetry_on) {
+    drain = std::make_unique<parallax::telemetry::TelemetryDrain>(m->telemetry, sinks);
     drain->start();
   }
 
@@ -281,7 +392,8 @@ int main(int argc, char** argv) {
       static_cast<double>(m->supervisor.config().feedback_timeout_ns) * 1e-6;
   hal::Clock& clock = board.clock();
   const hal::TimeNs t_start = clock.now_ns();
-  RealtimeHook hook;
+  TaskThreadHook hook;
+  hook.realtime_ = o.realtime;
   hook.cpu_ = static_cast<int>(std::max(1L, sysconf(_SC_NPROCESSORS_ONLN))) - 1;
   exec::RunResult rr;
   if (lockstep) {
@@ -304,15 +416,16 @@ int main(int argc, char** argv) {
   }
   control->set_end_time(t_start + static_cast<hal::TimeNs>(o.duration_s * 1e9));
   if (lockstep) {
+    parallax::core::mark_this_thread_hot();  // the tasks run on this thread
     rr = m->executive.run_cyclic(clock, t_start);
   } else {
     // Start a little later so every task thread exists before the first release (the heap
     // baseline is taken at the first control job).
-    rr = m->executive.run_threaded(clock, t_start + 50 * hal::kNsPerMs,
-                                   o.realtime ? &hook : nullptr);
+    rr = m->executive.run_threaded(clock, t_start + 50 * hal::kNsPerMs, &hook);
     if (o.realtime) facts.realtime = hook.all_granted_ ? "granted" : "partly granted (see log)";
   }
   const std::uint64_t heap_end = parallax::core::heap_allocations();
+  const std::uint64_t hot_end = parallax::core::hot_thread_heap_allocations();
   const std::uint64_t heap_bytes_end = parallax::core::heap_bytes_allocated();
 
   // ---- end: one last cycle commands zero (enable off unless still driving) -------------
@@ -325,12 +438,16 @@ int main(int argc, char** argv) {
 
   facts.clock_loss = hal::to_string(loss);
   facts.heap_allocations_after_init = heap_end - host.heap_allocs_;
+  facts.hot_thread_allocations_after_init = hot_end - host.hot_allocs_;
   facts.heap_bytes_after_init = heap_bytes_end - host.heap_bytes_;
   facts.t_start_s = static_cast<double>(t_start) * 1e-9;
   facts.firmware_time_s = static_cast<double>(clock.now_ns() - t_start) * 1e-9;
   facts.wall_time_s = wall_s() - wall0;
   facts.telemetry_written = drain ? drain->written() : 0;
   facts.telemetry_dropped = m->telemetry.dropped();
+#if PARALLAX_FW_DDS
+  if (dds_sink) dds_facts(o, *dds_sink, facts.dds);
+#endif
   const exec::SafetyState final_state = m->supervisor.state();
   const bool stopped =
       final_state == exec::SafetyState::kSafeStop || final_state == exec::SafetyState::kFault;

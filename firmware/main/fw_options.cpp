@@ -7,12 +7,16 @@
 #ifndef PARALLAX_MODELS_DIR
 #define PARALLAX_MODELS_DIR "models"
 #endif
+#ifndef PARALLAX_DDS_LOOPBACK_XML
+#define PARALLAX_DDS_LOOPBACK_XML "cyclonedds-loopback.xml"
+#endif
 
 namespace parallax::fw {
 
 const char* usage_text() {
   return "usage: parallax-fw --start X Y YAW --goal X Y [options]\n"
          "  --can SPEC            udp:NAME (default udp:sim) | socketcan:IFACE\n"
+         "  --can-key FILE        WHEEL_CMD key, 16 bytes, mode 0600 (default $PARALLAX_CAN_KEY)\n"
          "  --clock SPEC          realtime (default) | lockstep:NAME\n"
          "  --camera SPEC         shm:NAME (default shm:sim) | v4l2:/dev/videoN\n"
          "  --models DIR          model directory (default " PARALLAX_MODELS_DIR
@@ -27,13 +31,19 @@ const char* usage_text() {
          "  --report FILE.json    run report written at exit\n"
          "  --telemetry FILE.jsonl  one JSON line per decision / transition / second\n"
          "  --realtime            threaded executive with SCHED_FIFO, mlockall, affinity\n"
-         "  --clock-timeout-ms MS lockstep: simulator stalled this long = clock lost (200)\n"
+         "  --clock-timeout-ms MS lockstep: simulator stalled this long = clock lost (2000)\n"
          "  --attach-timeout-s S  wait this long for the simulator's channels (default 5)\n"
          "  --depth objects|fused sectors from boxes only, or boxes + dense band (fused)\n"
          "  --memory on|off       sector memory (default: as the policy file says)\n"
          "  --shield-margin-m M   action shield clearance margin (default 0.10)\n"
-         "  --feedback-timeout-ms MS  wheel feedback older than this = lost (default 20;\n"
-         "                        larger only for bench runs against a non-real-time sim)\n"
+         "  --feedback-timeout-ms MS  wheel feedback older than this = lost (default 100;\n"
+         "                        SAFETY.md: tolerates 20 % frame loss, stops in 110 ms)\n"
+         "  --dds [FILE]          publish telemetry and take goals/e-stops over DDS (ROS 2\n"
+         "                        topics); FILE a Cyclone DDS XML (default the loopback one,\n"
+         "                        " PARALLAX_DDS_LOOPBACK_XML
+         ")\n"
+         "  --dds-domain N        DDS domain = ROS_DOMAIN_ID (default $ROS_DOMAIN_ID or 0)\n"
+         "  --dds-arena X0 Y0 X1 Y1  goals outside this rectangle are rejected (0 0 6 6)\n"
          "  --quiet\n"
          "exit status: 0 mission ended normally (goal reached, time limit, or the simulator\n"
          "ended the run), 1 safety stop / fault / clock lost, 2 usage error,\n"
@@ -91,8 +101,30 @@ ParseResult parse_options(int argc, char** argv, Options& o, std::string& error)
       o.quiet = true;
     } else if (a == "--realtime") {
       o.realtime = true;
+    } else if (a == "--dds") {
+      o.dds = true;
+      // The file is optional: a following word that is not an option is taken as it.
+      if (i + 1 < argc && argv[i + 1][0] != '-' && argv[i + 1][0] != '\0') o.dds_config = argv[++i];
+    } else if (a == "--dds-domain") {
+      if (!numbers(a, 1, v)) return ParseResult::kError;
+      if (v[0] < 0.0 || v[0] > 232.0 || v[0] != std::floor(v[0])) {
+        error = "--dds-domain must be an integer in [0, 232]";
+        return ParseResult::kError;
+      }
+      o.dds_domain = static_cast<int>(v[0]);
+    } else if (a == "--dds-arena") {
+      double r[4] = {0, 0, 0, 0};
+      if (!numbers(a, 4, r)) return ParseResult::kError;
+      if (r[2] <= r[0] || r[3] <= r[1]) {
+        error = "--dds-arena needs X0 < X1 and Y0 < Y1";
+        return ParseResult::kError;
+      }
+      for (int k = 0; k < 4; ++k)
+        o.dds_arena_m[k] = r[k];
     } else if (a == "--can") {
       if (!text(a, o.board.can)) return ParseResult::kError;
+    } else if (a == "--can-key") {
+      if (!text(a, o.can_key)) return ParseResult::kError;
     } else if (a == "--clock") {
       if (!text(a, o.board.clock)) return ParseResult::kError;
     } else if (a == "--camera") {
@@ -185,9 +217,20 @@ ParseResult parse_options(int argc, char** argv, Options& o, std::string& error)
     error = "--start X Y YAW and --goal X Y are required (world frame, metres/radians)";
     return ParseResult::kError;
   }
+  if (o.dds && o.dds_config.empty()) o.dds_config = PARALLAX_DDS_LOOPBACK_XML;
+  if (o.dds_domain < 0) {
+    const char* env = std::getenv("ROS_DOMAIN_ID");
+    double d = 0.0;
+    o.dds_domain =
+        env != nullptr && parse_number(env, d) && d >= 0.0 && d <= 232.0 ? static_cast<int>(d) : 0;
+  }
   if (o.detector.empty()) o.detector = o.models_dir + "/detector_int8.pxq8";
   if (o.policy.empty()) o.policy = o.models_dir + "/policy_dqn.pxpl";
   if (o.calibration.empty()) o.calibration = o.models_dir + "/camera_sim.yaml";
+  if (o.can_key.empty()) {
+    const char* env = std::getenv("PARALLAX_CAN_KEY");
+    if (env != nullptr) o.can_key = env;
+  }
   return ParseResult::kOk;
 }
 

@@ -24,6 +24,9 @@ struct Options {
   double duration_s = 120.0;
   std::string report;     // --report FILE.json (empty: none)
   std::string telemetry;  // --telemetry FILE.jsonl (empty: none)
+  // --can-key FILE: the WHEEL_CMD authentication key (firmware/can/SECOC.md), 16 raw
+  // bytes, mode 0600; default $PARALLAX_CAN_KEY. Refused or missing: the mission is refused.
+  std::string can_key;
   bool realtime = false;  // SCHED_FIFO + mlockall + affinity, threaded executive
   bool fused_depth = true;
   int memory = -1;  // -1: as the policy file says (default on), 0 off, 1 on
@@ -37,6 +40,11 @@ struct Options {
   // "The firmware"). Negative: ShieldConfig's default.
   double shield_margin_m = 0.10;
   bool quiet = false;
+  // DDS (ROS 2 topics, firmware/telemetry/dds/README.md): off unless --dds is given.
+  bool dds = false;
+  std::string dds_config;  // Cyclone XML file; default: the shipped loopback one
+  int dds_domain = -1;     // --dds-domain; -1: $ROS_DOMAIN_ID, else 0
+  double dds_arena_m[4] = {0.0, 0.0, 6.0, 6.0};  // goals must lie inside x0 y0 x1 y1
 };
 
 enum class ParseResult { kOk, kHelp, kError };

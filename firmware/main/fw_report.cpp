@@ -138,6 +138,7 @@ std::string report_json(const RunFacts& f, const RunParts& p) {
   j.open("heap");
   j.boolean("monitor_active", f.heap_monitor_active);
   j.u64("allocations_after_init", f.heap_allocations_after_init);
+  j.u64("task_thread_allocations_after_init", f.hot_thread_allocations_after_init);
   j.u64("bytes_after_init", f.heap_bytes_after_init);
   j.close();
   if (p.supervisor != nullptr) {
@@ -171,6 +172,12 @@ std::string report_json(const RunFacts& f, const RunParts& p) {
     j.open("control");
     j.str("mission_end", app::to_string(c.mission_end()));
     j.boolean("goal_reached_by_odometry", c.goal_reached());
+    j.open_array("goal");  // the goal driven to at the end (an operator may have moved it)
+    j.num(nullptr, c.goal_x_m());
+    j.num(nullptr, c.goal_y_m());
+    j.close_array();
+    j.u64("operator_goals", k.operator_goals);
+    j.u64("operator_estops", k.operator_estops);
     const control::Pose2& pose = c.odometry().pose();
     j.open_array("odometry_pose");
     j.num(nullptr, pose.x_m);
@@ -182,6 +189,7 @@ std::string report_json(const RunFacts& f, const RunParts& p) {
     j.u64("commands_sent", k.commands_sent);
     j.u64("commands_enabled", k.commands_enabled);
     j.u64("send_errors", k.send_errors);
+    j.u64("commands_unauthenticated", k.commands_unauthenticated);  // no key: MAC zero
     j.u64("rx_frames", k.rx_frames);
     j.u64("rx_budget_exhausted", k.rx_budget_exhausted);
     j.u64("feedback_frames_left", k.feedback_frames[0]);
@@ -259,6 +267,25 @@ std::string report_json(const RunFacts& f, const RunParts& p) {
   j.u64("written", f.telemetry_written);
   j.u64("dropped", f.telemetry_dropped);
   j.close();
+  if (f.dds.enabled) {
+    const DdsFacts& d = f.dds;
+    j.open("dds");
+    j.boolean("ok", d.ok);
+    j.str("config", d.config);
+    j.u64("domain", d.domain);
+    j.u64("records", d.records);
+    j.u64("write_failures", d.write_failures);
+    j.u64("goals_accepted", d.goals_accepted);
+    j.u64("estops_accepted", d.estops_accepted);
+    j.u64("goals_forwarded", d.goals_forwarded);
+    j.u64("estops_forwarded", d.estops_forwarded);
+    j.u64("rejected_total", d.rejected_total);
+    j.open("rejected");
+    for (const auto& [reason, n] : d.rejected)
+      j.u64(reason.c_str(), n);
+    j.close();
+    j.close();
+  }
   j.close();
   return j.text() + "\n";
 }

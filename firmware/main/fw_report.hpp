@@ -4,6 +4,8 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "firmware/app/control_task.hpp"
 #include "firmware/app/perception_task.hpp"
@@ -12,6 +14,22 @@
 #include "hal/can_bus.hpp"
 
 namespace parallax::fw {
+
+// The DDS sink's counters at the end of the run (plain values: the report does not link DDS).
+struct DdsFacts {
+  bool enabled = false;
+  bool ok = false;  // participant and every endpoint created
+  std::string config;
+  unsigned domain = 0;
+  std::uint64_t records = 0;
+  std::uint64_t write_failures = 0;
+  std::uint64_t goals_accepted = 0;
+  std::uint64_t estops_accepted = 0;
+  std::uint64_t goals_forwarded = 0;
+  std::uint64_t estops_forwarded = 0;
+  std::uint64_t rejected_total = 0;
+  std::vector<std::pair<std::string, std::uint64_t>> rejected;  // per reason
+};
 
 struct RunFacts {
   std::string outcome;  // goal_reached | time_limit | sim_ended | clock_lost | ...
@@ -31,13 +49,15 @@ struct RunFacts {
   double firmware_time_s = 0.0;  // firmware clock, start → end
   double wall_time_s = 0.0;
   bool heap_monitor_active = false;
-  std::uint64_t heap_allocations_after_init = 0;
+  std::uint64_t heap_allocations_after_init = 0;        // process-wide (with --dds: Cyclone's too)
+  std::uint64_t hot_thread_allocations_after_init = 0;  // the control and perception threads
   std::uint64_t heap_bytes_after_init = 0;
   std::string realtime;  // "off", "granted", or what was not granted
-  double feedback_timeout_ms = 20.0;
+  double feedback_timeout_ms = 100.0;
   std::uint64_t telemetry_written = 0;
   std::uint64_t telemetry_dropped = 0;
   std::string telemetry_file;
+  DdsFacts dds{};
 };
 
 struct RunParts {

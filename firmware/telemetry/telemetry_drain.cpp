@@ -1,17 +1,23 @@
 #include "firmware/telemetry/telemetry_drain.hpp"
 
+#include <sys/resource.h>
+
 #include <chrono>
 
 namespace parallax::telemetry {
 
 namespace {
 constexpr auto kDrainPeriod = std::chrono::milliseconds(20);
-}
+constexpr int kDrainNice = 10;
+}  // namespace
 
 void TelemetryDrain::start() {
   if (thread_.joinable()) return;
   stop_.store(false);
   thread_ = std::thread([this] {
+    // Below the tasks even without SCHED_FIFO (Linux: the nice value is per thread). Best
+    // effort: a refusal leaves it at the default priority.
+    (void)setpriority(PRIO_PROCESS, 0, kDrainNice);
     while (!stop_.load(std::memory_order_relaxed)) {
       drain_once();
       std::this_thread::sleep_for(kDrainPeriod);
@@ -36,6 +42,7 @@ std::size_t TelemetryDrain::drain_once() {
     sink_.write(r);
     ++n;
   }
+  sink_.poll();
   written_.fetch_add(n, std::memory_order_relaxed);
   return n;
 }

@@ -1,6 +1,6 @@
 // One telemetry record: what the firmware publishes per decision, per supervisor transition
 // and as periodic diagnostics. Fixed size, trivially copyable (it travels through the SPSC
-// queue); a sink (JSON lines now, DDS later) turns it into its wire form off the hot path.
+// queue); a sink (JSON lines, DDS) turns it into its wire form off the hot path.
 #pragma once
 
 #include <cstdint>
@@ -27,6 +27,16 @@ struct Diagnostics {
   std::uint64_t frames_dropped_late = 0;
   std::uint64_t decisions = 0;
   std::uint64_t telemetry_dropped = 0;
+  std::uint64_t control_deadline_misses = 0;
+  std::uint64_t perception_deadline_misses = 0;
+  // Control job execution time (real time) and capture-to-wheel-command latency so far.
+  // Mean and max only: a percentile walks the whole histogram, not worth it in the job.
+  double control_exec_mean_ns = 0.0;
+  hal::TimeNs control_exec_max_ns = 0;
+  double end_to_end_mean_ns = 0.0;
+  hal::TimeNs end_to_end_max_ns = 0;
+  std::uint64_t operator_goals = 0;   // operator goals the control task took
+  std::uint64_t operator_estops = 0;  // operator e-stop engages the control task took
 };
 
 struct TelemetryRecord {

@@ -11,6 +11,9 @@ class TelemetrySink {
   virtual ~TelemetrySink() = default;
   virtual void write(const TelemetryRecord& r) = 0;
   virtual void flush() = 0;
+  // Once per drain pass, after the queued records, whether or not there were any: a sink
+  // that also receives (DDS commands) takes its input here. Default: nothing.
+  virtual void poll() {}
 };
 
 }  // namespace parallax::telemetry

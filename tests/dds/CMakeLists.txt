@@ -17,6 +17,10 @@ parallax_add_ros_idl_library(parallax_test_ros_msgs
 add_executable(parallax_dds_ros2_peer ros2_peer.cpp)
 target_link_libraries(parallax_dds_ros2_peer PRIVATE parallax_test_ros_msgs CycloneDDS::ddsc)
 
+# Floods rt/goal_pose from its own process (timing comparisons: realtime_flood.sh).
+add_executable(parallax_dds_flood flood_peer.cpp)
+target_link_libraries(parallax_dds_flood PRIVATE parallax_test_ros_msgs CycloneDDS::ddsc)
+
 add_executable(parallax_dds_loopback_tests dds_loopback_test.cpp peer_process.cpp)
 target_link_libraries(parallax_dds_loopback_tests PRIVATE parallax_dds GTest::gtest
                       GTest::gtest_main)
@@ -39,3 +43,35 @@ add_executable(parallax_monitor_tests monitor_view_test.cpp)
 target_link_libraries(parallax_monitor_tests PRIVATE parallax_monitor_view parallax_dds
                       GTest::gtest GTest::gtest_main)
 gtest_discover_tests(parallax_monitor_tests DISCOVERY_MODE PRE_TEST)
+
+# The DDS sink without a network: operator commands into the control task, and a drain
+# thread stuck inside a sink costs the control loop nothing (telemetry dropped, counted).
+if(TARGET parallax_dds_sink AND TARGET parallax_app)
+  add_executable(parallax_dds_sink_tests operator_command_test.cpp telemetry_isolation_test.cpp
+                 fw_dds_options_test.cpp)
+  target_link_libraries(parallax_dds_sink_tests PRIVATE parallax_dds_sink parallax_app
+                        parallax_fw_support parallax_heap_monitor GTest::gtest GTest::gtest_main)
+  target_compile_definitions(parallax_dds_sink_tests PRIVATE
+    PARALLAX_DDS_LOOPBACK_XML="${PARALLAX_DDS_LOOPBACK_XML}")
+  gtest_discover_tests(parallax_dds_sink_tests DISCOVERY_MODE PRE_TEST
+                       PROPERTIES TIMEOUT 60 RESOURCE_LOCK dds_loopback)
+endif()
+
+# parallax-hil missions with parallax-fw --dds and an independent participant in the test
+# (its own types: parallax_test_ros_msgs, not parallax_dds). Lockstep; see dds_hil_test.cpp.
+if(TARGET parallax-fw AND TARGET parallax-hil AND TARGET parallax-sim)
+  add_executable(parallax_dds_hil_tests dds_hil_test.cpp ros2_participant.cpp peer_process.cpp)
+  target_include_directories(parallax_dds_hil_tests PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(parallax_dds_hil_tests PRIVATE parallax_test_ros_msgs CycloneDDS::ddsc
+                        nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+  target_compile_definitions(parallax_dds_hil_tests PRIVATE
+    PARALLAX_HIL_BIN="$<TARGET_FILE:parallax-hil>"
+    PARALLAX_SIM_BIN="$<TARGET_FILE:parallax-sim>"
+    PARALLAX_FW_BIN="$<TARGET_FILE:parallax-fw>"
+    PARALLAX_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
+    PARALLAX_DDS_LOOPBACK_XML="${PARALLAX_DDS_LOOPBACK_XML}"
+    PARALLAX_HIL_OUT="${CMAKE_CURRENT_BINARY_DIR}/out")
+  add_dependencies(parallax_dds_hil_tests parallax-hil parallax-sim parallax-fw)
+  gtest_discover_tests(parallax_dds_hil_tests DISCOVERY_MODE PRE_TEST
+                       PROPERTIES TIMEOUT 600 LABELS "dds;hil")
+endif()

@@ -2,13 +2,16 @@
 // refreshing terminal screen (like htop), and commands to it.
 //
 //   parallax-monitor [--domain N] [--config FILE] [--once SECONDS] [--no-colour]
-//   parallax-monitor --goal X Y [--frame F] [--watch]     send a goal (rt/goal_pose)
+//   parallax-monitor --goal X Y [--frame F] [--stamp-from-odom] [--watch]
+//                                                         send a goal (rt/goal_pose)
 //   parallax-monitor --estop | --release [--watch]        engage / release the stop
 //
 // Domain: --domain, else ROS_DOMAIN_ID, else 0. Configuration: --config, else
 // CYCLONEDDS_URI, else the repository's loopback file. --once: watch for SECONDS, print
 // one plain screen (no ANSI) and exit, for scripts and tests. Exit 3: a command found no
-// subscriber within 5 s (it is still written).
+// subscriber within 5 s (it is still written). --stamp-from-odom: stamp the goal with the
+// newest rt/odom stamp instead of system time (waits up to 5 s for one), for a robot whose
+// clock is not the system's, e.g. parallax-fw under lockstep simulation time.
 #include <signal.h>
 #include <time.h>
 
@@ -56,6 +59,7 @@ struct Args {
   bool colour = true;
   bool watch = false;
   bool send_goal = false;
+  bool stamp_from_odom = false;
   double goal_x = 0.0, goal_y = 0.0;
   std::string frame = td::kWorldFrame;
   int estop = -1;  // 1 engage, 0 release
@@ -65,7 +69,8 @@ struct Args {
 [[noreturn]] void usage(const char* argv0) {
   std::fprintf(stderr,
                "usage: %s [--domain N] [--config FILE] [--once SECONDS] [--no-colour]\n"
-               "          [--goal X Y [--frame F]] [--estop | --release] [--watch]\n",
+               "          [--goal X Y [--frame F] [--stamp-from-odom]] [--estop | --release]\n"
+               "          [--watch]\n",
                argv0);
   std::exit(2);
 }
@@ -89,6 +94,8 @@ Args parse(int argc, char** argv) {
       a.once_s = std::atof(next());
     } else if (s == "--no-colour" || s == "--no-color") {
       a.colour = false;
+    } else if (s == "--stamp-from-odom") {
+      a.stamp_from_odom = true;
     } else if (s == "--watch") {
       a.watch = true;
     } else if (s == "--goal") {
@@ -149,6 +156,21 @@ int main(int argc, char** argv) {
     td::DdsWriter w(pp.handle(), &geometry_msgs_msg_dds__PoseStamped__desc, td::kTopicGoalPose);
     geometry_msgs_msg_dds__PoseStamped_ g{};
     g.header.stamp = td::ros_stamp(clock_ns(CLOCK_REALTIME));
+    if (args.stamp_from_odom) {
+      td::DdsReader odom(pp.handle(), &nav_msgs_msg_dds__Odometry__desc, td::kTopicOdom);
+      bool got = false;
+      for (int i = 0; i < 500 && !got && !g_stop; ++i) {
+        odom.take([&](const void* p) {
+          g.header.stamp = static_cast<const nav_msgs_msg_dds__Odometry_*>(p)->header.stamp;
+          got = true;
+        });
+        if (!got) sleep_ms(10);
+      }
+      if (!got) {
+        std::fprintf(stderr, "parallax-monitor: no rt/odom within 5 s to stamp the goal with\n");
+        return 3;
+      }
+    }
     g.header.frame_id = td::wire_string(args.frame.c_str());
     g.pose.position.x = args.goal_x;
     g.pose.position.y = args.goal_y;

@@ -50,6 +50,9 @@ add_library(parallax_dds STATIC
   dds_telemetry.cpp)
 target_include_directories(parallax_dds PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(parallax_dds PUBLIC parallax_dds_validation parallax_ros_msgs CycloneDDS::ddsc)
+# The firmware's sink: telemetry records -> DdsTelemetry, DDS commands -> the control task.
+add_library(parallax_dds_sink STATIC dds_sink.cpp)
+target_link_libraries(parallax_dds_sink PUBLIC parallax_dds parallax_telemetry)
 # The shipped loopback configuration, for host programs and tests (not the robot's path).
 set(PARALLAX_DDS_LOOPBACK_XML ${CMAKE_CURRENT_SOURCE_DIR}/config/cyclonedds-loopback.xml
     CACHE INTERNAL "")

@@ -72,8 +72,10 @@ const diagnostic_msgs_msg_dds__DiagnosticArray_& DiagnosticsMessage::fill(
     char key[kDiagKeyChars];
     std::snprintf(key, sizeof key, "%s_mean_us", l.name);
     add(kTiming, key, "%.1f", l.mean_us);
-    std::snprintf(key, sizeof key, "%s_p99_us", l.name);
-    add(kTiming, key, "%.1f", l.p99_us);
+    if (l.p99_us >= 0.0) {  // negative: not measured by this producer
+      std::snprintf(key, sizeof key, "%s_p99_us", l.name);
+      add(kTiming, key, "%.1f", l.p99_us);
+    }
     std::snprintf(key, sizeof key, "%s_max_us", l.name);
     add(kTiming, key, "%.1f", l.max_us);
   }

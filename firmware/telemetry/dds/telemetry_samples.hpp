@@ -68,7 +68,7 @@ inline constexpr std::size_t kMaxStages = 8;
 struct StageLatency {
   const char* name = "";  // static string, e.g. "detector"
   double mean_us = 0.0;
-  double p99_us = 0.0;
+  double p99_us = 0.0;  // < 0: not measured (left out of the message)
   double max_us = 0.0;
 };
 

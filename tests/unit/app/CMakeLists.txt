@@ -7,7 +7,10 @@ add_executable(parallax_app_tests
   control_task_test.cpp
   perception_task_test.cpp
   telemetry_test.cpp
-  fw_options_test.cpp)
+  fw_options_test.cpp
+  model_store_test.cpp)
+target_compile_definitions(parallax_app_tests PRIVATE
+  PARALLAX_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 target_link_libraries(parallax_app_tests PRIVATE parallax_fw_support parallax_app
                       parallax_telemetry parallax_perception_test_models parallax_heap_monitor
                       GTest::gtest GTest::gtest_main)

@@ -1,13 +1,14 @@
 // The control task against fake HAL objects: it drives on decisions only while the safety
 // supervisor enables the wheels, commands zero with the enable bit off otherwise, reacts to
-// lost feedback within 3 cycles, latches e-stops, ends the mission at the goal, and does
-// not allocate once running.
+// lost feedback within the feedback timeout + 1 cycle, latches e-stops, ends the mission at the
+// goal, and does not allocate once running.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "firmware/app/control_task.hpp"
 #include "firmware/can/messages.hpp"
+#include "firmware/can/secoc.hpp"
 #include "firmware/core/heap_monitor.hpp"
 #include "tests/unit/app/fakes.hpp"
 
@@ -22,7 +23,10 @@ constexpr hal::TimeNs kPeriod = 10 * hal::kNsPerMs;
 class ControlFixture : public ::testing::Test {
  protected:
   ControlFixture()
-      : task_(make_config(), clock_, bus_, sup_, decisions_, camera_, pose_, host_, &queue_) {}
+      : task_(make_config(), clock_, bus_, sup_, decisions_, camera_, pose_, host_, &queue_) {
+    EXPECT_TRUE(task_.set_command_key(kCmdKey));
+  }
+  static constexpr can::SecOcKey kCmdKey{9, 8, 7, 6, 5, 4, 3, 2, 1, 0, 1, 2, 3, 4, 5, 6};
 
   static ControlConfig make_config() {
     ControlConfig c;
@@ -126,16 +130,17 @@ TEST_F(ControlFixture, DrivesOnDecisionsAndTracksOdometry) {
   EXPECT_TRUE(p.valid);
 }
 
-TEST_F(ControlFixture, FeedbackLossStopsTheWheelsWithinThreeCycles) {
+TEST_F(ControlFixture, FeedbackLossStopsTheWheelsWithinTheTimeoutPlusOneCycle) {
   run_until_driving();
   feedback_ = false;
+  const int limit = static_cast<int>(exec::SafetyConfig{}.feedback_timeout_ns / kPeriod) + 1;
   int cycles_to_stop = 0;
-  while (sup_.state() != exec::SafetyState::kSafeStop && cycles_to_stop < 10) {
+  while (sup_.state() != exec::SafetyState::kSafeStop && cycles_to_stop < 3 * limit) {
     cycle();
     ++cycles_to_stop;
   }
   EXPECT_EQ(sup_.state(), exec::SafetyState::kSafeStop);
-  EXPECT_LE(cycles_to_stop, 3);
+  EXPECT_LE(cycles_to_stop, limit);
   EXPECT_EQ(sup_.last_cause(), exec::SafetyCause::kCanFeedbackTimeout);
   const can::WheelCommand c = last_command();
   EXPECT_FALSE(c.enable);
@@ -223,6 +228,33 @@ TEST_F(ControlFixture, NoHeapAllocationAfterInitOver3000Cycles) {
   EXPECT_NE(sup_.state(), exec::SafetyState::kSafeStop);
   EXPECT_GT(queue_.dropped(), dropped_before);
   EXPECT_GT(task_.counters().telemetry_dropped, 0U);
+}
+
+// Every wheel command carries a MAC the motor controllers accept with the same key, and
+// a fresh freshness value each cycle (firmware/can/SECOC.md).
+TEST_F(ControlFixture, WheelCommandsAreAuthenticatedEveryCycle) {
+  can::SecOcReceiver mc(can::ids::kWheelCmd);
+  ASSERT_TRUE(mc.set_key(kCmdKey));
+  for (int i = 0; i < 300; ++i) {
+    cycle();
+    ASSERT_EQ(mc.verify(bus_.last_sent()), can::SecOcStatus::kOk) << i;
+  }
+  EXPECT_EQ(mc.last_freshness(), 300U);
+  EXPECT_EQ(task_.counters().commands_unauthenticated, 0U);
+}
+
+TEST_F(ControlFixture, WithoutAKeyCommandsAreSentButCountedAndRefused) {
+  exec::SafetySupervisor sup;
+  FakeHost host;
+  ControlTask unkeyed(make_config(), clock_, bus_, sup, decisions_, camera_, pose_, host, nullptr);
+  can::SecOcReceiver mc(can::ids::kWheelCmd);
+  ASSERT_TRUE(mc.set_key(kCmdKey));
+  for (int i = 0; i < 5; ++i) {
+    clock_.advance(kPeriod);
+    unkeyed.run(clock_.now_ns());
+    EXPECT_EQ(mc.verify(bus_.last_sent()), can::SecOcStatus::kBadMac);
+  }
+  EXPECT_EQ(unkeyed.counters().commands_unauthenticated, 5U);
 }
 
 TEST_F(ControlFixture, GoalReachedStopsTheRobotThenEndsTheMission) {

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "firmware/core/heap_monitor.hpp"
@@ -62,6 +63,28 @@ TEST(HeapMonitor, CountsNothingInAFixedAllocationRegion) {
   }
   escape(&sum);
   EXPECT_EQ(region.allocations(), 0U);
+}
+
+// The hot-thread count sees a marked thread's allocations and none of an unmarked
+// thread's, so a program with third-party threads can still prove its loop allocates nothing.
+TEST(HeapMonitor, HotThreadCountSeesOnlyMarkedThreads) {
+  const std::uint64_t before = hot_thread_heap_allocations();
+  std::thread cold([] {
+    EXPECT_FALSE(this_thread_is_hot());
+    auto p = std::make_unique<int>(1);
+    escape(p.get());
+  });
+  cold.join();
+  EXPECT_EQ(hot_thread_heap_allocations(), before);
+
+  std::thread hot([] {
+    mark_this_thread_hot();
+    EXPECT_TRUE(this_thread_is_hot());
+    auto p = std::make_unique<int>(2);
+    escape(p.get());
+  });
+  hot.join();
+  EXPECT_GE(hot_thread_heap_allocations(), before + 1U);
 }
 
 }  // namespace

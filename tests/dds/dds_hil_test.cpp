@@ -1,0 +1,349 @@
+// Host-in-the-loop missions with parallax-fw --dds (parallax-hil: parallax-sim and the
+// firmware as processes, lockstep clock) and an independent ROS 2-style participant in this
+// process (its own idlc types, plain Cyclone C API; ros2_participant.hpp):
+//   - it receives rt/cmd_vel and rt/odom from the run, and a goal it publishes on
+//     rt/goal_pose redirects the robot, which then reaches the new goal (firmware report
+//     and the simulator's ground-truth trajectory);
+//   - malformed goals (NaN, outside the arena, wrong frame) change nothing: the robot still
+//     reaches the world's goal, and rt/diagnostics and the report count them;
+//   - with a second participant flooding rt/goal_pose with invalid (and large) goals at full
+//     rate, the firmware misses no deadline and its task threads allocate nothing after init
+//     (the process does: Cyclone's threads and the drain thread's dds_write).
+// Stamps: under lockstep the firmware's ROS stamps are simulation time, so a goal is
+// stamped with the newest odometry stamp seen (what a ROS node on /clock would do).
+#include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+
+#include "geometry_msgs/msg/PoseStamped.h"
+#include "tests/dds/peer_process.hpp"
+#include "tests/dds/ros2_participant.hpp"
+
+namespace parallax::test {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr std::int64_t kNsPerS = 1'000'000'000;
+// paper6x6: start (0.5, 0.5), goal (5.5, 5.5), obstacles along the diagonal. The redirect
+// goal was picked by trying several (README of tests/dds: dds_hil_test); the policy reaches
+// it from where the robot is 2 s into the run.
+// PARALLAX_DDS_REDIRECT_GOAL="X,Y" tries another one.
+double redirect_goal(int i) {
+  const char* env = std::getenv("PARALLAX_DDS_REDIRECT_GOAL");
+  double xy[2] = {5.0, 1.0};
+  if (env != nullptr) std::sscanf(env, "%lf,%lf", &xy[0], &xy[1]);
+  return xy[i];
+}
+const double kNewGoalX = redirect_goal(0);
+const double kNewGoalY = redirect_goal(1);
+constexpr double kGoalRadius = 0.25;  // parallax-fw's default --goal-radius-m
+
+double mono_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+json read_json(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) return nullptr;
+  return json::parse(f, nullptr, false);
+}
+
+// One parallax-hil mission with --fw-arg --dds on `domain`, into PARALLAX_HIL_OUT/<tag>.
+class HilRun {
+ public:
+  HilRun(const std::string& tag, unsigned domain, const std::string& world_options)
+      : dir_(std::string(PARALLAX_HIL_OUT) + "/" + tag) {
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    std::vector<std::string> argv = {PARALLAX_HIL_BIN, "--quiet",
+                                     "--sim",          PARALLAX_SIM_BIN,
+                                     "--firmware",     PARALLAX_FW_BIN,
+                                     "--models",       PARALLAX_MODELS_DIR,
+                                     "--out",          dir_,
+                                     "--clock",        "lockstep",
+                                     "--can",          "udp",
+                                     "--save-every",   "0",
+                                     "--channel",      tag + std::to_string(getpid()),
+                                     "--fw-arg",       "--dds",
+                                     "--fw-arg",       PARALLAX_DDS_LOOPBACK_XML,
+                                     "--fw-arg",       "--dds-domain",
+                                     "--fw-arg",       std::to_string(domain)};
+    std::string word;
+    for (const char c : world_options + " ") {
+      if (c != ' ') {
+        word += c;
+      } else if (!word.empty()) {
+        argv.push_back(word);
+        word.clear();
+      }
+    }
+    proc_ = std::make_unique<PeerProcess>(argv);
+  }
+
+  [[nodiscard]] bool started() const { return proc_->started(); }
+  [[nodiscard]] const std::string& dir() const { return dir_; }
+
+  // Calls peer.take() every 10 ms until done() or the run ended or timeout_s passed.
+  bool pump_until(Ros2Participant& peer, const std::function<bool()>& done, double timeout_s) {
+    const double end = mono_s() + timeout_s;
+    while (mono_s() < end) {
+      peer.take();
+      if (done()) return true;
+      drain_output();
+      if (proc_->eof()) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return false;
+  }
+
+  // Waits for parallax-hil to end (taking DDS samples meanwhile); its exit code.
+  int finish(Ros2Participant& peer, double timeout_s) {
+    pump_until(
+        peer, [] { return false; }, timeout_s);
+    peer.take();
+    exit_code_ = proc_->wait(10000);
+    return exit_code_;
+  }
+
+  [[nodiscard]] json report() const { return read_json(dir_ + "/report.json"); }
+  [[nodiscard]] json firmware_report() const { return read_json(dir_ + "/firmware.json"); }
+  // The simulator's ground truth: the last [t_s, x_m, y_m, yaw_rad] sample.
+  [[nodiscard]] json last_true_pose() const {
+    const json t = read_json(dir_ + "/trajectory.json");
+    if (!t.is_object() || t["samples"].empty()) return nullptr;
+    return t["samples"].back();
+  }
+
+ private:
+  void drain_output() {
+    while (proc_->read_line(1)) {  // (0 would not poll, and so never see the end)
+    }
+  }
+
+  std::string dir_;
+  std::unique_ptr<PeerProcess> proc_;
+  int exit_code_ = -1;
+};
+
+std::string failure_context(const HilRun& run) {
+  return "see " + run.dir() + "/{firmware.txt,sim.txt,report.json}";
+}
+
+// Telemetry (cmd_vel, odom, diagnostics) flowing and the run at least `sim_s` in (firmware
+// clock = odometry stamps).
+bool wait_for_telemetry(HilRun& run, Ros2Participant& peer, double sim_s) {
+  return run.pump_until(
+      peer,
+      [&] {
+        return peer.cmd_vel_count() > 0 && peer.odom_count() > 0 &&
+               !peer.diagnostic("parallax: commands", "rejected_stale").empty() &&
+               static_cast<double>(peer.last_odom().stamp_ns) >= sim_s * kNsPerS;
+      },
+      240.0);
+}
+
+TEST(DdsHil, AGoalPublishedByAnIndependentParticipantRedirectsTheRobot) {
+  const unsigned domain = test_domain_id();
+  Ros2Participant peer(domain, PARALLAX_DDS_LOOPBACK_XML);
+  ASSERT_TRUE(peer.ok());
+  HilRun run("dds_redirect", domain, "--world paper6x6 --timeout-s 60");
+  ASSERT_TRUE(run.started());
+  ASSERT_TRUE(wait_for_telemetry(run, peer, 2.0)) << failure_context(run);
+  ASSERT_TRUE(peer.wait_goal_reader(20.0));
+  // Stamped with the newest odometry stamp. Should this process have been starved long
+  // enough for the stamp to age past 2 s of simulation time before the firmware polled, the
+  // goal is rejected as stale (rt/diagnostics says so) and is sent again, fresher.
+  bool accepted = false;
+  for (int attempt = 0; attempt < 3 && !accepted; ++attempt) {
+    const std::string stale_before = peer.diagnostic("parallax: commands", "rejected_stale");
+    ASSERT_TRUE(peer.publish_goal("odom", kNewGoalX, kNewGoalY, peer.last_odom().stamp_ns));
+    run.pump_until(
+        peer,
+        [&] {
+          accepted = peer.diagnostic("parallax: commands", "goals_accepted") == "1";
+          return accepted ||
+                 peer.diagnostic("parallax: commands", "rejected_stale") != stale_before;
+        },
+        60.0);
+  }
+  EXPECT_TRUE(accepted);
+  run.finish(peer, 600.0);
+
+  EXPECT_GT(peer.cmd_vel_count(), 10U);
+  EXPECT_GT(peer.odom_count(), 10U);
+  const json fw = run.firmware_report();
+  ASSERT_TRUE(fw.is_object()) << failure_context(run);
+  EXPECT_EQ(fw["dds"]["ok"], true);
+  EXPECT_EQ(fw["dds"]["goals_accepted"], 1) << fw["dds"].dump();
+  EXPECT_EQ(fw["control"]["operator_goals"], 1);
+  EXPECT_NEAR(fw["control"]["goal"][0].get<double>(), kNewGoalX, 1e-9);
+  EXPECT_NEAR(fw["control"]["goal"][1].get<double>(), kNewGoalY, 1e-9);
+  EXPECT_EQ(fw["outcome"], "goal_reached") << fw["message"] << "; " << failure_context(run);
+  // The simulator's ground truth, not the firmware's odometry: the robot stands at the new
+  // goal (odometry drifts a little, so allow a few cm beyond the goal radius).
+  const json p = run.last_true_pose();
+  ASSERT_TRUE(p.is_array()) << failure_context(run);
+  const double d = std::hypot(p[1].get<double>() - kNewGoalX, p[2].get<double>() - kNewGoalY);
+  EXPECT_LT(d, kGoalRadius + 0.10) << "ended at " << p.dump();
+  const json r = run.report();
+  ASSERT_TRUE(r.is_object());
+  EXPECT_NE(r["sim_report"]["outcome"], "collision");
+  EXPECT_EQ(r["deadline_misses"], 0);
+  // The tasks' threads only: Cyclone's threads and the drain thread allocate by design.
+  EXPECT_EQ(fw["heap"]["task_thread_allocations_after_init"], 0);
+}
+
+TEST(DdsHil, MalformedGoalsChangeNothingAndAreCountedInDiagnostics) {
+  const unsigned domain = test_domain_id();
+  Ros2Participant peer(domain, PARALLAX_DDS_LOOPBACK_XML);
+  ASSERT_TRUE(peer.ok());
+  HilRun run("dds_malformed", domain, "--world paper6x6 --timeout-s 60");
+  ASSERT_TRUE(run.started());
+  ASSERT_TRUE(wait_for_telemetry(run, peer, 2.0)) << failure_context(run);
+  ASSERT_TRUE(peer.wait_goal_reader(20.0));
+  const std::int64_t now = peer.last_odom().stamp_ns;
+  ASSERT_TRUE(peer.publish_goal("odom", std::nan(""), 2.0, now));  // non_finite
+  ASSERT_TRUE(peer.publish_goal("odom", 3.0, 9.0, now));           // outside_arena
+  ASSERT_TRUE(peer.publish_goal("odom", 3.0, 0.1, now));           // inside the wall margin
+  ASSERT_TRUE(peer.publish_goal("map", 3.0, 2.0, now));            // wrong_frame
+  // rt/diagnostics shows them while the run goes on.
+  const bool seen = run.pump_until(
+      peer,
+      [&] {
+        return peer.diagnostic("parallax: commands", "rejected_non_finite") == "1" &&
+               peer.diagnostic("parallax: commands", "rejected_outside_arena") == "2" &&
+               peer.diagnostic("parallax: commands", "rejected_wrong_frame") == "1";
+      },
+      120.0);
+  EXPECT_TRUE(seen) << "non_finite=" << peer.diagnostic("parallax: commands", "rejected_non_finite")
+                    << " outside_arena="
+                    << peer.diagnostic("parallax: commands", "rejected_outside_arena")
+                    << " wrong_frame="
+                    << peer.diagnostic("parallax: commands", "rejected_wrong_frame");
+  EXPECT_EQ(peer.diagnostic("parallax: commands", "goals_accepted"), "0");
+  run.finish(peer, 600.0);
+
+  const json fw = run.firmware_report();
+  ASSERT_TRUE(fw.is_object()) << failure_context(run);
+  EXPECT_EQ(fw["dds"]["goals_accepted"], 0);
+  EXPECT_EQ(fw["dds"]["rejected"]["non_finite"], 1);
+  EXPECT_EQ(fw["dds"]["rejected"]["outside_arena"], 2);
+  EXPECT_EQ(fw["dds"]["rejected"]["wrong_frame"], 1);
+  EXPECT_EQ(fw["control"]["operator_goals"], 0);
+  EXPECT_NEAR(fw["control"]["goal"][0].get<double>(), 5.5, 1e-9);
+  EXPECT_NEAR(fw["control"]["goal"][1].get<double>(), 5.5, 1e-9);
+  const json r = run.report();
+  ASSERT_TRUE(r.is_object()) << failure_context(run);
+  EXPECT_EQ(r["outcome"], "goal") << failure_context(run);  // the world's goal, as without DDS
+  EXPECT_EQ(r["deadline_misses"], 0);
+  EXPECT_EQ(fw["heap"]["task_thread_allocations_after_init"], 0);
+}
+
+TEST(DdsHil, AnEstopOverDdsLatchesSafeStopLikeTheEstopFrame) {
+  const unsigned domain = test_domain_id();
+  Ros2Participant peer(domain, PARALLAX_DDS_LOOPBACK_XML);
+  ASSERT_TRUE(peer.ok());
+  HilRun run("dds_estop", domain, "--world paper6x6 --timeout-s 20");
+  ASSERT_TRUE(run.started());
+  ASSERT_TRUE(wait_for_telemetry(run, peer, 2.0)) << failure_context(run);
+  ASSERT_TRUE(peer.publish_estop(true, 20.0));
+  ASSERT_TRUE(peer.publish_estop(false, 1.0));  // a release alone does not clear the latch
+  run.finish(peer, 600.0);
+
+  const json fw = run.firmware_report();
+  ASSERT_TRUE(fw.is_object()) << failure_context(run);
+  EXPECT_EQ(fw["dds"]["estops_accepted"], 2);
+  EXPECT_EQ(fw["dds"]["estops_forwarded"], 1);
+  EXPECT_EQ(fw["control"]["operator_estops"], 1);
+  EXPECT_EQ(fw["supervisor"]["final_state"], "SAFE_STOP");
+  EXPECT_EQ(fw["supervisor"]["last_cause"], "estop");
+  EXPECT_EQ(fw["control"]["last_wheel_command"]["enable"], false);
+  EXPECT_EQ(fw["control"]["goal_reached_by_odometry"], false);
+}
+
+// Hammers rt/goal_pose from its own participant: NaN goals and wrong-frame goals with a
+// 32 KiB frame id, as fast as dds_write returns, until stopped. Lowest CPU priority, so it
+// takes only what the machine would leave idle.
+class GoalFlood {
+ public:
+  explicit GoalFlood(unsigned domain) : thread_([this, domain] { run(domain); }) {}
+  ~GoalFlood() {
+    stop_ = true;
+    thread_.join();
+  }
+  [[nodiscard]] std::uint64_t written() const { return written_.load(); }
+
+ private:
+  void run(unsigned domain) {
+    (void)setpriority(PRIO_PROCESS, 0, 19);  // this thread only (Linux)
+    // The domain already exists in this process (the observer created it): a second
+    // participant on it.
+    const dds_entity_t pp = dds_create_participant(domain, nullptr, nullptr);
+    dds_qos_t* q = dds_create_qos();
+    dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_INFINITY);
+    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 10);
+    const dds_entity_t t = dds_create_topic(pp, &geometry_msgs_msg_dds__PoseStamped__desc,
+                                            "rt/goal_pose", nullptr, nullptr);
+    const dds_entity_t w = dds_create_writer(pp, t, q, nullptr);
+    dds_delete_qos(q);
+    std::string big(32 * 1024, 'x');
+    geometry_msgs_msg_dds__PoseStamped_ g{};
+    g.pose.orientation.w = 1.0;
+    for (std::uint64_t i = 0; !stop_; ++i) {
+      const bool nan = i % 2 == 0;
+      g.header.frame_id = const_cast<char*>(nan ? "odom" : big.c_str());
+      g.pose.position.x = nan ? std::nan("") : 3.0;
+      g.pose.position.y = 3.0;
+      if (dds_write(w, &g) == DDS_RETCODE_OK) ++written_;
+    }
+    dds_delete(pp);
+  }
+
+  std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> written_{0};
+  std::thread thread_;
+};
+
+TEST(DdsHil, AFloodOfInvalidGoalsCostsTheLoopNoDeadline) {
+  const unsigned domain = test_domain_id();
+  Ros2Participant peer(domain, PARALLAX_DDS_LOOPBACK_XML);
+  ASSERT_TRUE(peer.ok());
+  HilRun run("dds_flood", domain, "--world paper6x6 --timeout-s 60");
+  ASSERT_TRUE(run.started());
+  ASSERT_TRUE(wait_for_telemetry(run, peer, 0.5)) << failure_context(run);
+  std::uint64_t flooded = 0;
+  {
+    GoalFlood flood(domain);
+    run.finish(peer, 600.0);
+    flooded = flood.written();
+  }
+  const json fw = run.firmware_report();
+  ASSERT_TRUE(fw.is_object()) << failure_context(run);
+  const json r = run.report();
+  ASSERT_TRUE(r.is_object());
+  GTEST_LOG_(INFO) << "flood: " << flooded << " goals written; firmware rejected "
+                   << fw["dds"]["rejected_total"] << " (" << fw["dds"]["rejected"].dump() << ")";
+  EXPECT_GT(flooded, 1000U);
+  EXPECT_GT(fw["dds"]["rejected_total"].get<std::uint64_t>(), 100U);
+  EXPECT_EQ(fw["dds"]["goals_accepted"], 0);
+  EXPECT_EQ(r["deadline_misses"], 0);
+  EXPECT_EQ(fw["heap"]["task_thread_allocations_after_init"], 0);
+  EXPECT_EQ(r["outcome"], "goal") << failure_context(run);
+}
+
+}  // namespace
+}  // namespace parallax::test
