@@ -27,7 +27,9 @@ struct BoardConfig {
   std::string clock = "realtime";
   std::string camera = "shm:sim";
   // Lockstep: real time without simulated-time progress after which the clock is lost.
-  TimeNs clock_stall_timeout_ns = 200 * kNsPerMs;
+  // A dead simulator is seen by its pid within a poll slice (10 ms); this only catches a
+  // hung one, so it is long enough that a loaded host (CI, 2 cores) never trips it.
+  TimeNs clock_stall_timeout_ns = 2000 * kNsPerMs;
   // Lockstep and shm camera: how long to wait for the simulator's channels to appear.
   TimeNs attach_timeout_ns = 5 * kNsPerS;
   // V4L2: the geometry of one eye the camera is asked for.

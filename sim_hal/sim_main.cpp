@@ -38,6 +38,8 @@ int usage() {
       "  --save-every N       ... every N-th camera frame (default 10; frames 1, N+1, ...)\n"
       "  --progress FILE      JSON lines {t_s, x_m, y_m, goal_m, frames} while running\n"
       "  --progress-every-s S sim time between progress lines (default 0.1)\n"
+      "  --faults FILE.json   inject the faults of a scenario (sim_hal/faults/FAULTS.md)\n"
+      "  --can-key FILE       WHEEL_CMD key, 16 bytes, mode 0600 (default $PARALLAX_CAN_KEY)\n"
       "  --quiet\n");
   return 2;
 }
@@ -46,6 +48,7 @@ int usage() {
 
 int main(int argc, char** argv) {
   parallax::sim::SimConfig cfg;
+  if (const char* key = std::getenv("PARALLAX_CAN_KEY"); key != nullptr) cfg.can_key_path = key;
   std::string dump_dir;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -98,6 +101,10 @@ int main(int argc, char** argv) {
       cfg.progress_path = v;
     } else if (a == "--progress-every-s") {
       cfg.progress_period_s = std::atof(v.c_str());
+    } else if (a == "--faults") {
+      cfg.faults_path = v;
+    } else if (a == "--can-key") {
+      cfg.can_key_path = v;
     } else {
       std::fprintf(stderr, "parallax-sim: unknown option '%s'\n", a.c_str());
       return usage();

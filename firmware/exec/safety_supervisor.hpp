@@ -62,9 +62,10 @@ inline constexpr hal::TimeNs kNeverNs = -1;
 // Thresholds; the defaults and their reasons are in SAFETY.md.
 struct SafetyConfig {
   // CAN wheel feedback (WHEEL_FB_L/R, 10 ms period): older than this on either wheel =
-  // lost. 20 ms = two missed frames; with 100 Hz steps SAFE_STOP follows within 3 control
-  // periods (30 ms) of the last frame received.
-  hal::TimeNs feedback_timeout_ns = 20 * hal::kNsPerMs;
+  // lost. 100 ms = ten missed frames, so 20 % random frame loss does not stop the robot
+  // (0.2^10 ≈ 1e-7 per period); with 100 Hz steps SAFE_STOP follows within 11 control
+  // periods (110 ms) of the last frame received. SAFETY.md has the trade-off.
+  hal::TimeNs feedback_timeout_ns = 100 * hal::kNsPerMs;
   // BOOT waits this long for the first feedback of both wheels, then SAFE_STOP.
   hal::TimeNs boot_timeout_ns = 2 * hal::kNsPerS;
   // Camera (10 Hz): no processed frame for this long = stale (3 frame periods, so one

@@ -20,8 +20,8 @@
 namespace hal::sim_backend {
 
 struct LockstepClientOptions {
-  TimeNs stall_timeout_ns = 200 * kNsPerMs;  // real time without progress → kStalled
-  TimeNs poll_slice_ns = 10 * kNsPerMs;      // how often the simulator's pid is checked
+  TimeNs stall_timeout_ns = 2000 * kNsPerMs;  // real time without progress → kStalled
+  TimeNs poll_slice_ns = 10 * kNsPerMs;       // how often the simulator's pid is checked
 };
 
 class LockstepClient final : public Clock {

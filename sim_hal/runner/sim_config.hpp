@@ -36,6 +36,11 @@ struct SimConfig {
   // sim time, flushed per line, so a supervising process (parallax-hil) can follow the run.
   std::string progress_path;
   double progress_period_s = 0.1;
+  // Fault scenario (sim_hal/faults/FAULTS.md); empty: no faults, nothing wrapped.
+  std::string faults_path;
+  // WHEEL_CMD authentication key file (firmware/can/SECOC.md; default $PARALLAX_CAN_KEY).
+  // Missing or refused: reported, and the motor controllers refuse every wheel command.
+  std::string can_key_path;
   bool quiet = false;
 };
 

@@ -24,12 +24,17 @@ std::string report_to_json(const SimReport& r) {
   j["image_hash"] = hash;
   j["can_frames_logged"] = r.can_frames_logged;
   j["firmware_steps"] = r.firmware_steps;
+  j["can_key"] = r.can_key;
   for (int w = 0; w < 2; ++w) {
     const char* side = w == 0 ? "left" : "right";
     j["motor_controllers"][side] = {{"commands_applied", r.mc_commands_applied[w]},
                                     {"commands_rejected", r.mc_commands_rejected[w]},
-                                    {"command_timeouts", r.mc_command_timeouts[w]}};
+                                    {"command_timeouts", r.mc_command_timeouts[w]},
+                                    {"commands_spoofed", r.mc_commands_spoofed[w]},
+                                    {"commands_replayed", r.mc_commands_replayed[w]},
+                                    {"commands_unkeyed", r.mc_commands_unkeyed[w]}};
   }
+  if (!r.faults_json.empty()) j["faults"] = nlohmann::ordered_json::parse(r.faults_json);
   return j.dump(2) + "\n";
 }
 

@@ -34,7 +34,13 @@ struct SimReport {
   std::uint32_t mc_commands_applied[2] = {0, 0};
   std::uint32_t mc_commands_rejected[2] = {0, 0};
   std::uint32_t mc_command_timeouts[2] = {0, 0};
+  // Refused WHEEL_CMDs by kind (firmware/can/SECOC.md) and the key file's status.
+  std::uint32_t mc_commands_spoofed[2] = {0, 0};
+  std::uint32_t mc_commands_replayed[2] = {0, 0};
+  std::uint32_t mc_commands_unkeyed[2] = {0, 0};
+  std::string can_key = "missing";
   std::vector<TrajectorySample> trajectory;
+  std::string faults_json;  // fault_report_json() of the scenario run; empty: no faults
 };
 
 std::string report_to_json(const SimReport& r);

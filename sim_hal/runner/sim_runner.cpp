@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,9 +12,14 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "firmware/can/candump_writer.hpp"
+#include "hal/key_file.hpp"
 #include "hal/linux/open_can_bus.hpp"
 #include "sim_hal/camera/camera_writer.hpp"
 #include "sim_hal/clock/realtime_clock.hpp"
+#include "sim_hal/faults/camera_faults.hpp"
+#include "sim_hal/faults/can_fault_bus.hpp"
+#include "sim_hal/faults/clock_jitter.hpp"
+#include "sim_hal/faults/motor_faults.hpp"
 #include "sim_hal/lockstep/lockstep_channel.hpp"
 #include "sim_hal/motor/motor_controller.hpp"
 #include "sim_hal/plant/diff_drive_plant.hpp"
@@ -70,6 +76,14 @@ struct SimRunner::Impl {
   std::unique_ptr<hal::CanBus> mc_bus[2];
   std::unique_ptr<hal::CanBus> log_bus;
   std::unique_ptr<MotorController> mc[2];
+  hal::KeyFileStatus key_status = hal::KeyFileStatus::kMissing;
+  // Fault injection (only with --faults): the nodes' buses are wrapped, the rest is
+  // applied in the tick. See sim_hal/faults/FAULTS.md.
+  FaultScenario faults;
+  FaultTally tally;
+  std::unique_ptr<CanFaultBus> fault_bus[2];
+  std::unique_ptr<CameraFaults> camera_faults;
+  std::unique_ptr<ClockJitter> clock_jitter;
   std::unique_ptr<CameraWriter> camera;
   std::unique_ptr<StereoRenderer> renderer;
   RenderTarget frame;
@@ -86,6 +100,40 @@ struct SimRunner::Impl {
     log.reset();
     if (log_file != nullptr) std::fclose(log_file);
     if (progress_file != nullptr) std::fclose(progress_file);
+  }
+
+  // The motor-controller nodes and the plant's motors under the scenario's faults; at a
+  // sim_kill fault the process ends here, as abruptly as SIGKILL from outside.
+  void step_faulty_nodes(hal::TimeNs t, double t_s) {
+    for (const Fault& f : faults.faults) {
+      if (f.kind == FaultKind::kSimKill && f.active(t_s)) {
+        if (log) log->flush();
+        if (progress_file != nullptr) std::fflush(progress_file);
+        std::fprintf(stderr, "parallax-sim: fault sim_kill at %.3f s: SIGKILL\n", t_s);
+        std::fflush(stderr);
+        kill(getpid(), SIGKILL);
+      }
+    }
+    const MotorFaultState m = motor_faults_at(faults, t_s, tally);
+    const auto& motor = config::kDefaultRobot.motor;
+    const double max_torque_nm = motor.torque_constant_nm_a * motor.max_current_a;
+    const auto omega = plant->wheel_omega_rad_s();
+    const auto drive = plant->motor();
+    plant->set_load_torque_nm(
+        stall_load_nm(m.stall_factor[0] * max_torque_nm, omega.left, drive.left.torque_nm),
+        stall_load_nm(m.stall_factor[1] * max_torque_nm, omega.right, drive.right.torque_nm));
+    for (int w = 0; w < 2; ++w) {
+      fault_bus[w]->advance(t);
+      if (m.silent[w]) {
+        // A stopped controller: its receive queue is lost, its motor unpowered.
+        hal::CanFrame f;
+        for (int i = 0; i < 256 && fault_bus[w]->receive(f, 0) == hal::CanStatus::kOk; ++i) {
+        }
+        plant->set_motor_voltage_v(w == 0 ? Side::kLeft : Side::kRight, 0.0);
+      } else {
+        mc[w]->step(t);
+      }
+    }
   }
 
   void drain_log(hal::TimeNs t, SimReport& r) {
@@ -119,6 +167,15 @@ bool SimRunner::init() {
     return false;
   }
   s.world = std::move(*loaded.world);
+  if (!s.cfg.faults_path.empty()) {
+    FaultScenarioResult fr = load_fault_scenario(s.cfg.faults_path);
+    if (!fr.ok()) {
+      error_ = fr.error;
+      return false;
+    }
+    s.faults = std::move(fr.scenario);
+    s.tally = FaultTally(s.faults.faults.size());
+  }
   s.plan = plan_start_to_goal(s.world);
   PlantOptions po;
   po.encoder_noise_ticks = s.cfg.encoder_noise_ticks;
@@ -132,9 +189,25 @@ bool SimRunner::init() {
       return false;
     }
     s.mc_bus[w] = std::move(opened.bus);
+    hal::CanBus* node_bus = s.mc_bus[w].get();
+    if (!s.faults.empty()) {
+      s.fault_bus[w] = std::make_unique<CanFaultBus>(*s.mc_bus[w], s.faults, s.tally, w);
+      node_bus = s.fault_bus[w].get();
+    }
     s.mc[w] = std::make_unique<MotorController>(w == 0 ? can::Wheel::kLeft : can::Wheel::kRight,
-                                                *s.mc_bus[w], *s.plant);
+                                                *node_bus, *s.plant);
   }
+  // The WHEEL_CMD key (firmware/can/SECOC.md). A refused key file is reported and the
+  // nodes stay unkeyed: they refuse (and count) every command, so the robot stays stopped.
+  can::SecOcKey key{};
+  std::string key_error;
+  s.key_status = hal::load_key_file(s.cfg.can_key_path, key, key_error);
+  for (int w = 0; w < 2 && s.key_status == hal::KeyFileStatus::kOk; ++w)
+    s.mc[w]->set_key(key);
+  key.fill(0);
+  if (s.key_status != hal::KeyFileStatus::kOk)
+    std::fprintf(stderr, "parallax-sim: %s: the motor controllers refuse every wheel command\n",
+                 key_error.c_str());
   auto opened = open_bus(s.cfg.can_spec);
   if (!opened.bus) {
     error_ = opened.error;
@@ -178,6 +251,10 @@ bool SimRunner::init() {
   if (!s.camera->valid()) {
     error_ = s.camera->error();
     return false;
+  }
+  if (!s.faults.empty()) {
+    s.camera_faults = std::make_unique<CameraFaults>(s.faults, s.tally);
+    s.clock_jitter = std::make_unique<ClockJitter>(s.faults, s.tally);
   }
   if (s.cfg.clock == SimClockMode::kLockstep) {
     s.lockstep = std::make_unique<LockstepServer>(s.cfg.channel);
@@ -228,8 +305,11 @@ SimReport SimRunner::run() {
     if (s.lockstep) {
       // Time first, then wait for the firmware if it is due: it runs on the world as it was
       // at t, and the tick below sees everything it sent. Nothing runs concurrently.
-      s.lockstep->publish_time(t);
-      if (!s.lockstep->wait_for_firmware(t, fw_timeout)) {
+      // With clock jitter the firmware sees a slightly different (still monotonic) time;
+      // the handshake waits on the time it was given.
+      const hal::TimeNs t_fw = s.clock_jitter ? s.clock_jitter->published_ns(t) : t;
+      s.lockstep->publish_time(t_fw);
+      if (!s.lockstep->wait_for_firmware(t_fw, fw_timeout)) {
         r.outcome = "firmware_hung";
         break;
       }
@@ -241,8 +321,12 @@ SimReport SimRunner::run() {
       break;
     }
     s.drain_log(t, r);
-    s.mc[0]->step(t);
-    s.mc[1]->step(t);
+    if (s.faults.empty()) {
+      s.mc[0]->step(t);
+      s.mc[1]->step(t);
+    } else {
+      s.step_faulty_nodes(t, t_s);
+    }
     s.drain_log(t, r);
     // Plant: advance, then check the swept footprint; at first contact the robot stops.
     const Pose2d before = s.plant->pose();
@@ -271,8 +355,10 @@ SimReport SimRunner::run() {
     if (t >= next_camera) {
       next_camera += camera_period;
       s.renderer->render(s.world, p, t_s, frame_index++, s.frame);
-      s.camera->publish(s.frame.left, s.frame.right, t);
-      hash = fnv1a(fnv1a(hash, s.frame.left), s.frame.right);
+      if (!s.camera_faults || s.camera_faults->apply(t, s.frame.left, s.frame.right)) {
+        s.camera->publish(s.frame.left, s.frame.right, t);
+        hash = fnv1a(fnv1a(hash, s.frame.left), s.frame.right);
+      }
       const std::uint64_t counter = s.camera->frames_published();
       if (!s.cfg.frames_dir.empty() && (counter - 1) % s.cfg.frames_every == 0)
         save_left_frame(s.cfg.frames_dir, counter, s.frame);
@@ -322,7 +408,12 @@ SimReport SimRunner::run() {
     r.mc_commands_applied[w] = c.commands_applied;
     r.mc_commands_rejected[w] = c.command_rejected;
     r.mc_command_timeouts[w] = s.mc[w]->command_timeouts();
+    r.mc_commands_spoofed[w] = c.command_spoofed;
+    r.mc_commands_replayed[w] = c.command_replayed;
+    r.mc_commands_unkeyed[w] = c.command_unkeyed;
   }
+  r.can_key = hal::to_string(s.key_status);
+  if (!s.faults.empty()) r.faults_json = fault_report_json(s.faults, s.tally);
   if (!s.cfg.report_path.empty()) write_text(s.cfg.report_path, report_to_json(r));
   if (!s.cfg.trajectory_path.empty()) write_text(s.cfg.trajectory_path, trajectory_to_json(r));
   if (!s.cfg.map_path.empty()) {

@@ -73,6 +73,16 @@ std::string channel(const char* tag) {
   return std::string(tag) + std::to_string(getpid());
 }
 
+// A WHEEL_CMD key file (firmware/can/SECOC.md) with fixed bytes and the given mode.
+std::string key_file(const std::string& name, fs::perms mode) {
+  const std::string path = std::string(PARALLAX_HIL_OUT) + "/" + name;
+  fs::create_directories(PARALLAX_HIL_OUT);
+  fs::remove(path);
+  std::ofstream(path, std::ios::binary) << "parallax-hil-key";  // 16 bytes, for tests only
+  fs::permissions(path, mode);
+  return path;
+}
+
 // A paper6x6 mission per test (ctest runs each test as its own process, so sharing one
 // would not save time), in a folder named after the test so that tests run in parallel
 // do not share outputs. The report's completeness, the firmware's counters and whether the
@@ -134,7 +144,10 @@ TEST(HilMission, SameWorldAndSeedGiveAByteIdenticalCanLog) {
   // Runs one after the other on the same bus name, so that even the interface column of
   // the two candump logs is the same.
   const std::string name = channel("d");
-  const std::string opts = "--world random --seed 7 --timeout-s 6 --save-every 0 --channel " + name;
+  // A fixed key for both runs: the MACs are deterministic given the key (SECOC.md).
+  const std::string key = key_file("det.key", fs::perms::owner_read | fs::perms::owner_write);
+  const std::string opts = "--world random --seed 7 --timeout-s 6 --save-every 0 --can-key " + key +
+                           " --channel " + name;
   const MissionRun a = mission("det_a", opts);
   const MissionRun b = mission("det_b", opts);
   ASSERT_TRUE(a.report.is_object() && b.report.is_object());
@@ -143,6 +156,26 @@ TEST(HilMission, SameWorldAndSeedGiveAByteIdenticalCanLog) {
   EXPECT_GT(log_a.size(), 10000U);
   EXPECT_TRUE(log_a == bytes_of(b.dir + "/can.log")) << "the two candump logs differ";
   EXPECT_EQ(a.report["sim_report"]["image_hash"], b.report["sim_report"]["image_hash"]);
+}
+
+// A key file others may read is refused by both processes: the firmware refuses the
+// mission, the motor controllers refuse every command, and the robot does not move.
+TEST(HilMission, AKeyFileOthersCanReadIsRefusedAndTheRobotStaysStill) {
+  const std::string key = key_file("open.key", fs::perms::owner_read | fs::perms::owner_write |
+                                                   fs::perms::group_read | fs::perms::others_read);
+  const MissionRun r = mission("open_key",
+                               "--world paper6x6 --timeout-s 3 --save-every 0 "
+                               "--can-key " +
+                                   key + " --channel " + channel("o"));
+  ASSERT_TRUE(r.report.is_object()) << "no report; see " << r.dir << ".txt";
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_LT(r.report["path_length_m"].get<double>(), 1e-6);
+  const std::string sim_log = bytes_of(r.dir + "/sim.txt");
+  EXPECT_NE(sim_log.find("mode 0644: group or others may access it"), std::string::npos) << sim_log;
+  if (real_firmware()) {
+    EXPECT_EQ(r.report["exit_codes"]["firmware"], 5);
+    EXPECT_EQ(r.report["firmware_outcome"], "can_key_refused");
+  }
 }
 
 TEST(HilMission, KillingTheSimulatorStopsTheFirmwareSafely) {

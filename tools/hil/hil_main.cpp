@@ -44,6 +44,9 @@ int usage() {
       "  --save-every N     save every N-th left camera frame (default 10, 0 = none)\n"
       "  --strip-frames N   frames in frames.png (default 8)\n"
       "  --kill-sim-at-s T  test: SIGKILL the simulator at sim time T\n"
+      "  --faults FILE      fault scenario for parallax-sim (sim_hal/faults/FAULTS.md)\n"
+      "  --can-key FILE     WHEEL_CMD key for both processes (default $PARALLAX_CAN_KEY, else\n"
+      "                     a fresh random one per run in OUT/can.key, mode 0600)\n"
       "  --quiet\n"
       "Exit status: 0 goal reached, 3 mission ended otherwise, 1 could not run, 2 usage.\n");
   return 2;
@@ -110,6 +113,10 @@ int main(int argc, char** argv) {
       o.strip_frames = std::atoi(v.c_str());
     } else if (a == "--kill-sim-at-s") {
       o.kill_sim_at_s = std::atof(v.c_str());
+    } else if (a == "--faults") {
+      o.faults_path = v;
+    } else if (a == "--can-key") {
+      o.can_key_path = v;
     } else {
       std::fprintf(stderr, "parallax-hil: unknown option '%s'\n", a.c_str());
       return usage();

@@ -3,15 +3,18 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <thread>
 
+#include "hal/key_file.hpp"
 #include "hal/sim/camera_channel.hpp"
 #include "hal/sim/lockstep_block.hpp"
 #include "sim_hal/world/grid_planner.hpp"
@@ -224,6 +227,20 @@ int run_mission(const MissionOptions& o) {
                         "trajectory.json", "can.log", "map.png", "frames.png", "latency.png"})
     fs::remove(fs::path(dir) / f, ec);
   fs::remove_all(fs::path(dir) / "frames", ec);
+  // The WHEEL_CMD key both processes get (firmware/can/SECOC.md): given, or fresh per run.
+  std::string key_path = o.can_key_path;
+  if (const char* env = std::getenv("PARALLAX_CAN_KEY"); key_path.empty() && env != nullptr)
+    key_path = env;
+  if (key_path.empty()) {
+    key_path = dir + "/can.key";
+    std::array<std::uint8_t, 16> key{};
+    std::string err = "no random source";
+    if (!hal::random_key(key) ||
+        hal::write_key_file(key_path, key, err) != hal::KeyFileStatus::kOk) {
+      std::fprintf(stderr, "parallax-hil: cannot make a CAN key: %s\n", err.c_str());
+      return 1;
+    }
+  }
   const std::string report_path = o.report_path.empty() ? dir + "/report.json" : o.report_path;
   const std::string p_sim = dir + "/sim.json", p_fw = dir + "/firmware.json",
                     p_tel = dir + "/telemetry.jsonl", p_prog = dir + "/progress.jsonl",
@@ -250,17 +267,24 @@ int run_mission(const MissionOptions& o) {
                                        "--progress",
                                        p_prog,
                                        "--progress-every-s",
-                                       "0.01"};
+                                       "0.01",
+                                       "--can-key",
+                                       key_path};
   if (o.save_every > 0) {
     for (const auto& a : {std::string("--save-frames"), p_frames, std::string("--save-every"),
                           std::to_string(o.save_every)})
       sim_argv.push_back(a);
   }
+  if (!o.faults_path.empty()) {
+    sim_argv.emplace_back("--faults");
+    sim_argv.push_back(o.faults_path);
+  }
   const std::string kind = detect_kind(o);
   const std::string fw_clock = o.clock == "lockstep" ? "lockstep:" + name : "realtime";
   // The firmware gets more simulated time than the simulator: the simulator ends the run.
   const std::string fw_duration = std::to_string(o.timeout_s + 10.0);
-  std::vector<std::string> fw_argv = {o.firmware_path, "--can", can_spec, "--clock", fw_clock};
+  std::vector<std::string> fw_argv = {o.firmware_path, "--can",     can_spec, "--clock",
+                                      fw_clock,        "--can-key", key_path};
   if (kind == "parallax-drive") {
     for (const auto& a : {std::string("--world"), spec, std::string("--duration-s"), fw_duration})
       fw_argv.push_back(a);
@@ -363,6 +387,13 @@ int run_mission(const MissionOptions& o) {
   const json fw_report = read_json_file(p_fw);
   const auto telemetry = load_telemetry(p_tel);
   nlohmann::ordered_json report = merge_reports(sim_report, fw_report, info);
+  // The faults applied and how often each acted (parallax-sim's count); a simulator that
+  // died (or killed itself, sim_kill) counted nothing, so only the file is named.
+  if (!o.faults_path.empty()) {
+    report["faults"] = sim_report.is_object() && sim_report.contains("faults")
+                           ? nlohmann::ordered_json(sim_report["faults"])
+                           : nlohmann::ordered_json{{"file", o.faults_path}, {"applied", nullptr}};
+  }
 
   // Pictures; a failure is reported but does not fail the mission.
   nlohmann::ordered_json outputs;

@@ -24,7 +24,11 @@ struct MissionOptions {
   long long seed = -1;           // < 0: none
   int save_every = 10;           // left frame every N camera frames (0: none)
   int strip_frames = 8;
-  double kill_sim_at_s = -1.0;             // test hook: SIGKILL the simulator at this sim time
+  double kill_sim_at_s = -1.0;  // test hook: SIGKILL the simulator at this sim time
+  std::string faults_path;      // parallax-sim --faults (sim_hal/faults/FAULTS.md)
+  // WHEEL_CMD key for both processes (firmware/can/SECOC.md). Empty: $PARALLAX_CAN_KEY, else
+  // a fresh random key per run in <out_dir>/can.key (mode 0600); no key is shipped.
+  std::string can_key_path;
   std::vector<std::string> firmware_args;  // extra arguments for the firmware
   bool quiet = false;
 };

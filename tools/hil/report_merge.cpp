@@ -195,8 +195,16 @@ ordered_json merge_reports(const json& sim, const json& fw, const MissionInfo& i
   } else {
     fw_counter("dropped_frames", {"dropped_frames", "frames_dropped"});
   }
+  // The firmware's guarantee is about its task threads (control, perception); with --dds the
+  // process also runs Cyclone's threads, which allocate by design, so that figure is kept
+  // apart as heap_allocs_after_init_all_threads.
   fw_counter("heap_allocs_after_init",
-             {"heap_allocs_after_init", "allocs_after_init", "heap.allocations_after_init"});
+             {"heap_allocs_after_init", "heap.task_thread_allocations_after_init",
+              "allocs_after_init", "heap.allocations_after_init"});
+  if (have_fw && find_any(fw, {"heap.allocations_after_init"}) != nullptr) {
+    r["heap_allocs_after_init_all_threads"] =
+        as_json(number_or(fw, {"heap.allocations_after_init"}, 0.0));
+  }
 
   // CAN: every frame on the bus (the simulator's log) and every error either end saw.
   r["can_frames"] = have_sim ? as_json(number_or(sim, {"can_frames_logged"}, 0.0)) : nullptr;

@@ -13,6 +13,10 @@ sim=$1 fw=$2 mkpol=$3 out=$4
 rm -rf "$out"
 mkdir -p "$out"
 "$mkpol" "$out/policy.pxpl"
+# A per-run WHEEL_CMD key (firmware/can/SECOC.md) for both processes, owner-only.
+export PARALLAX_CAN_KEY="$out/can.key"
+rm -f "$PARALLAX_CAN_KEY"
+(umask 077 && head -c 16 /dev/urandom > "$PARALLAX_CAN_KEY")
 fail() { echo "FAIL: $*"; exit 1; }
 field() { python3 -c "import json,sys; r=json.load(open('$1')); print(eval('r' + sys.argv[1]))" "$2"; }
 

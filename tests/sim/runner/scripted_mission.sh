@@ -9,6 +9,10 @@ sim=$1
 drive=$2
 out=$3
 mkdir -p "$out"
+# A per-run WHEEL_CMD key (firmware/can/SECOC.md) for both processes, owner-only.
+export PARALLAX_CAN_KEY="$out/can.key"
+rm -f "$PARALLAX_CAN_KEY"
+(umask 077 && head -c 16 /dev/urandom > "$PARALLAX_CAN_KEY")
 
 mission() {  # world tag duration bus  (runs are sequential: a and b share one bus name so
              # that the interface column of their logs is the same too)

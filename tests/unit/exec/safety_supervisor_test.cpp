@@ -15,6 +15,9 @@ namespace {
 constexpr hal::TimeNs kMs = hal::kNsPerMs;
 constexpr hal::TimeNs kPeriod = 10 * kMs;  // control task
 constexpr hal::TimeNs kFrame = 100 * kMs;  // camera
+// Control periods from the last feedback frame to SAFE_STOP at most (the timeout, then the
+// step that sees it): 11 with the default 100 ms.
+constexpr int kFeedbackTicks = static_cast<int>(SafetyConfig{}.feedback_timeout_ns / kPeriod) + 1;
 
 using S = SafetyState;
 using C = SafetyCause;
@@ -184,17 +187,18 @@ TEST_F(SafetySupervisorTest, StartRefusedWhileCameraUnhealthy) {
 
 // ---- CAN feedback ----
 
-// The 3-control-period requirement, for every phase of the last frame within a period.
-TEST_F(SafetySupervisorTest, FeedbackLossOfBothWheelsStopsWithinThreeControlPeriods) {
+// Stopped within feedback_timeout + 1 control period, for every phase of the last frame
+// within a period; and not before the timeout (lost frames up to it are tolerated).
+TEST_F(SafetySupervisorTest, FeedbackLossOfBothWheelsStopsWithinTheTimeoutPlusOnePeriod) {
   for (const hal::TimeNs phase : {hal::TimeNs{0}, 1 * kMs, 5 * kMs, 9 * kMs, 10 * kMs - 1}) {
     restart();
     feedback_phase_ns = phase;
     to_run();
     ticks(3);
     feedback_alive = {false, false};  // the last frames were stamped in the previous step
-    const int n = ticks_until_left(S::kRun, 10);
-    EXPECT_GE(n, 2) << "phase " << phase;  // one late frame is tolerated
-    EXPECT_LE(n, 3) << "phase " << phase;
+    const int n = ticks_until_left(S::kRun, kFeedbackTicks + 5);
+    EXPECT_GE(n, kFeedbackTicks - 1) << "phase " << phase;  // lost frames are tolerated
+    EXPECT_LE(n, kFeedbackTicks) << "phase " << phase;
     EXPECT_EQ(sup.state(), S::kSafeStop);
     EXPECT_EQ(sup.last_cause(), C::kCanFeedbackTimeout);
     expect_stopped();
@@ -204,7 +208,7 @@ TEST_F(SafetySupervisorTest, FeedbackLossOfBothWheelsStopsWithinThreeControlPeri
 TEST_F(SafetySupervisorTest, FeedbackLossOfOneWheelStopsToo) {
   to_run();
   feedback_alive = {true, false};
-  EXPECT_LE(ticks_until_left(S::kRun, 10), 3);
+  EXPECT_LE(ticks_until_left(S::kRun, kFeedbackTicks + 5), kFeedbackTicks);
   EXPECT_EQ(sup.state(), S::kSafeStop);
   EXPECT_EQ(sup.last_cause(), C::kCanFeedbackTimeout);
 }
@@ -212,13 +216,13 @@ TEST_F(SafetySupervisorTest, FeedbackLossOfOneWheelStopsToo) {
 TEST_F(SafetySupervisorTest, FeedbackLossInReadyStops) {
   to_ready();
   feedback_alive = {false, false};
-  EXPECT_EQ(ticks(3), S::kSafeStop);
+  EXPECT_EQ(ticks(kFeedbackTicks), S::kSafeStop);
 }
 
 TEST_F(SafetySupervisorTest, SafeStopRecoversOnlyOnOperatorReset) {
   to_run();
   feedback_alive = {false, false};
-  ticks(3);
+  ticks(kFeedbackTicks);
   ASSERT_EQ(sup.state(), S::kSafeStop);
   EXPECT_EQ(sup.cause_count(C::kCanFeedbackTimeout), 1U);
   feedback_alive = {true, true};
@@ -237,7 +241,7 @@ TEST_F(SafetySupervisorTest, SafeStopRecoversOnlyOnOperatorReset) {
 TEST_F(SafetySupervisorTest, ResetRefusedWhileStillUnhealthy) {
   to_run();
   feedback_alive = {false, false};
-  ticks(3);
+  ticks(kFeedbackTicks);
   press_reset();
   EXPECT_EQ(sup.state(), S::kSafeStop);
   EXPECT_EQ(sup.cause_count(C::kResetRefused), 1U);
@@ -364,7 +368,8 @@ TEST_F(SafetySupervisorTest, EveryFaultStopsFromEveryMovingOrWaitingState) {
           feedback_alive = {false, false};
           break;
       }
-      EXPECT_LE(ticks_until_left(from, 3), 3) << to_string(from) << " " << to_string(fault);
+      const int limit = fault == C::kCanFeedbackTimeout ? kFeedbackTicks : 3;
+      EXPECT_LE(ticks_until_left(from, limit), limit) << to_string(from) << " " << to_string(fault);
       EXPECT_EQ(sup.state(), S::kSafeStop) << to_string(from) << " " << to_string(fault);
       EXPECT_EQ(sup.last_cause(), fault) << to_string(from) << " " << to_string(fault);
       EXPECT_EQ(sup.cause_count(fault), 1U) << to_string(from) << " " << to_string(fault);

@@ -1,0 +1,299 @@
+// The fault injectors on their own (no processes): scenario parsing and its refusals, the
+// CAN node wrapper's loss, bursts, delay, bus-off and encoder glitches, camera and clock
+// faults, and the matrix's verdict on a report.
+#include <gtest/gtest.h>
+
+#include <deque>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "firmware/can/e2e.hpp"
+#include "firmware/can/messages.hpp"
+#include "sim_hal/faults/camera_faults.hpp"
+#include "sim_hal/faults/can_fault_bus.hpp"
+#include "sim_hal/faults/clock_jitter.hpp"
+#include "sim_hal/faults/fault_scenario.hpp"
+#include "tools/faults/fault_matrix.hpp"
+
+namespace parallax::sim {
+namespace {
+
+// A bus that records what is sent and hands out what a test queued.
+class RecordingBus final : public hal::CanBus {
+ public:
+  hal::CanStatus send(const hal::CanFrame& f) override {
+    sent.push_back(f);
+    return hal::CanStatus::kOk;
+  }
+  hal::CanStatus receive(hal::CanFrame& out, hal::TimeNs) override {
+    if (inbox.empty()) return hal::CanStatus::kTimeout;
+    out = inbox.front();
+    inbox.pop_front();
+    return hal::CanStatus::kOk;
+  }
+  bool set_filters(std::span<const hal::CanFilter>) override { return true; }
+  [[nodiscard]] hal::CanBusState state() const override { return hal::CanBusState::kErrorActive; }
+  [[nodiscard]] const hal::CanCounters& counters() const override { return counters_; }
+  bool recover() override { return true; }
+  [[nodiscard]] const char* name() const override { return "rec"; }
+  std::vector<hal::CanFrame> sent;
+  std::deque<hal::CanFrame> inbox;
+
+ private:
+  hal::CanCounters counters_{};
+};
+
+FaultScenario scenario(const std::string& faults_json, std::uint64_t seed = 1) {
+  const auto r = parse_fault_scenario(
+      R"({"seed": )" + std::to_string(seed) + R"(, "faults": [)" + faults_json + "]}", "t.json");
+  EXPECT_TRUE(r.ok()) << r.error;
+  return r.scenario;
+}
+
+hal::CanFrame feedback_frame(std::int32_t ticks, can::E2eSender& e2e) {
+  can::WheelFeedback fb;
+  fb.encoder_ticks = ticks;
+  hal::CanFrame f = can::encode(fb, can::Wheel::kLeft);
+  e2e.protect(f);
+  return f;
+}
+
+TEST(FaultScenario, MalformedFilesAreRefusedNamingTheField) {
+  const struct {
+    const char* text;
+    const char* message;
+  } cases[] = {
+      {R"({"faults": [{"kind": "can_loss", "start_s": 1, "end_s": 2, "strength": 0.2})",
+       "not valid JSON (truncated?)"},
+      {R"({"faults": [{"kind": "can_loss", "start_s": 3, "end_s": 2, "strength": 0.2}]})",
+       "faults[0].end_s: must be greater than start_s"},
+      {R"({"faults": [{"kind": "can_loss", "start_s": 1, "end_s": 2, "strenght": 0.2}]})",
+       "faults[0].strenght: unknown field"},
+      {R"({"faults": [{"kind": "can_loss", "start_s": 1, "end_s": 2, "strength": 1.5}]})",
+       "faults[0].strength: a probability"},
+      {R"({"faults": [{"kind": "can_lost", "start_s": 1, "end_s": 2}]})",
+       "faults[0].kind: unknown fault kind 'can_lost'"},
+      {R"({"faults": [{"kind": "mc_silent", "start_s": 1, "end_s": 2, "target": "middle"}]})",
+       "faults[0].target: 'middle' is not left, right or both"},
+      {R"({"faults": [{"kind": "camera_black", "start_s": "1", "end_s": 2}]})",
+       "faults[0].start_s: must be a finite number"},
+      {R"({"seed": -1, "faults": []})", "seed: must be a whole number"},
+      {R"({"fault": []})", "fault: unknown field"},
+      {R"([1, 2])", "must be a JSON object"},
+  };
+  for (const auto& c : cases) {
+    const auto r = parse_fault_scenario(c.text, "bad.json");
+    EXPECT_FALSE(r.ok()) << c.text;
+    EXPECT_NE(r.error.find(c.message), std::string::npos) << r.error;
+    EXPECT_EQ(r.error.rfind("bad.json: ", 0), 0U) << r.error;  // names the file
+  }
+}
+
+TEST(FaultScenario, TheDocumentedExampleParses) {
+  const auto r = parse_fault_scenario(
+      R"({"seed": 7, "comment": "x", "faults": [
+            {"kind": "can_loss", "start_s": 2.0, "end_s": 60.0, "strength": 0.2},
+            {"kind": "mc_silent", "start_s": 3.0, "end_s": 60.0, "target": "both"}]})",
+      "ok.json");
+  ASSERT_TRUE(r.ok()) << r.error;
+  ASSERT_EQ(r.scenario.faults.size(), 2U);
+  EXPECT_EQ(r.scenario.seed, 7U);
+  EXPECT_EQ(r.scenario.faults[1].kind, FaultKind::kMcSilent);
+  EXPECT_TRUE(r.scenario.faults[0].active(2.0));
+  EXPECT_FALSE(r.scenario.faults[0].active(60.0));
+}
+
+TEST(CanFaultBus, LossMatchesItsRateAndIsCountedAndRepeatable) {
+  const FaultScenario s =
+      scenario(R"({"kind": "can_loss", "start_s": 0, "end_s": 100, "strength": 0.2})");
+  std::vector<std::size_t> lost_at[2];
+  for (auto& lost : lost_at) {
+    RecordingBus inner;
+    FaultTally tally(1);
+    CanFaultBus bus(inner, s, tally, 0);
+    can::E2eSender e2e(can::e2e_data_id(can::ids::kWheelFbLeft));
+    std::size_t before = 0;
+    for (int i = 0; i < 10000; ++i) {
+      bus.advance(i * hal::kNsPerMs);
+      ASSERT_EQ(bus.send(feedback_frame(i, e2e)), hal::CanStatus::kOk);
+      if (inner.sent.size() == before) lost.push_back(i);
+      before = inner.sent.size();
+    }
+    EXPECT_NEAR(static_cast<double>(lost.size()) / 10000.0, 0.2, 0.015);
+    EXPECT_EQ(tally.counts[0], lost.size());
+  }
+  EXPECT_EQ(lost_at[0], lost_at[1]);  // same seed, same frames
+}
+
+TEST(CanFaultBus, BurstLosesExactlyStrengthFramesEachPeriod) {
+  const FaultScenario s =
+      scenario(R"({"kind": "can_burst", "start_s": 1, "end_s": 3, "strength": 4, "period_s": 1})");
+  RecordingBus inner;
+  FaultTally tally(1);
+  CanFaultBus bus(inner, s, tally, 0);
+  can::E2eSender e2e(can::e2e_data_id(can::ids::kWheelFbLeft));
+  for (int ms = 0; ms < 4000; ms += 10) {  // one frame every 10 ms for 4 s
+    bus.advance(ms * hal::kNsPerMs);
+    (void)bus.send(feedback_frame(ms, e2e));
+  }
+  EXPECT_EQ(tally.counts[0], 8U);  // bursts at 1 s and 2 s
+  EXPECT_EQ(inner.sent.size(), 400U - 8U);
+  // Frames 1.00 .. 1.03 s are the first burst: the frame at 0.99 s is followed by 1.04 s.
+  can::WheelFeedback fb;
+  for (std::size_t i = 0; i + 1 < inner.sent.size(); ++i) {
+    ASSERT_EQ(can::decode(inner.sent[i], can::Wheel::kLeft, fb), can::DecodeStatus::kOk);
+    if (fb.encoder_ticks == 990) {
+      ASSERT_EQ(can::decode(inner.sent[i + 1], can::Wheel::kLeft, fb), can::DecodeStatus::kOk);
+      EXPECT_EQ(fb.encoder_ticks, 1040);
+    }
+  }
+}
+
+TEST(CanFaultBus, DelayHoldsFramesAndKeepsTheirOrder) {
+  const FaultScenario s =
+      scenario(R"({"kind": "can_delay", "start_s": 0, "end_s": 1, "strength": 5, "jitter_ms": 4})");
+  RecordingBus inner;
+  FaultTally tally(1);
+  CanFaultBus bus(inner, s, tally, 0);
+  can::E2eSender e2e(can::e2e_data_id(can::ids::kWheelFbLeft));
+  for (int ms = 0; ms < 100; ++ms) {
+    bus.advance(ms * hal::kNsPerMs);
+    (void)bus.send(feedback_frame(ms, e2e));
+    // Nothing sent at ms can be out before ms + 1 (5 − 4 ms at least).
+    can::WheelFeedback fb;
+    for (const auto& f : inner.sent) {
+      ASSERT_EQ(can::decode(f, can::Wheel::kLeft, fb), can::DecodeStatus::kOk);
+      EXPECT_LE(fb.encoder_ticks, ms - 1);
+    }
+  }
+  bus.advance(200 * hal::kNsPerMs);
+  ASSERT_EQ(inner.sent.size(), 100U);
+  can::WheelFeedback fb;
+  for (std::size_t i = 0; i < inner.sent.size(); ++i) {
+    ASSERT_EQ(can::decode(inner.sent[i], can::Wheel::kLeft, fb), can::DecodeStatus::kOk);
+    EXPECT_EQ(fb.encoder_ticks, static_cast<std::int32_t>(i));  // FIFO
+  }
+}
+
+TEST(CanFaultBus, BusOffRefusesSendsAndHearsNothingFromTheFirmware) {
+  const FaultScenario s = scenario(R"({"kind": "can_bus_off", "start_s": 1, "end_s": 2})");
+  RecordingBus inner;
+  FaultTally tally(1);
+  CanFaultBus bus(inner, s, tally, 0);
+  can::E2eSender e2e(can::e2e_data_id(can::ids::kWheelFbLeft));
+  bus.advance(hal::kNsPerS);
+  EXPECT_EQ(bus.state(), hal::CanBusState::kBusOff);
+  EXPECT_EQ(bus.send(feedback_frame(1, e2e)), hal::CanStatus::kBusOff);
+  inner.inbox.push_back(can::encode(can::WheelCommand{1.0, 1.0, true}));
+  hal::CanFrame f;
+  EXPECT_EQ(bus.receive(f, 0), hal::CanStatus::kTimeout);
+  EXPECT_EQ(tally.counts[0], 2U);
+  bus.advance(2 * hal::kNsPerS);
+  EXPECT_EQ(bus.state(), hal::CanBusState::kErrorActive);
+  EXPECT_EQ(bus.send(feedback_frame(2, e2e)), hal::CanStatus::kOk);
+}
+
+TEST(CanFaultBus, EncoderGlitchChangesTheCountAndKeepsTheE2eValid) {
+  const FaultScenario s = scenario(
+      R"({"kind": "encoder_glitch", "start_s": 0, "end_s": 1, "strength": 100,
+          "period_s": 10, "target": "left"})");
+  RecordingBus inner;
+  FaultTally tally(1);
+  CanFaultBus bus(inner, s, tally, 0);
+  can::E2eSender e2e(can::e2e_data_id(can::ids::kWheelFbLeft));
+  can::E2eReceiver rx({can::e2e_data_id(can::ids::kWheelFbLeft)});
+  bus.advance(0);
+  for (int i = 0; i < 3; ++i)
+    ASSERT_EQ(bus.send(feedback_frame(1000 + i, e2e)), hal::CanStatus::kOk);
+  for (int i = 0; i < 3; ++i) {
+    can::WheelFeedback fb;
+    ASSERT_EQ(can::decode(inner.sent[i], can::Wheel::kLeft, fb), can::DecodeStatus::kOk);
+    EXPECT_EQ(fb.encoder_ticks, 1100 + i);
+    EXPECT_TRUE(can::e2e_accepted(rx.check(inner.sent[i])));
+  }
+  EXPECT_EQ(tally.counts[0], 1U);
+}
+
+TEST(CameraFaults, FrozenRepeatsTheBytesBlackZeroesThemDropSkips) {
+  const FaultScenario s = scenario(
+      R"({"kind": "camera_frozen", "start_s": 1, "end_s": 2, "strength": 1},
+         {"kind": "camera_black", "start_s": 2, "end_s": 3, "strength": 1},
+         {"kind": "camera_drop", "start_s": 3, "end_s": 4, "strength": 1})");
+  FaultTally tally(3);
+  CameraFaults cam(s, tally);
+  std::vector<std::uint8_t> l(16, 7), r(16, 9);
+  ASSERT_TRUE(cam.apply(0, l, r));
+  std::vector<std::uint8_t> l2(16, 50), r2(16, 60);
+  ASSERT_TRUE(cam.apply(hal::kNsPerS, l2, r2));
+  EXPECT_EQ(l2, l);  // frozen: the previous pair
+  EXPECT_EQ(r2, r);
+  ASSERT_TRUE(cam.apply(2 * hal::kNsPerS, l2, r2));
+  EXPECT_EQ(l2, std::vector<std::uint8_t>(16, 0));
+  EXPECT_FALSE(cam.apply(3 * hal::kNsPerS, l2, r2));
+  EXPECT_EQ(tally.counts, (std::vector<std::uint64_t>{1, 1, 1}));
+}
+
+TEST(ClockJitter, StaysWithinItsAmplitudeAndNeverGoesBack) {
+  const FaultScenario s =
+      scenario(R"({"kind": "clock_jitter", "start_s": 0, "end_s": 10, "strength": 2})");
+  FaultTally tally(1);
+  ClockJitter j(s, tally);
+  hal::TimeNs last = 0;
+  bool moved = false;
+  for (hal::TimeNs t = 0; t < 2 * hal::kNsPerS; t += hal::kNsPerMs) {
+    const hal::TimeNs p = j.published_ns(t);
+    EXPECT_GE(p, last);
+    EXPECT_LE(std::llabs(p - t), 2 * hal::kNsPerMs);
+    moved = moved || p != t;
+    last = p;
+  }
+  EXPECT_TRUE(moved);
+}
+
+}  // namespace
+}  // namespace parallax::sim
+
+namespace parallax::faults {
+namespace {
+
+nlohmann::json report_with(const char* to, double t_s, const char* cause, const char* outcome) {
+  return nlohmann::json::parse(std::string(R"({"outcome": ")") + outcome +
+                               R"(", "time_s": 6, "supervisor": {"transitions": [
+        {"t_s": 0.01, "from": "BOOT", "to": "READY", "cause": "boot_ok"},
+        {"t_s": 0.02, "from": "READY", "to": "RUN", "cause": "start"},
+        {"t_s": )" + std::to_string(t_s) +
+                               R"(, "from": "RUN", "to": ")" + to + R"(", "cause": ")" + cause +
+                               R"("}]}})");
+}
+
+TEST(FaultMatrix, ASafeStopHoldsOnlyInTimeWithTheRightCause) {
+  MatrixRow row;
+  row.name = "x";
+  row.expect = "safe_stop";
+  row.within_s = 0.04;
+  row.after_s = 3.0;
+  row.causes = {"can_feedback_timeout"};
+  EXPECT_TRUE(
+      evaluate(row, report_with("SAFE_STOP", 3.03, "can_feedback_timeout", "timeout")).holds);
+  EXPECT_FALSE(
+      evaluate(row, report_with("SAFE_STOP", 3.05, "can_feedback_timeout", "timeout")).holds);
+  EXPECT_FALSE(evaluate(row, report_with("SAFE_STOP", 3.03, "motor_fault", "timeout")).holds);
+  EXPECT_FALSE(evaluate(row, report_with("FAULT", 3.03, "clock_lost", "timeout")).holds);
+  EXPECT_FALSE(
+      evaluate(row, report_with("SAFE_STOP", 2.5, "can_feedback_timeout", "timeout")).holds);
+}
+
+TEST(FaultMatrix, ContinuesNeedsTheGoalAndNoStop) {
+  MatrixRow row;
+  row.name = "x";
+  row.expect = "continues";
+  EXPECT_TRUE(evaluate(row, report_with("DEGRADED", 3.0, "camera_stale", "goal")).holds);
+  EXPECT_FALSE(evaluate(row, report_with("SAFE_STOP", 3.0, "e2e_errors", "goal")).holds);
+  EXPECT_FALSE(evaluate(row, report_with("DEGRADED", 3.0, "camera_stale", "collision")).holds);
+  row.expect = "slows_down";
+  EXPECT_TRUE(evaluate(row, report_with("DEGRADED", 3.0, "camera_stale", "goal")).holds);
+  EXPECT_FALSE(evaluate(row, report_with("READY", 3.0, "goal_reached", "goal")).holds);
+}
+
+}  // namespace
+}  // namespace parallax::faults

@@ -1,0 +1,238 @@
+#include "tools/faults/fault_matrix.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+namespace parallax::faults {
+
+namespace {
+
+using nlohmann::json;
+using nlohmann::ordered_json;
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+double earliest_start_s(const json& scenario) {
+  double t = -1.0;
+  if (scenario.contains("faults") && scenario["faults"].is_array()) {
+    for (const auto& f : scenario["faults"]) {
+      if (f.contains("start_s") && f["start_s"].is_number()) {
+        const double s = f["start_s"].get<double>();
+        t = t < 0 ? s : std::min(t, s);
+      }
+    }
+  }
+  return t;
+}
+
+std::string str(const json& j, const char* key) {
+  return j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : "";
+}
+
+// First transition into `state` at or after after_s (minus one control period: the
+// firmware's clock is the tick it last saw). Null when none.
+const json* first_into(const json& transitions, const std::string& state, double after_s) {
+  if (!transitions.is_array()) return nullptr;
+  for (const auto& t : transitions) {
+    if (str(t, "to") == state && t.contains("t_s") && t["t_s"].is_number() &&
+        t["t_s"].get<double>() >= after_s - 0.010 - 1e-9)
+      return &t;
+  }
+  return nullptr;
+}
+
+bool visited(const json& transitions, const std::string& state) {
+  if (!transitions.is_array()) return false;
+  for (const auto& t : transitions) {
+    if (str(t, "to") == state) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+Matrix load_matrix(const std::string& path) {
+  Matrix m;
+  std::ifstream f(path);
+  if (!f) {
+    m.error = "cannot read fault matrix '" + path + "'";
+    return m;
+  }
+  const json j = json::parse(f, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("rows") || !j["rows"].is_array()) {
+    m.error = path + ": not a JSON object with \"rows\"";
+    return m;
+  }
+  for (std::size_t i = 0; i < j["rows"].size(); ++i) {
+    const json& r = j["rows"][i];
+    const std::string at = path + ": rows[" + std::to_string(i) + "]";
+    MatrixRow row;
+    row.name = str(r, "name");
+    row.fault = str(r, "fault");
+    row.expect = str(r, "expect");
+    row.why = str(r, "why");
+    if (r.contains("world")) row.world = str(r, "world");
+    if (row.name.empty() || row.fault.empty()) {
+      m.error = at + ": name and fault are required strings";
+      return m;
+    }
+    if (row.expect != "continues" && row.expect != "slows_down" && row.expect != "safe_stop" &&
+        row.expect != "latched_fault") {
+      m.error = at + ".expect: must be continues, slows_down, safe_stop or latched_fault";
+      return m;
+    }
+    if (!r.contains("scenario") || !r["scenario"].is_object()) {
+      m.error = at + ".scenario: required (a fault scenario object)";
+      return m;
+    }
+    row.scenario = r["scenario"];
+    row.timeout_s = r.value("timeout_s", row.timeout_s);
+    row.within_s = r.value("within_s", 0.0);
+    row.after_s = r.value("after_s", earliest_start_s(row.scenario));
+    if ((row.expect == "safe_stop" || row.expect == "latched_fault") && !(row.within_s > 0.0)) {
+      m.error = at + ".within_s: required (> 0) for " + row.expect;
+      return m;
+    }
+    if (r.contains("causes")) row.causes = r["causes"].get<std::vector<std::string>>();
+    if (r.contains("fw_args")) row.fw_args = r["fw_args"].get<std::vector<std::string>>();
+    m.rows.push_back(row);
+  }
+  return m;
+}
+
+Verdict evaluate(const MatrixRow& row, const json& report) {
+  Verdict v;
+  if (!report.is_object()) {
+    v.observed = "no report";
+    v.detail = "parallax-hil wrote no report";
+    return v;
+  }
+  const std::string outcome = str(report, "outcome");
+  const double time_s = report.value("time_s", 0.0);
+  const json transitions = report.contains("supervisor") && report["supervisor"].is_object()
+                               ? report["supervisor"].value("transitions", json::array())
+                               : json::array();
+  const bool degraded = visited(transitions, "DEGRADED");
+  const bool stopped = visited(transitions, "SAFE_STOP") || visited(transitions, "FAULT");
+  if (outcome == "collision") {
+    v.observed = "collision after " + fmt("%.2f s", time_s);
+    v.detail = "the robot hit an obstacle";
+    return v;
+  }
+  if (row.expect == "continues" || row.expect == "slows_down") {
+    v.observed = outcome + " after " + fmt("%.2f s", time_s) + (degraded ? ", via DEGRADED" : "");
+    if (stopped) {
+      const json* s = first_into(transitions, "SAFE_STOP", 0.0);
+      if (s == nullptr) s = first_into(transitions, "FAULT", 0.0);
+      v.observed += "; " + str(*s, "to") + " (" + str(*s, "cause") + ") at " +
+                    fmt("%.3f s", (*s)["t_s"].get<double>());
+    }
+    if (outcome != "goal") {
+      v.detail = "expected the goal, the mission ended with " + outcome;
+    } else if (stopped) {
+      v.detail = "the supervisor stopped the robot on the way";
+    } else if (row.expect == "slows_down" && !degraded) {
+      v.detail = "expected the supervisor to pass through DEGRADED";
+    }
+    v.holds = v.detail.empty();
+    return v;
+  }
+  const std::string state = row.expect == "safe_stop" ? "SAFE_STOP" : "FAULT";
+  const json* t = first_into(transitions, state, row.after_s);
+  const json* other =
+      first_into(transitions, state == "SAFE_STOP" ? "FAULT" : "SAFE_STOP", row.after_s);
+  if (t == nullptr) {
+    v.observed = outcome + " after " + fmt("%.2f s", time_s) +
+                 (other != nullptr ? "; " + str(*other, "to") + " (" + str(*other, "cause") + ") " +
+                                         fmt("%+.3f s", (*other)["t_s"].get<double>() - row.after_s)
+                                   : ", no " + state);
+    v.detail = "no transition into " + state + " after " + fmt("%.3f s", row.after_s);
+    return v;
+  }
+  const double delay_s = (*t)["t_s"].get<double>() - row.after_s;
+  const std::string cause = str(*t, "cause");
+  v.observed = state + " (" + cause + ") " + fmt("%+.3f s", delay_s);
+  if (delay_s > row.within_s + 1e-9) {
+    v.detail = state + " came " + fmt("%.3f s", delay_s) + " after the fault, allowed " +
+               fmt("%.3f s", row.within_s);
+  } else if (!row.causes.empty()) {
+    bool ok = false;
+    for (const auto& c : row.causes)
+      ok = ok || c == cause;
+    if (!ok) v.detail = "cause " + cause + " is not one of the expected";
+  }
+  // A stop must come after the fault: one before it (a false alarm) does not count as the
+  // expected behaviour.
+  if (v.detail.empty()) {
+    const json* early = first_into(transitions, state, 0.0);
+    if (early != nullptr && (*early)["t_s"].get<double>() < row.after_s - 0.010 - 1e-9)
+      v.detail = state + " already at " + fmt("%.3f s", (*early)["t_s"].get<double>()) +
+                 ", before the fault";
+  }
+  v.holds = v.detail.empty();
+  return v;
+}
+
+ordered_json verdict_json(const MatrixRow& row, const Verdict& v, const json& report) {
+  ordered_json j;
+  j["name"] = row.name;
+  j["fault"] = row.fault;
+  j["expect"] = row.expect;
+  j["within_s"] = row.within_s;
+  j["causes"] = row.causes;
+  j["holds"] = v.holds;
+  j["observed"] = v.observed;
+  j["detail"] = v.detail;
+  const bool r = report.is_object();
+  j["outcome"] = r ? report.value("outcome", "") : "";
+  j["time_s"] = r ? report.value("time_s", 0.0) : 0.0;
+  j["wall_s"] = r ? report.value("wall_s", 0.0) : 0.0;
+  j["final_state"] =
+      r && report.contains("supervisor") ? report["supervisor"]["final_state"] : json(nullptr);
+  j["faults_applied"] =
+      r && report.contains("faults") ? report["faults"]["applied"] : json(nullptr);
+  return j;
+}
+
+std::string table_markdown(const std::vector<MatrixRow>& rows, const std::vector<json>& verdicts) {
+  std::string s =
+      "| row | fault | expected | observed | counted | holds |\n|---|---|---|---|---|---|\n";
+  int held = 0;
+  int run = 0;
+  for (const MatrixRow& row : rows) {
+    const json* v = nullptr;
+    for (const auto& x : verdicts) {
+      if (x.is_object() && x.value("name", "") == row.name) v = &x;
+    }
+    std::string expected = row.expect;
+    if (row.expect == "safe_stop" || row.expect == "latched_fault")
+      expected += " ≤ " + fmt("%.3f s", row.within_s);
+    std::string counted = "";
+    if (v != nullptr && (*v)["faults_applied"].is_array()) {
+      for (const auto& a : (*v)["faults_applied"]) {
+        if (!counted.empty()) counted += "; ";
+        counted += std::to_string(a.value("count", 0ULL)) + " " + a.value("counted", "");
+      }
+    }
+    const bool holds = v != nullptr && v->value("holds", false);
+    run += v != nullptr ? 1 : 0;
+    held += holds ? 1 : 0;
+    s += "| " + row.name + " | " + row.fault + " | " + expected + " | " +
+         (v != nullptr ? v->value("observed", "") : std::string("not run")) + " | " + counted +
+         " | " +
+         (v == nullptr ? "—"
+          : holds      ? "yes"
+                       : "**no**: " + v->value("detail", "")) +
+         " |\n";
+  }
+  s += "\n" + std::to_string(held) + " of " + std::to_string(run) + " rows run hold (" +
+       std::to_string(rows.size()) + " in the matrix).\n";
+  return s;
+}
+
+}  // namespace parallax::faults

@@ -1,0 +1,58 @@
+// The fault matrix: for each fault and strength, the behaviour the firmware must show
+// (tests/faults/fault_matrix.json, explained in sim_hal/faults/FAULT_MATRIX.md), and the
+// check of one HIL mission's report against it.
+//
+// Expectations:
+//   continues      the goal is reached; the supervisor never enters SAFE_STOP or FAULT
+//   slows_down     the goal is reached; the supervisor passes through DEGRADED (half speed)
+//   safe_stop      the supervisor enters SAFE_STOP within `within_s` of `after_s` (default:
+//                  the earliest fault start), with one of `causes` when given
+//   latched_fault  the same, into FAULT
+// and in every row: no collision.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace parallax::faults {
+
+struct MatrixRow {
+  std::string name;   // ctest and folder name
+  std::string fault;  // what is injected, for people
+  std::string world = "paper6x6";
+  double timeout_s = 40.0;  // simulated mission time limit
+  nlohmann::json scenario;  // a fault scenario (sim_hal/faults/FAULTS.md)
+  std::string expect;       // continues | slows_down | safe_stop | latched_fault
+  double within_s = 0.0;
+  double after_s = -1.0;  // < 0: the earliest start_s of the scenario
+  std::vector<std::string> causes;
+  std::vector<std::string> fw_args;  // extra parallax-fw arguments
+  std::string why;                   // the reason for the expectation
+};
+
+struct Matrix {
+  std::vector<MatrixRow> rows;
+  std::string error;  // names the file, the row and the field
+};
+
+Matrix load_matrix(const std::string& path);
+
+struct Verdict {
+  bool holds = false;
+  std::string observed;  // "goal after 22.7 s", "SAFE_STOP (can_feedback_timeout) +0.030 s"
+  std::string detail;    // why it does not hold (empty when it does)
+};
+
+Verdict evaluate(const MatrixRow& row, const nlohmann::json& report);
+
+// One verdict file per row: {name, fault, expect, holds, observed, detail, faults_applied,
+// outcome, time_s, wall_s}.
+nlohmann::ordered_json verdict_json(const MatrixRow& row, const Verdict& v,
+                                    const nlohmann::json& report);
+
+// The Markdown table of fault × expected × observed for the rows that have a verdict.
+std::string table_markdown(const std::vector<MatrixRow>& rows,
+                           const std::vector<nlohmann::json>& verdicts);
+
+}  // namespace parallax::faults

@@ -1,0 +1,229 @@
+// parallax-faults: runs the fault matrix (tests/faults/fault_matrix.json) as lockstep HIL
+// missions and writes the fault × outcome table.
+//
+//   parallax-faults run   --matrix M --out DIR [--row NAME]... [--jobs N] [--models DIR]
+//                         [--hil PATH] [--sim PATH] [--firmware PATH]
+//   parallax-faults table --matrix M --out DIR
+//
+// run: each row's scenario → DIR/<row>.scenario.json, its mission → DIR/<row>/ (parallax-hil
+// --faults), its verdict → DIR/<row>.verdict.json; then the table of every verdict in DIR →
+// DIR/FAULT_TABLE.md. Exit status 0 when every row run holds, 3 when one does not, 1 when
+// a row could not be run, 2 usage.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "tools/faults/fault_matrix.hpp"
+#include "tools/hil/child_process.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using parallax::faults::MatrixRow;
+
+struct Options {
+  std::string command, matrix, out, hil, sim, firmware, models;
+  std::vector<std::string> rows;
+  int jobs = 1;
+};
+
+int usage() {
+  std::fprintf(stderr,
+               "usage: parallax-faults run|table --matrix FILE.json --out DIR [--row NAME]... "
+               "[--jobs N] [--models DIR] [--hil PATH] [--sim PATH] [--firmware PATH]\n");
+  return 2;
+}
+
+fs::path build_root() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::path(".") : exe.parent_path().parent_path().parent_path();
+}
+
+json read_json(const fs::path& p) {
+  std::ifstream f(p);
+  if (!f) return nullptr;
+  json j = json::parse(f, nullptr, false);
+  return j.is_discarded() ? json(nullptr) : j;
+}
+
+bool write_text(const fs::path& p, const std::string& text) {
+  std::ofstream f(p);
+  f << text;
+  return static_cast<bool>(f);
+}
+
+std::vector<std::string> hil_argv(const Options& o, const MatrixRow& row, std::size_t index) {
+  const fs::path dir = fs::path(o.out) / row.name;
+  std::vector<std::string> a = {
+      o.hil,          "--quiet",
+      "--world",      row.world,
+      "--clock",      "lockstep",
+      "--can",        "udp",
+      "--timeout-s",  std::to_string(row.timeout_s),
+      "--save-every", "0",
+      "--channel",    "flt" + std::to_string(getpid()) + "_" + std::to_string(index),
+      "--out",        dir.string(),
+      "--faults",     (fs::path(o.out) / (row.name + ".scenario.json")).string(),
+      "--sim",        o.sim,
+      "--firmware",   o.firmware};
+  if (!o.models.empty()) {
+    a.emplace_back("--models");
+    a.push_back(o.models);
+  }
+  // A loaded host (CI next to other jobs) can deschedule the simulator for longer than the
+  // firmware's default 200 ms lockstep stall timeout, which then passes for a hung
+  // simulator. A dead one is still seen at once: the firmware also checks its pid.
+  for (const char* f : {"--clock-timeout-ms", "2000"}) {
+    a.emplace_back("--fw-arg");
+    a.emplace_back(f);
+  }
+  for (const auto& f : row.fw_args) {
+    a.emplace_back("--fw-arg");
+    a.push_back(f);
+  }
+  return a;
+}
+
+int write_table(const Options& o, const std::vector<MatrixRow>& rows) {
+  std::vector<json> verdicts;
+  for (const MatrixRow& r : rows)
+    verdicts.push_back(read_json(fs::path(o.out) / (r.name + ".verdict.json")));
+  const std::string md =
+      "# Fault matrix: last run\n\nExpectations and their reasons: "
+      "sim_hal/faults/FAULT_MATRIX.md; rows: tests/faults/fault_matrix.json. Observed times "
+      "are supervisor transitions relative to the fault's start (sim time, lockstep).\n\n" +
+      parallax::faults::table_markdown(rows, verdicts);
+  const fs::path p = fs::path(o.out) / "FAULT_TABLE.md";
+  if (!write_text(p, md)) {
+    std::fprintf(stderr, "parallax-faults: cannot write %s\n", p.c_str());
+    return 1;
+  }
+  std::printf("parallax-faults: table %s\n", p.c_str());
+  return 0;
+}
+
+int run_rows(const Options& o, const std::vector<MatrixRow>& rows) {
+  struct Running {
+    const MatrixRow* row;
+    std::unique_ptr<parallax::hil::ChildProcess> proc;
+  };
+  std::vector<Running> running;
+  std::size_t next = 0;
+  int failed = 0;
+  int broken = 0;
+  auto finish = [&](const Running& r) {
+    const fs::path dir = fs::path(o.out) / r.row->name;
+    const json report = read_json(dir / "report.json");
+    const auto v = parallax::faults::evaluate(*r.row, report);
+    write_text(fs::path(o.out) / (r.row->name + ".verdict.json"),
+               parallax::faults::verdict_json(*r.row, v, report).dump(2) + "\n");
+    std::printf("[faults] %-24s %-14s %s%s%s\n", r.row->name.c_str(), r.row->expect.c_str(),
+                v.holds ? "holds: " : "DOES NOT HOLD: ", v.observed.c_str(),
+                v.holds ? "" : (" — " + v.detail).c_str());
+    std::fflush(stdout);
+    if (!report.is_object()) ++broken;
+    if (!v.holds) ++failed;
+  };
+  while (next < rows.size() || !running.empty()) {
+    while (next < rows.size() && static_cast<int>(running.size()) < o.jobs) {
+      const MatrixRow& row = rows[next];
+      fs::remove_all(fs::path(o.out) / row.name);
+      fs::remove(fs::path(o.out) / (row.name + ".verdict.json"));
+      write_text(fs::path(o.out) / (row.name + ".scenario.json"), row.scenario.dump(2) + "\n");
+      Running r{&row, std::make_unique<parallax::hil::ChildProcess>()};
+      if (!r.proc->start(hil_argv(o, row, next),
+                         (fs::path(o.out) / (row.name + ".txt")).string())) {
+        std::fprintf(stderr, "parallax-faults: %s\n", r.proc->error().c_str());
+        return 1;
+      }
+      running.push_back(std::move(r));
+      ++next;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    for (std::size_t i = 0; i < running.size();) {
+      if (running[i].proc->poll()) {
+        finish(running[i]);
+        running.erase(running.begin() + static_cast<std::ptrdiff_t>(i));
+      } else {
+        ++i;
+      }
+    }
+  }
+  return broken > 0 ? 1 : failed > 0 ? 3 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (argc < 2) return usage();
+  o.command = argv[1];
+  for (int i = 2; i + 1 < argc; i += 2) {
+    const std::string a = argv[i];
+    const std::string v = argv[i + 1];
+    if (a == "--matrix") {
+      o.matrix = v;
+    } else if (a == "--out") {
+      o.out = v;
+    } else if (a == "--row") {
+      o.rows.push_back(v);
+    } else if (a == "--jobs") {
+      o.jobs = std::max(1, std::atoi(v.c_str()));
+    } else if (a == "--models") {
+      o.models = v;
+    } else if (a == "--hil") {
+      o.hil = v;
+    } else if (a == "--sim") {
+      o.sim = v;
+    } else if (a == "--firmware") {
+      o.firmware = v;
+    } else {
+      std::fprintf(stderr, "parallax-faults: unknown option '%s'\n", a.c_str());
+      return usage();
+    }
+  }
+  if ((argc % 2) != 0 || o.matrix.empty() || o.out.empty() ||
+      (o.command != "run" && o.command != "table"))
+    return usage();
+  const auto m = parallax::faults::load_matrix(o.matrix);
+  if (!m.error.empty()) {
+    std::fprintf(stderr, "parallax-faults: %s\n", m.error.c_str());
+    return 1;
+  }
+  std::vector<MatrixRow> selected;
+  for (const auto& name : o.rows) {
+    bool found = false;
+    for (const auto& r : m.rows) {
+      if (r.name == name) {
+        selected.push_back(r);
+        found = true;
+      }
+    }
+    if (!found) {
+      std::fprintf(stderr, "parallax-faults: no row '%s' in %s\n", name.c_str(), o.matrix.c_str());
+      return 2;
+    }
+  }
+  if (o.rows.empty()) selected = m.rows;
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (o.command == "table") return write_table(o, m.rows);
+  const fs::path root = build_root();
+  if (o.hil.empty()) o.hil = (root / "tools" / "hil" / "parallax-hil").string();
+  if (o.sim.empty()) o.sim = (root / "sim_hal" / "parallax-sim").string();
+  if (o.firmware.empty()) o.firmware = (root / "firmware" / "main" / "parallax-fw").string();
+  const int rc = run_rows(o, selected);
+  // The table of every verdict in DIR (rows not run yet say so); ctest's row cases each
+  // rewrite it, and fault_matrix.table writes it once more after all of them.
+  if (write_table(o, m.rows) != 0) return 1;
+  return rc;
+}
