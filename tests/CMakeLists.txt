@@ -13,6 +13,7 @@ add_executable(parallax_unit_tests
   unit/can/signal_test.cpp
   unit/can/messages_test.cpp
   unit/can/candump_format_test.cpp
+  unit/can/secoc_test.cpp
   unit/core/heap_monitor_test.cpp
   unit/control/odometry_test.cpp
   unit/control/state_builder_test.cpp
@@ -44,7 +45,8 @@ if(NOT PARALLAX_FIRMWARE_ONLY)
   # the realtime settings (reported, never fatal).
   add_executable(parallax_hal_linux_tests
     host/v4l2_stereo_camera_test.cpp
-    host/realtime_test.cpp)
+    host/realtime_test.cpp
+    host/key_file_test.cpp)
   target_link_libraries(parallax_hal_linux_tests PRIVATE parallax_hal_linux GTest::gtest
                         GTest::gtest_main)
   gtest_discover_tests(parallax_hal_linux_tests DISCOVERY_MODE PRE_TEST)
@@ -61,6 +63,7 @@ if(NOT PARALLAX_FIRMWARE_ONLY)
     add_subdirectory(dds)
   endif()
   add_subdirectory(hil)
+  add_subdirectory(faults)
   add_subdirectory(dqn)
   add_subdirectory(detector)
 

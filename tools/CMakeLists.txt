@@ -12,7 +12,7 @@ target_link_libraries(parallax-drive PRIVATE parallax_can parallax_control paral
                       parallax_hal_linux parallax_sim_world parallax_sim_lockstep Eigen3::Eigen)
 
 add_executable(parallax-candecode can/candecode_main.cpp)
-target_link_libraries(parallax-candecode PRIVATE parallax_tools_can parallax_can)
+target_link_libraries(parallax-candecode PRIVATE parallax_tools_can parallax_can parallax_hal_linux)
 
 # Detector dataset generation (Ultralytics YOLO layout) from random rendered worlds.
 add_library(parallax_tools_dataset STATIC dataset/dataset_writer.cpp)
@@ -27,3 +27,5 @@ if(PARALLAX_WITH_DDS)
   add_subdirectory(monitor)
 endif()
 add_subdirectory(hil)
+add_subdirectory(faults)
+add_subdirectory(soak)

@@ -76,8 +76,10 @@ TEST(Realtime, WithoutPermissionItReportsAndKeepsRunning) {
   EXPECT_EQ(rep.policy_after, SCHED_OTHER);
   EXPECT_TRUE(contains(rep.result, "SCHED_FIFO not permitted (EPERM): running with SCHED_OTHER"))
       << rep.result.text();
+#if !defined(PARALLAX_SANITIZED)  // ASan and TSan replace mlockall() by a no-op that succeeds
   EXPECT_FALSE(rep.result.memory_locked);
   EXPECT_TRUE(contains(rep.result, "mlockall not permitted")) << rep.result.text();
+#endif
   // Pinning to CPU 0 needs no privilege: granted even here.
   EXPECT_TRUE(rep.result.cpu_granted) << rep.result.text();
   EXPECT_EQ(rep.result.cpu, 0);

@@ -1,0 +1,230 @@
+// Writes the seed corpora of tests/fuzz/corpus/<target>/ from real inputs made by the
+// repository's own writers, so the seeds follow the formats when they change:
+//   models/  the worked example of MODEL_FORMAT.md (353 bytes), a tiny YOLOv8-family
+//            detector (tests/unit/perception/synthetic_detector), the first 4 KiB of it
+//            (header and tables, no weights), and a policy file (serialize_policy)
+//   world/   the paper arenas and a random world with walking persons (world_to_json)
+//   can/     a control-period sequence of every message of the DBC (E2E-protected; WHEEL_CMD
+//            marked for the harness to seal with SecOC) in the harness's record format, and
+//            the same frames as a candump log
+//   dds/     byte strings for the FuzzedDataProvider-driven harness
+// Usage: parallax_fuzz_seeds OUT_DIR   (tools/parallax fuzz --seeds regenerates them;
+// that command also adds the shipped models/policy_dqn.pxpl and models/camera_sim.yaml).
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "firmware/can/candump_format.hpp"
+#include "firmware/can/messages.hpp"
+#include "firmware/control/policy.hpp"
+#include "firmware/perception/model_writer.hpp"
+#include "sim_hal/world/paper_arenas.hpp"
+#include "sim_hal/world/random_world.hpp"
+#include "sim_hal/world/world_json.hpp"
+#include "tests/unit/perception/synthetic_detector.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace can = parallax::can;
+namespace perception = parallax::perception;
+namespace control = parallax::control;
+namespace sim = parallax::sim;
+
+void write(const fs::path& path, const void* data, std::size_t n) {
+  fs::create_directories(path.parent_path());
+  std::ofstream f(path, std::ios::binary);
+  f.write(static_cast<const char*>(data), static_cast<std::streamsize>(n));
+  if (!f) {
+    std::fprintf(stderr, "cannot write %s\n", path.c_str());
+    std::exit(1);
+  }
+}
+void write(const fs::path& path, const std::vector<std::uint8_t>& bytes) {
+  write(path, bytes.data(), bytes.size());
+}
+void write(const fs::path& path, const std::string& text) {
+  write(path, text.data(), text.size());
+}
+
+// The worked example of MODEL_FORMAT.md (as in tests/unit/perception/format_example_test).
+std::vector<std::uint8_t> format_example() {
+  perception::ModelWriter w;
+  const auto in = w.add_tensor({4, 4, 1}, {1.0F / 255.0F, -128});
+  const auto box = w.add_tensor({1, 1, 4}, {0.25F, 0});
+  const auto cls = w.add_tensor({1, 1, 1}, {0.125F, -10});
+  w.set_input(in);
+  w.set_head(1, 1);
+  std::vector<std::int8_t> wb(64);
+  for (int i = 0; i < 64; ++i)
+    wb[static_cast<std::size_t>(i)] = static_cast<std::int8_t>((i * 7) % 23 - 11);
+  std::vector<std::int8_t> wc(16);
+  for (int i = 0; i < 16; ++i)
+    wc[static_cast<std::size_t>(i)] = static_cast<std::int8_t>(i - 8);
+  const std::vector<std::int32_t> bb{100, -100, 0, 7};
+  const std::vector<std::int32_t> bc{-50};
+  const std::vector<perception::FixedMultiplier> mb{
+      {1 << 30, 36}, {1 << 30, 36}, {0x5A827999, 37}, {1 << 30, 35}};
+  const std::vector<perception::FixedMultiplier> mc{{0x60000000, 38}};
+  w.add_conv(in, box, 4, 4, 0, wb, bb, mb, 0, {});
+  w.add_conv(in, cls, 4, 4, 0, wc, bc, mc, -10, {});
+  w.add_level(box, cls, 4);
+  return w.serialize();
+}
+
+std::vector<std::uint8_t> tiny_detector() {
+  perception::testing::SyntheticDetectorConfig c;
+  c.input_width = 32;
+  c.input_height = 32;
+  c.widths = {4, 4, 8, 8, 8};
+  c.reg_max = 4;
+  c.classes = 2;
+  return perception::testing::build_synthetic_detector(c);
+}
+
+std::vector<std::uint8_t> policy_file() {
+  control::PolicyWeights w;
+  float v = 0.01F;
+  for (Eigen::Index i = 0; i < w.w1.size(); ++i)
+    w.w1.data()[i] = (v = -v * 1.01F);
+  for (Eigen::Index i = 0; i < w.w2.size(); ++i)
+    w.w2.data()[i] = 0.02F * static_cast<float>(i % 7) - 0.06F;
+  for (Eigen::Index i = 0; i < w.w3.size(); ++i)
+    w.w3.data()[i] = 0.03F * static_cast<float>(i % 5) - 0.06F;
+  const control::PolicyMeta meta = control::make_policy_meta(
+      control::StateConfig{}, control::ActionConfig{},
+      control::kPolicyFlagSectorMemory | control::kPolicyFlagActionShield);
+  std::vector<std::uint8_t> out(control::kPolicyFileBytes);
+  out.resize(control::serialize_policy(w, meta, out));
+  return out;
+}
+
+// One 10 ms control period of traffic, for `periods` periods, E2E-protected.
+std::vector<hal::CanFrame> bus_traffic(int periods) {
+  can::E2eSender fb_l(can::e2e_data_id(can::ids::kWheelFbLeft));
+  can::E2eSender fb_r(can::e2e_data_id(can::ids::kWheelFbRight));
+  can::E2eSender hb_l(can::e2e_data_id(can::ids::kHeartbeatLeft));
+  can::E2eSender estop(can::e2e_data_id(can::ids::kEStop));
+  std::vector<hal::CanFrame> frames;
+  for (int p = 0; p < periods; ++p) {
+    // WHEEL_CMD is secured by SecOC (firmware/can/secoc.hpp): the harness seals it with its
+    // own key (control bit 0), so it is left unsealed here.
+    frames.push_back(can::encode(can::WheelCommand{0.5 * p, -0.25 * p, true}));
+    hal::CanFrame f = can::encode(can::WheelFeedback{100 * p, 0.5 * p, {}}, can::Wheel::kLeft);
+    fb_l.protect(f);
+    frames.push_back(f);
+    f = can::encode(can::WheelFeedback{-90 * p, -0.25 * p, {false, false, p == 3, false}},
+                    can::Wheel::kRight);
+    fb_r.protect(f);
+    frames.push_back(f);
+    if (p % 3 == 0) {
+      f = can::encode(
+          can::McHeartbeat{can::McState::kOperational, 0, 0, static_cast<std::uint16_t>(p)},
+          can::Wheel::kLeft);
+      hb_l.protect(f);
+      frames.push_back(f);
+    }
+  }
+  hal::CanFrame f = can::encode(can::EStop{true, can::EStopReason::kOperator, 3});
+  estop.protect(f);
+  frames.push_back(f);
+  return frames;
+}
+
+void can_seeds(const fs::path& dir) {
+  const std::vector<hal::CanFrame> frames = bus_traffic(6);
+  std::vector<std::uint8_t> records;
+  std::string log;
+  hal::TimeNs t = 1'000'000'000;
+  for (const hal::CanFrame& f : frames) {
+    // Each period starts with its WHEEL_CMD: 10 ms later, resealed by the harness.
+    const auto control =
+        static_cast<std::uint8_t>(f.id() == can::ids::kWheelCmd ? (10U << 1U) | 1U : 0U);
+    t += (control >> 1U) * 1'000'000;
+    records.push_back(control);
+    const auto* raw = reinterpret_cast<const std::uint8_t*>(&f);
+    records.insert(records.end(), raw, raw + sizeof f);
+    char line[can::kCandumpLineMax];
+    log.append(line, can::format_candump_line(line, sizeof line, t, "vcan0", f));
+  }
+  write(dir / "traffic.bin", records);
+  write(dir / "traffic.log", log);
+  // Odd frames: error, remote, extended, wrong length.
+  hal::CanFrame e;
+  e.can_id = hal::kCanErrFlag | 0x40U;
+  e.len = 8;
+  hal::CanFrame r = frames[1];
+  r.can_id |= hal::kCanRtrFlag;
+  hal::CanFrame x = frames[1];
+  x.can_id |= hal::kCanEffFlag;
+  hal::CanFrame s = frames[1];
+  s.len = 5;
+  std::vector<std::uint8_t> odd;
+  for (const hal::CanFrame& f : {e, r, x, s}) {
+    odd.push_back(1);  // reseal
+    const auto* raw = reinterpret_cast<const std::uint8_t*>(&f);
+    odd.insert(odd.end(), raw, raw + sizeof f);
+  }
+  write(dir / "odd_frames.bin", odd);
+}
+
+void dds_seeds(const fs::path& dir) {
+  std::vector<std::uint8_t> b(96);
+  for (int s = 0; s < 4; ++s) {
+    std::uint32_t x = 0x9E3779B9U * static_cast<std::uint32_t>(s + 1);
+    for (auto& v : b) {
+      x ^= x << 13U;
+      x ^= x >> 17U;
+      x ^= x << 5U;
+      v = static_cast<std::uint8_t>(x);
+    }
+    b.resize(24 + 24 * static_cast<std::size_t>(s));
+    write(dir / ("bytes" + std::to_string(s) + ".bin"), b);
+    b.resize(96);
+  }
+  write(dir / "frame_odom.bin", std::string("odom\\odom\\odom"));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: %s OUT_DIR\n", argv[0]);
+    return 2;
+  }
+  const fs::path out = argv[1];
+  const std::vector<std::uint8_t> example = format_example();
+  write(out / "models" / "format_example.pxq8", example);
+  const std::vector<std::uint8_t> tiny = tiny_detector();
+  write(out / "models" / "tiny_detector.pxq8", tiny);
+  write(out / "models" / "tiny_detector_head.pxq8",
+        std::vector<std::uint8_t>(tiny.begin(),
+                                  tiny.begin() + std::min<std::size_t>(4096, tiny.size())));
+  write(out / "models" / "policy.pxpl", policy_file());
+
+  for (const char* name : {"paper6x6", "paper7x10"})
+    write(out / "world" / (std::string(name) + ".json"),
+          sim::world_to_json(*sim::paper_arena(name)));
+  sim::RandomWorldOptions o;
+  o.seed = 3;
+  o.size_x_m = 4.0;
+  o.size_y_m = 4.0;
+  o.obstacles = 3;
+  o.moving = 1;
+  const sim::LoadResult r = sim::make_random_world(o);
+  if (!r.ok()) {
+    std::fprintf(stderr, "random world: %s\n", r.error.c_str());
+    return 1;
+  }
+  write(out / "world" / "random3_walker.json", sim::world_to_json(*r.world));
+  write(out / "world" / "spec.txt", std::string("3,size=4x4,obstacles=3,moving=1"));
+
+  can_seeds(out / "can");
+  dds_seeds(out / "dds");
+  std::printf("seeds written to %s (model seeds: %zu, %zu bytes)\n", out.c_str(), example.size(),
+              tiny.size());
+  return 0;
+}

@@ -1,0 +1,60 @@
+// libFuzzer harness: the simulator's world files (sim_hal/world, WORLD_FORMAT.md). The
+// input is the JSON text; the same text is also given to the "random:…" spec parser.
+//
+// Invariants (a violation traps): a load either gives a world or a non-empty message,
+// never both and never an exception; a loaded world saves and loads back identically
+// (first_difference is empty); a loaded world of at most 12 m a side goes through the same
+// feasibility check parallax-sim runs (validate_world, which plans a path) without fault.
+// Larger arenas (up to the format's 50 m) are loaded and round-tripped but not planned, to
+// keep each run in milliseconds.
+#include <cstddef>
+#include <cstdint>
+#include <exception>
+#include <string>
+
+#include "sim_hal/world/random_world.hpp"
+#include "sim_hal/world/validate.hpp"
+#include "sim_hal/world/world_compare.hpp"
+#include "sim_hal/world/world_json.hpp"
+#include "tests/fuzz/fuzz_check.hpp"
+
+namespace {
+
+namespace sim = parallax::sim;
+
+constexpr double kMaxPlannedSide_m = 12.0;
+
+void fuzz_world(const std::string& text) {
+  sim::LoadResult r;
+  try {
+    r = sim::world_from_json(text);
+  } catch (const std::exception&) {
+    std::abort();  // the loader promises messages, never exceptions
+  }
+  FUZZ_CHECK(r.ok() == r.error.empty());
+  if (!r.ok()) return;
+  const sim::World& w = *r.world;
+
+  const sim::LoadResult back = sim::world_from_json(sim::world_to_json(w));
+  FUZZ_CHECK(back.ok());
+  FUZZ_CHECK(sim::first_difference(w, *back.world).empty());
+
+  if (w.size_x_m <= kMaxPlannedSide_m && w.size_y_m <= kMaxPlannedSide_m) {
+    const sim::Validation v = sim::validate_world(w);
+    FUZZ_CHECK(v.ok == v.error.empty());
+  }
+}
+
+void fuzz_random_spec(const std::string& text) {
+  const sim::RandomSpec s = sim::parse_random_spec("random:" + text);
+  FUZZ_CHECK(s.options.has_value() == s.error.empty());
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  fuzz_world(text);
+  if (size < 128) fuzz_random_spec(text);
+  return 0;
+}
