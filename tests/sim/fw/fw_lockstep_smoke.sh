@@ -37,7 +37,9 @@ for k in a b; do
   rc=$(run "$k" 3)
   [ "$rc" -eq 0 ] || fail "run $k: parallax-fw exited $rc: $(cat "$out/$k.fw.txt")"
   r="$out/$k.fw.json"
-  [ "$(field "$r" "['heap']['allocations_after_init']")" -eq 0 ] || fail "heap allocations"
+  # The task threads' count (firmware/core/heap_monitor.hpp): the telemetry drain thread may
+  # allocate (under ASan its file buffers are counted too), the control and perception tasks never.
+  [ "$(field "$r" "['heap']['task_thread_allocations_after_init']")" -eq 0 ] || fail "heap allocations in the task threads"
   [ "$(field "$r" "['control']['task']['deadline_misses']")" -eq 0 ] || fail "deadline misses"
   [ "$(field "$r" "['perception']['decisions']")" -ge 25 ] || fail "too few decisions"
   [ "$(field "$r" "['control']['decisions_used']")" -ge 25 ] || fail "decisions not driven on"
