@@ -59,6 +59,12 @@ class Board {
   [[nodiscard]] virtual ClockKind clock_kind() const = 0;
   // kNone while the clock runs (always kNone for the realtime clock).
   [[nodiscard]] virtual ClockLoss clock_loss() const = 0;
+  // After a clock loss other than kShutdown: waits up to timeout_ns of real time for the
+  // time source to come back (a restarted simulator) and re-attaches to it; the clock's
+  // time stays monotonic across the gap. False when it did not come back, or when this
+  // clock cannot come back (the realtime clock is never lost). Bounded, allocation-free.
+  virtual bool reattach_clock(TimeNs /*timeout_ns*/) { return false; }
+  [[nodiscard]] virtual std::uint32_t clock_reattachments() const { return 0; }
 };
 
 struct OpenedBoard {

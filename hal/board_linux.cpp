@@ -69,6 +69,12 @@ class LinuxBoard final : public Board {
   [[nodiscard]] ClockLoss clock_loss() const override {
     return lockstep_ != nullptr ? lockstep_->loss() : ClockLoss::kNone;
   }
+  bool reattach_clock(TimeNs timeout_ns) override {
+    return lockstep_ != nullptr && lockstep_->reattach(timeout_ns);
+  }
+  [[nodiscard]] std::uint32_t clock_reattachments() const override {
+    return lockstep_ != nullptr ? lockstep_->reattachments() : 0;
+  }
 
   std::unique_ptr<CanBus> can_;
   std::unique_ptr<Clock> clock_;

@@ -60,6 +60,10 @@ void ControlTask::final_cycle(bool clock_ok) {
   step(clock_.now_ns(), clock_ok);
 }
 
+void ControlTask::clock_lost_cycle() {
+  step(clock_.now_ns(), false);
+}
+
 void ControlTask::receive_frames(hal::TimeNs now_ns) {
   hal::CanFrame f;
   int k = 0;

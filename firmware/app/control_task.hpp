@@ -101,6 +101,9 @@ class ControlTask final : public exec::Runnable {
   // wheel speed with the enable bit off, whatever the supervisor's state: the firmware is
   // leaving, the motor controllers must brake.
   void final_cycle(bool clock_ok);
+  // One cycle with the clock lost (SAFE_STOP, zero, enable off), before the firmware waits
+  // for a restarted simulator (Board::reattach_clock); unlike final_cycle the run goes on.
+  void clock_lost_cycle();
 
   [[nodiscard]] const ControlCounters& counters() const { return counters_; }
   [[nodiscard]] const can::InboxCounters& inbox_counters() const { return inbox_.counters(); }

@@ -86,31 +86,19 @@ class Executive {
   }
 
   RunResult run_cyclic(hal::Clock& clock, hal::TimeNs start_ns) {
-    RunResult result;
-    if (!begin(start_ns)) return result;
-    for (;;) {
-      if (stop_requested()) return finish(result, StopReason::kStopRequested);
-      if (!clock.sleep_until_ns(earliest_release())) {
-        return finish(result, StopReason::kClockStopped);
-      }
-      ++result.wakeups;
-      // Highest-priority due task first, re-evaluated after every job. Bounded: at most
-      // kMaxJobsPerWakeup jobs, then back to sleep_until_ns (which returns at once if
-      // something is still due) so a stop request or clock shutdown is seen.
-      for (std::size_t j = 0; j < kMaxJobsPerWakeup && !stop_requested(); ++j) {
-        const hal::TimeNs now_ns = clock.now_ns();
-        Slot* due = nullptr;
-        for (std::size_t k = 0; k < size_; ++k) {
-          Slot& s = slots_[order_[k]];
-          if (s.next_release_ns <= now_ns) {
-            due = &s;
-            break;
-          }
-        }
-        if (due == nullptr) break;
-        run_job(*due, clock, now_ns);
-      }
+    if (!begin(start_ns)) return RunResult{};
+    return cyclic_loop(clock);
+  }
+
+  // Goes on with a cyclic run that ended with kClockStopped, after the clock came back
+  // (Board::reattach_clock): the tasks keep their state, statistics and release times (the
+  // clock's time went on monotonically). Refused (wakeups 0, last_error) before a run.
+  RunResult continue_cyclic(hal::Clock& clock) {
+    if (!started_) {
+      error_ = "continue_cyclic() before run_cyclic()";
+      return RunResult{};
     }
+    return cyclic_loop(clock);
   }
 
   RunResult run_threaded(hal::Clock& clock, hal::TimeNs start_ns, ThreadHook* hook) {
@@ -186,6 +174,33 @@ class Executive {
   bool fail(const char* why) {
     error_ = why;
     return false;
+  }
+
+  RunResult cyclic_loop(hal::Clock& clock) {
+    RunResult result;
+    for (;;) {
+      if (stop_requested()) return finish(result, StopReason::kStopRequested);
+      if (!clock.sleep_until_ns(earliest_release())) {
+        return finish(result, StopReason::kClockStopped);
+      }
+      ++result.wakeups;
+      // Highest-priority due task first, re-evaluated after every job. Bounded: at most
+      // kMaxJobsPerWakeup jobs, then back to sleep_until_ns (which returns at once if
+      // something is still due) so a stop request or clock shutdown is seen.
+      for (std::size_t j = 0; j < kMaxJobsPerWakeup && !stop_requested(); ++j) {
+        const hal::TimeNs now_ns = clock.now_ns();
+        Slot* due = nullptr;
+        for (std::size_t k = 0; k < size_; ++k) {
+          Slot& s = slots_[order_[k]];
+          if (s.next_release_ns <= now_ns) {
+            due = &s;
+            break;
+          }
+        }
+        if (due == nullptr) break;
+        run_job(*due, clock, now_ns);
+      }
+    }
   }
 
   bool begin(hal::TimeNs start_ns) {

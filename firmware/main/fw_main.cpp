@@ -396,6 +396,7 @@ int main(int argc, char** argv) {
   hook.realtime_ = o.realtime;
   hook.cpu_ = static_cast<int>(std::max(1L, sysconf(_SC_NPROCESSORS_ONLN))) - 1;
   exec::RunResult rr;
+  bool loss_counted = false;  // the last clock loss is in facts.clock_losses already
   if (lockstep) {
     facts.executive = "cyclic";
     if (o.realtime) {
@@ -418,6 +419,26 @@ int main(int argc, char** argv) {
   if (lockstep) {
     parallax::core::mark_this_thread_hot();  // the tasks run on this thread
     rr = m->executive.run_cyclic(clock, t_start);
+    // The simulator died or hung: SAFE_STOP at once (clock_lost), then, if asked, wait for a
+    // restarted one and go on with it, latched in SAFE_STOP (it commands zero with enable
+    // off; only an operator reset would leave it, SAFETY.md). Every pass needs a new
+    // simulator process within --clock-reattach-s, else the run ends here.
+    while (o.clock_reattach_s > 0.0 && rr.reason == exec::StopReason::kClockStopped &&
+           board.clock_loss() != hal::ClockLoss::kShutdown) {
+      ++facts.clock_losses;
+      loss_counted = true;
+      control->clock_lost_cycle();
+      if (!board.reattach_clock(static_cast<hal::TimeNs>(o.clock_reattach_s * 1e9))) break;
+      loss_counted = false;
+      if (!o.quiet) {
+        std::printf("parallax-fw: clock re-attached to a restarted simulator at %.3f s\n",
+                    static_cast<double>(clock.now_ns() - t_start) * 1e-9);
+        std::fflush(stdout);
+      }
+      const std::uint64_t wakeups = rr.wakeups;
+      rr = m->executive.continue_cyclic(clock);
+      rr.wakeups += wakeups;
+    }
   } else {
     // Start a little later so every task thread exists before the first release (the heap
     // baseline is taken at the first control job).
@@ -437,6 +458,8 @@ int main(int argc, char** argv) {
   if (drain) drain->stop();
 
   facts.clock_loss = hal::to_string(loss);
+  if (clock_lost && !loss_counted) ++facts.clock_losses;
+  facts.clock_reattachments = board.clock_reattachments();
   facts.heap_allocations_after_init = heap_end - host.heap_allocs_;
   facts.hot_thread_allocations_after_init = hot_end - host.hot_allocs_;
   facts.heap_bytes_after_init = heap_bytes_end - host.heap_bytes_;

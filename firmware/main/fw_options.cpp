@@ -33,6 +33,9 @@ const char* usage_text() {
          "  --realtime            threaded executive with SCHED_FIFO, mlockall, affinity\n"
          "  --clock-timeout-ms MS lockstep: simulator stalled this long = clock lost (2000)\n"
          "  --attach-timeout-s S  wait this long for the simulator's channels (default 5)\n"
+         "  --clock-reattach-s S  lockstep: after the simulator died or hung, wait this long\n"
+         "                        for a restarted one and go on, latched in SAFE_STOP\n"
+         "                        (default 0: a lost clock ends the run)\n"
          "  --depth objects|fused sectors from boxes only, or boxes + dense band (fused)\n"
          "  --memory on|off       sector memory (default: as the policy file says)\n"
          "  --shield-margin-m M   action shield clearance margin (default 0.10)\n"
@@ -180,6 +183,13 @@ ParseResult parse_options(int argc, char** argv, Options& o, std::string& error)
         return ParseResult::kError;
       }
       o.board.attach_timeout_ns = static_cast<hal::TimeNs>(v[0] * 1e9);
+    } else if (a == "--clock-reattach-s") {
+      if (!numbers(a, 1, v)) return ParseResult::kError;
+      if (v[0] < 0.0 || v[0] > 3600.0) {
+        error = "--clock-reattach-s must be in [0, 3600]";
+        return ParseResult::kError;
+      }
+      o.clock_reattach_s = v[0];
     } else if (a == "--feedback-timeout-ms") {
       if (!numbers(a, 1, v)) return ParseResult::kError;
       if (v[0] < 1.0 || v[0] > 1000.0) {

@@ -22,6 +22,9 @@ struct Options {
   double goal_y_m = 0.0;
   double goal_radius_m = 0.25;
   double duration_s = 120.0;
+  // Lockstep only: how long (real time) to wait after a lost clock for a restarted
+  // simulator (0: a lost clock ends the run). The supervisor stays in SAFE_STOP across it.
+  double clock_reattach_s = 0.0;
   std::string report;     // --report FILE.json (empty: none)
   std::string telemetry;  // --telemetry FILE.jsonl (empty: none)
   // --can-key FILE: the WHEEL_CMD authentication key (firmware/can/SECOC.md), 16 raw

@@ -132,6 +132,8 @@ std::string report_json(const RunFacts& f, const RunParts& p) {
   j.num("feedback_timeout_ms", f.feedback_timeout_ms);
   j.close();
   j.str("clock_loss", f.clock_loss);
+  j.u64("clock_losses", f.clock_losses);
+  j.u64("clock_reattachments", f.clock_reattachments);
   j.num("t_start_s", f.t_start_s);
   j.num("firmware_time_s", f.firmware_time_s);
   j.num("wall_time_s", f.wall_time_s);

@@ -40,6 +40,10 @@ struct RunFacts {
   std::string camera_spec;
   std::string executive;   // cyclic | threaded
   std::string clock_loss;  // hal::to_string(ClockLoss)
+  // Lost clocks (not counting an orderly shutdown) and how often a restarted simulator
+  // was re-attached (--clock-reattach-s).
+  std::uint64_t clock_losses = 0;
+  std::uint64_t clock_reattachments = 0;
   std::string detector, policy, calibration;
   bool memory = true;
   bool fused_depth = true;

@@ -19,7 +19,10 @@
 // simulator waits for its initialisation; on exit it detaches. A firmware that does not go
 // back to sleep within the simulator's timeout is reported (hung or crashed), not waited
 // for forever; a simulator that stops advancing time (or whose process, sim_pid, is gone)
-// is reported to the firmware as a lost clock, not waited for forever either.
+// is reported to the firmware as a lost clock, not waited for forever either. A firmware
+// may then re-attach to a restarted simulator's new block (LockstepClient::reattach): the
+// simulator always creates a new file (SharedMemory::create unlinks a leftover), so the
+// dead one's block, still mapped by the firmware, is never truncated under it.
 //
 // Version 2 added sim_pid.
 #pragma once

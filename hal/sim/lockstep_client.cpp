@@ -3,6 +3,7 @@
 #include <signal.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <ctime>
 
 #include "hal/linux/deadline.hpp"
@@ -18,7 +19,13 @@ TimeNs mono_ns() {
 
 LockstepClient::LockstepClient(const std::string& name, LockstepClientOptions options)
     : options_(options) {
-  shm_ = SharedMemory::open(lockstep_shm_name(name), error_);
+  const std::string shm_name = lockstep_shm_name(name);
+  if (shm_name.size() + 2 > shm_path_.size()) {
+    error_ = "lockstep channel name '" + name + "' is too long";
+    return;
+  }
+  std::snprintf(shm_path_.data(), shm_path_.size(), "/%s", shm_name.c_str());
+  shm_ = SharedMemory::open(shm_name, error_);
   if (!shm_.valid()) return;
   auto* b = static_cast<LockstepBlock*>(shm_.data());
   if (shm_.size() < sizeof(LockstepBlock) || b->magic != kLockstepMagic ||
@@ -27,11 +34,49 @@ LockstepClient::LockstepClient(const std::string& name, LockstepClientOptions op
     return;
   }
   block_ = b;
+  attach();
+}
+
+void LockstepClient::attach() {
   // Due at once: the simulator waits for our initialisation before advancing time.
   block_->fw_wake_ns.store(block_->sim_time_ns.load());
   block_->fw_attached.store(1, std::memory_order_release);
   block_->fw_seq.fetch_add(1);
   futex_wake_all(block_->fw_seq);
+}
+
+bool LockstepClient::reattach(TimeNs timeout_ns) {
+  if (block_ == nullptr || loss_ == ClockLoss::kNone || loss_ == ClockLoss::kShutdown) return false;
+  const std::int32_t lost_pid = block_->sim_pid;
+  const TimeNs resume_ns = now_ns();
+  // Let a hung (not dead) simulator know we left, so it does not wait for us.
+  block_->fw_attached.store(0, std::memory_order_release);
+  block_->fw_seq.fetch_add(1);
+  futex_wake_all(block_->fw_seq);
+  const TimeNs end_ns = mono_ns() + timeout_ns;
+  // Bounded: one pass per poll slice until end_ns.
+  while (mono_ns() < end_ns) {
+    SharedMemory m = SharedMemory::open_existing(shm_path_.data());
+    if (m.valid() && m.size() >= sizeof(LockstepBlock)) {
+      auto* b = static_cast<LockstepBlock*>(m.data());
+      // magic is written last by the simulator: a block with it is complete.
+      if (b->magic == kLockstepMagic && b->version == kLockstepVersion && b->sim_pid > 0 &&
+          b->sim_pid != lost_pid && b->shutdown.load(std::memory_order_acquire) == 0 &&
+          !(kill(b->sim_pid, 0) != 0 && errno == ESRCH)) {
+        shm_ = std::move(m);
+        block_ = b;
+        offset_ns_ = resume_ns - block_->sim_time_ns.load(std::memory_order_acquire);
+        loss_ = ClockLoss::kNone;
+        ++reattachments_;
+        attach();
+        return true;
+      }
+    }
+    const TimeNs slice = options_.poll_slice_ns;
+    timespec ts{static_cast<time_t>(slice / kNsPerS), static_cast<long>(slice % kNsPerS)};
+    nanosleep(&ts, nullptr);
+  }
+  return false;
 }
 
 LockstepClient::~LockstepClient() {
@@ -42,7 +87,7 @@ LockstepClient::~LockstepClient() {
 }
 
 TimeNs LockstepClient::now_ns() const {
-  return block_ == nullptr ? 0 : block_->sim_time_ns.load(std::memory_order_acquire);
+  return block_ == nullptr ? 0 : block_->sim_time_ns.load(std::memory_order_acquire) + offset_ns_;
 }
 
 bool LockstepClient::simulator_gone() const {
@@ -55,7 +100,9 @@ bool LockstepClient::sleep_until_ns(TimeNs deadline_ns) {
     return false;
   }
   if (loss_ != ClockLoss::kNone) return false;
-  block_->fw_wake_ns.store(deadline_ns, std::memory_order_release);
+  // The block holds simulated time; the firmware's time is offset from it (reattach()).
+  const TimeNs sim_deadline_ns = deadline_ns - offset_ns_;
+  block_->fw_wake_ns.store(sim_deadline_ns, std::memory_order_release);
   block_->fw_steps.fetch_add(1, std::memory_order_relaxed);
   block_->fw_seq.fetch_add(1, std::memory_order_acq_rel);
   futex_wake_all(block_->fw_seq);
@@ -70,7 +117,7 @@ bool LockstepClient::sleep_until_ns(TimeNs deadline_ns) {
       return false;
     }
     const TimeNs sim_ns = block_->sim_time_ns.load(std::memory_order_acquire);
-    if (sim_ns >= deadline_ns) return true;
+    if (sim_ns >= sim_deadline_ns) return true;
     const TimeNs now = mono_ns();
     if (sim_ns != last_sim_ns) {
       last_sim_ns = sim_ns;

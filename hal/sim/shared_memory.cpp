@@ -60,7 +60,9 @@ void SharedMemory::release() {
 
 SharedMemory SharedMemory::create(const std::string& name, std::size_t bytes, std::string& error) {
   SharedMemory m;
-  const int fd = shm_open(shm_path(name).c_str(), O_CREAT | O_RDWR, 0600);
+  const std::string path = shm_path(name);
+  shm_unlink(path.c_str());  // a new inode: see the header
+  const int fd = shm_open(path.c_str(), O_CREAT | O_EXCL | O_RDWR, 0600);
   if (fd < 0) {
     error = "shm_open(" + name + "): " + std::strerror(errno);
     return m;
@@ -97,6 +99,24 @@ SharedMemory SharedMemory::open(const std::string& name, std::string& error) {
   void* p = map_and_close(fd, bytes, name, error);
   if (p == nullptr) return m;
   m.name_ = name;
+  m.data_ = p;
+  m.size_ = bytes;
+  return m;
+}
+
+SharedMemory SharedMemory::open_existing(const char* path) {
+  SharedMemory m;
+  const int fd = shm_open(path, O_RDWR, 0);
+  if (fd < 0) return m;
+  struct stat st {};
+  if (fstat(fd, &st) != 0 || st.st_size <= 0) {
+    close(fd);
+    return m;
+  }
+  const auto bytes = static_cast<std::size_t>(st.st_size);
+  void* p = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+  close(fd);
+  if (p == MAP_FAILED) return m;
   m.data_ = p;
   m.size_ = bytes;
   return m;

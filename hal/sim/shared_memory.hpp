@@ -16,11 +16,17 @@ class SharedMemory {
   SharedMemory(const SharedMemory&) = delete;
   SharedMemory& operator=(const SharedMemory&) = delete;
 
-  // Creates (or truncates) /dev/shm/<name> of `bytes`, zero-filled, read-write. The creator
-  // unlinks the name on destruction.
+  // Creates /dev/shm/<name> of `bytes`, zero-filled, read-write, always as a new file: a
+  // segment left behind by a killed simulator is unlinked first, so a firmware that still
+  // maps the old one never sees it truncated under it (SIGBUS). The creator unlinks the name
+  // on destruction.
   static SharedMemory create(const std::string& name, std::size_t bytes, std::string& error);
   // Opens an existing mapping read-write; its size is taken from the file.
   static SharedMemory open(const std::string& name, std::string& error);
+  // As open(), for a recovery path that polls: `path` is "/<name>", nothing is allocated and
+  // no message is made (invalid() when the segment is missing or empty). The mapping is
+  // unnamed: nothing is unlinked on destruction.
+  static SharedMemory open_existing(const char* path);
 
   [[nodiscard]] void* data() const { return data_; }
   [[nodiscard]] std::size_t size() const { return size_; }

@@ -100,10 +100,42 @@ Matrix load_matrix(const std::string& path) {
     }
     if (r.contains("causes")) row.causes = r["causes"].get<std::vector<std::string>>();
     if (r.contains("fw_args")) row.fw_args = r["fw_args"].get<std::vector<std::string>>();
+    row.restart_sim_after_s = r.value("restart_sim_after_s", -1.0);
     m.rows.push_back(row);
   }
   return m;
 }
+
+namespace {
+
+// A row with a simulator restart: the firmware must have followed the new simulator and,
+// latched in SAFE_STOP, kept its robot still. Appends what it saw to v.observed; returns
+// why it does not hold ("" when it does).
+std::string restart_problem(const json& report, Verdict& v) {
+  if (!report.contains("sim_restart") || !report["sim_restart"].is_object())
+    return "the simulator was not restarted";
+  const json& r = report["sim_restart"];
+  const auto number = [&](const char* k) {
+    return r.contains(k) && r[k].is_number() ? r[k].get<double>() : -1.0;
+  };
+  const double reattached = number("firmware_reattached");
+  const double moved_m = number("path_length_m");
+  const double steps = number("firmware_steps");
+  v.observed += "; restarted: firmware re-attached " + fmt("%.0f", reattached) + "x, robot moved " +
+                fmt("%.4f m", moved_m) + ", " + fmt("%.0f", steps) + " firmware steps";
+  if (reattached < 1.0) return "the firmware did not re-attach to the restarted simulator";
+  if (steps <= 0.0) return "the firmware did not step the restarted simulator";
+  if (moved_m < 0.0 || moved_m > 0.001) return "the robot moved after the restart";
+  const std::string final_state = report.contains("supervisor") &&
+                                          report["supervisor"].contains("final_state") &&
+                                          report["supervisor"]["final_state"].is_string()
+                                      ? report["supervisor"]["final_state"].get<std::string>()
+                                      : "";
+  if (final_state != "SAFE_STOP") return "the supervisor left SAFE_STOP (" + final_state + ")";
+  return "";
+}
+
+}  // namespace
 
 Verdict evaluate(const MatrixRow& row, const json& report) {
   Verdict v;
@@ -174,6 +206,7 @@ Verdict evaluate(const MatrixRow& row, const json& report) {
       v.detail = state + " already at " + fmt("%.3f s", (*early)["t_s"].get<double>()) +
                  ", before the fault";
   }
+  if (v.detail.empty() && row.restart_sim_after_s >= 0.0) v.detail = restart_problem(report, v);
   v.holds = v.detail.empty();
   return v;
 }

@@ -8,7 +8,9 @@
 //   safe_stop      the supervisor enters SAFE_STOP within `within_s` of `after_s` (default:
 //                  the earliest fault start), with one of `causes` when given
 //   latched_fault  the same, into FAULT
-// and in every row: no collision.
+// and in every row: no collision. A row with `restart_sim_after_s` also has parallax-hil
+// start a new simulator that long after the first one died; it holds only if the firmware
+// re-attached to it and, latched in SAFE_STOP, moved its robot by less than 1 mm.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -27,8 +29,9 @@ struct MatrixRow {
   double within_s = 0.0;
   double after_s = -1.0;  // < 0: the earliest start_s of the scenario
   std::vector<std::string> causes;
-  std::vector<std::string> fw_args;  // extra parallax-fw arguments
-  std::string why;                   // the reason for the expectation
+  std::vector<std::string> fw_args;   // extra parallax-fw arguments
+  double restart_sim_after_s = -1.0;  // parallax-hil --restart-sim-after-s (< 0: no restart)
+  std::string why;                    // the reason for the expectation
 };
 
 struct Matrix {

@@ -79,12 +79,9 @@ std::vector<std::string> hil_argv(const Options& o, const MatrixRow& row, std::s
     a.emplace_back("--models");
     a.push_back(o.models);
   }
-  // A loaded host (CI next to other jobs) can deschedule the simulator for longer than the
-  // firmware's default 200 ms lockstep stall timeout, which then passes for a hung
-  // simulator. A dead one is still seen at once: the firmware also checks its pid.
-  for (const char* f : {"--clock-timeout-ms", "2000"}) {
-    a.emplace_back("--fw-arg");
-    a.emplace_back(f);
+  if (row.restart_sim_after_s >= 0.0) {
+    a.emplace_back("--restart-sim-after-s");
+    a.push_back(std::to_string(row.restart_sim_after_s));
   }
   for (const auto& f : row.fw_args) {
     a.emplace_back("--fw-arg");

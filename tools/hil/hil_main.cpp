@@ -44,6 +44,10 @@ int usage() {
       "  --save-every N     save every N-th left camera frame (default 10, 0 = none)\n"
       "  --strip-frames N   frames in frames.png (default 8)\n"
       "  --kill-sim-at-s T  test: SIGKILL the simulator at sim time T\n"
+      "  --restart-sim-after-s W  test: when the simulator dies by a signal, start a new one\n"
+      "                     W s (real time) later, without faults, outputs in OUT/restart/;\n"
+      "                     the firmware follows it (--clock-reattach-s), latched in SAFE_STOP\n"
+      "  --restart-duration-s D  simulated time the restarted simulator runs (default 3)\n"
       "  --faults FILE      fault scenario for parallax-sim (sim_hal/faults/FAULTS.md)\n"
       "  --can-key FILE     WHEEL_CMD key for both processes (default $PARALLAX_CAN_KEY, else\n"
       "                     a fresh random one per run in OUT/can.key, mode 0600)\n"
@@ -113,6 +117,10 @@ int main(int argc, char** argv) {
       o.strip_frames = std::atoi(v.c_str());
     } else if (a == "--kill-sim-at-s") {
       o.kill_sim_at_s = std::atof(v.c_str());
+    } else if (a == "--restart-sim-after-s") {
+      o.restart_sim_after_s = std::atof(v.c_str());
+    } else if (a == "--restart-duration-s") {
+      o.restart_duration_s = std::atof(v.c_str());
     } else if (a == "--faults") {
       o.faults_path = v;
     } else if (a == "--can-key") {

@@ -247,38 +247,45 @@ int run_mission(const MissionOptions& o) {
                     p_traj = dir + "/trajectory.json", p_log = dir + "/can.log",
                     p_frames = dir + "/frames";
 
-  std::vector<std::string> sim_argv = {o.sim_path,
-                                       "--world",
-                                       spec,
-                                       "--clock",
-                                       o.clock,
-                                       "--channel",
-                                       name,
-                                       "--can",
-                                       can_spec,
-                                       "--log",
-                                       p_log,
-                                       "--report",
-                                       p_sim,
-                                       "--trajectory",
-                                       p_traj,
-                                       "--duration-s",
-                                       std::to_string(o.timeout_s),
-                                       "--progress",
-                                       p_prog,
-                                       "--progress-every-s",
-                                       "0.01",
-                                       "--can-key",
-                                       key_path};
-  if (o.save_every > 0) {
-    for (const auto& a : {std::string("--save-frames"), p_frames, std::string("--save-every"),
-                          std::to_string(o.save_every)})
-      sim_argv.push_back(a);
-  }
-  if (!o.faults_path.empty()) {
-    sim_argv.emplace_back("--faults");
-    sim_argv.push_back(o.faults_path);
-  }
+  // The simulator's command line, its outputs in `out` (the mission's directory, or the
+  // restarted simulator's).
+  const auto make_sim_argv = [&](const std::string& out, double duration_s, bool faults) {
+    std::vector<std::string> a = {o.sim_path,
+                                  "--world",
+                                  spec,
+                                  "--clock",
+                                  o.clock,
+                                  "--channel",
+                                  name,
+                                  "--can",
+                                  can_spec,
+                                  "--log",
+                                  out + "/can.log",
+                                  "--report",
+                                  out + "/sim.json",
+                                  "--trajectory",
+                                  out + "/trajectory.json",
+                                  "--duration-s",
+                                  std::to_string(duration_s),
+                                  "--progress",
+                                  out + "/progress.jsonl",
+                                  "--progress-every-s",
+                                  "0.01",
+                                  "--can-key",
+                                  key_path};
+    if (o.save_every > 0) {
+      for (const auto& x : {std::string("--save-frames"), out + "/frames",
+                            std::string("--save-every"), std::to_string(o.save_every)})
+        a.push_back(x);
+    }
+    if (faults && !o.faults_path.empty()) {
+      a.emplace_back("--faults");
+      a.push_back(o.faults_path);
+    }
+    return a;
+  };
+  const std::vector<std::string> sim_argv = make_sim_argv(dir, o.timeout_s, true);
+  const std::string restart_dir = dir + "/restart";
   const std::string kind = detect_kind(o);
   const std::string fw_clock = o.clock == "lockstep" ? "lockstep:" + name : "realtime";
   // The firmware gets more simulated time than the simulator: the simulator ends the run.
@@ -303,6 +310,14 @@ int run_mission(const MissionOptions& o) {
   }
   for (const auto& a : o.firmware_args)
     fw_argv.push_back(a);
+  const bool restart = o.restart_sim_after_s >= 0.0 && kind == "parallax-fw";
+  if (restart) {
+    // Long enough for the restart delay and a slow start of the second simulator.
+    fw_argv.emplace_back("--clock-reattach-s");
+    fw_argv.push_back(std::to_string(o.restart_sim_after_s + 20.0));
+    fs::remove_all(restart_dir, ec);
+    fs::create_directories(restart_dir, ec);
+  }
 
   if (!o.quiet) {
     std::printf("[hil] %s (%s), shortest path %.2f m; %s on %s, %s clock; outputs in %s\n",
@@ -314,7 +329,8 @@ int run_mission(const MissionOptions& o) {
       o.wall_timeout_s > 0
           ? o.wall_timeout_s
           : (o.clock == "lockstep" ? 20.0 * o.timeout_s + 60.0 : o.timeout_s + 30.0);
-  ChildProcess sim_proc, fw_proc;
+  ChildProcess sim_proc, fw_proc, sim2_proc;
+  ChildProcess* sim_cur = &sim_proc;  // the simulator that runs now
   if (!sim_proc.start(sim_argv, dir + "/sim.txt")) {
     std::fprintf(stderr, "parallax-hil: %s\n", sim_proc.error().c_str());
     return 1;
@@ -335,19 +351,34 @@ int run_mission(const MissionOptions& o) {
     prog.update(sim_tail, tel_tail);
     const double wall = since_s(t0);
     line.show(prog, wall);
-    const bool sim_live = !sim_proc.poll();
+    const bool sim_live = !sim_cur->poll();
     const bool fw_live = !fw_proc.poll();
     if (!sim_live && !fw_live) break;
     if (!sim_live && sim_done_at < 0) sim_done_at = wall;
+    // The first simulator died by a signal: start its replacement (once).
+    if (restart && sim_cur == &sim_proc && !sim_live && fw_live && sim_proc.exit_code() > 128 &&
+        info.stopped_by.empty() && wall - sim_done_at >= o.restart_sim_after_s) {
+      shm_unlink(("/" + hal::sim_backend::camera_shm_name(name)).c_str());
+      shm_unlink(("/" + hal::sim_backend::lockstep_shm_name(name)).c_str());
+      if (!sim2_proc.start(make_sim_argv(restart_dir, o.restart_duration_s, false),
+                           restart_dir + "/sim.txt")) {
+        std::fprintf(stderr, "parallax-hil: restart: %s\n", sim2_proc.error().c_str());
+      } else {
+        sim_cur = &sim2_proc;
+        info.sim_restarted_at_wall_s = wall;
+        sim_done_at = -1.0;
+        continue;
+      }
+    }
     if (!fw_live && fw_done_at < 0) fw_done_at = wall;
     if (g_stop && info.stopped_by.empty()) {
       info.stopped_by = "interrupted";
       // The simulator first: it ends the run in order, the firmware sees the clock stop.
-      sim_proc.stop(5.0);
+      sim_cur->stop(5.0);
     }
     if (wall > wall_limit_s && info.stopped_by.empty()) {
       info.stopped_by = "wall_timeout";
-      sim_proc.stop(5.0);
+      sim_cur->stop(5.0);
     }
     if (o.kill_sim_at_s >= 0 && sim_live && info.sim_killed_at_s < 0 &&
         prog.sim_t_s >= o.kill_sim_at_s) {
@@ -360,9 +391,12 @@ int run_mission(const MissionOptions& o) {
     }
     // One side is gone: give the other a few seconds to notice and finish in order.
     // A firmware that quit before the mission started (refused its models) needs no wait.
-    const double grace_s = killed_at_wall >= 0 ? 15.0 : prog.sim_t_s <= 0.0 ? 3.0 : 10.0;
+    const double grace_s = killed_at_wall >= 0 || restart
+                               ? 15.0 + std::max(0.0, o.restart_sim_after_s)
+                           : prog.sim_t_s <= 0.0 ? 3.0
+                                                 : 10.0;
     if (!sim_live && fw_live && wall - sim_done_at > grace_s) fw_proc.stop(5.0);
-    if (!fw_live && sim_live && wall - fw_done_at > grace_s) sim_proc.stop(5.0);
+    if (!fw_live && sim_live && wall - fw_done_at > grace_s) sim_cur->stop(5.0);
   }
   prog.update(sim_tail, tel_tail, true);
   info.wall_s = since_s(t0);
@@ -381,6 +415,10 @@ int run_mission(const MissionOptions& o) {
   info.firmware_kind = kind;
   info.shortest_path_m = plan.feasible ? plan.length_m : 0.0;
   info.sim_exit = sim_proc.exit_code();
+  if (sim2_proc.started()) {
+    info.restarted_sim_exit = sim2_proc.exit_code();
+    info.restarted_sim_report = read_json_file(restart_dir + "/sim.json");
+  }
   info.firmware_exit = fw_proc.exit_code();
   json sim_report = read_json_file(p_sim);
   if (sim_report.is_null()) sim_report = report_from_progress(p_prog, p_log);

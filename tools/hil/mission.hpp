@@ -25,7 +25,13 @@ struct MissionOptions {
   int save_every = 10;           // left frame every N camera frames (0: none)
   int strip_frames = 8;
   double kill_sim_at_s = -1.0;  // test hook: SIGKILL the simulator at this sim time
-  std::string faults_path;      // parallax-sim --faults (sim_hal/faults/FAULTS.md)
+  // Test hook (issue 8, "killed and restarted"): when the simulator dies by a signal, start
+  // a new one after this many seconds of real time (< 0: never), with the same world and
+  // key but no fault scenario, for restart_duration_s of simulated time, its outputs in
+  // <out_dir>/restart/. The firmware is given --clock-reattach-s so it can follow.
+  double restart_sim_after_s = -1.0;
+  double restart_duration_s = 3.0;
+  std::string faults_path;  // parallax-sim --faults (sim_hal/faults/FAULTS.md)
   // WHEEL_CMD key for both processes (firmware/can/SECOC.md). Empty: $PARALLAX_CAN_KEY, else
   // a fresh random key per run in <out_dir>/can.key (mode 0600); no key is shipped.
   std::string can_key_path;

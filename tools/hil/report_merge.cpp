@@ -1,6 +1,7 @@
 #include "tools/hil/report_merge.hpp"
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "tools/hil/json_lookup.hpp"
@@ -271,6 +272,31 @@ ordered_json merge_reports(const json& sim, const json& fw, const MissionInfo& i
                        {"safe_stop_delay_s", or_null(d)},
                        {"safe_state", ds >= 0 ? ordered_json(safe_state) : ordered_json(nullptr)},
                        {"safe_state_delay_s", or_null(ds)}};
+  }
+  if (info.sim_restarted_at_wall_s >= 0.0) {
+    // The second simulator's robot starts again at the start pose; a firmware latched in
+    // SAFE_STOP must not move it. Its motor controllers count what the firmware sent.
+    const json& s2 = info.restarted_sim_report;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    auto num_or_null = [](double v) {
+      return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr);
+    };
+    auto both = [&](const char* key) {
+      return number_or(s2, {(std::string("motor_controllers.left.") + key).c_str()}, nan) +
+             number_or(s2, {(std::string("motor_controllers.right.") + key).c_str()}, nan);
+    };
+    r["sim_restart"] = {
+        {"started_at_wall_s", info.sim_restarted_at_wall_s},
+        {"sim_exit", info.restarted_sim_exit},
+        {"firmware_reattached", num_or_null(number_or(fw, {"clock_reattachments"}, nan))},
+        {"time_s", num_or_null(number_or(s2, {"time_s"}, nan))},
+        {"path_length_m", num_or_null(number_or(s2, {"path_length_m"}, nan))},
+        {"firmware_steps", num_or_null(number_or(s2, {"firmware_steps"}, nan))},
+        {"wheel_commands_applied", num_or_null(both("commands_applied"))},
+        {"wheel_commands_refused",
+         num_or_null(both("commands_rejected") + both("commands_replayed") +
+                     both("commands_spoofed") + both("commands_unkeyed"))},
+        {"sim_report", s2.is_object() ? ordered_json(s2) : ordered_json(nullptr)}};
   }
   r["wall_s"] = info.wall_s;
   r["realtime_factor"] = info.wall_s > 0 ? time_s / info.wall_s : 0.0;

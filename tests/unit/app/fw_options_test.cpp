@@ -66,5 +66,25 @@ TEST(FwOptions, PosesAreRequiredAndRangesChecked) {
   EXPECT_EQ(parse({"--help"}, o, err), ParseResult::kHelp);
 }
 
+TEST(FwOptions, ClockReattachIsOffByDefaultAndRangeChecked) {
+  Options o;
+  std::string err;
+  ASSERT_EQ(parse({"--start", "0", "0", "0", "--goal", "1", "1"}, o, err), ParseResult::kOk);
+  EXPECT_DOUBLE_EQ(o.clock_reattach_s, 0.0);  // a lost clock ends the run
+  ASSERT_EQ(
+      parse({"--start", "0", "0", "0", "--goal", "1", "1", "--clock-reattach-s", "12.5"}, o, err),
+      ParseResult::kOk)
+      << err;
+  EXPECT_DOUBLE_EQ(o.clock_reattach_s, 12.5);
+  for (const char* bad : {"-1", "3601", "nan"}) {
+    Options b;
+    EXPECT_EQ(
+        parse({"--start", "0", "0", "0", "--goal", "1", "1", "--clock-reattach-s", bad}, b, err),
+        ParseResult::kError)
+        << bad;
+    EXPECT_NE(err.find("--clock-reattach-s"), std::string::npos) << err;
+  }
+}
+
 }  // namespace
 }  // namespace parallax::fw

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <memory>
+#include <string>
 
 #include "firmware/exec/executive.hpp"
 #include "tests/unit/exec/manual_clock.hpp"
@@ -295,6 +296,31 @@ TEST(ExecutiveCyclic, LiuLaylandBound) {
   EXPECT_DOUBLE_EQ(TestExecutive::liu_layland_bound(1), 1.0);
   EXPECT_NEAR(TestExecutive::liu_layland_bound(2), 2.0 * (std::sqrt(2.0) - 1.0), 1e-12);
   EXPECT_NEAR(TestExecutive::liu_layland_bound(100000), std::log(2.0), 1e-5);
+}
+
+// A restarted simulator (fw_main's --clock-reattach-s): the run goes on where it stopped,
+// on the same release grid, with the statistics of both parts.
+TEST(ExecutiveCyclic, ContinuesOnTheSameGridAfterTheClockCameBack) {
+  ManualClock clock(kStart);
+  JobLog log;
+  ScriptedTask control(0, clock, log, 1 * kMs);
+  auto exec = make_exec();
+  ASSERT_TRUE(exec->add(kControl, control));
+  EXPECT_EQ(exec->continue_cyclic(clock).wakeups, 0U);  // nothing ran yet: refused
+  EXPECT_NE(std::string(exec->last_error()).find("before run_cyclic"), std::string::npos);
+  clock.shut_down_after(5);
+  EXPECT_EQ(exec->run_cyclic(clock, kStart).reason, StopReason::kClockStopped);
+  EXPECT_EQ(exec->stats(0).releases, 5U);
+  clock.revive_for(3);
+  const RunResult r = exec->continue_cyclic(clock);
+  EXPECT_EQ(r.reason, StopReason::kClockStopped);
+  EXPECT_EQ(r.wakeups, 3U);
+  EXPECT_EQ(exec->stats(0).releases, 8U);
+  EXPECT_EQ(exec->stats(0).deadline_misses, 0U);
+  hal::TimeNs rel[8] = {};
+  ASSERT_EQ(releases_of(log, 0, rel, 8), 8U);
+  for (int i = 0; i < 8; ++i)
+    EXPECT_EQ(rel[i], i * 10 * kMs) << "job " << i;  // no gap, no repeat at the seam
 }
 
 }  // namespace

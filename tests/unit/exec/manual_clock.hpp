@@ -36,6 +36,11 @@ class ManualClock final : public hal::Clock {
   // The first n sleeps succeed; the next returns false (clock shut down).
   void shut_down_after(std::uint64_t n) { max_sleeps_ = n; }
   void shut_down() { shut_down_ = true; }
+  // The clock came back (a re-attached simulator): n more sleeps succeed.
+  void revive_for(std::uint64_t n) {
+    shut_down_ = false;
+    max_sleeps_ = sleeps_ + n;
+  }
 
   [[nodiscard]] std::uint64_t sleeps() const { return sleeps_; }
   [[nodiscard]] hal::TimeNs deadline(std::size_t i) const { return deadlines_[i]; }
