@@ -64,6 +64,7 @@ if(NOT PARALLAX_FIRMWARE_ONLY)
   endif()
   add_subdirectory(hil)
   add_subdirectory(faults)
+  add_subdirectory(latency)
   add_subdirectory(dqn)
   add_subdirectory(detector)
 

@@ -1,0 +1,127 @@
+// parallax-latency's evaluation against the budget table: how runs are combined, which
+// figure is held to which budget, what is refused, and that the picture is written.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "firmware/exec/timing_budget.hpp"
+#include "tools/latency/latency_plot.hpp"
+#include "tools/latency/latency_report.hpp"
+
+namespace parallax::latency {
+namespace {
+
+using nlohmann::json;
+
+json stat(double p50, double p99, double max) {
+  return {{"count", 100}, {"p50_us", p50}, {"p99_us", p99}, {"max_us", max}};
+}
+
+// A realtime run whose every figure is `scale` × half its budget.
+json run(double scale, double e2e_p99_us) {
+  json r;
+  r["outcome"] = "goal_reached";
+  r["config"] = {{"executive", "threaded"}, {"realtime", "granted"}};
+  for (const auto& s : exec::kTimingBudget.stages) {
+    const double b = s.host_us * 0.5 * scale;
+    if (s.task == exec::BudgetTask::kPerception)
+      r["perception"]["stages_real"][s.name] = stat(b * 0.5, b, b * 1.2);
+  }
+  r["control"]["exec_real"] = stat(50, 100 * scale, 150);
+  r["control"]["task"]["exec_firmware_clock"] = stat(50, 100 * scale, 150);
+  r["control"]["task"]["response_firmware_clock"] = stat(60, 120, 160);
+  r["control"]["task"]["deadline_misses"] = 0;
+  r["perception"]["task"]["exec_firmware_clock"] = stat(8000, 12000 * scale, 14000);
+  r["perception"]["task"]["response_firmware_clock"] = stat(8000, 12500, 14500);
+  r["perception"]["task"]["deadline_misses"] = 1;
+  r["end_to_end_latency"] = stat(e2e_p99_us * 0.7, e2e_p99_us, e2e_p99_us * 1.1);
+  return r;
+}
+
+const nlohmann::ordered_json* stage(const nlohmann::ordered_json& rep, const std::string& name) {
+  for (const auto& s : rep["stages"])
+    if (s["stage"] == name) return &s;
+  return nullptr;
+}
+
+TEST(LatencyReport, RunsWithinBudgetPassAndAreCombinedConservatively) {
+  const Evaluation ev =
+      evaluate({run(1.0, 12000), run(1.5, 14000), run(0.5, 9000)}, {"a", "b", "c"});
+  ASSERT_TRUE(ev.error.empty()) << ev.error;
+  EXPECT_TRUE(ev.within_budget) << ev.report.dump(2);
+  const auto* detect = stage(ev.report, "detect");
+  ASSERT_NE(detect, nullptr);
+  const double b = 13'100 * 0.5;
+  EXPECT_DOUBLE_EQ((*detect)["p99_us"].get<double>(), b * 1.5);        // the largest p99
+  EXPECT_DOUBLE_EQ((*detect)["p50_us"].get<double>(), b * 0.5 * 1.0);  // the median p50
+  EXPECT_DOUBLE_EQ((*detect)["max_us"].get<double>(), b * 1.5 * 1.2);
+  EXPECT_EQ((*detect)["runs"], 3);
+  EXPECT_DOUBLE_EQ(ev.report["end_to_end"]["p99_us"].get<double>(), 14000);
+  EXPECT_EQ(ev.report["tasks"][1]["deadline_misses"], 3);  // summed over runs
+  const double u = ev.report["utilisation_p99_sum"].get<double>();
+  EXPECT_NEAR(u, 150.0 / 10'000 + 18'000.0 / 100'000, 1e-9);
+  EXPECT_TRUE(ev.report["schedulable"].get<bool>());
+}
+
+TEST(LatencyReport, OneStageOverItsBudgetFailsTheCheck) {
+  json r = run(1.0, 12000);
+  r["perception"]["stages_real"]["depth"]["p99_us"] = 8'601;  // budget 8'600
+  const Evaluation ev = evaluate({r}, {"a"});
+  ASSERT_TRUE(ev.error.empty()) << ev.error;
+  EXPECT_FALSE(ev.within_budget);
+  EXPECT_FALSE((*stage(ev.report, "depth"))["within_budget"].get<bool>());
+  EXPECT_TRUE((*stage(ev.report, "detect"))["within_budget"].get<bool>());
+}
+
+TEST(LatencyReport, EndToEndOverFifteenMillisecondsFailsTheCheck) {
+  const Evaluation ev = evaluate({run(1.0, 15'001)}, {"a"});
+  ASSERT_TRUE(ev.error.empty());
+  EXPECT_FALSE(ev.within_budget);
+  EXPECT_FALSE(ev.report["end_to_end"]["within_limit"].get<bool>());
+  EXPECT_TRUE(evaluate({run(1.0, 15'000)}, {"a"}).within_budget);
+}
+
+TEST(LatencyReport, TheControlJobIsHeldToTheTaskBudgetNotTheStage) {
+  // The job measured includes the CAN I/O, so 150 µs is over control_cycle's 10 µs but
+  // within the control task's 200 µs: reported, not failed.
+  json r = run(1.0, 12000);
+  r["control"]["exec_real"] = stat(100, 150, 190);
+  const Evaluation ev = evaluate({r}, {"a"});
+  EXPECT_TRUE(ev.within_budget);
+  EXPECT_FALSE((*stage(ev.report, "control_cycle"))["checked"].get<bool>());
+  r["control"]["task"]["exec_firmware_clock"] = stat(100, 201, 250);  // task budget 200
+  EXPECT_FALSE(evaluate({r}, {"a"}).within_budget);
+}
+
+TEST(LatencyReport, LockstepRunsAndForeignFilesAreRefusedByName) {
+  json lock = run(1.0, 12000);
+  lock["config"]["executive"] = "cyclic";
+  Evaluation ev = evaluate({run(1.0, 12000), lock}, {"good.json", "lock.json"});
+  EXPECT_NE(ev.error.find("lock.json"), std::string::npos) << ev.error;
+  EXPECT_NE(ev.error.find("realtime"), std::string::npos) << ev.error;
+  ev = evaluate({json{{"outcome", "x"}}}, {"other.json"});
+  EXPECT_NE(ev.error.find("other.json"), std::string::npos) << ev.error;
+  EXPECT_FALSE(evaluate({}, {}).error.empty());
+}
+
+TEST(LatencyReport, MissingStagesAreNotWithinBudget) {
+  json r = run(1.0, 12000);
+  r["perception"]["stages_real"].erase("rectify");
+  const Evaluation ev = evaluate({r}, {"a"});
+  ASSERT_TRUE(ev.error.empty());
+  EXPECT_FALSE(ev.within_budget);
+  EXPECT_TRUE((*stage(ev.report, "rectify"))["p99_us"].is_null());
+}
+
+TEST(LatencyReport, WritesThePicture) {
+  const Evaluation ev = evaluate({run(1.0, 12000)}, {"a"});
+  std::filesystem::create_directories(PARALLAX_LATENCY_OUT);
+  const std::string png = std::string(PARALLAX_LATENCY_OUT) + "/latency.png";
+  std::filesystem::remove(png);
+  EXPECT_EQ(write_latency_plot(ev.report, png), "");
+  EXPECT_GT(std::filesystem::file_size(png), 1000U);
+}
+
+}  // namespace
+}  // namespace parallax::latency

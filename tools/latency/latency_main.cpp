@@ -1,0 +1,235 @@
+// parallax-latency: the firmware's timing in real time against its budgets (issue 6).
+//
+//   parallax-latency run --out DIR [--runs N] [--world W] [--timeout-s S] [--no-realtime]
+//                        [--models DIR] [--hil PATH] [--sim PATH] [--firmware PATH]
+//                        [--fw-arg A]...
+//       N realtime HIL missions (parallax-hil --clock realtime; parallax-fw --realtime:
+//       SCHED_FIFO, mlockall, pinning where allowed), outputs in DIR/run-<i>/, then as
+//       `report` over their firmware.json.
+//   parallax-latency report --out DIR FIRMWARE.json...
+//       evaluates existing parallax-fw reports of realtime runs.
+//
+// Writes DIR/latency.json (tools/latency/latency_report.hpp says what is in it) and
+// DIR/latency.png, prints one line per stage and task. Exit status: 0 within every budget,
+// 3 over one, 1 when it could not measure, 2 usage.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "tools/hil/child_process.hpp"
+#include "tools/latency/latency_plot.hpp"
+#include "tools/latency/latency_report.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using nlohmann::ordered_json;
+
+struct Options {
+  std::string mode, out, world = "paper6x6", models, hil, sim, firmware;
+  int runs = 3;
+  double timeout_s = 30.0;
+  bool realtime = true;
+  std::vector<std::string> fw_args, reports;
+};
+
+int usage() {
+  std::fprintf(stderr,
+               "usage: parallax-latency run --out DIR [--runs N] [--world W] [--timeout-s S]\n"
+               "                        [--no-realtime] [--models DIR] [--hil PATH] [--sim PATH]\n"
+               "                        [--firmware PATH] [--fw-arg A]...\n"
+               "       parallax-latency report --out DIR FIRMWARE.json...\n");
+  return 2;
+}
+
+fs::path build_root() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::path(".") : exe.parent_path().parent_path().parent_path();
+}
+
+json read_json(const fs::path& p) {
+  std::ifstream f(p);
+  if (!f) return nullptr;
+  json j = json::parse(f, nullptr, false);
+  return j.is_discarded() ? json(nullptr) : j;
+}
+
+std::string fmt_us(const ordered_json& j, const char* k) {
+  if (!j.is_object() || !j.contains(k) || !j[k].is_number()) return "-";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.0f", j[k].get<double>());
+  return b;
+}
+
+// One realtime mission per run; false when a run wrote no firmware report.
+bool run_missions(const Options& o, std::vector<json>& reports, std::vector<std::string>& names) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 1; i <= o.runs; ++i) {
+    const fs::path dir = fs::path(o.out) / ("run-" + std::to_string(i));
+    std::vector<std::string> a = {
+        o.hil,          "--quiet",
+        "--clock",      "realtime",
+        "--world",      o.world,
+        "--timeout-s",  std::to_string(o.timeout_s),
+        "--save-every", "0",
+        "--out",        dir.string(),
+        "--channel",    "lat" + std::to_string(getpid()) + "_" + std::to_string(i),
+        "--sim",        o.sim,
+        "--firmware",   o.firmware};
+    if (!o.models.empty()) {
+      a.emplace_back("--models");
+      a.push_back(o.models);
+    }
+    std::vector<std::string> fw = o.fw_args;
+    if (o.realtime) fw.insert(fw.begin(), "--realtime");
+    for (const auto& f : fw) {
+      a.emplace_back("--fw-arg");
+      a.push_back(f);
+    }
+    fs::create_directories(dir);
+    parallax::hil::ChildProcess hil;
+    if (!hil.start(a, (fs::path(o.out) / ("run-" + std::to_string(i) + ".txt")).string())) {
+      std::fprintf(stderr, "parallax-latency: %s\n", hil.error().c_str());
+      return false;
+    }
+    hil.wait_for(o.timeout_s * 3 + 60);
+    if (hil.running()) hil.stop(5.0);
+    const fs::path fw_report = dir / "firmware.json";
+    json r = read_json(fw_report);
+    if (r.is_null()) {
+      std::fprintf(stderr, "parallax-latency: run %d wrote no %s (see %s.txt)\n", i,
+                   fw_report.c_str(), dir.c_str());
+      return false;
+    }
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const json e2e = r.value("end_to_end_latency", json::object());
+    std::printf(
+        "[latency] run %d/%d: %s, %.1f s, end-to-end p99 %s us, realtime %s  "
+        "(%.1f runs/min, ETA %.0f s)\n",
+        i, o.runs, r.value("outcome", "?").c_str(), r.value("firmware_time_s", 0.0),
+        fmt_us(e2e, "p99_us").c_str(),
+        r.contains("config") ? r["config"].value("realtime", "?").c_str() : "?", 60.0 * i / el,
+        el / i * (o.runs - i));
+    std::fflush(stdout);
+    reports.push_back(r);
+    names.push_back(fw_report.string());
+  }
+  return true;
+}
+
+void print_table(const ordered_json& rep) {
+  std::printf("%-16s %10s %10s %10s %10s  %s\n", "stage/task", "p50 us", "p99 us", "max us",
+              "budget us", "");
+  for (const auto& s : rep["stages"]) {
+    const bool checked = s.value("checked", true);
+    std::printf("%-16s %10s %10s %10s %10s  %s\n", s.value("stage", "?").c_str(),
+                fmt_us(s, "p50_us").c_str(), fmt_us(s, "p99_us").c_str(),
+                fmt_us(s, "max_us").c_str(), fmt_us(s, "budget_us").c_str(),
+                !checked ? "(with CAN I/O: see task control)"
+                : s["within_budget"].is_boolean() && s["within_budget"].get<bool>() ? "ok"
+                                                                                    : "OVER");
+  }
+  for (const auto& t : rep["tasks"]) {
+    std::printf("%-16s %10s %10s %10s %10s  %s  U(p99) %.3f  misses %.0f\n",
+                ("task " + t.value("task", std::string("?"))).c_str(),
+                fmt_us(t["exec"], "p50_us").c_str(), fmt_us(t["exec"], "p99_us").c_str(),
+                fmt_us(t["exec"], "max_us").c_str(), fmt_us(t, "budget_us").c_str(),
+                t.value("within_budget", false) ? "ok" : "OVER",
+                t["utilisation_p99"].is_number() ? t["utilisation_p99"].get<double>() : NAN,
+                t.value("deadline_misses", 0.0));
+  }
+  const auto& e = rep["end_to_end"];
+  std::printf("%-16s %10s %10s %10s %10s  %s (limit at p99)\n", "end-to-end",
+              fmt_us(e, "p50_us").c_str(), fmt_us(e, "p99_us").c_str(), fmt_us(e, "max_us").c_str(),
+              fmt_us(e, "limit_p99_us").c_str(), e.value("within_limit", false) ? "ok" : "OVER");
+  std::printf("utilisation (p99) %.3f, Liu-Layland bound %.3f: %s\n",
+              rep.value("utilisation_p99_sum", 0.0), rep.value("liu_layland_bound", 0.0),
+              rep.value("schedulable", false) ? "schedulable" : "NOT schedulable");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) return usage();
+  Options o;
+  o.mode = argv[1];
+  if (o.mode != "run" && o.mode != "report") return usage();
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (a == "--out" && has_value) {
+      o.out = argv[++i];
+    } else if (a == "--runs" && has_value) {
+      o.runs = std::atoi(argv[++i]);
+    } else if (a == "--world" && has_value) {
+      o.world = argv[++i];
+    } else if (a == "--timeout-s" && has_value) {
+      o.timeout_s = std::atof(argv[++i]);
+    } else if (a == "--models" && has_value) {
+      o.models = argv[++i];
+    } else if (a == "--hil" && has_value) {
+      o.hil = argv[++i];
+    } else if (a == "--sim" && has_value) {
+      o.sim = argv[++i];
+    } else if (a == "--firmware" && has_value) {
+      o.firmware = argv[++i];
+    } else if (a == "--fw-arg" && has_value) {
+      o.fw_args.emplace_back(argv[++i]);
+    } else if (a == "--no-realtime") {
+      o.realtime = false;
+    } else if (o.mode == "report" && !a.empty() && a[0] != '-') {
+      o.reports.push_back(a);
+    } else {
+      std::fprintf(stderr, "parallax-latency: unknown or incomplete option '%s'\n", a.c_str());
+      return usage();
+    }
+  }
+  if (o.out.empty() || (o.mode == "run" && (o.runs < 1 || !(o.timeout_s > 0))) ||
+      (o.mode == "report" && o.reports.empty()))
+    return usage();
+  const fs::path root = build_root();
+  if (o.hil.empty()) o.hil = (root / "tools/hil/parallax-hil").string();
+  if (o.sim.empty()) o.sim = (root / "sim_hal/parallax-sim").string();
+  if (o.firmware.empty()) o.firmware = (root / "firmware/main/parallax-fw").string();
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+
+  std::vector<json> reports;
+  std::vector<std::string> names;
+  if (o.mode == "run") {
+    if (!run_missions(o, reports, names)) return 1;
+  } else {
+    for (const auto& p : o.reports) {
+      json r = read_json(p);
+      if (r.is_null()) {
+        std::fprintf(stderr, "parallax-latency: cannot read '%s' as JSON\n", p.c_str());
+        return 1;
+      }
+      reports.push_back(r);
+      names.push_back(p);
+    }
+  }
+  const parallax::latency::Evaluation ev = parallax::latency::evaluate(reports, names);
+  if (!ev.error.empty()) {
+    std::fprintf(stderr, "parallax-latency: %s\n", ev.error.c_str());
+    return 1;
+  }
+  const fs::path json_path = fs::path(o.out) / "latency.json";
+  std::ofstream(json_path) << ev.report.dump(2) << "\n";
+  const std::string png = (fs::path(o.out) / "latency.png").string();
+  if (const std::string err = parallax::latency::write_latency_plot(ev.report, png); !err.empty())
+    std::fprintf(stderr, "parallax-latency: %s\n", err.c_str());
+  print_table(ev.report);
+  std::printf("parallax-latency: %s; %s, %s\n", ev.within_budget ? "within budget" : "OVER BUDGET",
+              json_path.c_str(), png.c_str());
+  return ev.within_budget ? 0 : 3;
+}
