@@ -22,12 +22,15 @@
 
 #include "tools/faults/fault_matrix.hpp"
 #include "tools/hil/child_process.hpp"
+#include "tools/hil/tool_files.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 using parallax::faults::MatrixRow;
+using parallax::hil::build_root;
+using parallax::hil::read_json_file;
 
 struct Options {
   std::string command, matrix, out, hil, sim, firmware, models;
@@ -40,19 +43,6 @@ int usage() {
                "usage: parallax-faults run|table --matrix FILE.json --out DIR [--row NAME]... "
                "[--jobs N] [--models DIR] [--hil PATH] [--sim PATH] [--firmware PATH]\n");
   return 2;
-}
-
-fs::path build_root() {
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? fs::path(".") : exe.parent_path().parent_path().parent_path();
-}
-
-json read_json(const fs::path& p) {
-  std::ifstream f(p);
-  if (!f) return nullptr;
-  json j = json::parse(f, nullptr, false);
-  return j.is_discarded() ? json(nullptr) : j;
 }
 
 bool write_text(const fs::path& p, const std::string& text) {
@@ -93,7 +83,7 @@ std::vector<std::string> hil_argv(const Options& o, const MatrixRow& row, std::s
 int write_table(const Options& o, const std::vector<MatrixRow>& rows) {
   std::vector<json> verdicts;
   for (const MatrixRow& r : rows)
-    verdicts.push_back(read_json(fs::path(o.out) / (r.name + ".verdict.json")));
+    verdicts.push_back(read_json_file(fs::path(o.out) / (r.name + ".verdict.json")));
   const std::string md =
       "# Fault matrix: last run\n\nExpectations and their reasons: "
       "sim_hal/faults/FAULT_MATRIX.md; rows: tests/faults/fault_matrix.json. Observed times "
@@ -119,7 +109,7 @@ int run_rows(const Options& o, const std::vector<MatrixRow>& rows) {
   int broken = 0;
   auto finish = [&](const Running& r) {
     const fs::path dir = fs::path(o.out) / r.row->name;
-    const json report = read_json(dir / "report.json");
+    const json report = read_json_file(dir / "report.json");
     const auto v = parallax::faults::evaluate(*r.row, report);
     write_text(fs::path(o.out) / (r.row->name + ".verdict.json"),
                parallax::faults::verdict_json(*r.row, v, report).dump(2) + "\n");

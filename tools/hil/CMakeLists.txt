@@ -7,7 +7,8 @@ add_library(parallax_tools_hil STATIC
   telemetry.cpp
   report_merge.cpp
   hil_plots.cpp
-  mission.cpp)
+  mission.cpp
+  tool_files.cpp)
 target_link_libraries(parallax_tools_hil PUBLIC parallax_sim_world parallax_config parallax_hal_sim
                       parallax_hal_linux
                       nlohmann_json::nlohmann_json ${OpenCV_LIBS})

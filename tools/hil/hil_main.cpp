@@ -13,10 +13,12 @@
 #include <string>
 
 #include "tools/hil/mission.hpp"
+#include "tools/hil/tool_files.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+using parallax::hil::build_root;
 
 void on_signal(int /*sig*/) {
   parallax::hil::request_mission_stop();
@@ -54,13 +56,6 @@ int usage() {
       "  --quiet\n"
       "Exit status: 0 goal reached, 3 mission ended otherwise, 1 could not run, 2 usage.\n");
   return 2;
-}
-
-// The build tree this program lives in (…/build/X/tools/hil/parallax-hil → …/build/X).
-fs::path build_root() {
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? fs::path(".") : exe.parent_path().parent_path().parent_path();
 }
 
 std::string first_existing(const std::vector<fs::path>& candidates) {

@@ -25,6 +25,7 @@
 #include "tools/hil/json_lookup.hpp"
 #include "tools/hil/report_merge.hpp"
 #include "tools/hil/telemetry.hpp"
+#include "tools/hil/tool_files.hpp"
 
 namespace parallax::hil {
 
@@ -38,13 +39,6 @@ std::atomic<bool> g_stop{false};
 
 double since_s(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-json read_json_file(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) return nullptr;
-  json j = json::parse(f, nullptr, false);
-  return j.is_discarded() ? json(nullptr) : j;
 }
 
 std::string fmt(const char* f, double v) {

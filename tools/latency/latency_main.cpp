@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "tools/hil/child_process.hpp"
+#include "tools/hil/tool_files.hpp"
 #include "tools/latency/latency_plot.hpp"
 #include "tools/latency/latency_report.hpp"
 
@@ -32,6 +33,8 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 using nlohmann::ordered_json;
+using parallax::hil::build_root;
+using parallax::hil::read_json_file;
 
 struct Options {
   std::string mode, out, world = "paper6x6", models, hil, sim, firmware;
@@ -48,19 +51,6 @@ int usage() {
                "                        [--firmware PATH] [--fw-arg A]...\n"
                "       parallax-latency report --out DIR FIRMWARE.json...\n");
   return 2;
-}
-
-fs::path build_root() {
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? fs::path(".") : exe.parent_path().parent_path().parent_path();
-}
-
-json read_json(const fs::path& p) {
-  std::ifstream f(p);
-  if (!f) return nullptr;
-  json j = json::parse(f, nullptr, false);
-  return j.is_discarded() ? json(nullptr) : j;
 }
 
 std::string fmt_us(const ordered_json& j, const char* k) {
@@ -104,7 +94,7 @@ bool run_missions(const Options& o, std::vector<json>& reports, std::vector<std:
     hil.wait_for(o.timeout_s * 3 + 60);
     if (hil.running()) hil.stop(5.0);
     const fs::path fw_report = dir / "firmware.json";
-    json r = read_json(fw_report);
+    json r = read_json_file(fw_report);
     if (r.is_null()) {
       std::fprintf(stderr, "parallax-latency: run %d wrote no %s (see %s.txt)\n", i,
                    fw_report.c_str(), dir.c_str());
@@ -209,7 +199,7 @@ int main(int argc, char** argv) {
     if (!run_missions(o, reports, names)) return 1;
   } else {
     for (const auto& p : o.reports) {
-      json r = read_json(p);
+      json r = read_json_file(p);
       if (r.is_null()) {
         std::fprintf(stderr, "parallax-latency: cannot read '%s' as JSON\n", p.c_str());
         return 1;

@@ -26,12 +26,15 @@
 #include <vector>
 
 #include "tools/hil/child_process.hpp"
+#include "tools/hil/tool_files.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 using nlohmann::ordered_json;
+using parallax::hil::build_root;
+using parallax::hil::read_json_file;
 
 struct Options {
   std::string out, hil, sim, firmware, models;
@@ -39,12 +42,6 @@ struct Options {
   long long first_seed = 1000;
   double timeout_s = 60.0;
 };
-
-fs::path build_root() {
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? fs::path(".") : exe.parent_path().parent_path().parent_path();
-}
 
 // The parallax-fw process that parallax-hil (pid `parent`) started; -1 while there is none.
 pid_t firmware_child(pid_t parent) {
@@ -77,13 +74,6 @@ long rss_kib(pid_t pid) {
     if (l.rfind("VmRSS:", 0) == 0) return std::atol(l.c_str() + 6);
   }
   return -1;
-}
-
-json read_json(const fs::path& p) {
-  std::ifstream f(p);
-  if (!f) return nullptr;
-  json j = json::parse(f, nullptr, false);
-  return j.is_discarded() ? json(nullptr) : j;
 }
 
 double num(const json& j, const char* k) {
@@ -123,7 +113,8 @@ void plot(const std::vector<ordered_json>& m, const std::string& path) {
       for (std::size_t i = 0; i < m.size(); ++i) {
         const double v = num(m[i], k) * scale;
         if (!std::isfinite(v)) continue;
-        const int x = left + static_cast<int>((w - left - right) * (i + 0.5) / m.size());
+        const int x = left + static_cast<int>((w - left - right) * (static_cast<double>(i) + 0.5) /
+                                              static_cast<double>(m.size()));
         const int y = top + panel - static_cast<int>(panel * (v - lo) / (hi - lo));
         cv::circle(img, {x, y}, 2, *colour, cv::FILLED);
         if (prev.x >= 0) cv::line(img, prev, {x, y}, *colour, 1);
@@ -226,7 +217,7 @@ int main(int argc, char** argv) {
       rss_end = r;
       rss_max = std::max(rss_max, r);
     }
-    const json rep = read_json(dir / "report.json");
+    const json rep = read_json_file(dir / "report.json");
     ordered_json m;
     m["mission"] = n;
     m["world"] = "random:" + std::to_string(seed);
