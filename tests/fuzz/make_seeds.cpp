@@ -24,6 +24,7 @@
 #include "sim_hal/world/paper_arenas.hpp"
 #include "sim_hal/world/random_world.hpp"
 #include "sim_hal/world/world_json.hpp"
+#include "tests/unit/perception/format_example.hpp"
 #include "tests/unit/perception/synthetic_detector.hpp"
 
 namespace {
@@ -48,31 +49,6 @@ void write(const fs::path& path, const std::vector<std::uint8_t>& bytes) {
 }
 void write(const fs::path& path, const std::string& text) {
   write(path, text.data(), text.size());
-}
-
-// The worked example of MODEL_FORMAT.md (as in tests/unit/perception/format_example_test).
-std::vector<std::uint8_t> format_example() {
-  perception::ModelWriter w;
-  const auto in = w.add_tensor({4, 4, 1}, {1.0F / 255.0F, -128});
-  const auto box = w.add_tensor({1, 1, 4}, {0.25F, 0});
-  const auto cls = w.add_tensor({1, 1, 1}, {0.125F, -10});
-  w.set_input(in);
-  w.set_head(1, 1);
-  std::vector<std::int8_t> wb(64);
-  for (int i = 0; i < 64; ++i)
-    wb[static_cast<std::size_t>(i)] = static_cast<std::int8_t>((i * 7) % 23 - 11);
-  std::vector<std::int8_t> wc(16);
-  for (int i = 0; i < 16; ++i)
-    wc[static_cast<std::size_t>(i)] = static_cast<std::int8_t>(i - 8);
-  const std::vector<std::int32_t> bb{100, -100, 0, 7};
-  const std::vector<std::int32_t> bc{-50};
-  const std::vector<perception::FixedMultiplier> mb{
-      {1 << 30, 36}, {1 << 30, 36}, {0x5A827999, 37}, {1 << 30, 35}};
-  const std::vector<perception::FixedMultiplier> mc{{0x60000000, 38}};
-  w.add_conv(in, box, 4, 4, 0, wb, bb, mb, 0, {});
-  w.add_conv(in, cls, 4, 4, 0, wc, bc, mc, -10, {});
-  w.add_level(box, cls, 4);
-  return w.serialize();
 }
 
 std::vector<std::uint8_t> tiny_detector() {
@@ -196,7 +172,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const fs::path out = argv[1];
-  const std::vector<std::uint8_t> example = format_example();
+  const std::vector<std::uint8_t> example = perception::testing::format_example_file();
   write(out / "models" / "format_example.pxq8", example);
   const std::vector<std::uint8_t> tiny = tiny_detector();
   write(out / "models" / "tiny_detector.pxq8", tiny);
