@@ -208,9 +208,12 @@ int main(int argc, char** argv) {
       if (fw < 0) continue;
       // "Start" is the first sample once simulated time runs (the simulator's first progress
       // line: the firmware has loaded its models, planned its arenas and attached), "end"
-      // the last one.
+      // the last one before the simulator wrote its report: after that the firmware is
+      // shutting down and frees its arenas (a drop of ~8 MiB was sampled there, which is
+      // not the loop's memory).
       std::error_code ec;
       if (fs::file_size(dir / "progress.jsonl", ec) == 0 || ec) continue;
+      if (fs::exists(dir / "sim.json", ec)) continue;
       const long r = rss_kib(fw);
       if (r < 0) continue;
       if (++samples == 1) rss_start = r;
