@@ -16,6 +16,7 @@ parallax_add_ros_idl_library(parallax_test_ros_msgs
   IDL_ROOT ${PARALLAX_ROS_IDL_ROOT} MESSAGES ${PARALLAX_ROS_MESSAGES})
 add_executable(parallax_dds_ros2_peer ros2_peer.cpp)
 target_link_libraries(parallax_dds_ros2_peer PRIVATE parallax_test_ros_msgs CycloneDDS::ddsc)
+target_include_directories(parallax_dds_ros2_peer PRIVATE ${PROJECT_SOURCE_DIR})
 
 # Floods rt/goal_pose from its own process (timing comparisons: realtime_flood.sh).
 add_executable(parallax_dds_flood flood_peer.cpp)

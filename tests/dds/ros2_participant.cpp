@@ -7,27 +7,13 @@
 #include "geometry_msgs/msg/Twist.h"
 #include "nav_msgs/msg/Odometry.h"
 #include "std_msgs/msg/Bool.h"
+#include "tests/dds/ros2_qos.hpp"
 
 namespace parallax::test {
 
 namespace {
 
 constexpr std::int64_t kNsPerS = 1'000'000'000;
-
-// ROS 2's default QoS (rmw_qos_profile_default): reliable, keep last 10, volatile.
-dds_qos_t* ros_default_qos() {
-  dds_qos_t* q = dds_create_qos();
-  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_INFINITY);
-  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 10);
-  dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
-  return q;
-}
-
-double mono_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 // Visits every valid sample waiting on reader r (up to 32 per call).
 template <class T, class F>

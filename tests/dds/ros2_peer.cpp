@@ -28,22 +28,12 @@
 #include "geometry_msgs/msg/Twist.h"
 #include "nav_msgs/msg/Odometry.h"
 #include "std_msgs/msg/Bool.h"
+#include "tests/dds/ros2_qos.hpp"
 
 namespace {
 
-dds_qos_t* ros_default_qos() {
-  dds_qos_t* q = dds_create_qos();
-  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_INFINITY);
-  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 10);
-  dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
-  return q;
-}
-
-double now_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+using parallax::test::ros_default_qos;
+const auto now_s = parallax::test::mono_s;
 
 void say(const char* line) {
   std::printf("%s\n", line);
