@@ -23,6 +23,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -156,13 +157,32 @@ bool wait_for_telemetry(HilRun& run, Ros2Participant& peer, double sim_s) {
       240.0);
 }
 
-TEST(DdsHil, AGoalPublishedByAnIndependentParticipantRedirectsTheRobot) {
-  const unsigned domain = test_domain_id();
-  Ros2Participant peer(domain, PARALLAX_DDS_LOOPBACK_XML);
-  ASSERT_TRUE(peer.ok());
-  HilRun run("dds_redirect", domain, "--world paper6x6 --timeout-s 60");
-  ASSERT_TRUE(run.started());
-  ASSERT_TRUE(wait_for_telemetry(run, peer, 2.0)) << failure_context(run);
+// Every test: an independent ROS 2-style participant on a fresh DDS domain, and a HIL
+// mission whose firmware publishes there, started and publishing telemetry.
+class DdsHil : public ::testing::Test {
+ protected:
+  // tag: the output folder; world_options: parallax-hil's; telemetry_sim_s: simulated time
+  // the participant must have seen in rt/odom before the test goes on.
+  ::testing::AssertionResult start(const char* tag, const char* world_options,
+                                   double telemetry_sim_s) {
+    domain_ = test_domain_id();
+    peer_ = std::make_unique<Ros2Participant>(domain_, PARALLAX_DDS_LOOPBACK_XML);
+    if (!peer_->ok()) return ::testing::AssertionFailure() << "the test participant failed";
+    run_ = std::make_unique<HilRun>(tag, domain_, world_options);
+    if (!run_->started()) return ::testing::AssertionFailure() << "the mission did not start";
+    if (!wait_for_telemetry(*run_, *peer_, telemetry_sim_s))
+      return ::testing::AssertionFailure() << failure_context(*run_);
+    return ::testing::AssertionSuccess();
+  }
+  unsigned domain_ = 0;
+  std::unique_ptr<Ros2Participant> peer_;
+  std::unique_ptr<HilRun> run_;
+};
+
+TEST_F(DdsHil, AGoalPublishedByAnIndependentParticipantRedirectsTheRobot) {
+  ASSERT_TRUE(start("dds_redirect", "--world paper6x6 --timeout-s 60", 2.0));
+  Ros2Participant& peer = *peer_;
+  HilRun& run = *run_;
   ASSERT_TRUE(peer.wait_goal_reader(20.0));
   // Stamped with the newest odometry stamp. Should this process have been starved long
   // enough for the stamp to age past 2 s of simulation time before the firmware polled, the
@@ -207,13 +227,10 @@ TEST(DdsHil, AGoalPublishedByAnIndependentParticipantRedirectsTheRobot) {
   EXPECT_EQ(fw["heap"]["task_thread_allocations_after_init"], 0);
 }
 
-TEST(DdsHil, MalformedGoalsChangeNothingAndAreCountedInDiagnostics) {
-  const unsigned domain = test_domain_id();
-  Ros2Participant peer(domain, PARALLAX_DDS_LOOPBACK_XML);
-  ASSERT_TRUE(peer.ok());
-  HilRun run("dds_malformed", domain, "--world paper6x6 --timeout-s 60");
-  ASSERT_TRUE(run.started());
-  ASSERT_TRUE(wait_for_telemetry(run, peer, 2.0)) << failure_context(run);
+TEST_F(DdsHil, MalformedGoalsChangeNothingAndAreCountedInDiagnostics) {
+  ASSERT_TRUE(start("dds_malformed", "--world paper6x6 --timeout-s 60", 2.0));
+  Ros2Participant& peer = *peer_;
+  HilRun& run = *run_;
   ASSERT_TRUE(peer.wait_goal_reader(20.0));
   const std::int64_t now = peer.last_odom().stamp_ns;
   ASSERT_TRUE(peer.publish_goal("odom", std::nan(""), 2.0, now));  // non_finite
@@ -253,13 +270,10 @@ TEST(DdsHil, MalformedGoalsChangeNothingAndAreCountedInDiagnostics) {
   EXPECT_EQ(fw["heap"]["task_thread_allocations_after_init"], 0);
 }
 
-TEST(DdsHil, AnEstopOverDdsLatchesSafeStopLikeTheEstopFrame) {
-  const unsigned domain = test_domain_id();
-  Ros2Participant peer(domain, PARALLAX_DDS_LOOPBACK_XML);
-  ASSERT_TRUE(peer.ok());
-  HilRun run("dds_estop", domain, "--world paper6x6 --timeout-s 20");
-  ASSERT_TRUE(run.started());
-  ASSERT_TRUE(wait_for_telemetry(run, peer, 2.0)) << failure_context(run);
+TEST_F(DdsHil, AnEstopOverDdsLatchesSafeStopLikeTheEstopFrame) {
+  ASSERT_TRUE(start("dds_estop", "--world paper6x6 --timeout-s 20", 2.0));
+  Ros2Participant& peer = *peer_;
+  HilRun& run = *run_;
   ASSERT_TRUE(peer.publish_estop(true, 20.0));
   ASSERT_TRUE(peer.publish_estop(false, 1.0));  // a release alone does not clear the latch
   run.finish(peer, 600.0);
@@ -318,16 +332,13 @@ class GoalFlood {
   std::thread thread_;
 };
 
-TEST(DdsHil, AFloodOfInvalidGoalsCostsTheLoopNoDeadline) {
-  const unsigned domain = test_domain_id();
-  Ros2Participant peer(domain, PARALLAX_DDS_LOOPBACK_XML);
-  ASSERT_TRUE(peer.ok());
-  HilRun run("dds_flood", domain, "--world paper6x6 --timeout-s 60");
-  ASSERT_TRUE(run.started());
-  ASSERT_TRUE(wait_for_telemetry(run, peer, 0.5)) << failure_context(run);
+TEST_F(DdsHil, AFloodOfInvalidGoalsCostsTheLoopNoDeadline) {
+  ASSERT_TRUE(start("dds_flood", "--world paper6x6 --timeout-s 60", 0.5));
+  Ros2Participant& peer = *peer_;
+  HilRun& run = *run_;
   std::uint64_t flooded = 0;
   {
-    GoalFlood flood(domain);
+    GoalFlood flood(domain_);
     run.finish(peer, 600.0);
     flooded = flood.written();
   }
