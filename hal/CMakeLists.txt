@@ -2,7 +2,7 @@
 # backends. The firmware links parallax_hal only; programs pick a backend library.
 # Include paths are rooted at the repository ("hal/clock.hpp", "firmware/can/..."), and
 # tests/layout checks that firmware/ never includes sim_hal/ or tools/.
-add_library(parallax_hal STATIC strings.cpp)
+add_library(parallax_hal STATIC strings.cpp event.cpp)
 target_include_directories(parallax_hal PUBLIC ${PROJECT_SOURCE_DIR})
 
 add_library(parallax_hal_linux STATIC

@@ -51,6 +51,15 @@ class StereoCamera {
   // frames.
   virtual CameraStatus capture(StereoFrameBuffers buffers, StereoFrameInfo& info,
                                TimeNs timeout_ns) = 0;
+
+  // Waits at most timeout_ns until a frame not yet returned is there, without copying it
+  // (kOk; then capture(…, 0) takes it), kNoFrame on the timeout, kDisconnected when the
+  // source is gone. Lets an input-driven task start its job when the frame arrives. A
+  // camera that cannot wait says kOk at once (the caller then finds out by capturing).
+  virtual CameraStatus wait_frame(TimeNs timeout_ns) {
+    (void)timeout_ns;
+    return CameraStatus::kOk;
+  }
 };
 
 // Fixed storage for one stereo pair, capacity in the type.

@@ -1,5 +1,6 @@
 #include "firmware/app/control_task.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "firmware/can/messages.hpp"
@@ -186,8 +187,14 @@ void ControlTask::push_telemetry(const telemetry::TelemetryRecord& r) {
 void ControlTask::send_command(hal::TimeNs now_ns, const control::BodyVelocity& target) {
   // (target is already zero for a stale decision or at the goal.)
   const bool enabled = supervisor_.wheels_enabled() && !final_;
+  // The ramp's step is the time since the last command, at most one period: an extra cycle
+  // woken by a new decision (realtime mode) must not accelerate faster, and a late or
+  // lockstep cycle is exactly one period as before.
+  const hal::TimeNs since_ns = last_send_ns_ < 0 ? cfg_.period_ns : now_ns - last_send_ns_;
+  last_send_ns_ = now_ns;
   if (enabled) {
-    const double dt_s = static_cast<double>(cfg_.period_ns) * 1e-9;
+    const double dt_s =
+        static_cast<double>(std::clamp<hal::TimeNs>(since_ns, 0, cfg_.period_ns)) * 1e-9;
     current_ = control::ramp_velocity(current_, control::clamp_velocity(target, cfg_.limits),
                                       cfg_.limits, dt_s);
   } else {
@@ -205,11 +212,16 @@ void ControlTask::send_command(hal::TimeNs now_ns, const control::BodyVelocity& 
   } else {
     ++counters_.send_errors;
   }
-  // End-to-end latency: the first wheel command that drives on a decision.
+  if (enabled && !was_enabled_) enabled_since_ns_ = now_ns;
+  was_enabled_ = enabled;
+  // End-to-end latency: the first wheel command that drives on a decision, for frames
+  // captured while the wheels were enabled (a decision made in BOOT or READY waits for the
+  // start, which is not the pipeline's latency).
   if (enabled && have_decision_ && decision_.sequence != last_used_sequence_) {
     last_used_sequence_ = decision_.sequence;
     ++counters_.decisions_used;
-    end_to_end_.record(clock_.now_ns() - decision_.t_capture_ns);
+    if (decision_.t_capture_ns >= enabled_since_ns_)
+      end_to_end_.record(clock_.now_ns() - decision_.t_capture_ns);
     telemetry::TelemetryRecord r;
     r.kind = telemetry::RecordKind::kDecision;
     r.supervisor_state = static_cast<std::uint8_t>(supervisor_.state());

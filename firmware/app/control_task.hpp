@@ -159,6 +159,9 @@ class ControlTask final : public exec::Runnable {
   MissionEnd end_ = MissionEnd::kRunning;
   bool stop_requested_ = false;
   bool final_ = false;
+  hal::TimeNs last_send_ns_ = -1;  // the last wheel command's cycle time
+  bool was_enabled_ = false;
+  hal::TimeNs enabled_since_ns_ = 0;  // when the wheels were last enabled
   hal::TimeNs first_run_ns_ = -1;
   hal::TimeNs next_diagnostics_ns_ = 0;
   exec::SafetyState prev_state_ = exec::SafetyState::kBoot;

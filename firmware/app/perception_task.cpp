@@ -121,6 +121,10 @@ std::uint64_t PerceptionTask::image_hash(const std::uint8_t* a, const std::uint8
   return h;
 }
 
+bool PerceptionTask::wait_input(hal::TimeNs timeout_ns) {
+  return camera_.wait_frame(timeout_ns) == hal::CameraStatus::kOk;
+}
+
 void PerceptionTask::run(hal::TimeNs /*release_ns*/) {
   ++counters_.jobs;
   if (policy_ == nullptr) return;  // init() failed: the supervisor holds FAULT
@@ -293,6 +297,7 @@ bool PerceptionTask::process(const hal::StereoFrameInfo& info, hal::TimeNs t_sta
         det.x0, det.y0, det.x1, det.y1, det.score, bd.ok() ? bd.distance_m : -1.0F, det.class_id};
   }
   decisions_out_.write(d);
+  if (cfg_.decision_event != nullptr) cfg_.decision_event->signal();
   ++counters_.processed;
   stages_.total.record(prof_.now_ns() - t_start);
   return true;

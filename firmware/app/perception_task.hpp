@@ -58,6 +58,9 @@ struct PerceptionConfig {
   control::ShieldConfig shield{};
   perception::DepthMode depth_mode = perception::DepthMode::kFused;
   perception::DecodeOptions decode{};
+  // Signalled after every decision written (realtime mode: wakes the control task so the
+  // decision reaches the wheels at once); null: none.
+  hal::Event* decision_event = nullptr;
   control::StateConfig state{};
   control::ActionConfig actions{};
   control::SectorMemoryConfig memory{};
@@ -109,6 +112,8 @@ class PerceptionTask final : public exec::Runnable {
                  const control::Policy& policy);
 
   void run(hal::TimeNs release_ns) override;
+  // Input-driven runs (realtime mode): waits for the camera's next frame; run() takes it.
+  bool wait_input(hal::TimeNs timeout_ns) override;
 
   [[nodiscard]] const PerceptionCounters& counters() const { return counters_; }
   [[nodiscard]] const StageStats& stages() const { return stages_; }

@@ -9,7 +9,9 @@
 //    the earliest next release.
 //  - run_threaded(): one std::thread per task, created here before any task runs and
 //    joined before returning; each sleeps until its own absolute release instants, and
-//    the OS scheduler (SCHED_FIFO set through ThreadHook) provides preemption.
+//    the OS scheduler (SCHED_FIFO set through ThreadHook) provides preemption. Here a
+//    task may also be released by an event (TaskSpec::wake_event) or by its input
+//    (TaskSpec::input_driven), which the cyclic executive ignores.
 // In both, a release that passes while the task is still busy is skipped and counted,
 // never queued (deadline_monitor.hpp).
 //
@@ -166,6 +168,9 @@ class Executive {
     Runnable* task = nullptr;
     TaskStats stats;
     hal::TimeNs next_release_ns = 0;
+    std::uint32_t event_seen = 0;  // wake_event's sequence when the last job started
+    bool had_input = false;        // input-driven: the last job was released by its input
+    hal::TimeNs last_start_ns = 0;
     std::atomic<std::uint32_t> live_consecutive_misses{0};
     std::atomic<std::uint64_t> live_deadline_misses{0};
     std::atomic<std::uint64_t> live_releases{0};
@@ -233,6 +238,7 @@ class Executive {
     const hal::TimeNs period = s.spec.period_ns;
     const hal::TimeNs release =
         catch_up_release(s.next_release_ns, now_ns, period, s.stats.skipped_releases);
+    note_event_seen(s);
     s.task->run(release);
     const hal::TimeNs end_ns = clock.now_ns();
     account_job(s.spec, s.stats, release, now_ns, end_ns);
@@ -246,16 +252,72 @@ class Executive {
                    std::atomic<std::uint64_t>& wakeups) {
     Slot& s = slots_[i];
     if (hook != nullptr) hook->on_thread_start(i, s.spec);
+    note_event_seen(s);
     while (!stop_requested()) {
-      if (!clock.sleep_until_ns(s.next_release_ns)) {
+      if (s.spec.input_driven) {
+        if (!wait_for_input(s, clock)) {
+          clock_stopped_.store(true);
+          request_stop();
+          break;
+        }
+        wakeups.fetch_add(1, std::memory_order_relaxed);
+        if (stop_requested()) break;
+        const hal::TimeNs start_ns = clock.now_ns();
+        run_event_job(s, clock, start_ns);
+        s.last_start_ns = start_ns;
+        s.next_release_ns = start_ns + s.spec.period_ns;
+        continue;
+      }
+      const bool awake =
+          s.spec.wake_event != nullptr
+              ? clock.sleep_until_ns_or_event(s.next_release_ns, *s.spec.wake_event, s.event_seen)
+              : clock.sleep_until_ns(s.next_release_ns);
+      if (!awake) {
         clock_stopped_.store(true);
         request_stop();  // the other threads stop at their next release
         break;
       }
       wakeups.fetch_add(1, std::memory_order_relaxed);
       if (stop_requested()) break;
-      run_job(s, clock, clock.now_ns());
+      const hal::TimeNs now_ns = clock.now_ns();
+      if (now_ns < s.next_release_ns) {
+        run_event_job(s, clock, now_ns);  // woken by the event before the grid release
+      } else {
+        run_job(s, clock, now_ns);
+      }
     }
+  }
+
+  // An input-driven task's wait (TaskSpec::input_driven). next_release_ns is one period
+  // after the last job's start: input before it releases a job at once; none by then (or
+  // an input source that fails at once, e.g. a camera that is gone) releases one job at
+  // that instant. After a job that had input, the next starts half a period later at the
+  // earliest (the minimum inter-arrival time), so an input that is reported again at once
+  // (not consumed) cannot make the thread spin. False: the clock stopped.
+  bool wait_for_input(Slot& s, hal::Clock& clock) {
+    if (s.had_input && !clock.sleep_until_ns(s.last_start_ns + s.spec.period_ns / 2)) return false;
+    const hal::TimeNs wait_ns = s.next_release_ns - clock.now_ns();
+    s.had_input = wait_ns > 0 && s.task->wait_input(wait_ns);
+    return s.had_input || clock.sleep_until_ns(s.next_release_ns);
+  }
+
+  // Read before the job looks at its input, so a signal during the job wakes the next
+  // sleep at once (at worst one extra job that finds nothing new).
+  static void note_event_seen(Slot& s) {
+    if (s.spec.wake_event != nullptr) s.event_seen = s.spec.wake_event->sequence();
+  }
+
+  // A job released by an event or an input at release_ns (= its start), off the grid; the
+  // periodic releases (next_release_ns) are not moved.
+  void run_event_job(Slot& s, hal::Clock& clock, hal::TimeNs release_ns) {
+    note_event_seen(s);
+    s.task->run(release_ns);
+    const hal::TimeNs end_ns = clock.now_ns();
+    account_job(s.spec, s.stats, release_ns, release_ns, end_ns);
+    ++s.stats.event_releases;
+    s.live_consecutive_misses.store(s.stats.consecutive_misses, std::memory_order_relaxed);
+    s.live_deadline_misses.store(s.stats.deadline_misses, std::memory_order_relaxed);
+    s.live_releases.store(s.stats.releases, std::memory_order_relaxed);
   }
 
   std::array<Slot, N> slots_{};

@@ -18,6 +18,19 @@ struct TaskSpec {
   hal::TimeNs period_ns = 0;
   hal::TimeNs deadline_ns = 0;
   hal::TimeNs offset_ns = 0;
+  // Threaded runs only; the cyclic executive ignores both, so lockstep runs stay exactly
+  // periodic and deterministic.
+  //  wake_event: the task also runs as soon as this event is signalled, an extra job
+  //    between its periodic releases (which stay on the grid): the control task acting on
+  //    a new decision at once.
+  //  input_driven: released by its input, not by the clock: the thread waits in
+  //    Runnable::wait_input and runs a job when an input is there, released at that
+  //    instant; a period after the last job without input (or with an input source that
+  //    fails at once) still runs one job, which then finds none and says so. At least one job
+  //    per period, and at least half a period between two job starts (the minimum
+  //    inter-arrival time). The perception task on a camera frame.
+  const hal::Event* wake_event = nullptr;
+  bool input_driven = false;
 };
 
 // One job per release. release_ns is the nominal release instant (not the actual start),
@@ -26,6 +39,12 @@ class Runnable {
  public:
   virtual ~Runnable() = default;
   virtual void run(hal::TimeNs release_ns) = 0;
+  // Input-driven tasks (TaskSpec::input_driven): waits at most timeout_ns for the next
+  // input and keeps it for the following run(); true when there is one. Bounded.
+  virtual bool wait_input(hal::TimeNs timeout_ns) {
+    (void)timeout_ns;
+    return false;
+  }
 };
 
 // Filled by the executive for each task. Written only by the thread that runs the task;
@@ -39,6 +58,7 @@ struct TaskStats {
   std::uint64_t deadline_misses = 0;   // jobs that finished after release + deadline
   std::uint64_t skipped_releases = 0;  // release instants dropped because the task was
                                        // still busy (or already a full period late)
+  std::uint64_t event_releases = 0;    // jobs released by wake_event or input, not the clock
   std::uint32_t consecutive_misses = 0;  // deadline misses in a row; 0 after an on-time job
   std::uint32_t max_consecutive_misses = 0;
 };

@@ -131,6 +131,7 @@ struct Mission {
   exec::DoubleBuffer<app::PoseSample> pose;
   exec::SafetySupervisor supervisor;
   exec::DoubleBuffer<app::Decision> decisions;
+  hal::Event decision_ready;  // perception → control, realtime mode (see the task specs)
   exec::DoubleBuffer<app::OperatorCommand> operator_commands;  // drain thread → control
   Exec executive;
 };
@@ -330,6 +331,7 @@ int main(int argc, char** argv) {
                                 : parallax::perception::DepthMode::kObjectsOnly;
   pc.memory.hfov_rad = robot.camera.hfov_rad;
   pc.memory.mount_forward_m = robot.camera.mount_forward_m;
+  if (!lockstep) pc.decision_event = &m->decision_ready;
   auto perception = std::make_unique<app::PerceptionTask>(pc, board.clock(),
                                                           board.profiling_clock(), board.camera(),
                                                           m->decisions, m->camera_health, m->pose);
@@ -342,10 +344,18 @@ int main(int argc, char** argv) {
                              ", " + o.calibration + ")");
   }
 
-  const exec::TaskSpec control_spec{"control", control_period, control_period, 0};
+  exec::TaskSpec control_spec{"control", control_period, control_period, 0};
   // Perception 1 ms after the camera instant, so under lockstep it sees the frame of that
   // instant (the simulator renders it in the tick after the firmware ran).
-  const exec::TaskSpec perception_spec{"perception", camera_period, camera_period, hal::kNsPerMs};
+  exec::TaskSpec perception_spec{"perception", camera_period, camera_period, hal::kNsPerMs};
+  // In real time the camera's phase is its own: perception starts when a frame arrives
+  // (not up to a period later), and the control task also runs the moment a decision is
+  // written (not up to 10 ms later). Frame → wheel command is then the perception job
+  // plus one control job (firmware/exec/EXECUTIVE.md). Lockstep keeps the fixed grid.
+  if (!lockstep) {
+    perception_spec.input_driven = true;
+    control_spec.wake_event = &m->decision_ready;
+  }
   if (!m->executive.add(control_spec, *control) ||
       !m->executive.add(perception_spec, *perception)) {
     std::fprintf(stderr, "parallax-fw: executive: %s\n", m->executive.last_error());

@@ -282,6 +282,14 @@ void V4l2StereoCamera::requeue(std::uint32_t index) {
   if (xioctl(fd_, VIDIOC_QBUF, &b) != 0) ++counters_.io_errors;
 }
 
+CameraStatus V4l2StereoCamera::wait_frame(TimeNs timeout_ns) {
+  if (!streaming_ || disconnected_) return CameraStatus::kDisconnected;
+  const Deadline deadline(timeout_ns);
+  pollfd p{fd_, POLLIN, 0};
+  if (poll(&p, 1, 0) > 0 || deadline.wait_readable(fd_)) return CameraStatus::kOk;
+  return CameraStatus::kNoFrame;
+}
+
 CameraStatus V4l2StereoCamera::capture(StereoFrameBuffers buffers, StereoFrameInfo& info,
                                        TimeNs timeout_ns) {
   if (!streaming_ || disconnected_) return CameraStatus::kDisconnected;

@@ -88,6 +88,7 @@ class V4l2StereoCamera final : public StereoCamera {
   [[nodiscard]] ImageGeometry geometry() const override { return eye_; }
   CameraStatus capture(StereoFrameBuffers buffers, StereoFrameInfo& info,
                        TimeNs timeout_ns) override;
+  CameraStatus wait_frame(TimeNs timeout_ns) override;  // poll() on the device
 
  private:
   struct Mapping {

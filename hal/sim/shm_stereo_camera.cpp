@@ -48,6 +48,23 @@ bool ShmStereoCamera::writer_gone() const {
   return kill(header_->writer_pid, 0) != 0 && errno == ESRCH;
 }
 
+hal::CameraStatus ShmStereoCamera::wait_frame(TimeNs timeout_ns) {
+  if (header_ == nullptr) return hal::CameraStatus::kDisconnected;
+  const TimeNs end = mono_ns() + (timeout_ns > 0 ? timeout_ns : 0);
+  auto* mutable_header = const_cast<CameraChannelHeader*>(header_);
+  // Bounded: each pass returns or waits on the futex until the end.
+  for (int pass = 0; pass < 64; ++pass) {
+    const std::uint32_t seen_seq = header_->publish_seq.load(std::memory_order_acquire);
+    if (header_->latest_frame.load(std::memory_order_acquire) > last_frame_)
+      return hal::CameraStatus::kOk;
+    if (writer_gone()) return hal::CameraStatus::kDisconnected;
+    const TimeNs left = end - mono_ns();
+    if (left <= 0) return hal::CameraStatus::kNoFrame;
+    futex_wait(mutable_header->publish_seq, seen_seq, left);
+  }
+  return hal::CameraStatus::kNoFrame;
+}
+
 hal::CameraStatus ShmStereoCamera::capture(hal::StereoFrameBuffers buffers,
                                            hal::StereoFrameInfo& info, TimeNs timeout_ns) {
   if (header_ == nullptr) return hal::CameraStatus::kDisconnected;

@@ -35,6 +35,7 @@ class ShmStereoCamera final : public hal::StereoCamera {
   [[nodiscard]] hal::ImageGeometry geometry() const override;
   hal::CameraStatus capture(hal::StereoFrameBuffers buffers, hal::StereoFrameInfo& info,
                             TimeNs timeout_ns) override;
+  hal::CameraStatus wait_frame(TimeNs timeout_ns) override;  // futex on publish_seq
 
  private:
   [[nodiscard]] bool writer_gone() const;

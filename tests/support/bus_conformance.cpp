@@ -154,7 +154,9 @@ TEST_P(BusConformance, RogueNodeForgedAndReplayedWheelCommandsAreRefusedAndCount
       const can::SecOcStatus s = auth.verify(r);
       can::WheelCommand cmd;
       ASSERT_EQ(can::decode(r, cmd), can::DecodeStatus::kOk);
-      if (s == can::SecOcStatus::kOk) EXPECT_EQ(cmd.left_omega_rad_s, 0.5);
+      if (s == can::SecOcStatus::kOk) {
+        EXPECT_EQ(cmd.left_omega_rad_s, 0.5);
+      }
     }
   }
   EXPECT_EQ(auth.counters().accepted, static_cast<std::uint32_t>(genuine));

@@ -21,7 +21,10 @@ using hal::sim_backend::LockstepClientOptions;
 constexpr hal::TimeNs kMs = hal::kNsPerMs;
 
 std::string name(const char* tag) {
-  return "reat-" + std::to_string(getpid()) + tag;
+  std::string n = "reat-";  // (appended piecewise: GCC 12 warns falsely on a + b + c here)
+  n += std::to_string(getpid());
+  n += tag;
+  return n;
 }
 
 // A simulator in a child process that publishes `t_ns` and hangs until it is killed.
