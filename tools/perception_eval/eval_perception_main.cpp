@@ -6,7 +6,8 @@
 //
 // Frames are the test split of parallax-gen-dataset for the same seed (random worlds and
 // poses, tools/dataset/scene_sampler.hpp). Reports mAP@0.5 of the int8 engine (firmware
-// decode + NMS) and, with --run, of the fp32 libtorch model; latencies (one thread,
+// decode + NMS) and of the fp32 libtorch model (--run DIR, default the shipped
+// models/detector_fp32/; --run none: no libtorch); latencies (one thread,
 // median); box distance errors of the stereo stage on detector boxes and on ground-truth
 // boxes; the Middlebury Cones scores. A strip of frames with boxes goes to FILE.png.
 //
@@ -182,6 +183,11 @@ int main(int argc, char** argv) {
   const fs::path exe_root = fs::path(PARALLAX_SOURCE_DIR);
   o.model = (exe_root / "models/detector_int8.pxq8").string();
   o.cones = (exe_root / "../shared/data/middlebury-cones").lexically_normal().string();
+  // The shipped fp32 checkpoint of the shipped int8 model (models/README.md), so that
+  // map50_fp32 is measured from a clean checkout; `--run none` skips libtorch.
+  if (const fs::path fp32 = exe_root / "models/detector_fp32";
+      fs::exists(fp32 / "config.json") && fs::exists(fp32 / "best_ema.pt"))
+    o.run = fp32.string();
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     const char* v = argv[i + 1];
@@ -192,7 +198,7 @@ int main(int argc, char** argv) {
     } else if (a == "--report") {
       o.report = v;
     } else if (a == "--run") {
-      o.run = v;
+      o.run = std::string(v) == "none" ? "" : v;
     } else if (a == "--model") {
       o.model = v;
     } else if (a == "--cones") {

@@ -32,7 +32,11 @@ for k in map50_fp32 latency_ms_torch_fp32 notes cones_bad2 cones_density cones_m
   cones_bad2_sgbm cones_density_sgbm cones_ms_sgbm cones_bad2_bm cones_density_bm cones_ms_bm; do
   grep -q "\"$k\": " "$json" || fail "key $k missing"
 done
-grep -q '"map50_fp32": null' "$json" || fail "map50_fp32 should be null without --run"
+# The shipped fp32 checkpoint is the default --run: measured when libtorch is built in.
+if ! grep -q '"map50_fp32": null' "$json"; then
+  in_range map50_fp32 0.3 1
+  in_range latency_ms_torch_fp32 0.01 10000
+fi
 if ! grep -q '"cones_bad2": null' "$json"; then
   in_range cones_bad2 0 0.5
   in_range cones_density 0.3 1
@@ -40,4 +44,7 @@ if ! grep -q '"cones_bad2": null' "$json"; then
   in_range cones_bad2_bm 0 0.5
 fi
 [ -s "$dir/perception.png" ] || fail "no picture"
+# --run none: no libtorch, map50_fp32 null.
+"$exe" --seed 3 --count 4 --run none --report "$dir/perception_none.json" > /dev/null
+grep -q '"map50_fp32": null' "$dir/perception_none.json" || fail "map50_fp32 should be null with --run none"
 echo "PASS"
