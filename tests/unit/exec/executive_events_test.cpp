@@ -138,41 +138,40 @@ TEST(ExecutiveEvents, AnInputDrivenTaskRunsOnEachInput) {
   EXPECT_EQ(exec->stats(0).releases, exec->stats(0).event_releases);
 }
 
+// Runs one input-driven task of `period_ns` on `source` for half a second; returns its jobs
+// and, in *elapsed_s, how long it ran.
+std::uint64_t jobs_in_half_a_second(InputTask& task, hal::TimeNs period_ns, double* elapsed_s) {
+  PosixClock clock;
+  auto exec = std::make_unique<Executive<1>>();
+  TaskSpec spec{"perception", period_ns, period_ns, 0};
+  spec.input_driven = true;
+  EXPECT_TRUE(exec->add(spec, task));
+  const hal::TimeNs t0 = clock.now_ns();
+  std::thread runner([&] { exec->run_threaded(clock, t0, nullptr); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  exec->request_stop();
+  runner.join();
+  *elapsed_s = static_cast<double>(clock.now_ns() - t0) * 1e-9;
+  return task.jobs.load();
+}
+
 // Upper bounds: one job per half period (input that is never consumed) or per period (an
 // input source that fails at once), plus the first job and the one in flight at the stop.
 TEST(ExecutiveEvents, InputThatIsNeverConsumedCannotMakeTheThreadSpin) {
-  PosixClock clock;
   InputTask task(InputTask::Source::kAlwaysThere);
-  auto exec = std::make_unique<Executive<1>>();
-  TaskSpec spec{"perception", 100 * kMs, 100 * kMs, 0};
-  spec.input_driven = true;
-  ASSERT_TRUE(exec->add(spec, task));
-  const hal::TimeNs t0 = clock.now_ns();
-  std::thread runner([&] { exec->run_threaded(clock, t0, nullptr); });
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  exec->request_stop();
-  runner.join();
-  const double elapsed_s = static_cast<double>(clock.now_ns() - t0) * 1e-9;
-  EXPECT_GE(task.jobs.load(), 1U);
-  EXPECT_LE(static_cast<double>(task.jobs.load()), elapsed_s / 0.050 + 2.0);
+  double elapsed_s = 0.0;
+  const auto jobs = jobs_in_half_a_second(task, 100 * kMs, &elapsed_s);
+  EXPECT_GE(jobs, 1U);
+  EXPECT_LE(static_cast<double>(jobs), elapsed_s / 0.050 + 2.0);
 }
 
 TEST(ExecutiveEvents, AnInputSourceThatFailsAtOnceGivesOneJobPerPeriod) {
-  PosixClock clock;
   InputTask task(InputTask::Source::kFailsAtOnce);
-  auto exec = std::make_unique<Executive<1>>();
-  TaskSpec spec{"perception", 50 * kMs, 50 * kMs, 0};
-  spec.input_driven = true;
-  ASSERT_TRUE(exec->add(spec, task));
-  const hal::TimeNs t0 = clock.now_ns();
-  std::thread runner([&] { exec->run_threaded(clock, t0, nullptr); });
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  exec->request_stop();
-  runner.join();
-  const double elapsed_s = static_cast<double>(clock.now_ns() - t0) * 1e-9;
-  EXPECT_GE(task.jobs.load(), 1U);
-  EXPECT_LE(static_cast<double>(task.jobs.load()), elapsed_s / 0.050 + 2.0);
-  EXPECT_LE(task.waits.load(), task.jobs.load() + 1);
+  double elapsed_s = 0.0;
+  const auto jobs = jobs_in_half_a_second(task, 50 * kMs, &elapsed_s);
+  EXPECT_GE(jobs, 1U);
+  EXPECT_LE(static_cast<double>(jobs), elapsed_s / 0.050 + 2.0);
+  EXPECT_LE(task.waits.load(), jobs + 1);
 }
 
 TEST(ExecutiveEvents, TheCyclicExecutiveIgnoresEventsAndInputs) {
