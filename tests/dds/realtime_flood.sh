@@ -1,7 +1,9 @@
 #!/bin/sh
-# The control loop's timing in real time, with DDS absent, present, and flooded: paper6x6
+# The control loop's timing in real time, with DDS absent, present, present beside a CPU
+# burner (burn: the flooder's CPU load without its DDS traffic), and flooded: paper6x6
 # missions under parallax-hil --clock realtime, ROUNDS times each, interleaved so that a
-# change in the machine's load hits all three alike. Prints, per run, the control task's
+# change in the machine's load hits all modes alike. flood against burn is DDS's own effect:
+# a busy second core by itself changes wake-up latencies on a VM (idle-state exits). Prints, per run, the control task's
 # response time (release -> job done, the loop's latency) p50/p99/max and its execution time
 # p99 (both on the real clock), deadline misses and the outcome; then the median of the
 # p99s per mode. Not a ctest: its numbers say as much about the machine's load as about DDS.
@@ -21,7 +23,7 @@ results=$out/results.txt
 : > "$results"
 r=1
 while [ "$r" -le "$rounds" ]; do
-  for mode in none dds flood; do
+  for mode in none dds burn flood; do
     dir=$out/$mode-$r
     set -- "$build/tools/hil/parallax-hil" --quiet --sim "$build/sim_hal/parallax-sim" \
       --firmware "$build/firmware/main/parallax-fw" --models "$src/models" --out "$dir" \
@@ -33,6 +35,9 @@ while [ "$r" -le "$rounds" ]; do
     flood_pid=
     if [ "$mode" = flood ]; then
       "$build/tests/dds/parallax_dds_flood" "$domain" "$xml" 60 > "$dir.flood.txt" &
+      flood_pid=$!
+    elif [ "$mode" = burn ]; then
+      timeout 60 sh -c 'while :; do :; done' &
       flood_pid=$!
     fi
     "$@" > "$dir.txt" 2>&1 || true
@@ -58,7 +63,7 @@ done
 python3 - "$results" <<'PY'
 import re, statistics, sys
 rows = [l.split() for l in open(sys.argv[1]) if "response_p99_us" in l]
-for mode in ("none", "dds", "flood"):
+for mode in ("none", "dds", "burn", "flood"):
     p = [float(re.search(r"response_p99_us=([\d.e+-]+)", " ".join(x)).group(1)) for x in rows if x[0] == mode]
     if p:
         print(f"median response p99 {mode}: {statistics.median(p):.1f} us over {len(p)} runs")
