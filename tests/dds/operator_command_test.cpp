@@ -16,7 +16,7 @@
 #include "firmware/telemetry/dds/ros_messages.hpp"
 #include "geometry_msgs/msg/PoseStamped.h"
 #include "std_msgs/msg/Bool.h"
-#include "tests/dds/control_fixture.hpp"
+#include "tests/unit/app/control_rig.hpp"
 
 namespace parallax::test {
 namespace {
@@ -27,7 +27,7 @@ TEST(OperatorCommand, NewGoalRearmsAMissionThatReachedItsGoal) {
   ControlRig rig(c);
   exec::DoubleBuffer<app::OperatorCommand> commands;
   rig.task_.set_operator_commands(&commands);
-  rig.ticks_per_cycle = 0;  // standing still
+  rig.ticks_per_cycle_ = 0;  // standing still
   for (int i = 0; i < 30; ++i)
     rig.cycle();
   ASSERT_TRUE(rig.task_.goal_reached());

@@ -13,7 +13,7 @@
 
 #include "firmware/core/heap_monitor.hpp"
 #include "firmware/telemetry/telemetry_drain.hpp"
-#include "tests/dds/control_fixture.hpp"
+#include "tests/unit/app/control_rig.hpp"
 
 namespace parallax::test {
 namespace {

@@ -10,6 +10,7 @@
 #include "firmware/can/messages.hpp"
 #include "firmware/can/secoc.hpp"
 #include "firmware/core/heap_monitor.hpp"
+#include "tests/unit/app/control_rig.hpp"
 #include "tests/unit/app/fakes.hpp"
 
 namespace parallax::app {
@@ -20,51 +21,19 @@ using testing::FakeClock;
 using testing::FakeHost;
 constexpr hal::TimeNs kPeriod = 10 * hal::kNsPerMs;
 
-class ControlFixture : public ::testing::Test {
+// The rig's telemetry queue, constructed before the rig that is given it.
+struct QueueOwner {
+  telemetry::TelemetryQueue queue_;
+};
+
+class ControlFixture : public ::testing::Test, protected QueueOwner, protected test::ControlRig {
  protected:
-  ControlFixture()
-      : task_(make_config(), clock_, bus_, sup_, decisions_, camera_, pose_, host_, &queue_) {
+  ControlFixture() : ControlRig(make_config(), &queue_) {
     EXPECT_TRUE(task_.set_command_key(kCmdKey));
   }
   static constexpr can::SecOcKey kCmdKey{9, 8, 7, 6, 5, 4, 3, 2, 1, 0, 1, 2, 3, 4, 5, 6};
 
-  static ControlConfig make_config() {
-    ControlConfig c;
-    c.start = {0.5, 0.5, 0.0};
-    c.goal_x_m = 5.0;
-    c.goal_y_m = 0.5;
-    return c;
-  }
-
-  // One 10 ms cycle: the motor controllers' feedback (unless off), a fresh camera and a
-  // new decision every 10 cycles, then the job.
-  void cycle() {
-    clock_.advance(kPeriod);
-    const hal::TimeNs now = clock_.now_ns();
-    if (feedback_) {
-      for (const can::Wheel w : {can::Wheel::kLeft, can::Wheel::kRight}) {
-        const std::size_t i = static_cast<std::size_t>(w);
-        ticks_[i] += 20;
-        can::WheelFeedback fb;
-        fb.encoder_ticks = ticks_[i];
-        fb.omega_rad_s = 3.0;
-        hal::CanFrame f = can::encode(fb, w);
-        fb_e2e_[i].protect(f);
-        bus_.inject(f);
-      }
-    }
-    camera_.write(CameraHealth{now, 0, ++frames_, 0, false});
-    if (decisions_on_ && cycles_ % 10 == 0) {
-      Decision d;
-      d.sequence = ++seq_;
-      d.t_capture_ns = now;
-      d.v_m_s = 0.3;
-      d.w_rad_s = 0.2;
-      decisions_.write(d);
-    }
-    ++cycles_;
-    task_.run(now);
-  }
+  static ControlConfig make_config() { return ControlRig::config(); }
 
   can::WheelCommand last_command() {
     can::WheelCommand c;
@@ -87,24 +56,7 @@ class ControlFixture : public ::testing::Test {
     ASSERT_GT(c.left_omega_rad_s + c.right_omega_rad_s, 0.5);
   }
 
-  FakeClock clock_;
-  FakeCanBus bus_;
-  FakeHost host_;
-  exec::SafetySupervisor sup_;
-  exec::DoubleBuffer<Decision> decisions_;
-  exec::DoubleBuffer<CameraHealth> camera_;
-  exec::DoubleBuffer<PoseSample> pose_;
-  telemetry::TelemetryQueue queue_;
-  ControlTask task_;
-  std::array<can::E2eSender, 2> fb_e2e_{can::E2eSender(can::e2e_data_id(can::ids::kWheelFbLeft)),
-                                        can::E2eSender(can::e2e_data_id(can::ids::kWheelFbRight))};
   can::E2eSender estop_e2e_{can::e2e_data_id(can::ids::kEStop)};
-  std::array<std::int32_t, 2> ticks_{0, 0};
-  bool feedback_ = true;
-  bool decisions_on_ = true;
-  std::uint64_t frames_ = 0;
-  std::uint64_t seq_ = 0;
-  int cycles_ = 0;
 };
 
 TEST_F(ControlFixture, NoWheelMotionBeforeTheSupervisorEnablesIt) {

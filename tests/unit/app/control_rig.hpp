@@ -1,9 +1,11 @@
-// A control task on fake HAL objects, stepped one 10 ms cycle at a time with wheel feedback,
-// a healthy camera and a decision every 10 cycles (as tests/unit/app/control_task_test.cpp
-// does), for the tests of what reaches the control task from the DDS side.
+// A control task on fake HAL objects, stepped one 10 ms cycle at a time: wheel feedback from
+// both motor controllers (unless feedback_ is off), a healthy camera, and a new decision
+// every 10 cycles (unless decisions_on_ is off), then the job. Used by control_task_test and
+// by the DDS tests of what reaches the control task. Everything is public: tests reach in.
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 
 #include "firmware/app/control_task.hpp"
@@ -12,13 +14,13 @@
 
 namespace parallax::test {
 
-class ControlRig {
- public:
+struct ControlRig {
   static constexpr hal::TimeNs kPeriod = 10 * hal::kNsPerMs;
 
   explicit ControlRig(const app::ControlConfig& c, telemetry::TelemetryQueue* queue = nullptr)
       : task_(c, clock_, bus_, sup_, decisions_, camera_, pose_, host_, queue) {}
 
+  // Start (0.5, 0.5, 0), goal (5.0, 0.5).
   static app::ControlConfig config() {
     app::ControlConfig c;
     c.start = {0.5, 0.5, 0.0};
@@ -30,21 +32,25 @@ class ControlRig {
   void cycle() {
     clock_.advance(kPeriod);
     const hal::TimeNs now = clock_.now_ns();
-    for (const can::Wheel w : {can::Wheel::kLeft, can::Wheel::kRight}) {
-      const auto i = static_cast<std::size_t>(w);
-      ticks_[i] += ticks_per_cycle;
-      can::WheelFeedback fb;
-      fb.encoder_ticks = ticks_[i];
-      hal::CanFrame f = can::encode(fb, w);
-      fb_e2e_[i].protect(f);
-      bus_.inject(f);
+    if (feedback_) {
+      for (const can::Wheel w : {can::Wheel::kLeft, can::Wheel::kRight}) {
+        const auto i = static_cast<std::size_t>(w);
+        ticks_[i] += ticks_per_cycle_;
+        can::WheelFeedback fb;
+        fb.encoder_ticks = ticks_[i];
+        fb.omega_rad_s = 3.0;
+        hal::CanFrame f = can::encode(fb, w);
+        fb_e2e_[i].protect(f);
+        bus_.inject(f);
+      }
     }
     camera_.write(app::CameraHealth{now, 0, ++frames_, 0, false});
-    if (cycles_ % 10 == 0) {
+    if (decisions_on_ && cycles_ % 10 == 0) {
       app::Decision d;
       d.sequence = ++seq_;
       d.t_capture_ns = now;
       d.v_m_s = 0.3;
+      d.w_rad_s = 0.2;
       decisions_.write(d);
     }
     ++cycles_;
@@ -66,9 +72,9 @@ class ControlRig {
   exec::DoubleBuffer<app::CameraHealth> camera_;
   exec::DoubleBuffer<app::PoseSample> pose_;
   app::ControlTask task_;
-  std::int32_t ticks_per_cycle = 20;
-
- private:
+  bool feedback_ = true;
+  bool decisions_on_ = true;
+  std::int32_t ticks_per_cycle_ = 20;
   std::array<can::E2eSender, 2> fb_e2e_{can::E2eSender(can::e2e_data_id(can::ids::kWheelFbLeft)),
                                         can::E2eSender(can::e2e_data_id(can::ids::kWheelFbRight))};
   std::array<std::int32_t, 2> ticks_{0, 0};
