@@ -16,20 +16,6 @@ PerceptionTask::InitError init_error(const char* format, Args... args) {
   return e;
 }
 
-// The rectified pinhole as a calibration of its own: already rectified, so StereoDepth's
-// internal rectification is the identity (the task rectifies once, before the detector).
-perception::StereoCalibration rectified_only(const perception::StereoCalibration& c) {
-  perception::StereoCalibration r = c;
-  for (perception::EyeCalibration* e : {&r.left, &r.right}) {
-    *e = perception::EyeCalibration{};
-    e->fx_px = c.fx_px;
-    e->fy_px = c.fy_px;
-    e->cx_px = c.cx_px;
-    e->cy_px = c.cy_px;
-  }
-  return r;
-}
-
 }  // namespace
 
 PerceptionTask::PerceptionTask(const PerceptionConfig& config, hal::Clock& clock,
@@ -59,28 +45,10 @@ PerceptionTask::InitError PerceptionTask::init(const perception::Model& model,
                       calibration.width_px, calibration.height_px, geometry_.width_px,
                       geometry_.height_px);
   }
-  if (!model.loaded()) return init_error("detector model not loaded");
-  const perception::Shape in = model.tensor(model.input_tensor()).shape;
-  input_w_ = in.width;
-  input_h_ = in.height;
-  if (in.channels != 1 || input_w_ != geometry_.width_px || input_h_ < geometry_.height_px ||
-      in.elements() > input_.size()) {
-    return init_error("detector input %dx%dx%d does not fit %ux%u grey frames", in.height, in.width,
-                      in.channels, geometry_.width_px, geometry_.height_px);
-  }
-  if (const perception::Status s = engine_.init(model, arena_); !s.ok()) {
-    return init_error("detector engine: %s", s.what());
-  }
-  if (const perception::Status s = decoder_.configure(engine_); !s.ok()) {
-    return init_error("detector decoder: %s", s.what());
-  }
-  if (rectifier_.init(calibration) != perception::StereoStatus::kOk) {
-    return init_error("rectification maps could not be built from the calibration");
-  }
-  perception::StereoDepthConfig dc;
-  dc.mode = cfg_.depth_mode;
-  if (depth_.init(rectified_only(calibration), dc) != perception::StereoStatus::kOk) {
-    return init_error("stereo depth could not be initialised from the calibration");
+  if (const perception::FramePipeline::InitError e =
+          pipeline_.init(model, calibration, cfg_.depth_mode);
+      !e.ok()) {
+    return init_error("%s", e.message.data());
   }
   if (!policy.loaded()) return init_error("policy not loaded");
   if (const control::PolicyStatus s =
@@ -185,9 +153,7 @@ bool PerceptionTask::process(const hal::StereoFrameInfo& info, hal::TimeNs t_sta
   const GreyView raw_l{left_.data(), w, hgt, static_cast<std::size_t>(w)};
   const GreyView raw_r{right_.data(), w, hgt, static_cast<std::size_t>(w)};
   hal::TimeNs t = prof_.now_ns();
-  GreyView rect_l;
-  GreyView rect_r;
-  if (rectifier_.rectify(raw_l, raw_r, rect_l, rect_r) != perception::StereoStatus::kOk) {
+  if (!pipeline_.rectify(raw_l, raw_r)) {
     ++counters_.rectify_errors;
     return false;
   }
@@ -195,30 +161,17 @@ bool PerceptionTask::process(const hal::StereoFrameInfo& info, hal::TimeNs t_sta
   stages_.rectify.record(t_next - t);
   t = t_next;
 
-  // Detector input: the frame in the top rows, the rows below it zero (the model's input
-  // is taller than the camera frame; the training data were padded the same way).
-  for (int y = 0; y < hgt; ++y) {
-    std::memcpy(input_.data() + static_cast<std::size_t>(y) * input_w_, rect_l.row(y),
-                static_cast<std::size_t>(w));
-  }
-  const std::size_t input_px = static_cast<std::size_t>(input_w_) * input_h_;
-  std::fill(input_.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(hgt) * input_w_),
-            input_.begin() + static_cast<std::ptrdiff_t>(input_px), std::uint8_t{0});
-  if (!engine_
-           .set_input(std::span<const std::uint8_t>(input_.data(), input_px), input_w_, input_h_,
-                      static_cast<std::size_t>(input_w_))
-           .ok() ||
-      !engine_.invoke(perception::KernelPath::kOptimised)) {
+  if (!pipeline_.detect(cfg_.decode)) {
     ++counters_.detector_errors;
     return false;
   }
-  decoder_.decode(engine_, cfg_.decode, detections_);
-  counters_.detections += detections_.count;
+  const perception::Detections& detections = pipeline_.detections();
+  counters_.detections += detections.count;
   t_next = prof_.now_ns();
   stages_.detect.record(t_next - t);
   t = t_next;
 
-  if (depth_.process(rect_l, rect_r, detections_, frame_depth_) != perception::StereoStatus::kOk) {
+  if (!pipeline_.depth()) {
     ++counters_.depth_errors;
     return false;
   }
@@ -226,8 +179,6 @@ bool PerceptionTask::process(const hal::StereoFrameInfo& info, hal::TimeNs t_sta
   stages_.depth.record(t_next - t);
   t = t_next;
 
-  control::SectorAccumulator acc(cfg_.state);
-  perception::accumulate_sectors(frame_depth_, detections_, acc);
   PoseSample p;
   if (pose_in_.read(p)) {
     if (p.valid) pose_ = p;
@@ -238,7 +189,7 @@ bool PerceptionTask::process(const hal::StereoFrameInfo& info, hal::TimeNs t_sta
     }
   }
   const control::Pose2 pose = pose_.pose;
-  control::SectorDistances sectors = acc.distances();
+  control::SectorDistances sectors = pipeline_.sectors(cfg_.state);
   if (cfg_.use_memory || cfg_.use_shield) {
     memory_.update(sectors, pose, static_cast<double>(info.capture_time_ns) * 1e-9);
   }
@@ -250,25 +201,22 @@ bool PerceptionTask::process(const hal::StereoFrameInfo& info, hal::TimeNs t_sta
   t = t_next;
 
   const control::QValues q = policy_->q_values(state);
-  std::size_t action = 0;
   std::uint8_t allowed_mask = 0x1F;
   bool fallback = false;
+  control::ShieldResult shield;
   if (cfg_.use_shield) {
-    const control::ShieldResult r = control::shield_actions(
-        memory_, pose, goal.heading_error_rad, pose_.v_m_s, cfg_.actions, cfg_.shield, q);
-    action = control::shielded_greedy(q, r);
+    shield = control::shield_actions(memory_, pose, goal.heading_error_rad, pose_.v_m_s,
+                                     cfg_.actions, cfg_.shield, q);
     allowed_mask = 0;
     for (std::size_t a = 0; a < control::kActions; ++a) {
-      if (r.allowed[a]) allowed_mask = static_cast<std::uint8_t>(allowed_mask | (1U << a));
+      if (shield.allowed[a]) allowed_mask = static_cast<std::uint8_t>(allowed_mask | (1U << a));
     }
-    fallback = !r.any_safe;
-  } else {
-    for (std::size_t a = 1; a < q.size(); ++a) {
-      if (q[a] > q[action]) action = a;  // lowest index on ties, as Policy::greedy_action
-    }
+    fallback = !shield.any_safe;
   }
-  const control::BodyVelocity vel =
-      control::action_velocity(action, goal.heading_error_rad, cfg_.actions);
+  const control::ActionChoice choice = control::choose_action(
+      q, cfg_.use_shield ? &shield : nullptr, goal.heading_error_rad, cfg_.actions);
+  const std::size_t action = choice.action;
+  const control::BodyVelocity vel = choice.velocity;
   t_next = prof_.now_ns();
   stages_.policy.record(t_next - t);
 
@@ -287,12 +235,12 @@ bool PerceptionTask::process(const hal::StereoFrameInfo& info, hal::TimeNs t_sta
   d.pose = pose;
   d.goal_distance_m = goal.distance_m;
   d.heading_error_rad = goal.heading_error_rad;
-  d.detection_count = static_cast<std::uint8_t>(std::min<std::size_t>(detections_.count, 255));
+  d.detection_count = static_cast<std::uint8_t>(std::min<std::size_t>(detections.count, 255));
   d.detections_kept =
-      static_cast<std::uint8_t>(std::min<std::size_t>(detections_.count, kDecisionDetections));
+      static_cast<std::uint8_t>(std::min<std::size_t>(detections.count, kDecisionDetections));
   for (std::size_t i = 0; i < d.detections_kept; ++i) {
-    const perception::Detection& det = detections_.items[i];
-    const perception::BoxDepth& bd = frame_depth_.boxes[i];
+    const perception::Detection& det = detections.items[i];
+    const perception::BoxDepth& bd = pipeline_.frame_depth().boxes[i];
     d.detections[i] = {
         det.x0, det.y0, det.x1, det.y1, det.score, bd.ok() ? bd.distance_m : -1.0F, det.class_id};
   }

@@ -9,7 +9,8 @@
 //   control.
 // Every stage is timed on the profiling clock (real time, also under lockstep where the
 // firmware clock stands still while a job runs). Storage (frames, detector input, engine
-// arena, depth buffers) is fixed at init(); run() does not allocate.
+// arena, depth buffers) is fixed at init(); run() does not allocate. The frame → sectors
+// stages are perception::FramePipeline's, shared with the DQN tool's rendered observation.
 #pragma once
 
 #include <array>
@@ -26,9 +27,8 @@
 #include "firmware/exec/double_buffer.hpp"
 #include "firmware/exec/latency_stats.hpp"
 #include "firmware/exec/task.hpp"
-#include "firmware/perception/detection_decoder.hpp"
 #include "firmware/perception/detections.hpp"
-#include "firmware/perception/engine.hpp"
+#include "firmware/perception/frame_pipeline.hpp"
 #include "firmware/perception/model.hpp"
 #include "firmware/perception/stereo/calibration.hpp"
 #include "firmware/perception/stereo/stereo_depth.hpp"
@@ -41,8 +41,6 @@ namespace parallax::app {
 inline constexpr std::uint16_t kMaxFrameWidthPx = 640;
 inline constexpr std::uint16_t kMaxFrameHeightPx = 480;
 inline constexpr std::size_t kMaxFramePx = std::size_t{kMaxFrameWidthPx} * kMaxFrameHeightPx;
-inline constexpr std::size_t kMaxDetectorInputPx = 640 * 512;
-inline constexpr std::size_t kDetectorArenaBytes = 2U << 20;
 
 struct PerceptionConfig {
   hal::TimeNs camera_period_ns = 100 * hal::kNsPerMs;
@@ -133,14 +131,9 @@ class PerceptionTask final : public exec::Runnable {
   const exec::DoubleBuffer<PoseSample>& pose_in_;
 
   const control::Policy* policy_ = nullptr;
-  perception::Engine engine_;
-  perception::DetectionDecoder decoder_;
-  perception::Rectifier rectifier_;
-  perception::StereoDepth depth_;
+  perception::FramePipeline pipeline_;
   control::SectorMemory memory_;
   hal::ImageGeometry geometry_{};
-  int input_w_ = 0;
-  int input_h_ = 0;
 
   std::uint64_t last_counter_ = 0;
   hal::TimeNs last_capture_ns_ = -1;
@@ -149,15 +142,11 @@ class PerceptionTask final : public exec::Runnable {
   PoseSample pose_{};
   CameraHealth health_{};
   Decision decision_{};
-  perception::Detections detections_{};
-  perception::StereoFrameDepth frame_depth_{};
   PerceptionCounters counters_{};
   StageStats stages_{};
 
   alignas(64) std::array<std::uint8_t, kMaxFramePx> left_{};
   alignas(64) std::array<std::uint8_t, kMaxFramePx> right_{};
-  alignas(64) std::array<std::uint8_t, kMaxDetectorInputPx> input_{};
-  alignas(64) std::array<std::uint8_t, kDetectorArenaBytes> arena_{};
 };
 
 }  // namespace parallax::app

@@ -89,4 +89,20 @@ BodyVelocity shielded_velocity(std::size_t action, const ShieldResult& r, const 
   return {r.speed_m_s[k], a.angular_rad_s[k]};
 }
 
+ActionChoice choose_action(const std::array<float, kActions>& q, const ShieldResult* shield,
+                           double heading_error_rad, const ActionConfig& a) {
+  ActionChoice c;
+  if (shield != nullptr) {
+    c.action = shielded_greedy(q, *shield);
+    c.velocity = shielded_velocity(c.action, *shield, a);
+    return c;
+  }
+  c.action = 0;
+  for (std::size_t k = 1; k < kActions; ++k) {
+    if (q[k] > q[c.action]) c.action = k;
+  }
+  c.velocity = action_velocity(c.action, heading_error_rad, a);
+  return c;
+}
+
 }  // namespace parallax::control

@@ -74,4 +74,16 @@ std::size_t shielded_greedy(const std::array<float, kActions>& q, const ShieldRe
 // The command for `action`: (governed speed, ω of the action).
 BodyVelocity shielded_velocity(std::size_t action, const ShieldResult& r, const ActionConfig& a);
 
+// What a consumer commands for Q-values `q`: with a shield result, its greedy allowed action
+// at the governed speed; without (nullptr), the plain greedy action (lowest index on ties,
+// as Policy::greedy_action) at Eq. 7's speed. The firmware, the trainer's evaluation and the
+// trace all pick their command here: the firmware once took the shield's action but Eq. 7's
+// speed, which left the speed governor out of every HIL run.
+struct ActionChoice {
+  std::size_t action = kActions / 2;
+  BodyVelocity velocity{};
+};
+ActionChoice choose_action(const std::array<float, kActions>& q, const ShieldResult* shield,
+                           double heading_error_rad, const ActionConfig& a);
+
 }  // namespace parallax::control

@@ -35,3 +35,11 @@ set_source_files_properties(portable_exp.cpp detection_decoder.cpp PROPERTIES CO
 add_library(parallax_perception_writer STATIC model_writer.cpp)
 target_link_libraries(parallax_perception_writer PUBLIC parallax_perception)
 add_subdirectory(stereo)
+
+# Frame → detections with distances → camera sectors (the perception task's stages, shared
+# with the DQN tool's rendered observation). Needs the stereo library.
+if(TARGET parallax_stereo)
+  add_library(parallax_frame_pipeline STATIC frame_pipeline.cpp)
+  target_link_libraries(parallax_frame_pipeline PUBLIC parallax_perception parallax_stereo
+                        parallax_control)
+endif()

@@ -18,15 +18,12 @@ double sector_bearing_rad(std::size_t k, const EnvConfig& cfg) {
 }
 
 control::BodyVelocity DqnController::act(const NavEnv& env) {
-  std::size_t a = 0;
-  if (env.config().use_shield) {
-    const control::QValues q = policy_.q_values(env.state());
-    const control::ShieldResult sh = env.shield(q);
-    return control::shielded_velocity(control::shielded_greedy(q, sh), sh, env.config().actions);
-  } else {
-    a = policy_.greedy_action(env.state());
-  }
-  return control::action_velocity(a, env.heading_error_rad(), env.config().actions);
+  const control::QValues q = policy_.q_values(env.state());
+  control::ShieldResult sh;
+  if (env.config().use_shield) sh = env.shield(q);
+  return control::choose_action(q, env.config().use_shield ? &sh : nullptr, env.heading_error_rad(),
+                                env.config().actions)
+      .velocity;
 }
 
 namespace {

@@ -49,6 +49,27 @@ TEST(ActionShield, WallAheadSlowsOrForbidsStraightButNotHardTurns) {
   EXPECT_EQ(v.omega_rad_s, 0.0);
 }
 
+TEST(ActionShield, ChooseActionCommandsTheGovernedSpeedWithAShield) {
+  SectorMemory m;
+  SectorDistances cam = free_frame();
+  cam.nearest_m[1] = cam.nearest_m[2] = cam.nearest_m[3] = 0.5;
+  m.update(cam, {0, 0, 0}, 0.0);
+  constexpr std::array<float, kActions> kStraightOnly{0, 0, 5, 0, 0};
+  const ShieldResult g = shield_actions(m, {0, 0, 0}, 0.0, 0.3, {}, {}, kStraightOnly);
+  ASSERT_LT(g.speed_m_s[2], action_velocity(2, 0.0, {}).v_m_s);
+  const ActionChoice shielded = choose_action(kStraightOnly, &g, 0.0, {});
+  EXPECT_EQ(shielded.action, 2U);
+  EXPECT_EQ(shielded.velocity.v_m_s, g.speed_m_s[2]);  // not Eq. 7's 0.5 m/s
+  EXPECT_EQ(shielded.velocity.omega_rad_s, 0.0);
+  // Without a shield: Eq. 7's speed, lowest index on ties.
+  const ActionChoice plain = choose_action(kStraightOnly, nullptr, 0.0, {});
+  EXPECT_EQ(plain.action, 2U);
+  EXPECT_EQ(plain.velocity.v_m_s, action_velocity(2, 0.0, {}).v_m_s);
+  const ActionChoice tie = choose_action({1, 3, 3, 0, 0}, nullptr, 0.2, {});
+  EXPECT_EQ(tie.action, 1U);
+  EXPECT_EQ(tie.velocity.omega_rad_s, action_velocity(1, 0.2, {}).omega_rad_s);
+}
+
 TEST(ActionShield, NoSafeActionLeavesTheLatestContactAsFallback) {
   SectorMemory m;
   SectorDistances cam = free_frame();

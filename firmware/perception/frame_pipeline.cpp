@@ -1,0 +1,105 @@
+#include "firmware/perception/frame_pipeline.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <span>
+
+namespace parallax::perception {
+namespace {
+
+template <class... Args>
+FramePipeline::InitError init_error(const char* format, Args... args) {
+  FramePipeline::InitError e;
+  std::snprintf(e.message.data(), e.message.size(), format, args...);
+  if (e.message[0] == '\0') e.message[0] = '?';
+  return e;
+}
+
+// The rectified pinhole as a calibration of its own: already rectified, so StereoDepth's
+// internal rectification is the identity (the pipeline rectifies once, before the detector).
+StereoCalibration rectified_only(const StereoCalibration& c) {
+  StereoCalibration r = c;
+  for (EyeCalibration* e : {&r.left, &r.right}) {
+    *e = EyeCalibration{};
+    e->fx_px = c.fx_px;
+    e->fy_px = c.fy_px;
+    e->cx_px = c.cx_px;
+    e->cy_px = c.cy_px;
+  }
+  return r;
+}
+
+}  // namespace
+
+FramePipeline::InitError FramePipeline::init(const Model& model,
+                                             const StereoCalibration& calibration, DepthMode mode) {
+  if (!model.loaded()) return init_error("detector model not loaded");
+  width_ = calibration.width_px;
+  height_ = calibration.height_px;
+  const Shape in = model.tensor(model.input_tensor()).shape;
+  input_w_ = in.width;
+  input_h_ = in.height;
+  if (in.channels != 1 || input_w_ != width_ || input_h_ < height_ ||
+      in.elements() > input_.size()) {
+    return init_error("detector input %dx%dx%d does not fit %dx%d grey frames", in.height, in.width,
+                      in.channels, width_, height_);
+  }
+  if (const Status s = engine_.init(model, arena_); !s.ok()) {
+    return init_error("detector engine: %s", s.what());
+  }
+  if (const Status s = decoder_.configure(engine_); !s.ok()) {
+    return init_error("detector decoder: %s", s.what());
+  }
+  if (rectifier_.init(calibration) != StereoStatus::kOk) {
+    return init_error("rectification maps could not be built from the calibration");
+  }
+  StereoDepthConfig dc;
+  dc.mode = mode;
+  if (depth_.init(rectified_only(calibration), dc) != StereoStatus::kOk) {
+    return init_error("stereo depth could not be initialised from the calibration");
+  }
+  return {};
+}
+
+bool FramePipeline::rectify(const GreyView& raw_left, const GreyView& raw_right) {
+  return rectifier_.rectify(raw_left, raw_right, rect_l_, rect_r_) == StereoStatus::kOk;
+}
+
+bool FramePipeline::detect(const DecodeOptions& decode, KernelPath path) {
+  if (rect_l_.data == nullptr) return false;
+  // Detector input: the frame in the top rows, the rows below it zero (the model's input
+  // is taller than the camera frame; the training data were padded the same way).
+  for (int y = 0; y < height_; ++y) {
+    std::memcpy(input_.data() + static_cast<std::size_t>(y) * input_w_, rect_l_.row(y),
+                static_cast<std::size_t>(width_));
+  }
+  const std::size_t input_px = static_cast<std::size_t>(input_w_) * input_h_;
+  std::fill(
+      input_.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(height_) * input_w_),
+      input_.begin() + static_cast<std::ptrdiff_t>(input_px), std::uint8_t{0});
+  if (!engine_
+           .set_input(std::span<const std::uint8_t>(input_.data(), input_px), input_w_, input_h_,
+                      static_cast<std::size_t>(input_w_))
+           .ok() ||
+      !engine_.invoke(path)) {
+    return false;
+  }
+  decoder_.decode(engine_, decode, detections_);
+  return true;
+}
+
+bool FramePipeline::depth() {
+  if (rect_l_.data == nullptr) return false;
+  return depth_.process(rect_l_, rect_r_, detections_, frame_depth_) == StereoStatus::kOk;
+}
+
+control::SectorDistances FramePipeline::sectors(const control::StateConfig& state) const {
+  control::StateConfig s = state;
+  s.image_width_px = width_;
+  control::SectorAccumulator acc(s);
+  accumulate_sectors(frame_depth_, detections_, acc);
+  return acc.distances();
+}
+
+}  // namespace parallax::perception
