@@ -66,7 +66,12 @@ TEST(LatencyReport, RunsWithinBudgetPassAndAreCombinedConservatively) {
 
 TEST(LatencyReport, OneStageOverItsBudgetFailsTheCheck) {
   json r = run(1.0, 12000);
-  r["perception"]["stages_real"]["depth"]["p99_us"] = 8'601;  // budget 8'600
+  double depth_budget_us = 0.0;
+  for (const auto& s : exec::kTimingBudget.stages) {
+    if (std::string(s.name) == "depth") depth_budget_us = static_cast<double>(s.host_us);
+  }
+  ASSERT_GT(depth_budget_us, 0.0);
+  r["perception"]["stages_real"]["depth"]["p99_us"] = depth_budget_us + 1.0;
   const Evaluation ev = evaluate({r}, {"a"});
   ASSERT_TRUE(ev.error.empty()) << ev.error;
   EXPECT_FALSE(ev.within_budget);
