@@ -7,8 +7,11 @@ add_library(parallax_dqn_env STATIC
   env.cpp
   baselines.cpp
   evaluate.cpp
-  plots.cpp)
+  plots.cpp
+  rendered_observation.cpp
+  observation_gap.cpp)
 target_link_libraries(parallax_dqn_env PUBLIC parallax_control parallax_config parallax_sim_world
+                      parallax_sim_render parallax_frame_pipeline
                       Eigen3::Eigen Threads::Threads ${OpenCV_LIBS})
 target_include_directories(parallax_dqn_env PUBLIC ${PROJECT_SOURCE_DIR})
 

@@ -11,7 +11,9 @@
 #include "sim_hal/world/clearance.hpp"
 #include "tools/dqn/baselines.hpp"
 #include "tools/dqn/evaluate.hpp"
+#include "tools/dqn/observation_gap.hpp"
 #include "tools/dqn/plots.hpp"
+#include "tools/dqn/rendered_observation.hpp"
 #include "tools/dqn/trainer.hpp"
 
 namespace {
@@ -86,6 +88,27 @@ json summary_json(const EvalSummary& s) {
   return j;
 }
 
+// --observation analytic|rendered [--models DIR] [--depth-mode fused|objects]: rendered =
+// the renderer and the firmware's own perception pipeline (tools/dqn/rendered_observation.hpp)
+// instead of the analytic model. `models` must outlive the factory; "" or an error.
+std::string source_option(const Args& a, const EnvConfig& cfg, RenderedModels& models,
+                          SourceFactory& make_source) {
+  const std::string obs = a.get("observation", "analytic");
+  const std::string dm = a.get("depth-mode", "fused");
+  if (dm != "fused" && dm != "objects") return "--depth-mode must be fused or objects";
+  const perception::DepthMode mode =
+      dm == "objects" ? perception::DepthMode::kObjectsOnly : perception::DepthMode::kFused;
+  if (obs == "analytic") return {};
+  if (obs != "rendered") return "--observation must be analytic or rendered";
+  if (auto e = models.load(a.get("models", "models")); !e.empty()) return e;
+  const control::StateConfig state = cfg.state;
+  const bool dynamic = cfg.dynamic;
+  make_source = [&models, state, mode, dynamic]() {
+    return std::make_unique<RenderedObservation>(models, state, mode, dynamic);
+  };
+  return {};
+}
+
 int train_cmd(const Args& a) {
   const std::string world = a.get("world", "paper6x6");
   std::string err;
@@ -114,7 +137,26 @@ int train_cmd(const Args& a) {
   if (a.has("eps-decay-steps"))
     in.trainer.epsilon_decay_steps = std::stoi(a.get("eps-decay-steps"));
   if (a.has("lr")) in.trainer.learning_rate = std::stod(a.get("lr"));
+  if (a.has("eps-start")) in.trainer.epsilon_start = std::stod(a.get("eps-start"));
   in.progress = !a.has("quiet");
+  RenderedModels models;
+  if (auto e = source_option(a, in.env, models, in.make_source); !e.empty()) return fail(e);
+  // --init-model: warm start from a policy file whose state and flags match this run's.
+  control::Policy init_policy;
+  static std::array<std::uint8_t, control::kPolicyFileBytes + 1> init_buf{};
+  if (a.has("init-model")) {
+    const std::string m = a.get("init-model");
+    if (in.trainer.dueling) return fail("--init-model needs a plain (not dueling) net");
+    if (const auto st = init_policy.load_file(m.c_str(), init_buf);
+        st != control::PolicyStatus::kOk)
+      return fail(m + ": " + control::to_string(st));
+    const std::uint32_t flags = NavEnv::policy_flags(in.env) |
+                                (in.validate_with_shield ? control::kPolicyFlagActionShield : 0U);
+    if (const auto cs = init_policy.check_compatible(in.env.state, in.env.actions, flags);
+        cs != control::PolicyStatus::kOk)
+      return fail(m + ": " + control::to_string(cs));
+    in.init = &init_policy.weights();
+  }
   const TrainResult r = train(in);
   const std::string report = a.get("report", "train_report.json");
   const std::filesystem::path out_dir = std::filesystem::path(report).parent_path();
@@ -122,6 +164,9 @@ int train_cmd(const Args& a) {
   json j{{"world", world},
          {"seed", in.seed},
          {"episodes", in.trainer.episodes},
+         {"observation", a.get("observation", "analytic")},
+         {"init_model", a.get("init-model", "")},
+         {"epsilon_start", in.trainer.epsilon_start},
          {"first_success_episode", r.first_success_episode},
          {"episodes_to_90pct", r.episodes_to_90pct},
          {"success_window", in.trainer.success_window},
@@ -193,18 +238,19 @@ int train_cmd(const Args& a) {
 // Diagnostics (--trace K): the last K decisions of every failed DQN episode: pose, action,
 // shield mask, state sectors, and the true clearance to the nearest obstacle.
 int trace_failures(const std::vector<sim::World>& worlds, const control::Policy& policy,
-                   const EnvConfig& cfg, const Args& a) {
+                   const EnvConfig& cfg, const Args& a, const SourceFactory& make_source) {
   const int k = std::stoi(a.get("trace"));
   const std::uint64_t seed = std::stoull(a.get("seed", "99"));
   for (std::size_t w = 0; w < worlds.size(); ++w) {
-    NavEnv env(worlds[w], cfg, seed + w);
+    NavEnv env(worlds[w], cfg, seed + w, make_source ? make_source() : nullptr);
     env.reset();
     std::vector<std::string> lines;
     while (!env.done()) {
       const control::QValues q = policy.q_values(env.state());
       const control::ShieldResult sh = env.shield(q);
-      const std::size_t act =
-          cfg.use_shield ? control::shielded_greedy(q, sh) : policy.greedy_action(env.state());
+      const control::ActionChoice choice = control::choose_action(
+          q, cfg.use_shield ? &sh : nullptr, env.heading_error_rad(), cfg.actions);
+      const std::size_t act = choice.action;
       char b[480];
       const auto& p = env.pose();
       const auto& st = env.state();
@@ -224,9 +270,7 @@ int trace_failures(const std::vector<sim::World>& worlds, const control::Policy&
                     sh.allowed[0], sh.allowed[1], sh.allowed[2], sh.allowed[3], sh.allowed[4],
                     sh.any_safe, cl, clr.obstacle_id, nb * 57.2958, env.memory().size());
       lines.emplace_back(b);
-      env.step_velocity(cfg.use_shield
-                            ? control::shielded_velocity(act, sh, cfg.actions)
-                            : control::action_velocity(act, env.heading_error_rad(), cfg.actions));
+      env.step_velocity(choice.velocity);
     }
     const auto oc = env.stats().outcome;
     if (oc == control::StepOutcome::kGoal) continue;
@@ -237,6 +281,40 @@ int trace_failures(const std::vector<sim::World>& worlds, const control::Policy&
          i < lines.size(); ++i)
       std::printf("  %s\n", lines[i].c_str());
   }
+  return 0;
+}
+
+// --gap: the source's camera sectors against exact geometry along the controller's paths
+// (tools/dqn/observation_gap.hpp).
+int gap_report(const std::vector<sim::World>& worlds, Controller& c, const EnvConfig& cfg,
+               const Args& a, const SourceFactory& make_source, const std::string& obs) {
+  const ObservationGap g =
+      measure_gap(worlds, c, cfg, std::stoull(a.get("seed", "99")), make_source);
+  json buckets = json::array();
+  for (const GapBucket& b : g.buckets) {
+    buckets.push_back({{"true_from_m", b.lo_m},
+                       {"true_to_m", b.hi_m},
+                       {"readings", b.readings},
+                       {"missed", b.missed},
+                       {"phantom", b.phantom},
+                       {"rel_err_median", b.rel_err_median},
+                       {"rel_err_mean", b.rel_err_mean},
+                       {"abs_rel_err_p95", b.rel_err_p95}});
+    std::printf(
+        "true %.1f-%.1f m: %ld readings, missed %.1f%%, phantom %.1f%%, rel. error median "
+        "%+.3f mean %+.3f |p95| %.3f\n",
+        b.lo_m, b.hi_m, b.readings,
+        100.0 * static_cast<double>(b.missed) / static_cast<double>(std::max(1L, b.readings)),
+        100.0 * static_cast<double>(b.phantom) / static_cast<double>(std::max(1L, b.readings)),
+        b.rel_err_median, b.rel_err_mean, b.rel_err_p95);
+  }
+  json j{{"worlds", a.get("worlds", "random:1-100")},
+         {"observation", obs},
+         {"depth_mode", a.get("depth-mode", "fused")},
+         {"controller", c.name()},
+         {"steps", g.steps},
+         {"buckets", buckets}};
+  std::ofstream(a.get("report", "gap_report.json")) << j.dump(1) << "\n";
   return 0;
 }
 
@@ -292,13 +370,21 @@ int eval_cmd(const Args& a) {
   } else {
     return fail("unknown controller " + ctl);
   }
-  if (a.has("trace") && ctl == "dqn") return trace_failures(worlds, policy, cfg, a);
+  RenderedModels models;
+  SourceFactory make_source;
+  const std::string obs = a.get("observation", "analytic");
+  if (auto e = source_option(a, cfg, models, make_source); !e.empty()) return fail(e);
+  if (a.has("trace") && ctl == "dqn") return trace_failures(worlds, policy, cfg, a, make_source);
+  if (a.has("gap")) return gap_report(worlds, *c, cfg, a, make_source, obs);
   const bool maps = a.has("maps");
-  const EvalSummary s = evaluate(worlds, *c, cfg, std::stoull(a.get("seed", "99")), maps);
+  const EvalSummary s =
+      evaluate(worlds, *c, cfg, std::stoull(a.get("seed", "99")), maps, make_source);
   json j = summary_json(s);
   j["controller"] = ctl;
   j["worlds"] = a.get("worlds", "random:1-100");
   j["dynamic"] = cfg.dynamic;
+  j["observation"] = obs;
+  if (obs == "rendered") j["depth_mode"] = a.get("depth-mode", "fused");
   j["use_memory"] = cfg.use_memory;
   j["use_shield"] = cfg.use_shield;
   if (maps) {
@@ -310,11 +396,11 @@ int eval_cmd(const Args& a) {
   }
   std::ofstream(a.get("report", "eval_report.json")) << j.dump(1) << "\n";
   std::printf(
-      "%s on %s%s: success %.1f%%, collision %.1f%%, timeout %.1f%%, path ratio %.3f, "
+      "%s on %s%s (%s): success %.1f%%, collision %.1f%%, timeout %.1f%%, path ratio %.3f, "
       "min clearance %.3f m, time to goal %.1f s\n",
-      ctl.c_str(), a.get("worlds").c_str(), cfg.dynamic ? " (dynamic)" : "", 100 * s.success_rate,
-      100 * s.collision_rate, 100 * s.timeout_rate, s.path_ratio_median, s.min_clearance_m_median,
-      s.time_to_goal_s_median);
+      ctl.c_str(), a.get("worlds").c_str(), cfg.dynamic ? " (dynamic)" : "", obs.c_str(),
+      100 * s.success_rate, 100 * s.collision_rate, 100 * s.timeout_rate, s.path_ratio_median,
+      s.min_clearance_m_median, s.time_to_goal_s_median);
   return 0;
 }
 
@@ -353,13 +439,16 @@ int golden_cmd(const Args& a) {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr,
-                 "usage: parallax-dqn train-dqn --world W --seed S --episodes N --report F.json "
-                 "[--envs K --threads T --double --huber --dueling --nstep N --validate SPEC\n"
-                 "        --validate-shield --shield --no-memory --memory-horizon S]\n"
-                 "       parallax-dqn eval-policy --model M --worlds random:A-B [--dynamic] "
-                 "[--controller dqn|apf|dwa] --report F.json [--maps DIR] [--trace K]\n"
-                 "       parallax-dqn torch-golden --out FILE.inc\n");
+    std::fprintf(
+        stderr,
+        "usage: parallax-dqn train-dqn --world W --seed S --episodes N --report F.json "
+        "[--envs K --threads T --double --huber --dueling --nstep N --validate SPEC\n"
+        "        --validate-shield --shield --no-memory --memory-horizon S --eps-start E\n"
+        "        --init-model M --observation analytic|rendered --models DIR]\n"
+        "       parallax-dqn eval-policy --model M --worlds random:A-B [--dynamic] "
+        "[--controller dqn|apf|dwa] --report F.json [--maps DIR] [--trace K] [--gap]\n"
+        "        [--observation analytic|rendered --models DIR --depth-mode fused|objects]\n"
+        "       parallax-dqn torch-golden --out FILE.inc\n");
     return 2;
   }
   const std::string cmd = argv[1];

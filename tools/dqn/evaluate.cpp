@@ -71,14 +71,14 @@ EpisodeRecord run_episode(NavEnv& env, Controller& c, bool keep_trajectory) {
 }
 
 EvalSummary evaluate(const std::vector<sim::World>& worlds, Controller& c, const EnvConfig& cfg_in,
-                     std::uint64_t seed, bool keep_trajectories) {
+                     std::uint64_t seed, bool keep_trajectories, const SourceFactory& make_source) {
   EnvConfig cfg = cfg_in;
   cfg.track_clearance = true;
   EvalSummary sum;
   std::vector<double> ratios, clear, times;
   int ok = 0, hit = 0, late = 0;
   for (std::size_t i = 0; i < worlds.size(); ++i) {
-    NavEnv env(worlds[i], cfg, seed + i);
+    NavEnv env(worlds[i], cfg, seed + i, make_source ? make_source() : nullptr);
     EpisodeRecord r = run_episode(env, c, keep_trajectories);
     const sim::PlanResult plan = sim::plan_start_to_goal(worlds[i]);
     r.shortest_m = plan.feasible ? plan.length_m : 0.0;

@@ -3,6 +3,8 @@
 // shortest, min clearance and time to goal over successful runs).
 #pragma once
 
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -40,8 +42,12 @@ std::vector<sim::World> worlds_from_spec(const std::string& spec, std::string& e
 
 EpisodeRecord run_episode(NavEnv& env, Controller& c, bool keep_trajectory);
 
+// Makes each episode's observation source; empty = NavEnv's analytic default.
+using SourceFactory = std::function<std::unique_ptr<ObservationSource>()>;
+
 EvalSummary evaluate(const std::vector<sim::World>& worlds, Controller& c, const EnvConfig& cfg,
-                     std::uint64_t seed, bool keep_trajectories = false);
+                     std::uint64_t seed, bool keep_trajectories = false,
+                     const SourceFactory& make_source = {});
 
 double median(std::vector<double> v);
 

@@ -14,6 +14,24 @@ void copy_to(const torch::Tensor& t, M& m) {
 }
 }  // namespace
 
+void load_policy_weights(QNet& net, const control::PolicyWeights& w) {
+  torch::NoGradGuard ng;
+  auto put = [](torch::Tensor& t, const auto& m) {
+    const torch::Tensor c = t.contiguous();
+    float* p = c.data_ptr<float>();
+    for (Eigen::Index r = 0; r < m.rows(); ++r)
+      for (Eigen::Index k = 0; k < m.cols(); ++k)
+        p[r * m.cols() + k] = m(r, k);
+    t.copy_(c);
+  };
+  put(net->l1->weight, w.w1);
+  put(net->l1->bias, w.b1);
+  put(net->l2->weight, w.w2);
+  put(net->l2->bias, w.b2);
+  put(net->l3->weight, w.w3);
+  put(net->l3->bias, w.b3);
+}
+
 control::PolicyWeights to_policy_weights(QNet& net) {
   torch::NoGradGuard ng;
   control::PolicyWeights w;

@@ -132,6 +132,7 @@ TrainResult train(const TrainInputs& in) {
 
   QNet net(tc.hidden, tc.dueling);
   QNet target(tc.hidden, tc.dueling);
+  if (in.init != nullptr && !tc.dueling) load_policy_weights(net, *in.init);
   copy_params(net, target);
   torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(tc.learning_rate));
   Replay mem(static_cast<std::size_t>(tc.replay_capacity));
@@ -140,7 +141,8 @@ TrainResult train(const TrainInputs& in) {
   std::vector<std::unique_ptr<NavEnv>> envs;
   for (std::size_t i = 0; i < n_envs; ++i)
     envs.push_back(std::make_unique<NavEnv>(in.worlds[in.worlds.size() == 1 ? 0 : uworld(rng)],
-                                            in.env, in.seed * 1000 + i));
+                                            in.env, in.seed * 1000 + i,
+                                            in.make_source ? in.make_source() : nullptr));
   VecEnv vec(std::move(envs), tc.threads);
   std::vector<control::PolicyState> states(n_envs);
   std::vector<std::deque<Pending>> nstep(n_envs);
@@ -256,7 +258,7 @@ TrainResult train(const TrainInputs& in) {
           DqnController c(val_policy);
           EnvConfig vcfg = in.env;
           vcfg.use_shield = vcfg.use_shield || in.validate_with_shield;
-          const EvalSummary s = evaluate(in.validation_worlds, c, vcfg, 777);
+          const EvalSummary s = evaluate(in.validation_worlds, c, vcfg, 777, false, in.make_source);
           const double score = s.success_rate - 0.5 * s.collision_rate;
           if (score > res.best_validation_success) {
             res.best_validation_success = score;

@@ -15,6 +15,7 @@
 #include "firmware/control/policy.hpp"
 #include "tools/dqn/dqn_config.hpp"
 #include "tools/dqn/env.hpp"
+#include "tools/dqn/evaluate.hpp"
 
 namespace parallax::dqn {
 
@@ -28,6 +29,8 @@ TORCH_MODULE(QNet);
 
 // Plain or dueling net → the firmware's 7-32-32-5 weights (dueling head folded).
 control::PolicyWeights to_policy_weights(QNet& net);
+// The firmware's weights → a plain (not dueling) net: warm starts from a shipped file.
+void load_policy_weights(QNet& net, const control::PolicyWeights& w);
 // Writes a .pxpl file; returns an error message, empty on success.
 std::string write_policy_file(const std::string& path, const control::PolicyWeights& w,
                               const control::PolicyMeta& m);
@@ -57,6 +60,10 @@ struct TrainInputs {
   // Validation (model selection) runs with the action shield on although training does not
   // (the shield is then part of the deployed controller).
   bool validate_with_shield = false;
+  // Warm start: the policy (and target) net begin with these weights (plain nets only).
+  const control::PolicyWeights* init = nullptr;
+  // Observation source of the training and validation environments; empty = analytic.
+  SourceFactory make_source;
 };
 
 TrainResult train(const TrainInputs& in);

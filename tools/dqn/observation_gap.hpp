@@ -1,0 +1,40 @@
+// How far an observation source is from the truth: the gap between the `rendered` source
+// (the firmware's perception) and the camera sectors that exact geometry gives (the
+// analytic model with its noise and dropout off), measured along the paths a controller
+// drives with the source under test. Per sector reading, bucketed by the true distance:
+//   median and p95 of the relative error (reading − truth) / truth, over readings that saw
+//   something where something is;
+//   missed: truth < max range, reading ≥ 1.5 × truth (or free): the obstacle was not there;
+//   phantom: truth free, reading < max range.
+// The numbers say how to fit the analytic model (tools/dqn/README.md, "rendered vs analytic").
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "tools/dqn/evaluate.hpp"
+
+namespace parallax::dqn {
+
+struct GapBucket {
+  double lo_m = 0.0;
+  double hi_m = 0.0;
+  long readings = 0;
+  long missed = 0;
+  long phantom = 0;  // only in the "free" bucket
+  double rel_err_median = 0.0;
+  double rel_err_p95 = 0.0;  // of |error|
+  double rel_err_mean = 0.0;
+};
+
+struct ObservationGap {
+  std::vector<GapBucket> buckets;  // by true distance; the last one is "free"
+  long steps = 0;
+};
+
+ObservationGap measure_gap(const std::vector<sim::World>& worlds, Controller& c,
+                           const EnvConfig& cfg, std::uint64_t seed,
+                           const SourceFactory& make_source);
+
+}  // namespace parallax::dqn
