@@ -213,8 +213,11 @@ bool PerceptionTask::process(const hal::StereoFrameInfo& info, hal::TimeNs t_sta
     }
     fallback = !shield.any_safe;
   }
-  const control::ActionChoice choice = control::choose_action(
-      q, cfg_.use_shield ? &shield : nullptr, goal.heading_error_rad, cfg_.actions);
+  control::ActionChoice choice = control::choose_action(q, cfg_.use_shield ? &shield : nullptr,
+                                                        goal.heading_error_rad, cfg_.actions);
+  if (cfg_.use_shield && !cfg_.shield_governor) {
+    choice.velocity = control::action_velocity(choice.action, goal.heading_error_rad, cfg_.actions);
+  }
   const std::size_t action = choice.action;
   const control::BodyVelocity vel = choice.velocity;
   t_next = prof_.now_ns();

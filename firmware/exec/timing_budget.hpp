@@ -29,9 +29,9 @@
 // Per task: period, and the execution-time budget C (the sum of its stages plus an
 // allowance for what the probe does not run: HAL I/O, hand-over, telemetry).
 //
-// Result, stated plainly: on the host the two tasks use U = Σ C/T = 0.28, far below the
+// Result, stated plainly: on the host the two tasks use U = Σ C/T = 0.27, far below the
 // Liu–Layland bound for two tasks (0.828). On an A72 the perception task's estimate is
-// ~192 ms per frame (detector 122 ms, depth 64 ms): it does NOT fit a 100 ms period on one
+// ~184 ms per frame (detector 122 ms, depth 55 ms): it does NOT fit a 100 ms period on one
 // core. Options (not done): a smaller detector or input, 5 Hz decisions, or the detector
 // and depth on separate cores (pipelined, one frame of extra latency).
 #pragma once
@@ -101,10 +101,8 @@ inline constexpr TimingBudget kTimingBudget{
         budget_detail::stage("rectify", BudgetTask::kPerception, 9'094'629, 1'400, 1),
         // detect: int8 detector 320×256 (optimised kernels) + decode + NMS
         budget_detail::stage("detect", BudgetTask::kPerception, 95'788'947, 13'100, 2),
-        // depth: census box depth of every detection + the dense lower band. Re-measured
-        // 2026-12-17 when the band's disparity range went from 0..64 to 0..96 px (was
-        // 86'160'502 Ir, 8'600 µs; host_us scaled by the Ir ratio, not re-benchmarked)
-        budget_detail::stage("depth", BudgetTask::kPerception, 99'675'936, 10'000, 1),
+        // depth: census box depth of every detection + the dense lower band
+        budget_detail::stage("depth", BudgetTask::kPerception, 86'160'502, 8'600, 1),
         // state: sector fusion, goal relative to the odometry pose, 7-value state
         budget_detail::stage("state", BudgetTask::kPerception, 15'707, 20, 1),
         // policy: 7→32→32→5 MLP + argmax
@@ -119,7 +117,7 @@ inline constexpr TimingBudget kTimingBudget{
         // the A72 allowance is 2.5× that. To be replaced by parallax-fw's measured job time.
         {"control", 10 * hal::kNsPerMs, 200, 500},
         // the perception stages' sum (+6 %) for I/O, hand-over, telemetry
-        {"perception", 100 * hal::kNsPerMs, 26'100, 204'000},
+        {"perception", 100 * hal::kNsPerMs, 24'500, 195'000},
     }},
 };
 

@@ -129,14 +129,7 @@ inline constexpr int kMaxBandColumns = 256;  // half-resolution columns (images 
 struct BandConfig {
   MatcherConfig matcher = [] {
     MatcherConfig m;
-    // Half resolution: 0..48 ≙ 0..96 px at full resolution, depths from 0.29 m (fx·T/96)
-    // from the eye. Was 0..32 (from 0.43 m): the band saturated there, so an obstacle
-    // nearer than that read 0.43 m or nothing — 56 % of the readings with a true depth under
-    // 0.5 m were missed (`parallax-dqn eval-policy --observation rendered --gap`), and
-    // rendered-observation success rose with the wider range (tools/dqn/README.md). 0..64
-    // (0..128 px) found false floor matches at 0.24 m in front of the robot (the test
-    // RenderedFrameDepth.FloorIsNotAnObstacleInFusedMode); 0..48 does not.
-    m.max_disparity_px = 49;
+    m.max_disparity_px = 33;  // half resolution: 0..32 ≙ 0..64 px at full resolution
     m.window_radius_px = 2;
     m.texture_min_grey = 1.0F;
     m.uniqueness_percent = 15;

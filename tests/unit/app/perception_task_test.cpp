@@ -171,6 +171,9 @@ TEST_F(PerceptionFixture, ShieldedPolicyDecidesAmongTheAllowedActions) {
   ASSERT_TRUE(decisions_.read(d));
   EXPECT_NE(d.allowed_mask, 0);
   EXPECT_NE(d.allowed_mask & (1U << d.action), 0U);  // the action taken is an allowed one
+  // Without the governor (the default) the command is Eq. 7's speed for that action.
+  EXPECT_DOUBLE_EQ(d.v_m_s,
+                   control::action_velocity(d.action, d.heading_error_rad, pc.actions).v_m_s);
   // The same policy without the shield in use is refused.
   PerceptionTask unshielded({}, clock_, clock_, camera_, decisions_, health_, pose_);
   EXPECT_FALSE(unshielded.init(model_, calibration_, shielded).ok());
