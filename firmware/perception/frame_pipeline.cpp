@@ -16,20 +16,6 @@ FramePipeline::InitError init_error(const char* format, Args... args) {
   return e;
 }
 
-// The rectified pinhole as a calibration of its own: already rectified, so StereoDepth's
-// internal rectification is the identity (the pipeline rectifies once, before the detector).
-StereoCalibration rectified_only(const StereoCalibration& c) {
-  StereoCalibration r = c;
-  for (EyeCalibration* e : {&r.left, &r.right}) {
-    *e = EyeCalibration{};
-    e->fx_px = c.fx_px;
-    e->fy_px = c.fy_px;
-    e->cx_px = c.cx_px;
-    e->cy_px = c.cy_px;
-  }
-  return r;
-}
-
 }  // namespace
 
 FramePipeline::InitError FramePipeline::init(const Model& model,
@@ -56,7 +42,9 @@ FramePipeline::InitError FramePipeline::init(const Model& model,
   }
   StereoDepthConfig dc;
   dc.mode = mode;
-  if (depth_.init(rectified_only(calibration), dc) != StereoStatus::kOk) {
+  // Already rectified once, before the detector: StereoDepth's own rectification is the
+  // identity.
+  if (depth_.init(calibration.rectified(), dc) != StereoStatus::kOk) {
     return init_error("stereo depth could not be initialised from the calibration");
   }
   return {};

@@ -64,13 +64,19 @@ StereoCalibration StereoCalibration::identity(const config::StereoCamera& camera
   c.baseline_m = camera.baseline_m;
   c.mount_height_m = camera.mount_height_m;
   c.mount_pitch_rad = camera.mount_pitch_rad;
-  for (EyeCalibration* e : {&c.left, &c.right}) {
-    e->fx_px = c.fx_px;
-    e->fy_px = c.fy_px;
-    e->cx_px = c.cx_px;
-    e->cy_px = c.cy_px;
+  return c.rectified();
+}
+
+StereoCalibration StereoCalibration::rectified() const {
+  StereoCalibration r = *this;
+  for (EyeCalibration* e : {&r.left, &r.right}) {
+    *e = EyeCalibration{};
+    e->fx_px = fx_px;
+    e->fy_px = fy_px;
+    e->cx_px = cx_px;
+    e->cy_px = cy_px;
   }
-  return c;
+  return r;
 }
 
 StereoStatus StereoCalibration::check() const {

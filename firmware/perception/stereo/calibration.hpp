@@ -52,6 +52,9 @@ struct StereoCalibration {
   // The simulated camera: already rectified, no distortion (the renderer's StereoRig:
   // square pixels, principal point at the image centre ((W−1)/2, (H−1)/2)).
   static StereoCalibration identity(const config::StereoCamera& camera);
+  // This calibration after rectification: both eyes the shared rectified pinhole, without
+  // distortion or rotation (for stages that get images already rectified).
+  [[nodiscard]] StereoCalibration rectified() const;
   [[nodiscard]] StereoStatus check() const;  // kOk or kBadCalibration
   [[nodiscard]] bool is_identity() const;    // maps would be the identity
   // Disparity of a point at depth Z: fx·T/Z.
