@@ -28,6 +28,7 @@ add_library(parallax_control STATIC
   control/actions.cpp
   control/policy.cpp
   control/sector_memory.cpp
+  control/view_memory.cpp
   control/action_shield.cpp)
 target_include_directories(parallax_control PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(parallax_control PUBLIC Eigen3::Eigen)

@@ -7,8 +7,25 @@ namespace parallax::control {
 namespace {
 
 // First rollout step (1-based) whose pose touches a memory point; steps + 1 if none.
-int first_contact(const SectorMemory& memory, const Pose2& pose, double v_now, double v_target,
-                  double omega, const ShieldConfig& c, int steps) {
+// True when a front probe of the footprint at (x, y, th) lies in space no view saw free.
+bool enters_unseen(const ViewMemory& views, const Pose2& start, double x, double y, double th,
+                   const ShieldConfig& c) {
+  constexpr std::array<double, 3> kProbeRad{0.0, 0.5235987755982988, -0.5235987755982988};
+  const double r = c.footprint_radius_m;
+  const double exempt = r + c.unseen_exempt_m;
+  for (const double phi : kProbeRad) {
+    const double px = x + r * std::cos(th + phi);
+    const double py = y + r * std::sin(th + phi);
+    const double ex = px - start.x_m;
+    const double ey = py - start.y_m;
+    if (ex * ex + ey * ey <= exempt * exempt) continue;
+    if (!views.seen_free(px, py)) return true;
+  }
+  return false;
+}
+
+int first_contact(const SectorMemory& memory, const ViewMemory* views, const Pose2& pose,
+                  double v_now, double v_target, double omega, const ShieldConfig& c, int steps) {
   const double dt = std::max(c.horizon_s, 0.0) / steps;
   const double reach = c.footprint_radius_m + c.margin_m;
   const double reach2 = reach * reach;
@@ -32,6 +49,7 @@ int first_contact(const SectorMemory& memory, const Pose2& pose, double v_now, d
       const double dy = p.y_m - y;
       if (dx * dx + dy * dy < reach2) return s;
     }
+    if (views != nullptr && enters_unseen(*views, pose, x, y, th, c)) return s;
   }
   return steps + 1;
 }
@@ -40,7 +58,7 @@ int first_contact(const SectorMemory& memory, const Pose2& pose, double v_now, d
 
 ShieldResult shield_actions(const SectorMemory& memory, const Pose2& pose, double heading_error_rad,
                             double speed_m_s, const ActionConfig& a, const ShieldConfig& c,
-                            const std::array<float, kActions>& q) {
+                            const std::array<float, kActions>& q, const ViewMemory* views) {
   ShieldResult r;
   const int steps = std::clamp(c.rollout_steps, 1, kMaxShieldSteps);
   const int levels = std::clamp(c.speed_levels, 1, kMaxSpeedLevels);
@@ -53,7 +71,7 @@ ShieldResult shield_actions(const SectorMemory& memory, const Pose2& pose, doubl
     r.contact_step[k] = 0;
     for (int j = 0; j < levels; ++j) {
       const double v = levels == 1 ? bv.v_m_s : bv.v_m_s - (bv.v_m_s - v_min) * j / (levels - 1);
-      const int contact = first_contact(memory, pose, v_now, v, bv.omega_rad_s, c, steps);
+      const int contact = first_contact(memory, views, pose, v_now, v, bv.omega_rad_s, c, steps);
       r.contact_step[k] = contact;
       r.speed_m_s[k] = v;
       if (contact > steps) {
@@ -62,6 +80,18 @@ ShieldResult shield_actions(const SectorMemory& memory, const Pose2& pose, doubl
       }
     }
     r.any_safe = r.any_safe || r.allowed[k];
+  }
+  if (!r.any_safe && c.turn_in_place_when_blocked) {
+    for (std::size_t k = 0; k < kActions; ++k) {
+      if (a.angular_rad_s[k] == 0.0) continue;
+      if (first_contact(memory, views, pose, v_now, 0.0, a.angular_rad_s[k], c, steps) > steps) {
+        r.allowed[k] = true;
+        r.speed_m_s[k] = 0.0;
+        r.contact_step[k] = steps + 1;
+        r.turning_in_place = true;
+      }
+    }
+    if (r.turning_in_place) return r;
   }
   if (!r.any_safe) {
     std::size_t best = 0;

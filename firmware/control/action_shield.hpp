@@ -22,7 +22,8 @@
 // footprint_radius_m + margin_m. The action's speed is the fastest contact-free candidate;
 // the action is allowed when one exists. When no action is allowed, the single fallback is
 // the action whose first contact (at v_min) comes latest (ties: higher Q, lower index), at
-// v_min. The speeds do not depend on Q.
+// v_min (or, with turn_in_place_when_blocked, first the turning actions at v = 0). The
+// speeds do not depend on Q.
 //
 // Bounded: kActions × speed_levels (≤ kMaxSpeedLevels) × rollout_steps (≤ kMaxShieldSteps)
 // × kMemoryCapacity distance tests, no heap, no exceptions.
@@ -34,6 +35,7 @@
 #include "firmware/control/actions.hpp"
 #include "firmware/control/odometry.hpp"
 #include "firmware/control/sector_memory.hpp"
+#include "firmware/control/view_memory.hpp"
 
 namespace parallax::control {
 
@@ -52,6 +54,19 @@ struct ShieldConfig {
   // slowly on the side expired from a 3 s memory before the robot was past it (failure
   // analysis). The policy's state memory stays as trained.
   double memory_horizon_s = 6.0;
+  double memory_keep_within_m = 0.0;  // SectorMemoryConfig::keep_within_m of that memory
+  // When no action is contact-free down to the floor speed, try every turning action at
+  // v = 0 (turn in place; the ramp still brakes from the current speed) before falling back
+  // to the latest contact: a circular robot turning in place sweeps nothing new, so a wall
+  // met head-on is turned away from instead of touched at the 0.1 m/s floor.
+  bool turn_in_place_when_blocked = false;
+  // With a ViewMemory: a rollout pose also "touches" when a probe on the front of its
+  // footprint (heading 0, ±30°, at footprint_radius_m) lies where no recent view saw free
+  // floor — driving into space the camera never looked at counts as contact. Probes within
+  // footprint_radius_m + unseen_exempt_m of the current centre are exempt: the ±35° camera
+  // cannot see the floor just beside its own front, and the robot would never start.
+  double unseen_exempt_m = 0.10;
+  bool avoid_unseen = false;  // the consumer keeps a ViewMemory and passes it
 };
 
 struct ShieldResult {
@@ -59,14 +74,17 @@ struct ShieldResult {
   std::array<int, kActions> contact_step{};  // at the chosen speed; rollout_steps+1 = none
   std::array<double, kActions> speed_m_s{};  // the governed forward speed of each action
   bool any_safe = false;                     // false: only the fallback is allowed
+  bool turning_in_place = false;             // the allowed actions turn at v = 0
 };
 
 // The mask for the current decision. `memory` = the shield's memory (memory_horizon_s);
 // `heading_error_rad` as for action_velocity;
 // `speed_m_s` = the robot's current forward speed (odometry). `q` orders the fallback.
+// `views` (optional) adds the unseen-space test above.
 ShieldResult shield_actions(const SectorMemory& memory, const Pose2& pose, double heading_error_rad,
                             double speed_m_s, const ActionConfig& a, const ShieldConfig& c,
-                            const std::array<float, kActions>& q);
+                            const std::array<float, kActions>& q,
+                            const ViewMemory* views = nullptr);
 
 // argmax of q over the allowed actions (lowest index on ties).
 std::size_t shielded_greedy(const std::array<float, kActions>& q, const ShieldResult& r);

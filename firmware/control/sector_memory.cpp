@@ -41,14 +41,17 @@ void SectorMemory::update(const SectorDistances& camera, const Pose2& pose, doub
   const double ex = pose.x_m + cfg_.mount_forward_m * c;
   const double ey = pose.y_m + cfg_.mount_forward_m * s;
   const double max_r2 = cfg_.max_range_m * cfg_.max_range_m;
+  const double keep2 = cfg_.keep_within_m * cfg_.keep_within_m;
   // 1. Forget old, far and in-FOV points (order kept: oldest first).
   std::size_t keep = 0;
   for (std::size_t i = 0; i < size_; ++i) {
     const MemoryPoint& p = pts_[i];
-    if (!(t_s - p.t_s <= cfg_.horizon_s)) continue;  // also drops NaN times
     const double rx = p.x_m - pose.x_m;
     const double ry = p.y_m - pose.y_m;
-    if (rx * rx + ry * ry > max_r2) continue;
+    const double r2 = rx * rx + ry * ry;
+    if (!(r2 <= max_r2)) continue;  // also drops NaN points
+    const bool near = r2 < keep2;
+    if (!near && !(t_s - p.t_s <= cfg_.horizon_s)) continue;  // also drops NaN times
     const double dx = p.x_m - ex;
     const double dy = p.y_m - ey;
     const double z = c * dx + s * dy;     // forward, camera frame

@@ -9,8 +9,9 @@
 // paper shape 7 → 32 → 32 → 5.
 //
 // Per camera frame (update()):
-//   1. stored points that are older than horizon_s, farther than max_range_m from the
-//      robot, or inside the current camera field of view are removed (the current frame
+//   1. stored points that are older than horizon_s (unless nearer than keep_within_m),
+//      farther than max_range_m from the robot, or inside the current camera field of
+//      view are removed (the current frame
 //      is the truth inside the FOV — no stale points in front of the camera);
 //   2. each camera sector with a reading < max_range_m adds points_per_sector points at
 //      its depth Z (depth along the optical axis from the eye), spread evenly across the
@@ -49,6 +50,13 @@ struct SectorMemoryConfig {
   // expired before the robot was past it (tools/dqn/README.md, failure analysis); the shipped
   // policy (models/policy_dqn.pxpl) was trained with 6 s.
   double horizon_s = 6.0;
+  // Points nearer than this to the robot centre outlive horizon_s (0 = off). Why: the time
+  // horizon fails when the robot creeps past an obstacle at the floor speed: after 6 s
+  // beside it the point expired while still 0.25 m away, every action read safe, and the
+  // robot turned into it (tools/dqn/README.md, failure analysis). Odometry drift over the
+  // distance driven near a point is small, and a kept point still leaves the memory once
+  // the camera looks at it again (the frame is the truth inside the FOV) or it is farther.
+  double keep_within_m = 0.0;
   std::size_t points_per_sector = 3;  // 1..kMaxPointsPerSector
   // Virtual sector edges, bearing from the robot centre, CCW positive, descending.
   std::array<double, kSectors + 1> edges_rad{

@@ -4,12 +4,15 @@
 //   parallax-train-detector train  --data DIR --run RUN [--epochs 20] [--batch 32] [--lr 0.002]
 //                                  [--seed 1] [--threads 2] [--widths 16,32,48,64,96]
 //                                  [--depth 1] [--head 32] [--limit N] [--resume]
+//                                  [--init WEIGHTS.pt]
 //   parallax-train-detector export --data DIR --run RUN --model OUT.pxq8 [--calib 256]
 //                                  [--golden DIR] [--threads 2] [--bench 30]
 //   parallax-train-detector eval   --data DIR --model F.pxq8 [--run RUN] [--split test]
 //
 // train writes RUN/{config.json, ckpt_*.pt, state.json, best_ema.pt, report.json, loss.png,
-// map.png} (checkpoint every epoch; --resume continues from state.json). export folds BN,
+// map.png} (checkpoint every epoch; --resume continues from state.json; --init starts a new
+// run, i.e. a fine-tune with a fresh optimiser and schedule, from an earlier run's
+// best_ema.pt, which must have the same architecture). export folds BN,
 // calibrates on training images, writes the int8 file, checks the firmware engine against the
 // integer torch reference (bit-exact, both kernel paths), measures fp32 / int8 mAP@0.5 on val
 // and test and the one-thread latency, and writes RUN/export_report.json.
@@ -37,7 +40,7 @@ using json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
 struct Args {
-  std::string mode, data, run, model, golden;
+  std::string mode, data, run, model, golden, init;
   int epochs = 20, batch = 32, threads = 2, depth = 1, head = 32, limit = -1, calib = 256,
       bench = 30;
   double lr = 0.002;
@@ -82,6 +85,8 @@ bool parse(int argc, char** argv, Args& a) {
       a.seed = std::stoull(val());
     else if (k == "--resume")
       a.resume = true;
+    else if (k == "--init")
+      a.init = val();
     else if (k == "--widths") {
       std::stringstream ss(val());
       std::string t;
@@ -218,6 +223,17 @@ int train(const Args& a) {
     torch::load(ema, (run / "ckpt_ema.pt").string());
     torch::load(opt, (run / "ckpt_optim.pt").string());
     std::fprintf(stderr, "resumed after epoch %d\n", state["epoch"].get<int>());
+  } else if (!a.init.empty()) {
+    // A shape mismatch makes torch::load throw with the parameter's name: a clear refusal.
+    try {
+      torch::load(net, a.init);
+    } catch (const c10::Error& e) {
+      std::fprintf(stderr, "--init %s: not weights of this architecture: %s\n", a.init.c_str(),
+                   e.what_without_backtrace());
+      return 1;
+    }
+    pd::copy_state(ema, net);
+    std::fprintf(stderr, "initialised from %s\n", a.init.c_str());
   }
   write_json(run / "config.json", {{"model", config_json(cfg)},
                                    {"args",
@@ -226,6 +242,7 @@ int train(const Args& a) {
                                      {"batch", a.batch},
                                      {"lr", a.lr},
                                      {"seed", a.seed},
+                                     {"init", a.init},
                                      {"threads", a.threads},
                                      {"limit", a.limit}}}});
   const std::size_t n = train_set.size();
@@ -552,7 +569,7 @@ int main(int argc, char** argv) {
         "usage: parallax-train-detector train --data DIR --run RUN [--epochs N] [--batch B] [--lr "
         "X]\n"
         "         [--seed S] [--threads T] [--widths a,b,c,d,e] [--depth N] [--head C] [--limit N] "
-        "[--resume]\n"
+        "[--resume] [--init WEIGHTS.pt]\n"
         "       parallax-train-detector export --data DIR --run RUN --model OUT.pxq8 [--calib N]\n"
         "         [--golden DIR] [--bench N]\n"
         "       parallax-train-detector eval --data DIR --model F.pxq8 [--run RUN] [--split "

@@ -64,6 +64,13 @@ void env_options(const Args& a, EnvConfig& e) {
   if (a.has("shield-margin")) e.shield.margin_m = std::stod(a.get("shield-margin"));
   if (a.has("shield-levels")) e.shield.speed_levels = std::stoi(a.get("shield-levels"));
   if (a.has("shield-memory")) e.shield.memory_horizon_s = std::stod(a.get("shield-memory"));
+  if (a.has("shield-memory-keep"))
+    e.shield.memory_keep_within_m = std::stod(a.get("shield-memory-keep"));
+  if (a.has("memory-keep")) e.memory.keep_within_m = std::stod(a.get("memory-keep"));
+  if (a.has("shield-unseen")) e.shield.avoid_unseen = true;
+  if (a.has("shield-unseen-exempt"))
+    e.shield.unseen_exempt_m = std::stod(a.get("shield-unseen-exempt"));
+  if (a.has("shield-turn-in-place")) e.shield.turn_in_place_when_blocked = true;
 }
 
 json summary_json(const EvalSummary& s) {
@@ -188,6 +195,9 @@ int train_cmd(const Args& a) {
            {"shield_margin_m", in.env.shield.margin_m},
            {"shield_speed_levels", in.env.shield.speed_levels},
            {"shield_memory_horizon_s", in.env.shield.memory_horizon_s},
+           {"shield_memory_keep_within_m", in.env.shield.memory_keep_within_m},
+           {"shield_turn_in_place", in.env.shield.turn_in_place_when_blocked},
+           {"shield_avoid_unseen", in.env.shield.avoid_unseen},
            {"validate_with_shield", in.validate_with_shield}}},
          {"learner",
           {{"double_dqn", in.trainer.double_dqn},
@@ -387,6 +397,14 @@ int eval_cmd(const Args& a) {
   if (obs == "rendered") j["depth_mode"] = a.get("depth-mode", "fused");
   j["use_memory"] = cfg.use_memory;
   j["use_shield"] = cfg.use_shield;
+  if (cfg.use_shield)
+    j["shield"] = {{"margin_m", cfg.shield.margin_m},
+                   {"horizon_s", cfg.shield.horizon_s},
+                   {"memory_horizon_s", cfg.shield.memory_horizon_s},
+                   {"memory_keep_within_m", cfg.shield.memory_keep_within_m},
+                   {"turn_in_place_when_blocked", cfg.shield.turn_in_place_when_blocked},
+                   {"avoid_unseen", cfg.shield.avoid_unseen},
+                   {"unseen_exempt_m", cfg.shield.unseen_exempt_m}};
   if (maps) {
     const std::string dir = a.get("maps");
     std::filesystem::create_directories(dir);
@@ -448,6 +466,8 @@ int main(int argc, char** argv) {
         "       parallax-dqn eval-policy --model M --worlds random:A-B [--dynamic] "
         "[--controller dqn|apf|dwa] --report F.json [--maps DIR] [--trace K] [--gap]\n"
         "        [--observation analytic|rendered --models DIR --depth-mode fused|objects]\n"
+        "        [--shield-margin M --shield-horizon S --shield-memory S --shield-memory-keep M\n"
+        "         --shield-turn-in-place --shield-unseen --shield-unseen-exempt M]\n"
         "       parallax-dqn torch-golden --out FILE.inc\n");
     return 2;
   }

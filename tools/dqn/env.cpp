@@ -23,6 +23,7 @@ EnvConfig with_memory_geometry(EnvConfig c) {
 control::SectorMemoryConfig NavEnv::shield_memory_config(const EnvConfig& c) {
   control::SectorMemoryConfig m = c.memory;
   m.horizon_s = c.shield.memory_horizon_s;
+  m.keep_within_m = c.shield.memory_keep_within_m;
   return m;
 }
 
@@ -39,7 +40,8 @@ control::ShieldResult NavEnv::shield(const control::QValues& q) const {
     return r;
   }
   return control::shield_actions(shield_memory_, plant_.pose(), goal_.heading_error_rad,
-                                 plant_.velocity().v_m_s, cfg_.actions, cfg_.shield, q);
+                                 plant_.velocity().v_m_s, cfg_.actions, cfg_.shield, q,
+                                 cfg_.shield.avoid_unseen ? &views_ : nullptr);
 }
 
 NavEnv::NavEnv(sim::World world, const EnvConfig& cfg, std::uint64_t seed,
@@ -50,7 +52,8 @@ NavEnv::NavEnv(sim::World world, const EnvConfig& cfg, std::uint64_t seed,
       source_(std::move(source)),
       plant_(limits_from(cfg.robot)),
       memory_(cfg_.memory),
-      shield_memory_(shield_memory_config(cfg_)) {
+      shield_memory_(shield_memory_config(cfg_)),
+      views_(shield_memory_config(cfg_)) {
   if (!source_)
     source_ = std::make_unique<AnalyticObservation>(cfg_.robot, cfg_.state, cfg_.obs, cfg_.dynamic);
   set_world(world_);
@@ -67,6 +70,7 @@ void NavEnv::observe() {
   if (cfg_.use_memory) {
     memory_.update(camera_, p, time_s_);
     if (cfg_.use_shield) shield_memory_.update(camera_, p, time_s_);
+    if (cfg_.use_shield && cfg_.shield.avoid_unseen) views_.update(camera_, p, time_s_);
     sectors_ = memory_.sectors(p);
   } else {
     sectors_ = camera_;
@@ -82,6 +86,7 @@ control::PolicyState NavEnv::reset() {
   plant_.reset({world_.start.x_m, world_.start.y_m, world_.start.yaw_rad});
   memory_.clear();
   shield_memory_.clear();
+  views_.clear();
   time_s_ = 0.0;
   done_ = false;
   stats_ = {};

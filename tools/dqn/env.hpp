@@ -83,6 +83,7 @@ class NavEnv {
   std::vector<sim::Footprint> static_footprints_;
   control::SectorMemory memory_;
   control::SectorMemory shield_memory_;  // horizon ShieldConfig::memory_horizon_s
+  control::ViewMemory views_;            // same config; used when ShieldConfig::avoid_unseen
   control::SectorDistances camera_{};
   control::SectorDistances sectors_{};
   control::GoalRelative goal_{};

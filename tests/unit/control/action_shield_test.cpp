@@ -86,6 +86,53 @@ TEST(ActionShield, NoSafeActionLeavesTheLatestContactAsFallback) {
     EXPECT_LE(r.contact_step[k], r.contact_step[pick]);
 }
 
+TEST(ActionShield, BlockedRobotTurnsInPlaceWhenAsked) {
+  SectorMemory m;
+  m.update(
+      [] {
+        SectorDistances d;
+        d.nearest_m.fill(0.15);  // a wall 0.25 m from the centre across the whole view
+        return d;
+      }(),
+      {0, 0, 0}, 0.0);
+  ShieldConfig c;
+  const ShieldResult plain = shield_actions(m, {0, 0, 0}, 0.0, 0.1, {}, c, kPreferStraight);
+  ASSERT_FALSE(plain.any_safe);
+  c.turn_in_place_when_blocked = true;
+  const ShieldResult r = shield_actions(m, {0, 0, 0}, 0.0, 0.1, {}, c, kPreferStraight);
+  EXPECT_TRUE(r.turning_in_place);
+  EXPECT_FALSE(r.allowed[2]);  // ω = 0 at v = 0 would stand still for ever
+  for (const std::size_t k : {0U, 1U, 3U, 4U}) {
+    EXPECT_TRUE(r.allowed[k]) << k;
+    EXPECT_EQ(r.speed_m_s[k], 0.0);
+  }
+  EXPECT_EQ(shielded_velocity(shielded_greedy(kPreferStraight, r), r, {}).v_m_s, 0.0);
+}
+
+TEST(ActionShield, UnseenSpaceCountsAsContactWithAViewMemory) {
+  const SectorMemory empty;  // nothing known to be occupied
+  ViewMemory views;
+  ShieldConfig c;
+  c.avoid_unseen = true;
+  // No view at all: every rollout leaves the exempt disc into unseen space.
+  const ShieldResult blind =
+      shield_actions(empty, {0, 0, 0}, 0.0, 0.5, {}, c, kPreferStraight, &views);
+  EXPECT_FALSE(blind.any_safe);
+  // After a look ahead (free to 5 m), driving straight is fine; the hard left turn at
+  // 0.45 m/s sweeps its front through the unseen area beside the robot.
+  SectorDistances free;
+  free.nearest_m.fill(5.0);
+  views.update(free, {0, 0, 0}, 0.0);
+  const ShieldResult r = shield_actions(empty, {0, 0, 0}, 0.0, 0.5, {}, c, kPreferStraight, &views);
+  EXPECT_TRUE(r.allowed[2]);
+  EXPECT_NEAR(r.speed_m_s[2], action_velocity(2, 0.0, {}).v_m_s, 1e-12);
+  EXPECT_LT(r.speed_m_s[0], action_velocity(0, 0.0, {}).v_m_s - 1e-9);
+  // Without the memory pointer the same call ignores views.
+  const ShieldResult off = shield_actions(empty, {0, 0, 0}, 0.0, 0.5, {}, c, kPreferStraight);
+  EXPECT_TRUE(off.allowed[0]);
+  EXPECT_NEAR(off.speed_m_s[0], action_velocity(0, 0.0, {}).v_m_s, 1e-12);
+}
+
 TEST(ActionShield, DoesNotAllocate) {
   ASSERT_TRUE(core::heap_monitor_active());
   static SectorMemory m;

@@ -69,6 +69,24 @@ TEST(SectorMemory, PointsExpireAfterTheHorizon) {
   EXPECT_EQ(m.size(), 0U);
 }
 
+TEST(SectorMemory, NearPointsOutliveTheHorizonWhenKeepWithinIsSet) {
+  SectorMemoryConfig c;
+  c.horizon_s = 1.0;
+  c.keep_within_m = 0.6;
+  SectorMemory m(c);
+  SectorDistances cam = free_frame();
+  cam.nearest_m[4] = 0.3;  // right edge, about 0.45 m from the centre
+  cam.nearest_m[0] = 1.5;  // left edge, about 1.7 m from the centre
+  m.update(cam, {0, 0, 0}, 0.0);
+  ASSERT_EQ(m.size(), 6U);
+  const Pose2 turned{0, 0, kPi};  // both sets now behind the camera
+  m.update(free_frame(), turned, 5.0);
+  EXPECT_EQ(m.size(), 3U);        // the far left points expired, the near right ones are kept
+  const Pose2 away{2.0, 0, kPi};  // driven 2 m away: no longer near, and old
+  m.update(free_frame(), away, 5.1);
+  EXPECT_EQ(m.size(), 0U);
+}
+
 TEST(SectorMemory, PointsMoveWithTheRobotInTheOdometryFrame) {
   SectorMemory m;
   SectorDistances cam = free_frame();

@@ -1,0 +1,57 @@
+#include "firmware/control/view_memory.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace parallax::control {
+
+void ViewMemory::clear() {
+  head_ = 0;
+  size_ = 0;
+  const double w = std::max(cfg_.image_width_px, 1);
+  tan_half_fov_ = std::tan(std::clamp(0.5 * cfg_.hfov_rad, 1e-3, 1.5));
+  fx_px_ = 0.5 * w / tan_half_fov_;
+  cx_px_ = 0.5 * (w - 1.0);
+}
+
+void ViewMemory::update(const SectorDistances& camera, const Pose2& pose, double t_s) {
+  // Drop expired views from the tail (the ring is in time order).
+  while (size_ > 0) {
+    const View& oldest = views_[(head_ + kMaxViews - size_) % kMaxViews];
+    if (t_s - oldest.t_s <= cfg_.horizon_s) break;
+    --size_;
+  }
+  View& v = views_[head_];
+  v.cos_yaw = std::cos(pose.yaw_rad);
+  v.sin_yaw = std::sin(pose.yaw_rad);
+  v.ex_m = pose.x_m + cfg_.mount_forward_m * v.cos_yaw;
+  v.ey_m = pose.y_m + cfg_.mount_forward_m * v.sin_yaw;
+  v.t_s = t_s;
+  for (std::size_t k = 0; k < kSectors; ++k) {
+    const double z = camera.nearest_m[k];
+    // NaN or non-positive readings see nothing; "free" readings see up to the range.
+    v.depth_m[k] = std::isfinite(z) && z > 0.0 ? std::min(z, cfg_.max_range_m) : 0.0;
+  }
+  head_ = (head_ + 1) % kMaxViews;
+  size_ = std::min(size_ + 1, kMaxViews);
+}
+
+bool ViewMemory::seen_free(double x_m, double y_m) const {
+  const double w = std::max(cfg_.image_width_px, 1);
+  const double band = w / static_cast<double>(kSectors);
+  for (std::size_t i = 0; i < size_; ++i) {
+    const View& v = views_[(head_ + kMaxViews - 1 - i) % kMaxViews];
+    const double dx = x_m - v.ex_m;
+    const double dy = y_m - v.ey_m;
+    const double z = v.cos_yaw * dx + v.sin_yaw * dy;
+    if (!(z > 0.0)) continue;
+    const double lat = -v.sin_yaw * dx + v.cos_yaw * dy;
+    if (std::fabs(lat) > z * tan_half_fov_) continue;
+    const double u = cx_px_ - fx_px_ * lat / z;
+    const auto k = static_cast<std::size_t>(std::clamp(u / band, 0.0, kSectors - 1.0));
+    if (z < v.depth_m[k]) return true;
+  }
+  return false;
+}
+
+}  // namespace parallax::control
