@@ -41,6 +41,7 @@
 #include "tools/dataset/scene_sampler.hpp"
 #include "tools/detector/detector_eval.hpp"
 #include "tools/perception_eval/cones_eval.hpp"
+#include "tools/perception_eval/layer_profile.hpp"
 #ifdef PARALLAX_EVAL_TORCH
 #include <nlohmann/json.hpp>
 
@@ -299,6 +300,7 @@ int main(int argc, char** argv) {
   std::vector<cv::Mat> tiles;
   const int tile_every = std::max(1, o.count / 6);
   std::vector<std::uint8_t> input(static_cast<std::size_t>(kInputW) * kInputH, 0);
+  std::vector<parallax::perception_eval::OpTime> op_times;
   pp::Detections dets, dets_run;
   const auto t0 = Clock::now();
   for (int k = 0; k < o.count; ++k) {
@@ -336,6 +338,10 @@ int main(int argc, char** argv) {
       lat_ref.push_back(ms_since(s0));
     }
     if (!o.run.empty()) samples.push_back({input, gt_boxes});
+    if (k == 0) {
+      // The per-operation split of the first frame (best of 5 passes per layer).
+      op_times = parallax::perception_eval::time_by_op(engine, model, input, kInputW, kInputH, 5);
+    }
 
     // stereo distances of obstacles whose nearest true depth is 0.5-5 m
     const pp::GreyView left{frame.left.data(), frame.width_px, frame.height_px,
@@ -550,6 +556,12 @@ int main(int argc, char** argv) {
   put_json(f, "latency_ms_int8", percentile(lat_opt, 0.5));
   put_json(f, "latency_ms_int8_reference", percentile(lat_ref, 0.5));
   put_json(f, "latency_ms_torch_fp32", lat32);
+  std::fprintf(f, "  \"latency_split_int8\": [");
+  for (std::size_t i = 0; i < op_times.size(); ++i)
+    std::fprintf(f, "%s\n    {\"op\": \"%s\", \"layers\": %d, \"ref_ms\": %.4f, \"opt_ms\": %.4f}",
+                 i == 0 ? "" : ",", op_times[i].op.c_str(), op_times[i].layers, op_times[i].ref_ms,
+                 op_times[i].opt_ms);
+  std::fprintf(f, "\n  ],\n");
   put_json(f, "depth_rel_err_median", percentile(err_det, 0.5));
   put_json(f, "depth_rel_err_p95", percentile(err_det, 0.95));
   put_json(f, "depth_rel_err_median_gt_boxes", percentile(err_gt, 0.5));
