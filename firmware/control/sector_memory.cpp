@@ -5,19 +5,24 @@
 
 namespace parallax::control {
 
+CameraColumns CameraColumns::from(const SectorMemoryConfig& c) {
+  const double w = std::max(c.image_width_px, 1);
+  CameraColumns k;
+  k.tan_half_fov = std::tan(std::clamp(0.5 * c.hfov_rad, 1e-3, 1.5));
+  k.fx_px = 0.5 * w / k.tan_half_fov;
+  k.cx_px = 0.5 * (w - 1.0);
+  return k;
+}
+
 void SectorMemory::clear() {
   size_ = 0;
   evicted_ = 0;
-  const double w = std::max(cfg_.image_width_px, 1);
-  const double half = std::clamp(0.5 * cfg_.hfov_rad, 1e-3, 1.5);
-  tan_half_fov_ = std::tan(half);
-  fx_px_ = 0.5 * w / tan_half_fov_;
-  cx_px_ = 0.5 * (w - 1.0);
+  cam_ = CameraColumns::from(cfg_);
   cfg_.points_per_sector = std::clamp<std::size_t>(cfg_.points_per_sector, 1, kMaxPointsPerSector);
 }
 
 double SectorMemory::column_bearing_rad(double u_px) const {
-  return std::atan((cx_px_ - u_px) / fx_px_);
+  return std::atan((cam_.cx_px - u_px) / cam_.fx_px);
 }
 
 double SectorMemory::sector_centre_rad(std::size_t k) const {
@@ -56,7 +61,7 @@ void SectorMemory::update(const SectorDistances& camera, const Pose2& pose, doub
     const double dy = p.y_m - ey;
     const double z = c * dx + s * dy;     // forward, camera frame
     const double lat = -s * dx + c * dy;  // left
-    if (z > 0.0 && std::fabs(lat) <= z * tan_half_fov_) continue;
+    if (z > 0.0 && std::fabs(lat) <= z * cam_.tan_half_fov) continue;
     pts_[keep++] = p;
   }
   size_ = keep;
@@ -70,7 +75,7 @@ void SectorMemory::update(const SectorDistances& camera, const Pose2& pose, doub
     for (std::size_t j = 0; j < n; ++j) {
       const double u =
           band * (static_cast<double>(k) + (static_cast<double>(j) + 0.5) / static_cast<double>(n));
-      const double lat = z * (cx_px_ - u) / fx_px_;  // left component, camera frame
+      const double lat = z * (cam_.cx_px - u) / cam_.fx_px;  // left component, camera frame
       push(ex + c * z - s * lat, ey + s * z + c * lat, t_s);
     }
   }

@@ -65,6 +65,15 @@ struct SectorMemoryConfig {
       -25.0 * std::numbers::pi / 180.0, -100.0 * std::numbers::pi / 180.0};
 };
 
+// The camera's pinhole columns, derived once from SectorMemoryConfig: the one derivation
+// for every memory that projects points into the image (SectorMemory, ViewMemory).
+struct CameraColumns {
+  double fx_px = 1.0;
+  double cx_px = 0.0;
+  double tan_half_fov = 0.0;
+  static CameraColumns from(const SectorMemoryConfig& c);
+};
+
 struct MemoryPoint {
   double x_m = 0.0;  // odometry frame
   double y_m = 0.0;
@@ -97,9 +106,7 @@ class SectorMemory {
   std::array<MemoryPoint, kMemoryCapacity> pts_{};  // oldest first
   std::size_t size_ = 0;
   std::size_t evicted_ = 0;
-  double fx_px_ = 1.0;
-  double cx_px_ = 0.0;
-  double tan_half_fov_ = 0.0;
+  CameraColumns cam_;
 };
 
 }  // namespace parallax::control

@@ -8,10 +8,7 @@ namespace parallax::control {
 void ViewMemory::clear() {
   head_ = 0;
   size_ = 0;
-  const double w = std::max(cfg_.image_width_px, 1);
-  tan_half_fov_ = std::tan(std::clamp(0.5 * cfg_.hfov_rad, 1e-3, 1.5));
-  fx_px_ = 0.5 * w / tan_half_fov_;
-  cx_px_ = 0.5 * (w - 1.0);
+  cam_ = CameraColumns::from(cfg_);
 }
 
 void ViewMemory::update(const SectorDistances& camera, const Pose2& pose, double t_s) {
@@ -46,8 +43,8 @@ bool ViewMemory::seen_free(double x_m, double y_m) const {
     const double z = v.cos_yaw * dx + v.sin_yaw * dy;
     if (!(z > 0.0)) continue;
     const double lat = -v.sin_yaw * dx + v.cos_yaw * dy;
-    if (std::fabs(lat) > z * tan_half_fov_) continue;
-    const double u = cx_px_ - fx_px_ * lat / z;
+    if (std::fabs(lat) > z * cam_.tan_half_fov) continue;
+    const double u = cam_.cx_px - cam_.fx_px * lat / z;
     const auto k = static_cast<std::size_t>(std::clamp(u / band, 0.0, kSectors - 1.0));
     if (z < v.depth_m[k]) return true;
   }

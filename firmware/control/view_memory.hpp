@@ -46,9 +46,7 @@ class ViewMemory {
   std::array<View, kMaxViews> views_{};  // ring, newest at head_ - 1
   std::size_t head_ = 0;
   std::size_t size_ = 0;
-  double fx_px_ = 1.0;
-  double cx_px_ = 0.0;
-  double tan_half_fov_ = 0.0;
+  CameraColumns cam_;
 };
 
 }  // namespace parallax::control
