@@ -65,6 +65,8 @@ PerceptionTask::InitError PerceptionTask::init(const perception::Model& model,
   control::SectorMemoryConfig mc = cfg_.memory;
   mc.image_width_px = geometry_.width_px;
   mc.max_range_m = cfg_.state.max_range_m;
+  // A frame clears only what both eyes see (sector_memory.hpp): the rig's own baseline.
+  mc.stereo_baseline_m = calibration.baseline_m;
   memory_ = control::SectorMemory(mc);
   cfg_.state.image_width_px = geometry_.width_px;
   pose_.pose = cfg_.start;

@@ -55,10 +55,10 @@ struct PerceptionConfig {
   bool use_shield = false;
   control::ShieldConfig shield{};
   // Command the shield's governed speed (shielded_velocity), as the policy file's shield flag
-  // and the DQN tool's evaluation do. Off: the shield's action at Eq. 7's speed — what
-  // every HIL run did until 2026-12-17, kept as the default because with the governor the
-  // paper6x6 mission collides at 8.4 s with today's perception (README, "The firmware").
-  bool shield_governor = false;
+  // and the DQN tool's evaluation do. Off: the shield's action at Eq. 7's speed, the
+  // default until 2026-12-22, when the near band and the stereo-field memory made the
+  // governor pay off (26 unseen worlds in HIL: 19 goals with it, 16 without; README).
+  bool shield_governor = true;
   perception::DepthMode depth_mode = perception::DepthMode::kFused;
   perception::DecodeOptions decode{};
   // Signalled after every decision written (realtime mode: wakes the control task so the

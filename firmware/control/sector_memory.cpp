@@ -61,7 +61,9 @@ void SectorMemory::update(const SectorDistances& camera, const Pose2& pose, doub
     const double dy = p.y_m - ey;
     const double z = c * dx + s * dy;     // forward, camera frame
     const double lat = -s * dx + c * dy;  // left
-    if (z > 0.0 && std::fabs(lat) <= z * cam_.tan_half_fov) continue;
+    const double reach = z * cam_.tan_half_fov;
+    // In view of the left eye and, with a baseline, of the right eye (lat − (−T)).
+    if (z > 0.0 && std::fabs(lat) <= reach && lat + cfg_.stereo_baseline_m <= reach) continue;
     pts_[keep++] = p;
   }
   size_ = keep;

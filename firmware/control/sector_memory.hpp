@@ -11,7 +11,7 @@
 // Per camera frame (update()):
 //   1. stored points that are older than horizon_s (unless nearer than keep_within_m),
 //      farther than max_range_m from the robot, or inside the current camera field of
-//      view are removed (the current frame
+//      view (with stereo_baseline_m: inside both eyes' fields) are removed (the current frame
 //      is the truth inside the FOV — no stale points in front of the camera);
 //   2. each camera sector with a reading < max_range_m adds points_per_sector points at
 //      its depth Z (depth along the optical axis from the eye), spread evenly across the
@@ -57,6 +57,13 @@ struct SectorMemoryConfig {
   // distance driven near a point is small, and a kept point still leaves the memory once
   // the camera looks at it again (the frame is the truth inside the FOV) or it is farther.
   double keep_within_m = 0.0;
+  // Stereo baseline (m; 0 = off). On, a frame clears only the points that both eyes see:
+  // the left camera's frustum less the strip on its left that the right eye, `baseline`
+  // to the right, does not see. Why: the left image is the reference, and a point there
+  // has no match (stereo's half-occlusion, the left-border strip u < fx·T/Z), so the
+  // frame's reading for it is free or too far; it must not erase what an earlier frame,
+  // seeing the point in the middle of the view, measured (tools/dqn/README.md, the gap).
+  double stereo_baseline_m = 0.0;
   std::size_t points_per_sector = 3;  // 1..kMaxPointsPerSector
   // Virtual sector edges, bearing from the robot centre, CCW positive, descending.
   std::array<double, kSectors + 1> edges_rad{

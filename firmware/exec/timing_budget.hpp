@@ -31,7 +31,7 @@
 //
 // Result, stated plainly: on the host the two tasks use U = Σ C/T = 0.27, far below the
 // Liu–Layland bound for two tasks (0.828). On an A72 the perception task's estimate is
-// ~184 ms per frame (detector 122 ms, depth 55 ms): it does NOT fit a 100 ms period on one
+// ~187 ms per frame (detector 122 ms, depth 59 ms): it does NOT fit a 100 ms period on one
 // core. Options (not done): a smaller detector or input, 5 Hz decisions, or the detector
 // and depth on separate cores (pipelined, one frame of extra latency).
 #pragma once
@@ -101,8 +101,10 @@ inline constexpr TimingBudget kTimingBudget{
         budget_detail::stage("rectify", BudgetTask::kPerception, 9'094'629, 1'400, 1),
         // detect: int8 detector 320×256 (optimised kernels) + decode + NMS
         budget_detail::stage("detect", BudgetTask::kPerception, 95'788'947, 13'100, 2),
-        // depth: census box depth of every detection + the dense lower band
-        budget_detail::stage("depth", BudgetTask::kPerception, 86'160'502, 8'600, 1),
+        // depth: census box depth of every detection + the dense lower band + the
+        // quarter-resolution near band (re-measured 2026-12-22 with it: 86.2 M → 92.3 M Ir;
+        // parallax_bench_stages on the quiet VM: p99 5.8 ms, within the 8.6 ms)
+        budget_detail::stage("depth", BudgetTask::kPerception, 92'272'099, 8'600, 1),
         // state: sector fusion, goal relative to the odometry pose, 7-value state
         budget_detail::stage("state", BudgetTask::kPerception, 15'707, 20, 1),
         // policy: 7→32→32→5 MLP + argmax

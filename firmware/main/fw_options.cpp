@@ -39,7 +39,8 @@ const char* usage_text() {
          "  --depth objects|fused sectors from boxes only, or boxes + dense band (fused)\n"
          "  --memory on|off       sector memory (default: as the policy file says)\n"
          "  --shield-margin-m M   action shield clearance margin (default 0.10)\n"
-         "  --shield-governor     command the shield's governed speed (default: Eq. 7's)\n"
+         "  --no-shield-governor  command Eq. 7's speed for the shield's action (default: the\n"
+         "                        shield's governed speed, as the policy was selected with)\n"
          "  --feedback-timeout-ms MS  wheel feedback older than this = lost (default 100;\n"
          "                        SAFETY.md: tolerates 20 % frame loss, stops in 110 ms)\n"
          "  --dds [FILE]          publish telemetry and take goals/e-stops over DDS (ROS 2\n"
@@ -198,8 +199,10 @@ ParseResult parse_options(int argc, char** argv, Options& o, std::string& error)
         return ParseResult::kError;
       }
       o.feedback_timeout_ms = v[0];
-    } else if (a == "--shield-governor") {
+    } else if (a == "--shield-governor") {  // the default; kept for scripts that name it
       o.shield_governor = true;
+    } else if (a == "--no-shield-governor") {
+      o.shield_governor = false;
     } else if (a == "--shield-margin-m") {
       if (!numbers(a, 1, v)) return ParseResult::kError;
       if (v[0] < 0.0 || v[0] > 0.5) {

@@ -42,9 +42,9 @@ struct Options {
   // 0.10 m did better in host-in-the-loop runs (paper6x6 reached, 0.03 m collides; README,
   // "The firmware"). Negative: ShieldConfig's default.
   double shield_margin_m = 0.10;
-  // The shield's speed governor (PerceptionConfig::shield_governor). Off by default: on, the
-  // paper6x6 mission collides at 8.4 s with today's perception (README, "The firmware").
-  bool shield_governor = false;
+  // The shield's speed governor (PerceptionConfig::shield_governor); --no-shield-governor
+  // turns it off.
+  bool shield_governor = true;
   bool quiet = false;
   // DDS (ROS 2 topics, firmware/telemetry/dds/README.md): off unless --dds is given.
   bool dds = false;

@@ -49,7 +49,8 @@ bool setup(Pipeline& p, const std::string& models_dir) {
     return false;
   }
   if (p.rectifier.init(cal) != pp::StereoStatus::kOk ||
-      p.boxes.init(cal) != pp::StereoStatus::kOk || p.band.init(cal) != pp::StereoStatus::kOk) {
+      p.boxes.init(cal) != pp::StereoStatus::kOk || p.band.init(cal) != pp::StereoStatus::kOk ||
+      p.near_band.init(cal, pp::near_band_config()) != pp::StereoStatus::kOk) {
     std::fprintf(stderr, "probe: stereo init failed\n");
     return false;
   }
@@ -131,7 +132,7 @@ bool stage_detect(Pipeline& p) {
 
 // What StereoDepth::process() does after rectifying (rectify is its own stage here): the
 // frame's boxes through measure_frame() (occlusion-aware, nearest first) where the
-// estimator has it, else box by box, then the dense band.
+// estimator has it, else box by box, then the dense band and the near band.
 template <class Estimator>
 std::size_t measure_boxes(Estimator& est, Pipeline& p) {
   if constexpr (requires { est.measure_frame(p.rect_l, p.rect_r, p.detections, p.depth.boxes); }) {
@@ -148,7 +149,8 @@ bool stage_depth(Pipeline& p) {
   p.depth.box_count = measure_boxes(p.boxes, p);
   p.depth.mode = pp::DepthMode::kFused;
   p.depth.status = pp::StereoStatus::kOk;
-  return p.band.compute(p.rect_l, p.rect_r, p.depth.band) == pp::StereoStatus::kOk;
+  return p.band.compute(p.rect_l, p.rect_r, p.depth.band) == pp::StereoStatus::kOk &&
+         p.near_band.compute(p.rect_l, p.rect_r, p.depth.near_band) == pp::StereoStatus::kOk;
 }
 
 bool stage_state(Pipeline& p) {

@@ -58,6 +58,7 @@ struct Pipeline {
   pp::Detections detections;
   pp::BoxDepthEstimator boxes;
   pp::ObstacleBand band;
+  pp::ObstacleBand near_band;
   pp::StereoFrameDepth depth;
   pc::StateConfig state_config;
   pc::SectorAccumulator sectors{state_config};

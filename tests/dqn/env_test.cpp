@@ -48,6 +48,33 @@ TEST(Observation, PillarAheadIsInTheCentreSectorAtItsDepth) {
   EXPECT_DOUBLE_EQ(r[0], 5.0);
 }
 
+// Stereo's left-border half-occlusion (AnalyticObsConfig::half_occlusion): a near pillar at
+// the left image border (columns 0–55 px, depth 0.4 m: no right-image match left of
+// fx·T/Z ≈ 69 px) is not measured; the same pillar at the right border is.
+TEST(Observation, HalfOcclusionHidesANearObstacleAtTheLeftBorderOnly) {
+  AnalyticObsConfig oc = quiet().obs;
+  oc.include_walls = false;
+  AnalyticObsConfig occl = oc;
+  occl.half_occlusion = true;
+  for (const double side : {1.0, -1.0}) {
+    sim::World w = empty_world();
+    const double lat = side * 0.45 * std::tan(30.0 * M_PI / 180.0);
+    w.obstacles.push_back(sim::make_pillar(1, {1.1 + 0.45, 5 + lat}, 0.05, 2.0, 1));
+    AnalyticObservation all(config::kDefaultRobot, {}, oc, false);
+    AnalyticObservation stereo(config::kDefaultRobot, {}, occl, false);
+    all.reset(w, 1);
+    stereo.reset(w, 1);
+    const std::size_t edge = side > 0 ? 0 : 4;
+    EXPECT_LT(all.observe(w, {1, 5, 0}, 0).nearest_m[edge], 0.5) << "side " << side;
+    const double z = stereo.observe(w, {1, 5, 0}, 0).nearest_m[edge];
+    if (side > 0) {
+      EXPECT_DOUBLE_EQ(z, 5.0);
+    } else {
+      EXPECT_LT(z, 0.5);
+    }
+  }
+}
+
 TEST(Observation, WallsAreSeenAtTheirDepth) {
   sim::World w = empty_world();
   AnalyticObservation obs(config::kDefaultRobot, {}, quiet().obs, false);

@@ -21,6 +21,12 @@ struct AnalyticObsConfig {
   double disparity_noise_px = 0.25;  // σ of disparity → σ_Z = Z²·σ_d/(fx·B) (stereo model)
   double dropout = 0.05;             // probability an obstacle is missed in a frame
   double wall_dropout = 0.0;         // probability a sector's wall reading is missed
+  // Stereo's left-border half-occlusion: the left image is the reference, and a point at
+  // depth Z in columns u < fx·T/Z has no match in the right image, so it is not measured
+  // (eval-policy --gap: nearly every miss below 1 m was in sector 0). On: each detection's
+  // span starts at fx·T/Z (its nearest depth), a wall sector whose columns all lie left of
+  // fx·T/Z reads nothing.
+  bool half_occlusion = false;
 };
 
 // Reward shaping added to the paper's step reward (a documented deviation, README.md):

@@ -71,6 +71,12 @@ void env_options(const Args& a, EnvConfig& e) {
   if (a.has("shield-unseen-exempt"))
     e.shield.unseen_exempt_m = std::stod(a.get("shield-unseen-exempt"));
   if (a.has("shield-turn-in-place")) e.shield.turn_in_place_when_blocked = true;
+  if (a.has("half-occlusion")) e.obs.half_occlusion = true;
+  // The memory clears what the source measures: both eyes' fields with real stereo (the
+  // rendered source, the firmware) or the analytic model of its half-occlusion; the left
+  // eye's field with the analytic model that sees all of it.
+  if (e.obs.half_occlusion || a.get("observation", "analytic") == "rendered")
+    e.memory.stereo_baseline_m = e.robot.camera.baseline_m;
 }
 
 json summary_json(const EvalSummary& s) {
@@ -186,6 +192,8 @@ int train_cmd(const Args& a) {
          {"env",
           {{"use_memory", in.env.use_memory},
            {"memory_horizon_s", in.env.memory.horizon_s},
+           {"memory_stereo_baseline_m", in.env.memory.stereo_baseline_m},
+           {"half_occlusion", in.env.obs.half_occlusion},
            {"proximity_gain", in.env.shaping.proximity_gain},
            {"proximity_range_m", in.env.shaping.proximity_range_m},
            {"heading_gain", in.env.reward.heading_gain},
@@ -307,11 +315,13 @@ int gap_report(const std::vector<sim::World>& worlds, Controller& c, const EnvCo
                        {"readings", b.readings},
                        {"missed", b.missed},
                        {"phantom", b.phantom},
+                       {"readings_by_sector", b.readings_by_sector},
+                       {"missed_by_sector", b.missed_by_sector},
                        {"rel_err_median", b.rel_err_median},
                        {"rel_err_mean", b.rel_err_mean},
                        {"abs_rel_err_p95", b.rel_err_p95}});
     std::printf(
-        "true %.1f-%.1f m: %ld readings, missed %.1f%%, phantom %.1f%%, rel. error median "
+        "true %.2f-%.2f m: %ld readings, missed %.1f%%, phantom %.1f%%, rel. error median "
         "%+.3f mean %+.3f |p95| %.3f\n",
         b.lo_m, b.hi_m, b.readings,
         100.0 * static_cast<double>(b.missed) / static_cast<double>(std::max(1L, b.readings)),
@@ -396,6 +406,10 @@ int eval_cmd(const Args& a) {
   j["observation"] = obs;
   if (obs == "rendered") j["depth_mode"] = a.get("depth-mode", "fused");
   j["use_memory"] = cfg.use_memory;
+  j["memory"] = {{"horizon_s", cfg.memory.horizon_s},
+                 {"keep_within_m", cfg.memory.keep_within_m},
+                 {"stereo_baseline_m", cfg.memory.stereo_baseline_m}};
+  if (obs == "analytic") j["half_occlusion"] = cfg.obs.half_occlusion;
   j["use_shield"] = cfg.use_shield;
   if (cfg.use_shield)
     j["shield"] = {{"margin_m", cfg.shield.margin_m},
@@ -468,6 +482,7 @@ int main(int argc, char** argv) {
         "        [--observation analytic|rendered --models DIR --depth-mode fused|objects]\n"
         "        [--shield-margin M --shield-horizon S --shield-memory S --shield-memory-keep M\n"
         "         --shield-turn-in-place --shield-unseen --shield-unseen-exempt M]\n"
+        "        [--half-occlusion: analytic model of stereo's left-border half-occlusion]\n"
         "       parallax-dqn torch-golden --out FILE.inc\n");
     return 2;
   }

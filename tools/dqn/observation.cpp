@@ -144,6 +144,10 @@ AnalyticObservation::Detection AnalyticObservation::see(const sim::Footprint& f,
   return det;
 }
 
+double AnalyticObservation::matchable_from_px(double depth_m) const {
+  return fx_ * robot_.camera.baseline_m / std::max(depth_m, kNearZ_m);
+}
+
 control::SectorDistances AnalyticObservation::observe(const sim::World& w, const sim::Pose2d& robot,
                                                       double t_s) {
   if (dynamic_) rebuild(w, t_s);
@@ -174,6 +178,10 @@ control::SectorDistances AnalyticObservation::observe(const sim::World& w, const
       }
     }
     if (!all.visible) continue;
+    if (obs_.half_occlusion) {
+      all.u_left_px = std::max(all.u_left_px, matchable_from_px(all.depth_m));
+      if (all.u_left_px > all.u_right_px) continue;
+    }
     if (obs_.dropout > 0.0 && uniform_(rng_) < obs_.dropout) continue;
     acc.add(all.u_left_px, all.u_right_px, std::max(noisy(all.depth_m), kNearZ_m));
   }
@@ -196,6 +204,10 @@ control::SectorDistances AnalyticObservation::observe(const sim::World& w, const
     for (std::size_t k = 0; k < control::kSectors; ++k) {
       const double z = std::min(edge[k], edge[k + 1]);
       if (z > state_.max_range_m + 1.0) continue;
+      if (obs_.half_occlusion &&
+          width * static_cast<double>(k + 1) / control::kSectors < matchable_from_px(z)) {
+        continue;
+      }
       if (obs_.wall_dropout > 0.0 && uniform_(rng_) < obs_.wall_dropout) continue;
       const double u_mid = width * (static_cast<double>(k) + 0.5) / control::kSectors;
       acc.add_column(u_mid, std::max(noisy(z), kNearZ_m));

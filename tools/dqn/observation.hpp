@@ -53,6 +53,8 @@ class AnalyticObservation final : public ObservationSource {
   [[nodiscard]] Detection see(const sim::Footprint& f, double ex_m, double ey_m,
                               double yaw_rad) const;
   [[nodiscard]] double fx_px() const { return fx_; }
+  // First left-image column with a stereo match at depth Z (fx·T/Z; half-occlusion).
+  [[nodiscard]] double matchable_from_px(double depth_m) const;
 
  private:
   void rebuild(const sim::World& w, double t_s);

@@ -6,7 +6,7 @@
 namespace parallax::dqn {
 namespace {
 
-constexpr std::array<double, 6> kEdges{0.0, 0.5, 1.0, 2.0, 3.5, 5.0};
+constexpr std::array<double, 7> kEdges{0.0, 0.25, 0.5, 1.0, 2.0, 3.5, 5.0};
 
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
@@ -55,8 +55,10 @@ ObservationGap measure_gap(const std::vector<sim::World>& worlds, Controller& c,
         while (k + 2 < nb && t[s] >= kEdges[k + 1])
           ++k;
         ++b[k].readings;
+        ++b[k].readings_by_sector[s];
         if (r[s] >= free_m || r[s] >= 1.5 * t[s]) {
           ++b[k].missed;
+          ++b[k].missed_by_sector[s];
         } else {
           err[k].push_back((r[s] - t[s]) / t[s]);
         }

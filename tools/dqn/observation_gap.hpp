@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "firmware/control/state_builder.hpp"
 #include "tools/dqn/evaluate.hpp"
 
 namespace parallax::dqn {
@@ -23,6 +24,10 @@ struct GapBucket {
   long readings = 0;
   long missed = 0;
   long phantom = 0;  // only in the "free" bucket
+  // The same counts per camera sector (0 = leftmost): the left-border half-occlusion of
+  // stereo shows as misses in sector 0.
+  std::array<long, control::kSectors> readings_by_sector{};
+  std::array<long, control::kSectors> missed_by_sector{};
   double rel_err_median = 0.0;
   double rel_err_p95 = 0.0;  // of |error|
   double rel_err_mean = 0.0;

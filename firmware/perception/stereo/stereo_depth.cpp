@@ -220,9 +220,10 @@ BoxDepth BoxDepthEstimator::measure(const GreyView& left, const GreyView& right,
 StereoStatus ObstacleBand::init(const StereoCalibration& calibration, const BandConfig& config) {
   ready_ = false;
   if (calibration.check() != StereoStatus::kOk) return StereoStatus::kBadCalibration;
-  const int sw = calibration.width_px / 2;
+  if (config.scale != 2 && config.scale != 4) return StereoStatus::kBadInput;
+  const int sw = calibration.width_px / config.scale;
   if (sw > kMaxBandColumns || sw < 8 || config.min_support_px < 1 ||
-      !(config.max_height_m > config.min_height_m)) {
+      !(config.max_height_m > config.min_height_m) || !(config.min_disparity_px >= 0.0F)) {
     return StereoStatus::kBadInput;
   }
   cal_ = calibration;
@@ -230,9 +231,9 @@ StereoStatus ObstacleBand::init(const StereoCalibration& calibration, const Band
   // The horizon row: where the floor disparity reaches 0.
   const double horizon = cal_.cy_px - cal_.fy_px * std::tan(cal_.mount_pitch_rad);
   top_ = clampi(static_cast<int>(std::floor(horizon)) - config.rows_above_horizon_px, 0,
-                cal_.height_px - 4);
-  top_ &= ~1;  // even, so that 2×2 cells align with full-resolution rows
-  const int sh = (cal_.height_px - top_) / 2;
+                cal_.height_px - 2 * config.scale);
+  top_ -= top_ % config.scale;  // so that scale × scale cells align with full-resolution rows
+  const int sh = (cal_.height_px - top_) / config.scale;
   const StereoStatus s = matcher_.init(sw, config.matcher);
   if (s != StereoStatus::kOk) return s;
   small_l_.create(sh, sw, CV_8UC1);
@@ -268,18 +269,26 @@ StereoStatus ObstacleBand::compute(const GreyView& left, const GreyView& right, 
   }
   const int sw = small_l_.cols;
   const int sh = small_l_.rows;
-  // 2×2 box average of the band (rounded).
+  // scale × scale box average of the band (rounded).
+  const int k = cfg_.scale;
+  const int half = k * k / 2;
+  const int shift = k == 2 ? 2 : 4;
   for (int y = 0; y < sh; ++y) {
-    const std::uint8_t* la = left.row(top_ + 2 * y);
-    const std::uint8_t* lb = left.row(top_ + 2 * y + 1);
-    const std::uint8_t* ra = right.row(top_ + 2 * y);
-    const std::uint8_t* rb = right.row(top_ + 2 * y + 1);
     std::uint8_t* sl = small_l_.ptr<std::uint8_t>(y);
     std::uint8_t* sr = small_r_.ptr<std::uint8_t>(y);
     for (int x = 0; x < sw; ++x) {
-      const int i = 2 * x;
-      sl[x] = static_cast<std::uint8_t>((la[i] + la[i + 1] + lb[i] + lb[i + 1] + 2) >> 2);
-      sr[x] = static_cast<std::uint8_t>((ra[i] + ra[i + 1] + rb[i] + rb[i + 1] + 2) >> 2);
+      int suml = half;
+      int sumr = half;
+      for (int dy = 0; dy < k; ++dy) {
+        const std::uint8_t* la = left.row(top_ + k * y + dy) + k * x;
+        const std::uint8_t* ra = right.row(top_ + k * y + dy) + k * x;
+        for (int dx = 0; dx < k; ++dx) {
+          suml += la[dx];
+          sumr += ra[dx];
+        }
+      }
+      sl[x] = static_cast<std::uint8_t>(suml >> shift);
+      sr[x] = static_cast<std::uint8_t>(sumr >> shift);
     }
   }
   const GreyView gl{small_l_.data, sw, sh, small_l_.step};
@@ -294,7 +303,7 @@ StereoStatus ObstacleBand::compute(const GreyView& left, const GreyView& right, 
   out.valid_px = st.valid;
   out.band_px = st.pixels;
   out.columns = sw;
-  out.scale = 2;
+  out.scale = k;
   out.top_row_px = top_;
   for (int y = 0; y < sh; ++y)
     std::fill_n(mask_.ptr<std::uint8_t>(y), sw, std::uint8_t{0});
@@ -303,10 +312,11 @@ StereoStatus ObstacleBand::compute(const GreyView& left, const GreyView& right, 
     for (int y = 0; y < sh; ++y) {
       const float dh = dv.row(y)[x];
       if (dh <= 0.0F) continue;
-      const double d_full = 2.0 * static_cast<double>(dh);
+      const double d_full = static_cast<double>(k) * static_cast<double>(dh);
+      if (d_full < static_cast<double>(cfg_.min_disparity_px)) continue;
       const double z = cal_.depth_m(d_full);
       if (z > static_cast<double>(cfg_.max_range_m)) continue;
-      const double v = static_cast<double>(top_ + 2 * y) + 0.5;  // centre of the 2×2 cell
+      const double v = static_cast<double>(top_ + k * y) + 0.5 * (k - 1);  // the cell's centre
       if (d_full < floor_disparity_px(v) + static_cast<double>(cfg_.min_floor_margin_px)) continue;
       const double hgt = height_above_floor_m(v, z);
       if (hgt < static_cast<double>(cfg_.min_height_m) ||
@@ -320,11 +330,11 @@ StereoStatus ObstacleBand::compute(const GreyView& left, const GreyView& right, 
     if (n < static_cast<std::size_t>(cfg_.min_support_px)) continue;
     // Nearest distance that min_support pixels agree on: the first run of min_support
     // sorted depths spanning at most support_tolerance (isolated mismatches do not count).
-    const auto k = static_cast<std::size_t>(cfg_.min_support_px - 1);
+    const auto m = static_cast<std::size_t>(cfg_.min_support_px - 1);
     std::sort(column_z_.begin(), column_z_.begin() + static_cast<std::ptrdiff_t>(n));
-    for (std::size_t i = 0; i + k < n; ++i) {
-      if (column_z_[i + k] <= column_z_[i] * (1.0F + cfg_.support_tolerance)) {
-        out.nearest_m[static_cast<std::size_t>(x)] = column_z_[i + k];
+    for (std::size_t i = 0; i + m < n; ++i) {
+      if (column_z_[i + m] <= column_z_[i] * (1.0F + cfg_.support_tolerance)) {
+        out.nearest_m[static_cast<std::size_t>(x)] = column_z_[i + m];
         break;
       }
     }
@@ -344,6 +354,10 @@ StereoStatus StereoDepth::init(const StereoCalibration& calibration,
   if (s != StereoStatus::kOk) return s;
   s = band_.init(calibration, config.band);
   if (s != StereoStatus::kOk) return s;
+  if (config.use_near_band) {
+    s = near_band_.init(calibration, config.near_band);
+    if (s != StereoStatus::kOk) return s;
+  }
   cal_ = calibration;
   cfg_ = config;
   ready_ = true;
@@ -354,6 +368,7 @@ StereoStatus StereoDepth::process(const GreyView& left_raw, const GreyView& righ
                                   const Detections& detections, StereoFrameDepth& out) {
   out.box_count = 0;
   out.band = BandResult{};
+  out.near_band = BandResult{};
   out.mode = cfg_.mode;
   if (!ready_) {
     out.status = StereoStatus::kNotInitialised;
@@ -362,7 +377,10 @@ StereoStatus StereoDepth::process(const GreyView& left_raw, const GreyView& righ
   out.status = rectifier_.rectify(left_raw, right_raw, rect_l_, rect_r_);
   if (out.status != StereoStatus::kOk) return out.status;
   out.box_count = boxes_.measure_frame(rect_l_, rect_r_, detections, out.boxes);
-  if (cfg_.mode == DepthMode::kFused) band_.compute(rect_l_, rect_r_, out.band);
+  if (cfg_.mode == DepthMode::kFused) {
+    band_.compute(rect_l_, rect_r_, out.band);
+    if (cfg_.use_near_band) near_band_.compute(rect_l_, rect_r_, out.near_band);
+  }
   return out.status;
 }
 
@@ -375,12 +393,15 @@ void accumulate_sectors(const StereoFrameDepth& frame, const Detections& detecti
     sectors.add(static_cast<double>(d.x0), static_cast<double>(d.x1),
                 static_cast<double>(frame.boxes[i].distance_m));
   }
-  if (frame.mode != DepthMode::kFused || frame.band.status != StereoStatus::kOk) return;
-  for (int c = 0; c < frame.band.columns && c < kMaxBandColumns; ++c) {
-    const float z = frame.band.nearest_m[static_cast<std::size_t>(c)];
-    if (z <= 0.0F) continue;
-    sectors.add(static_cast<double>(frame.band.column_left_px(c)),
-                static_cast<double>(frame.band.column_right_px(c)), static_cast<double>(z));
+  if (frame.mode != DepthMode::kFused) return;
+  for (const BandResult* b : {&frame.band, &frame.near_band}) {
+    if (b->status != StereoStatus::kOk) continue;
+    for (int c = 0; c < b->columns && c < kMaxBandColumns; ++c) {
+      const float z = b->nearest_m[static_cast<std::size_t>(c)];
+      if (z <= 0.0F) continue;
+      sectors.add(static_cast<double>(b->column_left_px(c)),
+                  static_cast<double>(b->column_right_px(c)), static_cast<double>(z));
+    }
   }
 }
 

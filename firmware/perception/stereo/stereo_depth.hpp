@@ -8,10 +8,13 @@
 //                      the nearer boxes (box_occlusion.hpp) before aggregating; a box with
 //                      too little left is kOccluded instead of getting the occluder's
 //                      distance.
-//   ObstacleBand       the lower image band (horizon − margin .. bottom) at half resolution;
-//                      a pixel counts as an obstacle only if it stands above the floor plane
-//                      (the known camera height and pitch give every row's floor disparity);
-//                      per image column, the nearest supported obstacle distance.
+//   ObstacleBand       the lower image band (horizon − margin .. bottom) at half (or
+//                      quarter) resolution; a pixel counts as an obstacle only if it stands
+//                      above the floor plane (the known camera height and pitch give every
+//                      row's floor disparity); per image column, the nearest supported
+//                      obstacle distance. StereoDepth runs two: the half-resolution band
+//                      (Z ≥ 0.43 m with this camera) and a quarter-resolution near band
+//                      whose same candidate count reaches twice the disparity (Z ≥ 0.2 m).
 //   StereoDepth        rectify + both of the above for one frame, in "objects only" (the
 //                      paper) or "fused" mode; accumulate_sectors() feeds the policy.
 //
@@ -129,13 +132,17 @@ inline constexpr int kMaxBandColumns = 256;  // half-resolution columns (images 
 struct BandConfig {
   MatcherConfig matcher = [] {
     MatcherConfig m;
-    m.max_disparity_px = 33;  // half resolution: 0..32 ≙ 0..64 px at full resolution
+    m.max_disparity_px = 33;  // at `scale`: 0..32 half-res ≙ 0..64 px at full resolution
     m.window_radius_px = 2;
     m.texture_min_grey = 1.0F;
     m.uniqueness_percent = 15;
     return m;
   }();
-  int rows_above_horizon_px = 24;  // full-resolution rows above the horizon included
+  int scale = 2;  // full-resolution pixels per band pixel (each way): 2 or 4
+  // Full-resolution disparities below this are left to another band (0: keep all).
+  float min_disparity_px = 0.0F;
+  int rows_above_horizon_px = 24;  // full-resolution rows above the horizon included (< 0: the
+                                   // band starts that many rows below it)
   float min_height_m = 0.06F;      // a point this far above the floor plane is an obstacle
   float max_height_m = 0.60F;      // ... up to this height (above: cannot be hit)
   // Far floor near the horizon has tiny disparities: a 1 px error there lifts it by
@@ -145,6 +152,22 @@ struct BandConfig {
   float support_tolerance = 0.10F;   // ... all within this relative depth of each other
   float max_range_m = 8.0F;          // farther obstacle pixels are ignored
 };
+
+// The near band: quarter resolution, so that 35 candidates reach 140 px at full resolution
+// (Z ≥ fx·T/140 ≈ 0.2 m, the stereo limit), where the half-resolution band stops at 64 px
+// (0.43 m). It keeps only what the half band cannot measure (≥ 60 px, Z ≤ 0.46 m), and
+// starts 16 rows below the horizon: a near obstacle's lower part (6–22 cm high at 0.46 m)
+// is all below that, while the rows around the horizon show far walls, whose periodic
+// texture at quarter resolution matched at 18–28 px (0.25–0.37 m) in an empty room.
+inline BandConfig near_band_config() {
+  BandConfig b;
+  b.scale = 4;
+  b.rows_above_horizon_px = -16;
+  b.matcher.max_disparity_px = 35;
+  b.min_disparity_px = 60.0F;
+  b.min_support_px = 3;
+  return b;
+}
 
 struct BandResult {
   StereoStatus status = StereoStatus::kNotInitialised;
@@ -171,7 +194,7 @@ class ObstacleBand {
   [[nodiscard]] double floor_disparity_px(double v_px) const;
   // Height above the floor of the point seen at row v_px with depth Z.
   [[nodiscard]] double height_above_floor_m(double v_px, double depth_m) const;
-  [[nodiscard]] const cv::Mat& last_disparity() const { return disp_; }  // half resolution
+  [[nodiscard]] const cv::Mat& last_disparity() const { return disp_; }  // at cfg.scale
   [[nodiscard]] const cv::Mat& last_obstacle_mask() const { return mask_; }
 
  private:
@@ -195,13 +218,16 @@ enum class DepthMode : std::uint8_t {
 struct StereoDepthConfig {
   BoxDepthConfig box{};
   BandConfig band{};
+  BandConfig near_band = near_band_config();
+  bool use_near_band = true;  // fused mode only
   DepthMode mode = DepthMode::kFused;
 };
 
 struct StereoFrameDepth {
   std::array<BoxDepth, kMaxDetections> boxes{};  // boxes[i] belongs to detections.items[i]
   std::size_t box_count = 0;
-  BandResult band{};  // status kNotInitialised in objects-only mode
+  BandResult band{};       // status kNotInitialised in objects-only mode
+  BandResult near_band{};  // ... and when the near band is off
   DepthMode mode = DepthMode::kFused;
   StereoStatus status = StereoStatus::kNotInitialised;  // rectification / input status
 };
@@ -217,6 +243,7 @@ class StereoDepth {
   [[nodiscard]] const StereoCalibration& calibration() const { return cal_; }
   [[nodiscard]] GreyView rectified_left() const { return rect_l_; }
   [[nodiscard]] const ObstacleBand& band() const { return band_; }
+  [[nodiscard]] const ObstacleBand& near_band() const { return near_band_; }
   [[nodiscard]] const BoxDepthEstimator& box_estimator() const { return boxes_; }
   [[nodiscard]] GreyView rectified_right() const { return rect_r_; }
 
@@ -226,12 +253,13 @@ class StereoDepth {
   Rectifier rectifier_;
   BoxDepthEstimator boxes_;
   ObstacleBand band_;
+  ObstacleBand near_band_;
   GreyView rect_l_{}, rect_r_{};
   bool ready_ = false;
 };
 
 // Adds a frame's distances to the sectors: every ok box over its columns; in fused mode
-// also every band column with an obstacle. The accumulator keeps the nearest per sector.
+// also every column of either band with an obstacle. The accumulator keeps the nearest per sector.
 // A kOccluded box adds nothing, like any box without a measurement: its occluder is a
 // detected box of its own and holds the sector minimum over the columns they share; its
 // other columns come from the band in fused mode (and its occluder_m lower bound is left to

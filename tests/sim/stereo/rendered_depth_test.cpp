@@ -219,6 +219,56 @@ TEST_F(RenderedFrameDepth, WallAheadIsReported) {
   }
 }
 
+// Nearer than the half-resolution band reaches (64 px ≙ 0.43 m): only the quarter-resolution
+// near band measures the wall; without it the sectors read it far too far or free.
+TEST_F(RenderedFrameDepth, NearWallIsReportedByTheNearBand) {
+  StereoDepthConfig no_near;
+  no_near.use_near_band = false;
+  StereoDepth half_only;
+  ASSERT_EQ(half_only.init(cal, no_near), StereoStatus::kOk);
+  Detections none;
+  StereoFrameDepth out;
+  for (double gap : {0.24, 0.32, 0.40}) {
+    const World w = sim::test::empty_room(6.0, 12.0, 1.0, 9);
+    const double cam_x = 6.0 - gap;
+    renderer.render(w, sim::Pose2d{cam_x - 0.1, 6.0, 0.0}, 0.0, 1, f.target);
+    ASSERT_EQ(depth.process(f.left(), f.right(), none, out), StereoStatus::kOk);
+    ASSERT_EQ(out.near_band.status, StereoStatus::kOk);
+    std::vector<double> errs;
+    for (int c = 0; c < out.near_band.columns; ++c) {
+      const float z = out.near_band.nearest_m[static_cast<std::size_t>(c)];
+      if (z > 0.0F) errs.push_back(std::fabs(z - gap) / gap);
+    }
+    std::printf("wall at %.2f m: near band %zu of %d columns, median error %.2f %%, p95 %.2f %%\n",
+                gap, errs.size(), out.near_band.columns, 100 * percentile(errs, 0.5),
+                100 * percentile(errs, 0.95));
+    // Columns u < d at the left border have no match in the right image (half-occluded).
+    const double d_near_px = cal.fx_px * cal.baseline_m / gap / out.near_band.scale;
+    const int matchable = out.near_band.columns - static_cast<int>(std::ceil(d_near_px));
+    ASSERT_GT(static_cast<int>(errs.size()), matchable * 8 / 10) << "gap " << gap;
+    EXPECT_LT(percentile(errs, 0.5), 0.05);
+    // Sector 0 (the left fifth, 64 px) lies wholly in the half-occluded border at these
+    // distances: the state builder's other four sectors must hold the wall.
+    control::StateConfig sc;
+    control::SectorAccumulator acc(sc);
+    accumulate_sectors(out, none, acc);
+    for (std::size_t s = 1; s < control::kSectors; ++s) {
+      EXPECT_NEAR(acc.distances().nearest_m[s], gap, 0.12 * gap)
+          << "gap " << gap << " sector " << s;
+    }
+    StereoFrameDepth half;
+    ASSERT_EQ(half_only.process(f.left(), f.right(), none, half), StereoStatus::kOk);
+    EXPECT_EQ(half.near_band.status, StereoStatus::kNotInitialised);
+    control::SectorAccumulator acc_half(sc);
+    accumulate_sectors(half, none, acc_half);
+    int wrong = 0;
+    for (std::size_t s = 1; s < control::kSectors; ++s) {
+      wrong += acc_half.distances().nearest_m[s] > 1.12 * gap ? 1 : 0;
+    }
+    EXPECT_GT(wrong, 0) << "gap " << gap << ": the half-resolution band alone measured it";
+  }
+}
+
 TEST_F(RenderedFrameDepth, FusedSeesUnlabelledObstaclesObjectsOnlyDoesNot) {
   World w = sim::test::empty_room(20.0, 12.0, 1.0, 4);
   w.obstacles.push_back(sim::test::pillar(1, kCamX + 2.0, 6.0 + 0.9, 0.15, 1.2));  // detected, left

@@ -86,10 +86,14 @@ TEST(FwOptions, ClockReattachIsOffByDefaultAndRangeChecked) {
   }
 }
 
-TEST(FwOptions, ShieldGovernorIsOffByDefault) {
+TEST(FwOptions, ShieldGovernorIsOnByDefaultAndCanBeTurnedOff) {
   Options o;
   std::string err;
   ASSERT_EQ(parse({"--start", "0", "0", "0", "--goal", "1", "1"}, o, err), ParseResult::kOk);
+  EXPECT_TRUE(o.shield_governor);
+  ASSERT_EQ(parse({"--start", "0", "0", "0", "--goal", "1", "1", "--no-shield-governor"}, o, err),
+            ParseResult::kOk)
+      << err;
   EXPECT_FALSE(o.shield_governor);
   ASSERT_EQ(parse({"--start", "0", "0", "0", "--goal", "1", "1", "--shield-governor"}, o, err),
             ParseResult::kOk)

@@ -55,6 +55,30 @@ TEST(SectorMemory, CurrentFrameReplacesPointsInsideTheFov) {
   EXPECT_DOUBLE_EQ(m.sectors({0, 0, 0}).nearest_m[2], 5.0);
 }
 
+// Stereo's half-occlusion: a point at depth Z in the left image's columns u < fx·T/Z has
+// no match in the right image, so a frame that reads "free" there has not looked at it.
+TEST(SectorMemory, WithABaselineAFrameKeepsWhatOnlyTheLeftEyeSees) {
+  SectorMemoryConfig stereo;
+  stereo.stereo_baseline_m = 0.12;
+  SectorMemory left_eye;  // baseline 0: the left eye's whole field is cleared
+  SectorMemory both(stereo);
+  SectorDistances cam = free_frame();
+  cam.nearest_m[1] = 0.30;  // second sector from the left (bearings 10–20°), 0.3 m from the eye
+  for (SectorMemory* m : {&left_eye, &both})
+    m->update(cam, {0, 0, 0}, 0.0);
+  // Turn right by 8°: those points move to about columns 35–85 px from the left border,
+  // inside the strip u < fx·T/Z ≈ 91 px that the right eye does not see.
+  const Pose2 turned{0, 0, -8.0 * kPi / 180.0};
+  for (SectorMemory* m : {&left_eye, &both})
+    m->update(free_frame(), turned, 0.1);
+  EXPECT_EQ(left_eye.size(), 0U);
+  EXPECT_EQ(both.size(), 3U);
+  EXPECT_LT(both.sectors(turned).nearest_m[1], 0.6);
+  // Turned left by 15°, both eyes see them (columns ≥ 135 px): the frame replaces them.
+  both.update(free_frame(), {0, 0, 15.0 * kPi / 180.0}, 0.2);
+  EXPECT_EQ(both.size(), 0U);
+}
+
 TEST(SectorMemory, PointsExpireAfterTheHorizon) {
   SectorMemoryConfig c;
   c.horizon_s = 1.0;
