@@ -68,6 +68,13 @@ PerceptionTask::InitError PerceptionTask::init(const perception::Model& model,
   // A frame clears only what both eyes see (sector_memory.hpp): the rig's own baseline.
   mc.stereo_baseline_m = calibration.baseline_m;
   memory_ = control::SectorMemory(mc);
+  // The shield's memory and views, as the DQN tool's environment keeps them
+  // (NavEnv::shield_memory_config): the same geometry, the shield's horizon and keep range.
+  control::SectorMemoryConfig sc = mc;
+  sc.horizon_s = cfg_.shield.memory_horizon_s;
+  sc.keep_within_m = cfg_.shield.memory_keep_within_m;
+  shield_memory_ = control::SectorMemory(sc);
+  views_ = control::ViewMemory(sc);
   cfg_.state.image_width_px = geometry_.width_px;
   pose_.pose = cfg_.start;
   return {};
@@ -192,8 +199,11 @@ bool PerceptionTask::process(const hal::StereoFrameInfo& info, hal::TimeNs t_sta
   }
   const control::Pose2 pose = pose_.pose;
   control::SectorDistances sectors = pipeline_.sectors(cfg_.state);
-  if (cfg_.use_memory || cfg_.use_shield) {
-    memory_.update(sectors, pose, static_cast<double>(info.capture_time_ns) * 1e-9);
+  const double t_capture_s = static_cast<double>(info.capture_time_ns) * 1e-9;
+  if (cfg_.use_memory) memory_.update(sectors, pose, t_capture_s);
+  if (cfg_.use_shield) {
+    shield_memory_.update(sectors, pose, t_capture_s);
+    if (cfg_.shield.avoid_unseen) views_.update(sectors, pose, t_capture_s);
   }
   if (cfg_.use_memory) sectors = memory_.sectors(pose);
   const control::GoalRelative goal = control::goal_relative(pose, cfg_.goal_x_m, cfg_.goal_y_m);
@@ -207,8 +217,9 @@ bool PerceptionTask::process(const hal::StereoFrameInfo& info, hal::TimeNs t_sta
   bool fallback = false;
   control::ShieldResult shield;
   if (cfg_.use_shield) {
-    shield = control::shield_actions(memory_, pose, goal.heading_error_rad, pose_.v_m_s,
-                                     cfg_.actions, cfg_.shield, q);
+    shield = control::shield_actions(shield_memory_, pose, goal.heading_error_rad, pose_.v_m_s,
+                                     cfg_.actions, cfg_.shield, q,
+                                     cfg_.shield.avoid_unseen ? &views_ : nullptr);
     allowed_mask = 0;
     for (std::size_t a = 0; a < control::kActions; ++a) {
       if (shield.allowed[a]) allowed_mask = static_cast<std::uint8_t>(allowed_mask | (1U << a));

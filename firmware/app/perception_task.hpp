@@ -24,6 +24,7 @@
 #include "firmware/control/policy.hpp"
 #include "firmware/control/sector_memory.hpp"
 #include "firmware/control/state_builder.hpp"
+#include "firmware/control/view_memory.hpp"
 #include "firmware/exec/double_buffer.hpp"
 #include "firmware/exec/latency_stats.hpp"
 #include "firmware/exec/task.hpp"
@@ -51,7 +52,8 @@ struct PerceptionConfig {
   // mismatch).
   bool use_memory = true;
   // The action shield (action_shield.hpp) masks the policy's actions; must match the
-  // policy file's flag too. Needs the SectorMemory, which is kept even with use_memory off.
+  // policy file's flag too. It keeps its own SectorMemory (and, with shield.avoid_unseen, a
+  // ViewMemory), fed with the same camera sectors, whether or not use_memory is on.
   bool use_shield = false;
   control::ShieldConfig shield{};
   // Command the shield's governed speed (shielded_velocity), as the policy file's shield flag
@@ -137,7 +139,9 @@ class PerceptionTask final : public exec::Runnable {
 
   const control::Policy* policy_ = nullptr;
   perception::FramePipeline pipeline_;
-  control::SectorMemory memory_;
+  control::SectorMemory memory_;         // the state's (as the policy was trained)
+  control::SectorMemory shield_memory_;  // the shield's: its own horizon and keep_within_m
+  control::ViewMemory views_;            // where the camera saw free floor (avoid_unseen)
   hal::ImageGeometry geometry_{};
 
   std::uint64_t last_counter_ = 0;

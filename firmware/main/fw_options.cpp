@@ -39,6 +39,11 @@ const char* usage_text() {
          "  --depth objects|fused sectors from boxes only, or boxes + dense band (fused)\n"
          "  --memory on|off       sector memory (default: as the policy file says)\n"
          "  --shield-margin-m M   action shield clearance margin (default 0.10)\n"
+         "  --no-shield-unseen    the shield no longer counts floor that no recent view saw\n"
+         "                        free as contact (default: it does)\n"
+         "  --no-shield-turn-in-place  when blocked, no turns at v = 0 first (default: first)\n"
+         "  --shield-memory-keep-m M  shield memory points nearer than M outlive its horizon\n"
+         "                        (default 0.6; 0 = off)\n"
          "  --no-shield-governor  command Eq. 7's speed for the shield's action (default: the\n"
          "                        shield's governed speed, as the policy was selected with)\n"
          "  --feedback-timeout-ms MS  wheel feedback older than this = lost (default 100;\n"
@@ -203,6 +208,17 @@ ParseResult parse_options(int argc, char** argv, Options& o, std::string& error)
       o.shield_governor = true;
     } else if (a == "--no-shield-governor") {
       o.shield_governor = false;
+    } else if (a == "--shield-unseen" || a == "--no-shield-unseen") {
+      o.shield_unseen = a == "--shield-unseen";
+    } else if (a == "--shield-turn-in-place" || a == "--no-shield-turn-in-place") {
+      o.shield_turn_in_place = a == "--shield-turn-in-place";
+    } else if (a == "--shield-memory-keep-m") {
+      if (!numbers(a, 1, v)) return ParseResult::kError;
+      if (v[0] < 0.0 || v[0] > 2.0) {
+        error = "--shield-memory-keep-m must be in [0, 2]";
+        return ParseResult::kError;
+      }
+      o.shield_memory_keep_m = v[0];
     } else if (a == "--shield-margin-m") {
       if (!numbers(a, 1, v)) return ParseResult::kError;
       if (v[0] < 0.0 || v[0] > 0.5) {

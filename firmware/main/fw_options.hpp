@@ -45,6 +45,15 @@ struct Options {
   // The shield's speed governor (PerceptionConfig::shield_governor); --no-shield-governor
   // turns it off.
   bool shield_governor = true;
+  // The shield's options for space the camera never saw (ShieldConfig; tools/dqn/README.md,
+  // "Unseen-space shield"): unseen floor counts as contact, blocked → turn in place first,
+  // points nearer than keep_m outlive the memory horizon (0 = off). On by default since
+  // 2026-12-22: on 65 unseen worlds in HIL 57 goals and 1 collision with them, 44 goals and
+  // 21 collisions without (README, "The firmware"). --no-shield-unseen,
+  // --no-shield-turn-in-place and --shield-memory-keep-m 0 turn them off.
+  bool shield_unseen = true;
+  bool shield_turn_in_place = true;
+  double shield_memory_keep_m = 0.6;
   bool quiet = false;
   // DDS (ROS 2 topics, firmware/telemetry/dds/README.md): off unless --dds is given.
   bool dds = false;

@@ -101,5 +101,28 @@ TEST(FwOptions, ShieldGovernorIsOnByDefaultAndCanBeTurnedOff) {
   EXPECT_TRUE(o.shield_governor);
 }
 
+TEST(FwOptions, ShieldUnseenSpaceOptionsAreOnByDefaultAndCanBeTurnedOff) {
+  Options o;
+  std::string err;
+  ASSERT_EQ(parse({"--start", "0", "0", "0", "--goal", "1", "1"}, o, err), ParseResult::kOk);
+  EXPECT_TRUE(o.shield_unseen);
+  EXPECT_TRUE(o.shield_turn_in_place);
+  EXPECT_DOUBLE_EQ(o.shield_memory_keep_m, 0.6);
+  ASSERT_EQ(parse({"--start", "0", "0", "0", "--goal", "1", "1", "--no-shield-unseen",
+                   "--no-shield-turn-in-place", "--shield-memory-keep-m", "0"},
+                  o, err),
+            ParseResult::kOk)
+      << err;
+  EXPECT_FALSE(o.shield_unseen);
+  EXPECT_FALSE(o.shield_turn_in_place);
+  EXPECT_DOUBLE_EQ(o.shield_memory_keep_m, 0.0);
+  EXPECT_EQ(parse({"--start", "0", "0", "0", "--goal", "1", "1", "--shield-memory-keep-m", "nan"},
+                  o, err),
+            ParseResult::kError);
+  EXPECT_EQ(
+      parse({"--start", "0", "0", "0", "--goal", "1", "1", "--shield-memory-keep-m", "3"}, o, err),
+      ParseResult::kError);
+}
+
 }  // namespace
 }  // namespace parallax::fw

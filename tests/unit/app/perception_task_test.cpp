@@ -161,6 +161,7 @@ TEST_F(PerceptionFixture, ShieldedPolicyDecidesAmongTheAllowedActions) {
                    control::kPolicyFlagSectorMemory | control::kPolicyFlagActionShield));
   PerceptionConfig pc;
   pc.use_shield = true;
+  pc.shield_governor = false;
   PerceptionTask shield_task(pc, clock_, clock_, camera_, decisions_, health_, pose_);
   const auto e = shield_task.init(model_, calibration_, shielded);
   ASSERT_TRUE(e.ok()) << e.message.data();
@@ -171,12 +172,43 @@ TEST_F(PerceptionFixture, ShieldedPolicyDecidesAmongTheAllowedActions) {
   ASSERT_TRUE(decisions_.read(d));
   EXPECT_NE(d.allowed_mask, 0);
   EXPECT_NE(d.allowed_mask & (1U << d.action), 0U);  // the action taken is an allowed one
-  // Without the governor (the default) the command is Eq. 7's speed for that action.
+  // Without the governor the command is Eq. 7's speed for that action.
   EXPECT_DOUBLE_EQ(d.v_m_s,
                    control::action_velocity(d.action, d.heading_error_rad, pc.actions).v_m_s);
   // The same policy without the shield in use is refused.
   PerceptionTask unshielded({}, clock_, clock_, camera_, decisions_, health_, pose_);
   EXPECT_FALSE(unshielded.init(model_, calibration_, shielded).ok());
+}
+
+// The shield with every option (its own memory keeping near points, the views for unseen
+// floor, turning in place when blocked): decisions among the allowed actions, and no heap
+// allocation after init over 100 frames.
+TEST_F(PerceptionFixture, ShieldWithUnseenSpaceOptionsAllocatesNothingAfterInit) {
+  control::Policy shielded;
+  shielded.set(policy_.weights(),
+               control::make_policy_meta(
+                   control::StateConfig{}, control::ActionConfig{},
+                   control::kPolicyFlagSectorMemory | control::kPolicyFlagActionShield));
+  PerceptionConfig pc;
+  pc.use_shield = true;
+  pc.shield.avoid_unseen = true;
+  pc.shield.turn_in_place_when_blocked = true;
+  pc.shield.memory_keep_within_m = 0.6;
+  auto task =
+      std::make_unique<PerceptionTask>(pc, clock_, clock_, camera_, decisions_, health_, pose_);
+  ASSERT_TRUE(task->init(model_, calibration_, shielded).ok());
+  const core::HeapRegion region;
+  for (std::uint64_t k = 1; k <= 100; ++k) {
+    camera_.left()[0] = static_cast<std::uint8_t>(k);  // never identical to the last frame
+    camera_.stage(k, static_cast<hal::TimeNs>(k) * 100 * kMs);
+    clock_.set((static_cast<hal::TimeNs>(k) * 100 + 1) * kMs);
+    task->run((static_cast<hal::TimeNs>(k) * 100 + 1) * kMs);
+    Decision d;
+    ASSERT_TRUE(decisions_.read(d));
+    EXPECT_NE(d.allowed_mask & (1U << d.action), 0U) << "frame " << k;
+  }
+  EXPECT_EQ(region.allocations(), 0U);
+  EXPECT_EQ(task->counters().decisions, 100U);
 }
 
 TEST_F(PerceptionFixture, MismatchedCalibrationIsRefusedAtInit) {
