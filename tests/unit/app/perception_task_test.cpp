@@ -74,6 +74,16 @@ class PerceptionFixture : public ::testing::Test {
     task_->run(now_ms * kMs);
   }
 
+  // The fixture's weights in a file whose flags say: trained with the memory and the shield.
+  [[nodiscard]] control::Policy shielded_policy() const {
+    control::Policy p;
+    p.set(policy_.weights(),
+          control::make_policy_meta(
+              control::StateConfig{}, control::ActionConfig{},
+              control::kPolicyFlagSectorMemory | control::kPolicyFlagActionShield));
+    return p;
+  }
+
   FakeClock clock_;
   FakeCamera camera_;
   exec::DoubleBuffer<Decision> decisions_;
@@ -154,11 +164,7 @@ TEST_F(PerceptionFixture, PolicyTrainedWithoutMemoryIsRefusedWhenMemoryIsOn) {
 }
 
 TEST_F(PerceptionFixture, ShieldedPolicyDecidesAmongTheAllowedActions) {
-  control::Policy shielded;
-  shielded.set(policy_.weights(),
-               control::make_policy_meta(
-                   control::StateConfig{}, control::ActionConfig{},
-                   control::kPolicyFlagSectorMemory | control::kPolicyFlagActionShield));
+  const control::Policy shielded = shielded_policy();
   PerceptionConfig pc;
   pc.use_shield = true;
   pc.shield_governor = false;
@@ -184,11 +190,7 @@ TEST_F(PerceptionFixture, ShieldedPolicyDecidesAmongTheAllowedActions) {
 // floor, turning in place when blocked): decisions among the allowed actions, and no heap
 // allocation after init over 100 frames.
 TEST_F(PerceptionFixture, ShieldWithUnseenSpaceOptionsAllocatesNothingAfterInit) {
-  control::Policy shielded;
-  shielded.set(policy_.weights(),
-               control::make_policy_meta(
-                   control::StateConfig{}, control::ActionConfig{},
-                   control::kPolicyFlagSectorMemory | control::kPolicyFlagActionShield));
+  const control::Policy shielded = shielded_policy();
   PerceptionConfig pc;
   pc.use_shield = true;
   pc.shield.avoid_unseen = true;
