@@ -204,8 +204,9 @@ control::SectorDistances AnalyticObservation::observe(const sim::World& w, const
     for (std::size_t k = 0; k < control::kSectors; ++k) {
       const double z = std::min(edge[k], edge[k + 1]);
       if (z > state_.max_range_m + 1.0) continue;
+      // Hidden when even the sector's right edge column lies in the strip at its own depth.
       if (obs_.half_occlusion &&
-          width * static_cast<double>(k + 1) / control::kSectors < matchable_from_px(z)) {
+          width * static_cast<double>(k + 1) / control::kSectors < matchable_from_px(edge[k + 1])) {
         continue;
       }
       if (obs_.wall_dropout > 0.0 && uniform_(rng_) < obs_.wall_dropout) continue;

@@ -26,6 +26,7 @@ ObservationGap measure_gap(const std::vector<sim::World>& worlds, Controller& c,
   exact.disparity_noise_px = 0.0;
   exact.dropout = 0.0;
   exact.wall_dropout = 0.0;
+  exact.half_occlusion = false;  // the truth sees the whole left strip
   const double free_m = cfg.state.max_range_m;
   const std::size_t nb = kEdges.size();  // kEdges.size() − 1 distance buckets + "free"
   std::vector<std::vector<double>> err(nb);

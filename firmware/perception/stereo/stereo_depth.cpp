@@ -220,7 +220,9 @@ BoxDepth BoxDepthEstimator::measure(const GreyView& left, const GreyView& right,
 StereoStatus ObstacleBand::init(const StereoCalibration& calibration, const BandConfig& config) {
   ready_ = false;
   if (calibration.check() != StereoStatus::kOk) return StereoStatus::kBadCalibration;
-  if (config.scale != 2 && config.scale != 4) return StereoStatus::kBadInput;
+  if ((config.scale != 2 && config.scale != 4) || calibration.height_px < 2 * config.scale) {
+    return StereoStatus::kBadInput;
+  }
   const int sw = calibration.width_px / config.scale;
   if (sw > kMaxBandColumns || sw < 8 || config.min_support_px < 1 ||
       !(config.max_height_m > config.min_height_m) || !(config.min_disparity_px >= 0.0F)) {

@@ -148,17 +148,18 @@ struct BandConfig {
   // Far floor near the horizon has tiny disparities: a 1 px error there lifts it by
   // centimetres. So a pixel must also be this much nearer than the floor at its row.
   float min_floor_margin_px = 1.5F;  // full-resolution disparity above the floor's
-  int min_support_px = 4;            // agreeing obstacle pixels a column needs (half res.)
+  int min_support_px = 4;            // agreeing obstacle pixels a column needs (at scale)
   float support_tolerance = 0.10F;   // ... all within this relative depth of each other
   float max_range_m = 8.0F;          // farther obstacle pixels are ignored
 };
 
-// The near band: quarter resolution, so that 35 candidates reach 140 px at full resolution
-// (Z ≥ fx·T/140 ≈ 0.2 m, the stereo limit), where the half-resolution band stops at 64 px
-// (0.43 m). It keeps only what the half band cannot measure (≥ 60 px, Z ≤ 0.46 m), and
-// starts 16 rows below the horizon: a near obstacle's lower part (6–22 cm high at 0.46 m)
-// is all below that, while the rows around the horizon show far walls, whose periodic
-// texture at quarter resolution matched at 18–28 px (0.25–0.37 m) in an empty room.
+// The near band: quarter resolution, so that 35 candidates (0..34) reach 136 px at full
+// resolution (Z ≥ fx·T/136 ≈ 0.2 m, the stereo limit), where the half-resolution band stops
+// at 64 px (0.43 m). It keeps only what the half band cannot measure (≥ 60 px, Z ≤ 0.46 m),
+// and starts 16 rows below the horizon (rounded up the image to a 4-row cell: 13 rows with
+// this camera): a near obstacle's lower part (6–22 cm high at 0.46 m) is all below that,
+// while the rows around the horizon show far walls, whose periodic texture at quarter
+// resolution matched at 18–28 px (0.25–0.37 m) in an empty room.
 inline BandConfig near_band_config() {
   BandConfig b;
   b.scale = 4;
@@ -171,7 +172,7 @@ inline BandConfig near_band_config() {
 
 struct BandResult {
   StereoStatus status = StereoStatus::kNotInitialised;
-  int columns = 0;     // half-resolution columns in use
+  int columns = 0;     // band columns in use (at scale)
   int scale = 2;       // full-resolution pixels per band column
   int top_row_px = 0;  // first full-resolution row of the band
   // Nearest obstacle Z per column, 0 = nothing (or too little support) in that column.
