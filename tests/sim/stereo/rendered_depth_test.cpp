@@ -143,6 +143,12 @@ class RenderedFrameDepth : public ::testing::Test {
  protected:
   void SetUp() override { ASSERT_EQ(depth.init(cal), StereoStatus::kOk); }
 
+  // A 6 m × 12 m room, the eye `gap_m` in front of its far wall and looking at it.
+  void render_wall_ahead(double gap_m) {
+    const World w = sim::test::empty_room(6.0, 12.0, 1.0, 9);
+    renderer.render(w, sim::Pose2d{6.0 - gap_m - 0.1, 6.0, 0.0}, 0.0, 1, f.target);
+  }
+
   const StereoCalibration cal = StereoCalibration::identity(config::StereoCamera{});
   StereoDepth depth;
   sim::StereoRenderer renderer;
@@ -193,9 +199,7 @@ TEST_F(RenderedFrameDepth, WallAheadIsReported) {
   Detections none;
   StereoFrameDepth out;
   for (double gap : {0.8, 1.9, 3.5}) {
-    const World w = sim::test::empty_room(6.0, 12.0, 1.0, 9);
-    const double cam_x = 6.0 - gap;
-    renderer.render(w, sim::Pose2d{cam_x - 0.1, 6.0, 0.0}, 0.0, 1, f.target);
+    render_wall_ahead(gap);
     ASSERT_EQ(depth.process(f.left(), f.right(), none, out), StereoStatus::kOk);
     int seen = 0;
     std::vector<double> errs;
@@ -229,9 +233,7 @@ TEST_F(RenderedFrameDepth, NearWallIsReportedByTheNearBand) {
   Detections none;
   StereoFrameDepth out;
   for (double gap : {0.24, 0.32, 0.40}) {
-    const World w = sim::test::empty_room(6.0, 12.0, 1.0, 9);
-    const double cam_x = 6.0 - gap;
-    renderer.render(w, sim::Pose2d{cam_x - 0.1, 6.0, 0.0}, 0.0, 1, f.target);
+    render_wall_ahead(gap);
     ASSERT_EQ(depth.process(f.left(), f.right(), none, out), StereoStatus::kOk);
     ASSERT_EQ(out.near_band.status, StereoStatus::kOk);
     std::vector<double> errs;
