@@ -94,6 +94,16 @@ ParseResult parse_options(int argc, char** argv, Options& o, std::string& error)
     i += n;
     return true;
   };
+  // One number in the closed interval [lo, hi]; `range` is how the error message writes it.
+  auto number_in = [&](const std::string& opt, double lo, double hi, const char* range,
+                       double& out) {
+    if (!numbers(opt, 1, &out)) return false;
+    if (out < lo || out > hi) {
+      error = opt + " must be in " + range;
+      return false;
+    }
+    return true;
+  };
   auto text = [&](const std::string& opt, std::string& out) {
     if (i + 1 >= argc || argv[i + 1][0] == '\0') {
       error = opt + " needs a value";
@@ -177,32 +187,16 @@ ParseResult parse_options(int argc, char** argv, Options& o, std::string& error)
       }
       o.duration_s = v[0];
     } else if (a == "--clock-timeout-ms") {
-      if (!numbers(a, 1, v)) return ParseResult::kError;
-      if (v[0] < 1.0 || v[0] > 600000.0) {
-        error = "--clock-timeout-ms must be in [1, 600000]";
-        return ParseResult::kError;
-      }
+      if (!number_in(a, 1.0, 600000.0, "[1, 600000]", v[0])) return ParseResult::kError;
       o.board.clock_stall_timeout_ns = static_cast<hal::TimeNs>(v[0] * 1e6);
     } else if (a == "--attach-timeout-s") {
-      if (!numbers(a, 1, v)) return ParseResult::kError;
-      if (v[0] < 0.0 || v[0] > 3600.0) {
-        error = "--attach-timeout-s must be in [0, 3600]";
-        return ParseResult::kError;
-      }
+      if (!number_in(a, 0.0, 3600.0, "[0, 3600]", v[0])) return ParseResult::kError;
       o.board.attach_timeout_ns = static_cast<hal::TimeNs>(v[0] * 1e9);
     } else if (a == "--clock-reattach-s") {
-      if (!numbers(a, 1, v)) return ParseResult::kError;
-      if (v[0] < 0.0 || v[0] > 3600.0) {
-        error = "--clock-reattach-s must be in [0, 3600]";
-        return ParseResult::kError;
-      }
+      if (!number_in(a, 0.0, 3600.0, "[0, 3600]", v[0])) return ParseResult::kError;
       o.clock_reattach_s = v[0];
     } else if (a == "--feedback-timeout-ms") {
-      if (!numbers(a, 1, v)) return ParseResult::kError;
-      if (v[0] < 1.0 || v[0] > 1000.0) {
-        error = "--feedback-timeout-ms must be in [1, 1000]";
-        return ParseResult::kError;
-      }
+      if (!number_in(a, 1.0, 1000.0, "[1, 1000]", v[0])) return ParseResult::kError;
       o.feedback_timeout_ms = v[0];
     } else if (a == "--shield-governor") {  // the default; kept for scripts that name it
       o.shield_governor = true;
@@ -213,18 +207,10 @@ ParseResult parse_options(int argc, char** argv, Options& o, std::string& error)
     } else if (a == "--shield-turn-in-place" || a == "--no-shield-turn-in-place") {
       o.shield_turn_in_place = a == "--shield-turn-in-place";
     } else if (a == "--shield-memory-keep-m") {
-      if (!numbers(a, 1, v)) return ParseResult::kError;
-      if (v[0] < 0.0 || v[0] > 2.0) {
-        error = "--shield-memory-keep-m must be in [0, 2]";
-        return ParseResult::kError;
-      }
+      if (!number_in(a, 0.0, 2.0, "[0, 2]", v[0])) return ParseResult::kError;
       o.shield_memory_keep_m = v[0];
     } else if (a == "--shield-margin-m") {
-      if (!numbers(a, 1, v)) return ParseResult::kError;
-      if (v[0] < 0.0 || v[0] > 0.5) {
-        error = "--shield-margin-m must be in [0, 0.5]";
-        return ParseResult::kError;
-      }
+      if (!number_in(a, 0.0, 0.5, "[0, 0.5]", v[0])) return ParseResult::kError;
       o.shield_margin_m = v[0];
     } else if (a == "--depth") {
       if (!text(a, s)) return ParseResult::kError;
