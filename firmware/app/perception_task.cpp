@@ -155,6 +155,12 @@ void PerceptionTask::run(hal::TimeNs /*release_ns*/) {
   health_out_.write(health_);
 }
 
+void PerceptionTask::BandJob::run_on_helper() {
+  const hal::TimeNs t0 = task_.prof_.now_ns();
+  ok = task_.pipeline_.depth_bands();
+  task_.stages_.bands.record(task_.prof_.now_ns() - t0);
+}
+
 bool PerceptionTask::process(const hal::StereoFrameInfo& info, hal::TimeNs t_start) {
   using perception::GreyView;
   const int w = geometry_.width_px;
@@ -169,21 +175,29 @@ bool PerceptionTask::process(const hal::StereoFrameInfo& info, hal::TimeNs t_sta
   hal::TimeNs t_next = prof_.now_ns();
   stages_.rectify.record(t_next - t);
   t = t_next;
+  // The bands need only the rectified pair: on the helper they run while the detector does.
+  const bool on_helper = cfg_.band_helper != nullptr && cfg_.band_helper->post(band_job_);
 
-  if (!pipeline_.detect(cfg_.decode)) {
+  const bool detected = pipeline_.detect(cfg_.decode);
+  t_next = prof_.now_ns();
+  stages_.detect.record(t_next - t);
+  t = t_next;
+  const bool boxes_ok = detected && pipeline_.depth_boxes();
+  if (on_helper) {
+    cfg_.band_helper->wait();  // before any return: the job reads this frame's pair
+  } else {
+    band_job_.run_on_helper();
+  }
+  if (!detected) {
     ++counters_.detector_errors;
+    return false;
+  }
+  if (!boxes_ok || !band_job_.ok) {
+    ++counters_.depth_errors;
     return false;
   }
   const perception::Detections& detections = pipeline_.detections();
   counters_.detections += detections.count;
-  t_next = prof_.now_ns();
-  stages_.detect.record(t_next - t);
-  t = t_next;
-
-  if (!pipeline_.depth()) {
-    ++counters_.depth_errors;
-    return false;
-  }
   t_next = prof_.now_ns();
   stages_.depth.record(t_next - t);
   t = t_next;

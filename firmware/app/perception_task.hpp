@@ -26,6 +26,7 @@
 #include "firmware/control/state_builder.hpp"
 #include "firmware/control/view_memory.hpp"
 #include "firmware/exec/double_buffer.hpp"
+#include "firmware/exec/helper_thread.hpp"
 #include "firmware/exec/latency_stats.hpp"
 #include "firmware/exec/task.hpp"
 #include "firmware/perception/detections.hpp"
@@ -66,6 +67,11 @@ struct PerceptionConfig {
   // Signalled after every decision written (realtime mode: wakes the control task so the
   // decision reaches the wheels at once); null: none.
   hal::Event* decision_event = nullptr;
+  // Runs the dense stereo bands on a second core while this task's thread runs the
+  // detector and the per-box depth (the frame → decision time is then about the longer of
+  // the two, not their sum); null: every stage on the task's thread. Started by the caller,
+  // before init(). The results are the same either way.
+  exec::HelperThread* band_helper = nullptr;
   control::StateConfig state{};
   control::ActionConfig actions{};
   control::SectorMemoryConfig memory{};
@@ -92,7 +98,8 @@ struct StageStats {
   exec::LatencyStats capture{};
   exec::LatencyStats rectify{};
   exec::LatencyStats detect{};
-  exec::LatencyStats depth{};
+  exec::LatencyStats depth{};  // per-box depth, then the bands or waiting for the helper's
+  exec::LatencyStats bands{};  // the dense bands alone (on the helper when there is one)
   exec::LatencyStats state{};
   exec::LatencyStats policy{};
   exec::LatencyStats total{};  // capture → decision published
@@ -126,6 +133,17 @@ class PerceptionTask final : public exec::Runnable {
   [[nodiscard]] const Decision& last_decision() const { return decision_; }
 
  private:
+  // The dense bands of the current frame, posted to cfg_.band_helper (or run inline).
+  class BandJob final : public exec::HelperJob {
+   public:
+    explicit BandJob(PerceptionTask& task) : task_(task) {}
+    void run_on_helper() override;
+    bool ok = false;
+
+   private:
+    PerceptionTask& task_;
+  };
+
   bool process(const hal::StereoFrameInfo& info, hal::TimeNs t_start);
   static std::uint64_t image_hash(const std::uint8_t* a, const std::uint8_t* b, std::size_t n);
 
@@ -153,6 +171,7 @@ class PerceptionTask final : public exec::Runnable {
   Decision decision_{};
   PerceptionCounters counters_{};
   StageStats stages_{};
+  BandJob band_job_{*this};
 
   alignas(64) std::array<std::uint8_t, kMaxFramePx> left_{};
   alignas(64) std::array<std::uint8_t, kMaxFramePx> right_{};

@@ -5,5 +5,6 @@ add_library(parallax_exec STATIC
   latency_stats.cpp
   deadline_monitor.cpp
   executive.cpp
+  helper_thread.cpp
   safety_supervisor.cpp)
 target_link_libraries(parallax_exec PUBLIC parallax_hal Threads::Threads)

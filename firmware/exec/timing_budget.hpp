@@ -32,8 +32,10 @@
 // Result, stated plainly: on the host the two tasks use U = Σ C/T = 0.27, far below the
 // Liu–Layland bound for two tasks (0.828). On an A72 the perception task's estimate is
 // ~187 ms per frame (detector 122 ms, depth 59 ms): it does NOT fit a 100 ms period on one
-// core. Options (not done): a smaller detector or input, 5 Hz decisions, or the detector
-// and depth on separate cores (pipelined, one frame of extra latency).
+// core. Since 2026-12-23 the dense bands (most of depth) run on a second core beside the
+// detector (exec::HelperThread, fork-join inside the job: no extra frame of latency), so
+// the critical path is about the detector plus the per-box depth, still over 100 ms on an
+// A72. Options (not done): a smaller detector or input, 5 Hz decisions.
 #pragma once
 
 #include <array>

@@ -123,6 +123,22 @@ class TaskThreadHook final : public exec::ThreadHook {
   bool all_granted_ = true;
 };
 
+// The band helper's thread (PerceptionConfig::band_helper): hot for the heap monitor like
+// the task threads; with --realtime, SCHED_FIFO at perception's priority, pinned to the CPU
+// before the tasks' one, so that the detector and the bands run at the same time.
+struct HelperStart {
+  bool realtime = false;
+  int cpu = 0;
+  static void on_start(void* context) {
+    parallax::core::mark_this_thread_hot();
+    const auto* h = static_cast<const HelperStart*>(context);
+    if (!h->realtime) return;
+    const hal::RealtimeResult res = hal::apply_realtime({60, h->cpu, false});
+    std::printf("parallax-fw: realtime band helper: %s\n",
+                res.all_granted() ? "granted" : res.text());
+  }
+};
+
 // Everything the run needs, allocated once at init (several MiB: model bytes, arenas).
 struct Mission {
   parallax::telemetry::TelemetryQueue telemetry;
@@ -134,6 +150,8 @@ struct Mission {
   hal::Event decision_ready;  // perception → control, realtime mode (see the task specs)
   exec::DoubleBuffer<app::OperatorCommand> operator_commands;  // drain thread → control
   Exec executive;
+  HelperStart helper_start;
+  exec::HelperThread band_helper;  // declared last: stopped first, before the tasks go
 };
 
 #if PARALLAX_FW_DDS
@@ -336,6 +354,13 @@ int main(int argc, char** argv) {
   pc.memory.hfov_rad = robot.camera.hfov_rad;
   pc.memory.mount_forward_m = robot.camera.mount_forward_m;
   if (!lockstep) pc.decision_event = &m->decision_ready;
+  const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+  if (o.band_helper && cpus > 1) {
+    m->helper_start.realtime = o.realtime;
+    m->helper_start.cpu = static_cast<int>(cpus) - 2;  // the tasks run on the last CPU
+    m->band_helper.start(&HelperStart::on_start, &m->helper_start);
+    pc.band_helper = &m->band_helper;
+  }
   auto perception = std::make_unique<app::PerceptionTask>(pc, board.clock(),
                                                           board.profiling_clock(), board.camera(),
                                                           m->decisions, m->camera_health, m->pose);
@@ -401,6 +426,7 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   fw::RunFacts facts = base_facts(o);
+  facts.band_helper = m->band_helper.running();
   facts.memory = pc.use_memory;
   facts.feedback_timeout_ms =
       static_cast<double>(m->supervisor.config().feedback_timeout_ns) * 1e-6;

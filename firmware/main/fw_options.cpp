@@ -46,6 +46,8 @@ const char* usage_text() {
          "                        (default 0.6; 0 = off)\n"
          "  --no-shield-governor  command Eq. 7's speed for the shield's action (default: the\n"
          "                        shield's governed speed, as the policy was selected with)\n"
+         "  --no-band-helper      run the dense stereo bands on the perception thread (default:\n"
+         "                        on a helper thread, beside the detector, when >1 CPU)\n"
          "  --feedback-timeout-ms MS  wheel feedback older than this = lost (default 100;\n"
          "                        SAFETY.md: tolerates 20 % frame loss, stops in 110 ms)\n"
          "  --dds [FILE]          publish telemetry and take goals/e-stops over DDS (ROS 2\n"
@@ -202,6 +204,8 @@ ParseResult parse_options(int argc, char** argv, Options& o, std::string& error)
       o.shield_governor = true;
     } else if (a == "--no-shield-governor") {
       o.shield_governor = false;
+    } else if (a == "--band-helper" || a == "--no-band-helper") {
+      o.band_helper = a == "--band-helper";
     } else if (a == "--shield-unseen" || a == "--no-shield-unseen") {
       o.shield_unseen = a == "--shield-unseen";
     } else if (a == "--shield-turn-in-place" || a == "--no-shield-turn-in-place") {

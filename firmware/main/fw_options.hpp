@@ -54,6 +54,10 @@ struct Options {
   bool shield_unseen = true;
   bool shield_turn_in_place = true;
   double shield_memory_keep_m = 0.6;
+  // Run the perception task's dense stereo bands on a helper thread (pinned to another CPU
+  // in --realtime) while the task runs the detector: the same results, sooner. Only when the
+  // machine has more than one CPU. --no-band-helper: everything on the task's thread.
+  bool band_helper = true;
   bool quiet = false;
   // DDS (ROS 2 topics, firmware/telemetry/dds/README.md): off unless --dds is given.
   bool dds = false;

@@ -115,6 +115,7 @@ std::string report_json(const RunFacts& f, const RunParts& p) {
   j.str("clock", f.clock_spec);
   j.str("camera", f.camera_spec);
   j.str("executive", f.executive);
+  j.boolean("band_helper", f.band_helper);
   j.str("detector", f.detector);
   j.str("policy", f.policy);
   j.str("calibration", f.calibration);
@@ -256,6 +257,7 @@ std::string report_json(const RunFacts& f, const RunParts& p) {
     latency(j, "rectify", st.rectify);
     latency(j, "detect", st.detect);
     latency(j, "depth", st.depth);
+    latency(j, "bands", st.bands);
     latency(j, "state", st.state);
     latency(j, "policy", st.policy);
     latency(j, "total", st.total);

@@ -38,8 +38,9 @@ struct RunFacts {
   std::string clock_spec;
   std::string can_spec;
   std::string camera_spec;
-  std::string executive;   // cyclic | threaded
-  std::string clock_loss;  // hal::to_string(ClockLoss)
+  std::string executive;     // cyclic | threaded
+  bool band_helper = false;  // the dense bands ran on a helper thread (--band-helper)
+  std::string clock_loss;    // hal::to_string(ClockLoss)
   // Lost clocks (not counting an orderly shutdown) and how often a restarted simulator
   // was re-attached (--clock-reattach-s).
   std::uint64_t clock_losses = 0;

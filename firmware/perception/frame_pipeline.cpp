@@ -42,8 +42,8 @@ FramePipeline::InitError FramePipeline::init(const Model& model,
   }
   StereoDepthConfig dc;
   dc.mode = mode;
-  // Already rectified once, before the detector: StereoDepth's own rectification is the
-  // identity.
+  // Already rectified once, before the detector: depth runs on that pair
+  // (begin_rectified), so StereoDepth's own rectifier (the identity here) is never used.
   if (depth_.init(calibration.rectified(), dc) != StereoStatus::kOk) {
     return init_error("stereo depth could not be initialised from the calibration");
   }
@@ -51,7 +51,13 @@ FramePipeline::InitError FramePipeline::init(const Model& model,
 }
 
 bool FramePipeline::rectify(const GreyView& raw_left, const GreyView& raw_right) {
-  return rectifier_.rectify(raw_left, raw_right, rect_l_, rect_r_) == StereoStatus::kOk;
+  if (rectifier_.rectify(raw_left, raw_right, rect_l_, rect_r_) != StereoStatus::kOk) {
+    rect_l_ = GreyView{};
+    rect_r_ = GreyView{};
+    depth_.begin_rectified(rect_l_, rect_r_, frame_depth_);  // no depth for this frame
+    return false;
+  }
+  return depth_.begin_rectified(rect_l_, rect_r_, frame_depth_) == StereoStatus::kOk;
 }
 
 bool FramePipeline::detect(const DecodeOptions& decode, KernelPath path) {
@@ -78,8 +84,19 @@ bool FramePipeline::detect(const DecodeOptions& decode, KernelPath path) {
 }
 
 bool FramePipeline::depth() {
-  if (rect_l_.data == nullptr) return false;
-  return depth_.process(rect_l_, rect_r_, detections_, frame_depth_) == StereoStatus::kOk;
+  return depth_boxes() && depth_bands();
+}
+
+bool FramePipeline::depth_boxes() {
+  if (frame_depth_.status != StereoStatus::kOk) return false;
+  depth_.measure_boxes(detections_, frame_depth_);
+  return true;
+}
+
+bool FramePipeline::depth_bands() {
+  if (frame_depth_.status != StereoStatus::kOk) return false;
+  depth_.measure_bands(frame_depth_);
+  return true;
 }
 
 control::SectorDistances FramePipeline::sectors(const control::StateConfig& state) const {

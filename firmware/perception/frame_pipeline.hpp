@@ -39,10 +39,17 @@ class FramePipeline {
   InitError init(const Model& model, const StereoCalibration& calibration, DepthMode mode);
 
   // The stages, in this order for each frame; each returns false on failure (the caller
-  // counts it) and leaves the later stages' results of the previous frame untouched.
+  // counts it). rectify() starts a frame: it clears the last frame's depth; detect() leaves
+  // the last detections untouched when it fails.
   bool rectify(const GreyView& raw_left, const GreyView& raw_right);
   bool detect(const DecodeOptions& decode, KernelPath path = KernelPath::kOptimised);
-  bool depth();
+  bool depth();  // depth_boxes() then depth_bands()
+  // depth() in its two halves, for a second core: the dense bands need only the rectified
+  // pair, so depth_bands() may run on another thread at the same time as detect() and
+  // depth_boxes() (they share no state; StereoDepth::begin_rectified). Both must have
+  // returned before sectors() or the next rectify().
+  bool depth_boxes();
+  bool depth_bands();
   // The camera sectors of the last depth(): nearest per sector (StateConfig's geometry).
   [[nodiscard]] control::SectorDistances sectors(const control::StateConfig& state) const;
 

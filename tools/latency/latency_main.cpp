@@ -39,7 +39,7 @@ using parallax::hil::read_json_file;
 struct Options {
   std::string mode, out, world = "paper6x6", models, hil, sim, firmware;
   int runs = 3;
-  double timeout_s = 30.0;
+  double timeout_s = 45.0;  // paper6x6 needs ~34 s: the mission reaches its goal
   bool realtime = true;
   std::vector<std::string> fw_args, reports;
 };

@@ -366,24 +366,59 @@ StereoStatus StereoDepth::init(const StereoCalibration& calibration,
   return StereoStatus::kOk;
 }
 
-StereoStatus StereoDepth::process(const GreyView& left_raw, const GreyView& right_raw,
-                                  const Detections& detections, StereoFrameDepth& out) {
+namespace {
+
+void reset_frame(DepthMode mode, StereoFrameDepth& out) {
   out.box_count = 0;
   out.band = BandResult{};
   out.near_band = BandResult{};
-  out.mode = cfg_.mode;
+  out.mode = mode;
+}
+
+}  // namespace
+
+StereoStatus StereoDepth::process(const GreyView& left_raw, const GreyView& right_raw,
+                                  const Detections& detections, StereoFrameDepth& out) {
+  reset_frame(cfg_.mode, out);
   if (!ready_) {
     out.status = StereoStatus::kNotInitialised;
     return out.status;
   }
   out.status = rectifier_.rectify(left_raw, right_raw, rect_l_, rect_r_);
   if (out.status != StereoStatus::kOk) return out.status;
-  out.box_count = boxes_.measure_frame(rect_l_, rect_r_, detections, out.boxes);
-  if (cfg_.mode == DepthMode::kFused) {
-    band_.compute(rect_l_, rect_r_, out.band);
-    if (cfg_.use_near_band) near_band_.compute(rect_l_, rect_r_, out.near_band);
+  measure_boxes(detections, out);
+  measure_bands(out);
+  return out.status;
+}
+
+StereoStatus StereoDepth::begin_rectified(const GreyView& left, const GreyView& right,
+                                          StereoFrameDepth& out) {
+  reset_frame(cfg_.mode, out);
+  rect_l_ = GreyView{};
+  rect_r_ = GreyView{};
+  if (!ready_) {
+    out.status = StereoStatus::kNotInitialised;
+  } else if (!left.valid() || !right.valid() || left.width_px != cal_.width_px ||
+             left.height_px != cal_.height_px || right.width_px != cal_.width_px ||
+             right.height_px != cal_.height_px) {
+    out.status = StereoStatus::kBadInput;
+  } else {
+    rect_l_ = left;
+    rect_r_ = right;
+    out.status = StereoStatus::kOk;
   }
   return out.status;
+}
+
+void StereoDepth::measure_boxes(const Detections& detections, StereoFrameDepth& out) {
+  if (out.status != StereoStatus::kOk) return;
+  out.box_count = boxes_.measure_frame(rect_l_, rect_r_, detections, out.boxes);
+}
+
+void StereoDepth::measure_bands(StereoFrameDepth& out) {
+  if (out.status != StereoStatus::kOk || cfg_.mode != DepthMode::kFused) return;
+  band_.compute(rect_l_, rect_r_, out.band);
+  if (cfg_.use_near_band) near_band_.compute(rect_l_, rect_r_, out.near_band);
 }
 
 void accumulate_sectors(const StereoFrameDepth& frame, const Detections& detections,

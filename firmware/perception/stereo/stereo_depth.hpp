@@ -240,6 +240,14 @@ class StereoDepth {
   // first, occluders removed) (+ band in fused mode).
   StereoStatus process(const GreyView& left_raw, const GreyView& right_raw,
                        const Detections& detections, StereoFrameDepth& out);
+  // process() in parts, for a pair that is already rectified (FramePipeline rectifies once,
+  // before the detector): begin_rectified() first; then measure_boxes() and measure_bands()
+  // in either order, or at the same time on two threads: they read only the pair and write
+  // disjoint state (the box estimator / the bands) and disjoint fields of `out` (boxes and
+  // box_count / band and near_band). The pair must stay unchanged until both are done.
+  StereoStatus begin_rectified(const GreyView& left, const GreyView& right, StereoFrameDepth& out);
+  void measure_boxes(const Detections& detections, StereoFrameDepth& out);
+  void measure_bands(StereoFrameDepth& out);
   void set_mode(DepthMode m) { cfg_.mode = m; }
   [[nodiscard]] const StereoCalibration& calibration() const { return cal_; }
   [[nodiscard]] GreyView rectified_left() const { return rect_l_; }

@@ -10,6 +10,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <thread>
+#include <utility>
 #include <vector>
 
 #include "firmware/core/heap_monitor.hpp"
@@ -316,6 +318,56 @@ TEST_F(RenderedFrameDepth, FusedSeesUnlabelledObstaclesObjectsOnlyDoesNot) {
   const core::HeapRegion region;
   depth.process(f.left(), f.right(), dets, out);
   EXPECT_EQ(region.allocations(), 0U);
+}
+
+// FramePipeline's path: the pair rectified once, then the boxes and the bands as two halves,
+// the bands on another thread (the perception task's band helper). Bit for bit what
+// process() gives on the raw pair (the simulated camera's identity rectification).
+TEST_F(RenderedFrameDepth, BandsOnAnotherThreadGiveWhatProcessGives) {
+  World w = sim::test::empty_room(20.0, 12.0, 1.0, 4);
+  w.obstacles.push_back(sim::test::pillar(1, kCamX + 2.0, 6.0 + 0.9, 0.15, 1.2));
+  w.obstacles.push_back(sim::test::crate(2, kCamX + 0.6, 6.0 - 0.3, 0.0, 0.2, 0.2, 0.4));
+  renderer.render(w, kRobot, 0.0, 3, f.target);
+  Detections dets;
+  dets.items[0] = truth_box(*f.target.find(1));
+  dets.count = 1;
+  StereoFrameDepth whole;
+  ASSERT_EQ(depth.process(f.left(), f.right(), dets, whole), StereoStatus::kOk);
+  ASSERT_TRUE(whole.boxes[0].ok());
+  ASSERT_EQ(whole.band.status, StereoStatus::kOk);
+  ASSERT_EQ(whole.near_band.status, StereoStatus::kOk);
+
+  StereoDepth split;
+  ASSERT_EQ(split.init(cal), StereoStatus::kOk);
+  StereoFrameDepth halves;
+  ASSERT_EQ(split.begin_rectified(f.left(), f.right(), halves), StereoStatus::kOk);
+  std::thread bands([&] { split.measure_bands(halves); });
+  split.measure_boxes(dets, halves);
+  bands.join();
+
+  ASSERT_EQ(halves.box_count, whole.box_count);
+  EXPECT_EQ(halves.boxes[0].distance_m, whole.boxes[0].distance_m);
+  EXPECT_EQ(halves.boxes[0].status, whole.boxes[0].status);
+  for (const auto& [a, b] :
+       {std::pair{&halves.band, &whole.band}, std::pair{&halves.near_band, &whole.near_band}}) {
+    ASSERT_EQ(a->status, b->status);
+    ASSERT_EQ(a->columns, b->columns);
+    int obstacles = 0;
+    for (int c = 0; c < b->columns; ++c) {
+      const auto i = static_cast<std::size_t>(c);
+      EXPECT_EQ(a->nearest_m[i], b->nearest_m[i]) << "column " << c;
+      obstacles += b->nearest_m[i] > 0.0F ? 1 : 0;
+    }
+    EXPECT_GT(obstacles, 0);  // the comparison saw obstacles, not only empty columns
+  }
+
+  // A pair of the wrong size is refused, and then neither half measures anything.
+  const GreyView small{f.target.left.data(), 32, 32, 32};
+  EXPECT_EQ(split.begin_rectified(small, small, halves), StereoStatus::kBadInput);
+  split.measure_boxes(dets, halves);
+  split.measure_bands(halves);
+  EXPECT_EQ(halves.box_count, 0U);
+  EXPECT_NE(halves.band.status, StereoStatus::kOk);
 }
 
 // A wide crate partly hidden behind a nearer pillar: measured alone, the crate's box can

@@ -4,6 +4,7 @@
 // control, and no heap allocation once running.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <memory>
 #include <random>
 #include <vector>
@@ -211,6 +212,57 @@ TEST_F(PerceptionFixture, ShieldWithUnseenSpaceOptionsAllocatesNothingAfterInit)
   }
   EXPECT_EQ(region.allocations(), 0U);
   EXPECT_EQ(task->counters().decisions, 100U);
+}
+
+// The dense bands on a helper thread (the firmware's default with more than one CPU): the
+// same decisions as on the task's own thread, frame by frame, one helper job per frame, and
+// nothing allocated after init.
+TEST_F(PerceptionFixture, BandHelperGivesTheSameDecisionsAndAllocatesNothing) {
+  exec::HelperThread helper;
+  ASSERT_TRUE(helper.start());
+  PerceptionConfig pc;
+  pc.goal_x_m = 5.0;
+  pc.goal_y_m = 5.0;
+  pc.start = {0.5, 0.5, 0.0};
+  pc.band_helper = &helper;
+  exec::DoubleBuffer<Decision> helped_decisions;
+  auto helped = std::make_unique<PerceptionTask>(pc, clock_, clock_, camera_, helped_decisions,
+                                                 health_, pose_);
+  ASSERT_TRUE(helped->init(model_, calibration_, policy_).ok());
+  std::array<std::vector<std::uint8_t>, 2> imgs{
+      perception::testing::synthetic_image(FakeCamera::kW, FakeCamera::kH, 21),
+      perception::testing::synthetic_image(FakeCamera::kW, FakeCamera::kH, 22)};
+  job(1, 0, 1);         // each task's first job before the region
+  camera_.stage(1, 0);  // the same frame again, for the other task
+  helped->run(1 * kMs);
+  const core::HeapRegion region;
+  int differing_states = 0;
+  Decision previous;
+  for (std::uint64_t k = 2; k < 52; ++k) {
+    const auto& img = imgs[k % 2];
+    std::copy(img.begin(), img.end(), camera_.left().begin());
+    camera_.left()[0] = static_cast<std::uint8_t>(k);
+    const auto capture_ms = static_cast<hal::TimeNs>(k) * 100;
+    job(k, capture_ms, capture_ms + 1);
+    camera_.stage(k, capture_ms * kMs);
+    helped->run((capture_ms + 1) * kMs);
+    Decision alone;
+    Decision with_helper;
+    ASSERT_TRUE(decisions_.read(alone));
+    ASSERT_TRUE(helped_decisions.read(with_helper));
+    ASSERT_EQ(with_helper.frame_counter, k);
+    EXPECT_EQ(with_helper.state, alone.state) << "frame " << k;
+    EXPECT_EQ(with_helper.q, alone.q) << "frame " << k;
+    EXPECT_EQ(with_helper.action, alone.action) << "frame " << k;
+    if (k > 2 && alone.state != previous.state) ++differing_states;
+    previous = alone;
+  }
+  EXPECT_EQ(region.allocations(), 0U);
+  EXPECT_GT(differing_states, 10);  // the frames did change the state: not a trivial match
+  EXPECT_EQ(helper.jobs_done(), 51U);
+  EXPECT_EQ(helper.refused_posts(), 0U);
+  EXPECT_EQ(helped->stages().bands.count(), 51U);
+  EXPECT_EQ(helped->counters().decisions, task_->counters().decisions);
 }
 
 TEST_F(PerceptionFixture, MismatchedCalibrationIsRefusedAtInit) {
