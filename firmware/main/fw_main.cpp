@@ -102,8 +102,11 @@ class Host final : public app::MissionHost {
 
 // Each task thread is marked hot for the heap monitor (its allocations after init are the
 // ones the no-heap rule is about; Cyclone's threads and the drain thread are not). With
-// --realtime: SCHED_FIFO priorities rate-monotonic (control above perception), both pinned
-// to the last CPU so the priorities decide who runs; memory locked once.
+// --realtime: SCHED_FIFO priorities rate-monotonic (control above perception); perception
+// pinned to the last CPU, control to the band helper's CPU when there is a helper (its
+// short jobs then preempt the helper's bands, never the detector on the critical path;
+// 3 realtime runs each, README "Latency": end-to-end p99 10.9 ms this way, 14.5 ms with
+// control beside perception), else to the last CPU too; memory locked once.
 class TaskThreadHook final : public exec::ThreadHook {
  public:
   void on_thread_start(std::size_t task_index, const exec::TaskSpec& spec) override {
@@ -111,7 +114,7 @@ class TaskThreadHook final : public exec::ThreadHook {
     if (!realtime_) return;
     hal::RealtimeRequest r;
     r.priority = task_index == kControlTask ? 80 : 60;
-    r.cpu = cpu_;
+    r.cpu = task_index == kControlTask ? control_cpu_ : cpu_;
     r.lock_memory = task_index == kControlTask;
     const hal::RealtimeResult res = hal::apply_realtime(r);
     std::printf("parallax-fw: realtime %s: %s\n", spec.name,
@@ -120,12 +123,13 @@ class TaskThreadHook final : public exec::ThreadHook {
   }
   bool realtime_ = false;
   int cpu_ = 0;  // set to the last online CPU in main()
+  int control_cpu_ = 0;
   bool all_granted_ = true;
 };
 
 // The band helper's thread (PerceptionConfig::band_helper): hot for the heap monitor like
 // the task threads; with --realtime, SCHED_FIFO at perception's priority, pinned to the CPU
-// before the tasks' one, so that the detector and the bands run at the same time.
+// before perception's, so that the detector and the bands run at the same time.
 struct HelperStart {
   bool realtime = false;
   int cpu = 0;
@@ -357,7 +361,7 @@ int main(int argc, char** argv) {
   const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
   if (o.band_helper && cpus > 1) {
     m->helper_start.realtime = o.realtime;
-    m->helper_start.cpu = static_cast<int>(cpus) - 2;  // the tasks run on the last CPU
+    m->helper_start.cpu = static_cast<int>(cpus) - 2;  // perception runs on the last CPU
     m->band_helper.start(&HelperStart::on_start, &m->helper_start);
     pc.band_helper = &m->band_helper;
   }
@@ -435,6 +439,7 @@ int main(int argc, char** argv) {
   TaskThreadHook hook;
   hook.realtime_ = o.realtime;
   hook.cpu_ = static_cast<int>(std::max(1L, sysconf(_SC_NPROCESSORS_ONLN))) - 1;
+  hook.control_cpu_ = m->band_helper.running() ? m->helper_start.cpu : hook.cpu_;
   exec::RunResult rr;
   bool loss_counted = false;  // the last clock loss is in facts.clock_losses already
   if (lockstep) {
