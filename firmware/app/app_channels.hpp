@@ -56,9 +56,10 @@ struct Decision {
 struct PoseSample {
   hal::TimeNs t_ns = 0;
   control::Pose2 pose{};
-  double v_m_s = 0.0;     // commanded forward speed (after ramps) at t_ns
-  bool valid = false;     // false until both wheels' feedback initialised the odometry
-  bool has_goal = false;  // goal_x_m/goal_y_m set (false: use the configured goal)
+  double v_m_s = 0.0;        // commanded forward speed (after ramps) at t_ns
+  double omega_rad_s = 0.0;  // commanded turn rate (after ramps) at t_ns
+  bool valid = false;        // false until both wheels' feedback initialised the odometry
+  bool has_goal = false;     // goal_x_m/goal_y_m set (false: use the configured goal)
   double goal_x_m = 0.0;
   double goal_y_m = 0.0;
 };

@@ -139,8 +139,8 @@ void ControlTask::update_odometry(hal::TimeNs now_ns) {
       odo_.update(ticks_[0], ticks_[1]);
     }
   }
-  pose_out_.write(PoseSample{now_ns, odo_.pose(), current_.v_m_s, odo_.initialised(), true,
-                             cfg_.goal_x_m, cfg_.goal_y_m});
+  pose_out_.write(PoseSample{now_ns, odo_.pose(), current_.v_m_s, current_.omega_rad_s,
+                             odo_.initialised(), true, cfg_.goal_x_m, cfg_.goal_y_m});
   if (odo_.initialised()) {
     const control::GoalRelative g =
         control::goal_relative(odo_.pose(), cfg_.goal_x_m, cfg_.goal_y_m);

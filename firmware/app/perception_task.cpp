@@ -231,9 +231,9 @@ bool PerceptionTask::process(const hal::StereoFrameInfo& info, hal::TimeNs t_sta
   bool fallback = false;
   control::ShieldResult shield;
   if (cfg_.use_shield) {
-    shield = control::shield_actions(shield_memory_, pose, goal.heading_error_rad, pose_.v_m_s,
-                                     cfg_.actions, cfg_.shield, q,
-                                     cfg_.shield.avoid_unseen ? &views_ : nullptr);
+    shield = control::shield_actions(
+        shield_memory_, pose, goal.heading_error_rad, pose_.v_m_s, cfg_.actions, cfg_.shield, q,
+        cfg_.shield.avoid_unseen ? &views_ : nullptr, pose_.omega_rad_s);
     allowed_mask = 0;
     for (std::size_t a = 0; a < control::kActions; ++a) {
       if (shield.allowed[a]) allowed_mask = static_cast<std::uint8_t>(allowed_mask | (1U << a));

@@ -54,11 +54,28 @@ int first_contact(const SectorMemory& memory, const ViewMemory* views, const Pos
   return steps + 1;
 }
 
+// ShieldConfig::keep_turn_direction_when_blocked, on a turn-in-place result.
+void keep_turn_direction(ShieldResult& r, const ActionConfig& a, const ShieldConfig& c,
+                         double omega_rad_s) {
+  if (!std::isfinite(omega_rad_s) || std::fabs(omega_rad_s) < c.keep_turn_min_rad_s) return;
+  auto sense = [](double w) { return (w > 0.0 ? 1 : 0) - (w < 0.0 ? 1 : 0); };
+  const int turning = sense(omega_rad_s);
+  bool any_same_sense = false;
+  for (std::size_t k = 0; k < kActions; ++k) {
+    any_same_sense = any_same_sense || (r.allowed[k] && sense(a.angular_rad_s[k]) == turning);
+  }
+  if (!any_same_sense) return;
+  for (std::size_t k = 0; k < kActions; ++k) {
+    if (sense(a.angular_rad_s[k]) != turning) r.allowed[k] = false;
+  }
+}
+
 }  // namespace
 
 ShieldResult shield_actions(const SectorMemory& memory, const Pose2& pose, double heading_error_rad,
                             double speed_m_s, const ActionConfig& a, const ShieldConfig& c,
-                            const std::array<float, kActions>& q, const ViewMemory* views) {
+                            const std::array<float, kActions>& q, const ViewMemory* views,
+                            double omega_rad_s) {
   ShieldResult r;
   const int steps = std::clamp(c.rollout_steps, 1, kMaxShieldSteps);
   const int levels = std::clamp(c.speed_levels, 1, kMaxSpeedLevels);
@@ -91,7 +108,10 @@ ShieldResult shield_actions(const SectorMemory& memory, const Pose2& pose, doubl
         r.turning_in_place = true;
       }
     }
-    if (r.turning_in_place) return r;
+    if (r.turning_in_place) {
+      if (c.keep_turn_direction_when_blocked) keep_turn_direction(r, a, c, omega_rad_s);
+      return r;
+    }
   }
   if (!r.any_safe) {
     std::size_t best = 0;

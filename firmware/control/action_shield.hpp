@@ -60,6 +60,14 @@ struct ShieldConfig {
   // to the latest contact: a circular robot turning in place sweeps nothing new, so a wall
   // met head-on is turned away from instead of touched at the 0.1 m/s floor.
   bool turn_in_place_when_blocked = false;
+  // With turn_in_place_when_blocked: while the robot already turns at |ω| ≥
+  // keep_turn_min_rad_s, only the turning actions of that sense are allowed (when one of
+  // them is contact-free). Without it a blocked robot picked the best-Q turn afresh each
+  // decision, and as its heading swept past the goal the sense flipped: it rocked to and
+  // fro for the rest of the mission, never facing the free floor behind it (HIL
+  // random:6001, 47 s). The robot's own turn rate is the memory: no state here.
+  bool keep_turn_direction_when_blocked = false;
+  double keep_turn_min_rad_s = 0.2;
   // With a ViewMemory: a rollout pose also "touches" when a probe on the front of its
   // footprint (heading 0, ±30°, at footprint_radius_m) lies where no recent view saw free
   // floor — driving into space the camera never looked at counts as contact. Probes within
@@ -80,11 +88,12 @@ struct ShieldResult {
 // The mask for the current decision. `memory` = the shield's memory (memory_horizon_s);
 // `heading_error_rad` as for action_velocity;
 // `speed_m_s` = the robot's current forward speed (odometry). `q` orders the fallback.
-// `views` (optional) adds the unseen-space test above.
+// `views` (optional) adds the unseen-space test above; `omega_rad_s` = the robot's current
+// turn rate (odometry), for keep_turn_direction_when_blocked.
 ShieldResult shield_actions(const SectorMemory& memory, const Pose2& pose, double heading_error_rad,
                             double speed_m_s, const ActionConfig& a, const ShieldConfig& c,
-                            const std::array<float, kActions>& q,
-                            const ViewMemory* views = nullptr);
+                            const std::array<float, kActions>& q, const ViewMemory* views = nullptr,
+                            double omega_rad_s = 0.0);
 
 // argmax of q over the allowed actions (lowest index on ties).
 std::size_t shielded_greedy(const std::array<float, kActions>& q, const ShieldResult& r);

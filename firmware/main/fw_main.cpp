@@ -351,6 +351,7 @@ int main(int argc, char** argv) {
   if (o.shield_margin_m >= 0.0) pc.shield.margin_m = o.shield_margin_m;
   pc.shield.avoid_unseen = o.shield_unseen;
   pc.shield.turn_in_place_when_blocked = o.shield_turn_in_place;
+  pc.shield.keep_turn_direction_when_blocked = o.shield_keep_turn;
   pc.shield.memory_keep_within_m = o.shield_memory_keep_m;
   pc.shield_governor = o.shield_governor;
   pc.depth_mode = o.fused_depth ? parallax::perception::DepthMode::kFused

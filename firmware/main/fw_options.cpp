@@ -42,6 +42,7 @@ const char* usage_text() {
          "  --no-shield-unseen    the shield no longer counts floor that no recent view saw\n"
          "                        free as contact (default: it does)\n"
          "  --no-shield-turn-in-place  when blocked, no turns at v = 0 first (default: first)\n"
+         "  --shield-keep-turn    blocked and already turning: keep that sense (default: off)\n"
          "  --shield-memory-keep-m M  shield memory points nearer than M outlive its horizon\n"
          "                        (default 0.6; 0 = off)\n"
          "  --no-shield-governor  command Eq. 7's speed for the shield's action (default: the\n"
@@ -208,6 +209,8 @@ ParseResult parse_options(int argc, char** argv, Options& o, std::string& error)
       o.band_helper = a == "--band-helper";
     } else if (a == "--shield-unseen" || a == "--no-shield-unseen") {
       o.shield_unseen = a == "--shield-unseen";
+    } else if (a == "--shield-keep-turn" || a == "--no-shield-keep-turn") {
+      o.shield_keep_turn = a == "--shield-keep-turn";
     } else if (a == "--shield-turn-in-place" || a == "--no-shield-turn-in-place") {
       o.shield_turn_in_place = a == "--shield-turn-in-place";
     } else if (a == "--shield-memory-keep-m") {

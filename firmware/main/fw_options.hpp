@@ -53,6 +53,8 @@ struct Options {
   // --no-shield-turn-in-place and --shield-memory-keep-m 0 turn them off.
   bool shield_unseen = true;
   bool shield_turn_in_place = true;
+  // ShieldConfig::keep_turn_direction_when_blocked; --shield-keep-turn / --no-shield-keep-turn.
+  bool shield_keep_turn = false;
   double shield_memory_keep_m = 0.6;
   // Run the perception task's dense stereo bands on a helper thread (pinned to another CPU
   // in --realtime) while the task runs the detector: the same results, sooner. Only when the

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <string>
 
@@ -71,6 +72,7 @@ void env_options(const Args& a, EnvConfig& e) {
   if (a.has("shield-unseen-exempt"))
     e.shield.unseen_exempt_m = std::stod(a.get("shield-unseen-exempt"));
   if (a.has("shield-turn-in-place")) e.shield.turn_in_place_when_blocked = true;
+  if (a.has("shield-keep-turn")) e.shield.keep_turn_direction_when_blocked = true;
   if (a.has("half-occlusion")) e.obs.half_occlusion = true;
   // The memory clears what the source measures: both eyes' fields with real stereo (the
   // rendered source, the firmware) or the analytic model of its half-occlusion; the left
@@ -205,6 +207,7 @@ int train_cmd(const Args& a) {
            {"shield_memory_horizon_s", in.env.shield.memory_horizon_s},
            {"shield_memory_keep_within_m", in.env.shield.memory_keep_within_m},
            {"shield_turn_in_place", in.env.shield.turn_in_place_when_blocked},
+           {"shield_keep_turn", in.env.shield.keep_turn_direction_when_blocked},
            {"shield_avoid_unseen", in.env.shield.avoid_unseen},
            {"validate_with_shield", in.validate_with_shield}}},
          {"learner",
@@ -269,7 +272,7 @@ int trace_failures(const std::vector<sim::World>& worlds, const control::Policy&
       const control::ActionChoice choice = control::choose_action(
           q, cfg.use_shield ? &sh : nullptr, env.heading_error_rad(), cfg.actions);
       const std::size_t act = choice.action;
-      char b[480];
+      char b[560];
       const auto& p = env.pose();
       const auto& st = env.state();
       const auto fp =
@@ -280,13 +283,25 @@ int trace_failures(const std::vector<sim::World>& worlds, const control::Policy&
       const double cl = clr.distance_m;
       const double nb = control::wrap_angle_rad(
           std::atan2(clr.nearest_m.y() - p.y_m, clr.nearest_m.x() - p.x_m) - p.yaw_rad);
+      // The shield memory's nearest point to the centre (range, bearing): what the shield knew.
+      std::pair<double, double> near{std::numeric_limits<double>::infinity(), 0.0};
+      for (std::size_t i = 0; i < env.shield_memory().size(); ++i) {
+        const control::MemoryPoint& mp = env.shield_memory().point(i);
+        const double r = std::hypot(mp.x_m - p.x_m, mp.y_m - p.y_m);
+        if (r < near.first) {
+          near = {r,
+                  control::wrap_angle_rad(std::atan2(mp.y_m - p.y_m, mp.x_m - p.x_m) - p.yaw_rad)};
+        }
+      }
       std::snprintf(b, sizeof b,
                     "t=%4.1f x=%.2f y=%.2f yaw=%+.2f v=%.2f | sec %.2f %.2f %.2f %.2f %.2f g=%.2f "
-                    "h=%+.2f | a=%zu mask=%d%d%d%d%d safe=%d | clear=%.3f obst=%d@%+.0fdeg mem=%zu",
+                    "h=%+.2f | a=%zu mask=%d%d%d%d%d safe=%d | clear=%.3f obst=%d@%+.0fdeg mem=%zu "
+                    "shield mem=%zu nearest %.2f m@%+.0fdeg",
                     env.time_s(), p.x_m, p.y_m, p.yaw_rad, env.velocity().v_m_s, st[0] * 5,
                     st[1] * 5, st[2] * 5, st[3] * 5, st[4] * 5, st[5] * 10, st[6] * 3.14159, act,
                     sh.allowed[0], sh.allowed[1], sh.allowed[2], sh.allowed[3], sh.allowed[4],
-                    sh.any_safe, cl, clr.obstacle_id, nb * 57.2958, env.memory().size());
+                    sh.any_safe, cl, clr.obstacle_id, nb * 57.2958, env.memory().size(),
+                    env.shield_memory().size(), near.first, near.second * 57.2958);
       lines.emplace_back(b);
       env.step_velocity(choice.velocity);
     }
@@ -412,13 +427,15 @@ int eval_cmd(const Args& a) {
   if (obs == "analytic") j["half_occlusion"] = cfg.obs.half_occlusion;
   j["use_shield"] = cfg.use_shield;
   if (cfg.use_shield)
-    j["shield"] = {{"margin_m", cfg.shield.margin_m},
-                   {"horizon_s", cfg.shield.horizon_s},
-                   {"memory_horizon_s", cfg.shield.memory_horizon_s},
-                   {"memory_keep_within_m", cfg.shield.memory_keep_within_m},
-                   {"turn_in_place_when_blocked", cfg.shield.turn_in_place_when_blocked},
-                   {"avoid_unseen", cfg.shield.avoid_unseen},
-                   {"unseen_exempt_m", cfg.shield.unseen_exempt_m}};
+    j["shield"] = {
+        {"margin_m", cfg.shield.margin_m},
+        {"horizon_s", cfg.shield.horizon_s},
+        {"memory_horizon_s", cfg.shield.memory_horizon_s},
+        {"memory_keep_within_m", cfg.shield.memory_keep_within_m},
+        {"turn_in_place_when_blocked", cfg.shield.turn_in_place_when_blocked},
+        {"keep_turn_direction_when_blocked", cfg.shield.keep_turn_direction_when_blocked},
+        {"avoid_unseen", cfg.shield.avoid_unseen},
+        {"unseen_exempt_m", cfg.shield.unseen_exempt_m}};
   if (maps) {
     const std::string dir = a.get("maps");
     std::filesystem::create_directories(dir);
@@ -481,7 +498,8 @@ int main(int argc, char** argv) {
         "[--controller dqn|apf|dwa] --report F.json [--maps DIR] [--trace K] [--gap]\n"
         "        [--observation analytic|rendered --models DIR --depth-mode fused|objects]\n"
         "        [--shield-margin M --shield-horizon S --shield-memory S --shield-memory-keep M\n"
-        "         --shield-turn-in-place --shield-unseen --shield-unseen-exempt M]\n"
+        "         --shield-turn-in-place --shield-keep-turn --shield-unseen\n"
+        "         --shield-unseen-exempt M]\n"
         "        [--half-occlusion: analytic model of stereo's left-border half-occlusion]\n"
         "       parallax-dqn torch-golden --out FILE.inc\n");
     return 2;

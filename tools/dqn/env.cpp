@@ -39,9 +39,9 @@ control::ShieldResult NavEnv::shield(const control::QValues& q) const {
     r.any_safe = true;
     return r;
   }
-  return control::shield_actions(shield_memory_, plant_.pose(), goal_.heading_error_rad,
-                                 plant_.velocity().v_m_s, cfg_.actions, cfg_.shield, q,
-                                 cfg_.shield.avoid_unseen ? &views_ : nullptr);
+  return control::shield_actions(
+      shield_memory_, plant_.pose(), goal_.heading_error_rad, plant_.velocity().v_m_s, cfg_.actions,
+      cfg_.shield, q, cfg_.shield.avoid_unseen ? &views_ : nullptr, plant_.velocity().omega_rad_s);
 }
 
 NavEnv::NavEnv(sim::World world, const EnvConfig& cfg, std::uint64_t seed,

@@ -63,6 +63,7 @@ class NavEnv {
   // The camera's own sectors of the last frame (= sectors() without the memory).
   [[nodiscard]] const control::SectorDistances& camera_sectors() const { return camera_; }
   [[nodiscard]] const control::SectorMemory& memory() const { return memory_; }
+  [[nodiscard]] const control::SectorMemory& shield_memory() const { return shield_memory_; }
   [[nodiscard]] bool done() const { return done_; }
   // The shield's mask for the current state (all allowed when use_shield is off); q orders
   // the fallback when no action is safe.

@@ -76,6 +76,12 @@ long rss_kib(pid_t pid) {
   return -1;
 }
 
+std::string fmt_num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
 double num(const json& j, const char* k) {
   return j.is_object() && j.contains(k) && j[k].is_number() ? j[k].get<double>() : NAN;
 }
@@ -296,7 +302,10 @@ int write_summary(const Options& o, const std::vector<ordered_json>& missions, d
   s["deadline_misses_total"] = misses;
   s["heap_allocs_after_init_total"] = allocs;
   s["can_errors_total"] = can_errors;
-  s["rss_growth_within_mission_kib"] = {{"min", growth_min}, {"max", growth_max}};
+  // No RSS at all (e.g. --firmware is a wrapper script: /proc shows the shell): null, "n/a".
+  const bool have_rss = growth_min <= growth_max;
+  s["rss_growth_within_mission_kib"] =
+      have_rss ? ordered_json{{"min", growth_min}, {"max", growth_max}} : ordered_json();
   s["control_cycles_per_sim_s"] = {{"min", cyc_lo}, {"max", cyc_hi}};
   s["missions_not_clean"] = bad;
   s["per_mission"] = missions;
@@ -306,8 +315,9 @@ int write_summary(const Options& o, const std::vector<ordered_json>& missions, d
   if (!s["complete"].get<bool>()) return 0;
   std::printf(
       "[soak] %zu missions, %.0f s sim in %.0f s wall; deadline misses %g, heap allocs "
-      "after init %g, RSS growth within a mission %g..%g KiB; %s/summary.json\n",
-      missions.size(), sim_s, wall_s, misses, allocs, growth_min, growth_max, o.out.c_str());
+      "after init %g, RSS growth within a mission %s KiB; %s/summary.json\n",
+      missions.size(), sim_s, wall_s, misses, allocs,
+      have_rss ? (fmt_num(growth_min) + ".." + fmt_num(growth_max)).c_str() : "n/a", o.out.c_str());
   return bad == 0 ? 0 : 3;
 }
 

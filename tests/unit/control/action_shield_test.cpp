@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "firmware/core/heap_monitor.hpp"
 
 namespace parallax::control {
@@ -107,6 +109,52 @@ TEST(ActionShield, BlockedRobotTurnsInPlaceWhenAsked) {
     EXPECT_EQ(r.speed_m_s[k], 0.0);
   }
   EXPECT_EQ(shielded_velocity(shielded_greedy(kPreferStraight, r), r, {}).v_m_s, 0.0);
+}
+
+// Blocked and already turning: only the turns of that sense stay allowed, so the best-Q
+// turn cannot flip the robot back and forth (HIL random:6001 rocked for 47 s).
+TEST(ActionShield, BlockedRobotKeepsTurningTheWayItTurnsWhenAsked) {
+  SectorMemory m;
+  SectorDistances wall;
+  wall.nearest_m.fill(0.15);
+  m.update(wall, {0, 0, 0}, 0.0);
+  constexpr std::array<float, kActions> kPreferRight{0, 1, 2, 3, 9};  // action 4: hardest right
+  ShieldConfig c;
+  c.turn_in_place_when_blocked = true;
+  c.keep_turn_direction_when_blocked = true;
+  const ActionConfig a;
+  ASSERT_GT(a.angular_rad_s[0], 0.0);  // actions 0, 1 turn left; 3, 4 right
+  ASSERT_LT(a.angular_rad_s[4], 0.0);
+  // Turning left at 1.2 rad/s: the right turns are taken away, the best left one wins.
+  const ShieldResult left =
+      shield_actions(m, {0, 0, 0}, 0.0, 0.0, a, c, kPreferRight, nullptr, 1.2);
+  ASSERT_TRUE(left.turning_in_place);
+  EXPECT_TRUE(left.allowed[0]);
+  EXPECT_TRUE(left.allowed[1]);
+  EXPECT_FALSE(left.allowed[3]);
+  EXPECT_FALSE(left.allowed[4]);
+  EXPECT_EQ(shielded_greedy(kPreferRight, left), 1U);
+  // Turning right: the right turns stay, Q picks among them.
+  const ShieldResult right =
+      shield_actions(m, {0, 0, 0}, 0.0, 0.0, a, c, kPreferRight, nullptr, -1.2);
+  EXPECT_FALSE(right.allowed[0]);
+  EXPECT_EQ(shielded_greedy(kPreferRight, right), 4U);
+  // Not turning (below keep_turn_min_rad_s), a NaN rate, or the option off: Q alone decides.
+  for (const double w : {0.1, std::nan("")}) {
+    const ShieldResult still =
+        shield_actions(m, {0, 0, 0}, 0.0, 0.0, a, c, kPreferRight, nullptr, w);
+    EXPECT_TRUE(still.allowed[0] && still.allowed[4]) << w;
+  }
+  c.keep_turn_direction_when_blocked = false;
+  const ShieldResult off = shield_actions(m, {0, 0, 0}, 0.0, 0.0, a, c, kPreferRight, nullptr, 1.2);
+  EXPECT_EQ(shielded_greedy(kPreferRight, off), 4U);
+  // Not blocked: the option changes nothing.
+  c.keep_turn_direction_when_blocked = true;
+  const SectorMemory empty;
+  const ShieldResult free_run =
+      shield_actions(empty, {0, 0, 0}, 0.0, 0.3, a, c, kPreferRight, nullptr, 1.2);
+  EXPECT_TRUE(free_run.any_safe);
+  EXPECT_TRUE(free_run.allowed[4]);
 }
 
 TEST(ActionShield, UnseenSpaceCountsAsContactWithAViewMemory) {
