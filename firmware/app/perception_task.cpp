@@ -73,6 +73,7 @@ PerceptionTask::InitError PerceptionTask::init(const perception::Model& model,
   control::SectorMemoryConfig sc = mc;
   sc.horizon_s = cfg_.shield.memory_horizon_s;
   sc.keep_within_m = cfg_.shield.memory_keep_within_m;
+  sc.body_depth_m = cfg_.shield.memory_body_depth_m;
   shield_memory_ = control::SectorMemory(sc);
   views_ = control::ViewMemory(sc);
   cfg_.state.image_width_px = geometry_.width_px;

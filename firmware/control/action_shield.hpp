@@ -55,6 +55,7 @@ struct ShieldConfig {
   // analysis). The policy's state memory stays as trained.
   double memory_horizon_s = 6.0;
   double memory_keep_within_m = 0.0;  // SectorMemoryConfig::keep_within_m of that memory
+  double memory_body_depth_m = 0.0;   // SectorMemoryConfig::body_depth_m of that memory
   // When no action is contact-free down to the floor speed, try every turning action at
   // v = 0 (turn in place; the ramp still brakes from the current speed) before falling back
   // to the latest contact: a circular robot turning in place sweeps nothing new, so a wall

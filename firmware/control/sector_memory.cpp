@@ -74,11 +74,16 @@ void SectorMemory::update(const SectorDistances& camera, const Pose2& pose, doub
   for (std::size_t k = 0; k < kSectors; ++k) {
     const double z = camera.nearest_m[k];
     if (!std::isfinite(z) || z <= 0.0 || z >= cfg_.max_range_m - 1e-9) continue;
+    const bool body = cfg_.body_depth_m > 0.0;
     for (std::size_t j = 0; j < n; ++j) {
       const double u =
           band * (static_cast<double>(k) + (static_cast<double>(j) + 0.5) / static_cast<double>(n));
-      const double lat = z * (cam_.cx_px - u) / cam_.fx_px;  // left component, camera frame
-      push(ex + c * z - s * lat, ey + s * z + c * lat, t_s);
+      const double slope = (cam_.cx_px - u) / cam_.fx_px;  // lateral per forward, camera frame
+      for (const double zz : {z, z + cfg_.body_depth_m}) {
+        const double lat = zz * slope;
+        push(ex + c * zz - s * lat, ey + s * zz + c * lat, t_s);
+        if (!body) break;
+      }
     }
   }
 }

@@ -64,6 +64,13 @@ struct SectorMemoryConfig {
   // frame's reading for it is free or too far; it must not erase what an earlier frame,
   // seeing the point in the middle of the view, measured (tools/dqn/README.md, the gap).
   double stereo_baseline_m = 0.0;
+  // Body depth (m; 0 = off): each reading also adds its points this far behind the face,
+  // along the same rays. Why: the camera sees only an obstacle's near face, and once the
+  // robot is beside the obstacle the face's points lie behind it while the nearest surface,
+  // never seen, is the side. Memory points were 0.26–0.34 m off when the true surface was
+  // 0.22 m off, and the shield let the robot brush it (tools/dqn/README.md,
+  // "Obstacle bodies"). For the shield's memory; the policy's state memory stays as trained.
+  double body_depth_m = 0.0;
   std::size_t points_per_sector = 3;  // 1..kMaxPointsPerSector
   // Virtual sector edges, bearing from the robot centre, CCW positive, descending.
   std::array<double, kSectors + 1> edges_rad{

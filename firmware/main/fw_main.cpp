@@ -353,6 +353,7 @@ int main(int argc, char** argv) {
   pc.shield.turn_in_place_when_blocked = o.shield_turn_in_place;
   pc.shield.keep_turn_direction_when_blocked = o.shield_keep_turn;
   pc.shield.memory_keep_within_m = o.shield_memory_keep_m;
+  pc.shield.memory_body_depth_m = o.shield_memory_body_m;
   pc.shield_governor = o.shield_governor;
   pc.depth_mode = o.fused_depth ? parallax::perception::DepthMode::kFused
                                 : parallax::perception::DepthMode::kObjectsOnly;

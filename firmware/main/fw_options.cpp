@@ -43,6 +43,7 @@ const char* usage_text() {
          "                        free as contact (default: it does)\n"
          "  --no-shield-turn-in-place  when blocked, no turns at v = 0 first (default: first)\n"
          "  --shield-keep-turn    blocked and already turning: keep that sense (default: off)\n"
+         "  --shield-memory-body-m M  shield memory points also M behind each face (default 0)\n"
          "  --shield-memory-keep-m M  shield memory points nearer than M outlive its horizon\n"
          "                        (default 0.6; 0 = off)\n"
          "  --no-shield-governor  command Eq. 7's speed for the shield's action (default: the\n"
@@ -216,6 +217,9 @@ ParseResult parse_options(int argc, char** argv, Options& o, std::string& error)
     } else if (a == "--shield-memory-keep-m") {
       if (!number_in(a, 0.0, 2.0, "[0, 2]", v[0])) return ParseResult::kError;
       o.shield_memory_keep_m = v[0];
+    } else if (a == "--shield-memory-body-m") {
+      if (!number_in(a, 0.0, 1.0, "[0, 1]", v[0])) return ParseResult::kError;
+      o.shield_memory_body_m = v[0];
     } else if (a == "--shield-margin-m") {
       if (!number_in(a, 0.0, 0.5, "[0, 0.5]", v[0])) return ParseResult::kError;
       o.shield_margin_m = v[0];

@@ -56,6 +56,8 @@ struct Options {
   // ShieldConfig::keep_turn_direction_when_blocked; --shield-keep-turn / --no-shield-keep-turn.
   bool shield_keep_turn = false;
   double shield_memory_keep_m = 0.6;
+  // ShieldConfig::memory_body_depth_m (--shield-memory-body-m M; 0 = off).
+  double shield_memory_body_m = 0.0;
   // Run the perception task's dense stereo bands on a helper thread (pinned to another CPU
   // in --realtime) while the task runs the detector: the same results, sooner. Only when the
   // machine has more than one CPU. --no-band-helper: everything on the task's thread.

@@ -68,6 +68,8 @@ void env_options(const Args& a, EnvConfig& e) {
   if (a.has("shield-memory-keep"))
     e.shield.memory_keep_within_m = std::stod(a.get("shield-memory-keep"));
   if (a.has("memory-keep")) e.memory.keep_within_m = std::stod(a.get("memory-keep"));
+  if (a.has("shield-memory-body"))
+    e.shield.memory_body_depth_m = std::stod(a.get("shield-memory-body"));
   if (a.has("shield-unseen")) e.shield.avoid_unseen = true;
   if (a.has("shield-unseen-exempt"))
     e.shield.unseen_exempt_m = std::stod(a.get("shield-unseen-exempt"));
@@ -206,6 +208,7 @@ int train_cmd(const Args& a) {
            {"shield_speed_levels", in.env.shield.speed_levels},
            {"shield_memory_horizon_s", in.env.shield.memory_horizon_s},
            {"shield_memory_keep_within_m", in.env.shield.memory_keep_within_m},
+           {"shield_memory_body_depth_m", in.env.shield.memory_body_depth_m},
            {"shield_turn_in_place", in.env.shield.turn_in_place_when_blocked},
            {"shield_keep_turn", in.env.shield.keep_turn_direction_when_blocked},
            {"shield_avoid_unseen", in.env.shield.avoid_unseen},
@@ -432,6 +435,7 @@ int eval_cmd(const Args& a) {
         {"horizon_s", cfg.shield.horizon_s},
         {"memory_horizon_s", cfg.shield.memory_horizon_s},
         {"memory_keep_within_m", cfg.shield.memory_keep_within_m},
+        {"memory_body_depth_m", cfg.shield.memory_body_depth_m},
         {"turn_in_place_when_blocked", cfg.shield.turn_in_place_when_blocked},
         {"keep_turn_direction_when_blocked", cfg.shield.keep_turn_direction_when_blocked},
         {"avoid_unseen", cfg.shield.avoid_unseen},
@@ -498,7 +502,8 @@ int main(int argc, char** argv) {
         "[--controller dqn|apf|dwa] --report F.json [--maps DIR] [--trace K] [--gap]\n"
         "        [--observation analytic|rendered --models DIR --depth-mode fused|objects]\n"
         "        [--shield-margin M --shield-horizon S --shield-memory S --shield-memory-keep M\n"
-        "         --shield-turn-in-place --shield-keep-turn --shield-unseen\n"
+        "         --shield-memory-body M --shield-turn-in-place --shield-keep-turn "
+        "--shield-unseen\n"
         "         --shield-unseen-exempt M]\n"
         "        [--half-occlusion: analytic model of stereo's left-border half-occlusion]\n"
         "       parallax-dqn torch-golden --out FILE.inc\n");

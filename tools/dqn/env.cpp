@@ -24,6 +24,7 @@ control::SectorMemoryConfig NavEnv::shield_memory_config(const EnvConfig& c) {
   control::SectorMemoryConfig m = c.memory;
   m.horizon_s = c.shield.memory_horizon_s;
   m.keep_within_m = c.shield.memory_keep_within_m;
+  m.body_depth_m = c.shield.memory_body_depth_m;
   return m;
 }
 

@@ -117,6 +117,14 @@ TEST(FwOptions, ShieldUnseenSpaceOptionsAreOnByDefaultAndCanBeTurnedOff) {
       << err;
   EXPECT_TRUE(o.shield_keep_turn);
   EXPECT_FALSE(o.band_helper);
+  ASSERT_EQ(parse({"--start", "0", "0", "0", "--goal", "1", "1", "--shield-memory-body-m", "0.2"},
+                  o, err),
+            ParseResult::kOk)
+      << err;
+  EXPECT_DOUBLE_EQ(o.shield_memory_body_m, 0.2);
+  EXPECT_EQ(
+      parse({"--start", "0", "0", "0", "--goal", "1", "1", "--shield-memory-body-m", "-1"}, o, err),
+      ParseResult::kError);
   ASSERT_EQ(parse({"--start", "0", "0", "0", "--goal", "1", "1", "--no-shield-unseen",
                    "--no-shield-turn-in-place", "--shield-memory-keep-m", "0"},
                   o, err),

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -43,6 +44,34 @@ TEST(SectorMemory, ObstacleThatLeftTheFovIsRememberedInTheSideSector) {
   EXPECT_LT(v[0], 1.3);  // left virtual sector (25°..100°)
   EXPECT_DOUBLE_EQ(v[2], 5.0);
   EXPECT_DOUBLE_EQ(v[4], 5.0);
+}
+
+// The body depth: a face seen 1 m ahead also fills the ray 0.2 m behind it, so when the
+// robot has driven up beside the obstacle, the body (never seen) is nearer than the face.
+TEST(SectorMemory, BodyDepthAddsThePointsBehindEachFace) {
+  SectorMemoryConfig c;
+  c.body_depth_m = 0.2;
+  SectorMemory with_body(c);
+  SectorMemory face_only;
+  SectorDistances cam = free_frame();
+  cam.nearest_m[2] = 1.0;
+  for (SectorMemory* m : {&with_body, &face_only})
+    m->update(cam, {0, 0, 0}, 0.0);
+  EXPECT_EQ(face_only.size(), 3U);
+  ASSERT_EQ(with_body.size(), 6U);
+  double far_x = 0.0;
+  for (std::size_t i = 0; i < with_body.size(); ++i)
+    far_x = std::max(far_x, with_body.point(i).x_m);
+  EXPECT_NEAR(far_x, 0.1 + 1.2, 1e-9);  // eye 0.1 m ahead of the centre, face + body
+  // Beside the obstacle: the robot 0.3 m to its right and level with the back of it.
+  const Pose2 beside{1.25, -0.3, 0.0};
+  const double near_body = with_body.sectors(beside).nearest_m[0];
+  const double near_face = face_only.sectors(beside).nearest_m[0];
+  // The rightmost rays of the centre sector pass 0.09 m (face) / 0.11 m (body) right of the
+  // axis: the face points are ≥ 0.25 m from this pose, a body point is 0.19 m from it
+  // (inside a 0.20 m footprint: the shield would call it contact).
+  EXPECT_GT(near_face, 0.25);
+  EXPECT_LT(near_body, 0.20);
 }
 
 TEST(SectorMemory, CurrentFrameReplacesPointsInsideTheFov) {
