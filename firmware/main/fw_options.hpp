@@ -53,11 +53,15 @@ struct Options {
   // --no-shield-turn-in-place and --shield-memory-keep-m 0 turn them off.
   bool shield_unseen = true;
   bool shield_turn_in_place = true;
-  // ShieldConfig::keep_turn_direction_when_blocked; --shield-keep-turn / --no-shield-keep-turn.
-  bool shield_keep_turn = false;
+  // ShieldConfig::keep_turn_direction_when_blocked (--no-shield-keep-turn turns it off). On
+  // by default since 2026-12-23, together with shield_memory_body_m: alone it freed robots
+  // stuck rocking on one spot but added collisions; with obstacle bodies in the shield's
+  // memory, HIL on 172 unseen worlds gave 160 goals (93 %) and 4 collisions (README).
+  bool shield_keep_turn = true;
   double shield_memory_keep_m = 0.6;
-  // ShieldConfig::memory_body_depth_m (--shield-memory-body-m M; 0 = off).
-  double shield_memory_body_m = 0.0;
+  // ShieldConfig::memory_body_depth_m (--shield-memory-body-m M; 0 = off; default 0.2, the
+  // best of 0.1–0.3 on the analytic observation, tools/dqn/README.md "Obstacle bodies").
+  double shield_memory_body_m = 0.2;
   // Run the perception task's dense stereo bands on a helper thread (pinned to another CPU
   // in --realtime) while the task runs the detector: the same results, sooner. Only when the
   // machine has more than one CPU. --no-band-helper: everything on the task's thread.

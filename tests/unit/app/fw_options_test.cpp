@@ -108,14 +108,15 @@ TEST(FwOptions, ShieldUnseenSpaceOptionsAreOnByDefaultAndCanBeTurnedOff) {
   EXPECT_TRUE(o.shield_unseen);
   EXPECT_TRUE(o.shield_turn_in_place);
   EXPECT_DOUBLE_EQ(o.shield_memory_keep_m, 0.6);
-  EXPECT_FALSE(o.shield_keep_turn);  // measured: more goals, but more collisions (README)
+  EXPECT_TRUE(o.shield_keep_turn);
+  EXPECT_DOUBLE_EQ(o.shield_memory_body_m, 0.2);
   EXPECT_TRUE(o.band_helper);
-  ASSERT_EQ(parse({"--start", "0", "0", "0", "--goal", "1", "1", "--shield-keep-turn",
+  ASSERT_EQ(parse({"--start", "0", "0", "0", "--goal", "1", "1", "--no-shield-keep-turn",
                    "--no-band-helper"},
                   o, err),
             ParseResult::kOk)
       << err;
-  EXPECT_TRUE(o.shield_keep_turn);
+  EXPECT_FALSE(o.shield_keep_turn);
   EXPECT_FALSE(o.band_helper);
   ASSERT_EQ(parse({"--start", "0", "0", "0", "--goal", "1", "1", "--shield-memory-body-m", "0.2"},
                   o, err),
