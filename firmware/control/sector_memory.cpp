@@ -74,15 +74,15 @@ void SectorMemory::update(const SectorDistances& camera, const Pose2& pose, doub
   for (std::size_t k = 0; k < kSectors; ++k) {
     const double z = camera.nearest_m[k];
     if (!std::isfinite(z) || z <= 0.0 || z >= cfg_.max_range_m - 1e-9) continue;
-    const bool body = cfg_.body_depth_m > 0.0;
+    const int layers = cfg_.body_depth_m > 0.0 ? 2 : 1;  // the face, then its body
     for (std::size_t j = 0; j < n; ++j) {
       const double u =
           band * (static_cast<double>(k) + (static_cast<double>(j) + 0.5) / static_cast<double>(n));
       const double slope = (cam_.cx_px - u) / cam_.fx_px;  // lateral per forward, camera frame
-      for (const double zz : {z, z + cfg_.body_depth_m}) {
+      for (int layer = 0; layer < layers; ++layer) {
+        const double zz = z + layer * cfg_.body_depth_m;
         const double lat = zz * slope;
         push(ex + c * zz - s * lat, ey + s * zz + c * lat, t_s);
-        if (!body) break;
       }
     }
   }

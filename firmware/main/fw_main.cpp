@@ -440,7 +440,7 @@ int main(int argc, char** argv) {
   const hal::TimeNs t_start = clock.now_ns();
   TaskThreadHook hook;
   hook.realtime_ = o.realtime;
-  hook.cpu_ = static_cast<int>(std::max(1L, sysconf(_SC_NPROCESSORS_ONLN))) - 1;
+  hook.cpu_ = static_cast<int>(std::max(1L, cpus)) - 1;
   hook.control_cpu_ = m->band_helper.running() ? m->helper_start.cpu : hook.cpu_;
   exec::RunResult rr;
   bool loss_counted = false;  // the last clock loss is in facts.clock_losses already
