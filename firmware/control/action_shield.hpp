@@ -78,6 +78,25 @@ struct ShieldConfig {
   bool avoid_unseen = false;  // the consumer keeps a ViewMemory and passes it
 };
 
+// The shield the firmware deploys: parallax-fw's defaults, and what eval-policy and
+// train-dqn use unless told `--shield-config bare`. ShieldConfig's own defaults are the
+// bare shield (every option below off) that the shipped policy was selected with.
+// - margin 0.10 m: the rendered pipeline reports an object's median depth, so a person's
+//   limbs can be nearer than the state says (README, "The firmware");
+// - points within 0.6 m outlive the horizon, obstacle bodies 0.2 m, unseen floor counts as
+//   contact, blocked → turn in place, keeping the sense of an ongoing turn
+//   (tools/dqn/README.md, "The deployed shield", measures each).
+constexpr ShieldConfig deployed_shield_config() {
+  ShieldConfig c;
+  c.margin_m = 0.10;
+  c.memory_keep_within_m = 0.6;
+  c.memory_body_depth_m = 0.2;
+  c.avoid_unseen = true;
+  c.turn_in_place_when_blocked = true;
+  c.keep_turn_direction_when_blocked = true;
+  return c;
+}
+
 struct ShieldResult {
   std::array<bool, kActions> allowed{};      // the actions the policy may take (≥ 1 is true)
   std::array<int, kActions> contact_step{};  // at the chosen speed; rollout_steps+1 = none

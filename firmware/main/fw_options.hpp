@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "firmware/control/action_shield.hpp"
 #include "hal/board.hpp"
 
 namespace parallax::fw {
@@ -36,12 +37,13 @@ struct Options {
   // Safety supervisor's wheel-feedback timeout override (ms, -1: its default, 20 ms). Only
   // for bench runs against a simulator that is not itself real-time.
   double feedback_timeout_ms = -1.0;
-  // Action shield's clearance margin (m). eval-policy's analytic observation uses
-  // ShieldConfig's 0.03 m; the firmware's rendered pipeline reports an object's median
-  // depth, so a person's arms and legs can be up to ~0.3 m nearer than the state says, and
-  // 0.10 m did better in host-in-the-loop runs (paper6x6 reached, 0.03 m collides; README,
-  // "The firmware"). Negative: ShieldConfig's default.
-  double shield_margin_m = 0.10;
+  // Action shield's clearance margin (m); the defaults of this block are
+  // control::deployed_shield_config(), the shield eval-policy measures too. The rendered
+  // pipeline reports an object's median depth, so a person's arms and legs can be up to
+  // ~0.3 m nearer than the state says, and 0.10 m did better in host-in-the-loop runs than
+  // the bare shield's 0.03 m (paper6x6 reached, 0.03 m collides; README, "The firmware").
+  // Negative: the bare ShieldConfig's 0.03 m.
+  double shield_margin_m = control::deployed_shield_config().margin_m;
   // The shield's speed governor (PerceptionConfig::shield_governor); --no-shield-governor
   // turns it off.
   bool shield_governor = true;
@@ -51,17 +53,17 @@ struct Options {
   // 2026-12-22: on 65 unseen worlds in HIL 57 goals and 1 collision with them, 44 goals and
   // 21 collisions without (README, "The firmware"). --no-shield-unseen,
   // --no-shield-turn-in-place and --shield-memory-keep-m 0 turn them off.
-  bool shield_unseen = true;
-  bool shield_turn_in_place = true;
+  bool shield_unseen = control::deployed_shield_config().avoid_unseen;
+  bool shield_turn_in_place = control::deployed_shield_config().turn_in_place_when_blocked;
   // ShieldConfig::keep_turn_direction_when_blocked (--no-shield-keep-turn turns it off). On
   // by default since 2026-12-23, together with shield_memory_body_m: alone it freed robots
   // stuck rocking on one spot but added collisions; with obstacle bodies in the shield's
   // memory, HIL on 172 unseen worlds gave 160 goals (93 %) and 4 collisions (README).
-  bool shield_keep_turn = true;
-  double shield_memory_keep_m = 0.6;
+  bool shield_keep_turn = control::deployed_shield_config().keep_turn_direction_when_blocked;
+  double shield_memory_keep_m = control::deployed_shield_config().memory_keep_within_m;
   // ShieldConfig::memory_body_depth_m (--shield-memory-body-m M; 0 = off; default 0.2, the
   // best of 0.1–0.3 on the analytic observation, tools/dqn/README.md "Obstacle bodies").
-  double shield_memory_body_m = 0.2;
+  double shield_memory_body_m = control::deployed_shield_config().memory_body_depth_m;
   // Run the perception task's dense stereo bands on a helper thread (pinned to another CPU
   // in --realtime) while the task runs the detector: the same results, sooner. Only when the
   // machine has more than one CPU. --no-band-helper: everything on the task's thread.

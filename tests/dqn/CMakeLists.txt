@@ -14,6 +14,9 @@ if(TARGET parallax_dqn_trainer AND Torch_FOUND)
   target_link_libraries(parallax_dqn_torch_tests PRIVATE parallax_dqn_trainer GTest::gtest
                         GTest::gtest_main)
   gtest_discover_tests(parallax_dqn_torch_tests DISCOVERY_MODE PRE_TEST)
+  add_test(NAME DqnCli.DefaultsPresetsAndSnapshots
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/dqn_cli_test.sh $<TARGET_FILE:parallax-dqn>
+                   ${PROJECT_SOURCE_DIR}/models)
 endif()
 
 if(PARALLAX_BUILD_BENCH)

@@ -62,6 +62,12 @@ struct EnvConfig {
   bool track_clearance = false;  // min clearance per episode (eval; costs time)
 };
 
+// eval-policy's episode length (decisions of 0.1 s): the 60 s mission budget of the
+// host-in-the-loop soak (parallax-soak --timeout-s), not the paper's 300-step training
+// episode. With the deployed shield a robot slowed near obstacles is often still on its
+// way at 30 s (tools/dqn/README.md, "The deployed shield"); --max-steps 300 measures that.
+inline constexpr int kEvalMaxSteps = 600;
+
 struct TrainerConfig {
   int episodes = 1500;           // paper
   int hidden = 32;               // paper: 7 → 32 → 32 → 5
@@ -84,6 +90,14 @@ struct TrainerConfig {
   int n_step = 1;
   double grad_clip = 10.0;  // global norm clip (ours; keeps MSE on ±300 stable)
   int validate_every = 0;   // episodes; >0 with validation worlds: keep best by it
+  // Learning with the shield, "the shield teaches" (ours; after Alshiekh et al., Safe
+  // Reinforcement Learning via Shielding, 2018): > 0 with EnvConfig::use_shield, the agent
+  // proposes unmasked (ε-greedy over all actions); a proposal the shield forbids, while some
+  // action is contact-free, is replaced by the shield's choice and also stored as a terminal
+  // transition with reward −shield_penalty, and the targets are unmasked. So the forbidden
+  // actions' values are corrected (the masked variant never took them, and learned to head
+  // where only the fallback was left). 0 = the masked variant.
+  double shield_penalty = 0.0;
 };
 
 }  // namespace parallax::dqn

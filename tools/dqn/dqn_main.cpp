@@ -1,6 +1,7 @@
 // parallax-dqn: train-dqn, eval-policy, torch-golden (see tools/dqn/README.md).
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -52,8 +53,9 @@ int fail(const std::string& m) {
 }
 
 // Environment options shared by train-dqn and eval-policy (the policy needs the state it
-// was trained on: memory on/off and its horizon).
-void env_options(const Args& a, EnvConfig& e) {
+// was trained on: memory on/off and its horizon). `shield_preset` is --shield-config's
+// default. Returns an error message, empty if none.
+std::string env_options(const Args& a, EnvConfig& e, const char* shield_preset) {
   e.use_memory = !a.has("no-memory");
   if (a.has("memory-horizon")) e.memory.horizon_s = std::stod(a.get("memory-horizon"));
   if (a.has("proximity-gain")) e.shaping.proximity_gain = std::stod(a.get("proximity-gain"));
@@ -61,6 +63,16 @@ void env_options(const Args& a, EnvConfig& e) {
   if (a.has("heading-gain")) e.reward.heading_gain = std::stod(a.get("heading-gain"));
   if (a.has("max-range")) e.state.max_range_m = std::stod(a.get("max-range"));
   e.use_shield = a.has("shield");
+  // --shield-config deployed: the firmware's shield (eval-policy's default: what the robot
+  // runs); bare: ShieldConfig's defaults, every option off (train-dqn's default: the shipped
+  // policy was selected with it, and the deployed shield's 0.10 m margin leaves 300-step
+  // training episodes timing out on paper6x6). The options below then change single fields.
+  const std::string preset = a.get("shield-config", shield_preset);
+  if (preset == "deployed") {
+    e.shield = control::deployed_shield_config();
+  } else if (preset != "bare") {
+    return "--shield-config must be deployed or bare";
+  }
   if (a.has("shield-horizon")) e.shield.horizon_s = std::stod(a.get("shield-horizon"));
   if (a.has("shield-margin")) e.shield.margin_m = std::stod(a.get("shield-margin"));
   if (a.has("shield-levels")) e.shield.speed_levels = std::stoi(a.get("shield-levels"));
@@ -71,16 +83,22 @@ void env_options(const Args& a, EnvConfig& e) {
   if (a.has("shield-memory-body"))
     e.shield.memory_body_depth_m = std::stod(a.get("shield-memory-body"));
   if (a.has("shield-unseen")) e.shield.avoid_unseen = true;
+  if (a.has("no-shield-unseen")) e.shield.avoid_unseen = false;
   if (a.has("shield-unseen-exempt"))
     e.shield.unseen_exempt_m = std::stod(a.get("shield-unseen-exempt"));
   if (a.has("shield-turn-in-place")) e.shield.turn_in_place_when_blocked = true;
+  if (a.has("no-shield-turn-in-place")) e.shield.turn_in_place_when_blocked = false;
   if (a.has("shield-keep-turn")) e.shield.keep_turn_direction_when_blocked = true;
+  if (a.has("no-shield-keep-turn")) e.shield.keep_turn_direction_when_blocked = false;
   if (a.has("half-occlusion")) e.obs.half_occlusion = true;
+  // Episode length in 0.1 s decisions (default the paper's 300 = 30 s).
+  if (a.has("max-steps")) e.max_steps = std::max(1, std::stoi(a.get("max-steps")));
   // The memory clears what the source measures: both eyes' fields with real stereo (the
   // rendered source, the firmware) or the analytic model of its half-occlusion; the left
   // eye's field with the analytic model that sees all of it.
   if (e.obs.half_occlusion || a.get("observation", "analytic") == "rendered")
     e.memory.stereo_baseline_m = e.robot.camera.baseline_m;
+  return {};
 }
 
 json summary_json(const EvalSummary& s) {
@@ -138,7 +156,7 @@ int train_cmd(const Args& a) {
     in.trainer.validate_every = std::stoi(a.get("validate-every", "50"));
   }
   in.seed = std::stoull(a.get("seed", "1"));
-  env_options(a, in.env);
+  if (auto e = env_options(a, in.env, "bare"); !e.empty()) return fail(e);
   // --validate-shield: learn without the shield, select (and deploy) with it.
   in.validate_with_shield = a.has("validate-shield");
   if (a.has("gamma")) in.trainer.gamma = std::stod(a.get("gamma"));
@@ -155,6 +173,11 @@ int train_cmd(const Args& a) {
     in.trainer.epsilon_decay_steps = std::stoi(a.get("eps-decay-steps"));
   if (a.has("lr")) in.trainer.learning_rate = std::stod(a.get("lr"));
   if (a.has("eps-start")) in.trainer.epsilon_start = std::stod(a.get("eps-start"));
+  if (a.has("shield-penalty")) {
+    in.trainer.shield_penalty = std::stod(a.get("shield-penalty"));
+    if (!(in.trainer.shield_penalty > 0.0) || !in.env.use_shield)
+      return fail("--shield-penalty R needs R > 0 and --shield");
+  }
   in.progress = !a.has("quiet");
   RenderedModels models;
   if (auto e = source_option(a, in.env, models, in.make_source); !e.empty()) return fail(e);
@@ -174,10 +197,28 @@ int train_cmd(const Args& a) {
       return fail(m + ": " + control::to_string(cs));
     in.init = &init_policy.weights();
   }
-  const TrainResult r = train(in);
   const std::string report = a.get("report", "train_report.json");
   const std::filesystem::path out_dir = std::filesystem::path(report).parent_path();
   const std::string stem = std::filesystem::path(report).stem().string();
+  const control::PolicyMeta meta = control::make_policy_meta(
+      in.env.state, in.env.actions,
+      NavEnv::policy_flags(in.env) |
+          (in.validate_with_shield ? control::kPolicyFlagActionShield : 0U));
+  // --snapshot-every N: <report stem>_epNNNNN.pxpl beside the report every N episodes.
+  std::string snapshot_error;
+  if (a.has("snapshot-every")) {
+    in.snapshot_every = std::stoi(a.get("snapshot-every"));
+    if (in.snapshot_every <= 0) return fail("--snapshot-every must be > 0");
+    in.on_snapshot = [&](int episode, const control::PolicyWeights& w) {
+      char name[32];
+      std::snprintf(name, sizeof name, "_ep%05d.pxpl", episode);
+      const std::string path = (out_dir / (stem + name)).string();
+      if (auto e = write_policy_file(path, w, meta); !e.empty() && snapshot_error.empty())
+        snapshot_error = path + ": " + e;
+    };
+  }
+  const TrainResult r = train(in);
+  if (!snapshot_error.empty()) return fail("snapshot not written: " + snapshot_error);
   json j{{"world", world},
          {"seed", in.seed},
          {"episodes", in.trainer.episodes},
@@ -194,7 +235,8 @@ int train_cmd(const Args& a) {
          {"best_episode", r.best_episode},
          {"best_reason", r.best_reason},
          {"env",
-          {{"use_memory", in.env.use_memory},
+          {{"max_steps", in.env.max_steps},
+           {"use_memory", in.env.use_memory},
            {"memory_horizon_s", in.env.memory.horizon_s},
            {"memory_stereo_baseline_m", in.env.memory.stereo_baseline_m},
            {"half_occlusion", in.env.obs.half_occlusion},
@@ -217,7 +259,8 @@ int train_cmd(const Args& a) {
           {{"double_dqn", in.trainer.double_dqn},
            {"huber", in.trainer.huber},
            {"dueling", in.trainer.dueling},
-           {"n_step", in.trainer.n_step}}},
+           {"n_step", in.trainer.n_step},
+           {"shield_penalty", in.trainer.shield_penalty}}},
          {"episode_rewards", r.episode_rewards},
          {"episode_outcomes", r.episode_outcomes}};
   int succ = 0;
@@ -227,10 +270,6 @@ int train_cmd(const Args& a) {
                                   ? 0.0
                                   : double(succ) / static_cast<double>(r.episode_outcomes.size());
   // The best policy: file, reward plot, greedy path on the first training world.
-  const control::PolicyMeta meta = control::make_policy_meta(
-      in.env.state, in.env.actions,
-      NavEnv::policy_flags(in.env) |
-          (in.validate_with_shield ? control::kPolicyFlagActionShield : 0U));
   const std::string model = a.get("model", (out_dir / (stem + ".pxpl")).string());
   if (auto e = write_policy_file(model, r.best, meta); !e.empty()) return fail(e);
   j["model"] = model;
@@ -361,7 +400,8 @@ int eval_cmd(const Args& a) {
   const auto worlds = worlds_from_spec(a.get("worlds", "random:1-100"), err);
   if (worlds.empty()) return fail(err);
   EnvConfig cfg;
-  env_options(a, cfg);
+  if (auto e = env_options(a, cfg, "deployed"); !e.empty()) return fail(e);
+  if (!a.has("max-steps")) cfg.max_steps = kEvalMaxSteps;
   cfg.dynamic = a.has("dynamic");
   const std::string ctl = a.get("controller", "dqn");
   control::Policy policy;
@@ -423,6 +463,7 @@ int eval_cmd(const Args& a) {
   j["dynamic"] = cfg.dynamic;
   j["observation"] = obs;
   if (obs == "rendered") j["depth_mode"] = a.get("depth-mode", "fused");
+  j["max_steps"] = cfg.max_steps;
   j["use_memory"] = cfg.use_memory;
   j["memory"] = {{"horizon_s", cfg.memory.horizon_s},
                  {"keep_within_m", cfg.memory.keep_within_m},
@@ -497,15 +538,20 @@ int main(int argc, char** argv) {
         "usage: parallax-dqn train-dqn --world W --seed S --episodes N --report F.json "
         "[--envs K --threads T --double --huber --dueling --nstep N --validate SPEC\n"
         "        --validate-shield --shield --no-memory --memory-horizon S --eps-start E\n"
+        "        --snapshot-every N (checkpoints <report stem>_epNNNNN.pxpl)\n"
+        "        --shield-penalty R (with --shield: forbidden proposals stored at reward -R)\n"
         "        --init-model M --observation analytic|rendered --models DIR]\n"
         "       parallax-dqn eval-policy --model M --worlds random:A-B [--dynamic] "
         "[--controller dqn|apf|dwa] --report F.json [--maps DIR] [--trace K] [--gap]\n"
         "        [--observation analytic|rendered --models DIR --depth-mode fused|objects]\n"
-        "        [--shield-margin M --shield-horizon S --shield-memory S --shield-memory-keep M\n"
-        "         --shield-memory-body M --shield-turn-in-place --shield-keep-turn "
-        "--shield-unseen\n"
-        "         --shield-unseen-exempt M]\n"
+        "        [--shield-config deployed|bare (the firmware's shield, eval-policy's default;\n"
+        "         or every option off, train-dqn's default)\n"
+        "         --shield-margin M --shield-horizon S --shield-memory S --shield-memory-keep M\n"
+        "         --shield-memory-body M --[no-]shield-turn-in-place --[no-]shield-keep-turn\n"
+        "         --[no-]shield-unseen --shield-unseen-exempt M]\n"
         "        [--half-occlusion: analytic model of stereo's left-border half-occlusion]\n"
+        "        [--max-steps N: episode length in 0.1 s decisions; default 300 (train-dqn),\n"
+        "         600 = the soak's 60 s mission (eval-policy)]\n"
         "       parallax-dqn torch-golden --out FILE.inc\n");
     return 2;
   }

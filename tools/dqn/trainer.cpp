@@ -160,7 +160,9 @@ TrainResult train(const TrainInputs& in) {
   std::vector<std::size_t> actions(n_envs);
   std::vector<StepResult> results;
   control::Policy val_policy;
-  const bool shielded = in.env.use_shield && in.env.use_memory;
+  const bool shield_on = in.env.use_shield && in.env.use_memory;
+  const bool teach = shield_on && tc.shield_penalty > 0.0;  // see TrainerConfig
+  const bool shielded = shield_on && !teach;                // masked exploration and targets
   const control::PolicyMeta meta =
       control::make_policy_meta(in.env.state, in.env.actions, NavEnv::policy_flags(in.env));
 
@@ -186,6 +188,19 @@ TrainResult train(const TrainInputs& in) {
       for (std::size_t i = 0; i < n_envs; ++i) {
         const bool explore = u01(rng) < eps;
         const std::size_t ra = uact(rng);
+        if (teach) {
+          const std::size_t proposal = explore ? ra : static_cast<std::size_t>(pq[i]);
+          control::QValues qa{};
+          std::copy_n(pqv + i * control::kActions, control::kActions, qa.begin());
+          const control::ShieldResult sh = vec.env(i).shield(qa);
+          actions[i] = proposal;
+          if (!sh.allowed[proposal]) {
+            actions[i] = control::shielded_greedy(qa, sh);
+            if (sh.any_safe)
+              mem.push(states[i], proposal, -tc.shield_penalty, states[i], true, 1.0, 0x1FU);
+          }
+          continue;
+        }
         if (!shielded) {
           actions[i] = explore ? ra : static_cast<std::size_t>(pq[i]);
           continue;
@@ -271,6 +286,8 @@ TrainResult train(const TrainInputs& in) {
             std::fprintf(stderr, "  validate @%d: success %.1f%% collision %.1f%%\n", episodes,
                          100 * s.success_rate, 100 * s.collision_rate);
         }
+        if (in.snapshot_every > 0 && in.on_snapshot && episodes % in.snapshot_every == 0)
+          in.on_snapshot(episodes, to_policy_weights(net));
         if (in.worlds.size() > 1) vec.env(i).set_world(in.worlds[uworld(rng)]);
         states[i] = vec.env(i).reset();
       } else {

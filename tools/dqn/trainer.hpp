@@ -64,6 +64,11 @@ struct TrainInputs {
   const control::PolicyWeights* init = nullptr;
   // Observation source of the training and validation environments; empty = analytic.
   SourceFactory make_source;
+  // Checkpoints: every snapshot_every episodes (0 = never) the current net's weights are
+  // handed to on_snapshot (read-only: the run's RNG streams and curve are unchanged), so
+  // selection can be redone afterwards with any evaluation set or shield.
+  int snapshot_every = 0;
+  std::function<void(int episode, const control::PolicyWeights&)> on_snapshot;
 };
 
 TrainResult train(const TrainInputs& in);

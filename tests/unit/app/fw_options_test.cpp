@@ -110,6 +110,14 @@ TEST(FwOptions, ShieldUnseenSpaceOptionsAreOnByDefaultAndCanBeTurnedOff) {
   EXPECT_DOUBLE_EQ(o.shield_memory_keep_m, 0.6);
   EXPECT_TRUE(o.shield_keep_turn);
   EXPECT_DOUBLE_EQ(o.shield_memory_body_m, 0.2);
+  // The defaults are the one deployed shield, the one eval-policy measures by default.
+  constexpr control::ShieldConfig d = control::deployed_shield_config();
+  EXPECT_EQ(o.shield_unseen, d.avoid_unseen);
+  EXPECT_EQ(o.shield_turn_in_place, d.turn_in_place_when_blocked);
+  EXPECT_EQ(o.shield_keep_turn, d.keep_turn_direction_when_blocked);
+  EXPECT_EQ(o.shield_memory_keep_m, d.memory_keep_within_m);
+  EXPECT_EQ(o.shield_memory_body_m, d.memory_body_depth_m);
+  EXPECT_EQ(o.shield_margin_m, d.margin_m);
   EXPECT_TRUE(o.band_helper);
   ASSERT_EQ(parse({"--start", "0", "0", "0", "--goal", "1", "1", "--no-shield-keep-turn",
                    "--no-band-helper"},

@@ -26,6 +26,27 @@ TEST(ActionShield, EmptyMemoryAllowsEverything) {
   EXPECT_EQ(shielded_greedy(kPreferStraight, r), 2U);
 }
 
+// The deployed shield differs from the bare ShieldConfig in its options and margin only:
+// the rollout geometry the shipped policy was selected with stays.
+TEST(ActionShield, DeployedConfigIsTheBareOneWithEveryOptionOn) {
+  constexpr ShieldConfig bare;
+  constexpr ShieldConfig d = deployed_shield_config();
+  EXPECT_FALSE(bare.avoid_unseen || bare.turn_in_place_when_blocked ||
+               bare.keep_turn_direction_when_blocked);
+  EXPECT_EQ(bare.memory_keep_within_m, 0.0);
+  EXPECT_EQ(bare.memory_body_depth_m, 0.0);
+  EXPECT_TRUE(d.avoid_unseen && d.turn_in_place_when_blocked &&
+              d.keep_turn_direction_when_blocked);
+  EXPECT_DOUBLE_EQ(d.margin_m, 0.10);
+  EXPECT_DOUBLE_EQ(d.memory_keep_within_m, 0.6);
+  EXPECT_DOUBLE_EQ(d.memory_body_depth_m, 0.2);
+  EXPECT_EQ(d.horizon_s, bare.horizon_s);
+  EXPECT_EQ(d.rollout_steps, bare.rollout_steps);
+  EXPECT_EQ(d.speed_levels, bare.speed_levels);
+  EXPECT_EQ(d.memory_horizon_s, bare.memory_horizon_s);
+  EXPECT_EQ(d.unseen_exempt_m, bare.unseen_exempt_m);
+}
+
 TEST(ActionShield, WallAheadSlowsOrForbidsStraightButNotHardTurns) {
   SectorMemory m;
   SectorDistances cam = free_frame();
