@@ -35,8 +35,7 @@ TEST(ActionShield, DeployedConfigIsTheBareOneWithEveryOptionOn) {
                bare.keep_turn_direction_when_blocked);
   EXPECT_EQ(bare.memory_keep_within_m, 0.0);
   EXPECT_EQ(bare.memory_body_depth_m, 0.0);
-  EXPECT_TRUE(d.avoid_unseen && d.turn_in_place_when_blocked &&
-              d.keep_turn_direction_when_blocked);
+  EXPECT_TRUE(d.avoid_unseen && d.turn_in_place_when_blocked && d.keep_turn_direction_when_blocked);
   EXPECT_DOUBLE_EQ(d.margin_m, 0.10);
   EXPECT_DOUBLE_EQ(d.memory_keep_within_m, 0.6);
   EXPECT_DOUBLE_EQ(d.memory_body_depth_m, 0.2);
