@@ -1,6 +1,7 @@
 #!/bin/sh
 # parallax-dqn's command line: eval-policy's defaults are the deployed shield and the soak's
-# 60 s mission, train-dqn's the bare shield; --shield-config bare and --max-steps give the old evaluation; a bad preset is
+# 60 s mission, train-dqn's the teach recipe with the bare shield (--recipe paper: the
+# paper's learner); --shield-config bare and --max-steps give the old evaluation; a bad preset is
 # refused; train-dqn --snapshot-every writes loadable checkpoints.
 # usage: dqn_cli_test.sh PARALLAX_DQN MODELS_DIR
 set -u
@@ -36,6 +37,20 @@ has "$T/x.log" 'shield-config must be deployed or bare'
 "$DQN" train-dqn --world paper6x6 --seed 1 --episodes 3 --snapshot-every 1 --quiet \
   --report "$T/t.json" > "$T/t.log" 2>&1 || fail "train-dqn: $(cat "$T/t.log")"
 has "$T/t.json" '"shield_margin_m": 0.03'  # train-dqn's default is the bare shield
+has "$T/t.json" '"recipe": "teach"'
+has "$T/t.json" '"shield_penalty": 30.0'
+has "$T/t.json" '"n_step": 3'
+"$DQN" train-dqn --world paper6x6 --seed 1 --episodes 2 --recipe paper --quiet \
+  --report "$T/p.json" > "$T/p.log" 2>&1 || fail "train-dqn --recipe paper: $(cat "$T/p.log")"
+has "$T/p.json" '"use_shield": false'
+has "$T/p.json" '"shield_penalty": 0.0'
+has "$T/p.json" '"n_step": 1'
+has "$T/p.json" '"heading_gain": 5.0'
+if "$DQN" train-dqn --world paper6x6 --episodes 2 --recipe nope --report "$T/n.json" \
+  > "$T/n.log" 2>&1; then
+  fail "--recipe nope was accepted"
+fi
+has "$T/n.log" 'recipe must be teach or paper'
 for e in 1 2 3; do
   f=$(printf '%s/t_ep%05d.pxpl' "$T" "$e")
   [ -s "$f" ] || fail "no snapshot $f"

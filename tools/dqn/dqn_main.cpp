@@ -165,10 +165,24 @@ int train_cmd(const Args& a) {
   in.trainer.episodes = std::stoi(a.get("episodes", "1500"));
   in.trainer.envs = std::stoi(a.get("envs", "1"));
   in.trainer.threads = std::stoi(a.get("threads", "1"));
-  in.trainer.double_dqn = a.has("double");
-  in.trainer.huber = a.has("huber");
+  // --recipe teach (default): Double DQN, Huber, n-step 3, heading gain 1 + proximity
+  // penalty 1, learning with the bare shield teaching (penalty 30): the best first success
+  // and learning measured on paper6x6 (tools/dqn/README.md, Table 1). --recipe paper: the
+  // paper's learner and reward (MSE, gain 5, no shaping, no shield, 1-step). Single options
+  // then change single settings (--no-double, --no-huber, --no-shield remove).
+  const std::string recipe = a.get("recipe", "teach");
+  if (recipe != "teach" && recipe != "paper") return fail("--recipe must be teach or paper");
+  const bool teach = recipe == "teach";
+  if (teach) {
+    if (!a.has("heading-gain")) in.env.reward.heading_gain = 1.0;
+    if (!a.has("proximity-gain")) in.env.shaping.proximity_gain = 1.0;
+    if (in.env.use_memory) in.env.use_shield = true;  // the shield needs the memory
+  }
+  if (a.has("no-shield")) in.env.use_shield = false;
+  in.trainer.double_dqn = (teach || a.has("double")) && !a.has("no-double");
+  in.trainer.huber = (teach || a.has("huber")) && !a.has("no-huber");
   in.trainer.dueling = a.has("dueling");
-  in.trainer.n_step = std::stoi(a.get("nstep", "1"));
+  in.trainer.n_step = std::stoi(a.get("nstep", teach ? "3" : "1"));
   if (a.has("eps-decay-steps"))
     in.trainer.epsilon_decay_steps = std::stoi(a.get("eps-decay-steps"));
   if (a.has("lr")) in.trainer.learning_rate = std::stod(a.get("lr"));
@@ -176,7 +190,9 @@ int train_cmd(const Args& a) {
   if (a.has("shield-penalty")) {
     in.trainer.shield_penalty = std::stod(a.get("shield-penalty"));
     if (!(in.trainer.shield_penalty > 0.0) || !in.env.use_shield)
-      return fail("--shield-penalty R needs R > 0 and --shield");
+      return fail("--shield-penalty R needs R > 0 and the shield (--shield or --recipe teach)");
+  } else if (teach && in.env.use_shield) {
+    in.trainer.shield_penalty = 30.0;
   }
   in.progress = !a.has("quiet");
   RenderedModels models;
@@ -220,6 +236,7 @@ int train_cmd(const Args& a) {
   const TrainResult r = train(in);
   if (!snapshot_error.empty()) return fail("snapshot not written: " + snapshot_error);
   json j{{"world", world},
+         {"recipe", recipe},
          {"seed", in.seed},
          {"episodes", in.trainer.episodes},
          {"observation", a.get("observation", "analytic")},
@@ -536,8 +553,10 @@ int main(int argc, char** argv) {
     std::fprintf(
         stderr,
         "usage: parallax-dqn train-dqn --world W --seed S --episodes N --report F.json "
-        "[--envs K --threads T --double --huber --dueling --nstep N --validate SPEC\n"
-        "        --validate-shield --shield --no-memory --memory-horizon S --eps-start E\n"
+        "[--recipe teach|paper (default teach: Double, Huber, n-step 3, gains 1/1, the shield\n"
+        "        teaching; paper: MSE, the paper's reward, no shield, 1-step)\n"
+        "        --envs K --threads T --[no-]double --[no-]huber --dueling --nstep N --validate SPEC\n"
+        "        --validate-shield --shield --no-shield --no-memory --memory-horizon S --eps-start E\n"
         "        --snapshot-every N (checkpoints <report stem>_epNNNNN.pxpl)\n"
         "        --shield-penalty R (with --shield: forbidden proposals stored at reward -R)\n"
         "        --init-model M --observation analytic|rendered --models DIR]\n"
