@@ -552,11 +552,12 @@ int main(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(
         stderr,
-        "usage: parallax-dqn train-dqn --world W --seed S --episodes N --report F.json "
-        "[--recipe teach|paper (default teach: Double, Huber, n-step 3, gains 1/1, the shield\n"
-        "        teaching; paper: MSE, the paper's reward, no shield, 1-step)\n"
-        "        --envs K --threads T --[no-]double --[no-]huber --dueling --nstep N --validate SPEC\n"
-        "        --validate-shield --shield --no-shield --no-memory --memory-horizon S --eps-start E\n"
+        "usage: parallax-dqn train-dqn --world W --seed S --episodes N --report F.json\n"
+        "        [--recipe teach|paper (default teach: Double, Huber, n-step 3, gains 1/1,\n"
+        "         the shield teaching; paper: MSE, the paper's reward, no shield, 1-step)\n"
+        "        --envs K --threads T --[no-]double --[no-]huber --dueling --nstep N\n"
+        "        --validate SPEC --validate-shield --shield --no-shield --no-memory\n"
+        "        --memory-horizon S --eps-start E\n"
         "        --snapshot-every N (checkpoints <report stem>_epNNNNN.pxpl)\n"
         "        --shield-penalty R (with --shield: forbidden proposals stored at reward -R)\n"
         "        --init-model M --observation analytic|rendered --models DIR]\n"
