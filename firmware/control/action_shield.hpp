@@ -78,9 +78,9 @@ struct ShieldConfig {
   bool avoid_unseen = false;  // the consumer keeps a ViewMemory and passes it
 };
 
-// The shield the firmware deploys: parallax-fw's defaults, and what eval-policy and
-// train-dqn use unless told `--shield-config bare`. ShieldConfig's own defaults are the
-// bare shield (every option below off) that the shipped policy was selected with.
+// The shield the firmware deploys: parallax-fw's defaults, and what eval-policy uses unless
+// told `--shield-config bare`. ShieldConfig's own defaults are the bare shield (every option
+// below off) that the shipped policy was selected with, and train-dqn's default.
 // - margin 0.10 m: the rendered pipeline reports an object's median depth, so a person's
 //   limbs can be nearer than the state says (README, "The firmware");
 // - points within 0.6 m outlive the horizon, obstacle bodies 0.2 m, unseen floor counts as
