@@ -1,8 +1,10 @@
 #!/bin/sh
-# parallax-dqn's command line: eval-policy's defaults are the deployed shield and the soak's
-# 60 s mission, train-dqn's the teach recipe with the bare shield (--recipe paper: the
-# paper's learner); --shield-config bare and --max-steps give the old evaluation; a bad preset is
-# refused; train-dqn --snapshot-every writes loadable checkpoints.
+# parallax-dqn's command line:
+# - eval-policy's defaults are the deployed shield and the soak's 60 s mission; train-dqn's
+#   are the teach recipe with the bare shield (--recipe paper: the paper's learner);
+# - --shield-config bare and --max-steps give the old evaluation;
+# - a bad preset is refused, and so is an option whose number is not one;
+# - train-dqn --snapshot-every writes loadable checkpoints.
 # usage: dqn_cli_test.sh PARALLAX_DQN MODELS_DIR
 set -u
 DQN=$1
@@ -33,6 +35,11 @@ if "$DQN" eval-policy --worlds random:1-2 --shield-config nope --report "$T/x.js
 fi
 has "$T/x.log" 'shield-config must be deployed or bare'
 [ ! -e "$T/x.json" ] || fail "a refused run wrote a report"
+if "$DQN" eval-policy --worlds random:1-2 --max-steps abc --report "$T/y.json" \
+  > "$T/y.log" 2>&1; then
+  fail "--max-steps abc was accepted"
+fi
+has "$T/y.log" "max-steps 'abc' is not a number"
 
 "$DQN" train-dqn --world paper6x6 --seed 1 --episodes 3 --snapshot-every 1 --quiet \
   --report "$T/t.json" > "$T/t.log" 2>&1 || fail "train-dqn: $(cat "$T/t.log")"

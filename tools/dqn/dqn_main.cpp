@@ -8,6 +8,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <stdexcept>
 #include <string>
 
 #include "sim_hal/world/clearance.hpp"
@@ -26,8 +27,12 @@ using nlohmann::json;
 
 struct Args {
   std::map<std::string, std::string> kv;
+  // The option read last: numbers are parsed with std::stoi/stod right after get(), so a
+  // value that is not a number is reported against this option (main's catch).
+  mutable std::string last_key;
   bool has(const std::string& k) const { return kv.count(k) != 0; }
   std::string get(const std::string& k, const std::string& d = "") const {
+    last_key = k;
     auto it = kv.find(k);
     return it == kv.end() ? d : it->second;
   }
@@ -577,8 +582,14 @@ int main(int argc, char** argv) {
   }
   const std::string cmd = argv[1];
   const Args a = parse(argc, argv, 2);
-  if (cmd == "train-dqn") return train_cmd(a);
-  if (cmd == "eval-policy") return eval_cmd(a);
-  if (cmd == "torch-golden") return golden_cmd(a);
+  try {
+    if (cmd == "train-dqn") return train_cmd(a);
+    if (cmd == "eval-policy") return eval_cmd(a);
+    if (cmd == "torch-golden") return golden_cmd(a);
+  } catch (const std::invalid_argument&) {
+    return fail("--" + a.last_key + " '" + a.get(a.last_key) + "' is not a number");
+  } catch (const std::out_of_range&) {
+    return fail("--" + a.last_key + " '" + a.get(a.last_key) + "' is out of range");
+  }
   return fail("unknown command " + cmd);
 }
