@@ -96,7 +96,7 @@ std::string env_options(const Args& a, EnvConfig& e, const char* shield_preset) 
   if (a.has("shield-keep-turn")) e.shield.keep_turn_direction_when_blocked = true;
   if (a.has("no-shield-keep-turn")) e.shield.keep_turn_direction_when_blocked = false;
   if (a.has("half-occlusion")) e.obs.half_occlusion = true;
-  // Episode length in 0.1 s decisions (default the paper's 300 = 30 s).
+  // Episode length in 0.1 s decisions (EnvConfig: the paper's 300; eval-policy: kEvalMaxSteps).
   if (a.has("max-steps")) e.max_steps = std::max(1, std::stoi(a.get("max-steps")));
   // The memory clears what the source measures: both eyes' fields with real stereo (the
   // rendered source, the firmware) or the analytic model of its half-occlusion; the left
@@ -202,6 +202,9 @@ int train_cmd(const Args& a) {
   in.progress = !a.has("quiet");
   RenderedModels models;
   if (auto e = source_option(a, in.env, models, in.make_source); !e.empty()) return fail(e);
+  // The flags of the file this run writes (and of a --init-model it starts from).
+  const std::uint32_t flags = NavEnv::policy_flags(in.env) |
+                              (in.validate_with_shield ? control::kPolicyFlagActionShield : 0U);
   // --init-model: warm start from a policy file whose state and flags match this run's.
   control::Policy init_policy;
   static std::array<std::uint8_t, control::kPolicyFileBytes + 1> init_buf{};
@@ -211,8 +214,6 @@ int train_cmd(const Args& a) {
     if (const auto st = init_policy.load_file(m.c_str(), init_buf);
         st != control::PolicyStatus::kOk)
       return fail(m + ": " + control::to_string(st));
-    const std::uint32_t flags = NavEnv::policy_flags(in.env) |
-                                (in.validate_with_shield ? control::kPolicyFlagActionShield : 0U);
     if (const auto cs = init_policy.check_compatible(in.env.state, in.env.actions, flags);
         cs != control::PolicyStatus::kOk)
       return fail(m + ": " + control::to_string(cs));
@@ -221,10 +222,7 @@ int train_cmd(const Args& a) {
   const std::string report = a.get("report", "train_report.json");
   const std::filesystem::path out_dir = std::filesystem::path(report).parent_path();
   const std::string stem = std::filesystem::path(report).stem().string();
-  const control::PolicyMeta meta = control::make_policy_meta(
-      in.env.state, in.env.actions,
-      NavEnv::policy_flags(in.env) |
-          (in.validate_with_shield ? control::kPolicyFlagActionShield : 0U));
+  const control::PolicyMeta meta = control::make_policy_meta(in.env.state, in.env.actions, flags);
   // --snapshot-every N: <report stem>_epNNNNN.pxpl beside the report every N episodes.
   std::string snapshot_error;
   if (a.has("snapshot-every")) {

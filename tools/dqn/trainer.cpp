@@ -188,11 +188,15 @@ TrainResult train(const TrainInputs& in) {
       for (std::size_t i = 0; i < n_envs; ++i) {
         const bool explore = u01(rng) < eps;
         const std::size_t ra = uact(rng);
+        if (!shield_on) {
+          actions[i] = explore ? ra : static_cast<std::size_t>(pq[i]);
+          continue;
+        }
+        control::QValues qa{};
+        std::copy_n(pqv + i * control::kActions, control::kActions, qa.begin());
+        const control::ShieldResult sh = vec.env(i).shield(qa);
         if (teach) {
           const std::size_t proposal = explore ? ra : static_cast<std::size_t>(pq[i]);
-          control::QValues qa{};
-          std::copy_n(pqv + i * control::kActions, control::kActions, qa.begin());
-          const control::ShieldResult sh = vec.env(i).shield(qa);
           actions[i] = proposal;
           if (!sh.allowed[proposal]) {
             actions[i] = control::shielded_greedy(qa, sh);
@@ -201,15 +205,8 @@ TrainResult train(const TrainInputs& in) {
           }
           continue;
         }
-        if (!shielded) {
-          actions[i] = explore ? ra : static_cast<std::size_t>(pq[i]);
-          continue;
-        }
-        // Shielded: greedy over the allowed actions; exploration picks the ra-th allowed one
+        // Masked: greedy over the allowed actions; exploration picks the ra-th allowed one
         // (cyclically), so the RNG stream is the same as unshielded.
-        control::QValues qa{};
-        std::copy_n(pqv + i * control::kActions, control::kActions, qa.begin());
-        const control::ShieldResult sh = vec.env(i).shield(qa);
         std::size_t pick = control::shielded_greedy(qa, sh);
         if (explore) {
           pick = ra;
