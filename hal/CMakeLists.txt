@@ -16,17 +16,17 @@ add_library(parallax_hal_linux STATIC
   linux/key_file.cpp)
 target_link_libraries(parallax_hal_linux PUBLIC parallax_hal)
 
-# The simulator's hardware as HAL backends (the firmware side of parallax-sim's channels):
+# hal/sim_link: the firmware's link to the simulator (its side of parallax-sim's channels):
 # the lockstep clock and the shared-memory stereo camera, plus the futex and shared-memory
 # primitives they use. sim_hal's servers (LockstepServer, CameraWriter) include the shared
 # layouts from here.
-add_library(parallax_hal_sim STATIC
+add_library(parallax_hal_sim_link STATIC
   sim/futex.cpp
   sim/shared_memory.cpp
   sim/lockstep_client.cpp
   sim/shm_stereo_camera.cpp)
-target_link_libraries(parallax_hal_sim PUBLIC parallax_hal)
+target_link_libraries(parallax_hal_sim_link PUBLIC parallax_hal)
 
 # open_board() (hal/board.hpp): picks the backends from configuration strings.
 add_library(parallax_hal_board STATIC board_linux.cpp)
-target_link_libraries(parallax_hal_board PUBLIC parallax_hal_linux parallax_hal_sim)
+target_link_libraries(parallax_hal_board PUBLIC parallax_hal_linux parallax_hal_sim_link)

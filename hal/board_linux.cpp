@@ -1,6 +1,6 @@
 // open_board() for Linux hosts and targets: CAN from hal/linux (UDP or SocketCAN), the
-// POSIX clock or the simulator's lockstep clock (hal/sim), the simulator's shared-memory
-// camera (hal/sim) or a V4L2 camera (hal/linux, when that backend is built).
+// POSIX clock or the simulator's lockstep clock (hal/sim_link), the simulator's shared-memory
+// camera (hal/sim_link) or a V4L2 camera (hal/linux, when that backend is built).
 #include <unistd.h>
 
 #include <ctime>
@@ -11,8 +11,8 @@
 #include "hal/board.hpp"
 #include "hal/linux/open_can_bus.hpp"
 #include "hal/linux/posix_clock.hpp"
-#include "hal/sim/lockstep_client.hpp"
-#include "hal/sim/shm_stereo_camera.hpp"
+#include "hal/sim_link/lockstep_client.hpp"
+#include "hal/sim_link/shm_stereo_camera.hpp"
 #if __has_include("hal/linux/v4l2_stereo_camera.hpp")
 #include "hal/linux/v4l2_stereo_camera.hpp"
 #define PARALLAX_HAL_HAVE_V4L2 1
@@ -78,7 +78,7 @@ class LinuxBoard final : public Board {
 
   std::unique_ptr<CanBus> can_;
   std::unique_ptr<Clock> clock_;
-  sim_backend::LockstepClient* lockstep_ = nullptr;  // clock_, when lockstep
+  sim_link::LockstepClient* lockstep_ = nullptr;  // clock_, when lockstep
   std::unique_ptr<StereoCamera> camera_;
   linux_backend::PosixClock profiling_;
 };
@@ -108,9 +108,9 @@ OpenedBoard open_board(const BoardConfig& config) {
   if (config.clock == "realtime") {
     board->clock_ = std::make_unique<linux_backend::PosixClock>();
   } else if (starts_with(config.clock, "lockstep:") && !after_colon(config.clock).empty()) {
-    sim_backend::LockstepClientOptions lo;
+    sim_link::LockstepClientOptions lo;
     lo.stall_timeout_ns = config.clock_stall_timeout_ns;
-    auto c = open_with_retry<sim_backend::LockstepClient>(config.attach_timeout_ns, err,
+    auto c = open_with_retry<sim_link::LockstepClient>(config.attach_timeout_ns, err,
                                                           after_colon(config.clock), lo);
     if (!c) {
       r.error = "--clock " + config.clock + ": " + err;
@@ -126,9 +126,9 @@ OpenedBoard open_board(const BoardConfig& config) {
   if (starts_with(config.camera, "shm:") && !after_colon(config.camera).empty()) {
     // Frame times on the firmware's clock: simulated time under lockstep, else the
     // simulator's CLOCK_MONOTONIC publish instant (the POSIX clock's time base).
-    const auto stamps = board->lockstep_ != nullptr ? sim_backend::ShmTimestamps::kSimulated
-                                                    : sim_backend::ShmTimestamps::kMonotonic;
-    auto cam = open_with_retry<sim_backend::ShmStereoCamera>(config.attach_timeout_ns, err,
+    const auto stamps = board->lockstep_ != nullptr ? sim_link::ShmTimestamps::kSimulated
+                                                    : sim_link::ShmTimestamps::kMonotonic;
+    auto cam = open_with_retry<sim_link::ShmStereoCamera>(config.attach_timeout_ns, err,
                                                              after_colon(config.camera), stamps);
     if (!cam) {
       r.error = "--camera " + config.camera + ": " + err;

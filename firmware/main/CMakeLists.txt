@@ -1,6 +1,6 @@
 # parallax-fw: the controller program. The composition root includes only hal/ interfaces
 # (hal/board.hpp, hal/realtime.hpp) and firmware/ headers; the backends come in by linking
-# parallax_hal_board (hal/board_linux.cpp: hal/linux + hal/sim).
+# parallax_hal_board (hal/board_linux.cpp: hal/linux + hal/sim_link).
 if(NOT TARGET parallax_app)
   return()
 endif()

@@ -5,11 +5,11 @@
 #include <cstring>
 #include <ctime>
 
-#include "hal/sim/futex.hpp"
+#include "hal/sim_link/futex.hpp"
 
 namespace parallax::sim {
 
-namespace sb = hal::sim_backend;
+namespace sb = hal::sim_link;
 
 CameraWriter::CameraWriter(const std::string& channel, std::uint16_t width_px,
                            std::uint16_t height_px) {

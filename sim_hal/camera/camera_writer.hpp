@@ -1,6 +1,6 @@
 // parallax-sim's side of the camera channel: publishes rendered stereo pairs. The layout
-// and protocol are in hal/sim/camera_channel.hpp; the reader is the HAL camera backend
-// hal/sim/shm_stereo_camera.hpp.
+// and protocol are in hal/sim_link/camera_channel.hpp; the reader is the HAL camera backend
+// hal/sim_link/shm_stereo_camera.hpp.
 #pragma once
 
 #include <cstdint>
@@ -8,12 +8,12 @@
 #include <string>
 
 #include "hal/clock.hpp"
-#include "hal/sim/camera_channel.hpp"
-#include "hal/sim/shared_memory.hpp"
+#include "hal/sim_link/camera_channel.hpp"
+#include "hal/sim_link/shared_memory.hpp"
 
 namespace parallax::sim {
 
-using hal::sim_backend::CameraChannelHeader;
+using hal::sim_link::CameraChannelHeader;
 
 class CameraWriter {
  public:
@@ -33,7 +33,7 @@ class CameraWriter {
 
  private:
   CameraChannelHeader* header() const;
-  hal::sim_backend::SharedMemory shm_;
+  hal::sim_link::SharedMemory shm_;
   std::string error_;
   std::uint64_t next_frame_ = 1;
 };

@@ -4,16 +4,16 @@
 
 #include <ctime>
 
-#include "hal/sim/futex.hpp"
+#include "hal/sim_link/futex.hpp"
 
 namespace parallax::sim {
 
-using hal::sim_backend::futex_wait;
-using hal::sim_backend::futex_wake_all;
-using hal::sim_backend::kLockstepMagic;
-using hal::sim_backend::kLockstepVersion;
-using hal::sim_backend::lockstep_shm_name;
-using hal::sim_backend::SharedMemory;
+using hal::sim_link::futex_wait;
+using hal::sim_link::futex_wake_all;
+using hal::sim_link::kLockstepMagic;
+using hal::sim_link::kLockstepVersion;
+using hal::sim_link::lockstep_shm_name;
+using hal::sim_link::SharedMemory;
 
 namespace {
 hal::TimeNs mono_ns() {

@@ -1,17 +1,17 @@
 // The simulator's side of cross-process lockstep time. The shared layout and the handshake
-// are documented in hal/sim/lockstep_block.hpp; the firmware's side is the HAL clock
-// backend hal/sim/lockstep_client.hpp.
+// are documented in hal/sim_link/lockstep_block.hpp; the firmware's side is the HAL clock
+// backend hal/sim_link/lockstep_client.hpp.
 #pragma once
 
 #include <string>
 
 #include "hal/clock.hpp"
-#include "hal/sim/lockstep_block.hpp"
-#include "hal/sim/shared_memory.hpp"
+#include "hal/sim_link/lockstep_block.hpp"
+#include "hal/sim_link/shared_memory.hpp"
 
 namespace parallax::sim {
 
-using hal::sim_backend::LockstepBlock;
+using hal::sim_link::LockstepBlock;
 
 // The simulator's side.
 class LockstepServer {
@@ -35,7 +35,7 @@ class LockstepServer {
   [[nodiscard]] std::uint64_t firmware_steps() const;
 
  private:
-  hal::sim_backend::SharedMemory shm_;
+  hal::sim_link::SharedMemory shm_;
   LockstepBlock* block_ = nullptr;
   std::string error_;
 };

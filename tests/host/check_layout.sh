@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # The HAL boundary: firmware/ includes hal/ interfaces and its own headers only — never
-# sim_hal/, tools/, tests/ or a HAL backend (hal/linux/, hal/sim/, hal/board_*.cpp). The
+# sim_hal/, tools/, tests/ or a HAL backend (hal/linux/, hal/sim_link/, hal/board_*.cpp). The
 # backends reach parallax-fw only through hal/board.hpp's open_board(), linked in.
 set -euo pipefail
 cd "$1"
-bad=$(grep -rnE '#include *[<"](sim_hal|tools|tests|hal/linux|hal/sim)/' firmware || true)
+bad=$(grep -rnE '#include *[<"](sim_hal|tools|tests|hal/linux|hal/sim_link)/' firmware || true)
 if [ -n "$bad" ]; then
   echo "firmware/ crosses the HAL boundary:"
   echo "$bad"

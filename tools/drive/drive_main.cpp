@@ -21,7 +21,7 @@
 #include "hal/key_file.hpp"
 #include "hal/linux/open_can_bus.hpp"
 #include "hal/linux/posix_clock.hpp"
-#include "hal/sim/lockstep_client.hpp"
+#include "hal/sim_link/lockstep_client.hpp"
 #include "sim_hal/world/grid_planner.hpp"
 #include "sim_hal/world/make_world.hpp"
 #include "tools/drive/pure_pursuit.hpp"
@@ -81,7 +81,7 @@ std::unique_ptr<hal::Clock> open_clock(const std::string& spec, std::string& err
   if (spec.rfind("lockstep:", 0) == 0) {
     // The simulator creates the channel; give it a few seconds to appear.
     for (int i = 0; i < 100; ++i) {
-      auto c = std::make_unique<hal::sim_backend::LockstepClient>(spec.substr(9));
+      auto c = std::make_unique<hal::sim_link::LockstepClient>(spec.substr(9));
       if (c->valid()) return c;
       error = c->error();
       usleep(50000);

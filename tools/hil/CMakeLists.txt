@@ -9,7 +9,7 @@ add_library(parallax_tools_hil STATIC
   hil_plots.cpp
   mission.cpp
   tool_files.cpp)
-target_link_libraries(parallax_tools_hil PUBLIC parallax_sim_world parallax_config parallax_hal_sim
+target_link_libraries(parallax_tools_hil PUBLIC parallax_sim_world parallax_config parallax_hal_sim_link
                       parallax_hal_linux
                       nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 target_include_directories(parallax_tools_hil PUBLIC ${PROJECT_SOURCE_DIR})

@@ -15,8 +15,8 @@
 #include <thread>
 
 #include "hal/key_file.hpp"
-#include "hal/sim/camera_channel.hpp"
-#include "hal/sim/lockstep_block.hpp"
+#include "hal/sim_link/camera_channel.hpp"
+#include "hal/sim_link/lockstep_block.hpp"
 #include "sim_hal/world/grid_planner.hpp"
 #include "sim_hal/world/make_world.hpp"
 #include "tools/hil/child_process.hpp"
@@ -352,8 +352,8 @@ int run_mission(const MissionOptions& o) {
     // The first simulator died by a signal: start its replacement (once).
     if (restart && sim_cur == &sim_proc && !sim_live && fw_live && sim_proc.exit_code() > 128 &&
         info.stopped_by.empty() && wall - sim_done_at >= o.restart_sim_after_s) {
-      shm_unlink(("/" + hal::sim_backend::camera_shm_name(name)).c_str());
-      shm_unlink(("/" + hal::sim_backend::lockstep_shm_name(name)).c_str());
+      shm_unlink(("/" + hal::sim_link::camera_shm_name(name)).c_str());
+      shm_unlink(("/" + hal::sim_link::lockstep_shm_name(name)).c_str());
       if (!sim2_proc.start(make_sim_argv(restart_dir, o.restart_duration_s, false),
                            restart_dir + "/sim.txt")) {
         std::fprintf(stderr, "parallax-hil: restart: %s\n", sim2_proc.error().c_str());
@@ -397,8 +397,8 @@ int run_mission(const MissionOptions& o) {
   line.show(prog, info.wall_s, true);
   line.end();
   // A simulator that was killed leaves its shared memory behind.
-  shm_unlink(("/" + hal::sim_backend::camera_shm_name(name)).c_str());
-  shm_unlink(("/" + hal::sim_backend::lockstep_shm_name(name)).c_str());
+  shm_unlink(("/" + hal::sim_link::camera_shm_name(name)).c_str());
+  shm_unlink(("/" + hal::sim_link::lockstep_shm_name(name)).c_str());
 
   info.world = spec;
   info.world_name = world.name;

@@ -5,16 +5,16 @@
 
 #include <vector>
 
-#include "hal/sim/shared_memory.hpp"
-#include "hal/sim/shm_stereo_camera.hpp"
+#include "hal/sim_link/shared_memory.hpp"
+#include "hal/sim_link/shm_stereo_camera.hpp"
 #include "sim_hal/camera/camera_writer.hpp"
 
 namespace parallax::sim {
 namespace {
 
-using hal::sim_backend::camera_shm_name;
-using hal::sim_backend::ShmStereoCamera;
-namespace ipc = hal::sim_backend;
+using hal::sim_link::camera_shm_name;
+using hal::sim_link::ShmStereoCamera;
+namespace ipc = hal::sim_link;
 
 constexpr std::uint16_t kW = 32;
 constexpr std::uint16_t kH = 24;

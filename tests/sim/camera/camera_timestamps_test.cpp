@@ -7,14 +7,14 @@
 #include <ctime>
 #include <vector>
 
-#include "hal/sim/shm_stereo_camera.hpp"
+#include "hal/sim_link/shm_stereo_camera.hpp"
 #include "sim_hal/camera/camera_writer.hpp"
 
 namespace parallax::sim {
 namespace {
 
-using hal::sim_backend::ShmStereoCamera;
-using hal::sim_backend::ShmTimestamps;
+using hal::sim_link::ShmStereoCamera;
+using hal::sim_link::ShmTimestamps;
 
 hal::TimeNs monotonic_ns() {
   timespec ts{};

@@ -8,14 +8,14 @@
 
 #include <string>
 
-#include "hal/sim/lockstep_client.hpp"
+#include "hal/sim_link/lockstep_client.hpp"
 #include "sim_hal/lockstep/lockstep_channel.hpp"
 
 namespace parallax::sim {
 namespace {
 
-using hal::sim_backend::LockstepClient;
-using hal::sim_backend::LockstepClientOptions;
+using hal::sim_link::LockstepClient;
+using hal::sim_link::LockstepClientOptions;
 
 std::string name(const char* tag) {
   return "loss-" + std::to_string(getpid()) + tag;
@@ -66,7 +66,7 @@ TEST(LockstepClientLoss, DeadSimulatorProcessIsReportedWithoutWaitingForTheTimeo
   kill(sim, SIGKILL);
   int status = 0;
   waitpid(sim, &status, 0);  // reaped: its pid no longer exists
-  shm_unlink(("/" + hal::sim_backend::lockstep_shm_name(n)).c_str());  // it cannot any more
+  shm_unlink(("/" + hal::sim_link::lockstep_shm_name(n)).c_str());  // it cannot any more
   EXPECT_FALSE(clock.sleep_until_ns(10 * hal::kNsPerMs));
   EXPECT_EQ(clock.loss(), hal::ClockLoss::kSourceGone);
 }

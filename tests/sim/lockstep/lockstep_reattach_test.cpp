@@ -10,14 +10,14 @@
 #include <string>
 #include <thread>
 
-#include "hal/sim/lockstep_client.hpp"
+#include "hal/sim_link/lockstep_client.hpp"
 #include "sim_hal/lockstep/lockstep_channel.hpp"
 
 namespace parallax::sim {
 namespace {
 
-using hal::sim_backend::LockstepClient;
-using hal::sim_backend::LockstepClientOptions;
+using hal::sim_link::LockstepClient;
+using hal::sim_link::LockstepClientOptions;
 constexpr hal::TimeNs kMs = hal::kNsPerMs;
 
 std::string name(const char* tag) {

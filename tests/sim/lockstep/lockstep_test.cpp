@@ -8,16 +8,16 @@
 #include <atomic>
 #include <cstdio>
 
-#include "hal/sim/lockstep_client.hpp"
-#include "hal/sim/shared_memory.hpp"
+#include "hal/sim_link/lockstep_client.hpp"
+#include "hal/sim_link/shared_memory.hpp"
 #include "sim_hal/lockstep/lockstep_channel.hpp"
 
 namespace parallax::sim {
 namespace {
 
-using hal::sim_backend::lockstep_shm_name;
-using hal::sim_backend::LockstepClient;
-namespace ipc = hal::sim_backend;
+using hal::sim_link::lockstep_shm_name;
+using hal::sim_link::LockstepClient;
+namespace ipc = hal::sim_link;
 
 std::string name() {
   return "test-" + std::to_string(getpid());

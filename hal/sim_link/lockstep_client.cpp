@@ -1,4 +1,4 @@
-#include "hal/sim/lockstep_client.hpp"
+#include "hal/sim_link/lockstep_client.hpp"
 
 #include <signal.h>
 
@@ -7,9 +7,9 @@
 #include <ctime>
 
 #include "hal/linux/deadline.hpp"
-#include "hal/sim/futex.hpp"
+#include "hal/sim_link/futex.hpp"
 
-namespace hal::sim_backend {
+namespace hal::sim_link {
 
 namespace {
 TimeNs mono_ns() {
@@ -135,4 +135,4 @@ bool LockstepClient::sleep_until_ns(TimeNs deadline_ns) {
   }
 }
 
-}  // namespace hal::sim_backend
+}  // namespace hal::sim_link

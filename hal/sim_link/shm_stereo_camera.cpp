@@ -1,4 +1,4 @@
-#include "hal/sim/shm_stereo_camera.hpp"
+#include "hal/sim_link/shm_stereo_camera.hpp"
 
 #include <signal.h>
 
@@ -7,9 +7,9 @@
 #include <ctime>
 
 #include "hal/linux/deadline.hpp"
-#include "hal/sim/futex.hpp"
+#include "hal/sim_link/futex.hpp"
 
-namespace hal::sim_backend {
+namespace hal::sim_link {
 
 namespace {
 TimeNs mono_ns() {
@@ -115,4 +115,4 @@ hal::CameraStatus ShmStereoCamera::capture(hal::StereoFrameBuffers buffers,
   return hal::CameraStatus::kNoFrame;
 }
 
-}  // namespace hal::sim_backend
+}  // namespace hal::sim_link

@@ -4,11 +4,11 @@
 
 #include <string>
 
-#include "hal/sim/camera_channel.hpp"
-#include "hal/sim/shared_memory.hpp"
+#include "hal/sim_link/camera_channel.hpp"
+#include "hal/sim_link/shared_memory.hpp"
 #include "hal/stereo_camera.hpp"
 
-namespace hal::sim_backend {
+namespace hal::sim_link {
 
 struct CameraReaderCounters {
   std::uint64_t frames = 0;
@@ -47,4 +47,4 @@ class ShmStereoCamera final : public hal::StereoCamera {
   CameraReaderCounters counters_{};
 };
 
-}  // namespace hal::sim_backend
+}  // namespace hal::sim_link

@@ -1,4 +1,4 @@
-#include "hal/sim/futex.hpp"
+#include "hal/sim_link/futex.hpp"
 
 #include <linux/futex.h>
 #include <sys/syscall.h>
@@ -7,7 +7,7 @@
 #include <climits>
 #include <ctime>
 
-namespace hal::sim_backend {
+namespace hal::sim_link {
 
 void futex_wait(std::atomic<std::uint32_t>& word, std::uint32_t expected, TimeNs timeout_ns) {
   timespec ts{};
@@ -25,4 +25,4 @@ void futex_wake_all(std::atomic<std::uint32_t>& word) {
           0);
 }
 
-}  // namespace hal::sim_backend
+}  // namespace hal::sim_link

@@ -19,10 +19,10 @@
 
 #include "hal/board.hpp"
 #include "hal/clock.hpp"
-#include "hal/sim/lockstep_block.hpp"
-#include "hal/sim/shared_memory.hpp"
+#include "hal/sim_link/lockstep_block.hpp"
+#include "hal/sim_link/shared_memory.hpp"
 
-namespace hal::sim_backend {
+namespace hal::sim_link {
 
 struct LockstepClientOptions {
   TimeNs stall_timeout_ns = 2000 * kNsPerMs;  // real time without progress → kStalled
@@ -67,4 +67,4 @@ class LockstepClient final : public Clock {
   std::string error_;
 };
 
-}  // namespace hal::sim_backend
+}  // namespace hal::sim_link

@@ -1,4 +1,4 @@
-#include "hal/sim/shared_memory.hpp"
+#include "hal/sim_link/shared_memory.hpp"
 
 #include <fcntl.h>
 #include <sys/mman.h>
@@ -9,7 +9,7 @@
 #include <cstring>
 #include <utility>
 
-namespace hal::sim_backend {
+namespace hal::sim_link {
 
 namespace {
 std::string shm_path(const std::string& name) {
@@ -122,4 +122,4 @@ SharedMemory SharedMemory::open_existing(const char* path) {
   return m;
 }
 
-}  // namespace hal::sim_backend
+}  // namespace hal::sim_link

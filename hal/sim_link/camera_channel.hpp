@@ -23,7 +23,7 @@
 #include <cstdint>
 #include <string>
 
-namespace hal::sim_backend {
+namespace hal::sim_link {
 
 inline constexpr std::uint32_t kCameraChannelMagic = 0x4D414358;  // "XCAM"
 inline constexpr std::uint32_t kCameraChannelVersion = 2;         // 2: publish_monotonic_ns
@@ -66,4 +66,4 @@ inline std::string camera_shm_name(const std::string& channel) {
   return "parallax-cam-" + channel;
 }
 
-}  // namespace hal::sim_backend
+}  // namespace hal::sim_link

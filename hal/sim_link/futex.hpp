@@ -8,7 +8,7 @@
 
 #include "hal/clock.hpp"
 
-namespace hal::sim_backend {
+namespace hal::sim_link {
 
 // Sleeps while *word == expected, at most timeout_ns (<0: no limit). Returns on a wake,
 // a value change, the timeout or a signal; the caller re-checks its condition.
@@ -22,4 +22,4 @@ static_assert(sizeof(std::atomic<std::uint32_t>) == 4 &&
 static_assert(std::atomic<std::uint64_t>::is_always_lock_free,
               "shared-memory counters must be lock-free");
 
-}  // namespace hal::sim_backend
+}  // namespace hal::sim_link

@@ -31,7 +31,7 @@
 #include <cstdint>
 #include <string>
 
-namespace hal::sim_backend {
+namespace hal::sim_link {
 
 inline constexpr std::uint32_t kLockstepMagic = 0x4B54534C;  // "LSTK"
 inline constexpr std::uint32_t kLockstepVersion = 2;
@@ -53,4 +53,4 @@ inline std::string lockstep_shm_name(const std::string& n) {
   return "parallax-lockstep-" + n;
 }
 
-}  // namespace hal::sim_backend
+}  // namespace hal::sim_link

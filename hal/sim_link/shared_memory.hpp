@@ -5,7 +5,7 @@
 #include <cstddef>
 #include <string>
 
-namespace hal::sim_backend {
+namespace hal::sim_link {
 
 class SharedMemory {
  public:
@@ -40,4 +40,4 @@ class SharedMemory {
   bool owner_ = false;
 };
 
-}  // namespace hal::sim_backend
+}  // namespace hal::sim_link
