@@ -21,10 +21,10 @@ target_link_libraries(parallax_hal_linux PUBLIC parallax_hal)
 # primitives they use. sim_hal's servers (LockstepServer, CameraWriter) include the shared
 # layouts from here.
 add_library(parallax_hal_sim_link STATIC
-  sim/futex.cpp
-  sim/shared_memory.cpp
-  sim/lockstep_client.cpp
-  sim/shm_stereo_camera.cpp)
+  sim_link/futex.cpp
+  sim_link/shared_memory.cpp
+  sim_link/lockstep_client.cpp
+  sim_link/shm_stereo_camera.cpp)
 target_link_libraries(parallax_hal_sim_link PUBLIC parallax_hal)
 
 # open_board() (hal/board.hpp): picks the backends from configuration strings.

@@ -111,7 +111,7 @@ OpenedBoard open_board(const BoardConfig& config) {
     sim_link::LockstepClientOptions lo;
     lo.stall_timeout_ns = config.clock_stall_timeout_ns;
     auto c = open_with_retry<sim_link::LockstepClient>(config.attach_timeout_ns, err,
-                                                          after_colon(config.clock), lo);
+                                                       after_colon(config.clock), lo);
     if (!c) {
       r.error = "--clock " + config.clock + ": " + err;
       return r;
@@ -129,7 +129,7 @@ OpenedBoard open_board(const BoardConfig& config) {
     const auto stamps = board->lockstep_ != nullptr ? sim_link::ShmTimestamps::kSimulated
                                                     : sim_link::ShmTimestamps::kMonotonic;
     auto cam = open_with_retry<sim_link::ShmStereoCamera>(config.attach_timeout_ns, err,
-                                                             after_colon(config.camera), stamps);
+                                                          after_colon(config.camera), stamps);
     if (!cam) {
       r.error = "--camera " + config.camera + ": " + err;
       return r;
