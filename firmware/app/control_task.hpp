@@ -1,4 +1,4 @@
-// The 100 Hz control task (DESIGN.md "Two periodic tasks"): per job
+// The 100 Hz control task (docs/architecture.md, "Tasks and timing"): per job
 //   1. drain the CAN receive queue (bounded), E2E-checking every frame (can::CanInbox):
 //      wheel feedback → encoder ticks and fault bits, ESTOP → latch (never released here);
 //   2. odometry from the encoder ticks (started at the configured start pose once both

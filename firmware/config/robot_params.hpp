@@ -1,4 +1,4 @@
-// The robot's physical and timing parameters: the one place they are set (DESIGN.md's
+// The robot's physical and timing parameters: the one place they are set (docs/design-defaults.md's
 // defaults). Firmware, simulator and training tools all read them from here, so the plant
 // that is simulated is the plant that is controlled.
 //

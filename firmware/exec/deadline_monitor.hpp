@@ -2,7 +2,7 @@
 // it met its deadline, and which releases are dropped because the task was busy. Kept out
 // of the Executive template so it is compiled and tested once.
 //
-// The rule (DESIGN.md: "a frame that arrives while perception is still busy is dropped and
+// The rule (docs/design-defaults.md: "a frame that arrives while perception is busy is dropped and
 // counted, never queued"): a task has at most one pending job. Releases that fall strictly
 // inside the task's own job, or that are a whole period old by the time the task can
 // start (it waited behind higher-priority tasks), are skipped and counted, and the job

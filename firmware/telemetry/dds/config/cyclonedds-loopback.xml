@@ -3,7 +3,7 @@
      simulator). Loopback interface, no multicast (there is none on lo, and none is wanted);
      peers are found by unicast SPDP to 127.0.0.1 at the ports of participant indices
      0..MaxAutoParticipantIndex, which is why each participant takes an index (auto).
-     Measured to work with Cyclone DDS 0.10.2 here (DESIGN.md, "Environment facts").
+     Measured to work with Cyclone DDS 0.10.2 here (docs/design-defaults.md, "Platform facts").
      Use:  CYCLONEDDS_URI=file://$PWD/firmware/telemetry/dds/config/cyclonedds-loopback.xml
      or DdsConfig::cyclonedds_config (the firmware and parallax-monitor pass it via the API).
      A ROS 2 node on the same machine talks to the robot if it uses the same file
