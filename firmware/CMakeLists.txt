@@ -29,9 +29,10 @@ add_library(parallax_control STATIC
   control/policy.cpp
   control/sector_memory.cpp
   control/view_memory.cpp
-  control/action_shield.cpp)
+  control/action_shield.cpp
+  control/robot_configs.cpp)
 target_include_directories(parallax_control PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(parallax_control PUBLIC Eigen3::Eigen)
+target_link_libraries(parallax_control PUBLIC parallax_config Eigen3::Eigen)
 add_subdirectory(perception)
 add_subdirectory(exec)
 add_subdirectory(telemetry)

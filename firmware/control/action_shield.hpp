@@ -32,6 +32,7 @@
 #include <array>
 #include <cstddef>
 
+#include "firmware/config/robot_params.hpp"
 #include "firmware/control/actions.hpp"
 #include "firmware/control/odometry.hpp"
 #include "firmware/control/sector_memory.hpp"
@@ -45,10 +46,13 @@ inline constexpr int kMaxSpeedLevels = 8;
 struct ShieldConfig {
   double horizon_s = 1.0;
   int rollout_steps = 10;  // 1..kMaxShieldSteps
-  double footprint_radius_m = 0.20;
+  // The robot's size and acceleration: the default robot's here; a consumer fills them from
+  // its robot description with with_robot(ShieldConfig, robot) (robot_configs.hpp), so a
+  // robot of another size gets a shield of its size.
+  double footprint_radius_m = config::kDefaultRobot.chassis.footprint_radius_m;
   double margin_m = 0.03;
-  int speed_levels = 4;     // 1..kMaxSpeedLevels; 1 = no governor (forbid only)
-  double accel_m_s2 = 1.0;  // robot_params max_linear_accel_m_s2
+  int speed_levels = 4;  // 1..kMaxSpeedLevels; 1 = no governor (forbid only)
+  double accel_m_s2 = config::kDefaultRobot.limits.max_linear_accel_m_s2;
   // Horizon of the shield's own SectorMemory (the caller keeps one, fed with the same
   // camera sectors as the state's): longer than the state's 3 s, because an obstacle passed
   // slowly on the side expired from a 3 s memory before the robot was past it (failure

@@ -14,6 +14,7 @@
 #include <array>
 #include <cstddef>
 
+#include "firmware/config/robot_params.hpp"
 #include "firmware/control/diff_drive_kinematics.hpp"
 
 namespace parallax::control {
@@ -22,7 +23,9 @@ inline constexpr std::size_t kActions = 5;
 
 struct ActionConfig {
   std::array<double, kActions> angular_rad_s{1.5, 0.75, 0.0, -0.75, -1.5};
-  double v_base_m_s = 0.5;          // = max linear speed (robot_params.hpp)
+  // Eq. 7's v_base: the robot's top speed (with_robot(ActionConfig, robot) sets it). The
+  // policy file records it, so a policy trained for another speed is refused at init.
+  double v_base_m_s = config::kDefaultRobot.limits.max_linear_m_s;
   double min_speed_fraction = 0.2;  // floor of the Eq. 7 speed factor
   double decision_period_s = 0.1;   // Δt, 10 Hz decisions
 };

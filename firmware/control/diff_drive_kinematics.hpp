@@ -3,6 +3,8 @@
 // positive driving forward.
 #pragma once
 
+#include "firmware/config/robot_params.hpp"
+
 namespace parallax::control {
 
 struct BodyVelocity {
@@ -15,14 +17,16 @@ struct WheelSpeeds {
   double right_rad_s = 0.0;
 };
 
+// The robot's wheels and limits (robot_params.hpp). The defaults are the default robot's;
+// a consumer of another robot fills them with kinematic_limits(robot) (robot_configs.hpp).
 struct KinematicLimits {
-  double wheel_radius_m = 0.05;
-  double track_width_m = 0.30;
-  double max_v_m_s = 0.5;
-  double max_omega_rad_s = 2.0;
-  double max_accel_m_s2 = 1.0;
-  double max_alpha_rad_s2 = 6.0;
-  double max_wheel_rad_s = 20.0;
+  double wheel_radius_m = config::kDefaultRobot.chassis.wheel_radius_m;
+  double track_width_m = config::kDefaultRobot.chassis.track_width_m;
+  double max_v_m_s = config::kDefaultRobot.limits.max_linear_m_s;
+  double max_omega_rad_s = config::kDefaultRobot.limits.max_angular_rad_s;
+  double max_accel_m_s2 = config::kDefaultRobot.limits.max_linear_accel_m_s2;
+  double max_alpha_rad_s2 = config::kDefaultRobot.limits.max_angular_accel_rad_s2;
+  double max_wheel_rad_s = config::kDefaultRobot.limits.max_wheel_rad_s;
 };
 
 WheelSpeeds to_wheels(const BodyVelocity& b, double wheel_radius_m, double track_width_m);

@@ -8,6 +8,8 @@
 
 #include <cstdint>
 
+#include "firmware/config/robot_params.hpp"
+
 namespace parallax::control {
 
 struct Pose2 {
@@ -16,10 +18,12 @@ struct Pose2 {
   double yaw_rad = 0.0;
 };
 
+// The default robot's wheels and encoders; another robot's: odometry_geometry(robot)
+// (robot_configs.hpp).
 struct OdometryGeometry {
-  double wheel_radius_m = 0.05;
-  double track_width_m = 0.30;
-  std::int32_t ticks_per_rev = 4096;
+  double wheel_radius_m = config::kDefaultRobot.chassis.wheel_radius_m;
+  double track_width_m = config::kDefaultRobot.chassis.track_width_m;
+  std::int32_t ticks_per_rev = config::kDefaultRobot.chassis.encoder_ticks_per_rev;
 };
 
 // Moves `pose` along the arc driven by wheel travels ds_left_m / ds_right_m.

@@ -33,6 +33,7 @@
 #include <cstddef>
 #include <numbers>
 
+#include "firmware/config/robot_params.hpp"
 #include "firmware/control/odometry.hpp"
 #include "firmware/control/state_builder.hpp"
 
@@ -42,9 +43,11 @@ inline constexpr std::size_t kMemoryCapacity = 512;
 inline constexpr std::size_t kMaxPointsPerSector = 8;
 
 struct SectorMemoryConfig {
-  int image_width_px = 320;
-  double hfov_rad = 70.0 * std::numbers::pi / 180.0;  // camera HFOV (robot_params.hpp)
-  double mount_forward_m = 0.10;                      // eye ahead of the axle
+  // The camera's geometry (the default robot's; with_robot(SectorMemoryConfig, robot) sets
+  // another robot's, robot_configs.hpp).
+  int image_width_px = config::kDefaultRobot.camera.width_px;
+  double hfov_rad = config::kDefaultRobot.camera.hfov_rad;
+  double mount_forward_m = config::kDefaultRobot.camera.mount_forward_m;  // eye ahead of the axle
   double max_range_m = 5.0;  // readings ≥ this are "free"; points beyond are dropped
   // Lifetime of a point. 6 s (was 3 s): with 3 s an obstacle passed slowly on the side had
   // expired before the robot was past it (tools/dqn/README.md, failure analysis); the shipped

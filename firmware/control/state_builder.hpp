@@ -17,6 +17,7 @@
 #include <array>
 #include <cstddef>
 
+#include "firmware/config/robot_params.hpp"
 #include "firmware/control/odometry.hpp"
 
 namespace parallax::control {
@@ -25,8 +26,10 @@ inline constexpr std::size_t kSectors = 5;
 inline constexpr std::size_t kStateSize = kSectors + 2;
 
 struct StateConfig {
-  int image_width_px = 320;
-  double min_range_m = 0.20;   // nearer than this reads as this (stereo's near limit)
+  int image_width_px = config::kDefaultRobot.camera.width_px;  // with_robot sets another's
+  // Nearer than this reads as this (stereo's near limit). Part of the policy's state
+  // normalisation, recorded in the policy file: a trained policy's value, not the robot's.
+  double min_range_m = 0.20;
   double max_range_m = 5.00;   // free sector; farther obstacles read as this
   double goal_range_m = 10.0;  // goal distances beyond this saturate
 };

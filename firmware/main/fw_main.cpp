@@ -30,6 +30,7 @@
 #include "firmware/app/model_store.hpp"
 #include "firmware/app/perception_task.hpp"
 #include "firmware/config/robot_params.hpp"
+#include "firmware/control/robot_configs.hpp"
 #include "firmware/core/heap_monitor.hpp"
 #include "firmware/exec/double_buffer.hpp"
 #include "firmware/exec/executive.hpp"
@@ -318,12 +319,8 @@ int main(int argc, char** argv) {
   cc.goal_x_m = o.goal_x_m;
   cc.goal_y_m = o.goal_y_m;
   cc.goal_radius_m = o.goal_radius_m;
-  cc.limits = {robot.chassis.wheel_radius_m,       robot.chassis.track_width_m,
-               robot.limits.max_linear_m_s,        robot.limits.max_angular_rad_s,
-               robot.limits.max_linear_accel_m_s2, robot.limits.max_angular_accel_rad_s2,
-               robot.limits.max_wheel_rad_s};
-  cc.odometry = {robot.chassis.wheel_radius_m, robot.chassis.track_width_m,
-                 robot.chassis.encoder_ticks_per_rev};
+  cc.limits = parallax::control::kinematic_limits(robot);
+  cc.odometry = parallax::control::odometry_geometry(robot);
   cc.models_ok = true;
 #if !PARALLAX_FW_DDS
   if (o.dds) {
@@ -357,8 +354,12 @@ int main(int argc, char** argv) {
   pc.shield_governor = o.shield_governor;
   pc.depth_mode = o.fused_depth ? parallax::perception::DepthMode::kFused
                                 : parallax::perception::DepthMode::kObjectsOnly;
-  pc.memory.hfov_rad = robot.camera.hfov_rad;
-  pc.memory.mount_forward_m = robot.camera.mount_forward_m;
+  // The robot's size, limits and camera: the shield's reach and ramp, the memory's and the
+  // state's camera geometry, Eq. 7's top speed (robot_configs.hpp).
+  pc.shield = parallax::control::with_robot(pc.shield, robot);
+  pc.memory = parallax::control::with_robot(pc.memory, robot);
+  pc.state = parallax::control::with_robot(pc.state, robot);
+  pc.actions = parallax::control::with_robot(pc.actions, robot);
   if (!lockstep) pc.decision_event = &m->decision_ready;
   const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
   if (o.band_helper && cpus > 1) {

@@ -4,18 +4,19 @@
 #include <cmath>
 #include <thread>
 
+#include "firmware/control/robot_configs.hpp"
 #include "sim_hal/world/clearance.hpp"
 #include "sim_hal/world/contact.hpp"
 
 namespace parallax::dqn {
 namespace {
+// The memory's and the shield's robot fields from the robot description (the firmware
+// wires them the same way); the memory's columns and range are the state's.
 EnvConfig with_memory_geometry(EnvConfig c) {
+  c.memory = control::with_robot(c.memory, c.robot);
   c.memory.image_width_px = c.state.image_width_px;
-  c.memory.hfov_rad = c.robot.camera.hfov_rad;
-  c.memory.mount_forward_m = c.robot.camera.mount_forward_m;
   c.memory.max_range_m = c.state.max_range_m;
-  c.shield.footprint_radius_m = c.robot.chassis.footprint_radius_m;
-  c.shield.accel_m_s2 = c.robot.limits.max_linear_accel_m_s2;
+  c.shield = control::with_robot(c.shield, c.robot);
   return c;
 }
 }  // namespace
@@ -51,7 +52,7 @@ NavEnv::NavEnv(sim::World world, const EnvConfig& cfg, std::uint64_t seed,
       cfg_(with_memory_geometry(cfg)),
       seed_(seed),
       source_(std::move(source)),
-      plant_(limits_from(cfg.robot)),
+      plant_(control::kinematic_limits(cfg.robot)),
       memory_(cfg_.memory),
       shield_memory_(shield_memory_config(cfg_)),
       views_(shield_memory_config(cfg_)) {

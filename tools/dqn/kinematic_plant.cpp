@@ -5,18 +5,6 @@
 
 namespace parallax::dqn {
 
-control::KinematicLimits limits_from(const config::RobotParams& p) {
-  control::KinematicLimits l;
-  l.wheel_radius_m = p.chassis.wheel_radius_m;
-  l.track_width_m = p.chassis.track_width_m;
-  l.max_v_m_s = p.limits.max_linear_m_s;
-  l.max_omega_rad_s = p.limits.max_angular_rad_s;
-  l.max_accel_m_s2 = p.limits.max_linear_accel_m_s2;
-  l.max_alpha_rad_s2 = p.limits.max_angular_accel_rad_s2;
-  l.max_wheel_rad_s = p.limits.max_wheel_rad_s;
-  return l;
-}
-
 void KinematicPlant::reset(const control::Pose2& pose) {
   pose_ = pose;
   vel_ = {};

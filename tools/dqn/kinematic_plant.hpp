@@ -7,7 +7,6 @@
 
 #include <array>
 
-#include "firmware/config/robot_params.hpp"
 #include "firmware/control/diff_drive_kinematics.hpp"
 #include "firmware/control/odometry.hpp"
 
@@ -35,7 +34,5 @@ class KinematicPlant {
   control::Pose2 pose_{};
   control::BodyVelocity vel_{};
 };
-
-control::KinematicLimits limits_from(const config::RobotParams& p);
 
 }  // namespace parallax::dqn

@@ -18,6 +18,7 @@
 #include "firmware/config/robot_params.hpp"
 #include "firmware/control/diff_drive_kinematics.hpp"
 #include "firmware/control/odometry.hpp"
+#include "firmware/control/robot_configs.hpp"
 #include "hal/key_file.hpp"
 #include "hal/linux/open_can_bus.hpp"
 #include "hal/linux/posix_clock.hpp"
@@ -136,13 +137,8 @@ int main(int argc, char** argv) {
   }
   hal::CanBus& bus = *opened.bus;
   const auto& chassis = kDefaultRobot.chassis;
-  const auto& lim = kDefaultRobot.limits;
-  const control::KinematicLimits klim{chassis.wheel_radius_m,    chassis.track_width_m,
-                                      lim.max_linear_m_s,        lim.max_angular_rad_s,
-                                      lim.max_linear_accel_m_s2, lim.max_angular_accel_rad_s2,
-                                      lim.max_wheel_rad_s};
-  control::Odometry odo(
-      {chassis.wheel_radius_m, chassis.track_width_m, chassis.encoder_ticks_per_rev});
+  const control::KinematicLimits klim = control::kinematic_limits(kDefaultRobot);
+  control::Odometry odo(control::odometry_geometry(kDefaultRobot));
   parallax::tools::PurePursuit pursuit(plan.path_m, {});
   can::CanInbox<2> inbox({can::ids::kWheelFbLeft, can::ids::kWheelFbRight});
   can::SecOcSender cmd_secoc;
