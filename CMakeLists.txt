@@ -71,6 +71,8 @@ endif()
 
 if(NOT PARALLAX_FIRMWARE_ONLY)
   find_package(nlohmann_json 3 REQUIRED)
+  # The tools' and parallax-sim's command lines (tools/cli).
+  find_package(CLI11 REQUIRED)
   # The simulator and tools may write images; the firmware uses core + imgproc only.
   find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
   add_subdirectory(sim_hal)

@@ -67,6 +67,7 @@ if(NOT PARALLAX_FIRMWARE_ONLY)
   add_subdirectory(hil)
   add_subdirectory(faults)
   add_subdirectory(latency)
+  add_subdirectory(cli)
   add_subdirectory(dqn)
   add_subdirectory(detector)
 

@@ -1,5 +1,6 @@
 # tools: host-only programs and libraries (DBC reader, CAN nodes, later training and
 # evaluation). They may use firmware/ libraries; the firmware never uses them.
+add_subdirectory(cli)
 add_library(parallax_tools_can STATIC can/dbc.cpp can/describe.cpp)
 target_link_libraries(parallax_tools_can PUBLIC parallax_can)
 

@@ -3,7 +3,8 @@
 # - eval-policy's defaults are the deployed shield and the soak's 60 s mission; train-dqn's
 #   are the teach recipe with the bare shield (--recipe paper: the paper's learner);
 # - --shield-config bare and --max-steps give the old evaluation;
-# - a bad preset is refused, and so is an option whose number is not one;
+# - a bad preset is refused, and so is an option whose number is not one, and an option the
+#   command does not have (train-dqn's --episodes given to eval-policy), each named;
 # - train-dqn --snapshot-every writes loadable checkpoints.
 # usage: dqn_cli_test.sh PARALLAX_DQN MODELS_DIR
 set -u
@@ -33,13 +34,19 @@ if "$DQN" eval-policy --worlds random:1-2 --shield-config nope --report "$T/x.js
   > "$T/x.log" 2>&1; then
   fail "--shield-config nope was accepted"
 fi
-has "$T/x.log" 'shield-config must be deployed or bare'
+has "$T/x.log" "shield-config: 'nope' is not one of deployed|bare"
 [ ! -e "$T/x.json" ] || fail "a refused run wrote a report"
 if "$DQN" eval-policy --worlds random:1-2 --max-steps abc --report "$T/y.json" \
   > "$T/y.log" 2>&1; then
   fail "--max-steps abc was accepted"
 fi
-has "$T/y.log" "max-steps 'abc' is not a number"
+has "$T/y.log" "max-steps: 'abc' is not an integer"
+if "$DQN" eval-policy --worlds random:1-2 --episodes 5 --report "$T/z.json" \
+  > "$T/z.log" 2>&1; then
+  fail "eval-policy --episodes was accepted"
+fi
+has "$T/z.log" "unknown option --episodes"
+[ ! -e "$T/z.json" ] || fail "a refused run wrote a report"
 
 "$DQN" train-dqn --world paper6x6 --seed 1 --episodes 3 --snapshot-every 1 --quiet \
   --report "$T/t.json" > "$T/t.log" 2>&1 || fail "train-dqn: $(cat "$T/t.log")"
@@ -57,7 +64,7 @@ if "$DQN" train-dqn --world paper6x6 --episodes 2 --recipe nope --report "$T/n.j
   > "$T/n.log" 2>&1; then
   fail "--recipe nope was accepted"
 fi
-has "$T/n.log" 'recipe must be teach or paper'
+has "$T/n.log" "recipe: 'nope' is not one of teach|paper"
 for e in 1 2 3; do
   f=$(printf '%s/t_ep%05d.pxpl' "$T" "$e")
   [ -s "$f" ] || fail "no snapshot $f"

@@ -23,7 +23,7 @@ if(Torch_FOUND)
   # libtorch's headers are not -Wshadow/-Wconversion clean; ours are.
   target_include_directories(parallax_dqn_trainer SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
   add_executable(parallax-dqn dqn_main.cpp)
-  target_link_libraries(parallax-dqn PRIVATE parallax_dqn_trainer)
+  target_link_libraries(parallax-dqn PRIVATE parallax_dqn_trainer parallax_tools_cli)
 else()
   message(STATUS "libtorch not found: parallax-dqn (training) is not built")
 endif()

@@ -1,17 +1,17 @@
-// parallax-dqn: train-dqn, eval-policy, torch-golden (see tools/dqn/README.md).
+// parallax-dqn: train-dqn, eval-policy, torch-golden (see tools/dqn/README.md; the options:
+// parallax-dqn COMMAND --help).
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <map>
-#include <stdexcept>
+#include <optional>
 #include <string>
 
 #include "sim_hal/world/clearance.hpp"
+#include "tools/cli/cli.hpp"
 #include "tools/dqn/baselines.hpp"
 #include "tools/dqn/evaluate.hpp"
 #include "tools/dqn/observation_gap.hpp"
@@ -24,33 +24,9 @@ namespace {
 using namespace parallax;
 using namespace parallax::dqn;
 using nlohmann::json;
+using parallax::cli::Spec;
 
-struct Args {
-  std::map<std::string, std::string> kv;
-  // The option read last: numbers are parsed with std::stoi/stod right after get(), so a
-  // value that is not a number is reported against this option (main's catch).
-  mutable std::string last_key;
-  bool has(const std::string& k) const { return kv.count(k) != 0; }
-  std::string get(const std::string& k, const std::string& d = "") const {
-    last_key = k;
-    auto it = kv.find(k);
-    return it == kv.end() ? d : it->second;
-  }
-};
-
-Args parse(int argc, char** argv, int from) {
-  Args a;
-  for (int i = from; i < argc; ++i) {
-    std::string k = argv[i];
-    if (k.rfind("--", 0) != 0) continue;
-    k = k.substr(2);
-    if (i + 1 < argc && std::strncmp(argv[i + 1], "--", 2) != 0)
-      a.kv[k] = argv[++i];
-    else
-      a.kv[k] = "1";
-  }
-  return a;
-}
+constexpr const char* kProgram = "parallax-dqn";
 
 int fail(const std::string& m) {
   std::fprintf(stderr, "parallax-dqn: error: %s\n", m.c_str());
@@ -58,52 +34,105 @@ int fail(const std::string& m) {
 }
 
 // Environment options shared by train-dqn and eval-policy (the policy needs the state it
-// was trained on: memory on/off and its horizon). `shield_preset` is --shield-config's
-// default. Returns an error message, empty if none.
-std::string env_options(const Args& a, EnvConfig& e, const char* shield_preset) {
-  e.use_memory = !a.has("no-memory");
-  if (a.has("memory-horizon")) e.memory.horizon_s = std::stod(a.get("memory-horizon"));
-  if (a.has("proximity-gain")) e.shaping.proximity_gain = std::stod(a.get("proximity-gain"));
-  if (a.has("proximity-range")) e.shaping.proximity_range_m = std::stod(a.get("proximity-range"));
-  if (a.has("heading-gain")) e.reward.heading_gain = std::stod(a.get("heading-gain"));
-  if (a.has("max-range")) e.state.max_range_m = std::stod(a.get("max-range"));
-  e.use_shield = a.has("shield");
-  // --shield-config deployed: the firmware's shield (eval-policy's default: what the robot
-  // runs); bare: ShieldConfig's defaults, every option off (train-dqn's default: the shipped
-  // policy was selected with it, and the deployed shield's 0.10 m margin leaves 300-step
-  // training episodes timing out on paper6x6). The options below then change single fields.
-  const std::string preset = a.get("shield-config", shield_preset);
-  if (preset == "deployed") {
-    e.shield = control::deployed_shield_config();
-  } else if (preset != "bare") {
-    return "--shield-config must be deployed or bare";
-  }
-  if (a.has("shield-horizon")) e.shield.horizon_s = std::stod(a.get("shield-horizon"));
-  if (a.has("shield-margin")) e.shield.margin_m = std::stod(a.get("shield-margin"));
-  if (a.has("shield-levels")) e.shield.speed_levels = std::stoi(a.get("shield-levels"));
-  if (a.has("shield-memory")) e.shield.memory_horizon_s = std::stod(a.get("shield-memory"));
-  if (a.has("shield-memory-keep"))
-    e.shield.memory_keep_within_m = std::stod(a.get("shield-memory-keep"));
-  if (a.has("memory-keep")) e.memory.keep_within_m = std::stod(a.get("memory-keep"));
-  if (a.has("shield-memory-body"))
-    e.shield.memory_body_depth_m = std::stod(a.get("shield-memory-body"));
-  if (a.has("shield-unseen")) e.shield.avoid_unseen = true;
-  if (a.has("no-shield-unseen")) e.shield.avoid_unseen = false;
-  if (a.has("shield-unseen-exempt"))
-    e.shield.unseen_exempt_m = std::stod(a.get("shield-unseen-exempt"));
-  if (a.has("shield-turn-in-place")) e.shield.turn_in_place_when_blocked = true;
-  if (a.has("no-shield-turn-in-place")) e.shield.turn_in_place_when_blocked = false;
-  if (a.has("shield-keep-turn")) e.shield.keep_turn_direction_when_blocked = true;
-  if (a.has("no-shield-keep-turn")) e.shield.keep_turn_direction_when_blocked = false;
-  if (a.has("half-occlusion")) e.obs.half_occlusion = true;
-  // Episode length in 0.1 s decisions (EnvConfig: the paper's 300; eval-policy: kEvalMaxSteps).
-  if (a.has("max-steps")) e.max_steps = std::max(1, std::stoi(a.get("max-steps")));
+// was trained on: memory on/off and its horizon). The fields of `env` that no preset
+// touches are bound directly; the shield's single fields are applied over the preset.
+struct EnvOptions {
+  EnvConfig env;
+  std::string shield_preset;
+  std::optional<double> shield_horizon_s, shield_margin_m, shield_memory_s, shield_memory_keep_m,
+      shield_memory_body_m, shield_unseen_exempt_m;
+  std::optional<int> shield_levels;
+  bool shield_unseen = false, no_shield_unseen = false;
+  bool turn_in_place = false, no_turn_in_place = false;
+  bool keep_turn = false, no_keep_turn = false;
+  // The observation source: analytic model, or the renderer and the firmware's own
+  // perception pipeline (tools/dqn/rendered_observation.hpp).
+  std::string observation = "analytic";
+  std::string depth_mode = "fused";
+  std::string models = "models";
+};
+
+// `shield_preset` is --shield-config's default: deployed (the firmware's shield,
+// eval-policy's default: what the robot runs) or bare (ShieldConfig's defaults, every option
+// off: train-dqn's default; the shipped policy was selected with it, and the deployed
+// shield's 0.10 m margin leaves 300-step training episodes timing out on paper6x6).
+void declare_env_options(CLI::App& app, EnvOptions& o, const char* shield_preset) {
+  namespace cli = parallax::cli;
+  EnvConfig& e = o.env;
+  o.shield_preset = shield_preset;
+  cli::flag(app, "--no-memory", e.use_memory, "state without the sector memory", false);
+  cli::value(app, "--memory-horizon", e.memory.horizon_s, "sector memory horizon",
+             {.unit = "s", .min = 0.0});
+  cli::value(app, "--memory-keep", e.memory.keep_within_m, "memory keeps points within",
+             {.unit = "m", .min = 0.0});
+  cli::value(app, "--proximity-gain", e.shaping.proximity_gain, "proximity penalty gain",
+             {.min = 0.0});
+  cli::value(app, "--proximity-range", e.shaping.proximity_range_m, "proximity penalty range",
+             {.unit = "m", .min = 0.0});
+  cli::value(app, "--heading-gain", e.reward.heading_gain, "heading reward gain", {.min = 0.0});
+  cli::value(app, "--max-range", e.state.max_range_m, "sector range cap",
+             {.unit = "m", .min = 0.0});
+  cli::flag(app, "--shield", e.use_shield, "run with the action shield");
+  cli::choice(app, "--shield-config", o.shield_preset, {"deployed", "bare"},
+              "shield preset (deployed: the firmware's; bare: every option off); the options "
+              "below change single fields");
+  const Spec preset_s{.unit = "s", .min = 0.0, .default_text = "the preset's"};
+  const Spec preset_m{.unit = "m", .min = 0.0, .default_text = "the preset's"};
+  cli::value(app, "--shield-horizon", o.shield_horizon_s, "shield look-ahead", preset_s);
+  cli::value(app, "--shield-margin", o.shield_margin_m, "shield margin", preset_m);
+  cli::value(app, "--shield-levels", o.shield_levels, "shield speed levels",
+             {.min = 1, .default_text = "the preset's"});
+  cli::value(app, "--shield-memory", o.shield_memory_s, "shield memory horizon", preset_s);
+  cli::value(app, "--shield-memory-keep", o.shield_memory_keep_m, "shield memory keeps within",
+             preset_m);
+  cli::value(app, "--shield-memory-body", o.shield_memory_body_m, "shield memory body depth",
+             preset_m);
+  cli::flag(app, "--shield-unseen", o.shield_unseen, "shield avoids unseen space");
+  cli::flag(app, "--no-shield-unseen", o.no_shield_unseen, "shield ignores unseen space");
+  cli::value(app, "--shield-unseen-exempt", o.shield_unseen_exempt_m, "unseen space exempt within",
+             preset_m);
+  cli::flag(app, "--shield-turn-in-place", o.turn_in_place, "turn in place when blocked");
+  cli::flag(app, "--no-shield-turn-in-place", o.no_turn_in_place,
+            "do not turn in place when blocked");
+  cli::flag(app, "--shield-keep-turn", o.keep_turn, "keep the turn direction when blocked");
+  cli::flag(app, "--no-shield-keep-turn", o.no_keep_turn,
+            "do not keep the turn direction when blocked");
+  cli::flag(app, "--half-occlusion", e.obs.half_occlusion,
+            "analytic model of stereo's left-border half-occlusion");
+  cli::value(app, "--max-steps", e.max_steps,
+             "episode length in 0.1 s decisions (600 = the "
+             "soak's 60 s mission)",
+             {.min = 1});
+  cli::choice(app, "--observation", o.observation, {"analytic", "rendered"},
+              "observation source (rendered: renderer + the firmware's perception)");
+  cli::value(app, "--models", o.models, "model directory for --observation rendered",
+             {.metavar = "DIR"});
+  cli::choice(app, "--depth-mode", o.depth_mode, {"fused", "objects"},
+              "rendered source's depth mode");
+}
+
+// The parsed options made into `e` (the preset, then the single shield fields).
+void apply_env_options(EnvOptions& o) {
+  EnvConfig& e = o.env;
+  if (o.shield_preset == "deployed") e.shield = control::deployed_shield_config();
+  if (o.shield_horizon_s) e.shield.horizon_s = *o.shield_horizon_s;
+  if (o.shield_margin_m) e.shield.margin_m = *o.shield_margin_m;
+  if (o.shield_levels) e.shield.speed_levels = *o.shield_levels;
+  if (o.shield_memory_s) e.shield.memory_horizon_s = *o.shield_memory_s;
+  if (o.shield_memory_keep_m) e.shield.memory_keep_within_m = *o.shield_memory_keep_m;
+  if (o.shield_memory_body_m) e.shield.memory_body_depth_m = *o.shield_memory_body_m;
+  if (o.shield_unseen) e.shield.avoid_unseen = true;
+  if (o.no_shield_unseen) e.shield.avoid_unseen = false;
+  if (o.shield_unseen_exempt_m) e.shield.unseen_exempt_m = *o.shield_unseen_exempt_m;
+  if (o.turn_in_place) e.shield.turn_in_place_when_blocked = true;
+  if (o.no_turn_in_place) e.shield.turn_in_place_when_blocked = false;
+  if (o.keep_turn) e.shield.keep_turn_direction_when_blocked = true;
+  if (o.no_keep_turn) e.shield.keep_turn_direction_when_blocked = false;
   // The memory clears what the source measures: both eyes' fields with real stereo (the
   // rendered source, the firmware) or the analytic model of its half-occlusion; the left
   // eye's field with the analytic model that sees all of it.
-  if (e.obs.half_occlusion || a.get("observation", "analytic") == "rendered")
+  if (e.obs.half_occlusion || o.observation == "rendered")
     e.memory.stereo_baseline_m = e.robot.camera.baseline_m;
-  return {};
 }
 
 json summary_json(const EvalSummary& s) {
@@ -128,19 +157,14 @@ json summary_json(const EvalSummary& s) {
   return j;
 }
 
-// --observation analytic|rendered [--models DIR] [--depth-mode fused|objects]: rendered =
-// the renderer and the firmware's own perception pipeline (tools/dqn/rendered_observation.hpp)
-// instead of the analytic model. `models` must outlive the factory; "" or an error.
-std::string source_option(const Args& a, const EnvConfig& cfg, RenderedModels& models,
+// --observation rendered: the factory of rendered sources. `models` must outlive it; ""
+// or an error.
+std::string source_option(const EnvOptions& o, const EnvConfig& cfg, RenderedModels& models,
                           SourceFactory& make_source) {
-  const std::string obs = a.get("observation", "analytic");
-  const std::string dm = a.get("depth-mode", "fused");
-  if (dm != "fused" && dm != "objects") return "--depth-mode must be fused or objects";
-  const perception::DepthMode mode =
-      dm == "objects" ? perception::DepthMode::kObjectsOnly : perception::DepthMode::kFused;
-  if (obs == "analytic") return {};
-  if (obs != "rendered") return "--observation must be analytic or rendered";
-  if (auto e = models.load(a.get("models", "models")); !e.empty()) return e;
+  const perception::DepthMode mode = o.depth_mode == "objects" ? perception::DepthMode::kObjectsOnly
+                                                               : perception::DepthMode::kFused;
+  if (o.observation == "analytic") return {};
+  if (auto e = models.load(o.models); !e.empty()) return e;
   const control::StateConfig state = cfg.state;
   const bool dynamic = cfg.dynamic;
   make_source = [&models, state, mode, dynamic]() {
@@ -149,101 +173,119 @@ std::string source_option(const Args& a, const EnvConfig& cfg, RenderedModels& m
   return {};
 }
 
-int train_cmd(const Args& a) {
-  const std::string world = a.get("world", "paper6x6");
-  std::string err;
-  TrainInputs in;
-  in.worlds = worlds_from_spec(world, err);
-  if (in.worlds.empty()) return fail(err);
-  if (a.has("validate")) {
-    in.validation_worlds = worlds_from_spec(a.get("validate"), err);
-    if (in.validation_worlds.empty()) return fail(err);
-    in.trainer.validate_every = std::stoi(a.get("validate-every", "50"));
-  }
-  in.seed = std::stoull(a.get("seed", "1"));
-  if (auto e = env_options(a, in.env, "bare"); !e.empty()) return fail(e);
-  // --validate-shield: learn without the shield, select (and deploy) with it.
-  in.validate_with_shield = a.has("validate-shield");
-  if (a.has("gamma")) in.trainer.gamma = std::stod(a.get("gamma"));
-  if (a.has("target-sync")) in.trainer.target_sync_steps = std::stoi(a.get("target-sync"));
-  if (a.has("eps-end")) in.trainer.epsilon_end = std::stod(a.get("eps-end"));
-  in.trainer.episodes = std::stoi(a.get("episodes", "1500"));
-  in.trainer.envs = std::stoi(a.get("envs", "1"));
-  in.trainer.threads = std::stoi(a.get("threads", "1"));
+struct TrainOptions {
+  EnvOptions env;
+  TrainInputs in;  // the trainer's settings are bound directly
+  std::string world = "paper6x6";
+  std::string validate;
+  int validate_every = 50;
   // --recipe teach (default): Double DQN, Huber, n-step 3, heading gain 1 + proximity
   // penalty 1, learning with the bare shield teaching (penalty 30): the best first success
   // and learning measured on paper6x6 (tools/dqn/README.md, Table 1). --recipe paper: the
   // paper's learner and reward (MSE, gain 5, no shaping, no shield, 1-step). Single options
   // then change single settings (--no-double, --no-huber, --no-shield remove).
-  const std::string recipe = a.get("recipe", "teach");
-  if (recipe != "teach" && recipe != "paper") return fail("--recipe must be teach or paper");
-  const bool teach = recipe == "teach";
+  std::string recipe = "teach";
+  bool no_shield = false, double_dqn = false, no_double = false, huber = false, no_huber = false;
+  bool quiet = false;
+  std::optional<int> n_step;
+  std::optional<double> shield_penalty;
+  std::string init_model;
+  std::string report = "train_report.json";
+  std::string model;
+};
+
+void declare_train_options(CLI::App& app, TrainOptions& o) {
+  namespace cli = parallax::cli;
+  TrainerConfig& t = o.in.trainer;
+  cli::value(app, "--world", o.world, "training worlds (paper6x6 | random:A-B | ...)",
+             {.metavar = "SPEC"});
+  cli::value(app, "--validate", o.validate, "validation worlds: keep the best policy by them",
+             {.metavar = "SPEC"});
+  cli::value(app, "--validate-every", o.validate_every, "episodes between validations", {.min = 0});
+  cli::flag(app, "--validate-shield", o.in.validate_with_shield,
+            "learn without the shield, select (and deploy) with it");
+  cli::value(app, "--seed", o.in.seed, "training seed");
+  cli::value(app, "--episodes", t.episodes, "training episodes", {.min = 1});
+  cli::value(app, "--envs", t.envs, "environments stepped per tick", {.min = 1});
+  cli::value(app, "--threads", t.threads, "worker threads stepping them", {.min = 1});
+  cli::choice(app, "--recipe", o.recipe, {"teach", "paper"},
+              "teach: Double, Huber, n-step 3, gains 1/1, the shield teaching; paper: MSE, the "
+              "paper's reward, no shield, 1-step");
+  cli::flag(app, "--no-shield", o.no_shield, "train without the action shield");
+  cli::flag(app, "--double", o.double_dqn, "Double DQN");
+  cli::flag(app, "--no-double", o.no_double, "no Double DQN");
+  cli::flag(app, "--huber", o.huber, "Huber loss");
+  cli::flag(app, "--no-huber", o.no_huber, "MSE loss");
+  cli::flag(app, "--dueling", t.dueling, "dueling net");
+  cli::value(app, "--nstep", o.n_step, "n-step returns",
+             {.min = 1, .default_text = "3 (teach), 1 (paper)"});
+  cli::value(app, "--gamma", t.gamma, "discount", {.min = 0.0, .max = 1.0});
+  cli::value(app, "--lr", t.learning_rate, "Adam learning rate", {.min = 0.0});
+  cli::value(app, "--target-sync", t.target_sync_steps, "optimiser steps between target copies",
+             {.min = 1});
+  cli::value(app, "--eps-start", t.epsilon_start, "initial epsilon", {.min = 0.0, .max = 1.0});
+  cli::value(app, "--eps-end", t.epsilon_end, "final epsilon", {.min = 0.0, .max = 1.0});
+  cli::value(app, "--eps-decay-steps", t.epsilon_decay_steps, "env steps of epsilon decay",
+             {.min = 0});
+  cli::value(app, "--shield-penalty", o.shield_penalty,
+             "with the shield: forbidden proposals stored at reward -R (> 0)",
+             {.min = 0.0, .default_text = "30 (teach with the shield), else 0"});
+  cli::flag(app, "--quiet", o.quiet, "no progress lines");
+  cli::value(app, "--init-model", o.init_model,
+             "warm start from this policy file (same state and flags)", {.metavar = "FILE"});
+  cli::value(app, "--snapshot-every", o.in.snapshot_every,
+             "checkpoint <report stem>_epNNNNN.pxpl every N episodes",
+             {.min = 1, .default_text = "none"});
+  cli::value(app, "--report", o.report, "report (the plots and policy go beside it)",
+             {.metavar = "FILE"});
+  cli::value(app, "--model", o.model, "policy file written",
+             {.metavar = "FILE", .default_text = "<report stem>.pxpl"});
+  declare_env_options(app, o.env, "bare");
+}
+
+// The training run the parsed options describe; "" or the error.
+std::string configure_train(TrainOptions& o, const CLI::App& app, RenderedModels& models) {
+  TrainInputs& in = o.in;
+  std::string err;
+  in.worlds = worlds_from_spec(o.world, err);
+  if (in.worlds.empty()) return err;
+  if (!o.validate.empty()) {
+    in.validation_worlds = worlds_from_spec(o.validate, err);
+    if (in.validation_worlds.empty()) return err;
+    in.trainer.validate_every = o.validate_every;
+  }
+  apply_env_options(o.env);
+  in.env = o.env.env;
+  const bool teach = o.recipe == "teach";
   if (teach) {
-    if (!a.has("heading-gain")) in.env.reward.heading_gain = 1.0;
-    if (!a.has("proximity-gain")) in.env.shaping.proximity_gain = 1.0;
+    if (!parallax::cli::given(app, "--heading-gain")) in.env.reward.heading_gain = 1.0;
+    if (!parallax::cli::given(app, "--proximity-gain")) in.env.shaping.proximity_gain = 1.0;
     if (in.env.use_memory) in.env.use_shield = true;  // the shield needs the memory
   }
-  if (a.has("no-shield")) in.env.use_shield = false;
-  in.trainer.double_dqn = (teach || a.has("double")) && !a.has("no-double");
-  in.trainer.huber = (teach || a.has("huber")) && !a.has("no-huber");
-  in.trainer.dueling = a.has("dueling");
-  in.trainer.n_step = std::stoi(a.get("nstep", teach ? "3" : "1"));
-  if (a.has("eps-decay-steps"))
-    in.trainer.epsilon_decay_steps = std::stoi(a.get("eps-decay-steps"));
-  if (a.has("lr")) in.trainer.learning_rate = std::stod(a.get("lr"));
-  if (a.has("eps-start")) in.trainer.epsilon_start = std::stod(a.get("eps-start"));
-  if (a.has("shield-penalty")) {
-    in.trainer.shield_penalty = std::stod(a.get("shield-penalty"));
+  if (o.no_shield) in.env.use_shield = false;
+  in.trainer.double_dqn = (teach || o.double_dqn) && !o.no_double;
+  in.trainer.huber = (teach || o.huber) && !o.no_huber;
+  in.trainer.n_step = o.n_step.value_or(teach ? 3 : 1);
+  if (o.shield_penalty) {
+    in.trainer.shield_penalty = *o.shield_penalty;
     if (!(in.trainer.shield_penalty > 0.0) || !in.env.use_shield)
-      return fail("--shield-penalty R needs R > 0 and the shield (--shield or --recipe teach)");
+      return "--shield-penalty R needs R > 0 and the shield (--shield or --recipe teach)";
   } else if (teach && in.env.use_shield) {
     in.trainer.shield_penalty = 30.0;
   }
-  in.progress = !a.has("quiet");
-  RenderedModels models;
-  if (auto e = source_option(a, in.env, models, in.make_source); !e.empty()) return fail(e);
-  // The flags of the file this run writes (and of a --init-model it starts from).
-  const std::uint32_t flags = NavEnv::policy_flags(in.env) |
-                              (in.validate_with_shield ? control::kPolicyFlagActionShield : 0U);
-  // --init-model: warm start from a policy file whose state and flags match this run's.
-  control::Policy init_policy;
-  static std::array<std::uint8_t, control::kPolicyFileBytes + 1> init_buf{};
-  if (a.has("init-model")) {
-    const std::string m = a.get("init-model");
-    if (in.trainer.dueling) return fail("--init-model needs a plain (not dueling) net");
-    if (const auto st = init_policy.load_file(m.c_str(), init_buf);
-        st != control::PolicyStatus::kOk)
-      return fail(m + ": " + control::to_string(st));
-    if (const auto cs = init_policy.check_compatible(in.env.state, in.env.actions, flags);
-        cs != control::PolicyStatus::kOk)
-      return fail(m + ": " + control::to_string(cs));
-    in.init = &init_policy.weights();
-  }
-  const std::string report = a.get("report", "train_report.json");
-  const std::filesystem::path out_dir = std::filesystem::path(report).parent_path();
-  const std::string stem = std::filesystem::path(report).stem().string();
-  const control::PolicyMeta meta = control::make_policy_meta(in.env.state, in.env.actions, flags);
-  // --snapshot-every N: <report stem>_epNNNNN.pxpl beside the report every N episodes.
-  std::string snapshot_error;
-  if (a.has("snapshot-every")) {
-    in.snapshot_every = std::stoi(a.get("snapshot-every"));
-    if (in.snapshot_every <= 0) return fail("--snapshot-every must be > 0");
-    in.on_snapshot = [&](int episode, const control::PolicyWeights& w) {
-      char name[32];
-      std::snprintf(name, sizeof name, "_ep%05d.pxpl", episode);
-      const std::string path = (out_dir / (stem + name)).string();
-      if (auto e = write_policy_file(path, w, meta); !e.empty() && snapshot_error.empty())
-        snapshot_error = path + ": " + e;
-    };
-  }
-  const TrainResult r = train(in);
-  if (!snapshot_error.empty()) return fail("snapshot not written: " + snapshot_error);
-  json j{{"world", world},
-         {"recipe", recipe},
+  in.progress = !o.quiet;
+  return source_option(o.env, in.env, models, in.make_source);
+}
+
+// train-dqn's report: what ran, how it learned.
+json train_report(const TrainOptions& o, const TrainResult& r) {
+  const TrainInputs& in = o.in;
+  json j{{"world", o.world},
+         {"recipe", o.recipe},
          {"seed", in.seed},
          {"episodes", in.trainer.episodes},
-         {"observation", a.get("observation", "analytic")},
-         {"init_model", a.get("init-model", "")},
+         {"observation", o.env.observation},
+         {"init_model", o.init_model},
          {"epsilon_start", in.trainer.epsilon_start},
          {"first_success_episode", r.first_success_episode},
          {"episodes_to_90pct", r.episodes_to_90pct},
@@ -284,19 +326,29 @@ int train_cmd(const Args& a) {
          {"episode_rewards", r.episode_rewards},
          {"episode_outcomes", r.episode_outcomes}};
   int succ = 0;
-  for (int o : r.episode_outcomes)
-    succ += o == 2;
+  for (int oc : r.episode_outcomes)
+    succ += oc == 2;
   j["overall_success_rate"] = r.episode_outcomes.empty()
                                   ? 0.0
                                   : double(succ) / static_cast<double>(r.episode_outcomes.size());
-  // The best policy: file, reward plot, greedy path on the first training world.
-  const std::string model = a.get("model", (out_dir / (stem + ".pxpl")).string());
-  if (auto e = write_policy_file(model, r.best, meta); !e.empty()) return fail(e);
+  return j;
+}
+
+// The best policy: file, reward plot, greedy path on the first training world; their names
+// go into `j`. "" or the error.
+std::string write_train_outputs(const TrainOptions& o, const TrainResult& r,
+                                const control::PolicyMeta& meta, json& j) {
+  const TrainInputs& in = o.in;
+  const std::filesystem::path out_dir = std::filesystem::path(o.report).parent_path();
+  const std::string stem = std::filesystem::path(o.report).stem().string();
+  const std::string model = o.model.empty() ? (out_dir / (stem + ".pxpl")).string() : o.model;
+  if (auto e = write_policy_file(model, r.best, meta); !e.empty()) return e;
   j["model"] = model;
   const std::string reward_png = (out_dir / (stem + "_reward.png")).string();
-  if (auto e = write_reward_plot(r.episode_rewards, 50, world + ": reward per episode", reward_png);
+  if (auto e =
+          write_reward_plot(r.episode_rewards, 50, o.world + ": reward per episode", reward_png);
       !e.empty())
-    return fail(e);
+    return e;
   control::Policy p;
   p.set(r.best, meta);
   DqnController c(p);
@@ -306,24 +358,118 @@ int train_cmd(const Args& a) {
   if (auto e = write_path_map(in.worlds[0], rec.trajectory_m, in.worlds[0].name + ": learned path",
                               path_png);
       !e.empty())
-    return fail(e);
+    return e;
   j["greedy_run"] = {{"outcome", rec.outcome == control::StepOutcome::kGoal ? "goal" : "fail"},
                      {"steps", rec.steps},
                      {"path_m", rec.path_m}};
   j["plots"] = {reward_png, path_png};
-  std::ofstream(report) << j.dump(1) << "\n";
+  return {};
+}
+
+int train_cmd(TrainOptions& o, const CLI::App& app) {
+  RenderedModels models;
+  if (auto e = configure_train(o, app, models); !e.empty()) return fail(e);
+  TrainInputs& in = o.in;
+  // The flags of the file this run writes (and of a --init-model it starts from).
+  const std::uint32_t flags = NavEnv::policy_flags(in.env) |
+                              (in.validate_with_shield ? control::kPolicyFlagActionShield : 0U);
+  // --init-model: warm start from a policy file whose state and flags match this run's.
+  control::Policy init_policy;
+  static std::array<std::uint8_t, control::kPolicyFileBytes + 1> init_buf{};
+  if (!o.init_model.empty()) {
+    const std::string& m = o.init_model;
+    if (in.trainer.dueling) return fail("--init-model needs a plain (not dueling) net");
+    if (const auto st = init_policy.load_file(m.c_str(), init_buf);
+        st != control::PolicyStatus::kOk)
+      return fail(m + ": " + control::to_string(st));
+    if (const auto cs = init_policy.check_compatible(in.env.state, in.env.actions, flags);
+        cs != control::PolicyStatus::kOk)
+      return fail(m + ": " + control::to_string(cs));
+    in.init = &init_policy.weights();
+  }
+  const std::filesystem::path out_dir = std::filesystem::path(o.report).parent_path();
+  const std::string stem = std::filesystem::path(o.report).stem().string();
+  const control::PolicyMeta meta = control::make_policy_meta(in.env.state, in.env.actions, flags);
+  // --snapshot-every N: <report stem>_epNNNNN.pxpl beside the report every N episodes.
+  std::string snapshot_error;
+  if (in.snapshot_every > 0) {
+    in.on_snapshot = [&](int episode, const control::PolicyWeights& w) {
+      char name[32];
+      std::snprintf(name, sizeof name, "_ep%05d.pxpl", episode);
+      const std::string path = (out_dir / (stem + name)).string();
+      if (auto e = write_policy_file(path, w, meta); !e.empty() && snapshot_error.empty())
+        snapshot_error = path + ": " + e;
+    };
+  }
+  const TrainResult r = train(in);
+  if (!snapshot_error.empty()) return fail("snapshot not written: " + snapshot_error);
+  json j = train_report(o, r);
+  if (auto e = write_train_outputs(o, r, meta, j); !e.empty()) return fail(e);
+  std::ofstream(o.report) << j.dump(1) << "\n";
   std::fprintf(
       stderr, "[train] done: first success %d, episodes to 90%% %d, %.1f s, %.0f steps/s → %s\n",
-      r.first_success_episode, r.episodes_to_90pct, r.wall_s, r.env_steps_per_s, report.c_str());
+      r.first_success_episode, r.episodes_to_90pct, r.wall_s, r.env_steps_per_s, o.report.c_str());
   return 0;
+}
+
+struct EvalOptions {
+  EnvOptions env;
+  std::string worlds = "random:1-100";
+  std::string controller = "dqn";
+  std::string model = "models/policy_dqn.pxpl";
+  bool memory = false;
+  bool no_shield = false;
+  ApfConfig apf;
+  DwaConfig dwa;
+  std::optional<int> trace;
+  bool gap = false;
+  std::string maps;
+  std::uint64_t seed = 99;
+  std::string report;
+};
+
+void declare_eval_options(CLI::App& app, EvalOptions& o) {
+  namespace cli = parallax::cli;
+  o.env.env.max_steps = kEvalMaxSteps;
+  cli::value(app, "--worlds", o.worlds, "evaluation worlds (random:A-B | paper6x6 | ...)",
+             {.metavar = "SPEC"});
+  cli::flag(app, "--dynamic", o.env.env.dynamic, "worlds with moving obstacles");
+  cli::choice(app, "--controller", o.controller, {"dqn", "apf", "dwa"}, "controller");
+  cli::value(app, "--model", o.model, "policy file (--controller dqn)", {.metavar = "FILE"});
+  cli::flag(app, "--memory", o.memory, "with the sector memory (default: as the policy file says)");
+  cli::flag(app, "--no-shield", o.no_shield,
+            "without the action shield (default: as the policy file says)");
+  cli::value(app, "--apf-attract", o.apf.attract_gain, "APF attraction gain", {.min = 0.0});
+  cli::value(app, "--apf-repulse", o.apf.repulse_gain, "APF repulsion gain", {.min = 0.0});
+  cli::value(app, "--apf-influence", o.apf.influence_m, "APF influence range",
+             {.unit = "m", .min = 0.0});
+  cli::value(app, "--apf-turn", o.apf.turn_gain, "APF turn gain", {.min = 0.0});
+  cli::value(app, "--apf-slow", o.apf.slow_range_m, "APF slow-down range",
+             {.unit = "m", .min = 0.0});
+  cli::value(app, "--dwa-heading", o.dwa.heading_weight, "DWA heading weight", {.min = 0.0});
+  cli::value(app, "--dwa-clear", o.dwa.clearance_weight, "DWA clearance weight", {.min = 0.0});
+  cli::value(app, "--dwa-speed", o.dwa.speed_weight, "DWA speed weight", {.min = 0.0});
+  cli::value(app, "--dwa-cap", o.dwa.clearance_cap_m, "DWA clearance cap",
+             {.unit = "m", .min = 0.0});
+  cli::value(app, "--dwa-horizon", o.dwa.horizon_s, "DWA horizon", {.unit = "s", .min = 0.0});
+  cli::value(app, "--trace", o.trace,
+             "print the last K decisions of every failed DQN episode instead of evaluating",
+             {.min = 1, .metavar = "K"});
+  cli::flag(app, "--gap", o.gap,
+            "measure the source's camera sectors against exact geometry instead");
+  cli::value(app, "--maps", o.maps, "write path maps of the first 12 worlds here",
+             {.metavar = "DIR"});
+  cli::value(app, "--seed", o.seed, "evaluation seed");
+  cli::value(app, "--report", o.report, "report",
+             {.metavar = "FILE", .default_text = "eval_report.json, with --gap gap_report.json"});
+  declare_env_options(app, o.env, "deployed");
 }
 
 // Diagnostics (--trace K): the last K decisions of every failed DQN episode: pose, action,
 // shield mask, state sectors, and the true clearance to the nearest obstacle.
 int trace_failures(const std::vector<sim::World>& worlds, const control::Policy& policy,
-                   const EnvConfig& cfg, const Args& a, const SourceFactory& make_source) {
-  const int k = std::stoi(a.get("trace"));
-  const std::uint64_t seed = std::stoull(a.get("seed", "99"));
+                   const EnvConfig& cfg, int k, std::uint64_t seed,
+                   const SourceFactory& make_source) {
   for (std::size_t w = 0; w < worlds.size(); ++w) {
     NavEnv env(worlds[w], cfg, seed + w, make_source ? make_source() : nullptr);
     env.reset();
@@ -382,9 +528,8 @@ int trace_failures(const std::vector<sim::World>& worlds, const control::Policy&
 // --gap: the source's camera sectors against exact geometry along the controller's paths
 // (tools/dqn/observation_gap.hpp).
 int gap_report(const std::vector<sim::World>& worlds, Controller& c, const EnvConfig& cfg,
-               const Args& a, const SourceFactory& make_source, const std::string& obs) {
-  const ObservationGap g =
-      measure_gap(worlds, c, cfg, std::stoull(a.get("seed", "99")), make_source);
+               const EvalOptions& o, const SourceFactory& make_source, const std::string& report) {
+  const ObservationGap g = measure_gap(worlds, c, cfg, o.seed, make_source);
   json buckets = json::array();
   for (const GapBucket& b : g.buckets) {
     buckets.push_back({{"true_from_m", b.lo_m},
@@ -405,84 +550,62 @@ int gap_report(const std::vector<sim::World>& worlds, Controller& c, const EnvCo
         100.0 * static_cast<double>(b.phantom) / static_cast<double>(std::max(1L, b.readings)),
         b.rel_err_median, b.rel_err_mean, b.rel_err_p95);
   }
-  json j{{"worlds", a.get("worlds", "random:1-100")},
-         {"observation", obs},
-         {"depth_mode", a.get("depth-mode", "fused")},
+  json j{{"worlds", o.worlds},
+         {"observation", o.env.observation},
+         {"depth_mode", o.env.depth_mode},
          {"controller", c.name()},
          {"steps", g.steps},
          {"buckets", buckets}};
-  std::ofstream(a.get("report", "gap_report.json")) << j.dump(1) << "\n";
+  std::ofstream(report) << j.dump(1) << "\n";
   return 0;
 }
 
-int eval_cmd(const Args& a) {
-  std::string err;
-  const auto worlds = worlds_from_spec(a.get("worlds", "random:1-100"), err);
-  if (worlds.empty()) return fail(err);
-  EnvConfig cfg;
-  if (auto e = env_options(a, cfg, "deployed"); !e.empty()) return fail(e);
-  if (!a.has("max-steps")) cfg.max_steps = kEvalMaxSteps;
-  cfg.dynamic = a.has("dynamic");
-  const std::string ctl = a.get("controller", "dqn");
-  control::Policy policy;
-  static std::array<std::uint8_t, control::kPolicyFileBytes + 1> buf{};
-  std::unique_ptr<Controller> c;
-  if (ctl == "dqn") {
-    const std::string m = a.get("model", "models/policy_dqn.pxpl");
-    const auto st = policy.load_file(m.c_str(), buf);
-    if (st != control::PolicyStatus::kOk) return fail(m + ": " + control::to_string(st));
-    // The file says how it must be run (memory, shield); an explicit option that
-    // contradicts it is refused below.
-    if (!a.has("no-memory") && !a.has("memory"))
-      cfg.use_memory = policy.meta().uses_sector_memory();
-    if (!a.has("shield") && !a.has("no-shield"))
-      cfg.use_shield = policy.meta().uses_action_shield();
-    const auto cs = policy.check_compatible(cfg.state, cfg.actions, NavEnv::policy_flags(cfg));
-    if (cs != control::PolicyStatus::kOk)
-      return fail(
-          m + ": " + control::to_string(cs) +
-          (cs == control::PolicyStatus::kStateSourceMismatch
-               ? (policy.meta().uses_sector_memory() ? " (the file was trained with the memory)"
-                                                     : " (the file was trained without the memory)")
-           : cs == control::PolicyStatus::kShieldMismatch
-               ? (policy.meta().uses_action_shield() ? " (the file was trained with the shield)"
-                                                     : " (the file was trained without the shield)")
-               : ""));
-    c = std::make_unique<DqnController>(policy);
-  } else if (ctl == "apf") {
-    ApfConfig ac;
-    if (a.has("apf-attract")) ac.attract_gain = std::stod(a.get("apf-attract"));
-    if (a.has("apf-repulse")) ac.repulse_gain = std::stod(a.get("apf-repulse"));
-    if (a.has("apf-influence")) ac.influence_m = std::stod(a.get("apf-influence"));
-    if (a.has("apf-turn")) ac.turn_gain = std::stod(a.get("apf-turn"));
-    if (a.has("apf-slow")) ac.slow_range_m = std::stod(a.get("apf-slow"));
-    c = std::make_unique<ApfController>(ac);
-  } else if (ctl == "dwa") {
-    DwaConfig dc;
-    if (a.has("dwa-heading")) dc.heading_weight = std::stod(a.get("dwa-heading"));
-    if (a.has("dwa-clear")) dc.clearance_weight = std::stod(a.get("dwa-clear"));
-    if (a.has("dwa-speed")) dc.speed_weight = std::stod(a.get("dwa-speed"));
-    if (a.has("dwa-cap")) dc.clearance_cap_m = std::stod(a.get("dwa-cap"));
-    if (a.has("dwa-horizon")) dc.horizon_s = std::stod(a.get("dwa-horizon"));
-    c = std::make_unique<DwaController>(dc);
-  } else {
-    return fail("unknown controller " + ctl);
+// The controller eval-policy runs; for dqn, `policy` is loaded from --model and `cfg`'s
+// memory and shield follow the file unless an option says otherwise. "" or the error.
+std::string make_controller(const EvalOptions& o, const CLI::App& app, EnvConfig& cfg,
+                            control::Policy& policy, std::unique_ptr<Controller>& c) {
+  if (o.controller == "apf") {
+    c = std::make_unique<ApfController>(o.apf);
+    return {};
   }
-  RenderedModels models;
-  SourceFactory make_source;
-  const std::string obs = a.get("observation", "analytic");
-  if (auto e = source_option(a, cfg, models, make_source); !e.empty()) return fail(e);
-  if (a.has("trace") && ctl == "dqn") return trace_failures(worlds, policy, cfg, a, make_source);
-  if (a.has("gap")) return gap_report(worlds, *c, cfg, a, make_source, obs);
-  const bool maps = a.has("maps");
-  const EvalSummary s =
-      evaluate(worlds, *c, cfg, std::stoull(a.get("seed", "99")), maps, make_source);
+  if (o.controller == "dwa") {
+    c = std::make_unique<DwaController>(o.dwa);
+    return {};
+  }
+  static std::array<std::uint8_t, control::kPolicyFileBytes + 1> buf{};
+  const std::string& m = o.model;
+  const auto st = policy.load_file(m.c_str(), buf);
+  if (st != control::PolicyStatus::kOk) return m + ": " + control::to_string(st);
+  // The file says how it must be run (memory, shield); an explicit option that
+  // contradicts it is refused below.
+  using parallax::cli::given;
+  if (!given(app, "--no-memory") && !o.memory) cfg.use_memory = policy.meta().uses_sector_memory();
+  if (!given(app, "--shield") && !o.no_shield) cfg.use_shield = policy.meta().uses_action_shield();
+  const auto cs = policy.check_compatible(cfg.state, cfg.actions, NavEnv::policy_flags(cfg));
+  if (cs != control::PolicyStatus::kOk)
+    return m + ": " + control::to_string(cs) +
+           (cs == control::PolicyStatus::kStateSourceMismatch
+                ? (policy.meta().uses_sector_memory()
+                       ? " (the file was trained with the memory)"
+                       : " (the file was trained without the memory)")
+            : cs == control::PolicyStatus::kShieldMismatch
+                ? (policy.meta().uses_action_shield()
+                       ? " (the file was trained with the shield)"
+                       : " (the file was trained without the shield)")
+                : "");
+  c = std::make_unique<DqnController>(policy);
+  return {};
+}
+
+// eval-policy's report: the summary and the configuration it was measured with.
+json eval_report(const EvalOptions& o, const EnvConfig& cfg, const EvalSummary& s) {
+  const std::string& obs = o.env.observation;
   json j = summary_json(s);
-  j["controller"] = ctl;
-  j["worlds"] = a.get("worlds", "random:1-100");
+  j["controller"] = o.controller;
+  j["worlds"] = o.worlds;
   j["dynamic"] = cfg.dynamic;
   j["observation"] = obs;
-  if (obs == "rendered") j["depth_mode"] = a.get("depth-mode", "fused");
+  if (obs == "rendered") j["depth_mode"] = o.env.depth_mode;
   j["max_steps"] = cfg.max_steps;
   j["use_memory"] = cfg.use_memory;
   j["memory"] = {{"horizon_s", cfg.memory.horizon_s},
@@ -501,18 +624,41 @@ int eval_cmd(const Args& a) {
         {"keep_turn_direction_when_blocked", cfg.shield.keep_turn_direction_when_blocked},
         {"avoid_unseen", cfg.shield.avoid_unseen},
         {"unseen_exempt_m", cfg.shield.unseen_exempt_m}};
+  return j;
+}
+
+int eval_cmd(EvalOptions& o, const CLI::App& app) {
+  std::string err;
+  const auto worlds = worlds_from_spec(o.worlds, err);
+  if (worlds.empty()) return fail(err);
+  apply_env_options(o.env);
+  EnvConfig cfg = o.env.env;
+  control::Policy policy;
+  std::unique_ptr<Controller> c;
+  if (auto e = make_controller(o, app, cfg, policy, c); !e.empty()) return fail(e);
+  RenderedModels models;
+  SourceFactory make_source;
+  const std::string& obs = o.env.observation;
+  if (auto e = source_option(o.env, cfg, models, make_source); !e.empty()) return fail(e);
+  if (o.trace && o.controller == "dqn")
+    return trace_failures(worlds, policy, cfg, *o.trace, o.seed, make_source);
+  if (o.gap)
+    return gap_report(worlds, *c, cfg, o, make_source,
+                      o.report.empty() ? "gap_report.json" : o.report);
+  const bool maps = !o.maps.empty();
+  const EvalSummary s = evaluate(worlds, *c, cfg, o.seed, maps, make_source);
+  const json j = eval_report(o, cfg, s);
   if (maps) {
-    const std::string dir = a.get("maps");
-    std::filesystem::create_directories(dir);
+    std::filesystem::create_directories(o.maps);
     for (std::size_t i = 0; i < std::min<std::size_t>(s.runs.size(), 12); ++i)
-      write_path_map(worlds[i], s.runs[i].trajectory_m, ctl + " on " + worlds[i].name,
-                     dir + "/" + ctl + "_" + std::to_string(i) + ".png");
+      write_path_map(worlds[i], s.runs[i].trajectory_m, o.controller + " on " + worlds[i].name,
+                     o.maps + "/" + o.controller + "_" + std::to_string(i) + ".png");
   }
-  std::ofstream(a.get("report", "eval_report.json")) << j.dump(1) << "\n";
+  std::ofstream(o.report.empty() ? "eval_report.json" : o.report) << j.dump(1) << "\n";
   std::printf(
       "%s on %s%s (%s): success %.1f%%, collision %.1f%%, timeout %.1f%%, path ratio %.3f, "
       "min clearance %.3f m, time to goal %.1f s\n",
-      ctl.c_str(), a.get("worlds").c_str(), cfg.dynamic ? " (dynamic)" : "", obs.c_str(),
+      o.controller.c_str(), o.worlds.c_str(), cfg.dynamic ? " (dynamic)" : "", obs.c_str(),
       100 * s.success_rate, 100 * s.collision_rate, 100 * s.timeout_rate, s.path_ratio_median,
       s.min_clearance_m_median, s.time_to_goal_s_median);
   return 0;
@@ -520,7 +666,7 @@ int eval_cmd(const Args& a) {
 
 // Golden data for the firmware's aarch64 test: a libtorch net's file image, 1000 states
 // and libtorch's Q-values, as a C++ include.
-int golden_cmd(const Args& a) {
+int golden_cmd(const std::string& out) {
   torch::manual_seed(2024);
   at::set_num_threads(1);
   QNet net(32, false);
@@ -530,7 +676,7 @@ int golden_cmd(const Args& a) {
   const torch::Tensor s = torch::rand({1000, 7});
   s.select(1, 6).mul_(2).sub_(1);
   const torch::Tensor q = net->forward(s).detach().contiguous();
-  std::ofstream o(a.get("out", "policy_torch_golden.inc"));
+  std::ofstream o(out);
   o << "// Generated by `parallax-dqn torch-golden`: libtorch 7-32-32-5 net (seed 2024) as a\n"
        "// .pxpl image, 1000 states and libtorch's Q-values. Do not edit.\n";
   o << "inline constexpr std::uint8_t kGoldenPolicy[] = {";
@@ -552,42 +698,27 @@ int golden_cmd(const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  parallax::cli::Cli cli(kProgram, "Trains and evaluates the navigation policy.");
+  TrainOptions train_o;
+  EvalOptions eval_o;
+  std::string golden_out = "policy_torch_golden.inc";
+  CLI::App& train_app = cli.command("train-dqn",
+                                    "train a policy (writes the report, the policy "
+                                    "file and plots beside the report)");
+  declare_train_options(train_app, train_o);
+  CLI::App& eval_app = cli.command("eval-policy", "evaluate a policy or a classical baseline");
+  declare_eval_options(eval_app, eval_o);
+  CLI::App& golden_app = cli.command(
+      "torch-golden", "golden data for the firmware's aarch64 test (libtorch net, states, Q)");
+  parallax::cli::value(golden_app, "--out", golden_out, "C++ include written",
+                       {.metavar = "FILE.inc"});
+  cli.app().require_subcommand(1);
   if (argc < 2) {
-    std::fprintf(
-        stderr,
-        "usage: parallax-dqn train-dqn --world W --seed S --episodes N --report F.json\n"
-        "        [--recipe teach|paper (default teach: Double, Huber, n-step 3, gains 1/1,\n"
-        "         the shield teaching; paper: MSE, the paper's reward, no shield, 1-step)\n"
-        "        --envs K --threads T --[no-]double --[no-]huber --dueling --nstep N\n"
-        "        --validate SPEC --validate-shield --shield --no-shield --no-memory\n"
-        "        --memory-horizon S --eps-start E\n"
-        "        --snapshot-every N (checkpoints <report stem>_epNNNNN.pxpl)\n"
-        "        --shield-penalty R (with --shield: forbidden proposals stored at reward -R)\n"
-        "        --init-model M --observation analytic|rendered --models DIR]\n"
-        "       parallax-dqn eval-policy --model M --worlds random:A-B [--dynamic] "
-        "[--controller dqn|apf|dwa] --report F.json [--maps DIR] [--trace K] [--gap]\n"
-        "        [--observation analytic|rendered --models DIR --depth-mode fused|objects]\n"
-        "        [--shield-config deployed|bare (the firmware's shield, eval-policy's default;\n"
-        "         or every option off, train-dqn's default)\n"
-        "         --shield-margin M --shield-horizon S --shield-memory S --shield-memory-keep M\n"
-        "         --shield-memory-body M --[no-]shield-turn-in-place --[no-]shield-keep-turn\n"
-        "         --[no-]shield-unseen --shield-unseen-exempt M]\n"
-        "        [--half-occlusion: analytic model of stereo's left-border half-occlusion]\n"
-        "        [--max-steps N: episode length in 0.1 s decisions; default 300 (train-dqn),\n"
-        "         600 = the soak's 60 s mission (eval-policy)]\n"
-        "       parallax-dqn torch-golden --out FILE.inc\n");
+    std::fputs(cli.app().help().c_str(), stderr);
     return 2;
   }
-  const std::string cmd = argv[1];
-  const Args a = parse(argc, argv, 2);
-  try {
-    if (cmd == "train-dqn") return train_cmd(a);
-    if (cmd == "eval-policy") return eval_cmd(a);
-    if (cmd == "torch-golden") return golden_cmd(a);
-  } catch (const std::invalid_argument&) {
-    return fail("--" + a.last_key + " '" + a.get(a.last_key) + "' is not a number");
-  } catch (const std::out_of_range&) {
-    return fail("--" + a.last_key + " '" + a.get(a.last_key) + "' is out of range");
-  }
-  return fail("unknown command " + cmd);
+  if (const auto exit = cli.parse(argc, argv)) return *exit;
+  if (train_app.parsed()) return train_cmd(train_o, train_app);
+  if (eval_app.parsed()) return eval_cmd(eval_o, eval_app);
+  return golden_cmd(golden_out);
 }

@@ -1,0 +1,31 @@
+# The tools' shared CLI layer (tools/cli) and each migrated tool's command line: unknown
+# options and bad values refused with the option named, --help listing the options scripts use.
+add_executable(parallax_cli_tests cli_test.cpp)
+target_link_libraries(parallax_cli_tests PRIVATE parallax_tools_cli GTest::gtest GTest::gtest_main)
+gtest_discover_tests(parallax_cli_tests DISCOVERY_MODE PRE_TEST)
+
+# cli_smoke(NAME TARGET "SUBCOMMAND" NUMERIC_OPTION OUT_OF_RANGE_VALUE OPTION...): the tool's
+# command line (see cli_smoke_test.sh); the options listed are those scripts and docs use.
+function(cli_smoke name target subcommand numeric out_of_range)
+  if(TARGET ${target})
+    add_test(NAME CliSmoke.${name}
+             COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_smoke_test.sh
+                     "$<TARGET_FILE:${target}> ${subcommand}" ${numeric} ${out_of_range} ${ARGN})
+  endif()
+endfunction()
+
+set(dqn_env_options --no-memory --memory-horizon --memory-keep --proximity-gain
+    --proximity-range --heading-gain --max-range --shield --shield-config --shield-horizon
+    --shield-margin --shield-levels --shield-memory --shield-memory-keep --shield-memory-body
+    --shield-unseen --no-shield-unseen --shield-unseen-exempt --shield-turn-in-place
+    --no-shield-turn-in-place --shield-keep-turn --no-shield-keep-turn --half-occlusion
+    --max-steps --observation --models --depth-mode)
+cli_smoke(DqnTrain parallax-dqn train-dqn --episodes 0 ${dqn_env_options} --world --validate
+          --validate-every --validate-shield --seed --episodes --envs --threads --recipe
+          --no-shield --double --no-double --huber --no-huber --dueling --nstep --gamma --lr
+          --target-sync --eps-start --eps-end --eps-decay-steps --shield-penalty --quiet
+          --init-model --snapshot-every --report --model)
+cli_smoke(DqnEval parallax-dqn eval-policy --max-steps 0 ${dqn_env_options} --worlds
+          --dynamic --controller --model --memory --no-shield --apf-attract --apf-repulse
+          --apf-influence --apf-turn --apf-slow --dwa-heading --dwa-clear --dwa-speed --dwa-cap
+          --dwa-horizon --trace --gap --maps --seed --report)
