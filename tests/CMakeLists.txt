@@ -59,6 +59,9 @@ if(NOT PARALLAX_FIRMWARE_ONLY)
                    ${CMAKE_CURRENT_BINARY_DIR}/cannode_pair)
   add_test(NAME layout_hal_boundary
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/check_layout.sh ${PROJECT_SOURCE_DIR})
+  # docs/results.md reproduced from docs/reports/ by `tools/parallax results`; reports budget
+  add_test(NAME results_page_is_generated
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/results_test.sh ${PROJECT_SOURCE_DIR})
 
   add_subdirectory(sim)
   if(PARALLAX_WITH_DDS)

@@ -1,0 +1,473 @@
+#!/usr/bin/env python3
+"""Writes docs/results.md from the reports in docs/reports/ (python3's standard library only).
+
+docs/reports/manifest.json names every report the page cites, with the command that
+reproduces it, the commit it was measured at and the machine. The page is never edited by
+hand: change a report or the manifest, then run `tools/parallax results`.
+
+  make_results.py [--root DIR] [--out FILE]   write the page (default docs/results.md)
+  make_results.py [--root DIR] --check        exit 1 (with a diff) when the committed page
+                                              differs from what the reports give
+"""
+
+import argparse
+import difflib
+import glob
+import json
+import os
+import re
+import statistics
+import sys
+import textwrap
+
+MAX_LINE = 100  # the repository's markdown line limit
+GENERATOR = "tools/results/make_results.py"
+COMMAND = "tools/parallax results"
+
+
+class Report:
+    """One manifest entry and the file it names."""
+
+    def __init__(self, root, entry, ref, path):
+        self.entry = entry
+        self.ref = ref
+        self.path = path  # relative to docs/reports
+        self.abs = os.path.join(root, "docs", "reports", path)
+
+    def __getitem__(self, key):
+        return self.entry[key]
+
+    def get(self, key, default=None):
+        return self.entry.get(key, default)
+
+    def json(self):
+        with open(self.abs, encoding="utf-8") as f:
+            return json.load(f)
+
+    def text(self):
+        with open(self.abs, encoding="utf-8") as f:
+            return f.read()
+
+    def commit(self):
+        mark = {"run": "", "record": "", "added": "*"}[self["commit_from"]]
+        return self["commit"] + mark
+
+
+def load_reports(root):
+    """Manifest entries in order, each with its reference (D1, H1, ...), globs expanded."""
+    with open(os.path.join(root, "docs", "reports", "manifest.json"), encoding="utf-8") as f:
+        manifest = json.load(f)
+    prefix = {"demo": "D", "hil": "H", "policy": "P", "policy_rendered": "R",
+              "perception": "E", "latency": "L", "dds": "T", "faults": "F"}
+    count = {}
+    by_section = {}
+    for entry in manifest["reports"]:
+        section = entry["section"]
+        if section not in prefix:
+            sys.exit(f"make_results: unknown section '{section}' in the manifest")
+        if "files" in entry:  # one entry for a family of reports (one command)
+            pattern = os.path.join(root, "docs", "reports", entry["files"])
+            paths = sorted(os.path.relpath(p, os.path.join(root, "docs", "reports"))
+                           for p in glob.glob(pattern))
+            if not paths:
+                sys.exit(f"make_results: no report matches {entry['files']}")
+        else:
+            paths = [entry["file"]]
+        count[section] = count.get(section, 0) + 1
+        ref = f"{prefix[section]}{count[section]}"
+        for p in paths:
+            r = Report(root, entry, ref, p)
+            if not os.path.isfile(r.abs):
+                sys.exit(f"make_results: the manifest names docs/reports/{p}, which is missing")
+            by_section.setdefault(section, []).append(r)
+    return manifest, by_section
+
+
+def pct(rate):
+    return f"{100.0 * rate:.1f} %"
+
+
+def table(header, rows):
+    out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    out += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return out
+
+
+def para(text, indent=""):
+    """A paragraph (or a list item, with indent) wrapped to the line limit."""
+    return textwrap.wrap(text, MAX_LINE, subsequent_indent=indent, break_long_words=False,
+                         break_on_hyphens=False)
+
+
+def wrap_command(cmd, width=MAX_LINE):
+    """A shell command split before its options (an option stays with its value) with ` \\`
+    continuations, so that no line exceeds width."""
+    groups = re.split(r" (?=--)", cmd)
+    lines, cur = [], ""
+    for g in groups:
+        cand = g if not cur else cur + " " + g
+        if len(cand) + 2 > width and cur:
+            lines.append(cur + " \\")
+            cur = "    " + g
+        else:
+            cur = cand
+    lines.append(cur)
+    return lines
+
+
+def reproduce(reports):
+    """The commands block under a table: one comment line and the command per reference."""
+    out = ["```"]
+    seen = set()
+    for r in reports:
+        if r.ref in seen:
+            continue
+        seen.add(r.ref)
+        where = r.get("files", r.path)
+        out.append(f"# {r.ref}: docs/reports/{where}, measured at {r.commit()}")
+        out += wrap_command(r["command"])
+    out.append("```")
+    return out
+
+
+def notes(reports):
+    out = []
+    seen = set()
+    for r in reports:
+        if r.get("note") and r.ref not in seen:
+            seen.add(r.ref)
+            out += para(f"- {r.ref}: {r['note']}.", "  ")
+    return out
+
+
+def section_demo(reports):
+    r = reports[0]
+    d = r.json()
+    alloc = d["heap_allocs_after_init"]
+    rows = [
+        ("outcome", d["outcome"]),
+        ("world", d["world"]),
+        ("time to goal (simulated)", f"{d['time_s']:.2f} s"),
+        ("path driven / shortest", f"{d['path_length_m']:.2f} m / {d['shortest_path_m']:.2f} m"),
+        ("path ratio", f"{d['path_ratio']:.3f}"),
+        ("minimum clearance", f"{d['min_clearance_m']:.3f} m"),
+        ("deadline misses", d["deadline_misses"]),
+        ("dropped camera frames", d["dropped_frames"]),
+        ("heap allocations after init", alloc),
+        ("CAN frames (rejected)", f"{d['can_frames']} ({d['can_errors']})"),
+        ("wall time", f"{d['wall_s']:.1f} s"),
+    ]
+    out = ["## Demo", ""]
+    out += para("`tools/parallax demo`: the controller against the simulated robot on the "
+                "paper's 6 m × 6 m arena, lockstep, the shipped models.") + [""]
+    out += table(["figure", "value", "ref", "commit"],
+                 [(k, v, r.ref, r.commit()) for k, v in rows])
+    return out + [""] + reproduce(reports)
+
+
+def soak_range(d):
+    worlds = [m["world"] for m in d["per_mission"]]
+    first, last = worlds[0].split(":")[1], worlds[-1].split(":")[1]
+    return f"`random:{first}`…`{last}`"
+
+
+def section_hil(reports):
+    rows = []
+    tot = {"missions": 0, "goal": 0, "collision": 0, "timeout": 0, "misses": 0.0,
+           "heap": 0.0, "can": 0.0}
+    for r in reports:
+        d = r.json()
+        o = d["outcomes"]
+        n = d["missions"]
+        goal, coll, tout = o.get("goal", 0), o.get("collision", 0), o.get("timeout", 0)
+        rows.append((r.ref, soak_range(d), n, f"{goal} ({pct(goal / n)})", coll, tout,
+                     int(d["deadline_misses_total"]), int(d["heap_allocs_after_init_total"]),
+                     int(d["can_errors_total"]), r.commit()))
+        tot["missions"] += n
+        tot["goal"] += goal
+        tot["collision"] += coll
+        tot["timeout"] += tout
+        tot["misses"] += d["deadline_misses_total"]
+        tot["heap"] += d["heap_allocs_after_init_total"]
+        tot["can"] += d["can_errors_total"]
+    n = tot["missions"]
+    rows.append(("", "all", n, f"**{tot['goal']} ({pct(tot['goal'] / n)})**", tot["collision"],
+                 tot["timeout"], int(tot["misses"]), int(tot["heap"]), int(tot["can"]), ""))
+    out = ["## HIL on unseen worlds", ""]
+    out += para("`parallax-soak`: parallax-sim and parallax-fw joined by CAN, the camera "
+                "channel and lockstep time, one 60 s mission per random 6×6 world with 8 "
+                "obstacles until the simulated hours are done. misses: deadline misses; heap: "
+                "heap allocations after init; CAN: CAN errors (all summed over the missions).")
+    out.append("")
+    out += table(["ref", "worlds", "missions", "goal", "collision", "timeout", "misses",
+                  "heap", "CAN", "commit"], rows)
+    out += [""] + reproduce(reports)
+    n = notes(reports)
+    return out + ([""] + n if n else [])
+
+
+def policy_row(r, d):
+    ctrl = d["controller"].upper()
+    worlds = f"`{d['worlds']}`"
+    return (r.ref, worlds, ctrl, pct(d["success_rate"]), pct(d["collision_rate"]),
+            pct(d["timeout_rate"]), f"{d['path_ratio_median']:.3f}",
+            f"{d['min_clearance_m_median']:.3f} m", "yes" if r.get("held_out") else "no",
+            r.commit())
+
+
+def pooled(reports, controller):
+    """Success / collision / timeout over every episode of the given controller's reports."""
+    runs = []
+    for r in reports:
+        d = r.json()
+        if d["controller"] == controller:
+            runs += d["runs"]
+    n = len(runs)
+    if n == 0:
+        return None
+    rate = {k: sum(1 for x in runs if x["outcome"] == k) / n
+            for k in ("goal", "collision", "timeout")}
+    return n, rate
+
+
+def policy_table(reports):
+    rows = [policy_row(r, r.json()) for r in reports]
+    header = ["ref", "worlds", "ctrl", "success", "collision", "timeout", "path", "clearance",
+              "held out", "commit"]
+    out = table(header, rows)
+    dqn = [r for r in reports if r.json()["controller"] == "dqn"]
+    if len(dqn) > 1:
+        n, rate = pooled(dqn, "dqn")
+        out.append("")
+        out.append(f"DQN over the {n} episodes: **{pct(rate['goal'])} success**, "
+                   f"{pct(rate['collision'])} collisions, {pct(rate['timeout'])} timeouts.")
+    return out
+
+
+def section_policy(analytic, rendered):
+    out = ["## Policy", ""]
+    out += para("`eval-policy`: the shipped `models/policy_dqn.pxpl` with the deployed "
+                "shield (`control::deployed_shield_config()`, parallax-fw's defaults) in 60 s "
+                "episodes on random 6×6 worlds with 8 obstacles. Success, collision and "
+                "timeout rates of the episodes; path: median path ratio (driven ÷ shortest, "
+                "successes); clearance: median minimum clearance; held out: the world set was "
+                "first used for this measurement (nothing was chosen on it).") + [""]
+    if analytic:
+        out += para("Analytic observation (ground truth through the firmware's sector code, "
+                    "stereo noise, 5 % detector dropout):") + [""]
+        out += policy_table(analytic) + [""] + reproduce(analytic) + [""]
+    if rendered:
+        out += para("Rendered observation (the simulator's renderer, then the firmware's own "
+                    "FramePipeline: int8 detector, stereo depth):") + [""]
+        out += policy_table(rendered) + [""] + reproduce(rendered)
+    return out
+
+
+def section_perception(reports):
+    rows = []
+    for r in reports:
+        d = r.json()
+        rows.append((r.ref, d["seed"], d["count"], f"{d['map50_int8']:.3f}",
+                     f"{d['map50_fp32']:.3f}", f"{100 * d['depth_rel_err_median']:.2f} %",
+                     f"{100 * d['depth_rel_err_p95']:.1f} %", f"{d['latency_ms_int8']:.1f} ms",
+                     f"{d['latency_ms_torch_fp32']:.0f} ms", r.commit()))
+    lo = min(reports, key=lambda r: r.json()["map50_int8"])
+    out = ["## Perception", ""]
+    out += para("`eval-perception`: rendered test frames of another dataset seed each; "
+                "mAP@0.5 of the int8 engine and of the fp32 checkpoint "
+                "(`models/detector_fp32/`); relative distance error of the stereo stage with "
+                "the detector's boxes (objects 0.5–5 m); whole-frame latency of int8 and "
+                "fp32, one thread each.") + [""]
+    out += table(["ref", "eval seed", "frames", "mAP int8", "mAP fp32", "depth err. median",
+                  "p95", "int8", "fp32", "commit"], rows)
+    out += ["", f"Lowest int8 mAP@0.5: **{lo.json()['map50_int8']:.3f}** "
+            f"(seed {lo.json()['seed']}).", ""]
+    # Middlebury Cones: the same pair in every run; shown once when every report agrees.
+    keys = ("cones_bad2", "cones_density", "cones_bad2_sgbm", "cones_density_sgbm")
+    cones = {tuple(r.json().get(k) for k in keys) for r in reports}
+    if len(cones) == 1 and None not in next(iter(cones)):
+        bad2, dens, bad2_sgbm, dens_sgbm = next(iter(cones))
+        out += ["Middlebury Cones (identical in every run above):", ""]
+        out += table(["matcher", "bad-2.0", "density"],
+                     [("Parallax census matcher", pct(bad2), pct(dens)),
+                      ("OpenCV StereoSGBM, same run", pct(bad2_sgbm), pct(dens_sgbm))])
+        out.append("")
+    return out + reproduce(reports)
+
+
+def us_ms(v):
+    return f"{v / 1000.0:.2f} ms" if v >= 1000 else f"{v:.0f} µs"
+
+
+def section_latency(reports, dds):
+    out = ["## Latency", ""]
+    for r in reports:
+        d = r.json()
+        runs = len(d["runs"])
+        out += para(f"`parallax-latency`: realtime HIL missions (`parallax-fw --realtime`, "
+                    f"{runs} runs of paper6x6; p50: median of the runs', p99 and max: the "
+                    "largest of any run), against the budget table "
+                    "(firmware/exec/timing_budget.hpp); end to end: camera frame → wheel "
+                    "command on the bus.") + [""]
+        rows = []
+        for s in d["stages"]:
+            ok = "yes" if s["within_budget"] else ("no" if s["checked"] else "not checked")
+            rows.append((r.ref, s["stage"], s["task"], us_ms(s["p50_us"]), us_ms(s["p99_us"]),
+                         us_ms(s["max_us"]), us_ms(s["budget_us"]), ok, r.commit()))
+        e = d["end_to_end"]
+        rows.append((r.ref, "**end to end**", "", us_ms(e["p50_us"]),
+                     f"**{us_ms(e['p99_us'])}**", us_ms(e["max_us"]),
+                     us_ms(e["limit_p99_us"]), "yes" if e["within_limit"] else "no",
+                     r.commit()))
+        out += table(["ref", "stage", "task", "p50", "p99", "max", "budget", "within",
+                      "commit"], rows)
+        out.append("")
+        rows = []
+        for t in d["tasks"]:
+            rows.append((r.ref, t["task"], us_ms(t["period_us"]), us_ms(t["response"]["p99_us"]),
+                         f"{t['utilisation_p99']:.3f}", int(t["deadline_misses"]), r.commit()))
+        out += table(["ref", "task", "period", "response p99", "utilisation (p99)",
+                      "deadline misses", "commit"], rows)
+        out += [""] + para(f"Utilisation sum {d['utilisation_p99_sum']:.3f} against the "
+                           f"Liu–Layland bound {d['liu_layland_bound']:.3f}: "
+                           f"{'schedulable' if d['schedulable'] else 'not schedulable'}.")
+        out.append("")
+    if dds:
+        out += para("`tests/dds/realtime_flood.sh`: realtime paper6x6 with `--dds`, alone "
+                    "and flooded by another participant sending invalid goals; medians over "
+                    "the runs of the end-to-end p99 and of the control task's response p99; "
+                    "deadline misses summed.") + [""]
+        rows = []
+        for r in dds:
+            per_mode = {}
+            for line in r.text().splitlines():
+                if line.startswith("#") or "e2e_p99_us=" not in line:
+                    continue
+                fields = line.split()
+                kv = dict(f.split("=", 1) for f in fields[2:])
+                per_mode.setdefault(fields[0], []).append(kv)
+            for mode, runs in per_mode.items():
+                e2e = statistics.median(float(k["e2e_p99_us"]) for k in runs)
+                resp = statistics.median(float(k["response_p99_us"]) for k in runs)
+                misses = sum(int(float(k["deadline_misses"])) for k in runs)
+                rej = [k["dds_rejected"] for k in runs]
+                rejected = "–" if all(x in ("0", "-") for x in rej) else \
+                    f"{min(int(x) for x in rej)}–{max(int(x) for x in rej)}"
+                rows.append((r.ref, mode, len(runs), us_ms(e2e), us_ms(resp), misses, rejected,
+                             r.commit()))
+        out += table(["ref", "mode", "runs", "e2e p99", "control p99", "misses",
+                      "goals rejected per run", "commit"], rows)
+        out.append("")
+    out += reproduce(reports + dds)
+    n = notes(reports + dds)
+    return out + ([""] + n if n else [])
+
+
+def section_faults(reports, root):
+    # The matrix's own order (tests/faults/fault_matrix.json), not the files'.
+    with open(os.path.join(root, "tests", "faults", "fault_matrix.json"), encoding="utf-8") as f:
+        order = {row["name"]: i for i, row in enumerate(json.load(f)["rows"])}
+    verdicts = sorted(((r, r.json()) for r in reports),
+                      key=lambda rv: order.get(rv[1]["name"], len(order)))
+    rows = []
+    for r, v in verdicts:
+        expect = v["expect"].replace("_", " ")
+        if v.get("within_s"):
+            expect += f" ≤ {v['within_s']:.2f} s"
+        observed = v["observed"].split(";")[0]  # the rest is in the report
+        rows.append([f"`{v['name']}`", expect, observed, "yes" if v["holds"] else "**no**",
+                     r.commit()])
+    held = sum(1 for _, v in verdicts if v["holds"])
+    missing = sorted(set(order) - {v["name"] for _, v in verdicts})
+    out = ["## Faults", ""]
+    out += para("`parallax-faults`: the fault matrix (sim_hal/faults/FAULT_MATRIX.md says what "
+                "each row injects and why; rows in tests/faults/fault_matrix.json). Each row is "
+                "a lockstep HIL mission with a fault injected on the simulator's side, checked "
+                "against the firmware's expected behaviour; times from the fault's start. "
+                f"{held} of {len(verdicts)} rows hold ({reports[0].ref})"
+                + (f"; not measured: {', '.join(missing)}" if missing else "") +
+                ". ctest `fault_matrix.*` checks the same rows on every test run.") + [""]
+    commits = {row[-1] for row in rows}
+    if len(commits) == 1:  # one run of the matrix: its commit in the header keeps rows short
+        header = ["row", "expected", "observed", f"holds at {commits.pop()}"]
+        rows = [row[:-1] for row in rows]
+    else:
+        header = ["row", "expected", "observed", "holds", "commit"]
+    out += table(header, rows)
+    return out + [""] + reproduce(reports)
+
+
+def generate(root):
+    manifest, s = load_reports(root)
+    machines = {r["machine"] for rs in s.values() for r in rs}
+    where = "; ".join(manifest["machines"][m] for m in sorted(machines))
+    out = ["# Results", "",
+           f"<!-- Generated by `{COMMAND}` ({GENERATOR}) from docs/reports/.",
+           "Do not edit: change a report or docs/reports/manifest.json and regenerate. -->", ""]
+    out += para(f"This page is generated by `{COMMAND}` from the reports in `docs/reports/` "
+                "(`manifest.json` there says where each came from); `tools/parallax results "
+                "--check` (ctest `results_page_is_generated`) fails when it is out of date. "
+                "Every row names its report (ref) and the commit it was measured at; the block "
+                "under each table has the command that reproduces it. A commit marked * is the "
+                "one that added the report (its record names none: the code measured is that "
+                f"tree or its parent's). Machine: {where}. How these figures came about, and "
+                "what was tried on the way, is in docs/experiments/.") + [""]
+    parts = []
+    if "demo" in s:
+        parts.append(section_demo(s["demo"]))
+    if "hil" in s:
+        parts.append(section_hil(s["hil"]))
+    if "policy" in s or "policy_rendered" in s:
+        parts.append(section_policy(s.get("policy", []), s.get("policy_rendered", [])))
+    if "perception" in s:
+        parts.append(section_perception(s["perception"]))
+    if "latency" in s or "dds" in s:
+        parts.append(section_latency(s.get("latency", []), s.get("dds", [])))
+    if "faults" in s:
+        parts.append(section_faults(s["faults"], root))
+    for p in parts:
+        out += p + [""]
+    while out and out[-1] == "":
+        out.pop()
+    text = "\n".join(out) + "\n"
+    long = [(i + 1, len(l)) for i, l in enumerate(text.splitlines()) if len(l) > MAX_LINE]
+    if long:
+        sys.exit("make_results: lines over %d characters: %s" %
+                 (MAX_LINE, ", ".join(f"{i} ({n})" for i, n in long)))
+    return text
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--root", default=os.path.join(os.path.dirname(__file__), "..", ".."))
+    ap.add_argument("--out", help="write here instead of ROOT/docs/results.md")
+    ap.add_argument("--check", action="store_true",
+                    help="compare with ROOT/docs/results.md instead of writing it")
+    a = ap.parse_args()
+    root = os.path.abspath(a.root)
+    text = generate(root)
+    page = os.path.join(root, "docs", "results.md")
+    if a.check:
+        try:
+            with open(page, encoding="utf-8") as f:
+                old = f.read()
+        except FileNotFoundError:
+            old = ""
+        if old != text:
+            sys.stdout.writelines(difflib.unified_diff(
+                old.splitlines(True), text.splitlines(True), "docs/results.md (committed)",
+                "docs/results.md (from the reports)"))
+            print(f"docs/results.md is not what the reports give: run `{COMMAND}`",
+                  file=sys.stderr)
+            return 1
+        print("docs/results.md matches the reports")
+        return 0
+    out = a.out or page
+    with open(out, "w", encoding="utf-8") as f:
+        f.write(text)
+    print(f"wrote {os.path.relpath(out, root) if not a.out else out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
