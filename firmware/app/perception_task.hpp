@@ -59,8 +59,8 @@ struct PerceptionConfig {
   control::ShieldConfig shield{};
   // Command the shield's governed speed (shielded_velocity), as the policy file's shield flag
   // and the DQN tool's evaluation do. Off: the shield's action at Eq. 7's speed, the
-  // default until 2026-12-22, when the near band and the stereo-field memory made the
-  // governor pay off (26 unseen worlds in HIL: 19 goals with it, 16 without; README).
+  // earlier default, until the near band and the stereo-field memory made the
+  // governor pay off in HIL on unseen worlds (docs/experiments/readme-history.md).
   bool shield_governor = true;
   perception::DepthMode depth_mode = perception::DepthMode::kFused;
   perception::DecodeOptions decode{};

@@ -1,4 +1,4 @@
-// Ego-centric short-term obstacle memory for the policy state (issue #5 follow-up).
+// Ego-centric short-term obstacle memory for the policy state.
 //
 // Problem it solves: the camera sees ±35°; an obstacle the robot has just turned away from
 // leaves every camera sector, the memoryless state reads "free", and the policy (driven by

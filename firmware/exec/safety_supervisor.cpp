@@ -211,7 +211,7 @@ SafetyState SafetySupervisor::step(const SafetyInputs& in) {
       transition(now, SafetyState::kFault, SafetyCause::kClockLost);
     } else if (h.clock_lost) {
       // The time source stopped (e.g. the simulator died): stop the wheels now, as any
-      // fault stop; a reset once the clock is back may resume (issue 8 restarts the sim).
+      // fault stop; a reset once the clock is back may resume (the fault matrix restarts the sim).
       if (state_ != SafetyState::kSafeStop) enter_fault_stop(now, SafetyCause::kClockLost);
     } else if (!in.models_ok) {
       note(SafetyCause::kModelCheckFailed);

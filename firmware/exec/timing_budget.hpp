@@ -5,8 +5,8 @@
 // Per stage, four figures:
 //   measured_ir   instructions (callgrind Ir) of one run of the stage on the probe's fixed
 //                 input (tests/budget/stage_pipeline.hpp: the demo room, 5 detections),
-//                 x86-64 release build, GCC 12, AVX2 kernels, at the tree of 2026-12-16
-//                 14:20 UTC (control_cycle with the safety supervisor). Repeated runs give
+//                 x86-64 release build, GCC 12, AVX2 kernels, on the tree they were last
+//                 measured at (control_cycle with the safety supervisor). Repeated runs give
 //                 identical counts (callgrind is deterministic); a change of the code or the
 //                 compiler moves them, so re-measure (check_stage_budgets.sh prints them)
 //                 when a budget is deliberately changed.
@@ -32,7 +32,7 @@
 // Result, stated plainly: on the host the two tasks use U = Σ C/T = 0.27, far below the
 // Liu–Layland bound for two tasks (0.828). On an A72 the perception task's estimate is
 // ~187 ms per frame (detector 122 ms, depth 59 ms): it does NOT fit a 100 ms period on one
-// core. Since 2026-12-23 the dense bands (most of depth) run on a second core beside the
+// core. Now the dense bands (most of depth) run on a second core beside the
 // detector (exec::HelperThread, fork-join inside the job: no extra frame of latency), so
 // the critical path is about the detector plus the per-box depth, still over 100 ms on an
 // A72. Options (not done): a smaller detector or input, 5 Hz decisions.
@@ -104,7 +104,7 @@ inline constexpr TimingBudget kTimingBudget{
         // detect: int8 detector 320×256 (optimised kernels) + decode + NMS
         budget_detail::stage("detect", BudgetTask::kPerception, 95'788'947, 13'100, 2),
         // depth: census box depth of every detection + the dense lower band + the
-        // quarter-resolution near band (re-measured 2026-12-22 with it: 86.2 M → 92.3 M Ir;
+        // quarter-resolution near band (re-measured with it: 86.2 M → 92.3 M Ir;
         // parallax_bench_stages on the quiet VM: p99 5.8 ms, within the 8.6 ms)
         budget_detail::stage("depth", BudgetTask::kPerception, 92'272'099, 8'600, 1),
         // state: sector fusion, goal relative to the odometry pose, 7-value state

@@ -49,16 +49,16 @@ struct Options {
   bool shield_governor = true;
   // The shield's options for space the camera never saw (ShieldConfig; tools/dqn/README.md,
   // "Unseen-space shield"): unseen floor counts as contact, blocked → turn in place first,
-  // points nearer than keep_m outlive the memory horizon (0 = off). On by default since
-  // 2026-12-22: on 65 unseen worlds in HIL 57 goals and 1 collision with them, 44 goals and
-  // 21 collisions without (README, "The firmware"). --no-shield-unseen,
+  // points nearer than keep_m outlive the memory horizon (0 = off). On by default: on
+  // unseen worlds in HIL they turned most collisions of the shield without them into goals
+  // (docs/experiments/readme-history.md). --no-shield-unseen,
   // --no-shield-turn-in-place and --shield-memory-keep-m 0 turn them off.
   bool shield_unseen = control::deployed_shield_config().avoid_unseen;
   bool shield_turn_in_place = control::deployed_shield_config().turn_in_place_when_blocked;
   // ShieldConfig::keep_turn_direction_when_blocked (--no-shield-keep-turn turns it off). On
-  // by default since 2026-12-23, together with shield_memory_body_m: alone it freed robots
+  // by default, together with shield_memory_body_m: alone it freed robots
   // stuck rocking on one spot but added collisions; with obstacle bodies in the shield's
-  // memory, HIL on 172 unseen worlds gave 160 goals (93 %) and 4 collisions (README).
+  // memory, HIL on unseen worlds gave more goals for about as many collisions (docs/experiments).
   bool shield_keep_turn = control::deployed_shield_config().keep_turn_direction_when_blocked;
   double shield_memory_keep_m = control::deployed_shield_config().memory_keep_within_m;
   // ShieldConfig::memory_body_depth_m (--shield-memory-body-m M; 0 = off; default 0.2, the

@@ -1,4 +1,4 @@
-// Environment throughput in analytic mode (issue #5: ≥ 100 000 steps/s on one core).
+// Environment throughput in analytic mode (the target: ≥ 100 000 steps/s on one core).
 // A fixed pseudo-random action sequence drives the robot; episodes reset when done.
 #include <benchmark/benchmark.h>
 

@@ -1,4 +1,4 @@
-// Every constant of the DQN environment and trainer, in one place (issue #5). Paper values
+// Every constant of the DQN environment and trainer, in one place. Paper values
 // (Nguyen et al., §2–3) are marked "paper"; the others are our documented choices.
 #pragma once
 

@@ -1,5 +1,5 @@
 // Evaluation of a controller over a list of worlds: one episode per world, the metrics of
-// issue #5 (success/collision/timeout rates; medians of path ratio = driven ÷ planner
+// the paper's comparison (success/collision/timeout rates; medians of path ratio = driven ÷ planner
 // shortest, min clearance and time to goal over successful runs).
 #pragma once
 

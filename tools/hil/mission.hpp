@@ -25,7 +25,7 @@ struct MissionOptions {
   int save_every = 10;           // left frame every N camera frames (0: none)
   int strip_frames = 8;
   double kill_sim_at_s = -1.0;  // test hook: SIGKILL the simulator at this sim time
-  // Test hook (issue 8, "killed and restarted"): when the simulator dies by a signal, start
+  // Test hook (fault matrix, "killed and restarted"): when the simulator dies by a signal, start
   // a new one after this many seconds of real time (< 0: never), with the same world and
   // key but no fault scenario, for restart_duration_s of simulated time, its outputs in
   // <out_dir>/restart/. The firmware is given --clock-reattach-s so it can follow.

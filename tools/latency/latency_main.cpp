@@ -1,4 +1,4 @@
-// parallax-latency: the firmware's timing in real time against its budgets (issue 6).
+// parallax-latency: the firmware's timing in real time against its budgets.
 //
 //   parallax-latency run --out DIR [--runs N] [--world W] [--timeout-s S] [--no-realtime]
 //                        [--models DIR] [--hil PATH] [--sim PATH] [--firmware PATH]

@@ -17,7 +17,7 @@
 
 namespace parallax::latency {
 
-inline constexpr double kEndToEndP99LimitUs = 15'000.0;  // issue 6: frame → wheel command
+inline constexpr double kEndToEndP99LimitUs = 15'000.0;  // the requirement: frame → wheel command
 
 struct Evaluation {
   nlohmann::ordered_json report;  // the whole result (written as latency.json)

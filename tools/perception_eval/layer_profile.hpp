@@ -1,6 +1,6 @@
 // Where the int8 engine's time goes on the shipped model: each layer timed alone
 // (Engine::run_layer, best of `reps` full passes, reference and optimised kernels), summed
-// per operation kind ("conv 3x3/2", "maxpool", ...). Issue 4 asks for this split beside the
+// per operation kind ("conv 3x3/2", "maxpool", ...), reported as a split beside the
 // engine-versus-libtorch latency; tests/bench/int8_engine_bench.cpp prints the per-layer
 // table for a synthetic model.
 #pragma once
