@@ -86,7 +86,7 @@ struct ShieldConfig {
 // told `--shield-config bare`. ShieldConfig's own defaults are the bare shield (every option
 // below off) that the shipped policy was selected with, and train-dqn's default.
 // - margin 0.10 m: the rendered pipeline reports an object's median depth, so a person's
-//   limbs can be nearer than the state says (README, "The firmware");
+//   limbs can be nearer than the state says (docs/experiments/readme-history.md);
 // - points within 0.6 m outlive the horizon, obstacle bodies 0.2 m, unseen floor counts as
 //   contact, blocked → turn in place, keeping the sense of an ongoing turn
 //   (tools/dqn/README.md, "The deployed shield", measures each).

@@ -106,7 +106,7 @@ class Host final : public app::MissionHost {
 // --realtime: SCHED_FIFO priorities rate-monotonic (control above perception); perception
 // pinned to the last CPU, control to the band helper's CPU when there is a helper (its
 // short jobs then preempt the helper's bands, never the detector on the critical path;
-// 3 realtime runs each, README "Latency": end-to-end p99 10.9 ms this way, 14.5 ms with
+// 3 realtime runs each, docs/experiments: end-to-end p99 10.9 ms this way, 14.5 ms with
 // control beside perception), else to the last CPU too; memory locked once.
 class TaskThreadHook final : public exec::ThreadHook {
  public:

@@ -41,7 +41,7 @@ struct Options {
   // control::deployed_shield_config(), the shield eval-policy measures too. The rendered
   // pipeline reports an object's median depth, so a person's arms and legs can be up to
   // ~0.3 m nearer than the state says, and 0.10 m did better in host-in-the-loop runs than
-  // the bare shield's 0.03 m (paper6x6 reached, 0.03 m collides; README, "The firmware").
+  // the bare shield's 0.03 m (paper6x6 reached, 0.03 m collides; docs/experiments).
   // Negative: the bare ShieldConfig's 0.03 m.
   double shield_margin_m = control::deployed_shield_config().margin_m;
   // The shield's speed governor (PerceptionConfig::shield_governor); --no-shield-governor

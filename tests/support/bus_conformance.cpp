@@ -165,7 +165,7 @@ TEST_P(BusConformance, RogueNodeForgedAndReplayedWheelCommandsAreRefusedAndCount
   EXPECT_EQ(auth.counters().replayed, static_cast<std::uint32_t>(replayed));
 }
 
-// The acceptance check: a frame with a flipped bit, a repeated counter or an
+// The acceptance check: a frame with a flipped bit, a repeated counter or an
 // unknown id is rejected and counted, whatever the transport.
 TEST_P(BusConformance, FlippedBitRepeatedCounterAndUnknownIdAreRejectedAndCounted) {
   auto a = open_node();

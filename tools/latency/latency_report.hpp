@@ -3,7 +3,7 @@
 // (firmware/exec/timing_budget.hpp): per stage p50/p99/max against the host budget, per
 // task the measured execution time and its utilisation C/T, their sum against the
 // Liu–Layland bound, and the end-to-end latency frame capture → wheel command on the bus
-// against the 15 ms at p99.
+// against the required 15 ms at p99.
 //
 // Runs are combined conservatively, since each report holds percentiles, not samples:
 // p50 = the median of the runs' p50s, p99 = the largest p99 of any run, max = the largest

@@ -1,4 +1,4 @@
-// Stereo depth for the policy (issue item 6): distance of each detected box, a dense
+// Stereo depth for the policy: distance of each detected box, a dense
 // coarse obstacle band, and the fusion of both into the state builder's sectors.
 //
 //   BoxDepthEstimator  census matching inside the box's shrunk interior (full resolution,

@@ -25,7 +25,7 @@ TEST(Cones, DenseMatcherVersusOpenCv) {
   row("OpenCV StereoBM (15)", r.bm);
   row("OpenCV StereoSGBM (5)", r.sgbm);
   EXPECT_EQ(r.ours_heap_allocs, 0U);
-  // The check: within 2 points of SGBM's bad-2.0 at no lower density.
+  // The requirement: within 2 points of SGBM's bad-2.0 at no lower density.
   EXPECT_LE(r.ours.bad2, r.sgbm.bad2 + 0.02);
   EXPECT_GE(r.ours.density, r.sgbm.density);
   // And absolute bounds that fail if the matcher regresses (measured 3.6 % / 84.5 %).
