@@ -20,20 +20,6 @@
 
 namespace hal {
 
-const char* to_string(ClockLoss loss) {
-  switch (loss) {
-    case ClockLoss::kNone:
-      return "none";
-    case ClockLoss::kShutdown:
-      return "shutdown";
-    case ClockLoss::kStalled:
-      return "stalled";
-    case ClockLoss::kSourceGone:
-      return "source-gone";
-  }
-  return "?";
-}
-
 namespace {
 
 constexpr TimeNs kRetryNs = 50 * kNsPerMs;

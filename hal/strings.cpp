@@ -1,8 +1,23 @@
 // Names of the HAL enums, for logs and reports.
+#include "hal/board.hpp"
 #include "hal/can_bus.hpp"
 #include "hal/stereo_camera.hpp"
 
 namespace hal {
+
+const char* to_string(ClockLoss loss) {
+  switch (loss) {
+    case ClockLoss::kNone:
+      return "none";
+    case ClockLoss::kShutdown:
+      return "shutdown";
+    case ClockLoss::kStalled:
+      return "stalled";
+    case ClockLoss::kSourceGone:
+      return "source-gone";
+  }
+  return "?";
+}
 
 const char* to_string(CanBusState s) {
   switch (s) {

@@ -1,85 +1,173 @@
-// parallax-fw's command line: parsed and validated once at start-up (allocates: init only).
-// Every number is checked (finite, in range); a bad value is refused with a message naming
-// the option, never silently replaced.
+// parallax-fw's parameters: one table (fw_params.cpp) declares each parameter once — name,
+// type, unit, range, default, help — and the command-line parser, the configuration-file
+// reader (--config FILE, JSON), --help, the docs page (--help-markdown > docs/parameters.md)
+// and the run report's echo of the configuration are all generated from it. Profiles are
+// named sets of values from the same table (--profile deployed|paper).
+//
+// Precedence: table default < profile < configuration file < command line. Every value is
+// checked (type, finite, range, choices) wherever it comes from, and a bad one is refused
+// with a message naming its key, never silently replaced. Init time only (allocates,
+// nlohmann-json may throw inside the reader, which catches).
 #pragma once
 
+#include <array>
+#include <span>
 #include <string>
-
-#include "firmware/control/action_shield.hpp"
-#include "hal/board.hpp"
+#include <string_view>
+#include <variant>
 
 namespace parallax::fw {
 
+// The values of every parameter. The members carry no defaults of their own: the
+// constructor takes them from the table, so that a default is written in one place.
 struct Options {
-  hal::BoardConfig board{};
-  std::string models_dir;   // default: the repository's models/ (set at build time)
-  std::string detector;     // default: <models>/detector_int8.pxq8
-  std::string policy;       // default: <models>/policy_dqn.pxpl
-  std::string calibration;  // default: <models>/camera_sim.yaml
-  double start_x_m = 0.0;
-  double start_y_m = 0.0;
-  double start_yaw_rad = 0.0;
-  double goal_x_m = 0.0;
-  double goal_y_m = 0.0;
-  double goal_radius_m = 0.25;
-  double duration_s = 120.0;
-  // Lockstep only: how long (real time) to wait after a lost clock for a restarted
-  // simulator (0: a lost clock ends the run). The supervisor stays in SAFE_STOP across it.
-  double clock_reattach_s = 0.0;
-  std::string report;     // --report FILE.json (empty: none)
-  std::string telemetry;  // --telemetry FILE.jsonl (empty: none)
-  // --can-key FILE: the WHEEL_CMD authentication key (firmware/can/SECOC.md), 16 raw
-  // bytes, mode 0600; default $PARALLAX_CAN_KEY. Refused or missing: the mission is refused.
+  Options();
+
+  std::string profile;
+  // Board (hal::BoardConfig).
+  std::string can;
+  std::string clock;
+  std::string camera;
+  double clock_timeout_ms;
+  double attach_timeout_s;
   std::string can_key;
-  bool realtime = false;  // SCHED_FIFO + mlockall + affinity, threaded executive
-  bool fused_depth = true;
-  int memory = -1;  // -1: as the policy file says (default on), 0 off, 1 on
-  // Safety supervisor's wheel-feedback timeout override (ms, -1: its default, 20 ms). Only
-  // for bench runs against a simulator that is not itself real-time.
-  double feedback_timeout_ms = -1.0;
-  // Action shield's clearance margin (m); the defaults of this block are
-  // control::deployed_shield_config(), the shield eval-policy measures too. The rendered
-  // pipeline reports an object's median depth, so a person's arms and legs can be up to
-  // ~0.3 m nearer than the state says, and 0.10 m did better in host-in-the-loop runs than
-  // the bare shield's 0.03 m (paper6x6 reached, 0.03 m collides; docs/experiments).
-  // Negative: the bare ShieldConfig's 0.03 m.
-  double shield_margin_m = control::deployed_shield_config().margin_m;
-  // The shield's speed governor (PerceptionConfig::shield_governor); --no-shield-governor
-  // turns it off.
-  bool shield_governor = true;
-  // The shield's options for space the camera never saw (ShieldConfig; tools/dqn/README.md,
-  // "Unseen-space shield"): unseen floor counts as contact, blocked → turn in place first,
-  // points nearer than keep_m outlive the memory horizon (0 = off). On by default: on
-  // unseen worlds in HIL they turned most collisions of the shield without them into goals
-  // (docs/experiments/readme-history.md). --no-shield-unseen,
-  // --no-shield-turn-in-place and --shield-memory-keep-m 0 turn them off.
-  bool shield_unseen = control::deployed_shield_config().avoid_unseen;
-  bool shield_turn_in_place = control::deployed_shield_config().turn_in_place_when_blocked;
-  // ShieldConfig::keep_turn_direction_when_blocked (--no-shield-keep-turn turns it off). On
-  // by default, together with shield_memory_body_m: alone it freed robots
-  // stuck rocking on one spot but added collisions; with obstacle bodies in the shield's
-  // memory, HIL on unseen worlds gave more goals for about as many collisions (docs/experiments).
-  bool shield_keep_turn = control::deployed_shield_config().keep_turn_direction_when_blocked;
-  double shield_memory_keep_m = control::deployed_shield_config().memory_keep_within_m;
-  // ShieldConfig::memory_body_depth_m (--shield-memory-body-m M; 0 = off; default 0.2, the
-  // best of 0.1–0.3 on the analytic observation, tools/dqn/README.md "Obstacle bodies").
-  double shield_memory_body_m = control::deployed_shield_config().memory_body_depth_m;
-  // Run the perception task's dense stereo bands on a helper thread (pinned to another CPU
-  // in --realtime) while the task runs the detector: the same results, sooner. Only when the
-  // machine has more than one CPU. --no-band-helper: everything on the task's thread.
-  bool band_helper = true;
-  bool quiet = false;
-  // DDS (ROS 2 topics, firmware/telemetry/dds/README.md): off unless --dds is given.
-  bool dds = false;
-  std::string dds_config;  // Cyclone XML file; default: the shipped loopback one
-  int dds_domain = -1;     // --dds-domain; -1: $ROS_DOMAIN_ID, else 0
-  double dds_arena_m[4] = {0.0, 0.0, 6.0, 6.0};  // goals must lie inside x0 y0 x1 y1
+  // Models.
+  std::string models;
+  std::string detector;
+  std::string policy;
+  std::string calibration;
+  // Mission.
+  std::array<double, 3> start;  // x_m, y_m, yaw_rad (world frame)
+  std::array<double, 2> goal;   // x_m, y_m
+  double goal_radius_m;
+  double duration_s;
+  double clock_reattach_s;
+  double feedback_timeout_ms;
+  // Output.
+  std::string report;
+  std::string telemetry;
+  bool quiet;
+  // Execution.
+  bool realtime;
+  bool band_helper;
+  // Perception and the controller (the profile's group).
+  std::string depth;   // fused | objects
+  std::string memory;  // policy | on | off
+  double shield_margin_m;
+  bool shield_unseen;
+  bool shield_turn_in_place;
+  bool shield_keep_turn;
+  double shield_memory_keep_m;
+  double shield_memory_body_m;
+  bool shield_governor;
+  // DDS (ROS 2 topics, firmware/telemetry/dds/README.md).
+  bool dds;
+  std::string dds_config;
+  int dds_domain;  // -1: $ROS_DOMAIN_ID, else 0 (resolved by parse_options)
+  std::array<double, 4> dds_arena_m;
 };
 
-enum class ParseResult { kOk, kHelp, kError };
+enum class ParamKind : unsigned char {
+  kBool,     // file: true/false; command line: a flag without value that sets the opposite
+             // of the default (--KEY when the default is off, --no-KEY when it is on)
+  kNumber,   // one finite number
+  kInteger,  // one whole number
+  kNumbers,  // `count` finite numbers (file: an array)
+  kText,     // a non-empty string (a path, a spec)
+  kChoice,   // one of `choices` ("a|b|c")
+};
 
-// Fills `o`; on kError `error` says which option was wrong and why.
+// A closed or open interval; numbers must also be finite.
+struct Range {
+  double lo = -1e308;
+  double hi = 1e308;
+  bool lo_open = false;
+  bool hi_open = false;
+};
+
+// A parameter's value in transit (bool and integer as numbers, choices as text).
+struct Value {
+  std::array<double, 4> num{};
+  std::string text;
+};
+
+using Field = std::variant<bool Options::*, int Options::*, double Options::*,
+                           std::string Options::*, std::array<double, 2> Options::*,
+                           std::array<double, 3> Options::*, std::array<double, 4> Options::*>;
+
+struct Param {
+  std::string_view key{};  // the file's key; the flag is --key (or --no-key, see kBool)
+  ParamKind kind = ParamKind::kText;
+  bool flag = true;  // also a command-line option (false: file and profiles only)
+  int count = 1;     // numbers per value (kNumbers; 1 otherwise)
+  std::string_view metavar{};
+  std::string_view unit{};
+  Range range{};
+  std::string_view choices{};
+  Value def{};
+  // Shown for the default where it is resolved at start-up or depends on the build.
+  std::string_view default_note{};
+  bool required = false;
+  std::string_view help{};
+  Field field{};
+  // A check beyond the range (e.g. a non-empty rectangle); null: none.
+  bool (*check)(const Value& v, std::string& why) = nullptr;
+};
+
+struct ProfileValue {
+  std::string_view key;
+  Value value;
+};
+struct Profile {
+  std::string_view name;
+  std::string_view help;
+  std::span<const ProfileValue> values;  // over the table's defaults
+};
+
+// The table and the profiles (fw_params.cpp).
+std::span<const Param> parameters();
+std::span<const Profile> profiles();
+const Param* find_param(std::string_view key);
+const Profile* find_profile(std::string_view name);
+
+// The options that are not parameters (what they do is not a value of the run).
+struct MetaOption {
+  std::string_view flag;
+  std::string_view metavar;
+  std::string_view help;
+};
+std::span<const MetaOption> meta_options();
+
+// The command line's flag for `p` ("" when it has none).
+std::string flag_of(const Param& p);
+
+enum class ParseResult { kOk, kHelp, kHelpMarkdown, kError };
+
+// Fills `o` from the profile, the --config file and the flags, then resolves the defaults
+// that depend on the environment or on other values (model paths under --models, the CAN
+// key from $PARALLAX_CAN_KEY, the DDS domain from $ROS_DOMAIN_ID). On kError `error` names
+// the key or option and says why.
 ParseResult parse_options(int argc, char** argv, Options& o, std::string& error);
-const char* usage_text();
+
+// Applies a named profile's values to `o`; false for an unknown name.
+bool apply_profile(std::string_view name, Options& o);
+
+// Reads a configuration file (a JSON object of table keys) into `o`, checking every value.
+bool apply_config_file(const std::string& path, Options& o, std::string& error);
+
+// --help text and the docs page (docs/parameters.md), both from the table.
+std::string usage_text();
+std::string parameters_markdown();
+
+// The parameters' effective values as one JSON object (the run report's "parameters").
+std::string parameters_json(const Options& o);
+
+// Checks and converts a value for `p` (shared by the flags, the file and the profiles).
+// `why` gets the reason without the key ("must be in [0, 2]").
+bool check_value(const Param& p, const Value& v, std::string& why);
+void set_value(Options& o, const Param& p, const Value& v);
+Value get_value(const Options& o, const Param& p);
+// The value as the docs and --help write it ("0.1", "on", "0 0 6 6").
+std::string value_text(const Param& p, const Value& v);
 
 }  // namespace parallax::fw

@@ -52,6 +52,12 @@ class Json {
     name(key);
     s_ += v ? "true" : "false";
   }
+  // A value that is JSON text already (a nested object).
+  void raw(const char* key, const std::string& json) {
+    sep();
+    name(key);
+    s_ += json;
+  }
   [[nodiscard]] const std::string& text() const { return s_; }
 
  private:
@@ -102,14 +108,7 @@ void task(Json& j, const char* key, const exec::TaskStats& s) {
   j.close();
 }
 
-}  // namespace
-
-std::string report_json(const RunFacts& f, const RunParts& p) {
-  Json j;
-  j.open();
-  j.str("outcome", f.outcome);
-  j.u64("exit_code", static_cast<std::uint64_t>(f.exit_code));
-  j.str("message", f.message);
+void config_section(Json& j, const RunFacts& f) {
   j.open("config");
   j.str("can", f.can_spec);
   j.str("clock", f.clock_spec);
@@ -132,164 +131,185 @@ std::string report_json(const RunFacts& f, const RunParts& p) {
   j.str("realtime", f.realtime);
   j.num("feedback_timeout_ms", f.feedback_timeout_ms);
   j.close();
-  j.str("clock_loss", f.clock_loss);
-  j.u64("clock_losses", f.clock_losses);
-  j.u64("clock_reattachments", f.clock_reattachments);
-  j.num("t_start_s", f.t_start_s);
-  j.num("firmware_time_s", f.firmware_time_s);
-  j.num("wall_time_s", f.wall_time_s);
+  if (!f.parameters_json.empty()) j.raw("parameters", f.parameters_json);
+}
+
+void heap_section(Json& j, const RunFacts& f) {
   j.open("heap");
   j.boolean("monitor_active", f.heap_monitor_active);
   j.u64("allocations_after_init", f.heap_allocations_after_init);
   j.u64("task_thread_allocations_after_init", f.hot_thread_allocations_after_init);
   j.u64("bytes_after_init", f.heap_bytes_after_init);
   j.close();
-  if (p.supervisor != nullptr) {
-    const exec::SafetySupervisor& s = *p.supervisor;
-    j.open("supervisor");
-    j.str("final_state", exec::to_string(s.state()));
-    j.str("last_cause", exec::to_string(s.last_cause()));
-    j.u64("transitions", s.transitions());
-    j.open_array("history");
-    for (std::size_t i = 0; i < s.history_size(); ++i) {
-      const exec::TransitionRecord& r = s.history(i);
-      j.open();
-      j.num("t_s", static_cast<double>(r.t_ns) * 1e-9);
-      j.str("from", exec::to_string(r.from));
-      j.str("to", exec::to_string(r.to));
-      j.str("cause", exec::to_string(r.cause));
-      j.close();
-    }
-    j.close_array();
-    j.open("cause_counts");
-    for (std::size_t c = 0; c < exec::kSafetyCauseCount; ++c) {
-      const auto cause = static_cast<exec::SafetyCause>(c);
-      if (s.cause_count(cause) != 0) j.u64(exec::to_string(cause), s.cause_count(cause));
-    }
-    j.close();
+}
+
+void supervisor_section(Json& j, const exec::SafetySupervisor& s) {
+  j.open("supervisor");
+  j.str("final_state", exec::to_string(s.state()));
+  j.str("last_cause", exec::to_string(s.last_cause()));
+  j.u64("transitions", s.transitions());
+  j.open_array("history");
+  for (std::size_t i = 0; i < s.history_size(); ++i) {
+    const exec::TransitionRecord& r = s.history(i);
+    j.open();
+    j.num("t_s", static_cast<double>(r.t_ns) * 1e-9);
+    j.str("from", exec::to_string(r.from));
+    j.str("to", exec::to_string(r.to));
+    j.str("cause", exec::to_string(r.cause));
     j.close();
   }
-  if (p.control != nullptr) {
-    const app::ControlTask& c = *p.control;
-    const app::ControlCounters& k = c.counters();
-    j.open("control");
-    j.str("mission_end", app::to_string(c.mission_end()));
-    j.boolean("goal_reached_by_odometry", c.goal_reached());
-    j.open_array("goal");  // the goal driven to at the end (an operator may have moved it)
-    j.num(nullptr, c.goal_x_m());
-    j.num(nullptr, c.goal_y_m());
-    j.close_array();
-    j.u64("operator_goals", k.operator_goals);
-    j.u64("operator_estops", k.operator_estops);
-    const control::Pose2& pose = c.odometry().pose();
-    j.open_array("odometry_pose");
-    j.num(nullptr, pose.x_m);
-    j.num(nullptr, pose.y_m);
-    j.num(nullptr, pose.yaw_rad);
-    j.close_array();
-    j.num("odometry_distance_m", c.odometry().distance_m());
-    j.u64("cycles", k.cycles);
-    j.u64("commands_sent", k.commands_sent);
-    j.u64("commands_enabled", k.commands_enabled);
-    j.u64("send_errors", k.send_errors);
-    j.u64("commands_unauthenticated", k.commands_unauthenticated);  // no key: MAC zero
-    j.u64("rx_frames", k.rx_frames);
-    j.u64("rx_budget_exhausted", k.rx_budget_exhausted);
-    j.u64("feedback_frames_left", k.feedback_frames[0]);
-    j.u64("feedback_frames_right", k.feedback_frames[1]);
-    j.u64("heartbeat_frames", k.heartbeat_frames);
-    j.u64("estop_frames", k.estop_frames);
-    j.u64("decode_errors", k.decode_errors);
-    j.u64("decisions_used", k.decisions_used);
-    j.u64("decision_stale_cycles", k.decisions_stale);
-    j.u64("telemetry_dropped", k.telemetry_dropped);
-    const can::WheelCommand& w = c.last_command();
-    j.open("last_wheel_command");
-    j.num("left_rad_s", w.left_omega_rad_s);
-    j.num("right_rad_s", w.right_omega_rad_s);
-    j.boolean("enable", w.enable);
-    j.close();
-    if (p.control_stats != nullptr) task(j, "task", *p.control_stats);
-    if (p.control_exec_real != nullptr) latency(j, "exec_real", *p.control_exec_real);
-    j.close();
-    const can::InboxCounters& in = c.inbox_counters();
-    j.open("can");
-    j.u64("accepted", in.accepted);
-    j.u64("unknown_id", in.unknown_id);
-    j.u64("bad_frame", in.bad_frame);
-    j.u64("wrong_length", in.wrong_length);
-    j.u64("e2e_rejected", in.e2e_rejected);
-    j.u64("decode_errors", in.decode_errors);
-    if (p.can != nullptr) {
-      j.u64("bus_tx_frames", p.can->tx_frames);
-      j.u64("bus_rx_frames", p.can->rx_frames);
-      j.u64("bus_rx_filtered", p.can->rx_filtered);
-      j.u64("bus_rx_error_frames", p.can->rx_error_frames);
-      j.u64("bus_rx_malformed", p.can->rx_malformed);
-      j.u64("bus_tx_dropped", p.can->tx_dropped);
-      j.u64("bus_io_errors", p.can->io_errors);
-      j.u64("bus_off_events", p.can->bus_off_events);
-    }
-    j.close();
-    j.u64("e2e_errors", c.e2e_errors());
-    latency(j, "end_to_end_latency", c.end_to_end());
+  j.close_array();
+  j.open("cause_counts");
+  for (std::size_t c = 0; c < exec::kSafetyCauseCount; ++c) {
+    const auto cause = static_cast<exec::SafetyCause>(c);
+    if (s.cause_count(cause) != 0) j.u64(exec::to_string(cause), s.cause_count(cause));
   }
-  if (p.perception != nullptr) {
-    const app::PerceptionCounters& k = p.perception->counters();
-    j.open("perception");
-    j.u64("jobs", k.jobs);
-    j.u64("processed", k.processed);
-    j.u64("decisions", k.decisions);
-    j.u64("no_frame", k.no_frame);
-    j.u64("not_newer", k.not_newer);
-    j.u64("dropped_late", k.dropped_late);
-    j.u64("skipped_by_camera", k.skipped_frames);
-    j.u64("frozen", k.frozen);
-    j.u64("disconnected", k.disconnected);
-    j.u64("camera_errors", k.camera_errors);
-    j.u64("rectify_errors", k.rectify_errors);
-    j.u64("detector_errors", k.detector_errors);
-    j.u64("depth_errors", k.depth_errors);
-    j.u64("detections", k.detections);
-    const app::StageStats& st = p.perception->stages();
-    j.open("stages_real");
-    latency(j, "capture", st.capture);
-    latency(j, "rectify", st.rectify);
-    latency(j, "detect", st.detect);
-    latency(j, "depth", st.depth);
-    latency(j, "bands", st.bands);
-    latency(j, "state", st.state);
-    latency(j, "policy", st.policy);
-    latency(j, "total", st.total);
-    j.close();
-    if (p.perception_stats != nullptr) task(j, "task", *p.perception_stats);
-    j.close();
+  j.close();
+  j.close();
+}
+
+void control_section(Json& j, const app::ControlTask& c, const RunParts& p) {
+  const app::ControlCounters& k = c.counters();
+  j.open("control");
+  j.str("mission_end", app::to_string(c.mission_end()));
+  j.boolean("goal_reached_by_odometry", c.goal_reached());
+  j.open_array("goal");  // the goal driven to at the end (an operator may have moved it)
+  j.num(nullptr, c.goal_x_m());
+  j.num(nullptr, c.goal_y_m());
+  j.close_array();
+  j.u64("operator_goals", k.operator_goals);
+  j.u64("operator_estops", k.operator_estops);
+  const control::Pose2& pose = c.odometry().pose();
+  j.open_array("odometry_pose");
+  j.num(nullptr, pose.x_m);
+  j.num(nullptr, pose.y_m);
+  j.num(nullptr, pose.yaw_rad);
+  j.close_array();
+  j.num("odometry_distance_m", c.odometry().distance_m());
+  j.u64("cycles", k.cycles);
+  j.u64("commands_sent", k.commands_sent);
+  j.u64("commands_enabled", k.commands_enabled);
+  j.u64("send_errors", k.send_errors);
+  j.u64("commands_unauthenticated", k.commands_unauthenticated);  // no key: MAC zero
+  j.u64("rx_frames", k.rx_frames);
+  j.u64("rx_budget_exhausted", k.rx_budget_exhausted);
+  j.u64("feedback_frames_left", k.feedback_frames[0]);
+  j.u64("feedback_frames_right", k.feedback_frames[1]);
+  j.u64("heartbeat_frames", k.heartbeat_frames);
+  j.u64("estop_frames", k.estop_frames);
+  j.u64("decode_errors", k.decode_errors);
+  j.u64("decisions_used", k.decisions_used);
+  j.u64("decision_stale_cycles", k.decisions_stale);
+  j.u64("telemetry_dropped", k.telemetry_dropped);
+  const can::WheelCommand& w = c.last_command();
+  j.open("last_wheel_command");
+  j.num("left_rad_s", w.left_omega_rad_s);
+  j.num("right_rad_s", w.right_omega_rad_s);
+  j.boolean("enable", w.enable);
+  j.close();
+  if (p.control_stats != nullptr) task(j, "task", *p.control_stats);
+  if (p.control_exec_real != nullptr) latency(j, "exec_real", *p.control_exec_real);
+  j.close();
+  const can::InboxCounters& in = c.inbox_counters();
+  j.open("can");
+  j.u64("accepted", in.accepted);
+  j.u64("unknown_id", in.unknown_id);
+  j.u64("bad_frame", in.bad_frame);
+  j.u64("wrong_length", in.wrong_length);
+  j.u64("e2e_rejected", in.e2e_rejected);
+  j.u64("decode_errors", in.decode_errors);
+  if (p.can != nullptr) {
+    j.u64("bus_tx_frames", p.can->tx_frames);
+    j.u64("bus_rx_frames", p.can->rx_frames);
+    j.u64("bus_rx_filtered", p.can->rx_filtered);
+    j.u64("bus_rx_error_frames", p.can->rx_error_frames);
+    j.u64("bus_rx_malformed", p.can->rx_malformed);
+    j.u64("bus_tx_dropped", p.can->tx_dropped);
+    j.u64("bus_io_errors", p.can->io_errors);
+    j.u64("bus_off_events", p.can->bus_off_events);
   }
+  j.close();
+  j.u64("e2e_errors", c.e2e_errors());
+  latency(j, "end_to_end_latency", c.end_to_end());
+}
+
+void perception_section(Json& j, const app::PerceptionTask& t, const exec::TaskStats* stats) {
+  const app::PerceptionCounters& k = t.counters();
+  j.open("perception");
+  j.u64("jobs", k.jobs);
+  j.u64("processed", k.processed);
+  j.u64("decisions", k.decisions);
+  j.u64("no_frame", k.no_frame);
+  j.u64("not_newer", k.not_newer);
+  j.u64("dropped_late", k.dropped_late);
+  j.u64("skipped_by_camera", k.skipped_frames);
+  j.u64("frozen", k.frozen);
+  j.u64("disconnected", k.disconnected);
+  j.u64("camera_errors", k.camera_errors);
+  j.u64("rectify_errors", k.rectify_errors);
+  j.u64("detector_errors", k.detector_errors);
+  j.u64("depth_errors", k.depth_errors);
+  j.u64("detections", k.detections);
+  const app::StageStats& st = t.stages();
+  j.open("stages_real");
+  latency(j, "capture", st.capture);
+  latency(j, "rectify", st.rectify);
+  latency(j, "detect", st.detect);
+  latency(j, "depth", st.depth);
+  latency(j, "bands", st.bands);
+  latency(j, "state", st.state);
+  latency(j, "policy", st.policy);
+  latency(j, "total", st.total);
+  j.close();
+  if (stats != nullptr) task(j, "task", *stats);
+  j.close();
+}
+
+void dds_section(Json& j, const DdsFacts& d) {
+  j.open("dds");
+  j.boolean("ok", d.ok);
+  j.str("config", d.config);
+  j.u64("domain", d.domain);
+  j.u64("records", d.records);
+  j.u64("write_failures", d.write_failures);
+  j.u64("goals_accepted", d.goals_accepted);
+  j.u64("estops_accepted", d.estops_accepted);
+  j.u64("goals_forwarded", d.goals_forwarded);
+  j.u64("estops_forwarded", d.estops_forwarded);
+  j.u64("rejected_total", d.rejected_total);
+  j.open("rejected");
+  for (const auto& [reason, n] : d.rejected)
+    j.u64(reason.c_str(), n);
+  j.close();
+  j.close();
+}
+
+}  // namespace
+
+std::string report_json(const RunFacts& f, const RunParts& p) {
+  Json j;
+  j.open();
+  j.str("outcome", f.outcome);
+  j.u64("exit_code", static_cast<std::uint64_t>(f.exit_code));
+  j.str("message", f.message);
+  config_section(j, f);
+  j.str("clock_loss", f.clock_loss);
+  j.u64("clock_losses", f.clock_losses);
+  j.u64("clock_reattachments", f.clock_reattachments);
+  j.num("t_start_s", f.t_start_s);
+  j.num("firmware_time_s", f.firmware_time_s);
+  j.num("wall_time_s", f.wall_time_s);
+  heap_section(j, f);
+  if (p.supervisor != nullptr) supervisor_section(j, *p.supervisor);
+  if (p.control != nullptr) control_section(j, *p.control, p);
+  if (p.perception != nullptr) perception_section(j, *p.perception, p.perception_stats);
   j.num("utilisation_firmware_clock", p.utilisation);
   j.open("telemetry");
   j.str("file", f.telemetry_file);
   j.u64("written", f.telemetry_written);
   j.u64("dropped", f.telemetry_dropped);
   j.close();
-  if (f.dds.enabled) {
-    const DdsFacts& d = f.dds;
-    j.open("dds");
-    j.boolean("ok", d.ok);
-    j.str("config", d.config);
-    j.u64("domain", d.domain);
-    j.u64("records", d.records);
-    j.u64("write_failures", d.write_failures);
-    j.u64("goals_accepted", d.goals_accepted);
-    j.u64("estops_accepted", d.estops_accepted);
-    j.u64("goals_forwarded", d.goals_forwarded);
-    j.u64("estops_forwarded", d.estops_forwarded);
-    j.u64("rejected_total", d.rejected_total);
-    j.open("rejected");
-    for (const auto& [reason, n] : d.rejected)
-      j.u64(reason.c_str(), n);
-    j.close();
-    j.close();
-  }
+  if (f.dds.enabled) dds_section(j, f.dds);
   j.close();
   return j.text() + "\n";
 }

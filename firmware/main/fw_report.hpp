@@ -39,7 +39,7 @@ struct RunFacts {
   std::string can_spec;
   std::string camera_spec;
   std::string executive;     // cyclic | threaded
-  bool band_helper = false;  // the dense bands ran on a helper thread (--band-helper)
+  bool band_helper = false;  // the dense bands ran on a helper thread (band-helper)
   std::string clock_loss;    // hal::to_string(ClockLoss)
   // Lost clocks (not counting an orderly shutdown) and how often a restarted simulator
   // was re-attached (--clock-reattach-s).
@@ -63,6 +63,9 @@ struct RunFacts {
   std::uint64_t telemetry_dropped = 0;
   std::string telemetry_file;
   DdsFacts dds{};
+  // Every parameter's effective value (fw_options.hpp parameters_json): the report's
+  // "parameters" object, generated from the parameter table.
+  std::string parameters_json;
 };
 
 struct RunParts {

@@ -80,6 +80,7 @@ class HilRun {
                                      "--save-every",   "0",
                                      "--channel",      tag + std::to_string(getpid()),
                                      "--fw-arg",       "--dds",
+                                     "--fw-arg",       "--dds-config",
                                      "--fw-arg",       PARALLAX_DDS_LOOPBACK_XML,
                                      "--fw-arg",       "--dds-domain",
                                      "--fw-arg",       std::to_string(domain)};

@@ -1,6 +1,6 @@
-// parallax-fw's DDS options: --dds takes an optional file (default the shipped loopback
-// configuration), --dds-domain an integer in [0, 232], --dds-arena a non-empty rectangle;
-// anything else is refused with a message naming the option.
+// parallax-fw's DDS options: --dds turns it on, --dds-config names the file (default the
+// shipped loopback configuration), --dds-domain an integer in [0, 232], --dds-arena a
+// non-empty rectangle; anything else is refused with a message naming the option.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -38,9 +38,10 @@ TEST(FwDdsOptions, DdsAloneUsesTheLoopbackConfiguration) {
 TEST(FwDdsOptions, DdsTakesAFileDomainAndArena) {
   Options o;
   std::string err;
-  ASSERT_EQ(
-      parse({"--dds", "net.xml", "--dds-domain", "42", "--dds-arena", "0", "0", "7", "10"}, o, err),
-      ParseResult::kOk)
+  ASSERT_EQ(parse({"--dds", "--dds-config", "net.xml", "--dds-domain", "42", "--dds-arena", "0",
+                   "0", "7", "10"},
+                  o, err),
+            ParseResult::kOk)
       << err;
   EXPECT_EQ(o.dds_config, "net.xml");
   EXPECT_EQ(o.dds_domain, 42);

@@ -34,7 +34,7 @@ while [ "$r" -le "$rounds" ]; do
       --clock realtime --world paper6x6 --timeout-s 35 --save-every 0 --channel "rt$$$mode$r"
     for a in ${FW_EXTRA:-}; do set -- "$@" --fw-arg "$a"; done
     if [ "$mode" != none ]; then
-      set -- "$@" --fw-arg --dds --fw-arg "$xml" --fw-arg --dds-domain --fw-arg "$domain"
+      set -- "$@" --fw-arg --dds --fw-arg --dds-config --fw-arg "$xml" --fw-arg --dds-domain --fw-arg "$domain"
     fi
     flood_pid=
     if [ "$mode" = flood ]; then

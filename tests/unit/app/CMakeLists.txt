@@ -8,6 +8,7 @@ add_executable(parallax_app_tests
   perception_task_test.cpp
   telemetry_test.cpp
   fw_options_test.cpp
+  fw_config_test.cpp
   model_store_test.cpp)
 target_compile_definitions(parallax_app_tests PRIVATE
   PARALLAX_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
@@ -15,6 +16,15 @@ target_link_libraries(parallax_app_tests PRIVATE parallax_fw_support parallax_ap
                       parallax_telemetry parallax_perception_test_models parallax_heap_monitor
                       GTest::gtest GTest::gtest_main)
 gtest_discover_tests(parallax_app_tests DISCOVERY_MODE PRE_TEST)
+
+# docs/parameters.md is parallax-fw's --help-markdown (generated from the parameter table):
+# after a change to firmware/main/fw_params.cpp, regenerate it with
+#   parallax-fw --help-markdown > docs/parameters.md
+if(TARGET parallax-fw AND NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME fw_parameters_doc
+           COMMAND sh -c "\"$1\" --help-markdown | diff -u \"$2\" - && echo docs/parameters.md is current"
+                   sh $<TARGET_FILE:parallax-fw> ${PROJECT_SOURCE_DIR}/docs/parameters.md)
+endif()
 
 # A hand-made policy file for plumbing runs of parallax-fw (not a model; never shipped).
 add_executable(parallax_make_test_policy make_test_policy.cpp)
