@@ -2,11 +2,11 @@
 // obstacle point (a deviation from the paper, tools/dqn/README.md). One implementation for
 // the trainer (which learns with the mask), the evaluation and the firmware.
 //
-// Why: the paper's actions keep the robot moving (v = v_base·h, floored) and most learned
-// policies' failures were late turns into an obstacle that the state had already shown
-// (tools/dqn/README.md, "failure analysis"). A geometric check over the next second is
-// cheap and exact for what the robot has seen, so the network only has to learn where to
-// go, not the last-moment avoidance it learns badly from −100 rewards alone.
+// Why: the paper's actions keep the robot moving (v = v_base·h, floored) and most learned policies'
+// failures were late turns into an obstacle that the state had already shown
+// (docs/experiments/dqn-2026-12.md, "Failure analysis"). A geometric check over the next second is
+// cheap and exact for what the robot has seen, so the network only has to learn where to go, not
+// the last-moment avoidance it learns badly from −100 rewards alone.
 //
 // It is also a speed governor (the paper's Eq. 7 speed depends on the heading only, so a
 // hard turn towards the goal runs at 0.45 m/s even with an obstacle 0.3 m away: the
@@ -88,8 +88,8 @@ struct ShieldConfig {
 // - margin 0.10 m: the rendered pipeline reports an object's median depth, so a person's
 //   limbs can be nearer than the state says (docs/experiments/readme-history.md);
 // - points within 0.6 m outlive the horizon, obstacle bodies 0.2 m, unseen floor counts as
-//   contact, blocked → turn in place, keeping the sense of an ongoing turn
-//   (tools/dqn/README.md, "The deployed shield", measures each).
+//   contact, blocked → turn in place, keeping the sense of an ongoing turn (tools/dqn/README.md,
+//   "The deployed shield"; docs/experiments/dqn-2026-12.md measures each).
 constexpr ShieldConfig deployed_shield_config() {
   ShieldConfig c;
   c.margin_m = 0.10;

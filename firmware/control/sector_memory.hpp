@@ -49,29 +49,29 @@ struct SectorMemoryConfig {
   double hfov_rad = config::kDefaultRobot.camera.hfov_rad;
   double mount_forward_m = config::kDefaultRobot.camera.mount_forward_m;  // eye ahead of the axle
   double max_range_m = 5.0;  // readings ≥ this are "free"; points beyond are dropped
-  // Lifetime of a point. 6 s (was 3 s): with 3 s an obstacle passed slowly on the side had
-  // expired before the robot was past it (tools/dqn/README.md, failure analysis); the shipped
+  // Lifetime of a point. 6 s (was 3 s): with 3 s an obstacle passed slowly on the side had expired
+  // before the robot was past it (docs/experiments/dqn-2026-12.md, failure analysis); the shipped
   // policy (models/policy_dqn.pxpl) was trained with 6 s.
   double horizon_s = 6.0;
-  // Points nearer than this to the robot centre outlive horizon_s (0 = off). Why: the time
-  // horizon fails when the robot creeps past an obstacle at the floor speed: after 6 s
-  // beside it the point expired while still 0.25 m away, every action read safe, and the
-  // robot turned into it (tools/dqn/README.md, failure analysis). Odometry drift over the
-  // distance driven near a point is small, and a kept point still leaves the memory once
-  // the camera looks at it again (the frame is the truth inside the FOV) or it is farther.
+  // Points nearer than this to the robot centre outlive horizon_s (0 = off). Why: the time horizon
+  // fails when the robot creeps past an obstacle at the floor speed: after 6 s beside it the point
+  // expired while still 0.25 m away, every action read safe, and the robot turned into it
+  // (docs/experiments/dqn-2026-12.md, failure analysis). Odometry drift over the distance driven
+  // near a point is small, and a kept point still leaves the memory once the camera looks at it
+  // again (the frame is the truth inside the FOV) or it is farther.
   double keep_within_m = 0.0;
-  // Stereo baseline (m; 0 = off). On, a frame clears only the points that both eyes see:
-  // the left camera's frustum less the strip on its left that the right eye, `baseline`
-  // to the right, does not see. Why: the left image is the reference, and a point there
-  // has no match (stereo's half-occlusion, the left-border strip u < fx·T/Z), so the
-  // frame's reading for it is free or too far; it must not erase what an earlier frame,
-  // seeing the point in the middle of the view, measured (tools/dqn/README.md, the gap).
+  // Stereo baseline (m; 0 = off). On, a frame clears only the points that both eyes see: the left
+  // camera's frustum less the strip on its left that the right eye, `baseline` to the right, does
+  // not see. Why: the left image is the reference, and a point there has no match (stereo's
+  // half-occlusion, the left-border strip u < fx·T/Z), so the frame's reading for it is free or too
+  // far; it must not erase what an earlier frame, seeing the point in the middle of the view,
+  // measured (docs/experiments/dqn-2026-12.md, the gap).
   double stereo_baseline_m = 0.0;
   // Body depth (m; 0 = off): each reading also adds its points this far behind the face,
   // along the same rays. Why: the camera sees only an obstacle's near face, and once the
   // robot is beside the obstacle the face's points lie behind it while the nearest surface,
   // never seen, is the side. Memory points were 0.26–0.34 m off when the true surface was
-  // 0.22 m off, and the shield let the robot brush it (tools/dqn/README.md,
+  // 0.22 m off, and the shield let the robot brush it (docs/experiments/dqn-2026-12.md,
   // "Obstacle bodies"). For the shield's memory; the policy's state memory stays as trained.
   double body_depth_m = 0.0;
   std::size_t points_per_sector = 3;  // 1..kMaxPointsPerSector

@@ -1,10 +1,10 @@
 // Where the camera has recently seen free floor: the last camera views (eye pose + the five
 // sector depths), kept so the action shield can refuse to drive into space nobody looked at.
 //
-// Why: with a ±35° camera, most collisions left after the action shield were arcs into an
-// obstacle beside the robot that the camera had never seen (tools/dqn/README.md, "failure
-// analysis": obstacles hit at 45–90° bearing with every action marked safe). SectorMemory
-// only stores what was seen; this stores where nothing was seen *because someone looked*.
+// Why: with a ±35° camera, most collisions left after the action shield were arcs into an obstacle
+// beside the robot that the camera had never seen (docs/experiments/dqn-2026-12.md, "Failure
+// analysis": obstacles hit at 45–90° bearing with every action marked safe). SectorMemory only
+// stores what was seen; this stores where nothing was seen *because someone looked*.
 //
 // A point is seen free when some stored view had it in front of the eye (Z > 0), inside
 // the field of view, and nearer (depth along the optical axis) than that sector's reading;

@@ -63,9 +63,9 @@ struct EnvConfig {
 };
 
 // eval-policy's episode length (decisions of 0.1 s): the 60 s mission budget of the
-// host-in-the-loop soak (parallax-soak --timeout-s), not the paper's 300-step training
-// episode. With the deployed shield a robot slowed near obstacles is often still on its
-// way at 30 s (tools/dqn/README.md, "The deployed shield"); --max-steps 300 measures that.
+// host-in-the-loop soak (parallax-soak --timeout-s), not the paper's 300-step training episode.
+// With the deployed shield a robot slowed near obstacles is often still on its way at 30 s
+// (docs/experiments/dqn-2026-12.md, "The deployed shield"); --max-steps 300 measures that.
 inline constexpr int kEvalMaxSteps = 600;
 
 struct TrainerConfig {

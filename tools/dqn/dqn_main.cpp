@@ -179,11 +179,11 @@ struct TrainOptions {
   std::string world = "paper6x6";
   std::string validate;
   int validate_every = 50;
-  // --recipe teach (default): Double DQN, Huber, n-step 3, heading gain 1 + proximity
-  // penalty 1, learning with the bare shield teaching (penalty 30): the best first success
-  // and learning measured on paper6x6 (tools/dqn/README.md, Table 1). --recipe paper: the
-  // paper's learner and reward (MSE, gain 5, no shaping, no shield, 1-step). Single options
-  // then change single settings (--no-double, --no-huber, --no-shield remove).
+  // --recipe teach (default): Double DQN, Huber, n-step 3, heading gain 1 + proximity penalty 1,
+  // learning with the bare shield teaching (penalty 30): the best first success and learning
+  // measured on paper6x6 (docs/experiments/dqn-2026-12.md, Table 1). --recipe paper: the paper's
+  // learner and reward (MSE, gain 5, no shaping, no shield, 1-step). Single options then change
+  // single settings (--no-double, --no-huber, --no-shield remove).
   std::string recipe = "teach";
   bool no_shield = false, double_dqn = false, no_double = false, huber = false, no_huber = false;
   bool quiet = false;

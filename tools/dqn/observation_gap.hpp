@@ -6,7 +6,8 @@
 //   something where something is;
 //   missed: truth < max range, reading ≥ 1.5 × truth (or free): the obstacle was not there;
 //   phantom: truth free, reading < max range.
-// The numbers say how to fit the analytic model (tools/dqn/README.md, "rendered vs analytic").
+// The numbers say how to fit the analytic model (docs/experiments/dqn-2026-12.md, "Rendered vs
+// analytic observation").
 #pragma once
 
 #include <array>

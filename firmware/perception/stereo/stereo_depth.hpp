@@ -54,7 +54,7 @@ struct BoxDepthConfig {
   // half-occluded pixels at the left image border (their match lies outside the right
   // image). parallax-eval-perception, 300 frames, detector boxes, p95 distance error on
   // seeds 777 / 4242: 9.2 / 5.6 % at 0.10, 5.4 / 4.5 % at 0.20 (5 % fewer objects measured);
-  // tools/perception_eval/README.md has the record.
+  // docs/experiments/perception-eval-2026-12.md has the record.
   float min_valid_fraction = 0.20F;
   float min_texture_fraction = 0.10F;
   float min_disparity_px = 1.0F;       // smaller robust disparity: kOutOfRange (Z > fx·T)
