@@ -17,6 +17,15 @@ target_link_libraries(parallax_app_tests PRIVATE parallax_fw_support parallax_ap
                       GTest::gtest GTest::gtest_main)
 gtest_discover_tests(parallax_app_tests DISCOVERY_MODE PRE_TEST)
 
+# parallax-fw's wiring and run on a fake board (hal_linux only for the realtime request and
+# the key-file reader that fw_mission links to; neither is called here).
+add_executable(parallax_fw_mission_tests fw_mission_test.cpp)
+target_compile_definitions(parallax_fw_mission_tests PRIVATE
+  PARALLAX_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+target_link_libraries(parallax_fw_mission_tests PRIVATE parallax_fw_mission parallax_hal_linux
+                      parallax_heap_monitor GTest::gtest GTest::gtest_main)
+gtest_discover_tests(parallax_fw_mission_tests DISCOVERY_MODE PRE_TEST)
+
 # docs/parameters.md is parallax-fw's --help-markdown (generated from the parameter table):
 # after a change to firmware/main/fw_params.cpp, regenerate it with
 #   parallax-fw --help-markdown > docs/parameters.md
