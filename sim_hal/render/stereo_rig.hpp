@@ -19,17 +19,20 @@
 
 namespace parallax::sim {
 
+// The simulator's robot takes its rig from the robot description (from_config, SimRobot);
+// the defaults here are the default robot's camera, the intrinsics rounded (the geometry
+// tests use them as a plain rig).
 struct StereoRig {
-  int width_px = 320;
-  int height_px = 240;
+  int width_px = config::kDefaultRobot.camera.width_px;
+  int height_px = config::kDefaultRobot.camera.height_px;
   double fx_px = 228.5;
   double fy_px = 228.5;
   double cx_px = 159.5;
   double cy_px = 119.5;
-  double baseline_m = 0.12;
-  double mount_height_m = 0.25;
-  double mount_forward_m = 0.10;
-  double mount_pitch_rad = 0.0;  // positive pitches the camera down
+  double baseline_m = config::kDefaultRobot.camera.baseline_m;
+  double mount_height_m = config::kDefaultRobot.camera.mount_height_m;
+  double mount_forward_m = config::kDefaultRobot.camera.mount_forward_m;
+  double mount_pitch_rad = config::kDefaultRobot.camera.mount_pitch_rad;  // + pitches down
 
   // Square pixels, centred principal point, focal length from the horizontal FOV.
   static StereoRig from_config(const config::StereoCamera& c);

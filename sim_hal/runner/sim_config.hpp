@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <string>
 
+#include "firmware/config/robot_params.hpp"
+
 namespace parallax::sim {
 
 enum class SimClockMode : std::uint8_t {
@@ -13,11 +15,14 @@ enum class SimClockMode : std::uint8_t {
 
 struct SimConfig {
   std::string world_spec = "paper6x6";  // see make_world.hpp
-  std::string can_spec = "udp:sim";     // udp:NAME or socketcan:IFACE
+  // The robot simulated (plant, collision disc, camera rig): the description parallax-fw
+  // controls, so the plant that is simulated is the plant that is controlled.
+  config::RobotParams robot = config::kDefaultRobot;
+  std::string can_spec = "udp:sim";  // udp:NAME or socketcan:IFACE
   SimClockMode clock = SimClockMode::kLockstep;
   std::string channel = "sim";  // names the camera and lockstep shared memory
   double duration_s = 120.0;    // simulated time limit
-  double camera_rate_hz = 10.0;
+  double camera_rate_hz = config::kDefaultRobot.camera.rate_hz;
   bool stop_at_goal = true;
   double realtime_speed = 1.0;
   double attach_timeout_s = 30.0;    // lockstep: how long to wait for a firmware

@@ -5,19 +5,23 @@
 
 #include "sim_hal/render/frame_dump.hpp"
 #include "sim_hal/render/stereo_renderer.hpp"
+#include "sim_hal/runner/sim_robot.hpp"
 #include "sim_hal/world/grid_planner.hpp"
 #include "sim_hal/world/map_image.hpp"
 
 namespace parallax::sim {
 
-std::string dump_world(const World& w, const std::string& dir, int views) {
+std::string dump_world(const World& w, const std::string& dir, int views,
+                       const config::RobotParams& robot) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) return "cannot create '" + dir + "': " + ec.message();
   std::string err = write_map_png(w, dir + "/map.png");
   if (!err.empty()) return err;
-  const PlanResult plan = plan_start_to_goal(w);
-  StereoRenderer renderer(StereoRig::from_config(config::kDefaultRobot.camera));
+  PlannerOptions plan_options;
+  plan_options.robot = robot_disc(robot);
+  const PlanResult plan = plan_start_to_goal(w, plan_options);
+  StereoRenderer renderer(StereoRig::from_config(robot.camera));
   RenderTarget frame;
   for (int k = 0; k < views; ++k) {
     // View k stands at fraction k/views of the planned path, looking along it.

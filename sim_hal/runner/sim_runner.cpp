@@ -24,6 +24,7 @@
 #include "sim_hal/motor/motor_controller.hpp"
 #include "sim_hal/plant/diff_drive_plant.hpp"
 #include "sim_hal/render/stereo_renderer.hpp"
+#include "sim_hal/runner/sim_robot.hpp"
 #include "sim_hal/world/clearance.hpp"
 #include "sim_hal/world/contact.hpp"
 #include "sim_hal/world/grid_planner.hpp"
@@ -72,7 +73,8 @@ struct SimRunner::Impl {
   SimConfig cfg;
   World world;
   PlanResult plan;
-  std::unique_ptr<DiffDrivePlant> plant;
+  std::unique_ptr<SimRobot> robot;  // the plant, the collision disc and the camera rig
+  DiffDrivePlant* plant = nullptr;  // robot->plant()
   std::unique_ptr<hal::CanBus> mc_bus[2];
   std::unique_ptr<hal::CanBus> log_bus;
   std::unique_ptr<MotorController> mc[2];
@@ -115,7 +117,7 @@ struct SimRunner::Impl {
       }
     }
     const MotorFaultState m = motor_faults_at(faults, t_s, tally);
-    const auto& motor = config::kDefaultRobot.motor;
+    const auto& motor = plant->params().motor;
     const double max_torque_nm = motor.torque_constant_nm_a * motor.max_current_a;
     const auto omega = plant->wheel_omega_rad_s();
     const auto drive = plant->motor();
@@ -176,11 +178,14 @@ bool SimRunner::init() {
     s.faults = std::move(fr.scenario);
     s.tally = FaultTally(s.faults.faults.size());
   }
-  s.plan = plan_start_to_goal(s.world);
   PlantOptions po;
   po.encoder_noise_ticks = s.cfg.encoder_noise_ticks;
   po.seed = s.world.seed + 1;
-  s.plant = std::make_unique<DiffDrivePlant>(config::kDefaultRobot, po);
+  s.robot = std::make_unique<SimRobot>(s.cfg.robot, po);
+  s.plant = &s.robot->plant();
+  PlannerOptions plan_options;
+  plan_options.robot = s.robot->disc();
+  s.plan = plan_start_to_goal(s.world, plan_options);
   s.plant->set_pose(s.world.start);
   for (int w = 0; w < 2; ++w) {
     auto opened = open_bus(s.cfg.can_spec);
@@ -242,8 +247,7 @@ bool SimRunner::init() {
   }
   RenderOptions ro;
   ro.noise_sigma_grey = s.cfg.render_noise_sigma;
-  s.renderer =
-      std::make_unique<StereoRenderer>(StereoRig::from_config(config::kDefaultRobot.camera), ro);
+  s.renderer = std::make_unique<StereoRenderer>(s.robot->rig(), ro);
   s.frame.resize(s.renderer->rig().width_px, s.renderer->rig().height_px);
   s.camera =
       std::make_unique<CameraWriter>(s.cfg.channel, static_cast<std::uint16_t>(s.frame.width_px),
@@ -330,26 +334,18 @@ SimReport SimRunner::run() {
     s.drain_log(t, r);
     // Plant: advance, then check the swept footprint; at first contact the robot stops.
     const Pose2d before = s.plant->pose();
-    if (!collided) s.plant->advance_s(1e-3);
-    const Pose2d after = s.plant->pose();
-    if (!collided) {
-      const Contact c =
-          first_contact(s.world, {before.x_m, before.y_m}, {after.x_m, after.y_m}, t_s, t_s + 1e-3);
-      if (c.hit) {
-        collided = true;
-        s.plant->set_pose({c.robot_centre_m.x(), c.robot_centre_m.y(), after.yaw_rad});
-        s.plant->set_blocked(true);
-        r.collision_time_s = c.t_s;
-        r.collision_obstacle_id = c.obstacle_id;
-        r.outcome = "collision";
-      }
+    if (const Contact c = s.robot->advance(s.world, t_s, 1e-3); c.hit) {
+      collided = true;
+      r.collision_time_s = c.t_s;
+      r.collision_obstacle_id = c.obstacle_id;
+      r.outcome = "collision";
     }
     const Pose2d p = s.plant->pose();
     r.path_length_m += std::hypot(p.x_m - before.x_m, p.y_m - before.y_m);
     if (t >= next_sample) {
       next_sample += kTrajectoryPeriodNs;
       r.trajectory.push_back({t_s, p});
-      const Clearance cl = clearance_at(s.world, {p.x_m, p.y_m}, t_s);
+      const Clearance cl = s.robot->clearance(s.world, t_s);
       r.min_clearance_m = std::min(r.min_clearance_m, cl.distance_m);
     }
     if (t >= next_camera) {

@@ -21,6 +21,7 @@
 #include "firmware/can/candump_writer.hpp"
 #include "firmware/can/messages.hpp"
 #include "firmware/can/secoc.hpp"
+#include "firmware/config/robot_params.hpp"
 #include "hal/key_file.hpp"
 #include "hal/linux/open_can_bus.hpp"
 #include "hal/linux/posix_clock.hpp"
@@ -188,8 +189,11 @@ int run_wheels(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) {
   can::E2eSender hb_e2e[2] = {can::E2eSender(can::e2e_data_id(can::ids::kHeartbeatLeft)),
                               can::E2eSender(can::e2e_data_id(can::ids::kHeartbeatRight))};
   constexpr double kTau_s = 0.05;
-  constexpr double kTicksPerRad = 4096.0 / (2.0 * M_PI);
-  constexpr hal::TimeNs kCmdTimeout = 200 * hal::kNsPerMs;
+  // The robot's encoders and its motor controllers' command timeout (robot_params.hpp).
+  constexpr double kTicksPerRad =
+      parallax::config::kDefaultRobot.chassis.encoder_ticks_per_rev / (2.0 * M_PI);
+  const auto kCmdTimeout = static_cast<hal::TimeNs>(
+      std::llround(parallax::config::kDefaultRobot.timing.motor_command_timeout_s * 1e9));
   const hal::TimeNs start = clock.now_ns();
   const hal::TimeNs period = 10 * hal::kNsPerMs;
   double omega[2] = {0, 0};

@@ -17,6 +17,7 @@
 #include <cstdint>
 
 #include "firmware/app/app_channels.hpp"
+#include "firmware/config/robot_params.hpp"
 #include "firmware/exec/double_buffer.hpp"
 #include "firmware/telemetry/dds/dds_telemetry.hpp"
 #include "firmware/telemetry/telemetry_sink.hpp"
@@ -29,9 +30,10 @@ struct DdsSinkConfig {
   hal::TimeNs stamp_offset_ns = 0;  // ROS stamp = firmware time + this
   // Left camera as a pinhole from its HFOV, for the detections' positions in the camera's
   // optical frame (x right, y down, z forward = the box's stereo depth).
-  double image_width_px = 320.0;
-  double image_height_px = 240.0;
-  double hfov_rad = 1.2217304763960306;
+  // The default robot's camera (robot_params.hpp); parallax-fw sets its robot's.
+  double image_width_px = config::kDefaultRobot.camera.width_px;
+  double image_height_px = config::kDefaultRobot.camera.height_px;
+  double hfov_rad = config::kDefaultRobot.camera.hfov_rad;
 };
 
 struct DdsSinkCounters {
