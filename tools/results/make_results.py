@@ -57,7 +57,7 @@ def load_reports(root):
     """Manifest entries in order, each with its reference (D1, H1, ...), globs expanded."""
     with open(os.path.join(root, "docs", "reports", "manifest.json"), encoding="utf-8") as f:
         manifest = json.load(f)
-    prefix = {"demo": "D", "hil": "H", "policy": "P", "policy_rendered": "R",
+    prefix = {"demo": "D", "hil": "H", "policy": "P", "policy_rendered": "R", "policy_train": "N",
               "perception": "E", "latency": "L", "dds": "T", "faults": "F"}
     count = {}
     by_section = {}
@@ -80,6 +80,7 @@ def load_reports(root):
             if not os.path.isfile(r.abs):
                 sys.exit(f"make_results: the manifest names docs/reports/{p}, which is missing")
             by_section.setdefault(section, []).append(r)
+            REFS[p] = ref
     return manifest, by_section
 
 
@@ -130,13 +131,20 @@ def reproduce(reports):
     return out
 
 
+REFS = {}  # report path → its reference, for notes that say "as <another report>"
+
+
 def notes(reports):
     out = []
     seen = set()
     for r in reports:
-        if r.get("note") and r.ref not in seen:
-            seen.add(r.ref)
-            out += para(f"- {r.ref}: {r['note']}.", "  ")
+        if r.ref in seen:
+            continue
+        seen.add(r.ref)
+        text = [f"as {REFS[r['note_as']]}"] if r.get("note_as") else []
+        text += [r["note"]] if r.get("note") else []
+        if text:
+            out += para(f"- {r.ref}: {'; '.join(text)}.", "  ")
     return out
 
 
@@ -244,7 +252,7 @@ def policy_table(reports):
     return out
 
 
-def section_policy(analytic, rendered):
+def section_policy(analytic, rendered, training):
     out = ["## Policy", ""]
     out += para("`eval-policy`: the shipped `models/policy_dqn.pxpl` with the deployed "
                 "shield (`control::deployed_shield_config()`, parallax-fw's defaults) in 60 s "
@@ -260,7 +268,30 @@ def section_policy(analytic, rendered):
         out += para("Rendered observation (the simulator's renderer, then the firmware's own "
                     "FramePipeline: int8 detector, stereo depth):") + [""]
         out += policy_table(rendered) + [""] + reproduce(rendered)
+    if training:
+        out += [""] + section_training(training)
     return out
+
+
+def section_training(reports):
+    rows = []
+    for r in reports:
+        d = r.json()
+        to90 = d["episodes_to_90pct"]
+        rows.append((r.ref, d["world"], d["seed"], d["episodes"], d["env"]["max_steps"],
+                     d["first_success_episode"], to90 if to90 >= 0 else "never",
+                     pct(d["overall_success_rate"]), f"{d['wall_s']:.0f} s", r.commit()))
+    out = para("Training (`train-dqn`, its default recipe: Double DQN, Huber, n-step 3, the bare "
+               "shield teaching with penalty 30; analytic observation): the first episode that "
+               "reached the goal, the episode at which the success rate over the last "
+               f"{reports[0].json()['success_window']} episodes first reached 90 %, the success "
+               "rate over the whole run and its wall time. The paper reports its first success "
+               "at episode 189 on paper6x6 and 382 on paper7x10.") + [""]
+    out += table(["ref", "world", "seed", "episodes", "max steps", "first success", "90 % at",
+                  "success", "wall", "commit"], rows)
+    out += [""] + reproduce(reports)
+    n = notes(reports)
+    return out + ([""] + n if n else [])
 
 
 def section_perception(reports):
@@ -417,8 +448,9 @@ def generate(root):
         parts.append(section_demo(s["demo"]))
     if "hil" in s:
         parts.append(section_hil(s["hil"]))
-    if "policy" in s or "policy_rendered" in s:
-        parts.append(section_policy(s.get("policy", []), s.get("policy_rendered", [])))
+    if "policy" in s or "policy_rendered" in s or "policy_train" in s:
+        parts.append(section_policy(s.get("policy", []), s.get("policy_rendered", []),
+                                    s.get("policy_train", [])))
     if "perception" in s:
         parts.append(section_perception(s["perception"]))
     if "latency" in s or "dds" in s:
