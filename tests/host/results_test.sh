@@ -52,4 +52,25 @@ d["time_s"] += 1.0
 json.dump(d, open(p, "w"))
 PY
 if "${gen[@]}" --check > /dev/null 2>&1; then fail "a changed report passed the check"; fi
+
+# --take copies a fresh report in, records the commit it was measured at and rewrites the page.
+cp -r "$reports/." "$tmp/docs/reports/"
+cp "$root/docs/results.md" "$tmp/docs/results.md"
+cp "$root/.gitignore" "$tmp/"
+git -C "$tmp" init -q
+git -C "$tmp" add -A
+git -C "$tmp" -c user.name=t -c user.email=t@t commit -q -m fixture
+mkdir -p "$tmp/out/demo"
+python3 - "$reports/demo/report.json" "$tmp/out/demo/report.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+d["time_s"] = 12.345
+json.dump(d, open(sys.argv[2], "w"))
+PY
+"${gen[@]}" --take demo > /dev/null || fail "--take demo failed"
+head=$(git -C "$tmp" rev-parse --short=7 HEAD)
+grep -q "| time to goal (simulated) | 12.35 s | D1 | $head |" "$tmp/docs/results.md" \
+  || fail "--take demo did not put the fresh figure and commit $head on the page"
+"${gen[@]}" --check > /dev/null || fail "the page --take wrote does not pass --check"
+if "${gen[@]}" --take hil > /dev/null 2>&1; then fail "--take hil (three reports, one output) passed"; fi
 echo "PASS: docs/results.md is generated from docs/reports ($bytes bytes)"

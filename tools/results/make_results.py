@@ -8,6 +8,11 @@ hand: change a report or the manifest, then run `tools/parallax results`.
   make_results.py [--root DIR] [--out FILE]   write the page (default docs/results.md)
   make_results.py [--root DIR] --check        exit 1 (with a diff) when the committed page
                                               differs from what the reports give
+  make_results.py [--root DIR] --take NAME...  first copy fresh reports into docs/reports/:
+                                              NAME is a manifest entry's file (or files
+                                              pattern) or a section; the entry's `output`
+                                              (relative to ROOT) is copied and its commit
+                                              set to HEAD; then the page is written
 """
 
 import argparse
@@ -16,7 +21,9 @@ import glob
 import json
 import os
 import re
+import shutil
 import statistics
+import subprocess
 import sys
 import textwrap
 
@@ -439,7 +446,9 @@ def generate(root):
                 "(`manifest.json` there says where each came from); `tools/parallax results "
                 "--check` (ctest `results_page_is_generated`) fails when it is out of date. "
                 "Every row names its report (ref) and the commit it was measured at; the block "
-                "under each table has the command that reproduces it. A commit marked * is the "
+                "under each table has the command that reproduces it; after running it, "
+                "`tools/parallax results --take FILE|SECTION` copies the fresh report in, "
+                "records the commit and rewrites the page. A commit marked * is the "
                 "one that added the report (its record names none: the code measured is that "
                 f"tree or its parent's). Machine: {where}. How these figures came about, and "
                 "what was tried on the way, is in docs/experiments/.") + [""]
@@ -469,14 +478,91 @@ def generate(root):
     return text
 
 
+def write_manifest(path, manifest):
+    """The manifest in its committed layout: one line per report entry."""
+    lines = ["{"]
+    for key in manifest:
+        if key == "reports":
+            continue
+        lines.append(f"  {json.dumps(key)}: {json.dumps(manifest[key], ensure_ascii=False)},")
+    entries = [f"    {json.dumps(e, ensure_ascii=False)}" for e in manifest["reports"]]
+    lines.append('  "reports": [')
+    lines.append(",\n".join(entries))
+    lines += ["  ]", "}"]
+    with open(path, "w", encoding="utf-8") as f:
+        f.write("\n".join(lines) + "\n")
+
+
+def take(root, names):
+    """Copies each named entry's fresh output into docs/reports/ and records HEAD as its
+    commit. The caller measured it with the tree at HEAD; a dirty tree is named as such."""
+    reports = os.path.join(root, "docs", "reports")
+    path = os.path.join(reports, "manifest.json")
+    with open(path, encoding="utf-8") as f:
+        manifest = json.load(f)
+    git = ["git", "-C", root]
+    head = subprocess.run(git + ["rev-parse", "--short=7", "HEAD"], check=True,
+                          capture_output=True, text=True).stdout.strip()
+    dirty = subprocess.run(git + ["status", "--porcelain", "--", ".", ":!docs"],
+                           check=True, capture_output=True, text=True).stdout.strip()
+    if dirty:
+        print(f"make_results: the tree differs from {head} outside docs/; recording "
+              f"{head}-dirty", file=sys.stderr)
+        head += "-dirty"
+    for name in names:
+        hits = [e for e in manifest["reports"]
+                if name in (e.get("file"), e.get("files"), e["section"])]
+        if not hits:
+            sys.exit(f"make_results: no manifest entry is '{name}'")
+        for e in hits:
+            if "output" not in e:  # else the command's own --report
+                m = re.search(r"--report (\S+)", e["command"])
+                if not m:
+                    sys.exit(f"make_results: '{e.get('file') or e['files']}' names no output")
+                e["output"] = m.group(1)
+        outputs = [e["output"] for e in hits]
+        if len(set(outputs)) < len(outputs):
+            sys.exit(f"make_results: '{name}' names several reports made at one output "
+                     f"({outputs[0]}): take them one by one, by file")
+        for e in hits:
+            if "files" in e:  # a family: replace every file of the pattern
+                fresh = sorted(glob.glob(os.path.join(root, e["output"].replace("ROW", "*"))))
+                if not fresh:
+                    sys.exit(f"make_results: nothing matches {e['output']}")
+                for old in glob.glob(os.path.join(reports, e["files"])):
+                    os.remove(old)
+                dest = os.path.dirname(os.path.join(reports, e["files"]))
+                for src in fresh:
+                    shutil.copyfile(src, os.path.join(dest, os.path.basename(src)))
+                print(f"took {len(fresh)} reports from {e['output']}")
+            else:
+                src = os.path.join(root, e["output"])
+                if not os.path.isfile(src):
+                    sys.exit(f"make_results: {e['output']} is missing: run `{e['command']}`")
+                shutil.copyfile(src, os.path.join(reports, e["file"]))
+                print(f"took {e['output']} → docs/reports/{e['file']}")
+            e["commit"], e["commit_from"] = head, "run"
+            if e["output"] in e["command"]:
+                e.pop("output")  # the command's --report says it
+            e.pop("note", None)  # a note said how the old report was measured
+            e.pop("note_as", None)
+    write_manifest(path, manifest)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--root", default=os.path.join(os.path.dirname(__file__), "..", ".."))
     ap.add_argument("--out", help="write here instead of ROOT/docs/results.md")
     ap.add_argument("--check", action="store_true",
                     help="compare with ROOT/docs/results.md instead of writing it")
+    ap.add_argument("--take", nargs="+", metavar="NAME",
+                    help="copy these entries' fresh outputs into docs/reports/ first")
     a = ap.parse_args()
     root = os.path.abspath(a.root)
+    if a.take:
+        if a.check:
+            sys.exit("make_results: --take and --check exclude each other")
+        take(root, a.take)
     text = generate(root)
     page = os.path.join(root, "docs", "results.md")
     if a.check:
