@@ -22,7 +22,6 @@ struct SimConfig {
   SimClockMode clock = SimClockMode::kLockstep;
   std::string channel = "sim";  // names the camera and lockstep shared memory
   double duration_s = 120.0;    // simulated time limit
-  double camera_rate_hz = config::kDefaultRobot.camera.rate_hz;
   bool stop_at_goal = true;
   double realtime_speed = 1.0;
   double attach_timeout_s = 30.0;    // lockstep: how long to wait for a firmware

@@ -292,7 +292,7 @@ SimReport SimRunner::run() {
     }
   }
   const hal::TimeNs camera_period =
-      static_cast<hal::TimeNs>(std::llround(1e9 / std::max(s.cfg.camera_rate_hz, 0.1)));
+      static_cast<hal::TimeNs>(std::llround(1e9 / std::max(s.cfg.robot.camera.rate_hz, 0.1)));
   const hal::TimeNs end = static_cast<hal::TimeNs>(s.cfg.duration_s * 1e9);
   const auto fw_timeout = static_cast<hal::TimeNs>(s.cfg.firmware_timeout_s * 1e9);
   hal::TimeNs next_camera = 0;

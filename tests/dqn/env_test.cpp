@@ -111,6 +111,22 @@ TEST(Env, CollisionEndsTheEpisodeAtContact) {
   EXPECT_NEAR(env.pose().x_m, 4 - 0.35, 1e-6);
 }
 
+// The environment's collision check and its shield take the robot description's footprint.
+TEST(Env, ARobotWithAWiderFootprintTouchesThePillarSooner) {
+  sim::World w = empty_world();
+  w.obstacles.push_back(sim::make_pillar(1, {4, 5}, 0.15, 2.0, 1));
+  EnvConfig c = quiet();
+  c.robot.chassis.footprint_radius_m = 0.30;
+  NavEnv env(w, c, 1);
+  EXPECT_DOUBLE_EQ(env.config().shield.footprint_radius_m, 0.30);
+  env.reset();
+  StepResult r;
+  while (!(r = env.step(2)).done) {
+  }
+  EXPECT_EQ(r.outcome, control::StepOutcome::kCollision);
+  EXPECT_NEAR(env.pose().x_m, 4 - 0.45, 1e-6);
+}
+
 TEST(Env, TimeoutAfterMaxSteps) {
   EnvConfig c = quiet();
   c.max_steps = 20;
