@@ -6,8 +6,8 @@
 //
 // Precedence: table default < profile < configuration file < command line. Every value is
 // checked (type, finite, range, choices) wherever it comes from, and a bad one is refused
-// with a message naming its key, never silently replaced. Init time only (allocates,
-// nlohmann-json may throw inside the reader, which catches).
+// with a message naming its key, never silently replaced. Init time only (allocates; the
+// file is parsed without exceptions).
 #pragma once
 
 #include <array>
