@@ -414,6 +414,7 @@ SimReport SimRunner::run() {
   if (!s.cfg.trajectory_path.empty()) write_text(s.cfg.trajectory_path, trajectory_to_json(r));
   if (!s.cfg.map_path.empty()) {
     MapImageOptions mo;
+    mo.robot = s.robot->disc();
     for (const auto& smp : r.trajectory)
       mo.driven_path_m.emplace_back(smp.pose.x_m, smp.pose.y_m);
     mo.title = s.world.name + ": " + r.outcome;

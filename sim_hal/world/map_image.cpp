@@ -116,8 +116,8 @@ void dashed_line(cv::Mat& img, const View& v, const Vec& a, const Vec& b, const 
 // Tints where the robot's centre cannot go: every robot-level footprint grown by the
 // robot radius (a disc, or a rounded rectangle: two grown rectangles and four corner
 // discs) and a band of that width along the walls. This is what the planner plans in.
-void draw_no_go(cv::Mat& img, const View& v, const World& w, const std::vector<Footprint>& fps) {
-  const double r = RobotDisc{}.radius_m;
+void draw_no_go(cv::Mat& img, const View& v, const World& w, const std::vector<Footprint>& fps,
+                double r) {
   cv::Mat mask(img.size(), CV_8U, cv::Scalar(0));
   auto rect = [&](const Vec& c, const Vec& h, double yaw) {
     cv::fillConvexPoly(mask, rect_corners(v, c, h, yaw), cv::Scalar(255), cv::LINE_8, kShift);
@@ -214,9 +214,8 @@ void draw_obstacles(cv::Mat& img, const View& v, const World& w, double t_s) {
   }
 }
 
-void draw_robot(cv::Mat& img, const View& v, const Pose2d& pose, const cv::Scalar& c) {
+void draw_robot(cv::Mat& img, const View& v, const Pose2d& pose, const cv::Scalar& c, double r) {
   const Vec p(pose.x_m, pose.y_m);
-  const double r = RobotDisc{}.radius_m;
   cv::circle(img, v.fx(p), v.len(r), 0.35 * c + 0.65 * cv::Scalar(255, 255, 255), cv::FILLED,
              cv::LINE_AA, kShift);
   cv::circle(img, v.fx(p), v.len(r), c, 2, cv::LINE_AA, kShift);
@@ -310,16 +309,20 @@ cv::Mat render_map(const World& w, const MapImageOptions& options) {
   cv::rectangle(img, v.px({0.0, sy}), v.px({sx, 0.0}), kFloor, cv::FILLED);
   draw_grid_and_walls(img, v, clamped);
   if (options.draw_no_go_zone) {
-    draw_no_go(img, v, clamped, robot_level_footprints(clamped, options.t_s, {}, Movers::kInclude));
+    draw_no_go(img, v, clamped,
+               robot_level_footprints(clamped, options.t_s, options.robot, Movers::kInclude),
+               options.robot.radius_m);
   }
   PlanResult plan;
-  if (options.draw_shortest_path) plan = plan_start_to_goal(clamped);
+  PlannerOptions plan_options;
+  plan_options.robot = options.robot;
+  if (options.draw_shortest_path) plan = plan_start_to_goal(clamped, plan_options);
   draw_obstacles(img, v, clamped, options.t_s);
   draw_goal(img, v, clamped);
   if (plan.feasible) draw_path(img, v, plan.path_m, kPlan, 2, true);
   if (options.driven_path_m.size() >= 2)
     draw_path(img, v, options.driven_path_m, kDriven, 2, false);
-  draw_robot(img, v, w.start, kStart);
+  draw_robot(img, v, w.start, kStart, options.robot.radius_m);
   const cv::Point2d sp = v.px({w.start.x_m, w.start.y_m});
   text(img, "start", {int(sp.x) + 18, int(sp.y) + 30}, 0.5, kStart, 1);
   const cv::Point2d gp = v.px(w.goal_m);
@@ -350,7 +353,8 @@ cv::Mat render_map(const World& w, const MapImageOptions& options) {
       {LegendEntry::Swatch::kFill, kPillar, "pillar"},
       {LegendEntry::Swatch::kDashed, kPerson, "walking path"},
       {LegendEntry::Swatch::kFill, 0.25 * kNoGo + 0.75 * kFloor, "no-go for robot centre"},
-      {LegendEntry::Swatch::kRing, kStart, "start, 0.20 m footprint"},
+      {LegendEntry::Swatch::kRing, kStart,
+       "start, " + fmt_m2(options.robot.radius_m) + " footprint"},
       {LegendEntry::Swatch::kRing, kGoal, "goal, r = " + fmt_num(w.goal_radius_m) + " m"},
   };
   legend[4].colour = 0.5 * kNoGo + 0.5 * kFloor;

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "sim_hal/world/footprint.hpp"
 #include "sim_hal/world/world.hpp"
 
 namespace parallax::sim {
@@ -16,6 +17,7 @@ struct MapImageOptions {
   double t_s = 0.0;                // walking persons are drawn where they are at this time
   bool draw_shortest_path = true;  // runs the grid planner
   bool draw_no_go_zone = true;     // obstacles and walls grown by the footprint radius
+  RobotDisc robot{};               // the robot drawn and planned for (SimRobot::disc())
   std::vector<Eigen::Vector2d> driven_path_m;  // e.g. the robot's trajectory; may be empty
   std::string title;                           // defaults to the world's name
 };
