@@ -4,13 +4,14 @@ add_executable(parallax_cli_tests cli_test.cpp)
 target_link_libraries(parallax_cli_tests PRIVATE parallax_tools_cli GTest::gtest GTest::gtest_main)
 gtest_discover_tests(parallax_cli_tests DISCOVERY_MODE PRE_TEST)
 
-# cli_smoke(NAME TARGET "SUBCOMMAND" NUMERIC_OPTION OUT_OF_RANGE_VALUE OPTION...): the tool's
-# command line (see cli_smoke_test.sh); the options listed are those scripts and docs use.
-function(cli_smoke name target subcommand numeric out_of_range)
+# cli_smoke(NAME TARGET "PREFIX" NUMERIC_OPTION OUT_OF_RANGE_VALUE OPTION...): the tool's
+# command line (see cli_smoke_test.sh); PREFIX is its subcommand and required options, the
+# options listed are those scripts and docs use.
+function(cli_smoke name target prefix numeric out_of_range)
   if(TARGET ${target})
     add_test(NAME CliSmoke.${name}
              COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_smoke_test.sh
-                     "$<TARGET_FILE:${target}> ${subcommand}" ${numeric} ${out_of_range} ${ARGN})
+                     "$<TARGET_FILE:${target}> ${prefix}" ${numeric} ${out_of_range} ${ARGN})
   endif()
 endfunction()
 
@@ -29,3 +30,10 @@ cli_smoke(DqnEval parallax-dqn eval-policy --max-steps 0 ${dqn_env_options} --wo
           --dynamic --controller --model --memory --no-shield --apf-attract --apf-repulse
           --apf-influence --apf-turn --apf-slow --dwa-heading --dwa-clear --dwa-speed --dwa-cap
           --dwa-horizon --trace --gap --maps --seed --report)
+cli_smoke(Hil parallax-hil "" --timeout-s -1 --world --can --clock --out --report --firmware
+          --firmware-kind --fw-arg --models --sim --timeout-s --wall-timeout-s --seed --channel
+          --save-every --strip-frames --kill-sim-at-s --restart-sim-after-s --restart-duration-s
+          --faults --can-key --quiet)
+cli_smoke(Sim parallax-sim "" --duration-s -1 --world --dump --can --clock --channel
+          --duration-s --no-stop-at-goal --log --report --trajectory --map --encoder-noise
+          --save-frames --save-every --progress --progress-every-s --faults --can-key --quiet)

@@ -4,7 +4,8 @@
 # - an unknown option is refused (exit 2) with its name;
 # - a value that is not of its option's type, and one out of its range, are refused (exit 2)
 #   with the option named, and nothing runs.
-# usage: cli_smoke_test.sh "TOOL [SUBCOMMAND]" NUMERIC_OPTION OUT_OF_RANGE_VALUE OPTION...
+# usage: cli_smoke_test.sh "TOOL [SUBCOMMAND] [REQUIRED OPTIONS]" NUMERIC_OPTION OUT_OF_RANGE_VALUE
+#          OPTION...
 set -u
 TOOL=$1
 NUM=$2
@@ -14,7 +15,7 @@ T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 fail() { echo "FAIL ($TOOL): $*"; exit 1; }
 
-# shellcheck disable=SC2086  # TOOL is "program [subcommand]"
+# shellcheck disable=SC2086  # TOOL is "program [subcommand] [options]"
 $TOOL --help > "$T/help" 2>&1 || fail "--help exits $?: $(cat "$T/help")"
 for o in "$@"; do
   grep -qE -- "(^|[ ,])$o( |,|$)" "$T/help" || fail "--help does not list $o"

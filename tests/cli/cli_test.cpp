@@ -24,6 +24,7 @@ struct Options {
   bool stop_at_goal = true;
   std::vector<std::string> fw_args;
   std::optional<double> margin_m;
+  double hours = 1.0;
 };
 
 // A tool with one option of each kind.
@@ -41,6 +42,7 @@ struct Tool {
     cli::flag(app, "--no-stop-at-goal", o.stop_at_goal, "keep going at the goal", false);
     cli::list(app, "--fw-arg", o.fw_args, "firmware argument");
     cli::value(app, "--margin", o.margin_m, "shield margin", {.unit = "m"});
+    cli::value(app, "--hours", o.hours, "simulated time", {.unit = "h", .above = 0.0});
   }
   std::optional<int> parse(std::vector<const char*> args) {
     args.insert(args.begin(), "parallax-test");
@@ -96,6 +98,7 @@ TEST(CliLayer, HelpListsEveryDeclaredOptionWithUnitRangeAndDefault) {
   EXPECT_NE(help.find("0 to 1000 (default 10)"), std::string::npos) << help;
   EXPECT_NE(help.find("(default \"paper6x6\")"), std::string::npos) << help;
   EXPECT_NE(help.find("lockstep|realtime"), std::string::npos) << help;
+  EXPECT_NE(help.find("simulated time [h]; > 0 (default 1)"), std::string::npos) << help;
 }
 
 // Runs the tool on `args`, expecting it refused; returns what it wrote on stderr.
@@ -129,6 +132,8 @@ TEST(CliLayer, RefusesAValueOutOfRangeNamingTheOption) {
   EXPECT_NE(e.find("--timeout-s"), std::string::npos) << e;
   EXPECT_NE(e.find("out of range"), std::string::npos) << e;
   EXPECT_NE(refused({"--save-every", "1001"}).find("--save-every"), std::string::npos);
+  EXPECT_NE(refused({"--hours", "0"}).find("--hours: '0' is out of range (> 0)"),
+            std::string::npos);
 }
 
 TEST(CliLayer, RefusesAnOptionWithoutItsValue) {

@@ -64,32 +64,34 @@ std::string format_default(double v) {
   return b;
 }
 
+// "0 to 1", ">= 0", "> 0", "<= 5": the range `spec` allows, empty for any value.
+std::string range_text(const Spec& spec) {
+  std::string lo = spec.above ? "> " + format_default(*spec.above)
+                   : spec.min ? ">= " + format_default(*spec.min)
+                              : "";
+  if (spec.min && spec.max && !spec.above)
+    return format_default(*spec.min) + " to " + format_default(*spec.max);
+  if (spec.max)
+    return lo.empty() ? "<= " + format_default(*spec.max)
+                      : lo + ", <= " + format_default(*spec.max);
+  return lo;
+}
+
 std::string describe(const std::string& help, const Spec& spec, const std::string& default_text) {
   std::string d = help;
   if (*spec.unit != '\0') d += std::string(" [") + spec.unit + "]";
-  if (spec.min && spec.max) {
-    d += "; " + format_default(*spec.min) + " to " + format_default(*spec.max);
-  } else if (spec.min) {
-    d += "; >= " + format_default(*spec.min);
-  } else if (spec.max) {
-    d += "; <= " + format_default(*spec.max);
-  }
+  if (const std::string r = range_text(spec); !r.empty()) d += "; " + r;
   if (!default_text.empty()) d += " (default " + default_text + ")";
   return d;
 }
 
 CLI::Validator range_check(const Spec& spec) {
-  const std::optional<double> lo = spec.min, hi = spec.max;
   return CLI::Validator(
-      [lo, hi](std::string& s) -> std::string {
+      [spec](std::string& s) -> std::string {
         const double v = std::strtod(s.c_str(), nullptr);
-        if ((lo && !(v >= *lo)) || (hi && !(v <= *hi))) {
-          std::string range = lo && hi ? format_default(*lo) + " to " + format_default(*hi)
-                              : lo     ? ">= " + format_default(*lo)
-                                       : "<= " + format_default(*hi);
-          return "'" + s + "' is out of range (" + range + ")";
-        }
-        return {};
+        const bool ok = (!spec.min || v >= *spec.min) && (!spec.max || v <= *spec.max) &&
+                        (!spec.above || v > *spec.above);
+        return ok ? std::string{} : "'" + s + "' is out of range (" + range_text(spec) + ")";
       },
       "", "range");
 }

@@ -27,7 +27,8 @@ struct Spec {
   const char* unit = "";        // "s", "m", "ticks": shown as "[s]"
   std::optional<double> min{};  // inclusive bounds, checked on the parsed value
   std::optional<double> max{};
-  const char* metavar = "";  // the value's placeholder in --help (default: INT, NUM, TEXT)
+  std::optional<double> above{};  // exclusive lower bound (a rate, a duration that must pass)
+  const char* metavar = "";       // the value's placeholder in --help (default: INT, NUM, TEXT)
   // The default as --help shows it; empty: the bound field's value before parsing ("" for an
   // empty string: no default shown). For defaults that are computed later.
   const char* default_text = "";
@@ -99,7 +100,7 @@ CLI::Option* add_value(CLI::App& app, const std::string& name, std::function<voi
       name, std::move(set),
       describe(help, spec, *spec.default_text != '\0' ? spec.default_text : dflt));
   check_type<T>(o);
-  if (spec.min || spec.max) o->check(range_check(spec));
+  if (spec.min || spec.max || spec.above) o->check(range_check(spec));
   if (*spec.metavar != '\0') o->type_name(spec.metavar);
   return o;
 }

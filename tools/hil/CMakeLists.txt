@@ -15,4 +15,4 @@ target_link_libraries(parallax_tools_hil PUBLIC parallax_sim_world parallax_conf
 target_include_directories(parallax_tools_hil PUBLIC ${PROJECT_SOURCE_DIR})
 
 add_executable(parallax-hil hil_main.cpp)
-target_link_libraries(parallax-hil PRIVATE parallax_tools_hil)
+target_link_libraries(parallax-hil PRIVATE parallax_tools_hil parallax_tools_cli)

@@ -2,8 +2,7 @@
 // processes that share only the CAN bus, the camera channel and the clock; this program
 // starts them, shows progress, stops them, and writes the merged report and pictures.
 //
-//   parallax-hil --world paper6x6 [--can udp|vcan] [--clock lockstep|realtime] [--out DIR]
-//                [--report FILE] [--firmware PATH] [--sim PATH] [--timeout-s S] [--seed N]
+// The options: parallax-hil --help.
 #include <unistd.h>
 
 #include <csignal>
@@ -12,6 +11,7 @@
 #include <filesystem>
 #include <string>
 
+#include "tools/cli/cli.hpp"
 #include "tools/hil/mission.hpp"
 #include "tools/hil/tool_files.hpp"
 
@@ -19,43 +19,62 @@ namespace {
 
 namespace fs = std::filesystem;
 using parallax::hil::build_root;
+using parallax::hil::MissionOptions;
 
 void on_signal(int /*sig*/) {
   parallax::hil::request_mission_stop();
 }
 
-int usage() {
-  std::fprintf(
-      stderr,
-      "usage: parallax-hil --world W [options]\n"
-      "  --world W          paper6x6 | paper7x10 | random:SEED[,...] | random (with --seed) | "
-      "FILE.json\n"
-      "  --can udp|vcan     user-space bus udp:<channel> (default) or socketcan:vcan0\n"
-      "  --clock MODE       lockstep (default, deterministic) or realtime\n"
-      "  --out DIR          outputs (default out/hil/<world name>)\n"
-      "  --report FILE      merged report (default DIR/report.json)\n"
-      "  --firmware PATH    parallax-fw (default: next to this build), or parallax-drive\n"
-      "  --firmware-kind K  auto (default: by file name) | fw | drive\n"
-      "  --fw-arg ARG       extra argument for the firmware (repeatable)\n"
-      "  --models DIR       model directory for parallax-fw\n"
-      "  --sim PATH         parallax-sim (default: next to this build)\n"
-      "  --timeout-s S      simulated mission time limit (default 90)\n"
-      "  --wall-timeout-s S real-time watchdog (default 20 x timeout + 60 s in lockstep)\n"
-      "  --seed N           world seed for --world random\n"
-      "  --channel NAME     bus / shared-memory name (default hil<pid>, unique per run)\n"
-      "  --save-every N     save every N-th left camera frame (default 10, 0 = none)\n"
-      "  --strip-frames N   frames in frames.png (default 8)\n"
-      "  --kill-sim-at-s T  test: SIGKILL the simulator at sim time T\n"
-      "  --restart-sim-after-s W  test: when the simulator dies by a signal, start a new one\n"
-      "                     W s (real time) later, without faults, outputs in OUT/restart/;\n"
-      "                     the firmware follows it (--clock-reattach-s), latched in SAFE_STOP\n"
-      "  --restart-duration-s D  simulated time the restarted simulator runs (default 3)\n"
-      "  --faults FILE      fault scenario for parallax-sim (sim_hal/faults/FAULTS.md)\n"
-      "  --can-key FILE     WHEEL_CMD key for both processes (default $PARALLAX_CAN_KEY, else\n"
-      "                     a fresh random one per run in OUT/can.key, mode 0600)\n"
-      "  --quiet\n"
-      "Exit status: 0 goal reached, 3 mission ended otherwise, 1 could not run, 2 usage.\n");
-  return 2;
+void declare_options(CLI::App& app, MissionOptions& o) {
+  namespace cli = parallax::cli;
+  cli::value(app, "--world", o.world,
+             "paper6x6 | paper7x10 | random:SEED[,...] | random (with --seed) | FILE.json",
+             {.metavar = "W"});
+  cli::choice(app, "--can", o.can, {"udp", "vcan"},
+              "user-space bus udp:<channel>, or socketcan:vcan0");
+  cli::choice(app, "--clock", o.clock, {"lockstep", "realtime"},
+              "lockstep (deterministic) or realtime");
+  cli::value(app, "--out", o.out_dir, "outputs",
+             {.metavar = "DIR", .default_text = "out/hil/<world name>"});
+  cli::value(app, "--report", o.report_path, "merged report",
+             {.metavar = "FILE", .default_text = "DIR/report.json"});
+  cli::value(app, "--firmware", o.firmware_path, "parallax-fw, or parallax-drive",
+             {.metavar = "PATH", .default_text = "parallax-fw next to this build"});
+  cli::choice(app, "--firmware-kind", o.firmware_kind, {"auto", "fw", "drive"},
+              "the firmware program (auto: by its file name)");
+  cli::list(app, "--fw-arg", o.firmware_args, "extra argument for the firmware",
+            {.metavar = "ARG"});
+  cli::value(app, "--models", o.models_dir, "model directory for parallax-fw", {.metavar = "DIR"});
+  cli::value(app, "--sim", o.sim_path, "parallax-sim",
+             {.metavar = "PATH", .default_text = "next to this build"});
+  cli::value(app, "--timeout-s", o.timeout_s, "simulated mission time limit",
+             {.unit = "s", .min = 0.0});
+  cli::value(app, "--wall-timeout-s", o.wall_timeout_s, "real-time watchdog",
+             {.unit = "s", .min = 0.0, .default_text = "20 x timeout + 60 s in lockstep"});
+  cli::value(app, "--seed", o.seed, "world seed for --world random",
+             {.min = 0, .default_text = "none"});
+  cli::value(app, "--channel", o.channel, "bus / shared-memory name",
+             {.metavar = "NAME", .default_text = "hil<pid>, unique per run"});
+  cli::value(app, "--save-every", o.save_every, "save every N-th left camera frame (0 = none)",
+             {.min = 0});
+  cli::value(app, "--strip-frames", o.strip_frames, "frames in frames.png", {.min = 0});
+  cli::value(app, "--kill-sim-at-s", o.kill_sim_at_s, "test: SIGKILL the simulator at sim time T",
+             {.unit = "s", .min = 0.0, .default_text = "never"});
+  cli::value(app, "--restart-sim-after-s", o.restart_sim_after_s,
+             "test: when the simulator dies by a signal, start a new one W s (real time) later, "
+             "without faults, outputs in OUT/restart/; the firmware follows it "
+             "(--clock-reattach-s), latched in SAFE_STOP",
+             {.unit = "s", .min = 0.0, .default_text = "never"});
+  cli::value(app, "--restart-duration-s", o.restart_duration_s,
+             "simulated time the restarted simulator runs", {.unit = "s", .min = 0.0});
+  cli::value(app, "--faults", o.faults_path,
+             "fault scenario for parallax-sim (sim_hal/faults/FAULTS.md)", {.metavar = "FILE"});
+  cli::value(app, "--can-key", o.can_key_path, "WHEEL_CMD key for both processes",
+             {.metavar = "FILE",
+              .default_text = "$PARALLAX_CAN_KEY, else a fresh random one per run in "
+                              "OUT/can.key, mode 0600"});
+  cli::flag(app, "--quiet", o.quiet, "no progress output");
+  app.footer("Exit status: 0 goal reached, 3 mission ended otherwise, 1 could not run, 2 usage.");
 }
 
 std::string first_existing(const std::vector<fs::path>& candidates) {
@@ -65,70 +84,8 @@ std::string first_existing(const std::vector<fs::path>& candidates) {
   return "";
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  parallax::hil::MissionOptions o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--quiet") {
-      o.quiet = true;
-      continue;
-    }
-    if (a == "--help" || a == "-h") return usage();
-    if (i + 1 >= argc) return usage();
-    const std::string v = argv[++i];
-    if (a == "--world") {
-      o.world = v;
-    } else if (a == "--can") {
-      o.can = v;
-    } else if (a == "--clock") {
-      o.clock = v;
-    } else if (a == "--out") {
-      o.out_dir = v;
-    } else if (a == "--report") {
-      o.report_path = v;
-    } else if (a == "--firmware") {
-      o.firmware_path = v;
-    } else if (a == "--firmware-kind") {
-      o.firmware_kind = v;
-    } else if (a == "--fw-arg") {
-      o.firmware_args.push_back(v);
-    } else if (a == "--models") {
-      o.models_dir = v;
-    } else if (a == "--sim") {
-      o.sim_path = v;
-    } else if (a == "--timeout-s") {
-      o.timeout_s = std::atof(v.c_str());
-    } else if (a == "--wall-timeout-s") {
-      o.wall_timeout_s = std::atof(v.c_str());
-    } else if (a == "--seed") {
-      o.seed = std::atoll(v.c_str());
-    } else if (a == "--channel") {
-      o.channel = v;
-    } else if (a == "--save-every") {
-      o.save_every = std::atoi(v.c_str());
-    } else if (a == "--strip-frames") {
-      o.strip_frames = std::atoi(v.c_str());
-    } else if (a == "--kill-sim-at-s") {
-      o.kill_sim_at_s = std::atof(v.c_str());
-    } else if (a == "--restart-sim-after-s") {
-      o.restart_sim_after_s = std::atof(v.c_str());
-    } else if (a == "--restart-duration-s") {
-      o.restart_duration_s = std::atof(v.c_str());
-    } else if (a == "--faults") {
-      o.faults_path = v;
-    } else if (a == "--can-key") {
-      o.can_key_path = v;
-    } else {
-      std::fprintf(stderr, "parallax-hil: unknown option '%s'\n", a.c_str());
-      return usage();
-    }
-  }
-  if (o.firmware_kind != "auto" && o.firmware_kind != "fw" && o.firmware_kind != "drive") {
-    std::fprintf(stderr, "parallax-hil: --firmware-kind must be auto, fw or drive\n");
-    return 2;
-  }
+// The simulator and firmware next to this build when no path was given; "" or the error.
+std::string find_programs(MissionOptions& o) {
   const fs::path root = build_root();
   if (o.sim_path.empty()) o.sim_path = first_existing({root / "sim_hal" / "parallax-sim"});
   if (o.firmware_path.empty()) {
@@ -137,9 +94,24 @@ int main(int argc, char** argv) {
          root / "firmware" / "app" / "parallax-fw", root / "parallax-fw"});
   }
   if (o.sim_path.empty() || o.firmware_path.empty()) {
-    std::fprintf(stderr, "parallax-hil: no %s found in %s; pass %s\n",
-                 o.sim_path.empty() ? "parallax-sim" : "parallax-fw", root.c_str(),
-                 o.sim_path.empty() ? "--sim PATH" : "--firmware PATH");
+    return std::string("no ") + (o.sim_path.empty() ? "parallax-sim" : "parallax-fw") +
+           " found in " + root.string() + "; pass " +
+           (o.sim_path.empty() ? "--sim PATH" : "--firmware PATH");
+  }
+  return {};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  MissionOptions o;
+  parallax::cli::Cli cli("parallax-hil",
+                         "One host-in-the-loop mission: parallax-sim and the firmware as two "
+                         "processes sharing only the CAN bus, the camera channel and the clock.");
+  declare_options(cli.app(), o);
+  if (const auto exit = cli.parse(argc, argv)) return *exit;
+  if (const std::string e = find_programs(o); !e.empty()) {
+    std::fprintf(stderr, "parallax-hil: %s\n", e.c_str());
     return 1;
   }
   struct sigaction sa {};
