@@ -4,4 +4,4 @@ target_link_libraries(parallax_tools_faults PUBLIC nlohmann_json::nlohmann_json)
 target_include_directories(parallax_tools_faults PUBLIC ${PROJECT_SOURCE_DIR})
 
 add_executable(parallax-faults faults_main.cpp)
-target_link_libraries(parallax-faults PRIVATE parallax_tools_faults parallax_tools_hil)
+target_link_libraries(parallax-faults PRIVATE parallax_tools_faults parallax_tools_hil parallax_tools_cli)

@@ -1,8 +1,7 @@
 // parallax-faults: runs the fault matrix (tests/faults/fault_matrix.json) as lockstep HIL
 // missions and writes the fault × outcome table.
 //
-//   parallax-faults run   --matrix M --out DIR [--row NAME]... [--jobs N] [--models DIR]
-//                         [--hil PATH] [--sim PATH] [--firmware PATH]
+//   parallax-faults run   --matrix M --out DIR [--row NAME]... (parallax-faults run --help)
 //   parallax-faults table --matrix M --out DIR
 //
 // run: each row's scenario → DIR/<row>.scenario.json, its mission → DIR/<row>/ (parallax-hil
@@ -20,6 +19,7 @@
 #include <thread>
 #include <vector>
 
+#include "tools/cli/cli.hpp"
 #include "tools/faults/fault_matrix.hpp"
 #include "tools/hil/child_process.hpp"
 #include "tools/hil/tool_files.hpp"
@@ -38,11 +38,51 @@ struct Options {
   int jobs = 1;
 };
 
-int usage() {
-  std::fprintf(stderr,
-               "usage: parallax-faults run|table --matrix FILE.json --out DIR [--row NAME]... "
-               "[--jobs N] [--models DIR] [--hil PATH] [--sim PATH] [--firmware PATH]\n");
-  return 2;
+void declare_options(parallax::cli::Cli& cli, Options& o) {
+  namespace c = parallax::cli;
+  CLI::App& run = cli.command("run",
+                              "each row's scenario -> DIR/<row>.scenario.json, its mission -> "
+                              "DIR/<row>/ (parallax-hil --faults), its verdict -> "
+                              "DIR/<row>.verdict.json; then the table of every verdict in DIR");
+  CLI::App& table = cli.command("table", "the table of every verdict in DIR -> DIR/FAULT_TABLE.md");
+  for (CLI::App* app : {&run, &table}) {
+    c::value(*app, "--matrix", o.matrix, "the fault matrix (tests/faults/fault_matrix.json)",
+             {.metavar = "FILE.json"})
+        ->required();
+    c::value(*app, "--out", o.out, "outputs", {.metavar = "DIR"})->required();
+  }
+  c::list(run, "--row", o.rows, "run only this row",
+          {.metavar = "NAME", .default_text = "every row"});
+  c::value(run, "--jobs", o.jobs, "missions at once", {.min = 1});
+  c::value(run, "--models", o.models, "model directory for parallax-fw", {.metavar = "DIR"});
+  const c::Spec here{.metavar = "PATH", .default_text = "next to this build"};
+  c::value(run, "--hil", o.hil, "parallax-hil", here);
+  c::value(run, "--sim", o.sim, "parallax-sim", here);
+  c::value(run, "--firmware", o.firmware, "parallax-fw", here);
+  cli.app().require_subcommand(1);
+  cli.app().footer(
+      "Exit status 0 when every row run holds, 3 when one does not, 1 when a row could not be "
+      "run, 2 usage.");
+}
+
+// The rows named by --row (every row without one); false when one is not in the matrix.
+bool select_rows(const Options& o, const std::vector<MatrixRow>& all,
+                 std::vector<MatrixRow>& selected) {
+  for (const auto& name : o.rows) {
+    bool found = false;
+    for (const auto& r : all) {
+      if (r.name == name) {
+        selected.push_back(r);
+        found = true;
+      }
+    }
+    if (!found) {
+      std::fprintf(stderr, "parallax-faults: no row '%s' in %s\n", name.c_str(), o.matrix.c_str());
+      return false;
+    }
+  }
+  if (o.rows.empty()) selected = all;
+  return true;
 }
 
 bool write_text(const fs::path& p, const std::string& text) {
@@ -152,55 +192,23 @@ int run_rows(const Options& o, const std::vector<MatrixRow>& rows) {
 
 int main(int argc, char** argv) {
   Options o;
-  if (argc < 2) return usage();
-  o.command = argv[1];
-  for (int i = 2; i + 1 < argc; i += 2) {
-    const std::string a = argv[i];
-    const std::string v = argv[i + 1];
-    if (a == "--matrix") {
-      o.matrix = v;
-    } else if (a == "--out") {
-      o.out = v;
-    } else if (a == "--row") {
-      o.rows.push_back(v);
-    } else if (a == "--jobs") {
-      o.jobs = std::max(1, std::atoi(v.c_str()));
-    } else if (a == "--models") {
-      o.models = v;
-    } else if (a == "--hil") {
-      o.hil = v;
-    } else if (a == "--sim") {
-      o.sim = v;
-    } else if (a == "--firmware") {
-      o.firmware = v;
-    } else {
-      std::fprintf(stderr, "parallax-faults: unknown option '%s'\n", a.c_str());
-      return usage();
-    }
+  parallax::cli::Cli cli("parallax-faults",
+                         "Runs the fault matrix as lockstep HIL missions and writes the fault x "
+                         "outcome table.");
+  declare_options(cli, o);
+  if (argc < 2) {
+    std::fputs(cli.app().help().c_str(), stderr);
+    return 2;
   }
-  if ((argc % 2) != 0 || o.matrix.empty() || o.out.empty() ||
-      (o.command != "run" && o.command != "table"))
-    return usage();
+  if (const auto exit = cli.parse(argc, argv)) return *exit;
+  o.command = cli.app().got_subcommand("run") ? "run" : "table";
   const auto m = parallax::faults::load_matrix(o.matrix);
   if (!m.error.empty()) {
     std::fprintf(stderr, "parallax-faults: %s\n", m.error.c_str());
     return 1;
   }
   std::vector<MatrixRow> selected;
-  for (const auto& name : o.rows) {
-    bool found = false;
-    for (const auto& r : m.rows) {
-      if (r.name == name) {
-        selected.push_back(r);
-        found = true;
-      }
-    }
-    if (!found) {
-      std::fprintf(stderr, "parallax-faults: no row '%s' in %s\n", name.c_str(), o.matrix.c_str());
-      return 2;
-    }
-  }
-  if (o.rows.empty()) selected = m.rows;
+  if (!select_rows(o, m.rows, selected)) return 2;
   std::error_code ec;
   fs::create_directories(o.out, ec);
   if (o.command == "table") return write_table(o, m.rows);

@@ -1,13 +1,8 @@
 // parallax-latency: the firmware's timing in real time against its budgets.
 //
-//   parallax-latency run --out DIR [--runs N] [--world W] [--timeout-s S] [--no-realtime]
-//                        [--models DIR] [--hil PATH] [--sim PATH] [--firmware PATH]
-//                        [--fw-arg A]...
-//       N realtime HIL missions (parallax-hil --clock realtime; parallax-fw --realtime:
-//       SCHED_FIFO, mlockall, pinning where allowed), outputs in DIR/run-<i>/, then as
-//       `report` over their firmware.json.
+//   parallax-latency run --out DIR ...      realtime HIL missions, then as `report`
 //   parallax-latency report --out DIR FIRMWARE.json...
-//       evaluates existing parallax-fw reports of realtime runs.
+// (the options: parallax-latency run --help).
 //
 // Writes DIR/latency.json (tools/latency/latency_report.hpp says what is in it) and
 // DIR/latency.png, prints one line per stage and task. Exit status: 0 within every budget,
@@ -23,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "tools/cli/cli.hpp"
 #include "tools/hil/child_process.hpp"
 #include "tools/hil/tool_files.hpp"
 #include "tools/latency/latency_plot.hpp"
@@ -44,13 +40,37 @@ struct Options {
   std::vector<std::string> fw_args, reports;
 };
 
-int usage() {
-  std::fprintf(stderr,
-               "usage: parallax-latency run --out DIR [--runs N] [--world W] [--timeout-s S]\n"
-               "                        [--no-realtime] [--models DIR] [--hil PATH] [--sim PATH]\n"
-               "                        [--firmware PATH] [--fw-arg A]...\n"
-               "       parallax-latency report --out DIR FIRMWARE.json...\n");
-  return 2;
+// run: the missions' options; report: --out and the reports. Both write into --out.
+void declare_options(parallax::cli::Cli& cli, Options& o) {
+  namespace cli_ns = parallax::cli;
+  const cli_ns::Spec here{.metavar = "PATH", .default_text = "next to this build"};
+  CLI::App& run = cli.command(
+      "run",
+      "N realtime HIL missions (parallax-hil --clock realtime; parallax-fw --realtime: "
+      "SCHED_FIFO, mlockall, pinning where allowed), outputs in DIR/run-<i>/, then as `report` "
+      "over their firmware.json");
+  cli_ns::value(run, "--out", o.out, "outputs", {.metavar = "DIR"})->required();
+  cli_ns::value(run, "--runs", o.runs, "missions", {.min = 1});
+  cli_ns::value(run, "--world", o.world, "world of every mission", {.metavar = "W"});
+  cli_ns::value(run, "--timeout-s", o.timeout_s, "each mission's time limit",
+                {.unit = "s", .above = 0.0});
+  cli_ns::flag(run, "--no-realtime", o.realtime, "parallax-fw without --realtime", false);
+  cli_ns::value(run, "--models", o.models, "model directory for parallax-fw", {.metavar = "DIR"});
+  cli_ns::value(run, "--hil", o.hil, "parallax-hil", here);
+  cli_ns::value(run, "--sim", o.sim, "parallax-sim", here);
+  cli_ns::value(run, "--firmware", o.firmware, "parallax-fw", here);
+  cli_ns::list(run, "--fw-arg", o.fw_args, "extra argument for parallax-fw", {.metavar = "A"});
+  CLI::App& report =
+      cli.command("report", "evaluate existing parallax-fw reports of realtime runs");
+  cli_ns::value(report, "--out", o.out, "outputs", {.metavar = "DIR"})->required();
+  report.add_option("reports", o.reports, "parallax-fw reports (firmware.json)")
+      ->type_name("FIRMWARE.json")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->required();
+  cli.app().require_subcommand(1);
+  cli.app().footer(
+      "Writes DIR/latency.json and DIR/latency.png, prints one line per stage and task. Exit "
+      "status: 0 within every budget, 3 over one, 1 when it could not measure, 2 usage.");
 }
 
 std::string fmt_us(const ordered_json& j, const char* k) {
@@ -149,43 +169,16 @@ void print_table(const ordered_json& rep) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2) return usage();
   Options o;
-  o.mode = argv[1];
-  if (o.mode != "run" && o.mode != "report") return usage();
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    const bool has_value = i + 1 < argc;
-    if (a == "--out" && has_value) {
-      o.out = argv[++i];
-    } else if (a == "--runs" && has_value) {
-      o.runs = std::atoi(argv[++i]);
-    } else if (a == "--world" && has_value) {
-      o.world = argv[++i];
-    } else if (a == "--timeout-s" && has_value) {
-      o.timeout_s = std::atof(argv[++i]);
-    } else if (a == "--models" && has_value) {
-      o.models = argv[++i];
-    } else if (a == "--hil" && has_value) {
-      o.hil = argv[++i];
-    } else if (a == "--sim" && has_value) {
-      o.sim = argv[++i];
-    } else if (a == "--firmware" && has_value) {
-      o.firmware = argv[++i];
-    } else if (a == "--fw-arg" && has_value) {
-      o.fw_args.emplace_back(argv[++i]);
-    } else if (a == "--no-realtime") {
-      o.realtime = false;
-    } else if (o.mode == "report" && !a.empty() && a[0] != '-') {
-      o.reports.push_back(a);
-    } else {
-      std::fprintf(stderr, "parallax-latency: unknown or incomplete option '%s'\n", a.c_str());
-      return usage();
-    }
+  parallax::cli::Cli cli("parallax-latency",
+                         "The firmware's timing in real time against its budgets.");
+  declare_options(cli, o);
+  if (argc < 2) {
+    std::fputs(cli.app().help().c_str(), stderr);
+    return 2;
   }
-  if (o.out.empty() || (o.mode == "run" && (o.runs < 1 || !(o.timeout_s > 0))) ||
-      (o.mode == "report" && o.reports.empty()))
-    return usage();
+  if (const auto exit = cli.parse(argc, argv)) return *exit;
+  o.mode = cli.app().got_subcommand("run") ? "run" : "report";
   const fs::path root = build_root();
   if (o.hil.empty()) o.hil = (root / "tools/hil/parallax-hil").string();
   if (o.sim.empty()) o.sim = (root / "sim_hal/parallax-sim").string();

@@ -1,4 +1,4 @@
 # tools/soak: parallax-soak, hours of lockstep HIL missions on random worlds (not in CI).
 add_executable(parallax-soak soak_main.cpp)
-target_link_libraries(parallax-soak PRIVATE parallax_tools_hil nlohmann_json::nlohmann_json
+target_link_libraries(parallax-soak PRIVATE parallax_tools_hil parallax_tools_cli nlohmann_json::nlohmann_json
                       ${OpenCV_LIBS})

@@ -4,8 +4,7 @@
 // memory (sampled from /proc while each mission's simulated time runs: first and last sample), CAN
 // errors, and the per-sim-second rates of control cycles and CAN frames.
 //
-//   parallax-soak --out DIR [--sim-hours H] [--first-seed S] [--timeout-s T] [--models DIR]
-//                 [--hil PATH] [--sim PATH] [--firmware PATH]
+// The options: parallax-soak --help.
 //
 // Writes DIR/<n>/report.json (parallax-hil's), DIR/summary.json and DIR/soak.png. Exit
 // status 0 when no mission missed a deadline, allocated after init or grew in memory by
@@ -25,6 +24,7 @@
 #include <thread>
 #include <vector>
 
+#include "tools/cli/cli.hpp"
 #include "tools/hil/child_process.hpp"
 #include "tools/hil/tool_files.hpp"
 
@@ -33,6 +33,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 using nlohmann::ordered_json;
+using parallax::cli::Spec;
 using parallax::hil::build_root;
 using parallax::hil::read_json_file;
 
@@ -138,6 +139,103 @@ void plot(const std::vector<ordered_json>& m, const std::string& path) {
   cv::imwrite(path, img);
 }
 
+void declare_options(CLI::App& app, Options& o) {
+  namespace cli = parallax::cli;
+  cli::value(app, "--out", o.out, "outputs: DIR/<n>/report.json, DIR/summary.json, DIR/soak.png",
+             {.metavar = "DIR"})
+      ->required();
+  cli::value(app, "--sim-hours", o.sim_hours, "simulated time to run, in missions",
+             {.unit = "h", .above = 0.0});
+  cli::value(app, "--first-seed", o.first_seed, "world seed of the first mission (then +1 each)");
+  cli::value(app, "--timeout-s", o.timeout_s, "each mission's simulated time limit",
+             {.unit = "s", .min = 0.0});
+  cli::value(app, "--models", o.models, "model directory for parallax-fw", {.metavar = "DIR"});
+  const Spec here{.metavar = "PATH", .default_text = "next to this build"};
+  cli::value(app, "--hil", o.hil, "parallax-hil", here);
+  cli::value(app, "--sim", o.sim, "parallax-sim", here);
+  cli::value(app, "--firmware", o.firmware, "parallax-fw", here);
+  app.footer(
+      "Exit status: 0 when no mission missed a deadline, allocated after init or grew in memory "
+      "by more than 1 MiB; 3 otherwise; 1 when a mission could not be run; 2 usage.");
+}
+
+// parallax-hil's command line for mission `n`.
+std::vector<std::string> hil_command(const Options& o, int n, long long seed, const fs::path& dir) {
+  std::vector<std::string> a = {
+      o.hil,          "--quiet",
+      "--world",      "random:" + std::to_string(seed),
+      "--timeout-s",  std::to_string(o.timeout_s),
+      "--save-every", "0",
+      "--channel",    "soak" + std::to_string(getpid()) + "_" + std::to_string(n),
+      "--out",        dir.string(),
+      "--sim",        o.sim,
+      "--firmware",   o.firmware};
+  if (!o.models.empty()) {
+    a.emplace_back("--models");
+    a.push_back(o.models);
+  }
+  return a;
+}
+
+// parallax-fw's resident memory while the mission's simulated time runs, KiB (-1: none).
+struct RssSamples {
+  long start = -1, end = -1, max = -1;
+  int samples = 0;
+};
+
+// Waits for the mission to end, sampling the firmware's memory.
+RssSamples follow_mission(parallax::hil::ChildProcess& hil, const fs::path& dir) {
+  RssSamples r;
+  pid_t fw = -1;
+  while (!hil.poll()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    if (fw < 0) fw = firmware_child(hil.pid());
+    if (fw < 0) continue;
+    // "Start" is the first sample once simulated time runs (the simulator's first progress
+    // line: the firmware has loaded its models, planned its arenas and attached), "end"
+    // the last one before the simulator wrote its report: after that the firmware is
+    // shutting down and frees its arenas (a drop of ~8 MiB was sampled there, which is
+    // not the loop's memory).
+    std::error_code ec;
+    if (fs::file_size(dir / "progress.jsonl", ec) == 0 || ec) continue;
+    if (fs::exists(dir / "sim.json", ec)) continue;
+    const long kib = rss_kib(fw);
+    if (kib < 0) continue;
+    if (++r.samples == 1) r.start = kib;
+    r.end = kib;
+    r.max = std::max(r.max, kib);
+  }
+  return r;
+}
+
+// One mission's line of the summary, from parallax-hil's report and the memory samples.
+ordered_json mission_record(int n, long long seed, const json& rep, const RssSamples& rss) {
+  ordered_json m;
+  m["mission"] = n;
+  m["world"] = "random:" + std::to_string(seed);
+  m["outcome"] = rep.is_object() ? rep.value("outcome", "?") : "no report";
+  const double t = num(rep, "time_s");
+  m["time_s"] = t;
+  m["wall_s"] = num(rep, "wall_s");
+  m["deadline_misses"] = num(rep, "deadline_misses");
+  m["heap_allocs_after_init"] = num(rep, "heap_allocs_after_init");
+  m["can_errors"] = num(rep, "can_errors");
+  m["dropped_frames"] = num(rep, "dropped_frames");
+  const json fwr = rep.is_object() ? rep["firmware_report"] : json(nullptr);
+  const double cycles =
+      fwr.is_object() && fwr.contains("control") ? num(fwr["control"], "cycles") : NAN;
+  m["control_cycles_per_s"] = t > 0 ? cycles / t : NAN;
+  m["can_frames_per_s_4"] = t > 0 ? num(rep, "can_frames") / t / 4.0 : NAN;
+  m["rss_start_kib"] = rss.start >= 0 ? json(rss.start) : json(nullptr);
+  m["rss_end_kib"] = rss.end >= 0 ? json(rss.end) : json(nullptr);
+  m["rss_max_kib"] = rss.max >= 0 ? json(rss.max) : json(nullptr);
+  m["rss_samples"] = rss.samples;
+  m["clean"] = rep.is_object() && num(rep, "deadline_misses") == 0 &&
+               num(rep, "heap_allocs_after_init") == 0 &&
+               (rss.start < 0 || rss.end - rss.start <= 1024);
+  return m;
+}
+
 int write_summary(const Options& o, const std::vector<ordered_json>& missions, double sim_s,
                   std::chrono::steady_clock::time_point t0, int bad);
 
@@ -145,35 +243,11 @@ int write_summary(const Options& o, const std::vector<ordered_json>& missions, d
 
 int main(int argc, char** argv) {
   Options o;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i], v = argv[i + 1];
-    if (a == "--out")
-      o.out = v;
-    else if (a == "--sim-hours")
-      o.sim_hours = std::atof(v.c_str());
-    else if (a == "--first-seed")
-      o.first_seed = std::atoll(v.c_str());
-    else if (a == "--timeout-s")
-      o.timeout_s = std::atof(v.c_str());
-    else if (a == "--models")
-      o.models = v;
-    else if (a == "--hil")
-      o.hil = v;
-    else if (a == "--sim")
-      o.sim = v;
-    else if (a == "--firmware")
-      o.firmware = v;
-    else {
-      std::fprintf(stderr, "parallax-soak: unknown option '%s'\n", a.c_str());
-      return 2;
-    }
-  }
-  if (o.out.empty() || !(o.sim_hours > 0.0) || (argc % 2) == 0) {
-    std::fprintf(stderr,
-                 "usage: parallax-soak --out DIR [--sim-hours H] [--first-seed S] [--timeout-s T] "
-                 "[--models DIR] [--hil PATH] [--sim PATH] [--firmware PATH]\n");
-    return 2;
-  }
+  parallax::cli::Cli cli("parallax-soak",
+                         "Hours of simulated time in lockstep HIL: missions on random worlds, a "
+                         "different seed each, and a summary of what drifted.");
+  declare_options(cli.app(), o);
+  if (const auto exit = cli.parse(argc, argv)) return *exit;
   const fs::path root = build_root();
   if (o.hil.empty()) o.hil = (root / "tools" / "hil" / "parallax-hil").string();
   if (o.sim.empty()) o.sim = (root / "sim_hal" / "parallax-sim").string();
@@ -187,78 +261,24 @@ int main(int argc, char** argv) {
     const long long seed = o.first_seed + n;
     const fs::path dir = fs::path(o.out) / std::to_string(n);
     fs::remove_all(dir);
-    std::vector<std::string> a = {
-        o.hil,          "--quiet",
-        "--world",      "random:" + std::to_string(seed),
-        "--timeout-s",  std::to_string(o.timeout_s),
-        "--save-every", "0",
-        "--channel",    "soak" + std::to_string(getpid()) + "_" + std::to_string(n),
-        "--out",        dir.string(),
-        "--sim",        o.sim,
-        "--firmware",   o.firmware};
-    if (!o.models.empty()) {
-      a.emplace_back("--models");
-      a.push_back(o.models);
-    }
     parallax::hil::ChildProcess hil;
-    if (!hil.start(a, (fs::path(o.out) / (std::to_string(n) + ".txt")).string())) {
+    if (!hil.start(hil_command(o, n, seed, dir),
+                   (fs::path(o.out) / (std::to_string(n) + ".txt")).string())) {
       std::fprintf(stderr, "parallax-soak: %s\n", hil.error().c_str());
       return 1;
     }
-    pid_t fw = -1;
-    long rss_start = -1, rss_end = -1, rss_max = -1;
-    int samples = 0;
-    while (!hil.poll()) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(200));
-      if (fw < 0) fw = firmware_child(hil.pid());
-      if (fw < 0) continue;
-      // "Start" is the first sample once simulated time runs (the simulator's first progress
-      // line: the firmware has loaded its models, planned its arenas and attached), "end"
-      // the last one before the simulator wrote its report: after that the firmware is
-      // shutting down and frees its arenas (a drop of ~8 MiB was sampled there, which is
-      // not the loop's memory).
-      std::error_code ec;
-      if (fs::file_size(dir / "progress.jsonl", ec) == 0 || ec) continue;
-      if (fs::exists(dir / "sim.json", ec)) continue;
-      const long r = rss_kib(fw);
-      if (r < 0) continue;
-      if (++samples == 1) rss_start = r;
-      rss_end = r;
-      rss_max = std::max(rss_max, r);
-    }
+    const RssSamples rss = follow_mission(hil, dir);
     const json rep = read_json_file(dir / "report.json");
-    ordered_json m;
-    m["mission"] = n;
-    m["world"] = "random:" + std::to_string(seed);
-    m["outcome"] = rep.is_object() ? rep.value("outcome", "?") : "no report";
-    const double t = num(rep, "time_s");
-    m["time_s"] = t;
-    m["wall_s"] = num(rep, "wall_s");
-    m["deadline_misses"] = num(rep, "deadline_misses");
-    m["heap_allocs_after_init"] = num(rep, "heap_allocs_after_init");
-    m["can_errors"] = num(rep, "can_errors");
-    m["dropped_frames"] = num(rep, "dropped_frames");
-    const json fwr = rep.is_object() ? rep["firmware_report"] : json(nullptr);
-    const double cycles =
-        fwr.is_object() && fwr.contains("control") ? num(fwr["control"], "cycles") : NAN;
-    m["control_cycles_per_s"] = t > 0 ? cycles / t : NAN;
-    m["can_frames_per_s_4"] = t > 0 ? num(rep, "can_frames") / t / 4.0 : NAN;
-    m["rss_start_kib"] = rss_start >= 0 ? json(rss_start) : json(nullptr);
-    m["rss_end_kib"] = rss_end >= 0 ? json(rss_end) : json(nullptr);
-    m["rss_max_kib"] = rss_max >= 0 ? json(rss_max) : json(nullptr);
-    m["rss_samples"] = samples;
-    const bool ok = rep.is_object() && num(rep, "deadline_misses") == 0 &&
-                    num(rep, "heap_allocs_after_init") == 0 &&
-                    (rss_start < 0 || rss_end - rss_start <= 1024);
-    m["clean"] = ok;
-    bad += ok ? 0 : 1;
+    const ordered_json m = mission_record(n, seed, rep, rss);
+    bad += m["clean"].get<bool>() ? 0 : 1;
     if (!rep.is_object()) return 1;
+    const double t = num(rep, "time_s");
     sim_s += std::isfinite(t) ? t : 0.0;
     std::printf(
         "[soak] %3d %-14s %-10s %6.1f s sim  rss %ld→%ld KiB  misses %g  allocs %g  "
         "total %.0f s sim\n",
         n, m["world"].get<std::string>().c_str(), m["outcome"].get<std::string>().c_str(), t,
-        rss_start, rss_end, num(rep, "deadline_misses"), num(rep, "heap_allocs_after_init"), sim_s);
+        rss.start, rss.end, num(rep, "deadline_misses"), num(rep, "heap_allocs_after_init"), sim_s);
     std::fflush(stdout);
     missions.push_back(m);
     write_summary(o, missions, sim_s, t0, bad);  // after every mission: a partial run counts too
