@@ -42,7 +42,6 @@ extern "C" void on_signal(int /*sig*/) {
 
 #if PARALLAX_FW_DDS
 namespace dds = parallax::telemetry::dds;
-using parallax::config::kDefaultRobot;
 
 // The DDS sink for --dds: ROS stamps on the shared simulation time under lockstep, on
 // system time (what ROS nodes stamp with) in real time.
@@ -55,16 +54,16 @@ std::unique_ptr<dds::DdsSink> make_dds_sink(const fw::Options& o, hal::Clock& cl
   c.telemetry.goal.arena.y_min_m = o.dds_arena_m[1];
   c.telemetry.goal.arena.x_max_m = o.dds_arena_m[2];
   c.telemetry.goal.arena.y_max_m = o.dds_arena_m[3];
-  c.telemetry.goal.arena.wall_margin_m = kDefaultRobot.chassis.footprint_radius_m;
+  c.telemetry.goal.arena.wall_margin_m = m.robot.chassis.footprint_radius_m;
   if (!lockstep) {
     timespec ts{};
     clock_gettime(CLOCK_REALTIME, &ts);
     c.stamp_offset_ns =
         static_cast<hal::TimeNs>(ts.tv_sec) * hal::kNsPerS + ts.tv_nsec - clock.now_ns();
   }
-  c.image_width_px = kDefaultRobot.camera.width_px;
-  c.image_height_px = kDefaultRobot.camera.height_px;
-  c.hfov_rad = kDefaultRobot.camera.hfov_rad;
+  c.image_width_px = m.robot.camera.width_px;
+  c.image_height_px = m.robot.camera.height_px;
+  c.hfov_rad = m.robot.camera.hfov_rad;
   return std::make_unique<dds::DdsSink>(c, clock, m.operator_commands);
 }
 

@@ -15,8 +15,6 @@ namespace parallax::fw {
 
 namespace {
 
-using config::kDefaultRobot;
-
 // Each task thread is marked hot for the heap monitor (its allocations after init are the
 // ones the no-heap rule is about; Cyclone's threads and the drain thread are not). With
 // --realtime: SCHED_FIFO priorities rate-monotonic (control above perception); perception
@@ -146,7 +144,7 @@ Refusal wire_tasks(const Options& o, hal::Board& board, long cpus, Mission& m, c
   const bool lockstep = board.clock_kind() == hal::ClockKind::kLockstep;
   const bool telemetry_on = !o.telemetry.empty() || o.dds;
   m.control = std::make_unique<app::ControlTask>(
-      control_config(o, kDefaultRobot), board.clock(), board.can(), m.supervisor, m.decisions,
+      control_config(o, m.robot), board.clock(), board.can(), m.supervisor, m.decisions,
       m.camera_health, m.pose, m.host, telemetry_on ? &m.telemetry : nullptr);
   m.control->set_profiling_clock(board.profiling_clock());
   if (!m.control->set_command_key(key)) return {kExitKey, "mbed TLS refused the CAN key"};
@@ -155,7 +153,7 @@ Refusal wire_tasks(const Options& o, hal::Board& board, long cpus, Mission& m, c
 
   const control::PolicyMeta& meta = m.models.policy().meta();
   app::PerceptionConfig pc =
-      perception_config(o, kDefaultRobot, {meta.uses_sector_memory(), meta.uses_action_shield()});
+      perception_config(o, m.robot, {meta.uses_sector_memory(), meta.uses_action_shield()});
   m.use_memory = pc.use_memory;
   if (!lockstep) pc.decision_event = &m.decision_ready;
   if (o.band_helper && cpus > 1) {
@@ -174,7 +172,7 @@ Refusal wire_tasks(const Options& o, hal::Board& board, long cpus, Mission& m, c
     return {kExitModels, std::string(e.message.data()) + " (" + o.detector + ", " + o.policy +
                              ", " + o.calibration + ")"};
   }
-  const TaskSpecs specs = task_specs(kDefaultRobot, lockstep, &m.decision_ready);
+  const TaskSpecs specs = task_specs(m.robot, lockstep, &m.decision_ready);
   if (!m.executive.add(specs.control, *m.control) ||
       !m.executive.add(specs.perception, *m.perception)) {
     return {kExitUsage, std::string("executive: ") + m.executive.last_error()};

@@ -14,6 +14,7 @@
 #include "firmware/app/model_store.hpp"
 #include "firmware/app/perception_task.hpp"
 #include "firmware/can/secoc.hpp"
+#include "firmware/config/robot_params.hpp"
 #include "firmware/exec/double_buffer.hpp"
 #include "firmware/exec/executive.hpp"
 #include "firmware/exec/helper_thread.hpp"
@@ -65,7 +66,10 @@ struct HelperStart {
 struct Mission {
   explicit Mission(const exec::SafetyConfig& safety) : supervisor(safety) {}
   double wall_start_s = 0.0;  // when the program started (the report's wall time)
-  bool use_memory = true;     // the state's sector memory, as wired
+  // The robot the tasks and the DDS sink are wired for (robot_params.hpp): every size,
+  // limit and camera value the firmware uses comes from here.
+  config::RobotParams robot = config::kDefaultRobot;
+  bool use_memory = true;  // the state's sector memory, as wired
   telemetry::TelemetryQueue telemetry;
   app::ModelStore models;
   exec::DoubleBuffer<app::CameraHealth> camera_health;

@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
     if (a == "--seconds") seconds = std::atof(argv[i + 1]);
   }
   cfg.dds.cyclonedds_config = config.c_str();
-  cfg.goal.arena = td::ArenaBounds{0.0, 6.0, 0.0, 6.0, 0.2};  // the paper's 6 m x 6 m arena
+  cfg.goal.arena = td::ArenaBounds{0.0, 6.0, 0.0, 6.0};  // the paper's 6 m x 6 m arena
   signal(SIGINT, on_signal);
   signal(SIGTERM, on_signal);
 

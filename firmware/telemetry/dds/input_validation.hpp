@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <string_view>
 
+#include "firmware/config/robot_params.hpp"
 #include "firmware/telemetry/dds/ros_conventions.hpp"
 #include "hal/clock.hpp"
 
@@ -36,7 +37,7 @@ struct ArenaBounds {
   double x_max_m = 6.0;
   double y_min_m = 0.0;
   double y_max_m = 6.0;
-  double wall_margin_m = 0.20;
+  double wall_margin_m = config::kDefaultRobot.chassis.footprint_radius_m;
 };
 
 struct GoalPolicy {
