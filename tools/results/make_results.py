@@ -435,6 +435,59 @@ def section_faults(reports, root):
     return out + [""] + reproduce(reports)
 
 
+def refs(reports):
+    """D1, or H1–H3 for a run of references."""
+    names = []
+    for r in reports:
+        if r.ref not in names:
+            names.append(r.ref)
+    return names[0] if len(names) == 1 else f"{names[0]}–{names[-1]}"
+
+
+def commits(reports):
+    return ", ".join(sorted({r.commit() for r in reports}))
+
+
+def section_summary(s):
+    """One line per section: the headline figure, its references and commits."""
+    rows = []
+    if "demo" in s:
+        d = s["demo"][0].json()
+        rows.append(("demo, paper6x6, lockstep", f"{d['outcome']} in {d['time_s']:.2f} s, ratio "
+                     f"{d['path_ratio']:.3f}, {d['deadline_misses']} misses, "
+                     f"{d['heap_allocs_after_init']} allocations", s["demo"]))
+    if "hil" in s:
+        n = goal = coll = 0
+        for r in s["hil"]:
+            d = r.json()
+            n += d["missions"]
+            goal += d["outcomes"].get("goal", 0)
+            coll += d["outcomes"].get("collision", 0)
+        rows.append((f"HIL, {n} random worlds", f"goal {pct(goal / n)}, collision "
+                     f"{pct(coll / n)}", s["hil"]))
+    for key, what in (("policy", "analytic"), ("policy_rendered", "rendered")):
+        dqn = [r for r in s.get(key, []) if r.json()["controller"] == "dqn"]
+        if dqn:
+            n, rate = pooled(dqn, "dqn")
+            rows.append((f"policy, {what}, {n} episodes", f"success {pct(rate['goal'])}, "
+                         f"collision {pct(rate['collision'])}", dqn))
+    if "perception" in s:
+        m = [r.json()["map50_int8"] for r in s["perception"]]
+        rows.append((f"detector int8 mAP@0.5, {len(m)} seeds", f"{min(m):.3f}–{max(m):.3f}",
+                     s["perception"]))
+    if "latency" in s:
+        e = s["latency"][0].json()["end_to_end"]
+        rows.append(("frame → wheel command, realtime", f"p99 {us_ms(e['p99_us'])} (limit "
+                     f"{us_ms(e['limit_p99_us'])})", s["latency"]))
+    if "faults" in s:
+        held = sum(1 for r in s["faults"] if r.json()["holds"])
+        rows.append(("fault matrix", f"{held} of {len(s['faults'])} rows hold", s["faults"]))
+    out = ["## Summary", ""]
+    out += table(["what", "figure", "refs", "commits"],
+                 [(w, f, refs(rs), commits(rs)) for w, f, rs in rows])
+    return out
+
+
 def generate(root):
     manifest, s = load_reports(root)
     machines = {r["machine"] for rs in s.values() for r in rs}
@@ -452,7 +505,7 @@ def generate(root):
                 "one that added the report (its record names none: the code measured is that "
                 f"tree or its parent's). Machine: {where}. How these figures came about, and "
                 "what was tried on the way, is in docs/experiments/.") + [""]
-    parts = []
+    parts = [section_summary(s)]
     if "demo" in s:
         parts.append(section_demo(s["demo"]))
     if "hil" in s:
