@@ -62,6 +62,14 @@ if(NOT PARALLAX_FIRMWARE_ONLY)
   # docs/results.md reproduced from docs/reports/ by `tools/parallax results`; reports budget
   add_test(NAME results_page_is_generated
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/results_test.sh ${PROJECT_SOURCE_DIR})
+  # Function length: ~80 lines in firmware/ and hal/, ~120 in tools/ and sim_hal/, listed
+  # exceptions only; the self-test shows the check fails on an over-long function.
+  add_test(NAME function_length_within_limits
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/host/check_function_length.py
+                   ${PROJECT_SOURCE_DIR} --exceptions
+                   ${CMAKE_CURRENT_SOURCE_DIR}/host/function_length_exceptions.txt)
+  add_test(NAME function_length_check_fails_on_an_overlong_function
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/check_function_length_selftest.sh)
 
   add_subdirectory(sim)
   if(PARALLAX_WITH_DDS)
