@@ -172,57 +172,66 @@ json latency_summaries(const nlohmann::ordered_json& report) {
   return out;
 }
 
-}  // namespace
+// What one mission runs with: its world spec, bus, output paths and CAN key.
+struct MissionSetup {
+  std::string spec;      // the world spec as make_world takes it
+  std::string name;      // shared-memory / bus channel name
+  std::string can_spec;  // the bus spec both processes get
+  std::string dir;       // the mission's output directory
+  std::string key_path;  // the WHEEL_CMD key file
+  std::string report_path;
+  std::string p_sim, p_fw, p_tel, p_prog, p_traj, p_log, p_frames;
+  std::string restart_dir;
+  std::string kind;  // parallax-fw | parallax-drive
+  bool restart = false;
+};
 
-void request_mission_stop() {
-  g_stop = true;
-}
-
-int run_mission(const MissionOptions& o) {
-  std::string spec = o.world;
+// The world spec of --world (random takes --seed); false (reported) when there is none.
+bool world_spec(const MissionOptions& o, std::string& spec) {
+  spec = o.world;
   if (spec == "random") {
     if (o.seed < 0) {
       std::fprintf(stderr, "parallax-hil: --world random needs --seed\n");
-      return 1;
+      return false;
     }
     spec = "random:" + std::to_string(o.seed);
   }
-  const auto loaded = sim::make_world(spec);
-  if (!loaded.ok()) {
-    std::fprintf(stderr, "parallax-hil: %s\n", loaded.error.c_str());
-    return 1;
-  }
-  const sim::World& world = *loaded.world;
-  const sim::PlanResult plan = sim::plan_start_to_goal(world);
-  const std::string name = o.channel.empty() ? "hil" + std::to_string(getpid()) : o.channel;
-  std::string can_spec;
+  return true;
+}
+
+// The bus spec of --can; false (reported) for an unknown one.
+bool bus_spec(const MissionOptions& o, const std::string& name, std::string& can_spec) {
   if (o.can == "udp") {
     can_spec = "udp:" + name;
   } else if (o.can == "vcan") {
     can_spec = "socketcan:vcan0";
   } else {
     std::fprintf(stderr, "parallax-hil: --can must be udp or vcan, not '%s'\n", o.can.c_str());
-    return 1;
+    return false;
   }
-  if (o.clock != "lockstep" && o.clock != "realtime") {
-    std::fprintf(stderr, "parallax-hil: --clock must be lockstep or realtime\n");
-    return 1;
-  }
-  const std::string dir = o.out_dir.empty() ? "out/hil/" + world.name : o.out_dir;
+  return true;
+}
+
+// Creates the output directory and removes an earlier run's outputs from it, so that stale
+// outputs cannot pass for this run's.
+bool prepare_out_dir(const std::string& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) {
     std::fprintf(stderr, "parallax-hil: cannot create '%s': %s\n", dir.c_str(),
                  ec.message().c_str());
-    return 1;
+    return false;
   }
-  // Stale outputs of an earlier run must not pass for this run's.
   for (const char* f : {"sim.json", "firmware.json", "telemetry.jsonl", "progress.jsonl",
                         "trajectory.json", "can.log", "map.png", "frames.png", "latency.png"})
     fs::remove(fs::path(dir) / f, ec);
   fs::remove_all(fs::path(dir) / "frames", ec);
-  // The WHEEL_CMD key both processes get (firmware/can/SECOC.md): given, or fresh per run.
-  std::string key_path = o.can_key_path;
+  return true;
+}
+
+// The WHEEL_CMD key both processes get (firmware/can/SECOC.md): given, or fresh per run.
+bool resolve_can_key(const MissionOptions& o, const std::string& dir, std::string& key_path) {
+  key_path = o.can_key_path;
   if (const char* env = std::getenv("PARALLAX_CAN_KEY"); key_path.empty() && env != nullptr)
     key_path = env;
   if (key_path.empty()) {
@@ -232,70 +241,94 @@ int run_mission(const MissionOptions& o) {
     if (!hal::random_key(key) ||
         hal::write_key_file(key_path, key, err) != hal::KeyFileStatus::kOk) {
       std::fprintf(stderr, "parallax-hil: cannot make a CAN key: %s\n", err.c_str());
-      return 1;
+      return false;
     }
   }
-  const std::string report_path = o.report_path.empty() ? dir + "/report.json" : o.report_path;
-  const std::string p_sim = dir + "/sim.json", p_fw = dir + "/firmware.json",
-                    p_tel = dir + "/telemetry.jsonl", p_prog = dir + "/progress.jsonl",
-                    p_traj = dir + "/trajectory.json", p_log = dir + "/can.log",
-                    p_frames = dir + "/frames";
+  return true;
+}
 
-  // The simulator's command line, its outputs in `out` (the mission's directory, or the
-  // restarted simulator's).
-  const auto make_sim_argv = [&](const std::string& out, double duration_s, bool faults) {
-    std::vector<std::string> a = {o.sim_path,
-                                  "--world",
-                                  spec,
-                                  "--clock",
-                                  o.clock,
-                                  "--channel",
-                                  name,
-                                  "--can",
-                                  can_spec,
-                                  "--log",
-                                  out + "/can.log",
-                                  "--report",
-                                  out + "/sim.json",
-                                  "--trajectory",
-                                  out + "/trajectory.json",
-                                  "--duration-s",
-                                  std::to_string(duration_s),
-                                  "--progress",
-                                  out + "/progress.jsonl",
-                                  "--progress-every-s",
-                                  "0.01",
-                                  "--can-key",
-                                  key_path};
-    if (o.save_every > 0) {
-      for (const auto& x : {std::string("--save-frames"), out + "/frames",
-                            std::string("--save-every"), std::to_string(o.save_every)})
-        a.push_back(x);
-    }
-    if (faults && !o.faults_path.empty()) {
-      a.emplace_back("--faults");
-      a.push_back(o.faults_path);
-    }
-    return a;
-  };
-  const std::vector<std::string> sim_argv = make_sim_argv(dir, o.timeout_s, true);
-  const std::string restart_dir = dir + "/restart";
-  const std::string kind = detect_kind(o);
-  const std::string fw_clock = o.clock == "lockstep" ? "lockstep:" + name : "realtime";
+// Names, bus, output directory and key of the mission; false (reported) when an option is
+// refused or the directory or key cannot be made.
+bool prepare_mission(const MissionOptions& o, const sim::World& world, MissionSetup& s) {
+  s.name = o.channel.empty() ? "hil" + std::to_string(getpid()) : o.channel;
+  if (!bus_spec(o, s.name, s.can_spec)) return false;
+  if (o.clock != "lockstep" && o.clock != "realtime") {
+    std::fprintf(stderr, "parallax-hil: --clock must be lockstep or realtime\n");
+    return false;
+  }
+  s.dir = o.out_dir.empty() ? "out/hil/" + world.name : o.out_dir;
+  if (!prepare_out_dir(s.dir) || !resolve_can_key(o, s.dir, s.key_path)) return false;
+  s.report_path = o.report_path.empty() ? s.dir + "/report.json" : o.report_path;
+  s.p_sim = s.dir + "/sim.json";
+  s.p_fw = s.dir + "/firmware.json";
+  s.p_tel = s.dir + "/telemetry.jsonl";
+  s.p_prog = s.dir + "/progress.jsonl";
+  s.p_traj = s.dir + "/trajectory.json";
+  s.p_log = s.dir + "/can.log";
+  s.p_frames = s.dir + "/frames";
+  s.restart_dir = s.dir + "/restart";
+  s.kind = detect_kind(o);
+  s.restart = o.restart_sim_after_s >= 0.0 && s.kind == "parallax-fw";
+  return true;
+}
+
+// The simulator's command line, its outputs in `out` (the mission's directory, or the
+// restarted simulator's).
+std::vector<std::string> sim_command(const MissionOptions& o, const MissionSetup& s,
+                                     const std::string& out, double duration_s, bool faults) {
+  std::vector<std::string> a = {o.sim_path,
+                                "--world",
+                                s.spec,
+                                "--clock",
+                                o.clock,
+                                "--channel",
+                                s.name,
+                                "--can",
+                                s.can_spec,
+                                "--log",
+                                out + "/can.log",
+                                "--report",
+                                out + "/sim.json",
+                                "--trajectory",
+                                out + "/trajectory.json",
+                                "--duration-s",
+                                std::to_string(duration_s),
+                                "--progress",
+                                out + "/progress.jsonl",
+                                "--progress-every-s",
+                                "0.01",
+                                "--can-key",
+                                s.key_path};
+  if (o.save_every > 0) {
+    for (const auto& x : {std::string("--save-frames"), out + "/frames",
+                          std::string("--save-every"), std::to_string(o.save_every)})
+      a.push_back(x);
+  }
+  if (faults && !o.faults_path.empty()) {
+    a.emplace_back("--faults");
+    a.push_back(o.faults_path);
+  }
+  return a;
+}
+
+// The firmware's command line (parallax-fw or parallax-drive).
+std::vector<std::string> firmware_command(const MissionOptions& o, const MissionSetup& s,
+                                          const sim::World& world) {
+  const std::string fw_clock = o.clock == "lockstep" ? "lockstep:" + s.name : "realtime";
   // The firmware gets more simulated time than the simulator: the simulator ends the run.
   const std::string fw_duration = std::to_string(o.timeout_s + 10.0);
-  std::vector<std::string> fw_argv = {o.firmware_path, "--can",     can_spec, "--clock",
-                                      fw_clock,        "--can-key", key_path};
-  if (kind == "parallax-drive") {
-    for (const auto& a : {std::string("--world"), spec, std::string("--duration-s"), fw_duration})
+  std::vector<std::string> fw_argv = {o.firmware_path, "--can",     s.can_spec, "--clock",
+                                      fw_clock,        "--can-key", s.key_path};
+  if (s.kind == "parallax-drive") {
+    for (const auto& a : {std::string("--world"), s.spec, std::string("--duration-s"), fw_duration})
       fw_argv.push_back(a);
   } else {
     const auto num = [](double v) { return fmt("%.6f", v); };
     for (const auto& a :
-         {std::string("--camera"), "shm:" + name, std::string("--start"), num(world.start.x_m),
+         {std::string("--camera"), "shm:" + s.name, std::string("--start"), num(world.start.x_m),
           num(world.start.y_m), num(world.start.yaw_rad), std::string("--goal"),
           num(world.goal_m.x()), num(world.goal_m.y()), std::string("--duration-s"), fw_duration,
-          std::string("--report"), p_fw, std::string("--telemetry"), p_tel})
+          std::string("--report"), s.p_fw, std::string("--telemetry"), s.p_tel})
       fw_argv.push_back(a);
     if (!o.models_dir.empty()) {
       fw_argv.emplace_back("--models");
@@ -304,130 +337,136 @@ int run_mission(const MissionOptions& o) {
   }
   for (const auto& a : o.firmware_args)
     fw_argv.push_back(a);
-  const bool restart = o.restart_sim_after_s >= 0.0 && kind == "parallax-fw";
-  if (restart) {
+  if (s.restart) {
     // Long enough for the restart delay and a slow start of the second simulator.
     fw_argv.emplace_back("--clock-reattach-s");
     fw_argv.push_back(std::to_string(o.restart_sim_after_s + 20.0));
-    fs::remove_all(restart_dir, ec);
-    fs::create_directories(restart_dir, ec);
   }
+  return fw_argv;
+}
 
-  if (!o.quiet) {
-    std::printf("[hil] %s (%s), shortest path %.2f m; %s on %s, %s clock; outputs in %s\n",
-                world.name.c_str(), spec.c_str(), plan.feasible ? plan.length_m : 0.0, kind.c_str(),
-                can_spec.c_str(), o.clock.c_str(), dir.c_str());
-    std::fflush(stdout);
+// The mission's processes: the simulator, the firmware and, after a restart, the second
+// simulator. `sim` points at the simulator that runs now.
+struct MissionChildren {
+  ChildProcess sim_proc, fw_proc, sim2_proc;
+  ChildProcess* sim = &sim_proc;
+};
+
+// A killed simulator leaves its shared memory behind.
+void unlink_channel(const std::string& name) {
+  shm_unlink(("/" + hal::sim_link::camera_shm_name(name)).c_str());
+  shm_unlink(("/" + hal::sim_link::lockstep_shm_name(name)).c_str());
+}
+
+// The watch loop's clock and what it has seen of each process's end.
+struct WatchState {
+  Clock::time_point t0;
+  double sim_done_at = -1.0, fw_done_at = -1.0, killed_at_wall = -1.0;
+};
+
+// The first simulator died by a signal: starts its replacement (once), after the restart
+// delay. True when the replacement runs.
+bool restart_sim_if_due(const MissionOptions& o, const MissionSetup& s, MissionChildren& c,
+                        bool sim_live, bool fw_live, double wall, WatchState& w,
+                        MissionInfo& info) {
+  if (!(s.restart && c.sim == &c.sim_proc && !sim_live && fw_live && c.sim_proc.exit_code() > 128 &&
+        info.stopped_by.empty() && wall - w.sim_done_at >= o.restart_sim_after_s))
+    return false;
+  unlink_channel(s.name);
+  if (!c.sim2_proc.start(sim_command(o, s, s.restart_dir, o.restart_duration_s, false),
+                         s.restart_dir + "/sim.txt")) {
+    std::fprintf(stderr, "parallax-hil: restart: %s\n", c.sim2_proc.error().c_str());
+    return false;
   }
+  c.sim = &c.sim2_proc;
+  info.sim_restarted_at_wall_s = wall;
+  w.sim_done_at = -1.0;
+  return true;
+}
+
+// Watches both processes until both have ended, stopping them on an interrupt, the wall
+// timeout, the kill hook, or when one side has been gone for its grace time.
+void watch_mission(const MissionOptions& o, const MissionSetup& s, MissionChildren& c,
+                   MissionInfo& info) {
   const double wall_limit_s =
       o.wall_timeout_s > 0
           ? o.wall_timeout_s
           : (o.clock == "lockstep" ? 20.0 * o.timeout_s + 60.0 : o.timeout_s + 30.0);
-  ChildProcess sim_proc, fw_proc, sim2_proc;
-  ChildProcess* sim_cur = &sim_proc;  // the simulator that runs now
-  if (!sim_proc.start(sim_argv, dir + "/sim.txt")) {
-    std::fprintf(stderr, "parallax-hil: %s\n", sim_proc.error().c_str());
-    return 1;
-  }
-  if (!fw_proc.start(fw_argv, dir + "/firmware.txt")) {
-    std::fprintf(stderr, "parallax-hil: %s\n", fw_proc.error().c_str());
-    sim_proc.stop(2.0);
-    return 1;
-  }
-  const auto t0 = Clock::now();
-  JsonLinesTail sim_tail(p_prog), tel_tail(p_tel);
+  WatchState w;
+  w.t0 = Clock::now();
+  JsonLinesTail sim_tail(s.p_prog), tel_tail(s.p_tel);
   Progress prog;
   ProgressLine line(o.quiet);
-  MissionInfo info;
-  double sim_done_at = -1.0, fw_done_at = -1.0, killed_at_wall = -1.0;
   while (true) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     prog.update(sim_tail, tel_tail);
-    const double wall = since_s(t0);
+    const double wall = since_s(w.t0);
     line.show(prog, wall);
-    const bool sim_live = !sim_cur->poll();
-    const bool fw_live = !fw_proc.poll();
+    const bool sim_live = !c.sim->poll();
+    const bool fw_live = !c.fw_proc.poll();
     if (!sim_live && !fw_live) break;
-    if (!sim_live && sim_done_at < 0) sim_done_at = wall;
-    // The first simulator died by a signal: start its replacement (once).
-    if (restart && sim_cur == &sim_proc && !sim_live && fw_live && sim_proc.exit_code() > 128 &&
-        info.stopped_by.empty() && wall - sim_done_at >= o.restart_sim_after_s) {
-      shm_unlink(("/" + hal::sim_link::camera_shm_name(name)).c_str());
-      shm_unlink(("/" + hal::sim_link::lockstep_shm_name(name)).c_str());
-      if (!sim2_proc.start(make_sim_argv(restart_dir, o.restart_duration_s, false),
-                           restart_dir + "/sim.txt")) {
-        std::fprintf(stderr, "parallax-hil: restart: %s\n", sim2_proc.error().c_str());
-      } else {
-        sim_cur = &sim2_proc;
-        info.sim_restarted_at_wall_s = wall;
-        sim_done_at = -1.0;
-        continue;
-      }
-    }
-    if (!fw_live && fw_done_at < 0) fw_done_at = wall;
+    if (!sim_live && w.sim_done_at < 0) w.sim_done_at = wall;
+    if (restart_sim_if_due(o, s, c, sim_live, fw_live, wall, w, info)) continue;
+    if (!fw_live && w.fw_done_at < 0) w.fw_done_at = wall;
     if (g_stop && info.stopped_by.empty()) {
       info.stopped_by = "interrupted";
       // The simulator first: it ends the run in order, the firmware sees the clock stop.
-      sim_cur->stop(5.0);
+      c.sim->stop(5.0);
     }
     if (wall > wall_limit_s && info.stopped_by.empty()) {
       info.stopped_by = "wall_timeout";
-      sim_cur->stop(5.0);
+      c.sim->stop(5.0);
     }
     if (o.kill_sim_at_s >= 0 && sim_live && info.sim_killed_at_s < 0 &&
         prog.sim_t_s >= o.kill_sim_at_s) {
-      sim_proc.send(SIGKILL);
-      sim_proc.wait_for(5.0);
+      c.sim_proc.send(SIGKILL);
+      c.sim_proc.wait_for(5.0);
       prog.update(sim_tail, tel_tail, true);
       info.stopped_by = "sim_killed";
       info.sim_killed_at_s = prog.sim_t_s;
-      killed_at_wall = since_s(t0);
+      w.killed_at_wall = since_s(w.t0);
     }
     // One side is gone: give the other a few seconds to notice and finish in order.
     // A firmware that quit before the mission started (refused its models) needs no wait.
-    const double grace_s = killed_at_wall >= 0 || restart
+    const double grace_s = w.killed_at_wall >= 0 || s.restart
                                ? 15.0 + std::max(0.0, o.restart_sim_after_s)
                            : prog.sim_t_s <= 0.0 ? 3.0
                                                  : 10.0;
-    if (!sim_live && fw_live && wall - sim_done_at > grace_s) fw_proc.stop(5.0);
-    if (!fw_live && sim_live && wall - fw_done_at > grace_s) sim_cur->stop(5.0);
+    if (!sim_live && fw_live && wall - w.sim_done_at > grace_s) c.fw_proc.stop(5.0);
+    if (!fw_live && sim_live && wall - w.fw_done_at > grace_s) c.sim->stop(5.0);
   }
   prog.update(sim_tail, tel_tail, true);
-  info.wall_s = since_s(t0);
+  info.wall_s = since_s(w.t0);
   line.show(prog, info.wall_s, true);
   line.end();
-  // A simulator that was killed leaves its shared memory behind.
-  shm_unlink(("/" + hal::sim_link::camera_shm_name(name)).c_str());
-  shm_unlink(("/" + hal::sim_link::lockstep_shm_name(name)).c_str());
+  unlink_channel(s.name);
+}
 
-  info.world = spec;
+// What parallax-hil knows of the run besides the two reports.
+void describe_mission(const MissionOptions& o, const MissionSetup& s, const sim::World& world,
+                      const sim::PlanResult& plan, const MissionChildren& c, MissionInfo& info) {
+  info.world = s.spec;
   info.world_name = world.name;
   info.seed = world.seed;
   info.clock = o.clock;
-  info.can = can_spec;
+  info.can = s.can_spec;
   info.firmware = o.firmware_path;
-  info.firmware_kind = kind;
+  info.firmware_kind = s.kind;
   info.shortest_path_m = plan.feasible ? plan.length_m : 0.0;
-  info.sim_exit = sim_proc.exit_code();
-  if (sim2_proc.started()) {
-    info.restarted_sim_exit = sim2_proc.exit_code();
-    info.restarted_sim_report = read_json_file(restart_dir + "/sim.json");
+  info.sim_exit = c.sim_proc.exit_code();
+  if (c.sim2_proc.started()) {
+    info.restarted_sim_exit = c.sim2_proc.exit_code();
+    info.restarted_sim_report = read_json_file(s.restart_dir + "/sim.json");
   }
-  info.firmware_exit = fw_proc.exit_code();
-  json sim_report = read_json_file(p_sim);
-  if (sim_report.is_null()) sim_report = report_from_progress(p_prog, p_log);
-  const json fw_report = read_json_file(p_fw);
-  const auto telemetry = load_telemetry(p_tel);
-  nlohmann::ordered_json report = merge_reports(sim_report, fw_report, info);
-  // The faults applied and how often each acted (parallax-sim's count); a simulator that
-  // died (or killed itself, sim_kill) counted nothing, so only the file is named.
-  if (!o.faults_path.empty()) {
-    report["faults"] = sim_report.is_object() && sim_report.contains("faults")
-                           ? nlohmann::ordered_json(sim_report["faults"])
-                           : nlohmann::ordered_json{{"file", o.faults_path}, {"applied", nullptr}};
-  }
+  info.firmware_exit = c.fw_proc.exit_code();
+}
 
-  // Pictures; a failure is reported but does not fail the mission.
+// The pictures and the list of outputs; a picture that fails is reported but does not fail
+// the mission.
+nlohmann::ordered_json write_outputs(const MissionOptions& o, const MissionSetup& s,
+                                     const sim::World& world, const json& fw_report,
+                                     const std::vector<TelemetryRecord>& telemetry,
+                                     const nlohmann::ordered_json& report) {
   nlohmann::ordered_json outputs;
   auto picture = [&](const char* key, const std::string& path, const std::string& err) {
     if (err.empty()) {
@@ -437,70 +476,137 @@ int run_mission(const MissionOptions& o) {
       std::fprintf(stderr, "parallax-hil: %s: %s\n", key, err.c_str());
     }
   };
-  const std::string title =
-      world.name + ": " + report["outcome"].get<std::string>() + " (" + kind + ", " + o.clock + ")";
-  picture("map", dir + "/map.png",
-          write_mission_map(world, driven_path(read_json_file(p_traj), p_prog), telemetry, title,
-                            dir + "/map.png"));
+  const std::string title = world.name + ": " + report["outcome"].get<std::string>() + " (" +
+                            s.kind + ", " + o.clock + ")";
+  picture("map", s.dir + "/map.png",
+          write_mission_map(world, driven_path(read_json_file(s.p_traj), s.p_prog), telemetry,
+                            title, s.dir + "/map.png"));
   if (o.save_every > 0) {
-    picture("frames", dir + "/frames.png",
-            write_frame_strip(p_frames, telemetry, 0.1, dir + "/frames.png", o.strip_frames));
+    picture("frames", s.dir + "/frames.png",
+            write_frame_strip(s.p_frames, telemetry, 0.1, s.dir + "/frames.png", o.strip_frames));
   }
-  picture("latency", dir + "/latency.png",
+  picture("latency", s.dir + "/latency.png",
           write_latency_histogram(fw_report, telemetry, latency_summaries(report),
-                                  dir + "/latency.png"));
-  outputs["can_log"] = p_log;
-  outputs["sim_report"] = p_sim;
+                                  s.dir + "/latency.png"));
+  outputs["can_log"] = s.p_log;
+  outputs["sim_report"] = s.p_sim;
   outputs["firmware_report"] =
-      fw_report.is_null() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(p_fw);
+      fw_report.is_null() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(s.p_fw);
   outputs["telemetry"] =
-      telemetry.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(p_tel);
+      telemetry.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(s.p_tel);
   outputs["frames_dir"] =
-      o.save_every > 0 ? nlohmann::ordered_json(p_frames) : nlohmann::ordered_json(nullptr);
-  outputs["logs"] = {dir + "/sim.txt", dir + "/firmware.txt"};
-  report["outputs"] = outputs;
-  {
-    std::ofstream f(report_path);
-    f << report.dump(2) << "\n";
-    if (!f) {
-      std::fprintf(stderr, "parallax-hil: cannot write %s\n", report_path.c_str());
-      return 1;
-    }
+      o.save_every > 0 ? nlohmann::ordered_json(s.p_frames) : nlohmann::ordered_json(nullptr);
+  outputs["logs"] = {s.dir + "/sim.txt", s.dir + "/firmware.txt"};
+  return outputs;
+}
+
+// The merged report, its pictures and outputs; false (reported) when it cannot be written.
+bool write_mission_report(const MissionOptions& o, const MissionSetup& s, const sim::World& world,
+                          const MissionInfo& info, nlohmann::ordered_json& report) {
+  json sim_report = read_json_file(s.p_sim);
+  if (sim_report.is_null()) sim_report = report_from_progress(s.p_prog, s.p_log);
+  const json fw_report = read_json_file(s.p_fw);
+  const auto telemetry = load_telemetry(s.p_tel);
+  report = merge_reports(sim_report, fw_report, info);
+  // The faults applied and how often each acted (parallax-sim's count); a simulator that
+  // died (or killed itself, sim_kill) counted nothing, so only the file is named.
+  if (!o.faults_path.empty()) {
+    report["faults"] = sim_report.is_object() && sim_report.contains("faults")
+                           ? nlohmann::ordered_json(sim_report["faults"])
+                           : nlohmann::ordered_json{{"file", o.faults_path}, {"applied", nullptr}};
   }
+  report["outputs"] = write_outputs(o, s, world, fw_report, telemetry, report);
+  std::ofstream f(s.report_path);
+  f << report.dump(2) << "\n";
+  if (!f) {
+    std::fprintf(stderr, "parallax-hil: cannot write %s\n", s.report_path.c_str());
+    return false;
+  }
+  return true;
+}
+
+// The run's summary on stdout; the children's last log lines when the goal was missed.
+void print_summary(const MissionSetup& s, const MissionInfo& info,
+                   const nlohmann::ordered_json& report) {
   const std::string outcome = report["outcome"].get<std::string>();
-  if (!o.quiet) {
-    auto num = [&](const char* k) {
-      return report[k].is_number() ? fmt("%.3f", report[k].get<double>()) : std::string("n/a");
-    };
-    auto count = [&](const char* k) {
-      return report[k].is_number() ? std::to_string(report[k].get<long long>())
-                                   : std::string("n/a");
-    };
-    std::printf(
-        "[hil] %s after %.2f s sim (%.1f s wall): path %s m, ratio %s, min clearance %s m\n",
-        outcome.c_str(), report["time_s"].get<double>(), info.wall_s, num("path_length_m").c_str(),
-        num("path_ratio").c_str(), num("min_clearance_m").c_str());
-    std::printf(
-        "[hil] deadline misses %s, dropped frames %s, heap allocs after init %s, CAN "
-        "frames %s, CAN errors %s, supervisor %s\n",
-        count("deadline_misses").c_str(), count("dropped_frames").c_str(),
-        count("heap_allocs_after_init").c_str(), count("can_frames").c_str(),
-        count("can_errors").c_str(),
-        report["supervisor"]["final_state"].is_string()
-            ? report["supervisor"]["final_state"].get<std::string>().c_str()
-            : "n/a");
-    const auto& e2e = report["e2e_latency_us"];
-    if (e2e.is_object()) {
-      std::printf("[hil] end-to-end latency p50 %s / p99 %s / max %s us\n",
-                  e2e["p50"].dump().c_str(), e2e["p99"].dump().c_str(), e2e["max"].dump().c_str());
-    }
-    if (outcome != "goal") {
-      for (const std::string& log : {dir + "/sim.txt", dir + "/firmware.txt"})
-        print_tail(log, 3);
-    }
-    std::printf("[hil] report %s\n", report_path.c_str());
+  auto num = [&](const char* k) {
+    return report[k].is_number() ? fmt("%.3f", report[k].get<double>()) : std::string("n/a");
+  };
+  auto count = [&](const char* k) {
+    return report[k].is_number() ? std::to_string(report[k].get<long long>()) : std::string("n/a");
+  };
+  std::printf("[hil] %s after %.2f s sim (%.1f s wall): path %s m, ratio %s, min clearance %s m\n",
+              outcome.c_str(), report["time_s"].get<double>(), info.wall_s,
+              num("path_length_m").c_str(), num("path_ratio").c_str(),
+              num("min_clearance_m").c_str());
+  std::printf(
+      "[hil] deadline misses %s, dropped frames %s, heap allocs after init %s, CAN "
+      "frames %s, CAN errors %s, supervisor %s\n",
+      count("deadline_misses").c_str(), count("dropped_frames").c_str(),
+      count("heap_allocs_after_init").c_str(), count("can_frames").c_str(),
+      count("can_errors").c_str(),
+      report["supervisor"]["final_state"].is_string()
+          ? report["supervisor"]["final_state"].get<std::string>().c_str()
+          : "n/a");
+  const auto& e2e = report["e2e_latency_us"];
+  if (e2e.is_object()) {
+    std::printf("[hil] end-to-end latency p50 %s / p99 %s / max %s us\n", e2e["p50"].dump().c_str(),
+                e2e["p99"].dump().c_str(), e2e["max"].dump().c_str());
   }
-  return outcome == "goal" ? 0 : 3;
+  if (outcome != "goal") {
+    for (const std::string& log : {s.dir + "/sim.txt", s.dir + "/firmware.txt"})
+      print_tail(log, 3);
+  }
+  std::printf("[hil] report %s\n", s.report_path.c_str());
+}
+
+}  // namespace
+
+void request_mission_stop() {
+  g_stop = true;
+}
+
+int run_mission(const MissionOptions& o) {
+  MissionSetup s;
+  if (!world_spec(o, s.spec)) return 1;
+  const auto loaded = sim::make_world(s.spec);
+  if (!loaded.ok()) {
+    std::fprintf(stderr, "parallax-hil: %s\n", loaded.error.c_str());
+    return 1;
+  }
+  const sim::World& world = *loaded.world;
+  const sim::PlanResult plan = sim::plan_start_to_goal(world);
+  if (!prepare_mission(o, world, s)) return 1;
+  const std::vector<std::string> sim_argv = sim_command(o, s, s.dir, o.timeout_s, true);
+  const std::vector<std::string> fw_argv = firmware_command(o, s, world);
+  if (s.restart) {
+    std::error_code ec;
+    fs::remove_all(s.restart_dir, ec);
+    fs::create_directories(s.restart_dir, ec);
+  }
+  if (!o.quiet) {
+    std::printf("[hil] %s (%s), shortest path %.2f m; %s on %s, %s clock; outputs in %s\n",
+                world.name.c_str(), s.spec.c_str(), plan.feasible ? plan.length_m : 0.0,
+                s.kind.c_str(), s.can_spec.c_str(), o.clock.c_str(), s.dir.c_str());
+    std::fflush(stdout);
+  }
+  MissionChildren c;
+  if (!c.sim_proc.start(sim_argv, s.dir + "/sim.txt")) {
+    std::fprintf(stderr, "parallax-hil: %s\n", c.sim_proc.error().c_str());
+    return 1;
+  }
+  if (!c.fw_proc.start(fw_argv, s.dir + "/firmware.txt")) {
+    std::fprintf(stderr, "parallax-hil: %s\n", c.fw_proc.error().c_str());
+    c.sim_proc.stop(2.0);
+    return 1;
+  }
+  MissionInfo info;
+  watch_mission(o, s, c, info);
+  describe_mission(o, s, world, plan, c, info);
+  nlohmann::ordered_json report;
+  if (!write_mission_report(o, s, world, info, report)) return 1;
+  if (!o.quiet) print_summary(s, info, report);
+  return report["outcome"].get<std::string>() == "goal" ? 0 : 3;
 }
 
 }  // namespace parallax::hil
