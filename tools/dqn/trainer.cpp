@@ -119,237 +119,315 @@ std::string fmt_eta(double s) {
   return b;
 }
 
-}  // namespace
-
-TrainResult train(const TrainInputs& in) {
-  const TrainerConfig& tc = in.trainer;
-  torch::manual_seed(in.seed);
-  at::set_num_threads(1);
-  std::mt19937_64 rng(in.seed ^ 0xD1B54A32D192ED03ULL);
-  std::uniform_real_distribution<double> u01(0.0, 1.0);
-  std::uniform_int_distribution<std::size_t> uact(0, control::kActions - 1);
-  std::uniform_int_distribution<std::size_t> uworld(0, in.worlds.size() - 1);
-
-  QNet net(tc.hidden, tc.dueling);
-  QNet target(tc.hidden, tc.dueling);
-  if (in.init != nullptr && !tc.dueling) load_policy_weights(net, *in.init);
-  copy_params(net, target);
-  torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(tc.learning_rate));
-  Replay mem(static_cast<std::size_t>(tc.replay_capacity));
-
-  const std::size_t n_envs = static_cast<std::size_t>(std::max(tc.envs, 1));
+// The environments of a run: tc.envs of them, each on a world drawn from the training set.
+std::vector<std::unique_ptr<NavEnv>> make_envs(const TrainInputs& in, std::mt19937_64& rng,
+                                               std::uniform_int_distribution<std::size_t>& uworld) {
+  const std::size_t n_envs = static_cast<std::size_t>(std::max(in.trainer.envs, 1));
   std::vector<std::unique_ptr<NavEnv>> envs;
   for (std::size_t i = 0; i < n_envs; ++i)
     envs.push_back(std::make_unique<NavEnv>(in.worlds[in.worlds.size() == 1 ? 0 : uworld(rng)],
                                             in.env, in.seed * 1000 + i,
                                             in.make_source ? in.make_source() : nullptr));
-  VecEnv vec(std::move(envs), tc.threads);
-  std::vector<control::PolicyState> states(n_envs);
-  std::vector<std::deque<Pending>> nstep(n_envs);
-  for (std::size_t i = 0; i < n_envs; ++i)
-    states[i] = vec.env(i).reset();
+  return envs;
+}
 
-  TrainResult res;
-  const auto t0 = std::chrono::steady_clock::now();
-  auto last_print = t0;
-  long long steps = 0, opt_steps = 0;
-  double loss_ema = 0.0;
-  int episodes = 0, successes_in_window = 0;
-  double best_roll = -1e300;
-  const int n = std::max(tc.n_step, 1);
-  std::vector<std::size_t> actions(n_envs);
-  std::vector<StepResult> results;
-  control::Policy val_policy;
-  const bool shield_on = in.env.use_shield && in.env.use_memory;
-  const bool teach = shield_on && tc.shield_penalty > 0.0;  // see TrainerConfig
-  const bool shielded = shield_on && !teach;                // masked exploration and targets
-  const control::PolicyMeta meta =
-      control::make_policy_meta(in.env.state, in.env.actions, NavEnv::policy_flags(in.env));
+// One training run: the networks, the replay memory, the environments and the counters
+// that the loop's steps share. Steps run in a fixed order and draw from one RNG, so a run
+// is reproducible from its seed.
+class Training {
+ public:
+  // torch's seed is set before: the networks' initial weights come from it.
+  explicit Training(const TrainInputs& in)
+      : in_(in),
+        tc_(in.trainer),
+        rng_(in.seed ^ 0xD1B54A32D192ED03ULL),
+        uworld_(0, in.worlds.size() - 1),
+        net_(tc_.hidden, tc_.dueling),
+        target_(tc_.hidden, tc_.dueling),
+        opt_(net_->parameters(), torch::optim::AdamOptions(tc_.learning_rate)),
+        mem_(static_cast<std::size_t>(tc_.replay_capacity)),
+        n_envs_(static_cast<std::size_t>(std::max(tc_.envs, 1))),
+        vec_(make_envs(in, rng_, uworld_), tc_.threads),
+        states_(n_envs_),
+        nstep_(n_envs_),
+        n_(std::max(tc_.n_step, 1)),
+        actions_(n_envs_),
+        shield_on_(in.env.use_shield && in.env.use_memory),
+        teach_(shield_on_ && tc_.shield_penalty > 0.0),  // see TrainerConfig
+        shielded_(shield_on_ && !teach_),                // masked exploration and targets
+        meta_(
+            control::make_policy_meta(in.env.state, in.env.actions, NavEnv::policy_flags(in.env))) {
+    if (in.init != nullptr && !tc_.dueling) load_policy_weights(net_, *in.init);
+    copy_params(net_, target_);
+    for (std::size_t i = 0; i < n_envs_; ++i)
+      states_[i] = vec_.env(i).reset();
+  }
 
-  auto epsilon = [&]() {
+  TrainResult run() {
+    t0_ = std::chrono::steady_clock::now();
+    last_print_ = t0_;
+    while (episodes_ < tc_.episodes) {
+      choose_actions();
+      vec_.step(actions_, results_);
+      for (std::size_t i = 0; i < n_envs_; ++i) {
+        learn_from_step(i, results_[i]);
+        if (episodes_ >= tc_.episodes) break;
+      }
+      print_progress();
+    }
+    return finish();
+  }
+
+ private:
+  double epsilon() const {
     const double f =
-        std::min(1.0, static_cast<double>(steps) / std::max(tc.epsilon_decay_steps, 1));
-    return tc.epsilon_start + f * (tc.epsilon_end - tc.epsilon_start);
-  };
+        std::min(1.0, static_cast<double>(steps_) / std::max(tc_.epsilon_decay_steps, 1));
+    return tc_.epsilon_start + f * (tc_.epsilon_end - tc_.epsilon_start);
+  }
 
-  while (episodes < tc.episodes) {
-    // Act: ε-greedy (one batched forward for the greedy ones).
+  // Act: ε-greedy (one batched forward for the greedy ones).
+  void choose_actions() {
+    torch::NoGradGuard ng;
+    torch::Tensor x = torch::empty({static_cast<int64_t>(n_envs_), static_cast<int64_t>(kS)});
+    float* px = x.data_ptr<float>();
+    for (std::size_t i = 0; i < n_envs_; ++i)
+      std::copy(states_[i].begin(), states_[i].end(), px + i * kS);
+    const torch::Tensor qv = net_->forward(x).contiguous();
+    const torch::Tensor q = qv.argmax(1);
+    const int64_t* pq = q.data_ptr<int64_t>();
+    const float* pqv = qv.data_ptr<float>();
+    const double eps = epsilon();
+    for (std::size_t i = 0; i < n_envs_; ++i) {
+      const bool explore = u01_(rng_) < eps;
+      const std::size_t ra = uact_(rng_);
+      const std::size_t greedy = static_cast<std::size_t>(pq[i]);
+      if (!shield_on_) {
+        actions_[i] = explore ? ra : greedy;
+        continue;
+      }
+      control::QValues qa{};
+      std::copy_n(pqv + i * control::kActions, control::kActions, qa.begin());
+      actions_[i] = shielded_action(i, qa, explore, ra, greedy);
+    }
+  }
+
+  // With the shield: teaching replaces a refused proposal by the shield's choice and
+  // remembers the refusal as a penalised terminal transition; masking picks among the
+  // allowed actions only.
+  std::size_t shielded_action(std::size_t i, const control::QValues& qa, bool explore,
+                              std::size_t ra, std::size_t greedy) {
+    const control::ShieldResult sh = vec_.env(i).shield(qa);
+    if (teach_) {
+      const std::size_t proposal = explore ? ra : greedy;
+      if (sh.allowed[proposal]) return proposal;
+      if (sh.any_safe)
+        mem_.push(states_[i], proposal, -tc_.shield_penalty, states_[i], true, 1.0, 0x1FU);
+      return control::shielded_greedy(qa, sh);
+    }
+    // Masked: greedy over the allowed actions; exploration picks the ra-th allowed one
+    // (cyclically), so the RNG stream is the same as unshielded.
+    std::size_t pick = control::shielded_greedy(qa, sh);
+    if (explore) {
+      pick = ra;
+      while (!sh.allowed[pick])
+        pick = (pick + 1) % control::kActions;
+    }
+    return pick;
+  }
+
+  // Env i's step: its n-step transitions into the memory, the episode's end, and one
+  // optimisation step.
+  void learn_from_step(std::size_t i, const StepResult& r) {
+    ++steps_;
+    auto& q = nstep_[i];
+    q.push_back({states_[i], actions_[i], r.reward});
+    const bool terminal = r.done && !r.timeout;  // timeouts bootstrap
+    // The shield's mask of s' (fallback order without Q: lowest contact-latest index).
+    const std::uint8_t mask2 = shielded_ && !terminal ? mask_bits(vec_.env(i).shield({})) : 0x1FU;
+    auto emit_front = [&](const control::PolicyState& s2, bool term) {
+      double ret = 0.0, g = 1.0;
+      for (const Pending& p : q) {
+        ret += g * p.r;
+        g *= tc_.gamma;
+      }
+      mem_.push(q.front().s, q.front().a, ret, s2, term, g, mask2);
+      q.pop_front();
+    };
+    if (static_cast<int>(q.size()) >= n_) emit_front(r.state, terminal);
+    if (r.done) {
+      while (!q.empty())
+        emit_front(r.state, terminal);
+      end_episode(i);
+    } else {
+      states_[i] = r.state;
+    }
+    // One optimisation step per env step once the memory holds a minibatch.
+    if (mem_.size() >= static_cast<std::size_t>(tc_.batch_size)) optimise();
+  }
+
+  // Env i's episode ended: its outcome, the best policy so far, validation and snapshots,
+  // then the next episode (on a new world when there are several).
+  void end_episode(std::size_t i) {
+    ++episodes_;
+    record_outcome(vec_.env(i).stats());
+    if (in_.validation_worlds.empty() && episodes_ >= tc_.reward_window) keep_if_best_reward();
+    if (!in_.validation_worlds.empty() && tc_.validate_every > 0 &&
+        episodes_ % tc_.validate_every == 0)
+      validate();
+    if (in_.snapshot_every > 0 && in_.on_snapshot && episodes_ % in_.snapshot_every == 0)
+      in_.on_snapshot(episodes_, to_policy_weights(net_));
+    if (in_.worlds.size() > 1) vec_.env(i).set_world(in_.worlds[uworld_(rng_)]);
+    states_[i] = vec_.env(i).reset();
+  }
+
+  void record_outcome(const EpisodeStats& st) {
+    const bool ok = st.outcome == control::StepOutcome::kGoal;
+    res_.episode_rewards.push_back(st.total_reward);
+    res_.episode_outcomes.push_back(ok                                               ? 2
+                                    : st.outcome == control::StepOutcome::kCollision ? 1
+                                                                                     : 0);
+    if (ok && res_.first_success_episode < 0) res_.first_success_episode = episodes_;
+    successes_in_window_ += ok ? 1 : 0;
+    const int w = tc_.success_window;
+    if (episodes_ > w && res_.episode_outcomes[static_cast<std::size_t>(episodes_ - 1 - w)] == 2)
+      --successes_in_window_;
+    if (res_.episodes_to_90pct < 0 && episodes_ >= w && successes_in_window_ * 10 >= 9 * w)
+      res_.episodes_to_90pct = episodes_;
+  }
+
+  // Best by rolling mean reward (without validation worlds).
+  void keep_if_best_reward() {
+    double sum = 0;
+    for (int k = 0; k < tc_.reward_window; ++k)
+      sum += res_.episode_rewards[static_cast<std::size_t>(episodes_ - 1 - k)];
+    if (sum / tc_.reward_window > best_roll_) {
+      best_roll_ = sum / tc_.reward_window;
+      res_.best = to_policy_weights(net_);
+      res_.best_episode = episodes_;
+      res_.best_reason = "rolling mean reward " + std::to_string(best_roll_);
+    }
+  }
+
+  // Best by success on the validation worlds, collisions counting half against it.
+  void validate() {
+    val_policy_.set(to_policy_weights(net_), meta_);
+    DqnController c(val_policy_);
+    EnvConfig vcfg = in_.env;
+    vcfg.use_shield = vcfg.use_shield || in_.validate_with_shield;
+    const EvalSummary s = evaluate(in_.validation_worlds, c, vcfg, 777, false, in_.make_source);
+    const double score = s.success_rate - 0.5 * s.collision_rate;
+    if (score > res_.best_validation_success) {
+      res_.best_validation_success = score;
+      res_.best = to_policy_weights(net_);
+      res_.best_episode = episodes_;
+      res_.best_reason = "validation success " + std::to_string(s.success_rate) + ", collisions " +
+                         std::to_string(s.collision_rate);
+    }
+    if (in_.progress)
+      std::fprintf(stderr, "  validate @%d: success %.1f%% collision %.1f%%\n", episodes_,
+                   100 * s.success_rate, 100 * s.collision_rate);
+  }
+
+  // One gradient step on a minibatch from the memory; the target net follows every
+  // target_sync_steps.
+  void optimise() {
+    torch::Tensor s, a, rw, s2, d, g, m2;
+    mem_.sample(rng_, static_cast<std::size_t>(tc_.batch_size), s, a, rw, s2, d, g,
+                shielded_ ? &m2 : nullptr);
+    torch::Tensor y;
     {
       torch::NoGradGuard ng;
-      torch::Tensor x = torch::empty({static_cast<int64_t>(n_envs), static_cast<int64_t>(kS)});
-      float* px = x.data_ptr<float>();
-      for (std::size_t i = 0; i < n_envs; ++i)
-        std::copy(states[i].begin(), states[i].end(), px + i * kS);
-      const torch::Tensor qv = net->forward(x).contiguous();
-      const torch::Tensor q = qv.argmax(1);
-      const int64_t* pq = q.data_ptr<int64_t>();
-      const float* pqv = qv.data_ptr<float>();
-      const double eps = epsilon();
-      for (std::size_t i = 0; i < n_envs; ++i) {
-        const bool explore = u01(rng) < eps;
-        const std::size_t ra = uact(rng);
-        if (!shield_on) {
-          actions[i] = explore ? ra : static_cast<std::size_t>(pq[i]);
-          continue;
-        }
-        control::QValues qa{};
-        std::copy_n(pqv + i * control::kActions, control::kActions, qa.begin());
-        const control::ShieldResult sh = vec.env(i).shield(qa);
-        if (teach) {
-          const std::size_t proposal = explore ? ra : static_cast<std::size_t>(pq[i]);
-          actions[i] = proposal;
-          if (!sh.allowed[proposal]) {
-            actions[i] = control::shielded_greedy(qa, sh);
-            if (sh.any_safe)
-              mem.push(states[i], proposal, -tc.shield_penalty, states[i], true, 1.0, 0x1FU);
-          }
-          continue;
-        }
-        // Masked: greedy over the allowed actions; exploration picks the ra-th allowed one
-        // (cyclically), so the RNG stream is the same as unshielded.
-        std::size_t pick = control::shielded_greedy(qa, sh);
-        if (explore) {
-          pick = ra;
-          while (!sh.allowed[pick])
-            pick = (pick + 1) % control::kActions;
-        }
-        actions[i] = pick;
-      }
-    }
-    vec.step(actions, results);
-    for (std::size_t i = 0; i < n_envs; ++i) {
-      const StepResult& r = results[i];
-      ++steps;
-      auto& q = nstep[i];
-      q.push_back({states[i], actions[i], r.reward});
-      const bool terminal = r.done && !r.timeout;  // timeouts bootstrap
-      // The shield's mask of s' (fallback order without Q: lowest contact-latest index).
-      const std::uint8_t mask2 = shielded && !terminal ? mask_bits(vec.env(i).shield({})) : 0x1FU;
-      auto emit_front = [&](const control::PolicyState& s2, bool term) {
-        double ret = 0.0, g = 1.0;
-        for (const Pending& p : q) {
-          ret += g * p.r;
-          g *= tc.gamma;
-        }
-        mem.push(q.front().s, q.front().a, ret, s2, term, g, mask2);
-        q.pop_front();
-      };
-      if (static_cast<int>(q.size()) >= n) emit_front(r.state, terminal);
-      if (r.done) {
-        while (!q.empty())
-          emit_front(r.state, terminal);
-        ++episodes;
-        const EpisodeStats& st = vec.env(i).stats();
-        const bool ok = st.outcome == control::StepOutcome::kGoal;
-        res.episode_rewards.push_back(st.total_reward);
-        res.episode_outcomes.push_back(ok                                               ? 2
-                                       : st.outcome == control::StepOutcome::kCollision ? 1
-                                                                                        : 0);
-        if (ok && res.first_success_episode < 0) res.first_success_episode = episodes;
-        successes_in_window += ok ? 1 : 0;
-        const int w = tc.success_window;
-        if (episodes > w && res.episode_outcomes[static_cast<std::size_t>(episodes - 1 - w)] == 2)
-          --successes_in_window;
-        if (res.episodes_to_90pct < 0 && episodes >= w && successes_in_window * 10 >= 9 * w)
-          res.episodes_to_90pct = episodes;
-        // Best by rolling mean reward (without validation worlds).
-        if (in.validation_worlds.empty() && episodes >= tc.reward_window) {
-          double sum = 0;
-          for (int k = 0; k < tc.reward_window; ++k)
-            sum += res.episode_rewards[static_cast<std::size_t>(episodes - 1 - k)];
-          if (sum / tc.reward_window > best_roll) {
-            best_roll = sum / tc.reward_window;
-            res.best = to_policy_weights(net);
-            res.best_episode = episodes;
-            res.best_reason = "rolling mean reward " + std::to_string(best_roll);
-          }
-        }
-        if (!in.validation_worlds.empty() && tc.validate_every > 0 &&
-            episodes % tc.validate_every == 0) {
-          val_policy.set(to_policy_weights(net), meta);
-          DqnController c(val_policy);
-          EnvConfig vcfg = in.env;
-          vcfg.use_shield = vcfg.use_shield || in.validate_with_shield;
-          const EvalSummary s = evaluate(in.validation_worlds, c, vcfg, 777, false, in.make_source);
-          const double score = s.success_rate - 0.5 * s.collision_rate;
-          if (score > res.best_validation_success) {
-            res.best_validation_success = score;
-            res.best = to_policy_weights(net);
-            res.best_episode = episodes;
-            res.best_reason = "validation success " + std::to_string(s.success_rate) +
-                              ", collisions " + std::to_string(s.collision_rate);
-          }
-          if (in.progress)
-            std::fprintf(stderr, "  validate @%d: success %.1f%% collision %.1f%%\n", episodes,
-                         100 * s.success_rate, 100 * s.collision_rate);
-        }
-        if (in.snapshot_every > 0 && in.on_snapshot && episodes % in.snapshot_every == 0)
-          in.on_snapshot(episodes, to_policy_weights(net));
-        if (in.worlds.size() > 1) vec.env(i).set_world(in.worlds[uworld(rng)]);
-        states[i] = vec.env(i).reset();
+      torch::Tensor next;
+      // With the shield, the max runs over the actions allowed in s' only.
+      if (tc_.double_dqn) {
+        torch::Tensor qn = net_->forward(s2);
+        if (shielded_) qn = qn + m2;
+        const torch::Tensor a2 = qn.argmax(1, true);
+        next = target_->forward(s2).gather(1, a2).squeeze(1);
       } else {
-        states[i] = r.state;
+        torch::Tensor qt = target_->forward(s2);
+        if (shielded_) qt = qt + m2;
+        next = std::get<0>(qt.max(1));
       }
-      // One optimisation step per env step once the memory holds a minibatch.
-      if (mem.size() >= static_cast<std::size_t>(tc.batch_size)) {
-        torch::Tensor s, a, rw, s2, d, g, m2;
-        mem.sample(rng, static_cast<std::size_t>(tc.batch_size), s, a, rw, s2, d, g,
-                   shielded ? &m2 : nullptr);
-        torch::Tensor y;
-        {
-          torch::NoGradGuard ng;
-          torch::Tensor next;
-          // With the shield, the max runs over the actions allowed in s' only.
-          if (tc.double_dqn) {
-            torch::Tensor qn = net->forward(s2);
-            if (shielded) qn = qn + m2;
-            const torch::Tensor a2 = qn.argmax(1, true);
-            next = target->forward(s2).gather(1, a2).squeeze(1);
-          } else {
-            torch::Tensor qt = target->forward(s2);
-            if (shielded) qt = qt + m2;
-            next = std::get<0>(qt.max(1));
-          }
-          y = rw + g * (1 - d) * next;
-        }
-        const torch::Tensor qsa = net->forward(s).gather(1, a).squeeze(1);
-        const torch::Tensor loss =
-            tc.huber ? torch::smooth_l1_loss(qsa, y) : torch::mse_loss(qsa, y);
-        opt.zero_grad();
-        loss.backward();
-        if (tc.grad_clip > 0) torch::nn::utils::clip_grad_norm_(net->parameters(), tc.grad_clip);
-        opt.step();
-        ++opt_steps;
-        loss_ema =
-            opt_steps == 1 ? loss.item<double>() : 0.99 * loss_ema + 0.01 * loss.item<double>();
-        if (opt_steps % tc.target_sync_steps == 0) copy_params(net, target);
-      }
-      if (episodes >= tc.episodes) break;
+      y = rw + g * (1 - d) * next;
     }
+    const torch::Tensor qsa = net_->forward(s).gather(1, a).squeeze(1);
+    const torch::Tensor loss = tc_.huber ? torch::smooth_l1_loss(qsa, y) : torch::mse_loss(qsa, y);
+    opt_.zero_grad();
+    loss.backward();
+    if (tc_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(net_->parameters(), tc_.grad_clip);
+    opt_.step();
+    ++opt_steps_;
+    loss_ema_ =
+        opt_steps_ == 1 ? loss.item<double>() : 0.99 * loss_ema_ + 0.01 * loss.item<double>();
+    if (opt_steps_ % tc_.target_sync_steps == 0) copy_params(net_, target_);
+  }
+
+  void print_progress() {
     const auto now = std::chrono::steady_clock::now();
-    if (in.progress && (std::chrono::duration<double>(now - last_print).count() > 5.0 ||
-                        episodes >= tc.episodes)) {
-      last_print = now;
-      const double el = std::chrono::duration<double>(now - t0).count();
-      const int w = std::min(episodes, tc.success_window);
-      std::fprintf(stderr,
-                   "[train] episode %d/%d | success(last %d) %.0f%% | eps %.3f | loss %.3g | "
-                   "%.0f steps/s | ETA %s\n",
-                   episodes, tc.episodes, w, w > 0 ? 100.0 * successes_in_window / w : 0.0,
-                   epsilon(), loss_ema, static_cast<double>(steps) / std::max(el, 1e-9),
-                   fmt_eta(episodes > 0 ? el / episodes * (tc.episodes - episodes) : -1).c_str());
+    if (!in_.progress || !(std::chrono::duration<double>(now - last_print_).count() > 5.0 ||
+                           episodes_ >= tc_.episodes))
+      return;
+    last_print_ = now;
+    const double el = std::chrono::duration<double>(now - t0_).count();
+    const int w = std::min(episodes_, tc_.success_window);
+    std::fprintf(stderr,
+                 "[train] episode %d/%d | success(last %d) %.0f%% | eps %.3f | loss %.3g | "
+                 "%.0f steps/s | ETA %s\n",
+                 episodes_, tc_.episodes, w, w > 0 ? 100.0 * successes_in_window_ / w : 0.0,
+                 epsilon(), loss_ema_, static_cast<double>(steps_) / std::max(el, 1e-9),
+                 fmt_eta(episodes_ > 0 ? el / episodes_ * (tc_.episodes - episodes_) : -1).c_str());
+  }
+
+  TrainResult finish() {
+    res_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    res_.env_steps = steps_;
+    res_.env_steps_per_s = static_cast<double>(steps_) / std::max(res_.wall_s, 1e-9);
+    res_.final_loss = loss_ema_;
+    if (res_.best_reason.empty()) {
+      res_.best = to_policy_weights(net_);
+      res_.best_reason = "final";
+      res_.best_episode = episodes_;
     }
+    return std::move(res_);
   }
-  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  res.env_steps = steps;
-  res.env_steps_per_s = static_cast<double>(steps) / std::max(res.wall_s, 1e-9);
-  res.final_loss = loss_ema;
-  if (res.best_reason.empty()) {
-    res.best = to_policy_weights(net);
-    res.best_reason = "final";
-    res.best_episode = episodes;
-  }
-  return res;
+
+  const TrainInputs& in_;
+  const TrainerConfig& tc_;
+  std::mt19937_64 rng_;
+  std::uniform_real_distribution<double> u01_{0.0, 1.0};
+  std::uniform_int_distribution<std::size_t> uact_{0, control::kActions - 1};
+  std::uniform_int_distribution<std::size_t> uworld_;
+  QNet net_;
+  QNet target_;
+  torch::optim::Adam opt_;
+  Replay mem_;
+  std::size_t n_envs_;
+  VecEnv vec_;
+  std::vector<control::PolicyState> states_;
+  std::vector<std::deque<Pending>> nstep_;
+  const int n_;
+  std::vector<std::size_t> actions_;
+  std::vector<StepResult> results_;
+  const bool shield_on_, teach_, shielded_;
+  const control::PolicyMeta meta_;
+  control::Policy val_policy_;
+
+  TrainResult res_;
+  std::chrono::steady_clock::time_point t0_, last_print_;
+  long long steps_ = 0, opt_steps_ = 0;
+  double loss_ema_ = 0.0;
+  int episodes_ = 0, successes_in_window_ = 0;
+  double best_roll_ = -1e300;
+};
+
+}  // namespace
+
+TrainResult train(const TrainInputs& in) {
+  torch::manual_seed(in.seed);
+  at::set_num_threads(1);
+  Training training(in);
+  return training.run();
 }
 
 }  // namespace parallax::dqn
