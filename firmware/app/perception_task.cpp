@@ -162,13 +162,15 @@ void PerceptionTask::BandJob::run_on_helper() {
   task_.stages_.bands.record(task_.prof_.now_ns() - t0);
 }
 
-bool PerceptionTask::process(const hal::StereoFrameInfo& info, hal::TimeNs t_start) {
+// Rectify, detect, and measure the boxes' depth and the bands (the bands on the helper
+// while the detector runs); false, counted, when a stage fails. `t` is the stage clock.
+bool PerceptionTask::perceive(hal::TimeNs& t) {
   using perception::GreyView;
   const int w = geometry_.width_px;
   const int hgt = geometry_.height_px;
   const GreyView raw_l{left_.data(), w, hgt, static_cast<std::size_t>(w)};
   const GreyView raw_r{right_.data(), w, hgt, static_cast<std::size_t>(w)};
-  hal::TimeNs t = prof_.now_ns();
+  t = prof_.now_ns();
   if (!pipeline_.rectify(raw_l, raw_r)) {
     ++counters_.rectify_errors;
     return false;
@@ -197,22 +199,31 @@ bool PerceptionTask::process(const hal::StereoFrameInfo& info, hal::TimeNs t_sta
     ++counters_.depth_errors;
     return false;
   }
-  const perception::Detections& detections = pipeline_.detections();
-  counters_.detections += detections.count;
+  counters_.detections += pipeline_.detections().count;
   t_next = prof_.now_ns();
   stages_.depth.record(t_next - t);
   t = t_next;
+  return true;
+}
 
+// Control's latest pose and goal (an operator may have moved it; the configured one until
+// control has one).
+void PerceptionTask::read_pose() {
   PoseSample p;
   if (pose_in_.read(p)) {
     if (p.valid) pose_ = p;
-    // Control owns the goal (an operator may have moved it); the configured one until then.
     if (p.has_goal) {
       cfg_.goal_x_m = p.goal_x_m;
       cfg_.goal_y_m = p.goal_y_m;
     }
   }
-  const control::Pose2 pose = pose_.pose;
+}
+
+// The policy's state: this frame's sectors, through the memories, and the goal relative
+// to `pose`.
+control::PolicyState PerceptionTask::policy_state(const hal::StereoFrameInfo& info,
+                                                  const control::Pose2& pose,
+                                                  control::GoalRelative& goal) {
   control::SectorDistances sectors = pipeline_.sectors(cfg_.state);
   const double t_capture_s = static_cast<double>(info.capture_time_ns) * 1e-9;
   if (cfg_.use_memory) memory_.update(sectors, pose, t_capture_s);
@@ -221,48 +232,55 @@ bool PerceptionTask::process(const hal::StereoFrameInfo& info, hal::TimeNs t_sta
     if (cfg_.shield.avoid_unseen) views_.update(sectors, pose, t_capture_s);
   }
   if (cfg_.use_memory) sectors = memory_.sectors(pose);
-  const control::GoalRelative goal = control::goal_relative(pose, cfg_.goal_x_m, cfg_.goal_y_m);
-  const control::PolicyState state = control::build_state(sectors, goal, cfg_.state);
-  t_next = prof_.now_ns();
-  stages_.state.record(t_next - t);
-  t = t_next;
+  goal = control::goal_relative(pose, cfg_.goal_x_m, cfg_.goal_y_m);
+  return control::build_state(sectors, goal, cfg_.state);
+}
 
-  const control::QValues q = policy_->q_values(state);
-  std::uint8_t allowed_mask = 0x1F;
-  bool fallback = false;
+// The policy's Q values and, with the shield, the allowed actions; the chosen action and
+// its velocity.
+PerceptionTask::Choice PerceptionTask::choose(const control::PolicyState& state,
+                                              const control::Pose2& pose,
+                                              const control::GoalRelative& goal) {
+  Choice c;
+  c.q = policy_->q_values(state);
   control::ShieldResult shield;
   if (cfg_.use_shield) {
     shield = control::shield_actions(
-        shield_memory_, pose, goal.heading_error_rad, pose_.v_m_s, cfg_.actions, cfg_.shield, q,
+        shield_memory_, pose, goal.heading_error_rad, pose_.v_m_s, cfg_.actions, cfg_.shield, c.q,
         cfg_.shield.avoid_unseen ? &views_ : nullptr, pose_.omega_rad_s);
-    allowed_mask = 0;
+    c.allowed_mask = 0;
     for (std::size_t a = 0; a < control::kActions; ++a) {
-      if (shield.allowed[a]) allowed_mask = static_cast<std::uint8_t>(allowed_mask | (1U << a));
+      if (shield.allowed[a]) c.allowed_mask = static_cast<std::uint8_t>(c.allowed_mask | (1U << a));
     }
-    fallback = !shield.any_safe;
+    c.fallback = !shield.any_safe;
   }
-  control::ActionChoice choice = control::choose_action(q, cfg_.use_shield ? &shield : nullptr,
+  control::ActionChoice choice = control::choose_action(c.q, cfg_.use_shield ? &shield : nullptr,
                                                         goal.heading_error_rad, cfg_.actions);
   if (cfg_.use_shield && !cfg_.shield_governor) {
     choice.velocity = control::action_velocity(choice.action, goal.heading_error_rad, cfg_.actions);
   }
-  const std::size_t action = choice.action;
-  const control::BodyVelocity vel = choice.velocity;
-  t_next = prof_.now_ns();
-  stages_.policy.record(t_next - t);
+  c.action = choice.action;
+  c.vel = choice.velocity;
+  return c;
+}
 
+// The decision record for control and telemetry, with the first detections.
+void PerceptionTask::publish(const hal::StereoFrameInfo& info, const control::PolicyState& state,
+                             const control::Pose2& pose, const control::GoalRelative& goal,
+                             const Choice& c) {
+  const perception::Detections& detections = pipeline_.detections();
   Decision& d = decision_;
   d.sequence = ++counters_.decisions;
   d.frame_counter = info.frame_counter;
   d.t_capture_ns = info.capture_time_ns;
   d.t_decided_ns = clock_.now_ns();
-  d.v_m_s = vel.v_m_s;
-  d.w_rad_s = vel.omega_rad_s;
+  d.v_m_s = c.vel.v_m_s;
+  d.w_rad_s = c.vel.omega_rad_s;
   d.state = state;
-  d.q = q;
-  d.action = static_cast<std::uint8_t>(action);
-  d.allowed_mask = allowed_mask;
-  d.shield_fallback = fallback;
+  d.q = c.q;
+  d.action = static_cast<std::uint8_t>(c.action);
+  d.allowed_mask = c.allowed_mask;
+  d.shield_fallback = c.fallback;
   d.pose = pose;
   d.goal_distance_m = goal.distance_m;
   d.heading_error_rad = goal.heading_error_rad;
@@ -277,6 +295,24 @@ bool PerceptionTask::process(const hal::StereoFrameInfo& info, hal::TimeNs t_sta
   }
   decisions_out_.write(d);
   if (cfg_.decision_event != nullptr) cfg_.decision_event->signal();
+}
+
+bool PerceptionTask::process(const hal::StereoFrameInfo& info, hal::TimeNs t_start) {
+  hal::TimeNs t = 0;
+  if (!perceive(t)) return false;
+  read_pose();
+  const control::Pose2 pose = pose_.pose;
+  control::GoalRelative goal;
+  const control::PolicyState state = policy_state(info, pose, goal);
+  hal::TimeNs t_next = prof_.now_ns();
+  stages_.state.record(t_next - t);
+  t = t_next;
+
+  const Choice choice = choose(state, pose, goal);
+  t_next = prof_.now_ns();
+  stages_.policy.record(t_next - t);
+
+  publish(info, state, pose, goal, choice);
   ++counters_.processed;
   stages_.total.record(prof_.now_ns() - t_start);
   return true;

@@ -144,7 +144,23 @@ class PerceptionTask final : public exec::Runnable {
     PerceptionTask& task_;
   };
 
+  // One frame's steps: perception, the policy's state, the choice, the decision record.
+  struct Choice {
+    control::QValues q{};
+    std::uint8_t allowed_mask = 0x1F;
+    bool fallback = false;
+    std::size_t action = 0;
+    control::BodyVelocity vel{};
+  };
   bool process(const hal::StereoFrameInfo& info, hal::TimeNs t_start);
+  bool perceive(hal::TimeNs& t);
+  void read_pose();
+  control::PolicyState policy_state(const hal::StereoFrameInfo& info, const control::Pose2& pose,
+                                    control::GoalRelative& goal);
+  Choice choose(const control::PolicyState& state, const control::Pose2& pose,
+                const control::GoalRelative& goal);
+  void publish(const hal::StereoFrameInfo& info, const control::PolicyState& state,
+               const control::Pose2& pose, const control::GoalRelative& goal, const Choice& c);
   static std::uint64_t image_hash(const std::uint8_t* a, const std::uint8_t* b, std::size_t n);
 
   PerceptionConfig cfg_;

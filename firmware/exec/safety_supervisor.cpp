@@ -187,6 +187,69 @@ bool SafetySupervisor::healthy_for_reset(const Health& h) const {
          !h.clock_lost;
 }
 
+// SAFE_STOP and the operator's reset: back to READY when every input is healthy again.
+void SafetySupervisor::try_operator_reset(hal::TimeNs now_ns, const Health& h) {
+  if (healthy_for_reset(h)) {
+    estop_latched_ = false;
+    note(SafetyCause::kOperatorReset);
+    transition(now_ns, SafetyState::kReady, SafetyCause::kOperatorReset);
+  } else {
+    note(SafetyCause::kResetRefused);
+  }
+}
+
+// A step without a fault: boot, start, goal, and the camera's loss and recovery.
+void SafetySupervisor::step_without_fault(const SafetyInputs& in, const Health& h, bool start_edge,
+                                          bool camera_ok) {
+  const hal::TimeNs now = in.now_ns;
+  switch (state_) {
+    case SafetyState::kBoot:
+      if (!h.feedback_lost) {
+        note(SafetyCause::kBootOk);
+        transition(now, SafetyState::kReady, SafetyCause::kBootOk);
+      } else if (now - boot_start_ns_ > config_.boot_timeout_ns) {
+        note(SafetyCause::kCanFeedbackTimeout);
+        enter_fault_stop(now, SafetyCause::kCanFeedbackTimeout);
+      }
+      break;
+    case SafetyState::kReady:
+      if (start_edge) {
+        if (camera_ok) {
+          note(SafetyCause::kStart);
+          transition(now, SafetyState::kRun, SafetyCause::kStart);
+        } else {
+          note(SafetyCause::kStartRefused);
+        }
+      }
+      break;
+    case SafetyState::kRun:
+      if (in.goal_reached) {
+        note(SafetyCause::kGoalReached);
+        transition(now, SafetyState::kReady, SafetyCause::kGoalReached);
+      } else if (h.camera_stale) {
+        transition(now, SafetyState::kDegraded, SafetyCause::kCameraStale);
+      } else if (h.camera_frozen) {
+        transition(now, SafetyState::kDegraded, SafetyCause::kCameraFrozen);
+      }
+      break;
+    case SafetyState::kDegraded:
+      if (in.goal_reached) {
+        note(SafetyCause::kGoalReached);
+        transition(now, SafetyState::kReady, SafetyCause::kGoalReached);
+      } else if (!camera_ok && now - state_entered_ns_ >= config_.degraded_max_ns) {
+        note(SafetyCause::kDegradedTimeout);
+        enter_fault_stop(now, SafetyCause::kDegradedTimeout);
+      } else if (camera_ok && now - camera_good_since_ns_ >= config_.camera_recover_ns) {
+        note(SafetyCause::kCameraRecovered);
+        transition(now, SafetyState::kRun, SafetyCause::kCameraRecovered);
+      }
+      break;
+    case SafetyState::kSafeStop:
+    case SafetyState::kFault:
+      break;
+  }
+}
+
 SafetyState SafetySupervisor::step(const SafetyInputs& in) {
   const hal::TimeNs now = in.now_ns;
   const Health h = assess(in);
@@ -217,66 +280,13 @@ SafetyState SafetySupervisor::step(const SafetyInputs& in) {
       note(SafetyCause::kModelCheckFailed);
       transition(now, SafetyState::kFault, SafetyCause::kModelCheckFailed);
     } else if (state_ == SafetyState::kSafeStop) {
-      if (reset_edge) {
-        if (healthy_for_reset(h)) {
-          estop_latched_ = false;
-          note(SafetyCause::kOperatorReset);
-          transition(now, SafetyState::kReady, SafetyCause::kOperatorReset);
-        } else {
-          note(SafetyCause::kResetRefused);
-        }
-      }
+      if (reset_edge) try_operator_reset(now, h);
     } else if (fault == SafetyCause::kEstop) {
       transition(now, SafetyState::kSafeStop, SafetyCause::kEstop);
     } else if (fault != SafetyCause::kNone) {
       enter_fault_stop(now, fault);
     } else {
-      switch (state_) {
-        case SafetyState::kBoot:
-          if (!h.feedback_lost) {
-            note(SafetyCause::kBootOk);
-            transition(now, SafetyState::kReady, SafetyCause::kBootOk);
-          } else if (now - boot_start_ns_ > config_.boot_timeout_ns) {
-            note(SafetyCause::kCanFeedbackTimeout);
-            enter_fault_stop(now, SafetyCause::kCanFeedbackTimeout);
-          }
-          break;
-        case SafetyState::kReady:
-          if (start_edge) {
-            if (camera_ok) {
-              note(SafetyCause::kStart);
-              transition(now, SafetyState::kRun, SafetyCause::kStart);
-            } else {
-              note(SafetyCause::kStartRefused);
-            }
-          }
-          break;
-        case SafetyState::kRun:
-          if (in.goal_reached) {
-            note(SafetyCause::kGoalReached);
-            transition(now, SafetyState::kReady, SafetyCause::kGoalReached);
-          } else if (h.camera_stale) {
-            transition(now, SafetyState::kDegraded, SafetyCause::kCameraStale);
-          } else if (h.camera_frozen) {
-            transition(now, SafetyState::kDegraded, SafetyCause::kCameraFrozen);
-          }
-          break;
-        case SafetyState::kDegraded:
-          if (in.goal_reached) {
-            note(SafetyCause::kGoalReached);
-            transition(now, SafetyState::kReady, SafetyCause::kGoalReached);
-          } else if (!camera_ok && now - state_entered_ns_ >= config_.degraded_max_ns) {
-            note(SafetyCause::kDegradedTimeout);
-            enter_fault_stop(now, SafetyCause::kDegradedTimeout);
-          } else if (camera_ok && now - camera_good_since_ns_ >= config_.camera_recover_ns) {
-            note(SafetyCause::kCameraRecovered);
-            transition(now, SafetyState::kRun, SafetyCause::kCameraRecovered);
-          }
-          break;
-        case SafetyState::kSafeStop:
-        case SafetyState::kFault:
-          break;
-      }
+      step_without_fault(in, h, start_edge, camera_ok);
     }
   }
 

@@ -169,6 +169,8 @@ class SafetySupervisor {
   void transition(hal::TimeNs now_ns, SafetyState to, SafetyCause cause);
   void note(SafetyCause c);
   [[nodiscard]] bool healthy_for_reset(const Health& h) const;
+  void try_operator_reset(hal::TimeNs now_ns, const Health& h);
+  void step_without_fault(const SafetyInputs& in, const Health& h, bool start_edge, bool camera_ok);
 
   SafetyConfig config_;
   SafetyState state_ = SafetyState::kBoot;

@@ -16,6 +16,59 @@ std::size_t sz(int v) {
   return static_cast<std::size_t>(v);
 }
 
+// The file's envelope: size, magic, version, header size, declared size and CRC.
+Status check_envelope(std::span<const std::uint8_t> file) {
+  const std::size_t n = file.size();
+  if (n < f::kHeaderBytes + f::kCrcBytes) {
+    return make_status(StatusCode::kTruncated,
+                       "model file truncated: %zu bytes, less than the %zu-byte header and CRC", n,
+                       f::kHeaderBytes + f::kCrcBytes);
+  }
+  const std::uint8_t* d = file.data();
+  if (std::memcmp(d, f::kMagic, 4) != 0) {
+    return make_status(StatusCode::kBadMagic,
+                       "not a Parallax int8 model: magic %02x %02x %02x %02x, expected 'PXQ8'",
+                       d[0], d[1], d[2], d[3]);
+  }
+  const unsigned version = f::read_u16(d + f::header::kVersion);
+  if (version != f::kVersion) {
+    return make_status(StatusCode::kUnsupportedVersion,
+                       "model format version %u, this firmware reads version %u only", version,
+                       static_cast<unsigned>(f::kVersion));
+  }
+  const unsigned header_bytes = f::read_u16(d + f::header::kHeaderBytes);
+  if (header_bytes != f::kHeaderBytes) {
+    return make_status(StatusCode::kBadHeader, "header size %u, format version 1 defines %zu",
+                       header_bytes, f::kHeaderBytes);
+  }
+  const std::size_t file_bytes = f::read_u32(d + f::header::kFileBytes);
+  if (file_bytes > n) {
+    return make_status(StatusCode::kTruncated,
+                       "model file truncated: %zu bytes, header declares %zu", n, file_bytes);
+  }
+  if (file_bytes < n) {
+    return make_status(StatusCode::kBadHeader,
+                       "model file has %zu bytes but its header declares %zu (trailing data)", n,
+                       file_bytes);
+  }
+  if (file_bytes < f::kHeaderBytes + f::kCrcBytes) {
+    return make_status(StatusCode::kBadHeader, "header declares a %zu-byte file, too small",
+                       file_bytes);
+  }
+  const std::uint32_t stored = f::read_u32(d + file_bytes - f::kCrcBytes);
+  const std::uint32_t computed = crc32_ieee(file.first(file_bytes - f::kCrcBytes));
+  if (stored != computed) {
+    return make_status(StatusCode::kBadCrc,
+                       "CRC-32 mismatch: stored 0x%08" PRIx32 ", computed 0x%08" PRIx32
+                       " (file corrupt)",
+                       stored, computed);
+  }
+  if (f::read_u32(d + f::header::kReserved) != 0) {
+    return make_status(StatusCode::kBadHeader, "header reserved field is not zero");
+  }
+  return ok_status();
+}
+
 }  // namespace
 
 const char* op_name(Op op) {
@@ -68,54 +121,9 @@ Status Model::load(std::span<const std::uint8_t> file) {
 }
 
 Status Model::parse_header(std::span<const std::uint8_t> file) {
-  const std::size_t n = file.size();
-  if (n < f::kHeaderBytes + f::kCrcBytes) {
-    return make_status(StatusCode::kTruncated,
-                       "model file truncated: %zu bytes, less than the %zu-byte header and CRC", n,
-                       f::kHeaderBytes + f::kCrcBytes);
-  }
+  if (Status s = check_envelope(file); !s.ok()) return s;
   const std::uint8_t* d = file.data();
-  if (std::memcmp(d, f::kMagic, 4) != 0) {
-    return make_status(StatusCode::kBadMagic,
-                       "not a Parallax int8 model: magic %02x %02x %02x %02x, expected 'PXQ8'",
-                       d[0], d[1], d[2], d[3]);
-  }
-  const unsigned version = f::read_u16(d + f::header::kVersion);
-  if (version != f::kVersion) {
-    return make_status(StatusCode::kUnsupportedVersion,
-                       "model format version %u, this firmware reads version %u only", version,
-                       static_cast<unsigned>(f::kVersion));
-  }
-  const unsigned header_bytes = f::read_u16(d + f::header::kHeaderBytes);
-  if (header_bytes != f::kHeaderBytes) {
-    return make_status(StatusCode::kBadHeader, "header size %u, format version 1 defines %zu",
-                       header_bytes, f::kHeaderBytes);
-  }
-  const std::size_t file_bytes = f::read_u32(d + f::header::kFileBytes);
-  if (file_bytes > n) {
-    return make_status(StatusCode::kTruncated,
-                       "model file truncated: %zu bytes, header declares %zu", n, file_bytes);
-  }
-  if (file_bytes < n) {
-    return make_status(StatusCode::kBadHeader,
-                       "model file has %zu bytes but its header declares %zu (trailing data)", n,
-                       file_bytes);
-  }
-  if (file_bytes < f::kHeaderBytes + f::kCrcBytes) {
-    return make_status(StatusCode::kBadHeader, "header declares a %zu-byte file, too small",
-                       file_bytes);
-  }
-  const std::uint32_t stored = f::read_u32(d + file_bytes - f::kCrcBytes);
-  const std::uint32_t computed = crc32_ieee(file.first(file_bytes - f::kCrcBytes));
-  if (stored != computed) {
-    return make_status(StatusCode::kBadCrc,
-                       "CRC-32 mismatch: stored 0x%08" PRIx32 ", computed 0x%08" PRIx32
-                       " (file corrupt)",
-                       stored, computed);
-  }
-  if (f::read_u32(d + f::header::kReserved) != 0) {
-    return make_status(StatusCode::kBadHeader, "header reserved field is not zero");
-  }
+  const std::size_t file_bytes = file.size();  // check_envelope: the header declares the size
   tensor_count_ = f::read_u16(d + f::header::kTensorCount);
   layer_count_ = f::read_u16(d + f::header::kLayerCount);
   level_count_ = f::read_u16(d + f::header::kLevelCount);

@@ -75,6 +75,13 @@ class Model {
   Status parse_tensors(const std::uint8_t* table);
   Status parse_layer(std::size_t index, const std::uint8_t* record, const std::uint8_t* blob,
                      std::size_t blob_bytes, std::array<bool, kMaxTensors>& produced);
+  Status read_layer_tensors(std::size_t index, const std::uint8_t* record, const char* name,
+                            LayerInfo& l, std::array<bool, kMaxTensors>& produced) const;
+  Status check_layer_fields(std::size_t index, const std::uint8_t* record, const char* name,
+                            bool has_table, LayerInfo& l) const;
+  Status read_layer_params(std::size_t index, const std::uint8_t* record, const std::uint8_t* blob,
+                           std::size_t blob_bytes, const char* name, bool has_table,
+                           LayerInfo& l) const;
   Status check_layer_shapes(std::size_t index, const LayerInfo& l) const;
   Status parse_levels(const std::uint8_t* table);
   void plan_arena();

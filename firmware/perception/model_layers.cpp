@@ -77,6 +77,35 @@ int window_out(int in, int kernel, int stride, int pad) {
   return span < 0 ? -1 : span / stride + 1;
 }
 
+// The parameters' values: multipliers non-negative, shifts and biases within the kernels'
+// ranges.
+Status check_param_values(std::size_t index, const char* name, const LayerInfo& l, const Uses& u,
+                          int per_channel, int shifts, int out_c) {
+  for (int i = 0; u.multiplier && i < per_channel; ++i) {
+    if (load_i32le(l.multiplier, i) < 0) {
+      return make_status(StatusCode::kBadQuantisation,
+                         "layer %zu (%s): multiplier %d is %d, must be in [0, 2^31-1]", index, name,
+                         i, load_i32le(l.multiplier, i));
+    }
+  }
+  for (int i = 0; u.shift && i < shifts; ++i) {
+    if (l.shift[i] < kMinShift || l.shift[i] > kMaxShift) {
+      return make_status(StatusCode::kBadQuantisation,
+                         "layer %zu (%s): shift %d is %u, must be in [%d, %d]", index, name, i,
+                         static_cast<unsigned>(l.shift[i]), kMinShift, kMaxShift);
+    }
+  }
+  for (int i = 0; u.bias && i < out_c; ++i) {
+    const std::int32_t b = load_i32le(l.bias, i);
+    if (b < -kMaxAbsBias || b > kMaxAbsBias) {
+      return make_status(StatusCode::kBadQuantisation,
+                         "layer %zu (%s): bias %d is %d, |bias| must be <= 2^30", index, name, i,
+                         b);
+    }
+  }
+  return ok_status();
+}
+
 }  // namespace
 
 Status Model::parse_layer(std::size_t index, const std::uint8_t* r, const std::uint8_t* blob,
@@ -107,6 +136,19 @@ Status Model::parse_layer(std::size_t index, const std::uint8_t* r, const std::u
                        index, name, l.input_count, l.output_count, a.in_min, a.in_max, a.out_min,
                        a.out_max);
   }
+  if (Status s = read_layer_tensors(index, r, name, l, produced); !s.ok()) return s;
+  if (Status s = check_layer_fields(index, r, name, has_table, l); !s.ok()) return s;
+  if (Status s = check_layer_shapes(index, l); !s.ok()) return s;
+  if (Status s = read_layer_params(index, r, blob, blob_bytes, name, has_table, l); !s.ok())
+    return s;
+  layers_[index] = l;
+  return ok_status();
+}
+
+// The layer's input and output tensors: in range, slots past the count empty, inputs
+// produced by an earlier layer and outputs by none (layers are in execution order).
+Status Model::read_layer_tensors(std::size_t index, const std::uint8_t* r, const char* name,
+                                 LayerInfo& l, std::array<bool, kMaxTensors>& produced) const {
   for (int k = 0; k < static_cast<int>(f::kRecordInputs); ++k) {
     const std::uint16_t t = f::read_u16(r + fl::kInputs + 2 * sz(k));
     if (k >= l.input_count) {
@@ -155,7 +197,13 @@ Status Model::parse_layer(std::size_t index, const std::uint8_t* r, const std::u
     produced[t] = true;
     l.outputs[sz(k)] = t;
   }
+  return ok_status();
+}
 
+// The op's fields: kernel, stride and pad for its kind, reserved bytes zero, and a requant
+// zero point that matches the output (unless a table follows).
+Status Model::check_layer_fields(std::size_t index, const std::uint8_t* r, const char* name,
+                                 bool has_table, LayerInfo& l) const {
   l.kernel = r[fl::kKernel];
   l.stride = r[fl::kStride];
   l.pad = r[fl::kPad];
@@ -192,11 +240,15 @@ Status Model::parse_layer(std::size_t index, const std::uint8_t* r, const std::u
                        "0 for ops that do not requantise)",
                        index, name, l.requant_zero_point, out0.quant.zero_point);
   }
+  return ok_status();
+}
 
-  Status s = check_layer_shapes(index, l);
-  if (!s.ok()) return s;
-
-  // Parameter arrays: lengths follow from the op and shapes.
+// The parameter arrays the op reads (lengths follow from the op and shapes), inside the
+// blob and aligned; the offsets of those it does not read are 0.
+Status Model::read_layer_params(std::size_t index, const std::uint8_t* r, const std::uint8_t* blob,
+                                std::size_t blob_bytes, const char* name, bool has_table,
+                                LayerInfo& l) const {
+  const TensorInfo& out0 = tensors_[l.outputs[0]];
   const int out_c = out0.shape.channels;
   const int in_c = tensors_[l.inputs[0]].shape.channels;
   const int kk = l.kernel * l.kernel * in_c;
@@ -245,31 +297,7 @@ Status Model::parse_layer(std::size_t index, const std::uint8_t* r, const std::u
   }
   l.weights = reinterpret_cast<const std::int8_t*>(weights);
   l.table = reinterpret_cast<const std::int8_t*>(table);
-
-  for (int i = 0; u.multiplier && i < per_channel; ++i) {
-    if (load_i32le(l.multiplier, i) < 0) {
-      return make_status(StatusCode::kBadQuantisation,
-                         "layer %zu (%s): multiplier %d is %d, must be in [0, 2^31-1]", index, name,
-                         i, load_i32le(l.multiplier, i));
-    }
-  }
-  for (int i = 0; u.shift && i < shifts; ++i) {
-    if (l.shift[i] < kMinShift || l.shift[i] > kMaxShift) {
-      return make_status(StatusCode::kBadQuantisation,
-                         "layer %zu (%s): shift %d is %u, must be in [%d, %d]", index, name, i,
-                         static_cast<unsigned>(l.shift[i]), kMinShift, kMaxShift);
-    }
-  }
-  for (int i = 0; u.bias && i < out_c; ++i) {
-    const std::int32_t b = load_i32le(l.bias, i);
-    if (b < -kMaxAbsBias || b > kMaxAbsBias) {
-      return make_status(StatusCode::kBadQuantisation,
-                         "layer %zu (%s): bias %d is %d, |bias| must be <= 2^30", index, name, i,
-                         b);
-    }
-  }
-  layers_[index] = l;
-  return ok_status();
+  return check_param_values(index, name, l, u, per_channel, shifts, out_c);
 }
 
 Status Model::check_layer_shapes(std::size_t index, const LayerInfo& l) const {

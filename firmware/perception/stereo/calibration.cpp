@@ -51,6 +51,63 @@ bool parse_numbers(const std::string& value, std::vector<double>& out) {
   return list || out.size() == 1;
 }
 
+enum class KeyStatus { kOk, kUnknownKey, kBadValue };
+
+// Stores the numbers of one numeric key in c; `required` counts the required keys seen.
+KeyStatus assign_key(const std::string& key, const std::vector<double>& nums, StereoCalibration& c,
+                     int& required) {
+  auto scalar = [&](double& dst) {
+    if (nums.size() != 1) return false;
+    dst = nums[0];
+    ++required;
+    return true;
+  };
+  auto array = [&](double* dst, std::size_t n) {
+    if (nums.size() != n) return false;
+    for (std::size_t i = 0; i < n; ++i)
+      dst[i] = nums[i];
+    return true;
+  };
+  double tmp = 0.0;
+  bool ok = true;
+  if (key == "width_px" || key == "height_px") {
+    ok = scalar(tmp) && tmp == std::floor(tmp) && tmp > 0 && tmp <= 4096;
+    if (ok) (key == "width_px" ? c.width_px : c.height_px) = static_cast<int>(tmp);
+  } else if (key == "fx_px") {
+    ok = scalar(c.fx_px);
+  } else if (key == "fy_px") {
+    ok = scalar(c.fy_px);
+  } else if (key == "cx_px") {
+    ok = scalar(c.cx_px);
+  } else if (key == "cy_px") {
+    ok = scalar(c.cy_px);
+  } else if (key == "baseline_m") {
+    ok = scalar(c.baseline_m);
+  } else if (key == "mount_height_m") {
+    ok = scalar(c.mount_height_m);
+  } else if (key == "mount_pitch_rad") {
+    ok = scalar(c.mount_pitch_rad);
+  } else if (key == "left_intrinsics_px" || key == "right_intrinsics_px") {
+    EyeCalibration& e = key[0] == 'l' ? c.left : c.right;
+    double k[4];
+    ok = array(k, 4);
+    if (ok) {
+      e.fx_px = k[0];
+      e.fy_px = k[1];
+      e.cx_px = k[2];
+      e.cy_px = k[3];
+      ++required;
+    }
+  } else if (key == "left_distortion" || key == "right_distortion") {
+    ok = array((key[0] == 'l' ? c.left : c.right).distortion.data(), 5);
+  } else if (key == "left_rectify_rotation" || key == "right_rectify_rotation") {
+    ok = array((key[0] == 'l' ? c.left : c.right).rectify_rotation.data(), 9);
+  } else {
+    return KeyStatus::kUnknownKey;
+  }
+  return ok ? KeyStatus::kOk : KeyStatus::kBadValue;
+}
+
 }  // namespace
 
 StereoCalibration StereoCalibration::identity(const config::StereoCamera& camera) {
@@ -170,59 +227,15 @@ StereoStatus parse_calibration(const char* text, StereoCalibration& out,
       set_error(error, "bad number(s) for", key);
       return StereoStatus::kBadCalibration;
     }
-    auto scalar = [&](double& dst) {
-      if (nums.size() != 1) return false;
-      dst = nums[0];
-      ++required;
-      return true;
-    };
-    auto array = [&](double* dst, std::size_t n) {
-      if (nums.size() != n) return false;
-      for (std::size_t i = 0; i < n; ++i)
-        dst[i] = nums[i];
-      return true;
-    };
-    double tmp = 0.0;
-    bool ok = true;
-    if (key == "width_px" || key == "height_px") {
-      ok = scalar(tmp) && tmp == std::floor(tmp) && tmp > 0 && tmp <= 4096;
-      if (ok) (key == "width_px" ? c.width_px : c.height_px) = static_cast<int>(tmp);
-    } else if (key == "fx_px") {
-      ok = scalar(c.fx_px);
-    } else if (key == "fy_px") {
-      ok = scalar(c.fy_px);
-    } else if (key == "cx_px") {
-      ok = scalar(c.cx_px);
-    } else if (key == "cy_px") {
-      ok = scalar(c.cy_px);
-    } else if (key == "baseline_m") {
-      ok = scalar(c.baseline_m);
-    } else if (key == "mount_height_m") {
-      ok = scalar(c.mount_height_m);
-    } else if (key == "mount_pitch_rad") {
-      ok = scalar(c.mount_pitch_rad);
-    } else if (key == "left_intrinsics_px" || key == "right_intrinsics_px") {
-      EyeCalibration& e = key[0] == 'l' ? c.left : c.right;
-      double k[4];
-      ok = array(k, 4);
-      if (ok) {
-        e.fx_px = k[0];
-        e.fy_px = k[1];
-        e.cx_px = k[2];
-        e.cy_px = k[3];
-        ++required;
-      }
-    } else if (key == "left_distortion" || key == "right_distortion") {
-      ok = array((key[0] == 'l' ? c.left : c.right).distortion.data(), 5);
-    } else if (key == "left_rectify_rotation" || key == "right_rectify_rotation") {
-      ok = array((key[0] == 'l' ? c.left : c.right).rectify_rotation.data(), 9);
-    } else {
-      set_error(error, "unknown key", key);
-      return StereoStatus::kBadCalibration;
-    }
-    if (!ok) {
-      set_error(error, "wrong value count or range for", key);
-      return StereoStatus::kBadCalibration;
+    switch (assign_key(key, nums, c, required)) {
+      case KeyStatus::kOk:
+        break;
+      case KeyStatus::kUnknownKey:
+        set_error(error, "unknown key", key);
+        return StereoStatus::kBadCalibration;
+      case KeyStatus::kBadValue:
+        set_error(error, "wrong value count or range for", key);
+        return StereoStatus::kBadCalibration;
     }
   }
   // width, height, fx, fy, cx, cy, baseline, mount height, pitch, 2 × intrinsics.

@@ -64,30 +64,19 @@ std::size_t BoxDepthEstimator::measure_frame(const GreyView& left, const GreyVie
   return n;
 }
 
-BoxDepth BoxDepthEstimator::measure(const GreyView& left, const GreyView& right,
-                                    const Detection& det, std::span<const Occluder> nearer) {
-  BoxDepth r;
-  last_ = DisparityView{};
-  if (!ready_) return r;
-  r.status = StereoStatus::kBadInput;
-  if (!left.valid() || !right.valid() || left.width_px != cal_.width_px ||
-      left.height_px != cal_.height_px || right.width_px != left.width_px ||
-      right.height_px != left.height_px) {
-    return r;
-  }
-  if (!std::isfinite(det.x0) || !std::isfinite(det.x1) || !std::isfinite(det.y0) ||
-      !std::isfinite(det.y1)) {
-    return r;
-  }
-  const float w = static_cast<float>(left.width_px);
-  const float h = static_cast<float>(left.height_px);
+// The matched region of box `det`: clipped to the image, shrunk to the box's interior and
+// capped at the largest ROI, in r.roi; false (r.status set) when nothing of it is left.
+bool BoxDepthEstimator::box_roi(const Detection& det, int width_px, int height_px,
+                                BoxDepth& r) const {
+  const float w = static_cast<float>(width_px);
+  const float h = static_cast<float>(height_px);
   const float bx0 = std::min(det.x0, det.x1);
   const float bx1 = std::max(det.x0, det.x1);
   const float by0 = std::min(det.y0, det.y1);
   const float by1 = std::max(det.y0, det.y1);
   if (bx1 < 0.0F || by1 < 0.0F || bx0 > w - 1.0F || by0 > h - 1.0F) {
     r.status = StereoStatus::kOutsideImage;
-    return r;
+    return false;
   }
   // Clip, then shrink to the interior.
   const float cx0 = std::max(bx0, 0.0F);
@@ -98,7 +87,7 @@ BoxDepth BoxDepthEstimator::measure(const GreyView& left, const GreyView& right,
   const float bh = cy1 - cy0 + 1.0F;
   if (bw < static_cast<float>(cfg_.min_box_px) || bh < static_cast<float>(cfg_.min_box_px)) {
     r.status = StereoStatus::kEmptyBox;
-    return r;
+    return false;
   }
   int x0 = static_cast<int>(std::lround(cx0 + cfg_.shrink_x * bw));
   int x1 = static_cast<int>(std::lround(cx1 - cfg_.shrink_x * bw));
@@ -116,44 +105,17 @@ BoxDepth BoxDepthEstimator::measure(const GreyView& left, const GreyView& right,
     y0 = c - cfg_.max_roi_height_px / 2;
     y1 = y0 + cfg_.max_roi_height_px - 1;
   }
-  x0 = clampi(x0, 0, left.width_px - 1);
-  x1 = clampi(x1, 0, left.width_px - 1);
-  y0 = clampi(y0, 0, left.height_px - 1);
-  y1 = clampi(y1, 0, left.height_px - 1);
+  x0 = clampi(x0, 0, width_px - 1);
+  x1 = clampi(x1, 0, width_px - 1);
+  y0 = clampi(y0, 0, height_px - 1);
+  y1 = clampi(y1, 0, height_px - 1);
   r.roi = PixelRect{x0, y0, x1, y1};
-  const DisparityView out{reinterpret_cast<float*>(disp_.data), r.roi.width_px(), r.roi.height_px(),
-                          disp_.step / sizeof(float)};
-  MatchStats st;
-  const StereoStatus ms = matcher_.match(left, right, r.roi, out, &st);
-  if (ms != StereoStatus::kOk) {
-    r.status = ms;
-    return r;
-  }
-  last_ = out;
-  r.roi_px = st.pixels;
-  r.textured_px = st.textured;
-  r.valid_px = st.valid;
-  if (static_cast<float>(st.textured) < cfg_.min_texture_fraction * static_cast<float>(st.pixels)) {
-    r.status = StereoStatus::kNoTexture;
-    return r;
-  }
-  if (st.valid < cfg_.min_valid_px ||
-      static_cast<float>(st.valid) < cfg_.min_valid_fraction * static_cast<float>(st.textured)) {
-    r.status = StereoStatus::kNoValidDisparity;
-    return r;
-  }
-  if (!nearer.empty()) {
-    const MaskResult mk = mask_occluded(out, r.roi, nearer);
-    const int kept = st.valid - mk.masked_px;
-    r.occluded_px = mk.masked_px;
-    r.occluder_m = mk.nearest_m;
-    r.visible_fraction = static_cast<float>(kept) / static_cast<float>(st.valid);
-    if (kept < cfg_.min_valid_px || r.visible_fraction < cfg_.min_visible_fraction) {
-      r.status = StereoStatus::kOccluded;
-      return r;
-    }
-  }
+  return true;
+}
 
+// The disparity of the nearest strong cluster of `out`'s samples: r.disparity_px (their
+// median), r.spread_px and r.inliers; false (r.status set) when there is none.
+bool BoxDepthEstimator::nearest_cluster(const DisparityView& out, BoxDepth& r) {
   // Histogram (0.5 px bins), nearest strong peak, median of the samples around it.
   std::fill(histogram_.begin(), histogram_.end(), 0);
   const int bins = static_cast<int>(histogram_.size());
@@ -188,7 +150,7 @@ BoxDepth BoxDepthEstimator::measure(const GreyView& left, const GreyView& right,
   }
   if (chosen < 0) {
     r.status = StereoStatus::kNoValidDisparity;
-    return r;
+    return false;
   }
   const float centre = (static_cast<float>(chosen) + 0.5F) * 0.5F;
   const float half = std::max(cfg_.inlier_halfwidth_px, 0.06F * centre);
@@ -198,7 +160,7 @@ BoxDepth BoxDepthEstimator::measure(const GreyView& left, const GreyView& right,
   }
   if (m < static_cast<std::size_t>(std::max(3, cfg_.min_valid_px / 2))) {
     r.status = StereoStatus::kNoValidDisparity;
-    return r;
+    return false;
   }
   const float d = median_inplace(samples_.data(), m);
   for (std::size_t i = 0; i < m; ++i)
@@ -206,6 +168,60 @@ BoxDepth BoxDepthEstimator::measure(const GreyView& left, const GreyView& right,
   r.spread_px = median_inplace(samples_.data(), m);
   r.inliers = static_cast<int>(m);
   r.disparity_px = d;
+  return true;
+}
+
+BoxDepth BoxDepthEstimator::measure(const GreyView& left, const GreyView& right,
+                                    const Detection& det, std::span<const Occluder> nearer) {
+  BoxDepth r;
+  last_ = DisparityView{};
+  if (!ready_) return r;
+  r.status = StereoStatus::kBadInput;
+  if (!left.valid() || !right.valid() || left.width_px != cal_.width_px ||
+      left.height_px != cal_.height_px || right.width_px != left.width_px ||
+      right.height_px != left.height_px) {
+    return r;
+  }
+  if (!std::isfinite(det.x0) || !std::isfinite(det.x1) || !std::isfinite(det.y0) ||
+      !std::isfinite(det.y1)) {
+    return r;
+  }
+  if (!box_roi(det, left.width_px, left.height_px, r)) return r;
+  const DisparityView out{reinterpret_cast<float*>(disp_.data), r.roi.width_px(), r.roi.height_px(),
+                          disp_.step / sizeof(float)};
+  MatchStats st;
+  const StereoStatus ms = matcher_.match(left, right, r.roi, out, &st);
+  if (ms != StereoStatus::kOk) {
+    r.status = ms;
+    return r;
+  }
+  last_ = out;
+  r.roi_px = st.pixels;
+  r.textured_px = st.textured;
+  r.valid_px = st.valid;
+  if (static_cast<float>(st.textured) < cfg_.min_texture_fraction * static_cast<float>(st.pixels)) {
+    r.status = StereoStatus::kNoTexture;
+    return r;
+  }
+  if (st.valid < cfg_.min_valid_px ||
+      static_cast<float>(st.valid) < cfg_.min_valid_fraction * static_cast<float>(st.textured)) {
+    r.status = StereoStatus::kNoValidDisparity;
+    return r;
+  }
+  if (!nearer.empty()) {
+    const MaskResult mk = mask_occluded(out, r.roi, nearer);
+    const int kept = st.valid - mk.masked_px;
+    r.occluded_px = mk.masked_px;
+    r.occluder_m = mk.nearest_m;
+    r.visible_fraction = static_cast<float>(kept) / static_cast<float>(st.valid);
+    if (kept < cfg_.min_valid_px || r.visible_fraction < cfg_.min_visible_fraction) {
+      r.status = StereoStatus::kOccluded;
+      return r;
+    }
+  }
+
+  if (!nearest_cluster(out, r)) return r;
+  const float d = r.disparity_px;
   if (!(d >= cfg_.min_disparity_px)) {
     r.status = StereoStatus::kOutOfRange;
     return r;
@@ -260,18 +276,10 @@ double ObstacleBand::height_above_floor_m(double v_px, double depth_m) const {
   return cal_.mount_height_m - depth_m * k;
 }
 
-StereoStatus ObstacleBand::compute(const GreyView& left, const GreyView& right, BandResult& out) {
-  out = BandResult{};
-  if (!ready_) return out.status;
-  out.status = StereoStatus::kBadInput;
-  if (!left.valid() || !right.valid() || left.width_px != cal_.width_px ||
-      left.height_px != cal_.height_px || right.width_px != cal_.width_px ||
-      right.height_px != cal_.height_px) {
-    return out.status;
-  }
+// The band of both images at 1/scale: scale × scale box averages (rounded).
+void ObstacleBand::downscale(const GreyView& left, const GreyView& right) {
   const int sw = small_l_.cols;
   const int sh = small_l_.rows;
-  // scale × scale box average of the band (rounded).
   const int k = cfg_.scale;
   const int half = k * k / 2;
   const int shift = k == 2 ? 2 : 4;
@@ -293,6 +301,21 @@ StereoStatus ObstacleBand::compute(const GreyView& left, const GreyView& right, 
       sr[x] = static_cast<std::uint8_t>(sumr >> shift);
     }
   }
+}
+
+StereoStatus ObstacleBand::compute(const GreyView& left, const GreyView& right, BandResult& out) {
+  out = BandResult{};
+  if (!ready_) return out.status;
+  out.status = StereoStatus::kBadInput;
+  if (!left.valid() || !right.valid() || left.width_px != cal_.width_px ||
+      left.height_px != cal_.height_px || right.width_px != cal_.width_px ||
+      right.height_px != cal_.height_px) {
+    return out.status;
+  }
+  const int sw = small_l_.cols;
+  const int sh = small_l_.rows;
+  downscale(left, right);
+  const int k = cfg_.scale;
   const GreyView gl{small_l_.data, sw, sh, small_l_.step};
   const GreyView gr{small_r_.data, sw, sh, small_r_.step};
   const DisparityView dv{reinterpret_cast<float*>(disp_.data), sw, sh, disp_.step / sizeof(float)};

@@ -112,6 +112,9 @@ class BoxDepthEstimator {
   [[nodiscard]] const BoxDepthConfig& config() const { return cfg_; }
 
  private:
+  bool box_roi(const Detection& det, int width_px, int height_px, BoxDepth& r) const;
+  bool nearest_cluster(const DisparityView& out, BoxDepth& r);
+
   StereoCalibration cal_{};
   BoxDepthConfig cfg_{};
   CensusMatcher matcher_;
@@ -199,6 +202,8 @@ class ObstacleBand {
   [[nodiscard]] const cv::Mat& last_obstacle_mask() const { return mask_; }
 
  private:
+  void downscale(const GreyView& left, const GreyView& right);
+
   StereoCalibration cal_{};
   BandConfig cfg_{};
   CensusMatcher matcher_;
