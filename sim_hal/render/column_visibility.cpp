@@ -79,31 +79,21 @@ void add_coverage(std::vector<CasterScratch::Interval>& iv, SlotStats* stats) {
   }
 }
 
-}  // namespace
-
-void resolve_column(const ColumnRay& ray, const StereoRig& rig, const PreparedScene& sc,
-                    CasterScratch& scr, SlotStats* stats) {
+// Background: sky above the wall's top edge, wall down to its foot, floor below. The
+// edges follow from the wall distance; the per-row tests (as in cast_pixels) settle the
+// rows next to them.
+void fill_background(const ColumnRay& ray, const StereoRig& rig, const PreparedScene& sc,
+                     CasterScratch& scr) {
   const int height = rig.height_px;
-  const int u = ray.u;
-  const double ox = ray.ox;
-  const double oy = ray.oy;
   const double h = ray.h;
-  const double dx = ray.dx;
-  const double dy = ray.dy;
   const double n = ray.n;
   const double inv_n = ray.inv_n;
-  const double inv_f = ray.inv_f;
   const double wall_top_rel = sc.wall_height_m - h;
   const WallHit& wall = ray.wall;
   double* zbuf = scr.zbuf.data();
   int* owner = scr.owner.data();
   const double* row_b = scr.row_b.data();
   const double* row_inv_b = scr.row_inv_b.data();
-  const std::size_t n_parts = sc.parts.size();
-
-  // Background: sky above the wall's top edge, wall down to its foot, floor below. The
-  // edges follow from the wall distance; the per-row tests (as in cast_pixels) settle
-  // the rows next to them.
   auto is_floor = [&](int v) { return row_b[v] > 0.0 && h * n * row_inv_b[v] < wall.s; };
   auto is_wall_or_floor = [&](int v) { return -row_b[v] * inv_n * wall.s <= wall_top_rel; };
   const double rows_per_rel_m = rig.fy_px * n / wall.s;
@@ -130,6 +120,28 @@ void resolve_column(const ColumnRay& ray, const StereoRig& rig, const PreparedSc
     zbuf[v] = hn * row_inv_b[v];
     owner[v] = kOwnerFloor;
   }
+}
+
+}  // namespace
+
+void resolve_column(const ColumnRay& ray, const StereoRig& rig, const PreparedScene& sc,
+                    CasterScratch& scr, SlotStats* stats) {
+  const int u = ray.u;
+  const double ox = ray.ox;
+  const double oy = ray.oy;
+  const double h = ray.h;
+  const double dx = ray.dx;
+  const double dy = ray.dy;
+  const double n = ray.n;
+  const double inv_n = ray.inv_n;
+  const double inv_f = ray.inv_f;
+  double* zbuf = scr.zbuf.data();
+  int* owner = scr.owner.data();
+  const double* row_b = scr.row_b.data();
+  const double* row_inv_b = scr.row_inv_b.data();
+  const std::size_t n_parts = sc.parts.size();
+
+  fill_background(ray, rig, sc, scr);
 
   // Parts: depth test over the rows each one can cover.
   scr.intervals.clear();

@@ -10,6 +10,59 @@
 
 namespace parallax::sim {
 
+namespace {
+
+// One pixel's ray: the eye, its horizontal direction and its slope (k, and 1/k or inf).
+struct PixelRay {
+  double ox, oy, h, dx, dy, k, inv_k;
+};
+
+// The nearest part that the ray hits before `best` (the background's distance): best, its
+// side-entry distance best_s0 and owner are updated. With stats, each part hit counts
+// this pixel once as unoccluded.
+void nearest_part(const PreparedScene& sc, const CasterScratch& scr, int u, std::uint32_t pixel,
+                  const PixelRay& r, SlotStats* stats, double& best, double& best_s0, int& owner) {
+  const int* part_u0 = scr.part_u0.data();
+  const int* part_u1 = scr.part_u1.data();
+  const std::size_t n_parts = sc.parts.size();
+  for (std::size_t p = 0; p < n_parts; ++p) {
+    if (u < part_u0[p] || u > part_u1[p]) continue;
+    const PreparedPart& part = sc.parts[p];
+    double s0 = 0.0;
+    double s1 = 0.0;
+    if (!footprint_span(part, r.ox, r.oy, r.dx, r.dy, s0, s1)) continue;
+    double s = 0.0;
+    if (!height_window(std::max(s0, 0.0), s1, part.z_min_m - r.h, part.z_max_m - r.h, r.k, r.inv_k,
+                       s)) {
+      continue;
+    }
+    if (stats != nullptr) {
+      SlotStats& st = stats[part.slot];
+      if (st.stamp != pixel) {
+        st.stamp = pixel;
+        ++st.unoccluded_px;
+      }
+    }
+    if (s < best) {
+      best = s;
+      best_s0 = s0;
+      owner = static_cast<int>(p);
+    }
+  }
+}
+
+// A visible pixel (u, v) of a part at `depth`: its count, box and nearest depth.
+void note_visible(SlotStats& st, int u, int v, double depth) {
+  if (st.visible_px++ == 0) st.nearest_depth_m = static_cast<float>(depth);
+  st.x_min = std::min(st.x_min, u);
+  st.x_max = std::max(st.x_max, u);
+  st.y_min = std::min(st.y_min, v);
+  st.y_max = std::max(st.y_max, v);
+  st.nearest_depth_m = std::min(st.nearest_depth_m, static_cast<float>(depth));
+}
+
+}  // namespace
+
 void cast_pixels(const CastInputs& in, CasterScratch& scr, EyeTarget out) {
   const StereoRig& rig = *in.rig;
   const PreparedScene& sc = *in.scene;
@@ -67,30 +120,8 @@ void cast_pixels(const CastInputs& in, CasterScratch& scr, EyeTarget out) {
       }
       double best_s0 = 0.0;
       const auto pixel = static_cast<std::uint32_t>(v * width + u);
-      for (std::size_t p = 0; p < n_parts; ++p) {
-        if (u < part_u0[p] || u > part_u1[p]) continue;
-        const PreparedPart& part = sc.parts[p];
-        double s0 = 0.0;
-        double s1 = 0.0;
-        if (!footprint_span(part, ox, oy, dx, dy, s0, s1)) continue;
-        double s = 0.0;
-        if (!height_window(std::max(s0, 0.0), s1, part.z_min_m - h, part.z_max_m - h, k, inv_k,
-                           s)) {
-          continue;
-        }
-        if (truth) {
-          SlotStats& st = out.stats[part.slot];
-          if (st.stamp != pixel) {
-            st.stamp = pixel;
-            ++st.unoccluded_px;
-          }
-        }
-        if (s < best) {
-          best = s;
-          best_s0 = s0;
-          owner = static_cast<int>(p);
-        }
-      }
+      nearest_part(sc, scr, u, pixel, PixelRay{ox, oy, h, dx, dy, k, inv_k},
+                   truth ? out.stats : nullptr, best, best_s0, owner);
 
       const double depth = best * inv_n;
       float grey = 0.0f;
@@ -113,15 +144,7 @@ void cast_pixels(const CastInputs& in, CasterScratch& scr, EyeTarget out) {
           grey = cap_grey(sc, bank, part, px, py, k < 0.0, depth, inv_f, up);
         }
         instance = part.instance;
-        if (truth) {
-          SlotStats& st = out.stats[part.slot];
-          if (st.visible_px++ == 0) st.nearest_depth_m = static_cast<float>(depth);
-          st.x_min = std::min(st.x_min, u);
-          st.x_max = std::max(st.x_max, u);
-          st.y_min = std::min(st.y_min, v);
-          st.y_max = std::max(st.y_max, v);
-          st.nearest_depth_m = std::min(st.nearest_depth_m, static_cast<float>(depth));
-        }
+        if (truth) note_visible(out.stats[part.slot], u, v, depth);
       } else if (owner == kOwnerFloor) {
         const int level = mip_level(sc.floor, flat_footprint_sq(depth, inv_f, up));
         grey = floor_grey(sc, bank, ox + best * dx, oy + best * dy, level);

@@ -145,6 +145,121 @@ struct SimRunner::Impl {
       ++r.can_frames_logged;
     }
   }
+
+  // Lockstep: time 0, then a firmware to attach, waited for in slices so that a stop
+  // request (SIGTERM) is honoured while waiting. False when none came.
+  bool wait_for_attach() {
+    lockstep->publish_time(0);
+    if (!cfg.quiet)
+      std::printf("parallax-sim: waiting for a firmware on lockstep:%s\n", cfg.channel.c_str());
+    bool attached = false;
+    for (double waited_s = 0.0; !attached && !stop && waited_s < cfg.attach_timeout_s;
+         waited_s += 0.1)
+      attached = lockstep->wait_for_attach(100 * hal::kNsPerMs);
+    return attached;
+  }
+
+  // The tick's time. Lockstep: time first, then wait for the firmware if it is due: it runs
+  // on the world as it was at t, and the tick sees everything it sent. Nothing runs
+  // concurrently. With clock jitter the firmware sees a slightly different (still
+  // monotonic) time; the handshake waits on the time it was given. False (outcome set when
+  // the firmware hung or left) when the run ends.
+  bool reach_time(hal::TimeNs t, hal::TimeNs fw_timeout, SimReport& r) {
+    if (!lockstep) return realtime->sleep_until_ns(t);
+    const hal::TimeNs t_fw = clock_jitter ? clock_jitter->published_ns(t) : t;
+    lockstep->publish_time(t_fw);
+    if (!lockstep->wait_for_firmware(t_fw, fw_timeout)) {
+      r.outcome = "firmware_hung";
+      return false;
+    }
+    if (!lockstep->firmware_attached()) {
+      r.outcome = r.outcome == "running" ? "firmware_exited" : r.outcome;
+      return false;
+    }
+    return true;
+  }
+
+  // Plant: advance one tick, then check the swept footprint; at first contact the robot
+  // stops. Returns the pose after the tick.
+  Pose2d advance_plant(double t_s, bool& collided, SimReport& r) {
+    const Pose2d before = plant->pose();
+    if (const Contact c = robot->advance(world, t_s, 1e-3); c.hit) {
+      collided = true;
+      r.collision_time_s = c.t_s;
+      r.collision_obstacle_id = c.obstacle_id;
+      r.outcome = "collision";
+    }
+    const Pose2d p = plant->pose();
+    r.path_length_m += std::hypot(p.x_m - before.x_m, p.y_m - before.y_m);
+    return p;
+  }
+
+  // One camera frame at pose p: rendered, faulted, published (and hashed), saved.
+  void publish_frame(hal::TimeNs t, double t_s, const Pose2d& p, std::uint64_t& frame_index,
+                     std::uint64_t& hash) {
+    renderer->render(world, p, t_s, frame_index++, frame);
+    if (!camera_faults || camera_faults->apply(t, frame.left, frame.right)) {
+      camera->publish(frame.left, frame.right, t);
+      hash = fnv1a(fnv1a(hash, frame.left), frame.right);
+    }
+    const std::uint64_t counter = camera->frames_published();
+    if (!cfg.frames_dir.empty() && (counter - 1) % cfg.frames_every == 0)
+      save_left_frame(cfg.frames_dir, counter, frame);
+  }
+
+  // Progress: one refreshing line on a terminal, a line every 5 s of sim time in a log.
+  void print_progress(hal::TimeNs t, double t_s, const Pose2d& p, double goal_d,
+                      std::uint64_t frame_index) const {
+    if (cfg.quiet || t % (tty ? 500 * hal::kNsPerMs : 5 * hal::kNsPerS) != 0) return;
+    std::printf("%s  sim %6.1f s  pose (%5.2f, %5.2f) m  %5.2f m to goal  %4llu frames%s",
+                tty ? "\r" : "", t_s, p.x_m, p.y_m, goal_d,
+                static_cast<unsigned long long>(frame_index), tty ? "  " : "\n");
+    std::fflush(stdout);
+  }
+
+  // The report's totals after the last tick t; the clocks are shut down.
+  void finish_report(hal::TimeNs t, hal::TimeNs end, std::uint64_t hash, SimReport& r) {
+    if (r.outcome == "running") r.outcome = "timeout";
+    if (r.time_s == 0.0) r.time_s = static_cast<double>(std::min(t, end)) * 1e-9;
+    if (lockstep) {
+      r.firmware_steps = lockstep->firmware_steps();
+      lockstep->shutdown();
+    }
+    if (realtime) realtime->shutdown();
+    if (log) log->flush();
+    const Pose2d p = plant->pose();
+    r.final_pose = p;
+    r.final_goal_distance_m = std::hypot(p.x_m - world.goal_m.x(), p.y_m - world.goal_m.y());
+    r.path_ratio = r.shortest_path_m > 0 ? r.path_length_m / r.shortest_path_m : 0.0;
+    r.camera_frames = camera->frames_published();
+    r.image_hash = hash;
+    for (int w = 0; w < 2; ++w) {
+      const auto& c = mc[w]->counters();
+      r.mc_commands_applied[w] = c.commands_applied;
+      r.mc_commands_rejected[w] = c.command_rejected;
+      r.mc_command_timeouts[w] = mc[w]->command_timeouts();
+      r.mc_commands_spoofed[w] = c.command_spoofed;
+      r.mc_commands_replayed[w] = c.command_replayed;
+      r.mc_commands_unkeyed[w] = c.command_unkeyed;
+    }
+    r.can_key = hal::to_string(key_status);
+    if (!faults.empty()) r.faults_json = fault_report_json(faults, tally);
+  }
+
+  // The report, trajectory and map files that were asked for.
+  void write_outputs(const SimReport& r) const {
+    if (!cfg.report_path.empty()) write_text(cfg.report_path, report_to_json(r));
+    if (!cfg.trajectory_path.empty()) write_text(cfg.trajectory_path, trajectory_to_json(r));
+    if (!cfg.map_path.empty()) {
+      MapImageOptions mo;
+      mo.robot = robot->disc();
+      for (const auto& smp : r.trajectory)
+        mo.driven_path_m.emplace_back(smp.pose.x_m, smp.pose.y_m);
+      mo.title = world.name + ": " + r.outcome;
+      const std::string err = write_map_png(world, cfg.map_path, mo);
+      if (!err.empty()) std::fprintf(stderr, "parallax-sim: %s\n", err.c_str());
+    }
+  }
 };
 
 SimRunner::SimRunner(SimConfig config) : impl_(std::make_unique<Impl>()) {
@@ -277,19 +392,9 @@ SimReport SimRunner::run() {
   SimReport r;
   r.world = s.world.name;
   r.shortest_path_m = s.plan.feasible ? s.plan.length_m : 0.0;
-  if (s.lockstep) {
-    s.lockstep->publish_time(0);
-    if (!s.cfg.quiet)
-      std::printf("parallax-sim: waiting for a firmware on lockstep:%s\n", s.cfg.channel.c_str());
-    // In slices, so that a stop request (SIGTERM) is honoured while waiting.
-    bool attached = false;
-    for (double waited_s = 0.0; !attached && !s.stop && waited_s < s.cfg.attach_timeout_s;
-         waited_s += 0.1)
-      attached = s.lockstep->wait_for_attach(100 * hal::kNsPerMs);
-    if (!attached) {
-      r.outcome = "no_firmware";
-      return r;
-    }
+  if (s.lockstep && !s.wait_for_attach()) {
+    r.outcome = "no_firmware";
+    return r;
   }
   const hal::TimeNs camera_period =
       static_cast<hal::TimeNs>(std::llround(1e9 / std::max(s.cfg.robot.camera.rate_hz, 0.1)));
@@ -306,24 +411,7 @@ SimReport SimRunner::run() {
   hal::TimeNs t = 0;
   for (; t <= end && !s.stop; t += kTickNs) {
     const double t_s = static_cast<double>(t) * 1e-9;
-    if (s.lockstep) {
-      // Time first, then wait for the firmware if it is due: it runs on the world as it was
-      // at t, and the tick below sees everything it sent. Nothing runs concurrently.
-      // With clock jitter the firmware sees a slightly different (still monotonic) time;
-      // the handshake waits on the time it was given.
-      const hal::TimeNs t_fw = s.clock_jitter ? s.clock_jitter->published_ns(t) : t;
-      s.lockstep->publish_time(t_fw);
-      if (!s.lockstep->wait_for_firmware(t_fw, fw_timeout)) {
-        r.outcome = "firmware_hung";
-        break;
-      }
-      if (!s.lockstep->firmware_attached()) {
-        r.outcome = r.outcome == "running" ? "firmware_exited" : r.outcome;
-        break;
-      }
-    } else if (!s.realtime->sleep_until_ns(t)) {
-      break;
-    }
+    if (!s.reach_time(t, fw_timeout, r)) break;
     s.drain_log(t, r);
     if (s.faults.empty()) {
       s.mc[0]->step(t);
@@ -332,16 +420,7 @@ SimReport SimRunner::run() {
       s.step_faulty_nodes(t, t_s);
     }
     s.drain_log(t, r);
-    // Plant: advance, then check the swept footprint; at first contact the robot stops.
-    const Pose2d before = s.plant->pose();
-    if (const Contact c = s.robot->advance(s.world, t_s, 1e-3); c.hit) {
-      collided = true;
-      r.collision_time_s = c.t_s;
-      r.collision_obstacle_id = c.obstacle_id;
-      r.outcome = "collision";
-    }
-    const Pose2d p = s.plant->pose();
-    r.path_length_m += std::hypot(p.x_m - before.x_m, p.y_m - before.y_m);
+    const Pose2d p = s.advance_plant(t_s, collided, r);
     if (t >= next_sample) {
       next_sample += kTrajectoryPeriodNs;
       r.trajectory.push_back({t_s, p});
@@ -350,14 +429,7 @@ SimReport SimRunner::run() {
     }
     if (t >= next_camera) {
       next_camera += camera_period;
-      s.renderer->render(s.world, p, t_s, frame_index++, s.frame);
-      if (!s.camera_faults || s.camera_faults->apply(t, s.frame.left, s.frame.right)) {
-        s.camera->publish(s.frame.left, s.frame.right, t);
-        hash = fnv1a(fnv1a(hash, s.frame.left), s.frame.right);
-      }
-      const std::uint64_t counter = s.camera->frames_published();
-      if (!s.cfg.frames_dir.empty() && (counter - 1) % s.cfg.frames_every == 0)
-        save_left_frame(s.cfg.frames_dir, counter, s.frame);
+      s.publish_frame(t, t_s, p, frame_index, hash);
     }
     const double goal_d = std::hypot(p.x_m - s.world.goal_m.x(), p.y_m - s.world.goal_m.y());
     if (s.progress_file != nullptr && t >= next_progress) {
@@ -367,13 +439,7 @@ SimReport SimRunner::run() {
                    t_s, p.x_m, p.y_m, goal_d, static_cast<unsigned long long>(frame_index));
       std::fflush(s.progress_file);
     }
-    // Progress: one refreshing line on a terminal, a line every 5 s of sim time in a log.
-    if (!s.cfg.quiet && t % (s.tty ? 500 * hal::kNsPerMs : 5 * hal::kNsPerS) == 0) {
-      std::printf("%s  sim %6.1f s  pose (%5.2f, %5.2f) m  %5.2f m to goal  %4llu frames%s",
-                  s.tty ? "\r" : "", t_s, p.x_m, p.y_m, goal_d,
-                  static_cast<unsigned long long>(frame_index), s.tty ? "  " : "\n");
-      std::fflush(stdout);
-    }
+    s.print_progress(t, t_s, p, goal_d, frame_index);
     if (!collided && goal_d < s.world.goal_radius_m && r.outcome != "goal") {
       r.outcome = "goal";
       r.time_s = t_s;
@@ -385,42 +451,8 @@ SimReport SimRunner::run() {
     }
   }
   if (!s.cfg.quiet && s.tty) std::printf("\n");
-  if (r.outcome == "running") r.outcome = "timeout";
-  if (r.time_s == 0.0) r.time_s = static_cast<double>(std::min(t, end)) * 1e-9;
-  if (s.lockstep) {
-    r.firmware_steps = s.lockstep->firmware_steps();
-    s.lockstep->shutdown();
-  }
-  if (s.realtime) s.realtime->shutdown();
-  if (s.log) s.log->flush();
-  const Pose2d p = s.plant->pose();
-  r.final_pose = p;
-  r.final_goal_distance_m = std::hypot(p.x_m - s.world.goal_m.x(), p.y_m - s.world.goal_m.y());
-  r.path_ratio = r.shortest_path_m > 0 ? r.path_length_m / r.shortest_path_m : 0.0;
-  r.camera_frames = s.camera->frames_published();
-  r.image_hash = hash;
-  for (int w = 0; w < 2; ++w) {
-    const auto& c = s.mc[w]->counters();
-    r.mc_commands_applied[w] = c.commands_applied;
-    r.mc_commands_rejected[w] = c.command_rejected;
-    r.mc_command_timeouts[w] = s.mc[w]->command_timeouts();
-    r.mc_commands_spoofed[w] = c.command_spoofed;
-    r.mc_commands_replayed[w] = c.command_replayed;
-    r.mc_commands_unkeyed[w] = c.command_unkeyed;
-  }
-  r.can_key = hal::to_string(s.key_status);
-  if (!s.faults.empty()) r.faults_json = fault_report_json(s.faults, s.tally);
-  if (!s.cfg.report_path.empty()) write_text(s.cfg.report_path, report_to_json(r));
-  if (!s.cfg.trajectory_path.empty()) write_text(s.cfg.trajectory_path, trajectory_to_json(r));
-  if (!s.cfg.map_path.empty()) {
-    MapImageOptions mo;
-    mo.robot = s.robot->disc();
-    for (const auto& smp : r.trajectory)
-      mo.driven_path_m.emplace_back(smp.pose.x_m, smp.pose.y_m);
-    mo.title = s.world.name + ": " + r.outcome;
-    const std::string err = write_map_png(s.world, s.cfg.map_path, mo);
-    if (!err.empty()) std::fprintf(stderr, "parallax-sim: %s\n", err.c_str());
-  }
+  s.finish_report(t, end, hash, r);
+  s.write_outputs(r);
   return r;
 }
 

@@ -141,10 +141,12 @@ double transition_delay_s(const json& transitions, std::initializer_list<const c
   return -1.0;
 }
 
-ordered_json merge_reports(const json& sim, const json& fw, const MissionInfo& info) {
-  ordered_json r;
+namespace {
+
+// The run as the simulator saw it: outcome (parallax-hil's stop overrides it), world, time,
+// path and clearance. Returns the simulated time.
+double merge_run(const json& sim, const MissionInfo& info, ordered_json& r) {
   const bool have_sim = sim.is_object();
-  const bool have_fw = fw.is_object();
   std::string outcome = have_sim && sim.contains("outcome") && sim["outcome"].is_string()
                             ? sim["outcome"].get<std::string>()
                             : "sim_failed";
@@ -173,17 +175,25 @@ ordered_json merge_reports(const json& sim, const json& fw, const MissionInfo& i
     r["min_clearance_m"] = nullptr;
   r["final_goal_distance_m"] =
       have_sim ? as_json(number_or(sim, {"final_goal_distance_m"}, 0.0)) : nullptr;
+  return time_s;
+}
 
-  std::vector<std::string> missing;
-  auto fw_counter = [&](const char* out_name, std::initializer_list<const char*> names) {
-    std::optional<double> v;
-    for (const char* n : names) {
-      if ((v = counter(fw, n))) break;
-    }
-    if (!v) missing.emplace_back(out_name);
-    r[out_name] = as_json(v);
-  };
-  fw_counter("deadline_misses", {"deadline_misses"});
+// r[out_name]: the first of the firmware's counters `names` it reports; null and named in
+// `missing` when it reports none.
+void fw_counter(const json& fw, const char* out_name, std::initializer_list<const char*> names,
+                ordered_json& r, std::vector<std::string>& missing) {
+  std::optional<double> v;
+  for (const char* n : names) {
+    if ((v = counter(fw, n))) break;
+  }
+  if (!v) missing.emplace_back(out_name);
+  r[out_name] = as_json(v);
+}
+
+// The firmware's real-time counters: deadline misses, dropped frames, heap allocations.
+void merge_realtime(const json& fw, ordered_json& r, std::vector<std::string>& missing) {
+  const bool have_fw = fw.is_object();
+  fw_counter(fw, "deadline_misses", {"deadline_misses"}, r, missing);
   // parallax-fw: frames that arrived while perception was busy, plus frames the camera
   // produced that perception never got (counter gaps).
   if (have_fw && !counter(fw, "dropped_frames") &&
@@ -194,20 +204,25 @@ ordered_json merge_reports(const json& sim, const json& fw, const MissionInfo& i
     r["dropped_frames_detail"] = {{"dropped_late", as_json(late)},
                                   {"skipped_by_camera", as_json(skipped)}};
   } else {
-    fw_counter("dropped_frames", {"dropped_frames", "frames_dropped"});
+    fw_counter(fw, "dropped_frames", {"dropped_frames", "frames_dropped"}, r, missing);
   }
   // The firmware's guarantee is about its task threads (control, perception); with --dds the
   // process also runs Cyclone's threads, which allocate by design, so that figure is kept
   // apart as heap_allocs_after_init_all_threads.
-  fw_counter("heap_allocs_after_init",
+  fw_counter(fw, "heap_allocs_after_init",
              {"heap_allocs_after_init", "heap.task_thread_allocations_after_init",
-              "allocs_after_init", "heap.allocations_after_init"});
+              "allocs_after_init", "heap.allocations_after_init"},
+             r, missing);
   if (have_fw && find_any(fw, {"heap.allocations_after_init"}) != nullptr) {
     r["heap_allocs_after_init_all_threads"] =
         as_json(number_or(fw, {"heap.allocations_after_init"}, 0.0));
   }
+}
 
-  // CAN: every frame on the bus (the simulator's log) and every error either end saw.
+// CAN: every frame on the bus (the simulator's log) and every error either end saw.
+void merge_can(const json& sim, const json& fw, ordered_json& r,
+               std::vector<std::string>& missing) {
+  const bool have_sim = sim.is_object();
   r["can_frames"] = have_sim ? as_json(number_or(sim, {"can_frames_logged"}, 0.0)) : nullptr;
   double mc_rejected = 0;
   if (have_sim) {
@@ -230,9 +245,12 @@ ordered_json merge_reports(const json& sim, const json& fw, const MissionInfo& i
   r["can_errors"] = as_json(mc_rejected + fw_can.value_or(0.0));
   r["can_errors_detail"] = {{"motor_controllers_rejected", as_json(mc_rejected)},
                             {"firmware", as_json(fw_can)}};
+}
 
+// Stage latencies and the end-to-end latency.
+void merge_latency(const json& fw, ordered_json& r, std::vector<std::string>& missing) {
   r["latency_us"] = stage_latencies(fw);
-  if (have_fw && r["latency_us"].empty()) missing.emplace_back("latency_us");
+  if (fw.is_object() && r["latency_us"].empty()) missing.emplace_back("latency_us");
   ordered_json e2e;
   if (const json* e = find_any(
           fw, {"e2e_latency_us", "end_to_end_latency_us", "e2e_latency", "end_to_end_latency",
@@ -240,7 +258,12 @@ ordered_json merge_reports(const json& sim, const json& fw, const MissionInfo& i
     e2e = latency_summary_us(*e);
   if (e2e.is_null()) missing.emplace_back("e2e_latency_us");
   r["e2e_latency_us"] = e2e;
+}
 
+// The supervisor's transitions and final state; the firmware's last time and outcome; after
+// a killed simulator, how soon the firmware stopped the wheels.
+void merge_supervisor(const json& fw, const MissionInfo& info, ordered_json& r,
+                      std::vector<std::string>& missing) {
   ordered_json sup;
   sup["transitions"] = supervisor_transitions(fw);
   const json* final_state =
@@ -254,7 +277,7 @@ ordered_json merge_reports(const json& sim, const json& fw, const MissionInfo& i
     missing.emplace_back("supervisor");
   }
   r["supervisor"] = sup;
-  const auto fw_last = have_fw ? seconds_of(fw, "last_time") : std::nullopt;
+  const auto fw_last = fw.is_object() ? seconds_of(fw, "last_time") : std::nullopt;
   r["firmware_last_time_s"] = fw_last ? ordered_json(*fw_last) : ordered_json(nullptr);
   const json* fw_outcome = find_any(fw, {"outcome"});
   r["firmware_outcome"] = fw_outcome ? ordered_json(*fw_outcome) : ordered_json(nullptr);
@@ -273,31 +296,46 @@ ordered_json merge_reports(const json& sim, const json& fw, const MissionInfo& i
                        {"safe_state", ds >= 0 ? ordered_json(safe_state) : ordered_json(nullptr)},
                        {"safe_state_delay_s", or_null(ds)}};
   }
-  if (info.sim_restarted_at_wall_s >= 0.0) {
-    // The second simulator's robot starts again at the start pose; a firmware latched in
-    // SAFE_STOP must not move it. Its motor controllers count what the firmware sent.
-    const json& s2 = info.restarted_sim_report;
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    auto num_or_null = [](double v) {
-      return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr);
-    };
-    auto both = [&](const char* key) {
-      return number_or(s2, {(std::string("motor_controllers.left.") + key).c_str()}, nan) +
-             number_or(s2, {(std::string("motor_controllers.right.") + key).c_str()}, nan);
-    };
-    r["sim_restart"] = {
-        {"started_at_wall_s", info.sim_restarted_at_wall_s},
-        {"sim_exit", info.restarted_sim_exit},
-        {"firmware_reattached", num_or_null(number_or(fw, {"clock_reattachments"}, nan))},
-        {"time_s", num_or_null(number_or(s2, {"time_s"}, nan))},
-        {"path_length_m", num_or_null(number_or(s2, {"path_length_m"}, nan))},
-        {"firmware_steps", num_or_null(number_or(s2, {"firmware_steps"}, nan))},
-        {"wheel_commands_applied", num_or_null(both("commands_applied"))},
-        {"wheel_commands_refused",
-         num_or_null(both("commands_rejected") + both("commands_replayed") +
-                     both("commands_spoofed") + both("commands_unkeyed"))},
-        {"sim_report", s2.is_object() ? ordered_json(s2) : ordered_json(nullptr)}};
-  }
+}
+
+// The second simulator's robot starts again at the start pose; a firmware latched in
+// SAFE_STOP must not move it. Its motor controllers count what the firmware sent.
+ordered_json sim_restart_summary(const json& fw, const MissionInfo& info) {
+  const json& s2 = info.restarted_sim_report;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  auto num_or_null = [](double v) {
+    return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr);
+  };
+  auto both = [&](const char* key) {
+    return number_or(s2, {(std::string("motor_controllers.left.") + key).c_str()}, nan) +
+           number_or(s2, {(std::string("motor_controllers.right.") + key).c_str()}, nan);
+  };
+  return {
+      {"started_at_wall_s", info.sim_restarted_at_wall_s},
+      {"sim_exit", info.restarted_sim_exit},
+      {"firmware_reattached", num_or_null(number_or(fw, {"clock_reattachments"}, nan))},
+      {"time_s", num_or_null(number_or(s2, {"time_s"}, nan))},
+      {"path_length_m", num_or_null(number_or(s2, {"path_length_m"}, nan))},
+      {"firmware_steps", num_or_null(number_or(s2, {"firmware_steps"}, nan))},
+      {"wheel_commands_applied", num_or_null(both("commands_applied"))},
+      {"wheel_commands_refused", num_or_null(both("commands_rejected") + both("commands_replayed") +
+                                             both("commands_spoofed") + both("commands_unkeyed"))},
+      {"sim_report", s2.is_object() ? ordered_json(s2) : ordered_json(nullptr)}};
+}
+
+}  // namespace
+
+ordered_json merge_reports(const json& sim, const json& fw, const MissionInfo& info) {
+  ordered_json r;
+  const bool have_sim = sim.is_object();
+  const bool have_fw = fw.is_object();
+  const double time_s = merge_run(sim, info, r);
+  std::vector<std::string> missing;
+  merge_realtime(fw, r, missing);
+  merge_can(sim, fw, r, missing);
+  merge_latency(fw, r, missing);
+  merge_supervisor(fw, info, r, missing);
+  if (info.sim_restarted_at_wall_s >= 0.0) r["sim_restart"] = sim_restart_summary(fw, info);
   r["wall_s"] = info.wall_s;
   r["realtime_factor"] = info.wall_s > 0 ? time_s / info.wall_s : 0.0;
   r["exit_codes"] = {{"sim", info.sim_exit}, {"firmware", info.firmware_exit}};
