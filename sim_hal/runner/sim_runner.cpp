@@ -278,7 +278,7 @@ void SimRunner::request_stop() {
 
 bool SimRunner::init() {
   Impl& s = *impl_;
-  LoadResult loaded = make_world(s.cfg.world_spec);
+  LoadResult loaded = make_world(s.cfg.world_spec, robot_disc(s.cfg.robot));
   if (!loaded.ok()) {
     error_ = loaded.error;
     return false;

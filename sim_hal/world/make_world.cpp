@@ -7,7 +7,7 @@
 
 namespace parallax::sim {
 
-LoadResult make_world(const std::string& spec) {
+LoadResult make_world(const std::string& spec, const RobotDisc& robot) {
   LoadResult r;
   if (auto paper = paper_arena(spec)) {
     r.world = std::move(paper);
@@ -17,7 +17,11 @@ LoadResult make_world(const std::string& spec) {
       r.error = parsed.error;
       return r;
     }
-    return make_random_world(*parsed.options);  // validated while generating
+    r = make_random_world(*parsed.options);  // validated for the default robot while generating
+    const RobotDisc generated_for{};
+    if (!r.ok() ||
+        (robot.radius_m == generated_for.radius_m && robot.height_m == generated_for.height_m))
+      return r;
   } else if (spec.size() > 5 && spec.compare(spec.size() - 5, 5, ".json") == 0) {
     r = load_world_file(spec);
     if (!r.ok()) return r;
@@ -27,7 +31,9 @@ LoadResult make_world(const std::string& spec) {
               "or a .json file)";
     return r;
   }
-  const Validation v = validate_world(*r.world);
+  PlannerOptions options;
+  options.robot = robot;
+  const Validation v = validate_world(*r.world, options);
   if (!v.ok) {
     r.error = spec + ": " + v.error;
     r.world.reset();

@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include "sim_hal/world/footprint.hpp"
 #include "sim_hal/world/load_result.hpp"
 
 namespace parallax::sim {
@@ -11,7 +12,9 @@ namespace parallax::sim {
 //   "paper6x6", "paper7x10"                    the paper's arenas (paper_arenas.hpp)
 //   "random:SEED[,size=WxH][,obstacles=N][,moving=M]"   random_world.hpp
 //   a path to a .json world file               world_json.hpp, WORLD_FORMAT.md
-// The world is then checked by validate_world(); an infeasible world is an error.
-LoadResult make_world(const std::string& spec);
+// The world is then checked by validate_world() for `robot` (the simulated robot's disc,
+// SimRobot::disc()); a world infeasible for it is an error. Random worlds are generated
+// for the default robot and, for another, checked again.
+LoadResult make_world(const std::string& spec, const RobotDisc& robot = {});
 
 }  // namespace parallax::sim

@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "firmware/config/robot_params.hpp"
+#include "sim_hal/world/make_world.hpp"
 
 namespace parallax::sim {
 namespace {
@@ -74,6 +75,19 @@ TEST(SimRobot, ThePlantAndTheCameraRigAreTheDescribedOnes) {
   EXPECT_EQ(rig.baseline_m, 0.20);
   EXPECT_EQ(rig.mount_height_m, 0.40);
   EXPECT_EQ(rig.width_px, 640);
+}
+
+// A world is checked for the robot that will drive it: the paper arena's start is 0.5 m
+// from the walls, where a robot of 0.8 m radius cannot stand.
+TEST(SimRobot, AWorldIsCheckedForTheDescribedRobot) {
+  const RobotDisc wide = robot_disc(robot_with_footprint(0.80));
+  EXPECT_TRUE(make_world("paper6x6").ok());
+  EXPECT_TRUE(make_world("paper6x6", robot_disc(config::kDefaultRobot)).ok());
+  const LoadResult paper = make_world("paper6x6", wide);
+  EXPECT_FALSE(paper.ok());
+  EXPECT_NE(paper.error.find("0.80 m footprint"), std::string::npos) << paper.error;
+  EXPECT_TRUE(make_world("random:7").ok());
+  EXPECT_FALSE(make_world("random:7", wide).ok());
 }
 
 }  // namespace
