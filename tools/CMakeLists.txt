@@ -20,7 +20,7 @@ add_library(parallax_tools_dataset STATIC dataset/dataset_writer.cpp)
 target_link_libraries(parallax_tools_dataset PUBLIC parallax_sim_render ${OpenCV_LIBS})
 add_executable(parallax-gen-dataset dataset/gen_dataset_main.cpp)
 target_link_libraries(parallax-gen-dataset PRIVATE parallax_tools_dataset parallax_sim_world
-                      parallax_sim_render)
+                      parallax_sim_render parallax_tools_cli)
 add_subdirectory(perception_eval)
 add_subdirectory(dqn)
 add_subdirectory(detector)

@@ -43,3 +43,8 @@ cli_smoke(LatencyRun parallax-latency "run --out ${CMAKE_CURRENT_BINARY_DIR}/not
           --out --runs --world --timeout-s --no-realtime --models --hil --sim --firmware --fw-arg)
 cli_smoke(FaultsRun parallax-faults "run --matrix m.json --out ${CMAKE_CURRENT_BINARY_DIR}/not-written"
           --jobs 0 --matrix --out --row --jobs --models --hil --sim --firmware)
+cli_smoke(EvalPerception parallax-eval-perception
+          "--report ${CMAKE_CURRENT_BINARY_DIR}/not-written.json" --count 0 --seed --count --report
+          --run --model --cones --objects --occlusion --box)
+cli_smoke(GenDataset parallax-gen-dataset "--out ${CMAKE_CURRENT_BINARY_DIR}/not-written"
+          --views-per-world 0 --out --train --val --test --seed --views-per-world)

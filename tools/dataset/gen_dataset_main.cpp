@@ -1,7 +1,6 @@
 // parallax-gen-dataset: renders labelled detector frames from random worlds.
 //
-//   parallax-gen-dataset --out DIR [--train N] [--val N] [--test N] [--seed S]
-//                        [--views-per-world K]
+//   parallax-gen-dataset --out DIR [--train N] [--val N] [--test N] [--seed S] (see --help)
 //
 // Splits never share a world: train, val and test draw their world seeds from disjoint
 // ranges derived from S (S·1e6 + split·1e5 + k), so validation measures generalisation to
@@ -14,6 +13,7 @@
 #include <string>
 
 #include "sim_hal/render/stereo_renderer.hpp"
+#include "tools/cli/cli.hpp"
 #include "tools/dataset/dataset_writer.hpp"
 #include "tools/dataset/scene_sampler.hpp"
 
@@ -29,36 +29,26 @@ struct Options {
   int views_per_world = 8;
 };
 
+void declare_options(CLI::App& app, Options& o) {
+  namespace cli = parallax::cli;
+  cli::value(app, "--out", o.out, "dataset (Ultralytics YOLO layout)", {.metavar = "DIR"})
+      ->required();
+  cli::value(app, "--train", o.counts[0], "training frames", {.min = 0});
+  cli::value(app, "--val", o.counts[1], "validation frames", {.min = 0});
+  cli::value(app, "--test", o.counts[2], "test frames", {.min = 0});
+  cli::value(app, "--seed", o.seed, "seed S: world seeds S*1e6 + split*1e5 + k");
+  cli::value(app, "--views-per-world", o.views_per_world, "frames per world", {.min = 1});
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   Options o;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i];
-    const char* v = argv[i + 1];
-    if (a == "--out") {
-      o.out = v;
-    } else if (a == "--train") {
-      o.counts[0] = std::atoi(v);
-    } else if (a == "--val") {
-      o.counts[1] = std::atoi(v);
-    } else if (a == "--test") {
-      o.counts[2] = std::atoi(v);
-    } else if (a == "--seed") {
-      o.seed = std::strtoull(v, nullptr, 10);
-    } else if (a == "--views-per-world") {
-      o.views_per_world = std::max(1, std::atoi(v));
-    } else {
-      std::fprintf(stderr, "parallax-gen-dataset: unknown option '%s'\n", a.c_str());
-      return 2;
-    }
-  }
-  if (o.out.empty()) {
-    std::fprintf(stderr,
-                 "usage: parallax-gen-dataset --out DIR [--train N] [--val N] [--test N] "
-                 "[--seed S] [--views-per-world K]\n");
-    return 2;
-  }
+  parallax::cli::Cli cli("parallax-gen-dataset",
+                         "Renders labelled detector frames from random worlds; splits never "
+                         "share a world. The same arguments give the same files.");
+  declare_options(cli.app(), o);
+  if (const auto exit = cli.parse(argc, argv)) return *exit;
   std::string err = parallax::tools::write_data_yaml(o.out);
   if (!err.empty()) {
     std::fprintf(stderr, "parallax-gen-dataset: %s\n", err.c_str());

@@ -11,6 +11,7 @@ target_link_libraries(parallax_eval_cones PUBLIC parallax_stereo parallax_heap_m
 # is found), stereo distances on rendered frames and the Cones scores in one report.
 add_executable(parallax-eval-perception eval_perception_main.cpp layer_profile.cpp)
 target_link_libraries(parallax-eval-perception PRIVATE parallax_eval_cones parallax_detector_eval
+                      parallax_tools_cli
                       parallax_tools_dataset parallax_sim_render parallax_sim_world
                       parallax_perception parallax_stereo)
 target_include_directories(parallax-eval-perception PRIVATE ${PROJECT_SOURCE_DIR})
