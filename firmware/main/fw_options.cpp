@@ -17,6 +17,14 @@ namespace {
 
 using K = ParamKind;
 
+// Joins text pieces without the temporaries of a chain of operator+.
+template <class... T>
+std::string cat(const T&... parts) {
+  std::string s;
+  (s += ... += parts);
+  return s;
+}
+
 bool parse_number(const char* s, double& out) {
   if (s == nullptr || *s == '\0') return false;
   errno = 0;
@@ -326,7 +334,7 @@ std::string profile_values_text(const Profile& pr) {
   return t;
 }
 
-std::string md_cell(std::string s) {
+std::string md_cell(const std::string& s) {
   std::string out;
   for (const char c : s) {
     if (c == '|')
@@ -473,13 +481,13 @@ bool apply_config_file(const std::string& path, Options& o, std::string& error) 
   for (const auto& [key, value] : j.items()) {
     const Param* p = find_param(key);
     if (p == nullptr) {
-      error = "config " + path + ": unknown key '" + key + "'";
+      error = cat("config ", path, ": unknown key '", key, "'");
       return false;
     }
     Value v;
     std::string why;
     if (!from_json(*p, value, v, why) || !check_value(*p, v, why)) {
-      error = "config " + path + ": '" + key + "' " + why;
+      error = cat("config ", path, ": '", key, "' ", why);
       return false;
     }
     set_value(o, *p, v);
@@ -585,9 +593,9 @@ std::string parameters_markdown() {
     const std::string flag =
         p.flag ? "`" + flag_of(p) + (p.metavar.empty() ? "" : " " + std::string(p.metavar)) + "`"
                : "file only";
-    t += "| `" + std::string(p.key) + "` | " + flag + " | " + type + " | " +
-         md_cell(std::string(p.unit)) + " | " + md_cell(range_text(p.range)) + " | " +
-         md_cell(default_text(p)) + " | " + md_cell(std::string(p.help)) + " |\n";
+    t += cat("| `", p.key, "` | ", flag, " | ", type, " | ", md_cell(std::string(p.unit)), " | ",
+             md_cell(range_text(p.range)), " | ", md_cell(default_text(p)), " | ",
+             md_cell(std::string(p.help)), " |\n");
   }
   t += "\n## Profiles\n\n`--profile NAME` (or `\"profile\"` in the file) applies a named set of\n"
        "values over the defaults; the file and the flags override it.\n\n"

@@ -18,53 +18,53 @@
 
 namespace parallax::fw {
 
-// The values of every parameter. The members carry no defaults of their own: the
-// constructor takes them from the table, so that a default is written in one place.
+// The values of every parameter. The members carry no defaults of their own (only zero):
+// the constructor takes them from the table, so that a default is written in one place.
 struct Options {
   Options();
 
-  std::string profile;
+  std::string profile{};
   // Board (hal::BoardConfig).
-  std::string can;
-  std::string clock;
-  std::string camera;
-  double clock_timeout_ms;
-  double attach_timeout_s;
-  std::string can_key;
+  std::string can{};
+  std::string clock{};
+  std::string camera{};
+  double clock_timeout_ms{};
+  double attach_timeout_s{};
+  std::string can_key{};
   // Models.
-  std::string models;
-  std::string detector;
-  std::string policy;
-  std::string calibration;
+  std::string models{};
+  std::string detector{};
+  std::string policy{};
+  std::string calibration{};
   // Mission.
-  std::array<double, 3> start;  // x_m, y_m, yaw_rad (world frame)
-  std::array<double, 2> goal;   // x_m, y_m
-  double goal_radius_m;
-  double duration_s;
-  double clock_reattach_s;
-  double feedback_timeout_ms;
+  std::array<double, 3> start{};  // x_m, y_m, yaw_rad (world frame)
+  std::array<double, 2> goal{};   // x_m, y_m
+  double goal_radius_m{};
+  double duration_s{};
+  double clock_reattach_s{};
+  double feedback_timeout_ms{};
   // Output.
-  std::string report;
-  std::string telemetry;
-  bool quiet;
+  std::string report{};
+  std::string telemetry{};
+  bool quiet{};
   // Execution.
-  bool realtime;
-  bool band_helper;
+  bool realtime{};
+  bool band_helper{};
   // Perception and the controller (the profile's group).
-  std::string depth;   // fused | objects
-  std::string memory;  // policy | on | off
-  double shield_margin_m;
-  bool shield_unseen;
-  bool shield_turn_in_place;
-  bool shield_keep_turn;
-  double shield_memory_keep_m;
-  double shield_memory_body_m;
-  bool shield_governor;
+  std::string depth{};   // fused | objects
+  std::string memory{};  // policy | on | off
+  double shield_margin_m{};
+  bool shield_unseen{};
+  bool shield_turn_in_place{};
+  bool shield_keep_turn{};
+  double shield_memory_keep_m{};
+  double shield_memory_body_m{};
+  bool shield_governor{};
   // DDS (ROS 2 topics, firmware/telemetry/dds/README.md).
-  bool dds;
-  std::string dds_config;
-  int dds_domain;  // -1: $ROS_DOMAIN_ID, else 0 (resolved by parse_options)
-  std::array<double, 4> dds_arena_m;
+  bool dds{};
+  std::string dds_config{};
+  int dds_domain{};  // -1: $ROS_DOMAIN_ID, else 0 (resolved by parse_options)
+  std::array<double, 4> dds_arena_m{};
 };
 
 enum class ParamKind : unsigned char {
