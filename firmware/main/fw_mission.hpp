@@ -65,9 +65,6 @@ struct HelperStart {
 // Everything the run needs, allocated once at init (several MiB: model bytes, arenas).
 struct Mission {
   explicit Mission(const exec::SafetyConfig& safety) : supervisor(safety) {}
-  // The robot the tasks and the DDS sink are wired for (robot_params.hpp): every size,
-  // limit and camera value the firmware uses comes from here.
-  config::RobotParams robot = config::kDefaultRobot;
   telemetry::TelemetryQueue telemetry;
   app::ModelStore models;
   exec::DoubleBuffer<app::CameraHealth> camera_health;
@@ -85,6 +82,9 @@ struct Mission {
   std::unique_ptr<telemetry::TelemetrySink> extra_sink;
   telemetry::TeeSink<2> sinks;
   std::unique_ptr<telemetry::TelemetryDrain> drain;
+  // The robot the tasks and the DDS sink are wired for (robot_params.hpp): every size,
+  // limit and camera value the firmware uses comes from here.
+  config::RobotParams robot = config::kDefaultRobot;
   double wall_start_s = 0.0;  // when the program started (the report's wall time)
   bool use_memory = true;     // the state's sector memory, as wired
   HelperStart helper_start;
