@@ -31,7 +31,8 @@ const RenderedModels& shipped_models() {
 
 TEST(RenderedObservation, PillarAheadIsInTheCentreSectorNearItsTrueDepth) {
   const sim::World w = room_with_pillar();
-  RenderedObservation obs(shipped_models(), {}, perception::DepthMode::kObjectsOnly, false);
+  RenderedObservation obs(shipped_models(), config::kDefaultRobot, {},
+                          perception::DepthMode::kObjectsOnly, false);
   obs.reset(w, 1);
   const auto d = obs.observe(w, w.start, 0).nearest_m;
   // Eye 0.1 m ahead of the axle: the pillar's front at 3 − 0.15 − 1.1 = 1.75 m.
@@ -46,7 +47,8 @@ TEST(RenderedObservation, PillarAheadIsInTheCentreSectorNearItsTrueDepth) {
 TEST(RenderedObservation, FusedModeAlsoSeesTheWallBehind) {
   sim::World w = room_with_pillar();
   w.obstacles.clear();
-  RenderedObservation obs(shipped_models(), {}, perception::DepthMode::kFused, false);
+  RenderedObservation obs(shipped_models(), config::kDefaultRobot, {},
+                          perception::DepthMode::kFused, false);
   obs.reset(w, 1);
   // Facing the wall at x = 6 from x = 4: the eye is 1.9 m from it.
   const auto d = obs.observe(w, {4, 3, 0}, 0).nearest_m;

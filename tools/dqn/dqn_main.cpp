@@ -167,8 +167,9 @@ std::string source_option(const EnvOptions& o, const EnvConfig& cfg, RenderedMod
   if (auto e = models.load(o.models); !e.empty()) return e;
   const control::StateConfig state = cfg.state;
   const bool dynamic = cfg.dynamic;
-  make_source = [&models, state, mode, dynamic]() {
-    return std::make_unique<RenderedObservation>(models, state, mode, dynamic);
+  const config::RobotParams robot = cfg.robot;
+  make_source = [&models, robot, state, mode, dynamic]() {
+    return std::make_unique<RenderedObservation>(models, robot, state, mode, dynamic);
   };
   return {};
 }

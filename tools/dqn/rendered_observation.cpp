@@ -21,9 +21,13 @@ std::string RenderedModels::load(const std::string& models_dir) {
 }
 
 RenderedObservation::RenderedObservation(const RenderedModels& models,
+                                         const config::RobotParams& robot,
                                          const control::StateConfig& state,
                                          perception::DepthMode mode, bool dynamic)
-    : state_(state), dynamic_(dynamic), pipeline_(std::make_unique<perception::FramePipeline>()) {
+    : state_(state),
+      dynamic_(dynamic),
+      renderer_(sim::StereoRig::from_config(robot.camera)),
+      pipeline_(std::make_unique<perception::FramePipeline>()) {
   if (const auto e = pipeline_->init(models.detector, models.calibration, mode); !e.ok())
     throw std::runtime_error(std::string("rendered observation: ") + e.message.data());
   const sim::StereoRig& rig = renderer_.rig();

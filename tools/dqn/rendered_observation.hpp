@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "firmware/config/robot_params.hpp"
 #include "firmware/perception/frame_pipeline.hpp"
 #include "firmware/perception/model.hpp"
 #include "sim_hal/render/stereo_renderer.hpp"
@@ -31,10 +32,11 @@ struct RenderedModels {
 
 class RenderedObservation final : public ObservationSource {
  public:
-  // `models` must outlive the source (shared by several sources). Throws
-  // std::runtime_error with the pipeline's message when it cannot be set up (tool only).
-  RenderedObservation(const RenderedModels& models, const control::StateConfig& state,
-                      perception::DepthMode mode, bool dynamic);
+  // `models` must outlive the source (shared by several sources); the frames are rendered
+  // through `robot`'s camera. Throws std::runtime_error with the pipeline's message when it
+  // cannot be set up (tool only).
+  RenderedObservation(const RenderedModels& models, const config::RobotParams& robot,
+                      const control::StateConfig& state, perception::DepthMode mode, bool dynamic);
   void reset(const sim::World& w, std::uint64_t seed) override;
   control::SectorDistances observe(const sim::World& w, const sim::Pose2d& robot,
                                    double t_s) override;
