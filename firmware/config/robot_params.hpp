@@ -1,6 +1,17 @@
-// The robot's physical and timing parameters: the one place they are set (docs/design-defaults.md's
-// defaults). Firmware, simulator and training tools all read them from here, so the plant
-// that is simulated is the plant that is controlled.
+// The robot description: the robot's physical and timing parameters, the one place they
+// are set (docs/design-defaults.md's defaults). kDefaultRobot is the robot that is built;
+// every consumer receives a RobotParams and derives its own configuration from it, so the
+// plant that is simulated is the plant that is controlled, and another robot is one
+// changed description:
+//   parallax-fw        fw::Mission::robot → fw_config.hpp (control::kinematic_limits,
+//                      odometry_geometry, with_robot for the shield, memory, state and
+//                      actions: firmware/control/robot_configs.hpp), task periods, DDS sink
+//   parallax-sim       sim::SimConfig::robot → sim::SimRobot (plant, collision disc, camera
+//                      rig), world validation, planner, map
+//   DQN environment    dqn::EnvConfig::robot → kinematic plant, analytic and rendered
+//                      observations, collision check, shield, memory
+//   parallax-drive     kinematics and odometry of kDefaultRobot
+// The component configs' own defaults are kDefaultRobot's values (never literal copies).
 //
 // Frames: world frame x east, y north, z up, origin at the arena's south-west corner;
 // body frame x forward, y left, z up, origin between the wheels on the floor. Angles are
