@@ -486,7 +486,9 @@ bool apply_config_file(const std::string& path, Options& o, std::string& error) 
     }
     Value v;
     std::string why;
-    if (!from_json(*p, value, v, why) || !check_value(*p, v, why)) {
+    // An empty text whose default is empty says "none" (how the report echoes it).
+    const bool none = p->kind == K::kText && p->def.text.empty() && value == "";
+    if (!from_json(*p, value, v, why) || (!none && !check_value(*p, v, why))) {
       error = cat("config ", path, ": '", key, "' ", why);
       return false;
     }
@@ -581,7 +583,8 @@ std::string parameters_markdown() {
       "Each parameter is a key of the configuration file (`--config FILE`, a JSON object) and,\n"
       "where a flag is listed, a command-line option. Precedence: default < profile < file <\n"
       "flag. A bad value or an unknown key is refused with its name (exit status 2). Paths in\n"
-      "the file are taken as they are (relative ones from the working directory).\n"
+      "the file are taken as they are (relative ones from the working directory). A run\n"
+      "report's `parameters` object is such a file: it repeats the run's configuration.\n"
       "A bool flag sets the opposite of the default (`--KEY` for an off default, `--no-KEY` for\n"
       "an on one); in the file a bool is `true` or `false`.\n\n"
       "| key | flag | type | unit | range | default | description |\n"

@@ -373,6 +373,21 @@ TEST(FwParameterTable, ReportEchoHasEveryKeyWithItsValue) {
   EXPECT_NE(j.find("\"profile\":\"deployed\""), std::string::npos) << j;
 }
 
+// The report's "parameters" object is itself a configuration file that repeats the run.
+TEST(FwParameterTable, TheReportEchoReadBackAsAConfigFileGivesTheSameParameters) {
+  Options o;
+  std::string err;
+  ASSERT_EQ(parse_posed({"--profile", "paper", "--duration-s", "42", "--depth", "fused",
+                         "--no-band-helper", "--can", "udp:echo"},
+                        o, err),
+            ParseResult::kOk)
+      << err;
+  const ConfigFile f(parameters_json(o));
+  Options back;
+  ASSERT_EQ(parse({"--config", f.path()}, back, err), ParseResult::kOk) << err;
+  EXPECT_EQ(parameters_json(back), parameters_json(o));
+}
+
 TEST(FwParameterTable, MarkdownHasARowPerEntryAndNoBuildPaths) {
   const std::string md = parameters_markdown();
   for (const Param& p : parameters())
