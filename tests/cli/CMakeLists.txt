@@ -48,3 +48,9 @@ cli_smoke(EvalPerception parallax-eval-perception
           --run --model --cones --objects --occlusion --box)
 cli_smoke(GenDataset parallax-gen-dataset "--out ${CMAKE_CURRENT_BINARY_DIR}/not-written"
           --views-per-world 0 --out --train --val --test --seed --views-per-world)
+cli_smoke(DetectorTrain parallax-train-detector "train --data not-read --run not-written"
+          --epochs 0 --data --threads --run --epochs --batch --lr --seed --widths --depth --head
+          --limit --resume --init)
+cli_smoke(DetectorExport parallax-train-detector
+          "export --data not-read --run not-read --model not-written" --calib 0 --data --threads
+          --run --model --calib --golden --bench --seed)

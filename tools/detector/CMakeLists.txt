@@ -19,7 +19,8 @@ if(Torch_FOUND)
 
   find_package(nlohmann_json 3 REQUIRED)
   add_executable(parallax-train-detector train_main.cpp)
-  target_link_libraries(parallax-train-detector PRIVATE parallax_detector nlohmann_json::nlohmann_json)
+  target_link_libraries(parallax-train-detector PRIVATE parallax_detector nlohmann_json::nlohmann_json
+                        parallax_tools_cli)
 else()
   message(STATUS "tools/detector: Torch not found, parallax-train-detector is not built")
 endif()

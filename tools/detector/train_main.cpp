@@ -1,13 +1,10 @@
 // parallax-train-detector: trains the Parallax YOLOv8-family detector with libtorch on the
 // CPU, and quantises / exports / evaluates / benchmarks it.
 //
-//   parallax-train-detector train  --data DIR --run RUN [--epochs 20] [--batch 32] [--lr 0.002]
-//                                  [--seed 1] [--threads 2] [--widths 16,32,48,64,96]
-//                                  [--depth 1] [--head 32] [--limit N] [--resume]
-//                                  [--init WEIGHTS.pt]
-//   parallax-train-detector export --data DIR --run RUN --model OUT.pxq8 [--calib 256]
-//                                  [--golden DIR] [--threads 2] [--bench 30]
+//   parallax-train-detector train  --data DIR --run RUN [...]
+//   parallax-train-detector export --data DIR --run RUN --model OUT.pxq8 [...]
 //   parallax-train-detector eval   --data DIR --model F.pxq8 [--run RUN] [--split test]
+// (the options of each: parallax-train-detector MODE --help).
 //
 // train writes RUN/{config.json, ckpt_*.pt, state.json, best_ema.pt, report.json, loss.png,
 // map.png} (checkpoint every epoch; --resume continues from state.json; --init starts a new
@@ -18,6 +15,7 @@
 // and test and the one-thread latency, and writes RUN/export_report.json.
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -29,6 +27,7 @@
 #include <nlohmann/json.hpp>
 
 #include "firmware/perception/detection_decoder.hpp"
+#include "tools/cli/cli.hpp"
 #include "tools/detector/detector_tools.hpp"
 
 namespace {
@@ -49,56 +48,73 @@ struct Args {
   bool resume = false;
 };
 
-bool parse(int argc, char** argv, Args& a) {
-  if (argc < 2) return false;
-  a.mode = argv[1];
-  for (int i = 2; i < argc; ++i) {
-    const std::string k = argv[i];
-    auto val = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
-    if (k == "--data")
-      a.data = val();
-    else if (k == "--run")
-      a.run = val();
-    else if (k == "--model")
-      a.model = val();
-    else if (k == "--golden" || k == "--split")
-      a.golden = val();
-    else if (k == "--epochs")
-      a.epochs = std::stoi(val());
-    else if (k == "--batch")
-      a.batch = std::stoi(val());
-    else if (k == "--threads")
-      a.threads = std::stoi(val());
-    else if (k == "--depth")
-      a.depth = std::stoi(val());
-    else if (k == "--head")
-      a.head = std::stoi(val());
-    else if (k == "--limit")
-      a.limit = std::stoi(val());
-    else if (k == "--calib")
-      a.calib = std::stoi(val());
-    else if (k == "--bench")
-      a.bench = std::stoi(val());
-    else if (k == "--lr")
-      a.lr = std::stod(val());
-    else if (k == "--seed")
-      a.seed = std::stoull(val());
-    else if (k == "--resume")
-      a.resume = true;
-    else if (k == "--init")
-      a.init = val();
-    else if (k == "--widths") {
-      std::stringstream ss(val());
-      std::string t;
-      for (int j = 0; j < 5 && std::getline(ss, t, ','); ++j)
-        a.widths[static_cast<std::size_t>(j)] = std::stoi(t);
-    } else {
-      std::fprintf(stderr, "unknown option %s\n", k.c_str());
-      return false;
-    }
+// "a,b,c,d,e": up to five integers, each replacing one of `widths` in order.
+std::string set_widths(const std::string& list, std::array<int, 5>& widths) {
+  std::stringstream ss(list);
+  std::string t;
+  for (int j = 0; j < 5 && std::getline(ss, t, ','); ++j) {
+    char* end = nullptr;
+    const long v = std::strtol(t.c_str(), &end, 10);
+    if (t.empty() || *end != '\0') return "'" + t + "' in '" + list + "' is not an integer";
+    widths[static_cast<std::size_t>(j)] = static_cast<int>(v);
   }
-  if (a.mode == "eval" && a.run.empty()) a.run = "-";
-  return !a.data.empty() && !a.run.empty();
+  return {};
+}
+
+// The three modes' options; `widths` and `split` are read into `a` after parsing.
+void declare_options(parallax::cli::Cli& cli, Args& a, std::string& widths, std::string& split) {
+  namespace c = parallax::cli;
+  CLI::App& train = cli.command(
+      "train",
+      "train into RUN/{config.json, ckpt_*.pt, state.json, best_ema.pt, report.json, loss.png, "
+      "map.png}, a checkpoint every epoch");
+  CLI::App& exp = cli.command(
+      "export",
+      "fold BN, calibrate on training images, write the int8 file, check the firmware engine "
+      "against the integer torch reference (bit-exact, both kernel paths), measure fp32 / int8 "
+      "mAP@0.5 on val and test and the one-thread latency: RUN/export_report.json");
+  CLI::App& eval =
+      cli.command("eval",
+                  "evaluate a model file with the firmware engine + decoder (and the fp32 "
+                  "checkpoint of --run) on one split");
+  for (CLI::App* app : {&train, &exp, &eval}) {
+    c::value(*app, "--data", a.data, "dataset (parallax-gen-dataset)", {.metavar = "DIR"})
+        ->required();
+    c::value(*app, "--threads", a.threads, "libtorch threads", {.min = 1});
+  }
+  c::value(train, "--run", a.run, "run directory", {.metavar = "RUN"})->required();
+  c::value(train, "--epochs", a.epochs, "epochs", {.min = 1});
+  c::value(train, "--batch", a.batch, "batch size", {.min = 1});
+  c::value(train, "--lr", a.lr, "AdamW learning rate (warm-up, then cosine to 5 %)",
+           {.above = 0.0});
+  c::value(train, "--seed", a.seed, "seed");
+  c::value(train, "--widths", widths, "stage widths",
+           {.metavar = "a,b,c,d,e", .default_text = "16,32,48,64,96"})
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            std::array<int, 5> w{};
+            return set_widths(v, w);
+          },
+          "", "widths"));
+  c::value(train, "--depth", a.depth, "blocks per stage", {.min = 1});
+  c::value(train, "--head", a.head, "head channels", {.min = 1});
+  c::value(train, "--limit", a.limit, "images per split (-1: all)", {.min = -1});
+  c::flag(train, "--resume", a.resume, "continue from RUN/state.json");
+  c::value(train, "--init", a.init,
+           "start a new run (a fine-tune: fresh optimiser and schedule) from these weights of "
+           "the same architecture",
+           {.metavar = "WEIGHTS.pt"});
+  c::value(exp, "--run", a.run, "run directory", {.metavar = "RUN"})->required();
+  c::value(exp, "--model", a.model, "int8 model written", {.metavar = "OUT.pxq8"})->required();
+  c::value(exp, "--calib", a.calib, "calibration images", {.min = 1});
+  c::value(exp, "--golden", a.golden, "write the firmware tests' golden input and head bytes",
+           {.metavar = "DIR"});
+  c::value(exp, "--bench", a.bench, "latency runs", {.min = 1});
+  c::value(exp, "--seed", a.seed, "seed");
+  c::value(eval, "--model", a.model, "int8 model", {.metavar = "F.pxq8"})->required();
+  c::value(eval, "--run", a.run, "also the fp32 checkpoint of this run", {.metavar = "RUN"});
+  c::value(eval, "--split", split, "split", {.metavar = "NAME"});
+  cli.app().require_subcommand(1);
 }
 
 json config_json(const pd::DetectorConfig& c) {
@@ -563,23 +579,20 @@ int eval_mode(const Args& a, const std::string& split) {
 
 int main(int argc, char** argv) {
   Args a;
-  if (!parse(argc, argv, a)) {
-    std::fprintf(
-        stderr,
-        "usage: parallax-train-detector train --data DIR --run RUN [--epochs N] [--batch B] [--lr "
-        "X]\n"
-        "         [--seed S] [--threads T] [--widths a,b,c,d,e] [--depth N] [--head C] [--limit N] "
-        "[--resume] [--init WEIGHTS.pt]\n"
-        "       parallax-train-detector export --data DIR --run RUN --model OUT.pxq8 [--calib N]\n"
-        "         [--golden DIR] [--bench N]\n"
-        "       parallax-train-detector eval --data DIR --model F.pxq8 [--run RUN] [--split "
-        "test]\n");
+  std::string widths, split = "test";
+  parallax::cli::Cli cli("parallax-train-detector",
+                         "Trains the Parallax YOLOv8-family detector with libtorch on the CPU, "
+                         "and quantises / exports / evaluates it.");
+  declare_options(cli, a, widths, split);
+  if (argc < 2) {
+    std::fputs(cli.app().help().c_str(), stderr);
     return 2;
   }
+  if (const auto exit = cli.parse(argc, argv)) return *exit;
+  if (!widths.empty()) (void)set_widths(widths, a.widths);
+  a.mode = cli.app().get_subcommands().front()->get_name();
   if (a.mode == "train") return train(a);
-  if (a.mode == "export") return a.model.empty() ? 2 : export_mode(a);
-  if (a.mode == "eval")
-    return a.model.empty() ? 2 : eval_mode(a, a.golden.empty() ? "test" : a.golden);
-  std::fprintf(stderr, "unknown mode %s\n", a.mode.c_str());
-  return 2;
+  if (a.mode == "export") return export_mode(a);
+  if (a.run.empty()) a.run = "-";
+  return eval_mode(a, split);
 }
