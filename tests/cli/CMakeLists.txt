@@ -54,3 +54,8 @@ cli_smoke(DetectorTrain parallax-train-detector "train --data not-read --run not
 cli_smoke(DetectorExport parallax-train-detector
           "export --data not-read --run not-read --model not-written" --calib 0 --data --threads
           --run --model --calib --golden --bench --seed)
+cli_smoke(Candecode parallax-candecode not-read.log --every 0 --every --can-key)
+cli_smoke(Cannode parallax-cannode controller --duration-s 0 --can --duration-s --log --can-key
+          --quiet)
+cli_smoke(Drive parallax-drive "" --duration-s -1 --world --can --clock --duration-s --can-key
+          --quiet)

@@ -3,7 +3,7 @@
 // authenticated instead (firmware/can/SECOC.md): its freshness and MAC are shown, and
 // checked when the key is given (parallax-hil leaves it in OUT/can.key).
 //
-//   parallax-candecode out/demo/can.log [--every N] [--can-key FILE]
+//   parallax-candecode out/demo/can.log [--every N] [--can-key FILE] (see --help)
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -16,41 +16,33 @@
 #include "firmware/can/secoc.hpp"
 #include "hal/key_file.hpp"
 #include "tools/can/describe.hpp"
+#include "tools/cli/cli.hpp"
 
 namespace can = parallax::can;
 
-int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: parallax-candecode FILE.log [--every N] [--can-key FILE]\n");
-    return 2;
-  }
+namespace {
+
+struct Options {
+  std::string log;
   long every = 1;
   std::string key_path;
-  for (int i = 2; i + 1 < argc; i += 2) {
-    const std::string a = argv[i];
-    if (a == "--every") {
-      every = std::max(1L, std::atol(argv[i + 1]));
-    } else if (a == "--can-key") {
-      key_path = argv[i + 1];
-    } else {
-      std::fprintf(stderr, "parallax-candecode: unknown option '%s'\n", a.c_str());
-      return 2;
-    }
-  }
-  can::SecOcReceiver auth(can::ids::kWheelCmd);
-  if (!key_path.empty()) {
-    can::SecOcKey key{};
-    std::string err;
-    if (hal::load_key_file(key_path, key, err) != hal::KeyFileStatus::kOk || !auth.set_key(key)) {
-      std::fprintf(stderr, "parallax-candecode: %s\n", err.c_str());
-      return 1;
-    }
-  }
-  std::ifstream in(argv[1]);
-  if (!in) {
-    std::fprintf(stderr, "parallax-candecode: cannot read '%s'\n", argv[1]);
-    return 1;
-  }
+};
+
+void declare_options(CLI::App& app, Options& o) {
+  namespace cli = parallax::cli;
+  app.add_option("log", o.log, "candump log (e.g. out/demo/can.log)")
+      ->type_name("FILE.log")
+      ->required();
+  cli::value(app, "--every", o.every, "print every N-th frame of a stream (and every rejected one)",
+             {.min = 1});
+  cli::value(app, "--can-key", o.key_path, "WHEEL_CMD key: verify the MACs (OUT/can.key)",
+             {.metavar = "FILE"});
+}
+
+// Decodes and checks every line of `in`, printing them and the per-message summary; false
+// when a line was not a candump line.
+bool decode(std::istream& in, can::SecOcReceiver& auth, const Options& o) {
+  const long every = o.every;
   struct Stream {
     can::E2eReceiver rx{can::E2eReceiverConfig{}};
     long frames = 0;
@@ -97,11 +89,41 @@ int main(int argc, char** argv) {
                   m->e2e_data_id != 0 ? "e2e" : "secoc", check);
     }
   }
-  std::printf("decoded %ld lines of %s:", line_no, argv[1]);
+  std::printf("decoded %ld lines of %s:", line_no, o.log.c_str());
   for (const auto& [id, s] : streams) {
     std::printf(" %s %ld (%ld rejected);", std::string(can::find_message(id)->name).c_str(),
                 s.frames, s.rejected);
   }
   std::printf(" unknown ids %ld, malformed lines %ld\n", unknown, malformed);
-  return malformed == 0 ? 0 : 1;
+  return malformed == 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  parallax::cli::Cli cli("parallax-candecode",
+                         "Prints a candump log decoded with the Parallax DBC tables, checking "
+                         "every frame's E2E protection (WHEEL_CMD: its MAC, with the key).");
+  declare_options(cli.app(), o);
+  if (argc < 2) {
+    std::fputs(cli.app().help().c_str(), stderr);
+    return 2;
+  }
+  if (const auto exit = cli.parse(argc, argv)) return *exit;
+  can::SecOcReceiver auth(can::ids::kWheelCmd);
+  if (!o.key_path.empty()) {
+    can::SecOcKey key{};
+    std::string err;
+    if (hal::load_key_file(o.key_path, key, err) != hal::KeyFileStatus::kOk || !auth.set_key(key)) {
+      std::fprintf(stderr, "parallax-candecode: %s\n", err.c_str());
+      return 1;
+    }
+  }
+  std::ifstream in(o.log);
+  if (!in) {
+    std::fprintf(stderr, "parallax-candecode: cannot read '%s'\n", o.log.c_str());
+    return 1;
+  }
+  return decode(in, auth, o) ? 0 : 1;
 }

@@ -26,6 +26,7 @@
 #include "hal/linux/open_can_bus.hpp"
 #include "hal/linux/posix_clock.hpp"
 #include "tools/can/describe.hpp"
+#include "tools/cli/cli.hpp"
 
 namespace {
 
@@ -55,44 +56,19 @@ hal::TimeNs wall_ns() {
   return static_cast<hal::TimeNs>(ts.tv_sec) * hal::kNsPerS + ts.tv_nsec;
 }
 
-int usage() {
-  std::fprintf(stderr,
-               "usage: parallax-cannode controller|wheels [--can udp:NAME|socketcan:IFACE]\n"
-               "       [--duration-s S] [--log FILE.log] [--quiet]\n"
-               "       [--can-key FILE (WHEEL_CMD key, default $PARALLAX_CAN_KEY)]\n");
-  return 2;
-}
-
-bool parse(int argc, char** argv, Options& o) {
-  if (argc < 2) return false;
-  o.role = argv[1];
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
-    if (a == "--can") {
-      const char* v = next();
-      if (v == nullptr) return false;
-      o.bus = v;
-    } else if (a == "--duration-s") {
-      const char* v = next();
-      if (v == nullptr) return false;
-      o.duration_s = std::atof(v);
-    } else if (a == "--log") {
-      const char* v = next();
-      if (v == nullptr) return false;
-      o.log_path = v;
-    } else if (a == "--can-key") {
-      const char* v = next();
-      if (v == nullptr) return false;
-      o.can_key = v;
-    } else if (a == "--quiet") {
-      o.quiet = true;
-    } else {
-      std::fprintf(stderr, "parallax-cannode: unknown option '%s'\n", a.c_str());
-      return false;
-    }
-  }
-  return (o.role == "controller" || o.role == "wheels") && o.duration_s > 0;
+void declare_options(CLI::App& app, Options& o) {
+  namespace cli = parallax::cli;
+  cli::choice(app, "role", o.role, {"controller", "wheels"},
+              "controller: WHEEL_CMD at 100 Hz, checks the feedback; wheels: two motor-controller "
+              "emulations answering it")
+      ->required();
+  cli::value(app, "--can", o.bus, "bus: udp:NAME or socketcan:IFACE", {.metavar = "SPEC"});
+  cli::value(app, "--duration-s", o.duration_s, "run time", {.unit = "s", .above = 0.0});
+  cli::value(app, "--log", o.log_path, "candump log of every frame sent and received",
+             {.metavar = "FILE.log"});
+  cli::value(app, "--can-key", o.can_key, "WHEEL_CMD key",
+             {.metavar = "FILE", .default_text = "$PARALLAX_CAN_KEY"});
+  cli::flag(app, "--quiet", o.quiet, "no decoded traffic");
 }
 
 const char* iface_of(const std::string& spec) {
@@ -270,7 +246,15 @@ int run_wheels(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) {
 int main(int argc, char** argv) {
   Options o;
   if (const char* env = std::getenv("PARALLAX_CAN_KEY"); env != nullptr) o.can_key = env;
-  if (!parse(argc, argv, o)) return usage();
+  parallax::cli::Cli cli(
+      "parallax-cannode",
+      "Stand-alone CAN nodes for the bus demonstration and the transport tests.");
+  declare_options(cli.app(), o);
+  if (argc < 2) {
+    std::fputs(cli.app().help().c_str(), stderr);
+    return 2;
+  }
+  if (const auto exit = cli.parse(argc, argv)) return *exit;
   std::string key_error;
   if (hal::load_key_file(o.can_key, o.key, key_error) != hal::KeyFileStatus::kOk) {
     std::fprintf(stderr, "parallax-cannode: %s (see --can-key)\n", key_error.c_str());

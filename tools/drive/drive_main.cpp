@@ -25,6 +25,7 @@
 #include "hal/sim_link/lockstep_client.hpp"
 #include "sim_hal/world/grid_planner.hpp"
 #include "sim_hal/world/make_world.hpp"
+#include "tools/cli/cli.hpp"
 #include "tools/drive/pure_pursuit.hpp"
 
 namespace {
@@ -42,39 +43,30 @@ struct Options {
   bool quiet = false;
 };
 
-int usage() {
-  std::fprintf(stderr,
-               "usage: parallax-drive [--world W] [--can udp:NAME|socketcan:IFACE]\n"
-               "                      [--clock realtime|lockstep:NAME] [--duration-s S] [--quiet]\n"
-               "                      [--can-key FILE (default $PARALLAX_CAN_KEY)]\n");
-  return 2;
+void declare_options(CLI::App& app, Options& o) {
+  namespace cli = parallax::cli;
+  cli::value(app, "--world", o.world, "paper6x6 | paper7x10 | random:SEED[,...] | FILE.json",
+             {.metavar = "W"});
+  cli::value(app, "--can", o.bus, "bus: udp:NAME or socketcan:IFACE", {.metavar = "SPEC"});
+  cli::value(app, "--clock", o.clock, "realtime or lockstep:NAME (the simulator's channel)",
+             {.metavar = "CLOCK"});
+  cli::value(app, "--duration-s", o.duration_s, "time limit", {.unit = "s", .min = 0.0});
+  cli::value(app, "--can-key", o.can_key, "WHEEL_CMD key",
+             {.metavar = "FILE", .default_text = "$PARALLAX_CAN_KEY"});
+  cli::flag(app, "--quiet", o.quiet, "no start line");
 }
 
-bool parse(int argc, char** argv, Options& o) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
-    if (a == "--quiet") {
-      o.quiet = true;
-      continue;
-    }
-    if (v == nullptr) return false;
-    ++i;
-    if (a == "--world") {
-      o.world = v;
-    } else if (a == "--can") {
-      o.bus = v;
-    } else if (a == "--clock") {
-      o.clock = v;
-    } else if (a == "--duration-s") {
-      o.duration_s = std::atof(v);
-    } else if (a == "--can-key") {
-      o.can_key = v;
-    } else {
-      return false;
-    }
+// The shortest path hugs the obstacles grown by the footprint; a tracking controller
+// needs margin, so plan for a larger disc, shrinking the margin if that is infeasible.
+parallax::sim::PlanResult plan_path(const parallax::sim::World& world) {
+  parallax::sim::PlanResult plan;
+  for (const double margin_m : {0.15, 0.10, 0.05, 0.0}) {
+    parallax::sim::PlannerOptions po;
+    po.robot.radius_m += margin_m;
+    plan = parallax::sim::plan_start_to_goal(world, po);
+    if (plan.feasible) break;
   }
-  return true;
+  return plan;
 }
 
 std::unique_ptr<hal::Clock> open_clock(const std::string& spec, std::string& error) {
@@ -98,7 +90,11 @@ std::unique_ptr<hal::Clock> open_clock(const std::string& spec, std::string& err
 int main(int argc, char** argv) {
   Options o;
   if (const char* env = std::getenv("PARALLAX_CAN_KEY"); env != nullptr) o.can_key = env;
-  if (!parse(argc, argv, o)) return usage();
+  parallax::cli::Cli cli("parallax-drive",
+                         "A scripted driver standing in for the firmware on the CAN bus: plans "
+                         "the shortest path, follows it with pure pursuit on wheel odometry.");
+  declare_options(cli.app(), o);
+  if (const auto exit = cli.parse(argc, argv)) return *exit;
   can::SecOcKey key{};
   std::string key_error;
   if (hal::load_key_file(o.can_key, key, key_error) != hal::KeyFileStatus::kOk) {
@@ -111,15 +107,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   const auto& world = *loaded.world;
-  // The shortest path hugs the obstacles grown by the footprint; a tracking controller
-  // needs margin, so plan for a larger disc, shrinking the margin if that is infeasible.
-  parallax::sim::PlanResult plan;
-  for (const double margin_m : {0.15, 0.10, 0.05, 0.0}) {
-    parallax::sim::PlannerOptions po;
-    po.robot.radius_m += margin_m;
-    plan = parallax::sim::plan_start_to_goal(world, po);
-    if (plan.feasible) break;
-  }
+  const parallax::sim::PlanResult plan = plan_path(world);
   if (!plan.feasible) {
     std::fprintf(stderr, "parallax-drive: %s\n", plan.message.c_str());
     return 1;
