@@ -204,34 +204,50 @@ void write_json(const fs::path& p, const json& j) {
   f << j.dump(2) << "\n";
 }
 
-int train(const Args& a) {
-  torch::manual_seed(a.seed);
-  at::set_num_threads(a.threads);
-  fs::create_directories(a.run);
-  pd::DetectorConfig cfg;
-  cfg.widths = a.widths;
-  cfg.depth = a.depth;
-  cfg.head_box = cfg.head_cls = a.head;
-  std::string err;
-  auto train_set = pd::load_split(a.data, "train", cfg.input_width, cfg.input_height, err, a.limit);
-  if (train_set.empty()) return std::fprintf(stderr, "%s\n", err.c_str()), 1;
-  auto val_set = pd::load_split(a.data, "val", cfg.input_width, cfg.input_height, err, a.limit);
-  if (val_set.empty()) return std::fprintf(stderr, "%s\n", err.c_str()), 1;
-  const int camera_rows = 240;
-  pd::Detector net(cfg), ema(cfg);
-  pd::copy_state(ema, net);
-  std::int64_t params = 0;
-  for (const auto& p : net->parameters())
-    params += p.numel();
-  std::fprintf(stderr,
-               "detector: %zu nodes, %zu convs, %lld parameters; train %zu, val %zu images\n",
-               net->nodes.size(), net->convs.size(), static_cast<long long>(params),
-               train_set.size(), val_set.size());
-  torch::optim::AdamW opt(net->parameters(),
-                          torch::optim::AdamWOptions(a.lr).betas({0.9, 0.999}).weight_decay(5e-4));
-  const fs::path run(a.run);
-  json state = {
-      {"epoch", 0}, {"step", 0}, {"history", json::array()}, {"best_map", -1.0}, {"seconds", 0.0}};
+// Linear warm-up, then cosine to 5 % of the base rate.
+struct Schedule {
+  std::size_t steps_per_epoch = 0, total_steps = 0, warmup = 0;
+  [[nodiscard]] double lr_at(double base, std::size_t step) const {
+    double lr = base;
+    if (step < warmup) {
+      lr *= (static_cast<double>(step) + 1) / static_cast<double>(warmup);
+    } else {
+      const double p = static_cast<double>(step - warmup) /
+                       static_cast<double>(std::max<std::size_t>(1, total_steps - warmup));
+      lr *= 0.05 + 0.95 * 0.5 * (1 + std::cos(3.141592653589793 * p));
+    }
+    return lr;
+  }
+};
+
+// What a training run's epochs share.
+struct TrainRun {
+  const Args& a;
+  const pd::DetectorConfig& cfg;
+  const fs::path& run;
+  pd::Detector& net;
+  pd::Detector& ema;
+  torch::optim::AdamW& opt;
+  const std::vector<pd::Sample>& train_set;
+  const std::vector<pd::Sample>& val_set;
+  Schedule sched{};
+  std::size_t step = 0;
+  std::size_t steps_this_run = 0;
+  double prior_seconds = 0.0;
+  Clock::time_point t0{};
+};
+
+// Sums of one epoch's losses.
+struct EpochLosses {
+  double box = 0, cls = 0, dfl = 0, total = 0;
+  int count = 0;
+};
+
+// --resume: the run's state and checkpoints; --init: the weights of an earlier run (a
+// fine-tune with a fresh optimiser and schedule). False (reported) when the weights do not
+// fit the architecture.
+bool restore_run(const Args& a, const fs::path& run, pd::Detector& net, pd::Detector& ema,
+                 torch::optim::AdamW& opt, json& state) {
   if (a.resume && fs::exists(run / "state.json")) {
     std::ifstream f(run / "state.json");
     f >> state;
@@ -246,11 +262,171 @@ int train(const Args& a) {
     } catch (const c10::Error& e) {
       std::fprintf(stderr, "--init %s: not weights of this architecture: %s\n", a.init.c_str(),
                    e.what_without_backtrace());
-      return 1;
+      return false;
     }
     pd::copy_state(ema, net);
     std::fprintf(stderr, "initialised from %s\n", a.init.c_str());
   }
+  return true;
+}
+
+// Minibatch k of the epoch (in `order`), each sample augmented with its own seed.
+std::vector<pd::Sample> augmented_batch(const TrainRun& t, const std::vector<std::size_t>& order,
+                                        int epoch, std::size_t k, std::vector<std::size_t>& idx) {
+  const int camera_rows = 240;
+  const std::size_t n = t.train_set.size();
+  const auto batch_size = static_cast<std::size_t>(t.a.batch);
+  std::vector<pd::Sample> batch;
+  for (std::size_t i = k * batch_size; i < std::min(n, (k + 1) * batch_size); ++i) {
+    pd::Sample s = t.train_set[order[i]];
+    std::mt19937_64 r(t.a.seed ^ (static_cast<std::uint64_t>(epoch) << 32) ^
+                      (order[i] * 0x9E3779B97F4A7C15ULL));
+    pd::augment(s, t.cfg.input_width, camera_rows, r);
+    idx.push_back(batch.size());
+    batch.push_back(std::move(s));
+  }
+  return batch;
+}
+
+// One epoch over the shuffled training set: a step per minibatch, the EMA after each.
+EpochLosses train_epoch(TrainRun& t, int epoch) {
+  const Args& a = t.a;
+  t.net->train();
+  const std::size_t n = t.train_set.size();
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937_64 shuf(a.seed * 1000003ULL + static_cast<std::uint64_t>(epoch));
+  std::shuffle(order.begin(), order.end(), shuf);
+  EpochLosses l;
+  for (std::size_t k = 0; k < t.sched.steps_per_epoch; ++k) {
+    std::vector<std::size_t> idx;
+    const std::vector<pd::Sample> batch = augmented_batch(t, order, epoch, k, idx);
+    const double lr = t.sched.lr_at(a.lr, t.step);
+    for (auto& g : t.opt.param_groups())
+      static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
+    auto x = to_float(pd::pixels_batch(batch, idx, t.cfg.input_width, t.cfg.input_height));
+    auto out = t.net->forward(x);
+    auto loss = pd::detection_loss(out, pd::targets_batch(batch, idx), t.cfg, {});
+    t.opt.zero_grad();
+    loss.total.backward();
+    torch::nn::utils::clip_grad_norm_(t.net->parameters(), 10.0);
+    t.opt.step();
+    ++t.step;
+    ++t.steps_this_run;
+    const double decay = 0.999 * (1.0 - std::exp(-static_cast<double>(t.step) / 300.0));
+    pd::ema_update(t.ema, t.net, decay);
+    l.box += loss.box;
+    l.cls += loss.cls;
+    l.dfl += loss.dfl;
+    l.total += loss.total.item<double>();
+    ++l.count;
+    if (k % 10 == 0 || k + 1 == t.sched.steps_per_epoch) {
+      const double el = std::chrono::duration<double>(Clock::now() - t.t0).count();
+      const double rate = static_cast<double>(t.steps_this_run) / el;
+      const double eta = static_cast<double>(t.sched.total_steps - t.step) / rate;
+      const int cnt = l.count;
+      std::fprintf(stderr,
+                   "epoch %d/%d step %zu/%zu loss %.4f (box %.4f cls %.4f dfl %.4f) lr %.5f  "
+                   "%.2f it/s %.1f img/s  elapsed %s ETA %s\n",
+                   epoch, a.epochs, k + 1, t.sched.steps_per_epoch, l.total / cnt, l.box / cnt,
+                   l.cls / cnt, l.dfl / cnt, lr, rate, rate * a.batch,
+                   hms(el + t.prior_seconds).c_str(), hms(eta).c_str());
+    }
+  }
+  return l;
+}
+
+// The loss and mAP plots and report.json from the run's history.
+void write_progress(const TrainRun& t, const json& state, double el) {
+  std::vector<double> tl, vl, tb, tc, td, vm;
+  for (const auto& e : state["history"]) {
+    tl.push_back(e["train_loss"]);
+    vl.push_back(e["val_loss"]);
+    tb.push_back(e["train_box"]);
+    tc.push_back(e["train_cls"]);
+    td.push_back(e["train_dfl"]);
+    vm.push_back(e["val_map50"]);
+  }
+  pd::plot_png((t.run / "loss.png").string(), "detector loss (total = 7.5 box + 0.5 cls + 1.5 dfl)",
+               {{"train total", tl, {200, 0, 0}},
+                {"val total", vl, {0, 0, 200}},
+                {"train box (CIoU)", tb, {0, 150, 0}},
+                {"train cls (BCE)", tc, {150, 0, 150}},
+                {"train dfl", td, {0, 150, 200}}});
+  pd::plot_png((t.run / "map.png").string(), "val mAP@0.5 (fp32, EMA weights)",
+               {{"val mAP@0.5", vm, {200, 0, 0}}});
+  write_json(t.run / "report.json", {{"config", config_json(t.cfg)},
+                                     {"seed", t.a.seed},
+                                     {"data", t.a.data},
+                                     {"best_map50", state["best_map"]},
+                                     {"best_epoch", state.value("best_epoch", 0)},
+                                     {"train_seconds", el},
+                                     {"history", state["history"]}});
+}
+
+// After an epoch: validation of the EMA weights, its history entry, the checkpoints (and
+// the best weights), state.json, plots and report.
+void end_epoch(TrainRun& t, int epoch, const EpochLosses& l, json& state) {
+  const int cnt = l.count;
+  const auto v = eval_fp32(&t.ema, nullptr, t.val_set, t.cfg, 32, true);
+  const double el = std::chrono::duration<double>(Clock::now() - t.t0).count() + t.prior_seconds;
+  json h = {{"epoch", epoch},
+            {"train_loss", l.total / cnt},
+            {"train_box", l.box / cnt},
+            {"train_cls", l.cls / cnt},
+            {"train_dfl", l.dfl / cnt},
+            {"val_loss", v.loss},
+            {"val_map50", v.map},
+            {"val_ap50", v.ap},
+            {"seconds", el}};
+  state["history"].push_back(h);
+  std::fprintf(
+      stderr,
+      "epoch %d done: train loss %.4f val loss %.4f val mAP@0.5 %.4f (AP %.3f %.3f %.3f) [%s]\n",
+      epoch, l.total / cnt, v.loss, v.map, v.ap[0], v.ap[1], v.ap[2], hms(el).c_str());
+  torch::save(t.net, (t.run / "ckpt_model.pt").string());
+  torch::save(t.ema, (t.run / "ckpt_ema.pt").string());
+  torch::save(t.opt, (t.run / "ckpt_optim.pt").string());
+  if (v.map > state["best_map"].get<double>()) {
+    state["best_map"] = v.map;
+    state["best_epoch"] = epoch;
+    torch::save(t.ema, (t.run / "best_ema.pt").string());
+  }
+  state["epoch"] = epoch;
+  state["step"] = t.step;
+  state["seconds"] = el;
+  write_json(t.run / "state.json", state);
+  write_progress(t, state, el);
+}
+
+int train(const Args& a) {
+  torch::manual_seed(a.seed);
+  at::set_num_threads(a.threads);
+  fs::create_directories(a.run);
+  pd::DetectorConfig cfg;
+  cfg.widths = a.widths;
+  cfg.depth = a.depth;
+  cfg.head_box = cfg.head_cls = a.head;
+  std::string err;
+  auto train_set = pd::load_split(a.data, "train", cfg.input_width, cfg.input_height, err, a.limit);
+  if (train_set.empty()) return std::fprintf(stderr, "%s\n", err.c_str()), 1;
+  auto val_set = pd::load_split(a.data, "val", cfg.input_width, cfg.input_height, err, a.limit);
+  if (val_set.empty()) return std::fprintf(stderr, "%s\n", err.c_str()), 1;
+  pd::Detector net(cfg), ema(cfg);
+  pd::copy_state(ema, net);
+  std::int64_t params = 0;
+  for (const auto& p : net->parameters())
+    params += p.numel();
+  std::fprintf(stderr,
+               "detector: %zu nodes, %zu convs, %lld parameters; train %zu, val %zu images\n",
+               net->nodes.size(), net->convs.size(), static_cast<long long>(params),
+               train_set.size(), val_set.size());
+  torch::optim::AdamW opt(net->parameters(),
+                          torch::optim::AdamWOptions(a.lr).betas({0.9, 0.999}).weight_decay(5e-4));
+  const fs::path run(a.run);
+  json state = {
+      {"epoch", 0}, {"step", 0}, {"history", json::array()}, {"best_map", -1.0}, {"seconds", 0.0}};
+  if (!restore_run(a, run, net, ema, opt, state)) return 1;
   write_json(run / "config.json", {{"model", config_json(cfg)},
                                    {"args",
                                     {{"data", a.data},
@@ -261,121 +437,18 @@ int train(const Args& a) {
                                      {"init", a.init},
                                      {"threads", a.threads},
                                      {"limit", a.limit}}}});
+  TrainRun t{a, cfg, run, net, ema, opt, train_set, val_set};
   const std::size_t n = train_set.size();
-  const std::size_t steps_per_epoch =
+  t.sched.steps_per_epoch =
       (n + static_cast<std::size_t>(a.batch) - 1) / static_cast<std::size_t>(a.batch);
-  const std::size_t total_steps = steps_per_epoch * static_cast<std::size_t>(a.epochs);
-  const std::size_t warmup = std::min<std::size_t>(steps_per_epoch, 300);
-  std::size_t step = state["step"];
-  const double prior_seconds = state["seconds"];
-  const auto t0 = Clock::now();
-  std::size_t steps_this_run = 0;
+  t.sched.total_steps = t.sched.steps_per_epoch * static_cast<std::size_t>(a.epochs);
+  t.sched.warmup = std::min<std::size_t>(t.sched.steps_per_epoch, 300);
+  t.step = state["step"];
+  t.prior_seconds = state["seconds"];
+  t.t0 = Clock::now();
   for (int epoch = state["epoch"].get<int>() + 1; epoch <= a.epochs; ++epoch) {
-    net->train();
-    std::vector<std::size_t> order(n);
-    std::iota(order.begin(), order.end(), 0);
-    std::mt19937_64 shuf(a.seed * 1000003ULL + static_cast<std::uint64_t>(epoch));
-    std::shuffle(order.begin(), order.end(), shuf);
-    double sb = 0, sc = 0, sd = 0, st = 0;
-    int cnt = 0;
-    for (std::size_t k = 0; k < steps_per_epoch; ++k) {
-      std::vector<pd::Sample> batch;
-      std::vector<std::size_t> idx;
-      for (std::size_t i = k * static_cast<std::size_t>(a.batch);
-           i < std::min(n, (k + 1) * static_cast<std::size_t>(a.batch)); ++i) {
-        pd::Sample s = train_set[order[i]];
-        std::mt19937_64 r(a.seed ^ (static_cast<std::uint64_t>(epoch) << 32) ^
-                          (order[i] * 0x9E3779B97F4A7C15ULL));
-        pd::augment(s, cfg.input_width, camera_rows, r);
-        idx.push_back(batch.size());
-        batch.push_back(std::move(s));
-      }
-      // lr: linear warm-up, then cosine to 5 %
-      double lr = a.lr;
-      if (step < warmup) {
-        lr *= (static_cast<double>(step) + 1) / static_cast<double>(warmup);
-      } else {
-        const double p = static_cast<double>(step - warmup) /
-                         static_cast<double>(std::max<std::size_t>(1, total_steps - warmup));
-        lr *= 0.05 + 0.95 * 0.5 * (1 + std::cos(3.141592653589793 * p));
-      }
-      for (auto& g : opt.param_groups())
-        static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
-      auto x = to_float(pd::pixels_batch(batch, idx, cfg.input_width, cfg.input_height));
-      auto out = net->forward(x);
-      auto loss = pd::detection_loss(out, pd::targets_batch(batch, idx), cfg, {});
-      opt.zero_grad();
-      loss.total.backward();
-      torch::nn::utils::clip_grad_norm_(net->parameters(), 10.0);
-      opt.step();
-      ++step;
-      ++steps_this_run;
-      const double decay = 0.999 * (1.0 - std::exp(-static_cast<double>(step) / 300.0));
-      pd::ema_update(ema, net, decay);
-      sb += loss.box;
-      sc += loss.cls;
-      sd += loss.dfl;
-      st += loss.total.item<double>();
-      ++cnt;
-      if (k % 10 == 0 || k + 1 == steps_per_epoch) {
-        const double el = std::chrono::duration<double>(Clock::now() - t0).count();
-        const double rate = static_cast<double>(steps_this_run) / el;
-        const double eta = static_cast<double>(total_steps - step) / rate;
-        std::fprintf(stderr,
-                     "epoch %d/%d step %zu/%zu loss %.4f (box %.4f cls %.4f dfl %.4f) lr %.5f  "
-                     "%.2f it/s %.1f img/s  elapsed %s ETA %s\n",
-                     epoch, a.epochs, k + 1, steps_per_epoch, st / cnt, sb / cnt, sc / cnt,
-                     sd / cnt, lr, rate, rate * a.batch, hms(el + prior_seconds).c_str(),
-                     hms(eta).c_str());
-      }
-    }
-    const auto v = eval_fp32(&ema, nullptr, val_set, cfg, 32, true);
-    const double el = std::chrono::duration<double>(Clock::now() - t0).count() + prior_seconds;
-    json h = {{"epoch", epoch},        {"train_loss", st / cnt}, {"train_box", sb / cnt},
-              {"train_cls", sc / cnt}, {"train_dfl", sd / cnt},  {"val_loss", v.loss},
-              {"val_map50", v.map},    {"val_ap50", v.ap},       {"seconds", el}};
-    state["history"].push_back(h);
-    std::fprintf(
-        stderr,
-        "epoch %d done: train loss %.4f val loss %.4f val mAP@0.5 %.4f (AP %.3f %.3f %.3f) [%s]\n",
-        epoch, st / cnt, v.loss, v.map, v.ap[0], v.ap[1], v.ap[2], hms(el).c_str());
-    torch::save(net, (run / "ckpt_model.pt").string());
-    torch::save(ema, (run / "ckpt_ema.pt").string());
-    torch::save(opt, (run / "ckpt_optim.pt").string());
-    if (v.map > state["best_map"].get<double>()) {
-      state["best_map"] = v.map;
-      state["best_epoch"] = epoch;
-      torch::save(ema, (run / "best_ema.pt").string());
-    }
-    state["epoch"] = epoch;
-    state["step"] = step;
-    state["seconds"] = el;
-    write_json(run / "state.json", state);
-    // report + plots
-    std::vector<double> tl, vl, tb, tc, td, vm;
-    for (const auto& e : state["history"]) {
-      tl.push_back(e["train_loss"]);
-      vl.push_back(e["val_loss"]);
-      tb.push_back(e["train_box"]);
-      tc.push_back(e["train_cls"]);
-      td.push_back(e["train_dfl"]);
-      vm.push_back(e["val_map50"]);
-    }
-    pd::plot_png((run / "loss.png").string(), "detector loss (total = 7.5 box + 0.5 cls + 1.5 dfl)",
-                 {{"train total", tl, {200, 0, 0}},
-                  {"val total", vl, {0, 0, 200}},
-                  {"train box (CIoU)", tb, {0, 150, 0}},
-                  {"train cls (BCE)", tc, {150, 0, 150}},
-                  {"train dfl", td, {0, 150, 200}}});
-    pd::plot_png((run / "map.png").string(), "val mAP@0.5 (fp32, EMA weights)",
-                 {{"val mAP@0.5", vm, {200, 0, 0}}});
-    write_json(run / "report.json", {{"config", config_json(cfg)},
-                                     {"seed", a.seed},
-                                     {"data", a.data},
-                                     {"best_map50", state["best_map"]},
-                                     {"best_epoch", state.value("best_epoch", 0)},
-                                     {"train_seconds", el},
-                                     {"history", state["history"]}});
+    const EpochLosses l = train_epoch(t, epoch);
+    end_epoch(t, epoch, l, state);
   }
   return 0;
 }
@@ -383,6 +456,90 @@ int train(const Args& a) {
 double median_ms(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+// The folded model's activation ranges on the calibration images, in batches of 32.
+pd::Calibration calibrate(const pd::FoldedModel& folded, const std::vector<pd::Sample>& calib,
+                          const pd::DetectorConfig& cfg) {
+  pd::Calibration cal;
+  for (std::size_t b0 = 0; b0 < calib.size(); b0 += 32) {
+    std::vector<std::size_t> idx;
+    for (std::size_t i = b0; i < std::min(calib.size(), b0 + 32); ++i)
+      idx.push_back(i);
+    std::vector<torch::Tensor> v, pre;
+    pd::run_folded(folded,
+                   to_float(pd::pixels_batch(calib, idx, cfg.input_width, cfg.input_height)), v,
+                   &pre, torch::kFloat64);
+    cal.observe(v, pre);
+  }
+  return cal;
+}
+
+struct BitExact {
+  std::size_t checked = 0, mismatches = 0;
+};
+
+// Bit-exactness: the engine (both kernel paths) against the integer torch reference on the
+// first val images; with --golden, the first image and its head bytes for the firmware's
+// tests.
+BitExact check_bit_exact(const Args& a, pd::EngineRunner& eng, const pd::QuantModel& qm,
+                         const std::vector<pd::Sample>& val, const pd::DetectorConfig& cfg) {
+  BitExact r;
+  const std::size_t nchk = std::min<std::size_t>(8, val.size());
+  std::vector<std::size_t> idx(nchk);
+  std::iota(idx.begin(), idx.end(), 0);
+  const auto px = pd::pixels_batch(val, idx, cfg.input_width, cfg.input_height);
+  const auto vals = pd::run_int(qm, px);
+  for (std::size_t i = 0; i < nchk; ++i) {
+    for (pp::KernelPath path : {pp::KernelPath::kReference, pp::KernelPath::kOptimised}) {
+      eng.run(val[i].pixels.data(), cfg.input_width, cfg.input_height, path);
+      r.mismatches += pd::head_mismatches(eng, qm, vals, static_cast<int>(i));
+      ++r.checked;
+    }
+  }
+  if (!a.golden.empty()) {  // golden pair for the firmware tests: input + head bytes
+    fs::create_directories(a.golden);
+    std::ofstream in(fs::path(a.golden) / "input_320x256.gray", std::ios::binary);
+    in.write(reinterpret_cast<const char*>(val[0].pixels.data()),
+             static_cast<std::streamsize>(val[0].pixels.size()));
+    std::ofstream out(fs::path(a.golden) / "heads.i8", std::ios::binary);
+    for (const auto& h : qm.f.head) {
+      for (int node : {h.box_node, h.cls_node}) {
+        auto t = vals[static_cast<std::size_t>(node)][0].permute({1, 2, 0}).contiguous().to(
+            torch::kInt8);
+        out.write(reinterpret_cast<const char*>(t.data_ptr<std::int8_t>()), t.numel());
+      }
+    }
+  }
+  return r;
+}
+
+struct Latency {
+  double folded_ms = 0, module_ms = 0, int8_ms = 0;
+};
+
+// Latency, one thread each, same input: median of --bench runs after 3 warm-up runs.
+Latency measure_latency(const Args& a, const pd::FoldedModel& folded, pd::Detector& net,
+                        pd::EngineRunner& eng, const std::vector<pd::Sample>& val,
+                        const pd::DetectorConfig& cfg) {
+  at::set_num_threads(1);
+  std::vector<double> t_fold, t_mod, t_int;
+  const auto x = to_float(pd::pixels_batch(val, {0}, cfg.input_width, cfg.input_height));
+  for (int i = 0; i < a.bench + 3; ++i) {
+    auto s0 = Clock::now();
+    std::vector<torch::Tensor> vv;
+    pd::run_folded(folded, x, vv, nullptr);
+    auto s1 = Clock::now();
+    auto o = net->forward(x);
+    auto s2 = Clock::now();
+    eng.run(val[0].pixels.data(), cfg.input_width, cfg.input_height, pp::KernelPath::kOptimised);
+    auto s3 = Clock::now();
+    if (i < 3) continue;
+    t_fold.push_back(std::chrono::duration<double, std::milli>(s1 - s0).count());
+    t_mod.push_back(std::chrono::duration<double, std::milli>(s2 - s1).count());
+    t_int.push_back(std::chrono::duration<double, std::milli>(s3 - s2).count());
+  }
+  return {median_ms(t_fold), median_ms(t_mod), median_ms(t_int)};
 }
 
 int export_mode(const Args& a) {
@@ -408,18 +565,7 @@ int export_mode(const Args& a) {
   if (calib.empty() || val.empty()) return std::fprintf(stderr, "%s\n", err.c_str()), 1;
   torch::NoGradGuard ng;
   const pd::FoldedModel folded = pd::fold(net);
-  pd::Calibration cal;
-  for (std::size_t b0 = 0; b0 < calib.size(); b0 += 32) {
-    std::vector<std::size_t> idx;
-    for (std::size_t i = b0; i < std::min(calib.size(), b0 + 32); ++i)
-      idx.push_back(i);
-    std::vector<torch::Tensor> v, pre;
-    pd::run_folded(folded,
-                   to_float(pd::pixels_batch(calib, idx, cfg.input_width, cfg.input_height)), v,
-                   &pre, torch::kFloat64);
-    cal.observe(v, pre);
-  }
-  const pd::QuantModel qm = pd::quantise(folded, cal);
+  const pd::QuantModel qm = pd::quantise(folded, calibrate(folded, calib, cfg));
   std::vector<std::uint8_t> bytes = pd::export_model(qm);
   {
     fs::create_directories(fs::path(a.model).parent_path());
@@ -432,38 +578,9 @@ int export_mode(const Args& a) {
   std::fprintf(stderr, "wrote %s: %zu bytes, %zu layers, %zu tensors, arena %zu bytes\n",
                a.model.c_str(), bytes.size(), eng.model.layer_count(), eng.model.tensor_count(),
                eng.model.arena_bytes_required());
-  // bit-exactness: engine (both kernel paths) vs the integer torch reference on val images
-  std::size_t mismatches = 0, checked = 0;
-  const std::size_t nchk = std::min<std::size_t>(8, val.size());
-  {
-    std::vector<std::size_t> idx(nchk);
-    std::iota(idx.begin(), idx.end(), 0);
-    const auto px = pd::pixels_batch(val, idx, cfg.input_width, cfg.input_height);
-    const auto vals = pd::run_int(qm, px);
-    for (std::size_t i = 0; i < nchk; ++i) {
-      for (pp::KernelPath path : {pp::KernelPath::kReference, pp::KernelPath::kOptimised}) {
-        eng.run(val[i].pixels.data(), cfg.input_width, cfg.input_height, path);
-        mismatches += pd::head_mismatches(eng, qm, vals, static_cast<int>(i));
-        ++checked;
-      }
-    }
-    if (!a.golden.empty()) {  // golden pair for the firmware tests: input + head bytes
-      fs::create_directories(a.golden);
-      std::ofstream in(fs::path(a.golden) / "input_320x256.gray", std::ios::binary);
-      in.write(reinterpret_cast<const char*>(val[0].pixels.data()),
-               static_cast<std::streamsize>(val[0].pixels.size()));
-      std::ofstream out(fs::path(a.golden) / "heads.i8", std::ios::binary);
-      for (const auto& h : qm.f.head) {
-        for (int node : {h.box_node, h.cls_node}) {
-          auto t = vals[static_cast<std::size_t>(node)][0].permute({1, 2, 0}).contiguous().to(
-              torch::kInt8);
-          out.write(reinterpret_cast<const char*>(t.data_ptr<std::int8_t>()), t.numel());
-        }
-      }
-    }
-  }
-  std::fprintf(stderr, "bit-exact check: %zu runs, %zu mismatching head bytes\n", checked,
-               mismatches);
+  const BitExact bx = check_bit_exact(a, eng, qm, val, cfg);
+  std::fprintf(stderr, "bit-exact check: %zu runs, %zu mismatching head bytes\n", bx.checked,
+               bx.mismatches);
   // accuracy
   const auto v32 = eval_fp32(&net, nullptr, val, cfg, 32, false);
   const auto v32f = eval_fp32(nullptr, &folded, val, cfg, 32, false);
@@ -476,25 +593,8 @@ int export_mode(const Args& a) {
   std::fprintf(stderr, "val  mAP@0.5 fp32 %.4f (folded %.4f) int8 %.4f\n", v32.map, v32f.map,
                v8.map);
   std::fprintf(stderr, "test mAP@0.5 fp32 %.4f int8 %.4f\n", t32.map, t8.map);
-  // latency, one thread each, same input
-  at::set_num_threads(1);
-  std::vector<double> t_fold, t_mod, t_int;
-  const auto x = to_float(pd::pixels_batch(val, {0}, cfg.input_width, cfg.input_height));
-  for (int i = 0; i < a.bench + 3; ++i) {
-    auto s0 = Clock::now();
-    std::vector<torch::Tensor> vv;
-    pd::run_folded(folded, x, vv, nullptr);
-    auto s1 = Clock::now();
-    auto o = net->forward(x);
-    auto s2 = Clock::now();
-    eng.run(val[0].pixels.data(), cfg.input_width, cfg.input_height, pp::KernelPath::kOptimised);
-    auto s3 = Clock::now();
-    if (i < 3) continue;
-    t_fold.push_back(std::chrono::duration<double, std::milli>(s1 - s0).count());
-    t_mod.push_back(std::chrono::duration<double, std::milli>(s2 - s1).count());
-    t_int.push_back(std::chrono::duration<double, std::milli>(s3 - s2).count());
-  }
-  const double mf = median_ms(t_fold), mm = median_ms(t_mod), mi = median_ms(t_int);
+  const Latency lat = measure_latency(a, folded, net, eng, val, cfg);
+  const double mf = lat.folded_ms, mm = lat.module_ms, mi = lat.int8_ms;
   std::fprintf(stderr,
                "latency (1 thread, median of %d): libtorch fp32 folded %.2f ms, fp32 module (BN) "
                "%.2f ms, int8 engine (%s) %.2f ms -> %.2fx\n",
@@ -506,8 +606,8 @@ int export_mode(const Args& a) {
               {"tensors", eng.model.tensor_count()},
               {"arena_bytes", eng.model.arena_bytes_required()},
               {"calibration_images", calib.size()},
-              {"bitexact_runs", checked},
-              {"bitexact_mismatching_bytes", mismatches},
+              {"bitexact_runs", bx.checked},
+              {"bitexact_mismatching_bytes", bx.mismatches},
               {"val",
                {{"fp32_map50", v32.map},
                 {"fp32_folded_map50", v32f.map},
@@ -530,7 +630,7 @@ int export_mode(const Args& a) {
                 {"isa", pp::optimised_isa()},
                 {"speedup_vs_folded", mf / mi}}}};
   write_json(run / "export_report.json", rep);
-  return mismatches == 0 ? 0 : 3;
+  return bx.mismatches == 0 ? 0 : 3;
 }
 
 // Evaluates a model file with the firmware engine + decoder (and, with --run, the fp32
