@@ -33,6 +33,7 @@ add_library(parallax_control STATIC
   control/robot_configs.cpp)
 target_include_directories(parallax_control PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(parallax_control PUBLIC parallax_config Eigen3::Eigen)
+add_subdirectory(mapping)
 add_subdirectory(perception)
 add_subdirectory(exec)
 add_subdirectory(telemetry)

@@ -31,6 +31,7 @@ add_subdirectory(unit/perception)
 add_subdirectory(unit/stereo)
 add_subdirectory(unit/app)
 add_subdirectory(unit/exec)
+add_subdirectory(unit/mapping)
 
 if(NOT PARALLAX_FIRMWARE_ONLY)
   add_executable(parallax_host_tests
