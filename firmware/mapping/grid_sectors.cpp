@@ -61,7 +61,8 @@ SectorRanges OccupancyGrid::sectors(const GridPose& robot) const {
     if (dy * dy > range2) continue;
     int row = ly + oy_slot_;
     if (row >= kN) row -= kN;
-    const std::int8_t* cells = &logodds_[static_cast<std::size_t>(row * kN)];
+    const std::int8_t* cells =
+        &logodds_[static_cast<std::size_t>(row) * static_cast<std::size_t>(kN)];
     // The row's cells lx0..lx1 are one or two contiguous runs of storage (the window wraps).
     int lx = lx0;
     while (lx <= lx1) {

@@ -11,6 +11,7 @@ namespace parallax::mapping {
 namespace {
 
 constexpr int kN = kGridSideCells;
+constexpr auto kRowCells = static_cast<std::size_t>(kGridSideCells);
 static_assert(kGridCells <= 65536, "touched slots are stored as uint16");
 constexpr float kNoReading = -1.0F;
 constexpr float kEmptyRay = 1.0e30F;  // the band looked and saw nothing
@@ -256,18 +257,17 @@ void OccupancyGrid::decay(double t_s) {
   // Written so that the compiler vectorises it (SSE2 / NEON): toward 0 by `steps`.
   const int s = steps;
   for (std::int8_t& v : logodds_) {
-    const int x = v;
-    v = static_cast<std::int8_t>(x > s ? x - s : (x < -s ? x + s : 0));
+    v = static_cast<std::int8_t>(v > s ? v - s : (v < -s ? v + s : 0));
   }
 }
 
 void OccupancyGrid::clear_column(int slot_col) {
   for (int row = 0; row < kN; ++row)
-    logodds_[static_cast<std::size_t>(row * kN + slot_col)] = 0;
+    logodds_[static_cast<std::size_t>(row) * kRowCells + static_cast<std::size_t>(slot_col)] = 0;
 }
 
 void OccupancyGrid::clear_row(int slot_row) {
-  std::memset(&logodds_[static_cast<std::size_t>(slot_row * kN)], 0, kN);
+  std::memset(&logodds_[static_cast<std::size_t>(slot_row) * kRowCells], 0, kRowCells);
 }
 
 void OccupancyGrid::recentre(int robot_ix, int robot_iy) {
@@ -374,7 +374,7 @@ CellState OccupancyGrid::state_at(double x_m, double y_m) const {
   int lx = 0;
   int ly = 0;
   if (!local_of(x_m, y_m, lx, ly)) return CellState::kOutside;
-  const int v = logodds_[static_cast<std::size_t>(slot(lx, ly))];
+  const std::int8_t v = logodds_[static_cast<std::size_t>(slot(lx, ly))];
   if (v >= occ_q_) return CellState::kOccupied;
   return v < 0 ? CellState::kFree : CellState::kUnknown;
 }

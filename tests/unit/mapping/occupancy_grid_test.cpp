@@ -25,7 +25,9 @@ TEST(OccupancyGrid, AWallSeenAheadIsOccupiedAtItsDepthAndFreeBeforeIt) {
   // Eye 0.10 m ahead of the axle: the wall at x = 2.112, cell [2.10, 2.15).
   for (double y = -1.2; y <= 1.2; y += 0.05) {
     EXPECT_TRUE(g->occupied_at(2.125, y)) << "y " << y;
-    if (std::fabs(y) < 0.5) EXPECT_EQ(g->state_at(1.0, y), CellState::kFree) << "y " << y;
+    if (std::fabs(y) < 0.5) {
+      EXPECT_EQ(g->state_at(1.0, y), CellState::kFree) << "y " << y;
+    }
     EXPECT_EQ(g->state_at(2.30, y), CellState::kUnknown) << "behind the wall, y " << y;
   }
   // Outside the 70° field of view nothing changed.
