@@ -105,6 +105,14 @@ std::string flag_prefix(const Param& p) {
   return "--" + std::string(p.key) + " ";
 }
 
+// " (did you mean 'a-b'?)" when `key` with dashes for underscores is a table key.
+std::string did_you_mean(std::string key) {
+  for (char& c : key)
+    if (c == '_') c = '-';
+  if (find_param(key) == nullptr) return "";
+  return " (did you mean '" + key + "'?)";
+}
+
 // ---- command line ----------------------------------------------------------------------
 
 struct FlagValue {
@@ -174,7 +182,7 @@ ParseResult read_command_line(int argc, char** argv, CommandLine& cl, std::strin
       error = key != nullptr && !key->flag
                   ? "'" + a.substr(2) +
                         "' is set in a configuration file (--config FILE), not by a flag"
-                  : "unknown option '" + a + "'";
+                  : "unknown option '" + a + "'" + did_you_mean(a.size() > 2 ? a.substr(2) : a);
       return ParseResult::kError;
     }
     FlagValue fv{p, {}};
@@ -481,7 +489,7 @@ bool apply_config_file(const std::string& path, Options& o, std::string& error) 
   for (const auto& [key, value] : j.items()) {
     const Param* p = find_param(key);
     if (p == nullptr) {
-      error = cat("config ", path, ": unknown key '", key, "'");
+      error = cat("config ", path, ": unknown key '", key, "'", did_you_mean(key));
       return false;
     }
     Value v;

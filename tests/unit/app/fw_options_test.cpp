@@ -214,6 +214,9 @@ TEST(FwConfigFile, AnUnknownKeyIsRefusedByName) {
   EXPECT_EQ(parse({"--config", f.path()}, o, err), ParseResult::kError);
   EXPECT_NE(err.find("unknown key 'shield-margin'"), std::string::npos) << err;
   EXPECT_NE(err.find(f.path()), std::string::npos) << err;
+  ConfigFile g(R"({"start": [0, 0, 0], "goal": [1, 1], "shield_margin_m": 0.05})");
+  EXPECT_EQ(parse({"--config", g.path()}, o, err), ParseResult::kError);
+  EXPECT_NE(err.find("did you mean 'shield-margin-m'"), std::string::npos) << err;
 }
 
 TEST(FwConfigFile, BadValuesAreRefusedByName) {
