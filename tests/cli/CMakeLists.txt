@@ -59,3 +59,8 @@ cli_smoke(Cannode parallax-cannode controller --duration-s 0 --can --duration-s 
           --quiet)
 cli_smoke(Drive parallax-drive "" --duration-s -1 --world --can --clock --duration-s --can-key
           --quiet)
+if(PARALLAX_WITH_DDS)
+  cli_smoke(Monitor parallax-monitor "" --rate 0 --domain --config --once --no-colour --no-color
+            --rate --goal --frame --stamp-from-odom --estop --release --watch)
+  cli_smoke(DdsDemo parallax-dds-demo "" --seconds -1 --domain --config --seconds)
+endif()

@@ -18,6 +18,7 @@
 #include <string>
 
 #include "firmware/telemetry/dds/dds_telemetry.hpp"
+#include "tools/cli/cli.hpp"
 
 namespace {
 
@@ -33,6 +34,49 @@ hal::TimeNs realtime_ns() {
   return static_cast<hal::TimeNs>(ts.tv_sec) * hal::kNsPerS + ts.tv_nsec;
 }
 
+// The decision, detections and (every tenth step) diagnostics of step `k`, synthetic.
+void publish_samples(td::DdsTelemetry& tel, std::uint64_t k, hal::TimeNs now, double v, double w,
+                     double d, double err, bool stopped) {
+  const std::string state_run = "RUN", state_stop = "SAFE_STOP";
+  td::DecisionSample dec;
+  dec.stamp_ns = now;
+  dec.decision_index = k;
+  dec.state = {1.0F,
+               0.8F,
+               0.45F,
+               0.9F,
+               1.0F,
+               static_cast<float>(std::min(d, 10.0) / 10.0),
+               static_cast<float>(err / std::numbers::pi)};
+  const int action = std::clamp(static_cast<int>(std::lround(2.0 - err / 0.75)), 0, 4);
+  for (int i = 0; i < 5; ++i)
+    dec.q_values[i] = static_cast<float>(10.0 - std::abs(i - action));
+  dec.action = static_cast<std::uint8_t>(action);
+  dec.v_m_s = v;
+  dec.w_rad_s = w;
+  tel.publish_decision(dec);
+  td::DetectionsSample det;
+  det.stamp_ns = now;
+  det.count = 2;
+  det.items[0] = td::DetectionSample{140.0F, 60.0F, 180.0F, 200.0F, 0.91F, 0, true, 2.3, 0.2, 0.0};
+  det.items[1] = td::DetectionSample{250.0F, 90.0F, 300.0F, 160.0F, 0.55F, 1, false, 0, 0, 0};
+  tel.publish_detections(det);
+  if (k % 10 == 0) {
+    td::DiagnosticsSample diag;
+    diag.stamp_ns = now;
+    diag.supervisor_state = stopped ? state_stop.c_str() : state_run.c_str();
+    diag.last_cause = stopped ? "estop" : "start";
+    diag.supervisor_level = stopped ? td::DiagLevel::kError : td::DiagLevel::kOk;
+    diag.frames = k;
+    diag.can_rx_frames = 20 * k;
+    diag.can_tx_frames = 10 * k;
+    diag.stages[0] = td::StageLatency{"detector", 2100.0, 2600.0, 3100.0};
+    diag.stages[1] = td::StageLatency{"depth", 800.0, 950.0, 1200.0};
+    diag.stage_count = 2;
+    tel.publish_diagnostics(diag);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -41,12 +85,18 @@ int main(int argc, char** argv) {
   std::string config = PARALLAX_DDS_LOOPBACK_XML;
   if (const char* u = std::getenv("CYCLONEDDS_URI")) config = u;
   double seconds = 0.0;  // 0: until Ctrl-C
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i];
-    if (a == "--domain") cfg.dds.domain_id = static_cast<std::uint32_t>(std::atoi(argv[i + 1]));
-    if (a == "--config") config = argv[i + 1];
-    if (a == "--seconds") seconds = std::atof(argv[i + 1]);
-  }
+  namespace cli = parallax::cli;
+  cli::Cli c("parallax-dds-demo",
+             "A stand-in robot on DDS: drives a point robot towards the current goal at 10 Hz "
+             "and publishes the firmware's topics through DdsTelemetry (synthetic numbers).");
+  cli::value(c.app(), "--domain", cfg.dds.domain_id, "DDS domain",
+             {.default_text = "$ROS_DOMAIN_ID, else 0"});
+  cli::value(
+      c.app(), "--config", config, "Cyclone DDS configuration",
+      {.metavar = "FILE", .default_text = "$CYCLONEDDS_URI, else the repository's loopback file"});
+  cli::value(c.app(), "--seconds", seconds, "run time",
+             {.unit = "s", .min = 0.0, .default_text = "until Ctrl-C"});
+  if (const auto exit = c.parse(argc, argv)) return *exit;
   cfg.dds.cyclonedds_config = config.c_str();
   cfg.goal.arena = td::ArenaBounds{0.0, 6.0, 0.0, 6.0};  // the paper's 6 m x 6 m arena
   signal(SIGINT, on_signal);
@@ -59,7 +109,6 @@ int main(int argc, char** argv) {
   }
   double x = 0.5, y = 0.5, yaw = 0.7, gx = 5.5, gy = 5.5;
   bool stopped = false;
-  const std::string state_run = "RUN", state_stop = "SAFE_STOP";
   const hal::TimeNs start = realtime_ns();
   for (std::uint64_t k = 0; !g_stop; ++k) {
     const hal::TimeNs now = realtime_ns();
@@ -90,44 +139,7 @@ int main(int argc, char** argv) {
 
     tel.publish_cmd_vel(now, v, w);
     tel.publish_odom(td::OdomSample{now, x, y, yaw, v, w, 1e-4, 1e-4, 1e-3, 0.0, 0.0});
-    td::DecisionSample dec;
-    dec.stamp_ns = now;
-    dec.decision_index = k;
-    dec.state = {1.0F,
-                 0.8F,
-                 0.45F,
-                 0.9F,
-                 1.0F,
-                 static_cast<float>(std::min(d, 10.0) / 10.0),
-                 static_cast<float>(err / std::numbers::pi)};
-    const int action = std::clamp(static_cast<int>(std::lround(2.0 - err / 0.75)), 0, 4);
-    for (int i = 0; i < 5; ++i)
-      dec.q_values[i] = static_cast<float>(10.0 - std::abs(i - action));
-    dec.action = static_cast<std::uint8_t>(action);
-    dec.v_m_s = v;
-    dec.w_rad_s = w;
-    tel.publish_decision(dec);
-    td::DetectionsSample det;
-    det.stamp_ns = now;
-    det.count = 2;
-    det.items[0] =
-        td::DetectionSample{140.0F, 60.0F, 180.0F, 200.0F, 0.91F, 0, true, 2.3, 0.2, 0.0};
-    det.items[1] = td::DetectionSample{250.0F, 90.0F, 300.0F, 160.0F, 0.55F, 1, false, 0, 0, 0};
-    tel.publish_detections(det);
-    if (k % 10 == 0) {
-      td::DiagnosticsSample diag;
-      diag.stamp_ns = now;
-      diag.supervisor_state = stopped ? state_stop.c_str() : state_run.c_str();
-      diag.last_cause = stopped ? "estop" : "start";
-      diag.supervisor_level = stopped ? td::DiagLevel::kError : td::DiagLevel::kOk;
-      diag.frames = k;
-      diag.can_rx_frames = 20 * k;
-      diag.can_tx_frames = 10 * k;
-      diag.stages[0] = td::StageLatency{"detector", 2100.0, 2600.0, 3100.0};
-      diag.stages[1] = td::StageLatency{"depth", 800.0, 950.0, 1200.0};
-      diag.stage_count = 2;
-      tel.publish_diagnostics(diag);
-    }
+    publish_samples(tel, k, now, v, w, d, err, stopped);
     timespec ts{0, 100'000'000};
     nanosleep(&ts, nullptr);
   }

@@ -15,10 +15,12 @@
 #include <signal.h>
 #include <time.h>
 
+#include <array>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 #include <string>
 
 #include "diagnostic_msgs/msg/DiagnosticArray.h"
@@ -28,6 +30,7 @@
 #include "firmware/telemetry/dds/ros_conventions.hpp"
 #include "firmware/telemetry/dds/ros_messages.hpp"
 #include "std_msgs/msg/Bool.h"
+#include "tools/cli/cli.hpp"
 #include "tools/monitor/monitor_state.hpp"
 #include "tools/monitor/monitor_view.hpp"
 
@@ -66,56 +69,48 @@ struct Args {
   double rate_hz = 5.0;
 };
 
-[[noreturn]] void usage(const char* argv0) {
-  std::fprintf(stderr,
-               "usage: %s [--domain N] [--config FILE] [--once SECONDS] [--no-colour]\n"
-               "          [--goal X Y [--frame F] [--stamp-from-odom]] [--estop | --release]\n"
-               "          [--watch]\n",
-               argv0);
-  std::exit(2);
-}
-
-Args parse(int argc, char** argv) {
-  Args a;
+// Options from the command line (ROS_DOMAIN_ID and CYCLONEDDS_URI are the defaults of
+// --domain and --config); nothing to go on, or the exit status.
+std::optional<int> parse(int argc, char** argv, Args& a) {
+  namespace cli = parallax::cli;
   if (const char* d = std::getenv("ROS_DOMAIN_ID")) a.domain = static_cast<unsigned>(std::atoi(d));
   if (const char* u = std::getenv("CYCLONEDDS_URI")) a.config = u;
   if (a.config.empty()) a.config = PARALLAX_DDS_LOOPBACK_XML;
-  for (int i = 1; i < argc; ++i) {
-    const std::string s = argv[i];
-    auto next = [&]() -> const char* {
-      if (i + 1 >= argc) usage(argv[0]);
-      return argv[++i];
-    };
-    if (s == "--domain") {
-      a.domain = static_cast<unsigned>(std::atoi(next()));
-    } else if (s == "--config") {
-      a.config = next();
-    } else if (s == "--once") {
-      a.once_s = std::atof(next());
-    } else if (s == "--no-colour" || s == "--no-color") {
-      a.colour = false;
-    } else if (s == "--stamp-from-odom") {
-      a.stamp_from_odom = true;
-    } else if (s == "--watch") {
-      a.watch = true;
-    } else if (s == "--goal") {
-      a.send_goal = true;
-      a.goal_x = std::atof(next());
-      a.goal_y = std::atof(next());
-    } else if (s == "--frame") {
-      a.frame = next();
-    } else if (s == "--estop") {
-      a.estop = 1;
-    } else if (s == "--release") {
-      a.estop = 0;
-    } else if (s == "--rate") {
-      a.rate_hz = std::atof(next());
-    } else {
-      usage(argv[0]);
-    }
-  }
-  if (a.rate_hz <= 0.0 || a.rate_hz > 50.0) a.rate_hz = 5.0;
-  return a;
+  cli::Cli c("parallax-monitor",
+             "The robot's state, decision, detections and diagnostics over DDS on one "
+             "refreshing terminal screen, and commands to it.");
+  CLI::App& app = c.app();
+  cli::value(app, "--domain", a.domain, "DDS domain", {.default_text = "$ROS_DOMAIN_ID, else 0"});
+  cli::value(
+      app, "--config", a.config, "Cyclone DDS configuration",
+      {.metavar = "FILE", .default_text = "$CYCLONEDDS_URI, else the repository's loopback file"});
+  cli::value(app, "--once", a.once_s,
+             "watch for SECONDS, print one plain screen (no ANSI) and exit, for scripts and tests",
+             {.unit = "s", .min = 0.0, .metavar = "SECONDS", .default_text = "refresh until ^C"});
+  cli::flag(app, "--no-colour,--no-color", a.colour, "no ANSI colours", false);
+  cli::value(app, "--rate", a.rate_hz, "screen refreshes per second",
+             {.unit = "Hz", .max = 50.0, .above = 0.0});
+  app.add_option_function<std::array<double, 2>>(
+         "--goal",
+         [&a](const std::array<double, 2>& xy) {
+           a.send_goal = true;
+           a.goal_x = xy[0];
+           a.goal_y = xy[1];
+         },
+         "send a goal (rt/goal_pose), in --frame")
+      ->type_name("X Y");
+  cli::value(app, "--frame", a.frame, "frame of the goal", {.metavar = "F"});
+  cli::flag(app, "--stamp-from-odom", a.stamp_from_odom,
+            "stamp the goal with the newest rt/odom stamp (waits up to 5 s), for a robot whose "
+            "clock is not the system's, e.g. parallax-fw under lockstep");
+  app.add_flag_callback(
+      "--estop", [&a] { a.estop = 1; }, "engage the stop (rt/parallax/estop)");
+  app.add_flag_callback(
+      "--release", [&a] { a.estop = 0; }, "release the stop");
+  cli::flag(app, "--watch", a.watch, "after a command, watch the screen");
+  app.footer("Exit 3: a command found no subscriber within 5 s (it is still written).");
+  if (const auto exit = c.parse(argc, argv)) return exit;
+  return std::nullopt;
 }
 
 // Waits (bounded) for a subscriber, writes, waits for its acknowledgement.
@@ -135,23 +130,11 @@ bool send(td::DdsWriter& w, const void* sample, std::string& report, const char*
   return wrote && matched;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  const Args args = parse(argc, argv);
-  signal(SIGINT, on_signal);
-  signal(SIGTERM, on_signal);
-
-  td::DdsParticipant pp(td::DdsConfig{args.domain, args.config.c_str()});
-  if (!pp.ok()) {
-    std::fprintf(stderr, "parallax-monitor: DDS participant failed: %s (config %s)\n",
-                 dds_strretcode(pp.error()), args.config.c_str());
-    return 1;
-  }
-
+// Sends --goal and --estop/--release; `status` says what was sent. Returns 0, or 3 when a
+// command found no subscriber; nothing when the goal found no odometry stamp (exit 3 then,
+// nothing sent).
+std::optional<int> send_commands(const Args& args, td::DdsParticipant& pp, std::string& status) {
   int rc = 0;
-  std::string status;
-  const bool commanding = args.send_goal || args.estop >= 0;
   if (args.send_goal) {
     td::DdsWriter w(pp.handle(), &geometry_msgs_msg_dds__PoseStamped__desc, td::kTopicGoalPose);
     geometry_msgs_msg_dds__PoseStamped_ g{};
@@ -168,7 +151,7 @@ int main(int argc, char** argv) {
       }
       if (!got) {
         std::fprintf(stderr, "parallax-monitor: no rt/odom within 5 s to stamp the goal with\n");
-        return 3;
+        return std::nullopt;
       }
     }
     g.header.frame_id = td::wire_string(args.frame.c_str());
@@ -188,11 +171,11 @@ int main(int argc, char** argv) {
     if (!send(w, &b, s, args.estop == 1 ? "estop ENGAGE" : "estop release")) rc = 3;
     status += status.empty() ? s : "; " + s;
   }
-  if (commanding && !args.watch) {
-    std::printf("%s\n", status.c_str());
-    return rc;
-  }
+  return rc;
+}
 
+// The refreshing screen (or one plain screen with --once) until ^C.
+int watch(const Args& args, td::DdsParticipant& pp, const std::string& status, int rc) {
   td::DdsReader odom(pp.handle(), &nav_msgs_msg_dds__Odometry__desc, td::kTopicOdom);
   td::DdsReader cmd_vel(pp.handle(), &geometry_msgs_msg_dds__Twist__desc, td::kTopicCmdVel);
   td::DdsReader decision(pp.handle(), &parallax_msgs_msg_dds__Decision__desc, td::kTopicDecision);
@@ -239,4 +222,30 @@ int main(int argc, char** argv) {
   }
   std::printf("\x1b[?25h\n");
   return rc;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args args;
+  if (const auto exit = parse(argc, argv, args)) return *exit;
+  signal(SIGINT, on_signal);
+  signal(SIGTERM, on_signal);
+
+  td::DdsParticipant pp(td::DdsConfig{args.domain, args.config.c_str()});
+  if (!pp.ok()) {
+    std::fprintf(stderr, "parallax-monitor: DDS participant failed: %s (config %s)\n",
+                 dds_strretcode(pp.error()), args.config.c_str());
+    return 1;
+  }
+  std::string status;
+  const std::optional<int> sent = send_commands(args, pp, status);
+  if (!sent) return 3;
+  const int rc = *sent;
+  const bool commanding = args.send_goal || args.estop >= 0;
+  if (commanding && !args.watch) {
+    std::printf("%s\n", status.c_str());
+    return rc;
+  }
+  return watch(args, pp, status, rc);
 }
