@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <random>
 
 #include "firmware/mapping/occupancy_grid.hpp"
 #include "tests/unit/mapping/grid_test_util.hpp"
@@ -79,6 +81,57 @@ TEST(GridSectors, TheRangeIsFromTheAxleCentreToTheNearestOccupiedCell) {
   frame(*g, p, 0.0, -1.0, 150.0, 169.0, 1.2);
   const SectorRanges s = g->sectors(p);
   EXPECT_NEAR(s.nearest_m[2], 1.3, 0.04);  // 1.2 m from the eye + 0.1 m mount
+}
+
+// The reference: every window cell through the public queries, bearing by atan2.
+std::array<double, kGridSectors> brute_force_sectors(const OccupancyGrid& g, const GridPose& p) {
+  const GridConfig& c = g.config();
+  std::array<double, kGridSectors> out{};
+  out.fill(c.sector_max_range_m);
+  for (int ly = 0; ly < kGridSideCells; ++ly) {
+    for (int lx = 0; lx < kGridSideCells; ++lx) {
+      const double x = g.min_x_m() + (lx + 0.5) * c.resolution_m;
+      const double y = g.min_y_m() + (ly + 0.5) * c.resolution_m;
+      if (!g.occupied_at(x, y)) continue;
+      const double r = std::hypot(x - p.x_m, y - p.y_m);
+      if (r > c.sector_max_range_m) continue;
+      const double b = std::remainder(std::atan2(y - p.y_m, x - p.x_m) - p.yaw_rad,
+                                      2.0 * 3.14159265358979323846);
+      for (std::size_t k = 0; k < kGridSectors; ++k)
+        if (b <= c.sector_edges_rad[k] && b > c.sector_edges_rad[k + 1])
+          out[k] = std::min(out[k], r);
+    }
+  }
+  return out;
+}
+
+TEST(GridSectors, AgreeWithABruteForceScanOfEveryCellAfterTheWindowHasWrapped) {
+  auto g = make_grid();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  GridPose p{0.3, -0.2, 0.4};
+  double t = 0.0;
+  int compared = 0;
+  for (int k = 0; k < 400; ++k, t += 0.1) {
+    g->begin_frame();
+    for (int u = 0; u < 320; u += 2)
+      (void)g->add_band_column(u, u + 1, unit(rng) < 0.3 ? 0.0 : 0.3 + 4.5 * unit(rng));
+    p.x_m += 0.05 * std::cos(p.yaw_rad);
+    p.y_m += 0.05 * std::sin(p.yaw_rad);
+    p.yaw_rad += 0.3 * (unit(rng) - 0.45);
+    g->integrate(p, t);
+    if (k % 40 != 39) continue;
+    const GridPose q{p.x_m + unit(rng) - 0.5, p.y_m + unit(rng) - 0.5, 6.0 * unit(rng) - 3.0};
+    const SectorRanges s = g->sectors(q);
+    ASSERT_TRUE(s.valid);
+    const auto ref = brute_force_sectors(*g, q);
+    for (std::size_t i = 0; i < kGridSectors; ++i)
+      EXPECT_NEAR(s.nearest_m[i], ref[i], 1e-9) << "frame " << k << " sector " << i;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 10);
+  EXPECT_GT(g->occupied_cells(), 100);
+  EXPECT_NE(g->origin_ix() % kGridSideCells, 0);  // the storage wraps inside the rows
 }
 
 }  // namespace
