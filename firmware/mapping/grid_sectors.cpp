@@ -1,5 +1,7 @@
-// Sector extraction: the nearest occupied cell per sector around the robot.
+// The grid's distance queries: the nearest occupied cell per sector around the robot
+// (sectors()) and around a point (nearest_occupied_m()).
 //
+// Sector extraction
 // Exact over the cells, not sampled by rays: every window cell within sector_max_range_m
 // of the robot (a square of side 2·range, clipped to the window) is tested for occupancy;
 // only occupied cells pay for a range and a bearing. Range is from the axle centre to the
@@ -87,6 +89,31 @@ SectorRanges OccupancyGrid::sectors(const GridPose& robot) const {
     }
   }
   return out;
+}
+
+double OccupancyGrid::nearest_occupied_m(double x_m, double y_m, double radius_m) const {
+  const double radius =
+      std::clamp(std::isfinite(radius_m) ? radius_m : 0.0, 0.0, kMaxClearanceRadius_m);
+  int plx = 0;
+  int ply = 0;
+  if (!local_of(x_m, y_m, plx, ply)) return radius;
+  const int reach = static_cast<int>(std::ceil(radius / res_)) + 1;
+  const int lx0 = std::max(plx - reach, 0);
+  const int lx1 = std::min(plx + reach, kN - 1);
+  const int ly0 = std::max(ply - reach, 0);
+  const int ly1 = std::min(ply + reach, kN - 1);
+  const auto occ = static_cast<std::int8_t>(occ_q_);
+  double best2 = radius * radius;
+  for (int ly = ly0; ly <= ly1; ++ly) {
+    const double dy = (oy_ + ly + 0.5) * res_ - y_m;
+    if (dy * dy > best2) continue;
+    for (int lx = lx0; lx <= lx1; ++lx) {
+      if (logodds_[static_cast<std::size_t>(slot(lx, ly))] < occ) continue;
+      const double dx = (ox_ + lx + 0.5) * res_ - x_m;
+      best2 = std::min(best2, dx * dx + dy * dy);
+    }
+  }
+  return std::sqrt(best2);
 }
 
 }  // namespace parallax::mapping

@@ -49,6 +49,8 @@ inline constexpr std::size_t kGridSectors = 5;  // the paper's sector count
 inline constexpr double kLogOddsUnit = 0.05;
 // Poses farther from the odometry origin than this are refused (cell indices stay small).
 inline constexpr double kMaxAbsCoordinate_m = 1.0e5;
+// nearest_occupied_m()'s largest search radius.
+inline constexpr double kMaxClearanceRadius_m = 2.0;
 
 struct GridPose {  // the robot's pose in the odometry frame (axle centre)
   double x_m = 0.0;
@@ -148,6 +150,11 @@ class OccupancyGrid {
   // --- queries --------------------------------------------------------------------------
   // The five sectors around `robot` (see GridConfig::sector_edges_rad).
   [[nodiscard]] SectorRanges sectors(const GridPose& robot) const;
+  // Distance (m) from (x_m, y_m) to the centre of the nearest occupied cell within
+  // radius_m (clamped to [0, kMaxClearanceRadius_m]); radius_m when there is none, also
+  // for a point off the window or not finite. For rolling a footprint against the grid:
+  // the work is bounded by (2·radius/res + 1)² cells.
+  [[nodiscard]] double nearest_occupied_m(double x_m, double y_m, double radius_m) const;
   [[nodiscard]] CellState state_at(double x_m, double y_m) const;
   // Log-odds (nats) of the cell holding (x_m, y_m); 0 outside the window.
   [[nodiscard]] double logodds_at(double x_m, double y_m) const;

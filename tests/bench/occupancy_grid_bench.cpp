@@ -7,7 +7,9 @@
 //   BM_GridRecentre  the window following a robot that moves one cell diagonally per
 //                    frame (a row and a column enter), no readings;
 //   BM_GridSectors   the five sector distances from a grid holding the scene;
-//   BM_GridFrame     all three of one frame, what the perception job would pay.
+//   BM_GridFrame     all three of one frame, what the perception job would pay;
+//   BM_GridClearance50  50 nearest_occupied_m() queries of radius 0.5 m along 5 arcs of
+//                    10 poses (what rolling 5 actions 1 s ahead against the grid costs).
 #include <benchmark/benchmark.h>
 
 #include <array>
@@ -120,6 +122,27 @@ void BM_GridFrame(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_GridFrame)->Unit(benchmark::kMicrosecond);
+
+void BM_GridClearance50(benchmark::State& state) {
+  std::array<Scene, 16>* scenes = nullptr;
+  auto g = warmed_grid(scenes);
+  const pm::GridPose p = pose_at(99);
+  double sum = 0.0;
+  for (auto _ : state) {
+    for (int a = 0; a < 5; ++a) {
+      const double w = -1.0 + 0.5 * a;  // rad/s
+      for (int k = 1; k <= 10; ++k) {
+        const double t = 0.1 * k;
+        const double yaw = p.yaw_rad + w * t;
+        const double x = p.x_m + 0.4 * t * std::cos(0.5 * (p.yaw_rad + yaw));
+        const double y = p.y_m + 0.4 * t * std::sin(0.5 * (p.yaw_rad + yaw));
+        sum += g->nearest_occupied_m(x, y, 0.5);
+      }
+    }
+  }
+  benchmark::DoNotOptimize(sum);
+}
+BENCHMARK(BM_GridClearance50)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -83,6 +83,20 @@ TEST(GridSectors, TheRangeIsFromTheAxleCentreToTheNearestOccupiedCell) {
   EXPECT_NEAR(s.nearest_m[2], 1.3, 0.04);  // 1.2 m from the eye + 0.1 m mount
 }
 
+TEST(GridSectors, NearestOccupiedIsTheDistanceToTheNearestOccupiedCellCentreWithinTheRadius) {
+  auto g = make_grid();
+  frame(*g, kStart, 0.0, -1.0, 150.0, 169.0, 2.0);  // cells at x ∈ [2.10, 2.15), y ≈ 0
+  ASSERT_TRUE(g->occupied_at(2.125, 0.025));
+  // From a point 0.5 m in front of the hit cells: 0.5 m to their centre row.
+  EXPECT_NEAR(g->nearest_occupied_m(1.625, 0.025, 1.0), 0.5, 1e-9);
+  EXPECT_NEAR(g->nearest_occupied_m(1.625, 0.025, 0.4), 0.4, 1e-12);  // none within 0.4 m
+  EXPECT_NEAR(g->nearest_occupied_m(2.125, 0.025, 1.0), 0.0, 1e-9);   // inside it
+  EXPECT_DOUBLE_EQ(g->nearest_occupied_m(-0.375, 0.025, 9.0), 2.0);   // 2.5 m away; radius 2 m
+  EXPECT_DOUBLE_EQ(g->nearest_occupied_m(50.0, 0.0, 1.0), 1.0);       // off the window
+  EXPECT_DOUBLE_EQ(g->nearest_occupied_m(1.0, std::nan(""), 1.0), 1.0);
+  EXPECT_DOUBLE_EQ(g->nearest_occupied_m(1.0, 0.0, std::nan("")), 0.0);
+}
+
 // The reference: every window cell through the public queries, bearing by atan2.
 std::array<double, kGridSectors> brute_force_sectors(const OccupancyGrid& g, const GridPose& p) {
   const GridConfig& c = g.config();
