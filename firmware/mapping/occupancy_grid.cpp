@@ -77,6 +77,7 @@ GridConfig sanitized(const GridConfig& in) {
       clamped(in.occupied_logodds, d.occupied_logodds, kLogOddsUnit, c.max_logodds);
   c.decay_logodds_per_s = clamped(in.decay_logodds_per_s, d.decay_logodds_per_s, 0.0, 10.0);
   c.max_jump_m = clamped(in.max_jump_m, d.max_jump_m, 0.01, 1000.0);
+  c.max_jump_rad = clamped(in.max_jump_rad, d.max_jump_rad, 0.01, std::numbers::pi);
   c.sector_max_range_m = clamped(in.sector_max_range_m, d.sector_max_range_m, 0.05, 100.0);
   bool edges_ok = true;
   for (std::size_t i = 0; i <= kGridSectors; ++i) {
@@ -208,8 +209,11 @@ void OccupancyGrid::integrate(const GridPose& robot, double t_s) {
   decay(t_s);
   const int rix = static_cast<int>(std::floor(robot.x_m / res_));
   const int riy = static_cast<int>(std::floor(robot.y_m / res_));
+  const double turned_rad =
+      std::fabs(std::remainder(robot.yaw_rad - last_pose_.yaw_rad, 2.0 * std::numbers::pi));
   if (placed_ &&
-      std::hypot(robot.x_m - last_pose_.x_m, robot.y_m - last_pose_.y_m) > cfg_.max_jump_m) {
+      (std::hypot(robot.x_m - last_pose_.x_m, robot.y_m - last_pose_.y_m) > cfg_.max_jump_m ||
+       turned_rad > cfg_.max_jump_rad)) {
     ++counters_.odometry_jumps;
     reset();
   }

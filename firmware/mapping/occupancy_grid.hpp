@@ -15,7 +15,7 @@
 //      right); each ray keeps its nearest reading, a dense-band column reading 0 means
 //      "looked, nothing there", a bin without any reading is not a measurement;
 //   2. decay: every cell's log-odds moves toward 0 by decay_logodds_per_s × elapsed time;
-//   3. recentring on the robot's pose; a pose jump farther than max_jump_m resets the grid;
+//   3. recentring on the robot's pose; a pose jump (max_jump_m, max_jump_rad) resets the grid;
 //   4. each ray is walked from the eye (mount_forward_m ahead of the axle): cells before
 //      the reading are free, the cell of the reading is a hit (depth < max_depth_m); an
 //      empty ray is free up to empty_range_m. Cells nearer than the stereo near limit, and
@@ -81,8 +81,11 @@ struct GridConfig {
   // Fade toward unknown (nats per second, both signs). With the defaults a cell at the
   // clamp stays occupied 30 s unseen; a free cell returns to unknown in 20 s.
   double decay_logodds_per_s = 0.1;
-  // A pose this far from the previous frame's (m) is an odometry jump: the grid is reset.
+  // A pose this far from the previous frame's (m), or turned this far (rad, wrapped), is an
+  // odometry jump: the grid is reset. At the robot's 0.5 m/s and 2 rad/s limits these are
+  // 2 s and 0.75 s of driving: a few dropped frames pass, a re-initialised odometry does not.
   double max_jump_m = 1.0;
+  double max_jump_rad = 1.5;
   // Sectors around the robot: range from the axle centre, bearing relative to the heading,
   // CCW positive; sector i holds bearings in (edges[i+1], edges[i]] (sector 0 left, sector
   // 4 right, as the camera sectors and control::SectorMemory's defaults); a sector with no
@@ -108,7 +111,8 @@ struct GridCounters {
   std::uint32_t bad_column = 0;         // column span non-finite or outside the image
   std::uint32_t nonfinite_pose = 0;     // integrate() pose NaN/inf or beyond
                                         // kMaxAbsCoordinate_m: frame dropped
-  std::uint32_t odometry_jumps = 0;     // pose moved > max_jump_m: grid reset
+  std::uint32_t odometry_jumps = 0;     // pose moved > max_jump_m or turned > max_jump_rad:
+                                        // grid reset
   std::uint32_t bad_time = 0;           // time NaN/inf or going back: no decay that frame
   std::uint32_t pose_outside_grid = 0;  // sectors() asked for a pose off the window
   std::uint32_t grid_resets = 0;        // all cells set unknown (jumps and reset())

@@ -82,6 +82,20 @@ TEST(GridBadInput, AnOdometryJumpResetsTheGridAndIsCounted) {
   EXPECT_TRUE(g->sectors({kStart.x_m + 0.9, kStart.y_m + 1.5, 0.0}).valid);
 }
 
+TEST(GridBadInput, AYawJumpResetsTheGridAndATurnWithinTheBoundDoesNot) {
+  auto g = make_grid();
+  frame(*g, kStart, 0.0, 2.0);
+  ASSERT_GT(g->occupied_cells(), 0);
+  frame(*g, {kStart.x_m, kStart.y_m, 1.4}, 0.1, -1.0);   // within 1.5 rad
+  frame(*g, {kStart.x_m, kStart.y_m, 2.8}, 0.2, -1.0);   // again
+  frame(*g, {kStart.x_m, kStart.y_m, -2.0}, 0.3, -1.0);  // 1.48 rad the short way round
+  EXPECT_EQ(g->counters().odometry_jumps, 0U);
+  EXPECT_GT(g->occupied_cells(), 0);
+  frame(*g, {kStart.x_m, kStart.y_m, -0.2}, 0.4, -1.0);  // 1.8 rad
+  EXPECT_EQ(g->counters().odometry_jumps, 1U);
+  EXPECT_EQ(g->occupied_cells(), 0);
+}
+
 TEST(GridBadInput, APoseOffTheGridGivesInvalidFiniteSectorsAndIsCounted) {
   auto g = make_grid();
   SectorRanges s = g->sectors(kStart);  // before the first frame: no grid yet

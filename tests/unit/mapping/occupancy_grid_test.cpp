@@ -83,6 +83,8 @@ TEST(OccupancyGrid, CellsOutsideTheFieldOfViewAreKept) {
   // Turned 90° left, the camera sees an empty room for 3 s: the obstacle, now on the
   // robot's right, is out of view and stays.
   const GridPose left{kStart.x_m, kStart.y_m, 90.0 * kDeg};
+  for (int k = 1; k <= 9; ++k, t += 0.1)  // turning at 1.57 rad/s, the frames lost
+    g->integrate({kStart.x_m, kStart.y_m, k * 10.0 * kDeg}, t);
   for (int k = 0; k < 30; ++k, t += 0.1)
     frame(*g, left, t, 0.0);
   EXPECT_TRUE(g->occupied_at(2.125, 0.0));
