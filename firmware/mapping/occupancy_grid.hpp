@@ -148,16 +148,18 @@ class OccupancyGrid {
   void add_band(std::span<const float> nearest_m, int scale);
   // A detected box's depth Z (m, > 0) over its columns.
   bool add_box(double u_left_px, double u_right_px, double depth_m);
-  // Fades, recentres on `robot` and casts the frame's rays from the eye at time t_s.
+  // Fades, recentres on `robot` and casts the frame's rays from the eye at time t_s, then
+  // forgets the readings (so integrate() without readings only fades and recentres). A pose
+  // that is not finite drops the frame and its readings (counted).
   void integrate(const GridPose& robot, double t_s);
 
   // --- queries --------------------------------------------------------------------------
   // The five sectors around `robot` (see GridConfig::sector_edges_rad).
   [[nodiscard]] SectorRanges sectors(const GridPose& robot) const;
   // Distance (m) from (x_m, y_m) to the centre of the nearest occupied cell within
-  // radius_m (clamped to [0, kMaxClearanceRadius_m]); radius_m when there is none, also
-  // for a point off the window or not finite. For rolling a footprint against the grid:
-  // the work is bounded by (2·radius/res + 1)² cells.
+  // radius_m (clamped to [0, kMaxClearanceRadius_m]; NaN reads 0); that clamped radius
+  // when there is none, also for a point off the window or not finite. For rolling a footprint
+  // against the grid: the work is bounded by (2·radius/res + 1)² cells.
   [[nodiscard]] double nearest_occupied_m(double x_m, double y_m, double radius_m) const;
   [[nodiscard]] CellState state_at(double x_m, double y_m) const;
   // Log-odds (nats) of the cell holding (x_m, y_m); 0 outside the window.
