@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -51,6 +52,25 @@ TEST(OccupancyGrid, ADetectedBoxIsAHitOverItsColumnsOnly) {
   // Columns without a reading are no measurement: neither free nor hit.
   EXPECT_EQ(g->state_at(2.125, 0.8), CellState::kUnknown);
   EXPECT_EQ(g->state_at(1.0, 0.5), CellState::kUnknown);
+}
+
+TEST(OccupancyGrid, BandsAtHalfAndQuarterResolutionCoverTheImageColumnsTheyStandFor) {
+  // perception::BandResult's layout: column c covers full-resolution columns
+  // [c·scale, c·scale + scale − 1]. The half band (160 columns) sees nothing; the near band
+  // (80 columns of 4 px) sees an obstacle at 0.4 m in columns 156..163, straight ahead.
+  auto g = make_grid();
+  std::array<float, 160> half{};
+  std::array<float, 80> near{};
+  near[39] = 0.4F;
+  near[40] = 0.4F;
+  g->begin_frame();
+  g->add_band(half, 2);
+  g->add_band(near, 4);
+  EXPECT_EQ(g->observed_rays(), 160);
+  g->integrate(kStart, 0.0);
+  EXPECT_TRUE(g->occupied_at(kStart.x_m + 0.1 + 0.4, kStart.y_m));
+  EXPECT_FALSE(g->occupied_at(kStart.x_m + 0.1 + 0.4, kStart.y_m + 0.15));
+  EXPECT_EQ(g->state_at(2.0, 0.5), CellState::kFree);  // the half band's "nothing"
 }
 
 TEST(OccupancyGrid, FreeSpaceSeenAgainClearsAnOldHit) {
