@@ -16,6 +16,8 @@ add_library(parallax_sim_world STATIC
   world_compare.cpp
   paper_arenas.cpp
   random_world.cpp
+  clutter_world.cpp
+  dead_ends.cpp
   make_world.cpp
   map_image.cpp)
 target_link_libraries(parallax_sim_world

@@ -1,5 +1,6 @@
 #include "sim_hal/world/make_world.hpp"
 
+#include "sim_hal/world/clutter_world.hpp"
 #include "sim_hal/world/paper_arenas.hpp"
 #include "sim_hal/world/random_world.hpp"
 #include "sim_hal/world/validate.hpp"
@@ -22,13 +23,20 @@ LoadResult make_world(const std::string& spec, const RobotDisc& robot) {
     if (!r.ok() ||
         (robot.radius_m == generated_for.radius_m && robot.height_m == generated_for.height_m))
       return r;
+  } else if (spec.rfind("clutter:", 0) == 0) {
+    const ClutterSpec parsed = parse_clutter_spec(spec);
+    if (!parsed.options) {
+      r.error = parsed.error;
+      return r;
+    }
+    return make_clutter_world(*parsed.options, robot);  // validated for `robot` while generating
   } else if (spec.size() > 5 && spec.compare(spec.size() - 5, 5, ".json") == 0) {
     r = load_world_file(spec);
     if (!r.ok()) return r;
   } else {
     r.error = "unknown world \"" + spec +
-              "\" (expected paper6x6, paper7x10, random:SEED[,size=WxH][,obstacles=N][,moving=M] "
-              "or a .json file)";
+              "\" (expected paper6x6, paper7x10, random:SEED[,size=WxH][,obstacles=N][,moving=M], "
+              "clutter:SEED[,density=D][,length=L][,width=W] or a .json file)";
     return r;
   }
   PlannerOptions options;

@@ -8,6 +8,7 @@ add_executable(parallax_sim_world_tests
   world_json_test.cpp
   paper_arenas_test.cpp
   random_world_test.cpp
+  clutter_world_test.cpp
   validate_test.cpp
   map_image_test.cpp)
 target_link_libraries(parallax_sim_world_tests PRIVATE parallax_sim_world nlohmann_json::nlohmann_json
