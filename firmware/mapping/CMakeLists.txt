@@ -3,6 +3,7 @@
 # Depends on firmware/config only. Wired in by firmware/CMakeLists.txt.
 add_library(parallax_mapping STATIC
   occupancy_grid.cpp
-  grid_sectors.cpp)
+  grid_sectors.cpp
+  subgoal_planner.cpp)
 target_include_directories(parallax_mapping PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(parallax_mapping PUBLIC parallax_config)

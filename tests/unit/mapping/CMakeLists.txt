@@ -5,7 +5,8 @@ add_executable(parallax_mapping_tests
   occupancy_grid_test.cpp
   grid_sectors_test.cpp
   grid_bad_input_test.cpp
-  grid_ideal_world_test.cpp)
+  grid_ideal_world_test.cpp
+  subgoal_planner_test.cpp)
 target_link_libraries(parallax_mapping_tests PRIVATE parallax_mapping parallax_heap_monitor
                       GTest::gtest GTest::gtest_main)
 gtest_discover_tests(parallax_mapping_tests DISCOVERY_MODE PRE_TEST)
@@ -14,5 +15,9 @@ if(PARALLAX_BUILD_BENCH)
   add_executable(parallax_bench_occupancy_grid
                  ${CMAKE_CURRENT_SOURCE_DIR}/../../bench/occupancy_grid_bench.cpp)
   target_link_libraries(parallax_bench_occupancy_grid PRIVATE parallax_mapping
+                        benchmark::benchmark)
+  add_executable(parallax_bench_subgoal_planner
+                 ${CMAKE_CURRENT_SOURCE_DIR}/../../bench/subgoal_planner_bench.cpp)
+  target_link_libraries(parallax_bench_subgoal_planner PRIVATE parallax_mapping
                         benchmark::benchmark)
 endif()

@@ -1,0 +1,406 @@
+#include "firmware/mapping/subgoal_planner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "firmware/core/heap_monitor.hpp"
+#include "tests/unit/mapping/grid_test_util.hpp"
+
+namespace parallax::mapping {
+namespace {
+
+// Maps drawn directly: a 200 × 200 window of 5 cm whose lower-left cell is world cell
+// (-100, -100), so the window spans [-5, 5) m on both axes.
+constexpr double kRes = 0.05;
+constexpr int kOrigin = -100;
+
+struct Map {
+  std::vector<CellState> cells;
+  explicit Map(CellState fill = CellState::kFree)
+      : cells(static_cast<std::size_t>(kGridCells), fill) {}
+  void set(double x, double y, CellState s) {
+    const int lx = static_cast<int>(std::floor(x / kRes)) - kOrigin;
+    const int ly = static_cast<int>(std::floor(y / kRes)) - kOrigin;
+    if (lx < 0 || ly < 0 || lx >= kGridSideCells || ly >= kGridSideCells) return;
+    cells[static_cast<std::size_t>(ly * kGridSideCells + lx)] = s;
+  }
+  // Occupied cells along the segment, one every half cell.
+  void wall(double x0, double y0, double x1, double y1) {
+    const double len = std::hypot(x1 - x0, y1 - y0);
+    const int n = static_cast<int>(len / (0.5 * kRes)) + 1;
+    for (int k = 0; k <= n; ++k) {
+      const double t = static_cast<double>(k) / n;
+      set(x0 + t * (x1 - x0), y0 + t * (y1 - y0), CellState::kOccupied);
+    }
+  }
+  void block(double x0, double y0, double x1, double y1) {
+    for (double y = y0; y <= y1; y += 0.5 * kRes)
+      for (double x = x0; x <= x1; x += 0.5 * kRes)
+        set(x, y, CellState::kOccupied);
+  }
+  void ring(double cx, double cy, double r) {
+    for (int k = 0; k < 2000; ++k) {
+      const double a = 2.0 * 3.14159265358979 * k / 2000.0;
+      set(cx + r * std::cos(a), cy + r * std::sin(a), CellState::kOccupied);
+    }
+  }
+};
+
+std::unique_ptr<SubgoalPlanner> planner_on(const Map& m, const PlannerConfig& c = {}) {
+  auto p = std::make_unique<SubgoalPlanner>(c);
+  EXPECT_TRUE(p->set_map_cells(m.cells, kOrigin, kOrigin, kRes));
+  return p;
+}
+
+// The path is 8-connected, unblocked, and starts at the start cell.
+void expect_sane_path(const SubgoalPlanner& p) {
+  ASSERT_GT(p.path_size(), 0);
+  double px = 0.0;
+  double py = 0.0;
+  p.path_point(0, px, py);
+  for (int i = 0; i < p.path_size(); ++i) {
+    double x = 0.0;
+    double y = 0.0;
+    p.path_point(i, x, y);
+    EXPECT_FALSE(p.blocked_at(x, y)) << "path cell " << i << " at " << x << ", " << y;
+    if (i > 0) {
+      EXPECT_LE(std::fabs(x - px), kRes * 1.01) << i;
+      EXPECT_LE(std::fabs(y - py), kRes * 1.01) << i;
+      EXPECT_GT(std::hypot(x - px, y - py), 0.5 * kRes) << i;
+    }
+    px = x;
+    py = y;
+  }
+}
+
+// Off the cell boundaries, so that "which cell" is never a rounding question.
+constexpr GridPose kStart{0.012, 0.013, 0.0};
+
+TEST(SubgoalPlanner, InflationBlocksTheFootprintAroundAnOccupiedCell) {
+  Map m;
+  m.set(1.025, 0.025, CellState::kOccupied);  // cell centre (1.025, 0.025)
+  auto p = planner_on(m);
+  EXPECT_TRUE(p->blocked_at(1.025, 0.025));
+  EXPECT_TRUE(p->blocked_at(1.025 + 0.15, 0.025));   // within the 0.20 m footprint
+  EXPECT_TRUE(p->blocked_at(1.025 - 0.10, 0.125));   // 0.14 m diagonally
+  EXPECT_FALSE(p->blocked_at(1.025 + 0.25, 0.025));  // 0.25 m: clear of it
+  EXPECT_FALSE(p->blocked_at(1.025, 0.025 - 0.30));
+}
+
+TEST(SubgoalPlanner, AStraightCorridorGivesTheGoalOnTheStraightLine) {
+  Map m;
+  m.wall(-1.0, 0.6, 4.0, 0.6);
+  m.wall(-1.0, -0.6, 4.0, -0.6);
+  auto p = planner_on(m);
+  const PlanResult r = p->plan(kStart, 3.0, 0.013);
+  EXPECT_EQ(r.status, PlanStatus::kStraight);
+  EXPECT_DOUBLE_EQ(r.subgoal_x_m, 3.0);
+  EXPECT_DOUBLE_EQ(r.subgoal_y_m, 0.013);
+  EXPECT_EQ(r.expansions, 0);
+  EXPECT_FALSE(r.goal_projected);
+}
+
+TEST(SubgoalPlanner, AGoalOffTheWindowIsProjectedOntoItsBorderAlongTheLineToIt) {
+  Map m;
+  m.wall(-1.0, 0.6, 4.9, 0.6);
+  m.wall(-1.0, -0.6, 4.9, -0.6);
+  auto p = planner_on(m);
+  const PlanResult r = p->plan(kStart, 20.0, 0.013);
+  EXPECT_TRUE(r.goal_projected);
+  EXPECT_EQ(r.status, PlanStatus::kStraight);
+  EXPECT_NEAR(r.goal_x_m, 4.975, 1e-9);  // the border cells' centre
+  EXPECT_NEAR(r.goal_y_m, 0.013, 1e-9);
+  // Diagonally off the window: along the line from the robot, not clamped per axis.
+  Map open;
+  auto q = planner_on(open);
+  const PlanResult d = q->plan({0.0, 0.0, 0.0}, 20.0, 10.0);
+  EXPECT_TRUE(d.goal_projected);
+  EXPECT_NEAR(d.goal_x_m, 4.975, 1e-9);
+  EXPECT_NEAR(d.goal_y_m, 4.975 / 2.0, 1e-9);
+  EXPECT_EQ(q->counters().goal_projected, 1U);
+}
+
+TEST(SubgoalPlanner, AWallAcrossTheCorridorIsPassedByAGapAndTheSubgoalLeadsIntoIt) {
+  Map m;
+  m.wall(1.5, -3.0, 1.5, 3.0);  // a wall across the way with a 0.6 m gap at y = 1.0–1.6
+  for (double y = 1.0; y < 1.6; y += 0.5 * kRes)
+    m.set(1.5, y, CellState::kFree);
+  auto p = planner_on(m);
+  const PlanResult r = p->plan(kStart, 3.0, 0.013);
+  ASSERT_EQ(r.status, PlanStatus::kReached);
+  expect_sane_path(*p);
+  // The path passes through the gap.
+  bool through_gap = false;
+  for (int i = 0; i < p->path_size(); ++i) {
+    double x = 0.0;
+    double y = 0.0;
+    p->path_point(i, x, y);
+    if (std::fabs(x - 1.525) < 0.03) through_gap = y > 1.0 && y < 1.6;
+  }
+  EXPECT_TRUE(through_gap);
+  // The subgoal is seen from the robot along a free line and heads for the gap (left).
+  EXPECT_TRUE(p->line_free(kStart.x_m, kStart.y_m, r.subgoal_x_m, r.subgoal_y_m));
+  EXPECT_GT(r.subgoal_y_m, 0.3);
+  EXPECT_LE(std::hypot(r.subgoal_x_m - kStart.x_m, r.subgoal_y_m - kStart.y_m),
+            p->config().lookahead_m + 2.0 * kRes);
+}
+
+// A U-shaped pocket open behind the robot, its closed end between the robot and the goal.
+Map pocket() {
+  Map m;
+  m.wall(1.0, -1.0, 1.0, 1.0);    // the closed end, ahead
+  m.wall(-0.8, 1.0, 1.0, 1.0);    // left side
+  m.wall(-0.8, -1.0, 1.0, -1.0);  // right side
+  return m;
+}
+
+TEST(SubgoalPlanner, ADeadEndGivesASubgoalThatLeavesThePocket) {
+  const Map m = pocket();
+  auto p = planner_on(m);
+  const PlanResult r = p->plan(kStart, 3.0, 0.013);
+  ASSERT_EQ(r.status, PlanStatus::kReached);
+  expect_sane_path(*p);
+  // The straight way is blocked; the subgoal lies behind the robot, toward the opening.
+  EXPECT_FALSE(p->line_free(kStart.x_m, kStart.y_m, 3.0, 0.013));
+  EXPECT_LT(r.subgoal_x_m, kStart.x_m - 0.3);
+  EXPECT_FALSE(p->blocked_at(r.subgoal_x_m, r.subgoal_y_m));
+  // The path leaves the pocket: it passes behind the side walls' open end.
+  double min_x = 10.0;
+  for (int i = 0; i < p->path_size(); ++i) {
+    double x = 0.0;
+    double y = 0.0;
+    p->path_point(i, x, y);
+    min_x = std::min(min_x, x);
+  }
+  EXPECT_LT(min_x, -0.8);
+  EXPECT_GT(r.path_length_m, 5.0);
+}
+
+TEST(SubgoalPlanner, FollowingTheSubgoalsOutOfTheDeadEndReachesTheGoal) {
+  const Map m = pocket();
+  auto p = planner_on(m);
+  double x = kStart.x_m;
+  double y = kStart.y_m;
+  int steps = 0;
+  for (; steps < 200 && std::hypot(3.0 - x, 0.013 - y) > 0.1; ++steps) {
+    const PlanResult r = p->plan({x, y, 0.0}, 3.0, 0.013);
+    ASSERT_TRUE(has_subgoal(r.status)) << to_string(r.status) << " at " << x << ", " << y;
+    const double dx = r.subgoal_x_m - x;
+    const double dy = r.subgoal_y_m - y;
+    const double d = std::hypot(dx, dy);
+    const double stepm = std::min(0.1, d);
+    x += stepm * dx / d;
+    y += stepm * dy / d;
+    ASSERT_FALSE(p->blocked_at(x, y)) << "step " << steps << " at " << x << ", " << y;
+  }
+  EXPECT_LT(steps, 120);  // the path is about 7 m: 70 steps of 0.1 m plus the approach
+  EXPECT_LE(std::hypot(3.0 - x, 0.013 - y), 0.1);
+}
+
+TEST(SubgoalPlanner, TheBudgetIsHonouredAndThePartialPathHeadsForTheGoal) {
+  const Map m = pocket();
+  PlannerConfig c;
+  c.max_expansions = 300;
+  auto p = planner_on(m, c);
+  const PlanResult r = p->plan(kStart, 3.0, 0.013);
+  EXPECT_EQ(r.status, PlanStatus::kPartial);
+  EXPECT_LE(r.expansions, 300);
+  EXPECT_EQ(r.expansions, 300);
+  ASSERT_TRUE(has_subgoal(r.status));
+  expect_sane_path(*p);
+  EXPECT_FALSE(p->blocked_at(r.subgoal_x_m, r.subgoal_y_m));
+  // The partial path ends at the expanded cell nearest the goal: no farther than the start.
+  double ex = 0.0;
+  double ey = 0.0;
+  p->path_point(p->path_size() - 1, ex, ey);
+  EXPECT_LE(std::hypot(3.0 - ex, ey), std::hypot(3.0 - kStart.x_m, kStart.y_m));
+  EXPECT_EQ(p->counters().by_status[static_cast<std::size_t>(PlanStatus::kPartial)], 1U);
+  // A larger budget finds the whole path, within the budget.
+  c.max_expansions = 20000;
+  auto q = planner_on(m, c);
+  const PlanResult full = q->plan(kStart, 3.0, 0.013);
+  EXPECT_EQ(full.status, PlanStatus::kReached);
+  EXPECT_LE(full.expansions, 20000);
+  EXPECT_GT(full.expansions, 300);
+  EXPECT_EQ(q->counters().expansions, static_cast<std::uint64_t>(full.expansions));
+}
+
+TEST(SubgoalPlanner, TheDefaultBudgetLeavesAClutteredDeadEnd) {
+  Map m = pocket();
+  for (int k = 0; k < 40; ++k)  // scattered posts of one cell outside the pocket
+    m.set(-4.0 + 0.2 * k, (k % 2 == 0 ? 2.0 : -2.0) + 0.3 * std::sin(k), CellState::kOccupied);
+  auto p = planner_on(m);
+  const PlanResult r = p->plan(kStart, 3.0, 0.013);
+  EXPECT_TRUE(r.status == PlanStatus::kReached || r.status == PlanStatus::kPartial)
+      << to_string(r.status);
+  EXPECT_LE(r.expansions, p->config().max_expansions);
+  EXPECT_LT(r.subgoal_x_m, kStart.x_m);  // out of the pocket first, whatever the budget
+}
+
+TEST(SubgoalPlanner, AnEnclosedGoalIsCountedAsNoPathWithoutCrashing) {
+  Map m;
+  m.ring(3.0, 0.0, 1.0);  // a closed ring, the goal at its centre
+  PlannerConfig c;
+  c.max_expansions = kGridCells;
+  auto p = planner_on(m, c);
+  const PlanResult r = p->plan(kStart, 3.0, 0.013);
+  EXPECT_EQ(r.status, PlanStatus::kNoPath);
+  EXPECT_FALSE(has_subgoal(r.status));
+  EXPECT_EQ(p->path_size(), 0);
+  EXPECT_DOUBLE_EQ(r.subgoal_x_m, 3.0);  // the caller keeps the mission goal
+  EXPECT_LE(r.expansions, kGridCells);
+  EXPECT_EQ(p->counters().by_status[static_cast<std::size_t>(PlanStatus::kNoPath)], 1U);
+  // At the default budget the robot's side is too large to exhaust: a partial path toward
+  // the ring, never into it.
+  auto q = planner_on(m);
+  const PlanResult d = q->plan(kStart, 3.0, 0.013);
+  EXPECT_EQ(d.status, PlanStatus::kPartial);
+  EXPECT_GT(std::hypot(d.subgoal_x_m - 3.0, d.subgoal_y_m), 1.0);
+  // An enclosed robot exhausts its small region quickly.
+  Map boxed;
+  boxed.ring(0.0, 0.0, 0.8);
+  auto b = planner_on(boxed);
+  const PlanResult e = b->plan(kStart, 3.0, 0.013);
+  EXPECT_EQ(e.status, PlanStatus::kNoPath);
+  EXPECT_LT(e.expansions, 2000);
+}
+
+TEST(SubgoalPlanner, AGoalInsideAnObstacleMovesToTheNearestFreeCellWithinTheBound) {
+  Map m;
+  m.block(2.7, -0.3, 3.3, 0.3);  // a 0.6 m block, the goal at its centre
+  auto p = planner_on(m);
+  const PlanResult r = p->plan(kStart, 3.0, 0.013);
+  EXPECT_TRUE(r.goal_relocated);
+  ASSERT_TRUE(has_subgoal(r.status)) << to_string(r.status);
+  EXPECT_FALSE(p->blocked_at(r.goal_x_m, r.goal_y_m));
+  const double moved = std::hypot(r.goal_x_m - 3.0, r.goal_y_m - 0.013);
+  EXPECT_LE(moved, p->config().goal_search_radius_m);
+  EXPECT_GT(moved, 0.45);               // out of the block and its 0.2 m inflation: ≥ 0.5 m
+  EXPECT_LE(r.goal_x_m, 3.025 + 1e-9);  // beside it (nearest), not beyond it
+  EXPECT_EQ(p->counters().goal_relocated, 1U);
+  // A goal deep inside a 4 m block has no free cell within the bound.
+  Map big;
+  big.block(1.0, -2.0, 5.0, 2.0);
+  auto q = planner_on(big);
+  const PlanResult g = q->plan(kStart, 3.0, 0.013);
+  EXPECT_EQ(g.status, PlanStatus::kGoalBlocked);
+  EXPECT_EQ(q->counters().by_status[static_cast<std::size_t>(PlanStatus::kGoalBlocked)], 1U);
+}
+
+TEST(SubgoalPlanner, AStartInsideTheInflationSearchesFromTheNearestFreeCell) {
+  Map m;
+  m.wall(-2.0, 0.15, 2.0, 0.15);  // a wall 0.14 m to the robot's left
+  m.wall(1.0, -2.0, 1.0, 0.15);   // and one ahead, down to it
+  auto p = planner_on(m);
+  ASSERT_TRUE(p->blocked_at(kStart.x_m, kStart.y_m));
+  const PlanResult r = p->plan(kStart, 3.0, -1.0);
+  EXPECT_TRUE(r.start_relocated);
+  ASSERT_TRUE(has_subgoal(r.status)) << to_string(r.status);
+  expect_sane_path(*p);
+  double sx = 0.0;
+  double sy = 0.0;
+  p->path_point(0, sx, sy);
+  EXPECT_LE(std::hypot(sx - kStart.x_m, sy - kStart.y_m), p->config().start_search_radius_m);
+  // Inside a large block: no free cell near.
+  Map big;
+  big.block(-2.0, -2.0, 2.0, 2.0);
+  auto q = planner_on(big);
+  EXPECT_EQ(q->plan(kStart, 3.0, 0.0).status, PlanStatus::kStartBlocked);
+}
+
+TEST(SubgoalPlanner, UnknownCellsAreTraversableAtTheirCost) {
+  // Everything unknown but a free strip: the straight way across unknown cells is taken (no
+  // obstacle), and a search prefers free cells to unknown ones when both reach the goal.
+  Map m(CellState::kUnknown);
+  auto p = planner_on(m);
+  EXPECT_EQ(p->plan(kStart, 3.0, 0.013).status, PlanStatus::kStraight);
+  Map w(CellState::kUnknown);
+  w.wall(1.5, -0.8, 1.5, 0.8);  // a short wall ahead in unknown
+  for (double x = -1.0; x < 4.0; x += 0.5 * kRes)
+    for (double y = -1.6; y < -1.0; y += 0.5 * kRes)
+      w.set(x, y, CellState::kFree);  // a free lane on the right
+  auto q = planner_on(w);
+  const PlanResult r = q->plan(kStart, 3.0, 0.013);
+  ASSERT_EQ(r.status, PlanStatus::kReached);
+  int free_lane = 0;
+  for (int i = 0; i < q->path_size(); ++i) {
+    double x = 0.0;
+    double y = 0.0;
+    q->path_point(i, x, y);
+    free_lane += y < -1.0 ? 1 : 0;
+    if (std::fabs(x - 1.525) < 0.03) {
+      EXPECT_LT(y, -1.0) << "passes the wall on the free side";
+    }
+  }
+  EXPECT_GT(free_lane, 10);
+}
+
+TEST(SubgoalPlanner, BadInputIsCountedAndNeverCrashes) {
+  SubgoalPlanner* none = nullptr;
+  auto p = std::make_unique<SubgoalPlanner>();
+  none = p.get();
+  EXPECT_EQ(none->plan(kStart, 1.0, 0.0).status, PlanStatus::kNoMap);
+  Map m;
+  EXPECT_FALSE(p->set_map_cells(std::span<const CellState>(m.cells).first(10), 0, 0, kRes));
+  EXPECT_FALSE(p->set_map_cells(m.cells, 0, 0, std::nan("")));
+  ASSERT_TRUE(p->set_map_cells(m.cells, kOrigin, kOrigin, kRes));
+  EXPECT_EQ(p->plan({std::nan(""), 0.0, 0.0}, 1.0, 0.0).status, PlanStatus::kBadInput);
+  EXPECT_EQ(p->plan(kStart, INFINITY, 0.0).status, PlanStatus::kBadInput);
+  EXPECT_EQ(p->plan({7.0, 0.0, 0.0}, 1.0, 0.0).status, PlanStatus::kStartOutside);
+  EXPECT_EQ(p->plan(kStart, 1.0e9, 0.0).status, PlanStatus::kBadInput);
+  const PlannerCounters& k = p->counters();
+  EXPECT_EQ(k.calls, 5U);
+  EXPECT_EQ(k.by_status[static_cast<std::size_t>(PlanStatus::kBadInput)], 3U);
+  EXPECT_EQ(k.by_status[static_cast<std::size_t>(PlanStatus::kStartOutside)], 1U);
+  PlannerConfig bad;
+  bad.lookahead_m = std::nan("");
+  bad.max_expansions = -5;
+  const PlannerConfig s = sanitized(bad);
+  EXPECT_DOUBLE_EQ(s.lookahead_m, PlannerConfig{}.lookahead_m);
+  EXPECT_EQ(s.max_expansions, 1);
+}
+
+TEST(SubgoalPlanner, ReadsTheOccupancyGridsWallAndPlansAroundIt) {
+  auto g = test::make_grid();
+  // A wall 1.5 m ahead, seen over 5 frames.
+  for (int k = 0; k < 5; ++k)
+    test::frame(*g, kStart, 0.1 * k, 1.5);
+  auto p = std::make_unique<SubgoalPlanner>();
+  p->set_map(*g);
+  ASSERT_TRUE(g->occupied_at(1.625, 0.0));
+  EXPECT_TRUE(p->blocked_at(1.625, 0.0));
+  EXPECT_TRUE(p->blocked_at(1.45, 0.0));   // inflated toward the robot
+  EXPECT_FALSE(p->blocked_at(1.0, 0.0));   // free, seen
+  EXPECT_FALSE(p->blocked_at(-1.0, 0.0));  // unknown behind: traversable
+  const PlanResult r = p->plan(kStart, 4.0, 0.013);
+  ASSERT_TRUE(r.status == PlanStatus::kReached || r.status == PlanStatus::kPartial)
+      << to_string(r.status);
+  expect_sane_path(*p);
+  EXPECT_GT(std::fabs(r.subgoal_y_m), 0.3);  // around one end of the wall
+}
+
+TEST(SubgoalPlanner, NothingIsAllocatedAfterConstruction) {
+  ASSERT_TRUE(core::heap_monitor_active());
+  auto g = test::make_grid();
+  auto p = std::make_unique<SubgoalPlanner>();
+  Map m = pocket();
+  const core::HeapRegion region;
+  int with_subgoal = 0;
+  GridPose pose = kStart;
+  for (int k = 0; k < 100; ++k) {
+    test::frame(*g, pose, 0.1 * k, 1.0 + 0.02 * (k % 50));
+    pose.yaw_rad += 0.05;
+    p->set_map(*g);
+    with_subgoal += has_subgoal(p->plan(pose, 4.0, 1.0).status) ? 1 : 0;
+    (void)p->set_map_cells(m.cells, kOrigin, kOrigin, kRes);
+    with_subgoal += has_subgoal(p->plan(pose, 3.0, 0.013).status) ? 1 : 0;
+  }
+  EXPECT_EQ(region.allocations(), 0U);
+  EXPECT_EQ(with_subgoal, 200);
+}
+
+}  // namespace
+}  // namespace parallax::mapping
