@@ -176,6 +176,9 @@ class OccupancyGrid {
   // Raw log-odds (units of kLogOddsUnit) of window cell (lx, ly), 0 ≤ lx, ly < side: for
   // drawing the map. 0 outside.
   [[nodiscard]] std::int8_t cell_units(int lx, int ly) const;
+  // The occupied threshold in those units: a cell is occupied when cell_units() ≥ this
+  // (GridConfig::occupied_logodds quantised; the one rounding of it).
+  [[nodiscard]] int occupied_units() const { return occ_q_; }
   [[nodiscard]] int occupied_cells() const;  // in the whole window
   [[nodiscard]] double sector_centre_rad(std::size_t k) const;
   [[nodiscard]] const GridCounters& counters() const { return counters_; }

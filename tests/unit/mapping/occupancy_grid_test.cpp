@@ -222,6 +222,24 @@ TEST(OccupancyGrid, AnUnseenOccupiedCellDecaysTowardUnknownAtTheConfiguredRate) 
   EXPECT_EQ(g->state_at(1.0, 0.0), CellState::kUnknown);
 }
 
+TEST(OccupancyGrid, CellUnitsAtOrAboveTheOccupiedUnitsAreExactlyTheOccupiedCells) {
+  auto g = make_grid();
+  frame(*g, kStart, 0.0, 2.0);
+  EXPECT_EQ(g->occupied_units(), 10);  // 0.5 nats in 0.05-nat units
+  int occupied = 0;
+  for (int ly = 0; ly < kGridSideCells; ++ly) {
+    for (int lx = 0; lx < kGridSideCells; ++lx) {
+      const bool by_units = g->cell_units(lx, ly) >= g->occupied_units();
+      const double x = g->min_x_m() + (lx + 0.5) * g->config().resolution_m;
+      const double y = g->min_y_m() + (ly + 0.5) * g->config().resolution_m;
+      EXPECT_EQ(by_units, g->occupied_at(x, y));
+      occupied += by_units ? 1 : 0;
+    }
+  }
+  EXPECT_EQ(occupied, g->occupied_cells());
+  EXPECT_GT(occupied, 40);
+}
+
 TEST(OccupancyGrid, TheRayCountAndResolutionAreConfigurable) {
   GridConfig c;
   c.resolution_m = 0.10;
