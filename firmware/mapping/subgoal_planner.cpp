@@ -298,55 +298,47 @@ void SubgoalPlanner::project_to_window(double sx, double sy, double& gx, double&
   gy = std::clamp(sy + t * dy, lo_y, hi_y);
 }
 
-// --- the open list: a binary min-heap on f_ over preallocated arrays --------------------
+// --- the open list: a binary min-heap on f over a preallocated array --------------------
 
-void SubgoalPlanner::heap_up(int pos) {
-  const std::uint16_t c = heap_[static_cast<std::size_t>(pos)];
-  const float f = f_[c];
+void SubgoalPlanner::heap_up(int pos, HeapEntry e) {
   while (pos > 0) {
     const int parent = (pos - 1) / 2;
-    const std::uint16_t p = heap_[static_cast<std::size_t>(parent)];
-    if (f_[p] <= f) break;
+    const HeapEntry p = heap_[static_cast<std::size_t>(parent)];
+    if (p.f <= e.f) break;
     heap_[static_cast<std::size_t>(pos)] = p;
-    heap_pos_[p] = static_cast<std::uint16_t>(pos);
+    heap_pos_[p.cell] = static_cast<std::uint16_t>(pos);
     pos = parent;
   }
-  heap_[static_cast<std::size_t>(pos)] = c;
-  heap_pos_[c] = static_cast<std::uint16_t>(pos);
+  heap_[static_cast<std::size_t>(pos)] = e;
+  heap_pos_[e.cell] = static_cast<std::uint16_t>(pos);
 }
 
-void SubgoalPlanner::heap_down(int pos) {
-  const std::uint16_t c = heap_[static_cast<std::size_t>(pos)];
-  const float f = f_[c];
+void SubgoalPlanner::heap_down(int pos, HeapEntry e) {
   for (;;) {
     int child = 2 * pos + 1;
     if (child >= heap_size_) break;
     if (child + 1 < heap_size_ &&
-        f_[heap_[static_cast<std::size_t>(child + 1)]] < f_[heap_[static_cast<std::size_t>(child)]])
+        heap_[static_cast<std::size_t>(child + 1)].f < heap_[static_cast<std::size_t>(child)].f)
       ++child;
-    const std::uint16_t ch = heap_[static_cast<std::size_t>(child)];
-    if (f_[ch] >= f) break;
+    const HeapEntry ch = heap_[static_cast<std::size_t>(child)];
+    if (ch.f >= e.f) break;
     heap_[static_cast<std::size_t>(pos)] = ch;
-    heap_pos_[ch] = static_cast<std::uint16_t>(pos);
+    heap_pos_[ch.cell] = static_cast<std::uint16_t>(pos);
     pos = child;
   }
-  heap_[static_cast<std::size_t>(pos)] = c;
-  heap_pos_[c] = static_cast<std::uint16_t>(pos);
+  heap_[static_cast<std::size_t>(pos)] = e;
+  heap_pos_[e.cell] = static_cast<std::uint16_t>(pos);
 }
 
-void SubgoalPlanner::heap_push(int cell) {
+void SubgoalPlanner::heap_push(int cell, float f) {
   // Each cell is in the open list at most once (decrease-key otherwise): kGridCells suffice.
-  heap_[static_cast<std::size_t>(heap_size_)] = static_cast<std::uint16_t>(cell);
-  heap_up(heap_size_++);
+  heap_up(heap_size_++, {f, static_cast<std::uint16_t>(cell)});
 }
 
 int SubgoalPlanner::heap_pop() {
-  const int top = heap_[0];
+  const int top = heap_[0].cell;
   --heap_size_;
-  if (heap_size_ > 0) {
-    heap_[0] = heap_[static_cast<std::size_t>(heap_size_)];
-    heap_down(0);
-  }
+  if (heap_size_ > 0) heap_down(0, heap_[static_cast<std::size_t>(heap_size_)]);
   return top;
 }
 
@@ -354,22 +346,24 @@ int SubgoalPlanner::heap_pop() {
 // reachable cell expanded), the path's end cell (the goal, or the expanded cell with the
 // lowest heuristic) and the number of expansions.
 PlanStatus SubgoalPlanner::search(int start, int goal, int& end_cell, int& expansions) {
-  if (++gen_ == 0) {  // the stamps wrapped: clear them once every 65535 searches
-    stamp_.fill(0);
+  gen_ = static_cast<std::uint16_t>(gen_ + 1);
+  if (gen_ >= 0x7FFF) {  // the marks would wrap: clear them once every 32766 searches
+    mark_.fill(0);
     gen_ = 1;
   }
-  goal_lx_ = goal % kN;
-  goal_ly_ = goal / kN;
-  const auto h = [&](int c) { return kTieBreak * octile(c % kN - goal_lx_, c / kN - goal_ly_); };
+  const auto open_mark = static_cast<std::uint16_t>(2 * gen_);
+  const auto closed_mark = static_cast<std::uint16_t>(2 * gen_ + 1);
+  const int gx = goal % kN;
+  const int gy = goal / kN;
+  const auto h = [gx, gy](int x, int y) { return kTieBreak * octile(x - gx, y - gy); };
   heap_size_ = 0;
-  stamp_[static_cast<std::size_t>(start)] = gen_;
-  g_[static_cast<std::size_t>(start)] = 0.0F;
-  f_[static_cast<std::size_t>(start)] = h(start);
-  parent_dir_[static_cast<std::size_t>(start)] = kNoParent;
-  closed_[static_cast<std::size_t>(start)] = 0;
-  heap_push(start);
+  const std::size_t si = static_cast<std::size_t>(start);
+  mark_[si] = open_mark;
+  g_[si] = 0.0F;
+  parent_dir_[si] = kNoParent;
+  float best_h = h(start % kN, start / kN);
+  heap_push(start, best_h);
   int best = start;
-  float best_h = h(start);
   expansions = 0;
   end_cell = start;
   while (heap_size_ > 0) {
@@ -379,19 +373,20 @@ PlanStatus SubgoalPlanner::search(int start, int goal, int& end_cell, int& expan
     }
     const int c = heap_pop();
     const std::size_t ci = static_cast<std::size_t>(c);
-    closed_[ci] = 1;
+    mark_[ci] = closed_mark;
     ++expansions;
     if (c == goal) {
       end_cell = goal;
       return PlanStatus::kReached;
     }
-    const float hc = f_[ci] - g_[ci];
+    const int cx = c % kN;
+    const int cy = c / kN;
+    const float hc = h(cx, cy);
     if (hc < best_h) {
       best_h = hc;
       best = c;
     }
-    const int cx = c % kN;
-    const int cy = c / kN;
+    const float gc = g_[ci];
     for (int d = 0; d < 8; ++d) {
       const int nx = cx + kDx[static_cast<std::size_t>(d)];
       const int ny = cy + kDy[static_cast<std::size_t>(d)];
@@ -400,26 +395,23 @@ PlanStatus SubgoalPlanner::search(int start, int goal, int& end_cell, int& expan
       const std::size_t ni = static_cast<std::size_t>(n);
       const std::uint8_t cl = cls_[ni];
       if ((cl & kBlocked) != 0) continue;
+      const std::uint16_t m = mark_[ni];
+      if (m == closed_mark) continue;
       // No corner cutting: a diagonal step needs both cells beside it unblocked.
       if (d >= 4 && ((cls_[static_cast<std::size_t>(cy * kN + nx)] & kBlocked) != 0 ||
                      (cls_[static_cast<std::size_t>(ny * kN + cx)] & kBlocked) != 0))
         continue;
-      const bool seen = stamp_[ni] == gen_;
-      if (seen && closed_[ni] != 0) continue;
       const float ng =
-          g_[ci] + kStep[static_cast<std::size_t>(d)] * step_mult_[static_cast<std::size_t>(cl)];
-      if (!seen) {
-        stamp_[ni] = gen_;
-        closed_[ni] = 0;
+          gc + kStep[static_cast<std::size_t>(d)] * step_mult_[static_cast<std::size_t>(cl)];
+      if (m != open_mark) {
+        mark_[ni] = open_mark;
         g_[ni] = ng;
-        f_[ni] = ng + h(n);
         parent_dir_[ni] = static_cast<std::uint8_t>(d);
-        heap_push(n);
+        heap_push(n, ng + h(nx, ny));
       } else if (ng < g_[ni]) {
-        f_[ni] = ng + (f_[ni] - g_[ni]);
         g_[ni] = ng;
         parent_dir_[ni] = static_cast<std::uint8_t>(d);
-        heap_up(heap_pos_[ni]);
+        heap_up(heap_pos_[ni], {ng + h(nx, ny), static_cast<std::uint16_t>(n)});
       }
     }
   }

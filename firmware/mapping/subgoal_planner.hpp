@@ -16,7 +16,7 @@
 //      expanded cell nearest the goal by the heuristic (a partial path; the next call starts
 //      afresh on the next frame's map, there is no search state carried between calls).
 //
-// Fixed capacity: every array is a member sized by kGridCells (about 800 KB: construct the
+// Fixed capacity: every array is a member sized by kGridCells (about 640 KB: construct the
 // planner once at init, statically or on the heap). No allocation, no exceptions; every
 // loop is bounded by the grid's cell count, the expansion budget or the fixed offset lists.
 // Single-threaded: one task owns a planner.
@@ -140,6 +140,10 @@ class SubgoalPlanner {
 
  private:
   static constexpr std::uint8_t kBlocked = 1, kNear = 2, kUnknownCell = 4, kOccupiedCell = 8;
+  struct HeapEntry {  // the open list holds its key beside the cell: no lookup per compare
+    float f = 0.0F;
+    std::uint16_t cell = 0;
+  };
   struct Offset {
     std::int8_t dx = 0;
     std::int8_t dy = 0;
@@ -153,10 +157,10 @@ class SubgoalPlanner {
   [[nodiscard]] bool cells_line_free(int a, int b) const;
   void project_to_window(double sx, double sy, double& gx, double& gy) const;
   PlanStatus search(int start, int goal, int& end_cell, int& expansions);
-  void heap_push(int cell);
+  void heap_push(int cell, float f);
   int heap_pop();
-  void heap_up(int pos);
-  void heap_down(int pos);
+  void heap_up(int pos, HeapEntry e);
+  void heap_down(int pos, HeapEntry e);
   void cell_centre(int cell, double& x_m, double& y_m) const;
   PlanResult finish(PlanResult r);
 
@@ -173,15 +177,14 @@ class SubgoalPlanner {
   PlannerCounters counters_{};
 
   std::array<std::uint8_t, kGridCells> cls_{};
-  // Search state, valid for a cell only when stamp_ equals gen_ (no clearing per call).
+  // Search state, valid for a cell only when its mark is this search's (no clearing per
+  // call): mark_ == 2·gen_ open, 2·gen_ + 1 closed.
   std::uint16_t gen_ = 0;
-  std::array<std::uint16_t, kGridCells> stamp_{};
+  std::array<std::uint16_t, kGridCells> mark_{};
   std::array<float, kGridCells> g_{};
-  std::array<float, kGridCells> f_{};
   std::array<std::uint8_t, kGridCells> parent_dir_{};  // 0..7, kNoParent at the start
-  std::array<std::uint8_t, kGridCells> closed_{};
   std::array<std::uint16_t, kGridCells> heap_pos_{};
-  std::array<std::uint16_t, kGridCells> heap_{};
+  std::array<HeapEntry, kGridCells> heap_{};
   int heap_size_ = 0;
   int goal_lx_ = 0, goal_ly_ = 0;
   std::array<std::uint16_t, kGridCells> path_{};

@@ -4,7 +4,8 @@
 // in jittered rows with 0.4–0.9 m gaps and a U-shaped pocket around the start:
 //   BM_PlannerSetMap      the snapshot and inflation of a map of cell states (set_map_cells);
 //   BM_PlannerSetMapGrid  the same from an OccupancyGrid holding the grid benchmark's scene;
-//   BM_PlannerPlan        one plan() from the pocket to the far side of the course;
+//   BM_PlannerPlan/N      one plan() from the pocket to the far side of the course with a
+//                         budget of N expansions (the default 6000, and unbounded);
 //   BM_PlannerPlanBudget  one plan() toward an enclosed goal: the whole budget is spent;
 //   BM_PlannerFrame       set_map_cells + plan at the budget, what one decision pays;
 //   BM_FrameWithPlanner   one perception frame as issue's timing target counts it: the grid
@@ -75,12 +76,6 @@ constexpr pm::GridPose kStart{-3.488, 0.013, 0.0};
 constexpr double kGoalX = 4.4;
 constexpr double kGoalY = 0.213;
 
-std::unique_ptr<pm::SubgoalPlanner> loaded() {
-  auto p = std::make_unique<pm::SubgoalPlanner>();
-  (void)p->set_map_cells(course().cells, kOrigin, kOrigin, kRes);
-  return p;
-}
-
 void BM_PlannerSetMap(benchmark::State& state) {
   auto p = std::make_unique<pm::SubgoalPlanner>();
   for (auto _ : state)
@@ -90,7 +85,10 @@ void BM_PlannerSetMap(benchmark::State& state) {
 BENCHMARK(BM_PlannerSetMap)->Unit(benchmark::kMicrosecond);
 
 void BM_PlannerPlan(benchmark::State& state) {
-  auto p = loaded();
+  pm::PlannerConfig c;
+  c.max_expansions = static_cast<int>(state.range(0));
+  auto p = std::make_unique<pm::SubgoalPlanner>(c);
+  (void)p->set_map_cells(course().cells, kOrigin, kOrigin, kRes);
   pm::PlanResult r;
   for (auto _ : state) {
     r = p->plan(kStart, kGoalX, kGoalY);
@@ -101,7 +99,7 @@ void BM_PlannerPlan(benchmark::State& state) {
   state.counters["path_m"] = r.path_length_m;
   state.counters["subgoal_x"] = r.subgoal_x_m;
 }
-BENCHMARK(BM_PlannerPlan)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PlannerPlan)->Arg(6000)->Arg(pm::kGridCells)->Unit(benchmark::kMicrosecond);
 
 void BM_PlannerPlanBudget(benchmark::State& state) {
   Course enclosed = course();
