@@ -16,7 +16,7 @@
 //      expanded cell nearest the goal by the heuristic (a partial path; the next call starts
 //      afresh on the next frame's map, there is no search state carried between calls).
 //
-// Fixed capacity: every array is a member sized by kGridCells (about 640 KB: construct the
+// Fixed capacity: every array is a member sized by kGridCells (about 810 KB: construct the
 // planner once at init, statically or on the heap). No allocation, no exceptions; every
 // loop is bounded by the grid's cell count, the expansion budget or the fixed offset lists.
 // Single-threaded: one task owns a planner.
