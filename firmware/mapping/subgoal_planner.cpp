@@ -27,6 +27,14 @@ constexpr std::array<float, 8> kStep{1.0F,
                                      static_cast<float>(kSqrt2),
                                      static_cast<float>(kSqrt2)};
 
+// Window cell (x, y) → array index, and a non-negative int → index.
+constexpr std::size_t at(int x, int y) {
+  return static_cast<std::size_t>(y) * static_cast<std::size_t>(kN) + static_cast<std::size_t>(x);
+}
+constexpr std::size_t at(int i) {
+  return static_cast<std::size_t>(i);
+}
+
 double finite_or(double v, double fallback) {
   return std::isfinite(v) ? v : fallback;
 }
@@ -53,7 +61,7 @@ int disc(double r_cells, std::array<int, 2 * kMaxInflateCells + 1>& half) {
   half.fill(-1);
   for (int dy = -r; dy <= r; ++dy) {
     const double w2 = rr * rr - static_cast<double>(dy) * dy;
-    half[static_cast<std::size_t>(dy + kMaxInflateCells)] =
+    half[at(dy + kMaxInflateCells)] =
         w2 < 0.0 ? -1 : static_cast<int>(std::floor(std::sqrt(w2) + 1e-9));
   }
   return r;
@@ -132,12 +140,12 @@ void SubgoalPlanner::set_map(const OccupancyGrid& grid) {
   ox_ = grid.origin_ix();
   oy_ = grid.origin_iy();
   // The grid's own occupied threshold (OccupancyGrid::state_at), in its int8 units.
-  const int occ_q = std::max(static_cast<int>(std::round(gc.occupied_logodds / kLogOddsUnit)), 1);
+  const auto occ_q = static_cast<std::int8_t>(
+      std::clamp(static_cast<int>(std::round(gc.occupied_logodds / kLogOddsUnit)), 1, 127));
   for (int ly = 0; ly < kN; ++ly)
     for (int lx = 0; lx < kN; ++lx) {
-      const int v = grid.cell_units(lx, ly);
-      cls_[static_cast<std::size_t>(ly * kN + lx)] =
-          v >= occ_q ? kOccupiedCell : (v >= 0 ? kUnknownCell : std::uint8_t{0});
+      const std::int8_t v = grid.cell_units(lx, ly);
+      cls_[at(lx, ly)] = v >= occ_q ? kOccupiedCell : (v >= 0 ? kUnknownCell : std::uint8_t{0});
     }
   classify_from_occupied();
 }
@@ -165,11 +173,11 @@ void SubgoalPlanner::stamp(int lx, int ly,
   const int y0 = std::max(ly - radius, 0);
   const int y1 = std::min(ly + radius, kN - 1);
   for (int y = y0; y <= y1; ++y) {
-    const int w = half_width[static_cast<std::size_t>(y - ly + kMaxInflateCells)];
+    const int w = half_width[at(y - ly + kMaxInflateCells)];
     if (w < 0) continue;
     const int x0 = std::max(lx - w, 0);
     const int x1 = std::min(lx + w, kN - 1);
-    std::uint8_t* row = &cls_[static_cast<std::size_t>(y * kN)];
+    std::uint8_t* row = &cls_[at(0, y)];
     for (int x = x0; x <= x1; ++x)
       row[x] |= flag;
   }
@@ -183,7 +191,7 @@ void SubgoalPlanner::classify_from_occupied() {
   // (all four neighbours occupied) are blocked themselves and stamp nothing.
   for (int ly = 0; ly < kN; ++ly)
     for (int lx = 0; lx < kN; ++lx) {
-      const std::size_t i = static_cast<std::size_t>(ly * kN + lx);
+      const std::size_t i = at(lx, ly);
       if ((cls_[i] & kOccupiedCell) == 0) continue;
       cls_[i] |= kBlocked;
       const bool interior =
@@ -209,8 +217,10 @@ bool SubgoalPlanner::local_cell(double x_m, double y_m, int& lx, int& ly) const 
 }
 
 void SubgoalPlanner::cell_centre(int cell, double& x_m, double& y_m) const {
-  x_m = (ox_ + cell % kN + 0.5) * res_;
-  y_m = (oy_ + cell / kN + 0.5) * res_;
+  const int lx = cell % kN;
+  const int ly = cell / kN;  // the window row: integer division intended
+  x_m = (ox_ + lx + 0.5) * res_;
+  y_m = (oy_ + ly + 0.5) * res_;
 }
 
 void SubgoalPlanner::path_point(int i, double& x_m, double& y_m) const {
@@ -222,7 +232,7 @@ bool SubgoalPlanner::blocked_at(double x_m, double y_m) const {
   int lx = 0;
   int ly = 0;
   if (!has_map_ || !local_cell(x_m, y_m, lx, ly)) return true;
-  return (cls_[static_cast<std::size_t>(ly * kN + lx)] & kBlocked) != 0;
+  return (cls_[at(lx, ly)] & kBlocked) != 0;
 }
 
 bool SubgoalPlanner::line_free(double x0_m, double y0_m, double x1_m, double y1_m) const {
@@ -233,7 +243,7 @@ bool SubgoalPlanner::line_free(double x0_m, double y0_m, double x1_m, double y1_
   bool reached = false;
   (void)traverse_ray(x0_m / res_ - ox_, y0_m / res_ - oy_, x1_m / res_ - ox_, y1_m / res_ - oy_, kN,
                      2 * kN + 2, [&](int i, int j, double, bool is_end) {
-                       if ((cls_[static_cast<std::size_t>(j * kN + i)] & kBlocked) != 0) {
+                       if ((cls_[at(i, j)] & kBlocked) != 0) {
                          free = false;
                          return false;
                        }
@@ -267,7 +277,7 @@ bool SubgoalPlanner::nearest_unblocked(int lx, int ly, int radius_cells, int tow
     const int x = lx + o.dx;
     const int y = ly + o.dy;
     if (x < 0 || y < 0 || x >= kN || y >= kN) continue;
-    if ((cls_[static_cast<std::size_t>(y * kN + x)] & kBlocked) != 0) continue;
+    if ((cls_[at(x, y)] & kBlocked) != 0) continue;
     const long long tx = x - toward % kN;
     const long long ty = y - toward / kN;
     const long long t = tx * tx + ty * ty;
@@ -317,8 +327,7 @@ void SubgoalPlanner::heap_down(int pos, HeapEntry e) {
   for (;;) {
     int child = 2 * pos + 1;
     if (child >= heap_size_) break;
-    if (child + 1 < heap_size_ &&
-        heap_[static_cast<std::size_t>(child + 1)].f < heap_[static_cast<std::size_t>(child)].f)
+    if (child + 1 < heap_size_ && heap_[at(child + 1)].f < heap_[static_cast<std::size_t>(child)].f)
       ++child;
     const HeapEntry ch = heap_[static_cast<std::size_t>(child)];
     if (ch.f >= e.f) break;
@@ -398,8 +407,7 @@ PlanStatus SubgoalPlanner::search(int start, int goal, int& end_cell, int& expan
       const std::uint16_t m = mark_[ni];
       if (m == closed_mark) continue;
       // No corner cutting: a diagonal step needs both cells beside it unblocked.
-      if (d >= 4 && ((cls_[static_cast<std::size_t>(cy * kN + nx)] & kBlocked) != 0 ||
-                     (cls_[static_cast<std::size_t>(ny * kN + cx)] & kBlocked) != 0))
+      if (d >= 4 && ((cls_[at(nx, cy)] & kBlocked) != 0 || (cls_[at(cx, ny)] & kBlocked) != 0))
         continue;
       const float ng =
           gc + kStep[static_cast<std::size_t>(d)] * step_mult_[static_cast<std::size_t>(cl)];
