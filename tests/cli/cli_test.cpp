@@ -38,7 +38,9 @@ struct Tool {
     cli::value(app, "--seed", o.seed, "world seed");
     cli::value(app, "--world", o.world, "the world", {.metavar = "W"});
     cli::choice(app, "--clock", o.clock, {"lockstep", "realtime"}, "time source");
-    cli::flag(app, "--quiet", o.quiet, "no progress");
+    cli::flag(app, "--quiet", o.quiet,
+              "no progress lines on the terminal while the mission runs, only the summary at its "
+              "end and the errors; for scripts that run many missions and keep their logs");
     cli::flag(app, "--no-stop-at-goal", o.stop_at_goal, "keep going at the goal", false);
     cli::list(app, "--fw-arg", o.fw_args, "firmware argument");
     cli::value(app, "--margin", o.margin_m, "shield margin", {.unit = "m"});
@@ -99,6 +101,12 @@ TEST(CliLayer, HelpListsEveryDeclaredOptionWithUnitRangeAndDefault) {
   EXPECT_NE(help.find("(default \"paper6x6\")"), std::string::npos) << help;
   EXPECT_NE(help.find("lockstep|realtime"), std::string::npos) << help;
   EXPECT_NE(help.find("simulated time [h]; > 0 (default 1)"), std::string::npos) << help;
+  // Long descriptions are wrapped: no line wider than 100 columns.
+  std::size_t from = 0;
+  for (std::size_t nl = help.find('\n'); nl != std::string::npos; nl = help.find('\n', from)) {
+    EXPECT_LE(nl - from, 100U) << help.substr(from, nl - from);
+    from = nl + 1;
+  }
 }
 
 // Runs the tool on `args`, expecting it refused; returns what it wrote on stderr.

@@ -6,7 +6,8 @@
 
 namespace parallax::cli {
 
-Cli::Cli(std::string program, std::string about) : program_(program), app_(std::move(about)) {
+Cli::Cli(std::string program, std::string about)
+    : program_(program), app_(detail::wrap(about, 100)) {
   app_.name(program_);
   // Scripts pass their defaults first and the caller's options after them: the last
   // occurrence of an option wins, as with the hand-written parsers this layer replaced.
@@ -15,7 +16,7 @@ Cli::Cli(std::string program, std::string about) : program_(program), app_(std::
 }
 
 CLI::App& Cli::command(const std::string& name, const std::string& about) {
-  return *app_.add_subcommand(name, about);
+  return *app_.add_subcommand(name, detail::wrap(about, detail::kDescriptionWidth));
 }
 
 std::optional<int> Cli::parse(int argc, const char* const* argv) {
@@ -77,12 +78,31 @@ std::string range_text(const Spec& spec) {
   return lo;
 }
 
+// `text` broken at spaces into lines of at most `width` characters (a longer word stays
+// whole); CLI11 indents the lines after the first under the description column.
+std::string wrap(const std::string& text, std::size_t width) {
+  std::string out, line;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    std::size_t end = text.find(' ', start);
+    if (end == std::string::npos) end = text.size();
+    const std::string word = text.substr(start, end - start);
+    if (!line.empty() && line.size() + 1 + word.size() > width) {
+      out += line + "\n";
+      line.clear();
+    }
+    line += (line.empty() ? "" : " ") + word;
+    start = end + 1;
+  }
+  return out + line;
+}
+
 std::string describe(const std::string& help, const Spec& spec, const std::string& default_text) {
   std::string d = help;
   if (*spec.unit != '\0') d += std::string(" [") + spec.unit + "]";
   if (const std::string r = range_text(spec); !r.empty()) d += "; " + r;
   if (!default_text.empty()) d += " (default " + default_text + ")";
-  return d;
+  return wrap(d, kDescriptionWidth);
 }
 
 CLI::Validator range_check(const Spec& spec) {
@@ -168,7 +188,12 @@ CLI::Option* choice(CLI::App& app, const std::string& name, std::string& target,
 CLI::Option* flag(CLI::App& app, const std::string& name, bool& target, const std::string& help,
                   bool when_given) {
   return app.add_flag_callback(
-      name, [&target, when_given]() { target = when_given; }, help);
+      name, [&target, when_given]() { target = when_given; },
+      detail::wrap(help, detail::kDescriptionWidth));
+}
+
+void footer(CLI::App& app, const std::string& text) {
+  app.footer(detail::wrap(text, 100));
 }
 
 bool given(const CLI::App& app, const std::string& name) {

@@ -59,7 +59,11 @@ class Cli {
 
 namespace detail {
 
+// Description lines fit 100 columns beside the 34-column option names.
+inline constexpr std::size_t kDescriptionWidth = 64;
+
 std::string describe(const std::string& help, const Spec& spec, const std::string& default_text);
+std::string wrap(const std::string& text, std::size_t width);
 std::string format_default(double v);
 CLI::Validator range_check(const Spec& spec);
 CLI::Validator integer_check(bool is_signed);
@@ -137,6 +141,9 @@ CLI::Option* choice(CLI::App& app, const std::string& name, std::string& target,
 // A flag: given, `target` becomes `when_given` (true for --x, false for --no-x).
 CLI::Option* flag(CLI::App& app, const std::string& name, bool& target, const std::string& help,
                   bool when_given = true);
+
+// The text --help prints after the options (exit statuses, outputs), wrapped to 100 columns.
+void footer(CLI::App& app, const std::string& text);
 
 // Whether the option `name` ("--x") was on the command line.
 bool given(const CLI::App& app, const std::string& name);

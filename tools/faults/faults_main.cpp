@@ -60,7 +60,8 @@ void declare_options(parallax::cli::Cli& cli, Options& o) {
   c::value(run, "--sim", o.sim, "parallax-sim", here);
   c::value(run, "--firmware", o.firmware, "parallax-fw", here);
   cli.app().require_subcommand(1);
-  cli.app().footer(
+  c::footer(
+      cli.app(),
       "Exit status 0 when every row run holds, 3 when one does not, 1 when a row could not be "
       "run, 2 usage.");
 }

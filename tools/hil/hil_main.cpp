@@ -74,7 +74,8 @@ void declare_options(CLI::App& app, MissionOptions& o) {
               .default_text = "$PARALLAX_CAN_KEY, else a fresh random one per run in "
                               "OUT/can.key, mode 0600"});
   cli::flag(app, "--quiet", o.quiet, "no progress output");
-  app.footer("Exit status: 0 goal reached, 3 mission ended otherwise, 1 could not run, 2 usage.");
+  cli::footer(app,
+              "Exit status: 0 goal reached, 3 mission ended otherwise, 1 could not run, 2 usage.");
 }
 
 std::string first_existing(const std::vector<fs::path>& candidates) {

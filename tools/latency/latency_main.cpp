@@ -68,7 +68,8 @@ void declare_options(parallax::cli::Cli& cli, Options& o) {
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
       ->required();
   cli.app().require_subcommand(1);
-  cli.app().footer(
+  cli_ns::footer(
+      cli.app(),
       "Writes DIR/latency.json and DIR/latency.png, prints one line per stage and task. Exit "
       "status: 0 within every budget, 3 over one, 1 when it could not measure, 2 usage.");
 }

@@ -108,7 +108,7 @@ std::optional<int> parse(int argc, char** argv, Args& a) {
   app.add_flag_callback(
       "--release", [&a] { a.estop = 0; }, "release the stop");
   cli::flag(app, "--watch", a.watch, "after a command, watch the screen");
-  app.footer("Exit 3: a command found no subscriber within 5 s (it is still written).");
+  cli::footer(app, "Exit 3: a command found no subscriber within 5 s (it is still written).");
   if (const auto exit = c.parse(argc, argv)) return exit;
   return std::nullopt;
 }

@@ -154,7 +154,8 @@ void declare_options(CLI::App& app, Options& o) {
   cli::value(app, "--hil", o.hil, "parallax-hil", here);
   cli::value(app, "--sim", o.sim, "parallax-sim", here);
   cli::value(app, "--firmware", o.firmware, "parallax-fw", here);
-  app.footer(
+  parallax::cli::footer(
+      app,
       "Exit status: 0 when no mission missed a deadline, allocated after init or grew in memory "
       "by more than 1 MiB; 3 otherwise; 1 when a mission could not be run; 2 usage.");
 }
