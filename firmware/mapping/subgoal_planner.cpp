@@ -18,6 +18,8 @@ constexpr float kTieBreak = 1.001F;
 // Neighbour order: 4 straight then 4 diagonal moves.
 constexpr std::array<int, 8> kDx{1, -1, 0, 0, 1, 1, -1, -1};
 constexpr std::array<int, 8> kDy{0, 0, 1, -1, 1, -1, 1, -1};
+// The same moves as index offsets in a row-major window.
+constexpr std::array<int, 8> kOff{1, -1, kN, -kN, kN + 1, -kN + 1, kN - 1, -kN - 1};
 constexpr std::array<float, 8> kStep{1.0F,
                                      1.0F,
                                      1.0F,
@@ -140,8 +142,7 @@ void SubgoalPlanner::set_map(const OccupancyGrid& grid) {
   ox_ = grid.origin_ix();
   oy_ = grid.origin_iy();
   // The grid's own occupied threshold (OccupancyGrid::state_at), in its int8 units.
-  const auto occ_q = static_cast<std::int8_t>(
-      std::clamp(static_cast<int>(std::round(gc.occupied_logodds / kLogOddsUnit)), 1, 127));
+  const auto occ_q = static_cast<std::int8_t>(std::clamp(grid.occupied_units(), 1, 127));
   for (int ly = 0; ly < kN; ++ly)
     for (int lx = 0; lx < kN; ++lx) {
       const std::int8_t v = grid.cell_units(lx, ly);
@@ -202,6 +203,14 @@ void SubgoalPlanner::classify_from_occupied() {
       if (near_r_ > block_r_) stamp(lx, ly, near_half_, near_r_, kNear);
       stamp(lx, ly, block_half_, block_r_, kBlocked);
     }
+  // The window's outermost ring is blocked: every cell the search expands then has its
+  // eight neighbours inside the window, and the inner loop needs no bounds checks.
+  for (int k = 0; k < kN; ++k) {
+    cls_[at(k, 0)] |= kBlocked;
+    cls_[at(k, kN - 1)] |= kBlocked;
+    cls_[at(0, k)] |= kBlocked;
+    cls_[at(kN - 1, k)] |= kBlocked;
+  }
   has_map_ = true;
   path_count_ = 0;
 }
@@ -291,11 +300,11 @@ bool SubgoalPlanner::nearest_unblocked(int lx, int ly, int radius_cells, int tow
 }
 
 void SubgoalPlanner::project_to_window(double sx, double sy, double& gx, double& gy) const {
-  // The window shrunk to its border cells' centres, so the projection lands in a cell.
-  const double lo_x = (ox_ + 0.5) * res_;
-  const double lo_y = (oy_ + 0.5) * res_;
-  const double hi_x = (ox_ + kN - 0.5) * res_;
-  const double hi_y = (oy_ + kN - 0.5) * res_;
+  // The window shrunk to the centres of the cells just inside its blocked outer ring.
+  const double lo_x = (ox_ + 1.5) * res_;
+  const double lo_y = (oy_ + 1.5) * res_;
+  const double hi_x = (ox_ + kN - 1.5) * res_;
+  const double hi_y = (oy_ + kN - 1.5) * res_;
   double t = 1.0;
   const double dx = gx - sx;
   const double dy = gy - sy;
@@ -397,18 +406,18 @@ PlanStatus SubgoalPlanner::search(int start, int goal, int& end_cell, int& expan
     }
     const float gc = g_[ci];
     for (int d = 0; d < 8; ++d) {
-      const int nx = cx + kDx[static_cast<std::size_t>(d)];
-      const int ny = cy + kDy[static_cast<std::size_t>(d)];
-      if (nx < 0 || ny < 0 || nx >= kN || ny >= kN) continue;
-      const int n = ny * kN + nx;
-      const std::size_t ni = static_cast<std::size_t>(n);
+      const int n = c + kOff[at(d)];  // inside the window: c is off the blocked outer ring
+      const std::size_t ni = at(n);
       const std::uint8_t cl = cls_[ni];
       if ((cl & kBlocked) != 0) continue;
       const std::uint16_t m = mark_[ni];
       if (m == closed_mark) continue;
       // No corner cutting: a diagonal step needs both cells beside it unblocked.
-      if (d >= 4 && ((cls_[at(nx, cy)] & kBlocked) != 0 || (cls_[at(cx, ny)] & kBlocked) != 0))
+      if (d >= 4 && ((cls_[at(c + kDx[at(d)])] & kBlocked) != 0 ||
+                     (cls_[at(c + kDy[at(d)] * kN)] & kBlocked) != 0))
         continue;
+      const int nx = cx + kDx[at(d)];
+      const int ny = cy + kDy[at(d)];
       const float ng =
           gc + kStep[static_cast<std::size_t>(d)] * step_mult_[static_cast<std::size_t>(cl)];
       if (m != open_mark) {
@@ -474,7 +483,7 @@ PlanResult SubgoalPlanner::plan(const GridPose& robot, double goal_x_m, double g
   double gy = goal_y_m;
   int glx = 0;
   int gly = 0;
-  if (!local_cell(gx, gy, glx, gly) || glx == 0 || gly == 0 || glx == kN - 1 || gly == kN - 1) {
+  if (!local_cell(gx, gy, glx, gly) || glx < 1 || gly < 1 || glx > kN - 2 || gly > kN - 2) {
     const double ox = gx;
     const double oy = gy;
     project_to_window(robot.x_m, robot.y_m, gx, gy);

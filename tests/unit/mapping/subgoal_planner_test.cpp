@@ -111,15 +111,15 @@ TEST(SubgoalPlanner, AGoalOffTheWindowIsProjectedOntoItsBorderAlongTheLineToIt) 
   const PlanResult r = p->plan(kStart, 20.0, 0.013);
   EXPECT_TRUE(r.goal_projected);
   EXPECT_EQ(r.status, PlanStatus::kStraight);
-  EXPECT_NEAR(r.goal_x_m, 4.975, 1e-9);  // the border cells' centre
+  EXPECT_NEAR(r.goal_x_m, 4.925, 1e-9);  // the centre of the cells inside the outer ring
   EXPECT_NEAR(r.goal_y_m, 0.013, 1e-9);
   // Diagonally off the window: along the line from the robot, not clamped per axis.
   Map open;
   auto q = planner_on(open);
   const PlanResult d = q->plan({0.0, 0.0, 0.0}, 20.0, 10.0);
   EXPECT_TRUE(d.goal_projected);
-  EXPECT_NEAR(d.goal_x_m, 4.975, 1e-9);
-  EXPECT_NEAR(d.goal_y_m, 4.975 / 2.0, 1e-9);
+  EXPECT_NEAR(d.goal_x_m, 4.925, 1e-9);
+  EXPECT_NEAR(d.goal_y_m, 4.925 / 2.0, 1e-9);
   EXPECT_EQ(q->counters().goal_projected, 1U);
 }
 
