@@ -6,6 +6,7 @@
 #include "sim_hal/world/obstacles.hpp"
 #include "tools/dqn/baselines.hpp"
 #include "tools/dqn/env.hpp"
+#include "tools/dqn/evaluate.hpp"
 
 #include <cstdio>
 #include <cstdlib>
@@ -161,6 +162,23 @@ TEST(Env, SameSeedSameTrajectoryAndVecEnvMatchesSerial) {
   };
   EXPECT_EQ(run(1), run(1));
   EXPECT_EQ(run(1), run(2));
+}
+
+TEST(WorldsFromSpec, SeedRangesOfRandomWorldsAndClutterCoursesKeepTheirOptions) {
+  std::string err;
+  const auto random = worlds_from_spec("random:3-5,obstacles=4", err);
+  ASSERT_EQ(random.size(), 3u) << err;
+  EXPECT_EQ(random[0].name, "random:3,size=6x6,obstacles=4,moving=0");
+  EXPECT_EQ(random[2].name, "random:5,size=6x6,obstacles=4,moving=0");
+  const auto clutter = worlds_from_spec("clutter:1-3,density=0.5", err);
+  ASSERT_EQ(clutter.size(), 3u) << err;
+  EXPECT_EQ(clutter[0].name, "clutter:1,density=0.5,length=10,width=4.5");
+  EXPECT_EQ(clutter[2].name, "clutter:3,density=0.5,length=10,width=4.5");
+  EXPECT_EQ(worlds_from_spec("clutter:7", err).size(), 1u);
+  EXPECT_TRUE(worlds_from_spec("clutter:5-2", err).empty());
+  EXPECT_EQ(err, "bad seed range in clutter:5-2");
+  EXPECT_TRUE(worlds_from_spec("clutter:1-2,width=1", err).empty());
+  EXPECT_EQ(err, "clutter:1,width=1: width must be 3..10, got 1");
 }
 
 }  // namespace

@@ -198,7 +198,7 @@ struct TrainOptions {
 void declare_train_options(CLI::App& app, TrainOptions& o) {
   namespace cli = parallax::cli;
   TrainerConfig& t = o.in.trainer;
-  cli::value(app, "--world", o.world, "training worlds (paper6x6 | random:A-B | ...)",
+  cli::value(app, "--world", o.world, "training worlds (paper6x6 | random:A-B | clutter:A-B | ...)",
              {.metavar = "SPEC"});
   cli::value(app, "--validate", o.validate, "validation worlds: keep the best policy by them",
              {.metavar = "SPEC"});
@@ -432,8 +432,8 @@ struct EvalOptions {
 void declare_eval_options(CLI::App& app, EvalOptions& o) {
   namespace cli = parallax::cli;
   o.env.env.max_steps = kEvalMaxSteps;
-  cli::value(app, "--worlds", o.worlds, "evaluation worlds (random:A-B | paper6x6 | ...)",
-             {.metavar = "SPEC"});
+  cli::value(app, "--worlds", o.worlds,
+             "evaluation worlds (random:A-B | clutter:A-B | paper6x6 | ...)", {.metavar = "SPEC"});
   cli::flag(app, "--dynamic", o.env.env.dynamic, "worlds with moving obstacles");
   cli::choice(app, "--controller", o.controller, {"dqn", "apf", "dwa"}, "controller");
   cli::value(app, "--model", o.model, "policy file (--controller dqn)", {.metavar = "FILE"});

@@ -17,14 +17,20 @@ double median(std::vector<double> v) {
 
 std::vector<sim::World> worlds_from_spec(const std::string& spec, std::string& error) {
   std::vector<sim::World> out;
-  const std::string prefix = "random:";
-  const std::size_t dash = spec.find('-');
-  if (spec.rfind(prefix, 0) == 0 && dash != std::string::npos) {
-    const std::size_t comma = spec.find(',');
-    const std::string range = spec.substr(
-        prefix.size(), comma == std::string::npos ? std::string::npos : comma - prefix.size());
+  // "random:A-B,..." and "clutter:A-B,...": one world per seed A..B, the options kept.
+  std::string prefix;
+  for (const char* p : {"random:", "clutter:"}) {
+    if (spec.rfind(p, 0) == 0) prefix = p;
+  }
+  const std::size_t comma = spec.find(',');
+  const std::string range =
+      prefix.empty()
+          ? ""
+          : spec.substr(prefix.size(),
+                        comma == std::string::npos ? std::string::npos : comma - prefix.size());
+  const std::size_t d = range.find('-');
+  if (d != std::string::npos) {
     const std::string opts = comma == std::string::npos ? "" : spec.substr(comma);
-    const std::size_t d = range.find('-');
     char* end = nullptr;
     const long a = std::strtol(range.substr(0, d).c_str(), &end, 10);
     const long b = std::strtol(range.substr(d + 1).c_str(), &end, 10);

@@ -36,8 +36,8 @@ struct EvalSummary {
   std::vector<EpisodeRecord> runs;
 };
 
-// "random:A-B[,size=WxH][,obstacles=N][,moving=M]" → worlds seeds A..B; or a single
-// make_world() spec. Empty result + error on failure.
+// "random:A-B[,size=WxH][,obstacles=N][,moving=M]" or "clutter:A-B[,density=D][,...]" →
+// worlds of seeds A..B; or a single make_world() spec. Empty result + error on failure.
 std::vector<sim::World> worlds_from_spec(const std::string& spec, std::string& error);
 
 EpisodeRecord run_episode(NavEnv& env, Controller& c, bool keep_trajectory);
