@@ -27,10 +27,10 @@ constexpr double kZoneSpill_m = 0.2;     // how far a clump may reach out of the
 constexpr double kPostRadius_m = 0.075;  // 0.15 m posts ...
 constexpr double kPostRadiusLo = 0.75;   // ... times 0.75..1.3
 constexpr double kPostRadiusHi = 1.3;
-constexpr double kFenceGapLo_m = 0.06;    // gaps inside a fence (closed to the robot) ...
-constexpr double kFenceGapHi_m = 0.20;    // ... at most this, and 0.05 m below the closed limit
-constexpr double kFencePieceMin_m = 0.6;  // shortest stretch of fence between openings
-constexpr double kRowPitchLo_m = 1.6;     // row spacing at density 1
+constexpr double kFenceGapLo_m = 0.06;  // gaps inside a fence (closed to the robot) ...
+constexpr double kFenceGapHi_m = 0.20;  // ... at most this, and 0.05 m below the closed limit
+constexpr double kLastPiece_m = 0.2;    // shortest fence piece against the north wall in a row
+constexpr double kRowPitchLo_m = 1.6;   // row spacing at density 1
 constexpr double kRowPitchHi_m = 2.4;
 constexpr double kPocketDepthLo_m = 0.9;
 constexpr double kPocketDepthHi_m = 1.6;
@@ -253,7 +253,7 @@ class CourseBuilder {
         const double hole = len - end;
         const bool hard = gap_b_m == 0.0;
         if ((hard && hole < 0.02) || (!hard && hole <= fence_gap_hi_m_)) return;
-        half = std::min(half, 0.5 * (len - gap_b_m));
+        half = std::min(half, 0.5 * (len - gap_b_m - (first ? gap_a_m : 0.0)));
         centre = len - gap_b_m - half;
       }
       const Vec p = a + centre * dir + wobble * side;
@@ -273,28 +273,22 @@ class CourseBuilder {
     double lo_m, hi_m;  // along y
   };
 
-  // Openings of a row across the course: widths from the gap rule (0.1 m more when one
-  // of them is to be a pocket's mouth), the fence pieces between them (and the walls) at
-  // least kFencePieceMin_m long.
-  std::vector<Opening> draw_openings(int n, bool pocket) {
-    std::vector<double> widths;
-    for (int k = 0; k < n; ++k)
-      widths.push_back(rng_.uniform(rule_.open_min_m + (pocket ? 0.1 : 0.0), rule_.open_max_m));
-    double fence = o_.width_m;
-    for (const double wd : widths)
-      fence -= wd;
-    const double spare = fence - (n + 1) * kFencePieceMin_m;
-    if (spare < 0.0) return {};
-    std::vector<double> cuts{0.0, 1.0};
-    for (int k = 0; k < n; ++k)
-      cuts.push_back(rng_.uniform());
-    std::sort(cuts.begin(), cuts.end());
+  // Openings of a row across the course, south to north: a fence piece from the
+  // wall (0.15-0.9 m), then openings (widths from the gap rule, 0.1 m more in a row that
+  // is to hold a pocket) and pieces (a single post, 40 %, or 0.3-1.0 m of fence) in
+  // turn, and a last piece of at least 0.2 m to the other wall.
+  std::vector<Opening> draw_openings(bool pocket) {
+    const double wide = rule_.open_min_m + (pocket ? 0.1 : 0.0);
     std::vector<Opening> out;
-    double y = 0.0;
-    for (int k = 0; k < n; ++k) {
-      y += kFencePieceMin_m + spare * (cuts[k + 1] - cuts[k]);
-      out.push_back({y, y + widths[k]});
-      y += widths[k];
+    double y = rng_.uniform(0.15, 0.9);
+    for (;;) {
+      const double w = rng_.uniform(wide, rule_.open_max_m);
+      if (y + w + kLastPiece_m > o_.width_m) break;
+      out.push_back({y, y + w});
+      y += w;
+      const double piece = rng_.chance(0.4) ? rng_.uniform(0.12, 0.2) : rng_.uniform(0.3, 1.0);
+      if (y + piece + wide + kLastPiece_m > o_.width_m) break;
+      y += piece;
     }
     return out;
   }
@@ -304,14 +298,8 @@ class CourseBuilder {
   double lay_row(double x, bool want_pocket, double room_m) {
     const double depth = std::min(rng_.uniform(kPocketDepthLo_m, kPocketDepthHi_m), room_m);
     bool pocket = want_pocket && depth >= kPocketDepthLo_m - 0.2;
-    const double pick = rng_.uniform();
-    int n = pick < 0.45 ? 1 : pick < 0.9 ? 2 : 3;
-    if (pocket) n = std::max(n, 2);  // the row stays passable beside the pocket
-    std::vector<Opening> open = draw_openings(n, pocket);
-    while (open.empty() && n > 1) {  // a narrow course
-      pocket = false;
-      open = draw_openings(--n, false);
-    }
+    const std::vector<Opening> open = draw_openings(pocket);
+    pocket = pocket && open.size() >= 2;  // the row stays passable beside the pocket
     double y = 0.0;
     double gap_a = rng_.uniform(0.03, 0.12);
     for (const Opening& op : open) {

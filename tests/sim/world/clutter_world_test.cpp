@@ -127,8 +127,8 @@ TEST(ClutterWorld, SeedsGiveTheSameCoursesAsWhenThisTestWasWritten) {
   ASSERT_TRUE(a.ok() && b.ok()) << a.error << b.error;
   std::printf("fingerprints: %#llx %#llx\n", static_cast<unsigned long long>(fingerprint(*a.world)),
               static_cast<unsigned long long>(fingerprint(*b.world)));
-  EXPECT_EQ(fingerprint(*a.world), 0xb315889d5939e2f3ull);
-  EXPECT_EQ(fingerprint(*b.world), 0xb7f719a9557c0f67ull);
+  EXPECT_EQ(fingerprint(*a.world), 0x917b01761025520eull);
+  EXPECT_EQ(fingerprint(*b.world), 0xbe6a2ba46b3304e4ull);
 }
 
 TEST(ClutterWorld, OptionsAreHonoured) {
