@@ -395,6 +395,19 @@ std::int8_t OccupancyGrid::cell_units(int lx, int ly) const {
   return logodds_[static_cast<std::size_t>(slot(lx, ly))];
 }
 
+bool OccupancyGrid::copy_window_units(std::span<std::int8_t> out) const {
+  if (out.size() != logodds_.size()) return false;
+  // Local columns [0, kN − ox_slot_) are storage columns [ox_slot_, kN), the rest wrap to 0.
+  const auto first = static_cast<std::size_t>(kN - ox_slot_);
+  for (int ly = 0; ly < kN; ++ly) {
+    const auto* row = &logodds_[static_cast<std::size_t>(slot(0, ly) - ox_slot_)];
+    std::int8_t* dst = &out[static_cast<std::size_t>(ly) * static_cast<std::size_t>(kN)];
+    std::memcpy(dst, row + ox_slot_, first);
+    std::memcpy(dst + first, row, static_cast<std::size_t>(ox_slot_));
+  }
+  return true;
+}
+
 int OccupancyGrid::occupied_cells() const {
   int n = 0;
   for (const std::int8_t v : logodds_)

@@ -176,6 +176,9 @@ class OccupancyGrid {
   // Raw log-odds (units of kLogOddsUnit) of window cell (lx, ly), 0 ≤ lx, ly < side: for
   // drawing the map. 0 outside.
   [[nodiscard]] std::int8_t cell_units(int lx, int ly) const;
+  // Every window cell's cell_units() at once, row-major (out[ly·side + lx]): a planner's
+  // snapshot in two copies per row. False (nothing written) unless out holds kGridCells.
+  bool copy_window_units(std::span<std::int8_t> out) const;
   // The occupied threshold in those units: a cell is occupied when cell_units() ≥ this
   // (GridConfig::occupied_logodds quantised; the one rounding of it).
   [[nodiscard]] int occupied_units() const { return occ_q_; }

@@ -143,11 +143,11 @@ void SubgoalPlanner::set_map(const OccupancyGrid& grid) {
   oy_ = grid.origin_iy();
   // The grid's own occupied threshold (OccupancyGrid::state_at), in its int8 units.
   const auto occ_q = static_cast<std::int8_t>(std::clamp(grid.occupied_units(), 1, 127));
-  for (int ly = 0; ly < kN; ++ly)
-    for (int lx = 0; lx < kN; ++lx) {
-      const std::int8_t v = grid.cell_units(lx, ly);
-      cls_[at(lx, ly)] = v >= occ_q ? kOccupiedCell : (v >= 0 ? kUnknownCell : std::uint8_t{0});
-    }
+  (void)grid.copy_window_units(units_);
+  for (std::size_t i = 0; i < units_.size(); ++i) {
+    const std::int8_t v = units_[i];
+    cls_[i] = v >= occ_q ? kOccupiedCell : (v >= 0 ? kUnknownCell : std::uint8_t{0});
+  }
   classify_from_occupied();
 }
 

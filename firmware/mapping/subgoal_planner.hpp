@@ -16,7 +16,7 @@
 //      expanded cell nearest the goal by the heuristic (a partial path; the next call starts
 //      afresh on the next frame's map, there is no search state carried between calls).
 //
-// Fixed capacity: every array is a member sized by kGridCells (about 810 KB: construct the
+// Fixed capacity: every array is a member sized by kGridCells (about 850 KB: construct the
 // planner once at init, statically or on the heap). No allocation, no exceptions; every
 // loop is bounded by the grid's cell count, the expansion budget or the fixed offset lists.
 // Single-threaded: one task owns a planner.
@@ -176,6 +176,7 @@ class SubgoalPlanner {
   std::array<Offset, kRelocateOffsets> relocate_{};  // sorted by distance
   PlannerCounters counters_{};
 
+  std::array<std::int8_t, kGridCells> units_{};  // set_map()'s copy of the grid's window
   std::array<std::uint8_t, kGridCells> cls_{};
   // Search state, valid for a cell only when its mark is this search's (no clearing per
   // call): mark_ == 2·gen_ open, 2·gen_ + 1 closed.

@@ -382,6 +382,30 @@ TEST(SubgoalPlanner, ReadsTheOccupancyGridsWallAndPlansAroundIt) {
   EXPECT_GT(std::fabs(r.subgoal_y_m), 0.3);  // around one end of the wall
 }
 
+TEST(SubgoalPlanner, TheGridsWindowCopyMatchesItsCellsAfterTheWindowHasWrapped) {
+  auto g = test::make_grid();
+  GridPose pose = kStart;
+  for (int k = 0; k < 60; ++k) {  // 3.4 m diagonally: the storage offsets wrap
+    test::frame(*g, pose, 0.1 * k, 1.0 + 0.05 * (k % 20));
+    pose.x_m -= 0.04;
+    pose.y_m += 0.04;
+    pose.yaw_rad += 0.1;
+  }
+  ASSERT_GT(g->occupied_cells(), 50);
+  std::vector<std::int8_t> out(static_cast<std::size_t>(kGridCells), 99);
+  ASSERT_TRUE(g->copy_window_units(out));
+  int mismatches = 0;
+  for (int ly = 0; ly < kGridSideCells; ++ly)
+    for (int lx = 0; lx < kGridSideCells; ++lx)
+      mismatches +=
+          out[static_cast<std::size_t>(ly) * kGridSideCells + static_cast<std::size_t>(lx)] !=
+                  g->cell_units(lx, ly)
+              ? 1
+              : 0;
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_FALSE(g->copy_window_units(std::span<std::int8_t>(out).first(10)));
+}
+
 TEST(SubgoalPlanner, NothingIsAllocatedAfterConstruction) {
   ASSERT_TRUE(core::heap_monitor_active());
   auto g = test::make_grid();
