@@ -14,6 +14,7 @@ add_executable(parallax_unit_tests
   unit/can/messages_test.cpp
   unit/can/candump_format_test.cpp
   unit/can/secoc_test.cpp
+  unit/core/crc32_test.cpp
   unit/core/heap_monitor_test.cpp
   unit/control/odometry_test.cpp
   unit/control/state_builder_test.cpp
@@ -58,8 +59,14 @@ if(NOT PARALLAX_FIRMWARE_ONLY)
   add_test(NAME cannode_pair_on_udp_bus
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/cannode_pair.sh $<TARGET_FILE:parallax-cannode>
                    ${CMAKE_CURRENT_BINARY_DIR}/cannode_pair)
-  add_test(NAME layout_hal_boundary
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/check_layout.sh ${PROJECT_SOURCE_DIR})
+  # The layer order (host/layers.txt, docs/layers.md) against this build's real dependency
+  # graph; and the check itself failing on each injected form of a violation.
+  add_test(NAME layout_follows_the_declared_layers
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/check_layout.sh ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_BINARY_DIR})
+  add_test(NAME layout_check_fails_on_each_injected_violation
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/check_layout_test.sh
+                   ${CMAKE_CURRENT_BINARY_DIR}/layout_check_test)
   # docs/results.md reproduced from docs/reports/ by `tools/parallax results`; reports budget
   add_test(NAME results_page_is_generated
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/results_test.sh ${PROJECT_SOURCE_DIR})

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "firmware/perception/crc32.hpp"
+#include "firmware/core/crc32.hpp"
 
 namespace parallax::control {
 namespace {
@@ -184,7 +184,7 @@ std::size_t serialize_policy(const PolicyWeights& w, const PolicyMeta& m,
   write_matrix(wr, w.w3);
   write_matrix(wr, w.b3);
   const std::size_t body = wr.pos();
-  wr.u32(perception::crc32_ieee(out.first(body)));
+  wr.u32(core::crc32_ieee(out.first(body)));
   return wr.pos();
 }
 
@@ -207,7 +207,7 @@ PolicyStatus Policy::load(std::span<const std::uint8_t> bytes) {
   if (bytes.size() != kPolicyFileBytes) return PolicyStatus::kSizeMismatch;
   Reader crc_rd(bytes);
   crc_rd.seek(kPolicyFileBytes - 4);
-  if (crc_rd.u32() != perception::crc32_ieee(bytes.first(kPolicyFileBytes - 4)))
+  if (crc_rd.u32() != core::crc32_ieee(bytes.first(kPolicyFileBytes - 4)))
     return PolicyStatus::kCrcMismatch;
 
   PolicyMeta m;

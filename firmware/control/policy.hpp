@@ -20,7 +20,7 @@
 //   120     4  u32 weight count = 1477
 //   124  5908  f32 W1[32][7] b1[32] W2[32][32] b2[32] W3[5][32] b3[5]  (row-major [out][in],
 //              PyTorch nn.Linear layout)
-//  6032     4  u32 CRC-32/ISO-HDLC of bytes [0, 6032)  (parallax::perception::crc32_ieee)
+//  6032     4  u32 CRC-32/ISO-HDLC of bytes [0, 6032)  (parallax::core::crc32_ieee)
 // Version 1 (same layout, flags always 0) did not record the state source and is refused
 // (kUnsupportedVersion): the consumer could not know which state the policy expects.
 // A dueling network is exported folded into this plain form (its head is linear in the

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "firmware/perception/crc32.hpp"
+#include "firmware/core/crc32.hpp"
 #include "firmware/perception/kernels/kernel_params.hpp"
 
 namespace parallax::perception {
@@ -56,7 +56,7 @@ Status check_envelope(std::span<const std::uint8_t> file) {
                        file_bytes);
   }
   const std::uint32_t stored = f::read_u32(d + file_bytes - f::kCrcBytes);
-  const std::uint32_t computed = crc32_ieee(file.first(file_bytes - f::kCrcBytes));
+  const std::uint32_t computed = core::crc32_ieee(file.first(file_bytes - f::kCrcBytes));
   if (stored != computed) {
     return make_status(StatusCode::kBadCrc,
                        "CRC-32 mismatch: stored 0x%08" PRIx32 ", computed 0x%08" PRIx32

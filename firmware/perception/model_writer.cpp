@@ -3,7 +3,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "firmware/perception/crc32.hpp"
+#include "firmware/core/crc32.hpp"
 #include "firmware/perception/portable_exp.hpp"
 
 namespace parallax::perception {
@@ -82,7 +82,7 @@ std::array<std::int8_t, 256> make_activation_table(const std::function<double(do
 void refresh_crc(std::vector<std::uint8_t>& file) {
   if (file.size() < f::kCrcBytes) return;
   const std::size_t n = file.size() - f::kCrcBytes;
-  put_u32(file.data() + n, crc32_ieee(std::span(file.data(), n)));
+  put_u32(file.data() + n, core::crc32_ieee(std::span(file.data(), n)));
 }
 
 std::uint16_t ModelWriter::add_tensor(Shape shape, QuantParams quant) {

@@ -32,7 +32,7 @@ void JsonlSink::write(const TelemetryRecord& r) {
   const double t = seconds(r.t_ns);
   switch (r.kind) {
     case RecordKind::kDecision: {
-      const app::Decision& d = r.decision;
+      const channels::Decision& d = r.decision;
       std::fprintf(f,
                    "{\"kind\":\"decision\",\"t\":%.4f,\"state\":\"%s\",\"pose\":[%.4f,%.4f,%.4f],"
                    "\"v\":%.4f,\"w\":%.4f,\"seq\":%" PRIu64 ",\"frame\":%" PRIu64
@@ -53,7 +53,7 @@ void JsonlSink::write(const TelemetryRecord& r) {
                    d.shield_fallback ? "true" : "false", d.v_m_s, d.w_rad_s,
                    static_cast<unsigned>(d.detection_count));
       for (std::size_t i = 0; i < d.detections_kept && i < d.detections.size(); ++i) {
-        const app::DetectionSummary& s = d.detections[i];
+        const channels::DetectionSummary& s = d.detections[i];
         std::fprintf(f,
                      "%s{\"class\":%u,\"score\":%.3f,\"box\":[%.1f,%.1f,%.1f,%.1f],"
                      "\"distance_m\":%.3f}",

@@ -5,7 +5,7 @@
 
 #include <cstdint>
 
-#include "firmware/app/app_channels.hpp"
+#include "firmware/channels/task_channels.hpp"
 #include "firmware/control/odometry.hpp"
 #include "hal/clock.hpp"
 
@@ -48,8 +48,8 @@ struct TelemetryRecord {
   control::Pose2 pose{};  // odometry pose at t_ns
   double v_m_s = 0.0;     // commanded body velocity at t_ns (after scale, ramp)
   double w_rad_s = 0.0;
-  app::Decision decision{};   // kDecision
-  Diagnostics diagnostics{};  // kDiagnostics
+  channels::Decision decision{};  // kDecision
+  Diagnostics diagnostics{};      // kDiagnostics
 };
 
 }  // namespace parallax::telemetry

@@ -24,7 +24,7 @@ DiagLevel level_of(exec::SafetyState s) {
 }  // namespace
 
 DdsSink::DdsSink(const DdsSinkConfig& config, const hal::Clock& clock,
-                 exec::DoubleBuffer<app::OperatorCommand>& commands)
+                 exec::DoubleBuffer<channels::OperatorCommand>& commands)
     : cfg_(config), clock_(clock), commands_out_(commands), dds_(config.telemetry) {}
 
 void DdsSink::write(const TelemetryRecord& r) {
@@ -61,7 +61,7 @@ void DdsSink::publish_pose(const TelemetryRecord& r) {
 }
 
 void DdsSink::publish_decision(const TelemetryRecord& r) {
-  const app::Decision& d = r.decision;
+  const channels::Decision& d = r.decision;
   decision_.stamp_ns = d.t_capture_ns + cfg_.stamp_offset_ns;
   decision_.decision_index = d.sequence;
   std::copy(d.state.begin(), d.state.end(), decision_.state.begin());
@@ -80,7 +80,7 @@ void DdsSink::publish_decision(const TelemetryRecord& r) {
   detections_.stamp_ns = decision_.stamp_ns;
   detections_.count = n;
   for (std::size_t i = 0; i < n; ++i) {
-    const app::DetectionSummary& s = d.detections[i];
+    const channels::DetectionSummary& s = d.detections[i];
     DetectionSample& o = detections_.items[i];
     o = DetectionSample{};
     o.x0_px = s.x0_px;

@@ -16,7 +16,7 @@
 
 #include <cstdint>
 
-#include "firmware/app/app_channels.hpp"
+#include "firmware/channels/task_channels.hpp"
 #include "firmware/config/robot_params.hpp"
 #include "firmware/exec/double_buffer.hpp"
 #include "firmware/telemetry/dds/dds_telemetry.hpp"
@@ -48,7 +48,7 @@ class DdsSink final : public TelemetrySink {
   // clock: the firmware clock (now_ns() is read from the drain thread: both backends'
   // clocks are safe to read from any thread). commands: written by poll() only.
   DdsSink(const DdsSinkConfig& config, const hal::Clock& clock,
-          exec::DoubleBuffer<app::OperatorCommand>& commands);
+          exec::DoubleBuffer<channels::OperatorCommand>& commands);
   DdsSink(const DdsSink&) = delete;
   DdsSink& operator=(const DdsSink&) = delete;
 
@@ -67,9 +67,9 @@ class DdsSink final : public TelemetrySink {
 
   DdsSinkConfig cfg_;
   const hal::Clock& clock_;
-  exec::DoubleBuffer<app::OperatorCommand>& commands_out_;
+  exec::DoubleBuffer<channels::OperatorCommand>& commands_out_;
   DdsTelemetry dds_;
-  app::OperatorCommand commands_{};
+  channels::OperatorCommand commands_{};
   DdsSinkCounters counters_{};
   // Kept from transition and diagnostics records for the next rt/diagnostics.
   std::uint8_t last_cause_ = 0;

@@ -7,8 +7,8 @@
 #include <string>
 
 #include "firmware/control/policy.hpp"
+#include "firmware/core/crc32.hpp"
 #include "firmware/core/heap_monitor.hpp"
-#include "firmware/perception/crc32.hpp"
 
 namespace parallax::control {
 namespace {
@@ -80,7 +80,7 @@ void put_u32(std::span<std::uint8_t> b, std::size_t off, std::uint32_t v) {
 }
 
 void refresh_crc(std::span<std::uint8_t> b) {
-  put_u32(b, b.size() - 4, perception::crc32_ieee(b.first(b.size() - 4)));
+  put_u32(b, b.size() - 4, core::crc32_ieee(b.first(b.size() - 4)));
 }
 
 TEST(Policy, FileHasDocumentedSizeAndRoundTrips) {

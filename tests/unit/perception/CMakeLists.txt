@@ -7,7 +7,6 @@ add_library(parallax_perception_test_models STATIC synthetic_detector.cpp)
 target_link_libraries(parallax_perception_test_models PUBLIC parallax_perception_writer)
 
 add_executable(parallax_perception_tests
-  crc32_test.cpp
   requantize_test.cpp
   reference_kernels_test.cpp
   optimised_bitexact_test.cpp

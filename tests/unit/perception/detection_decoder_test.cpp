@@ -9,7 +9,7 @@
 #include <functional>
 #include <vector>
 
-#include "firmware/perception/crc32.hpp"
+#include "firmware/core/crc32.hpp"
 #include "firmware/perception/detection_decoder.hpp"
 #include "firmware/perception/engine.hpp"
 #include "tests/unit/perception/synthetic_detector.hpp"
@@ -235,7 +235,7 @@ std::uint32_t detections_crc(const Detections& d) {
     }
     bytes.push_back(x.class_id);
   }
-  return crc32_ieee(bytes);
+  return core::crc32_ieee(bytes);
 }
 
 TEST(DetectionDecoder, EngineOutputDecodesIdenticallyOnBothPathsAndPlatforms) {

@@ -10,8 +10,8 @@
 #include <set>
 #include <vector>
 
+#include "firmware/core/crc32.hpp"
 #include "firmware/core/heap_monitor.hpp"
-#include "firmware/perception/crc32.hpp"
 #include "firmware/perception/detection_decoder.hpp"
 #include "firmware/perception/engine.hpp"
 #include "firmware/perception/model.hpp"
@@ -49,14 +49,14 @@ std::vector<std::int8_t> bytes_of(const TensorView& t) {
 }
 
 std::uint32_t head_crc(const Engine& e) {
-  std::uint32_t crc = kCrc32Init;
+  std::uint32_t crc = core::kCrc32Init;
   for (std::size_t i = 0; i < e.level_count(); ++i) {
     for (const TensorView& t : {e.head_level(i).box, e.head_level(i).cls}) {
-      crc = crc32_update(
+      crc = core::crc32_update(
           crc, std::span(reinterpret_cast<const std::uint8_t*>(t.data), t.shape.elements()));
     }
   }
-  return crc32_final(crc);
+  return core::crc32_final(crc);
 }
 
 void expect_layer_by_layer_bit_exact(const SyntheticDetectorConfig& c) {
@@ -112,7 +112,7 @@ TEST(Engine, WholeInvokeBothPathsAndGoldenCrc) {
   ASSERT_TRUE(e.invoke(KernelPath::kOptimised));
   EXPECT_EQ(head_crc(e), ref);
   // Recorded on x86-64; the aarch64 build must reproduce them (file and outputs).
-  EXPECT_EQ(crc32_ieee(m.file), 0x2144DF1CU) << std::hex << crc32_ieee(m.file);
+  EXPECT_EQ(core::crc32_ieee(m.file), 0x2144DF1CU) << std::hex << core::crc32_ieee(m.file);
   EXPECT_EQ(ref, 0x2E7335BEU) << std::hex << ref;
   RecordProperty("optimised_isa", optimised_isa());
 }

@@ -5,9 +5,9 @@
 #include <cstdint>
 #include <string_view>
 
-#include "firmware/perception/crc32.hpp"
+#include "firmware/core/crc32.hpp"
 
-namespace parallax::perception {
+namespace parallax::core {
 namespace {
 
 std::span<const std::uint8_t> bytes(std::string_view s) {
@@ -47,4 +47,4 @@ static_assert(crc32_ieee(std::array<std::uint8_t, 9>{'1', '2', '3', '4', '5', '6
                                                      '9'}) == 0xCBF43926U);
 
 }  // namespace
-}  // namespace parallax::perception
+}  // namespace parallax::core

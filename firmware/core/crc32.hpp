@@ -1,7 +1,7 @@
 // CRC-32/ISO-HDLC, the zlib/PNG/Ethernet CRC (poly 0x04C11DB7 reflected = 0xEDB88320, init
 // 0xFFFFFFFF, reflect in/out, xor-out 0xFFFFFFFF; check("123456789") = 0xCBF43926). It
-// protects model files, so an exporter can compute it with zlib.crc32 / any zlib binding.
-// Table-driven and constexpr, like firmware/can/crc8.hpp.
+// protects model and policy files, so an exporter can compute it with zlib.crc32 / any zlib
+// binding. Table-driven and constexpr, like firmware/can/crc8.hpp.
 #pragma once
 
 #include <array>
@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <span>
 
-namespace parallax::perception {
+namespace parallax::core {
 
 namespace detail {
 constexpr std::array<std::uint32_t, 256> make_crc32_table() {
@@ -41,4 +41,4 @@ constexpr std::uint32_t crc32_ieee(std::span<const std::uint8_t> bytes) {
   return crc32_final(crc32_update(kCrc32Init, bytes));
 }
 
-}  // namespace parallax::perception
+}  // namespace parallax::core

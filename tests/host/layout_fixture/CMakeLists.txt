@@ -1,0 +1,23 @@
+# A miniature of the repository's layering for tests/host/check_layout_test.sh, which
+# injects one violation at a time and expects check_layout.sh to find it.
+cmake_minimum_required(VERSION 3.25)
+project(layout_fixture CXX)
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+include_directories(${PROJECT_SOURCE_DIR})
+add_library(fx_low STATIC firmware/low/low.cpp)
+add_library(fx_hal STATIC hal/hal.cpp)
+add_library(fx_hal_linux STATIC hal/linux/backend.cpp)
+target_link_libraries(fx_hal_linux PUBLIC fx_hal)
+add_library(fx_board STATIC hal/board.cpp)
+target_link_libraries(fx_board PUBLIC fx_hal_linux)
+add_library(fx_peer STATIC firmware/peer/peer.cpp)
+add_library(fx_high STATIC firmware/high/high.cpp)
+target_link_libraries(fx_high PUBLIC fx_low fx_hal fx_peer)
+add_executable(fx_main firmware/main/main.cpp)
+target_link_libraries(fx_main PRIVATE fx_high fx_board)
+add_library(fx_sim STATIC sim_hal/sim.cpp)
+target_link_libraries(fx_sim PUBLIC fx_high fx_hal_linux)
+add_library(fx_tool STATIC tools/tool.cpp)
+target_link_libraries(fx_tool PUBLIC fx_high)
+# inject links here

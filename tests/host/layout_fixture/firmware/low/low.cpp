@@ -1,0 +1,5 @@
+#include "firmware/low/low.hpp"
+// inject here
+int low() {
+  return 1;
+}

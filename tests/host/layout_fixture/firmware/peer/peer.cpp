@@ -1,0 +1,5 @@
+#include "firmware/peer/peer.hpp"
+// inject here
+int peer() {
+  return 2;
+}

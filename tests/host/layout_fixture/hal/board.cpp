@@ -1,0 +1,5 @@
+#include "hal/board.hpp"
+#include "hal/linux/backend.hpp"
+int open_board() {
+  return backend();
+}

@@ -1,0 +1,4 @@
+#include "hal/hal.hpp"
+int hal_value() {
+  return 3;
+}

@@ -1,0 +1,3 @@
+#pragma once
+// inject here
+int hal_value();

@@ -1,0 +1,4 @@
+#include "hal/linux/backend.hpp"
+int backend() {
+  return hal_value();
+}

@@ -1,0 +1,3 @@
+#pragma once
+#include "hal/hal.hpp"
+int backend();

@@ -1,0 +1,3 @@
+#pragma once
+#include "hal/linux/backend.hpp"
+int sim();
