@@ -33,7 +33,7 @@ class Cmac {
   bool compute(std::span<const std::uint8_t> message, CmacTag& tag);
 
  private:
-  mbedtls_cipher_context_t ctx_;
+  mbedtls_cipher_context_t ctx_{};
   bool keyed_ = false;
 };
 

@@ -62,11 +62,15 @@ void on_free(const volatile void* /*ptr*/) {}
 #else
 
 extern "C" {
+// glibc's own allocator entry points, which the counting wrappers below forward to: their
+// names are reserved because they belong to the C library.
+// NOLINTBEGIN(bugprone-reserved-identifier)
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);
 void* __libc_realloc(void*, std::size_t);
 void* __libc_memalign(std::size_t, std::size_t);
 void __libc_free(void*);
+// NOLINTEND(bugprone-reserved-identifier)
 
 void* malloc(std::size_t n) {
   note(n);

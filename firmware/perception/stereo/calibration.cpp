@@ -159,7 +159,8 @@ StereoStatus StereoCalibration::check() const {
       for (int j = 0; j < 3; ++j) {
         double s = 0.0;
         for (int k = 0; k < 3; ++k)
-          s += r[static_cast<std::size_t>(3 * i + k)] * r[static_cast<std::size_t>(3 * j + k)];
+          s += r[3 * static_cast<std::size_t>(i) + static_cast<std::size_t>(k)] *
+               r[3 * static_cast<std::size_t>(j) + static_cast<std::size_t>(k)];
         if (!std::isfinite(s) || std::fabs(s - (i == j ? 1.0 : 0.0)) > 1e-6) {
           return StereoStatus::kBadCalibration;
         }

@@ -30,7 +30,7 @@ StereoStatus CensusMatcher::init(int max_width_px, const MatcherConfig& config) 
   }
   const auto w = static_cast<std::size_t>(max_width_px);
   const auto d = static_cast<std::size_t>(config.max_disparity_px);
-  const auto k = static_cast<std::size_t>(2 * config.window_radius_px + 1);
+  const auto k = 2 * static_cast<std::size_t>(config.window_radius_px) + 1;
   census_l_.assign(w, 0);
   census_r_.assign(w, 0);
   pixel_cost_.assign(w * d, 0);

@@ -38,7 +38,7 @@ StereoStatus BoxDepthEstimator::init(const StereoCalibration& calibration,
   cfg_ = config;
   disp_.create(config.max_roi_height_px, config.max_roi_width_px, CV_32FC1);
   samples_.assign(static_cast<std::size_t>(kMaxBoxRoiPx), 0.0F);
-  histogram_.assign(static_cast<std::size_t>(2 * config.matcher.max_disparity_px + 2), 0);
+  histogram_.assign(2 * static_cast<std::size_t>(config.matcher.max_disparity_px) + 2, 0);
   ready_ = true;
   return StereoStatus::kOk;
 }
@@ -130,8 +130,8 @@ bool BoxDepthEstimator::nearest_cluster(const DisparityView& out, BoxDepth& r) {
   }
   auto smooth = [&](int b) {
     int s = histogram_[static_cast<std::size_t>(b)];
-    if (b > 0) s += histogram_[static_cast<std::size_t>(b - 1)];
-    if (b + 1 < bins) s += histogram_[static_cast<std::size_t>(b + 1)];
+    if (b > 0) s += histogram_[static_cast<std::size_t>(b) - 1];
+    if (b + 1 < bins) s += histogram_[static_cast<std::size_t>(b) + 1];
     return s;
   };
   int peak = 0;
