@@ -17,6 +17,17 @@ option(PARALLAX_BUILD_TESTS "Build the test suites" ON)
 option(PARALLAX_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(PARALLAX_STATIC_VM_TESTS "Build the static test binary that runs inside the vcan VM" ON)
 option(PARALLAX_GTEST_FROM_SOURCE "Build GoogleTest from /usr/src/googletest (cross builds)" OFF)
+# Warnings are errors in the code that ships (firmware/, hal/; set in their CMakeLists). Off
+# by default in the sanitizer and fuzz builds: instrumentation makes the compiler's flow
+# analysis report what the release and cross builds do not, and those lanes look for
+# run-time faults.
+if(PARALLAX_SANITIZE OR PARALLAX_TSAN OR PARALLAX_FUZZ)
+  set(PARALLAX_WERROR_DEFAULT OFF)
+else()
+  set(PARALLAX_WERROR_DEFAULT ON)
+endif()
+option(PARALLAX_WERROR "Treat compiler warnings as errors in firmware/ and hal/"
+       ${PARALLAX_WERROR_DEFAULT})
 # Telemetry and commands over Cyclone DDS (firmware/telemetry/dds), ON when the host has
 # CycloneDDS (Debian: cyclonedds-dev cyclonedds-tools). OFF in the aarch64 cross build for
 # now: it would need libddsc0debian:arm64 + cyclonedds-dev:arm64 (multiarch) and the host's

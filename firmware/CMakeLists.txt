@@ -1,5 +1,8 @@
 # firmware: the controller. Each subfolder is one library; all depend on hal/ interfaces
 # (parallax_hal) only, never on a backend, sim_hal/ or tools/.
+if(PARALLAX_WERROR)
+  add_compile_options(-Werror)  # every target of this folder (CMakeLists.txt: PARALLAX_WERROR)
+endif()
 add_library(parallax_can STATIC
   can/e2e.cpp
   can/signal.cpp

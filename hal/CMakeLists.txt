@@ -2,6 +2,9 @@
 # backends. The firmware links parallax_hal only; programs pick a backend library.
 # Include paths are rooted at the repository ("hal/clock.hpp", "firmware/can/..."), and
 # tests/layout checks that firmware/ never includes sim_hal/ or tools/.
+if(PARALLAX_WERROR)
+  add_compile_options(-Werror)  # every target of this folder (CMakeLists.txt: PARALLAX_WERROR)
+endif()
 add_library(parallax_hal STATIC strings.cpp event.cpp)
 target_include_directories(parallax_hal PUBLIC ${PROJECT_SOURCE_DIR})
 
