@@ -81,6 +81,10 @@ void BM_PlannerSetMap(benchmark::State& state) {
   for (auto _ : state)
     benchmark::DoNotOptimize(p->set_map_cells(course().cells, kOrigin, kOrigin, kRes));
   state.counters["posts"] = course().posts;
+  int occupied = 0;
+  for (const pm::CellState c : course().cells)
+    occupied += c == pm::CellState::kOccupied ? 1 : 0;
+  state.counters["occupied_cells"] = occupied;
 }
 BENCHMARK(BM_PlannerSetMap)->Unit(benchmark::kMicrosecond);
 
