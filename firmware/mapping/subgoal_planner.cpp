@@ -361,8 +361,10 @@ int SubgoalPlanner::heap_pop() {
 }
 
 // A* from start to goal (cell indices): kReached, kPartial (budget spent) or kNoPath (every
-// reachable cell expanded), the path's end cell (the goal, or the expanded cell with the
-// lowest heuristic) and the number of expansions.
+// reachable cell expanded), the path's end cell and the number of expansions. A partial
+// path ends at the open list's top, the cell A* would expand next (lowest f = g + h): the
+// search's own best guess of the way, which leaves a dead end once the dead end's cells are
+// expanded. The cell with the lowest h alone would lead into the dead end's far wall.
 PlanStatus SubgoalPlanner::search(int start, int goal, int& end_cell, int& expansions) {
   gen_ = static_cast<std::uint16_t>(gen_ + 1);
   if (gen_ >= 0x7FFF) {  // the marks would wrap: clear them once every 32766 searches
@@ -379,14 +381,12 @@ PlanStatus SubgoalPlanner::search(int start, int goal, int& end_cell, int& expan
   mark_[si] = open_mark;
   g_[si] = 0.0F;
   parent_dir_[si] = kNoParent;
-  float best_h = h(start % kN, start / kN);
-  heap_push(start, best_h);
-  int best = start;
+  heap_push(start, h(start % kN, start / kN));
   expansions = 0;
   end_cell = start;
   while (heap_size_ > 0) {
     if (expansions >= cfg_.max_expansions) {
-      end_cell = best;
+      end_cell = heap_[0].cell;
       return PlanStatus::kPartial;
     }
     const int c = heap_pop();
@@ -399,11 +399,6 @@ PlanStatus SubgoalPlanner::search(int start, int goal, int& end_cell, int& expan
     }
     const int cx = c % kN;
     const int cy = c / kN;
-    const float hc = h(cx, cy);
-    if (hc < best_h) {
-      best_h = hc;
-      best = c;
-    }
     const float gc = g_[ci];
     for (int d = 0; d < 8; ++d) {
       const int n = c + kOff[at(d)];  // inside the window: c is off the blocked outer ring
@@ -432,7 +427,6 @@ PlanStatus SubgoalPlanner::search(int start, int goal, int& end_cell, int& expan
       }
     }
   }
-  end_cell = best;
   return PlanStatus::kNoPath;
 }
 

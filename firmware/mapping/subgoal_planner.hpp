@@ -13,8 +13,8 @@
 //      the nearest unblocked cell within a bound. If the straight line from the start to the
 //      goal crosses no blocked cell, the goal is the subgoal and no search runs. Otherwise
 //      A* runs for at most max_expansions; when the budget runs out the path leads to the
-//      expanded cell nearest the goal by the heuristic (a partial path; the next call starts
-//      afresh on the next frame's map, there is no search state carried between calls).
+//      open list's top, the cell with the lowest f = g + h (a partial path; the next call
+//      starts afresh on the next frame's map, no search state is carried between calls).
 //
 // Fixed capacity: every array is a member sized by kGridCells (about 850 KB: construct the
 // planner once at init, statically or on the heap). No allocation, no exceptions; every
@@ -70,7 +70,7 @@ PlannerConfig planner_config_for(const config::RobotParams& robot);
 enum class PlanStatus : std::uint8_t {
   kStraight,      // the straight line to the goal is free: the subgoal is the goal
   kReached,       // a path to the goal was found
-  kPartial,       // the budget ran out: path to the expanded cell nearest the goal
+  kPartial,       // the budget ran out: path to the open cell of lowest f
   kNoMap,         // no set_map() yet
   kBadInput,      // robot pose or goal not finite (or beyond kMaxAbsCoordinate_m)
   kStartOutside,  // the robot is off the map's window

@@ -200,23 +200,30 @@ TEST(SubgoalPlanner, FollowingTheSubgoalsOutOfTheDeadEndReachesTheGoal) {
   EXPECT_LE(std::hypot(3.0 - x, 0.013 - y), 0.1);
 }
 
-TEST(SubgoalPlanner, TheBudgetIsHonouredAndThePartialPathHeadsForTheGoal) {
+TEST(SubgoalPlanner, TheBudgetIsHonouredAndThePartialPathIsTheSearchsBestGuess) {
   const Map m = pocket();
   PlannerConfig c;
   c.max_expansions = 300;
   auto p = planner_on(m, c);
   const PlanResult r = p->plan(kStart, 3.0, 0.013);
   EXPECT_EQ(r.status, PlanStatus::kPartial);
-  EXPECT_LE(r.expansions, 300);
   EXPECT_EQ(r.expansions, 300);
   ASSERT_TRUE(has_subgoal(r.status));
   expect_sane_path(*p);
   EXPECT_FALSE(p->blocked_at(r.subgoal_x_m, r.subgoal_y_m));
-  // The partial path ends at the expanded cell nearest the goal: no farther than the start.
+  EXPECT_TRUE(p->line_free(kStart.x_m, kStart.y_m, r.subgoal_x_m, r.subgoal_y_m));
+  // Once the pocket's cells toward the goal are expanded, the partial path (to the open
+  // cell of lowest f) already leads out of the pocket, before the goal is found (about
+  // 2000 expansions here). A path to the cell of lowest h would end at the far wall.
+  c.max_expansions = 1000;
+  auto w = planner_on(m, c);
+  const PlanResult out = w->plan(kStart, 3.0, 0.013);
+  EXPECT_EQ(out.status, PlanStatus::kPartial);
+  EXPECT_LT(out.subgoal_x_m, kStart.x_m - 0.3);
   double ex = 0.0;
   double ey = 0.0;
-  p->path_point(p->path_size() - 1, ex, ey);
-  EXPECT_LE(std::hypot(3.0 - ex, ey), std::hypot(3.0 - kStart.x_m, kStart.y_m));
+  w->path_point(w->path_size() - 1, ex, ey);
+  EXPECT_LT(ex, -0.5);  // the path ends at the pocket's opening, not at its closed end
   EXPECT_EQ(p->counters().by_status[static_cast<std::size_t>(PlanStatus::kPartial)], 1U);
   // A larger budget finds the whole path, within the budget.
   c.max_expansions = 20000;
