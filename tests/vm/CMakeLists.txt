@@ -18,6 +18,6 @@ target_link_libraries(parallax_vcan_tests PRIVATE parallax_can parallax_hal_linu
 target_link_options(parallax_vcan_tests PRIVATE -static)
 
 add_executable(parallax-cannode-static ${PROJECT_SOURCE_DIR}/tools/can/cannode_main.cpp)
-target_link_libraries(parallax-cannode-static PRIVATE parallax_tools_can parallax_can
+target_link_libraries(parallax-cannode-static PRIVATE parallax_tools_can parallax_tools_cli parallax_can
                       parallax_hal_linux)
 target_link_options(parallax-cannode-static PRIVATE -static)
