@@ -44,8 +44,8 @@ bool ViewMemory::seen_free(double x_m, double y_m) const {
     if (!(z > 0.0)) continue;
     const double lat = -v.sin_yaw * dx + v.cos_yaw * dy;
     // The left eye's whole field, even with SectorMemoryConfig::stereo_baseline_m set: also leaving
-    // out the half-occluded strip at the left border was measured, and was worse (61 unseen HIL
-    // worlds: 52 goals, 2 collisions against 54 and 1; docs/experiments/dqn-2026-12.md).
+    // out the half-occluded strip at the left border was measured in HIL on unseen worlds and
+    // did worse (the record: docs/experiments/dqn-2026-12.md).
     if (std::fabs(lat) > z * cam_.tan_half_fov) continue;
     const double u = cam_.cx_px - cam_.fx_px * lat / z;
     const auto k = static_cast<std::size_t>(std::clamp(u / band, 0.0, kSectors - 1.0));

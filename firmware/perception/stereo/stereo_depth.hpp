@@ -52,9 +52,9 @@ struct BoxDepthConfig {
   int min_valid_px = 12;  // fewer valid disparities: no measurement
   // Of the interior's textured pixels. Where fewer match, the survivors are mostly false:
   // half-occluded pixels at the left image border (their match lies outside the right
-  // image). parallax-eval-perception, 300 frames, detector boxes, p95 distance error on
-  // seeds 777 / 4242: 9.2 / 5.6 % at 0.10, 5.4 / 4.5 % at 0.20 (5 % fewer objects measured);
-  // docs/experiments/perception-eval-2026-12.md has the record.
+  // image). 0.20 gave a lower p95 distance error than 0.10 on held-out rendered frames at
+  // the cost of slightly fewer objects measured (parallax-eval-perception; the record is in
+  // docs/experiments/perception-eval-2026-12.md).
   float min_valid_fraction = 0.20F;
   float min_texture_fraction = 0.10F;
   float min_disparity_px = 1.0F;       // smaller robust disparity: kOutOfRange (Z > fx·T)
