@@ -28,7 +28,8 @@ void declare_options(CLI::App& app, Options& o) {
   namespace cli = parallax::cli;
   parallax::sim::SimConfig& c = o.cfg;
   cli::value(app, "--world", c.world_spec,
-             "paper6x6 | paper7x10 | random:SEED[,size=WxH,obstacles=N,moving=M] | FILE.json",
+             "paper6x6 | paper7x10 | random:SEED[,size=WxH,obstacles=N,moving=M] | "
+             "clutter:SEED[,density=D,length=L,width=W] | FILE.json",
              {.metavar = "W"});
   cli::value(app, "--dump", o.dump_dir,
              "write the stereo views, ground truth and map as PNGs, then exit", {.metavar = "DIR"});

@@ -45,7 +45,8 @@ struct Options {
 
 void declare_options(CLI::App& app, Options& o) {
   namespace cli = parallax::cli;
-  cli::value(app, "--world", o.world, "paper6x6 | paper7x10 | random:SEED[,...] | FILE.json",
+  cli::value(app, "--world", o.world,
+             "paper6x6 | paper7x10 | random:SEED[,...] | clutter:SEED[,...] | FILE.json",
              {.metavar = "W"});
   cli::value(app, "--can", o.bus, "bus: udp:NAME or socketcan:IFACE", {.metavar = "SPEC"});
   cli::value(app, "--clock", o.clock, "realtime or lockstep:NAME (the simulator's channel)",

@@ -27,9 +27,11 @@ void on_signal(int /*sig*/) {
 
 void declare_options(CLI::App& app, MissionOptions& o) {
   namespace cli = parallax::cli;
-  cli::value(app, "--world", o.world,
-             "paper6x6 | paper7x10 | random:SEED[,...] | random (with --seed) | FILE.json",
-             {.metavar = "W"});
+  cli::value(
+      app, "--world", o.world,
+      "paper6x6 | paper7x10 | random:SEED[,...] | clutter:SEED[,...] | random (with --seed) | "
+      "FILE.json",
+      {.metavar = "W"});
   cli::choice(app, "--can", o.can, {"udp", "vcan"},
               "user-space bus udp:<channel>, or socketcan:vcan0");
   cli::choice(app, "--clock", o.clock, {"lockstep", "realtime"},
