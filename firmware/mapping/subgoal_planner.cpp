@@ -80,6 +80,8 @@ PlannerConfig sanitized(const PlannerConfig& in) {
   c.near_penalty = clamped(in.near_penalty, d.near_penalty, 0.0, 100.0);
   c.unknown_penalty = clamped(in.unknown_penalty, d.unknown_penalty, 0.0, 100.0);
   c.max_expansions = std::clamp(in.max_expansions, 1, kGridCells);
+  c.heuristic_weight = clamped(in.heuristic_weight, d.heuristic_weight, 1.0, 5.0);
+  c.path_stickiness = clamped(in.path_stickiness, d.path_stickiness, 0.0, 0.9);
   c.lookahead_m = clamped(in.lookahead_m, d.lookahead_m, 0.05, 5.0);
   c.start_search_radius_m = clamped(in.start_search_radius_m, d.start_search_radius_m, 0.0, 1.5);
   c.goal_search_radius_m = clamped(in.goal_search_radius_m, d.goal_search_radius_m, 0.0, 1.5);
@@ -117,10 +119,11 @@ const char* to_string(PlanStatus s) {
 }
 
 SubgoalPlanner::SubgoalPlanner(const PlannerConfig& c) : cfg_(sanitized(c)) {
-  for (int f = 0; f < 16; ++f) {
+  for (int f = 0; f < 32; ++f) {
     double m = 1.0;
     if ((f & kUnknownCell) != 0) m += cfg_.unknown_penalty;
     if ((f & kNear) != 0) m += cfg_.near_penalty;
+    if ((f & kPreviousPath) != 0) m *= 1.0 - cfg_.path_stickiness;
     step_mult_[static_cast<std::size_t>(f)] = static_cast<float>(m);
   }
   int n = 0;
@@ -211,6 +214,15 @@ void SubgoalPlanner::classify_from_occupied() {
     cls_[at(0, k)] |= kBlocked;
     cls_[at(kN - 1, k)] |= kBlocked;
   }
+  // The previous path's cells that are still in the window and unblocked.
+  if (path_res_ == res_)
+    for (int i = 0; i < path_count_; ++i) {
+      const int c = path_[at(i)];
+      const int lx = c % kN + path_ox_ - ox_;
+      const int ly = c / kN + path_oy_ - oy_;
+      if (lx < 0 || ly < 0 || lx >= kN || ly >= kN) continue;
+      cls_[at(lx, ly)] |= kPreviousPath;
+    }
   has_map_ = true;
   path_count_ = 0;
 }
@@ -375,7 +387,8 @@ PlanStatus SubgoalPlanner::search(int start, int goal, int& end_cell, int& expan
   const auto closed_mark = static_cast<std::uint16_t>(2 * gen_ + 1);
   const int gx = goal % kN;
   const int gy = goal / kN;
-  const auto h = [gx, gy](int x, int y) { return kTieBreak * octile(x - gx, y - gy); };
+  const float w = kTieBreak * static_cast<float>(cfg_.heuristic_weight);
+  const auto h = [gx, gy, w](int x, int y) { return w * octile(x - gx, y - gy); };
   heap_size_ = 0;
   const std::size_t si = static_cast<std::size_t>(start);
   mark_[si] = open_mark;
@@ -521,6 +534,9 @@ PlanResult SubgoalPlanner::plan(const GridPose& robot, double goal_x_m, double g
   }
   std::reverse(path_.begin(), path_.begin() + n);
   path_count_ = n;
+  path_ox_ = ox_;
+  path_oy_ = oy_;
+  path_res_ = res_;
   r.path_cells = n;
   double len = 0.0;
   for (int i = 1; i < n; ++i) {

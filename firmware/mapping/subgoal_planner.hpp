@@ -51,6 +51,15 @@ struct PlannerConfig {
   double unknown_penalty = 1.0;
   // Node expansions per plan() call, [1, kGridCells].
   int max_expansions = 6000;
+  // The heuristic (octile distance, cost 1 per cell) times this, [1, 5]: 1 is A* proper
+  // (cheapest path, but with most of the window unknown at cost 2 it floods every cell of
+  // f below twice the distance); w > 1 is weighted A*, a path at most w times the cheapest
+  // found with far fewer expansions.
+  double heuristic_weight = 1.5;
+  // The previous call's path, carried into the next map: its cells cost (1 − stickiness) ×
+  // their class's cost, [0, 0.9], so that of two nearly equal ways (around either side of an
+  // obstacle) the one already taken stays chosen instead of flipping with every frame.
+  double path_stickiness = 0.3;
   // The subgoal: the first path point at least this far from the robot (m)...
   double lookahead_m = 1.2;
   // ...unless the straight line to it crosses a blocked cell earlier.
@@ -139,7 +148,8 @@ class SubgoalPlanner {
   [[nodiscard]] const PlannerConfig& config() const { return cfg_; }
 
  private:
-  static constexpr std::uint8_t kBlocked = 1, kNear = 2, kUnknownCell = 4, kOccupiedCell = 8;
+  static constexpr std::uint8_t kBlocked = 1, kNear = 2, kUnknownCell = 4, kOccupiedCell = 8,
+                                kPreviousPath = 16;
   struct HeapEntry {  // the open list holds its key beside the cell: no lookup per compare
     float f = 0.0F;
     std::uint16_t cell = 0;
@@ -171,7 +181,7 @@ class SubgoalPlanner {
   int block_r_ = 0, near_r_ = 0;
   std::array<int, 2 * kMaxInflateCells + 1> block_half_{};
   std::array<int, 2 * kMaxInflateCells + 1> near_half_{};
-  std::array<float, 16> step_mult_{};  // per class flags: cost multiplier of a step
+  std::array<float, 32> step_mult_{};  // per class flags: cost multiplier of a step
   int relocate_count_ = 0;
   std::array<Offset, kRelocateOffsets> relocate_{};  // sorted by distance
   PlannerCounters counters_{};
@@ -190,6 +200,9 @@ class SubgoalPlanner {
   int goal_lx_ = 0, goal_ly_ = 0;
   std::array<std::uint16_t, kGridCells> path_{};
   int path_count_ = 0;
+  // The window origin and resolution the path's cell indices refer to.
+  int path_ox_ = 0, path_oy_ = 0;
+  double path_res_ = 0.0;
 };
 
 }  // namespace parallax::mapping

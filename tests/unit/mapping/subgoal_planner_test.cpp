@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -387,6 +388,101 @@ TEST(SubgoalPlanner, ReadsTheOccupancyGridsWallAndPlansAroundIt) {
       << to_string(r.status);
   expect_sane_path(*p);
   EXPECT_GT(std::fabs(r.subgoal_y_m), 0.3);  // around one end of the wall
+}
+
+// Closed loop on the real grid: the grid fed an ideal band (exact ray–circle depths, as
+// GridIdealWorld does) in a U-shaped pocket of posts, the robot inside facing the closed end
+// and the goal beyond it. Each frame: grid, set_map, plan, and a unicycle that turns toward
+// the subgoal (the mission goal without one) and drives only when facing it.
+struct Post {
+  double x_m;
+  double y_m;
+  double r_m;
+};
+
+double ideal_depth(const std::vector<Post>& world, double ex, double ey, double yaw, double u,
+                   double fx, double cx) {
+  const double theta = std::atan((cx - u) / fx);
+  const double dx = std::cos(yaw + theta);
+  const double dy = std::sin(yaw + theta);
+  double best = 8.0;
+  for (const Post& c : world) {
+    const double ox = ex - c.x_m;
+    const double oy = ey - c.y_m;
+    const double b = ox * dx + oy * dy;
+    const double disc = b * b - (ox * ox + oy * oy - c.r_m * c.r_m);
+    if (disc < 0.0) continue;
+    const double s = -b - std::sqrt(disc);
+    if (s > 0.0) best = std::min(best, s);
+  }
+  return best < 8.0 ? best * std::cos(theta) : 0.0;
+}
+
+TEST(SubgoalPlanner, OnTheGridARobotInADeadEndLeavesItAndReachesTheGoal) {
+  std::vector<Post> world;
+  const auto wall = [&world](double x0, double y0, double x1, double y1) {
+    const int n = static_cast<int>(std::hypot(x1 - x0, y1 - y0) / 0.1);
+    for (int k = 0; k <= n; ++k)
+      world.push_back({x0 + (x1 - x0) * k / n, y0 + (y1 - y0) * k / n, 0.07});
+  };
+  wall(1.2, -1.1, 1.2, 1.1);    // the closed end, ahead
+  wall(-1.0, 1.1, 1.2, 1.1);    // left side
+  wall(-1.0, -1.1, 1.2, -1.1);  // right side
+  const double goal_x = 3.5;
+  const double goal_y = 0.1;
+  auto g = test::make_grid();
+  auto p = std::make_unique<SubgoalPlanner>();
+  const GridConfig& gc = g->config();
+  const double fx = 0.5 * gc.image_width_px / std::tan(0.5 * gc.hfov_rad);
+  const double cx = 0.5 * (gc.image_width_px - 1);
+  GridPose pose{0.012, 0.013, 0.0};
+  std::vector<float> band(static_cast<std::size_t>(gc.image_width_px));
+  double min_clearance = 10.0;
+  double min_x = 10.0;
+  int frames = 0;
+  int with_subgoal = 0;
+  bool reached = false;
+  for (; frames < 900 && !reached; ++frames) {
+    const double ex = pose.x_m + gc.mount_forward_m * std::cos(pose.yaw_rad);
+    const double ey = pose.y_m + gc.mount_forward_m * std::sin(pose.yaw_rad);
+    for (int u = 0; u < gc.image_width_px; ++u)
+      band[static_cast<std::size_t>(u)] =
+          static_cast<float>(ideal_depth(world, ex, ey, pose.yaw_rad, u, fx, cx));
+    g->begin_frame();
+    g->add_band(band, 1);
+    g->integrate(pose, 0.1 * frames);
+    p->set_map(*g);
+    const PlanResult r = p->plan(pose, goal_x, goal_y);
+    with_subgoal += has_subgoal(r.status) && r.status != PlanStatus::kStraight ? 1 : 0;
+    const double tx = has_subgoal(r.status) ? r.subgoal_x_m : goal_x;
+    const double ty = has_subgoal(r.status) ? r.subgoal_y_m : goal_y;
+    const double err =
+        std::remainder(std::atan2(ty - pose.y_m, tx - pose.x_m) - pose.yaw_rad, 2.0 * M_PI);
+    const double w = std::clamp(2.0 * err, -2.0, 2.0);
+    const double v = std::fabs(err) < 0.15 ? 0.3 : 0.0;
+    pose.yaw_rad += w * 0.1;
+    pose.x_m += v * 0.1 * std::cos(pose.yaw_rad);
+    pose.y_m += v * 0.1 * std::sin(pose.yaw_rad);
+    for (const Post& c : world) {
+      const double cl = std::hypot(pose.x_m - c.x_m, pose.y_m - c.y_m) - c.r_m;
+      min_clearance = std::min(min_clearance, cl);
+    }
+    min_x = std::min(min_x, pose.x_m);
+    reached = std::hypot(goal_x - pose.x_m, goal_y - pose.y_m) < 0.3;
+  }
+  EXPECT_TRUE(reached) << "after " << frames << " frames at " << pose.x_m << ", " << pose.y_m;
+  // No shield here, and the camera sees a post from one side only: the blocked zone is
+  // inflated from the surface cells seen, so on the side not yet seen it can fall short by
+  // up to the post's diameter. Measured: the footprint (0.20 m) came within 0.159 m of the
+  // pocket's corner post while rounding it (an inflation margin of 0.05 m gives 0.212 m but
+  // closes the 0.4 m gaps of the benchmark's course). Stopping short of contact is the
+  // shield's rollout against the grid, not the planner's.
+  EXPECT_GT(min_clearance, 0.15) << "the footprint overlapped a post by more than 5 cm";
+  // 33 s measured; without the path stickiness the subgoal flipped between the two ways
+  // around the pocket every few frames and the same drive took 79 s.
+  EXPECT_LT(frames, 450);
+  EXPECT_GT(with_subgoal, 10);  // the straight way was blocked for a while
+  EXPECT_LT(min_x, -1.0);       // out through the pocket's opening, behind the start
 }
 
 TEST(SubgoalPlanner, TheGridsWindowCopyMatchesItsCellsAfterTheWindowHasWrapped) {
