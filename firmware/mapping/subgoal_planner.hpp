@@ -1,5 +1,5 @@
-// A subgoal planner on the rolling occupancy grid: an A* search (8-connected, octile
-// heuristic) from the robot toward the mission goal over the grid's cells inflated by the
+// A subgoal planner on the rolling occupancy grid: a weighted A* search (8-connected,
+// octile heuristic × heuristic_weight) from the robot toward the mission goal over the grid's cells inflated by the
 // robot's footprint, with a fixed node-expansion budget per call, and the subgoal read from
 // the path found: the first path point beyond a lookahead distance, or the last one the
 // robot still sees along a free straight line. docs/subgoal-planner.md describes it.
@@ -7,7 +7,8 @@
 // Per call (at every decision, see the docs' "Replanning"):
 //   1. set_map(grid): a snapshot of the grid's window, classified per cell as blocked
 //      (within the footprint radius of an occupied cell), near (within a further
-//      near_margin_m, dearer), unknown (dearer) or free. Cells off the window do not exist.
+//      near_margin_m, dearer), unknown (dearer) or free; the previous call's path is marked
+//      cheaper (path_stickiness). Cells off the window, and its outer ring, are blocked.
 //   2. plan(robot, goal): the goal is projected onto the window's border along the line
 //      from the robot when it lies off the window; a start or goal in a blocked cell moves to
 //      the nearest unblocked cell within a bound. If the straight line from the start to the
