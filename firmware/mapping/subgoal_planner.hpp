@@ -1,8 +1,9 @@
 // A subgoal planner on the rolling occupancy grid: a weighted A* search (8-connected,
-// octile heuristic × heuristic_weight) from the robot toward the mission goal over the grid's cells inflated by the
-// robot's footprint, with a fixed node-expansion budget per call, and the subgoal read from
-// the path found: the first path point beyond a lookahead distance, or the last one the
-// robot still sees along a free straight line. docs/subgoal-planner.md describes it.
+// octile heuristic × heuristic_weight) from the robot toward the mission goal over the
+// grid's cells inflated by the robot's footprint, with a fixed node-expansion budget per
+// call, and the subgoal read from the path found: the first path point beyond a lookahead
+// distance, or the last one the robot still sees along a free straight line.
+// docs/subgoal-planner.md describes it.
 //
 // Per call (at every decision, see the docs' "Replanning"):
 //   1. set_map(grid): a snapshot of the grid's window, classified per cell as blocked
