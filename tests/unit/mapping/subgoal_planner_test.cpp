@@ -201,6 +201,39 @@ TEST(SubgoalPlanner, FollowingTheSubgoalsOutOfTheDeadEndReachesTheGoal) {
   EXPECT_LE(std::hypot(3.0 - x, 0.013 - y), 0.1);
 }
 
+TEST(SubgoalPlanner, ThePreviousPathIsKeptWhenTheOtherWayBecomesSlightlyShorter) {
+  // A wall across the way, its two ends equally far: the first plan picks a side. Then the
+  // wall's end on the other side is cut back by 0.15 m, making that way a little shorter.
+  Map first;
+  first.wall(1.5, -1.0, 1.5, 1.0);
+  auto side_of = [](const PlanResult& r) { return r.subgoal_y_m > 0.0 ? 1 : -1; };
+  PlannerConfig loose;
+  loose.path_stickiness = 0.0;
+  auto sticky = planner_on(first);
+  auto fickle = planner_on(first, loose);
+  const PlanResult a = sticky->plan(kStart, 3.0, 0.013);
+  const PlanResult b = fickle->plan(kStart, 3.0, 0.013);
+  ASSERT_EQ(a.status, PlanStatus::kReached);
+  ASSERT_EQ(b.status, PlanStatus::kReached);
+  const int side = side_of(a);
+  ASSERT_EQ(side_of(b), side);
+  Map second;
+  second.wall(1.5, side > 0 ? -0.85 : -1.0, 1.5, side > 0 ? 1.0 : 0.85);
+  ASSERT_TRUE(sticky->set_map_cells(second.cells, kOrigin, kOrigin, kRes));
+  ASSERT_TRUE(fickle->set_map_cells(second.cells, kOrigin, kOrigin, kRes));
+  const PlanResult a2 = sticky->plan(kStart, 3.0, 0.013);
+  const PlanResult b2 = fickle->plan(kStart, 3.0, 0.013);
+  EXPECT_EQ(side_of(a2), side) << "the previous way is kept";
+  EXPECT_EQ(side_of(b2), -side) << "without stickiness the shorter way wins";
+  // A way that becomes blocked is left whatever the previous path said.
+  Map third;
+  third.wall(1.5, side > 0 ? -1.0 : -4.9, 1.5, side > 0 ? 4.9 : 1.0);
+  ASSERT_TRUE(sticky->set_map_cells(third.cells, kOrigin, kOrigin, kRes));
+  const PlanResult a3 = sticky->plan(kStart, 3.0, 0.013);
+  ASSERT_TRUE(has_subgoal(a3.status)) << to_string(a3.status);
+  EXPECT_EQ(side_of(a3), -side);
+}
+
 TEST(SubgoalPlanner, TheBudgetIsHonouredAndThePartialPathIsTheSearchsBestGuess) {
   const Map m = pocket();
   PlannerConfig c;
