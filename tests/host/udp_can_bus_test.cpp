@@ -99,7 +99,8 @@ TEST(UdpCanBus, NodesInSeparateProcessesTalk) {
   EXPECT_EQ(f.id(), 0x011U);
   int status = 0;
   waitpid(child, &status, 0);
-  EXPECT_EQ(WEXITSTATUS(status), 0);
+  // a crash (signal) must fail too: WEXITSTATUS is meaningless unless WIFEXITED
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "child status " << status;
 }
 
 TEST(UdpCanBus, SlotsRunOutWithAClearError) {

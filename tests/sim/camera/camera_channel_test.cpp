@@ -67,7 +67,8 @@ TEST(CameraChannel, WaitsForAFrameFromAnotherProcess) {
   w.publish(image(77), image(78), 5);
   int status = 0;
   waitpid(child, &status, 0);
-  EXPECT_EQ(WEXITSTATUS(status), 0);
+  // a crash (signal) must fail too: WEXITSTATUS is meaningless unless WIFEXITED
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "child status " << status;
 }
 
 TEST(CameraChannel, ErrorsAreClear) {
