@@ -20,8 +20,16 @@ void escape(T* p) {
   asm volatile("" : : "g"(p) : "memory");
 }
 
+// heap_monitor_active() is true whenever the monitor is linked; what the name promises is
+// that the interposition counts, so an allocation must move both counters.
 TEST(HeapMonitor, IsActive) {
-  EXPECT_TRUE(heap_monitor_active());
+  ASSERT_TRUE(heap_monitor_active());
+  const std::uint64_t allocations_before = heap_allocations();
+  const std::uint64_t bytes_before = heap_bytes_allocated();
+  auto p = std::make_unique<std::array<char, 4096>>();
+  escape(p.get());
+  EXPECT_GE(heap_allocations(), allocations_before + 1U);
+  EXPECT_GE(heap_bytes_allocated(), bytes_before + 4096U);
 }
 
 TEST(HeapMonitor, CatchesOperatorNew) {
