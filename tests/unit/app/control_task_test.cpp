@@ -174,7 +174,7 @@ TEST_F(ControlFixture, NoHeapAllocationAfterInitOver3000Cycles) {
   }  // a full queue: every record of the loop below is dropped
   const std::uint64_t dropped_before = queue_.dropped();
   const core::HeapRegion region;
-  for (int i = 0; i < 1000; ++i)
+  for (int i = 0; i < 3000; ++i)
     cycle();  // the telemetry queue fills and drops: no heap
   EXPECT_EQ(region.allocations(), 0U);
   EXPECT_NE(sup_.state(), exec::SafetyState::kSafeStop);
