@@ -91,6 +91,9 @@ TEST_P(BusConformance, ReceiveHonoursTimeout) {
   EXPECT_EQ(a->receive(f, 100 * hal::kNsPerMs), hal::CanStatus::kTimeout);
   const auto waited = std::chrono::steady_clock::now() - t0;
   EXPECT_GE(waited, std::chrono::milliseconds(95));
+  // a sanity bound, not a speed target (the machine may be loaded): a receive that ignores
+  // its timeout and blocks, or waits for the next frame, fails here
+  EXPECT_LT(waited, std::chrono::milliseconds(1000));
   EXPECT_EQ(a->receive(f, 0), hal::CanStatus::kTimeout);  // poll
 }
 
