@@ -3,8 +3,10 @@
 #   1. a run to its end: exit 0, decisions made and driven on, no deadline misses, no heap
 #      allocation after init, a report and a telemetry file;
 #   2. the same run twice gives the same decisions (lockstep determinism);
-#   3. the simulator killed mid-run: the firmware notices within a second, commands zero
-#      with the enable bit off, writes its report and exits 1 (clock lost).
+#   3. the simulator killed mid-run: the firmware notices at once that its process is gone
+#      (loss reason source-gone: the pid check of every 10 ms poll slice, not the 2 s stall
+#      timeout), commands zero with the enable bit off, writes its report and exits 1 (clock
+#      lost) within 3 s of the kill (a sanity bound for a loaded machine; ≈ 1.0 s measured).
 # Uses a hand-made plumbing policy (parallax_make_test_policy), not a trained one: whether
 # the robot reaches the goal is not checked here.
 #   fw_lockstep_smoke.sh PARALLAX-SIM PARALLAX-FW MAKE-TEST-POLICY OUTDIR
@@ -29,13 +31,19 @@ run() {  # run NAME DURATION_S
   "$fw" --can "udp:$n" --clock "lockstep:$n" --camera "shm:$n" --policy "$out/policy.pxpl" \
     --start 0.5 0.5 0.7853981634 --goal 5.5 5.5 --duration-s 60 --quiet \
     --report "$out/$1.fw.json" --telemetry "$out/$1.fw.jsonl" > "$out/$1.fw.txt" 2>&1 || rc=$?
-  wait "$simpid" || true
+  local simrc=0
+  wait "$simpid" || simrc=$?
+  echo "$simrc" > "$out/$1.sim.rc"
   echo "$rc"
 }
 
 for k in a b; do
   rc=$(run "$k" 3)
   [ "$rc" -eq 0 ] || fail "run $k: parallax-fw exited $rc: $(cat "$out/$k.fw.txt")"
+  # The simulator: 0 when the run reached the goal, 3 when it ended without (sim_main.cpp);
+  # anything else (a crash, a refused option, a signal) is a broken simulator.
+  simrc=$(cat "$out/$k.sim.rc")
+  [ "$simrc" -eq 0 ] || [ "$simrc" -eq 3 ] || fail "run $k: parallax-sim exited $simrc: $(cat "$out/$k.sim.txt")"
   r="$out/$k.fw.json"
   # The task threads' count (firmware/core/heap_monitor.hpp): the telemetry drain thread may
   # allocate (under ASan its file buffers are counted too), the control and perception tasks never.
@@ -61,14 +69,21 @@ simpid=$!
   --report "$out/kill.fw.json" > "$out/kill.fw.txt" 2>&1 &
 fwpid=$!
 sleep 1.5
+t_kill=$(date +%s%N)
 kill -KILL "$simpid" || fail "the simulator ended before it could be killed"
 wait "$simpid" 2>/dev/null || true
 rm -f "/dev/shm/parallax-lockstep-$n" "/dev/shm/parallax-cam-$n"
 rc=0
 timeout 10 tail --pid="$fwpid" -f /dev/null || fail "parallax-fw still running 10 s after the sim died"
 wait "$fwpid" || rc=$?
+ms=$((($(date +%s%N) - t_kill) / 1000000))
 [ "$rc" -eq 1 ] || fail "clock loss: exit $rc, expected 1"
 [ "$(field "$out/kill.fw.json" "['outcome']")" = clock_lost ] || fail "outcome not clock_lost"
+case "$(field "$out/kill.fw.json" "['message']")" in
+  *source-gone*) ;;
+  *) fail "clock loss not seen as the simulator gone: $(field "$out/kill.fw.json" "['message']")" ;;
+esac
+[ "$ms" -le 3000 ] || fail "parallax-fw took $ms ms after the sim died to exit (bound 3000 ms)"
 [ "$(field "$out/kill.fw.json" "['control']['last_wheel_command']['enable']")" = False ] ||
   fail "wheels still enabled after clock loss"
-echo "fw lockstep smoke ok: $(tail -1 "$out/a.fw.txt")"
+echo "fw lockstep smoke ok: $(tail -1 "$out/a.fw.txt"); exit $ms ms after the kill"
