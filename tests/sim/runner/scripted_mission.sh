@@ -24,6 +24,10 @@ mission() {  # world tag duration bus  (runs are sequential: a and b share one b
   local rc=0
   wait "$pid" || rc=$?
   echo "$tag: $(grep -o '"outcome": "[a-z_]*"' "$out/$tag.json"), sim exit $rc, $(wc -l < "$out/$tag.log") frames"
+  # parallax-sim exits 0 at the goal and 3 when the run ended without it (sim_main.cpp);
+  # anything else (a crash, a signal, a refused option) fails, and the goal run must be 0.
+  [ "$rc" -eq 0 ] || [ "$rc" -eq 3 ] || { echo "FAIL: $tag: parallax-sim exited $rc"; exit 1; }
+  [ "$tag" != goal ] || [ "$rc" -eq 0 ] || { echo "FAIL: goal run: parallax-sim exited $rc"; exit 1; }
 }
 
 hash_of() { grep -o '"image_hash": "[0-9a-f]*"' "$1"; }
