@@ -41,15 +41,22 @@ std::array<std::int8_t, 256> random_table(Rng& rng) {
   return t;
 }
 
+// Without SIMD the optimised entry points run the reference kernels, so every comparison
+// below would compare the reference with itself: report a skip, not a pass.
+#define PARALLAX_SKIP_WITHOUT_SIMD()                                                \
+  if (!optimised_simd_available())                                                  \
+  GTEST_SKIP() << "no AVX2+FMA or NEON on this CPU: the optimised kernels are the " \
+                  "reference ones"
+
 TEST(OptimisedKernels, SimdIsActiveOnTheTargets) {
+  RecordProperty("optimised_isa", optimised_isa());
 #if defined(__aarch64__)
   EXPECT_STREQ(optimised_isa(), "neon");
 #elif defined(__x86_64__)
-  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) {
-    EXPECT_STREQ(optimised_isa(), "avx2");
-  }
+  if (!(__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")))
+    GTEST_SKIP() << "this x86-64 CPU has no AVX2+FMA";
+  EXPECT_STREQ(optimised_isa(), "avx2");
 #endif
-  RecordProperty("optimised_isa", optimised_isa());
 }
 
 struct ConvCase {
@@ -119,6 +126,7 @@ void check_conv(const ConvCase& c, Rng& rng, RequantMode mode, bool with_table) 
 }
 
 TEST(OptimisedConv, HandPickedShapes) {
+  PARALLAX_SKIP_WITHOUT_SIMD();
   const std::vector<ConvCase> cases{
       {1, 1, 1, 1, 1, 1, 0},   {5, 7, 1, 16, 3, 2, 1},   {7, 9, 3, 5, 3, 1, 1},
       {8, 8, 16, 16, 3, 1, 1}, {9, 11, 17, 33, 3, 2, 1}, {6, 5, 31, 7, 1, 1, 0},
@@ -139,6 +147,7 @@ TEST(OptimisedConv, HandPickedShapes) {
 }
 
 TEST(OptimisedConv, RandomShapes) {
+  PARALLAX_SKIP_WITHOUT_SIMD();
   Rng rng(12);
   for (int i = 0; i < 120; ++i) {
     ConvCase c{rng.uniform(1, 12),
@@ -156,6 +165,7 @@ TEST(OptimisedConv, RandomShapes) {
 }
 
 TEST(OptimisedConv, EveryShiftAndExtremeAccumulators) {
+  PARALLAX_SKIP_WITHOUT_SIMD();
   Rng rng(13);
   check_conv({3, 5, 37, 62, 3, 1, 1}, rng, RequantMode::kEveryShift, false);
   // Extreme accumulators: inputs at -128 with z_in = 127 (x - z = -255) and weights -128.
@@ -179,6 +189,7 @@ TEST(OptimisedConv, EveryShiftAndExtremeAccumulators) {
 }
 
 TEST(OptimisedMaxPool, RandomShapesStridesAndPadding) {
+  PARALLAX_SKIP_WITHOUT_SIMD();
   Rng rng(21);
   int checked = 0;
   for (int i = 0; i < 200; ++i) {
@@ -206,6 +217,7 @@ TEST(OptimisedMaxPool, RandomShapesStridesAndPadding) {
 }
 
 TEST(OptimisedAdd, RandomLengthsAndParameters) {
+  PARALLAX_SKIP_WITHOUT_SIMD();
   Rng rng(31);
   for (int i = 0; i < 150; ++i) {
     const int h = rng.uniform(1, 9);
@@ -244,6 +256,7 @@ TEST(OptimisedAdd, RandomLengthsAndParameters) {
 }
 
 TEST(OptimisedConcat, IdentityAndRequantisedInputs) {
+  PARALLAX_SKIP_WITHOUT_SIMD();
   Rng rng(41);
   for (int i = 0; i < 100; ++i) {
     const int h = rng.uniform(1, 7);
@@ -281,6 +294,7 @@ TEST(OptimisedConcat, IdentityAndRequantisedInputs) {
 }
 
 TEST(OptimisedSplitAndUpsample, RandomShapes) {
+  PARALLAX_SKIP_WITHOUT_SIMD();
   Rng rng(51);
   for (int i = 0; i < 60; ++i) {
     const int h = rng.uniform(1, 8);
