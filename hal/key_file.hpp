@@ -3,8 +3,10 @@
 // load its key through hal/ like any other hardware resource.
 //
 // A key file holds exactly the key's raw bytes (e.g. `head -c 16 /dev/urandom > k`) and
-// must be a regular file readable by its owner only: any group or other permission bit,
-// a wrong size, a missing file or a symlink is refused with a message naming the file.
+// must be a regular file readable by its owner only, owned by the effective user (or
+// root): any group or other permission bit, another owner, a wrong size, a missing file
+// or a symlink is refused with a message naming the file. The checks are made with fstat
+// on the opened descriptor, so the file checked is the file read.
 #pragma once
 
 #include <cstdint>
@@ -18,6 +20,7 @@ enum class KeyFileStatus : std::uint8_t {
   kMissing,     // no such file (or no path given)
   kNotRegular,  // a directory, device, FIFO or symlink
   kTooOpen,     // group or other may access it (mode & 077 != 0)
+  kWrongOwner,  // owned by neither the effective user nor root
   kWrongSize,   // not exactly the key's length
   kIoError,     // open/read/write failed otherwise
 };
@@ -28,8 +31,10 @@ const char* to_string(KeyFileStatus s);
 KeyFileStatus load_key_file(const std::string& path, std::span<std::uint8_t> key,
                             std::string& error);
 
-// Writes `key` to `path` created (or truncated) with mode 0600, for tools and tests that
-// make a per-run key.
+// Writes `key` to `path` with mode 0600, for tools and tests that make a per-run key. The
+// key goes to a new temporary file beside `path` (O_EXCL), is fsynced and renamed over
+// `path`, and the directory is fsynced: an existing key is never truncated in place, and
+// on any failure the temporary is removed and the old file (if any) is left as it was.
 KeyFileStatus write_key_file(const std::string& path, std::span<const std::uint8_t> key,
                              std::string& error);
 

@@ -5,10 +5,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <string>
 
 namespace hal {
 
@@ -22,6 +22,8 @@ const char* to_string(KeyFileStatus s) {
       return "not_regular";
     case KeyFileStatus::kTooOpen:
       return "too_open";
+    case KeyFileStatus::kWrongOwner:
+      return "wrong_owner";
     case KeyFileStatus::kWrongSize:
       return "wrong_size";
     case KeyFileStatus::kIoError:
@@ -34,7 +36,7 @@ namespace {
 
 KeyFileStatus fail(KeyFileStatus s, std::span<std::uint8_t> key, std::string& error,
                    std::string message) {
-  std::fill(key.begin(), key.end(), std::uint8_t{0});
+  ::explicit_bzero(key.data(), key.size());  // a plain fill of a dead buffer may be dropped
   error = std::move(message);
   return s;
 }
@@ -63,6 +65,10 @@ KeyFileStatus load_key_file(const std::string& path, std::span<std::uint8_t> key
   } else if (!S_ISREG(st.st_mode)) {
     s = KeyFileStatus::kNotRegular;
     why = "is not a regular file";
+  } else if (st.st_uid != ::geteuid() && st.st_uid != 0) {
+    s = KeyFileStatus::kWrongOwner;
+    why = "is owned by uid " + std::to_string(st.st_uid) + ", not by this user (uid " +
+          std::to_string(::geteuid()) + ") or root (chown it)";
   } else if ((st.st_mode & 077) != 0) {
     char mode[8];
     std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(st.st_mode & 07777));
@@ -91,25 +97,83 @@ KeyFileStatus load_key_file(const std::string& path, std::span<std::uint8_t> key
   return KeyFileStatus::kOk;
 }
 
+namespace {
+
+bool write_all(int fd, std::span<const std::uint8_t> bytes) {
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    done += static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+// The directory part of `path` ("." for a bare name), to create the temporary beside it.
+std::string directory_of(const std::string& path) {
+  const auto slash = path.rfind('/');
+  if (slash == std::string::npos) return ".";
+  if (slash == 0) return "/";
+  return path.substr(0, slash);
+}
+
+}  // namespace
+
 KeyFileStatus write_key_file(const std::string& path, std::span<const std::uint8_t> key,
                              std::string& error) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_CLOEXEC, 0600);
+  // The temporary must be in the target's directory: rename() is atomic only within one
+  // file system. O_EXCL: never reuse (or follow) a file someone else put there.
+  std::string tmp;
+  int fd = -1;
+  for (int attempt = 0; attempt < 16 && fd < 0; ++attempt) {
+    std::uint32_t nonce = 0;
+    if (::getrandom(&nonce, sizeof nonce, 0) != static_cast<ssize_t>(sizeof nonce))
+      nonce = static_cast<std::uint32_t>(attempt);
+    char suffix[32];
+    std::snprintf(suffix, sizeof suffix, ".tmp-%d-%08x", static_cast<int>(::getpid()), nonce);
+    tmp = path + suffix;
+    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
+    if (fd < 0 && errno != EEXIST) break;
+  }
   if (fd < 0) {
-    error = "cannot create key file " + path + ": " + std::strerror(errno);
+    error = "cannot create key file " + path + " (temporary " + tmp + "): " + std::strerror(errno);
     return KeyFileStatus::kIoError;
   }
-  // An existing file keeps its mode under O_CREAT: set it explicitly.
+  // The umask may have cleared bits of 0600 (never added any): set it exactly.
+  const char* step = "chmod";
   bool ok = ::fchmod(fd, 0600) == 0;
-  std::size_t done = 0;
-  while (ok && done < key.size()) {
-    const ssize_t n = ::write(fd, key.data() + done, key.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    ok = n > 0;
-    if (ok) done += static_cast<std::size_t>(n);
+  if (ok) {
+    step = "write";
+    ok = write_all(fd, key);
   }
-  ok = (::close(fd) == 0) && ok;
+  if (ok && ::fsync(fd) != 0) {
+    ok = false;
+    step = "fsync";
+  }
+  int saved = errno;
+  if (::close(fd) != 0 && ok) {
+    ok = false;
+    saved = errno;
+  }
+  if (ok && ::rename(tmp.c_str(), path.c_str()) != 0) {
+    ok = false;
+    saved = errno;
+    step = "rename";
+  }
   if (!ok) {
-    error = "cannot write key file " + path + ": " + std::strerror(errno);
+    ::unlink(tmp.c_str());
+    error = std::string("cannot ") + step + " key file " + path + ": " + std::strerror(saved);
+    return KeyFileStatus::kIoError;
+  }
+  // The rename is durable only once the directory entry is on disk.
+  const int dir = ::open(directory_of(path).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  const bool dir_synced = dir >= 0 && ::fsync(dir) == 0;
+  saved = errno;
+  if (dir >= 0) ::close(dir);
+  if (!dir_synced) {
+    error = "key file " + path +
+            " written, but its directory could not be synced: " + std::strerror(saved);
     return KeyFileStatus::kIoError;
   }
   error.clear();

@@ -1,14 +1,19 @@
 // hal/linux/key_file.cpp: the CAN key loader refuses every unsafe or malformed key file
-// with a message naming it (firmware/can/SECOC.md); keys are written with mode 0600.
+// with a message naming it (firmware/can/SECOC.md); keys are written with mode 0600 through
+// a temporary file and a rename, so a failed write never damages an existing key.
 #include "hal/key_file.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <array>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <vector>
 
 namespace {
 
@@ -35,6 +40,16 @@ class KeyFile : public ::testing::Test {
   KeyFileStatus load(const std::string& path) {
     key_.fill(0xEE);
     return hal::load_key_file(path, key_, error_);
+  }
+  std::string read(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  }
+  std::vector<std::string> entries() {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir_))
+      names.push_back(e.path().filename());
+    return names;
   }
   fs::path dir_;
   Key key_{};
@@ -68,6 +83,7 @@ TEST_F(KeyFile, RefusesWrongSizeMissingSymlinkAndDirectory) {
   const std::string target = make("target", "0123456789abcdef", 0600);
   fs::create_symlink(target, dir_ / "link");
   EXPECT_EQ(load((dir_ / "link").string()), KeyFileStatus::kNotRegular);
+  EXPECT_NE(error_.find("symlink"), std::string::npos) << error_;
   fs::create_directory(dir_ / "d");
   ::chmod((dir_ / "d").c_str(), 0700);
   EXPECT_EQ(load((dir_ / "d").string()), KeyFileStatus::kNotRegular);
@@ -87,6 +103,96 @@ TEST_F(KeyFile, WrittenKeysAreOwnerOnlyEvenOverAnOpenFileAndLoadBack) {
   EXPECT_EQ(st.st_mode & 0777, 0600U);
   ASSERT_EQ(load(p), KeyFileStatus::kOk) << error_;
   EXPECT_EQ(key_, k);
+}
+
+// Another user could have planted the file (or be able to replace it): only a key owned
+// by this user or root is trusted, whatever its mode.
+TEST_F(KeyFile, RefusesAKeyOwnedByAnotherUser) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root to chown a file to another user";
+  const std::string p = make("k", "0123456789abcdef", 0600);
+  ASSERT_EQ(::chown(p.c_str(), 65534, 65534), 0);
+  EXPECT_EQ(load(p), KeyFileStatus::kWrongOwner);
+  EXPECT_STREQ(hal::to_string(KeyFileStatus::kWrongOwner), "wrong_owner");
+  EXPECT_NE(error_.find("owned by uid 65534"), std::string::npos) << error_;
+  EXPECT_EQ(key_, Key{});
+  // Root's files are trusted (a key installed by the system's administrator).
+  ASSERT_EQ(::chown(p.c_str(), 0, 0), 0);
+  EXPECT_EQ(load(p), KeyFileStatus::kOk) << error_;
+}
+
+// Writes fail after `max_bytes` bytes of any file (RLIMIT_FSIZE; SIGXFSZ ignored, so the
+// write returns EFBIG): a failure in the middle of writing a key, as root too.
+class FileSizeLimit {
+ public:
+  explicit FileSizeLimit(rlim_t max_bytes) {
+    ::getrlimit(RLIMIT_FSIZE, &old_);
+    old_handler_ = std::signal(SIGXFSZ, SIG_IGN);
+    rlimit lim = old_;
+    lim.rlim_cur = max_bytes;
+    ::setrlimit(RLIMIT_FSIZE, &lim);
+  }
+  ~FileSizeLimit() {
+    ::setrlimit(RLIMIT_FSIZE, &old_);
+    std::signal(SIGXFSZ, old_handler_);
+  }
+  FileSizeLimit(const FileSizeLimit&) = delete;
+  FileSizeLimit& operator=(const FileSizeLimit&) = delete;
+
+ private:
+  rlimit old_{};
+  void (*old_handler_)(int) = SIG_DFL;
+};
+
+TEST_F(KeyFile, AFailedWriteLeavesTheOldKeyIntactAndNoOtherFile) {
+  const std::string old_key = "oldkey-0123456-X";
+  const std::string p = make("k", old_key, 0600);
+  Key k{};
+  ASSERT_TRUE(hal::random_key(k));
+  KeyFileStatus s{};
+  {
+    const FileSizeLimit limit(8);  // half a key
+    s = hal::write_key_file(p, k, error_);
+  }
+  EXPECT_EQ(s, KeyFileStatus::kIoError);
+  EXPECT_NE(error_.find(p), std::string::npos) << error_;
+  EXPECT_EQ(read(p), old_key);                          // not truncated, not half overwritten
+  EXPECT_EQ(entries(), std::vector<std::string>{"k"});  // the temporary is gone
+  // Without the limit the same call replaces the key.
+  ASSERT_EQ(hal::write_key_file(p, k, error_), KeyFileStatus::kOk) << error_;
+  ASSERT_EQ(load(p), KeyFileStatus::kOk) << error_;
+  EXPECT_EQ(key_, k);
+  EXPECT_EQ(entries(), std::vector<std::string>{"k"});
+}
+
+TEST_F(KeyFile, AFailedWriteOfANewKeyLeavesNoPartialFile) {
+  Key k{};
+  ASSERT_TRUE(hal::random_key(k));
+  const std::string p = (dir_ / "new").string();
+  {
+    const FileSizeLimit limit(8);
+    EXPECT_EQ(hal::write_key_file(p, k, error_), KeyFileStatus::kIoError);
+  }
+  EXPECT_TRUE(entries().empty());
+  // A missing directory: refused, nothing created.
+  const std::string q = (dir_ / "none" / "k").string();
+  EXPECT_EQ(hal::write_key_file(q, k, error_), KeyFileStatus::kIoError);
+  EXPECT_NE(error_.find(q), std::string::npos) << error_;
+  EXPECT_TRUE(entries().empty());
+}
+
+// The temporary is created in the target's directory: where that directory is not
+// writable, the write fails and the existing key (itself writable) is left as it was.
+TEST_F(KeyFile, AnUnwritableDirectoryLeavesTheOldKeyIntact) {
+  if (::geteuid() == 0) GTEST_SKIP() << "root writes into a read-only directory regardless";
+  const std::string old_key = "oldkey-0123456-X";
+  const std::string p = make("k", old_key, 0600);
+  ::chmod(dir_.c_str(), 0500);
+  Key k{};
+  ASSERT_TRUE(hal::random_key(k));
+  EXPECT_EQ(hal::write_key_file(p, k, error_), KeyFileStatus::kIoError);
+  ::chmod(dir_.c_str(), 0700);
+  EXPECT_EQ(read(p), old_key);
+  EXPECT_EQ(entries(), std::vector<std::string>{"k"});
 }
 
 }  // namespace
