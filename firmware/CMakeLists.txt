@@ -9,7 +9,8 @@ add_library(parallax_can STATIC
   can/messages.cpp
   can/candump_format.cpp
   can/cmac.cpp
-  can/secoc.cpp)
+  can/secoc.cpp
+  can/key_holder.cpp)
 # mbed TLS (Debian libmbedtls-dev; libmbedtls-dev:arm64 for the cross build) computes the
 # AES-128-CMAC of the authenticated wheel commands (can/SECOC.md).
 find_path(PARALLAX_MBEDTLS_INCLUDE mbedtls/cmac.h REQUIRED)

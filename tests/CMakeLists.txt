@@ -14,6 +14,7 @@ add_executable(parallax_unit_tests
   unit/can/messages_test.cpp
   unit/can/candump_format_test.cpp
   unit/can/secoc_test.cpp
+  unit/can/key_holder_test.cpp
   unit/core/crc32_test.cpp
   unit/core/heap_monitor_test.cpp
   unit/control/odometry_test.cpp

@@ -21,6 +21,7 @@
 #include <memory>
 #include <string>
 
+#include "firmware/can/key_holder.hpp"
 #include "firmware/config/robot_params.hpp"
 #include "firmware/main/fw_config.hpp"
 #include "firmware/main/fw_mission.hpp"
@@ -141,14 +142,16 @@ int parse(int argc, char** argv, fw::Options& o) {
 int run_mission(const fw::Options& o, double wall_start_s) {
   auto m = std::make_unique<fw::Mission>(fw::safety_config(o));
   m->wall_start_s = wall_start_s;
-  parallax::can::SecOcKey key{};
-  if (const fw::Refusal r = fw::load_models(o, *m, key); r.exit_code != fw::kExitOk)
+  // Wiped on every return below, a refusal included (wire_tasks wipes it once keyed).
+  parallax::can::KeyHolder key;
+  if (const fw::Refusal r = fw::load_models(o, *m, key.key()); r.exit_code != fw::kExitOk)
     return fw::refuse(o, m.get(), r);
   hal::OpenedBoard opened = hal::open_board(fw::board_config(o));
   if (!opened.board) return fw::refuse(o, m.get(), {fw::kExitBoard, opened.error});
   hal::Board& board = *opened.board;
   const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
-  if (const fw::Refusal r = fw::wire_tasks(o, board, cpus, *m, key); r.exit_code != fw::kExitOk)
+  if (const fw::Refusal r = fw::wire_tasks(o, board, cpus, *m, key.key());
+      r.exit_code != fw::kExitOk)
     return fw::refuse(o, m.get(), r);
   if (!fw::open_telemetry(o, *m)) {
     return fw::refuse(o, m.get(), {fw::kExitUsage, "cannot write telemetry " + o.telemetry});

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "firmware/can/key_holder.hpp"
 #include "firmware/config/robot_params.hpp"
 #include "firmware/core/heap_monitor.hpp"
 #include "firmware/main/fw_config.hpp"
@@ -147,8 +148,9 @@ Refusal wire_tasks(const Options& o, hal::Board& board, long cpus, Mission& m, c
       control_config(o, m.robot), board.clock(), board.can(), m.supervisor, m.decisions,
       m.camera_health, m.pose, m.host, telemetry_on ? &m.telemetry : nullptr);
   m.control->set_profiling_clock(board.profiling_clock());
-  if (!m.control->set_command_key(key)) return {kExitKey, "mbed TLS refused the CAN key"};
-  key.fill(0);  // the cipher context holds the schedule; no other copy stays around
+  const bool keyed = m.control->set_command_key(key);
+  can::secure_zero(key);  // the cipher context holds the schedule; no other copy stays around
+  if (!keyed) return {kExitKey, "mbed TLS refused the CAN key"};
   if (o.dds) m.control->set_operator_commands(&m.operator_commands);
 
   const control::PolicyMeta& meta = m.models.policy().meta();

@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "firmware/can/candump_writer.hpp"
+#include "firmware/can/key_holder.hpp"
 #include "hal/key_file.hpp"
 #include "hal/linux/open_can_bus.hpp"
 #include "sim_hal/camera/camera_writer.hpp"
@@ -24,6 +25,7 @@
 #include "sim_hal/motor/motor_controller.hpp"
 #include "sim_hal/plant/diff_drive_plant.hpp"
 #include "sim_hal/render/stereo_renderer.hpp"
+#include "sim_hal/runner/key_nodes.hpp"
 #include "sim_hal/runner/sim_robot.hpp"
 #include "sim_hal/world/clearance.hpp"
 #include "sim_hal/world/contact.hpp"
@@ -319,12 +321,15 @@ bool SimRunner::init() {
   }
   // The WHEEL_CMD key (firmware/can/SECOC.md). A refused key file is reported and the
   // nodes stay unkeyed: they refuse (and count) every command, so the robot stays stopped.
-  can::SecOcKey key{};
+  // A key the cipher refuses stops the start: the mission would run with dead wheels.
+  can::KeyHolder key;  // wiped on every return
   std::string key_error;
-  s.key_status = hal::load_key_file(s.cfg.can_key_path, key, key_error);
-  for (int w = 0; w < 2 && s.key_status == hal::KeyFileStatus::kOk; ++w)
-    s.mc[w]->set_key(key);
-  key.fill(0);
+  s.key_status = hal::load_key_file(s.cfg.can_key_path, key.key(), key_error);
+  if (s.key_status == hal::KeyFileStatus::kOk) {
+    MotorController* const nodes[2] = {s.mc[0].get(), s.mc[1].get()};
+    if (!key_nodes(std::span<MotorController* const>(nodes), key.key(), error_)) return false;
+  }
+  key.reset();
   if (s.key_status != hal::KeyFileStatus::kOk)
     std::fprintf(stderr, "parallax-sim: %s: the motor controllers refuse every wheel command\n",
                  key_error.c_str());
