@@ -17,14 +17,20 @@ if [[ $help == *--can-key* ]]; then
   key=(--can-key "$out/rep.key")
 fi
 for k in a b; do
+  rc=0
   # The same channel name for both runs (one after the other), so that even the candump
   # interface column is the same.
   "$hil" --quiet --world random:505 --timeout-s 25 --save-every 0 --channel "rep$$" \
     --out "$out/$k" --faults "$scenario" --sim "$sim" --firmware "$fw" --models "$models" \
-    --fw-arg --clock-timeout-ms --fw-arg 2000 "${key[@]}" > "$out/$k.txt" 2>&1 || true
+    --fw-arg --clock-timeout-ms --fw-arg 2000 "${key[@]}" > "$out/$k.txt" 2>&1 || rc=$?
+  # parallax-hil exits 0 at the goal and 3 when the mission ended without it
+  # (tools/hil/mission.cpp); 1 (it could not run the mission), a crash or a signal fails.
+  [ "$rc" -eq 0 ] || [ "$rc" -eq 3 ] || { echo "run $k: parallax-hil exited $rc:"; cat "$out/$k.txt"; exit 1; }
+  echo "$rc" > "$out/$k.rc"
   [ -s "$out/$k/report.json" ] || { echo "no report for run $k (see $out/$k.txt)"; exit 1; }
 done
 cmp "$out/a/can.log" "$out/b/can.log" || { echo "the candump logs differ"; exit 1; }
+cmp "$out/a.rc" "$out/b.rc" || { echo "the runs' exit codes differ"; exit 1; }
 summary() {
   python3 -c 'import json,sys; r=json.load(open(sys.argv[1]));
 print(r["outcome"], r["sim_report"]["image_hash"], [a["count"] for a in r["faults"]["applied"]])' "$1"
