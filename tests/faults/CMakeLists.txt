@@ -5,7 +5,8 @@
 #                                   checked against the row's expectation
 #   faulted_run_repeats             a mission under five faults, run twice: identical logs
 #   fault_matrix.table              runs after the rows: FAULT_TABLE.md in
-#                                   ${CMAKE_CURRENT_BINARY_DIR}/matrix
+#                                   ${CMAKE_CURRENT_BINARY_DIR}/matrix; fails unless every
+#                                   row has a verdict and it holds
 add_executable(parallax_fault_injection_tests fault_injection_test.cpp)
 target_link_libraries(parallax_fault_injection_tests PRIVATE parallax_sim_faults
                       parallax_tools_faults GTest::gtest GTest::gtest_main)
@@ -31,6 +32,7 @@ if(TARGET parallax-fw)
                    $<TARGET_FILE:parallax-sim> $<TARGET_FILE:parallax-fw> ${PROJECT_SOURCE_DIR}/models
                    ${CMAKE_CURRENT_SOURCE_DIR}/mixed_faults.json ${CMAKE_CURRENT_BINARY_DIR}/repeats)
   set_tests_properties(faulted_run_repeats PROPERTIES TIMEOUT 300)
-  add_test(NAME fault_matrix.table COMMAND parallax-faults table --matrix ${matrix} --out ${out})
+  add_test(NAME fault_matrix.table COMMAND parallax-faults table --check --matrix ${matrix}
+                                            --out ${out})
   set_tests_properties(fault_matrix.table PROPERTIES FIXTURES_CLEANUP fault_rows)
 endif()

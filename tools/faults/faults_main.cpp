@@ -36,6 +36,7 @@ struct Options {
   std::string command, matrix, out, hil, sim, firmware, models;
   std::vector<std::string> rows;
   int jobs = 1;
+  bool check = false;
 };
 
 void declare_options(parallax::cli::Cli& cli, Options& o) {
@@ -53,6 +54,8 @@ void declare_options(parallax::cli::Cli& cli, Options& o) {
   }
   c::list(run, "--row", o.rows, "run only this row",
           {.metavar = "NAME", .default_text = "every row"});
+  c::flag(table, "--check", o.check,
+          "exit 3 unless every row of the matrix has a verdict in DIR and it holds");
   c::value(run, "--jobs", o.jobs, "missions at once", {.min = 1});
   c::value(run, "--models", o.models, "model directory for parallax-fw", {.metavar = "DIR"});
   const c::Spec here{.metavar = "PATH", .default_text = "next to this build"};
@@ -62,8 +65,8 @@ void declare_options(parallax::cli::Cli& cli, Options& o) {
   cli.app().require_subcommand(1);
   c::footer(
       cli.app(),
-      "Exit status 0 when every row run holds, 3 when one does not, 1 when a row could not be "
-      "run, 2 usage.");
+      "Exit status 0 when every row run holds, 3 when one does not (table --check: when a row "
+      "has no verdict or it does not hold), 1 when a row could not be run, 2 usage.");
 }
 
 // The rows named by --row (every row without one); false when one is not in the matrix.
@@ -139,6 +142,21 @@ int write_table(const Options& o, const std::vector<MatrixRow>& rows) {
   return 0;
 }
 
+// table --check: every row of the matrix has a verdict in DIR, and it holds.
+int check_verdicts(const Options& o, const std::vector<MatrixRow>& rows) {
+  int bad = 0;
+  for (const MatrixRow& r : rows) {
+    const json v = read_json_file(fs::path(o.out) / (r.name + ".verdict.json"));
+    if (v.is_object() && v.value("holds", false)) continue;
+    std::printf("parallax-faults: %s: %s\n", r.name.c_str(),
+                v.is_object() ? "DOES NOT HOLD" : "no verdict (the row did not run)");
+    ++bad;
+  }
+  std::printf("parallax-faults: %zu of %zu rows hold\n",
+              rows.size() - static_cast<std::size_t>(bad), rows.size());
+  return bad > 0 ? 3 : 0;
+}
+
 int run_rows(const Options& o, const std::vector<MatrixRow>& rows) {
   struct Running {
     const MatrixRow* row;
@@ -212,7 +230,10 @@ int main(int argc, char** argv) {
   if (!select_rows(o, m.rows, selected)) return 2;
   std::error_code ec;
   fs::create_directories(o.out, ec);
-  if (o.command == "table") return write_table(o, m.rows);
+  if (o.command == "table") {
+    const int rc = write_table(o, m.rows);
+    return rc != 0 || !o.check ? rc : check_verdicts(o, m.rows);
+  }
   const fs::path root = build_root();
   if (o.hil.empty()) o.hil = (root / "tools" / "hil" / "parallax-hil").string();
   if (o.sim.empty()) o.sim = (root / "sim_hal" / "parallax-sim").string();
