@@ -1,8 +1,8 @@
 # Host-in-the-loop tests (host only).
 #   parallax_hil_tests          report merger, path ratio, telemetry parsing, pictures
-#   parallax_hil_mission_tests  parallax-hil runs with parallax-sim and the firmware as
-#                               processes (parallax-fw when it is built, else the scripted
-#                               stand-in parallax-drive; see mission_test.cpp)
+#   parallax_hil_mission_tests  parallax-hil runs with parallax-sim and parallax-fw as
+#                               processes; they fail when parallax-fw or its policy is
+#                               missing (see mission_test.cpp)
 add_executable(parallax_hil_tests
   report_merge_test.cpp
   telemetry_test.cpp

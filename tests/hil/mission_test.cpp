@@ -1,12 +1,13 @@
 // parallax-hil missions: parallax-sim and the firmware as separate processes on the
 // user-space CAN bus, the camera channel and the lockstep clock.
 //
-// The firmware is parallax-fw when it is built and models/ holds its policy (or
-// $PARALLAX_HIL_FIRMWARE, with $PARALLAX_HIL_OPTIONS appended to every parallax-hil command
-// line, e.g. "--fw-arg --policy --fw-arg FILE"), else the scripted stand-in parallax-drive.
-// Assertions that only the real firmware can satisfy (deadline misses, heap allocations, supervisor
-// states) run only with parallax-fw; with parallax-drive the test checks that those fields are
-// present and null ("not measured").
+// The firmware is parallax-fw with models/policy_dqn.pxpl; when either is missing every
+// mission test fails (a build that cannot run the real firmware must not pass as one that
+// did). $PARALLAX_HIL_FIRMWARE names another firmware explicitly, with $PARALLAX_HIL_OPTIONS
+// appended to every parallax-hil command line, e.g. "--fw-arg --policy --fw-arg FILE".
+// Only when that is the scripted stand-in parallax-drive do the assertions that only the real
+// firmware can satisfy (deadline misses, heap allocations, supervisor states) give way to
+// checking that those fields are present and null ("not measured").
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -29,7 +30,7 @@ std::string firmware() {
   std::string fw = PARALLAX_FW_BIN;
   const std::string policy = std::string(PARALLAX_MODELS_DIR) + "/policy_dqn.pxpl";
   if (!fw.empty() && access(fw.c_str(), X_OK) == 0 && fs::exists(policy)) return fw;
-  return PARALLAX_DRIVE_BIN;
+  return {};  // no fallback: mission() fails the test
 }
 
 bool real_firmware() {
@@ -52,6 +53,11 @@ MissionRun mission(const std::string& tag, const std::string& options) {
   MissionRun r;
   r.dir = std::string(PARALLAX_HIL_OUT) + "/" + tag;
   fs::remove_all(r.dir);
+  if (firmware().empty()) {
+    ADD_FAILURE() << "parallax-fw (" << PARALLAX_FW_BIN << ") is not built or "
+                  << PARALLAX_MODELS_DIR << "/policy_dqn.pxpl is missing";
+    return r;
+  }
   const std::string cmd = std::string(PARALLAX_HIL_BIN) + " --quiet --sim " + PARALLAX_SIM_BIN +
                           " --firmware " + firmware() + " --models " + PARALLAX_MODELS_DIR +
                           " --out " + r.dir + " " + options + " " + extra_options() + " > " +
@@ -194,19 +200,12 @@ TEST(HilMission, KillingTheSimulatorStopsTheFirmwareSafely) {
   EXPECT_NE(fw_exit, 128 + 15);
   EXPECT_NE(fw_exit, 128 + 9);
   if (real_firmware()) {
-    // A safe state within 3 control periods (30 ms at 100 Hz) of the last sim time it saw.
-    // The brief asks for SAFE_STOP; parallax-fw latches FAULT (cause clock_lost), which
-    // also commands zero with enable off. Set PARALLAX_HIL_STRICT_SAFE_STOP=1 to demand
-    // SAFE_STOP itself.
+    // SAFE_STOP (cause clock_lost: zero commands, enable off) within 3 control periods
+    // (30 ms at 100 Hz) of the last sim time it saw.
     const auto& k = r.report["sim_killed"];
-    ASSERT_TRUE(k["safe_state_delay_s"].is_number()) << r.report["supervisor"].dump();
-    EXPECT_LE(k["safe_state_delay_s"].get<double>(), 0.030 + 1e-9);
-    if (std::getenv("PARALLAX_HIL_STRICT_SAFE_STOP") != nullptr) {
-      ASSERT_TRUE(k["safe_stop_delay_s"].is_number()) << r.report["supervisor"].dump();
-      EXPECT_LE(k["safe_stop_delay_s"].get<double>(), 0.030 + 1e-9);
-    } else if (k["safe_state"] != "SAFE_STOP") {
-      GTEST_LOG_(INFO) << "the firmware went to " << k["safe_state"] << ", not SAFE_STOP";
-    }
+    EXPECT_EQ(k["safe_state"], "SAFE_STOP") << r.report["supervisor"].dump();
+    ASSERT_TRUE(k["safe_stop_delay_s"].is_number()) << r.report["supervisor"].dump();
+    EXPECT_LE(k["safe_stop_delay_s"].get<double>(), 0.030 + 1e-9);
   } else {
     GTEST_LOG_(INFO) << "parallax-drive has no supervisor: SAFE_STOP assertion skipped";
   }
