@@ -36,6 +36,7 @@ add_subdirectory(unit/exec)
 add_subdirectory(unit/mapping)
 
 if(NOT PARALLAX_FIRMWARE_ONLY)
+  include(fuzz/replay.cmake)
   add_executable(parallax_host_tests
     host/dbc_matches_codec_test.cpp
     host/udp_can_bus_test.cpp

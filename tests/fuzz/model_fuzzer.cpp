@@ -124,7 +124,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size < 8192) fuzz_calibration(data, size);
   if (size >= 8) {
     std::vector<std::uint8_t> sealed(data, data + size);
-    const std::uint32_t crc = core::crc32_ieee(std::span(sealed.data(), size - 4));
+    const std::uint32_t crc = parallax::core::crc32_ieee(std::span(sealed.data(), size - 4));
     for (int b = 0; b < 4; ++b)
       sealed[size - 4 + static_cast<std::size_t>(b)] = static_cast<std::uint8_t>(crc >> (8 * b));
     fuzz_both(sealed);
