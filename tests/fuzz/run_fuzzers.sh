@@ -27,6 +27,7 @@ mkdir -p "$runs"
 run_one() {
   local t=$1 dir=$runs/$1
   mkdir -p "$dir/corpus" "$dir/artifacts"
+  echo "fuzz $t: FAILED: the runner stopped early; log $dir/log" > "$dir/result"  # until replaced
   local bin=$build/tests/fuzz/parallax_fuzz_$t
   [ -x "$bin" ] || { echo "fuzz $t: $bin not built" > "$dir/result"; return 1; }
   local dict=()
@@ -42,7 +43,17 @@ run_one() {
   runs_done=$(sed -n 's/^stat::number_of_executed_units: *//p' "$dir/log" | tail -n1)
   execs=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$dir/log" | tail -n1)
   local cov
-  cov=$(grep -o 'cov: [0-9]*' "$dir/log" | tail -n1 | cut -d' ' -f2)
+  cov=$(grep -o 'cov: [0-9]*' "$dir/log" | tail -n1 | cut -d' ' -f2 || true)
+  # A run that exits 0 without executing inputs (a harness that returns at once, a
+  # fuzzer that never started, stats missing) has tested nothing: at least every committed
+  # seed must have been executed.
+  local seeds
+  seeds=$(find "$here/corpus/$t" -type f | wc -l)
+  if [ "$rc" -eq 0 ] && ! [[ ${runs_done:-} =~ ^[0-9]+$ && $runs_done -ge $seeds && $runs_done -gt 0 ]]; then
+    echo "fuzz $t: FAILED: ${runs_done:-no} inputs executed (at least the $seeds seeds expected); log $dir/log" \
+      > "$dir/result"
+    return 1
+  fi
   if [ "$rc" -eq 0 ]; then
     echo "fuzz $t: ok, ${runs_done:-?} inputs in ${seconds} s (${execs:-?}/s), coverage ${cov:-?}," \
          "corpus $(ls "$dir/corpus" | wc -l) files" > "$dir/result"
