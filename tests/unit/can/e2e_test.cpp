@@ -99,6 +99,73 @@ TEST(E2e, RejectsJumpBeyondMaxDeltaThenResynchronises) {
   EXPECT_EQ(rx.counters().syncing, 1U);
 }
 
+// A second jump while resynchronising starts the resync over: the frames in sequence
+// before it do not count towards sync_frames.
+TEST(E2e, ASecondJumpDuringResyncStartsItOver) {
+  E2eReceiver rx({kId, 3, 2});
+  hal::CanFrame f = payload(1);
+  const auto check = [&](std::uint8_t counter) {
+    e2e_protect(f, kId, counter);
+    return rx.check(f);
+  };
+  ASSERT_EQ(check(0), E2eStatus::kInitial);
+  EXPECT_EQ(check(5), E2eStatus::kWrongSequence);
+  EXPECT_EQ(check(6), E2eStatus::kSyncing);  // one of the two in-sequence frames
+  EXPECT_EQ(check(12), E2eStatus::kWrongSequence);
+  EXPECT_EQ(check(13), E2eStatus::kSyncing);  // again two needed
+  EXPECT_EQ(check(14), E2eStatus::kInitial);
+  EXPECT_EQ(check(15), E2eStatus::kOk);
+  EXPECT_EQ(rx.counters().wrong_sequence, 2U);
+  EXPECT_EQ(rx.counters().syncing, 2U);
+}
+
+// A repeated counter during resync is rejected and does not count as a frame in sequence.
+TEST(E2e, ARepeatedCounterDuringResyncIsRejectedAndDoesNotCount) {
+  E2eReceiver rx({kId, 3, 2});
+  hal::CanFrame f = payload(1);
+  const auto check = [&](std::uint8_t counter) {
+    e2e_protect(f, kId, counter);
+    return rx.check(f);
+  };
+  ASSERT_EQ(check(0), E2eStatus::kInitial);
+  EXPECT_EQ(check(5), E2eStatus::kWrongSequence);
+  EXPECT_EQ(check(6), E2eStatus::kSyncing);
+  EXPECT_EQ(check(6), E2eStatus::kRepeated);
+  EXPECT_EQ(check(6), E2eStatus::kRepeated);
+  EXPECT_EQ(check(7), E2eStatus::kInitial);  // the second in-sequence frame, not the fourth
+  EXPECT_EQ(rx.counters().repeated, 2U);
+  EXPECT_EQ(rx.counters().syncing, 1U);
+}
+
+// max_delta is the largest step accepted; one more is a sequence error, and its gap is
+// not counted as lost frames (they may never have existed).
+TEST(E2e, AGapOfExactlyMaxDeltaPlusOneIsASequenceError) {
+  E2eReceiver rx({kId, 3, 2});
+  hal::CanFrame f = payload(1);
+  e2e_protect(f, kId, 14);
+  ASSERT_EQ(rx.check(f), E2eStatus::kInitial);
+  e2e_protect(f, kId, 2);  // 14 -> 2 across the wrap: delta 4 = max_delta + 1
+  EXPECT_EQ(rx.check(f), E2eStatus::kWrongSequence);
+  EXPECT_EQ(rx.counters().wrong_sequence, 1U);
+  EXPECT_EQ(rx.counters().lost_frames, 0U);
+}
+
+// sync_frames = 0: no resynchronisation phase; the jumping frame is rejected, and the next
+// frame in sequence with it is accepted at once.
+TEST(E2e, WithSyncFramesZeroTheFrameAfterAJumpIsAcceptedAtOnce) {
+  E2eReceiver rx({kId, 3, 0});
+  hal::CanFrame f = payload(1);
+  const auto check = [&](std::uint8_t counter) {
+    e2e_protect(f, kId, counter);
+    return rx.check(f);
+  };
+  ASSERT_EQ(check(0), E2eStatus::kInitial);
+  EXPECT_EQ(check(5), E2eStatus::kWrongSequence);
+  EXPECT_EQ(check(6), E2eStatus::kOk);
+  EXPECT_EQ(check(7), E2eStatus::kOk);
+  EXPECT_EQ(rx.counters().syncing, 0U);
+}
+
 TEST(E2e, RejectsShortFrames) {
   E2eReceiver rx({kId, 3, 2});
   hal::CanFrame f;
