@@ -92,6 +92,33 @@ std::string transport_name(const ::testing::TestParamInfo<Transport>& p) {
 INSTANTIATE_TEST_SUITE_P(Bus, RogueNode, ::testing::Values(Transport::kUdp, Transport::kMemory),
                          transport_name);
 
+// A command timeout brakes the wheels but does not reset the freshness: a frame recorded
+// before the silence is still a replay after it, and the sender's next genuine command is
+// accepted (its freshness went on counting).
+TEST(MotorControllerSecOc, FreshnessSurvivesACommandTimeout) {
+  McRig rig(Transport::kMemory);
+  rig.drive(2.0, 2.0);
+  rig.run_for(100 * kMs);
+  const hal::CanFrame recorded = rig.last_sent();
+  rig.run_for(200 * kMs);
+  rig.sending = false;
+  rig.run_for(500 * kMs);  // longer than command_timeout_ns (200 ms)
+  ASSERT_GE(rig.left().command_timeouts(), 1U);
+  ASSERT_TRUE(rig.left().command_timed_out());  // braking
+  const MotorControllerCounters before = rig.left().counters();
+  rig.extra_node().send(recorded);
+  rig.run_for(10 * kMs);
+  EXPECT_EQ(rig.left().counters().command_replayed, before.command_replayed + 1U);
+  EXPECT_EQ(rig.left().counters().commands_applied, before.commands_applied);
+  EXPECT_TRUE(rig.left().command_timed_out());  // the replay did not release the brake
+  rig.drive(4.0, -3.0);
+  rig.sending = true;
+  rig.run_for(50 * kMs);
+  EXPECT_GT(rig.left().counters().commands_applied, before.commands_applied);
+  EXPECT_FALSE(rig.left().command_timed_out());
+  EXPECT_EQ(rig.left().setpoint_rad_s(), 4.0);
+}
+
 // A node without a key (its key file was refused) applies no command: the wheels stay
 // braked and every command is counted as refused.
 TEST(MotorControllerSecOc, NodeWithoutKeyRefusesAllCommandsAndStaysBraked) {
