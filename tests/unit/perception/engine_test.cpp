@@ -14,6 +14,7 @@
 #include "firmware/core/heap_monitor.hpp"
 #include "firmware/perception/detection_decoder.hpp"
 #include "firmware/perception/engine.hpp"
+#include "firmware/perception/kernel_path.hpp"
 #include "firmware/perception/model.hpp"
 #include "tests/unit/perception/synthetic_detector.hpp"
 
@@ -90,11 +91,14 @@ void expect_layer_by_layer_bit_exact(const SyntheticDetectorConfig& c) {
   }
 }
 
+// Without SIMD both paths run the reference kernels: a skip, not a pass.
 TEST(Engine, OptimisedEqualsReferenceAfterEveryLayer) {
+  if (!optimised_simd_available()) GTEST_SKIP() << "no AVX2+FMA or NEON on this CPU";
   expect_layer_by_layer_bit_exact(kOddWidths);
 }
 
 TEST(Engine, OptimisedEqualsReferenceOnADeeperModel) {
+  if (!optimised_simd_available()) GTEST_SKIP() << "no AVX2+FMA or NEON on this CPU";
   expect_layer_by_layer_bit_exact(kDeeper);
 }
 
