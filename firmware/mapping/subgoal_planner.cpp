@@ -453,6 +453,58 @@ PlanResult SubgoalPlanner::finish(PlanResult r) {
   return r;
 }
 
+// The path of the search, end to start through the parents, then reversed; its length.
+void SubgoalPlanner::store_path(int end_cell, PlanResult& r) {
+  int n = 0;
+  for (int c = end_cell; n < kGridCells;) {
+    path_[static_cast<std::size_t>(n++)] = static_cast<std::uint16_t>(c);
+    const std::uint8_t d = parent_dir_[static_cast<std::size_t>(c)];
+    if (d == kNoParent) break;
+    c = (c % kN - kDx[d]) + ((c / kN) - kDy[d]) * kN;
+  }
+  std::reverse(path_.begin(), path_.begin() + n);
+  path_count_ = n;
+  path_ox_ = ox_;
+  path_oy_ = oy_;
+  path_res_ = res_;
+  r.path_cells = n;
+  double len = 0.0;
+  for (int i = 1; i < n; ++i) {
+    const int a = path_[static_cast<std::size_t>(i - 1)];
+    const int b = path_[static_cast<std::size_t>(i)];
+    len += (a % kN != b % kN && a / kN != b / kN) ? kSqrt2 : 1.0;
+  }
+  r.path_length_m = len * res_;
+}
+
+// The subgoal: walk the path from the start; stop at the first point beyond the
+// lookahead, or before the first point the start no longer sees along a free line.
+void SubgoalPlanner::pick_subgoal(int start, const GridPose& robot, double gx, double gy,
+                                  PlanResult& r) const {
+  const int n = path_count_;
+  int pick = n - 1;
+  for (int i = 1; i < n; ++i) {
+    const int c = path_[static_cast<std::size_t>(i)];
+    if (!cells_line_free(start, c)) {
+      pick = std::max(i - 1, 1);
+      break;
+    }
+    double x = 0.0;
+    double y = 0.0;
+    cell_centre(c, x, y);
+    if (std::hypot(x - robot.x_m, y - robot.y_m) >= cfg_.lookahead_m) {
+      pick = i;
+      break;
+    }
+  }
+  if (pick == n - 1 && r.status == PlanStatus::kReached) {
+    r.subgoal_x_m = gx;
+    r.subgoal_y_m = gy;
+  } else {
+    cell_centre(path_[static_cast<std::size_t>(pick)], r.subgoal_x_m, r.subgoal_y_m);
+  }
+}
+
 PlanResult SubgoalPlanner::plan(const GridPose& robot, double goal_x_m, double goal_y_m) {
   ++counters_.calls;
   PlanResult r;
@@ -524,50 +576,8 @@ PlanResult SubgoalPlanner::plan(const GridPose& robot, double goal_x_m, double g
   int end_cell = start;
   r.status = search(start, goal, end_cell, r.expansions);
   if (r.status == PlanStatus::kNoPath) return finish(r);
-  // The path, end to start through the parents, then reversed.
-  int n = 0;
-  for (int c = end_cell; n < kGridCells;) {
-    path_[static_cast<std::size_t>(n++)] = static_cast<std::uint16_t>(c);
-    const std::uint8_t d = parent_dir_[static_cast<std::size_t>(c)];
-    if (d == kNoParent) break;
-    c = (c % kN - kDx[d]) + ((c / kN) - kDy[d]) * kN;
-  }
-  std::reverse(path_.begin(), path_.begin() + n);
-  path_count_ = n;
-  path_ox_ = ox_;
-  path_oy_ = oy_;
-  path_res_ = res_;
-  r.path_cells = n;
-  double len = 0.0;
-  for (int i = 1; i < n; ++i) {
-    const int a = path_[static_cast<std::size_t>(i - 1)];
-    const int b = path_[static_cast<std::size_t>(i)];
-    len += (a % kN != b % kN && a / kN != b / kN) ? kSqrt2 : 1.0;
-  }
-  r.path_length_m = len * res_;
-  // The subgoal: walk the path from the start; stop at the first point beyond the
-  // lookahead, or before the first point the start no longer sees along a free line.
-  int pick = n - 1;
-  for (int i = 1; i < n; ++i) {
-    const int c = path_[static_cast<std::size_t>(i)];
-    if (!cells_line_free(start, c)) {
-      pick = std::max(i - 1, 1);
-      break;
-    }
-    double x = 0.0;
-    double y = 0.0;
-    cell_centre(c, x, y);
-    if (std::hypot(x - robot.x_m, y - robot.y_m) >= cfg_.lookahead_m) {
-      pick = i;
-      break;
-    }
-  }
-  if (pick == n - 1 && r.status == PlanStatus::kReached) {
-    r.subgoal_x_m = gx;
-    r.subgoal_y_m = gy;
-  } else {
-    cell_centre(path_[static_cast<std::size_t>(pick)], r.subgoal_x_m, r.subgoal_y_m);
-  }
+  store_path(end_cell, r);
+  pick_subgoal(start, robot, gx, gy, r);
   return finish(r);
 }
 

@@ -169,6 +169,8 @@ class SubgoalPlanner {
   [[nodiscard]] bool cells_line_free(int a, int b) const;
   void project_to_window(double sx, double sy, double& gx, double& gy) const;
   PlanStatus search(int start, int goal, int& end_cell, int& expansions);
+  void store_path(int end_cell, PlanResult& r);
+  void pick_subgoal(int start, const GridPose& robot, double gx, double gy, PlanResult& r) const;
   void heap_push(int cell, float f);
   int heap_pop();
   void heap_up(int pos, HeapEntry e);
