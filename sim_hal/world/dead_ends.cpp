@@ -36,7 +36,9 @@ std::vector<double> bottleneck_to_goal(const OccupancyGrid& g, const Cell& goal,
   best[g.index(goal)] = progress[g.index(goal)];
   open.emplace(best[g.index(goal)], g.index(goal));
   while (!open.empty()) {
-    const auto [b, i] = open.top();
+    // Not a structured binding: clang 14 (the fuzz build) cannot capture one in the lambda.
+    const double b = open.top().first;
+    const std::size_t i = open.top().second;
     open.pop();
     if (b < best[i]) continue;
     for_neighbours(g, cell_at(g, i), [&](const Cell& nb) {
