@@ -546,6 +546,16 @@ def write_manifest(path, manifest):
         f.write("\n".join(lines) + "\n")
 
 
+def copy_report(src, dst, root):
+    """Copies a report, the checkout's absolute paths in it made relative to the repository
+    (a report names the programs and models it ran; the machine's folders are no figure)."""
+    with open(src, "rb") as f:
+        data = f.read()
+    prefix = (os.path.abspath(root).rstrip("/") + "/").encode()
+    with open(dst, "wb") as f:
+        f.write(data.replace(prefix, b""))
+
+
 def take(root, names):
     """Copies each named entry's fresh output into docs/reports/ and records HEAD as its
     commit. The caller measured it with the tree at HEAD; a dirty tree is named as such."""
@@ -586,13 +596,13 @@ def take(root, names):
                     os.remove(old)
                 dest = os.path.dirname(os.path.join(reports, e["files"]))
                 for src in fresh:
-                    shutil.copyfile(src, os.path.join(dest, os.path.basename(src)))
+                    copy_report(src, os.path.join(dest, os.path.basename(src)), root)
                 print(f"took {len(fresh)} reports from {e['output']}")
             else:
                 src = os.path.join(root, e["output"])
                 if not os.path.isfile(src):
                     sys.exit(f"make_results: {e['output']} is missing: run `{e['command']}`")
-                shutil.copyfile(src, os.path.join(reports, e["file"]))
+                copy_report(src, os.path.join(reports, e["file"]), root)
                 print(f"took {e['output']} → docs/reports/{e['file']}")
             e["commit"], e["commit_from"] = head, "run"
             if e["output"] in e["command"]:
