@@ -200,6 +200,15 @@ int OccupancyGrid::observed_rays() const {
 
 // --- the frame update -------------------------------------------------------------------------
 
+void OccupancyGrid::add_readings(const CameraReadings& r) {
+  const std::size_t nb = std::min(r.band_count, r.band.size());
+  for (std::size_t i = 0; i < nb; ++i)
+    (void)add_band_column(r.band[i].u_left_px, r.band[i].u_right_px, r.band[i].depth_m);
+  const std::size_t nx = std::min(r.box_count, r.boxes.size());
+  for (std::size_t i = 0; i < nx; ++i)
+    (void)add_box(r.boxes[i].u_left_px, r.boxes[i].u_right_px, r.boxes[i].depth_m);
+}
+
 void OccupancyGrid::integrate(const GridPose& robot, double t_s) {
   if (!finite_pose(robot)) {
     ++counters_.nonfinite_pose;

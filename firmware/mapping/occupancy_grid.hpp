@@ -36,6 +36,7 @@
 #include <span>
 
 #include "firmware/config/robot_params.hpp"
+#include "firmware/mapping/camera_readings.hpp"
 
 namespace parallax::mapping {
 
@@ -148,6 +149,8 @@ class OccupancyGrid {
   void add_band(std::span<const float> nearest_m, int scale);
   // A detected box's depth Z (m, > 0) over its columns.
   bool add_box(double u_left_px, double u_right_px, double depth_m);
+  // Every reading of `r` (band columns, then boxes); refused ones are counted as above.
+  void add_readings(const CameraReadings& r);
   // Fades, recentres on `robot` and casts the frame's rays from the eye at time t_s, then
   // forgets the readings (so integrate() without readings only fades and recentres). A pose
   // that is not finite drops the frame and its readings (counted).

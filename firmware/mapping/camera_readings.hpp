@@ -1,0 +1,56 @@
+// One camera frame's depth readings, as the occupancy grid takes them: the dense band's
+// columns (0 = the band looked there and saw nothing) and the detected boxes' depths, each
+// over a span of left-image columns. The one hand-over between a depth source and the grid,
+// so that the firmware's stereo pipeline (perception::camera_readings) and the training
+// tool's analytic camera (tools/dqn) feed the grid the same way.
+//
+// Units: columns in full-resolution left-image pixels (inclusive spans, any order), depth Z
+// in metres along the optical axis from the left eye. Fixed capacity; no heap.
+#pragma once
+
+#include <array>
+#include <cstddef>
+
+namespace parallax::mapping {
+
+inline constexpr std::size_t kMaxBandReadings = 1024;  // dense band + near band columns
+inline constexpr std::size_t kMaxBoxReadings = 64;
+
+struct ColumnReading {
+  float u_left_px = 0.0F;
+  float u_right_px = 0.0F;
+  float depth_m = 0.0F;
+};
+
+struct CameraReadings {
+  std::array<ColumnReading, kMaxBandReadings> band{};
+  std::size_t band_count = 0;
+  std::array<ColumnReading, kMaxBoxReadings> boxes{};
+  std::size_t box_count = 0;
+  std::size_t dropped = 0;  // readings beyond the capacity (not stored)
+
+  void clear() {
+    band_count = 0;
+    box_count = 0;
+    dropped = 0;
+  }
+  // False (counted in dropped) when full.
+  bool add_band(float u_left_px, float u_right_px, float depth_m) {
+    if (band_count >= band.size()) {
+      ++dropped;
+      return false;
+    }
+    band[band_count++] = {u_left_px, u_right_px, depth_m};
+    return true;
+  }
+  bool add_box(float u_left_px, float u_right_px, float depth_m) {
+    if (box_count >= boxes.size()) {
+      ++dropped;
+      return false;
+    }
+    boxes[box_count++] = {u_left_px, u_right_px, depth_m};
+    return true;
+  }
+};
+
+}  // namespace parallax::mapping
