@@ -122,8 +122,12 @@ const char* to_string(PolicyStatus s) {
       return "policy was trained with another action table";
     case PolicyStatus::kUnknownFlags:
       return "policy header has unknown flag bits (written by a newer tool)";
+    case PolicyStatus::kInconsistentFlags:
+      return "policy header flags contradict each other (sector memory and occupancy grid "
+             "together, or a subgoal without the grid)";
     case PolicyStatus::kStateSourceMismatch:
-      return "policy was trained with another state source (sector memory on/off differs)";
+      return "policy was trained with another state source (sector memory, occupancy grid or "
+             "subgoal on/off differs)";
     case PolicyStatus::kShieldMismatch:
       return "policy was trained with another action shield setting (shield on/off differs)";
     case PolicyStatus::kBufferTooSmall:
@@ -136,6 +140,13 @@ const char* to_string(PolicyStatus s) {
       return "no policy loaded";
   }
   return "unknown policy status";
+}
+
+bool policy_flags_consistent(std::uint32_t flags) {
+  const bool memory = (flags & kPolicyFlagSectorMemory) != 0;
+  const bool grid = (flags & kPolicyFlagOccupancyGrid) != 0;
+  const bool subgoal = (flags & kPolicyFlagSubgoal) != 0;
+  return !(memory && grid) && (!subgoal || grid);
 }
 
 PolicyMeta make_policy_meta(const StateConfig& s, const ActionConfig& a, std::uint32_t flags) {
@@ -214,6 +225,7 @@ PolicyStatus Policy::load(std::span<const std::uint8_t> bytes) {
   rd.seek(16);
   m.flags = rd.u32();
   if ((m.flags & ~kPolicyKnownFlags) != 0) return PolicyStatus::kUnknownFlags;
+  if (!policy_flags_consistent(m.flags)) return PolicyStatus::kInconsistentFlags;
   m.min_range_m = rd.f32();
   m.max_range_m = rd.f32();
   m.goal_range_m = rd.f32();
@@ -283,8 +295,9 @@ PolicyStatus Policy::check_compatible(const StateConfig& s, const ActionConfig& 
                                       std::uint32_t flags) const {
   const PolicyStatus st = check_compatible(s, a);
   if (st != PolicyStatus::kOk) return st;
-  if (((meta_.flags ^ flags) & kPolicyFlagSectorMemory) != 0)
-    return PolicyStatus::kStateSourceMismatch;
+  constexpr std::uint32_t kStateSource =
+      kPolicyFlagSectorMemory | kPolicyFlagOccupancyGrid | kPolicyFlagSubgoal;
+  if (((meta_.flags ^ flags) & kStateSource) != 0) return PolicyStatus::kStateSourceMismatch;
   if (((meta_.flags ^ flags) & kPolicyFlagActionShield) != 0) return PolicyStatus::kShieldMismatch;
   return PolicyStatus::kOk;
 }

@@ -11,7 +11,12 @@
 //              SectorMemory's virtual sectors (sector_memory.hpp, default config), not the
 //              camera's; bit 1 kPolicyFlagActionShield = the actions were masked by
 //              action_shield.hpp (default ShieldConfig) in training and must be in use;
-//              other bits must be 0 (a file with unknown flags is refused)
+//              bit 2 kPolicyFlagOccupancyGrid = the 5 sectors were read from the rolling
+//              occupancy grid (mapping::LocalMap, default config; excludes bit 0), and with
+//              bit 1 the shield rolled out against that grid; bit 3 kPolicyFlagSubgoal = the
+//              state's goal distance and heading were the grid planner's subgoal's (needs
+//              bit 2); other bits must be 0 (a file with unknown flags, or bits 0 and 2
+//              together, or bit 3 without bit 2, is refused)
 //    20    12  f32 state min_range_m, max_range_m, goal_range_m (StateConfig it was trained on)
 //    32    28  f32 input_offset[7]   network input x' = (state − offset) · scale
 //    60    28  f32 input_scale[7]
@@ -44,8 +49,11 @@ inline constexpr std::uint16_t kPolicyFormatVersion = 2;
 // Header flag bits (offset 16).
 inline constexpr std::uint32_t kPolicyFlagSectorMemory = 1U << 0U;
 inline constexpr std::uint32_t kPolicyFlagActionShield = 1U << 1U;
-inline constexpr std::uint32_t kPolicyKnownFlags =
-    kPolicyFlagSectorMemory | kPolicyFlagActionShield;
+inline constexpr std::uint32_t kPolicyFlagOccupancyGrid = 1U << 2U;
+inline constexpr std::uint32_t kPolicyFlagSubgoal = 1U << 3U;
+inline constexpr std::uint32_t kPolicyKnownFlags = kPolicyFlagSectorMemory |
+                                                   kPolicyFlagActionShield |
+                                                   kPolicyFlagOccupancyGrid | kPolicyFlagSubgoal;
 inline constexpr std::size_t kPolicyHeaderBytes = 124;
 inline constexpr std::size_t kPolicyWeightCount = kHidden1 * kStateSize + kHidden1 +
                                                   kHidden2 * kHidden1 + kHidden2 +
@@ -67,6 +75,7 @@ enum class PolicyStatus : std::uint8_t {
   kStateConfigMismatch,
   kActionConfigMismatch,
   kUnknownFlags,
+  kInconsistentFlags,
   kStateSourceMismatch,
   kShieldMismatch,
   kBufferTooSmall,
@@ -91,7 +100,13 @@ struct PolicyMeta {
   std::uint32_t flags = 0;  // kPolicyFlag* bits
   [[nodiscard]] bool uses_sector_memory() const { return (flags & kPolicyFlagSectorMemory) != 0; }
   [[nodiscard]] bool uses_action_shield() const { return (flags & kPolicyFlagActionShield) != 0; }
+  [[nodiscard]] bool uses_occupancy_grid() const { return (flags & kPolicyFlagOccupancyGrid) != 0; }
+  [[nodiscard]] bool uses_subgoal() const { return (flags & kPolicyFlagSubgoal) != 0; }
 };
+
+// True unless the bits contradict each other: the sectors come from one source (memory or
+// grid, not both), and a subgoal needs the grid.
+[[nodiscard]] bool policy_flags_consistent(std::uint32_t flags);
 
 // flags = 0 (camera sectors, no shield) unless given (kPolicyFlag* bits).
 PolicyMeta make_policy_meta(const StateConfig& s, const ActionConfig& a, std::uint32_t flags = 0);
@@ -123,7 +138,8 @@ class Policy {
   // Refuses a policy trained with another state normalisation or action table (1e-6 rel).
   [[nodiscard]] PolicyStatus check_compatible(const StateConfig& s, const ActionConfig& a) const;
   // The same, and also refuses a policy whose flags differ from the consumer's `flags`
-  // (kPolicyFlag* bits it uses): kStateSourceMismatch (sector memory on/off),
+  // (kPolicyFlag* bits it uses): kStateSourceMismatch (sector memory, occupancy grid or
+  // subgoal on/off),
   // kShieldMismatch (action shield on/off).
   [[nodiscard]] PolicyStatus check_compatible(const StateConfig& s, const ActionConfig& a,
                                               std::uint32_t flags) const;

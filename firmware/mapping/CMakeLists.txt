@@ -4,6 +4,7 @@
 add_library(parallax_mapping STATIC
   occupancy_grid.cpp
   grid_sectors.cpp
-  subgoal_planner.cpp)
+  subgoal_planner.cpp
+  local_map.cpp)
 target_include_directories(parallax_mapping PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(parallax_mapping PUBLIC parallax_config)

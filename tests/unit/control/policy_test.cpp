@@ -167,6 +167,26 @@ TEST(Policy, RefusesCorruptFilesWithClearStatus) {
     refresh_crc(im.span());
     EXPECT_EQ(p.load(im.span()), PolicyStatus::kUnknownFlags);
   }
+  // Contradicting state sources: memory and grid together, a subgoal without the grid.
+  for (const std::uint32_t flags :
+       {kPolicyFlagSectorMemory | kPolicyFlagOccupancyGrid, kPolicyFlagSubgoal,
+        kPolicyFlagSectorMemory | kPolicyFlagSubgoal}) {
+    Image im = make_image(1);
+    put_u32(im.span(), 16, flags);
+    refresh_crc(im.span());
+    EXPECT_EQ(p.load(im.span()), PolicyStatus::kInconsistentFlags) << flags;
+    EXPECT_FALSE(p.loaded());
+  }
+  for (const std::uint32_t flags :
+       {kPolicyFlagOccupancyGrid, kPolicyFlagOccupancyGrid | kPolicyFlagSubgoal,
+        kPolicyFlagOccupancyGrid | kPolicyFlagSubgoal | kPolicyFlagActionShield}) {
+    Image im = make_image(1);
+    put_u32(im.span(), 16, flags);
+    refresh_crc(im.span());
+    EXPECT_EQ(p.load(im.span()), PolicyStatus::kOk) << flags;
+    EXPECT_EQ(p.meta().uses_occupancy_grid(), true);
+    EXPECT_EQ(p.meta().uses_subgoal(), (flags & kPolicyFlagSubgoal) != 0);
+  }
   {
     Image im = make_image(1);
     im.bytes[10] = 64;  // hidden1 = 64

@@ -1,0 +1,81 @@
+// The robot's local map: the rolling occupancy grid, the five sectors read from it and the
+// subgoal planner on it, updated once per camera frame. The one place where a frame's depth
+// readings become the policy's picture of the world when the policy file's flags say
+// "occupancy grid" (control/policy.hpp, kPolicyFlagOccupancyGrid, kPolicyFlagSubgoal): the
+// firmware's perception task and the DQN tool's environment both run it, so training and
+// flight cannot drift apart. docs/occupancy-grid.md and docs/subgoal-planner.md describe the
+// parts; this class only sequences them.
+//
+// Per frame (update()): the readings go into the grid, which fades, recentres and casts them
+// from the pose; the sectors are read around the pose; with use_subgoal the planner snapshots
+// the grid and plans toward the mission goal (every frame: its expansion budget bounds the
+// work). The target the state and the shield steer to is the planner's subgoal when the
+// straight way is blocked (PlanStatus kReached or kPartial) and the mission goal otherwise,
+// also when planning fails (the failure is counted per reason and the robot keeps steering
+// to the goal, with the shield still in charge of contact).
+//
+// Frames and units: odometry frame (x forward at start, y left, yaw CCW, radians), metres,
+// seconds. Fixed capacity: the grid and the planner are members (about 1 MB: construct once
+// at init, statically or on the heap). No allocation, no exceptions.
+#pragma once
+
+#include <cstdint>
+
+#include "firmware/config/robot_params.hpp"
+#include "firmware/mapping/camera_readings.hpp"
+#include "firmware/mapping/occupancy_grid.hpp"
+#include "firmware/mapping/subgoal_planner.hpp"
+
+namespace parallax::mapping {
+
+struct LocalMapConfig {
+  GridConfig grid{};
+  PlannerConfig planner{};
+  // Plan a subgoal (the policy file's kPolicyFlagSubgoal); off: the target is the goal.
+  bool use_subgoal = true;
+};
+
+// The grid's camera and the planner's footprint from `robot`, the rest at the defaults.
+LocalMapConfig local_map_config_for(const config::RobotParams& robot, bool use_subgoal);
+
+// What one frame leaves for the state and the shield.
+struct LocalMapView {
+  SectorRanges sectors{};   // around the pose, sector 0 left; never NaN
+  PlanResult plan{};        // this frame's plan (status kNoMap when use_subgoal is off)
+  double target_x_m = 0.0;  // the subgoal or the mission goal (odometry frame)
+  double target_y_m = 0.0;
+  bool subgoal_active = false;  // target is the subgoal, not the goal
+};
+
+struct LocalMapCounters {
+  std::uint32_t frames = 0;
+  std::uint32_t subgoal_frames = 0;  // frames whose target was a subgoal
+  std::uint32_t plan_failures = 0;   // frames whose plan gave no subgoal (per reason: planner)
+};
+
+class LocalMap {
+ public:
+  explicit LocalMap(const LocalMapConfig& c = {});
+
+  // Forgets the map (a new mission).
+  void reset();
+  // One camera frame: `readings` seen from `robot` at t_s, the mission goal (goal_x_m,
+  // goal_y_m). Returns this frame's view (also view()).
+  const LocalMapView& update(const CameraReadings& readings, const GridPose& robot, double t_s,
+                             double goal_x_m, double goal_y_m);
+
+  [[nodiscard]] const LocalMapView& view() const { return view_; }
+  [[nodiscard]] const OccupancyGrid& grid() const { return grid_; }
+  [[nodiscard]] const SubgoalPlanner& planner() const { return planner_; }
+  [[nodiscard]] const LocalMapCounters& counters() const { return counters_; }
+  [[nodiscard]] const LocalMapConfig& config() const { return cfg_; }
+
+ private:
+  LocalMapConfig cfg_;
+  OccupancyGrid grid_;
+  SubgoalPlanner planner_;
+  LocalMapView view_{};
+  LocalMapCounters counters_{};
+};
+
+}  // namespace parallax::mapping

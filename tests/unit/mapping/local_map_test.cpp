@@ -1,0 +1,92 @@
+// LocalMap sequences grid → sectors → subgoal: these tests check the sequencing and the
+// target rule (subgoal only when the straight way is blocked), not the parts themselves.
+#include "firmware/mapping/local_map.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "firmware/core/heap_monitor.hpp"
+
+namespace parallax::mapping {
+namespace {
+
+// A wall 1.5 m ahead over the whole image (band), nothing else.
+CameraReadings wall_ahead(double depth_m) {
+  CameraReadings r;
+  for (int u = 0; u < config::kDefaultRobot.camera.width_px; u += 2)
+    r.add_band(static_cast<float>(u), static_cast<float>(u + 1), static_cast<float>(depth_m));
+  return r;
+}
+
+CameraReadings nothing_seen() {
+  CameraReadings r;
+  for (int u = 0; u < config::kDefaultRobot.camera.width_px; u += 2)
+    r.add_band(static_cast<float>(u), static_cast<float>(u + 1), 0.0F);
+  return r;
+}
+
+TEST(LocalMap, FreeWayTargetsTheGoal) {
+  auto map = std::make_unique<LocalMap>(local_map_config_for(config::kDefaultRobot, true));
+  const LocalMapView& v = map->update(nothing_seen(), {0.0, 0.0, 0.0}, 0.0, 3.0, 0.0);
+  EXPECT_FALSE(v.subgoal_active);
+  EXPECT_EQ(v.plan.status, PlanStatus::kStraight);
+  EXPECT_DOUBLE_EQ(v.target_x_m, 3.0);
+  EXPECT_DOUBLE_EQ(v.target_y_m, 0.0);
+  for (double d : v.sectors.nearest_m)
+    EXPECT_DOUBLE_EQ(d, map->grid().config().sector_max_range_m);
+}
+
+TEST(LocalMap, BlockedWayTargetsASubgoalBesideTheWall) {
+  auto map = std::make_unique<LocalMap>(local_map_config_for(config::kDefaultRobot, true));
+  const CameraReadings wall = wall_ahead(1.5);
+  const LocalMapView& v = map->update(wall, {0.0, 0.0, 0.0}, 0.0, 4.0, 0.0);
+  ASSERT_TRUE(v.subgoal_active) << to_string(v.plan.status);
+  // The subgoal is not the goal, and it is off the straight line (around the wall's end).
+  EXPECT_GT(std::hypot(v.target_x_m - 4.0, v.target_y_m), 0.5);
+  EXPECT_GT(std::fabs(v.target_y_m), 0.2);
+  // The centre sector sees the wall: about 1.5 m + the eye's offset from the axle.
+  EXPECT_LT(v.sectors.nearest_m[2], 2.0);
+  EXPECT_EQ(map->counters().subgoal_frames, 1U);
+}
+
+TEST(LocalMap, SubgoalOffKeepsTheGoal) {
+  auto map = std::make_unique<LocalMap>(local_map_config_for(config::kDefaultRobot, false));
+  const LocalMapView& v = map->update(wall_ahead(1.5), {0.0, 0.0, 0.0}, 0.0, 4.0, 0.0);
+  EXPECT_FALSE(v.subgoal_active);
+  EXPECT_EQ(v.plan.status, PlanStatus::kNoMap);
+  EXPECT_DOUBLE_EQ(v.target_x_m, 4.0);
+  EXPECT_LT(v.sectors.nearest_m[2], 2.0);
+}
+
+TEST(LocalMap, NonFiniteGoalIsAFailureNotASubgoal) {
+  auto map = std::make_unique<LocalMap>(local_map_config_for(config::kDefaultRobot, true));
+  const LocalMapView& v = map->update(wall_ahead(1.5), {0.0, 0.0, 0.0}, 0.0, NAN, 0.0);
+  EXPECT_FALSE(v.subgoal_active);
+  EXPECT_EQ(v.plan.status, PlanStatus::kBadInput);
+  EXPECT_EQ(map->counters().plan_failures, 1U);
+}
+
+TEST(LocalMap, ResetForgetsTheWall) {
+  auto map = std::make_unique<LocalMap>(local_map_config_for(config::kDefaultRobot, true));
+  (void)map->update(wall_ahead(1.5), {0.0, 0.0, 0.0}, 0.0, 4.0, 0.0);
+  map->reset();
+  CameraReadings none;  // no reading at all: nothing cleared, nothing added
+  const LocalMapView& v = map->update(none, {0.0, 0.0, 0.0}, 0.1, 4.0, 0.0);
+  EXPECT_FALSE(v.subgoal_active);
+  EXPECT_GE(v.sectors.nearest_m[2], 4.99);
+}
+
+TEST(LocalMap, UpdateDoesNotAllocate) {
+  auto map = std::make_unique<LocalMap>(local_map_config_for(config::kDefaultRobot, true));
+  const CameraReadings wall = wall_ahead(1.5);
+  ASSERT_TRUE(core::heap_monitor_active());
+  const core::HeapRegion region;
+  for (int i = 0; i < 20; ++i)
+    (void)map->update(wall, {0.01 * i, 0.0, 0.0}, 0.1 * i, 4.0, 0.0);
+  EXPECT_EQ(region.allocations(), 0U);
+}
+
+}  // namespace
+}  // namespace parallax::mapping
