@@ -17,9 +17,18 @@
 // write anything the writer waits for, so a crashed reader can hold nothing, and a crashed
 // writer leaves the readers with "no new frame" (or kDisconnected once writer_state says
 // closed or its pid is gone).
+//
+// Trust: both sides take the geometry (header_bytes, slot_bytes, slot_count, width_px,
+// height_px) once — the writer from its arguments, the reader from the header when it
+// opens the channel, checked against this layout and the mapping's size
+// (validate_camera_layout) — and keep it privately: no size or offset is ever read from
+// the segment again, so garbage written into a live segment can change pixels and
+// counters but never make either side copy outside the mapping. A reader maps the segment
+// read-only.
 #pragma once
 
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 
@@ -60,6 +69,49 @@ constexpr std::uint64_t camera_slot_bytes(std::uint16_t w, std::uint16_t h) {
 }
 constexpr std::uint64_t camera_channel_bytes(std::uint16_t w, std::uint16_t h) {
   return align64(sizeof(CameraChannelHeader)) + kCameraSlots * camera_slot_bytes(w, h);
+}
+
+// The geometry as both sides keep it (see "Trust" above).
+struct CameraLayout {
+  std::uint16_t width_px = 0;
+  std::uint16_t height_px = 0;
+  std::uint32_t slot_count = 0;
+  std::uint64_t header_bytes = 0;
+  std::uint64_t slot_bytes = 0;
+  [[nodiscard]] constexpr std::size_t image_bytes() const {
+    return static_cast<std::size_t>(width_px) * height_px;
+  }
+  // One past the last byte of the last slot, from the start of the mapping.
+  [[nodiscard]] constexpr std::uint64_t end_bytes() const {
+    return header_bytes + std::uint64_t{slot_count} * slot_bytes;
+  }
+  [[nodiscard]] constexpr std::uint64_t slot_offset(std::uint64_t frame) const {
+    return header_bytes + (frame % slot_count) * slot_bytes;
+  }
+  friend constexpr bool operator==(const CameraLayout&, const CameraLayout&) = default;
+};
+
+// The layout a writer of w x h images creates.
+constexpr CameraLayout camera_layout(std::uint16_t w, std::uint16_t h) {
+  return {w, h, kCameraSlots, align64(sizeof(CameraChannelHeader)), camera_slot_bytes(w, h)};
+}
+
+// The geometry fields of a header as they stand (the reader compares them with its own).
+inline CameraLayout layout_in_header(const CameraChannelHeader& h) {
+  return {h.width_px, h.height_px, h.slot_count, h.header_bytes, h.slot_bytes};
+}
+
+// Checks a header's geometry against this version's layout and a mapping of
+// `mapping_bytes`: nullptr when it is one a writer makes and it fits, else why not.
+inline const char* validate_camera_layout(const CameraLayout& l, std::size_t mapping_bytes) {
+  if (l.width_px == 0 || l.height_px == 0) return "zero image width or height";
+  if (l.slot_count == 0 || l.slot_count > kCameraSlots) return "slot count out of range";
+  if (l.header_bytes != align64(sizeof(CameraChannelHeader))) return "wrong header size";
+  if (l.slot_bytes != camera_slot_bytes(l.width_px, l.height_px)) {
+    return "slot size does not match the image geometry";
+  }
+  if (l.end_bytes() > mapping_bytes) return "slots extend past the end of the mapping";
+  return nullptr;
 }
 
 inline std::string camera_shm_name(const std::string& channel) {

@@ -9,7 +9,7 @@
 
 namespace hal::sim_link {
 
-void futex_wait(std::atomic<std::uint32_t>& word, std::uint32_t expected, TimeNs timeout_ns) {
+void futex_wait(const std::atomic<std::uint32_t>& word, std::uint32_t expected, TimeNs timeout_ns) {
   timespec ts{};
   timespec* tp = nullptr;
   if (timeout_ns >= 0) {
@@ -17,7 +17,8 @@ void futex_wait(std::atomic<std::uint32_t>& word, std::uint32_t expected, TimeNs
     ts.tv_nsec = static_cast<long>(timeout_ns % kNsPerS);
     tp = &ts;
   }
-  syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), FUTEX_WAIT, expected, tp, nullptr, 0);
+  syscall(SYS_futex, reinterpret_cast<const std::uint32_t*>(&word), FUTEX_WAIT, expected, tp,
+          nullptr, 0);
 }
 
 void futex_wake_all(std::atomic<std::uint32_t>& word) {

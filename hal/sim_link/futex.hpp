@@ -11,8 +11,9 @@
 namespace hal::sim_link {
 
 // Sleeps while *word == expected, at most timeout_ns (<0: no limit). Returns on a wake,
-// a value change, the timeout or a signal; the caller re-checks its condition.
-void futex_wait(std::atomic<std::uint32_t>& word, std::uint32_t expected, TimeNs timeout_ns);
+// a value change, the timeout or a signal; the caller re-checks its condition. The word
+// may lie in a read-only mapping (FUTEX_WAIT only reads it).
+void futex_wait(const std::atomic<std::uint32_t>& word, std::uint32_t expected, TimeNs timeout_ns);
 // Wakes every waiter on the word.
 void futex_wake_all(std::atomic<std::uint32_t>& word);
 

@@ -2,6 +2,7 @@
 
 #include <signal.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <ctime>
@@ -15,6 +16,14 @@ namespace {
 TimeNs mono_ns() {
   return linux_backend::Deadline::mono_ns();
 }
+
+// The simulator stores the magic last, with release (LockstepServer): an acquire load that
+// sees it sees version and sim_pid too.
+bool block_complete(const LockstepBlock& b) {
+  const std::uint32_t magic = std::atomic_ref<std::uint32_t>(const_cast<std::uint32_t&>(b.magic))
+                                  .load(std::memory_order_acquire);
+  return magic == kLockstepMagic && b.version == kLockstepVersion;
+}
 }  // namespace
 
 LockstepClient::LockstepClient(const std::string& name, LockstepClientOptions options)
@@ -25,14 +34,23 @@ LockstepClient::LockstepClient(const std::string& name, LockstepClientOptions op
     return;
   }
   std::snprintf(shm_path_.data(), shm_path_.size(), "/%s", shm_name.c_str());
-  shm_ = SharedMemory::open(shm_name, error_);
+  // Read-write: the firmware's half of the handshake (fw_*) lives in the block.
+  shm_ = SharedMemory::open(shm_name, ShmAccess::kReadWrite, error_);
   if (!shm_.valid()) return;
   auto* b = static_cast<LockstepBlock*>(shm_.data());
-  if (shm_.size() < sizeof(LockstepBlock) || b->magic != kLockstepMagic ||
-      b->version != kLockstepVersion) {
+  if (shm_.size() < sizeof(LockstepBlock) || !block_complete(*b)) {
     error_ = "lockstep channel '" + name + "' has the wrong magic or version";
     return;
   }
+  // Kept privately: a later write to the block cannot make the client signal-check another
+  // process (kill(0 or -1, 0) would ask about a whole group).
+  const std::int32_t pid = b->sim_pid;
+  if (pid <= 0) {
+    error_ = "lockstep channel '" + name + "': simulator pid " + std::to_string(pid) +
+             " is not a process";
+    return;
+  }
+  sim_pid_ = pid;
   block_ = b;
   attach();
 }
@@ -47,7 +65,7 @@ void LockstepClient::attach() {
 
 bool LockstepClient::reattach(TimeNs timeout_ns) {
   if (block_ == nullptr || loss_ == ClockLoss::kNone || loss_ == ClockLoss::kShutdown) return false;
-  const std::int32_t lost_pid = block_->sim_pid;
+  const std::int32_t lost_pid = sim_pid_;
   const TimeNs resume_ns = now_ns();
   // Let a hung (not dead) simulator know we left, so it does not wait for us.
   block_->fw_attached.store(0, std::memory_order_release);
@@ -56,15 +74,16 @@ bool LockstepClient::reattach(TimeNs timeout_ns) {
   const TimeNs end_ns = mono_ns() + timeout_ns;
   // Bounded: one pass per poll slice until end_ns.
   while (mono_ns() < end_ns) {
-    SharedMemory m = SharedMemory::open_existing(shm_path_.data());
+    SharedMemory m = SharedMemory::open_existing(shm_path_.data(), ShmAccess::kReadWrite);
     if (m.valid() && m.size() >= sizeof(LockstepBlock)) {
       auto* b = static_cast<LockstepBlock*>(m.data());
       // magic is written last by the simulator: a block with it is complete.
-      if (b->magic == kLockstepMagic && b->version == kLockstepVersion && b->sim_pid > 0 &&
-          b->sim_pid != lost_pid && b->shutdown.load(std::memory_order_acquire) == 0 &&
-          !(kill(b->sim_pid, 0) != 0 && errno == ESRCH)) {
+      const std::int32_t pid = block_complete(*b) ? b->sim_pid : 0;
+      if (pid > 0 && pid != lost_pid && b->shutdown.load(std::memory_order_acquire) == 0 &&
+          !(kill(pid, 0) != 0 && errno == ESRCH)) {
         shm_ = std::move(m);
         block_ = b;
+        sim_pid_ = pid;
         offset_ns_ = resume_ns - block_->sim_time_ns.load(std::memory_order_acquire);
         loss_ = ClockLoss::kNone;
         ++reattachments_;
@@ -91,7 +110,7 @@ TimeNs LockstepClient::now_ns() const {
 }
 
 bool LockstepClient::simulator_gone() const {
-  return block_->sim_pid > 0 && kill(block_->sim_pid, 0) != 0 && errno == ESRCH;
+  return kill(sim_pid_, 0) != 0 && errno == ESRCH;
 }
 
 bool LockstepClient::sleep_until_ns(TimeNs deadline_ns) {

@@ -1,5 +1,6 @@
 // The firmware's side of the lockstep channel (lockstep_block.hpp): a hal::Clock whose time
-// is the simulator's.
+// is the simulator's. The block is opened only when it is this user's segment with mode
+// 0600 (SharedMemory::open), and the simulator's pid is read once when attaching.
 //
 // sleep_until_ns() never blocks forever. It returns false, with loss() saying why, when
 //   - the simulator shut the run down (kShutdown: an orderly end),
@@ -59,6 +60,7 @@ class LockstepClient final : public Clock {
   void attach();
   SharedMemory shm_;
   LockstepBlock* block_ = nullptr;
+  std::int32_t sim_pid_ = 0;  // the block's sim_pid, read once when attaching
   LockstepClientOptions options_;
   ClockLoss loss_ = ClockLoss::kNone;
   TimeNs offset_ns_ = 0;

@@ -2,6 +2,7 @@
 
 #include <signal.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <ctime>
@@ -15,52 +16,84 @@ namespace {
 TimeNs mono_ns() {
   return linux_backend::Deadline::mono_ns();
 }
+
+// The writer stores the magic last, with release: an acquire load that sees it sees the
+// rest of the header (also on weakly ordered CPUs).
+std::uint32_t load_magic(const CameraChannelHeader& h) {
+  return std::atomic_ref<std::uint32_t>(const_cast<std::uint32_t&>(h.magic))
+      .load(std::memory_order_acquire);
+}
 }  // namespace
 
 ShmStereoCamera::ShmStereoCamera(const std::string& channel, ShmTimestamps timestamps)
     : timestamps_(timestamps) {
-  shm_ = SharedMemory::open(camera_shm_name(channel), error_);
+  shm_ = SharedMemory::open(camera_shm_name(channel), ShmAccess::kReadOnly, error_);
   if (!shm_.valid()) return;
+  const std::string what = "camera channel '" + channel + "': ";
+  if (shm_.size() < sizeof(CameraChannelHeader)) {
+    error_ = what + "truncated mapping (" + std::to_string(shm_.size()) + " bytes)";
+    return;
+  }
   const auto* h = static_cast<const CameraChannelHeader*>(shm_.data());
-  if (shm_.size() < sizeof(CameraChannelHeader) || h->magic != kCameraChannelMagic) {
-    error_ = "camera channel '" + channel + "': bad magic (not a Parallax camera channel)";
+  if (load_magic(*h) != kCameraChannelMagic) {
+    error_ = what + "bad magic (not a Parallax camera channel)";
     return;
   }
   if (h->version != kCameraChannelVersion) {
-    error_ = "camera channel '" + channel + "': version " + std::to_string(h->version) +
-             ", this reader speaks " + std::to_string(kCameraChannelVersion);
+    error_ = what + "version " + std::to_string(h->version) + ", this reader speaks " +
+             std::to_string(kCameraChannelVersion);
     return;
   }
-  if (shm_.size() < camera_channel_bytes(h->width_px, h->height_px) || h->slot_count == 0) {
-    error_ = "camera channel '" + channel + "': truncated mapping";
+  // Read once: from here on only the private copy is used (camera_channel.hpp, "Trust").
+  const CameraLayout layout = layout_in_header(*h);
+  const std::int32_t pid = h->writer_pid;
+  if (const char* why = validate_camera_layout(layout, shm_.size())) {
+    error_ = what + "refused: " + why + " (" + std::to_string(layout.width_px) + "x" +
+             std::to_string(layout.height_px) + ", " + std::to_string(layout.slot_count) +
+             " slots of " + std::to_string(layout.slot_bytes) + " bytes after " +
+             std::to_string(layout.header_bytes) + ", mapping " + std::to_string(shm_.size()) +
+             " bytes)";
     return;
   }
+  if (pid <= 0) {
+    error_ = what + "refused: writer pid " + std::to_string(pid) + " is not a process";
+    return;
+  }
+  layout_ = layout;
+  writer_pid_ = pid;
   header_ = h;
 }
 
 hal::ImageGeometry ShmStereoCamera::geometry() const {
-  if (header_ == nullptr) return {};
-  return {header_->width_px, header_->height_px};
+  return {layout_.width_px, layout_.height_px};
 }
 
 bool ShmStereoCamera::writer_gone() const {
-  if (header_->writer_state.load() == static_cast<std::uint32_t>(WriterState::kClosed)) return true;
-  return kill(header_->writer_pid, 0) != 0 && errno == ESRCH;
+  if (header_->writer_state.load(std::memory_order_acquire) ==
+      static_cast<std::uint32_t>(WriterState::kClosed))
+    return true;
+  return kill(writer_pid_, 0) != 0 && errno == ESRCH;
+}
+
+bool ShmStereoCamera::header_intact() {
+  if (layout_in_header(*header_) == layout_) return true;
+  ++counters_.corrupt_header;
+  return false;
 }
 
 hal::CameraStatus ShmStereoCamera::wait_frame(TimeNs timeout_ns) {
   if (header_ == nullptr) return hal::CameraStatus::kDisconnected;
   const TimeNs end = mono_ns() + (timeout_ns > 0 ? timeout_ns : 0);
-  auto* mutable_header = const_cast<CameraChannelHeader*>(header_);
   // Bounded: each pass returns or waits on the futex until the end.
   for (int pass = 0; pass < 64; ++pass) {
+    if (!header_intact()) return hal::CameraStatus::kDisconnected;
     const std::uint32_t seen_seq = header_->publish_seq.load(std::memory_order_acquire);
     if (header_->latest_frame.load(std::memory_order_acquire) > last_frame_)
       return hal::CameraStatus::kOk;
     if (writer_gone()) return hal::CameraStatus::kDisconnected;
     const TimeNs left = end - mono_ns();
     if (left <= 0) return hal::CameraStatus::kNoFrame;
-    futex_wait(mutable_header->publish_seq, seen_seq, left);
+    futex_wait(header_->publish_seq, seen_seq, left);
   }
   return hal::CameraStatus::kNoFrame;
 }
@@ -68,25 +101,27 @@ hal::CameraStatus ShmStereoCamera::wait_frame(TimeNs timeout_ns) {
 hal::CameraStatus ShmStereoCamera::capture(hal::StereoFrameBuffers buffers,
                                            hal::StereoFrameInfo& info, TimeNs timeout_ns) {
   if (header_ == nullptr) return hal::CameraStatus::kDisconnected;
-  const std::size_t image_bytes = geometry().bytes();
+  const std::size_t image_bytes = layout_.image_bytes();
   if (buffers.left.size() < image_bytes || buffers.right.size() < image_bytes) {
     return hal::CameraStatus::kBufferTooSmall;
   }
   const TimeNs end = mono_ns() + (timeout_ns > 0 ? timeout_ns : 0);
-  auto* mutable_header = const_cast<CameraChannelHeader*>(header_);
+  const auto* base = static_cast<const std::uint8_t*>(shm_.data());
   // Bounded: each pass either copies a frame, waits on the futex, or retries a torn copy.
   for (int pass = 0; pass < 64; ++pass) {
+    // Only a sign of corruption: the copy below uses the private layout either way.
+    if (!header_intact()) return hal::CameraStatus::kDisconnected;
     const std::uint32_t seen_seq = header_->publish_seq.load(std::memory_order_acquire);
     const std::uint64_t latest = header_->latest_frame.load(std::memory_order_acquire);
     if (latest == 0 || latest <= last_frame_) {
       if (writer_gone()) return hal::CameraStatus::kDisconnected;
       const TimeNs left = end - mono_ns();
       if (left <= 0) return hal::CameraStatus::kNoFrame;
-      futex_wait(mutable_header->publish_seq, seen_seq, left);
+      futex_wait(header_->publish_seq, seen_seq, left);
       continue;
     }
-    const auto* slot_base = static_cast<const std::uint8_t*>(shm_.data()) + header_->header_bytes +
-                            (latest % header_->slot_count) * header_->slot_bytes;
+    // Within the mapping whatever `latest` is: validate_camera_layout checked end_bytes().
+    const std::uint8_t* slot_base = base + layout_.slot_offset(latest);
     const auto* slot = reinterpret_cast<const CameraSlotHeader*>(slot_base);
     const std::uint64_t s1 = slot->seq.load(std::memory_order_acquire);
     if ((s1 & 1U) != 0U) {

@@ -14,6 +14,9 @@ struct CameraReaderCounters {
   std::uint64_t frames = 0;
   std::uint64_t skipped = 0;  // newer frames arrived before older ones were read
   std::uint64_t torn_retries = 0;
+  // Captures refused (kDisconnected) because the header's geometry no longer matched the
+  // one validated at open: the segment was overwritten by something other than its writer.
+  std::uint64_t corrupt_header = 0;
 };
 
 // Which time the reader reports as StereoFrameInfo::capture_time_ns, so that it is on the
@@ -23,14 +26,18 @@ enum class ShmTimestamps : std::uint8_t { kSimulated, kMonotonic };
 
 class ShmStereoCamera final : public hal::StereoCamera {
  public:
-  // Opens the channel; on failure valid() is false and error() says why (not running,
-  // wrong magic or version).
+  // Opens the channel read-only; on failure valid() is false and error() says why (not
+  // running, not this user's 0600 segment, wrong magic or version, a geometry that is not
+  // this version's layout or does not fit the mapping, no writer pid).
   explicit ShmStereoCamera(const std::string& channel,
                            ShmTimestamps timestamps = ShmTimestamps::kSimulated);
 
   [[nodiscard]] bool valid() const { return header_ != nullptr; }
   [[nodiscard]] const std::string& error() const { return error_; }
   [[nodiscard]] const CameraReaderCounters& counters() const { return counters_; }
+  // The geometry validated at open (all zero when invalid); the only one the reader uses.
+  [[nodiscard]] const CameraLayout& layout() const { return layout_; }
+  [[nodiscard]] std::size_t mapping_bytes() const { return shm_.size(); }
 
   [[nodiscard]] hal::ImageGeometry geometry() const override;
   hal::CameraStatus capture(hal::StereoFrameBuffers buffers, hal::StereoFrameInfo& info,
@@ -39,8 +46,11 @@ class ShmStereoCamera final : public hal::StereoCamera {
 
  private:
   [[nodiscard]] bool writer_gone() const;
+  [[nodiscard]] bool header_intact();
   SharedMemory shm_;
   const CameraChannelHeader* header_ = nullptr;
+  CameraLayout layout_{};
+  std::int32_t writer_pid_ = 0;
   ShmTimestamps timestamps_ = ShmTimestamps::kSimulated;
   std::string error_;
   std::uint64_t last_frame_ = 0;

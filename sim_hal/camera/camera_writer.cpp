@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <cstring>
 #include <ctime>
 
@@ -12,26 +13,27 @@ namespace parallax::sim {
 namespace sb = hal::sim_link;
 
 CameraWriter::CameraWriter(const std::string& channel, std::uint16_t width_px,
-                           std::uint16_t height_px) {
-  shm_ = sb::SharedMemory::create(sb::camera_shm_name(channel),
-                                  sb::camera_channel_bytes(width_px, height_px), error_);
+                           std::uint16_t height_px)
+    : layout_(sb::camera_layout(width_px, height_px)) {
+  shm_ = sb::SharedMemory::create(sb::camera_shm_name(channel), layout_.end_bytes(), error_);
   if (!shm_.valid()) return;
   auto* h = new (shm_.data()) CameraChannelHeader{};
   h->version = sb::kCameraChannelVersion;
-  h->slot_count = sb::kCameraSlots;
-  h->width_px = width_px;
-  h->height_px = height_px;
-  h->header_bytes = sb::align64(sizeof(CameraChannelHeader));
-  h->slot_bytes = sb::camera_slot_bytes(width_px, height_px);
+  h->slot_count = layout_.slot_count;
+  h->width_px = layout_.width_px;
+  h->height_px = layout_.height_px;
+  h->header_bytes = layout_.header_bytes;
+  h->slot_bytes = layout_.slot_bytes;
   h->writer_pid = static_cast<std::int32_t>(getpid());
   auto* base = static_cast<std::uint8_t*>(shm_.data());
-  for (std::uint32_t i = 0; i < sb::kCameraSlots; ++i) {
-    new (base + h->header_bytes + i * h->slot_bytes) sb::CameraSlotHeader{};
+  for (std::uint32_t i = 0; i < layout_.slot_count; ++i) {
+    new (base + layout_.slot_offset(i)) sb::CameraSlotHeader{};
   }
   h->writer_state.store(static_cast<std::uint32_t>(sb::WriterState::kRunning));
-  // The magic goes last: a reader that sees it sees a fully initialised header.
-  std::atomic_thread_fence(std::memory_order_release);
-  h->magic = sb::kCameraChannelMagic;
+  // The magic goes last, with release: a reader that loads it with acquire sees a fully
+  // initialised header.
+  std::atomic_ref<std::uint32_t>(h->magic).store(sb::kCameraChannelMagic,
+                                                 std::memory_order_release);
 }
 
 CameraWriter::~CameraWriter() {
@@ -49,14 +51,14 @@ bool CameraWriter::publish(std::span<const std::uint8_t> left, std::span<const s
                            hal::TimeNs capture_time_ns) {
   if (!shm_.valid()) return false;
   CameraChannelHeader* h = header();
-  const std::size_t image_bytes = static_cast<std::size_t>(h->width_px) * h->height_px;
+  const std::size_t image_bytes = layout_.image_bytes();
   if (left.size() < image_bytes || right.size() < image_bytes) return false;
   const std::uint64_t frame = next_frame_++;
-  auto* slot_base = static_cast<std::uint8_t*>(shm_.data()) + h->header_bytes +
-                    (frame % h->slot_count) * h->slot_bytes;
+  auto* slot_base = static_cast<std::uint8_t*>(shm_.data()) + layout_.slot_offset(frame);
   auto* slot = reinterpret_cast<sb::CameraSlotHeader*>(slot_base);
   std::uint8_t* pixels = slot_base + sizeof(sb::CameraSlotHeader);
-  const std::uint64_t s = slot->seq.load(std::memory_order_relaxed);
+  std::uint64_t& seq = slot_seq_[frame % layout_.slot_count];
+  const std::uint64_t s = seq;
   slot->seq.store(s + 1, std::memory_order_relaxed);  // odd: being written
   std::atomic_thread_fence(std::memory_order_release);
   slot->frame_counter = frame;
@@ -67,6 +69,7 @@ bool CameraWriter::publish(std::span<const std::uint8_t> left, std::span<const s
   std::memcpy(pixels, left.data(), image_bytes);
   std::memcpy(pixels + image_bytes, right.data(), image_bytes);
   slot->seq.store(s + 2, std::memory_order_release);  // even: complete
+  seq = s + 2;
   h->latest_frame.store(frame, std::memory_order_release);
   h->publish_seq.fetch_add(1, std::memory_order_release);
   sb::futex_wake_all(h->publish_seq);

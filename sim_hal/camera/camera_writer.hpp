@@ -3,6 +3,7 @@
 // hal/sim_link/shm_stereo_camera.hpp.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -17,7 +18,9 @@ using hal::sim_link::CameraChannelHeader;
 
 class CameraWriter {
  public:
-  // Creates the channel; on failure valid() is false and error() says why.
+  // Creates the channel; on failure valid() is false and error() says why. The geometry and
+  // the slots' sequence numbers are kept here, never read back from the segment (see
+  // "Trust" in camera_channel.hpp).
   CameraWriter(const std::string& channel, std::uint16_t width_px, std::uint16_t height_px);
   ~CameraWriter();
   CameraWriter(const CameraWriter&) = delete;
@@ -34,6 +37,8 @@ class CameraWriter {
  private:
   CameraChannelHeader* header() const;
   hal::sim_link::SharedMemory shm_;
+  hal::sim_link::CameraLayout layout_{};
+  std::array<std::uint64_t, hal::sim_link::kCameraSlots> slot_seq_{};
   std::string error_;
   std::uint64_t next_frame_ = 1;
 };

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <ctime>
 
 #include "hal/sim_link/futex.hpp"
@@ -31,8 +32,8 @@ LockstepServer::LockstepServer(const std::string& name) {
   block_->version = kLockstepVersion;
   block_->fw_wake_ns.store(-1);
   block_->sim_pid = static_cast<std::int32_t>(getpid());
-  std::atomic_thread_fence(std::memory_order_release);
-  block_->magic = kLockstepMagic;
+  // The magic goes last, with release: a client that loads it with acquire sees the rest.
+  std::atomic_ref<std::uint32_t>(block_->magic).store(kLockstepMagic, std::memory_order_release);
 }
 
 LockstepServer::~LockstepServer() {
