@@ -8,6 +8,7 @@
 //            marked for the harness to seal with SecOC) in the harness's record format, and
 //            the same frames as a candump log
 //   dds/     byte strings for the FuzzedDataProvider-driven harness
+//   shm/     op sequences for the camera-channel harness (shm_seeds.hpp)
 // Usage: parallax_fuzz_seeds OUT_DIR   (tools/parallax fuzz --seeds regenerates them;
 // that command also adds the shipped models/policy_dqn.pxpl and models/camera_sim.yaml).
 #include <cstdint>
@@ -24,6 +25,7 @@
 #include "sim_hal/world/paper_arenas.hpp"
 #include "sim_hal/world/random_world.hpp"
 #include "sim_hal/world/world_json.hpp"
+#include "tests/fuzz/shm_seeds.hpp"
 #include "tests/unit/perception/format_example.hpp"
 #include "tests/unit/perception/synthetic_detector.hpp"
 
@@ -164,6 +166,11 @@ void dds_seeds(const fs::path& dir) {
   write(dir / "frame_odom.bin", std::string("odom\\odom\\odom"));
 }
 
+void shm_seeds(const fs::path& dir) {
+  for (const auto& [name, bytes] : parallax::fuzz_seeds::shm_seeds())
+    write(dir / name, bytes);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -200,6 +207,7 @@ int main(int argc, char** argv) {
 
   can_seeds(out / "can");
   dds_seeds(out / "dds");
+  shm_seeds(out / "shm");
   std::printf("seeds written to %s (model seeds: %zu, %zu bytes)\n", out.c_str(), example.size(),
               tiny.size());
   return 0;

@@ -20,6 +20,9 @@ parallax_add_fuzz_replay(models model_fuzzer.cpp parallax_perception parallax_co
 if(TARGET parallax_sim_world)
   parallax_add_fuzz_replay(world world_fuzzer.cpp parallax_sim_world)
 endif()
+if(TARGET parallax_sim_camera)
+  parallax_add_fuzz_replay(shm shm_fuzzer.cpp parallax_sim_camera)
+endif()
 # The DDS harness reads its input through libFuzzer's header-only FuzzedDataProvider; it is
 # found in clang's resource directory and exposed alone (not clang's other headers).
 find_file(PARALLAX_FUZZED_DATA_PROVIDER fuzzer/FuzzedDataProvider.h

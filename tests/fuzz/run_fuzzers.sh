@@ -15,11 +15,11 @@ seconds=${2:?seconds}
 jobs=${3:-2}
 shift $(($# < 3 ? $# : 3))
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(can models world dds)
+[ ${#targets[@]} -gt 0 ] || targets=(can models world dds shm)
 
 # Largest input per target: a CAN burst of 240 frames, a tiny detector with room to grow,
-# a world file, a stream of DDS messages.
-declare -A max_len=([can]=4096 [models]=65536 [world]=32768 [dds]=2048)
+# a world file, a stream of DDS messages, a sequence of camera-channel operations.
+declare -A max_len=([can]=4096 [models]=65536 [world]=32768 [dds]=2048 [shm]=2048)
 
 runs=$build/fuzz-runs
 mkdir -p "$runs"
