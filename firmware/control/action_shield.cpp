@@ -6,7 +6,6 @@
 namespace parallax::control {
 namespace {
 
-// First rollout step (1-based) whose pose touches a memory point; steps + 1 if none.
 // True when a front probe of the footprint at (x, y, th) lies in space no view saw free.
 bool enters_unseen(const ViewMemory& views, const Pose2& start, double x, double y, double th,
                    const ShieldConfig& c) {
@@ -24,13 +23,45 @@ bool enters_unseen(const ViewMemory& views, const Pose2& start, double x, double
   return false;
 }
 
-int first_contact(const SectorMemory& memory, const ViewMemory* views, const Pose2& pose,
-                  double v_now, double v_target, double omega, const ShieldConfig& c, int steps) {
+// The SectorMemory's points as a probe, in squared metres (the comparisons the memory shield
+// has always made, so its results are unchanged by the probe interface).
+class MemoryProbe final : public ContactProbe {
+ public:
+  explicit MemoryProbe(const SectorMemory& memory) : memory_(memory) {}
+  [[nodiscard]] double measure(double distance_m) const override { return distance_m * distance_m; }
+  [[nodiscard]] bool nearer_than(double x_m, double y_m, double limit) const override {
+    const std::size_t n = memory_.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const MemoryPoint& p = memory_.point(i);
+      const double dx = p.x_m - x_m;
+      const double dy = p.y_m - y_m;
+      if (dx * dx + dy * dy < limit) return true;
+    }
+    return false;
+  }
+  [[nodiscard]] double nearest(double x_m, double y_m, double limit) const override {
+    double best = limit;
+    const std::size_t n = memory_.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const MemoryPoint& p = memory_.point(i);
+      const double dx = p.x_m - x_m;
+      const double dy = p.y_m - y_m;
+      best = std::min(best, dx * dx + dy * dy);
+    }
+    return best;
+  }
+
+ private:
+  const SectorMemory& memory_;
+};
+
+// First rollout step (1-based) whose pose touches an obstacle (nearer than `limit`, in the
+// probe's measure) or enters unseen space; steps + 1 if none.
+int first_contact(const ContactProbe& obstacles, double limit, const ViewMemory* views,
+                  const Pose2& pose, double v_now, double v_target, double omega,
+                  const ShieldConfig& c, int steps) {
   const double dt = std::max(c.horizon_s, 0.0) / steps;
-  const double reach = c.footprint_radius_m + c.margin_m;
-  const double reach2 = reach * reach;
   const double dv = std::max(c.accel_m_s2, 1e-6) * dt;
-  const std::size_t n = memory.size();
   double x = pose.x_m;
   double y = pose.y_m;
   double th = pose.yaw_rad;
@@ -43,12 +74,7 @@ int first_contact(const SectorMemory& memory, const ViewMemory* views, const Pos
     y += vm * dt * std::sin(thm);
     th += omega * dt;
     v = v_next;
-    for (std::size_t i = 0; i < n; ++i) {
-      const MemoryPoint& p = memory.point(i);
-      const double dx = p.x_m - x;
-      const double dy = p.y_m - y;
-      if (dx * dx + dy * dy < reach2) return s;
-    }
+    if (obstacles.nearer_than(x, y, limit)) return s;
     if (views != nullptr && enters_unseen(*views, pose, x, y, th, c)) return s;
   }
   return steps + 1;
@@ -72,15 +98,48 @@ void keep_turn_direction(ShieldResult& r, const ActionConfig& a, const ShieldCon
 
 }  // namespace
 
-ShieldResult shield_actions(const SectorMemory& memory, const Pose2& pose, double heading_error_rad,
-                            double speed_m_s, const ActionConfig& a, const ShieldConfig& c,
-                            const std::array<float, kActions>& q, const ViewMemory* views,
-                            double omega_rad_s) {
+const char* to_string(ShieldReason r) {
+  switch (r) {
+    case ShieldReason::kClear:
+      return "clear";
+    case ShieldReason::kGoverned:
+      return "governed";
+    case ShieldReason::kTurnInPlace:
+      return "turn-in-place";
+    case ShieldReason::kStoppedBlocked:
+      return "stopped-blocked";
+    case ShieldReason::kStoppedBadPose:
+      return "stopped-bad-pose";
+    case ShieldReason::kLatestContact:
+      return "latest-contact";
+  }
+  return "?";
+}
+
+ShieldResult shield_actions(const ContactProbe& obstacles, const Pose2& pose,
+                            double heading_error_rad, double speed_m_s, const ActionConfig& a,
+                            const ShieldConfig& c, const std::array<float, kActions>& q,
+                            const ViewMemory* views, double omega_rad_s) {
   ShieldResult r;
   const int steps = std::clamp(c.rollout_steps, 1, kMaxShieldSteps);
   const int levels = std::clamp(c.speed_levels, 1, kMaxSpeedLevels);
   const double v_now = std::isfinite(speed_m_s) ? std::max(speed_m_s, 0.0) : 0.0;
   const double floor_m_s = a.min_speed_fraction * a.v_base_m_s;
+  if (c.stop_when_blocked &&
+      !(std::isfinite(pose.x_m) && std::isfinite(pose.y_m) && std::isfinite(pose.yaw_rad))) {
+    // No rollout means anything from a NaN pose: stand still (the straight action's bit).
+    r.allowed[kActions / 2] = true;
+    r.contact_step.fill(0);
+    r.stopped = true;
+    r.reason = ShieldReason::kStoppedBadPose;
+    return r;
+  }
+  // Contact: nearer than the reach, and with contact_only_when_closer also nearer than the
+  // start pose's nearest obstacle (the same probe query, so a sample at the start pose is
+  // never nearer than itself).
+  double limit = obstacles.measure(c.footprint_radius_m + c.margin_m);
+  if (c.contact_only_when_closer) limit = obstacles.nearest(pose.x_m, pose.y_m, limit);
+  bool changed = false;  // some action forbidden or slowed
   for (std::size_t k = 0; k < kActions; ++k) {
     const BodyVelocity bv = action_velocity(k, heading_error_rad, a);
     const double v_min = std::min(bv.v_m_s, floor_m_s);
@@ -88,7 +147,8 @@ ShieldResult shield_actions(const SectorMemory& memory, const Pose2& pose, doubl
     r.contact_step[k] = 0;
     for (int j = 0; j < levels; ++j) {
       const double v = levels == 1 ? bv.v_m_s : bv.v_m_s - (bv.v_m_s - v_min) * j / (levels - 1);
-      const int contact = first_contact(memory, views, pose, v_now, v, bv.omega_rad_s, c, steps);
+      const int contact =
+          first_contact(obstacles, limit, views, pose, v_now, v, bv.omega_rad_s, c, steps);
       r.contact_step[k] = contact;
       r.speed_m_s[k] = v;
       if (contact > steps) {
@@ -97,11 +157,17 @@ ShieldResult shield_actions(const SectorMemory& memory, const Pose2& pose, doubl
       }
     }
     r.any_safe = r.any_safe || r.allowed[k];
+    changed = changed || !r.allowed[k] || r.speed_m_s[k] != bv.v_m_s;
   }
-  if (!r.any_safe && c.turn_in_place_when_blocked) {
+  if (r.any_safe) {
+    r.reason = changed ? ShieldReason::kGoverned : ShieldReason::kClear;
+    return r;
+  }
+  if (c.turn_in_place_when_blocked) {
     for (std::size_t k = 0; k < kActions; ++k) {
       if (a.angular_rad_s[k] == 0.0) continue;
-      if (first_contact(memory, views, pose, v_now, 0.0, a.angular_rad_s[k], c, steps) > steps) {
+      if (first_contact(obstacles, limit, views, pose, v_now, 0.0, a.angular_rad_s[k], c, steps) >
+          steps) {
         r.allowed[k] = true;
         r.speed_m_s[k] = 0.0;
         r.contact_step[k] = steps + 1;
@@ -110,19 +176,32 @@ ShieldResult shield_actions(const SectorMemory& memory, const Pose2& pose, doubl
     }
     if (r.turning_in_place) {
       if (c.keep_turn_direction_when_blocked) keep_turn_direction(r, a, c, omega_rad_s);
+      r.reason = ShieldReason::kTurnInPlace;
       return r;
     }
   }
-  if (!r.any_safe) {
-    std::size_t best = 0;
-    for (std::size_t k = 1; k < kActions; ++k) {
-      if (r.contact_step[k] > r.contact_step[best] ||
-          (r.contact_step[k] == r.contact_step[best] && q[k] > q[best]))
-        best = k;
-    }
-    r.allowed[best] = true;
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < kActions; ++k) {
+    if (r.contact_step[k] > r.contact_step[best] ||
+        (r.contact_step[k] == r.contact_step[best] && q[k] > q[best]))
+      best = k;
+  }
+  r.allowed[best] = true;
+  r.reason = ShieldReason::kLatestContact;
+  if (c.stop_when_blocked) {
+    r.stopped = true;
+    r.speed_m_s[best] = 0.0;
+    r.reason = ShieldReason::kStoppedBlocked;
   }
   return r;
+}
+
+ShieldResult shield_actions(const SectorMemory& memory, const Pose2& pose, double heading_error_rad,
+                            double speed_m_s, const ActionConfig& a, const ShieldConfig& c,
+                            const std::array<float, kActions>& q, const ViewMemory* views,
+                            double omega_rad_s) {
+  return shield_actions(MemoryProbe(memory), pose, heading_error_rad, speed_m_s, a, c, q, views,
+                        omega_rad_s);
 }
 
 std::size_t shielded_greedy(const std::array<float, kActions>& q, const ShieldResult& r) {
@@ -135,6 +214,7 @@ std::size_t shielded_greedy(const std::array<float, kActions>& q, const ShieldRe
 }
 
 BodyVelocity shielded_velocity(std::size_t action, const ShieldResult& r, const ActionConfig& a) {
+  if (r.stopped) return {0.0, 0.0};
   const std::size_t k = action < kActions ? action : kActions / 2;
   return {r.speed_m_s[k], a.angular_rad_s[k]};
 }

@@ -1,6 +1,6 @@
-// Action shield: forbids the policy's actions whose short rollout would touch a remembered
-// obstacle point (a deviation from the paper, tools/dqn/README.md). One implementation for
-// the trainer (which learns with the mask), the evaluation and the firmware.
+// Action shield: forbids the policy's actions whose short rollout would touch an obstacle
+// (a deviation from the paper, tools/dqn/README.md). One implementation for the trainer
+// (which learns with the mask), the evaluation and the firmware.
 //
 // Why: the paper's actions keep the robot moving (v = v_base·h, floored) and most learned policies'
 // failures were late turns into an obstacle that the state had already shown
@@ -16,21 +16,40 @@
 // speeds from v_a down to the floor v_min = min(v_a, min_speed_fraction·v_base) in
 // speed_levels even steps. For each candidate speed the rollout starts at the current speed
 // and ramps towards the candidate at accel_m_s2 (the firmware's ramp), turning at ω_a; it is
-// sampled rollout_steps times over horizon_s and each sample is tested against every
-// SectorMemory point (the camera sectors' readings, spread across each sector at its
-// nearest depth, so they over-cover an obstacle). Contact = centre distance <
-// footprint_radius_m + margin_m. The action's speed is the fastest contact-free candidate;
-// the action is allowed when one exists. When no action is allowed, the single fallback is
-// the action whose first contact (at v_min) comes latest (ties: higher Q, lower index), at
-// v_min (or, with turn_in_place_when_blocked, first the turning actions at v = 0). The
-// speeds do not depend on Q.
+// sampled rollout_steps times over horizon_s and each sample is tested against the
+// obstacles of a ContactProbe: the SectorMemory points (the camera sectors' readings, spread
+// across each sector at its nearest depth, so they over-cover an obstacle) or the occupied
+// cells of the rolling occupancy grid (mapping::shield_actions, firmware/mapping/
+// grid_shield.hpp). Contact = centre distance < footprint_radius_m + margin_m ("reach").
+// The action's speed is the fastest contact-free candidate; the action is allowed when one
+// exists. When no action is allowed, the single fallback is the action whose first contact
+// (at v_min) comes latest (ties: higher Q, lower index), at v_min (or, with
+// turn_in_place_when_blocked, first the turning actions at v = 0). The speeds do not depend
+// on Q.
+//
+// Two options make a shield that never creeps into contact (both off by default, so the
+// memory shield the shipped policy was selected with is unchanged; grid_shield_config()
+// turns them on):
+// - contact_only_when_closer: a sample touches only when it is within reach AND nearer the
+//   nearest obstacle than the start pose is. A robot already inside the reach of an obstacle
+//   (a person stepped beside it) may turn in place or drive away, never closer; without it
+//   every rollout touched at its first sample and only the fallback was left. The robot's
+//   clearance (the nearest obstacle's distance) never decreases below the start's within
+//   the rollout's samples.
+// - stop_when_blocked: when nothing is free (no action, and no turn in place with
+//   turn_in_place_when_blocked), ShieldResult::stopped is set and the command is (0, 0)
+//   instead of the latest contact at the 0.1 m/s floor. A non-finite pose stops too.
+// ShieldResult::reason says which case the decision was (clear, governed, turn in place,
+// stopped, latest-contact fallback) for the telemetry.
 //
 // Bounded: kActions × speed_levels (≤ kMaxSpeedLevels) × rollout_steps (≤ kMaxShieldSteps)
-// × kMemoryCapacity distance tests, no heap, no exceptions.
+// probe tests (the memory's: kMemoryCapacity distance tests each; the grid's: one
+// nearest_occupied_m of radius reach), no heap, no exceptions.
 #pragma once
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 
 #include "firmware/config/robot_params.hpp"
 #include "firmware/control/actions.hpp"
@@ -80,6 +99,13 @@ struct ShieldConfig {
   // cannot see the floor just beside its own front, and the robot would never start.
   double unseen_exempt_m = 0.10;
   bool avoid_unseen = false;  // the consumer keeps a ViewMemory and passes it
+  // A rollout sample touches only when it is within reach and nearer the nearest obstacle
+  // than the start pose (see the header comment): a robot already close may turn in place or
+  // drive away, never closer. Off: every sample within reach touches (the memory shield's).
+  bool contact_only_when_closer = false;
+  // Nothing free (no action, no turn in place where that is tried): stop, v = 0, ω = 0
+  // (ShieldResult::stopped), instead of the latest contact at the floor speed.
+  bool stop_when_blocked = false;
 };
 
 // The shield the firmware deploys: parallax-fw's defaults, and what eval-policy uses unless
@@ -101,13 +127,66 @@ constexpr ShieldConfig deployed_shield_config() {
   return c;
 }
 
+// The shield on the rolling occupancy grid: the deployed shield, plus the two options that
+// keep it from ever creeping into contact (contact_only_when_closer, stop_when_blocked).
+// The grid's obstacles are remembered outside the view, so the memory_* fields do not apply.
+constexpr ShieldConfig grid_shield_config() {
+  ShieldConfig c = deployed_shield_config();
+  c.contact_only_when_closer = true;
+  c.stop_when_blocked = true;
+  return c;
+}
+
+// Why the shield allowed what it allowed, for the telemetry.
+enum class ShieldReason : std::uint8_t {
+  kClear,           // every action allowed at its own speed: the shield changed nothing
+  kGoverned,        // some action forbidden or slowed; at least one is contact-free
+  kTurnInPlace,     // nothing contact-free moving: the allowed actions turn at v = 0
+  kStoppedBlocked,  // nothing free, not even a turn in place: stopped (stop_when_blocked)
+  kStoppedBadPose,  // the pose was not finite: stopped (stop_when_blocked)
+  kLatestContact,   // nothing free: the latest contact at the floor speed (the old fallback)
+};
+const char* to_string(ShieldReason r);
+
 struct ShieldResult {
   std::array<bool, kActions> allowed{};      // the actions the policy may take (≥ 1 is true)
   std::array<int, kActions> contact_step{};  // at the chosen speed; rollout_steps+1 = none
   std::array<double, kActions> speed_m_s{};  // the governed forward speed of each action
   bool any_safe = false;                     // false: only the fallback is allowed
   bool turning_in_place = false;             // the allowed actions turn at v = 0
+  // The command is (0, 0) whatever the action (shielded_velocity, choose_action); the one
+  // allowed action is the latest-contact one, kept so a mask still has a bit set.
+  bool stopped = false;
+  ShieldReason reason = ShieldReason::kClear;
 };
+
+// What the rollout tests its samples against: one decision's obstacles. Distances are
+// compared in the probe's own measure (any strictly increasing function of the distance:
+// the memory compares squared distances, as it always did, so its results stay exact).
+class ContactProbe {
+ public:
+  // The measure of distance_m ≥ 0.
+  [[nodiscard]] virtual double measure(double distance_m) const = 0;
+  // True when an obstacle lies nearer (in measure) than `limit` to the point (x_m, y_m).
+  [[nodiscard]] virtual bool nearer_than(double x_m, double y_m, double limit) const = 0;
+  // The measure of the nearest obstacle's distance from (x_m, y_m) when it is below
+  // `limit`, else `limit`.
+  [[nodiscard]] virtual double nearest(double x_m, double y_m, double limit) const = 0;
+
+ protected:
+  ContactProbe() = default;
+  ContactProbe(const ContactProbe&) = default;
+  ContactProbe(ContactProbe&&) = default;
+  ContactProbe& operator=(const ContactProbe&) = default;
+  ContactProbe& operator=(ContactProbe&&) = default;
+  ~ContactProbe() = default;
+};
+
+// The shield against any probe's obstacles (the arguments as below).
+ShieldResult shield_actions(const ContactProbe& obstacles, const Pose2& pose,
+                            double heading_error_rad, double speed_m_s, const ActionConfig& a,
+                            const ShieldConfig& c, const std::array<float, kActions>& q,
+                            const ViewMemory* views = nullptr, double omega_rad_s = 0.0);
 
 // The mask for the current decision. `memory` = the shield's memory (memory_horizon_s);
 // `heading_error_rad` as for action_velocity;
@@ -122,7 +201,7 @@ ShieldResult shield_actions(const SectorMemory& memory, const Pose2& pose, doubl
 // argmax of q over the allowed actions (lowest index on ties).
 std::size_t shielded_greedy(const std::array<float, kActions>& q, const ShieldResult& r);
 
-// The command for `action`: (governed speed, ω of the action).
+// The command for `action`: (governed speed, ω of the action); (0, 0) when r.stopped.
 BodyVelocity shielded_velocity(std::size_t action, const ShieldResult& r, const ActionConfig& a);
 
 // What a consumer commands for Q-values `q`: with a shield result, its greedy allowed action

@@ -1,0 +1,33 @@
+#include "firmware/mapping/grid_shield.hpp"
+
+namespace parallax::mapping {
+namespace {
+
+// The grid's occupied cells as the rollout's obstacles, in metres.
+class GridProbe final : public control::ContactProbe {
+ public:
+  explicit GridProbe(const OccupancyGrid& grid) : grid_(grid) {}
+  [[nodiscard]] double measure(double distance_m) const override { return distance_m; }
+  [[nodiscard]] bool nearer_than(double x_m, double y_m, double limit) const override {
+    return grid_.nearest_occupied_m(x_m, y_m, limit) < limit;
+  }
+  [[nodiscard]] double nearest(double x_m, double y_m, double limit) const override {
+    return grid_.nearest_occupied_m(x_m, y_m, limit);
+  }
+
+ private:
+  const OccupancyGrid& grid_;
+};
+
+}  // namespace
+
+control::ShieldResult shield_actions(const OccupancyGrid& grid, const control::Pose2& pose,
+                                     double heading_error_rad, double speed_m_s,
+                                     const control::ActionConfig& a, const control::ShieldConfig& c,
+                                     const std::array<float, control::kActions>& q,
+                                     const control::ViewMemory* views, double omega_rad_s) {
+  return control::shield_actions(GridProbe(grid), pose, heading_error_rad, speed_m_s, a, c, q,
+                                 views, omega_rad_s);
+}
+
+}  // namespace parallax::mapping
