@@ -9,13 +9,20 @@
 //   BM_GridSectors   the five sector distances from a grid holding the scene;
 //   BM_GridFrame     all three of one frame, what the perception job would pay;
 //   BM_GridClearance50  50 nearest_occupied_m() queries of radius 0.5 m along 5 arcs of
-//                    10 poses (what rolling 5 actions 1 s ahead against the grid costs).
+//                    10 poses (what rolling 5 actions 1 s ahead against the grid costs);
+//   BM_GridShieldOpen    mapping::shield_actions (grid_shield_config(), 5 actions × up to
+//                    4 speed levels × 10 samples, reach 0.30 m) at 0.3 m/s, the scene's
+//                    16 frames seen from where the robot stands;
+//   BM_GridShieldBlocked the same with a wall 0.25 m ahead of the robot's centre, seen in
+//                    the last frame: nothing is free, every speed level and every turn in
+//                    place is rolled before it stops.
 #include <benchmark/benchmark.h>
 
 #include <array>
 #include <cmath>
 #include <memory>
 
+#include "firmware/mapping/grid_shield.hpp"
 #include "firmware/mapping/occupancy_grid.hpp"
 
 namespace {
@@ -143,6 +150,46 @@ void BM_GridClearance50(benchmark::State& state) {
   benchmark::DoNotOptimize(sum);
 }
 BENCHMARK(BM_GridClearance50)->Unit(benchmark::kMicrosecond);
+
+void shield_bench(benchmark::State& state, bool blocked) {
+  // The clutter scene seen from a standing robot (obstacles 0.6–4.5 m ahead of the eye).
+  std::array<Scene, 16>* scenes = nullptr;
+  (void)warmed_grid(scenes);
+  auto g = std::make_unique<pm::OccupancyGrid>();
+  const pm::GridPose p{0.0, 0.0, 0.0};
+  for (int k = 0; k < 16; ++k) {
+    feed(*g, (*scenes)[static_cast<std::size_t>(k)]);
+    g->integrate(p, 0.1 * k);
+  }
+  if (blocked) {  // a wall across the whole view, 0.15 m ahead of the eye
+    g->begin_frame();
+    for (int u = 0; u < g->config().image_width_px; ++u)
+      (void)g->add_band_column(u, u, 0.15);
+    g->integrate(p, 2.0);
+  }
+  const parallax::control::Pose2 pose{p.x_m, p.y_m, p.yaw_rad};
+  constexpr parallax::control::ShieldConfig c = parallax::control::grid_shield_config();
+  constexpr std::array<float, parallax::control::kActions> q{0, 1, 5, 1, 0};
+  int stopped = 0;
+  int safe = 0;
+  for (auto _ : state) {
+    const parallax::control::ShieldResult r =
+        pm::shield_actions(*g, pose, 0.2, 0.3, parallax::control::ActionConfig{}, c, q);
+    benchmark::DoNotOptimize(r);
+    stopped = r.stopped ? 1 : 0;
+    safe = r.any_safe ? 1 : 0;
+  }
+  state.counters["stopped"] = stopped;
+  state.counters["any_safe"] = safe;
+}
+void BM_GridShieldOpen(benchmark::State& state) {
+  shield_bench(state, false);
+}
+void BM_GridShieldBlocked(benchmark::State& state) {
+  shield_bench(state, true);
+}
+BENCHMARK(BM_GridShieldOpen)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_GridShieldBlocked)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -201,6 +201,38 @@ TEST(ActionShield, UnseenSpaceCountsAsContactWithAViewMemory) {
   EXPECT_NEAR(off.speed_m_s[0], action_velocity(0, 0.0, {}).v_m_s, 1e-12);
 }
 
+// The memory shield's defaults never stop; its result says which case each decision was.
+TEST(ActionShield, TheResultSaysWhyAndTheDefaultsNeverStop) {
+  const SectorMemory empty;
+  EXPECT_EQ(shield_actions(empty, {0, 0, 0}, 0.0, 0.5, {}, {}, kPreferStraight).reason,
+            ShieldReason::kClear);
+  SectorMemory wall;
+  SectorDistances cam = free_frame();
+  cam.nearest_m[1] = cam.nearest_m[2] = cam.nearest_m[3] = 0.5;
+  wall.update(cam, {0, 0, 0}, 0.0);
+  EXPECT_EQ(shield_actions(wall, {0, 0, 0}, 0.0, 0.3, {}, {}, kPreferStraight).reason,
+            ShieldReason::kGoverned);
+  SectorMemory close;
+  cam.nearest_m.fill(0.12);
+  close.update(cam, {0, 0, 0}, 0.0);
+  for (const ShieldConfig& c : {ShieldConfig{}, deployed_shield_config()}) {
+    const ShieldResult r = shield_actions(close, {0, 0, 0}, 0.0, 0.5, {}, c, kPreferStraight);
+    EXPECT_FALSE(r.stopped);
+    EXPECT_EQ(r.reason, ShieldReason::kLatestContact);
+    EXPECT_GT(choose_action(kPreferStraight, &r, 0.0, {}).velocity.v_m_s, 0.0);
+  }
+  // The same scene with stop_when_blocked: (0, 0), whatever action is asked for.
+  ShieldConfig stop;
+  stop.stop_when_blocked = true;
+  const ShieldResult s = shield_actions(close, {0, 0, 0}, 0.0, 0.5, {}, stop, kPreferStraight);
+  EXPECT_TRUE(s.stopped);
+  EXPECT_EQ(s.reason, ShieldReason::kStoppedBlocked);
+  for (std::size_t k = 0; k < kActions; ++k) {
+    EXPECT_EQ(shielded_velocity(k, s, {}).v_m_s, 0.0);
+    EXPECT_EQ(shielded_velocity(k, s, {}).omega_rad_s, 0.0);
+  }
+}
+
 TEST(ActionShield, DoesNotAllocate) {
   ASSERT_TRUE(core::heap_monitor_active());
   static SectorMemory m;
