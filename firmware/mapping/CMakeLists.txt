@@ -1,7 +1,8 @@
 # firmware/mapping: the rolling occupancy grid around the robot (ray casting from the stereo
 # depths, decay, recentring), the sector distances read from it (docs/occupancy-grid.md), the
-# subgoal planner, the per-frame local map and the action shield against the grid (grid_shield.hpp, on firmware/control's
-# rollout; both are in the services layer). Wired in by firmware/CMakeLists.txt.
+# subgoal planner, the per-frame local map and the action shield against the grid
+# (grid_shield.hpp, on firmware/control's rollout; both are in the services layer).
+# Wired in by firmware/CMakeLists.txt.
 add_library(parallax_mapping STATIC
   occupancy_grid.cpp
   grid_sectors.cpp
