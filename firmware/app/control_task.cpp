@@ -12,6 +12,8 @@ namespace parallax::app {
 namespace {
 constexpr std::size_t kStreamEStop = 2;
 constexpr std::size_t kStreamHeartbeatLeft = 3;
+constexpr std::size_t kStreamHeartbeatRight = 4;
+constexpr std::size_t kStreamOperatorReset = 5;
 constexpr double kStoppedSpeed = 1e-6;
 }  // namespace
 
@@ -43,7 +45,7 @@ ControlTask::ControlTask(const ControlConfig& config, hal::Clock& clock, hal::Ca
       host_(host),
       telemetry_(telemetry),
       inbox_({can::ids::kWheelFbLeft, can::ids::kWheelFbRight, can::ids::kEStop,
-              can::ids::kHeartbeatLeft, can::ids::kHeartbeatRight}),
+              can::ids::kHeartbeatLeft, can::ids::kHeartbeatRight, can::ids::kOperatorReset}),
       odo_(config.odometry) {}
 
 std::uint32_t ControlTask::e2e_errors() const {
@@ -83,6 +85,7 @@ void ControlTask::receive_frames(hal::TimeNs now_ns) {
       }
       ticks_[r.stream] = fb.encoder_ticks;
       have_ticks_[r.stream] = true;
+      wheel_omega_rad_s_[r.stream] = fb.omega_rad_s;
       // A command timeout is the controller braking for lack of commands (our problem, seen
       // as stale commands); stall and encoder faults are the motor's.
       motor_fault_[r.stream] = fb.faults.stall || fb.faults.encoder;
@@ -95,8 +98,12 @@ void ControlTask::receive_frames(hal::TimeNs now_ns) {
         continue;
       }
       ++counters_.estop_frames;
-      if (e.latch) estop_latched_ = true;  // a release frame does not clear the latch
-    } else {
+      // The button's state. A release alone restarts nothing: the supervisor holds SAFE_STOP
+      // until an operator reset while the button is released.
+      estop_pressed_ = e.latch;
+    } else if (r.stream == kStreamOperatorReset) {
+      on_operator_reset(f);
+    } else if (r.stream == kStreamHeartbeatLeft || r.stream == kStreamHeartbeatRight) {
       const auto wheel = r.stream == kStreamHeartbeatLeft ? can::Wheel::kLeft : can::Wheel::kRight;
       can::McHeartbeat hb;
       if (can::decode(f, wheel, hb) != can::DecodeStatus::kOk) {
@@ -111,11 +118,29 @@ void ControlTask::receive_frames(hal::TimeNs now_ns) {
   if (k == kMaxFramesPerCycle) ++counters_.rx_budget_exhausted;
 }
 
+// OP_RESET: only an authentic, fresh request counts (SecOC, firmware/can/SECOC.md); the
+// supervisor then decides whether it may leave SAFE_STOP.
+void ControlTask::on_operator_reset(const hal::CanFrame& f) {
+  if (reset_secoc_.verify(f) != can::SecOcStatus::kOk) {
+    ++counters_.reset_frames_rejected;
+    return;
+  }
+  can::OperatorReset m;
+  if (can::decode(f, m) != can::DecodeStatus::kOk) {
+    inbox_.note_decode_error();
+    ++counters_.decode_errors;
+    return;
+  }
+  if (!m.request) return;
+  ++counters_.reset_frames;
+  reset_requested_ = true;
+}
+
 void ControlTask::take_operator_commands() {
   OperatorCommand c;
   if (operator_in_ == nullptr || !operator_in_->read_if_new(c)) return;
   if (c.estop_engages > operator_seen_.estop_engages) {
-    estop_latched_ = true;  // like an ESTOP frame: latched here, released only by a reset
+    estop_operator_ = true;  // held until an accepted operator reset
     ++counters_.operator_estops;
   }
   if (c.goal_sequence != operator_seen_.goal_sequence && c.goal_sequence != 0) {
@@ -164,7 +189,9 @@ exec::SafetyInputs ControlTask::safety_inputs(hal::TimeNs now_ns, bool clock_ok)
   in.motor_fault = {motor_fault_[0], motor_fault_[1]};
   in.e2e_errors = inbox_.counters().e2e_rejected;
   in.consecutive_deadline_misses = host_.control_consecutive_misses();
-  in.estop_latched = estop_latched_;
+  in.wheel_omega_rad_s = wheel_omega_rad_s_;
+  in.estop_latched = estop_pressed_ || estop_operator_;
+  in.operator_reset = reset_requested_;
   in.clock_ok = clock_ok;
   return in;
 }
@@ -241,7 +268,10 @@ void ControlTask::step(hal::TimeNs now_ns, bool clock_ok) {
     host_.on_first_cycle();
   }
   ++counters_.cycles;
+  reset_requested_ = false;
   receive_frames(now_ns);
+  // A reset acknowledges the operator's (DDS) e-stop; an engage in the same cycle wins.
+  if (reset_requested_) estop_operator_ = false;
   take_operator_commands();
   update_odometry(now_ns);
   (void)camera_.read(camera_health_);

@@ -1,6 +1,7 @@
 // The 100 Hz control task (docs/architecture.md, "Tasks and timing"): per job
 //   1. drain the CAN receive queue (bounded), E2E-checking every frame (can::CanInbox):
-//      wheel feedback → encoder ticks and fault bits, ESTOP → latch (never released here);
+//      wheel feedback → encoder ticks, speeds and fault bits, ESTOP → pressed / released,
+//      OP_RESET (authenticated, firmware/can/SECOC.md) → the operator's reset request;
 //   2. odometry from the encoder ticks (started at the configured start pose once both
 //      wheels reported), published to perception through a DoubleBuffer;
 //   3. SafetyInputs → SafetySupervisor::step;
@@ -67,6 +68,8 @@ struct ControlCounters {
   std::uint64_t telemetry_dropped = 0;         // records the full queue refused
   std::uint64_t operator_goals = 0;            // new goals taken from OperatorCommand
   std::uint64_t operator_estops = 0;           // e-stop engages taken from OperatorCommand
+  std::uint64_t reset_frames = 0;              // OP_RESET requests that authenticated
+  std::uint64_t reset_frames_rejected = 0;     // OP_RESET refused by SecOC (forged, replayed)
 };
 
 enum class MissionEnd : std::uint8_t { kRunning, kGoalReached, kTimeLimit };
@@ -84,16 +87,20 @@ class ControlTask final : public exec::Runnable {
   void run(hal::TimeNs release_ns) override;
   // Init only: times every job on this clock (real time) into exec_real().
   void set_profiling_clock(hal::Clock& clock) { prof_ = &clock; }
-  // Init: the WHEEL_CMD key. Without one the commands carry no valid MAC and the motor
-  // controllers refuse them (counted in commands_unauthenticated).
-  bool set_command_key(const can::SecOcKey& key) { return cmd_secoc_.set_key(key); }
+  // Init: the CAN key, for WHEEL_CMD and for verifying OP_RESET. Without one the commands
+  // carry no valid MAC and the motor controllers refuse them (counted in
+  // commands_unauthenticated), and no operator reset is ever accepted.
+  bool set_command_key(const can::SecOcKey& key) {
+    const bool cmd = cmd_secoc_.set_key(key);
+    return reset_secoc_.set_key(key) && cmd;
+  }
 
   // Init only: the clock time at which the run ends (time limit).
   void set_end_time(hal::TimeNs t_ns) { cfg_.end_time_ns = t_ns; }
   // Init only: validated operator commands (goal, e-stop) written by the telemetry drain
   // thread; read without waiting once per job. A new goal re-arms a mission that reached
-  // its goal (until the host was asked to stop); an engage latches the e-stop like an
-  // ESTOP frame does (a release does nothing: see SAFETY.md).
+  // its goal (until the host was asked to stop); an engage stops like an ESTOP frame does
+  // and holds until an operator reset (OP_RESET) is accepted (SAFETY.md).
   void set_operator_commands(const exec::DoubleBuffer<OperatorCommand>* in) { operator_in_ = in; }
 
   // After the run: one last job without the executive. Steps the supervisor with
@@ -107,6 +114,9 @@ class ControlTask final : public exec::Runnable {
 
   [[nodiscard]] const ControlCounters& counters() const { return counters_; }
   [[nodiscard]] const can::InboxCounters& inbox_counters() const { return inbox_.counters(); }
+  [[nodiscard]] const can::SecOcCounters& reset_auth_counters() const {
+    return reset_secoc_.counters();
+  }
   [[nodiscard]] std::uint32_t e2e_errors() const;
   [[nodiscard]] const exec::LatencyStats& end_to_end() const { return end_to_end_; }
   [[nodiscard]] const exec::LatencyStats& exec_real() const { return exec_real_; }
@@ -120,6 +130,7 @@ class ControlTask final : public exec::Runnable {
 
  private:
   void receive_frames(hal::TimeNs now_ns);
+  void on_operator_reset(const hal::CanFrame& f);
   void take_operator_commands();
   void update_odometry(hal::TimeNs now_ns);
   exec::SafetyInputs safety_inputs(hal::TimeNs now_ns, bool clock_ok) const;
@@ -140,14 +151,22 @@ class ControlTask final : public exec::Runnable {
   const exec::DoubleBuffer<OperatorCommand>* operator_in_ = nullptr;
   OperatorCommand operator_seen_{};
 
-  // Streams: 0 WHEEL_FB_L, 1 WHEEL_FB_R, 2 ESTOP, 3 MC_HEARTBEAT_L, 4 MC_HEARTBEAT_R.
-  can::CanInbox<5> inbox_;
+  // Streams: 0 WHEEL_FB_L, 1 WHEEL_FB_R, 2 ESTOP, 3 MC_HEARTBEAT_L, 4 MC_HEARTBEAT_R,
+  // 5 OP_RESET.
+  can::CanInbox<6> inbox_;
   can::SecOcSender cmd_secoc_;  // WHEEL_CMD authentication (firmware/can/SECOC.md)
+  can::SecOcReceiver reset_secoc_{can::ids::kOperatorReset};  // OP_RESET verification
   control::Odometry odo_;
   std::array<std::int32_t, 2> ticks_{0, 0};
   std::array<bool, 2> have_ticks_{false, false};
   std::array<bool, 2> motor_fault_{false, false};
-  bool estop_latched_ = false;
+  std::array<double, 2> wheel_omega_rad_s_{0.0, 0.0};
+  // E-stop inputs: the ESTOP frames' button (engaged until a release frame) and the DDS
+  // operator's engage (held until an accepted operator reset). The supervisor latches
+  // either until an operator reset while both are clear.
+  bool estop_pressed_ = false;
+  bool estop_operator_ = false;
+  bool reset_requested_ = false;  // an authenticated OP_RESET request arrived this cycle
   CameraHealth camera_health_{};
   Decision decision_{};
   bool have_decision_ = false;

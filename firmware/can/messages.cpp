@@ -104,6 +104,13 @@ hal::CanFrame encode(const EStop& m) {
       .finish(nullptr);
 }
 
+hal::CanFrame encode(const OperatorReset& m) {
+  return FrameWriter(spec_of(ids::kOperatorReset))
+      .set("Request", m.request ? 1 : 0)
+      .set("Source", m.source_node)
+      .finish(nullptr);
+}
+
 DecodeStatus decode(const hal::CanFrame& f, WheelCommand& out) {
   FrameReader r(f, spec_of(ids::kWheelCmd));
   if (!r.ok()) return r.status();
@@ -152,6 +159,16 @@ DecodeStatus decode(const hal::CanFrame& f, EStop& out) {
   m.source_node = static_cast<std::uint8_t>(r.get("Source"));
   if (reason > static_cast<std::uint8_t>(EStopReason::kRemote)) return DecodeStatus::kOutOfRange;
   m.reason = static_cast<EStopReason>(reason);
+  if (r.ok()) out = m;
+  return r.status();
+}
+
+DecodeStatus decode(const hal::CanFrame& f, OperatorReset& out) {
+  FrameReader r(f, spec_of(ids::kOperatorReset));
+  if (!r.ok()) return r.status();
+  OperatorReset m;
+  m.request = flag(r.get("Request"));
+  m.source_node = static_cast<std::uint8_t>(r.get("Source"));
   if (r.ok()) out = m;
   return r.status();
 }

@@ -57,6 +57,13 @@ struct EStop {
   std::uint8_t source_node = 0;
 };
 
+// OP_RESET: the operator asks to leave SAFE_STOP (firmware/exec/SAFETY.md). Secured like
+// WHEEL_CMD: pass the encoded frame through a SecOcSender (firmware/can/SECOC.md).
+struct OperatorReset {
+  bool request = false;  // true: reset requested (false frames are authenticated no-ops)
+  std::uint8_t source_node = 0;
+};
+
 enum class DecodeStatus : std::uint8_t {
   kOk,
   kWrongId,      // frame is not this message
@@ -72,11 +79,13 @@ hal::CanFrame encode(const WheelCommand& m, bool* clamped = nullptr);
 hal::CanFrame encode(const WheelFeedback& m, Wheel wheel, bool* clamped = nullptr);
 hal::CanFrame encode(const McHeartbeat& m, Wheel wheel);
 hal::CanFrame encode(const EStop& m);
+hal::CanFrame encode(const OperatorReset& m);
 
 DecodeStatus decode(const hal::CanFrame& f, WheelCommand& out);
 DecodeStatus decode(const hal::CanFrame& f, Wheel wheel, WheelFeedback& out);
 DecodeStatus decode(const hal::CanFrame& f, Wheel wheel, McHeartbeat& out);
 DecodeStatus decode(const hal::CanFrame& f, EStop& out);
+DecodeStatus decode(const hal::CanFrame& f, OperatorReset& out);
 
 constexpr std::uint32_t feedback_id(Wheel w) {
   return w == Wheel::kLeft ? ids::kWheelFbLeft : ids::kWheelFbRight;

@@ -24,6 +24,7 @@ struct MessageSpec {
 
 namespace ids {
 inline constexpr std::uint32_t kEStop = 0x080;
+inline constexpr std::uint32_t kOperatorReset = 0x090;
 inline constexpr std::uint32_t kWheelCmd = 0x100;
 inline constexpr std::uint32_t kWheelFbLeft = 0x181;
 inline constexpr std::uint32_t kWheelFbRight = 0x182;
@@ -52,6 +53,14 @@ inline constexpr std::array kWheelCmd{
     SignalSpec{"Freshness", 33, 7, BO::kLittleEndian, false, 1, 0, 0, 127, ""},
     SignalSpec{"MAC", 40, 24, BO::kLittleEndian, false, 1, 0, 0, 16777215, ""},
 };
+// The operator's reset out of SAFE_STOP (firmware/exec/SAFETY.md), secured like WHEEL_CMD:
+// the same SecOC layout from bit 32 on (the request bit where WHEEL_CMD has Enable).
+inline constexpr std::array kOperatorReset{
+    SignalSpec{"Source", 0, 8, BO::kLittleEndian, false, 1, 0, 0, 255, ""},
+    SignalSpec{"Request", 32, 1, BO::kLittleEndian, false, 1, 0, 0, 1, ""},
+    SignalSpec{"Freshness", 33, 7, BO::kLittleEndian, false, 1, 0, 0, 127, ""},
+    SignalSpec{"MAC", 40, 24, BO::kLittleEndian, false, 1, 0, 0, 16777215, ""},
+};
 inline constexpr std::array kWheelFb{
     kCrc,
     kCounter,
@@ -73,8 +82,9 @@ inline constexpr std::array kHeartbeat{
 };
 }  // namespace sig
 
-inline constexpr std::array<MessageSpec, 6> kMessages{{
+inline constexpr std::array<MessageSpec, 7> kMessages{{
     {"ESTOP", "EStop", ids::kEStop, 4, "FW", 0x0A80, 0, sig::kEStop},
+    {"OP_RESET", "OpReset", ids::kOperatorReset, 8, "OP", 0, 0, sig::kOperatorReset},  // SecOC
     {"WHEEL_CMD", "WheelCmd", ids::kWheelCmd, 8, "FW", 0, 10, sig::kWheelCmd},  // SecOC
     {"WHEEL_FB_L", "WheelFbL", ids::kWheelFbLeft, 8, "MCL", 0x0B81, 10, sig::kWheelFb},
     {"WHEEL_FB_R", "WheelFbR", ids::kWheelFbRight, 8, "MCR", 0x0B82, 10, sig::kWheelFb},

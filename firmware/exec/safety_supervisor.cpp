@@ -1,6 +1,7 @@
 #include "firmware/exec/safety_supervisor.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace parallax::exec {
 
@@ -64,6 +65,8 @@ const char* to_string(SafetyCause c) {
       return "start_refused";
     case SafetyCause::kResetRefused:
       return "reset_refused";
+    case SafetyCause::kWheelsMoving:
+      return "wheels_moving";
     case SafetyCause::kCount:
       break;
   }
@@ -100,6 +103,15 @@ SafetySupervisor::Health SafetySupervisor::assess(const SafetyInputs& in) {
                     older_than(in.last_feedback_ns[1], now, config_.feedback_timeout_ns);
   h.motor_fault = in.motor_fault[0] || in.motor_fault[1];
   h.estop = in.estop_latched;
+  const double still = config_.reset_max_wheel_omega_rad_s;
+  const bool still_now = !h.feedback_lost && std::fabs(in.wheel_omega_rad_s[0]) <= still &&
+                         std::fabs(in.wheel_omega_rad_s[1]) <= still;
+  if (!still_now) {
+    still_since_ns_ = kNeverNs;
+  } else if (still_since_ns_ < 0 || now < still_since_ns_) {
+    still_since_ns_ = now;
+  }
+  h.wheels_moving = !still_now || now - still_since_ns_ < config_.reset_still_ns;
   h.deadlines_tripped = config_.max_consecutive_deadline_misses > 0 &&
                         in.consecutive_deadline_misses >= config_.max_consecutive_deadline_misses;
 
@@ -182,18 +194,28 @@ void SafetySupervisor::enter_fault_stop(hal::TimeNs now_ns, SafetyCause cause) {
   }
 }
 
-bool SafetySupervisor::healthy_for_reset(const Health& h) const {
-  return !h.estop && !h.motor_fault && !h.feedback_lost && !h.e2e_tripped && !h.deadlines_tripped &&
-         !h.clock_lost;
+// The first condition that keeps an operator reset from leaving SAFE_STOP (kNone: none).
+SafetyCause SafetySupervisor::reset_blocker(const Health& h) const {
+  if (h.clock_lost) return SafetyCause::kClockLost;
+  if (h.estop) return SafetyCause::kEstop;
+  if (h.motor_fault) return SafetyCause::kMotorFault;
+  if (h.feedback_lost) return SafetyCause::kCanFeedbackTimeout;
+  if (h.e2e_tripped) return SafetyCause::kE2eErrors;
+  if (h.deadlines_tripped) return SafetyCause::kDeadlineMisses;
+  if (h.wheels_moving) return SafetyCause::kWheelsMoving;
+  return SafetyCause::kNone;
 }
 
-// SAFE_STOP and the operator's reset: back to READY when every input is healthy again.
+// SAFE_STOP and the operator's reset: back to READY when every input is healthy again and
+// the wheels are still.
 void SafetySupervisor::try_operator_reset(hal::TimeNs now_ns, const Health& h) {
-  if (healthy_for_reset(h)) {
+  const SafetyCause blocker = reset_blocker(h);
+  if (blocker == SafetyCause::kNone) {
     estop_latched_ = false;
     note(SafetyCause::kOperatorReset);
     transition(now_ns, SafetyState::kReady, SafetyCause::kOperatorReset);
   } else {
+    reset_refused_by_ = blocker;
     note(SafetyCause::kResetRefused);
   }
 }

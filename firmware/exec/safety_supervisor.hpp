@@ -48,6 +48,7 @@ enum class SafetyCause : std::uint8_t {
   kOperatorReset,         // SAFE_STOP -> READY
   kStartRefused,          // event only: start while not healthy (stays READY)
   kResetRefused,          // event only: operator reset while not healthy (stays SAFE_STOP)
+  kWheelsMoving,          // not a transition: what refused a reset while a wheel still turned
   kCount
 };
 inline constexpr std::size_t kSafetyCauseCount = static_cast<std::size_t>(SafetyCause::kCount);
@@ -90,6 +91,10 @@ struct SafetyConfig {
   // repeated_fault_window_ns latch FAULT instead (the last one goes to FAULT).
   std::uint32_t repeated_fault_limit = 3;  // clamped to [1, kMaxRepeatedFaultLimit]
   hal::TimeNs repeated_fault_window_ns = 60 * hal::kNsPerS;
+  // An operator reset needs both wheels still: measured |ω| at most this on both, in every
+  // feedback frame for reset_still_ns (so a wheel passing through zero is not "still").
+  double reset_max_wheel_omega_rad_s = 0.05;
+  hal::TimeNs reset_still_ns = 100 * hal::kNsPerMs;
 };
 
 inline constexpr std::uint32_t kMaxRepeatedFaultLimit = 8;
@@ -105,6 +110,9 @@ struct SafetyInputs {
   std::uint32_t frozen_frames = 0;            // consecutive identical images
   std::array<hal::TimeNs, 2> last_feedback_ns{kNeverNs, kNeverNs};  // left, right
   std::array<bool, 2> motor_fault{false, false};
+  // Measured wheel speeds of the newest feedback (left, right): an operator reset needs
+  // them still.
+  std::array<double, 2> wheel_omega_rad_s{0.0, 0.0};
   std::uint32_t e2e_errors = 0;  // cumulative count; a decrease is taken as a counter reset
   std::uint32_t consecutive_deadline_misses = 0;  // of the control task
   bool estop_latched = false;
@@ -137,6 +145,10 @@ class SafetySupervisor {
   [[nodiscard]] bool wheels_enabled() const;
   // True while an e-stop is latched (until released and operator reset).
   [[nodiscard]] bool estop_latched() const { return estop_latched_; }
+  // What refused the latest refused operator reset (kNone before any): the first unhealthy
+  // condition among kEstop, kMotorFault, kCanFeedbackTimeout, kE2eErrors, kDeadlineMisses,
+  // kClockLost and kWheelsMoving.
+  [[nodiscard]] SafetyCause reset_refused_by() const { return reset_refused_by_; }
 
   // Transitions since construction.
   [[nodiscard]] std::uint32_t transitions() const { return transitions_; }
@@ -158,6 +170,7 @@ class SafetySupervisor {
     bool e2e_tripped = false;
     bool deadlines_tripped = false;
     bool estop = false;
+    bool wheels_moving = false;   // not still for reset_still_ns (operator reset only)
     bool clock_lost = false;      // the clock stopped or went backwards
     bool time_backwards = false;  // the part of clock_lost that cannot be trusted again
   };
@@ -168,7 +181,7 @@ class SafetySupervisor {
   void enter_fault_stop(hal::TimeNs now_ns, SafetyCause cause);
   void transition(hal::TimeNs now_ns, SafetyState to, SafetyCause cause);
   void note(SafetyCause c);
-  [[nodiscard]] bool healthy_for_reset(const Health& h) const;
+  [[nodiscard]] SafetyCause reset_blocker(const Health& h) const;
   void try_operator_reset(hal::TimeNs now_ns, const Health& h);
   void step_without_fault(const SafetyInputs& in, const Health& h, bool start_edge, bool camera_ok);
 
@@ -187,6 +200,8 @@ class SafetySupervisor {
   bool prev_start_ = false;
   bool prev_reset_ = false;
   bool estop_latched_ = false;
+  SafetyCause reset_refused_by_ = SafetyCause::kNone;
+  hal::TimeNs still_since_ns_ = kNeverNs;
   hal::TimeNs state_entered_ns_ = 0;
   hal::TimeNs camera_good_since_ns_ = kNeverNs;
   std::uint32_t e2e_prev_ = 0;

@@ -148,6 +148,8 @@ void supervisor_section(Json& j, const exec::SafetySupervisor& s) {
   j.str("final_state", exec::to_string(s.state()));
   j.str("last_cause", exec::to_string(s.last_cause()));
   j.u64("transitions", s.transitions());
+  // What refused the latest refused operator reset ("none": no reset was refused).
+  j.str("reset_refused_by", exec::to_string(s.reset_refused_by()));
   j.open_array("history");
   for (std::size_t i = 0; i < s.history_size(); ++i) {
     const exec::TransitionRecord& r = s.history(i);
@@ -197,6 +199,8 @@ void control_section(Json& j, const app::ControlTask& c, const RunParts& p) {
   j.u64("feedback_frames_right", k.feedback_frames[1]);
   j.u64("heartbeat_frames", k.heartbeat_frames);
   j.u64("estop_frames", k.estop_frames);
+  j.u64("reset_frames", k.reset_frames);                    // authentic OP_RESET requests
+  j.u64("reset_frames_rejected", k.reset_frames_rejected);  // forged or replayed OP_RESET
   j.u64("decode_errors", k.decode_errors);
   j.u64("decisions_used", k.decisions_used);
   j.u64("decision_stale_cycles", k.decisions_stale);

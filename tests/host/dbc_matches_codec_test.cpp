@@ -75,14 +75,26 @@ TEST(DbcMatchesCodec, E2eLayoutIsTheSameForEveryMessage) {
   }
 }
 
-TEST(DbcMatchesCodec, OnlyWheelCmdIsSecuredWithTheSecOcLayout) {
+TEST(DbcMatchesCodec, OnlyWheelCmdAndOpResetAreSecuredWithTheSecOcLayout) {
   for (const auto& m : dbc().messages) {
     SCOPED_TRACE(m.name);
-    const bool secured = m.id == can::ids::kWheelCmd;
+    const bool secured = m.id == can::ids::kWheelCmd || m.id == can::ids::kOperatorReset;
     EXPECT_EQ(m.attribute("SecOC_MacBits").value_or(0), secured ? 8 * can::kSecOcMacBytes : 0);
     EXPECT_EQ(m.attribute("SecOC_FreshnessTxBits").value_or(0),
               secured ? can::kSecOcFreshnessTxBits : 0);
-    if (secured) EXPECT_EQ(m.attribute("E2E_DataID").value_or(0), 0);
+    if (!secured) continue;
+    EXPECT_EQ(m.attribute("E2E_DataID").value_or(0), 0);
+    // The SecOC layout constants (secoc.hpp) hold for every secured message.
+    const std::string prefix = m.id == can::ids::kWheelCmd ? "WheelCmd" : "OpReset";
+    const tools::DbcSignal* fv = m.signal(prefix + "_Freshness");
+    const tools::DbcSignal* mac = m.signal(prefix + "_MAC");
+    ASSERT_NE(fv, nullptr);
+    ASSERT_NE(mac, nullptr);
+    EXPECT_EQ(fv->start_bit, 8 * (can::kSecOcAuthenticBytes - 1) + 1);
+    EXPECT_EQ(fv->length, can::kSecOcFreshnessTxBits);
+    EXPECT_EQ(mac->start_bit, 8 * can::kSecOcMacOffset);
+    EXPECT_EQ(mac->length, 8 * can::kSecOcMacBytes);
+    EXPECT_EQ(m.dlc, hal::kCanMaxDlen);
   }
 }
 

@@ -38,7 +38,7 @@ struct ControlRig {
         ticks_[i] += ticks_per_cycle_;
         can::WheelFeedback fb;
         fb.encoder_ticks = ticks_[i];
-        fb.omega_rad_s = 3.0;
+        fb.omega_rad_s = omega_rad_s_;
         hal::CanFrame f = can::encode(fb, w);
         fb_e2e_[i].protect(f);
         bus_.inject(f);
@@ -75,6 +75,7 @@ struct ControlRig {
   bool feedback_ = true;
   bool decisions_on_ = true;
   std::int32_t ticks_per_cycle_ = 20;
+  double omega_rad_s_ = 3.0;  // the measured wheel speed the feedback reports
   std::array<can::E2eSender, 2> fb_e2e_{can::E2eSender(can::e2e_data_id(can::ids::kWheelFbLeft)),
                                         can::E2eSender(can::e2e_data_id(can::ids::kWheelFbRight))};
   std::array<std::int32_t, 2> ticks_{0, 0};

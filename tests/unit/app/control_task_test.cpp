@@ -47,6 +47,22 @@ class ControlFixture : public ::testing::Test, protected QueueOwner, protected t
     bus_.inject(f);
   }
 
+  // An OP_RESET from the operator node, authenticated with `sender` (the rig's key by
+  // default); returns the frame sent.
+  hal::CanFrame send_reset(can::SecOcSender& sender, bool request = true) {
+    hal::CanFrame f = can::encode(can::OperatorReset{request, 9});
+    sender.protect(f);
+    bus_.inject(f);
+    return f;
+  }
+  // The wheels stop (measured speed 0, no more ticks) and stay so for `cycles` cycles.
+  void stand_still(int cycles) {
+    omega_rad_s_ = 0.0;
+    ticks_per_cycle_ = 0;
+    for (int i = 0; i < cycles; ++i)
+      cycle();
+  }
+
   void run_until_driving() {
     for (int i = 0; i < 30; ++i)
       cycle();
@@ -57,6 +73,7 @@ class ControlFixture : public ::testing::Test, protected QueueOwner, protected t
   }
 
   can::E2eSender estop_e2e_{can::e2e_data_id(can::ids::kEStop)};
+  can::SecOcSender operator_{};
 };
 
 TEST_F(ControlFixture, NoWheelMotionBeforeTheSupervisorEnablesIt) {
@@ -112,6 +129,89 @@ TEST_F(ControlFixture, EstopFrameLatchesEvenAfterARelease) {
   EXPECT_EQ(sup_.state(), exec::SafetyState::kSafeStop);
   EXPECT_EQ(task_.counters().estop_frames, 2U);
   EXPECT_FALSE(last_command().enable);
+}
+
+// SAFETY.md, operator reset: an authenticated OP_RESET leaves SAFE_STOP only once the
+// e-stop is released and both wheels are still; then the mission resumes (its start is the
+// first decision, as at boot) with the wheels ramping up from rest.
+TEST_F(ControlFixture, OperatorResetLeavesSafeStopOnlyWhenReleasedAndStill) {
+  ASSERT_TRUE(operator_.set_key(kCmdKey));
+  run_until_driving();
+  send_estop(true);
+  cycle();
+  ASSERT_EQ(sup_.state(), exec::SafetyState::kSafeStop);
+  stand_still(20);
+  send_reset(operator_);  // still pressed: refused
+  cycle();
+  EXPECT_EQ(sup_.state(), exec::SafetyState::kSafeStop);
+  EXPECT_EQ(sup_.reset_refused_by(), exec::SafetyCause::kEstop);
+  send_estop(false);
+  omega_rad_s_ = 0.4;  // released, but a wheel is still turning (pushed, rolling)
+  for (int i = 0; i < 20; ++i)
+    cycle();
+  send_reset(operator_);
+  cycle();
+  EXPECT_EQ(sup_.state(), exec::SafetyState::kSafeStop);
+  EXPECT_EQ(sup_.reset_refused_by(), exec::SafetyCause::kWheelsMoving);
+  EXPECT_FALSE(last_command().enable);
+  stand_still(20);
+  send_reset(operator_);
+  cycle();
+  EXPECT_EQ(sup_.state(), exec::SafetyState::kReady);
+  EXPECT_EQ(sup_.last_cause(), exec::SafetyCause::kOperatorReset);
+  EXPECT_FALSE(last_command().enable);  // the reset itself moves nothing
+  EXPECT_EQ(task_.counters().reset_frames, 3U);
+  EXPECT_EQ(sup_.cause_count(exec::SafetyCause::kResetRefused), 2U);
+  cycle();
+  EXPECT_EQ(sup_.state(), exec::SafetyState::kRun);
+  const can::WheelCommand c = last_command();
+  EXPECT_TRUE(c.enable);
+  EXPECT_LT(std::fabs(c.left_omega_rad_s), 1.0);  // ramping from rest, not a jump
+}
+
+TEST_F(ControlFixture, ForgedOrReplayedResetIsRefused) {
+  ASSERT_TRUE(operator_.set_key(kCmdKey));
+  run_until_driving();
+  feedback_ = false;
+  for (int i = 0; i < 15; ++i)
+    cycle();
+  ASSERT_EQ(sup_.state(), exec::SafetyState::kSafeStop);
+  const hal::CanFrame refused = send_reset(operator_);  // while feedback is still lost
+  cycle();
+  EXPECT_EQ(sup_.reset_refused_by(), exec::SafetyCause::kCanFeedbackTimeout);
+  feedback_ = true;
+  stand_still(20);
+  can::SecOcSender forger;
+  ASSERT_TRUE(forger.set_key(can::SecOcKey{1, 2, 3}));  // not the key
+  send_reset(forger);
+  cycle();
+  bus_.inject(refused);  // an authentic frame, replayed
+  cycle();
+  hal::CanFrame unsigned_frame = can::encode(can::OperatorReset{true, 9});
+  bus_.inject(unsigned_frame);  // no MAC at all
+  cycle();
+  EXPECT_EQ(sup_.state(), exec::SafetyState::kSafeStop);
+  EXPECT_EQ(task_.counters().reset_frames_rejected, 3U);
+  EXPECT_EQ(task_.reset_auth_counters().replayed, 1U);
+  EXPECT_EQ(task_.reset_auth_counters().bad_mac, 2U);
+  send_reset(operator_, false);  // authentic, but no request: nothing happens
+  cycle();
+  EXPECT_EQ(sup_.state(), exec::SafetyState::kSafeStop);
+  send_reset(operator_);
+  cycle();
+  EXPECT_EQ(sup_.state(), exec::SafetyState::kReady);
+}
+
+TEST_F(ControlFixture, WithoutAKeyNoResetIsAccepted) {
+  exec::SafetySupervisor sup;
+  FakeHost host;
+  ControlTask unkeyed(make_config(), clock_, bus_, sup, decisions_, camera_, pose_, host, nullptr);
+  ASSERT_TRUE(operator_.set_key(kCmdKey));
+  send_reset(operator_);
+  clock_.advance(kPeriod);
+  unkeyed.run(clock_.now_ns());
+  EXPECT_EQ(unkeyed.counters().reset_frames, 0U);
+  EXPECT_EQ(unkeyed.reset_auth_counters().no_key, 1U);
 }
 
 TEST_F(ControlFixture, CorruptedFeedbackIsRejectedAndCounted) {

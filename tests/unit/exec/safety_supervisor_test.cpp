@@ -250,7 +250,45 @@ TEST_F(SafetySupervisorTest, ResetRefusedWhileStillUnhealthy) {
   ticks(5);
   EXPECT_EQ(sup.state(), S::kSafeStop);
   in.operator_reset = false;
+  ticks(5);  // feedback back (and the wheels still) for 110 ms: longer than reset_still_ns
+  press_reset();
+  EXPECT_EQ(sup.state(), S::kReady);
+}
+
+TEST_F(SafetySupervisorTest, ResetRefusedWhileAWheelTurns) {
+  to_run();
+  in.estop_latched = true;
   tick();
+  in.estop_latched = false;
+  ASSERT_EQ(sup.state(), S::kSafeStop);
+  in.wheel_omega_rad_s = {0.0, -0.3};  // coasting, or pushed by hand
+  ticks(20);
+  press_reset();
+  EXPECT_EQ(sup.state(), S::kSafeStop);
+  EXPECT_EQ(sup.reset_refused_by(), C::kWheelsMoving);
+  in.wheel_omega_rad_s = {0.0, 0.04};  // within reset_max_wheel_omega_rad_s: still
+  ticks(5);                            // but for 60 ms only
+  press_reset();
+  EXPECT_EQ(sup.state(), S::kSafeStop);
+  ticks(5);
+  press_reset();
+  EXPECT_EQ(sup.state(), S::kReady);
+  EXPECT_EQ(sup.cause_count(C::kResetRefused), 2U);
+}
+
+TEST_F(SafetySupervisorTest, StillnessNeedsFreshFeedback) {
+  to_run();
+  feedback_alive = {false, true};  // the left wheel's speed is unknown
+  ticks(kFeedbackTicks);
+  ASSERT_EQ(sup.state(), S::kSafeStop);
+  press_reset();
+  EXPECT_EQ(sup.reset_refused_by(), C::kCanFeedbackTimeout);
+  feedback_alive = {true, true};
+  tick();
+  press_reset();  // fresh again, but not yet still for reset_still_ns
+  EXPECT_EQ(sup.reset_refused_by(), C::kWheelsMoving);
+  EXPECT_EQ(sup.state(), S::kSafeStop);
+  ticks(10);
   press_reset();
   EXPECT_EQ(sup.state(), S::kReady);
 }
@@ -265,7 +303,7 @@ TEST_F(SafetySupervisorTest, MotorFaultStops) {
   press_reset();
   EXPECT_EQ(sup.state(), S::kSafeStop);  // still faulted
   in.motor_fault = {false, false};
-  tick();
+  ticks(10);  // and the wheels still for reset_still_ns
   press_reset();
   EXPECT_EQ(sup.state(), S::kReady);
 }
@@ -384,7 +422,7 @@ TEST_F(SafetySupervisorTest, EstopsAreNotCountedAsRepeatedFaults) {
     in.estop_latched = true;
     ASSERT_EQ(tick(), S::kSafeStop);
     in.estop_latched = false;
-    tick();
+    ticks(10);  // the wheels still for reset_still_ns
     press_reset();
     ASSERT_EQ(sup.state(), S::kReady);
   }
@@ -502,7 +540,7 @@ TEST_F(SafetySupervisorTest, ThirdFaultStopInAMinuteLatchesFault) {
     in.consecutive_deadline_misses = 3;
     ASSERT_EQ(tick(), S::kSafeStop);
     in.consecutive_deadline_misses = 0;
-    tick();
+    ticks(10);  // the wheels still for reset_still_ns
     press_reset();
     press_start();
     ASSERT_EQ(sup.state(), S::kRun);
