@@ -85,7 +85,7 @@ inline constexpr std::array kHeartbeat{
 inline constexpr std::array<MessageSpec, 7> kMessages{{
     {"ESTOP", "EStop", ids::kEStop, 4, "FW", 0x0A80, 0, sig::kEStop},
     {"OP_RESET", "OpReset", ids::kOperatorReset, 8, "OP", 0, 0, sig::kOperatorReset},  // SecOC
-    {"WHEEL_CMD", "WheelCmd", ids::kWheelCmd, 8, "FW", 0, 10, sig::kWheelCmd},  // SecOC
+    {"WHEEL_CMD", "WheelCmd", ids::kWheelCmd, 8, "FW", 0, 10, sig::kWheelCmd},         // SecOC
     {"WHEEL_FB_L", "WheelFbL", ids::kWheelFbLeft, 8, "MCL", 0x0B81, 10, sig::kWheelFb},
     {"WHEEL_FB_R", "WheelFbR", ids::kWheelFbRight, 8, "MCR", 0x0B82, 10, sig::kWheelFb},
     {"MC_HEARTBEAT_L", "HbL", ids::kHeartbeatLeft, 8, "MCL", 0x0F01, 100, sig::kHeartbeat},

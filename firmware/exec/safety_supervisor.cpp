@@ -103,9 +103,19 @@ SafetySupervisor::Health SafetySupervisor::assess(const SafetyInputs& in) {
                     older_than(in.last_feedback_ns[1], now, config_.feedback_timeout_ns);
   h.motor_fault = in.motor_fault[0] || in.motor_fault[1];
   h.estop = in.estop_latched;
-  const double still = config_.reset_max_wheel_omega_rad_s;
-  const bool still_now = !h.feedback_lost && std::fabs(in.wheel_omega_rad_s[0]) <= still &&
-                         std::fabs(in.wheel_omega_rad_s[1]) <= still;
+  bool still_now = !h.feedback_lost;
+  const double dt_ns =
+      first_step_ ? 0.0 : static_cast<double>(std::max<hal::TimeNs>(now - last_now_ns_, 0));
+  const double alpha = config_.reset_still_ns > 0
+                           ? std::min(1.0, dt_ns / static_cast<double>(config_.reset_still_ns))
+                           : 1.0;
+  for (std::size_t w = 0; w < 2; ++w) {
+    const double omega = in.wheel_omega_rad_s[w];
+    omega_mean_rad_s_[w] =
+        first_step_ ? omega : omega_mean_rad_s_[w] + alpha * (omega - omega_mean_rad_s_[w]);
+    still_now = still_now && std::fabs(omega) <= config_.reset_max_wheel_sample_rad_s &&
+                std::fabs(omega_mean_rad_s_[w]) <= config_.reset_max_wheel_omega_rad_s;
+  }
   if (!still_now) {
     still_since_ns_ = kNeverNs;
   } else if (still_since_ns_ < 0 || now < still_since_ns_) {

@@ -91,9 +91,14 @@ struct SafetyConfig {
   // repeated_fault_window_ns latch FAULT instead (the last one goes to FAULT).
   std::uint32_t repeated_fault_limit = 3;  // clamped to [1, kMaxRepeatedFaultLimit]
   hal::TimeNs repeated_fault_window_ns = 60 * hal::kNsPerS;
-  // An operator reset needs both wheels still: measured |ω| at most this on both, in every
-  // feedback frame for reset_still_ns (so a wheel passing through zero is not "still").
+  // An operator reset needs both wheels still for reset_still_ns: each wheel's measured |ω|
+  // averaged over about reset_still_ns (an exponential mean with that time constant) at
+  // most reset_max_wheel_omega_rad_s, and no single reading above
+  // reset_max_wheel_sample_rad_s. The mean, because a still wheel whose encoder sits on an
+  // edge reads ±1 tick per feedback period (±0.153 rad/s at 4096 ticks/rev, 10 ms); the
+  // single-reading bound, so that a wheel swinging back and forth is not still.
   double reset_max_wheel_omega_rad_s = 0.05;
+  double reset_max_wheel_sample_rad_s = 0.5;
   hal::TimeNs reset_still_ns = 100 * hal::kNsPerMs;
 };
 
@@ -202,6 +207,7 @@ class SafetySupervisor {
   bool estop_latched_ = false;
   SafetyCause reset_refused_by_ = SafetyCause::kNone;
   hal::TimeNs still_since_ns_ = kNeverNs;
+  std::array<double, 2> omega_mean_rad_s_{0.0, 0.0};  // exponential, time constant reset_still_ns
   hal::TimeNs state_entered_ns_ = 0;
   hal::TimeNs camera_good_since_ns_ = kNeverNs;
   std::uint32_t e2e_prev_ = 0;

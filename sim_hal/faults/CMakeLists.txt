@@ -4,6 +4,7 @@ add_library(parallax_sim_faults STATIC
   fault_scenario.cpp
   fault_report.cpp
   can_fault_bus.cpp
-  camera_faults.cpp)
+  camera_faults.cpp
+  operator_node.cpp)
 target_link_libraries(parallax_sim_faults PUBLIC parallax_sim_plant parallax_can parallax_hal
                       PRIVATE nlohmann_json::nlohmann_json)

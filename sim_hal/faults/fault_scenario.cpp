@@ -13,14 +13,16 @@ namespace {
 using nlohmann::json;
 
 constexpr std::array<const char*, kFaultKindCount> kKindNames = {
-    "can_loss",     "can_burst",        "can_corrupt",    "can_delay",    "can_bus_off",
-    "mc_silent",    "motor_stall",      "encoder_glitch", "camera_drop",  "camera_frozen",
-    "camera_black", "camera_saturated", "camera_noise",   "clock_jitter", "sim_kill"};
+    "can_loss",       "can_burst",        "can_corrupt",    "can_delay",    "can_bus_off",
+    "mc_silent",      "motor_stall",      "encoder_glitch", "camera_drop",  "camera_frozen",
+    "camera_black",   "camera_saturated", "camera_noise",   "clock_jitter", "sim_kill",
+    "operator_estop", "operator_reset"};
 
 constexpr std::array<const char*, kFaultKindCount> kCountUnits = {
     "frames lost",        "frames lost",      "bits flipped",  "frames delayed", "frames refused",
     "ms silent",          "ms loaded",        "glitches",      "frames dropped", "frames repeated",
-    "frames blacked out", "frames saturated", "frames noised", "ticks jittered", "kills"};
+    "frames blacked out", "frames saturated", "frames noised", "ticks jittered", "kills",
+    "frames sent",        "resets sent"};
 
 bool is_can(FaultKind k) {
   return k == FaultKind::kCanLoss || k == FaultKind::kCanBurst || k == FaultKind::kCanCorrupt ||
@@ -111,6 +113,10 @@ std::string parse_fault(const json& j, const std::string& at, Fault& f) {
 }
 
 }  // namespace
+
+bool is_operator_action(FaultKind k) {
+  return k == FaultKind::kOperatorEstop || k == FaultKind::kOperatorReset;
+}
 
 const char* to_string(FaultKind k) {
   const auto i = static_cast<std::size_t>(k);

@@ -26,8 +26,13 @@ enum class FaultKind : std::uint8_t {
   kCameraNoise,      // Gaussian noise of `strength` grey levels (1 σ) added per pixel
   kClockJitter,      // the time given to the firmware is off by up to ± `strength` ms
   kSimKill,          // at start_s the simulator kills itself (SIGKILL)
+  // Operator actions, not faults: the simulator's operator node (operator_node.hpp).
+  kOperatorEstop,  // ESTOP Latch=1 at start_s, Latch=0 (release) at end_s
+  kOperatorReset,  // one authenticated OP_RESET at start_s
 };
-inline constexpr std::size_t kFaultKindCount = 15;
+inline constexpr std::size_t kFaultKindCount = 17;
+// True for the operator's actions (sent by the operator node, not injected as faults).
+bool is_operator_action(FaultKind k);
 
 const char* to_string(FaultKind k);
 // What a fault's count counts ("frames dropped", ...), for the reports.

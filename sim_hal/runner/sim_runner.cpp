@@ -21,6 +21,7 @@
 #include "sim_hal/faults/can_fault_bus.hpp"
 #include "sim_hal/faults/clock_jitter.hpp"
 #include "sim_hal/faults/motor_faults.hpp"
+#include "sim_hal/faults/operator_node.hpp"
 #include "sim_hal/lockstep/lockstep_channel.hpp"
 #include "sim_hal/motor/motor_controller.hpp"
 #include "sim_hal/plant/diff_drive_plant.hpp"
@@ -86,6 +87,8 @@ struct SimRunner::Impl {
   FaultScenario faults;
   FaultTally tally;
   std::unique_ptr<CanFaultBus> fault_bus[2];
+  std::unique_ptr<hal::CanBus> operator_bus;  // the operator node's (operator actions only)
+  std::unique_ptr<OperatorNode> operator_node;
   std::unique_ptr<CameraFaults> camera_faults;
   std::unique_ptr<ClockJitter> clock_jitter;
   std::unique_ptr<CameraWriter> camera;
@@ -325,9 +328,22 @@ bool SimRunner::init() {
   can::KeyHolder key;  // wiped on every return
   std::string key_error;
   s.key_status = hal::load_key_file(s.cfg.can_key_path, key.key(), key_error);
+  if (OperatorNode::needed(s.faults)) {
+    auto op = open_bus(s.cfg.can_spec);
+    if (!op.bus) {
+      error_ = op.error;
+      return false;
+    }
+    s.operator_bus = std::move(op.bus);
+    s.operator_node = std::make_unique<OperatorNode>(*s.operator_bus, s.faults, s.tally);
+  }
   if (s.key_status == hal::KeyFileStatus::kOk) {
     MotorController* const nodes[2] = {s.mc[0].get(), s.mc[1].get()};
     if (!key_nodes(std::span<MotorController* const>(nodes), key.key(), error_)) return false;
+    if (s.operator_node && !s.operator_node->set_key(key.key())) {
+      error_ = "the operator node refused the CAN key: not starting";
+      return false;
+    }
   }
   key.reset();
   if (s.key_status != hal::KeyFileStatus::kOk)
@@ -418,6 +434,7 @@ SimReport SimRunner::run() {
     const double t_s = static_cast<double>(t) * 1e-9;
     if (!s.reach_time(t, fw_timeout, r)) break;
     s.drain_log(t, r);
+    if (s.operator_node) s.operator_node->step(t_s);
     if (s.faults.empty()) {
       s.mc[0]->step(t);
       s.mc[1]->step(t);

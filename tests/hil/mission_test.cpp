@@ -211,4 +211,47 @@ TEST(HilMission, KillingTheSimulatorStopsTheFirmwareSafely) {
   }
 }
 
+// firmware/exec/SAFETY.md, operator reset: the simulator's operator node presses the e-stop
+// at 3 s and releases it at 4 s, and sends an authenticated OP_RESET at 3.5 s (button still
+// pressed: refused) and at 5 s (released, robot still: accepted). The robot stops, stays
+// stopped through the release, and resumes only after the second reset; it still reaches the
+// goal.
+TEST(HilMission, OperatorResetLeavesSafeStopOnlyWhenSafeAndTheMissionResumes) {
+  const std::string scenario = std::string(PARALLAX_HIL_OUT) + "/operator_reset.json";
+  fs::create_directories(PARALLAX_HIL_OUT);
+  std::ofstream(scenario) << R"({"faults": [
+    {"kind": "operator_estop", "start_s": 3.0, "end_s": 4.0},
+    {"kind": "operator_reset", "start_s": 3.5, "end_s": 3.6},
+    {"kind": "operator_reset", "start_s": 5.0, "end_s": 5.1}]})";
+  const MissionRun r = mission("operator_reset",
+                               "--world random:505 --timeout-s 60 --save-every 0 "
+                               "--faults " +
+                                   scenario + " --channel " + channel("r"));
+  ASSERT_TRUE(r.report.is_object()) << "no report; see " << r.dir << ".txt";
+  ASSERT_TRUE(real_firmware()) << "needs parallax-fw's supervisor";
+  EXPECT_EQ(r.report["outcome"], "goal") << r.report["sim_report"].dump();
+  const json& fw = r.report["firmware_report"];
+  ASSERT_TRUE(fw.is_object());
+  const json& sup = fw["supervisor"];
+  EXPECT_EQ(sup["cause_counts"].value("reset_refused", 0), 1) << sup.dump();
+  EXPECT_EQ(sup["cause_counts"].value("operator_reset", 0), 1) << sup.dump();
+  EXPECT_EQ(sup["reset_refused_by"], "estop");
+  EXPECT_EQ(fw["control"]["reset_frames"], 2);
+  EXPECT_EQ(fw["control"]["reset_frames_rejected"], 0);
+  // SAFE_STOP (estop) at 3 s, READY (operator_reset) at 5 s, then RUN and the goal.
+  double stop_s = -1.0;
+  double reset_s = -1.0;
+  double restart_s = -1.0;
+  for (const json& h : sup["history"]) {
+    if (h["to"] == "SAFE_STOP" && h["cause"] == "estop") stop_s = h["t_s"].get<double>();
+    if (h["to"] == "READY" && h["cause"] == "operator_reset") reset_s = h["t_s"].get<double>();
+    if (h["to"] == "RUN" && reset_s > 0.0 && restart_s < 0.0) restart_s = h["t_s"].get<double>();
+  }
+  EXPECT_GE(stop_s, 3.0) << sup.dump();
+  EXPECT_LE(stop_s, 3.05) << sup.dump();
+  EXPECT_GE(reset_s, 5.0) << sup.dump();
+  EXPECT_LE(reset_s, 5.05) << sup.dump();
+  EXPECT_GT(restart_s, reset_s) << sup.dump();
+}
+
 }  // namespace

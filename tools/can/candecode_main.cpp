@@ -41,7 +41,21 @@ void declare_options(CLI::App& app, Options& o) {
 
 // Decodes and checks every line of `in`, printing them and the per-message summary; false
 // when a line was not a candump line.
-bool decode(std::istream& in, can::SecOcReceiver& auth, const Options& o) {
+// Secured messages (SECOC.md): one receiver per id, each with its own freshness.
+struct Auth {
+  can::SecOcReceiver wheel_cmd{can::ids::kWheelCmd};
+  can::SecOcReceiver operator_reset{can::ids::kOperatorReset};
+  [[nodiscard]] bool keyed() const { return wheel_cmd.keyed(); }
+  bool set_key(const can::SecOcKey& key) {
+    const bool cmd = wheel_cmd.set_key(key);
+    return operator_reset.set_key(key) && cmd;
+  }
+  can::SecOcStatus verify(const hal::CanFrame& f) {
+    return f.id() == can::ids::kOperatorReset ? operator_reset.verify(f) : wheel_cmd.verify(f);
+  }
+};
+
+bool decode(std::istream& in, Auth& auth, const Options& o) {
   const long every = o.every;
   struct Stream {
     can::E2eReceiver rx{can::E2eReceiverConfig{}};
@@ -111,7 +125,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (const auto exit = cli.parse(argc, argv)) return *exit;
-  can::SecOcReceiver auth(can::ids::kWheelCmd);
+  Auth auth;
   if (!o.key_path.empty()) {
     can::SecOcKey key{};
     std::string err;

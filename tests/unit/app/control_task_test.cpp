@@ -154,7 +154,7 @@ TEST_F(ControlFixture, OperatorResetLeavesSafeStopOnlyWhenReleasedAndStill) {
   EXPECT_EQ(sup_.state(), exec::SafetyState::kSafeStop);
   EXPECT_EQ(sup_.reset_refused_by(), exec::SafetyCause::kWheelsMoving);
   EXPECT_FALSE(last_command().enable);
-  stand_still(20);
+  stand_still(40);  // the speed's mean decays (time constant 100 ms), then 100 ms still
   send_reset(operator_);
   cycle();
   EXPECT_EQ(sup_.state(), exec::SafetyState::kReady);
@@ -180,7 +180,7 @@ TEST_F(ControlFixture, ForgedOrReplayedResetIsRefused) {
   cycle();
   EXPECT_EQ(sup_.reset_refused_by(), exec::SafetyCause::kCanFeedbackTimeout);
   feedback_ = true;
-  stand_still(20);
+  stand_still(60);  // 3 rad/s before: the mean decays, then 100 ms still
   can::SecOcSender forger;
   ASSERT_TRUE(forger.set_key(can::SecOcKey{1, 2, 3}));  // not the key
   send_reset(forger);

@@ -261,19 +261,32 @@ TEST_F(SafetySupervisorTest, ResetRefusedWhileAWheelTurns) {
   tick();
   in.estop_latched = false;
   ASSERT_EQ(sup.state(), S::kSafeStop);
-  in.wheel_omega_rad_s = {0.0, -0.3};  // coasting, or pushed by hand
-  ticks(20);
+  in.wheel_omega_rad_s = {0.0, -0.1};  // rolling slowly (5 mm/s): pushed by hand
+  ticks(50);
   press_reset();
   EXPECT_EQ(sup.state(), S::kSafeStop);
   EXPECT_EQ(sup.reset_refused_by(), C::kWheelsMoving);
-  in.wheel_omega_rad_s = {0.0, 0.04};  // within reset_max_wheel_omega_rad_s: still
-  ticks(5);                            // but for 60 ms only
+  for (int i = 0; i < 50; ++i) {  // swinging back and forth: averages to zero, but is not still
+    in.wheel_omega_rad_s = {0.0, i % 2 == 0 ? 0.8 : -0.8};
+    tick();
+  }
   press_reset();
   EXPECT_EQ(sup.state(), S::kSafeStop);
-  ticks(5);
+  EXPECT_EQ(sup.reset_refused_by(), C::kWheelsMoving);
+  // Still, its encoder on an edge: ±1 tick per 10 ms reads ±0.153 rad/s (4096 ticks/rev).
+  for (int i = 0; i < 5; ++i) {
+    in.wheel_omega_rad_s = {i % 2 == 0 ? 0.153 : -0.153, 0.0};
+    tick();
+  }
+  press_reset();  // still for 60 ms only
+  EXPECT_EQ(sup.state(), S::kSafeStop);
+  for (int i = 0; i < 20; ++i) {  // (the swing's mean has decayed too)
+    in.wheel_omega_rad_s = {i % 2 == 0 ? 0.153 : -0.153, 0.0};
+    tick();
+  }
   press_reset();
-  EXPECT_EQ(sup.state(), S::kReady);
-  EXPECT_EQ(sup.cause_count(C::kResetRefused), 2U);
+  EXPECT_EQ(sup.state(), S::kReady) << to_string(sup.reset_refused_by());
+  EXPECT_EQ(sup.cause_count(C::kResetRefused), 3U);
 }
 
 TEST_F(SafetySupervisorTest, StillnessNeedsFreshFeedback) {
