@@ -28,8 +28,9 @@ void declare_options(CLI::App& app, Options& o) {
   namespace cli = parallax::cli;
   parallax::sim::SimConfig& c = o.cfg;
   cli::value(app, "--world", c.world_spec,
-             "paper6x6 | paper7x10 | random:SEED[,size=WxH,obstacles=N,moving=M] | "
-             "clutter:SEED[,density=D,length=L,width=W] | FILE.json",
+             "paper6x6 | paper7x10 | random:SEED[,size=WxH,obstacles=N,moving=M,walkers=B] | "
+             "crowd:SEED[,n=N,radius=R,walkers=B] | clutter:SEED[,density=D,length=L,width=W] | "
+             "FILE.json (B: blind | reactive)",
              {.metavar = "W"});
   cli::value(app, "--dump", o.dump_dir,
              "write the stereo views, ground truth and map as PNGs, then exit", {.metavar = "DIR"});

@@ -18,6 +18,12 @@ std::string report_to_json(const SimReport& r) {
       {"x_m", r.final_pose.x_m}, {"y_m", r.final_pose.y_m}, {"yaw_rad", r.final_pose.yaw_rad}};
   j["collision_time_s"] = r.collision_time_s;
   j["collision_obstacle_id"] = r.collision_obstacle_id;
+  const bool collided = r.outcome == "collision";
+  j["collision_at_fault"] = collided ? nlohmann::ordered_json(r.collision_at_fault) : nullptr;
+  j["collision_speed_into_m_s"] =
+      collided ? nlohmann::ordered_json(r.collision_speed_into_m_s) : nullptr;
+  j["collisions"] = collided ? 1 : 0;
+  j["collisions_at_fault"] = collided && r.collision_at_fault ? 1 : 0;
   j["camera_frames"] = r.camera_frames;
   char hash[20];
   std::snprintf(hash, sizeof(hash), "%016llx", static_cast<unsigned long long>(r.image_hash));

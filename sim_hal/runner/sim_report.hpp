@@ -27,6 +27,10 @@ struct SimReport {
   Pose2d final_pose{};
   double collision_time_s = -1.0;
   int collision_obstacle_id = -1;  // 0 = wall
+  // The robot's speed towards the contact point then, and whether that makes it the
+  // robot's fault (sim::robot_at_fault: moving into it faster than kAtFaultSpeed_m_s).
+  double collision_speed_into_m_s = 0.0;
+  bool collision_at_fault = false;
   std::uint64_t camera_frames = 0;
   std::uint64_t image_hash = 0;  // FNV-1a over every published image byte
   std::uint64_t can_frames_logged = 0;

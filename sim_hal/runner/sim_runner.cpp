@@ -33,6 +33,7 @@
 #include "sim_hal/world/grid_planner.hpp"
 #include "sim_hal/world/make_world.hpp"
 #include "sim_hal/world/map_image.hpp"
+#include "sim_hal/world/walkers.hpp"
 
 namespace parallax::sim {
 
@@ -188,10 +189,18 @@ struct SimRunner::Impl {
   // stops. Returns the pose after the tick.
   Pose2d advance_plant(double t_s, bool& collided, SimReport& r) {
     const Pose2d before = plant->pose();
-    if (const Contact c = robot->advance(world, t_s, 1e-3); c.hit) {
+    const double dt_s = 1e-3;
+    // Reactive walkers step over the tick seeing the robot as it is at its start.
+    const Eigen::Vector2d velocity_m_s =
+        plant->linear_m_s() * Eigen::Vector2d(std::cos(before.yaw_rad), std::sin(before.yaw_rad));
+    advance_walkers(world, t_s + dt_s,
+                    {{before.x_m, before.y_m}, velocity_m_s, robot->disc().radius_m});
+    if (const Contact c = robot->advance(world, t_s, dt_s); c.hit) {
       collided = true;
       r.collision_time_s = c.t_s;
       r.collision_obstacle_id = c.obstacle_id;
+      r.collision_speed_into_m_s = speed_into_contact_m_s(c, velocity_m_s);
+      r.collision_at_fault = robot_at_fault(c, velocity_m_s);
       r.outcome = "collision";
     }
     const Pose2d p = plant->pose();

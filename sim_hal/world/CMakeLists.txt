@@ -16,6 +16,8 @@ add_library(parallax_sim_world STATIC
   world_compare.cpp
   paper_arenas.cpp
   random_world.cpp
+  crowd_world.cpp
+  walkers.cpp
   clutter_world.cpp
   dead_ends.cpp
   make_world.cpp

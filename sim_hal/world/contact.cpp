@@ -196,4 +196,16 @@ Contact first_contact(const World& w, const Vec& p0_m, const Vec& p1_m, double t
   return best;
 }
 
+double speed_into_contact_m_s(const Contact& c, const Eigen::Vector2d& robot_velocity_m_s) {
+  const Vec towards = c.point_m - c.robot_centre_m;
+  const double d = towards.norm();
+  if (!(d > 1e-12)) return 0.0;
+  return robot_velocity_m_s.dot(towards) / d;
+}
+
+bool robot_at_fault(const Contact& c, const Eigen::Vector2d& robot_velocity_m_s,
+                    double threshold_m_s) {
+  return c.hit && speed_into_contact_m_s(c, robot_velocity_m_s) > threshold_m_s;
+}
+
 }  // namespace parallax::sim

@@ -48,4 +48,18 @@ Contact first_contact(const World& w, const Eigen::Vector2d& p0_m, const Eigen::
                       double t0_s, double t1_s, const RobotDisc& robot = {},
                       Movers movers = Movers::kInclude);
 
+// Who is at fault for a contact. The robot is at fault when it was moving into what it
+// touched: its velocity's component along the direction from its centre to the contact
+// point exceeds kAtFaultSpeed_m_s. Hit while stopped, while turning on the spot or while
+// moving away, it is not (a walker walked into it).
+inline constexpr double kAtFaultSpeed_m_s = 0.05;
+
+// The robot's speed towards the contact point (m/s; negative: moving away); 0 when the
+// contact point is at the robot centre (no direction).
+double speed_into_contact_m_s(const Contact& c, const Eigen::Vector2d& robot_velocity_m_s);
+
+// speed_into_contact_m_s(c, v) > threshold_m_s, for a contact that hit.
+bool robot_at_fault(const Contact& c, const Eigen::Vector2d& robot_velocity_m_s,
+                    double threshold_m_s = kAtFaultSpeed_m_s);
+
 }  // namespace parallax::sim

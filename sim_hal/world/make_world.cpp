@@ -1,6 +1,7 @@
 #include "sim_hal/world/make_world.hpp"
 
 #include "sim_hal/world/clutter_world.hpp"
+#include "sim_hal/world/crowd_world.hpp"
 #include "sim_hal/world/paper_arenas.hpp"
 #include "sim_hal/world/random_world.hpp"
 #include "sim_hal/world/validate.hpp"
@@ -23,6 +24,17 @@ LoadResult make_world(const std::string& spec, const RobotDisc& robot) {
     if (!r.ok() ||
         (robot.radius_m == generated_for.radius_m && robot.height_m == generated_for.height_m))
       return r;
+  } else if (spec.rfind("crowd:", 0) == 0) {
+    const CrowdSpec parsed = parse_crowd_spec(spec);
+    if (!parsed.options) {
+      r.error = parsed.error;
+      return r;
+    }
+    r = make_crowd_world(*parsed.options);  // validated for the default robot while generating
+    const RobotDisc generated_for{};
+    if (!r.ok() ||
+        (robot.radius_m == generated_for.radius_m && robot.height_m == generated_for.height_m))
+      return r;
   } else if (spec.rfind("clutter:", 0) == 0) {
     const ClutterSpec parsed = parse_clutter_spec(spec);
     if (!parsed.options) {
@@ -35,7 +47,9 @@ LoadResult make_world(const std::string& spec, const RobotDisc& robot) {
     if (!r.ok()) return r;
   } else {
     r.error = "unknown world \"" + spec +
-              "\" (expected paper6x6, paper7x10, random:SEED[,size=WxH][,obstacles=N][,moving=M], "
+              "\" (expected paper6x6, paper7x10, "
+              "random:SEED[,size=WxH][,obstacles=N][,moving=M][,walkers=blind|reactive], "
+              "crowd:SEED[,n=N][,radius=R][,walkers=blind|reactive], "
               "clutter:SEED[,density=D][,length=L][,width=W] or a .json file)";
     return r;
   }

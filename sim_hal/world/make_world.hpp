@@ -10,7 +10,9 @@ namespace parallax::sim {
 
 // spec is one of:
 //   "paper6x6", "paper7x10"                    the paper's arenas (paper_arenas.hpp)
-//   "random:SEED[,size=WxH][,obstacles=N][,moving=M]"   random_world.hpp
+//   "random:SEED[,size=WxH][,obstacles=N][,moving=M][,walkers=blind|reactive]"
+//                                              random_world.hpp
+//   "crowd:SEED[,n=N][,radius=R][,walkers=blind|reactive]"   crowd_world.hpp
 //   "clutter:SEED[,density=D][,length=L][,width=W]"     clutter_world.hpp
 //   a path to a .json world file               world_json.hpp, WORLD_FORMAT.md
 // The world is then checked by validate_world() for `robot` (the simulated robot's disc,

@@ -16,6 +16,17 @@ double walk_length_m(const Obstacle& o) {
 std::vector<double> walk_breakpoints_s(const Obstacle& o, double t0_s, double t1_s) {
   std::vector<double> out;
   if (!o.moving() || !(t1_s > t0_s)) return out;
+  if (o.stepped()) {
+    // The track's step times (linear and constant-heading in between), up to its end.
+    const double dt = o.track.step_s;
+    const auto last = static_cast<double>(o.track.poses.size() - 1);
+    const double k_end = std::min(std::floor(t1_s / dt), last);
+    for (double k = std::max(std::floor(t0_s / dt), 0.0); k <= k_end; k += 1.0) {
+      const double t = k * dt;
+      if (t > t0_s && t < t1_s) out.push_back(t);
+    }
+    return out;
+  }
   const double total_m = walk_length_m(o);
   if (total_m <= 1e-9) return out;
   // obstacle_pose_at holds still before t = 0, then walks the polyline forth and back:

@@ -160,6 +160,7 @@ std::optional<World> draw(const RandomWorldOptions& o, Rng& rng) {
       });
       if (!apart_static || !apart_walks) continue;
       w.obstacles.push_back(make_walking_person(next_obstacle_id(w), {a, b}, speed, style));
+      w.obstacles.back().walker = o.walkers;
       walks.emplace_back(a, b);
       placed = true;
     }
@@ -210,8 +211,12 @@ RandomSpec parse_random_spec(const std::string& spec) {
     } else if (key == "moving") {
       if (!parse_number(value, o.moving))
         return fail("moving must be an integer, got \"" + value + "\"");
+    } else if (key == "walkers") {
+      if (!parse_walker_behaviour(value, o.walkers))
+        return fail("walkers must be blind or reactive, got \"" + value + "\"");
     } else {
-      return fail("unknown option \"" + key + "\" (expected size=WxH, obstacles=N, moving=M)");
+      return fail("unknown option \"" + key +
+                  "\" (expected size=WxH, obstacles=N, moving=M, walkers=blind|reactive)");
     }
   }
   if (!(o.size_x_m >= 2.0 && o.size_x_m <= 30.0 && o.size_y_m >= 2.0 && o.size_y_m <= 30.0)) {
@@ -228,7 +233,8 @@ RandomSpec parse_random_spec(const std::string& spec) {
 std::string random_spec_string(const RandomWorldOptions& o) {
   return "random:" + std::to_string(o.seed) + ",size=" + fmt_num(o.size_x_m) + "x" +
          fmt_num(o.size_y_m) + ",obstacles=" + std::to_string(o.obstacles) +
-         ",moving=" + std::to_string(o.moving);
+         ",moving=" + std::to_string(o.moving) +
+         (o.walkers == WalkerBehaviour::kReactive ? ",walkers=reactive" : "");
 }
 
 LoadResult make_random_world(const RandomWorldOptions& o) {

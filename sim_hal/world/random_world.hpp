@@ -1,4 +1,5 @@
-// Random feasible worlds from a seed: "random:42" or "random:42,size=8x8,obstacles=12,moving=2".
+// Random feasible worlds from a seed: "random:42" or "random:42,size=8x8,obstacles=12,moving=2"
+// (",walkers=reactive": the walking persons avoid the robot, walkers.hpp).
 //
 // Start and goal sit near opposite corners (which pair is random); obstacles are mostly
 // persons, placed mostly in a band around the start-to-goal line, kept apart from each
@@ -13,6 +14,7 @@
 #include <string>
 
 #include "sim_hal/world/load_result.hpp"
+#include "sim_hal/world/world.hpp"
 
 namespace parallax::sim {
 
@@ -24,6 +26,7 @@ struct RandomWorldOptions {
   double size_y_m = 6.0;
   int obstacles = 8;  // in total, walking persons included; 0..60
   int moving = 0;     // how many of the obstacles are walking persons; 0..obstacles
+  WalkerBehaviour walkers = WalkerBehaviour::kBlind;  // how the walking persons react
 };
 
 struct RandomSpec {
@@ -31,10 +34,12 @@ struct RandomSpec {
   std::string error;
 };
 
-// Parses "random:SEED[,size=WxH][,obstacles=N][,moving=M]" (options in any order).
+// Parses "random:SEED[,size=WxH][,obstacles=N][,moving=M][,walkers=blind|reactive]"
+// (options in any order).
 RandomSpec parse_random_spec(const std::string& spec);
 
-// The canonical spec of the options, used as the world's name.
+// The canonical spec of the options, used as the world's name (",walkers=reactive" only
+// when reactive, so blind worlds keep the names they always had).
 std::string random_spec_string(const RandomWorldOptions& o);
 
 // A validated world, or an error if the options are out of range or no feasible world

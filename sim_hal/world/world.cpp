@@ -17,7 +17,44 @@ const char* to_string(ObstacleKind k) {
   return "?";
 }
 
+const char* to_string(WalkerBehaviour b) {
+  return b == WalkerBehaviour::kReactive ? "reactive" : "blind";
+}
+
+bool parse_walker_behaviour(const std::string& s, WalkerBehaviour& b) {
+  if (s == "blind") {
+    b = WalkerBehaviour::kBlind;
+  } else if (s == "reactive") {
+    b = WalkerBehaviour::kReactive;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+Pose2d track_pose_at(const WalkerTrack& tr, double t_s) {
+  const std::vector<Pose2d>& p = tr.poses;
+  if (!(t_s > 0.0)) return p.front();
+  const double k_real = t_s / tr.step_s;
+  if (!(k_real < static_cast<double>(p.size() - 1))) return p.back();
+  const auto k = static_cast<std::size_t>(k_real);
+  const double f = k_real - static_cast<double>(k);
+  const Pose2d& a = p[k];
+  const Pose2d& b = p[k + 1];
+  // Heading constant within a step (the step's end), as the collision code assumes.
+  return {a.x_m + f * (b.x_m - a.x_m), a.y_m + f * (b.y_m - a.y_m), b.yaw_rad};
+}
+
+}  // namespace
+
 Pose2d obstacle_pose_at(const Obstacle& o, double t_s) {
+  if (o.stepped()) return track_pose_at(o.track, t_s);
+  return polyline_pose_at(o, t_s);
+}
+
+Pose2d polyline_pose_at(const Obstacle& o, double t_s) {
   if (!o.moving()) return {o.position_m.x(), o.position_m.y(), o.yaw_rad};
   // Walk the polyline forth and back (ping-pong) at constant speed.
   const auto& w = o.waypoints_m;

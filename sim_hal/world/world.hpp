@@ -38,6 +38,33 @@ struct Part {
   Texture texture = Texture::kNoise;
 };
 
+struct Pose2d {
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double yaw_rad = 0.0;
+};
+
+// How a walking person reacts to the robot. Blind walkers follow their polyline whatever
+// happens (a pure function of time); reactive ones see the robot in their field of view
+// and avoid it (walkers.hpp), so their motion depends on the robot and is stepped.
+enum class WalkerBehaviour : std::uint8_t { kBlind, kReactive };
+const char* to_string(WalkerBehaviour b);
+// "blind" or "reactive"; false (b unchanged) for anything else.
+bool parse_walker_behaviour(const std::string& s, WalkerBehaviour& b);
+
+// What a reactive walker has walked so far: its pose every step_s from t = 0 and the state
+// the next step starts from. Runtime state written by advance_walkers() (walkers.hpp), not
+// part of the world file. Empty poses: not stepped yet, and the walker follows its
+// polyline as a blind one does.
+struct WalkerTrack {
+  double step_s = 0.05;
+  std::vector<Pose2d> poses;  // poses[k] at t = k * step_s
+  Eigen::Vector2d velocity_m_s{0, 0};
+  std::size_t target = 1;        // index of the waypoint it heads for
+  int direction = 1;             // +1 along the waypoint list, -1 back
+  double robot_seen_s = -1e300;  // when it last saw the robot
+};
+
 struct Obstacle {
   int id = 0;  // unique in the world, > 0 (0 is "no obstacle" in instance images)
   ObstacleKind kind = ObstacleKind::kBox;
@@ -47,13 +74,12 @@ struct Obstacle {
   // Moving persons: walk waypoint to waypoint (then back along the list), at speed_m_s.
   std::vector<Eigen::Vector2d> waypoints_m;
   double speed_m_s = 0.0;
+  WalkerBehaviour walker = WalkerBehaviour::kBlind;  // only for a moving obstacle
+  WalkerTrack track;                                 // reactive walkers, once stepped
   [[nodiscard]] bool moving() const { return waypoints_m.size() >= 2 && speed_m_s > 0.0; }
-};
-
-struct Pose2d {
-  double x_m = 0.0;
-  double y_m = 0.0;
-  double yaw_rad = 0.0;
+  [[nodiscard]] bool reactive() const { return moving() && walker == WalkerBehaviour::kReactive; }
+  // A reactive walker with a track: its pose comes from the track, not the polyline.
+  [[nodiscard]] bool stepped() const { return reactive() && !track.poses.empty(); }
 };
 
 struct World {
@@ -79,8 +105,13 @@ struct PlacedPart {
   double yaw_rad = 0.0;
 };
 
-// Position and heading of an obstacle at time t_s.
+// Position and heading of an obstacle at time t_s. A stepped reactive walker: its track,
+// linear between steps with the heading of the step's end; before t = 0 its first pose,
+// after the last step its last pose (it waits until stepped further).
 Pose2d obstacle_pose_at(const Obstacle& o, double t_s);
+
+// The polyline pose alone (what a blind walker does), for any walking obstacle.
+Pose2d polyline_pose_at(const Obstacle& o, double t_s);
 
 // Appends the world-frame parts of every obstacle at t_s to `out` (cleared first).
 void place_parts(const World& w, double t_s, std::vector<PlacedPart>& out);

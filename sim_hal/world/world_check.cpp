@@ -93,6 +93,10 @@ bool check_obstacle(Checker& c, const Obstacle& o, const std::string& path) {
   if (o.speed_m_s > 0.0 && o.waypoints_m.size() < 2) {
     return c.fail(path + ".waypoints_m", "a moving obstacle needs at least 2 waypoints");
   }
+  if (o.walker == WalkerBehaviour::kReactive && !o.moving()) {
+    return c.fail(path + ".walker",
+                  "\"reactive\" is for a walking obstacle (2+ waypoints and speed_m_s > 0)");
+  }
   for (std::size_t k = 0; k < o.waypoints_m.size(); ++k) {
     const std::string wp = path + ".waypoints_m[" + std::to_string(k) + "]";
     if (!c.inside(wp, o.waypoints_m[k])) return false;

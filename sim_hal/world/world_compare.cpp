@@ -29,6 +29,7 @@ std::string obstacle_difference(const Obstacle& a, const Obstacle& b, const std:
   if (a.position_m != b.position_m) return path + ".position_m";
   if (a.yaw_rad != b.yaw_rad) return path + ".yaw_rad";
   if (a.speed_m_s != b.speed_m_s) return path + ".speed_m_s";
+  if (a.walker != b.walker) return path + ".walker";
   if (a.waypoints_m.size() != b.waypoints_m.size()) return path + ".waypoints_m (count)";
   for (std::size_t k = 0; k < a.waypoints_m.size(); ++k) {
     if (a.waypoints_m[k] != b.waypoints_m[k])

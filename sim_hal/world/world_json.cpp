@@ -27,6 +27,8 @@ constexpr std::array<std::pair<Texture, const char*>, 5> kTextures{{{Texture::kP
                                                                     {Texture::kChecker, "checker"},
                                                                     {Texture::kNoise, "noise"},
                                                                     {Texture::kCloth, "cloth"}}};
+constexpr std::array<std::pair<WalkerBehaviour, const char*>, 2> kWalkers{
+    {{WalkerBehaviour::kBlind, "blind"}, {WalkerBehaviour::kReactive, "reactive"}}};
 
 template <typename E, std::size_t N>
 const char* name_of(const std::array<std::pair<E, const char*>, N>& table, E e) {
@@ -114,8 +116,9 @@ void read_part(const json& j, const std::string& path, Part& p, std::string& err
 }
 
 void read_obstacle(const json& j, const std::string& path, Obstacle& o, std::string& err) {
-  ObjectReader r(j, path,
-                 {"id", "kind", "position_m", "yaw_rad", "parts", "waypoints_m", "speed_m_s"}, err);
+  ObjectReader r(
+      j, path,
+      {"id", "kind", "position_m", "yaw_rad", "parts", "waypoints_m", "speed_m_s", "walker"}, err);
   r.integer("id", o.id, Need::kRequired);
   read_enum(r, "kind", kKinds, o.kind, Need::kRequired);
   r.vec2("position_m", o.position_m, Need::kRequired);
@@ -136,6 +139,7 @@ void read_obstacle(const json& j, const std::string& path, Obstacle& o, std::str
     }
   }
   r.number("speed_m_s", o.speed_m_s, Need::kOptional);
+  read_enum(r, "walker", kWalkers, o.walker, Need::kOptional);
 }
 
 World read_world(const json& j, std::string& err) {
@@ -223,6 +227,7 @@ ordered_json obstacle_json(const Obstacle& o) {
     j["waypoints_m"] = wps;
   }
   if (o.speed_m_s != 0.0) j["speed_m_s"] = o.speed_m_s;
+  if (o.walker != WalkerBehaviour::kBlind) j["walker"] = name_of(kWalkers, o.walker);
   ordered_json parts = ordered_json::array();
   for (const Part& p : o.parts)
     parts.push_back(part_json(p));

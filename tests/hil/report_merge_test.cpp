@@ -71,6 +71,28 @@ TEST(ReportMerge, TakesGroundTruthFromTheSimulator) {
   EXPECT_DOUBLE_EQ(r["realtime_factor"].get<double>(), 21.5 / 43.0);
 }
 
+TEST(ReportMerge, CollisionsAreCountedWithTheirFault) {
+  const auto goal = parallax::hil::merge_reports(sim_report(), firmware_report(), info());
+  EXPECT_EQ(goal["collisions"], 0);
+  EXPECT_EQ(goal["collisions_at_fault"], 0);
+  EXPECT_TRUE(goal["collision_at_fault"].is_null());
+  json hit = sim_report();
+  hit["outcome"] = "collision";
+  hit["collision_at_fault"] = false;
+  const auto walked_into = parallax::hil::merge_reports(hit, firmware_report(), info());
+  EXPECT_EQ(walked_into["collisions"], 1);
+  EXPECT_EQ(walked_into["collisions_at_fault"], 0);
+  EXPECT_EQ(walked_into["collision_at_fault"], false);
+  hit["collision_at_fault"] = true;
+  const auto drove_into = parallax::hil::merge_reports(hit, firmware_report(), info());
+  EXPECT_EQ(drove_into["collisions_at_fault"], 1);
+  EXPECT_EQ(drove_into["collision_at_fault"], true);
+  hit.erase("collision_at_fault");  // a simulator that does not classify: unknown, not 0
+  const auto unknown = parallax::hil::merge_reports(hit, firmware_report(), info());
+  EXPECT_EQ(unknown["collisions"], 1);
+  EXPECT_TRUE(unknown["collisions_at_fault"].is_null());
+}
+
 TEST(ReportMerge, ThePlannersShortestPathWinsOverTheSimulatorsCopy) {
   auto i = info();
   i.shortest_path_m = 5.5;

@@ -139,20 +139,25 @@ json summary_json(const EvalSummary& s) {
   json j{{"episodes", s.episodes},
          {"success_rate", s.success_rate},
          {"collision_rate", s.collision_rate},
+         {"at_fault_collision_rate", s.at_fault_collision_rate},
+         {"not_at_fault_collision_rate", s.not_at_fault_collision_rate},
          {"timeout_rate", s.timeout_rate},
          {"path_ratio_median", s.path_ratio_median},
          {"min_clearance_m_median", s.min_clearance_m_median},
          {"time_to_goal_s_median", s.time_to_goal_s_median}};
   json runs = json::array();
   for (const auto& r : s.runs)
-    runs.push_back({{"world", r.world},
-                    {"outcome", r.outcome == control::StepOutcome::kGoal        ? "goal"
-                                : r.outcome == control::StepOutcome::kCollision ? "collision"
-                                                                                : "timeout"},
-                    {"steps", r.steps},
-                    {"path_m", r.path_m},
-                    {"shortest_m", r.shortest_m},
-                    {"min_clearance_m", r.min_clearance_m}});
+    runs.push_back(
+        {{"world", r.world},
+         {"outcome", r.outcome == control::StepOutcome::kGoal        ? "goal"
+                     : r.outcome == control::StepOutcome::kCollision ? "collision"
+                                                                     : "timeout"},
+         {"at_fault", r.outcome == control::StepOutcome::kCollision ? json(r.collision_at_fault)
+                                                                    : json(nullptr)},
+         {"steps", r.steps},
+         {"path_m", r.path_m},
+         {"shortest_m", r.shortest_m},
+         {"min_clearance_m", r.min_clearance_m}});
   j["runs"] = runs;
   return j;
 }
@@ -433,7 +438,8 @@ void declare_eval_options(CLI::App& app, EvalOptions& o) {
   namespace cli = parallax::cli;
   o.env.env.max_steps = kEvalMaxSteps;
   cli::value(app, "--worlds", o.worlds,
-             "evaluation worlds (random:A-B | clutter:A-B | paper6x6 | ...)", {.metavar = "SPEC"});
+             "evaluation worlds (random:A-B | crowd:A-B | clutter:A-B | paper6x6 | ...)",
+             {.metavar = "SPEC"});
   cli::flag(app, "--dynamic", o.env.env.dynamic, "worlds with moving obstacles");
   cli::choice(app, "--controller", o.controller, {"dqn", "apf", "dwa"}, "controller");
   cli::value(app, "--model", o.model, "policy file (--controller dqn)", {.metavar = "FILE"});
@@ -657,10 +663,11 @@ int eval_cmd(EvalOptions& o, const CLI::App& app) {
   }
   std::ofstream(o.report.empty() ? "eval_report.json" : o.report) << j.dump(1) << "\n";
   std::printf(
-      "%s on %s%s (%s): success %.1f%%, collision %.1f%%, timeout %.1f%%, path ratio %.3f, "
-      "min clearance %.3f m, time to goal %.1f s\n",
+      "%s on %s%s (%s): success %.1f%%, collision %.1f%% (at fault %.1f%%, not %.1f%%), "
+      "timeout %.1f%%, path ratio %.3f, min clearance %.3f m, time to goal %.1f s\n",
       o.controller.c_str(), o.worlds.c_str(), cfg.dynamic ? " (dynamic)" : "", obs.c_str(),
-      100 * s.success_rate, 100 * s.collision_rate, 100 * s.timeout_rate, s.path_ratio_median,
+      100 * s.success_rate, 100 * s.collision_rate, 100 * s.at_fault_collision_rate,
+      100 * s.not_at_fault_collision_rate, 100 * s.timeout_rate, s.path_ratio_median,
       s.min_clearance_m_median, s.time_to_goal_s_median);
   return 0;
 }

@@ -7,6 +7,7 @@
 #include "firmware/control/robot_configs.hpp"
 #include "sim_hal/world/clearance.hpp"
 #include "sim_hal/world/contact.hpp"
+#include "sim_hal/world/walkers.hpp"
 
 namespace parallax::dqn {
 namespace {
@@ -89,6 +90,7 @@ control::PolicyState NavEnv::reset() {
   memory_.clear();
   shield_memory_.clear();
   views_.clear();
+  sim::reset_walkers(world_);
   time_s_ = 0.0;
   done_ = false;
   stats_ = {};
@@ -113,6 +115,13 @@ StepResult NavEnv::step_velocity(const control::BodyVelocity& target) {
   }
   const double period = cfg_.actions.decision_period_s;
   const int n = std::clamp(cfg_.control_substeps, 1, 16);
+  // Reactive walkers move over the step seeing the robot as it is at its start.
+  if (const control::Pose2& p = plant_.pose(); cfg_.dynamic)
+    sim::advance_walkers(
+        world_, time_s_ + period,
+        {{p.x_m, p.y_m},
+         plant_.velocity().v_m_s * Eigen::Vector2d(std::cos(p.yaw_rad), std::sin(p.yaw_rad)),
+         cfg_.robot.chassis.footprint_radius_m});
   const KinematicStep ks = plant_.step(target, n, period / n);
   // Collision: straight sweeps through every (n / chords)-th waypoint.
   const int chords = std::clamp(cfg_.collision_chords, 1, n);
@@ -134,6 +143,7 @@ StepResult NavEnv::step_velocity(const control::BodyVelocity& target) {
                                        ta, tb, radius);
     if (hit.hit) {
       collided = true;
+      stats_.collision_at_fault = sim::robot_at_fault(hit, (pb - pa) / std::max(tb - ta, 1e-9));
       plant_.set_pose({hit.robot_centre_m.x(), hit.robot_centre_m.y(), b.yaw_rad});
       plant_.stop();
     }

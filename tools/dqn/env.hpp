@@ -37,6 +37,7 @@ struct EpisodeStats {
   double min_clearance_m = 1e9;  // only with EnvConfig::track_clearance
   control::StepOutcome outcome = control::StepOutcome::kRunning;
   bool timeout = false;
+  bool collision_at_fault = false;  // the robot moved into it (sim::robot_at_fault)
 };
 
 class NavEnv {

@@ -17,9 +17,10 @@ double median(std::vector<double> v) {
 
 std::vector<sim::World> worlds_from_spec(const std::string& spec, std::string& error) {
   std::vector<sim::World> out;
-  // "random:A-B,..." and "clutter:A-B,...": one world per seed A..B, the options kept.
+  // "random:A-B,...", "crowd:A-B,..." and "clutter:A-B,...": one world per seed A..B, the
+  // options kept.
   std::string prefix;
-  for (const char* p : {"random:", "clutter:"}) {
+  for (const char* p : {"random:", "crowd:", "clutter:"}) {
     if (spec.rfind(p, 0) == 0) prefix = p;
   }
   const std::size_t comma = spec.find(',');
@@ -69,6 +70,7 @@ EpisodeRecord run_episode(NavEnv& env, Controller& c, bool keep_trajectory) {
   const EpisodeStats& s = env.stats();
   rec.outcome = s.outcome;
   rec.timeout = s.timeout;
+  rec.collision_at_fault = s.outcome == control::StepOutcome::kCollision && s.collision_at_fault;
   rec.steps = s.steps;
   rec.reward = s.total_reward;
   rec.path_m = s.path_length_m;
@@ -82,7 +84,7 @@ EvalSummary evaluate(const std::vector<sim::World>& worlds, Controller& c, const
   cfg.track_clearance = true;
   EvalSummary sum;
   std::vector<double> ratios, clear, times;
-  int ok = 0, hit = 0, late = 0;
+  int ok = 0, hit = 0, late = 0, fault = 0;
   for (std::size_t i = 0; i < worlds.size(); ++i) {
     NavEnv env(worlds[i], cfg, seed + i, make_source ? make_source() : nullptr);
     EpisodeRecord r = run_episode(env, c, keep_trajectories);
@@ -95,6 +97,7 @@ EvalSummary evaluate(const std::vector<sim::World>& worlds, Controller& c, const
       times.push_back(r.steps * cfg.actions.decision_period_s);
     } else if (r.outcome == control::StepOutcome::kCollision) {
       ++hit;
+      if (r.collision_at_fault) ++fault;
     } else {
       ++late;
     }
@@ -104,6 +107,8 @@ EvalSummary evaluate(const std::vector<sim::World>& worlds, Controller& c, const
   sum.episodes = static_cast<int>(worlds.size());
   sum.success_rate = ok / n;
   sum.collision_rate = hit / n;
+  sum.at_fault_collision_rate = fault / n;
+  sum.not_at_fault_collision_rate = (hit - fault) / n;
   sum.timeout_rate = late / n;
   sum.path_ratio_median = median(ratios);
   sum.min_clearance_m_median = median(clear);

@@ -17,6 +17,7 @@ struct EpisodeRecord {
   std::string world;
   control::StepOutcome outcome = control::StepOutcome::kRunning;
   bool timeout = false;
+  bool collision_at_fault = false;  // a collision the robot drove into (sim::robot_at_fault)
   int steps = 0;
   double reward = 0.0;
   double path_m = 0.0;
@@ -29,6 +30,10 @@ struct EvalSummary {
   int episodes = 0;
   double success_rate = 0.0;
   double collision_rate = 0.0;
+  // Collisions split by fault (sim::robot_at_fault): the robot moving into the contact,
+  // or hit while stopped or moving away. Their sum is collision_rate.
+  double at_fault_collision_rate = 0.0;
+  double not_at_fault_collision_rate = 0.0;
   double timeout_rate = 0.0;
   double path_ratio_median = 0.0;
   double min_clearance_m_median = 0.0;
@@ -36,8 +41,9 @@ struct EvalSummary {
   std::vector<EpisodeRecord> runs;
 };
 
-// "random:A-B[,size=WxH][,obstacles=N][,moving=M]" or "clutter:A-B[,density=D][,...]" →
-// worlds of seeds A..B; or a single make_world() spec. Empty result + error on failure.
+// "random:A-B[,size=WxH][,obstacles=N][,moving=M][,walkers=...]", "crowd:A-B[,n=N][,...]"
+// or "clutter:A-B[,density=D][,...]" → worlds of seeds A..B; or a single make_world() spec. Empty
+// result + error on failure.
 std::vector<sim::World> worlds_from_spec(const std::string& spec, std::string& error);
 
 EpisodeRecord run_episode(NavEnv& env, Controller& c, bool keep_trajectory);

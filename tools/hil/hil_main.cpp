@@ -29,8 +29,8 @@ void declare_options(CLI::App& app, MissionOptions& o) {
   namespace cli = parallax::cli;
   cli::value(
       app, "--world", o.world,
-      "paper6x6 | paper7x10 | random:SEED[,...] | clutter:SEED[,...] | random (with --seed) | "
-      "FILE.json",
+      "paper6x6 | paper7x10 | random:SEED[,...] | crowd:SEED[,...] | clutter:SEED[,...] | random "
+      "(with --seed) | FILE.json",
       {.metavar = "W"});
   cli::choice(app, "--can", o.can, {"udp", "vcan"},
               "user-space bus udp:<channel>, or socketcan:vcan0");

@@ -535,10 +535,13 @@ void print_summary(const MissionSetup& s, const MissionInfo& info,
   auto count = [&](const char* k) {
     return report[k].is_number() ? std::to_string(report[k].get<long long>()) : std::string("n/a");
   };
-  std::printf("[hil] %s after %.2f s sim (%.1f s wall): path %s m, ratio %s, min clearance %s m\n",
-              outcome.c_str(), report["time_s"].get<double>(), info.wall_s,
-              num("path_length_m").c_str(), num("path_ratio").c_str(),
-              num("min_clearance_m").c_str());
+  const std::string fault = !report["collision_at_fault"].is_boolean() ? ""
+                            : report["collision_at_fault"].get<bool>() ? " (at fault)"
+                                                                       : " (not at fault)";
+  std::printf(
+      "[hil] %s%s after %.2f s sim (%.1f s wall): path %s m, ratio %s, min clearance %s m\n",
+      outcome.c_str(), fault.c_str(), report["time_s"].get<double>(), info.wall_s,
+      num("path_length_m").c_str(), num("path_ratio").c_str(), num("min_clearance_m").c_str());
   std::printf(
       "[hil] deadline misses %s, dropped frames %s, heap allocs after init %s, CAN "
       "frames %s, CAN errors %s, supervisor %s\n",

@@ -175,6 +175,17 @@ double merge_run(const json& sim, const MissionInfo& info, ordered_json& r) {
     r["min_clearance_m"] = nullptr;
   r["final_goal_distance_m"] =
       have_sim ? as_json(number_or(sim, {"final_goal_distance_m"}, 0.0)) : nullptr;
+  // Collisions split by fault (the simulator's classification: the robot moving into the
+  // contact or not); null fault when the simulator did not say.
+  const bool collided = outcome == "collision";
+  const bool fault_known =
+      have_sim && sim.contains("collision_at_fault") && sim["collision_at_fault"].is_boolean();
+  const bool at_fault = fault_known && sim["collision_at_fault"].get<bool>();
+  r["collisions"] = collided ? 1 : 0;
+  r["collisions_at_fault"] =
+      collided && !fault_known ? ordered_json(nullptr) : ordered_json(collided && at_fault ? 1 : 0);
+  r["collision_at_fault"] =
+      collided && fault_known ? ordered_json(at_fault) : ordered_json(nullptr);
   return time_s;
 }
 

@@ -10,7 +10,8 @@ add_executable(parallax_sim_world_tests
   random_world_test.cpp
   clutter_world_test.cpp
   validate_test.cpp
-  map_image_test.cpp)
+  map_image_test.cpp
+  walkers_test.cpp)
 target_link_libraries(parallax_sim_world_tests PRIVATE parallax_sim_world nlohmann_json::nlohmann_json
                       GTest::gtest GTest::gtest_main)
 # The map test writes its PNGs where a person can open them: <build>/maps/.

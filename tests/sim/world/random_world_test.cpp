@@ -129,7 +129,8 @@ TEST(RandomWorld, BadSpecsAreRefusedWithAMessage) {
        "random:1,obstacles=3,moving=4: moving must be 0..obstacles (walkers count among the "
        "obstacles)"},
       {"random:1,colour=red",
-       "random:1,colour=red: unknown option \"colour\" (expected size=WxH, obstacles=N, moving=M)"},
+       "random:1,colour=red: unknown option \"colour\" (expected size=WxH, obstacles=N, moving=M, "
+       "walkers=blind|reactive)"},
   };
   for (const auto& [spec, error] : cases) {
     const LoadResult r = make_world(spec);
