@@ -5,6 +5,8 @@
 #include <cstring>
 #include <span>
 
+#include "firmware/perception/stereo/camera_readings.hpp"
+
 namespace parallax::perception {
 namespace {
 
@@ -105,6 +107,10 @@ control::SectorDistances FramePipeline::sectors(const control::StateConfig& stat
   control::SectorAccumulator acc(s);
   accumulate_sectors(frame_depth_, detections_, acc);
   return acc.distances();
+}
+
+void FramePipeline::readings(mapping::CameraReadings& out) const {
+  camera_readings(frame_depth_, detections_, out);
 }
 
 }  // namespace parallax::perception

@@ -15,6 +15,7 @@
 #include <cstdint>
 
 #include "firmware/control/state_builder.hpp"
+#include "firmware/mapping/camera_readings.hpp"
 #include "firmware/perception/detection_decoder.hpp"
 #include "firmware/perception/detections.hpp"
 #include "firmware/perception/engine.hpp"
@@ -52,6 +53,10 @@ class FramePipeline {
   bool depth_bands();
   // The camera sectors of the last depth(): nearest per sector (StateConfig's geometry).
   [[nodiscard]] control::SectorDistances sectors(const control::StateConfig& state) const;
+  // The last depth()'s readings for the occupancy grid (perception::camera_readings: ok
+  // boxes, and in fused mode the dense band's every column and the near band's obstacles);
+  // `out` is cleared first. Same precondition as sectors().
+  void readings(mapping::CameraReadings& out) const;
 
   [[nodiscard]] const Detections& detections() const { return detections_; }
   [[nodiscard]] const StereoFrameDepth& frame_depth() const { return frame_depth_; }

@@ -27,6 +27,15 @@ struct AnalyticObsConfig {
   // span starts at fx·T/Z (its nearest depth), a wall sector whose columns all lie left of
   // fx·T/Z reads nothing.
   bool half_occlusion = false;
+  // The occupancy grid's dense band (ObservationSource::readings()): off = only the
+  // detections' box readings are filled, and observe() costs what it did. On: per band
+  // column (perception::BandConfig's scale, range and disparity limits, and the near band
+  // of near_band_config()) a ray through the column against the robot-level footprints and
+  // (with include_walls) the arena walls, the nearest depth with the stereo noise above;
+  // 0 where the firmware's band would see nothing. The sectors are the same either way
+  // (the band draws its noise from a stream of its own).
+  bool band_readings = false;
+  double band_dropout = 0.0;  // probability a band column misses its obstacle (reads 0)
 };
 
 // Reward shaping added to the paper's step reward (a documented deviation, README.md):

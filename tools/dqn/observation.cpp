@@ -2,8 +2,11 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+
+#include "firmware/perception/stereo/stereo_depth.hpp"
 
 namespace parallax::dqn {
 namespace {
@@ -57,6 +60,29 @@ AnalyticObservation::AnalyticObservation(const config::RobotParams& robot,
   cx_ = 0.5 * (state.image_width_px - 1);
   half_fov_ = 0.5 * robot.camera.hfov_rad;
   tan_half_ = std::tan(half_fov_);
+  sin_half_ = std::sin(half_fov_);
+  cos_half_ = std::cos(half_fov_);
+  // The firmware's bands (StereoDepthConfig's defaults): a band at scale k with candidate
+  // disparities 0 .. m − 1 (at its scale) measures full-resolution disparities up to
+  // k·(m − 1), so depths from fx·T / (k·(m − 1)); the near band keeps only disparities of
+  // at least its min_disparity_px, the dense band only depths within its max_range_m.
+  const perception::StereoDepthConfig sd;
+  const double fxt = fx_ * robot.camera.baseline_m;
+  band_.scale = sd.band.scale;
+  band_.columns = state.image_width_px / sd.band.scale;
+  band_.min_depth_m = fxt / (sd.band.scale * (sd.band.matcher.max_disparity_px - 1));
+  band_.max_range_m = sd.band.max_range_m;
+  band_.near_band = sd.use_near_band;
+  band_.near_scale = sd.near_band.scale;
+  band_.near_columns = state.image_width_px / sd.near_band.scale;
+  band_.near_min_depth_m = fxt / (sd.near_band.scale * (sd.near_band.matcher.max_disparity_px - 1));
+  band_.near_max_depth_m = fxt / std::max<double>(sd.near_band.min_disparity_px, 1.0);
+  column_slope_.resize(static_cast<std::size_t>(std::max(band_.columns, 0)));
+  column_z_m_.resize(column_slope_.size());
+  for (std::size_t c = 0; c < column_slope_.size(); ++c) {
+    const double u = static_cast<double>(c) * band_.scale + 0.5 * (band_.scale - 1);
+    column_slope_[c] = -(u - cx_) / fx_;
+  }
 }
 
 void AnalyticObservation::rebuild(const sim::World& w, double t_s) {
@@ -70,6 +96,8 @@ void AnalyticObservation::rebuild(const sim::World& w, double t_s) {
 void AnalyticObservation::reset(const sim::World& w, std::uint64_t seed) {
   rng_.seed(seed);
   normal_.reset();
+  band_state_ = seed ^ 0x5851F42D4C957F2DULL;
+  readings_.clear();
   rebuild(w, 0.0);
 }
 
@@ -157,6 +185,7 @@ control::SectorDistances AnalyticObservation::observe(const sim::World& w, const
   const double ey = robot.y_m + robot_.camera.mount_forward_m * sy;
   const double noise_k = obs_.disparity_noise_px / (fx_ * robot_.camera.baseline_m);
   control::SectorAccumulator acc(state_);
+  readings_.clear();
   auto noisy = [&](double z) {
     if (noise_k <= 0.0) return z;
     return z + z * z * noise_k * normal_(rng_);
@@ -183,7 +212,10 @@ control::SectorDistances AnalyticObservation::observe(const sim::World& w, const
       if (all.u_left_px > all.u_right_px) continue;
     }
     if (obs_.dropout > 0.0 && uniform_(rng_) < obs_.dropout) continue;
-    acc.add(all.u_left_px, all.u_right_px, std::max(noisy(all.depth_m), kNearZ_m));
+    const double z = std::max(noisy(all.depth_m), kNearZ_m);
+    acc.add(all.u_left_px, all.u_right_px, z);
+    (void)readings_.add_box(static_cast<float>(all.u_left_px), static_cast<float>(all.u_right_px),
+                            static_cast<float>(z));
   }
   if (obs_.include_walls) {
     // Depth along the ray through column u to the arena border (eye inside the arena).
@@ -214,7 +246,188 @@ control::SectorDistances AnalyticObservation::observe(const sim::World& w, const
       acc.add_column(u_mid, std::max(noisy(z), kNearZ_m));
     }
   }
+  if (obs_.band_readings) band_readings(w, ex, ey, robot.yaw_rad);
   return acc.distances();
+}
+
+namespace {
+
+// First hit depth Z > 0 of the ray (Z, Y) = Z·(1, s) from the eye with a cylinder of
+// radius r centred at (cz, cy) in the camera frame; kInf when it misses (or the eye is
+// inside: a collision, not a reading).
+double cylinder_hit(double cz, double cy, double r, double s) {
+  const double a = 1.0 + s * s;
+  const double b = cz + s * cy;
+  const double disc = b * b - a * (cz * cz + cy * cy - r * r);
+  if (disc < 0.0) return kInf;
+  const double t = (b - std::sqrt(disc)) / a;
+  return t > 0.0 ? t : kInf;
+}
+
+// The same for a box: eye at `o` in the box frame, half extents h, the ray's direction in
+// the box frame d0 + s·d1 (slab test).
+double box_hit(const double (&o)[2], const double (&h)[2], const double (&d0)[2],
+               const double (&d1)[2], double s) {
+  double t0 = 0.0;
+  double t1 = kInf;
+  for (int k = 0; k < 2; ++k) {
+    const double dir = d0[k] + s * d1[k];
+    if (std::fabs(dir) < 1e-12) {
+      if (std::fabs(o[k]) > h[k]) return kInf;
+      continue;
+    }
+    double ta = (-h[k] - o[k]) / dir;
+    double tb = (h[k] - o[k]) / dir;
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return kInf;
+  }
+  return t0 > 0.0 ? t0 : kInf;
+}
+
+}  // namespace
+
+namespace {
+
+constexpr std::size_t kNormalTableSize = 1U << 14;  // 64 KB of floats
+
+const std::array<float, kNormalTableSize>& normal_table() {
+  static const std::array<float, kNormalTableSize> table = [] {
+    std::array<float, kNormalTableSize> t{};
+    std::mt19937_64 g(0x6E6F726D616CULL);
+    std::normal_distribution<double> n(0.0, 1.0);
+    for (float& v : t)
+      v = static_cast<float>(n(g));
+    return t;
+  }();
+  return table;
+}
+
+}  // namespace
+
+std::uint64_t AnalyticObservation::band_next() {  // splitmix64
+  std::uint64_t z = (band_state_ += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30U)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27U)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31U);
+}
+
+double AnalyticObservation::band_normal() {
+  return normal_table()[band_next() >> (64U - 14U)];
+}
+
+double AnalyticObservation::band_uniform() {
+  return static_cast<double>(band_next() >> 11U) * 0x1.0p-53;
+}
+
+void AnalyticObservation::band_readings(const sim::World& w, double ex_m, double ey_m,
+                                        double yaw_rad) {
+  const BandModel& b = band_;
+  const int cols = static_cast<int>(column_z_m_.size());
+  if (cols == 0) return;
+  std::fill(column_z_m_.begin(), column_z_m_.end(), kInf);
+  const double cyaw = std::cos(yaw_rad);
+  const double syaw = std::sin(yaw_rad);
+  // Footprints: each one's rays only over the columns its bounding circle covers.
+  for (const sim::Footprint& f : footprints_) {
+    const double wx = f.centre_m.x() - ex_m;
+    const double wy = f.centre_m.y() - ey_m;
+    const double cz = cyaw * wx + syaw * wy;  // camera frame: Z forward, Y left
+    const double cyl = -syaw * wx + cyaw * wy;
+    const bool cylinder = f.shape == sim::Part::Shape::kCylinder;
+    const double r = cylinder ? f.radius_m : f.half_extent_m.norm();
+    if (cz + r <= kNearZ_m || cz - r > b.max_range_m) continue;  // behind / beyond the band
+    // Wholly outside the FOV: beyond its left or right edge line by more than r.
+    if (cyl * cos_half_ - cz * sin_half_ > r || -cyl * cos_half_ - cz * sin_half_ > r) continue;
+    int c0 = 0;
+    int c1 = cols - 1;
+    double s_hi = tan_half_;  // the span's ray slopes (left component per unit depth)
+    double s_lo = -tan_half_;
+    if (cz > r) {
+      // The tangent rays from the eye: (cyl − s·cz)² = r²·(1 + s²).
+      const double den = cz * cz - r * r;
+      const double sq = r * std::sqrt(cz * cz + cyl * cyl - r * r);
+      s_hi = std::min((cz * cyl + sq) / den, tan_half_);
+      s_lo = std::max((cz * cyl - sq) / den, -tan_half_);
+    } else if (std::hypot(cz, cyl) > r) {  // reaches beside the eye: by bearings
+      const double th = std::atan2(cyl, cz);
+      const double a = std::asin(r / std::hypot(cz, cyl));
+      if (th - a > half_fov_ || th + a < -half_fov_) continue;
+      s_hi = std::tan(std::min(th + a, half_fov_));
+      s_lo = std::tan(std::max(th - a, -half_fov_));
+    }
+    if (s_lo > s_hi) continue;
+    if (cz > r || std::hypot(cz, cyl) > r) {
+      c0 = std::clamp(static_cast<int>(std::floor((cx_ - fx_ * s_hi) / b.scale)) - 1, 0, cols - 1);
+      c1 = std::clamp(static_cast<int>(std::floor((cx_ - fx_ * s_lo) / b.scale)) + 1, 0, cols - 1);
+    }
+    if (cylinder) {
+      for (int c = c0; c <= c1; ++c) {
+        const auto k = static_cast<std::size_t>(c);
+        column_z_m_[k] =
+            std::min(column_z_m_[k], cylinder_hit(cz, cyl, f.radius_m, column_slope_[k]));
+      }
+      continue;
+    }
+    // The box's axes in the camera frame, the eye and the ray direction in the box frame.
+    const double phi = f.yaw_rad - yaw_rad;
+    const double ca = std::cos(phi);
+    const double sa = std::sin(phi);
+    const double o[2] = {-(cz * ca + cyl * sa), -(-cz * sa + cyl * ca)};
+    const double h[2] = {f.half_extent_m.x(), f.half_extent_m.y()};
+    const double d0[2] = {ca, -sa};  // (1, 0) in the box frame
+    const double d1[2] = {sa, ca};   // (0, 1)
+    for (int c = c0; c <= c1; ++c) {
+      const auto k = static_cast<std::size_t>(c);
+      column_z_m_[k] = std::min(column_z_m_[k], box_hit(o, h, d0, d1, column_slope_[k]));
+    }
+  }
+  if (obs_.include_walls) {
+    for (std::size_t k = 0; k < column_z_m_.size(); ++k) {
+      const double s = column_slope_[k];
+      const double dx = cyaw - s * syaw;  // world direction of (1, s)
+      const double dy = syaw + s * cyaw;
+      double t = kInf;
+      if (dx > 1e-12) t = std::min(t, (w.size_x_m - ex_m) / dx);
+      if (dx < -1e-12) t = std::min(t, -ex_m / dx);
+      if (dy > 1e-12) t = std::min(t, (w.size_y_m - ey_m) / dy);
+      if (dy < -1e-12) t = std::min(t, -ey_m / dy);
+      column_z_m_[k] = std::min(column_z_m_[k], std::max(t, kNearZ_m));
+    }
+  }
+  const double noise_k = obs_.disparity_noise_px / (fx_ * robot_.camera.baseline_m);
+  // The reading of a column at left edge u_px whose nearest hit is z_m, when a band
+  // measuring [min_m, max_m] sees it; 0 when it does not.
+  auto measure = [&](double z_m, double u_px, double min_m, double max_m) {
+    if (!(z_m >= min_m && z_m <= max_m)) return 0.0;
+    if (obs_.half_occlusion && u_px < matchable_from_px(z_m)) return 0.0;
+    if (obs_.band_dropout > 0.0 && band_uniform() < obs_.band_dropout) return 0.0;
+    const double n = noise_k > 0.0 ? z_m * z_m * noise_k * band_normal() : 0.0;
+    return std::max(z_m + n, kNearZ_m);
+  };
+  for (int c = 0; c < cols; ++c) {
+    const double u = static_cast<double>(c) * b.scale;
+    const double z =
+        measure(column_z_m_[static_cast<std::size_t>(c)], u, b.min_depth_m, b.max_range_m);
+    (void)readings_.add_band(static_cast<float>(u), static_cast<float>(u + b.scale - 1),
+                             static_cast<float>(z));
+  }
+  if (!b.near_band) return;
+  // The near band: its column's nearest hit over the dense columns it covers; only its
+  // obstacles are readings (as perception::camera_readings passes them on).
+  const int per = std::max(b.near_scale / b.scale, 1);
+  for (int c = 0; c < b.near_columns; ++c) {
+    double z = kInf;
+    for (int j = c * per; j < (c + 1) * per && j < cols; ++j)
+      z = std::min(z, column_z_m_[static_cast<std::size_t>(j)]);
+    const double u = static_cast<double>(c) * b.near_scale;
+    const double zr = measure(z, u, b.near_min_depth_m, b.near_max_depth_m);
+    if (zr > 0.0) {
+      (void)readings_.add_band(static_cast<float>(u), static_cast<float>(u + b.near_scale - 1),
+                               static_cast<float>(zr));
+    }
+  }
 }
 
 }  // namespace parallax::dqn

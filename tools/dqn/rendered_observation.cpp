@@ -48,10 +48,12 @@ control::SectorDistances RenderedObservation::observe(const sim::World& w, const
   const perception::GreyView r{frame_.right.data(), frame_.width_px, frame_.height_px, stride};
   if (!pipeline_->rectify(l, r) || !pipeline_->detect(decode_) || !pipeline_->depth()) {
     ++failures_;
+    readings_.clear();
     control::SectorDistances none;
     none.nearest_m.fill(state_.max_range_m);
     return none;
   }
+  pipeline_->readings(readings_);
   return pipeline_->sectors(state_);
 }
 

@@ -40,6 +40,9 @@ class RenderedObservation final : public ObservationSource {
   void reset(const sim::World& w, std::uint64_t seed) override;
   control::SectorDistances observe(const sim::World& w, const sim::Pose2d& robot,
                                    double t_s) override;
+  // The firmware's own readings of the frame (FramePipeline::readings()); empty after a
+  // stage failure.
+  [[nodiscard]] const mapping::CameraReadings& readings() const override { return readings_; }
 
   [[nodiscard]] const perception::FramePipeline& pipeline() const { return *pipeline_; }
   [[nodiscard]] std::uint64_t failures() const { return failures_; }  // stage errors
@@ -53,6 +56,7 @@ class RenderedObservation final : public ObservationSource {
   perception::DecodeOptions decode_{};
   std::uint64_t frame_index_ = 0;
   std::uint64_t failures_ = 0;
+  mapping::CameraReadings readings_{};
 };
 
 }  // namespace parallax::dqn

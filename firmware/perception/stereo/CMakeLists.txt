@@ -1,6 +1,7 @@
 # firmware/perception/stereo: stereo depth (library parallax_stereo): calibration +
 # rectification (cv::remap), the census block matcher, per-box distances, the dense coarse
-# obstacle band and the sector fusion. OpenCV core + imgproc only.
+# obstacle band, the sector fusion and the occupancy grid's readings
+# (camera_readings.hpp). OpenCV core + imgproc only.
 #
 # Wire in with (from firmware/perception/CMakeLists.txt or firmware/CMakeLists.txt):
 #   add_subdirectory(stereo)        # or add_subdirectory(perception/stereo)
@@ -50,12 +51,14 @@ add_library(parallax_stereo STATIC
   census_matcher.cpp
   calibration.cpp
   box_occlusion.cpp
-  stereo_depth.cpp)
+  stereo_depth.cpp
+  camera_readings.cpp)
 target_include_directories(parallax_stereo PUBLIC ${PARALLAX_STEREO_ROOT})
 target_compile_features(parallax_stereo PUBLIC cxx_std_20)
 target_link_libraries(parallax_stereo PUBLIC parallax::opencv_core_imgproc)
-# The sector fusion uses the state builder's SectorAccumulator (resolved at generate time).
-target_link_libraries(parallax_stereo PUBLIC parallax_control parallax_config)
+# The sector fusion uses the state builder's SectorAccumulator, the grid's readings
+# mapping::CameraReadings (both resolved at generate time).
+target_link_libraries(parallax_stereo PUBLIC parallax_control parallax_config parallax_mapping)
 
 # The matcher's loops need -O3 to vectorise (measured on Cones: 29 ms at -O3 vs 75 ms at
 # -O2) and popcnt; on x86-64 it is built for x86-64-v2 (SSE4.2 + POPCNT, every x86 CPU

@@ -8,7 +8,8 @@ add_executable(parallax_stereo_tests
   matcher_test.cpp
   calibration_test.cpp
   box_depth_test.cpp
-  box_occlusion_test.cpp)
+  box_occlusion_test.cpp
+  camera_readings_test.cpp)
 target_link_libraries(parallax_stereo_tests PRIVATE parallax_stereo parallax_heap_monitor
                       GTest::gtest GTest::gtest_main)
 target_include_directories(parallax_stereo_tests PRIVATE ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,34 @@
+#include "firmware/perception/stereo/camera_readings.hpp"
+
+#include <algorithm>
+#include <cstddef>
+
+namespace parallax::perception {
+
+void camera_readings(const StereoFrameDepth& frame, const Detections& detections,
+                     mapping::CameraReadings& out) {
+  out.clear();
+  const std::size_t n = std::min({frame.box_count, detections.count, kMaxDetections});
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!frame.boxes[i].ok()) continue;
+    const Detection& d = detections.items[i];
+    (void)out.add_box(d.x0, d.x1, frame.boxes[i].distance_m);
+  }
+  if (frame.mode != DepthMode::kFused) return;
+  struct Source {
+    const BandResult* band;
+    bool zeros;  // its 0 columns are readings ("nothing there")
+  };
+  for (const Source s : {Source{&frame.band, true}, Source{&frame.near_band, false}}) {
+    const BandResult& b = *s.band;
+    if (b.status != StereoStatus::kOk) continue;
+    const int columns = std::clamp(b.columns, 0, kMaxBandColumns);
+    for (int c = 0; c < columns; ++c) {
+      const float z = b.nearest_m[static_cast<std::size_t>(c)];
+      if (!s.zeros && z == 0.0F) continue;
+      (void)out.add_band(b.column_left_px(c), b.column_right_px(c), z);
+    }
+  }
+}
+
+}  // namespace parallax::perception
