@@ -6,8 +6,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <random>
 
+#include "firmware/mapping/occupancy_grid.hpp"
 #include "sim_hal/world/make_world.hpp"
 #include "sim_hal/world/obstacles.hpp"
 #include "tools/dqn/observation.hpp"
@@ -270,6 +272,31 @@ TEST(AnalyticReadings, BoxReadingsAreTheSectorsDetections) {
       EXPECT_NEAR(acc.distances().nearest_m[k], d[k], 1e-5 * d[k]) << i;
   }
   EXPECT_GT(seen, 500);
+}
+
+// The readings as the grid takes them: one frame of the pillar ahead and the far wall marks
+// the pillar's front and the wall occupied, the floor between free, and behind the pillar
+// stays unknown.
+TEST(AnalyticReadings, OneFrameIntoTheOccupancyGrid) {
+  sim::World w = empty_world();
+  w.size_x_m = 5.98;  // the far wall 4.88 m from the eye, inside the grid cell [5.95, 6.0)
+  w.obstacles.push_back(sim::make_pillar(1, {1.1 + 2.0 + 0.15, 5}, 0.15, 2.0, 1));
+  AnalyticObservation obs(config::kDefaultRobot, {}, exact(true), false);
+  obs.reset(w, 1);
+  const sim::Pose2d p{1, 5, 0};
+  (void)obs.observe(w, p, 0);
+  const auto grid = std::make_unique<mapping::OccupancyGrid>();
+  grid->begin_frame();
+  grid->add_readings(obs.readings());
+  grid->integrate({p.x_m, p.y_m, p.yaw_rad}, 0.0);
+  EXPECT_EQ(grid->counters().nonfinite_depth + grid->counters().negative_depth +
+                grid->counters().bad_column,
+            0U);
+  EXPECT_TRUE(grid->occupied_at(3.12, 5.0));  // the pillar's front (x = 3.1)
+  EXPECT_EQ(grid->state_at(2.5, 5.0), mapping::CellState::kFree);
+  EXPECT_EQ(grid->state_at(3.6, 5.0), mapping::CellState::kUnknown);  // behind it
+  EXPECT_TRUE(grid->occupied_at(5.97, 5.6));                          // the far wall
+  EXPECT_EQ(grid->state_at(4.5, 5.6), mapping::CellState::kFree);
 }
 
 const RenderedModels& shipped_models() {
