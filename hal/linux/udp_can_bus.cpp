@@ -23,6 +23,15 @@ sockaddr_in loopback(std::uint16_t port) {
   return a;
 }
 
+// Sent from 127.0.0.1 by a port of the block starting at `base` (the header's single-user
+// note: this keeps out stray senders, not a process that binds a free slot).
+bool from_block(const sockaddr_in& from, socklen_t from_len, std::uint16_t base) {
+  if (from_len != sizeof(sockaddr_in) || from.sin_family != AF_INET) return false;
+  if (from.sin_addr.s_addr != htonl(INADDR_LOOPBACK)) return false;
+  const unsigned port = ntohs(from.sin_port);
+  return port >= base && port < static_cast<unsigned>(base) + UdpCanBus::kSlots;
+}
+
 }  // namespace
 
 std::uint16_t UdpCanBus::base_port(const std::string& bus_name) {
@@ -132,13 +141,20 @@ CanStatus UdpCanBus::receive(CanFrame& out, TimeNs timeout_ns) {
   const Deadline deadline(timeout_ns);
   for (int i = 0; i < 64; ++i) {  // bounded, as in the SocketCAN backend
     std::array<std::uint8_t, 64> buf{};
-    const ssize_t n = recv(fd_, buf.data(), buf.size(), 0);
+    sockaddr_in from{};
+    socklen_t from_len = sizeof(from);
+    const ssize_t n =
+        recvfrom(fd_, buf.data(), buf.size(), 0, reinterpret_cast<sockaddr*>(&from), &from_len);
     if (n < 0) {
       if (errno != EAGAIN && errno != EWOULDBLOCK && errno != ECONNREFUSED) {
         ++counters_.io_errors;
         return CanStatus::kIoError;
       }
       if (!deadline.wait_readable(fd_)) return CanStatus::kTimeout;
+      continue;
+    }
+    if (!from_block(from, from_len, base_)) {
+      ++fault_counters_.rx_foreign;
       continue;
     }
     CanFrame f;

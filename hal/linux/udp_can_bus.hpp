@@ -10,6 +10,18 @@
 // corruption at the sender, from a seeded generator, so a run is repeatable. Error frames
 // (bus-off, restarted) travel like data frames and drive every receiver's state, just as a
 // SocketCAN driver's would.
+//
+// Single-user: the bus is a development and test transport for one user's processes on one
+// host, like the vcan interface it stands in for (any local user may open a CAN_RAW socket
+// on vcan0). A receiver takes datagrams only from 127.0.0.1 and from a port of its own
+// bus's block (anything else is dropped and counted in rx_foreign), so a stray or random
+// sender on the host is not heard. But UDP carries no sender identity: a local process of
+// any user that binds a free slot of the block is a node — it hears every frame and can send
+// any, an error frame that puts every node bus-off included. On a host shared with
+// untrusted users, run the simulated robot in its own network namespace or VM (the vcan VM
+// of tools/parallax vcan-vm). The authenticated commands (SecOC) keep such a node from
+// driving the wheels (only WHEEL_CMD is authenticated), not from stopping the robot (ESTOP,
+// bus-off) or feeding it false wheel feedback.
 #pragma once
 
 #include <array>
@@ -26,9 +38,11 @@ struct UdpBusFaults {
   std::uint64_t seed = 1;
 };
 
+// What only this transport counts (the CanCounters are the firmware's view).
 struct UdpBusCounters {
   std::uint64_t injected_losses = 0;
   std::uint64_t injected_corruptions = 0;
+  std::uint64_t rx_foreign = 0;  // datagrams from outside the bus's port block, dropped
 };
 
 class UdpCanBus final : public CanBus {
@@ -49,6 +63,7 @@ class UdpCanBus final : public CanBus {
   [[nodiscard]] const std::string& error() const { return error_; }
   [[nodiscard]] int slot() const { return slot_; }
   void set_faults(const UdpBusFaults& faults);
+  // Injected faults and refused senders (UdpBusCounters).
   [[nodiscard]] const UdpBusCounters& fault_counters() const { return fault_counters_; }
 
   CanStatus send(const CanFrame& frame) override;
