@@ -13,8 +13,13 @@
 // Concurrency: a seqlock per slot, no mutex. The writer makes the slot's `seq` odd, writes,
 // makes it even, then publishes `latest_frame` and bumps the futex word `publish_seq`. A
 // reader copies the newest slot and accepts the copy only if `seq` was even and unchanged
-// around it (and the slot still holds the frame it wanted), else it retries. Readers never
-// write anything the writer waits for, so a crashed reader can hold nothing, and a crashed
+// around it (and the slot still holds the frame it wanted), else it retries. Everything
+// the other side may be writing meanwhile — the slot header's fields and the images, the
+// seqlock's payload — is accessed through std::atomic_ref (relaxed; `seq`'s acquire and
+// release and the fences order them), never with plain loads and stores: a copy that races
+// with the writer is then a torn copy the seq check discards, not undefined behaviour, and
+// ThreadSanitizer can check the protocol (CameraChannel.ConcurrentWriterAndReader...). Readers
+// never write anything the writer waits for, so a crashed reader can hold nothing, and a crashed
 // writer leaves the readers with "no new frame" (or kDisconnected once writer_state says
 // closed or its pid is gone).
 //
@@ -30,6 +35,7 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <string>
 
 namespace hal::sim_link {
@@ -96,9 +102,50 @@ constexpr CameraLayout camera_layout(std::uint16_t w, std::uint16_t h) {
   return {w, h, kCameraSlots, align64(sizeof(CameraChannelHeader)), camera_slot_bytes(w, h)};
 }
 
+// A shared-memory field another process may write at any time, loaded or stored as an
+// atomic (relaxed: ordering comes from the protocol's acquire/release words and fences).
+template <class T>
+T load_relaxed(const T& field) {
+  static_assert(std::atomic_ref<T>::is_always_lock_free);
+  return std::atomic_ref<T>(const_cast<T&>(field)).load(std::memory_order_relaxed);
+}
+template <class T>
+void store_relaxed(T& field, T value) {
+  static_assert(std::atomic_ref<T>::is_always_lock_free);
+  std::atomic_ref<T>(field).store(value, std::memory_order_relaxed);
+}
+
+// The seqlock's payload, copied out of (reader) or into (writer) a slot word by word with
+// relaxed atomic accesses (bytes at an unaligned start or end); on x86-64 and aarch64 these
+// are ordinary loads and stores, ~10 us for a 320 x 240 pair.
+inline void seqlock_copy_out(const std::uint8_t* slot_bytes, std::uint8_t* out, std::size_t n) {
+  std::size_t i = 0;
+  for (; i < n && reinterpret_cast<std::uintptr_t>(slot_bytes + i) % 8 != 0; ++i)
+    out[i] = load_relaxed(slot_bytes[i]);
+  for (; i + 8 <= n; i += 8) {
+    const std::uint64_t w = load_relaxed(*reinterpret_cast<const std::uint64_t*>(slot_bytes + i));
+    std::memcpy(out + i, &w, sizeof(w));
+  }
+  for (; i < n; ++i)
+    out[i] = load_relaxed(slot_bytes[i]);
+}
+inline void seqlock_copy_in(std::uint8_t* slot_bytes, const std::uint8_t* in, std::size_t n) {
+  std::size_t i = 0;
+  for (; i < n && reinterpret_cast<std::uintptr_t>(slot_bytes + i) % 8 != 0; ++i)
+    store_relaxed(slot_bytes[i], in[i]);
+  for (; i + 8 <= n; i += 8) {
+    std::uint64_t w = 0;
+    std::memcpy(&w, in + i, sizeof(w));
+    store_relaxed(*reinterpret_cast<std::uint64_t*>(slot_bytes + i), w);
+  }
+  for (; i < n; ++i)
+    store_relaxed(slot_bytes[i], in[i]);
+}
+
 // The geometry fields of a header as they stand (the reader compares them with its own).
 inline CameraLayout layout_in_header(const CameraChannelHeader& h) {
-  return {h.width_px, h.height_px, h.slot_count, h.header_bytes, h.slot_bytes};
+  return {load_relaxed(h.width_px), load_relaxed(h.height_px), load_relaxed(h.slot_count),
+          load_relaxed(h.header_bytes), load_relaxed(h.slot_bytes)};
 }
 
 // Checks a header's geometry against this version's layout and a mapping of

@@ -128,12 +128,15 @@ hal::CameraStatus ShmStereoCamera::capture(hal::StereoFrameBuffers buffers,
       ++counters_.torn_retries;
       continue;
     }
-    const std::uint64_t frame = slot->frame_counter;
-    const TimeNs t = timestamps_ == ShmTimestamps::kSimulated ? slot->capture_time_ns
-                                                              : slot->publish_monotonic_ns;
-    std::memcpy(buffers.left.data(), slot_base + sizeof(CameraSlotHeader), image_bytes);
-    std::memcpy(buffers.right.data(), slot_base + sizeof(CameraSlotHeader) + image_bytes,
-                image_bytes);
+    // The slot may be rewritten while we copy: atomic accesses (camera_channel.hpp), and
+    // nothing copied counts until seq is seen unchanged below.
+    const std::uint64_t frame = load_relaxed(slot->frame_counter);
+    const TimeNs t = timestamps_ == ShmTimestamps::kSimulated
+                         ? load_relaxed(slot->capture_time_ns)
+                         : load_relaxed(slot->publish_monotonic_ns);
+    seqlock_copy_out(slot_base + sizeof(CameraSlotHeader), buffers.left.data(), image_bytes);
+    seqlock_copy_out(slot_base + sizeof(CameraSlotHeader) + image_bytes, buffers.right.data(),
+                     image_bytes);
     std::atomic_thread_fence(std::memory_order_acquire);
     if (slot->seq.load(std::memory_order_relaxed) != s1 || frame != latest) {
       ++counters_.torn_retries;

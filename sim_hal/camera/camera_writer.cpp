@@ -61,13 +61,15 @@ bool CameraWriter::publish(std::span<const std::uint8_t> left, std::span<const s
   const std::uint64_t s = seq;
   slot->seq.store(s + 1, std::memory_order_relaxed);  // odd: being written
   std::atomic_thread_fence(std::memory_order_release);
-  slot->frame_counter = frame;
-  slot->capture_time_ns = capture_time_ns;
+  // Readers may be copying this slot right now: atomic stores (camera_channel.hpp).
+  sb::store_relaxed(slot->frame_counter, frame);
+  sb::store_relaxed(slot->capture_time_ns, static_cast<std::int64_t>(capture_time_ns));
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
-  slot->publish_monotonic_ns = static_cast<std::int64_t>(ts.tv_sec) * hal::kNsPerS + ts.tv_nsec;
-  std::memcpy(pixels, left.data(), image_bytes);
-  std::memcpy(pixels + image_bytes, right.data(), image_bytes);
+  sb::store_relaxed(slot->publish_monotonic_ns,
+                    static_cast<std::int64_t>(ts.tv_sec) * hal::kNsPerS + ts.tv_nsec);
+  sb::seqlock_copy_in(pixels, left.data(), image_bytes);
+  sb::seqlock_copy_in(pixels + image_bytes, right.data(), image_bytes);
   slot->seq.store(s + 2, std::memory_order_release);  // even: complete
   seq = s + 2;
   h->latest_frame.store(frame, std::memory_order_release);

@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
+#include <thread>
 #include <vector>
 
 #include "hal/sim_link/shared_memory.hpp"
@@ -49,6 +52,72 @@ TEST(CameraChannel, ReaderGetsNewestFrameAndCountsSkips) {
   EXPECT_EQ(info.frame_counter, 4U);  // the newest, never a queue of stale frames
   EXPECT_EQ(buf.left[5], 4);
   EXPECT_EQ(cam.counters().skipped, 2U);
+}
+
+// The seqlock under a writer that never pauses: every frame the reader accepts is whole
+// (both images and the timestamp belong to its frame counter), however often a copy races
+// the writer. Under ThreadSanitizer (tests/SANITIZERS.md) this is also the check that every
+// access to a slot is atomic: a plain load or store of a slot field or pixel racing with
+// the other thread is reported (the slot fields and the memcpy'd images were, before the
+// copies went through std::atomic_ref).
+TEST(CameraChannel, ConcurrentWriterAndReaderNeverAcceptATornFrame) {
+  constexpr std::uint16_t kOddW = 33;  // odd sizes: the copies' unaligned ends are used
+  constexpr std::uint16_t kOddH = 25;
+  constexpr std::size_t kPixels = std::size_t{kOddW} * kOddH;
+  constexpr std::uint64_t kFrames = 3000;
+  const std::string ch = channel() + "-race";
+  CameraWriter w(ch, kOddW, kOddH);
+  ASSERT_TRUE(w.valid()) << w.error();
+  ShmStereoCamera cam(ch);
+  ASSERT_TRUE(cam.valid()) << cam.error();
+  auto left_px = [](std::uint64_t f, std::size_t i) { return static_cast<std::uint8_t>(f + i); };
+  auto right_px = [](std::uint64_t f, std::size_t i) {
+    return static_cast<std::uint8_t>(3 * f + 7 * i);
+  };
+  std::atomic<bool> stop{false};
+  std::atomic<std::uint64_t> published{0};
+  std::thread writer([&] {
+    std::vector<std::uint8_t> l(kPixels);
+    std::vector<std::uint8_t> r(kPixels);
+    for (std::uint64_t f = 1; !stop.load(); ++f) {
+      for (std::size_t i = 0; i < kPixels; ++i) {
+        l[i] = left_px(f, i);
+        r[i] = right_px(f, i);
+      }
+      w.publish(l, r, static_cast<hal::TimeNs>(f * 1000));
+      published.store(f);
+    }
+  });
+  hal::StereoFrameStorage<kOddW, kOddH> buf;
+  hal::StereoFrameInfo info;
+  std::uint64_t accepted = 0;
+  std::uint64_t torn_accepted = 0;
+  std::uint64_t last = 0;
+  auto take = [&] {
+    const hal::CameraStatus st = cam.capture(buf.buffers(), info, 0);
+    if (st != hal::CameraStatus::kOk) return false;
+    ++accepted;
+    const std::uint64_t f = info.frame_counter;
+    bool whole = f > last && info.capture_time_ns == static_cast<hal::TimeNs>(f * 1000);
+    for (std::size_t i = 0; i < kPixels && whole; ++i)
+      whole = buf.left[i] == left_px(f, i) && buf.right[i] == right_px(f, i);
+    if (!whole) ++torn_accepted;
+    last = f;
+    return true;
+  };
+  // Reads while the writer writes: 500 accepted frames, or 2 s.
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+  while (accepted < 500 && std::chrono::steady_clock::now() < until)
+    take();
+  stop.store(true);
+  writer.join();
+  while (take()) {
+  }
+  EXPECT_EQ(torn_accepted, 0U);
+  EXPECT_GT(accepted, 1U);
+  EXPECT_EQ(last, published.load());  // the newest frame is taken once the writer stops
+  GTEST_LOG_(INFO) << accepted << " frames accepted of " << published.load() << ", "
+                   << cam.counters().torn_retries << " torn copies retried";
 }
 
 TEST(CameraChannel, WaitsForAFrameFromAnotherProcess) {
