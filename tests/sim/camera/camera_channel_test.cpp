@@ -56,10 +56,10 @@ TEST(CameraChannel, ReaderGetsNewestFrameAndCountsSkips) {
 
 // The seqlock under a writer that never pauses: every frame the reader accepts is whole
 // (both images and the timestamp belong to its frame counter), however often a copy races
-// the writer. Under ThreadSanitizer (tests/SANITIZERS.md) this is also the check that every
-// access to a slot is atomic: a plain load or store of a slot field or pixel racing with
-// the other thread is reported (the slot fields and the memcpy'd images were, before the
-// copies went through std::atomic_ref).
+// the writer. Torn copies are rare here (the writer must lap all four slots during one
+// copy: 0-1 retries per run measured), so this guards the protocol's logic more than it
+// provokes tearing; ThreadSanitizer cannot see races between the two mappings
+// (tests/SANITIZERS.md).
 TEST(CameraChannel, ConcurrentWriterAndReaderNeverAcceptATornFrame) {
   constexpr std::uint16_t kOddW = 33;  // odd sizes: the copies' unaligned ends are used
   constexpr std::uint16_t kOddH = 25;
