@@ -184,6 +184,13 @@ void draw_obstacles(cv::Mat& img, const View& v, const World& w, double t_s) {
     }
     for (const Vec& p : o.waypoints_m)
       cv::circle(img, v.fx(p), v.len(0.04), kPerson, cv::FILLED, cv::LINE_AA, kShift);
+    // A reactive walker that was stepped: where it actually walked (solid, thin).
+    if (o.stepped()) {
+      std::vector<cv::Point> walked;
+      for (const Pose2d& q : o.track.poses)
+        walked.push_back(v.fx({q.x_m, q.y_m}));
+      cv::polylines(img, walked, false, kPerson, 1, cv::LINE_AA, kShift);
+    }
   }
   for (const PlacedPart& p : parts) {
     const Footprint f = footprint_of(p);
@@ -208,6 +215,7 @@ void draw_obstacles(cv::Mat& img, const View& v, const World& w, double t_s) {
     }
     std::string label = std::to_string(o.id);
     if (o.moving()) label += ": " + fmt_num(std::round(o.speed_m_s * 10) / 10) + " m/s";
+    if (o.reactive()) label += ", reactive";
     // Up and to the right, just outside the obstacle, so the outline does not cover it.
     const int off = static_cast<int>((0.75 * bounding_radius_m(o) + 0.1) * v.ppm());
     text(img, label, {int(c.x) + off, int(c.y) - off}, 0.45, kind_colour(o.kind), 1);

@@ -129,7 +129,7 @@ Vec choose_velocity(const StepContext& s, const Agent& a, Obstacle& o) {
   const double keep_m = a.r + s.robot.radius_m + s.p.personal_space_m;
   const bool robot_near_target =
       sees_robot && (o.waypoints_m[tr.target] - s.robot.position_m).norm() < keep_m;
-  const Vec v_pref = preferred_velocity(o, a.p, robot_near_target, s.p);
+  Vec v_pref = preferred_velocity(o, a.p, robot_near_target, s.p);  // returned as is when free
   const double top = s.p.max_speed_factor * o.speed_m_s;
   std::vector<const Footprint*> near;
   const double reach_m = a.r + top * s.p.static_horizon_s;
@@ -190,6 +190,13 @@ void reset_walkers(World& w) {
 }
 
 void advance_walkers(World& w, double t_s, const RobotSeen& robot, const WalkerParams& p) {
+  // Called every plant tick: when the tracks already cover t_s, return before allocating.
+  const auto first = std::find_if(w.obstacles.begin(), w.obstacles.end(),
+                                  [](const Obstacle& o) { return o.reactive(); });
+  if (first == w.obstacles.end()) return;
+  if (const WalkerTrack& tr = first->track;
+      !tr.poses.empty() && static_cast<double>(tr.poses.size() - 1) * tr.step_s >= t_s - 1e-9)
+    return;
   std::vector<std::size_t> reactive;
   for (std::size_t i = 0; i < w.obstacles.size(); ++i) {
     if (w.obstacles[i].reactive()) reactive.push_back(i);

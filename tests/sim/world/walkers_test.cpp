@@ -2,11 +2,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 
 #include "sim_hal/world/clearance.hpp"
 #include "sim_hal/world/contact.hpp"
 #include "sim_hal/world/crowd_world.hpp"
 #include "sim_hal/world/make_world.hpp"
+#include "sim_hal/world/map_image.hpp"
 #include "sim_hal/world/obstacle_motion.hpp"
 #include "sim_hal/world/walkers.hpp"
 #include "sim_hal/world/world_compare.hpp"
@@ -60,6 +62,13 @@ TEST(Walkers, ReactiveWalkerAvoidsAStandingRobotInItsWay) {
   EXPECT_FALSE(first_contact(w, robot, robot, 0.0, 12.0).hit);
   // It still gets past: at the far end of its walk by 10 s (8 m at 1 m/s plus the detour).
   EXPECT_GT(obstacle_pose_at(w.obstacles[0], 10.0).x_m, 8.0);
+  // A map to look at: the robot where it stood, the walker's polyline and its track.
+  std::filesystem::create_directories(PARALLAX_MAPS_DIR);
+  w.start = {robot.x(), robot.y(), 0.0};
+  MapImageOptions opt;
+  opt.t_s = 4.0;
+  opt.draw_shortest_path = false;
+  EXPECT_EQ(write_map_png(w, std::string(PARALLAX_MAPS_DIR) + "/reactive_walker.png", opt), "");
 }
 
 TEST(Walkers, BlindWalkerWalksIntoAStandingRobot) {
