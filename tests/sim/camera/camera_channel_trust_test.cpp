@@ -2,6 +2,7 @@
 // maps it read-only, validates the geometry once and never reads a size from the segment
 // again — on either side — so garbage written into a live segment cannot make the reader or
 // the writer copy outside the mapping or divide by zero.
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -97,6 +98,31 @@ TEST(CameraChannelTrust, RefusesASegmentOfAnotherUser) {
   ShmStereoCamera cam(ch);
   EXPECT_FALSE(cam.valid());
   EXPECT_NE(cam.error().find("owned by another user"), std::string::npos) << cam.error();
+}
+
+// The writer's side of a planted name: a simulator that cannot remove another user's file
+// under its channel's name says so and does not start (nor write into that file).
+TEST(CameraChannelTrust, WriterRefusesANameHeldByAnotherUser) {
+  if (geteuid() != 0) GTEST_SKIP() << "needs root to run the writer as another user";
+  const std::string ch = channel("w");
+  const int planted = open(dev_shm(ch).c_str(), O_CREAT | O_EXCL | O_WRONLY, 0666);
+  ASSERT_GE(planted, 0) << "planting " << dev_shm(ch);
+  close(planted);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    if (setuid(65534) != 0) _exit(2);  // the simulator, as another user than the file's
+    CameraWriter w(ch, kW, kH);
+    const bool refused = !w.valid() && w.error().find("another user") != std::string::npos;
+    _exit(refused ? 0 : 1);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "child status " << status;
+  struct stat st {};
+  ASSERT_EQ(stat(dev_shm(ch).c_str(), &st), 0);
+  EXPECT_EQ(st.st_size, 0) << "nothing written into the planted file";
+  unlink(dev_shm(ch).c_str());
 }
 
 TEST(CameraChannelTrust, RefusesASymlinkInPlaceOfTheSegment) {
