@@ -154,10 +154,11 @@ std::optional<World> draw(const RandomWorldOptions& o, Rng& rng) {
       const bool apart_static = std::all_of(statics.begin(), statics.end(), [&](const Placed& q) {
         return segment_point_distance_m(a, b, q.p) >= q.r + r + kObstacleGap_m;
       });
-      // Walkers do not avoid each other, so their paths must not meet.
-      const bool apart_walks = std::all_of(walks.begin(), walks.end(), [&](const auto& q) {
-        return segment_segment_distance_m(a, b, q.first, q.second) >= 2.0 * r + kObstacleGap_m;
-      });
+      // Blind walkers do not avoid each other, so their paths must not meet (unless asked).
+      const bool apart_walks =
+          o.walks_cross || std::all_of(walks.begin(), walks.end(), [&](const auto& q) {
+            return segment_segment_distance_m(a, b, q.first, q.second) >= 2.0 * r + kObstacleGap_m;
+          });
       if (!apart_static || !apart_walks) continue;
       w.obstacles.push_back(make_walking_person(next_obstacle_id(w), {a, b}, speed, style));
       w.obstacles.back().walker = o.walkers;
@@ -211,12 +212,17 @@ RandomSpec parse_random_spec(const std::string& spec) {
     } else if (key == "moving") {
       if (!parse_number(value, o.moving))
         return fail("moving must be an integer, got \"" + value + "\"");
+    } else if (key == "walks") {
+      if (value != "apart" && value != "cross")
+        return fail("walks must be apart or cross, got \"" + value + "\"");
+      o.walks_cross = value == "cross";
     } else if (key == "walkers") {
       if (!parse_walker_behaviour(value, o.walkers))
         return fail("walkers must be blind or reactive, got \"" + value + "\"");
     } else {
       return fail("unknown option \"" + key +
-                  "\" (expected size=WxH, obstacles=N, moving=M, walkers=blind|reactive)");
+                  "\" (expected size=WxH, obstacles=N, moving=M, walkers=blind|reactive, "
+                  "walks=apart|cross)");
     }
   }
   if (!(o.size_x_m >= 2.0 && o.size_x_m <= 30.0 && o.size_y_m >= 2.0 && o.size_y_m <= 30.0)) {
@@ -234,7 +240,8 @@ std::string random_spec_string(const RandomWorldOptions& o) {
   return "random:" + std::to_string(o.seed) + ",size=" + fmt_num(o.size_x_m) + "x" +
          fmt_num(o.size_y_m) + ",obstacles=" + std::to_string(o.obstacles) +
          ",moving=" + std::to_string(o.moving) +
-         (o.walkers == WalkerBehaviour::kReactive ? ",walkers=reactive" : "");
+         (o.walkers == WalkerBehaviour::kReactive ? ",walkers=reactive" : "") +
+         (o.walks_cross ? ",walks=cross" : "");
 }
 
 LoadResult make_random_world(const RandomWorldOptions& o) {

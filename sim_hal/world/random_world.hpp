@@ -27,6 +27,9 @@ struct RandomWorldOptions {
   int obstacles = 8;  // in total, walking persons included; 0..60
   int moving = 0;     // how many of the obstacles are walking persons; 0..obstacles
   WalkerBehaviour walkers = WalkerBehaviour::kBlind;  // how the walking persons react
+  // Whether walking paths may cross each other (blind walkers then pass through one another,
+  // reactive ones avoid each other); false keeps them apart, as random worlds always were.
+  bool walks_cross = false;
 };
 
 struct RandomSpec {
@@ -34,12 +37,12 @@ struct RandomSpec {
   std::string error;
 };
 
-// Parses "random:SEED[,size=WxH][,obstacles=N][,moving=M][,walkers=blind|reactive]"
-// (options in any order).
+// Parses "random:SEED[,size=WxH][,obstacles=N][,moving=M][,walkers=blind|reactive]
+// [,walks=apart|cross]" (options in any order).
 RandomSpec parse_random_spec(const std::string& spec);
 
-// The canonical spec of the options, used as the world's name (",walkers=reactive" only
-// when reactive, so blind worlds keep the names they always had).
+// The canonical spec of the options, used as the world's name (",walkers=reactive" and
+// ",walks=cross" only when set, so older worlds keep the names they always had).
 std::string random_spec_string(const RandomWorldOptions& o);
 
 // A validated world, or an error if the options are out of range or no feasible world

@@ -130,7 +130,7 @@ TEST(RandomWorld, BadSpecsAreRefusedWithAMessage) {
        "obstacles)"},
       {"random:1,colour=red",
        "random:1,colour=red: unknown option \"colour\" (expected size=WxH, obstacles=N, moving=M, "
-       "walkers=blind|reactive)"},
+       "walkers=blind|reactive, walks=apart|cross)"},
   };
   for (const auto& [spec, error] : cases) {
     const LoadResult r = make_world(spec);

@@ -241,6 +241,24 @@ TEST(RandomWorld, WalkersOptionKeepsBlindWorldsAsTheyWere) {
   EXPECT_EQ(reactive_n, 2);
 }
 
+TEST(RandomWorld, CrossingWalksMakeRoomForMoreWalkers) {
+  // Kept apart, six walks do not fit in a 6 x 6 m room; allowed to cross, they do.
+  EXPECT_FALSE(make_world("random:1001,moving=6").ok());
+  for (std::uint64_t seed = 1001; seed < 1011; ++seed) {
+    const std::string spec = "random:" + std::to_string(seed) + ",moving=6,walks=cross";
+    const LoadResult r = make_world(spec + ",walkers=reactive");
+    ASSERT_TRUE(r.ok()) << r.error;
+    EXPECT_EQ(r.world->name, "random:" + std::to_string(seed) +
+                                 ",size=6x6,obstacles=8,moving=6,walkers=reactive,walks=cross");
+    int walking = 0;
+    for (const Obstacle& o : r.world->obstacles)
+      walking += o.reactive() ? 1 : 0;
+    EXPECT_EQ(walking, 6);
+  }
+  const LoadResult bad = make_world("random:1,walks=maybe");
+  EXPECT_EQ(bad.error, "random:1,walks=maybe: walks must be apart or cross, got \"maybe\"");
+}
+
 TEST(WalkerSpecs, BadSpecsAreRefusedWithAMessage) {
   const std::pair<const char*, const char*> cases[] = {
       {"random:1,walkers=sideways",
