@@ -658,7 +658,8 @@ int eval_cmd(EvalOptions& o, const CLI::App& app) {
   if (maps) {
     std::filesystem::create_directories(o.maps);
     for (std::size_t i = 0; i < std::min<std::size_t>(s.runs.size(), 12); ++i)
-      write_path_map(worlds[i], s.runs[i].trajectory_m, o.controller + " on " + worlds[i].name,
+      write_path_map(s.runs[i].walked_world ? *s.runs[i].walked_world : worlds[i],
+                     s.runs[i].trajectory_m, o.controller + " on " + worlds[i].name,
                      o.maps + "/" + o.controller + "_" + std::to_string(i) + ".png");
   }
   std::ofstream(o.report.empty() ? "eval_report.json" : o.report) << j.dump(1) << "\n";

@@ -5,6 +5,7 @@
 
 #include "sim_hal/world/grid_planner.hpp"
 #include "sim_hal/world/make_world.hpp"
+#include "sim_hal/world/walkers.hpp"
 
 namespace parallax::dqn {
 
@@ -67,6 +68,7 @@ EpisodeRecord run_episode(NavEnv& env, Controller& c, bool keep_trajectory) {
     env.step_velocity(c.act(env));
     if (keep_trajectory) rec.trajectory_m.emplace_back(env.pose().x_m, env.pose().y_m);
   }
+  if (keep_trajectory && sim::has_reactive_walkers(env.world())) rec.walked_world = env.world();
   const EpisodeStats& s = env.stats();
   rec.outcome = s.outcome;
   rec.timeout = s.timeout;

@@ -5,6 +5,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,9 @@ struct EpisodeRecord {
   double shortest_m = 0.0;
   double min_clearance_m = 0.0;
   std::vector<Eigen::Vector2d> trajectory_m;
+  // With keep_trajectory and reactive walkers: the world at the episode's end, its walkers'
+  // tracks included (what they actually walked), for maps.
+  std::optional<sim::World> walked_world;
 };
 
 struct EvalSummary {
