@@ -3,7 +3,8 @@
 //   models/  the worked example of MODEL_FORMAT.md (353 bytes), a tiny YOLOv8-family
 //            detector (tests/unit/perception/synthetic_detector), the first 4 KiB of it
 //            (header and tables, no weights), and a policy file (serialize_policy)
-//   world/   the paper arenas and a random world with walking persons (world_to_json)
+//   world/   the paper arenas and a random world with walking persons, blind and reactive
+//            (world_to_json), and spec texts
 //   can/     a control-period sequence of every message of the DBC (E2E-protected; WHEEL_CMD
 //            marked for the harness to seal with SecOC) in the harness's record format, and
 //            the same frames as a candump log
@@ -204,6 +205,14 @@ int main(int argc, char** argv) {
   }
   write(out / "world" / "random3_walker.json", sim::world_to_json(*r.world));
   write(out / "world" / "spec.txt", std::string("3,size=4x4,obstacles=3,moving=1"));
+  o.walkers = sim::WalkerBehaviour::kReactive;
+  const sim::LoadResult reactive = sim::make_random_world(o);
+  if (!reactive.ok()) {
+    std::fprintf(stderr, "random world: %s\n", reactive.error.c_str());
+    return 1;
+  }
+  write(out / "world" / "random3_reactive.json", sim::world_to_json(*reactive.world));
+  write(out / "world" / "spec_crowd.txt", std::string("3,n=4,radius=2,walkers=reactive"));
 
   can_seeds(out / "can");
   dds_seeds(out / "dds");

@@ -6,14 +6,19 @@
 // (first_difference is empty); a loaded world of at most 12 m a side goes through the same
 // feasibility check parallax-sim runs (validate_world, which plans a path) without fault.
 // Larger arenas (up to the format's 50 m) are loaded and round-tripped but not planned, to
-// keep each run in milliseconds.
+// keep each run in milliseconds. Reactive walkers of such a world are stepped for 1 s with
+// the robot at the start: their poses stay finite and inside the arena. The text also goes
+// to the "crowd:…" spec parser.
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <exception>
 #include <string>
 
+#include "sim_hal/world/crowd_world.hpp"
 #include "sim_hal/world/random_world.hpp"
 #include "sim_hal/world/validate.hpp"
+#include "sim_hal/world/walkers.hpp"
 #include "sim_hal/world/world_compare.hpp"
 #include "sim_hal/world/world_json.hpp"
 #include "tests/fuzz/fuzz_check.hpp"
@@ -42,12 +47,24 @@ void fuzz_world(const std::string& text) {
   if (w.size_x_m <= kMaxPlannedSide_m && w.size_y_m <= kMaxPlannedSide_m) {
     const sim::Validation v = sim::validate_world(w);
     FUZZ_CHECK(v.ok == v.error.empty());
+    if (sim::has_reactive_walkers(w)) {
+      sim::World stepped = w;
+      sim::advance_walkers(stepped, 1.0, {{w.start.x_m, w.start.y_m}, {0.3, 0.0}, 0.2});
+      for (const sim::Obstacle& o : stepped.obstacles) {
+        for (const sim::Pose2d& p : o.track.poses) {
+          FUZZ_CHECK(std::isfinite(p.x_m) && std::isfinite(p.y_m) && std::isfinite(p.yaw_rad));
+          FUZZ_CHECK(p.x_m >= 0.0 && p.x_m <= w.size_x_m && p.y_m >= 0.0 && p.y_m <= w.size_y_m);
+        }
+      }
+    }
   }
 }
 
 void fuzz_random_spec(const std::string& text) {
   const sim::RandomSpec s = sim::parse_random_spec("random:" + text);
   FUZZ_CHECK(s.options.has_value() == s.error.empty());
+  const sim::CrowdSpec c = sim::parse_crowd_spec("crowd:" + text);
+  FUZZ_CHECK(c.options.has_value() == c.error.empty());
 }
 
 }  // namespace
