@@ -6,6 +6,7 @@
 #include "sim_hal/world/contact.hpp"
 #include "sim_hal/world/grid_planner.hpp"
 #include "sim_hal/world/make_world.hpp"
+#include "sim_hal/world/walkers.hpp"
 
 namespace parallax::sim {
 namespace {
@@ -56,6 +57,26 @@ void BM_ClearanceAt(benchmark::State& s) {
   }
 }
 BENCHMARK(BM_ClearanceAt);
+
+// One 0.05 s step of every reactive walker, the robot crossing the room at 0.4 m/s on its
+// start-goal line (episodes of 30 s, then the tracks start again).
+void BM_AdvanceWalkers(benchmark::State& s, const char* spec) {
+  World w = world_of(spec);
+  const Eigen::Vector2d start(w.start.x_m, w.start.y_m);
+  const Eigen::Vector2d dir = (w.goal_m - start).normalized();
+  int k = 0;
+  for (auto _ : s) {
+    if (++k > 600) {
+      reset_walkers(w);
+      k = 1;
+    }
+    const double t = 0.05 * k;
+    advance_walkers(w, t, {start + 0.4 * t * dir, 0.4 * dir, 0.2});
+  }
+}
+BENCHMARK_CAPTURE(BM_AdvanceWalkers, random_2, "random:3,moving=2,walkers=reactive");
+BENCHMARK_CAPTURE(BM_AdvanceWalkers, crowd_5, "crowd:1,walkers=reactive");
+BENCHMARK_CAPTURE(BM_AdvanceWalkers, crowd_10, "crowd:1,n=10,walkers=reactive");
 
 }  // namespace
 }  // namespace parallax::sim
