@@ -89,6 +89,13 @@ void ControlTask::receive_frames(hal::TimeNs now_ns) {
       // A command timeout is the controller braking for lack of commands (our problem, seen
       // as stale commands); stall and encoder faults are the motor's.
       motor_fault_[r.stream] = fb.faults.stall || fb.faults.encoder;
+      if (fb.faults.e2e_error) {
+        ++counters_.mc_fault_e2e_frames;
+        const std::size_t w = r.stream;
+        ++mc_flagged_since_heartbeat_[w];
+        mc_refused_[w] =
+            std::max(mc_refused_[w], mc_heartbeat_errors_[w] + mc_flagged_since_heartbeat_[w]);
+      }
       ++counters_.feedback_frames[r.stream];
     } else if (r.stream == kStreamEStop) {
       can::EStop e;
@@ -102,7 +109,7 @@ void ControlTask::receive_frames(hal::TimeNs now_ns) {
       // until an operator reset while the button is released.
       estop_pressed_ = e.latch;
     } else if (r.stream == kStreamOperatorReset) {
-      on_operator_reset(f);
+      on_operator_reset(f, now_ns);
     } else if (r.stream == kStreamHeartbeatLeft || r.stream == kStreamHeartbeatRight) {
       const auto wheel = r.stream == kStreamHeartbeatLeft ? can::Wheel::kLeft : can::Wheel::kRight;
       can::McHeartbeat hb;
@@ -113,15 +120,29 @@ void ControlTask::receive_frames(hal::TimeNs now_ns) {
       }
       ++counters_.heartbeat_frames;
       if (hb.state == can::McState::kFault) motor_fault_[r.stream - kStreamHeartbeatLeft] = true;
+      on_mc_heartbeat(r.stream - kStreamHeartbeatLeft, hb);
     }
   }
   if (k == kMaxFramesPerCycle) ++counters_.rx_budget_exhausted;
 }
 
+// The heartbeat's count is exact (saturating at 65535); a smaller one than before is a
+// restarted controller, whose count starts again (the supervisor takes the decrease so).
+void ControlTask::on_mc_heartbeat(std::size_t wheel, const can::McHeartbeat& hb) {
+  const std::uint32_t n = hb.e2e_errors;
+  if (n < mc_heartbeat_errors_[wheel]) {
+    mc_refused_[wheel] = n;
+  } else {
+    mc_refused_[wheel] = std::max(mc_refused_[wheel], n);
+  }
+  mc_heartbeat_errors_[wheel] = n;
+  mc_flagged_since_heartbeat_[wheel] = 0;
+}
+
 // OP_RESET: only an authentic, fresh request counts (SecOC, firmware/can/SECOC.md); the
 // supervisor then decides whether it may leave SAFE_STOP.
-void ControlTask::on_operator_reset(const hal::CanFrame& f) {
-  if (reset_secoc_.verify(f) != can::SecOcStatus::kOk) {
+void ControlTask::on_operator_reset(const hal::CanFrame& f, hal::TimeNs now_ns) {
+  if (reset_secoc_.verify(f, now_ns) != can::SecOcStatus::kOk) {
     ++counters_.reset_frames_rejected;
     return;
   }
@@ -188,6 +209,7 @@ exec::SafetyInputs ControlTask::safety_inputs(hal::TimeNs now_ns, bool clock_ok)
   in.last_feedback_ns = {inbox_.stream(0).last_accepted_ns, inbox_.stream(1).last_accepted_ns};
   in.motor_fault = {motor_fault_[0], motor_fault_[1]};
   in.e2e_errors = inbox_.counters().e2e_rejected;
+  in.mc_refused_commands = mc_refused_;
   in.consecutive_deadline_misses = host_.control_consecutive_misses();
   in.wheel_omega_rad_s = wheel_omega_rad_s_;
   in.estop_latched = estop_pressed_ || estop_operator_;

@@ -1,6 +1,8 @@
 // The 100 Hz control task (docs/architecture.md, "Tasks and timing"): per job
 //   1. drain the CAN receive queue (bounded), E2E-checking every frame (can::CanInbox):
-//      wheel feedback → encoder ticks, speeds and fault bits, ESTOP → pressed / released,
+//      wheel feedback → encoder ticks, speeds and fault bits (FaultE2E and the heartbeats'
+//      E2EErrors: commands the controllers refused, for the supervisor), ESTOP → pressed /
+//      released,
 //      OP_RESET (authenticated, firmware/can/SECOC.md) → the operator's reset request;
 //   2. odometry from the encoder ticks (started at the configured start pose once both
 //      wheels reported), published to perception through a DoubleBuffer;
@@ -68,6 +70,7 @@ struct ControlCounters {
   std::uint64_t telemetry_dropped = 0;         // records the full queue refused
   std::uint64_t operator_goals = 0;            // new goals taken from OperatorCommand
   std::uint64_t operator_estops = 0;           // e-stop engages taken from OperatorCommand
+  std::uint64_t mc_fault_e2e_frames = 0;       // feedback frames with FaultE2E set
   std::uint64_t reset_frames = 0;              // OP_RESET requests that authenticated
   std::uint64_t reset_frames_rejected = 0;     // OP_RESET refused by SecOC (forged, replayed)
 };
@@ -114,6 +117,10 @@ class ControlTask final : public exec::Runnable {
 
   [[nodiscard]] const ControlCounters& counters() const { return counters_; }
   [[nodiscard]] const can::InboxCounters& inbox_counters() const { return inbox_.counters(); }
+  // Commands each motor controller reported refusing (left, right): the supervisor's input.
+  [[nodiscard]] const std::array<std::uint32_t, 2>& mc_refused_commands() const {
+    return mc_refused_;
+  }
   [[nodiscard]] const can::SecOcCounters& reset_auth_counters() const {
     return reset_secoc_.counters();
   }
@@ -130,7 +137,8 @@ class ControlTask final : public exec::Runnable {
 
  private:
   void receive_frames(hal::TimeNs now_ns);
-  void on_operator_reset(const hal::CanFrame& f);
+  void on_operator_reset(const hal::CanFrame& f, hal::TimeNs now_ns);
+  void on_mc_heartbeat(std::size_t wheel, const can::McHeartbeat& hb);
   void take_operator_commands();
   void update_odometry(hal::TimeNs now_ns);
   exec::SafetyInputs safety_inputs(hal::TimeNs now_ns, bool clock_ok) const;
@@ -161,6 +169,12 @@ class ControlTask final : public exec::Runnable {
   std::array<bool, 2> have_ticks_{false, false};
   std::array<bool, 2> motor_fault_{false, false};
   std::array<double, 2> wheel_omega_rad_s_{0.0, 0.0};
+  // Refused commands per controller: the heartbeat's E2EErrors is the count; between two
+  // heartbeats each feedback frame with FaultE2E adds one (at least one refusal since the
+  // frame before), so a flood shows within a feedback period, not a heartbeat period.
+  std::array<std::uint32_t, 2> mc_refused_{0, 0};
+  std::array<std::uint32_t, 2> mc_heartbeat_errors_{0, 0};  // the last heartbeat's count
+  std::array<std::uint32_t, 2> mc_flagged_since_heartbeat_{0, 0};
   // E-stop inputs: the ESTOP frames' button (engaged until a release frame) and the DDS
   // operator's engage (held until an accepted operator reset). The supervisor latches
   // either until an operator reset while both are clear.

@@ -1,5 +1,7 @@
 #include "firmware/can/secoc.hpp"
 
+#include <algorithm>
+
 #include "firmware/can/protocol.hpp"
 
 namespace parallax::can {
@@ -66,6 +68,8 @@ const char* to_string(SecOcStatus s) {
       return "no_key";
     case SecOcStatus::kBadFrame:
       return "bad_frame";
+    case SecOcStatus::kLockedOut:
+      return "locked_out";
   }
   return "?";
 }
@@ -97,6 +101,9 @@ SecOcStatus SecOcReceiver::count(SecOcStatus s) {
     case SecOcStatus::kBadFrame:
       ++counters_.bad_frame;
       break;
+    case SecOcStatus::kLockedOut:
+      ++counters_.locked_out;
+      break;
   }
   return s;
 }
@@ -126,6 +133,32 @@ SecOcStatus SecOcReceiver::verify(const hal::CanFrame& frame) {
     if (old < kSecOcFreshnessTxModulo) break;
   }
   return count(SecOcStatus::kBadMac);
+}
+
+void SecOcReceiver::leak(hal::TimeNs now_ns) {
+  const hal::TimeNs period = config_.failure_leak_ns > 0 ? config_.failure_leak_ns : 1;
+  if (leak_ns_ < 0 || now_ns < leak_ns_) leak_ns_ = now_ns;
+  const hal::TimeNs steps = (now_ns - leak_ns_) / period;
+  if (steps <= 0) return;
+  leak_ns_ += steps * period;
+  failures_ -= static_cast<std::uint32_t>(std::min<hal::TimeNs>(steps, failures_));
+}
+
+SecOcStatus SecOcReceiver::verify(const hal::CanFrame& frame, hal::TimeNs now_ns) {
+  if (config_.failure_limit == 0) return verify(frame);
+  leak(now_ns);
+  // Locked out: not even the MAC is computed (a flood costs no CMACs either).
+  if (locked_out(now_ns) && frame_ok(frame, can_id_)) return count(SecOcStatus::kLockedOut);
+  const SecOcStatus s = verify(frame);
+  if (s == SecOcStatus::kBadMac) {
+    if (failures_ >= config_.failure_limit) {
+      lockout_until_ns_ = now_ns + config_.lockout_ns;
+      ++counters_.lockouts;
+    } else {
+      ++failures_;
+    }
+  }
+  return s;
 }
 
 }  // namespace parallax::can

@@ -17,6 +17,7 @@
 
 #include "firmware/can/cmac.hpp"
 #include "hal/can_frame.hpp"
+#include "hal/clock.hpp"
 
 namespace parallax::can {
 
@@ -55,11 +56,12 @@ class SecOcSender {
 };
 
 enum class SecOcStatus : std::uint8_t {
-  kOk,        // MAC right for a freshness value newer than the last accepted one
-  kBadMac,    // no freshness value in the window makes the MAC right: forged or corrupted
-  kReplayed,  // the MAC is right for an already-used (older) freshness value
-  kNoKey,     // this receiver has no key: every command is refused
-  kBadFrame,  // not a data frame of the secured id and length
+  kOk,         // MAC right for a freshness value newer than the last accepted one
+  kBadMac,     // no freshness value in the window makes the MAC right: forged or corrupted
+  kReplayed,   // the MAC is right for an already-used (older) freshness value
+  kNoKey,      // this receiver has no key: every command is refused
+  kBadFrame,   // not a data frame of the secured id and length
+  kLockedOut,  // refused unchecked: too many bad MACs recently (attempt limiting)
 };
 const char* to_string(SecOcStatus s);
 
@@ -70,7 +72,11 @@ struct SecOcCounters {
   std::uint32_t replayed = 0;
   std::uint32_t no_key = 0;
   std::uint32_t bad_frame = 0;
-  [[nodiscard]] std::uint32_t rejected() const { return bad_mac + replayed + no_key + bad_frame; }
+  std::uint32_t locked_out = 0;  // frames refused unchecked during a lockout
+  std::uint32_t lockouts = 0;    // lockouts begun
+  [[nodiscard]] std::uint32_t rejected() const {
+    return bad_mac + replayed + no_key + bad_frame + locked_out;
+  }
 };
 
 struct SecOcReceiverConfig {
@@ -80,6 +86,15 @@ struct SecOcReceiverConfig {
   // Before the first accepted frame: how far ahead of 0 the sender may already be (a
   // controller that boots while the firmware runs). 16384 = 164 s at 100 Hz.
   std::uint32_t boot_window_frames = 16384;
+  // Attempt limiting (timed verify() only; SECOC.md, "Forgery rate"): bad MACs fill a leaky
+  // bucket, one leaks out per failure_leak_ns; a bad MAC that finds more than failure_limit
+  // in it starts a lockout of lockout_ns during which every frame is refused unchecked
+  // (kLockedOut). Sustained, a forger gets about one guess per failure_leak_ns (10/s)
+  // instead of the bus rate (~4000 frames/s); genuine traffic never fills it (corruption
+  // below 10 frames/s). failure_limit 0 turns limiting off.
+  std::uint32_t failure_limit = 16;
+  hal::TimeNs failure_leak_ns = 100 * hal::kNsPerMs;
+  hal::TimeNs lockout_ns = hal::kNsPerS;
 };
 
 // Receiver side: keeps its own freshness (the last accepted value) for one stream.
@@ -90,20 +105,28 @@ class SecOcReceiver {
   bool set_key(const SecOcKey& key) { return cmac_.set_key(key); }
   [[nodiscard]] bool keyed() const { return cmac_.keyed(); }
 
+  // Verifies one received frame at now_ns (never decreasing), with attempt limiting.
+  SecOcStatus verify(const hal::CanFrame& frame, hal::TimeNs now_ns);
+  // The same without a clock and without attempt limiting (offline decoding, tests).
   SecOcStatus verify(const hal::CanFrame& frame);
 
   [[nodiscard]] std::uint64_t last_freshness() const { return last_; }
+  [[nodiscard]] bool locked_out(hal::TimeNs now_ns) const { return now_ns < lockout_until_ns_; }
   [[nodiscard]] const SecOcCounters& counters() const { return counters_; }
 
  private:
   bool mac_matches(const hal::CanFrame& frame, std::uint64_t freshness);
   SecOcStatus count(SecOcStatus s);
+  void leak(hal::TimeNs now_ns);
 
   std::uint32_t can_id_;
   SecOcReceiverConfig config_;
   Cmac cmac_;
   std::uint64_t last_ = 0;  // 0: nothing accepted yet (the sender starts at 1)
   SecOcCounters counters_{};
+  std::uint32_t failures_ = 0;  // the attempt-limiting bucket
+  hal::TimeNs leak_ns_ = -1;    // time of the last leak step (-1: no timed verify yet)
+  hal::TimeNs lockout_until_ns_ = -1;
 };
 
 }  // namespace parallax::can

@@ -67,6 +67,10 @@ const char* to_string(SafetyCause c) {
       return "reset_refused";
     case SafetyCause::kWheelsMoving:
       return "wheels_moving";
+    case SafetyCause::kMcCommandErrors:
+      return "mc_command_errors";
+    case SafetyCause::kMcCommandErrorsStop:
+      return "mc_command_errors_stop";
     case SafetyCause::kCount:
       break;
   }
@@ -88,6 +92,8 @@ SafetySupervisor::SafetySupervisor(const SafetyConfig& config) : config_(config)
       std::clamp(config_.repeated_fault_limit, std::uint32_t{1}, kMaxRepeatedFaultLimit);
   config_.degraded_speed_scale = std::clamp(config_.degraded_speed_scale, 0.0, 1.0);
   if (config_.e2e_leak_period_ns <= 0) config_.e2e_leak_period_ns = 1;
+  if (config_.mc_error_leak_period_ns <= 0) config_.mc_error_leak_period_ns = 1;
+  config_.mc_error_degrade = std::min(config_.mc_error_degrade, config_.mc_error_max);
   fault_stop_ns_.fill(kNeverNs);
 }
 
@@ -140,7 +146,33 @@ SafetySupervisor::Health SafetySupervisor::assess(const SafetyInputs& in) {
   const std::uint32_t cap = 2 * config_.e2e_bucket_max + 2;
   e2e_bucket_ = std::min(cap, e2e_bucket_ + std::min(fresh, cap));
   h.e2e_tripped = e2e_bucket_ > config_.e2e_bucket_max;
+  assess_mc_errors(in, h);
   return h;
+}
+
+// The motor controllers' reported refusals: the same leaky bucket as the E2E errors, fed by
+// both controllers' counts (each on its own, so that one restarting does not look like the
+// other's whole count arriving at once).
+void SafetySupervisor::assess_mc_errors(const SafetyInputs& in, Health& h) {
+  const hal::TimeNs now = in.now_ns;
+  std::uint32_t fresh = 0;
+  for (std::size_t w = 0; w < 2; ++w) {
+    const std::uint32_t c = in.mc_refused_commands[w];
+    const std::uint32_t prev = mc_refused_prev_[w];
+    fresh += c >= prev ? c - prev : c;
+    mc_refused_prev_[w] = c;
+  }
+  if (first_step_ || now < mc_leak_ns_) mc_leak_ns_ = now;
+  const hal::TimeNs leaks = (now - mc_leak_ns_) / config_.mc_error_leak_period_ns;
+  if (leaks > 0) {
+    mc_leak_ns_ += leaks * config_.mc_error_leak_period_ns;
+    mc_bucket_ -= static_cast<std::uint32_t>(std::min<hal::TimeNs>(leaks, mc_bucket_));
+  }
+  // Capped like the E2E bucket: drained (and a reset possible) within ~1 s of the last one.
+  const std::uint32_t cap = 2 * config_.mc_error_max + 2;
+  mc_bucket_ = std::min(cap, mc_bucket_ + std::min(fresh, cap));
+  h.mc_errors_degraded = mc_bucket_ > config_.mc_error_degrade;
+  h.mc_errors_tripped = mc_bucket_ > config_.mc_error_max;
 }
 
 void SafetySupervisor::note(SafetyCause c) {
@@ -157,6 +189,7 @@ void SafetySupervisor::count_edges(const Health& h) {
   if (h.estop && !prev_.estop) note(SafetyCause::kEstop);
   if (h.motor_fault && !prev_.motor_fault) note(SafetyCause::kMotorFault);
   if (h.e2e_tripped && !prev_.e2e_tripped) note(SafetyCause::kE2eErrors);
+  if (h.mc_errors_tripped && !prev_.mc_errors_tripped) note(SafetyCause::kMcCommandErrorsStop);
   if (h.deadlines_tripped && !prev_.deadlines_tripped) note(SafetyCause::kDeadlineMisses);
   if (state_ != SafetyState::kBoot) {
     if (h.feedback_lost && !prev_.feedback_lost) note(SafetyCause::kCanFeedbackTimeout);
@@ -165,6 +198,7 @@ void SafetySupervisor::count_edges(const Health& h) {
   if (driving) {
     if (h.camera_stale && !prev_.camera_stale) note(SafetyCause::kCameraStale);
     if (h.camera_frozen && !prev_.camera_frozen) note(SafetyCause::kCameraFrozen);
+    if (h.mc_errors_degraded && !prev_.mc_errors_degraded) note(SafetyCause::kMcCommandErrors);
   }
 }
 
@@ -175,6 +209,7 @@ SafetyCause SafetySupervisor::fault_cause(const Health& h) const {
   if (h.motor_fault) return SafetyCause::kMotorFault;
   if (h.feedback_lost && state_ != SafetyState::kBoot) return SafetyCause::kCanFeedbackTimeout;
   if (h.e2e_tripped) return SafetyCause::kE2eErrors;
+  if (h.mc_errors_tripped) return SafetyCause::kMcCommandErrorsStop;
   if (h.deadlines_tripped) return SafetyCause::kDeadlineMisses;
   return SafetyCause::kNone;
 }
@@ -211,6 +246,7 @@ SafetyCause SafetySupervisor::reset_blocker(const Health& h) const {
   if (h.motor_fault) return SafetyCause::kMotorFault;
   if (h.feedback_lost) return SafetyCause::kCanFeedbackTimeout;
   if (h.e2e_tripped) return SafetyCause::kE2eErrors;
+  if (h.mc_errors_degraded) return SafetyCause::kMcCommandErrors;
   if (h.deadlines_tripped) return SafetyCause::kDeadlineMisses;
   if (h.wheels_moving) return SafetyCause::kWheelsMoving;
   return SafetyCause::kNone;
@@ -232,7 +268,7 @@ void SafetySupervisor::try_operator_reset(hal::TimeNs now_ns, const Health& h) {
 
 // A step without a fault: boot, start, goal, and the camera's loss and recovery.
 void SafetySupervisor::step_without_fault(const SafetyInputs& in, const Health& h, bool start_edge,
-                                          bool camera_ok) {
+                                          bool drive_ok) {
   const hal::TimeNs now = in.now_ns;
   switch (state_) {
     case SafetyState::kBoot:
@@ -246,7 +282,7 @@ void SafetySupervisor::step_without_fault(const SafetyInputs& in, const Health& 
       break;
     case SafetyState::kReady:
       if (start_edge) {
-        if (camera_ok) {
+        if (drive_ok) {
           note(SafetyCause::kStart);
           transition(now, SafetyState::kRun, SafetyCause::kStart);
         } else {
@@ -262,16 +298,18 @@ void SafetySupervisor::step_without_fault(const SafetyInputs& in, const Health& 
         transition(now, SafetyState::kDegraded, SafetyCause::kCameraStale);
       } else if (h.camera_frozen) {
         transition(now, SafetyState::kDegraded, SafetyCause::kCameraFrozen);
+      } else if (h.mc_errors_degraded) {
+        transition(now, SafetyState::kDegraded, SafetyCause::kMcCommandErrors);
       }
       break;
     case SafetyState::kDegraded:
       if (in.goal_reached) {
         note(SafetyCause::kGoalReached);
         transition(now, SafetyState::kReady, SafetyCause::kGoalReached);
-      } else if (!camera_ok && now - state_entered_ns_ >= config_.degraded_max_ns) {
+      } else if (!drive_ok && now - state_entered_ns_ >= config_.degraded_max_ns) {
         note(SafetyCause::kDegradedTimeout);
         enter_fault_stop(now, SafetyCause::kDegradedTimeout);
-      } else if (camera_ok && now - camera_good_since_ns_ >= config_.camera_recover_ns) {
+      } else if (drive_ok && now - camera_good_since_ns_ >= config_.camera_recover_ns) {
         note(SafetyCause::kCameraRecovered);
         transition(now, SafetyState::kRun, SafetyCause::kCameraRecovered);
       }
@@ -292,8 +330,9 @@ SafetyState SafetySupervisor::step(const SafetyInputs& in) {
   count_edges(h);
   const bool start_edge = in.start_requested && !prev_start_;
   const bool reset_edge = in.operator_reset && !prev_reset_;
-  const bool camera_ok = !h.camera_stale && !h.camera_frozen;
-  if (!camera_ok) {
+  // Healthy enough to drive at full speed: the camera, and the controllers taking commands.
+  const bool drive_ok = !h.camera_stale && !h.camera_frozen && !h.mc_errors_degraded;
+  if (!drive_ok) {
     camera_good_since_ns_ = kNeverNs;
   } else if (camera_good_since_ns_ < 0) {
     camera_good_since_ns_ = now;
@@ -318,7 +357,7 @@ SafetyState SafetySupervisor::step(const SafetyInputs& in) {
     } else if (fault != SafetyCause::kNone) {
       enter_fault_stop(now, fault);
     } else {
-      step_without_fault(in, h, start_edge, camera_ok);
+      step_without_fault(in, h, start_edge, drive_ok);
     }
   }
 

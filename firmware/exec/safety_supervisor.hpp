@@ -5,10 +5,11 @@
 // they are.
 //
 //   BOOT --models ok, fresh feedback from both wheels--> READY --start--> RUN
-//   RUN --camera stale/frozen--> DEGRADED --camera healthy again--> RUN
+//   RUN --camera stale/frozen, controllers refusing commands--> DEGRADED --healthy again--> RUN
 //   DEGRADED --camera still unhealthy after degraded_max_ns--> SAFE_STOP
 //   RUN/DEGRADED --goal reached--> READY
-//   BOOT/READY/RUN/DEGRADED --fault (CAN feedback, motor, E2E, deadlines, e-stop)-->
+//   BOOT/READY/RUN/DEGRADED --fault (CAN feedback, motor, E2E, controllers' refused
+//       commands past the stop threshold, deadlines, e-stop)-->
 //       SAFE_STOP --operator reset while healthy--> READY
 //   any --model check failed, clock lost, repeated fault stops--> FAULT (latched: reboot)
 //
@@ -35,7 +36,7 @@ enum class SafetyCause : std::uint8_t {
   kGoalReached,           // RUN/DEGRADED -> READY
   kCameraStale,           // RUN -> DEGRADED
   kCameraFrozen,          // RUN -> DEGRADED
-  kCameraRecovered,       // DEGRADED -> RUN
+  kCameraRecovered,       // DEGRADED -> RUN (camera healthy, controllers taking commands)
   kDegradedTimeout,       // DEGRADED -> SAFE_STOP (camera did not come back)
   kCanFeedbackTimeout,    // -> SAFE_STOP (also: no feedback within boot_timeout_ns)
   kCanFeedbackRecovered,  // event only (counted); SAFE_STOP still needs an operator reset
@@ -49,6 +50,8 @@ enum class SafetyCause : std::uint8_t {
   kStartRefused,          // event only: start while not healthy (stays READY)
   kResetRefused,          // event only: operator reset while not healthy (stays SAFE_STOP)
   kWheelsMoving,          // not a transition: what refused a reset while a wheel still turned
+  kMcCommandErrors,       // RUN -> DEGRADED: the motor controllers report refused commands
+  kMcCommandErrorsStop,   // -> SAFE_STOP: ... past the stop threshold
   kCount
 };
 inline constexpr std::size_t kSafetyCauseCount = static_cast<std::size_t>(SafetyCause::kCount);
@@ -85,6 +88,15 @@ struct SafetyConfig {
   // a burst of 6 errors, or a sustained rate above 10/s (5 % of the 200 feedback frames/s).
   std::uint32_t e2e_bucket_max = 5;
   hal::TimeNs e2e_leak_period_ns = 100 * hal::kNsPerMs;
+  // Commands the motor controllers report refusing (failed authentication, replays, attempt
+  // lockouts, E2E errors: heartbeat E2EErrors / feedback FaultE2E): a leaky bucket like the
+  // E2E one, +1 per reported refusal, -1 per mc_error_leak_period_ns. Above
+  // mc_error_degrade: DEGRADED (from RUN); above mc_error_max: SAFE_STOP. Defaults: a
+  // sustained 10/s (5 % of the 200 commands/s the two controllers receive) or a burst of 4
+  // degrades, a burst of 11 stops; a single corrupted command costs nothing.
+  std::uint32_t mc_error_degrade = 3;
+  std::uint32_t mc_error_max = 10;
+  hal::TimeNs mc_error_leak_period_ns = 100 * hal::kNsPerMs;
   // Control task deadline misses in a row that mean the wheel commands are stale.
   std::uint32_t max_consecutive_deadline_misses = 3;
   // This many fault stops (SAFE_STOP for a fault other than e-stop) within
@@ -119,6 +131,9 @@ struct SafetyInputs {
   // them still.
   std::array<double, 2> wheel_omega_rad_s{0.0, 0.0};
   std::uint32_t e2e_errors = 0;  // cumulative count; a decrease is taken as a counter reset
+  // Commands each motor controller reports refusing (left, right), cumulative; a decrease is
+  // taken as that controller's restart (its count starts again).
+  std::array<std::uint32_t, 2> mc_refused_commands{0, 0};
   std::uint32_t consecutive_deadline_misses = 0;  // of the control task
   bool estop_latched = false;
   bool clock_ok = true;  // the clock is still running (also checked: now_ns never goes back)
@@ -173,6 +188,8 @@ class SafetySupervisor {
     bool feedback_lost = false;
     bool motor_fault = false;
     bool e2e_tripped = false;
+    bool mc_errors_degraded = false;  // the controllers' refusals above mc_error_degrade
+    bool mc_errors_tripped = false;   // ... above mc_error_max
     bool deadlines_tripped = false;
     bool estop = false;
     bool wheels_moving = false;   // not still for reset_still_ns (operator reset only)
@@ -181,6 +198,7 @@ class SafetySupervisor {
   };
 
   Health assess(const SafetyInputs& in);
+  void assess_mc_errors(const SafetyInputs& in, Health& h);
   void count_edges(const Health& h);
   SafetyCause fault_cause(const Health& h) const;
   void enter_fault_stop(hal::TimeNs now_ns, SafetyCause cause);
@@ -188,7 +206,7 @@ class SafetySupervisor {
   void note(SafetyCause c);
   [[nodiscard]] SafetyCause reset_blocker(const Health& h) const;
   void try_operator_reset(hal::TimeNs now_ns, const Health& h);
-  void step_without_fault(const SafetyInputs& in, const Health& h, bool start_edge, bool camera_ok);
+  void step_without_fault(const SafetyInputs& in, const Health& h, bool start_edge, bool drive_ok);
 
   SafetyConfig config_;
   SafetyState state_ = SafetyState::kBoot;
@@ -214,6 +232,9 @@ class SafetySupervisor {
   bool e2e_seen_ = false;
   std::uint32_t e2e_bucket_ = 0;
   hal::TimeNs e2e_leak_ns_ = 0;
+  std::array<std::uint32_t, 2> mc_refused_prev_{0, 0};
+  std::uint32_t mc_bucket_ = 0;
+  hal::TimeNs mc_leak_ns_ = 0;
   std::array<hal::TimeNs, kMaxRepeatedFaultLimit> fault_stop_ns_{};
   std::size_t fault_stop_next_ = 0;
 };

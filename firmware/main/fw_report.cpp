@@ -199,6 +199,9 @@ void control_section(Json& j, const app::ControlTask& c, const RunParts& p) {
   j.u64("feedback_frames_right", k.feedback_frames[1]);
   j.u64("heartbeat_frames", k.heartbeat_frames);
   j.u64("estop_frames", k.estop_frames);
+  j.u64("mc_fault_e2e_frames", k.mc_fault_e2e_frames);  // feedback with FaultE2E
+  j.u64("mc_refused_commands_left", c.mc_refused_commands()[0]);
+  j.u64("mc_refused_commands_right", c.mc_refused_commands()[1]);
   j.u64("reset_frames", k.reset_frames);                    // authentic OP_RESET requests
   j.u64("reset_frames_rejected", k.reset_frames_rejected);  // forged or replayed OP_RESET
   j.u64("decode_errors", k.decode_errors);

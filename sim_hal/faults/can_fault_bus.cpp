@@ -50,11 +50,15 @@ bool CanFaultBus::bus_off_now(std::size_t* which) const {
 }
 
 void CanFaultBus::advance(hal::TimeNs now_ns) {
+  const double dt_s =
+      prev_advance_ns_ < 0 ? 0.0 : static_cast<double>(now_ns - prev_advance_ns_) * 1e-9;
+  prev_advance_ns_ = now_ns;
   now_ns_ = now_ns;
   const double t_s = static_cast<double>(now_ns) * 1e-9;
   for (std::size_t i = 0; i < scenario_.faults.size(); ++i) {
     const Fault& f = scenario_.faults[i];
     PerFault& st = state_[i];
+    if (f.kind == FaultKind::kCanForge && f.active(t_s)) st.forged_owed += f.strength * dt_s;
     if (f.kind == FaultKind::kCanBurst && f.active(t_s) && now_ns >= st.next_burst_ns) {
       st.burst_left_tx = st.burst_left_rx = static_cast<int>(f.strength);
       while (st.next_burst_ns <= now_ns)
@@ -152,7 +156,28 @@ hal::CanStatus CanFaultBus::send(const hal::CanFrame& frame) {
   return inner_.send(f);
 }
 
+bool CanFaultBus::forged_frame(hal::CanFrame& out) {
+  for (std::size_t i = 0; i < state_.size(); ++i) {
+    PerFault& st = state_[i];
+    if (st.forged_owed < 1.0) continue;
+    st.forged_owed -= 1.0;
+    // What a node without the key can send: any speeds, enable set, freshness bits and MAC
+    // guessed.
+    const double left = 60.0 * st.rng.uniform() - 30.0;
+    const double right = 60.0 * st.rng.uniform() - 30.0;
+    out = can::encode(can::WheelCommand{left, right, true});
+    for (std::size_t b = 4; b < hal::kCanMaxDlen; ++b) {
+      const auto r = static_cast<std::uint8_t>(st.rng.uniform() * 256.0);
+      out.data[b] = b == 4 ? static_cast<std::uint8_t>((out.data[b] & 0x01U) | (r & 0xFEU)) : r;
+    }
+    tally_.add(i);
+    return true;
+  }
+  return false;
+}
+
 hal::CanStatus CanFaultBus::receive(hal::CanFrame& out, hal::TimeNs timeout_ns) {
+  if (!bus_off_now(nullptr) && forged_frame(out)) return hal::CanStatus::kOk;
   for (int i = 0; i < 256; ++i) {
     if (!rx_held_.empty() && rx_held_.front().due_ns <= now_ns_) {
       out = rx_held_.front().frame;

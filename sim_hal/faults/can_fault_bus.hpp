@@ -1,8 +1,10 @@
 // A hal::CanBus in front of one of the simulator's CAN nodes (a motor controller) that
 // injects the scenario's CAN faults: frame loss (random and in bursts), single-bit
 // corruption, delay with jitter (order kept, like one node's transmit queue), bus-off
-// episodes of the node, and encoder glitches in the node's WHEEL_FB (the count is changed
-// before the E2E protection is recomputed, as a glitching encoder would reach the wire).
+// episodes of the node, forged WHEEL_CMDs (a rogue node without the key flooding the bus:
+// random speeds and MACs, handed to the node as if heard on the wire), and encoder glitches in the
+// node's WHEEL_FB (the count is changed before the E2E protection is recomputed, as a glitching
+// encoder would reach the wire).
 //
 // Works over any transport (user-space bus or SocketCAN), so a scenario means the same on
 // both. "to_firmware" faults act on what the node sends, "from_firmware" on WHEEL_CMD and
@@ -51,6 +53,7 @@ class CanFaultBus final : public hal::CanBus {
     int burst_left_tx = 0;
     int burst_left_rx = 0;
     hal::TimeNs next_glitch_ns = 0;
+    double forged_owed = 0.0;  // can_forge: frames due but not yet handed to the node
   };
   enum class Dir : std::uint8_t { kTx, kRx };
 
@@ -59,6 +62,8 @@ class CanFaultBus final : public hal::CanBus {
   // receives the extra delay (0: none).
   bool impair(hal::CanFrame& f, Dir d, hal::TimeNs* delay_ns);
   void glitch_encoder(hal::CanFrame& f);
+  // A forged WHEEL_CMD due now (can_forge), if any.
+  bool forged_frame(hal::CanFrame& out);
   [[nodiscard]] bool bus_off_now(std::size_t* which) const;
 
   hal::CanBus& inner_;
@@ -66,6 +71,7 @@ class CanFaultBus final : public hal::CanBus {
   FaultTally& tally_;
   int node_;
   hal::TimeNs now_ns_ = 0;
+  hal::TimeNs prev_advance_ns_ = -1;
   std::vector<PerFault> state_;
   std::int32_t glitch_ticks_ = 0;  // accumulated encoder offset
   std::deque<Held> tx_held_;

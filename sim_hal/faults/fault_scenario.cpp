@@ -16,13 +16,13 @@ constexpr std::array<const char*, kFaultKindCount> kKindNames = {
     "can_loss",       "can_burst",        "can_corrupt",    "can_delay",    "can_bus_off",
     "mc_silent",      "motor_stall",      "encoder_glitch", "camera_drop",  "camera_frozen",
     "camera_black",   "camera_saturated", "camera_noise",   "clock_jitter", "sim_kill",
-    "operator_estop", "operator_reset"};
+    "operator_estop", "operator_reset",   "can_forge"};
 
 constexpr std::array<const char*, kFaultKindCount> kCountUnits = {
     "frames lost",        "frames lost",      "bits flipped",  "frames delayed", "frames refused",
     "ms silent",          "ms loaded",        "glitches",      "frames dropped", "frames repeated",
     "frames blacked out", "frames saturated", "frames noised", "ticks jittered", "kills",
-    "frames sent",        "resets sent"};
+    "frames sent",        "resets sent",      "frames forged"};
 
 bool is_can(FaultKind k) {
   return k == FaultKind::kCanLoss || k == FaultKind::kCanBurst || k == FaultKind::kCanCorrupt ||
@@ -78,6 +78,8 @@ std::string parse_fault(const json& j, const std::string& at, Fault& f) {
   if (!is_probability(f.kind) && f.strength < 0.0) return at + ".strength: must be >= 0";
   if (f.kind == FaultKind::kCanBurst && (f.strength < 1.0 || f.strength != std::floor(f.strength)))
     return at + ".strength: frames per burst, must be a whole number >= 1";
+  if (f.kind == FaultKind::kCanForge && !(f.strength >= 1.0))
+    return at + ".strength: forged frames per second, must be >= 1";
   if (f.kind == FaultKind::kCanDelay && f.jitter_ms < 0.0) return at + ".jitter_ms: must be >= 0";
   if (f.kind == FaultKind::kCanDelay && f.jitter_ms > f.strength)
     return at + ".jitter_ms: must not exceed strength (the mean delay, ms)";

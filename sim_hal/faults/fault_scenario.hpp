@@ -29,8 +29,9 @@ enum class FaultKind : std::uint8_t {
   // Operator actions, not faults: the simulator's operator node (operator_node.hpp).
   kOperatorEstop,  // ESTOP Latch=1 at start_s, Latch=0 (release) at end_s
   kOperatorReset,  // one authenticated OP_RESET at start_s
+  kCanForge,       // forged WHEEL_CMDs (random MAC) reach the motor controllers, `strength`/s
 };
-inline constexpr std::size_t kFaultKindCount = 17;
+inline constexpr std::size_t kFaultKindCount = 18;
 // True for the operator's actions (sent by the operator node, not injected as faults).
 bool is_operator_action(FaultKind k);
 

@@ -105,7 +105,7 @@ void MotorController::handle_frame(const hal::CanFrame& frame, hal::TimeNs now_n
 }
 
 void MotorController::on_command(const hal::CanFrame& frame, hal::TimeNs now_ns) {
-  const can::SecOcStatus auth = secoc_.verify(frame);
+  const can::SecOcStatus auth = secoc_.verify(frame, now_ns);  // with attempt limiting
   if (auth != can::SecOcStatus::kOk) {
     // Ignored: the setpoint stays, and the command timeout brakes if no authentic command
     // follows. Reported like an E2E failure (FaultE2E, heartbeat E2EErrors).
@@ -114,6 +114,7 @@ void MotorController::on_command(const hal::CanFrame& frame, hal::TimeNs now_ns)
     if (auth == can::SecOcStatus::kNoKey) ++counters_.command_unkeyed;
     if (auth == can::SecOcStatus::kBadMac || auth == can::SecOcStatus::kBadFrame)
       ++counters_.command_spoofed;
+    if (auth == can::SecOcStatus::kLockedOut) ++counters_.command_locked_out;
     e2e_fault_ = true;
     e2e_fault_reported_ = false;
     return;

@@ -35,11 +35,12 @@
 namespace parallax::sim {
 
 struct MotorControllerCounters {
-  std::uint32_t commands_applied = 0;  // WHEEL_CMD accepted and decoded
-  std::uint32_t command_rejected = 0;  // WHEEL_CMD failed authentication, length or DBC range
-  std::uint32_t command_spoofed = 0;   // ... of which: MAC wrong (forged, wrong key, corrupted)
-  std::uint32_t command_replayed = 0;  // ... of which: MAC right for an old freshness value
-  std::uint32_t command_unkeyed = 0;   // ... of which: refused because this node has no key
+  std::uint32_t commands_applied = 0;    // WHEEL_CMD accepted and decoded
+  std::uint32_t command_rejected = 0;    // WHEEL_CMD failed authentication, length or DBC range
+  std::uint32_t command_spoofed = 0;     // ... of which: MAC wrong (forged, wrong key, corrupted)
+  std::uint32_t command_replayed = 0;    // ... of which: MAC right for an old freshness value
+  std::uint32_t command_unkeyed = 0;     // ... of which: refused because this node has no key
+  std::uint32_t command_locked_out = 0;  // ... of which: refused unchecked (too many bad MACs)
   std::uint32_t feedback_sent = 0;
   std::uint32_t heartbeats_sent = 0;
   std::uint32_t tx_failed = 0;  // bus.send() did not return kOk

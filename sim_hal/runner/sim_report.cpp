@@ -38,7 +38,9 @@ std::string report_to_json(const SimReport& r) {
                                     {"command_timeouts", r.mc_command_timeouts[w]},
                                     {"commands_spoofed", r.mc_commands_spoofed[w]},
                                     {"commands_replayed", r.mc_commands_replayed[w]},
-                                    {"commands_unkeyed", r.mc_commands_unkeyed[w]}};
+                                    {"commands_unkeyed", r.mc_commands_unkeyed[w]},
+                                    {"commands_locked_out", r.mc_commands_locked_out[w]},
+                                    {"auth_lockouts", r.mc_auth_lockouts[w]}};
   }
   if (!r.faults_json.empty()) j["faults"] = nlohmann::ordered_json::parse(r.faults_json);
   return j.dump(2) + "\n";

@@ -42,6 +42,8 @@ struct SimReport {
   std::uint32_t mc_commands_spoofed[2] = {0, 0};
   std::uint32_t mc_commands_replayed[2] = {0, 0};
   std::uint32_t mc_commands_unkeyed[2] = {0, 0};
+  std::uint32_t mc_commands_locked_out[2] = {0, 0};  // refused unchecked (attempt limiting)
+  std::uint32_t mc_auth_lockouts[2] = {0, 0};
   std::string can_key = "missing";
   std::vector<TrajectorySample> trajectory;
   std::string faults_json;  // fault_report_json() of the scenario run; empty: no faults

@@ -255,6 +255,8 @@ struct SimRunner::Impl {
       r.mc_commands_spoofed[w] = c.command_spoofed;
       r.mc_commands_replayed[w] = c.command_replayed;
       r.mc_commands_unkeyed[w] = c.command_unkeyed;
+      r.mc_commands_locked_out[w] = c.command_locked_out;
+      r.mc_auth_lockouts[w] = mc[w]->secoc_counters().lockouts;
     }
     r.can_key = hal::to_string(key_status);
     if (!faults.empty()) r.faults_json = fault_report_json(faults, tally);

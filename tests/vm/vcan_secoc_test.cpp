@@ -59,11 +59,15 @@ TEST(VcanSecOc, RogueNodeForgesAndReplaysButNoWheelMoves) {
       ++genuine;
       if (ms < 300) recorded.push_back(last);
     }
-    if (ms >= 500 && ms % 10 == 5) {
+    // Forgeries 4/s, below the controllers' attempt limit (10/s, SECOC.md): none is locked
+    // out, so every count below is exact. Replays (which do not count towards it) 100/s.
+    if (ms >= 500 && ms % 250 == 5) {
       hal::CanFrame f = can::encode(can::WheelCommand{-12.0, 12.0, true});
       wrong_key.protect(f);
       ASSERT_EQ(rogue.send(f), hal::CanStatus::kOk);
       ++forged;
+    }
+    if (ms >= 500 && ms % 10 == 5) {
       ASSERT_EQ(rogue.send(recorded[static_cast<std::size_t>(ms / 10) % recorded.size()]),
                 hal::CanStatus::kOk);
       ASSERT_EQ(rogue.send(last), hal::CanStatus::kOk);

@@ -188,7 +188,7 @@ int run_wheels(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) {
       const auto r = inbox.accept(rx, now);
       e2e_fault = r.verdict == RxVerdict::kE2eRejected;
       if (r.verdict != RxVerdict::kAccepted || r.stream != 0) continue;
-      if (auth.verify(rx) != can::SecOcStatus::kOk) {  // forged or replayed: ignored
+      if (auth.verify(rx, now) != can::SecOcStatus::kOk) {  // forged, replayed, locked out
         e2e_fault = true;
         continue;
       }

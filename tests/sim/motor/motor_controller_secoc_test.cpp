@@ -19,11 +19,11 @@ struct RunResult {
   MotorControllerCounters left{}, right{};
 };
 
-// 0.3 s at (2, 2) rad/s, then 2 s at (4, -3); with `rogue`, from 0.5 s on, every 10 ms
-// (5 ms after the genuine command) the rogue sends: a command made with a wrong key, one
-// with the MAC guessed as zero, a replay of a recorded (2, 2) command and a replay of the
-// latest genuine command.
-RunResult run(Transport t, bool rogue, int* attempts = nullptr) {
+// 0.3 s at (2, 2) rad/s, then 2 s at (4, -3); with `rogue`, from 0.5 s on, every
+// `rogue_period_ms` (5 ms after the genuine command) the rogue sends: a command made with a
+// wrong key, one with the MAC guessed as zero, a replay of a recorded (2, 2) command and a
+// replay of the latest genuine command.
+RunResult run(Transport t, bool rogue, int* attempts = nullptr, int rogue_period_ms = 250) {
   McRig rig(t);
   EXPECT_TRUE(rig.open());
   RunResult r;
@@ -37,7 +37,7 @@ RunResult run(Transport t, bool rogue, int* attempts = nullptr) {
   for (int ms = 0; ms < 2300; ++ms) {
     if (ms == 300) rig.drive(4.0, -3.0);
     if (ms < 300 && ms % 10 == 1) recorded.push_back(rig.last_sent());
-    if (rogue && ms >= 500 && ms % 10 == 5) {
+    if (rogue && ms >= 500 && ms % rogue_period_ms == 5) {
       hal::CanBus& bus = rig.extra_node();
       hal::CanFrame forged = can::encode(can::WheelCommand{15.0, 15.0, true});
       wrong_key.protect(forged);
@@ -65,11 +65,13 @@ RunResult run(Transport t, bool rogue, int* attempts = nullptr) {
 
 class RogueNode : public ::testing::TestWithParam<Transport> {};
 
+// Below the attempt limit (8 bad MACs/s against a leak of 10/s, SECOC.md): nothing is
+// locked out, and no forged or replayed command changes anything.
 TEST_P(RogueNode, ForgedAndReplayedCommandsChangeNoWheelAndAreCounted) {
   int attempts = 0;
   const RunResult clean = run(GetParam(), false);
   const RunResult attacked = run(GetParam(), true, &attempts);
-  ASSERT_EQ(attempts, 180 * 4);
+  ASSERT_EQ(attempts, 8 * 4);
   // Every setpoint, tick by tick, is the genuine one.
   EXPECT_EQ(attacked.setpoints, clean.setpoints);
   EXPECT_EQ(attacked.left.commands_applied, clean.left.commands_applied);
@@ -83,6 +85,26 @@ TEST_P(RogueNode, ForgedAndReplayedCommandsChangeNoWheelAndAreCounted) {
   // The in-memory bus is synchronous: then even the plant is the same, bit for bit.
   if (GetParam() == Transport::kMemory) {
     EXPECT_EQ(attacked.plant, clean.plant);
+  }
+}
+
+// A flood (200 bad MACs/s): after 17 the controller locks out (SECOC.md, attempt limiting)
+// and refuses everything for 1 s at a time, the genuine commands too; no forged command is
+// ever applied, far fewer MACs are checked than frames arrive, and the refusals are counted
+// for the heartbeat (what the firmware's supervisor stops on).
+TEST_P(RogueNode, AFloodLocksTheControllerOutAndNoForgedCommandIsApplied) {
+  int attempts = 0;
+  const RunResult attacked = run(GetParam(), true, &attempts, 10);
+  ASSERT_EQ(attempts, 180 * 4);
+  for (const double sp : attacked.setpoints) {
+    EXPECT_NE(sp, 15.0);
+    EXPECT_NE(sp, -15.0);
+  }
+  for (const MotorControllerCounters& c : {attacked.left, attacked.right}) {
+    EXPECT_GT(c.command_locked_out, 0U);
+    // 1.8 s of flood: 17 checks to fill the bucket, then ~11 per lockout cycle.
+    EXPECT_LE(c.command_spoofed, 17U + 11U * 2U);
+    EXPECT_LT(c.commands_applied, 230U);  // genuine commands refused while locked out
   }
 }
 

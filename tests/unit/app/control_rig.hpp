@@ -39,6 +39,7 @@ struct ControlRig {
         can::WheelFeedback fb;
         fb.encoder_ticks = ticks_[i];
         fb.omega_rad_s = omega_rad_s_;
+        fb.faults.e2e_error = fault_e2e_;
         hal::CanFrame f = can::encode(fb, w);
         fb_e2e_[i].protect(f);
         bus_.inject(f);
@@ -76,6 +77,7 @@ struct ControlRig {
   bool decisions_on_ = true;
   std::int32_t ticks_per_cycle_ = 20;
   double omega_rad_s_ = 3.0;  // the measured wheel speed the feedback reports
+  bool fault_e2e_ = false;    // the feedback's FaultE2E (a controller refused a command)
   std::array<can::E2eSender, 2> fb_e2e_{can::E2eSender(can::e2e_data_id(can::ids::kWheelFbLeft)),
                                         can::E2eSender(can::e2e_data_id(can::ids::kWheelFbRight))};
   std::array<std::int32_t, 2> ticks_{0, 0};

@@ -214,6 +214,45 @@ TEST_F(ControlFixture, WithoutAKeyNoResetIsAccepted) {
   EXPECT_EQ(unkeyed.reset_auth_counters().no_key, 1U);
 }
 
+// The controllers' reports of refused commands reach the supervisor: FaultE2E in the feedback
+// (at once) and the heartbeats' E2EErrors (the count).
+TEST_F(ControlFixture, ControllersReportingRefusedCommandsDegradeThenStopTheRobot) {
+  run_until_driving();
+  fault_e2e_ = true;  // both controllers: a refusal since their last feedback, every 10 ms
+  cycle();
+  cycle();
+  EXPECT_EQ(sup_.state(), exec::SafetyState::kDegraded);
+  EXPECT_EQ(sup_.last_cause(), exec::SafetyCause::kMcCommandErrors);
+  EXPECT_TRUE(last_command().enable);  // half speed, still driving
+  for (int i = 0; i < 10 && sup_.state() != exec::SafetyState::kSafeStop; ++i)
+    cycle();
+  EXPECT_EQ(sup_.state(), exec::SafetyState::kSafeStop);
+  EXPECT_EQ(sup_.last_cause(), exec::SafetyCause::kMcCommandErrorsStop);
+  EXPECT_FALSE(last_command().enable);
+  EXPECT_GE(task_.counters().mc_fault_e2e_frames, 10U);
+}
+
+TEST_F(ControlFixture, AHeartbeatsRefusalCountStopsTheRobot) {
+  run_until_driving();
+  can::E2eSender hb_e2e(can::e2e_data_id(can::ids::kHeartbeatRight));
+  can::McHeartbeat hb;
+  hb.state = can::McState::kOperational;
+  hb.e2e_errors = 0;
+  hal::CanFrame f = can::encode(hb, can::Wheel::kRight);
+  hb_e2e.protect(f);
+  bus_.inject(f);
+  cycle();
+  EXPECT_EQ(sup_.state(), exec::SafetyState::kRun);
+  hb.e2e_errors = 40;  // 40 refused since the last heartbeat (a forgery flood, a lockout)
+  f = can::encode(hb, can::Wheel::kRight);
+  hb_e2e.protect(f);
+  bus_.inject(f);
+  cycle();
+  EXPECT_EQ(sup_.state(), exec::SafetyState::kSafeStop);
+  EXPECT_EQ(sup_.last_cause(), exec::SafetyCause::kMcCommandErrorsStop);
+  EXPECT_EQ(task_.mc_refused_commands()[1], 40U);
+}
+
 TEST_F(ControlFixture, CorruptedFeedbackIsRejectedAndCounted) {
   run_until_driving();
   can::WheelFeedback fb;

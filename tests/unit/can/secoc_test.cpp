@@ -195,5 +195,67 @@ TEST_F(SecOc, ProtectAndVerifyAllocateNothing) {
   EXPECT_EQ(region.allocations(), 0U);
 }
 
+// SECOC.md, "Forgery rate": a flood of forged frames at the bus rate (~4000 frames/s) gets
+// about ten MAC checks a second once the failure bucket is full, not 4000; a genuine frame
+// arriving during a lockout is refused too (the flood is then a denial of service, which the
+// controllers report and the firmware's supervisor stops on), and traffic is accepted again
+// once the lockout ends.
+TEST_F(SecOc, AttemptLimitingCapsAForgeryFloodToAboutTenChecksASecond) {
+  constexpr hal::TimeNs kFloodGap = 250'000;  // 4000 frames/s
+  hal::TimeNs t = 0;
+  ASSERT_EQ(rx_.verify(next(), t), SecOcStatus::kOk);
+  SecOcSender forger;
+  SecOcKey wrong = kKey;
+  wrong[0] ^= 0x80;
+  ASSERT_TRUE(forger.set_key(wrong));
+  std::uint32_t refused_genuine = 0;
+  for (int i = 0; i < 40'000; ++i) {  // 10 s
+    t += kFloodGap;
+    hal::CanFrame f = encode(WheelCommand{5.0, 5.0, true});
+    forger.protect(f);
+    ASSERT_NE(rx_.verify(f, t), SecOcStatus::kOk) << i;
+    if (i % 40 == 0 && rx_.verify(next(), t) == SecOcStatus::kLockedOut) ++refused_genuine;
+  }
+  const SecOcCounters& c = rx_.counters();
+  // 17 to fill the bucket, then 11 per lockout cycle (1 s lockout, 10 leak out meanwhile).
+  EXPECT_LE(c.bad_mac, 17U + 11U * 10U);
+  EXPECT_GE(c.bad_mac, 17U);
+  EXPECT_GE(c.locked_out, 39'000U);
+  EXPECT_GE(c.lockouts, 9U);
+  EXPECT_GT(refused_genuine, 0U);
+  // The flood stops: after the lockout the sender's next frame is accepted (its freshness
+  // is within the window).
+  t += 2 * hal::kNsPerS;
+  EXPECT_FALSE(rx_.locked_out(t));
+  EXPECT_EQ(rx_.verify(next(), t), SecOcStatus::kOk);
+}
+
+TEST_F(SecOc, CorruptionBelowTheLeakRateNeverLocksOut) {
+  hal::TimeNs t = 0;
+  for (int i = 0; i < 6000; ++i) {  // 60 s at 100 Hz, every 20th frame corrupted: 5/s
+    t += 10 * hal::kNsPerMs;
+    hal::CanFrame f = next();
+    if (i % 20 == 19) {
+      f.data[0] ^= 0x01;
+      EXPECT_EQ(rx_.verify(f, t), SecOcStatus::kBadMac);
+    } else {
+      ASSERT_EQ(rx_.verify(f, t), SecOcStatus::kOk) << i;
+    }
+  }
+  EXPECT_EQ(rx_.counters().lockouts, 0U);
+  EXPECT_EQ(rx_.counters().locked_out, 0U);
+}
+
+TEST(SecOcLimits, LimitZeroTurnsAttemptLimitingOff) {
+  SecOcReceiverConfig cfg;
+  cfg.failure_limit = 0;
+  SecOcReceiver rx(ids::kWheelCmd, cfg);
+  ASSERT_TRUE(rx.set_key(kKey));
+  hal::CanFrame f = encode(WheelCommand{});
+  for (int i = 0; i < 1000; ++i)
+    EXPECT_EQ(rx.verify(f, i), SecOcStatus::kBadMac);
+  EXPECT_EQ(rx.counters().lockouts, 0U);
+}
+
 }  // namespace
 }  // namespace parallax::can

@@ -355,6 +355,66 @@ TEST_F(SafetySupervisorTest, E2eCounterResetIsNotAFlood) {
   EXPECT_EQ(tick(), S::kRun);
 }
 
+// SAFETY.md, the motor controllers' refused commands (forged, replayed, locked out,
+// corrupted): a trickle costs nothing, a burst of 4 degrades, a burst of 11 stops.
+TEST_F(SafetySupervisorTest, ControllersRefusingCommandsDegradeThenStop) {
+  to_run();
+  for (int i = 0; i < 1000; ++i) {  // one refusal every 200 ms for 10 s: never degrades
+    if (i % 20 == 0) ++in.mc_refused_commands[0];
+    ASSERT_EQ(tick(), S::kRun) << i;
+  }
+  in.mc_refused_commands[1] += 4;
+  EXPECT_EQ(tick(), S::kDegraded);
+  EXPECT_EQ(sup.last_cause(), C::kMcCommandErrors);
+  EXPECT_EQ(sup.speed_scale(), SafetyConfig{}.degraded_speed_scale);
+  // The refusals stop: healthy again within 100 ms (the bucket leaks), back to RUN after the
+  // 300 ms hold.
+  const int back = ticks_until_left(S::kDegraded, 60);
+  EXPECT_GE(back, 30);
+  EXPECT_LE(back, 45);
+  EXPECT_EQ(sup.state(), S::kRun);
+  ticks(100);
+  in.mc_refused_commands[0] += 11;
+  EXPECT_EQ(tick(), S::kSafeStop);
+  EXPECT_EQ(sup.last_cause(), C::kMcCommandErrorsStop);
+  press_reset();
+  EXPECT_EQ(sup.state(), S::kSafeStop);  // still refusing, as far as the bucket knows
+  EXPECT_EQ(sup.reset_refused_by(), C::kMcCommandErrors);
+  ticks(100);
+  press_reset();
+  EXPECT_EQ(sup.state(), S::kReady);
+}
+
+TEST_F(SafetySupervisorTest, SteadyRefusalsStopAfterTheDegradedTimeout) {
+  to_run();
+  // 15 refusals/s (3 every 200 ms): the bucket climbs by one per 200 ms, degrades, and
+  // the degraded spell does not end within degraded_max_ns.
+  int i = 0;
+  for (; i < 300 && sup.state() == S::kRun; ++i) {
+    if (i % 20 == 0) in.mc_refused_commands[0] += 3;
+    tick();
+  }
+  ASSERT_EQ(sup.state(), S::kDegraded);
+  for (; i < 600 && sup.state() == S::kDegraded; ++i) {
+    if (i % 20 == 0) in.mc_refused_commands[0] += 3;
+    tick();
+  }
+  EXPECT_EQ(sup.state(), S::kSafeStop);
+  EXPECT_EQ(sup.last_cause(), C::kDegradedTimeout);
+}
+
+TEST_F(SafetySupervisorTest, ARestartedControllersCountIsNotAFlood) {
+  to_run();
+  in.mc_refused_commands = {2, 0};
+  EXPECT_EQ(tick(), S::kRun);
+  in.mc_refused_commands = {1, 0};  // the left controller restarted: 1 new, not 2^32 - 1
+  EXPECT_EQ(tick(), S::kRun);
+  ticks(50);
+  in.mc_refused_commands = {1, 12};  // the right one's count jumps by 12: a flood
+  EXPECT_EQ(tick(), S::kSafeStop);
+  EXPECT_EQ(sup.last_cause(), C::kMcCommandErrorsStop);
+}
+
 TEST_F(SafetySupervisorTest, ThreeConsecutiveDeadlineMissesStop) {
   to_run();
   in.consecutive_deadline_misses = 2;
