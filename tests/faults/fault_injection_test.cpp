@@ -9,10 +9,12 @@
 
 #include "firmware/can/e2e.hpp"
 #include "firmware/can/messages.hpp"
+#include "firmware/can/secoc.hpp"
 #include "sim_hal/faults/camera_faults.hpp"
 #include "sim_hal/faults/can_fault_bus.hpp"
 #include "sim_hal/faults/clock_jitter.hpp"
 #include "sim_hal/faults/fault_scenario.hpp"
+#include "sim_hal/faults/operator_node.hpp"
 #include "tools/faults/fault_matrix.hpp"
 
 namespace parallax::sim {
@@ -212,6 +214,70 @@ TEST(CanFaultBus, EncoderGlitchChangesTheCountAndKeepsTheE2eValid) {
     EXPECT_TRUE(can::e2e_accepted(rx.check(inner.sent[i])));
   }
   EXPECT_EQ(tally.counts[0], 1U);
+}
+
+// can_forge: forged WHEEL_CMDs at `strength` per second reach the node, each a well-formed
+// frame whose MAC a receiver with the key refuses.
+TEST(CanFaultBus, ForgeHandsTheNodeForgedCommandsAtItsRate) {
+  const FaultScenario s =
+      scenario(R"({"kind": "can_forge", "start_s": 1, "end_s": 2, "strength": 4000})");
+  RecordingBus inner;
+  FaultTally tally(1);
+  CanFaultBus bus(inner, s, tally, 0);
+  can::SecOcReceiver mc(can::ids::kWheelCmd);
+  ASSERT_TRUE(mc.set_key(can::SecOcKey{7, 7, 7}));
+  int forged = 0;
+  for (hal::TimeNs t = 0; t <= 3 * hal::kNsPerS; t += hal::kNsPerMs) {
+    bus.advance(t);
+    hal::CanFrame f;
+    while (bus.receive(f, 0) == hal::CanStatus::kOk) {
+      ++forged;
+      ASSERT_EQ(f.id(), can::ids::kWheelCmd);
+      can::WheelCommand c;
+      EXPECT_EQ(can::decode(f, c), can::DecodeStatus::kOk);
+      EXPECT_EQ(mc.verify(f), can::SecOcStatus::kBadMac);
+    }
+  }
+  EXPECT_NEAR(forged, 4000, 5);  // only inside [1, 2) s
+  EXPECT_EQ(tally.counts[0], static_cast<std::uint64_t>(forged));
+  EXPECT_FALSE(
+      parse_fault_scenario(
+          R"({"faults": [{"kind": "can_forge", "start_s": 0, "end_s": 1, "strength": 0.5}]})",
+          "f.json")
+          .ok());
+}
+
+// The operator node: ESTOP engage at start_s and release at end_s, one OP_RESET at its time,
+// authenticated with the key (firmware/exec/SAFETY.md, operator reset).
+TEST(OperatorNode, SendsEstopAndAnAuthenticatedResetOnceEachAtTheirTimes) {
+  const FaultScenario s = scenario(R"({"kind": "operator_estop", "start_s": 1, "end_s": 2},
+                                      {"kind": "operator_reset", "start_s": 1.5, "end_s": 1.6})");
+  ASSERT_TRUE(OperatorNode::needed(s));
+  EXPECT_FALSE(OperatorNode::needed(scenario(R"({"kind": "can_loss", "start_s": 0, "end_s": 1})")));
+  RecordingBus bus;
+  FaultTally tally(2);
+  OperatorNode node(bus, s, tally);
+  const can::SecOcKey key{1, 2, 3, 4};
+  ASSERT_TRUE(node.set_key(key));
+  for (int ms = 0; ms <= 3000; ++ms)
+    node.step(ms * 1e-3);
+  ASSERT_EQ(bus.sent.size(), 3U);
+  can::EStop e;
+  ASSERT_EQ(can::decode(bus.sent[0], e), can::DecodeStatus::kOk);
+  EXPECT_TRUE(e.latch);
+  can::OperatorReset r;
+  ASSERT_EQ(can::decode(bus.sent[1], r), can::DecodeStatus::kOk);
+  EXPECT_TRUE(r.request);
+  can::SecOcReceiver fw(can::ids::kOperatorReset);
+  ASSERT_TRUE(fw.set_key(key));
+  EXPECT_EQ(fw.verify(bus.sent[1]), can::SecOcStatus::kOk);
+  ASSERT_EQ(can::decode(bus.sent[2], e), can::DecodeStatus::kOk);
+  EXPECT_FALSE(e.latch);
+  can::E2eReceiver estop_rx({can::e2e_data_id(can::ids::kEStop)});
+  EXPECT_TRUE(can::e2e_accepted(estop_rx.check(bus.sent[0])));
+  EXPECT_TRUE(can::e2e_accepted(estop_rx.check(bus.sent[2])));
+  EXPECT_EQ(tally.counts[0], 2U);
+  EXPECT_EQ(tally.counts[1], 1U);
 }
 
 TEST(CameraFaults, FrozenRepeatsTheBytesBlackZeroesThemDropSkips) {
