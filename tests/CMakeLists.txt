@@ -61,6 +61,9 @@ if(NOT PARALLAX_FIRMWARE_ONLY)
   add_test(NAME cannode_pair_on_udp_bus
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/cannode_pair.sh $<TARGET_FILE:parallax-cannode>
                    ${CMAKE_CURRENT_BINARY_DIR}/cannode_pair)
+  add_test(NAME cannode_operator_reset_on_udp_bus
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host/cannode_reset.sh $<TARGET_FILE:parallax-cannode>
+                   $<TARGET_FILE:parallax-candecode> ${CMAKE_CURRENT_BINARY_DIR}/cannode_reset)
   # The layer order (host/layers.txt, docs/layers.md) against this build's real dependency
   # graph; and the check itself failing on each injected form of a violation.
   add_test(NAME layout_follows_the_declared_layers

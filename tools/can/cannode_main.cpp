@@ -9,6 +9,15 @@
 //       two minimal motor-controller emulations (first-order wheel speed, encoder ticks)
 //       answering with WHEEL_FB_L/R at 100 Hz and heartbeats at 10 Hz, braking when no
 //       valid command came for 200 ms. (The physical motor controllers are sim_hal's.)
+//   parallax-cannode reset --can udp:demo --freshness-file op.fv
+//       the operator node: one authenticated OP_RESET (firmware/exec/SAFETY.md, operator
+//       reset; firmware/can/SECOC.md). Its freshness counter lives in --freshness-file
+//       (mode 0600), advanced and written back before the frame goes out, so that a second
+//       invocation is never taken for a replay of the first.
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -47,6 +56,7 @@ struct Options {
   bool quiet = false;
   double print_period_s = 0.5;
   std::string can_key;  // WHEEL_CMD key (firmware/can/SECOC.md); default $PARALLAX_CAN_KEY
+  std::string freshness_file = "parallax-operator.freshness";  // reset: the OP_RESET counter
   can::SecOcKey key{};
 };
 
@@ -58,10 +68,13 @@ hal::TimeNs wall_ns() {
 
 void declare_options(CLI::App& app, Options& o) {
   namespace cli = parallax::cli;
-  cli::choice(app, "role", o.role, {"controller", "wheels"},
+  cli::choice(app, "role", o.role, {"controller", "wheels", "reset"},
               "controller: WHEEL_CMD at 100 Hz, checks the feedback; wheels: two motor-controller "
-              "emulations answering it")
+              "emulations answering it; reset: one authenticated OP_RESET (operator node)")
       ->required();
+  cli::value(app, "--freshness-file", o.freshness_file,
+             "reset: the OP_RESET freshness counter, kept across runs (created mode 0600)",
+             {.metavar = "FILE"});
   cli::value(app, "--can", o.bus, "bus: udp:NAME or socketcan:IFACE", {.metavar = "SPEC"});
   cli::value(app, "--duration-s", o.duration_s, "run time", {.unit = "s", .above = 0.0});
   cli::value(app, "--log", o.log_path, "candump log of every frame sent and received",
@@ -153,6 +166,66 @@ int run_controller(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) 
                   last_ticks[0] - first_ticks[0] > 0 && last_ticks[1] - first_ticks[1] > 0;
   if (!ok) std::printf("controller: FAILED (feedback missing, rejected or wheels not turning)\n");
   return ok ? 0 : 1;
+}
+
+// The operator node's OP_RESET freshness: the last value used, as decimal text in a file
+// only the owner may read or write. The next value is written back (temporary file,
+// rename) before it is used, so a crash can skip a value but never reuse one.
+bool next_reset_freshness(const std::string& path, std::uint64_t& out) {
+  std::uint64_t last = 0;
+  if (std::FILE* f = std::fopen(path.c_str(), "r"); f != nullptr) {
+    unsigned long long v = 0;
+    const bool ok = std::fscanf(f, "%llu", &v) == 1;
+    std::fclose(f);
+    if (!ok) {
+      std::fprintf(stderr, "parallax-cannode: %s: not a freshness counter\n", path.c_str());
+      return false;
+    }
+    last = v;
+  } else if (errno != ENOENT) {
+    std::fprintf(stderr, "parallax-cannode: %s: %s\n", path.c_str(), std::strerror(errno));
+    return false;
+  }
+  out = last + 1;
+  const std::string tmp = path + ".tmp";
+  const int fd = open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW, 0600);
+  if (fd < 0) {
+    std::fprintf(stderr, "parallax-cannode: %s: %s\n", tmp.c_str(), std::strerror(errno));
+    return false;
+  }
+  const std::string text = std::to_string(out) + "\n";
+  const bool written =
+      write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size()) && fsync(fd) == 0;
+  close(fd);
+  if (!written || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::fprintf(stderr, "parallax-cannode: cannot write %s: %s\n", path.c_str(),
+                 std::strerror(errno));
+    std::remove(tmp.c_str());
+    return false;
+  }
+  return true;
+}
+
+int run_reset(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) {
+  std::uint64_t fv = 0;
+  if (!next_reset_freshness(o.freshness_file, fv)) return 1;
+  can::SecOcSender secoc(fv);
+  if (!secoc.set_key(o.key)) {
+    std::fprintf(stderr, "parallax-cannode: the CAN key was refused by the cipher\n");
+    return 1;
+  }
+  constexpr std::uint8_t kOperatorNode = 0x0F;
+  hal::CanFrame f = can::encode(can::OperatorReset{true, kOperatorNode});
+  secoc.protect(f);
+  if (bus.send(f) != hal::CanStatus::kOk) {
+    std::fprintf(stderr, "parallax-cannode: OP_RESET not sent on %s\n", bus.name());
+    return 1;
+  }
+  log.write(wall_ns(), f);
+  log.flush();
+  std::printf("reset on %s: OP_RESET sent, freshness %llu\n", bus.name(),
+              static_cast<unsigned long long>(fv));
+  return 0;
 }
 
 int run_wheels(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) {
@@ -279,8 +352,13 @@ int main(int argc, char** argv) {
   int rc = 0;
   {
     can::CandumpWriter log(lf, iface_of(o.bus));
-    rc = o.role == "controller" ? run_controller(o, *opened.bus, log)
-                                : run_wheels(o, *opened.bus, log);
+    if (o.role == "controller") {
+      rc = run_controller(o, *opened.bus, log);
+    } else if (o.role == "reset") {
+      rc = run_reset(o, *opened.bus, log);
+    } else {
+      rc = run_wheels(o, *opened.bus, log);
+    }
   }
   if (lf != nullptr) std::fclose(lf);
   return rc;
