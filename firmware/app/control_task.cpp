@@ -93,8 +93,8 @@ void ControlTask::receive_frames(hal::TimeNs now_ns) {
         ++counters_.mc_fault_e2e_frames;
         const std::size_t w = r.stream;
         ++mc_flagged_since_heartbeat_[w];
-        mc_refused_[w] =
-            std::max(mc_refused_[w], mc_heartbeat_errors_[w] + mc_flagged_since_heartbeat_[w]);
+        mc_refused_[w] = std::max(mc_refused_[w], mc_heartbeat_errors_[w] - mc_heartbeat_base_[w] +
+                                                      mc_flagged_since_heartbeat_[w]);
       }
       ++counters_.feedback_frames[r.stream];
     } else if (r.stream == kStreamEStop) {
@@ -126,14 +126,20 @@ void ControlTask::receive_frames(hal::TimeNs now_ns) {
   if (k == kMaxFramesPerCycle) ++counters_.rx_budget_exhausted;
 }
 
-// The heartbeat's count is exact (saturating at 65535); a smaller one than before is a
-// restarted controller, whose count starts again (the supervisor takes the decrease so).
+// The heartbeat's count is exact (saturating at 65535). The first one heard is the baseline:
+// what a controller refused before this firmware listened (an earlier firmware's session)
+// is not news. A smaller count than before is a restarted controller, whose count starts
+// again from 0 (the supervisor takes the decrease so).
 void ControlTask::on_mc_heartbeat(std::size_t wheel, const can::McHeartbeat& hb) {
   const std::uint32_t n = hb.e2e_errors;
-  if (n < mc_heartbeat_errors_[wheel]) {
+  if (!mc_heard_heartbeat_[wheel]) {
+    mc_heard_heartbeat_[wheel] = true;
+    mc_heartbeat_base_[wheel] = n;
+  } else if (n < mc_heartbeat_errors_[wheel]) {
+    mc_heartbeat_base_[wheel] = 0;
     mc_refused_[wheel] = n;
   } else {
-    mc_refused_[wheel] = std::max(mc_refused_[wheel], n);
+    mc_refused_[wheel] = std::max(mc_refused_[wheel], n - mc_heartbeat_base_[wheel]);
   }
   mc_heartbeat_errors_[wheel] = n;
   mc_flagged_since_heartbeat_[wheel] = 0;

@@ -117,7 +117,8 @@ class ControlTask final : public exec::Runnable {
 
   [[nodiscard]] const ControlCounters& counters() const { return counters_; }
   [[nodiscard]] const can::InboxCounters& inbox_counters() const { return inbox_.counters(); }
-  // Commands each motor controller reported refusing (left, right): the supervisor's input.
+  // Commands each motor controller reported refusing (left, right) since this firmware first
+  // heard it: the supervisor's input.
   [[nodiscard]] const std::array<std::uint32_t, 2>& mc_refused_commands() const {
     return mc_refused_;
   }
@@ -174,6 +175,8 @@ class ControlTask final : public exec::Runnable {
   // frame before), so a flood shows within a feedback period, not a heartbeat period.
   std::array<std::uint32_t, 2> mc_refused_{0, 0};
   std::array<std::uint32_t, 2> mc_heartbeat_errors_{0, 0};  // the last heartbeat's count
+  std::array<std::uint32_t, 2> mc_heartbeat_base_{0, 0};    // the first's (or 0 after a restart)
+  std::array<bool, 2> mc_heard_heartbeat_{false, false};
   std::array<std::uint32_t, 2> mc_flagged_since_heartbeat_{0, 0};
   // E-stop inputs: the ESTOP frames' button (engaged until a release frame) and the DDS
   // operator's engage (held until an accepted operator reset). The supervisor latches

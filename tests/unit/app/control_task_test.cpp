@@ -237,13 +237,14 @@ TEST_F(ControlFixture, AHeartbeatsRefusalCountStopsTheRobot) {
   can::E2eSender hb_e2e(can::e2e_data_id(can::ids::kHeartbeatRight));
   can::McHeartbeat hb;
   hb.state = can::McState::kOperational;
-  hb.e2e_errors = 0;
+  hb.e2e_errors = 500;  // refused before this firmware listened (a previous session): no news
   hal::CanFrame f = can::encode(hb, can::Wheel::kRight);
   hb_e2e.protect(f);
   bus_.inject(f);
   cycle();
   EXPECT_EQ(sup_.state(), exec::SafetyState::kRun);
-  hb.e2e_errors = 40;  // 40 refused since the last heartbeat (a forgery flood, a lockout)
+  EXPECT_EQ(task_.mc_refused_commands()[1], 0U);
+  hb.e2e_errors = 540;  // 40 refused since the last heartbeat (a forgery flood, a lockout)
   f = can::encode(hb, can::Wheel::kRight);
   hb_e2e.protect(f);
   bus_.inject(f);
@@ -251,6 +252,12 @@ TEST_F(ControlFixture, AHeartbeatsRefusalCountStopsTheRobot) {
   EXPECT_EQ(sup_.state(), exec::SafetyState::kSafeStop);
   EXPECT_EQ(sup_.last_cause(), exec::SafetyCause::kMcCommandErrorsStop);
   EXPECT_EQ(task_.mc_refused_commands()[1], 40U);
+  hb.e2e_errors = 3;  // the controller restarted: its count starts again
+  f = can::encode(hb, can::Wheel::kRight);
+  hb_e2e.protect(f);
+  bus_.inject(f);
+  cycle();
+  EXPECT_EQ(task_.mc_refused_commands()[1], 3U);
 }
 
 TEST_F(ControlFixture, CorruptedFeedbackIsRejectedAndCounted) {
