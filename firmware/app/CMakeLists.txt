@@ -9,5 +9,5 @@ add_library(parallax_app STATIC control_task.cpp perception_task.cpp model_store
 target_include_directories(parallax_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(parallax_app PUBLIC parallax_exec parallax_telemetry parallax_can
                       parallax_control parallax_config parallax_perception parallax_stereo
-                      parallax_frame_pipeline
+                      parallax_frame_pipeline parallax_mapping
                       parallax_hal)

@@ -51,15 +51,30 @@ PerceptionTask::InitError PerceptionTask::init(const perception::Model& model,
     return init_error("%s", e.message.data());
   }
   if (!policy.loaded()) return init_error("policy not loaded");
-  if (const control::PolicyStatus s =
-          policy.check_compatible(cfg_.state, cfg_.actions,
-                                  (cfg_.use_memory ? control::kPolicyFlagSectorMemory : 0U) |
-                                      (cfg_.use_shield ? control::kPolicyFlagActionShield : 0U));
+  const std::uint32_t flags = (cfg_.use_memory ? control::kPolicyFlagSectorMemory : 0U) |
+                              (cfg_.use_shield ? control::kPolicyFlagActionShield : 0U) |
+                              (cfg_.use_grid ? control::kPolicyFlagOccupancyGrid : 0U) |
+                              (cfg_.use_subgoal ? control::kPolicyFlagSubgoal : 0U);
+  if (!control::policy_flags_consistent(flags)) {
+    return init_error(
+        "state source: sector memory %s, occupancy grid %s, subgoal %s "
+        "contradict each other (one sector source; a subgoal needs the grid)",
+        cfg_.use_memory ? "on" : "off", cfg_.use_grid ? "on" : "off",
+        cfg_.use_subgoal ? "on" : "off");
+  }
+  if (const control::PolicyStatus s = policy.check_compatible(cfg_.state, cfg_.actions, flags);
       s != control::PolicyStatus::kOk) {
     return init_error(
-        "policy does not match the firmware's state (sector memory %s, action shield %s) or "
-        "action tables: %s",
-        cfg_.use_memory ? "on" : "off", cfg_.use_shield ? "on" : "off", control::to_string(s));
+        "policy does not match the firmware's state (sector memory %s, occupancy grid %s, "
+        "subgoal %s, action shield %s) or action tables: %s",
+        cfg_.use_memory ? "on" : "off", cfg_.use_grid ? "on" : "off",
+        cfg_.use_subgoal ? "on" : "off", cfg_.use_shield ? "on" : "off", control::to_string(s));
+  }
+  if (cfg_.use_grid) {
+    cfg_.map.use_subgoal = cfg_.use_subgoal;
+    cfg_.map.grid.image_width_px = geometry_.width_px;
+    cfg_.map.grid.stereo_baseline_m = calibration.baseline_m;
+    map_ = std::make_unique<mapping::LocalMap>(cfg_.map);
   }
   policy_ = &policy;
   control::SectorMemoryConfig mc = cfg_.memory;
@@ -224,8 +239,21 @@ void PerceptionTask::read_pose() {
 control::PolicyState PerceptionTask::policy_state(const hal::StereoFrameInfo& info,
                                                   const control::Pose2& pose,
                                                   control::GoalRelative& goal) {
-  control::SectorDistances sectors = pipeline_.sectors(cfg_.state);
   const double t_capture_s = static_cast<double>(info.capture_time_ns) * 1e-9;
+  target_x_m_ = cfg_.goal_x_m;
+  target_y_m_ = cfg_.goal_y_m;
+  if (cfg_.use_grid) {
+    pipeline_.readings(readings_);
+    const mapping::LocalMapView& v = map_->update(readings_, {pose.x_m, pose.y_m, pose.yaw_rad},
+                                                  t_capture_s, cfg_.goal_x_m, cfg_.goal_y_m);
+    control::SectorDistances sectors;
+    std::copy(v.sectors.nearest_m.begin(), v.sectors.nearest_m.end(), sectors.nearest_m.begin());
+    target_x_m_ = v.target_x_m;
+    target_y_m_ = v.target_y_m;
+    goal = control::goal_relative(pose, target_x_m_, target_y_m_);
+    return control::build_state(sectors, goal, cfg_.state);
+  }
+  control::SectorDistances sectors = pipeline_.sectors(cfg_.state);
   if (cfg_.use_memory) memory_.update(sectors, pose, t_capture_s);
   if (cfg_.use_shield) {
     shield_memory_.update(sectors, pose, t_capture_s);
@@ -244,19 +272,25 @@ PerceptionTask::Choice PerceptionTask::choose(const control::PolicyState& state,
   Choice c;
   c.q = policy_->q_values(state);
   control::ShieldResult shield;
-  if (cfg_.use_shield) {
+  if (cfg_.use_shield && cfg_.use_grid) {
+    shield = mapping::shield_actions(map_->grid(), pose, goal.heading_error_rad, pose_.v_m_s,
+                                     cfg_.actions, cfg_.shield, c.q, nullptr, pose_.omega_rad_s);
+  } else if (cfg_.use_shield) {
     shield = control::shield_actions(
         shield_memory_, pose, goal.heading_error_rad, pose_.v_m_s, cfg_.actions, cfg_.shield, c.q,
         cfg_.shield.avoid_unseen ? &views_ : nullptr, pose_.omega_rad_s);
+  }
+  if (cfg_.use_shield) {
     c.allowed_mask = 0;
     for (std::size_t a = 0; a < control::kActions; ++a) {
       if (shield.allowed[a]) c.allowed_mask = static_cast<std::uint8_t>(c.allowed_mask | (1U << a));
     }
     c.fallback = !shield.any_safe;
+    c.reason = shield.reason;
   }
   control::ActionChoice choice = control::choose_action(c.q, cfg_.use_shield ? &shield : nullptr,
                                                         goal.heading_error_rad, cfg_.actions);
-  if (cfg_.use_shield && !cfg_.shield_governor) {
+  if (cfg_.use_shield && !cfg_.shield_governor && !shield.stopped) {
     choice.velocity = control::action_velocity(choice.action, goal.heading_error_rad, cfg_.actions);
   }
   c.action = choice.action;
@@ -281,10 +315,16 @@ void PerceptionTask::publish(const hal::StereoFrameInfo& info, const control::Po
   d.action = static_cast<std::uint8_t>(c.action);
   d.allowed_mask = c.allowed_mask;
   d.shield_fallback = c.fallback;
+  d.shield_reason = static_cast<std::uint8_t>(c.reason);
   d.pose = pose;
   d.goal_distance_m = goal.distance_m;
   d.heading_error_rad = goal.heading_error_rad;
   d.detection_count = static_cast<std::uint8_t>(std::min<std::size_t>(detections.count, 255));
+  d.subgoal_active = map_ != nullptr && map_->view().subgoal_active;
+  d.target_x_m = target_x_m_;
+  d.target_y_m = target_y_m_;
+  d.plan_status = static_cast<std::uint8_t>(map_ != nullptr ? map_->view().plan.status
+                                                            : mapping::PlanStatus::kNoMap);
   d.detections_kept =
       static_cast<std::uint8_t>(std::min<std::size_t>(detections.count, kDecisionDetections));
   for (std::size_t i = 0; i < d.detections_kept; ++i) {

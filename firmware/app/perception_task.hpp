@@ -16,6 +16,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 
 #include "firmware/app/app_channels.hpp"
 #include "firmware/config/robot_params.hpp"
@@ -29,6 +30,9 @@
 #include "firmware/exec/helper_thread.hpp"
 #include "firmware/exec/latency_stats.hpp"
 #include "firmware/exec/task.hpp"
+#include "firmware/mapping/camera_readings.hpp"
+#include "firmware/mapping/grid_shield.hpp"
+#include "firmware/mapping/local_map.hpp"
 #include "firmware/perception/detections.hpp"
 #include "firmware/perception/frame_pipeline.hpp"
 #include "firmware/perception/model.hpp"
@@ -57,6 +61,13 @@ struct PerceptionConfig {
   // ViewMemory), fed with the same camera sectors, whether or not use_memory is on.
   bool use_shield = false;
   control::ShieldConfig shield{};
+  // The rolling occupancy grid as the state's sectors and the shield's obstacles
+  // (mapping::LocalMap; the policy file's kPolicyFlagOccupancyGrid, excludes use_memory),
+  // and its planner's subgoal as the state's goal (kPolicyFlagSubgoal). Both must match the
+  // file. map.use_subgoal is set from use_subgoal at init.
+  bool use_grid = false;
+  bool use_subgoal = false;
+  mapping::LocalMapConfig map{};
   // Command the shield's governed speed (shielded_velocity), as the policy file's shield flag
   // and the DQN tool's evaluation do. Off: the shield's action at Eq. 7's speed, the
   // earlier default, until the near band and the stereo-field memory made the
@@ -131,6 +142,11 @@ class PerceptionTask final : public exec::Runnable {
   [[nodiscard]] const StageStats& stages() const { return stages_; }
   [[nodiscard]] const CameraHealth& health() const { return health_; }
   [[nodiscard]] const Decision& last_decision() const { return decision_; }
+  // The local map (use_grid), or null; read it only while the task is not running (after
+  // the mission, for the report's map).
+  [[nodiscard]] const mapping::LocalMap* local_map() const {
+    return cfg_.use_grid ? map_.get() : nullptr;
+  }
 
  private:
   // The dense bands of the current frame, posted to cfg_.band_helper (or run inline).
@@ -149,6 +165,7 @@ class PerceptionTask final : public exec::Runnable {
     control::QValues q{};
     std::uint8_t allowed_mask = 0x1F;
     bool fallback = false;
+    control::ShieldReason reason = control::ShieldReason::kClear;
     std::size_t action = 0;
     control::BodyVelocity vel{};
   };
@@ -173,9 +190,13 @@ class PerceptionTask final : public exec::Runnable {
 
   const control::Policy* policy_ = nullptr;
   perception::FramePipeline pipeline_;
-  control::SectorMemory memory_;         // the state's (as the policy was trained)
-  control::SectorMemory shield_memory_;  // the shield's: its own horizon and keep_within_m
-  control::ViewMemory views_;            // where the camera saw free floor (avoid_unseen)
+  control::SectorMemory memory_;            // the state's (as the policy was trained)
+  control::SectorMemory shield_memory_;     // the shield's: its own horizon and keep_within_m
+  control::ViewMemory views_;               // where the camera saw free floor (avoid_unseen)
+  std::unique_ptr<mapping::LocalMap> map_;  // use_grid: made at init (about 1 MB)
+  mapping::CameraReadings readings_{};      // this frame's, for the grid
+  double target_x_m_ = 0.0;                 // the state's target this frame
+  double target_y_m_ = 0.0;
   hal::ImageGeometry geometry_{};
 
   std::uint64_t last_counter_ = 0;

@@ -48,6 +48,16 @@ struct Decision {
   std::uint8_t detection_count = 0;  // all detections of the frame
   std::uint8_t detections_kept = 0;  // those in `detections`
   std::array<DetectionSummary, kDecisionDetections> detections{};
+  // The local map (a policy with the occupancy grid): the point the state's goal distance and
+  // heading referred to (the planner's subgoal when subgoal_active, else the mission goal),
+  // odometry frame, and this frame's mapping::PlanStatus (kNoMap without a planner).
+  bool subgoal_active = false;
+  double target_x_m = 0.0;
+  double target_y_m = 0.0;
+  std::uint8_t plan_status = 3;  // mapping::PlanStatus::kNoMap
+  // Why the shield allowed what it allowed (control::ShieldReason; kClear without a shield):
+  // a robot that stops because nothing is free says so.
+  std::uint8_t shield_reason = 0;
 };
 
 // Control's odometry, for the state builder, and the goal control is driving to: perception

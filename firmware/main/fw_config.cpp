@@ -64,7 +64,15 @@ app::PerceptionConfig perception_config(const Options& o, const config::RobotPar
   // As the policy was trained, unless forced (a contradiction is refused at init).
   pc.use_memory = o.memory == "policy" ? policy.sector_memory : o.memory == "on";
   pc.use_shield = policy.action_shield;
+  pc.use_grid = policy.occupancy_grid;
+  pc.use_subgoal = policy.subgoal;
+  pc.map = mapping::local_map_config_for(robot, policy.subgoal);
   pc.shield = shield_config(o, robot);
+  // On the grid the shield never creeps into contact (control::grid_shield_config()).
+  if (policy.occupancy_grid) {
+    pc.shield.contact_only_when_closer = true;
+    pc.shield.stop_when_blocked = true;
+  }
   pc.shield_governor = o.shield_governor;
   pc.depth_mode =
       o.depth == "objects" ? perception::DepthMode::kObjectsOnly : perception::DepthMode::kFused;

@@ -25,6 +25,8 @@ app::ControlConfig control_config(const Options& o, const config::RobotParams& r
 struct PolicyFlags {
   bool sector_memory = true;
   bool action_shield = false;
+  bool occupancy_grid = false;
+  bool subgoal = false;
 };
 // Without the links to other objects (decision event, band helper): the wiring sets them.
 app::PerceptionConfig perception_config(const Options& o, const config::RobotParams& robot,

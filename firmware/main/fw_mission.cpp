@@ -155,7 +155,9 @@ Refusal wire_tasks(const Options& o, hal::Board& board, long cpus, Mission& m, c
 
   const control::PolicyMeta& meta = m.models.policy().meta();
   app::PerceptionConfig pc =
-      perception_config(o, m.robot, {meta.uses_sector_memory(), meta.uses_action_shield()});
+      perception_config(o, m.robot,
+                        {meta.uses_sector_memory(), meta.uses_action_shield(),
+                         meta.uses_occupancy_grid(), meta.uses_subgoal()});
   m.use_memory = pc.use_memory;
   if (!lockstep) pc.decision_event = &m.decision_ready;
   if (o.band_helper && cpus > 1) {

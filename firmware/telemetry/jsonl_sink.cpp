@@ -2,7 +2,9 @@
 
 #include <cinttypes>
 
+#include "firmware/control/action_shield.hpp"
 #include "firmware/exec/safety_supervisor.hpp"
+#include "firmware/mapping/subgoal_planner.hpp"
 
 namespace parallax::telemetry {
 
@@ -62,7 +64,12 @@ void JsonlSink::write(const TelemetryRecord& r) {
                      static_cast<double>(s.y0_px), static_cast<double>(s.x1_px),
                      static_cast<double>(s.y1_px), static_cast<double>(s.distance_m));
       }
-      std::fprintf(f, "]}\n");
+      // The local map's target (the subgoal or the goal) and plan outcome.
+      std::fprintf(f,
+                   "],\"shield\":\"%s\",\"target\":[%.4f,%.4f],\"subgoal\":%s,\"plan\":\"%s\"}\n",
+                   control::to_string(static_cast<control::ShieldReason>(d.shield_reason)),
+                   d.target_x_m, d.target_y_m, d.subgoal_active ? "true" : "false",
+                   mapping::to_string(static_cast<mapping::PlanStatus>(d.plan_status)));
       break;
     }
     case RecordKind::kTransition:

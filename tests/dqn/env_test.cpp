@@ -181,5 +181,16 @@ TEST(WorldsFromSpec, SeedRangesOfRandomWorldsAndClutterCoursesKeepTheirOptions) 
   EXPECT_EQ(err, "clutter:1,width=1: width must be 3..10, got 1");
 }
 
+TEST(WorldsFromSpec, PlusJoinsSpecsInOrderAndRefusesABadPart) {
+  std::string err;
+  const auto mixed = worlds_from_spec("random:3-4+clutter:1-2,density=0.5+paper6x6", err);
+  ASSERT_EQ(mixed.size(), 5u) << err;
+  EXPECT_EQ(mixed[0].name, "random:3,size=6x6,obstacles=8,moving=0");
+  EXPECT_EQ(mixed[2].name, "clutter:1,density=0.5,length=10,width=4.5");
+  EXPECT_EQ(mixed[4].name, "paper6x6");
+  EXPECT_TRUE(worlds_from_spec("random:3-4+clutter:5-2", err).empty());
+  EXPECT_EQ(err, "bad seed range in clutter:5-2");
+}
+
 }  // namespace
 }  // namespace parallax::dqn

@@ -5,11 +5,21 @@
 #include <limits>
 
 namespace parallax::dqn {
+namespace {
+// The memory's and the grid's sectors are ranges from the robot centre over bearings
+// around it; the camera's are depths from the eye over image columns.
+bool robot_centred(const EnvConfig& cfg) {
+  return cfg.use_memory || cfg.use_grid;
+}
+double sector_edge_rad(std::size_t i, const EnvConfig& cfg) {
+  return cfg.use_grid ? mapping::GridConfig{}.sector_edges_rad[i] : cfg.memory.edges_rad[i];
+}
+}  // namespace
 
 double sector_bearing_rad(std::size_t k, const EnvConfig& cfg) {
-  if (cfg.use_memory) {
+  if (robot_centred(cfg)) {
     const std::size_t i = std::min(k, control::kSectors - 1);
-    return 0.5 * (cfg.memory.edges_rad[i] + cfg.memory.edges_rad[i + 1]);
+    return 0.5 * (sector_edge_rad(i, cfg) + sector_edge_rad(i + 1, cfg));
   }
   const double w = cfg.state.image_width_px;
   const double u = w * (static_cast<double>(k) + 0.5) / control::kSectors;
@@ -20,8 +30,8 @@ double sector_bearing_rad(std::size_t k, const EnvConfig& cfg) {
 control::BodyVelocity DqnController::act(const NavEnv& env) {
   const control::QValues q = policy_.q_values(env.state());
   control::ShieldResult sh;
-  if (env.config().use_shield) sh = env.shield(q);
-  return control::choose_action(q, env.config().use_shield ? &sh : nullptr, env.heading_error_rad(),
+  if (env.shield_active()) sh = env.shield(q);
+  return control::choose_action(q, env.shield_active() ? &sh : nullptr, env.heading_error_rad(),
                                 env.config().actions)
       .velocity;
 }
@@ -89,9 +99,9 @@ control::BodyVelocity DwaController::act(const NavEnv& env) {
   const double cx = 0.5 * (w_px - 1.0);
   for (std::size_t k = 0; k < control::kSectors; ++k) {
     double hi = 0.0, lo = 0.0;  // bearing span
-    if (cfg.use_memory) {
-      hi = cfg.memory.edges_rad[k];
-      lo = cfg.memory.edges_rad[k + 1];
+    if (robot_centred(cfg)) {
+      hi = sector_edge_rad(k, cfg);
+      lo = sector_edge_rad(k + 1, cfg);
     } else {
       hi = std::atan((cx - w_px * static_cast<double>(k) / control::kSectors) /
                      cfg.robot.camera.fx_px());
@@ -102,9 +112,10 @@ control::BodyVelocity DwaController::act(const NavEnv& env) {
       const std::size_t i = k * kArc + static_cast<std::size_t>(j);
       real[i] = d.d_m[k] < cfg.state.max_range_m - 1e-6;
       const double th = hi + (lo - hi) * (j + 0.5) / kArc;
-      pts[i] = cfg.use_memory ? Eigen::Vector2d(d.d_m[k] * std::cos(th), d.d_m[k] * std::sin(th))
-                              : Eigen::Vector2d(cfg.robot.camera.mount_forward_m + d.d_m[k],
-                                                d.d_m[k] * std::tan(th));
+      pts[i] = robot_centred(cfg)
+                   ? Eigen::Vector2d(d.d_m[k] * std::cos(th), d.d_m[k] * std::sin(th))
+                   : Eigen::Vector2d(cfg.robot.camera.mount_forward_m + d.d_m[k],
+                                     d.d_m[k] * std::tan(th));
     }
   }
   const Eigen::Vector2d goal(d.goal_m * std::cos(d.heading_rad),

@@ -58,6 +58,13 @@ struct EnvConfig {
   // max range are filled from robot/state by NavEnv. Off = the paper's memoryless state.
   bool use_memory = true;
   control::SectorMemoryConfig memory{};
+  // The rolling occupancy grid (firmware/mapping/local_map.hpp) as the state's sector
+  // source instead (excludes use_memory; the shield then rolls out against the grid), fed
+  // with the observation's depth readings; with use_subgoal the state's goal distance and
+  // heading are the grid planner's subgoal's when the straight way is blocked. The camera
+  // and footprint are filled from robot by NavEnv.
+  bool use_grid = false;
+  bool use_subgoal = false;
   ShapingConfig shaping{};
   // Action shield (firmware/control/action_shield.hpp) over the memory's points: the
   // policy (training and evaluation) may only take the actions it allows. Needs use_memory.

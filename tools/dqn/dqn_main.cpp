@@ -61,6 +61,12 @@ void declare_env_options(CLI::App& app, EnvOptions& o, const char* shield_preset
   EnvConfig& e = o.env;
   o.shield_preset = shield_preset;
   cli::flag(app, "--no-memory", e.use_memory, "state without the sector memory", false);
+  cli::flag(app, "--grid", e.use_grid,
+            "state's sectors from the rolling occupancy grid (replaces the sector memory; "
+            "the shield rolls out against the grid)");
+  cli::flag(app, "--subgoal", e.use_subgoal,
+            "with --grid: the state's goal is the grid planner's subgoal when the way is "
+            "blocked");
   cli::value(app, "--memory-horizon", e.memory.horizon_s, "sector memory horizon",
              {.unit = "s", .min = 0.0});
   cli::value(app, "--memory-keep", e.memory.keep_within_m, "memory keeps points within",
@@ -114,6 +120,7 @@ void declare_env_options(CLI::App& app, EnvOptions& o, const char* shield_preset
 // The parsed options made into `e` (the preset, then the single shield fields).
 void apply_env_options(EnvOptions& o) {
   EnvConfig& e = o.env;
+  if (e.use_grid) e.use_memory = false;  // one sector source
   if (o.shield_preset == "deployed") e.shield = control::deployed_shield_config();
   if (o.shield_horizon_s) e.shield.horizon_s = *o.shield_horizon_s;
   if (o.shield_margin_m) e.shield.margin_m = *o.shield_margin_m;
@@ -128,6 +135,12 @@ void apply_env_options(EnvOptions& o) {
   if (o.no_turn_in_place) e.shield.turn_in_place_when_blocked = false;
   if (o.keep_turn) e.shield.keep_turn_direction_when_blocked = true;
   if (o.no_keep_turn) e.shield.keep_turn_direction_when_blocked = false;
+  // On the grid the shield never creeps into contact, as the firmware runs it there
+  // (control::grid_shield_config()'s two options, on top of the preset).
+  if (e.use_grid) {
+    e.shield.contact_only_when_closer = true;
+    e.shield.stop_when_blocked = true;
+  }
   // The memory clears what the source measures: both eyes' fields with real stereo (the
   // rendered source, the firmware) or the analytic model of its half-occlusion; the left
   // eye's field with the analytic model that sees all of it.
@@ -266,7 +279,8 @@ std::string configure_train(TrainOptions& o, const CLI::App& app, RenderedModels
   if (teach) {
     if (!parallax::cli::given(app, "--heading-gain")) in.env.reward.heading_gain = 1.0;
     if (!parallax::cli::given(app, "--proximity-gain")) in.env.shaping.proximity_gain = 1.0;
-    if (in.env.use_memory) in.env.use_shield = true;  // the shield needs the memory
+    // The shield needs obstacles: the memory's points or the grid.
+    if (in.env.use_memory || in.env.use_grid) in.env.use_shield = true;
   }
   if (o.no_shield) in.env.use_shield = false;
   in.trainer.double_dqn = (teach || o.double_dqn) && !o.no_double;
@@ -305,6 +319,8 @@ json train_report(const TrainOptions& o, const TrainResult& r) {
          {"env",
           {{"max_steps", in.env.max_steps},
            {"use_memory", in.env.use_memory},
+           {"use_grid", in.env.use_grid},
+           {"use_subgoal", in.env.use_subgoal},
            {"memory_horizon_s", in.env.memory.horizon_s},
            {"memory_stereo_baseline_m", in.env.memory.stereo_baseline_m},
            {"half_occlusion", in.env.obs.half_occlusion},
@@ -485,7 +501,7 @@ int trace_failures(const std::vector<sim::World>& worlds, const control::Policy&
       const control::QValues q = policy.q_values(env.state());
       const control::ShieldResult sh = env.shield(q);
       const control::ActionChoice choice = control::choose_action(
-          q, cfg.use_shield ? &sh : nullptr, env.heading_error_rad(), cfg.actions);
+          q, env.shield_active() ? &sh : nullptr, env.heading_error_rad(), cfg.actions);
       const std::size_t act = choice.action;
       char b[560];
       const auto& p = env.pose();
@@ -587,6 +603,8 @@ std::string make_controller(const EvalOptions& o, const CLI::App& app, EnvConfig
   // contradicts it is refused below.
   using parallax::cli::given;
   if (!given(app, "--no-memory") && !o.memory) cfg.use_memory = policy.meta().uses_sector_memory();
+  if (!given(app, "--grid")) cfg.use_grid = policy.meta().uses_occupancy_grid();
+  if (!given(app, "--subgoal")) cfg.use_subgoal = policy.meta().uses_subgoal();
   if (!given(app, "--shield") && !o.no_shield) cfg.use_shield = policy.meta().uses_action_shield();
   const auto cs = policy.check_compatible(cfg.state, cfg.actions, NavEnv::policy_flags(cfg));
   if (cs != control::PolicyStatus::kOk)
@@ -615,6 +633,8 @@ json eval_report(const EvalOptions& o, const EnvConfig& cfg, const EvalSummary& 
   if (obs == "rendered") j["depth_mode"] = o.env.depth_mode;
   j["max_steps"] = cfg.max_steps;
   j["use_memory"] = cfg.use_memory;
+  j["use_grid"] = cfg.use_grid;
+  j["use_subgoal"] = cfg.use_subgoal;
   j["memory"] = {{"horizon_s", cfg.memory.horizon_s},
                  {"keep_within_m", cfg.memory.keep_within_m},
                  {"stereo_baseline_m", cfg.memory.stereo_baseline_m}};

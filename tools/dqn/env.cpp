@@ -18,6 +18,8 @@ EnvConfig with_memory_geometry(EnvConfig c) {
   c.memory.image_width_px = c.state.image_width_px;
   c.memory.max_range_m = c.state.max_range_m;
   c.shield = control::with_robot(c.shield, c.robot);
+  // The grid clears what the dense band sees empty: the analytic camera must emulate it.
+  if (c.use_grid) c.obs.band_readings = true;
   return c;
 }
 }  // namespace
@@ -32,15 +34,26 @@ control::SectorMemoryConfig NavEnv::shield_memory_config(const EnvConfig& c) {
 
 std::uint32_t NavEnv::policy_flags(const EnvConfig& c) {
   return (c.use_memory ? control::kPolicyFlagSectorMemory : 0U) |
-         (c.use_shield ? control::kPolicyFlagActionShield : 0U);
+         (c.use_shield ? control::kPolicyFlagActionShield : 0U) |
+         (c.use_grid ? control::kPolicyFlagOccupancyGrid : 0U) |
+         (c.use_grid && c.use_subgoal ? control::kPolicyFlagSubgoal : 0U);
+}
+
+bool NavEnv::shield_active() const {
+  return cfg_.use_shield && (cfg_.use_memory || cfg_.use_grid);
 }
 
 control::ShieldResult NavEnv::shield(const control::QValues& q) const {
-  if (!cfg_.use_shield || !cfg_.use_memory) {
+  if (!shield_active()) {
     control::ShieldResult r;
     r.allowed.fill(true);
     r.any_safe = true;
     return r;
+  }
+  if (cfg_.use_grid) {
+    return mapping::shield_actions(map_->grid(), plant_.pose(), goal_.heading_error_rad,
+                                   plant_.velocity().v_m_s, cfg_.actions, cfg_.shield, q, nullptr,
+                                   plant_.velocity().omega_rad_s);
   }
   return control::shield_actions(
       shield_memory_, plant_.pose(), goal_.heading_error_rad, plant_.velocity().v_m_s, cfg_.actions,
@@ -57,6 +70,10 @@ NavEnv::NavEnv(sim::World world, const EnvConfig& cfg, std::uint64_t seed,
       memory_(cfg_.memory),
       shield_memory_(shield_memory_config(cfg_)),
       views_(shield_memory_config(cfg_)) {
+  if (cfg_.use_grid) {
+    map_ = std::make_unique<mapping::LocalMap>(
+        mapping::local_map_config_for(cfg_.robot, cfg_.use_subgoal));
+  }
   if (!source_)
     source_ = std::make_unique<AnalyticObservation>(cfg_.robot, cfg_.state, cfg_.obs, cfg_.dynamic);
   set_world(world_);
@@ -70,6 +87,15 @@ void NavEnv::set_world(sim::World w) {
 void NavEnv::observe() {
   const control::Pose2& p = plant_.pose();
   camera_ = source_->observe(world_, {p.x_m, p.y_m, p.yaw_rad}, time_s_);
+  mission_ = control::goal_relative(p, world_.goal_m.x(), world_.goal_m.y());
+  if (cfg_.use_grid) {
+    const mapping::LocalMapView& v = map_->update(source_->readings(), {p.x_m, p.y_m, p.yaw_rad},
+                                                  time_s_, world_.goal_m.x(), world_.goal_m.y());
+    std::copy(v.sectors.nearest_m.begin(), v.sectors.nearest_m.end(), sectors_.nearest_m.begin());
+    goal_ = v.subgoal_active ? control::goal_relative(p, v.target_x_m, v.target_y_m) : mission_;
+    state_ = control::build_state(sectors_, goal_, cfg_.state);
+    return;
+  }
   if (cfg_.use_memory) {
     memory_.update(camera_, p, time_s_);
     if (cfg_.use_shield) shield_memory_.update(camera_, p, time_s_);
@@ -78,7 +104,7 @@ void NavEnv::observe() {
   } else {
     sectors_ = camera_;
   }
-  goal_ = control::goal_relative(p, world_.goal_m.x(), world_.goal_m.y());
+  goal_ = mission_;
   state_ = control::build_state(sectors_, goal_, cfg_.state);
 }
 
@@ -91,6 +117,7 @@ control::PolicyState NavEnv::reset() {
   shield_memory_.clear();
   views_.clear();
   sim::reset_walkers(world_);
+  if (map_) map_->reset();
   time_s_ = 0.0;
   done_ = false;
   stats_ = {};
@@ -101,7 +128,7 @@ control::PolicyState NavEnv::reset() {
 }
 
 StepResult NavEnv::step(std::size_t action) {
-  if (cfg_.use_shield && cfg_.use_memory)  // the governed speed (independent of Q)
+  if (shield_active())  // the governed speed (independent of Q)
     return step_velocity(control::shielded_velocity(action, shield({}), cfg_.actions));
   return step_velocity(control::action_velocity(action, goal_.heading_error_rad, cfg_.actions));
 }
@@ -164,7 +191,7 @@ StepResult NavEnv::step_velocity(const control::BodyVelocity& target) {
     stats_.min_clearance_m = std::min(stats_.min_clearance_m, cl);
   }
   control::RewardResult rr = control::step_reward(
-      {goal_.distance_m, initial_goal_m_, goal_.heading_error_rad, collided}, cfg_.reward);
+      {mission_.distance_m, initial_goal_m_, goal_.heading_error_rad, collided}, cfg_.reward);
   if (rr.outcome == control::StepOutcome::kRunning && cfg_.shaping.proximity_gain > 0.0) {
     double dmin = cfg_.state.max_range_m;
     for (double d : sectors_.nearest_m)

@@ -15,6 +15,8 @@
 #include "firmware/control/reward.hpp"
 #include "firmware/control/sector_memory.hpp"
 #include "firmware/control/state_builder.hpp"
+#include "firmware/mapping/grid_shield.hpp"
+#include "firmware/mapping/local_map.hpp"
 #include "sim_hal/world/footprint.hpp"
 #include "tools/dqn/dqn_config.hpp"
 #include "tools/dqn/kinematic_plant.hpp"
@@ -59,7 +61,12 @@ class NavEnv {
   [[nodiscard]] const sim::World& world() const { return world_; }
   [[nodiscard]] const EnvConfig& config() const { return cfg_; }
   [[nodiscard]] double time_s() const { return time_s_; }
+  // Heading error to the state's target (the subgoal when one is active, else the goal).
   [[nodiscard]] double heading_error_rad() const { return goal_.heading_error_rad; }
+  // The mission goal relative to the pose (reward, termination), whatever the target.
+  [[nodiscard]] const control::GoalRelative& mission_goal() const { return mission_; }
+  // The local map (use_grid), or null.
+  [[nodiscard]] const mapping::LocalMap* local_map() const { return map_.get(); }
   [[nodiscard]] const control::SectorDistances& sectors() const { return sectors_; }
   // The camera's own sectors of the last frame (= sectors() without the memory).
   [[nodiscard]] const control::SectorDistances& camera_sectors() const { return camera_; }
@@ -71,6 +78,8 @@ class NavEnv {
   [[nodiscard]] control::ShieldResult shield(const control::QValues& q) const;
   // kPolicyFlag* bits a policy for this configuration carries.
   [[nodiscard]] static std::uint32_t policy_flags(const EnvConfig& c);
+  // The shield runs (use_shield, over the memory's points or the grid).
+  [[nodiscard]] bool shield_active() const;
   // The shield's memory: the state's memory config with the shield's horizon.
   [[nodiscard]] static control::SectorMemoryConfig shield_memory_config(const EnvConfig& c);
 
@@ -84,11 +93,13 @@ class NavEnv {
   KinematicPlant plant_;
   std::vector<sim::Footprint> static_footprints_;
   control::SectorMemory memory_;
-  control::SectorMemory shield_memory_;  // horizon ShieldConfig::memory_horizon_s
-  control::ViewMemory views_;            // same config; used when ShieldConfig::avoid_unseen
+  control::SectorMemory shield_memory_;     // horizon ShieldConfig::memory_horizon_s
+  control::ViewMemory views_;               // same config; used when ShieldConfig::avoid_unseen
+  std::unique_ptr<mapping::LocalMap> map_;  // use_grid only (about 1 MB)
   control::SectorDistances camera_{};
   control::SectorDistances sectors_{};
-  control::GoalRelative goal_{};
+  control::GoalRelative goal_{};     // to the state's target
+  control::GoalRelative mission_{};  // to the mission goal
   control::PolicyState state_{};
   EpisodeStats stats_{};
   double initial_goal_m_ = 1.0;

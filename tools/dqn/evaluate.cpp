@@ -17,6 +17,16 @@ double median(std::vector<double> v) {
 }
 
 std::vector<sim::World> worlds_from_spec(const std::string& spec, std::string& error) {
+  // "A+B+...": the worlds of each part, in order (a training curriculum of several kinds).
+  if (const std::size_t plus = spec.find('+'); plus != std::string::npos) {
+    std::vector<sim::World> out = worlds_from_spec(spec.substr(0, plus), error);
+    if (!error.empty()) return {};
+    std::vector<sim::World> rest = worlds_from_spec(spec.substr(plus + 1), error);
+    if (!error.empty()) return {};
+    for (sim::World& w : rest)
+      out.push_back(std::move(w));
+    return out;
+  }
   std::vector<sim::World> out;
   // "random:A-B,...", "crowd:A-B,..." and "clutter:A-B,...": one world per seed A..B, the
   // options kept.

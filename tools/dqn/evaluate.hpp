@@ -46,8 +46,8 @@ struct EvalSummary {
 };
 
 // "random:A-B[,size=WxH][,obstacles=N][,moving=M][,walkers=...]", "crowd:A-B[,n=N][,...]"
-// or "clutter:A-B[,density=D][,...]" → worlds of seeds A..B; or a single make_world() spec. Empty
-// result + error on failure.
+// or "clutter:A-B[,density=D][,...]" → worlds of seeds A..B; or a single make_world() spec;
+// "SPEC+SPEC+...": their worlds in order. Empty result + error on failure.
 std::vector<sim::World> worlds_from_spec(const std::string& spec, std::string& error);
 
 EpisodeRecord run_episode(NavEnv& env, Controller& c, bool keep_trajectory);

@@ -152,7 +152,7 @@ class Training {
         nstep_(n_envs_),
         n_(std::max(tc_.n_step, 1)),
         actions_(n_envs_),
-        shield_on_(in.env.use_shield && in.env.use_memory),
+        shield_on_(in.env.use_shield && (in.env.use_memory || in.env.use_grid)),
         teach_(shield_on_ && tc_.shield_penalty > 0.0),  // see TrainerConfig
         shielded_(shield_on_ && !teach_),                // masked exploration and targets
         meta_(
