@@ -80,8 +80,10 @@ struct GridConfig {
   double min_logodds = -2.0;
   double occupied_logodds = 0.5;  // a cell at or above this is occupied (one hit suffices)
   // Fade toward unknown (nats per second, both signs). With the defaults a cell at the
-  // clamp stays occupied 30 s unseen; a free cell returns to unknown in 20 s.
-  double decay_logodds_per_s = 0.1;
+  // clamp stays occupied 100 s unseen; a free cell returns to unknown in about 67 s. Not
+  // faster: a robot held beside a thin post (waiting for a way out) forgot the post after
+  // 30 s at 0.1 nats/s and turned into it (tests/dqn/grid_env_test.cpp).
+  double decay_logodds_per_s = 0.03;
   // A pose this far from the previous frame's (m), or turned this far (rad, wrapped), is an
   // odometry jump: the grid is reset. At the robot's 0.5 m/s and 2 rad/s limits these are
   // 2 s and 0.75 s of driving: a few dropped frames pass, a re-initialised odometry does not.

@@ -135,12 +135,6 @@ void apply_env_options(EnvOptions& o) {
   if (o.no_turn_in_place) e.shield.turn_in_place_when_blocked = false;
   if (o.keep_turn) e.shield.keep_turn_direction_when_blocked = true;
   if (o.no_keep_turn) e.shield.keep_turn_direction_when_blocked = false;
-  // On the grid the shield never creeps into contact, as the firmware runs it there
-  // (control::grid_shield_config()'s two options, on top of the preset).
-  if (e.use_grid) {
-    e.shield.contact_only_when_closer = true;
-    e.shield.stop_when_blocked = true;
-  }
   // The memory clears what the source measures: both eyes' fields with real stereo (the
   // rendered source, the firmware) or the analytic model of its half-occlusion; the left
   // eye's field with the analytic model that sees all of it.

@@ -19,7 +19,13 @@ EnvConfig with_memory_geometry(EnvConfig c) {
   c.memory.max_range_m = c.state.max_range_m;
   c.shield = control::with_robot(c.shield, c.robot);
   // The grid clears what the dense band sees empty: the analytic camera must emulate it.
-  if (c.use_grid) c.obs.band_readings = true;
+  // On the grid the shield never creeps into contact, as the firmware runs it there
+  // (control::grid_shield_config()'s two options, on top of any preset).
+  if (c.use_grid) {
+    c.obs.band_readings = true;
+    c.shield.contact_only_when_closer = true;
+    c.shield.stop_when_blocked = true;
+  }
   return c;
 }
 }  // namespace

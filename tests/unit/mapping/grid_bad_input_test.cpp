@@ -127,7 +127,7 @@ TEST(GridBadInput, TimeGoingBackOrNonFiniteIsCountedAndDoesNotDecay) {
   EXPECT_EQ(g->counters().bad_time, 2U);
   EXPECT_DOUBLE_EQ(g->logodds_at(2.125, 0.0), l);
   g->integrate(kStart, 15.0);  // decay resumes from the new time: 10 s
-  EXPECT_NEAR(g->logodds_at(2.125, 0.0), l - 1.0, 1e-9);
+  EXPECT_NEAR(g->logodds_at(2.125, 0.0), l - 10.0 * g->config().decay_logodds_per_s, 1e-9);
 }
 
 TEST(GridBadInput, AnInvalidConfigurationIsSanitised) {

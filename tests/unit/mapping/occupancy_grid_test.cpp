@@ -196,7 +196,9 @@ TEST(OccupancyGrid, RecentringKeepsWorldFixedObstaclesAtTheirWorldPosition) {
 }
 
 TEST(OccupancyGrid, AnUnseenOccupiedCellDecaysTowardUnknownAtTheConfiguredRate) {
-  auto g = make_grid();  // 0.1 nats/s
+  GridConfig c;
+  c.decay_logodds_per_s = 0.1;  // round figures (the default is slower)
+  auto g = make_grid(c);
   double t = 0.0;
   for (int k = 0; k < 10; ++k, t += 0.1)
     frame(*g, kStart, t, 0.0, 150.0, 169.0, 2.0);
