@@ -15,8 +15,10 @@ constexpr auto kRowCells = static_cast<std::size_t>(kGridSideCells);
 static_assert(kGridCells <= 65536, "touched slots are stored as uint16");
 constexpr float kNoReading = -1.0F;
 constexpr float kEmptyRay = 1.0e30F;  // the band looked and saw nothing
-constexpr std::uint8_t kMarkMiss = 1;
-constexpr std::uint8_t kMarkHit = 2;
+// Per-frame marks in priority order: a hit wins over a miss, a miss over a body mark.
+constexpr std::uint8_t kMarkBody = 1;
+constexpr std::uint8_t kMarkMiss = 2;
+constexpr std::uint8_t kMarkHit = 3;
 // A 4-connected walk inside the window crosses at most 2·side cells.
 constexpr int kMaxRaySteps = 2 * kN + 2;
 constexpr int kMaxBandColumns = 4096;  // add_band's bound on one band's columns
@@ -75,6 +77,9 @@ GridConfig sanitized(const GridConfig& in) {
   // Above 0, so that an unknown cell is never occupied.
   c.occupied_logodds =
       clamped(in.occupied_logodds, d.occupied_logodds, kLogOddsUnit, c.max_logodds);
+  c.body_depth_m = clamped(in.body_depth_m, d.body_depth_m, 0.0, 1.0);
+  c.body_logodds = clamped(in.body_logodds, d.body_logodds, 0.0, lim);
+  c.body_max_logodds = clamped(in.body_max_logodds, d.body_max_logodds, 0.0, c.max_logodds);
   c.decay_logodds_per_s = clamped(in.decay_logodds_per_s, d.decay_logodds_per_s, 0.0, 10.0);
   c.max_jump_m = clamped(in.max_jump_m, d.max_jump_m, 0.01, 1000.0);
   c.max_jump_rad = clamped(in.max_jump_rad, d.max_jump_rad, 0.01, std::numbers::pi);
@@ -100,6 +105,8 @@ OccupancyGrid::OccupancyGrid(const GridConfig& c) : cfg_(sanitized(c)) {
   max_q_ = quantise(cfg_.max_logodds);
   min_q_ = quantise(cfg_.min_logodds);
   occ_q_ = std::max(quantise(cfg_.occupied_logodds), 1);
+  body_q_ = quantise(cfg_.body_logodds);
+  body_max_q_ = quantise(cfg_.body_max_logodds);
   decay_q_per_s_ = cfg_.decay_logodds_per_s / kLogOddsUnit;
   // Ray i looks through image columns [-½ + i·W/N, -½ + (i+1)·W/N) (pixel centres at
   // integers), along the bin's centre.
@@ -359,13 +366,35 @@ void OccupancyGrid::cast_one(double eye_x, double eye_y, double c, double s, int
     if (t >= t_clear) mark(lx, ly, kMarkMiss);
     return true;
   });
+  if (hit && cfg_.body_depth_m > 0.0) {
+    const double len = std::hypot(end_x - eye_x, end_y - eye_y);
+    if (len > 0.0) mark_body(end_x, end_y, (end_x - eye_x) / len, (end_y - eye_y) / len);
+  }
+}
+
+// The cells behind a hit at (hit_x, hit_y), body_depth_m further along the unit direction.
+void OccupancyGrid::mark_body(double hit_x, double hit_y, double dir_x, double dir_y) {
+  const double x0 = hit_x / res_ - ox_;
+  const double y0 = hit_y / res_ - oy_;
+  const double x1 = (hit_x + dir_x * cfg_.body_depth_m) / res_ - ox_;
+  const double y1 = (hit_y + dir_y * cfg_.body_depth_m) / res_ - oy_;
+  traverse_ray(x0, y0, x1, y1, kN, kMaxRaySteps, [&](int lx, int ly, double t, bool) {
+    if (t > 0.0) mark(lx, ly, kMarkBody);  // t = 0: the hit's own cell
+    return true;
+  });
 }
 
 void OccupancyGrid::apply_marks() {
   for (int k = 0; k < touched_count_; ++k) {
     const std::size_t sl = touched_[static_cast<std::size_t>(k)];
-    const int delta = mark_[sl] == kMarkHit ? hit_q_ : miss_q_;
-    logodds_[sl] = static_cast<std::int8_t>(std::clamp(logodds_[sl] + delta, min_q_, max_q_));
+    if (mark_[sl] == kMarkBody) {
+      // A body mark raises a cell only up to body_max (never lowers one above it).
+      const int raised = std::min(logodds_[sl] + body_q_, body_max_q_);
+      logodds_[sl] = static_cast<std::int8_t>(std::max<int>(logodds_[sl], raised));
+    } else {
+      const int delta = mark_[sl] == kMarkHit ? hit_q_ : miss_q_;
+      logodds_[sl] = static_cast<std::int8_t>(std::clamp(logodds_[sl] + delta, min_q_, max_q_));
+    }
     mark_[sl] = 0;
   }
   touched_count_ = 0;

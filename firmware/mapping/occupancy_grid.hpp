@@ -79,6 +79,15 @@ struct GridConfig {
   double max_logodds = 3.5;
   double min_logodds = -2.0;
   double occupied_logodds = 0.5;  // a cell at or above this is occupied (one hit suffices)
+  // Obstacle bodies: the cells up to body_depth_m behind a hit, along its ray, gain
+  // body_logodds per frame, but body marks alone never raise a cell above body_max_logodds
+  // (and a miss of the same frame wins over them). Why: the camera sees only an obstacle's
+  // near face; once the robot is beside a post, its side that faces the robot was never
+  // seen, and a grid of faces let the robot touch a 0.19 m post whose seen face was 0.12 m
+  // beyond its near side (tests/dqn/grid_env_test.cpp). 0 = off.
+  double body_depth_m = 0.15;
+  double body_logodds = 0.6;
+  double body_max_logodds = 1.0;
   // Fade toward unknown (nats per second, both signs). With the defaults a cell at the
   // clamp stays occupied 100 s unseen; a free cell returns to unknown in about 67 s. Not
   // faster: a robot held beside a thin post (waiting for a way out) forgot the post after
@@ -208,6 +217,7 @@ class OccupancyGrid {
   void clear_row(int ly);
   void cast_rays(const GridPose& robot);
   void cast_one(double eye_x, double eye_y, double c, double s, int ray);
+  void mark_body(double hit_x, double hit_y, double dir_x, double dir_y);
   void mark(int lx, int ly, std::uint8_t what);
   void apply_marks();
   [[nodiscard]] int slot(int lx, int ly) const;
@@ -218,7 +228,7 @@ class OccupancyGrid {
   double fx_px_ = 1.0;
   double cx_px_ = 0.0;
   // Quantised parameters.
-  int hit_q_ = 0, miss_q_ = 0, max_q_ = 0, min_q_ = 0, occ_q_ = 0;
+  int hit_q_ = 0, miss_q_ = 0, max_q_ = 0, min_q_ = 0, occ_q_ = 0, body_q_ = 0, body_max_q_ = 0;
   double decay_q_per_s_ = 0.0;
   double decay_debt_q_ = 0.0;
   // Window: world cell of local (0, 0) and its storage slot offset.

@@ -35,11 +35,13 @@ constexpr std::array<float, kActions> kPreferLeft{5, 3, 1, 0, 0};
 constexpr ShieldConfig kOld = control::deployed_shield_config();
 constexpr ShieldConfig kGrid = control::grid_shield_config();
 
-// A grid that only ever gains occupied cells: no clearing (miss 0), no decay, no jump reset,
+// A grid that only ever gains occupied cells: no clearing (miss 0), no bodies, no decay, no
+// jump reset,
 // so cells can be painted one at a time by looking at them.
 GridConfig paint_config() {
   GridConfig c;
   c.miss_logodds = 0.0;
+  c.body_depth_m = 0.0;  // exactly the painted cell
   c.decay_logodds_per_s = 0.0;
   c.max_jump_m = 1000.0;
   c.max_jump_rad = std::numbers::pi;

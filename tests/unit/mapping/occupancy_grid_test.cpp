@@ -29,11 +29,39 @@ TEST(OccupancyGrid, AWallSeenAheadIsOccupiedAtItsDepthAndFreeBeforeIt) {
     if (std::fabs(y) < 0.5) {
       EXPECT_EQ(g->state_at(1.0, y), CellState::kFree) << "y " << y;
     }
-    EXPECT_EQ(g->state_at(2.30, y), CellState::kUnknown) << "behind the wall, y " << y;
+    // Behind the face: its body (body_depth_m, 0.15 m along the ray), then unknown.
+    EXPECT_TRUE(g->occupied_at(2.175, y)) << "the wall's body, y " << y;
+    EXPECT_EQ(g->state_at(2.45, y), CellState::kUnknown) << "behind the wall, y " << y;
   }
   // Outside the 70° field of view nothing changed.
   EXPECT_EQ(g->state_at(0.5, 1.5), CellState::kUnknown);
   EXPECT_EQ(g->state_at(-1.0, 0.0), CellState::kUnknown);
+}
+
+// A body mark says "probably more of the obstacle", weaker than what a ray saw: it raises a
+// cell to body_max_logodds at most, and a cell another ray saw through that frame stays free.
+TEST(OccupancyGrid, AnObstaclesBodyIsWeakerThanWhatARaySaw) {
+  auto g = make_grid();
+  for (int k = 0; k < 10; ++k)
+    frame(*g, kStart, 0.1 * k, 2.0);
+  const GridConfig& c = g->config();
+  EXPECT_NEAR(g->logodds_at(2.175, 0.0), c.body_max_logodds, kLogOddsUnit);
+  EXPECT_NEAR(g->logodds_at(2.125, 0.0), c.max_logodds, 1e-9);
+  // Without bodies the same cell is unknown.
+  GridConfig nb;
+  nb.body_depth_m = 0.0;
+  auto h = make_grid(nb);
+  frame(*h, kStart, 0.0, 2.0);
+  EXPECT_EQ(h->state_at(2.175, 0.0), CellState::kUnknown);
+  // A box at 1.0 m over the middle columns, the band at 2.0 m elsewhere: the box's body
+  // (1.11..1.26 m) lies where the rays beside it see through to the wall only at its edges.
+  auto b = make_grid();
+  b->begin_frame();
+  for (int u = 0; u < c.image_width_px; ++u)
+    (void)b->add_band_column(u, u, 2.0);
+  (void)b->add_box(150, 169, 1.0);
+  b->integrate(kStart, 0.0);
+  EXPECT_TRUE(b->occupied_at(1.175, 0.0));  // behind the box's face, in its shadow
 }
 
 TEST(OccupancyGrid, AWallSeenWhileFacingLeftLiesAlongTheYAxis) {
