@@ -323,37 +323,42 @@ void ControlTask::step(hal::TimeNs now_ns, bool clock_ok) {
   const control::BodyVelocity target = target_velocity(now_ns);
   send_command(now_ns, target);
 
-  if (now_ns >= next_diagnostics_ns_) {
-    next_diagnostics_ns_ += cfg_.diagnostics_period_ns;
-    telemetry::TelemetryRecord r;
-    r.kind = telemetry::RecordKind::kDiagnostics;
-    r.supervisor_state = static_cast<std::uint8_t>(state);
-    r.t_ns = now_ns;
-    r.pose = odo_.pose();
-    r.v_m_s = current_.v_m_s;
-    r.w_rad_s = current_.omega_rad_s;
-    const hal::CanCounters& c = bus_.counters();
-    r.diagnostics = {counters_.cycles,
-                     c.rx_frames,
-                     c.tx_frames,
-                     c.io_errors + c.tx_dropped + c.rx_error_frames + c.rx_malformed,
-                     inbox_.counters().e2e_rejected,
-                     camera_health_.frames,
-                     camera_health_.dropped_late,
-                     decisions_.writes(),
-                     counters_.telemetry_dropped};
-    const DeadlineMisses misses = host_.deadline_misses();
-    r.diagnostics.control_deadline_misses = misses.control;
-    r.diagnostics.perception_deadline_misses = misses.perception;
-    r.diagnostics.control_exec_mean_ns = exec_real_.mean_ns();
-    r.diagnostics.control_exec_max_ns = exec_real_.max_ns();
-    r.diagnostics.end_to_end_mean_ns = end_to_end_.mean_ns();
-    r.diagnostics.end_to_end_max_ns = end_to_end_.max_ns();
-    r.diagnostics.operator_goals = counters_.operator_goals;
-    r.diagnostics.operator_estops = counters_.operator_estops;
-    push_telemetry(r);
-  }
+  if (now_ns >= next_diagnostics_ns_) push_diagnostics(now_ns, state);
+  check_mission_end(now_ns);
+}
 
+void ControlTask::push_diagnostics(hal::TimeNs now_ns, exec::SafetyState state) {
+  next_diagnostics_ns_ += cfg_.diagnostics_period_ns;
+  telemetry::TelemetryRecord r;
+  r.kind = telemetry::RecordKind::kDiagnostics;
+  r.supervisor_state = static_cast<std::uint8_t>(state);
+  r.t_ns = now_ns;
+  r.pose = odo_.pose();
+  r.v_m_s = current_.v_m_s;
+  r.w_rad_s = current_.omega_rad_s;
+  const hal::CanCounters& c = bus_.counters();
+  r.diagnostics = {counters_.cycles,
+                   c.rx_frames,
+                   c.tx_frames,
+                   c.io_errors + c.tx_dropped + c.rx_error_frames + c.rx_malformed,
+                   inbox_.counters().e2e_rejected,
+                   camera_health_.frames,
+                   camera_health_.dropped_late,
+                   decisions_.writes(),
+                   counters_.telemetry_dropped};
+  const DeadlineMisses misses = host_.deadline_misses();
+  r.diagnostics.control_deadline_misses = misses.control;
+  r.diagnostics.perception_deadline_misses = misses.perception;
+  r.diagnostics.control_exec_mean_ns = exec_real_.mean_ns();
+  r.diagnostics.control_exec_max_ns = exec_real_.max_ns();
+  r.diagnostics.end_to_end_mean_ns = end_to_end_.mean_ns();
+  r.diagnostics.end_to_end_max_ns = end_to_end_.max_ns();
+  r.diagnostics.operator_goals = counters_.operator_goals;
+  r.diagnostics.operator_estops = counters_.operator_estops;
+  push_telemetry(r);
+}
+
+void ControlTask::check_mission_end(hal::TimeNs now_ns) {
   // Mission end: at the goal and standing still for stop_hold_cycles, or the time limit.
   if (goal_reached_ && std::fabs(current_.v_m_s) < kStoppedSpeed &&
       std::fabs(current_.omega_rad_s) < kStoppedSpeed) {

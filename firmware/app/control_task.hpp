@@ -146,6 +146,8 @@ class ControlTask final : public exec::Runnable {
   control::BodyVelocity target_velocity(hal::TimeNs now_ns);
   void send_command(hal::TimeNs now_ns, const control::BodyVelocity& target);
   void push_telemetry(const telemetry::TelemetryRecord& r);
+  void push_diagnostics(hal::TimeNs now_ns, exec::SafetyState state);
+  void check_mission_end(hal::TimeNs now_ns);
   void step(hal::TimeNs now_ns, bool clock_ok);
 
   ControlConfig cfg_;

@@ -110,6 +110,151 @@ struct SimRunner::Impl {
     if (progress_file != nullptr) std::fclose(progress_file);
   }
 
+  // The world, the fault scenario, the robot in it and its reference plan.
+  bool load_world(std::string& error) {
+    LoadResult loaded = make_world(cfg.world_spec, robot_disc(cfg.robot));
+    if (!loaded.ok()) {
+      error = loaded.error;
+      return false;
+    }
+    world = std::move(*loaded.world);
+    if (!cfg.faults_path.empty()) {
+      FaultScenarioResult fr = load_fault_scenario(cfg.faults_path);
+      if (!fr.ok()) {
+        error = fr.error;
+        return false;
+      }
+      faults = std::move(fr.scenario);
+      tally = FaultTally(faults.faults.size());
+    }
+    PlantOptions po;
+    po.encoder_noise_ticks = cfg.encoder_noise_ticks;
+    po.seed = world.seed + 1;
+    robot = std::make_unique<SimRobot>(cfg.robot, po);
+    plant = &robot->plant();
+    PlannerOptions plan_options;
+    plan_options.robot = robot->disc();
+    plan = plan_start_to_goal(world, plan_options);
+    plant->set_pose(world.start);
+    return true;
+  }
+
+  // The two motor-controller nodes, each on a bus of its own (wrapped under a fault scenario).
+  bool open_motor_controllers(std::string& error) {
+    for (int w = 0; w < 2; ++w) {
+      auto opened = open_bus(cfg.can_spec);
+      if (!opened.bus) {
+        error = opened.error;
+        return false;
+      }
+      mc_bus[w] = std::move(opened.bus);
+      hal::CanBus* node_bus = mc_bus[w].get();
+      if (!faults.empty()) {
+        fault_bus[w] = std::make_unique<CanFaultBus>(*mc_bus[w], faults, tally, w);
+        node_bus = fault_bus[w].get();
+      }
+      mc[w] = std::make_unique<MotorController>(w == 0 ? can::Wheel::kLeft : can::Wheel::kRight,
+                                                *node_bus, *plant);
+    }
+    return true;
+  }
+
+  // The WHEEL_CMD key (firmware/can/SECOC.md). A refused key file is reported and the
+  // nodes stay unkeyed: they refuse (and count) every command, so the robot stays stopped.
+  // A key the cipher refuses stops the start: the mission would run with dead wheels.
+  bool key_the_nodes(std::string& error) {
+    can::KeyHolder key;  // wiped on every return
+    std::string key_error;
+    key_status = hal::load_key_file(cfg.can_key_path, key.key(), key_error);
+    if (OperatorNode::needed(faults)) {
+      auto op = open_bus(cfg.can_spec);
+      if (!op.bus) {
+        error = op.error;
+        return false;
+      }
+      operator_bus = std::move(op.bus);
+      operator_node = std::make_unique<OperatorNode>(*operator_bus, faults, tally);
+    }
+    if (key_status == hal::KeyFileStatus::kOk) {
+      MotorController* const nodes[2] = {mc[0].get(), mc[1].get()};
+      if (!key_nodes(std::span<MotorController* const>(nodes), key.key(), error)) return false;
+      if (operator_node && !operator_node->set_key(key.key())) {
+        error = "the operator node refused the CAN key: not starting";
+        return false;
+      }
+    }
+    key.reset();
+    if (key_status != hal::KeyFileStatus::kOk)
+      std::fprintf(stderr, "parallax-sim: %s: the motor controllers refuse every wheel command\n",
+                   key_error.c_str());
+    return true;
+  }
+
+  // The bus the CAN log listens on, and the log, progress and frame files asked for.
+  bool open_log_and_outputs(std::string& error) {
+    auto opened = open_bus(cfg.can_spec);
+    if (!opened.bus) {
+      error = opened.error;
+      return false;
+    }
+    log_bus = std::move(opened.bus);
+    const auto colon = cfg.can_spec.find(':');
+    iface = colon == std::string::npos ? cfg.can_spec : cfg.can_spec.substr(colon + 1);
+    if (!cfg.can_log_path.empty()) {
+      log_file = std::fopen(cfg.can_log_path.c_str(), "w");
+      if (log_file == nullptr) {
+        error = "cannot write CAN log '" + cfg.can_log_path + "'";
+        return false;
+      }
+      log = std::make_unique<can::CandumpWriter>(log_file, iface);
+    }
+    if (!cfg.progress_path.empty()) {
+      progress_file = std::fopen(cfg.progress_path.c_str(), "w");
+      if (progress_file == nullptr) {
+        error = "cannot write progress file '" + cfg.progress_path + "'";
+        return false;
+      }
+    }
+    if (!cfg.frames_dir.empty()) {
+      std::error_code ec;
+      std::filesystem::create_directories(cfg.frames_dir, ec);
+      if (ec || cfg.frames_every < 1) {
+        error = "cannot save frames in '" + cfg.frames_dir + "' every " +
+                std::to_string(cfg.frames_every) + " frames";
+        return false;
+      }
+    }
+    return true;
+  }
+
+  // The stereo renderer, the camera channel and the clock the firmware runs on.
+  bool open_camera_and_clock(std::string& error) {
+    RenderOptions ro;
+    ro.noise_sigma_grey = cfg.render_noise_sigma;
+    renderer = std::make_unique<StereoRenderer>(robot->rig(), ro);
+    frame.resize(renderer->rig().width_px, renderer->rig().height_px);
+    camera = std::make_unique<CameraWriter>(cfg.channel, static_cast<std::uint16_t>(frame.width_px),
+                                            static_cast<std::uint16_t>(frame.height_px));
+    if (!camera->valid()) {
+      error = camera->error();
+      return false;
+    }
+    if (!faults.empty()) {
+      camera_faults = std::make_unique<CameraFaults>(faults, tally);
+      clock_jitter = std::make_unique<ClockJitter>(faults, tally);
+    }
+    if (cfg.clock == SimClockMode::kLockstep) {
+      lockstep = std::make_unique<LockstepServer>(cfg.channel);
+      if (!lockstep->valid()) {
+        error = lockstep->error();
+        return false;
+      }
+    } else {
+      realtime = std::make_unique<RealtimeClock>(cfg.realtime_speed);
+    }
+    return true;
+  }
+
   // The motor-controller nodes and the plant's motors under the scenario's faults; at a
   // sim_kill fault the process ends here, as abruptly as SIGKILL from outside.
   void step_faulty_nodes(hal::TimeNs t, double t_s) {
@@ -294,129 +439,8 @@ void SimRunner::request_stop() {
 
 bool SimRunner::init() {
   Impl& s = *impl_;
-  LoadResult loaded = make_world(s.cfg.world_spec, robot_disc(s.cfg.robot));
-  if (!loaded.ok()) {
-    error_ = loaded.error;
-    return false;
-  }
-  s.world = std::move(*loaded.world);
-  if (!s.cfg.faults_path.empty()) {
-    FaultScenarioResult fr = load_fault_scenario(s.cfg.faults_path);
-    if (!fr.ok()) {
-      error_ = fr.error;
-      return false;
-    }
-    s.faults = std::move(fr.scenario);
-    s.tally = FaultTally(s.faults.faults.size());
-  }
-  PlantOptions po;
-  po.encoder_noise_ticks = s.cfg.encoder_noise_ticks;
-  po.seed = s.world.seed + 1;
-  s.robot = std::make_unique<SimRobot>(s.cfg.robot, po);
-  s.plant = &s.robot->plant();
-  PlannerOptions plan_options;
-  plan_options.robot = s.robot->disc();
-  s.plan = plan_start_to_goal(s.world, plan_options);
-  s.plant->set_pose(s.world.start);
-  for (int w = 0; w < 2; ++w) {
-    auto opened = open_bus(s.cfg.can_spec);
-    if (!opened.bus) {
-      error_ = opened.error;
-      return false;
-    }
-    s.mc_bus[w] = std::move(opened.bus);
-    hal::CanBus* node_bus = s.mc_bus[w].get();
-    if (!s.faults.empty()) {
-      s.fault_bus[w] = std::make_unique<CanFaultBus>(*s.mc_bus[w], s.faults, s.tally, w);
-      node_bus = s.fault_bus[w].get();
-    }
-    s.mc[w] = std::make_unique<MotorController>(w == 0 ? can::Wheel::kLeft : can::Wheel::kRight,
-                                                *node_bus, *s.plant);
-  }
-  // The WHEEL_CMD key (firmware/can/SECOC.md). A refused key file is reported and the
-  // nodes stay unkeyed: they refuse (and count) every command, so the robot stays stopped.
-  // A key the cipher refuses stops the start: the mission would run with dead wheels.
-  can::KeyHolder key;  // wiped on every return
-  std::string key_error;
-  s.key_status = hal::load_key_file(s.cfg.can_key_path, key.key(), key_error);
-  if (OperatorNode::needed(s.faults)) {
-    auto op = open_bus(s.cfg.can_spec);
-    if (!op.bus) {
-      error_ = op.error;
-      return false;
-    }
-    s.operator_bus = std::move(op.bus);
-    s.operator_node = std::make_unique<OperatorNode>(*s.operator_bus, s.faults, s.tally);
-  }
-  if (s.key_status == hal::KeyFileStatus::kOk) {
-    MotorController* const nodes[2] = {s.mc[0].get(), s.mc[1].get()};
-    if (!key_nodes(std::span<MotorController* const>(nodes), key.key(), error_)) return false;
-    if (s.operator_node && !s.operator_node->set_key(key.key())) {
-      error_ = "the operator node refused the CAN key: not starting";
-      return false;
-    }
-  }
-  key.reset();
-  if (s.key_status != hal::KeyFileStatus::kOk)
-    std::fprintf(stderr, "parallax-sim: %s: the motor controllers refuse every wheel command\n",
-                 key_error.c_str());
-  auto opened = open_bus(s.cfg.can_spec);
-  if (!opened.bus) {
-    error_ = opened.error;
-    return false;
-  }
-  s.log_bus = std::move(opened.bus);
-  const auto colon = s.cfg.can_spec.find(':');
-  s.iface = colon == std::string::npos ? s.cfg.can_spec : s.cfg.can_spec.substr(colon + 1);
-  if (!s.cfg.can_log_path.empty()) {
-    s.log_file = std::fopen(s.cfg.can_log_path.c_str(), "w");
-    if (s.log_file == nullptr) {
-      error_ = "cannot write CAN log '" + s.cfg.can_log_path + "'";
-      return false;
-    }
-    s.log = std::make_unique<can::CandumpWriter>(s.log_file, s.iface);
-  }
-  if (!s.cfg.progress_path.empty()) {
-    s.progress_file = std::fopen(s.cfg.progress_path.c_str(), "w");
-    if (s.progress_file == nullptr) {
-      error_ = "cannot write progress file '" + s.cfg.progress_path + "'";
-      return false;
-    }
-  }
-  if (!s.cfg.frames_dir.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(s.cfg.frames_dir, ec);
-    if (ec || s.cfg.frames_every < 1) {
-      error_ = "cannot save frames in '" + s.cfg.frames_dir + "' every " +
-               std::to_string(s.cfg.frames_every) + " frames";
-      return false;
-    }
-  }
-  RenderOptions ro;
-  ro.noise_sigma_grey = s.cfg.render_noise_sigma;
-  s.renderer = std::make_unique<StereoRenderer>(s.robot->rig(), ro);
-  s.frame.resize(s.renderer->rig().width_px, s.renderer->rig().height_px);
-  s.camera =
-      std::make_unique<CameraWriter>(s.cfg.channel, static_cast<std::uint16_t>(s.frame.width_px),
-                                     static_cast<std::uint16_t>(s.frame.height_px));
-  if (!s.camera->valid()) {
-    error_ = s.camera->error();
-    return false;
-  }
-  if (!s.faults.empty()) {
-    s.camera_faults = std::make_unique<CameraFaults>(s.faults, s.tally);
-    s.clock_jitter = std::make_unique<ClockJitter>(s.faults, s.tally);
-  }
-  if (s.cfg.clock == SimClockMode::kLockstep) {
-    s.lockstep = std::make_unique<LockstepServer>(s.cfg.channel);
-    if (!s.lockstep->valid()) {
-      error_ = s.lockstep->error();
-      return false;
-    }
-  } else {
-    s.realtime = std::make_unique<RealtimeClock>(s.cfg.realtime_speed);
-  }
-  return true;
+  return s.load_world(error_) && s.open_motor_controllers(error_) && s.key_the_nodes(error_) &&
+         s.open_log_and_outputs(error_) && s.open_camera_and_clock(error_);
 }
 
 SimReport SimRunner::run() {
