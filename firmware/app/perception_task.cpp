@@ -75,6 +75,9 @@ PerceptionTask::InitError PerceptionTask::init(const perception::Model& model,
     cfg_.map.grid.image_width_px = geometry_.width_px;
     cfg_.map.grid.stereo_baseline_m = calibration.baseline_m;
     map_ = std::make_unique<mapping::LocalMap>(cfg_.map);
+    if (cfg_.grid_snapshot_every_s > 0.0) {
+      snapshots_ = std::make_unique<mapping::GridSnapshots>(cfg_.grid_snapshot_every_s);
+    }
   }
   policy_ = &policy;
   control::SectorMemoryConfig mc = cfg_.memory;
@@ -246,6 +249,8 @@ control::PolicyState PerceptionTask::policy_state(const hal::StereoFrameInfo& in
     pipeline_.readings(readings_);
     const mapping::LocalMapView& v = map_->update(readings_, {pose.x_m, pose.y_m, pose.yaw_rad},
                                                   t_capture_s, cfg_.goal_x_m, cfg_.goal_y_m);
+    if (snapshots_)
+      snapshots_->after_frame(map_->grid(), t_capture_s, {pose.x_m, pose.y_m, pose.yaw_rad});
     control::SectorDistances sectors;
     std::copy(v.sectors.nearest_m.begin(), v.sectors.nearest_m.end(), sectors.nearest_m.begin());
     target_x_m_ = v.target_x_m;

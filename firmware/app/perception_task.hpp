@@ -32,6 +32,7 @@
 #include "firmware/exec/task.hpp"
 #include "firmware/mapping/camera_readings.hpp"
 #include "firmware/mapping/grid_shield.hpp"
+#include "firmware/mapping/grid_snapshot.hpp"
 #include "firmware/mapping/local_map.hpp"
 #include "firmware/perception/detections.hpp"
 #include "firmware/perception/frame_pipeline.hpp"
@@ -68,6 +69,9 @@ struct PerceptionConfig {
   bool use_grid = false;
   bool use_subgoal = false;
   mapping::LocalMapConfig map{};
+  // With use_grid: copy the grid about every this many seconds of frame time into storage
+  // made at init (mapping::GridSnapshots, for the mission's map pictures); 0: none.
+  double grid_snapshot_every_s = 0.0;
   // Command the shield's governed speed (shielded_velocity), as the policy file's shield flag
   // and the DQN tool's evaluation do. Off: the shield's action at Eq. 7's speed, the
   // earlier default, until the near band and the stereo-field memory made the
@@ -147,6 +151,8 @@ class PerceptionTask final : public exec::Runnable {
   [[nodiscard]] const mapping::LocalMap* local_map() const {
     return cfg_.use_grid ? map_.get() : nullptr;
   }
+  // The grid's snapshots (use_grid and grid_snapshot_every_s), or null; as local_map().
+  [[nodiscard]] const mapping::GridSnapshots* grid_snapshots() const { return snapshots_.get(); }
 
  private:
   // The dense bands of the current frame, posted to cfg_.band_helper (or run inline).
@@ -194,8 +200,9 @@ class PerceptionTask final : public exec::Runnable {
   control::SectorMemory shield_memory_;     // the shield's: its own horizon and keep_within_m
   control::ViewMemory views_;               // where the camera saw free floor (avoid_unseen)
   std::unique_ptr<mapping::LocalMap> map_;  // use_grid: made at init (about 1 MB)
-  mapping::CameraReadings readings_{};      // this frame's, for the grid
-  double target_x_m_ = 0.0;                 // the state's target this frame
+  std::unique_ptr<mapping::GridSnapshots> snapshots_;  // use_grid, snapshots on: made at init
+  mapping::CameraReadings readings_{};                 // this frame's, for the grid
+  double target_x_m_ = 0.0;                            // the state's target this frame
   double target_y_m_ = 0.0;
   hal::ImageGeometry geometry_{};
 

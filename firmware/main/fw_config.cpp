@@ -67,6 +67,8 @@ app::PerceptionConfig perception_config(const Options& o, const config::RobotPar
   pc.use_grid = policy.occupancy_grid;
   pc.use_subgoal = policy.subgoal;
   pc.map = mapping::local_map_config_for(robot, policy.subgoal);
+  // Written only where the grid files go (write_grid_files): no snapshots without them.
+  pc.grid_snapshot_every_s = o.grid_dir.empty() && o.report.empty() ? 0.0 : o.grid_snapshot_every_s;
   pc.shield = shield_config(o, robot);
   // On the grid the shield never creeps into contact (control::grid_shield_config()).
   if (policy.occupancy_grid) {

@@ -166,6 +166,7 @@ int run_mission(const fw::Options& o, double wall_start_s) {
   const fw::RunEnd end = fw::run(o, board, cpus, *m, facts);
   add_dds_facts(o, *m, facts);
   fw::finish_facts(end, *m, facts);
+  fw::write_grid_outputs(o, *m, facts);
   g_exec = nullptr;
   fw::write_outcome(o, facts, fw::run_parts(*m, board));
   if (!o.quiet) fw::print_summary(facts, *m);

@@ -3,12 +3,15 @@
 #include <time.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include "firmware/can/key_holder.hpp"
 #include "firmware/config/robot_params.hpp"
 #include "firmware/core/heap_monitor.hpp"
 #include "firmware/main/fw_config.hpp"
+#include "firmware/mapping/grid_snapshot.hpp"
 #include "hal/key_file.hpp"
 #include "hal/realtime.hpp"
 
@@ -270,6 +273,48 @@ RunParts run_parts(const Mission& m, hal::Board& board) {
   parts.can = &board.can().counters();
   parts.utilisation = m.executive.utilisation();
   return parts;
+}
+
+void write_grid_outputs(const Options& o, const Mission& m, RunFacts& facts) {
+  const mapping::LocalMap* map = m.perception ? m.perception->local_map() : nullptr;
+  if (map == nullptr) return;
+  std::string dir = o.grid_dir;
+  if (dir.empty() && !o.report.empty()) {
+    const std::filesystem::path parent = std::filesystem::path(o.report).parent_path();
+    dir = parent.empty() ? "." : parent.string();
+  }
+  if (dir.empty()) return;
+  facts.grid_dir = dir;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  auto write = [&](const std::string& stem, const mapping::GridSnapshot& s, const char* kind) {
+    if (mapping::write_grid_files(dir.c_str(), stem.c_str(), s, facts.t_start_s, kind)) {
+      facts.grid_files.push_back(stem);
+    } else {
+      facts.grid_files_ok = false;
+      std::fprintf(stderr, "parallax-fw: cannot write the grid file %s/%s\n", dir.c_str(),
+                   stem.c_str());
+    }
+  };
+  if (const mapping::GridSnapshots* shots = m.perception->grid_snapshots(); shots != nullptr) {
+    facts.grid_snapshots = shots->count();
+    facts.grid_snapshots_missed = shots->missed();
+    for (std::size_t i = 0; i < shots->count(); ++i) {
+      const mapping::GridSnapshot& s = shots->at(i);
+      char stem[32];
+      std::snprintf(stem, sizeof stem, "grid_t%03ld", std::lround(s.t_s - facts.t_start_s));
+      write(stem, s, "snapshot");
+    }
+  }
+  // The end: the last frame's time and pose (the grid has not changed since).
+  const app::Decision& last = m.perception->last_decision();
+  auto end = std::make_unique<mapping::GridSnapshot>();
+  if (!mapping::take_grid_snapshot(map->grid(), static_cast<double>(last.t_capture_ns) * 1e-9,
+                                   {last.pose.x_m, last.pose.y_m, last.pose.yaw_rad}, *end)) {
+    facts.grid_files_ok = false;
+    return;
+  }
+  write("grid_end", *end, "end");
 }
 
 void write_outcome(const Options& o, const RunFacts& facts, const RunParts& parts) {

@@ -124,6 +124,12 @@ RunEnd run(const Options& o, hal::Board& board, long cpus, Mission& m, RunFacts&
 void finish_facts(const RunEnd& end, const Mission& m, RunFacts& facts);
 RunParts run_parts(const Mission& m, hal::Board& board);
 
+// With an occupancy-grid policy: the grid as the perception task held it at the end and its
+// snapshots, as files (mapping::write_grid_files: grid_end, grid_tNNN with NNN the whole
+// seconds since the start) in --grid-dir, else in --report's directory; nothing without
+// either. Fills the facts' grid fields. After the run (it allocates).
+void write_grid_outputs(const Options& o, const Mission& m, RunFacts& facts);
+
 // Writes the report (if asked for) and the last line.
 void write_outcome(const Options& o, const RunFacts& facts, const RunParts& parts);
 // A refusal's report and message; returns its exit status. A model refusal latches the

@@ -46,6 +46,8 @@ struct Options {
   // Output.
   std::string report{};
   std::string telemetry{};
+  std::string grid_dir{};  // the occupancy grid's files; empty: --report's directory
+  double grid_snapshot_every_s{};
   bool quiet{};
   // Execution.
   bool realtime{};

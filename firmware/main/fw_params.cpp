@@ -70,7 +70,7 @@ const hal::BoardConfig kBoard{};
 const exec::SafetyConfig kSafety{};
 constexpr control::ShieldConfig kShield = control::deployed_shield_config();
 
-const std::array<Param, 35> kTable = {{
+const std::array<Param, 37> kTable = {{
     {.key = "profile",
      .kind = K::kChoice,
      .metavar = "NAME",
@@ -220,6 +220,24 @@ const std::array<Param, 35> kTable = {{
      .default_note = "none",
      .help = "one JSON line per decision, transition and second",
      .field = &Options::telemetry},
+    {.key = "grid-dir",
+     .kind = K::kText,
+     .metavar = "DIR",
+     .def = text(""),
+     .default_note = "--report's directory (none without --report)",
+     .help = "with an occupancy-grid policy: where the grid is written at exit, as the "
+             "firmware held it at the end and at the snapshots (grid_end.pgm + .json, "
+             "grid_tNNN.*; docs/occupancy-grid.md)",
+     .field = &Options::grid_dir},
+    {.key = "grid-snapshot-every-s",
+     .kind = K::kNumber,
+     .metavar = "S",
+     .unit = "s",
+     .range = {0.0, 3600.0},
+     .def = num(10.0),
+     .help = "with an occupancy-grid policy: copy the grid about this often during the "
+             "mission (at most 16 copies, at least 1 s apart; 0: only the end)",
+     .field = &Options::grid_snapshot_every_s},
     {.key = "quiet",
      .kind = K::kBool,
      .def = on(false),

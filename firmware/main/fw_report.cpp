@@ -317,6 +317,18 @@ std::string report_json(const RunFacts& f, const RunParts& p) {
   j.u64("dropped", f.telemetry_dropped);
   j.close();
   if (f.dds.enabled) dds_section(j, f.dds);
+  if (!f.grid_dir.empty()) {
+    j.open("grid_files");
+    j.str("dir", f.grid_dir);
+    j.boolean("ok", f.grid_files_ok);
+    j.u64("snapshots", f.grid_snapshots);
+    j.u64("snapshots_missed", f.grid_snapshots_missed);
+    j.open_array("stems");
+    for (const std::string& stem : f.grid_files)
+      j.str(nullptr, stem);
+    j.close_array();
+    j.close();
+  }
   j.close();
   return j.text() + "\n";
 }

@@ -63,6 +63,14 @@ struct RunFacts {
   std::uint64_t telemetry_dropped = 0;
   std::string telemetry_file;
   DdsFacts dds{};
+  // The occupancy grid's files (write_grid_outputs), when the policy uses the grid and they
+  // have a directory: the directory, the files' stems (STEM.pgm + STEM.json) and what went
+  // wrong.
+  std::string grid_dir;
+  std::vector<std::string> grid_files;
+  std::uint64_t grid_snapshots = 0;
+  std::uint64_t grid_snapshots_missed = 0;
+  bool grid_files_ok = true;
   // Every parameter's effective value (fw_options.hpp parameters_json): the report's
   // "parameters" object, generated from the parameter table.
   std::string parameters_json;

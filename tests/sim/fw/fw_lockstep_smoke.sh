@@ -3,6 +3,9 @@
 #   1. a run to its end: exit 0, decisions made and driven on, no deadline misses, no heap
 #      allocation after init, a report and a telemetry file;
 #   2. the same run twice gives the same decisions (lockstep determinism);
+#   2b. the same weights flagged for the occupancy grid and subgoals: no heap allocation in
+#      the task threads with the grid, its planner and a snapshot taken at 10 s, and the
+#      grid files at exit (grid_end and grid_t010, PGM + JSON sidecar, in --grid-dir);
 #   3. the simulator killed mid-run: the firmware notices at once that its process is gone
 #      (loss reason source-gone: the pid check of every 10 ms poll slice, not the 2 s stall
 #      timeout), commands zero with the enable bit off, writes its report and exits 1 (clock
@@ -15,6 +18,7 @@ sim=$1 fw=$2 mkpol=$3 out=$4
 rm -rf "$out"
 mkdir -p "$out"
 "$mkpol" "$out/policy.pxpl"
+"$mkpol" "$out/grid.pxpl" --grid
 # A per-run WHEEL_CMD key (firmware/can/SECOC.md) for both processes, owner-only.
 export PARALLAX_CAN_KEY="$out/can.key"
 rm -f "$PARALLAX_CAN_KEY"
@@ -22,18 +26,21 @@ rm -f "$PARALLAX_CAN_KEY"
 fail() { echo "FAIL: $*"; exit 1; }
 field() { python3 -c "import json,sys; r=json.load(open('$1')); print(eval('r' + sys.argv[1]))" "$2"; }
 
-run() {  # run NAME DURATION_S
-  local n="fwsmoke-$$-$1"
-  "$sim" --world paper6x6 --clock lockstep --channel "$n" --can "udp:$n" --duration-s "$2" \
-    --quiet --report "$out/$1.sim.json" > "$out/$1.sim.txt" 2>&1 &
+run() {  # run NAME DURATION_S [POLICY [FIRMWARE-ARGS...]]
+  local n="fwsmoke-$$-$1" name=$1 dur=$2 pol=${3:-$out/policy.pxpl}
+  shift 2
+  [ $# -gt 0 ] && shift
+  "$sim" --world paper6x6 --clock lockstep --channel "$n" --can "udp:$n" --duration-s "$dur" \
+    --quiet --report "$out/$name.sim.json" > "$out/$name.sim.txt" 2>&1 &
   local simpid=$!
   local rc=0
-  "$fw" --can "udp:$n" --clock "lockstep:$n" --camera "shm:$n" --policy "$out/policy.pxpl" \
+  "$fw" --can "udp:$n" --clock "lockstep:$n" --camera "shm:$n" --policy "$pol" \
     --start 0.5 0.5 0.7853981634 --goal 5.5 5.5 --duration-s 60 --quiet \
-    --report "$out/$1.fw.json" --telemetry "$out/$1.fw.jsonl" > "$out/$1.fw.txt" 2>&1 || rc=$?
+    --report "$out/$name.fw.json" --telemetry "$out/$name.fw.jsonl" "$@" \
+    > "$out/$name.fw.txt" 2>&1 || rc=$?
   local simrc=0
   wait "$simpid" || simrc=$?
-  echo "$simrc" > "$out/$1.sim.rc"
+  echo "$simrc" > "$out/$name.sim.rc"
   echo "$rc"
 }
 
@@ -56,6 +63,24 @@ for k in a b; do
 done
 cmp <(grep '"kind":"decision"' "$out/a.fw.jsonl") <(grep '"kind":"decision"' "$out/b.fw.jsonl") ||
   fail "two lockstep runs made different decisions"
+
+# The occupancy grid (a collision may end this run early: the plumbing policy is not trained,
+# and the 10 s snapshot needs a run of more than 10 s; paper6x6 keeps it clear for 10.6 s).
+rc=$(run g 12 "$out/grid.pxpl" --grid-dir "$out/grid")
+[ "$rc" -eq 0 ] || fail "grid run: parallax-fw exited $rc: $(cat "$out/g.fw.txt")"
+r="$out/g.fw.json"
+[ "$(field "$r" "['heap']['task_thread_allocations_after_init']")" -eq 0 ] ||
+  fail "grid run: heap allocations in the task threads"
+[ "$(field "$r" "['control']['task']['deadline_misses']")" -eq 0 ] || fail "grid run: deadline misses"
+[ "$(field "$r" "['grid_files']['ok']")" = True ] || fail "grid run: grid files not written"
+[ "$(field "$r" "['grid_files']['stems']")" = "['grid_t010', 'grid_end']" ] ||
+  fail "grid run: grid files $(field "$r" "['grid_files']['stems']")"
+for stem in grid_t010 grid_end; do
+  [ "$(head -c 2 "$out/grid/$stem.pgm")" = P5 ] || fail "grid run: $stem.pgm is no PGM"
+  [ "$(field "$out/grid/$stem.json" "['format']")" = "parallax-grid 1" ] || fail "grid run: $stem.json"
+done
+[ "$(field "$out/grid/grid_end.json" "['occupied_cells']")" -gt 0 ] || fail "grid run: nothing occupied"
+grep -q '"plan":"' "$out/g.fw.jsonl" || fail "grid run: no plan in the telemetry"
 
 # The simulator dies mid-run.
 n="fwsmoke-$$-kill"

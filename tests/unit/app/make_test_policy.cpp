@@ -2,16 +2,20 @@
 // turns toward the goal (heading error, state[6]) and away from a near obstacle straight
 // ahead (state[2]). Not trained, not good — only a valid policy file with sensible signs.
 //
-//   parallax_make_test_policy OUT.pxpl
+//   parallax_make_test_policy OUT.pxpl [--grid]
+// --grid: the same weights, flagged to read the occupancy grid and plan subgoals
+// (kPolicyFlagOccupancyGrid | kPolicyFlagSubgoal) instead of the sector memory.
 #include <cstdio>
+#include <cstring>
 #include <vector>
 
 #include "firmware/control/policy.hpp"
 
 int main(int argc, char** argv) {
   using namespace parallax::control;
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: parallax_make_test_policy OUT.pxpl\n");
+  const bool grid = argc == 3 && std::strcmp(argv[2], "--grid") == 0;
+  if (argc != 2 && !grid) {
+    std::fprintf(stderr, "usage: parallax_make_test_policy OUT.pxpl [--grid]\n");
     return 2;
   }
   PolicyWeights w;
@@ -40,7 +44,9 @@ int main(int argc, char** argv) {
   w.w3(3, 1) = 10;
   w.w3(4, 3) = 20;
   w.w3(0, 4) = 12;  // obstacle ahead: hard left
-  const PolicyMeta meta = make_policy_meta(StateConfig{}, ActionConfig{}, kPolicyFlagSectorMemory);
+  const PolicyMeta meta = make_policy_meta(
+      StateConfig{}, ActionConfig{},
+      grid ? kPolicyFlagOccupancyGrid | kPolicyFlagSubgoal : kPolicyFlagSectorMemory);
   std::vector<std::uint8_t> out(kPolicyFileBytes);
   if (serialize_policy(w, meta, out) != kPolicyFileBytes) return 1;
   std::FILE* f = std::fopen(argv[1], "wb");
