@@ -29,7 +29,10 @@ const cv::Scalar kGoal(40, 40, 215);     // red
 const cv::Scalar kPlan(200, 110, 20);    // blue
 const cv::Scalar kDriven(30, 30, 30);    // near black
 const cv::Scalar kText(40, 40, 40);
-constexpr int kShift = 4;  // sub-pixel bits for anti-aliased drawing
+const cv::Scalar kGridFree(252, 252, 252);
+const cv::Scalar kGridUnknown(198, 200, 202);
+const cv::Scalar kGridOccupied(110, 30, 110);  // dark purple
+constexpr int kShift = 4;                      // sub-pixel bits for anti-aliased drawing
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 
 cv::Scalar kind_colour(ObstacleKind k) {
@@ -147,6 +150,43 @@ void draw_no_go(cv::Mat& img, const View& v, const World& w, const std::vector<F
   cv::Mat tinted;
   cv::addWeighted(img, 0.75, cv::Mat(img.size(), img.type(), kNoGo), 0.25, 0.0, tinted);
   tinted.copyTo(img, mask);
+}
+
+// The grid's cells of one kind, clipped to the arena, as filled rectangles into `img`.
+void fill_grid_cells(cv::Mat& img, const View& v, const World& w, const MapGridLayer& g,
+                     MapGridLayer::Cell kind, const cv::Scalar& c) {
+  const cv::Rect arena(v.px({0.0, w.size_y_m}), v.px({w.size_x_m, 0.0}));
+  for (int r = 0; r < g.rows; ++r) {
+    for (int col = 0; col < g.cols; ++col) {
+      if (g.cells[static_cast<std::size_t>(r) * g.cols + col] != kind) continue;
+      const Vec lo(g.min_x_m + col * g.cell_m, g.min_y_m + r * g.cell_m);
+      const cv::Point2d a = v.px(lo), b = v.px(lo + Vec(g.cell_m, g.cell_m));
+      const cv::Rect cell(
+          cv::Point(static_cast<int>(std::lround(a.x)), static_cast<int>(std::lround(b.y))),
+          cv::Point(static_cast<int>(std::lround(b.x)), static_cast<int>(std::lround(a.y))));
+      const cv::Rect in = cell & arena;
+      if (in.area() > 0) img(in).setTo(c);
+    }
+  }
+}
+
+bool has_grid(const MapGridLayer& g) {
+  return g.cols > 0 && g.rows > 0 && g.cell_m > 0.0 &&
+         g.cells.size() == static_cast<std::size_t>(g.cols) * static_cast<std::size_t>(g.rows);
+}
+
+void draw_grid_layer(cv::Mat& img, const View& v, const World& w, const MapGridLayer& g) {
+  fill_grid_cells(img, v, w, g, MapGridLayer::Cell::kUnknown, kGridUnknown);
+  fill_grid_cells(img, v, w, g, MapGridLayer::Cell::kFree, kGridFree);
+  fill_grid_cells(img, v, w, g, MapGridLayer::Cell::kOccupied, kGridOccupied);
+}
+
+// Occupied cells again over the obstacles, half transparent: where the grid and the world
+// agree the obstacle shows purple, a cell off every obstacle stands out.
+void draw_grid_occupied_over(cv::Mat& img, const View& v, const World& w, const MapGridLayer& g) {
+  cv::Mat over = img.clone();
+  fill_grid_cells(over, v, w, g, MapGridLayer::Cell::kOccupied, kGridOccupied);
+  cv::addWeighted(over, 0.55, img, 0.45, 0.0, img);
 }
 
 void draw_grid_and_walls(cv::Mat& img, const View& v, const World& w) {
@@ -315,6 +355,8 @@ cv::Mat render_map(const World& w, const MapImageOptions& options) {
   const View v(clamped, ppm, left, top);
 
   cv::rectangle(img, v.px({0.0, sy}), v.px({sx, 0.0}), kFloor, cv::FILLED);
+  const bool grid = has_grid(options.grid);
+  if (grid) draw_grid_layer(img, v, clamped, options.grid);
   draw_grid_and_walls(img, v, clamped);
   if (options.draw_no_go_zone) {
     draw_no_go(img, v, clamped,
@@ -326,6 +368,7 @@ cv::Mat render_map(const World& w, const MapImageOptions& options) {
   plan_options.robot = options.robot;
   if (options.draw_shortest_path) plan = plan_start_to_goal(clamped, plan_options);
   draw_obstacles(img, v, clamped, options.t_s);
+  if (grid) draw_grid_occupied_over(img, v, clamped, options.grid);
   draw_goal(img, v, clamped);
   if (plan.feasible) draw_path(img, v, plan.path_m, kPlan, 2, true);
   if (options.driven_path_m.size() >= 2)
@@ -377,6 +420,12 @@ cv::Mat render_map(const World& w, const MapImageOptions& options) {
         {LegendEntry::Swatch::kLine, kDriven,
          "driven path " +
              fmt_num(std::round(polyline_length_m(options.driven_path_m) * 100) / 100) + " m"});
+  }
+  if (grid) {
+    legend.push_back({LegendEntry::Swatch::kFill, kGridFree, options.grid.label + ": free"});
+    legend.push_back({LegendEntry::Swatch::kFill, kGridUnknown, options.grid.label + ": unknown"});
+    legend.push_back(
+        {LegendEntry::Swatch::kFill, kGridOccupied, options.grid.label + ": occupied"});
   }
   const int lx = left + static_cast<int>(std::ceil(sx * ppm)) + 50;
   draw_legend(img, lx, top + 20, legend);

@@ -3,6 +3,7 @@
 // optional driven path, a legend and a scale bar. For reports and for eyeballing worlds.
 #pragma once
 
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -12,6 +13,19 @@
 
 namespace parallax::sim {
 
+// An occupancy grid drawn on the floor, under the world (e.g. the firmware's map): cells of
+// cell_m, cell (0, 0)'s lower-left corner at (min_x_m, min_y_m) in the world frame.
+struct MapGridLayer {
+  enum class Cell : std::int8_t { kFree = -1, kUnknown = 0, kOccupied = 1 };
+  double min_x_m = 0.0;
+  double min_y_m = 0.0;
+  double cell_m = 0.05;
+  int cols = 0;  // 0: no grid
+  int rows = 0;
+  std::vector<Cell> cells;     // row-major, row 0 the lowest y: cells[row * cols + col]
+  std::string label = "grid";  // the legend's name for it
+};
+
 struct MapImageOptions {
   double px_per_m = 100.0;         // 10..400
   double t_s = 0.0;                // walking persons are drawn where they are at this time
@@ -20,6 +34,9 @@ struct MapImageOptions {
   RobotDisc robot{};               // the robot drawn and planned for (SimRobot::disc())
   std::vector<Eigen::Vector2d> driven_path_m;  // e.g. the robot's trajectory; may be empty
   std::string title;                           // defaults to the world's name
+  // Drawn inside the arena: free cells light, unknown ones grey, occupied ones dark (also
+  // over the obstacles, half transparent, so that both show). cols == 0: none.
+  MapGridLayer grid;
 };
 
 // BGR, 8 bit. Arena of S m is S * px_per_m pixels plus margins and a legend panel.

@@ -1,13 +1,16 @@
 # Host-in-the-loop tests (host only).
-#   parallax_hil_tests          report merger, path ratio, telemetry parsing, pictures
+#   parallax_hil_tests          report merger, path ratio, telemetry parsing, pictures, the
+#                               firmware's grid files read back
 #   parallax_hil_mission_tests  parallax-hil runs with parallax-sim and parallax-fw as
 #                               processes; they fail when parallax-fw or its policy is
 #                               missing (see mission_test.cpp)
 add_executable(parallax_hil_tests
   report_merge_test.cpp
   telemetry_test.cpp
-  json_lines_test.cpp)
-target_link_libraries(parallax_hil_tests PRIVATE parallax_tools_hil GTest::gtest GTest::gtest_main)
+  json_lines_test.cpp
+  grid_map_test.cpp)
+target_link_libraries(parallax_hil_tests PRIVATE parallax_tools_hil parallax_mapping GTest::gtest
+                      GTest::gtest_main)
 gtest_discover_tests(parallax_hil_tests DISCOVERY_MODE PRE_TEST)
 
 add_executable(parallax_hil_mission_tests mission_test.cpp)
@@ -18,10 +21,11 @@ target_compile_definitions(parallax_hil_mission_tests PRIVATE
   PARALLAX_SIM_BIN="$<TARGET_FILE:parallax-sim>"
   PARALLAX_DRIVE_BIN="$<TARGET_FILE:parallax-drive>"
   PARALLAX_FW_BIN="$<$<TARGET_EXISTS:parallax-fw>:$<TARGET_FILE:parallax-fw>>"
+  PARALLAX_MAKE_TEST_POLICY_BIN="$<$<TARGET_EXISTS:parallax_make_test_policy>:$<TARGET_FILE:parallax_make_test_policy>>"
   PARALLAX_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
   PARALLAX_HIL_OUT="${CMAKE_CURRENT_BINARY_DIR}/out")
 add_dependencies(parallax_hil_mission_tests parallax-hil parallax-sim parallax-drive)
 if(TARGET parallax-fw)
-  add_dependencies(parallax_hil_mission_tests parallax-fw)
+  add_dependencies(parallax_hil_mission_tests parallax-fw parallax_make_test_policy)
 endif()
 gtest_discover_tests(parallax_hil_mission_tests DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 240)

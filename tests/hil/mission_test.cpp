@@ -118,6 +118,36 @@ TEST_F(HilPaper6x6, ReportHasEveryFieldAndEveryPicture) {
   EXPECT_GT(r.report["path_length_m"].get<double>(), 1.0);
   for (const char* f : {"can.log", "map.png", "frames.png", "latency.png", "sim.json"})
     EXPECT_TRUE(fs::exists(r.dir + "/" + f)) << f;
+  // The shipped policy reads the sector memory: no grid files, no grid maps.
+  EXPECT_TRUE(r.report["outputs"]["grid_dir"].is_null());
+  EXPECT_TRUE(r.report["outputs"]["grid_maps"].empty());
+  EXPECT_FALSE(fs::exists(r.dir + "/grid"));
+}
+
+// A policy flagged for the occupancy grid and subgoals (the plumbing weights of
+// parallax_make_test_policy --grid, not a trained one): the firmware writes its grid, and
+// parallax-hil draws it under map.png and a map per snapshot.
+TEST(HilMission, AGridPolicysGridIsDrawnAtTheEndAndAtTheSnapshots) {
+  if (!real_firmware()) GTEST_SKIP() << "parallax-drive has no grid";
+  const std::string out = std::string(PARALLAX_HIL_OUT) + "/grid_policy";
+  fs::create_directories(out);
+  const std::string policy = out + ".pxpl";
+  ASSERT_EQ(
+      std::system((std::string(PARALLAX_MAKE_TEST_POLICY_BIN) + " " + policy + " --grid").c_str()),
+      0);
+  // paper6x6 keeps the plumbing policy clear of contact for 10.6 s: one snapshot at 10 s.
+  const MissionRun r =
+      mission("grid_policy", "--world paper6x6 --timeout-s 12 --channel " + channel("g") +
+                                 " --fw-arg --policy --fw-arg " + policy);
+  ASSERT_TRUE(r.report.is_object()) << "no report; see " << r.dir << ".txt";
+  EXPECT_EQ(r.report["heap_allocs_after_init"], 0);
+  EXPECT_EQ(r.report["deadline_misses"], 0);
+  EXPECT_EQ(r.report["outputs"]["grid_dir"], r.dir + "/grid");
+  for (const char* f : {"grid/grid_end.pgm", "grid/grid_end.json", "grid/grid_t010.pgm",
+                        "grid/grid_t010.json", "map.png", "map_t010.png", "frames.png"})
+    EXPECT_TRUE(fs::exists(r.dir + "/" + f)) << f;
+  ASSERT_EQ(r.report["outputs"]["grid_maps"].size(), 1U);
+  EXPECT_EQ(r.report["outputs"]["grid_maps"][0], r.dir + "/map_t010.png");
 }
 
 TEST_F(HilPaper6x6, FirmwareMissesNoDeadlineAndAllocatesNothingAfterInit) {

@@ -7,6 +7,7 @@ add_library(parallax_tools_hil STATIC
   telemetry.cpp
   report_merge.cpp
   hil_plots.cpp
+  grid_file.cpp
   mission.cpp
   tool_files.cpp)
 target_link_libraries(parallax_tools_hil PUBLIC parallax_sim_world parallax_config parallax_hal_sim_link

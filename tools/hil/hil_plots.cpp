@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <numbers>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -62,15 +63,109 @@ std::optional<Eigen::Vector2d> project_detection(const TelemetryRecord& r,
   return Eigen::Vector2d(r.x_m + c * fwd - s * lateral_m, r.y_m + s * fwd + c * lateral_m);
 }
 
+sim::MapGridLayer grid_layer(const FirmwareGrid& grid) {
+  sim::MapGridLayer g;
+  g.min_x_m = grid.origin_x_m;
+  g.min_y_m = grid.origin_y_m;
+  g.cell_m = grid.resolution_m;
+  g.cols = grid.width;
+  g.rows = grid.height;
+  g.cells.resize(static_cast<std::size_t>(g.cols) * static_cast<std::size_t>(g.rows));
+  for (int r = 0; r < g.rows; ++r) {
+    for (int c = 0; c < g.cols; ++c) {
+      g.cells[static_cast<std::size_t>(r) * g.cols + c] =
+          static_cast<sim::MapGridLayer::Cell>(grid.cell(c, r));
+    }
+  }
+  char label[64];
+  std::snprintf(label, sizeof(label), "firmware grid at %.1f s", grid.mission_t_s);
+  g.label = label;
+  return g;
+}
+
+namespace {
+
+const cv::Scalar kSubgoal(150, 140, 0);  // teal
+
+// Where a subgoal was active: the pose marked, the subgoal (a ring, each distinct one
+// once) and, every 10th such decision, a thin line from the pose to it. Returns how many
+// decisions had one.
+int draw_subgoals(cv::Mat& img, const sim::World& world,
+                  const std::vector<TelemetryRecord>& telemetry) {
+  int active = 0;
+  std::vector<cv::Point> rings;
+  for (const auto& r : telemetry) {
+    if (r.kind != "decision" || !r.has_pose || !r.has_target || !r.subgoal_active) continue;
+    const cv::Point at = map_px(world, {r.x_m, r.y_m});
+    const cv::Point target = map_px(world, {r.target_x_m, r.target_y_m});
+    if (active % 10 == 0) cv::line(img, at, target, kSubgoal, 1, cv::LINE_AA);
+    cv::circle(img, at, 3, kSubgoal, cv::FILLED, cv::LINE_AA);
+    if (std::none_of(rings.begin(), rings.end(), [&](const cv::Point& p) {
+          return std::abs(p.x - target.x) + std::abs(p.y - target.y) < 4;
+        })) {
+      rings.push_back(target);
+      cv::circle(img, target, 5, kSubgoal, 2, cv::LINE_AA);
+    }
+    ++active;
+  }
+  return active;
+}
+
+}  // namespace
+
+void draw_subgoal_heading(cv::Mat& tile, const TelemetryRecord& r, double scale) {
+  if (!r.has_pose || !r.has_target || !r.subgoal_active) return;
+  const auto& cam = config::kDefaultRobot.camera;
+  const double c = std::cos(r.yaw_rad), s = std::sin(r.yaw_rad);
+  // From the eye, in the camera's body frame (x forward, y left).
+  const double dx = r.target_x_m - (r.x_m + c * cam.mount_forward_m);
+  const double dy = r.target_y_m - (r.y_m + s * cam.mount_forward_m);
+  const double fwd = c * dx + s * dy, left = -s * dx + c * dy;
+  const double bearing = std::atan2(left, fwd);  // CCW positive: left of the heading
+  const double dist = std::hypot(dx, dy);
+  const double deg = bearing * 180.0 / std::numbers::pi;
+  char text[64];
+  std::snprintf(text, sizeof(text), "subgoal %.0f deg %s, %.1f m", std::abs(deg),
+                deg >= 0 ? "left" : "right", dist);
+  const int h = tile.rows, w = tile.cols;
+  int baseline = 0;
+  const int text_w = cv::getTextSize(text, kFont, 0.45, 3, &baseline).width;
+  const int text_x_max = std::max(4, w - text_w - 4);
+  const double u = fwd > 0.0 ? cam.cx_px() - cam.fx_px() * left / fwd : -1.0;
+  if (fwd > 0.0 && u >= 0.0 && u < cam.width_px) {
+    const int x = static_cast<int>(std::lround(u * scale));
+    for (int y = 30; y < h - 4; y += 12)
+      cv::line(tile, {x, y}, {x, std::min(h - 4, y + 7)}, kSubgoal, 2, cv::LINE_AA);
+    cv::drawMarker(tile, {x, h - 16}, kSubgoal, cv::MARKER_TRIANGLE_UP, 14, 2, cv::LINE_AA);
+    label(tile, text, {std::clamp(x - text_w / 2, 4, text_x_max), h - 28}, 0.45, kSubgoal);
+  } else {
+    const bool to_left = bearing >= 0.0;
+    const int y = h / 2;
+    const int x_tip = to_left ? 6 : w - 6;
+    const int x_tail = to_left ? 46 : w - 46;
+    cv::arrowedLine(tile, {x_tail, y}, {x_tip, y}, kSubgoal, 3, cv::LINE_AA, 0, 0.4);
+    label(tile, text, {to_left ? 6 : text_x_max, y + 22}, 0.45, kSubgoal);
+  }
+}
+
 std::string write_mission_map(const sim::World& world,
                               const std::vector<Eigen::Vector2d>& driven_path_m,
                               const std::vector<TelemetryRecord>& telemetry,
-                              const std::string& title, const std::string& path) {
+                              const std::string& title, const std::string& path,
+                              const FirmwareGrid* grid) {
   sim::MapImageOptions mo;
   mo.px_per_m = kMapPxPerM;
   mo.driven_path_m = driven_path_m;
   mo.title = title;
+  if (grid != nullptr) mo.grid = grid_layer(*grid);
   cv::Mat img = sim::render_map(world, mo);
+  const int subgoal_decisions = draw_subgoals(img, world, telemetry);
+  if (subgoal_decisions > 0) {  // the driven path again, over the subgoal marks
+    for (std::size_t i = 1; i < driven_path_m.size(); ++i) {
+      cv::line(img, map_px(world, driven_path_m[i - 1]), map_px(world, driven_path_m[i]),
+               cv::Scalar(30, 30, 30), 2, cv::LINE_AA);
+    }
+  }
   int shown = 0;
   for (const auto& r : telemetry) {
     for (const auto& d : r.detections) {
@@ -82,7 +177,8 @@ std::string write_mission_map(const sim::World& world,
   }
   // Below render_map's legend panel and scale bar, right of the arena.
   const int x0 = 50 + static_cast<int>(std::ceil(world.size_x_m * kMapPxPerM)) + 40;
-  const int y = 440;
+  // render_map's legend has three more rows with a grid.
+  const int y = grid != nullptr ? 440 + 3 * 26 : 440;
   label(img, "firmware detections, projected: " + std::to_string(shown), {x0, y}, 0.5,
         cv::Scalar(0, 0, 0));
   int x = x0;
@@ -90,6 +186,17 @@ std::string write_mission_map(const sim::World& world,
     cv::circle(img, {x + 5, y + 20}, 5, class_colour(c), cv::FILLED, cv::LINE_AA);
     label(img, c, {x + 14, y + 25}, 0.45, cv::Scalar(0, 0, 0));
     x += 90;
+  }
+  if (subgoal_decisions > 0 || grid != nullptr) {
+    const int ys = y + 50;
+    char buf[96];
+    std::snprintf(buf, sizeof(buf), "subgoal active in %d decisions (%.1f s)", subgoal_decisions,
+                  subgoal_decisions / config::kDefaultRobot.camera.rate_hz);
+    label(img, buf, {x0, ys}, 0.5, cv::Scalar(0, 0, 0));
+    cv::circle(img, {x0 + 5, ys + 20}, 3, kSubgoal, cv::FILLED, cv::LINE_AA);
+    label(img, "pose then", {x0 + 14, ys + 25}, 0.45, cv::Scalar(0, 0, 0));
+    cv::circle(img, {x0 + 125, ys + 20}, 5, kSubgoal, 2, cv::LINE_AA);
+    label(img, "subgoal (odometry frame)", {x0 + 136, ys + 25}, 0.45, cv::Scalar(0, 0, 0));
   }
   return write_png(img, path);
 }
@@ -143,6 +250,7 @@ std::string write_frame_strip(const std::string& frames_dir,
               c);
       }
     }
+    if (r != nullptr) draw_subgoal_heading(tile, *r, 2.0);
     tiles.push_back(tile);
   }
   if (tiles.empty()) return "cannot read the frames in " + frames_dir;

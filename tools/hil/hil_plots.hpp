@@ -9,7 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "sim_hal/world/map_image.hpp"
 #include "sim_hal/world/world.hpp"
+#include "tools/hil/grid_file.hpp"
 #include "tools/hil/telemetry.hpp"
 
 namespace parallax::hil {
@@ -20,17 +22,33 @@ namespace parallax::hil {
 std::optional<Eigen::Vector2d> project_detection(const TelemetryRecord& r,
                                                  const TelemetryDetection& d);
 
+// The firmware's grid as a map layer. The firmware's odometry starts at the world's start
+// pose (parallax-hil passes it as --start), so its odometry frame is the world frame up to
+// odometry drift: the cells are placed as the sidecar says, unmoved.
+sim::MapGridLayer grid_layer(const FirmwareGrid& grid);
+
 // Each function returns an error message, empty on success.
+// The map: the world, the driven path, the firmware's detections; with `grid` (an
+// occupancy-grid policy's files) the grid under the world; where the telemetry says a
+// subgoal was active, the poses marked and the subgoals drawn (with a thin line from the
+// pose every second of subgoal).
 std::string write_mission_map(const sim::World& world,
                               const std::vector<Eigen::Vector2d>& driven_path_m,
                               const std::vector<TelemetryRecord>& telemetry,
-                              const std::string& title, const std::string& path);
+                              const std::string& title, const std::string& path,
+                              const FirmwareGrid* grid = nullptr);
 
 // frames_dir holds left_<counter>.png (parallax-sim --save-frames); at most max_frames,
-// evenly spread over the run, in a grid of 4 columns.
+// evenly spread over the run, in a grid of 4 columns. A frame whose decision had a subgoal
+// shows its heading: a line at the subgoal's image column, or an arrow at the edge when it
+// is outside the view, with its bearing and distance.
 std::string write_frame_strip(const std::string& frames_dir,
                               const std::vector<TelemetryRecord>& telemetry, double camera_period_s,
                               const std::string& path, int max_frames = 8);
+
+// The subgoal's heading on a left-camera tile scaled `scale` times (write_frame_strip's),
+// when the record had a subgoal; nothing otherwise.
+void draw_subgoal_heading(cv::Mat& tile, const TelemetryRecord& r, double scale);
 
 // From the firmware report's end-to-end histogram bins if it has them, else from the
 // telemetry's per-decision e2e_us. Without either, summaries ({name: {p50, p99, max}} in

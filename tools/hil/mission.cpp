@@ -20,6 +20,7 @@
 #include "sim_hal/world/grid_planner.hpp"
 #include "sim_hal/world/make_world.hpp"
 #include "tools/hil/child_process.hpp"
+#include "tools/hil/grid_file.hpp"
 #include "tools/hil/hil_plots.hpp"
 #include "tools/hil/json_lines.hpp"
 #include "tools/hil/json_lookup.hpp"
@@ -107,16 +108,21 @@ std::string detect_kind(const MissionOptions& o) {
              : "parallax-fw";
 }
 
-std::vector<Eigen::Vector2d> driven_path(const json& trajectory, const std::string& progress) {
+// The driven path up to t_max_s of simulated time.
+std::vector<Eigen::Vector2d> driven_path(const json& trajectory, const std::string& progress,
+                                         double t_max_s = HUGE_VAL) {
   std::vector<Eigen::Vector2d> out;
   if (trajectory.is_object() && trajectory.contains("samples")) {
     for (const auto& s : trajectory["samples"]) {
-      if (s.is_array() && s.size() >= 3) out.emplace_back(s[1].get<double>(), s[2].get<double>());
+      if (s.is_array() && s.size() >= 3 && s[0].get<double>() <= t_max_s)
+        out.emplace_back(s[1].get<double>(), s[2].get<double>());
     }
   }
   if (out.empty()) {  // the simulator died: its progress lines still show the path
-    for (const auto& j : read_json_lines(progress))
-      out.emplace_back(number_or(j, {"x_m"}, 0.0), number_or(j, {"y_m"}, 0.0));
+    for (const auto& j : read_json_lines(progress)) {
+      if (number_or(j, {"t_s"}, 0.0) <= t_max_s)
+        out.emplace_back(number_or(j, {"x_m"}, 0.0), number_or(j, {"y_m"}, 0.0));
+    }
   }
   return out;
 }
@@ -180,7 +186,7 @@ struct MissionSetup {
   std::string dir;       // the mission's output directory
   std::string key_path;  // the WHEEL_CMD key file
   std::string report_path;
-  std::string p_sim, p_fw, p_tel, p_prog, p_traj, p_log, p_frames;
+  std::string p_sim, p_fw, p_tel, p_prog, p_traj, p_log, p_frames, p_grid;
   std::string restart_dir;
   std::string kind;  // parallax-fw | parallax-drive
   bool restart = false;
@@ -226,6 +232,11 @@ bool prepare_out_dir(const std::string& dir) {
                         "trajectory.json", "can.log", "map.png", "frames.png", "latency.png"})
     fs::remove(fs::path(dir) / f, ec);
   fs::remove_all(fs::path(dir) / "frames", ec);
+  fs::remove_all(fs::path(dir) / "grid", ec);
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string f = e.path().filename().string();
+    if (f.rfind("map_t", 0) == 0 && e.path().extension() == ".png") fs::remove(e.path(), ec);
+  }
   return true;
 }
 
@@ -266,6 +277,7 @@ bool prepare_mission(const MissionOptions& o, const sim::World& world, MissionSe
   s.p_traj = s.dir + "/trajectory.json";
   s.p_log = s.dir + "/can.log";
   s.p_frames = s.dir + "/frames";
+  s.p_grid = s.dir + "/grid";
   s.restart_dir = s.dir + "/restart";
   s.kind = detect_kind(o);
   s.restart = o.restart_sim_after_s >= 0.0 && s.kind == "parallax-fw";
@@ -324,11 +336,11 @@ std::vector<std::string> firmware_command(const MissionOptions& o, const Mission
       fw_argv.push_back(a);
   } else {
     const auto num = [](double v) { return fmt("%.6f", v); };
-    for (const auto& a :
-         {std::string("--camera"), "shm:" + s.name, std::string("--start"), num(world.start.x_m),
-          num(world.start.y_m), num(world.start.yaw_rad), std::string("--goal"),
-          num(world.goal_m.x()), num(world.goal_m.y()), std::string("--duration-s"), fw_duration,
-          std::string("--report"), s.p_fw, std::string("--telemetry"), s.p_tel})
+    for (const auto& a : {std::string("--camera"), "shm:" + s.name, std::string("--start"),
+                          num(world.start.x_m), num(world.start.y_m), num(world.start.yaw_rad),
+                          std::string("--goal"), num(world.goal_m.x()), num(world.goal_m.y()),
+                          std::string("--duration-s"), fw_duration, std::string("--report"), s.p_fw,
+                          std::string("--telemetry"), s.p_tel, std::string("--grid-dir"), s.p_grid})
       fw_argv.push_back(a);
     if (!o.models_dir.empty()) {
       fw_argv.emplace_back("--models");
@@ -478,9 +490,34 @@ nlohmann::ordered_json write_outputs(const MissionOptions& o, const MissionSetup
   };
   const std::string title = world.name + ": " + report["outcome"].get<std::string>() + " (" +
                             s.kind + ", " + o.clock + ")";
+  // With an occupancy-grid policy: the grid at the end under map.png, each snapshot as
+  // map_tNNN.png with the path and the telemetry up to its time.
+  const std::vector<FirmwareGrid> grids = read_grid_dir(s.p_grid);
+  const json trajectory = read_json_file(s.p_traj);
+  const FirmwareGrid* end_grid =
+      !grids.empty() && grids.back().kind == "end" ? &grids.back() : nullptr;
   picture("map", s.dir + "/map.png",
-          write_mission_map(world, driven_path(read_json_file(s.p_traj), s.p_prog), telemetry,
-                            title, s.dir + "/map.png"));
+          write_mission_map(world, driven_path(trajectory, s.p_prog), telemetry, title,
+                            s.dir + "/map.png", end_grid));
+  nlohmann::ordered_json grid_maps = nlohmann::ordered_json::array();
+  for (const FirmwareGrid& g : grids) {
+    if (g.kind == "end") continue;
+    std::vector<TelemetryRecord> until;
+    for (const auto& r : telemetry) {
+      if (r.t_s <= g.t_s + 1e-9) until.push_back(r);
+    }
+    // grid_tNNN → map_tNNN
+    const std::string file =
+        s.dir + "/map_" + (g.stem.rfind("grid_", 0) == 0 ? g.stem.substr(5) : g.stem) + ".png";
+    const std::string err =
+        write_mission_map(world, driven_path(trajectory, s.p_prog, g.mission_t_s), until,
+                          title + fmt(", grid at %.1f s", g.mission_t_s), file, &g);
+    if (err.empty()) {
+      grid_maps.push_back(file);
+    } else {
+      std::fprintf(stderr, "parallax-hil: %s: %s\n", file.c_str(), err.c_str());
+    }
+  }
   if (o.save_every > 0) {
     picture("frames", s.dir + "/frames.png",
             write_frame_strip(s.p_frames, telemetry, 0.1, s.dir + "/frames.png", o.strip_frames));
@@ -496,6 +533,9 @@ nlohmann::ordered_json write_outputs(const MissionOptions& o, const MissionSetup
       telemetry.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(s.p_tel);
   outputs["frames_dir"] =
       o.save_every > 0 ? nlohmann::ordered_json(s.p_frames) : nlohmann::ordered_json(nullptr);
+  outputs["grid_dir"] =
+      grids.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(s.p_grid);
+  outputs["grid_maps"] = grid_maps;
   outputs["logs"] = {s.dir + "/sim.txt", s.dir + "/firmware.txt"};
   return outputs;
 }

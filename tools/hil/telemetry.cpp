@@ -87,6 +87,18 @@ TelemetryRecord parse_telemetry(const json& line) {
   if (const json* e = find_any(line, {"e2e_us", "e2e_latency_us", "latency_us"});
       e && e->is_number())
     r.e2e_us = e->get<double>();
+  if (const json* t = find_any(line, {"target", "target_m"});
+      t && t->is_array() && t->size() == 2 && (*t)[0].is_number() && (*t)[1].is_number()) {
+    r.has_target = true;
+    r.target_x_m = (*t)[0].get<double>();
+    r.target_y_m = (*t)[1].get<double>();
+  }
+  if (const json* sg = find_any(line, {"subgoal", "subgoal_active"}); sg && sg->is_boolean())
+    r.subgoal_active = sg->get<bool>();
+  if (const json* p = find_any(line, {"plan", "plan_status"}); p && p->is_string())
+    r.plan = p->get<std::string>();
+  if (const json* sh = find_any(line, {"shield", "shield_reason"}); sh && sh->is_string())
+    r.shield = sh->get<std::string>();
   if (const json* ds = find_any(line, {"detections", "dets"}); ds && ds->is_array()) {
     for (const auto& d : *ds) {
       if (d.is_object()) r.detections.push_back(parse_detection(d));

@@ -7,7 +7,8 @@
 //    "state": [...7], "q": [...5], "action": i, "v": m/s, "w": rad/s,
 //    "detections": [{"class": "person"|id, "score", "box": [x0, y0, x1, y1] |
 //                    {"x0","y0","x1","y1"}, "distance": m}],
-//    "supervisor": "RUN" | {"state": "RUN", ...}, "e2e_us": µs}
+//    "supervisor": "RUN" | {"state": "RUN", ...}, "e2e_us": µs,
+//    "target": [x, y], "subgoal": bool, "plan": "...", "shield": "..."}
 // parallax-fw writes {"kind": "decision", "t", "state": "RUN" (the supervisor's; the
 // 7-vector is "state7"), "pose": [x, y, yaw], "frame", "t_capture", ...}, and also
 // "transition" and "diagnostics" lines, which carry no detections.
@@ -39,6 +40,13 @@ struct TelemetryRecord {
   int action = -1;
   double v_m_s = 0, w_rad_s = 0;
   std::optional<double> e2e_us;
+  // The local map's target (parallax-fw with an occupancy-grid policy: "target",
+  // "subgoal", "plan", "shield"): the subgoal when subgoal_active, else the goal.
+  bool has_target = false;
+  double target_x_m = 0, target_y_m = 0;
+  bool subgoal_active = false;
+  std::string plan;    // mapping::PlanStatus name; empty: none in the line
+  std::string shield;  // control::ShieldReason name; empty: none in the line
   std::vector<TelemetryDetection> detections;
 };
 
