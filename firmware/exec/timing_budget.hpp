@@ -4,7 +4,8 @@
 //
 // Per stage, four figures:
 //   measured_ir   instructions (callgrind Ir) of one run of the stage on the probe's fixed
-//                 input (tests/budget/stage_pipeline.hpp: the demo room, 5 detections),
+//                 input (tests/budget/stage_pipeline.hpp: the demo room, 5 detections; for
+//                 local_map that frame's readings into a map already holding 10 of them),
 //                 x86-64 release build, GCC 12, AVX2 kernels, on the tree they were last
 //                 measured at (control_cycle with the safety supervisor). Repeated runs give
 //                 identical counts (callgrind is deterministic); a change of the code or the
@@ -16,8 +17,9 @@
 //                 kMaxBoxRoiPx pixels), the detector does not (fixed graph).
 //   host_us       wall-time budget on this host class (2-core x86-64 VM, AMD EPYC): 1.5×
 //                 the larger thread-CPU-time p99 of two parallax_bench_stages runs on the
-//                 loaded shared VM (load average ~10 on 2 cores), rounded up; stages
-//                 below 10 µs get 10-20 µs (the timer's own cost is ~1.5 µs here).
+//                 loaded shared VM (load average ~10 on 2 cores; local_map: see its row),
+//                 rounded up; stages below 10 µs get 10-20 µs (the timer's own cost is
+//                 ~1.5 µs here).
 //   a72_us        ESTIMATED need on a Cortex-A72-class target (Raspberry Pi 4: 1.5 GHz),
 //                 derived, not measured (no A72 here): a72_us(ir, simd_factor) =
 //                 ir × simd_factor × 1.15 / (1.2 instructions/cycle × 1500 cycles/µs).
@@ -29,13 +31,18 @@
 // Per task: period, and the execution-time budget C (the sum of its stages plus an
 // allowance for what the probe does not run: HAL I/O, hand-over, telemetry).
 //
+// The perception stages: capture, rectify, detect, depth, local_map (the occupancy-grid
+// policy's map frame; in the perception job the map update runs as part of the state and
+// the grid shield after the policy's Q values, the probe runs them as one stage), state,
+// policy. The control stage: control_cycle.
+//
 // Result, stated plainly: on the host the two tasks use U = Σ C/T = 0.27, far below the
 // Liu–Layland bound for two tasks (0.828). On an A72 the perception task's estimate is
-// ~187 ms per frame (detector 122 ms, depth 59 ms): it does NOT fit a 100 ms period on one
-// core. Now the dense bands (most of depth) run on a second core beside the
-// detector (exec::HelperThread, fork-join inside the job: no extra frame of latency), so
-// the critical path is about the detector plus the per-box depth, still over 100 ms on an
-// A72. Options (not done): a smaller detector or input, 5 Hz decisions.
+// ~189 ms per frame (detector 122 ms, depth 59 ms, local map 1.3 ms): it does NOT fit a
+// 100 ms period on one core. Now the dense bands (most of depth) run on a second core
+// beside the detector (exec::HelperThread, fork-join inside the job: no extra frame of
+// latency), so the critical path is about the detector plus the per-box depth, still over
+// 100 ms on an A72. Options (not done): a smaller detector or input, 5 Hz decisions.
 #pragma once
 
 #include <array>
@@ -66,12 +73,15 @@ constexpr std::uint32_t a72_us(std::uint64_t measured_ir, std::uint64_t simd_fac
 }
 
 struct StageBudget {
-  const char* name;
-  BudgetTask task;
-  std::uint64_t measured_ir;
-  std::uint64_t instructions;  // CI budget (callgrind Ir)
-  std::uint32_t host_us;
-  std::uint32_t a72_us;
+  const char* name = "";
+  BudgetTask task = BudgetTask::kPerception;
+  std::uint64_t measured_ir = 0;
+  std::uint64_t instructions = 0;  // CI budget (callgrind Ir)
+  std::uint32_t host_us = 0;
+  std::uint32_t a72_us = 0;
+  // The stage runs only with some policies (local_map: the occupancy-grid flag), so a
+  // firmware run without it is not over budget (tools/latency); the probe always runs it.
+  bool conditional = false;
 };
 
 struct TaskBudget {
@@ -82,15 +92,18 @@ struct TaskBudget {
 };
 
 struct TimingBudget {
-  std::array<StageBudget, 7> stages;
-  std::array<TaskBudget, 2> tasks;  // indexed by BudgetTask
+  std::array<StageBudget, 8> stages{};
+  std::array<TaskBudget, 2> tasks{};  // indexed by BudgetTask
 };
 
 namespace budget_detail {
 constexpr StageBudget stage(const char* name, BudgetTask task, std::uint64_t measured_ir,
-                            std::uint32_t host_us, std::uint64_t simd_factor) {
-  return {
-      name, task, measured_ir, ir_budget(measured_ir), host_us, a72_us(measured_ir, simd_factor)};
+                            std::uint32_t host_us, std::uint64_t simd_factor,
+                            bool conditional = false) {
+  return {name,        task,
+          measured_ir, ir_budget(measured_ir),
+          host_us,     a72_us(measured_ir, simd_factor),
+          conditional};
 }
 }  // namespace budget_detail
 
@@ -107,6 +120,15 @@ inline constexpr TimingBudget kTimingBudget{
         // quarter-resolution near band (re-measured with it: 86.2 M → 92.3 M Ir;
         // parallax_bench_stages on the quiet VM: p99 5.8 ms, within the 8.6 ms)
         budget_detail::stage("depth", BudgetTask::kPerception, 92'272'099, 8'600, 1),
+        // local_map: with an occupancy-grid policy only (conditional): the frame's readings,
+        // mapping::LocalMap::update (grid update, sectors, subgoal planner) and the grid
+        // shield's rollout. Probe: the demo room's readings into a map holding 1 s of them,
+        // the goal behind the crate (plan kReached, 177 expansions). Host: 1.5× the largest
+        // thread-CPU p99 of five runs (125-365 µs at load 4-7: the ~2 MB of grid and planner
+        // state is evicted by the other processes; the median is 106-112 µs). That also
+        // covers the planner's worst case, its whole budget of 6000 expansions spent
+        // (parallax_bench_local_map BM_LocalMapWorst: median 410 µs, p99 440 µs).
+        budget_detail::stage("local_map", BudgetTask::kPerception, 1'975'563, 550, 1, true),
         // state: sector fusion, goal relative to the odometry pose, 7-value state
         budget_detail::stage("state", BudgetTask::kPerception, 15'707, 20, 1),
         // policy: 7→32→32→5 MLP + argmax
@@ -120,8 +142,9 @@ inline constexpr TimingBudget kTimingBudget{
         // 10 µs of stage + 190 µs for CAN receive ×2 / send (syscalls), hand-over and stats;
         // the A72 allowance is 2.5× that. To be replaced by parallax-fw's measured job time.
         {"control", 10 * hal::kNsPerMs, 200, 500},
-        // the perception stages' sum (+6 %) for I/O, hand-over, telemetry
-        {"perception", 100 * hal::kNsPerMs, 24'500, 195'000},
+        // the perception stages' sum (+6 %) for I/O, hand-over, telemetry; local_map
+        // included (+700 µs host, +1'300 µs A72), as if every policy ran it
+        {"perception", 100 * hal::kNsPerMs, 25'200, 196'300},
     }},
 };
 

@@ -31,8 +31,10 @@ pb::Pipeline& pipeline() {
   static pb::Pipeline* p = [] {
     static pb::Pipeline storage;
     if (!pb::setup(storage, PARALLAX_MODELS_DIR)) std::fprintf(stderr, "stage setup failed\n");
-    for (const pb::StageFn& s : pb::kStages)
+    for (const pb::StageFn& s : pb::kStages) {
+      if (s.prepare != nullptr) s.prepare(storage);
       (void)s.fn(storage);  // every stage's inputs exist before any one is repeated
+    }
     return &storage;
   }();
   return *p;
@@ -59,6 +61,11 @@ void BM_Stage(benchmark::State& state, std::size_t index) {
   wall_us.reserve(1 << 16);
   cpu_us.reserve(1 << 16);
   for (auto _ : state) {
+    if (stage.prepare != nullptr) {  // the stage's starting state, not measured
+      state.PauseTiming();
+      stage.prepare(p);
+      state.ResumeTiming();
+    }
     const double c0 = thread_cpu_us();
     const auto t0 = std::chrono::steady_clock::now();
     const bool ok = stage.fn(p);

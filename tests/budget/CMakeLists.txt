@@ -39,4 +39,11 @@ if(PARALLAX_BUILD_BENCH)
                         benchmark::benchmark)
   target_compile_definitions(parallax_bench_stages PRIVATE
     PARALLAX_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+  # One local-map frame (grid, sectors, planner, grid shield) per benchmark iteration, on
+  # the probe's frame and on ideal-band clutter, and the planner's worst case.
+  add_executable(parallax_bench_local_map ${CMAKE_CURRENT_SOURCE_DIR}/../bench/local_map_bench.cpp)
+  target_link_libraries(parallax_bench_local_map PRIVATE parallax_stage_pipeline
+                        benchmark::benchmark)
+  target_compile_definitions(parallax_bench_local_map PRIVATE
+    PARALLAX_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 endif()

@@ -6,6 +6,10 @@
 #include <fstream>
 #include <iterator>
 
+#include "firmware/config/robot_params.hpp"
+#include "firmware/control/robot_configs.hpp"
+#include "firmware/mapping/grid_shield.hpp"
+#include "firmware/perception/stereo/camera_readings.hpp"
 #include "hal/linux/v4l2_stereo_camera.hpp"
 #include "sim_hal/render/stereo_renderer.hpp"
 #include "tests/sim/render/test_worlds.hpp"
@@ -54,6 +58,16 @@ bool setup(Pipeline& p, const std::string& models_dir) {
     std::fprintf(stderr, "probe: stereo init failed\n");
     return false;
   }
+  // The local map and the grid shield as the perception task configures them for an
+  // occupancy-grid policy with the subgoal flag (firmware/main/fw_config.cpp).
+  pmap::LocalMapConfig map_config = pmap::local_map_config_for(config::kDefaultRobot, true);
+  map_config.grid.image_width_px = kW;
+  map_config.grid.stereo_baseline_m = cal.baseline_m;
+  p.map = std::make_unique<pmap::LocalMap>(map_config);
+  p.map_before = std::make_unique<pmap::LocalMap>(map_config);
+  p.map_before_ready = false;
+  p.shield = pc::with_robot(pc::grid_shield_config(), config::kDefaultRobot);
+  p.actions = pc::with_robot(pc::ActionConfig{}, config::kDefaultRobot);
   p.model_file = read_file(models_dir + "/detector_int8.pxq8");
   if (const pp::Status s = p.model.load(p.model_file); !s.ok()) {
     std::fprintf(stderr, "probe: detector_int8.pxq8: %s\n", s.what());
@@ -151,6 +165,32 @@ bool stage_depth(Pipeline& p) {
   p.depth.status = pp::StereoStatus::kOk;
   return p.band.compute(p.rect_l, p.rect_r, p.depth.band) == pp::StereoStatus::kOk &&
          p.near_band.compute(p.rect_l, p.rect_r, p.depth.near_band) == pp::StereoStatus::kOk;
+}
+
+void prepare_local_map(Pipeline& p) {
+  if (!p.map_before_ready) {  // the depth stage has run: its readings exist
+    pp::camera_readings(p.depth, p.detections, p.readings);
+    p.map_before->reset();
+    for (int k = 0; k < kMapFramesBefore; ++k)
+      (void)p.map_before->update(p.readings, kMapPose, kMapFramePeriod_s * k, kMapGoalX_m,
+                                 kMapGoalY_m);
+    p.map_before_ready = true;
+  }
+  *p.map = *p.map_before;
+}
+
+// What the perception task does for an occupancy-grid policy: the frame's readings, the
+// map's update (grid, sectors, subgoal plan) and the grid shield toward the map's target.
+bool stage_local_map(Pipeline& p) {
+  pp::camera_readings(p.depth, p.detections, p.readings);
+  const pmap::LocalMapView& v = p.map->update(
+      p.readings, kMapPose, kMapFramePeriod_s * kMapFramesBefore, kMapGoalX_m, kMapGoalY_m);
+  const pc::Pose2 pose{kMapPose.x_m, kMapPose.y_m, kMapPose.yaw_rad};
+  const pc::GoalRelative goal = pc::goal_relative(pose, v.target_x_m, v.target_y_m);
+  constexpr std::array<float, pc::kActions> q{0.1F, 0.4F, 1.0F, 0.4F, 0.1F};
+  p.shield_result = pmap::shield_actions(p.map->grid(), pose, goal.heading_error_rad, 0.3,
+                                         p.actions, p.shield, q, nullptr, 0.0);
+  return v.sectors.valid;
 }
 
 bool stage_state(Pipeline& p) {

@@ -8,22 +8,31 @@
 // left image; the frame's detections feed the stereo depth; the policy is
 // models/policy_dqn.pxpl when it exists, else a fixed pseudo-random 7→32→32→5 network (the
 // same instruction count: the MLP has no data-dependent control flow beyond ReLU).
+// The local_map stage (the occupancy-grid policy's map frame): the frame's depth readings
+// (perception::camera_readings) into mapping::LocalMap, which holds 10 earlier frames of the
+// same view (a robot standing at the room's start pose for 1 s; the goal 4 m ahead, behind
+// the crate, so the planner searches every frame), then the grid shield's rollout with
+// fixed Q values (they only order the fallback). Its prepare() puts that map back before
+// each run, outside the measurement, so every run integrates the same 11th frame.
 // Stages read what the previous ones produced, so run them in kStages order once before
 // repeating any one of them.
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "firmware/can/e2e.hpp"
 #include "firmware/can/messages.hpp"
 #include "firmware/can/secoc.hpp"
+#include "firmware/control/action_shield.hpp"
 #include "firmware/control/diff_drive_kinematics.hpp"
 #include "firmware/control/odometry.hpp"
 #include "firmware/control/policy.hpp"
 #include "firmware/control/state_builder.hpp"
+#include "firmware/mapping/local_map.hpp"
 #include "firmware/perception/detection_decoder.hpp"
 #include "firmware/perception/engine.hpp"
 #include "firmware/perception/model.hpp"
@@ -38,6 +47,7 @@ namespace parallax::budget {
 namespace pp = parallax::perception;
 namespace pc = parallax::control;
 namespace pcan = parallax::can;
+namespace pmap = parallax::mapping;
 
 inline constexpr int kW = 320;
 inline constexpr int kH = 240;
@@ -62,6 +72,14 @@ struct Pipeline {
   pp::StereoFrameDepth depth;
   pc::StateConfig state_config;
   pc::SectorAccumulator sectors{state_config};
+  // local map (the firmware's configuration for the default robot and this camera)
+  pmap::CameraReadings readings{};
+  std::unique_ptr<pmap::LocalMap> map;         // what the stage updates
+  std::unique_ptr<pmap::LocalMap> map_before;  // its state before the measured frame
+  bool map_before_ready = false;               // map_before holds the 10 frames
+  pc::ShieldConfig shield{};
+  pc::ActionConfig actions{};
+  pc::ShieldResult shield_result{};
   pc::PolicyState state{};
   pc::Policy policy;
   std::size_t action = 0;
@@ -88,21 +106,33 @@ void reset_control(Pipeline& p);
 struct StageFn {
   const char* name;
   bool (*fn)(Pipeline&);
+  // Run before every run of fn, outside the measurement (nullptr: nothing to prepare).
+  void (*prepare)(Pipeline&) = nullptr;
 };
 
 bool stage_capture(Pipeline& p);
 bool stage_rectify(Pipeline& p);
 bool stage_detect(Pipeline& p);
 bool stage_depth(Pipeline& p);
+void prepare_local_map(Pipeline& p);
+bool stage_local_map(Pipeline& p);
 bool stage_state(Pipeline& p);
 bool stage_policy(Pipeline& p);
 bool stage_control_cycle(Pipeline& p);
 
-inline constexpr std::array<StageFn, 7> kStages{{
+// The local map's pose and goal (odometry frame) and the frames it already holds.
+inline constexpr pmap::GridPose kMapPose{0.0, 0.0, 0.0};
+inline constexpr double kMapGoalX_m = 4.0;
+inline constexpr double kMapGoalY_m = 0.0;
+inline constexpr int kMapFramesBefore = 10;
+inline constexpr double kMapFramePeriod_s = 0.1;
+
+inline constexpr std::array<StageFn, 8> kStages{{
     {"capture", stage_capture},
     {"rectify", stage_rectify},
     {"detect", stage_detect},
     {"depth", stage_depth},
+    {"local_map", stage_local_map, prepare_local_map},
     {"state", stage_state},
     {"policy", stage_policy},
     {"control_cycle", stage_control_cycle},

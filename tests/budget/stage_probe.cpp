@@ -6,7 +6,8 @@
 // Under callgrind (--collect-atstart=no) each stage is bracketed by
 // CALLGRIND_TOGGLE_COLLECT and followed by CALLGRIND_DUMP_STATS_AT("stage:<name>"), so
 // every stage ends up in its own dump with its own totals. All stages run once unmeasured
-// first (warm-up: lazy binding, first-touch paths), then once measured.
+// first (warm-up: lazy binding, first-touch paths), then once measured. A stage's prepare()
+// (the local map's starting state) runs before each run, outside the bracket.
 //
 //   parallax_stage_probe --print-budgets       "budget <stage> <instructions>" per stage
 //   parallax_stage_probe [--models DIR]        run the stages (under callgrind: measured)
@@ -53,6 +54,7 @@ int main(int argc, char** argv) {
   if (RUNNING_ON_VALGRIND == 0)
     std::printf("probe: not under callgrind, no instruction counts (run check_stage_budgets.sh)\n");
   for (const pb::StageFn& s : kStages) {
+    if (s.prepare != nullptr) s.prepare(p);
     if (!s.fn(p)) {  // warm-up
       std::fprintf(stderr, "probe: stage %s failed\n", s.name);
       return 3;
@@ -61,6 +63,7 @@ int main(int argc, char** argv) {
   pb::reset_control(p);  // the measured pass starts from the same control state
   bool ok = true;
   for (const pb::StageFn& s : kStages) {
+    if (s.prepare != nullptr) s.prepare(p);
     CALLGRIND_TOGGLE_COLLECT;
     ok = s.fn(p) && ok;
     CALLGRIND_TOGGLE_COLLECT;
@@ -75,8 +78,13 @@ int main(int argc, char** argv) {
   for (const float v : p.state)
     std::printf(" %.3f", static_cast<double>(v));
   std::printf(" ], action %zu, command id 0x%03x\n", p.action, p.command.id());
+  const pb::pmap::LocalMapView& map = p.map->view();
+  std::printf("probe: local map: %d occupied cells, plan %s (%d expansions), shield %s\n",
+              p.map->grid().occupied_cells(), pb::pmap::to_string(map.plan.status),
+              map.plan.expansions, parallax::control::to_string(p.shield_result.reason));
   // The measured work must be real work: the scene has obstacles the detector finds.
-  if (!ok || p.detections.count == 0 || depth_ok == 0) {
+  // The local map's frame must make the planner search (the straight way is blocked).
+  if (!ok || p.detections.count == 0 || depth_ok == 0 || map.plan.expansions == 0) {
     std::fprintf(stderr, "probe: the stages did not produce the expected results\n");
     return 4;
   }

@@ -110,6 +110,26 @@ TEST(LatencyReport, LockstepRunsAndForeignFilesAreRefusedByName) {
   EXPECT_FALSE(evaluate({}, {}).error.empty());
 }
 
+TEST(LatencyReport, AConditionalStageMayBeAbsentButIsCheckedWhenReported) {
+  const exec::StageBudget* cond = nullptr;
+  for (const auto& s : exec::kTimingBudget.stages) {
+    if (s.conditional) cond = &s;
+  }
+  ASSERT_NE(cond, nullptr);
+  EXPECT_STREQ(cond->name, "local_map");
+  json r = run(1.0, 12000);
+  r["perception"]["stages_real"].erase(cond->name);  // a policy without the grid
+  Evaluation ev = evaluate({r}, {"a"});
+  ASSERT_TRUE(ev.error.empty()) << ev.error;
+  EXPECT_TRUE(ev.within_budget) << ev.report.dump(2);
+  EXPECT_FALSE((*stage(ev.report, cond->name))["checked"].get<bool>());
+  r["perception"]["stages_real"][cond->name] = stat(10, cond->host_us + 1.0, cond->host_us + 5.0);
+  ev = evaluate({r}, {"a"});
+  EXPECT_FALSE(ev.within_budget);
+  EXPECT_TRUE((*stage(ev.report, cond->name))["checked"].get<bool>());
+  EXPECT_FALSE((*stage(ev.report, cond->name))["within_budget"].get<bool>());
+}
+
 TEST(LatencyReport, MissingStagesAreNotWithinBudget) {
   json r = run(1.0, 12000);
   r["perception"]["stages_real"].erase("rectify");

@@ -142,12 +142,13 @@ void print_table(const ordered_json& rep) {
               "budget us", "");
   for (const auto& s : rep["stages"]) {
     const bool checked = s.value("checked", true);
+    const bool ok = s["within_budget"].is_boolean() && s["within_budget"].get<bool>();
+    const std::string verdict = !checked ? "(" + s.value("note", std::string("not checked")) + ")"
+                                : ok     ? "ok"
+                                         : "OVER";
     std::printf("%-16s %10s %10s %10s %10s  %s\n", s.value("stage", "?").c_str(),
                 fmt_us(s, "p50_us").c_str(), fmt_us(s, "p99_us").c_str(),
-                fmt_us(s, "max_us").c_str(), fmt_us(s, "budget_us").c_str(),
-                !checked ? "(with CAN I/O: see task control)"
-                : s["within_budget"].is_boolean() && s["within_budget"].get<bool>() ? "ok"
-                                                                                    : "OVER");
+                fmt_us(s, "max_us").c_str(), fmt_us(s, "budget_us").c_str(), verdict.c_str());
   }
   for (const auto& t : rep["tasks"]) {
     std::printf("%-16s %10s %10s %10s %10s  %s  U(p99) %.3f  misses %.0f\n",

@@ -107,8 +107,16 @@ Evaluation evaluate(const std::vector<json>& reports, const std::vector<std::str
     const double p99 = number(o, "p99_us");
     // control_cycle's budget is the stage alone; the job measured here also does the CAN
     // I/O, so it is held to the control task's budget instead (below) and only reported.
-    const bool checked = s.task != exec::BudgetTask::kControl;
+    // A conditional stage (local_map: only with an occupancy-grid policy) that no run
+    // reports is not run (or not timed on its own), not over budget.
+    const bool absent = number(o, "runs") == 0.0;
+    const bool checked = s.task != exec::BudgetTask::kControl && !(s.conditional && absent);
     o["checked"] = checked;
+    if (s.task == exec::BudgetTask::kControl) {
+      o["note"] = "with CAN I/O: see task control";
+    } else if (!checked) {
+      o["note"] = "not reported: runs only with an occupancy-grid policy";
+    }
     o["within_budget"] =
         std::isfinite(p99) ? ordered_json(p99 <= s.host_us) : ordered_json(nullptr);
     if (checked && !(std::isfinite(p99) && p99 <= s.host_us)) ok = false;

@@ -333,6 +333,8 @@ def section_perception(reports):
 
 
 def us_ms(v):
+    if v is None:  # a stage the runs did not report (local_map without a grid policy)
+        return "–"
     return f"{v / 1000.0:.2f} ms" if v >= 1000 else f"{v:.0f} µs"
 
 
