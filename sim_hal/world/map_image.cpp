@@ -5,6 +5,7 @@
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <utility>
 
 #include "sim_hal/world/footprint.hpp"
 #include "sim_hal/world/grid_planner.hpp"
@@ -179,6 +180,23 @@ void draw_grid_layer(cv::Mat& img, const View& v, const World& w, const MapGridL
   fill_grid_cells(img, v, w, g, MapGridLayer::Cell::kUnknown, kGridUnknown);
   fill_grid_cells(img, v, w, g, MapGridLayer::Cell::kFree, kGridFree);
   fill_grid_cells(img, v, w, g, MapGridLayer::Cell::kOccupied, kGridOccupied);
+  // The window's edge, where the arena goes on beyond it: the floor there is not "unknown"
+  // but outside the grid.
+  const Vec lo(g.min_x_m, g.min_y_m);
+  const Vec hi = lo + Vec(g.cols * g.cell_m, g.rows * g.cell_m);
+  const Vec a(std::max(lo.x(), 0.0), std::max(lo.y(), 0.0));
+  const Vec b(std::min(hi.x(), w.size_x_m), std::min(hi.y(), w.size_y_m));
+  if (a.x() < b.x() && a.y() < b.y()) {
+    for (const auto& [p, q] : {std::pair{Vec(lo.x(), a.y()), Vec(lo.x(), b.y())},
+                               std::pair{Vec(hi.x(), a.y()), Vec(hi.x(), b.y())},
+                               std::pair{Vec(a.x(), lo.y()), Vec(b.x(), lo.y())},
+                               std::pair{Vec(a.x(), hi.y()), Vec(b.x(), hi.y())}}) {
+      const bool inside = p.x() >= 0.0 && p.x() <= w.size_x_m && p.y() >= 0.0 &&
+                          p.y() <= w.size_y_m && q.x() >= 0.0 && q.x() <= w.size_x_m &&
+                          q.y() >= 0.0 && q.y() <= w.size_y_m;
+      if (inside) dashed_line(img, v, p, q, kGridOccupied, 1, 0.1);
+    }
+  }
 }
 
 // Occupied cells again over the obstacles, half transparent: where the grid and the world

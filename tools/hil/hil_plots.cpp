@@ -189,6 +189,11 @@ std::string write_mission_map(const sim::World& world,
   }
   if (subgoal_decisions > 0 || grid != nullptr) {
     const int ys = y + 50;
+    // A short world's map is shorter than this panel: extend it downwards, white.
+    if (img.rows < ys + 40) {
+      cv::copyMakeBorder(img, img, 0, ys + 40 - img.rows, 0, 0, cv::BORDER_CONSTANT,
+                         cv::Scalar(255, 255, 255));
+    }
     char buf[96];
     std::snprintf(buf, sizeof(buf), "subgoal active in %d decisions (%.1f s)", subgoal_decisions,
                   subgoal_decisions / config::kDefaultRobot.camera.rate_hz);
@@ -196,7 +201,7 @@ std::string write_mission_map(const sim::World& world,
     cv::circle(img, {x0 + 5, ys + 20}, 3, kSubgoal, cv::FILLED, cv::LINE_AA);
     label(img, "pose then", {x0 + 14, ys + 25}, 0.45, cv::Scalar(0, 0, 0));
     cv::circle(img, {x0 + 125, ys + 20}, 5, kSubgoal, 2, cv::LINE_AA);
-    label(img, "subgoal (odometry frame)", {x0 + 136, ys + 25}, 0.45, cv::Scalar(0, 0, 0));
+    label(img, "subgoal", {x0 + 136, ys + 25}, 0.45, cv::Scalar(0, 0, 0));
   }
   return write_png(img, path);
 }
