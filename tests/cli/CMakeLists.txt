@@ -38,7 +38,7 @@ cli_smoke(Sim parallax-sim "" --duration-s -1 --world --dump --can --clock --cha
           --duration-s --no-stop-at-goal --log --report --trajectory --map --encoder-noise
           --save-frames --save-every --progress --progress-every-s --faults --can-key --quiet)
 cli_smoke(Soak parallax-soak "--out ${CMAKE_CURRENT_BINARY_DIR}/not-written" --sim-hours 0 --out --sim-hours --first-seed --timeout-s --models
-          --hil --sim --firmware)
+          --hil --sim --firmware --worlds --missions --fw-arg)
 cli_smoke(LatencyRun parallax-latency "run --out ${CMAKE_CURRENT_BINARY_DIR}/not-written" --runs 0
           --out --runs --world --timeout-s --no-realtime --models --hil --sim --firmware --fw-arg)
 cli_smoke(FaultsRun parallax-faults "run --matrix m.json --out ${CMAKE_CURRENT_BINARY_DIR}/not-written"

@@ -1,7 +1,9 @@
-// parallax-soak: hours of simulated time in lockstep HIL, as many missions on random worlds
-// (a different seed each), each mission's report kept, and a summary that says whether
-// anything drifted: deadline misses, heap allocations after init, parallax-fw's resident
-// memory (sampled from /proc while each mission's simulated time runs: first and last sample), CAN
+// parallax-soak: hours of simulated time (or N missions) in lockstep HIL, one mission per
+// world of a family (random worlds by default, --worlds clutter, ...; a different seed
+// each), each mission's report kept, and a summary that says how the missions ended
+// (success, collision, timeout rates, time to goal, path ratio) and whether anything
+// drifted: deadline misses, heap allocations after init, parallax-fw's resident memory
+// (sampled from /proc while each mission's simulated time runs: first and last sample), CAN
 // errors, and the per-sim-second rates of control cycles and CAN frames.
 //
 // The options: parallax-soak --help.
@@ -12,6 +14,7 @@
 #include <dirent.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -20,10 +23,12 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "sim_hal/world/make_world.hpp"
 #include "tools/cli/cli.hpp"
 #include "tools/hil/child_process.hpp"
 #include "tools/hil/tool_files.hpp"
@@ -39,10 +44,58 @@ using parallax::hil::read_json_file;
 
 struct Options {
   std::string out, hil, sim, firmware, models;
+  std::string worlds = "random";
   double sim_hours = 1.0;
+  std::optional<long long> missions;  // given: stop after this many, whatever the sim time
   long long first_seed = 1000;
   double timeout_s = 60.0;
+  std::vector<std::string> fw_args;
 };
+
+constexpr const char* kSeedPlaceholder = "{seed}";
+
+// The world spec of the mission with `seed`: "{seed}" in `spec` replaced by it (every
+// occurrence), or, when `spec` names only a kind and options ("clutter",
+// "random,moving=2"), the seed put after the kind ("clutter:SEED", "random:SEED,moving=2").
+// Empty when `spec` already holds a seed of its own (a colon and no placeholder): every
+// mission would run the same world.
+std::string world_for(const std::string& spec, long long seed) {
+  const std::string n = std::to_string(seed);
+  std::string w = spec;
+  bool placed = false;
+  for (auto at = w.find(kSeedPlaceholder); at != std::string::npos;
+       at = w.find(kSeedPlaceholder, at + n.size())) {
+    w.replace(at, std::char_traits<char>::length(kSeedPlaceholder), n);
+    placed = true;
+  }
+  if (placed) return w;
+  if (w.find(':') != std::string::npos) return {};
+  const auto comma = w.find(',');
+  return comma == std::string::npos ? w + ":" + n : w.substr(0, comma) + ":" + n + w.substr(comma);
+}
+
+// Whether the missions have all been run: --missions N of them, else --sim-hours of
+// simulated time.
+bool done(const Options& o, std::size_t missions, double sim_s) {
+  return o.missions ? static_cast<long long>(missions) >= *o.missions
+                    : sim_s >= o.sim_hours * 3600.0;
+}
+
+// The middle value (the mean of the two middle ones for an even count); NaN when empty.
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const std::size_t h = v.size() / 2;
+  return v.size() % 2 == 1 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+}
+
+double mean(const std::vector<double>& v) {
+  if (v.empty()) return NAN;
+  double sum = 0.0;
+  for (const double x : v)
+    sum += x;
+  return sum / static_cast<double>(v.size());
+}
 
 // The parallax-fw process that parallax-hil (pid `parent`) started; -1 while there is none.
 pid_t firmware_child(pid_t parent) {
@@ -77,7 +130,9 @@ long rss_kib(pid_t pid) {
   return -1;
 }
 
+// "n/a" for NaN (no successful mission: no time to goal).
 std::string fmt_num(double v) {
+  if (std::isnan(v)) return "n/a";
   char b[32];
   std::snprintf(b, sizeof b, "%g", v);
   return b;
@@ -86,6 +141,48 @@ std::string fmt_num(double v) {
 double num(const json& j, const char* k) {
   return j.is_object() && j.contains(k) && j[k].is_number() ? j[k].get<double>() : NAN;
 }
+
+// A JSON number, or null for NaN (no successful mission: no median time to goal).
+ordered_json number_or_null(double v) {
+  return std::isfinite(v) ? ordered_json(v) : ordered_json();
+}
+
+// How the missions so far ended: each outcome's share (success = goal; "other" is any
+// outcome that is neither goal, collision nor timeout, e.g. firmware_hung or wall_timeout,
+// so that the four rates sum to 1), collisions split by fault, and over the successful
+// missions the time to goal and the path ratio (driven / shortest path; missions whose
+// world has no shortest path are left out), as parallax-dqn eval-policy reports them.
+struct OutcomeRates {
+  std::size_t missions = 0, goal = 0, collision = 0, at_fault = 0, not_at_fault = 0, timeout = 0,
+              other = 0;
+  std::vector<double> times_to_goal_s, path_ratios, clearances_m;
+
+  explicit OutcomeRates(const std::vector<ordered_json>& ms) {
+    for (const auto& m : ms) {
+      ++missions;
+      const std::string oc = m["outcome"].get<std::string>();
+      if (oc == "goal") {
+        ++goal;
+        if (std::isfinite(num(m, "time_s"))) times_to_goal_s.push_back(num(m, "time_s"));
+        if (num(m, "path_ratio") > 0) path_ratios.push_back(num(m, "path_ratio"));
+        if (std::isfinite(num(m, "min_clearance_m")))
+          clearances_m.push_back(num(m, "min_clearance_m"));
+      } else if (oc == "collision") {
+        ++collision;
+        if (m["collision_at_fault"].is_boolean()) {
+          ++(m["collision_at_fault"].get<bool>() ? at_fault : not_at_fault);
+        }
+      } else if (oc == "timeout") {
+        ++timeout;
+      } else {
+        ++other;
+      }
+    }
+  }
+  double rate(std::size_t k) const {
+    return missions == 0 ? NAN : static_cast<double>(k) / static_cast<double>(missions);
+  }
+};
 
 // Two panels: fw RSS at mission start/end (MiB); control cycles and CAN frames per sim s.
 void plot(const std::vector<ordered_json>& m, const std::string& path) {
@@ -144,12 +241,23 @@ void declare_options(CLI::App& app, Options& o) {
   cli::value(app, "--out", o.out, "outputs: DIR/<n>/report.json, DIR/summary.json, DIR/soak.png",
              {.metavar = "DIR"})
       ->required();
-  cli::value(app, "--sim-hours", o.sim_hours, "simulated time to run, in missions",
-             {.unit = "h", .above = 0.0});
+  cli::value(app, "--worlds", o.worlds,
+             "the missions' worlds: a world spec (parallax-hil --world) whose seed each mission "
+             "replaces: {seed} where it goes (random:{seed},moving=2), or a kind and options "
+             "alone (random, clutter, clutter,density=1.5: the seed after the kind)",
+             {.metavar = "SPEC"});
+  CLI::Option* hours =
+      cli::value(app, "--sim-hours", o.sim_hours, "simulated time to run, in missions",
+                 {.unit = "h", .above = 0.0});
+  cli::value(app, "--missions", o.missions, "run this many missions instead of --sim-hours",
+             {.min = 1, .metavar = "N"})
+      ->excludes(hours);
   cli::value(app, "--first-seed", o.first_seed, "world seed of the first mission (then +1 each)");
   cli::value(app, "--timeout-s", o.timeout_s, "each mission's simulated time limit",
              {.unit = "s", .min = 0.0});
   cli::value(app, "--models", o.models, "model directory for parallax-fw", {.metavar = "DIR"});
+  cli::list(app, "--fw-arg", o.fw_args, "extra argument for parallax-fw (parallax-hil --fw-arg)",
+            {.metavar = "ARG"});
   const Spec here{.metavar = "PATH", .default_text = "next to this build"};
   cli::value(app, "--hil", o.hil, "parallax-hil", here);
   cli::value(app, "--sim", o.sim, "parallax-sim", here);
@@ -157,14 +265,16 @@ void declare_options(CLI::App& app, Options& o) {
   parallax::cli::footer(
       app,
       "Exit status: 0 when no mission missed a deadline, allocated after init or grew in memory "
-      "by more than 1 MiB; 3 otherwise; 1 when a mission could not be run; 2 usage.");
+      "by more than 1 MiB; 3 otherwise; 1 when a mission could not be run; 2 usage (also a "
+      "--worlds spec that is no world).");
 }
 
 // parallax-hil's command line for mission `n`.
-std::vector<std::string> hil_command(const Options& o, int n, long long seed, const fs::path& dir) {
+std::vector<std::string> hil_command(const Options& o, int n, const std::string& world,
+                                     const fs::path& dir) {
   std::vector<std::string> a = {
       o.hil,          "--quiet",
-      "--world",      "random:" + std::to_string(seed),
+      "--world",      world,
       "--timeout-s",  std::to_string(o.timeout_s),
       "--save-every", "0",
       "--channel",    "soak" + std::to_string(getpid()) + "_" + std::to_string(n),
@@ -174,6 +284,10 @@ std::vector<std::string> hil_command(const Options& o, int n, long long seed, co
   if (!o.models.empty()) {
     a.emplace_back("--models");
     a.push_back(o.models);
+  }
+  for (const auto& f : o.fw_args) {
+    a.emplace_back("--fw-arg");
+    a.push_back(f);
   }
   return a;
 }
@@ -210,13 +324,19 @@ RssSamples follow_mission(parallax::hil::ChildProcess& hil, const fs::path& dir)
 }
 
 // One mission's line of the summary, from parallax-hil's report and the memory samples.
-ordered_json mission_record(int n, long long seed, const json& rep, const RssSamples& rss) {
+ordered_json mission_record(int n, const std::string& world, const json& rep,
+                            const RssSamples& rss) {
   ordered_json m;
   m["mission"] = n;
-  m["world"] = "random:" + std::to_string(seed);
+  m["world"] = world;
   m["outcome"] = rep.is_object() ? rep.value("outcome", "?") : "no report";
   const double t = num(rep, "time_s");
   m["time_s"] = t;
+  m["collision_at_fault"] = rep.is_object() && rep.contains("collision_at_fault")
+                                ? ordered_json(rep["collision_at_fault"])
+                                : ordered_json();
+  m["path_ratio"] = number_or_null(num(rep, "path_ratio"));
+  m["min_clearance_m"] = number_or_null(num(rep, "min_clearance_m"));
   m["wall_s"] = num(rep, "wall_s");
   m["deadline_misses"] = num(rep, "deadline_misses");
   m["heap_allocs_after_init"] = num(rep, "heap_allocs_after_init");
@@ -237,6 +357,46 @@ ordered_json mission_record(int n, long long seed, const json& rep, const RssSam
   return m;
 }
 
+// "1h05m", "12m30s", "45s": an ETA as a person reads it; "?" before there is a rate.
+std::string duration_text(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  const long t = std::lround(s);
+  char b[32];
+  if (t >= 3600) {
+    std::snprintf(b, sizeof b, "%ldh%02ldm", t / 3600, t / 60 % 60);
+  } else if (t >= 60) {
+    std::snprintf(b, sizeof b, "%ldm%02lds", t / 60, t % 60);
+  } else {
+    std::snprintf(b, sizeof b, "%lds", t);
+  }
+  return b;
+}
+
+// The progress line's tail: how far the run is, the outcome rates so far, missions per
+// wall minute and the wall time still to go (from the rate so far: remaining missions for
+// --missions, remaining simulated time for --sim-hours).
+std::string progress_text(const Options& o, const std::vector<ordered_json>& missions, double sim_s,
+                          double wall_s) {
+  const OutcomeRates r(missions);
+  const double done_n = static_cast<double>(missions.size());
+  double eta_s = NAN;
+  char where[48];
+  if (o.missions) {
+    std::snprintf(where, sizeof where, "%zu/%lld", missions.size(), *o.missions);
+    eta_s = (static_cast<double>(*o.missions) - done_n) * wall_s / done_n;
+  } else {
+    const double goal_s = o.sim_hours * 3600.0;
+    std::snprintf(where, sizeof where, "%.0f%% of %g h", 100.0 * std::min(1.0, sim_s / goal_s),
+                  o.sim_hours);
+    if (sim_s > 0) eta_s = std::max(0.0, goal_s - sim_s) * wall_s / sim_s;
+  }
+  char b[200];
+  std::snprintf(b, sizeof b, "%s  goal %.0f%% coll %.0f%% tout %.0f%%  %.2f missions/min  ETA %s",
+                where, 100 * r.rate(r.goal), 100 * r.rate(r.collision), 100 * r.rate(r.timeout),
+                wall_s > 0 ? 60.0 * done_n / wall_s : 0.0, duration_text(eta_s).c_str());
+  return b;
+}
+
 int write_summary(const Options& o, const std::vector<ordered_json>& missions, double sim_s,
                   std::chrono::steady_clock::time_point t0, int bad);
 
@@ -245,10 +405,25 @@ int write_summary(const Options& o, const std::vector<ordered_json>& missions, d
 int main(int argc, char** argv) {
   Options o;
   parallax::cli::Cli cli("parallax-soak",
-                         "Hours of simulated time in lockstep HIL: missions on random worlds, a "
-                         "different seed each, and a summary of what drifted.");
+                         "Lockstep HIL missions one after another, a different world seed each "
+                         "(random worlds unless --worlds), for --sim-hours of simulated time or "
+                         "--missions N: outcome rates per run and a summary of what drifted.");
   declare_options(cli.app(), o);
   if (const auto exit = cli.parse(argc, argv)) return *exit;
+  // The spec is checked on the first mission's world before anything runs: a typo is a
+  // usage error, not a batch of failed missions.
+  const std::string first_world = world_for(o.worlds, o.first_seed);
+  if (first_world.empty()) {
+    std::fprintf(stderr,
+                 "parallax-soak: --worlds %s: the spec has a seed of its own; write {seed} where "
+                 "each mission's seed goes (e.g. random:{seed},moving=2) or give the kind alone\n",
+                 o.worlds.c_str());
+    return 2;
+  }
+  if (const auto w = parallax::sim::make_world(first_world); !w.ok()) {
+    std::fprintf(stderr, "parallax-soak: --worlds %s: %s\n", o.worlds.c_str(), w.error.c_str());
+    return 2;
+  }
   const fs::path root = build_root();
   if (o.hil.empty()) o.hil = (root / "tools" / "hil" / "parallax-hil").string();
   if (o.sim.empty()) o.sim = (root / "sim_hal" / "parallax-sim").string();
@@ -258,31 +433,35 @@ int main(int argc, char** argv) {
   std::vector<ordered_json> missions;
   double sim_s = 0.0;
   int bad = 0;
-  for (int n = 0; sim_s < o.sim_hours * 3600.0; ++n) {
-    const long long seed = o.first_seed + n;
+  for (int n = 0; !done(o, missions.size(), sim_s); ++n) {
+    const std::string world = world_for(o.worlds, o.first_seed + n);
     const fs::path dir = fs::path(o.out) / std::to_string(n);
     fs::remove_all(dir);
     parallax::hil::ChildProcess hil;
-    if (!hil.start(hil_command(o, n, seed, dir),
+    if (!hil.start(hil_command(o, n, world, dir),
                    (fs::path(o.out) / (std::to_string(n) + ".txt")).string())) {
       std::fprintf(stderr, "parallax-soak: %s\n", hil.error().c_str());
       return 1;
     }
     const RssSamples rss = follow_mission(hil, dir);
     const json rep = read_json_file(dir / "report.json");
-    const ordered_json m = mission_record(n, seed, rep, rss);
+    const ordered_json m = mission_record(n, world, rep, rss);
     bad += m["clean"].get<bool>() ? 0 : 1;
     if (!rep.is_object()) return 1;
     const double t = num(rep, "time_s");
     sim_s += std::isfinite(t) ? t : 0.0;
+    missions.push_back(m);
+    const double wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf(
         "[soak] %3d %-14s %-10s %6.1f s sim  rss %ld→%ld KiB  misses %g  allocs %g  "
-        "total %.0f s sim\n",
-        n, m["world"].get<std::string>().c_str(), m["outcome"].get<std::string>().c_str(), t,
-        rss.start, rss.end, num(rep, "deadline_misses"), num(rep, "heap_allocs_after_init"), sim_s);
+        "total %.0f s sim  %s\n",
+        n, world.c_str(), m["outcome"].get<std::string>().c_str(), t, rss.start, rss.end,
+        num(rep, "deadline_misses"), num(rep, "heap_allocs_after_init"), sim_s,
+        progress_text(o, missions, sim_s, wall_s).c_str());
     std::fflush(stdout);
-    missions.push_back(m);
-    write_summary(o, missions, sim_s, t0, bad);  // after every mission: a partial run counts too
+    // After every mission: a partial run counts too (the last one is written below).
+    if (!done(o, missions.size(), sim_s)) write_summary(o, missions, sim_s, t0, bad);
   }
   return write_summary(o, missions, sim_s, t0, bad);
 }
@@ -294,7 +473,11 @@ int write_summary(const Options& o, const std::vector<ordered_json>& missions, d
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ordered_json s;
-  s["sim_hours_requested"] = o.sim_hours;
+  s["worlds"] = o.worlds;
+  s["first_seed"] = o.first_seed;
+  s["timeout_s"] = o.timeout_s;
+  s["sim_hours_requested"] = o.missions ? ordered_json() : ordered_json(o.sim_hours);
+  s["missions_requested"] = o.missions ? ordered_json(*o.missions) : ordered_json();
   s["missions"] = missions.size();
   s["sim_s"] = sim_s;
   s["wall_s"] = wall_s;
@@ -320,6 +503,17 @@ int write_summary(const Options& o, const std::vector<ordered_json>& missions, d
     }
   }
   s["outcomes"] = outcomes;
+  const OutcomeRates r(missions);
+  s["success_rate"] = number_or_null(r.rate(r.goal));
+  s["collision_rate"] = number_or_null(r.rate(r.collision));
+  s["at_fault_collision_rate"] = number_or_null(r.rate(r.at_fault));
+  s["not_at_fault_collision_rate"] = number_or_null(r.rate(r.not_at_fault));
+  s["timeout_rate"] = number_or_null(r.rate(r.timeout));
+  s["other_rate"] = number_or_null(r.rate(r.other));
+  s["time_to_goal_s_median"] = number_or_null(median(r.times_to_goal_s));
+  s["time_to_goal_s_mean"] = number_or_null(mean(r.times_to_goal_s));
+  s["path_ratio_median"] = number_or_null(median(r.path_ratios));
+  s["min_clearance_m_median"] = number_or_null(median(r.clearances_m));
   s["deadline_misses_total"] = misses;
   s["heap_allocs_after_init_total"] = allocs;
   s["can_errors_total"] = can_errors;
@@ -330,15 +524,21 @@ int write_summary(const Options& o, const std::vector<ordered_json>& missions, d
   s["control_cycles_per_sim_s"] = {{"min", cyc_lo}, {"max", cyc_hi}};
   s["missions_not_clean"] = bad;
   s["per_mission"] = missions;
-  s["complete"] = sim_s >= o.sim_hours * 3600.0;
+  s["complete"] = done(o, missions.size(), sim_s);
   std::ofstream(fs::path(o.out) / "summary.json") << s.dump(2) << "\n";
   plot(missions, (fs::path(o.out) / "soak.png").string());
   if (!s["complete"].get<bool>()) return 0;
   std::printf(
-      "[soak] %zu missions, %.0f s sim in %.0f s wall; deadline misses %g, heap allocs "
-      "after init %g, RSS growth within a mission %s KiB; %s/summary.json\n",
-      missions.size(), sim_s, wall_s, misses, allocs,
-      have_rss ? (fmt_num(growth_min) + ".." + fmt_num(growth_max)).c_str() : "n/a", o.out.c_str());
+      "[soak] %zu missions on %s, %.0f s sim in %.0f s wall; success %.1f%%, collision %.1f%% "
+      "(at fault %.1f%%), timeout %.1f%%, other %.1f%%; time to goal median %s s, mean %s s; "
+      "path ratio median %s; deadline misses %g, heap allocs after init %g, RSS growth within "
+      "a mission %s KiB; %s/summary.json\n",
+      missions.size(), o.worlds.c_str(), sim_s, wall_s, 100 * r.rate(r.goal),
+      100 * r.rate(r.collision), 100 * r.rate(r.at_fault), 100 * r.rate(r.timeout),
+      100 * r.rate(r.other), fmt_num(median(r.times_to_goal_s)).c_str(),
+      fmt_num(mean(r.times_to_goal_s)).c_str(), fmt_num(median(r.path_ratios)).c_str(), misses,
+      allocs, have_rss ? (fmt_num(growth_min) + ".." + fmt_num(growth_max)).c_str() : "n/a",
+      o.out.c_str());
   return bad == 0 ? 0 : 3;
 }
 
