@@ -180,9 +180,10 @@ def section_demo(reports):
 
 
 def soak_range(d):
+    # "random:5000"…"5599", "clutter:9001"…"9100": the first world in full, the last seed.
     worlds = [m["world"] for m in d["per_mission"]]
-    first, last = worlds[0].split(":")[1], worlds[-1].split(":")[1]
-    return f"`random:{first}`…`{last}`"
+    last = worlds[-1].split(":")[1].split(",")[0]
+    return f"`{worlds[0]}`…`{last}`"
 
 
 def section_hil(reports):
