@@ -125,9 +125,9 @@ inline constexpr TimingBudget kTimingBudget{
         // shield's rollout. Probe: the demo room's readings into a map holding 1 s of them,
         // the goal behind the crate (plan kReached, 177 expansions). Host: 1.5× the largest
         // thread-CPU p99 of five runs (125-365 µs at load 4-7: the ~2 MB of grid and planner
-        // state is evicted by the other processes; the median is 106-112 µs). That also
-        // covers the planner's worst case, its whole budget of 6000 expansions spent
-        // (parallax_bench_local_map BM_LocalMapWorst: median 410 µs, p99 440 µs).
+        // state is evicted by the other processes; the median is 106-112 µs). The planner's
+        // worst case, its whole budget of 6000 expansions spent, is about that budget
+        // (parallax_bench_local_map BM_LocalMapWorst: median 410-440 µs, p99 440-560 µs).
         budget_detail::stage("local_map", BudgetTask::kPerception, 1'975'563, 550, 1, true),
         // state: sector fusion, goal relative to the odometry pose, 7-value state
         budget_detail::stage("state", BudgetTask::kPerception, 15'707, 20, 1),
