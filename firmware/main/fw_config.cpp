@@ -66,15 +66,17 @@ app::PerceptionConfig perception_config(const Options& o, const config::RobotPar
   pc.use_shield = policy.action_shield;
   pc.use_grid = policy.occupancy_grid;
   pc.use_subgoal = policy.subgoal;
-  pc.map = mapping::local_map_config_for(robot, policy.subgoal);
   // Written only where the grid files go (write_grid_files): no snapshots without them.
   pc.grid_snapshot_every_s = o.grid_dir.empty() && o.report.empty() ? 0.0 : o.grid_snapshot_every_s;
   pc.shield = shield_config(o, robot);
-  // On the grid the shield never creeps into contact (control::grid_shield_config()).
+  // On the grid the shield never creeps into contact (control::grid_shield_config()), and
+  // its margin is the grid's.
   if (policy.occupancy_grid) {
     pc.shield.contact_only_when_closer = true;
     pc.shield.stop_when_blocked = true;
+    pc.shield.margin_m = o.grid_margin_m;
   }
+  pc.map = mapping::local_map_config_for(robot, policy.subgoal, pc.shield.margin_m);
   pc.shield_governor = o.shield_governor;
   pc.depth_mode =
       o.depth == "objects" ? perception::DepthMode::kObjectsOnly : perception::DepthMode::kFused;

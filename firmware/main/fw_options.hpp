@@ -56,6 +56,7 @@ struct Options {
   std::string depth{};   // fused | objects
   std::string memory{};  // policy | on | off
   double shield_margin_m{};
+  double grid_margin_m{};
   bool shield_unseen{};
   bool shield_turn_in_place{};
   bool shield_keep_turn{};

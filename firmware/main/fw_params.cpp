@@ -70,7 +70,7 @@ const hal::BoardConfig kBoard{};
 const exec::SafetyConfig kSafety{};
 constexpr control::ShieldConfig kShield = control::deployed_shield_config();
 
-const std::array<Param, 37> kTable = {{
+const std::array<Param, 38> kTable = {{
     {.key = "profile",
      .kind = K::kChoice,
      .metavar = "NAME",
@@ -281,6 +281,15 @@ const std::array<Param, 37> kTable = {{
      .help = "action shield: clearance beyond the footprint (the rendered pipeline's median "
              "object depth can be nearer than the state says)",
      .field = &Options::shield_margin_m},
+    {.key = "grid-margin-m",
+     .kind = K::kNumber,
+     .flag = false,
+     .unit = "m",
+     .range = {0.0, 0.5},
+     .def = num(control::grid_shield_config().margin_m),
+     .help = "action shield on the occupancy grid (a policy with the grid): clearance beyond "
+             "the footprint, also the subgoal planner's",
+     .field = &Options::grid_margin_m},
     {.key = "shield-unseen",
      .kind = K::kBool,
      .flag = false,

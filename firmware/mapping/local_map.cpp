@@ -2,10 +2,12 @@
 
 namespace parallax::mapping {
 
-LocalMapConfig local_map_config_for(const config::RobotParams& robot, bool use_subgoal) {
+LocalMapConfig local_map_config_for(const config::RobotParams& robot, bool use_subgoal,
+                                    double clearance_margin_m) {
   LocalMapConfig c;
   c.grid = grid_config_for(robot);
   c.planner = planner_config_for(robot);
+  c.planner.inflation_margin_m = clearance_margin_m;
   c.use_subgoal = use_subgoal;
   return c;
 }

@@ -35,8 +35,12 @@ struct LocalMapConfig {
   bool use_subgoal = true;
 };
 
-// The grid's camera and the planner's footprint from `robot`, the rest at the defaults.
-LocalMapConfig local_map_config_for(const config::RobotParams& robot, bool use_subgoal);
+// The grid's camera and the planner's footprint from `robot`, the rest at the defaults; the
+// planner inflates by the footprint plus `clearance_margin_m`, the shield's margin, so that a
+// planned way is one the shield lets the robot drive (a planner inflating by the footprint
+// alone led the robot into gaps the shield then refused, where it turned to and fro).
+LocalMapConfig local_map_config_for(const config::RobotParams& robot, bool use_subgoal,
+                                    double clearance_margin_m);
 
 // What one frame leaves for the state and the shield.
 struct LocalMapView {

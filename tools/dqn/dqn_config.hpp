@@ -65,6 +65,8 @@ struct EnvConfig {
   // and footprint are filled from robot by NavEnv.
   bool use_grid = false;
   bool use_subgoal = false;
+  // The shield's margin on the grid (replaces shield.margin_m when use_grid).
+  double grid_margin_m = control::grid_shield_config().margin_m;
   ShapingConfig shaping{};
   // Action shield (firmware/control/action_shield.hpp) over the memory's points: the
   // policy (training and evaluation) may only take the actions it allows. Needs use_memory.

@@ -64,6 +64,9 @@ void declare_env_options(CLI::App& app, EnvOptions& o, const char* shield_preset
   cli::flag(app, "--grid", e.use_grid,
             "state's sectors from the rolling occupancy grid (replaces the sector memory; "
             "the shield rolls out against the grid)");
+  cli::value(app, "--grid-margin", e.grid_margin_m,
+             "with --grid: the shield's clearance beyond the footprint (also the planner's)",
+             {.unit = "m", .min = 0.0});
   cli::flag(app, "--subgoal", e.use_subgoal,
             "with --grid: the state's goal is the grid planner's subgoal when the way is "
             "blocked");
@@ -315,6 +318,7 @@ json train_report(const TrainOptions& o, const TrainResult& r) {
            {"use_memory", in.env.use_memory},
            {"use_grid", in.env.use_grid},
            {"use_subgoal", in.env.use_subgoal},
+           {"grid_margin_m", in.env.grid_margin_m},
            {"memory_horizon_s", in.env.memory.horizon_s},
            {"memory_stereo_baseline_m", in.env.memory.stereo_baseline_m},
            {"half_occlusion", in.env.obs.half_occlusion},
@@ -629,6 +633,7 @@ json eval_report(const EvalOptions& o, const EnvConfig& cfg, const EvalSummary& 
   j["use_memory"] = cfg.use_memory;
   j["use_grid"] = cfg.use_grid;
   j["use_subgoal"] = cfg.use_subgoal;
+  if (cfg.use_grid) j["grid_margin_m"] = cfg.grid_margin_m;
   j["memory"] = {{"horizon_s", cfg.memory.horizon_s},
                  {"keep_within_m", cfg.memory.keep_within_m},
                  {"stereo_baseline_m", cfg.memory.stereo_baseline_m}};

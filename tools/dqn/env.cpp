@@ -25,6 +25,7 @@ EnvConfig with_memory_geometry(EnvConfig c) {
     c.obs.band_readings = true;
     c.shield.contact_only_when_closer = true;
     c.shield.stop_when_blocked = true;
+    c.shield.margin_m = c.grid_margin_m;
   }
   return c;
 }
@@ -78,7 +79,7 @@ NavEnv::NavEnv(sim::World world, const EnvConfig& cfg, std::uint64_t seed,
       views_(shield_memory_config(cfg_)) {
   if (cfg_.use_grid) {
     map_ = std::make_unique<mapping::LocalMap>(
-        mapping::local_map_config_for(cfg_.robot, cfg_.use_subgoal));
+        mapping::local_map_config_for(cfg_.robot, cfg_.use_subgoal, cfg_.shield.margin_m));
   }
   if (!source_)
     source_ = std::make_unique<AnalyticObservation>(cfg_.robot, cfg_.state, cfg_.obs, cfg_.dynamic);

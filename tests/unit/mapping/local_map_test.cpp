@@ -28,7 +28,7 @@ CameraReadings nothing_seen() {
 }
 
 TEST(LocalMap, FreeWayTargetsTheGoal) {
-  auto map = std::make_unique<LocalMap>(local_map_config_for(config::kDefaultRobot, true));
+  auto map = std::make_unique<LocalMap>(local_map_config_for(config::kDefaultRobot, true, 0.0));
   const LocalMapView& v = map->update(nothing_seen(), {0.0, 0.0, 0.0}, 0.0, 3.0, 0.0);
   EXPECT_FALSE(v.subgoal_active);
   EXPECT_EQ(v.plan.status, PlanStatus::kStraight);
@@ -39,7 +39,7 @@ TEST(LocalMap, FreeWayTargetsTheGoal) {
 }
 
 TEST(LocalMap, BlockedWayTargetsASubgoalBesideTheWall) {
-  auto map = std::make_unique<LocalMap>(local_map_config_for(config::kDefaultRobot, true));
+  auto map = std::make_unique<LocalMap>(local_map_config_for(config::kDefaultRobot, true, 0.0));
   const CameraReadings wall = wall_ahead(1.5);
   const LocalMapView& v = map->update(wall, {0.0, 0.0, 0.0}, 0.0, 4.0, 0.0);
   ASSERT_TRUE(v.subgoal_active) << to_string(v.plan.status);
@@ -52,7 +52,7 @@ TEST(LocalMap, BlockedWayTargetsASubgoalBesideTheWall) {
 }
 
 TEST(LocalMap, SubgoalOffKeepsTheGoal) {
-  auto map = std::make_unique<LocalMap>(local_map_config_for(config::kDefaultRobot, false));
+  auto map = std::make_unique<LocalMap>(local_map_config_for(config::kDefaultRobot, false, 0.0));
   const LocalMapView& v = map->update(wall_ahead(1.5), {0.0, 0.0, 0.0}, 0.0, 4.0, 0.0);
   EXPECT_FALSE(v.subgoal_active);
   EXPECT_EQ(v.plan.status, PlanStatus::kNoMap);
@@ -61,7 +61,7 @@ TEST(LocalMap, SubgoalOffKeepsTheGoal) {
 }
 
 TEST(LocalMap, NonFiniteGoalIsAFailureNotASubgoal) {
-  auto map = std::make_unique<LocalMap>(local_map_config_for(config::kDefaultRobot, true));
+  auto map = std::make_unique<LocalMap>(local_map_config_for(config::kDefaultRobot, true, 0.0));
   const LocalMapView& v = map->update(wall_ahead(1.5), {0.0, 0.0, 0.0}, 0.0, NAN, 0.0);
   EXPECT_FALSE(v.subgoal_active);
   EXPECT_EQ(v.plan.status, PlanStatus::kBadInput);
@@ -69,7 +69,7 @@ TEST(LocalMap, NonFiniteGoalIsAFailureNotASubgoal) {
 }
 
 TEST(LocalMap, ResetForgetsTheWall) {
-  auto map = std::make_unique<LocalMap>(local_map_config_for(config::kDefaultRobot, true));
+  auto map = std::make_unique<LocalMap>(local_map_config_for(config::kDefaultRobot, true, 0.0));
   (void)map->update(wall_ahead(1.5), {0.0, 0.0, 0.0}, 0.0, 4.0, 0.0);
   map->reset();
   CameraReadings none;  // no reading at all: nothing cleared, nothing added
@@ -79,7 +79,7 @@ TEST(LocalMap, ResetForgetsTheWall) {
 }
 
 TEST(LocalMap, UpdateDoesNotAllocate) {
-  auto map = std::make_unique<LocalMap>(local_map_config_for(config::kDefaultRobot, true));
+  auto map = std::make_unique<LocalMap>(local_map_config_for(config::kDefaultRobot, true, 0.0));
   const CameraReadings wall = wall_ahead(1.5);
   ASSERT_TRUE(core::heap_monitor_active());
   const core::HeapRegion region;
