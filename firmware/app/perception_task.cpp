@@ -292,6 +292,8 @@ PerceptionTask::Choice PerceptionTask::choose(const control::PolicyState& state,
     }
     c.fallback = !shield.any_safe;
     c.reason = shield.reason;
+    const auto r = static_cast<std::size_t>(shield.reason);
+    if (r < counters_.shield_reasons.size()) ++counters_.shield_reasons[r];
   }
   control::ActionChoice choice = control::choose_action(c.q, cfg_.use_shield ? &shield : nullptr,
                                                         goal.heading_error_rad, cfg_.actions);

@@ -6,7 +6,9 @@
 //   distances, plus the dense band in fused mode) → camera sectors → SectorMemory (when
 //   configured) → 7-value state (goal from control's odometry pose) → frozen DQN →
 //   [action shield] → action → (v, ω) → Decision to control (DoubleBuffer); camera health to
-//   control.
+//   control. With a policy on the occupancy grid (its file's flags): the frame's depth
+//   readings → mapping::LocalMap (grid, sectors around the robot, subgoal) → the state (its
+//   goal the subgoal when the way is blocked) → DQN → the grid shield.
 // Every stage is timed on the profiling clock (real time, also under lockstep where the
 // firmware clock stands still while a job runs). Storage (frames, detector input, engine
 // arena, depth buffers) is fixed at init(); run() does not allocate. The frame → sectors
@@ -107,6 +109,8 @@ struct PerceptionCounters {
   std::uint64_t detections = 0;
   std::uint64_t decisions = 0;
   std::uint64_t skipped_frames = 0;  // frame-counter gaps (frames the camera made, unseen)
+  // Decisions per shield reason (control::ShieldReason), with the shield on.
+  std::array<std::uint64_t, control::kShieldReasonCount> shield_reasons{};
 };
 
 struct StageStats {

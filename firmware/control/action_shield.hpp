@@ -153,6 +153,7 @@ enum class ShieldReason : std::uint8_t {
   kStoppedBadPose,  // the pose was not finite: stopped (stop_when_blocked)
   kLatestContact,   // nothing free: the latest contact at the floor speed (the old fallback)
 };
+inline constexpr std::size_t kShieldReasonCount = 6;
 const char* to_string(ShieldReason r);
 
 struct ShieldResult {

@@ -240,6 +240,38 @@ void control_section(Json& j, const app::ControlTask& c, const RunParts& p) {
   latency(j, "end_to_end_latency", c.end_to_end());
 }
 
+// The local map's bad input and events per reason (the grid's, the planner's), totals.
+void local_map_section(Json& j, const mapping::LocalMap& m) {
+  const mapping::GridCounters& g = m.grid().counters();
+  j.open("local_map");
+  j.u64("frames", m.counters().frames);
+  j.u64("subgoal_frames", m.counters().subgoal_frames);
+  j.u64("plan_failures", m.counters().plan_failures);
+  j.open("grid");
+  j.u64("nonfinite_depth", g.nonfinite_depth);
+  j.u64("negative_depth", g.negative_depth);
+  j.u64("bad_column", g.bad_column);
+  j.u64("nonfinite_pose", g.nonfinite_pose);
+  j.u64("odometry_jumps", g.odometry_jumps);
+  j.u64("bad_time", g.bad_time);
+  j.u64("pose_outside_grid", g.pose_outside_grid);
+  j.u64("grid_resets", g.grid_resets);
+  j.u64("occupied_cells_at_end", static_cast<std::uint64_t>(m.grid().occupied_cells()));
+  j.close();
+  const mapping::PlannerCounters& p = m.planner().counters();
+  j.open("planner");
+  j.u64("calls", p.calls);
+  for (int s = 0; s < mapping::kPlanStatusCount; ++s)
+    j.u64(mapping::to_string(static_cast<mapping::PlanStatus>(s)),
+          p.by_status[static_cast<std::size_t>(s)]);
+  j.u64("goal_projected", p.goal_projected);
+  j.u64("goal_relocated", p.goal_relocated);
+  j.u64("start_relocated", p.start_relocated);
+  j.u64("expansions", p.expansions);
+  j.close();
+  j.close();
+}
+
 void perception_section(Json& j, const app::PerceptionTask& t, const exec::TaskStats* stats) {
   const app::PerceptionCounters& k = t.counters();
   j.open("perception");
@@ -268,6 +300,11 @@ void perception_section(Json& j, const app::PerceptionTask& t, const exec::TaskS
   latency(j, "policy", st.policy);
   latency(j, "total", st.total);
   j.close();
+  j.open("shield_reasons");
+  for (std::size_t r = 0; r < k.shield_reasons.size(); ++r)
+    j.u64(control::to_string(static_cast<control::ShieldReason>(r)), k.shield_reasons[r]);
+  j.close();
+  if (const mapping::LocalMap* m = t.local_map(); m != nullptr) local_map_section(j, *m);
   if (stats != nullptr) task(j, "task", *stats);
   j.close();
 }
