@@ -246,9 +246,11 @@ control::PolicyState PerceptionTask::policy_state(const hal::StereoFrameInfo& in
   target_x_m_ = cfg_.goal_x_m;
   target_y_m_ = cfg_.goal_y_m;
   if (cfg_.use_grid) {
+    const hal::TimeNs t0 = prof_.now_ns();
     pipeline_.readings(readings_);
     const mapping::LocalMapView& v = map_->update(readings_, {pose.x_m, pose.y_m, pose.yaw_rad},
                                                   t_capture_s, cfg_.goal_x_m, cfg_.goal_y_m);
+    map_update_ns_ = prof_.now_ns() - t0;
     if (snapshots_)
       snapshots_->after_frame(map_->grid(), t_capture_s, {pose.x_m, pose.y_m, pose.yaw_rad});
     control::SectorDistances sectors;
@@ -278,8 +280,10 @@ PerceptionTask::Choice PerceptionTask::choose(const control::PolicyState& state,
   c.q = policy_->q_values(state);
   control::ShieldResult shield;
   if (cfg_.use_shield && cfg_.use_grid) {
+    const hal::TimeNs t0 = prof_.now_ns();
     shield = mapping::shield_actions(map_->grid(), pose, goal.heading_error_rad, pose_.v_m_s,
                                      cfg_.actions, cfg_.shield, c.q, nullptr, pose_.omega_rad_s);
+    grid_shield_ns_ = prof_.now_ns() - t0;
   } else if (cfg_.use_shield) {
     shield = control::shield_actions(
         shield_memory_, pose, goal.heading_error_rad, pose_.v_m_s, cfg_.actions, cfg_.shield, c.q,
@@ -350,14 +354,18 @@ bool PerceptionTask::process(const hal::StereoFrameInfo& info, hal::TimeNs t_sta
   read_pose();
   const control::Pose2 pose = pose_.pose;
   control::GoalRelative goal;
+  map_update_ns_ = 0;
+  grid_shield_ns_ = 0;
   const control::PolicyState state = policy_state(info, pose, goal);
   hal::TimeNs t_next = prof_.now_ns();
-  stages_.state.record(t_next - t);
+  stages_.state.record(t_next - t - map_update_ns_);
   t = t_next;
 
   const Choice choice = choose(state, pose, goal);
   t_next = prof_.now_ns();
-  stages_.policy.record(t_next - t);
+  stages_.policy.record(t_next - t - grid_shield_ns_);
+  // The local map is a stage of its own in the timing budget (timing_budget.hpp).
+  if (cfg_.use_grid) stages_.local_map.record(map_update_ns_ + grid_shield_ns_);
 
   publish(info, state, pose, goal, choice);
   ++counters_.processed;

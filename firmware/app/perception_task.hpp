@@ -117,9 +117,10 @@ struct StageStats {
   exec::LatencyStats capture{};
   exec::LatencyStats rectify{};
   exec::LatencyStats detect{};
-  exec::LatencyStats depth{};  // per-box depth, then the bands or waiting for the helper's
-  exec::LatencyStats bands{};  // the dense bands alone (on the helper when there is one)
-  exec::LatencyStats state{};
+  exec::LatencyStats depth{};      // per-box depth, then the bands or waiting for the helper's
+  exec::LatencyStats bands{};      // the dense bands alone (on the helper when there is one)
+  exec::LatencyStats state{};      // without the local map's part
+  exec::LatencyStats local_map{};  // map update + grid shield (a policy on the grid only)
   exec::LatencyStats policy{};
   exec::LatencyStats total{};  // capture → decision published
 };
@@ -206,7 +207,9 @@ class PerceptionTask final : public exec::Runnable {
   std::unique_ptr<mapping::LocalMap> map_;  // use_grid: made at init (about 1 MB)
   std::unique_ptr<mapping::GridSnapshots> snapshots_;  // use_grid, snapshots on: made at init
   mapping::CameraReadings readings_{};                 // this frame's, for the grid
-  double target_x_m_ = 0.0;                            // the state's target this frame
+  hal::TimeNs map_update_ns_ = 0;   // this frame's LocalMap::update (stage local_map)
+  hal::TimeNs grid_shield_ns_ = 0;  // this frame's grid shield (stage local_map)
+  double target_x_m_ = 0.0;         // the state's target this frame
   double target_y_m_ = 0.0;
   hal::ImageGeometry geometry_{};
 

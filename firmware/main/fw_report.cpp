@@ -297,6 +297,7 @@ void perception_section(Json& j, const app::PerceptionTask& t, const exec::TaskS
   latency(j, "depth", st.depth);
   latency(j, "bands", st.bands);
   latency(j, "state", st.state);
+  if (t.local_map() != nullptr) latency(j, "local_map", st.local_map);
   latency(j, "policy", st.policy);
   latency(j, "total", st.total);
   j.close();

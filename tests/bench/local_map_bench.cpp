@@ -91,7 +91,8 @@ struct Runner {
       pc::with_robot(pc::grid_shield_config(), parallax::config::kDefaultRobot);
   pc::ActionConfig actions = pc::with_robot(pc::ActionConfig{}, parallax::config::kDefaultRobot);
   explicit Runner(double baseline_m) {
-    pm::LocalMapConfig c = pm::local_map_config_for(parallax::config::kDefaultRobot, true);
+    pm::LocalMapConfig c = pm::local_map_config_for(
+        parallax::config::kDefaultRobot, true, parallax::control::grid_shield_config().margin_m);
     c.grid.image_width_px = pb::kW;
     c.grid.stereo_baseline_m = baseline_m;
     map = std::make_unique<pm::LocalMap>(c);

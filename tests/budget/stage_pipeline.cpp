@@ -60,7 +60,8 @@ bool setup(Pipeline& p, const std::string& models_dir) {
   }
   // The local map and the grid shield as the perception task configures them for an
   // occupancy-grid policy with the subgoal flag (firmware/main/fw_config.cpp).
-  pmap::LocalMapConfig map_config = pmap::local_map_config_for(config::kDefaultRobot, true);
+  pmap::LocalMapConfig map_config = pmap::local_map_config_for(
+      config::kDefaultRobot, true, control::grid_shield_config().margin_m);
   map_config.grid.image_width_px = kW;
   map_config.grid.stereo_baseline_m = cal.baseline_m;
   p.map = std::make_unique<pmap::LocalMap>(map_config);
