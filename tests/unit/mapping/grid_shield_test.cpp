@@ -33,7 +33,14 @@ constexpr std::array<float, kActions> kPreferLeft{5, 3, 1, 0, 0};
 // The shield the firmware deploys on the memory (the old semantics: every sample within reach
 // touches, the latest contact creeps at the floor speed) and the grid's.
 constexpr ShieldConfig kOld = control::deployed_shield_config();
-constexpr ShieldConfig kGrid = control::grid_shield_config();
+// The scenes below are laid out for a 0.10 m margin (the memory shield's); the grid's own
+// margin is a parameter, the rules under test do not depend on it.
+constexpr ShieldConfig grid_shield_with_memory_margin() {
+  ShieldConfig c = control::grid_shield_config();
+  c.margin_m = kOld.margin_m;
+  return c;
+}
+constexpr ShieldConfig kGrid = grid_shield_with_memory_margin();
 
 // A grid that only ever gains occupied cells: no clearing (miss 0), no bodies, no decay, no
 // jump reset,

@@ -90,3 +90,40 @@ TEST(LocalMap, UpdateDoesNotAllocate) {
 
 }  // namespace
 }  // namespace parallax::mapping
+
+namespace parallax::mapping {
+namespace {
+
+// Bad input of every kind reaches the state as finite numbers, counted per reason.
+TEST(LocalMap, BadDepthsAnOdometryJumpAndAGoalInAWallAreCountedAndNeverNaN) {
+  auto map = std::make_unique<LocalMap>(local_map_config_for(config::kDefaultRobot, true, 0.06));
+  CameraReadings bad = wall_ahead(1.5);
+  bad.add_band(10.0F, 12.0F, NAN);
+  bad.add_band(20.0F, 22.0F, INFINITY);
+  bad.add_box(100.0F, 120.0F, -1.0F);
+  bad.add_box(NAN, 120.0F, 2.0F);
+  auto finite = [](const LocalMapView& v) {
+    bool ok = std::isfinite(v.target_x_m) && std::isfinite(v.target_y_m);
+    for (double d : v.sectors.nearest_m)
+      ok = ok && std::isfinite(d);
+    return ok;
+  };
+  EXPECT_TRUE(finite(map->update(bad, {0.0, 0.0, 0.0}, 0.0, 4.0, 0.0)));
+  const GridCounters& g = map->grid().counters();
+  EXPECT_EQ(g.nonfinite_depth, 2U);  // the band's NaN and inf
+  EXPECT_EQ(g.negative_depth, 1U);   // the box at −1 m
+  EXPECT_EQ(g.bad_column, 1U);       // the box's NaN column
+  // The goal inside the wall: the planner aims at the nearest free cell instead.
+  const LocalMapView& v = map->update(wall_ahead(1.5), {0.0, 0.0, 0.0}, 0.1, 1.62, 0.0);
+  EXPECT_TRUE(finite(v));
+  EXPECT_GE(map->planner().counters().goal_relocated, 1U);
+  // An odometry jump of 5 m resets the grid (counted); the view stays finite.
+  EXPECT_TRUE(finite(map->update(wall_ahead(1.5), {5.0, 0.0, 0.0}, 0.2, 4.0, 0.0)));
+  EXPECT_EQ(g.odometry_jumps, 1U);
+  // A goal far off the window is projected onto it.
+  EXPECT_TRUE(finite(map->update(wall_ahead(1.5), {5.0, 0.0, 0.0}, 0.3, 500.0, 0.0)));
+  EXPECT_GE(map->planner().counters().goal_projected, 1U);
+}
+
+}  // namespace
+}  // namespace parallax::mapping
