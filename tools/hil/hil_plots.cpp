@@ -195,7 +195,7 @@ std::string write_mission_map(const sim::World& world,
                          cv::Scalar(255, 255, 255));
     }
     char buf[96];
-    std::snprintf(buf, sizeof(buf), "subgoal active in %d decisions (%.1f s)", subgoal_decisions,
+    std::snprintf(buf, sizeof(buf), "subgoal in %d decisions (%.1f s)", subgoal_decisions,
                   subgoal_decisions / config::kDefaultRobot.camera.rate_hz);
     label(img, buf, {x0, ys}, 0.5, cv::Scalar(0, 0, 0));
     cv::circle(img, {x0 + 5, ys + 20}, 3, kSubgoal, cv::FILLED, cv::LINE_AA);
