@@ -247,6 +247,7 @@ void local_map_section(Json& j, const mapping::LocalMap& m) {
   j.u64("frames", m.counters().frames);
   j.u64("subgoal_frames", m.counters().subgoal_frames);
   j.u64("plan_failures", m.counters().plan_failures);
+  j.u64("tight_plans", m.counters().tight_plans);
   j.open("grid");
   j.u64("nonfinite_depth", g.nonfinite_depth);
   j.u64("negative_depth", g.negative_depth);

@@ -35,6 +35,16 @@ const LocalMapView& LocalMap::update(const CameraReadings& readings, const GridP
   }
   planner_.set_map(grid_);
   view_.plan = planner_.plan(robot, goal_x_m, goal_y_m);
+  if (view_.plan.status == PlanStatus::kNoPath || view_.plan.status == PlanStatus::kStartBlocked) {
+    planner_.set_inflation_margin_m(0.0);
+    planner_.set_map(grid_);
+    const PlanResult tight = planner_.plan(robot, goal_x_m, goal_y_m);
+    planner_.set_inflation_margin_m(cfg_.planner.inflation_margin_m);
+    if (has_subgoal(tight.status)) {
+      view_.plan = tight;
+      ++counters_.tight_plans;
+    }
+  }
   const PlanStatus s = view_.plan.status;
   if (s == PlanStatus::kReached || s == PlanStatus::kPartial) {
     view_.target_x_m = view_.plan.subgoal_x_m;

@@ -9,7 +9,11 @@
 // Per frame (update()): the readings go into the grid, which fades, recentres and casts them
 // from the pose; the sectors are read around the pose; with use_subgoal the planner snapshots
 // the grid and plans toward the mission goal (every frame: its expansion budget bounds the
-// work). The target the state and the shield steer to is the planner's subgoal when the
+// work). When the robot is enclosed in the map inflated by footprint + margin (no path, or
+// no unblocked start: it squeezed into a pocket whose mouth the margin closes), the planner
+// plans once more on the map inflated by the footprint alone, so the robot leaves the way it
+// came instead of steering at the goal through the pocket's end (counted: tight_plans).
+// The target the state and the shield steer to is the planner's subgoal when the
 // straight way is blocked (PlanStatus kReached or kPartial) and the mission goal otherwise,
 // also when planning fails (the failure is counted per reason and the robot keeps steering
 // to the goal, with the shield still in charge of contact).
@@ -55,6 +59,7 @@ struct LocalMapCounters {
   std::uint32_t frames = 0;
   std::uint32_t subgoal_frames = 0;  // frames whose target was a subgoal
   std::uint32_t plan_failures = 0;   // frames whose plan gave no subgoal (per reason: planner)
+  std::uint32_t tight_plans = 0;     // frames planned again with the footprint alone
 };
 
 class LocalMap {

@@ -139,6 +139,10 @@ SubgoalPlanner::SubgoalPlanner(const PlannerConfig& c) : cfg_(sanitized(c)) {
   });
 }
 
+void SubgoalPlanner::set_inflation_margin_m(double margin_m) {
+  cfg_.inflation_margin_m = std::isfinite(margin_m) ? std::clamp(margin_m, 0.0, 0.5) : 0.0;
+}
+
 void SubgoalPlanner::set_map(const OccupancyGrid& grid) {
   const GridConfig& gc = grid.config();
   res_ = gc.resolution_m;

@@ -135,6 +135,9 @@ class SubgoalPlanner {
   // does not hold kGridCells states or res_m is not positive and finite.
   bool set_map_cells(std::span<const CellState> cells, int origin_ix, int origin_iy, double res_m);
 
+  // The inflation margin the next set_map() uses (clamped to [0, 0.5] m; non-finite: 0).
+  void set_inflation_margin_m(double margin_m);
+
   // Plan from the robot's axle centre toward (goal_x_m, goal_y_m), both in the odometry frame.
   PlanResult plan(const GridPose& robot, double goal_x_m, double goal_y_m);
 

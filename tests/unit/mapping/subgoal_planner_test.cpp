@@ -91,6 +91,26 @@ TEST(SubgoalPlanner, InflationBlocksTheFootprintAroundAnOccupiedCell) {
   EXPECT_FALSE(p->blocked_at(1.025, 0.025 - 0.30));
 }
 
+// The inflation margin is a setting of the next set_map(): a gap that the margin closes is
+// open on the footprint alone (LocalMap's plan once more when the robot is enclosed).
+TEST(SubgoalPlanner, ASmallerInflationMarginOpensAGapAtTheNextMap) {
+  Map m;
+  m.set(1.025, 0.025, CellState::kOccupied);
+  PlannerConfig c;
+  c.inflation_margin_m = 0.1;
+  auto p = planner_on(m, c);
+  const double probe_x = 1.025 + 0.25;  // 0.25 m off: inside 0.20 + 0.10, outside 0.20
+  EXPECT_TRUE(p->blocked_at(probe_x, 0.025));
+  p->set_inflation_margin_m(0.0);
+  EXPECT_TRUE(p->blocked_at(probe_x, 0.025));  // not before the next map
+  ASSERT_TRUE(p->set_map_cells(m.cells, kOrigin, kOrigin, kRes));
+  EXPECT_FALSE(p->blocked_at(probe_x, 0.025));
+  p->set_inflation_margin_m(NAN);  // refused as 0
+  EXPECT_EQ(p->config().inflation_margin_m, 0.0);
+  p->set_inflation_margin_m(3.0);  // clamped
+  EXPECT_EQ(p->config().inflation_margin_m, 0.5);
+}
+
 TEST(SubgoalPlanner, AStraightCorridorGivesTheGoalOnTheStraightLine) {
   Map m;
   m.wall(-1.0, 0.6, 4.0, 0.6);
