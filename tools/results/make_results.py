@@ -64,7 +64,7 @@ def load_reports(root):
     with open(os.path.join(root, "docs", "reports", "manifest.json"), encoding="utf-8") as f:
         manifest = json.load(f)
     prefix = {"demo": "D", "hil": "H", "policy": "P", "policy_rendered": "R", "policy_train": "N",
-              "perception": "E", "latency": "L", "dds": "T", "faults": "F"}
+              "perception": "E", "latency": "L", "dds": "T", "faults": "F", "localmap": "M"}
     count = {}
     by_section = {}
     for entry in manifest["reports"]:
@@ -301,6 +301,101 @@ def section_training(reports):
     return out + ([""] + n if n else [])
 
 
+LOCALMAP_SCENARIOS = (  # scenario, worlds prefix, what it is, targets of the grid DQN
+    ("static", "random", "random 6×6 worlds with 8 obstacles, 60 s",
+     {"success": 0.98, "collision": 0.01, "path_ratio": 1.15}),
+    ("clutter", "clutter", "clutter courses (`clutter:SEED`, the generator's defaults), 100 s",
+     {"success": 0.95, "collision": 0.02}),
+)
+HIL_POINTS = 0.03  # HIL lockstep within 3 points of the analytic rates
+
+
+def localmap_kind(r, d):
+    """(controller, state, run) of an eval-policy report or a parallax-soak summary."""
+    if "per_mission" in d:  # the summary names no controller: the manifest entry does
+        return r["controller"], r["state"], "HIL"
+    state = "grid" if d.get("use_grid") else ("memory" if d.get("use_memory") else "camera")
+    return d["controller"], state, "analytic"
+
+
+def localmap_row(r, d):
+    ctrl, state, run = localmap_kind(r, d)
+    n = d["episodes"] if run == "analytic" else d["missions"]
+    some = d["success_rate"] > 0  # medians are over the successes
+    return (r.ref, f"{ctrl.upper()}, {state}", run, pct(d["success_rate"]),
+            f"{pct(d['collision_rate'])} ({pct(d['at_fault_collision_rate'])})",
+            pct(d["timeout_rate"]), f"{d['time_to_goal_s_median']:.1f} s" if some else "–",
+            f"{d['path_ratio_median']:.3f}" if some else "–", n, r.commit())
+
+
+def verdict(ok):
+    return "met" if ok else "**not met**"
+
+
+def localmap_targets(name, goals, ana, hil):
+    """One line: the issue's targets for a scenario beside the grid DQN's measured values."""
+    r, d = ana
+    parts = [f"success ≥ {100 * goals['success']:.0f} %: {pct(d['success_rate'])}, "
+             f"{verdict(d['success_rate'] >= goals['success'])}",
+             f"collisions ≤ {100 * goals['collision']:.0f} %: {pct(d['collision_rate'])}, "
+             f"{verdict(d['collision_rate'] <= goals['collision'])}"]
+    if "path_ratio" in goals:
+        parts.append(f"path ratio ≤ {goals['path_ratio']:.2f}: {d['path_ratio_median']:.3f}, "
+                     f"{verdict(d['path_ratio_median'] <= goals['path_ratio'])}")
+    text = f"Targets, {name} (DQN, grid, {r.ref}): " + "; ".join(parts)
+    if hil:
+        h, hd = hil
+        gaps = {k: abs(hd[f"{k}_rate"] - d[f"{k}_rate"])
+                for k in ("success", "collision", "timeout")}
+        clean = hd["deadline_misses_total"] == 0 and hd["heap_allocs_after_init_total"] == 0
+        text += (f"; HIL ({h.ref}) within {100 * HIL_POINTS:.0f} points of analytic: "
+                 + ", ".join(f"{k} {100 * g:.1f}" for k, g in gaps.items())
+                 + f" points, {verdict(all(g <= HIL_POINTS + 1e-9 for g in gaps.values()))}"
+                 f"; HIL deadline misses {int(hd['deadline_misses_total'])}, allocations "
+                 f"after init {int(hd['heap_allocs_after_init_total'])}, {verdict(clean)}")
+        if not hd.get("complete", True):
+            text += f" ({hd['missions']} of {hd['missions_requested']} missions: incomplete)"
+    return para(text + ".")
+
+
+def section_localmap(reports):
+    out = ["## Local map (occupancy grid + subgoal)", ""]
+    out += para("`eval-policy` (analytic observation, as in Policy) and `parallax-soak` "
+                "(lockstep HIL, as in HIL on unseen worlds) per scenario. DQN, grid: "
+                "`models/policy_dqn_grid.pxpl`, whose header selects the rolling occupancy "
+                "grid's sectors, the subgoal and the grid shield; DQN, memory: "
+                "`models/policy_dqn.pxpl` on the sector memory; APF and DWA: `--grid "
+                "--subgoal --shield`, the same grid state, subgoal and shield. Collision: all "
+                "collisions (at fault in brackets); to goal, path: the median time to goal and "
+                "path ratio over the successes; n: episodes "
+                "(analytic) or missions (HIL). The targets are the grid DQN's."
+                + ("" if not any(r.get("drop") for r in reports) else
+                   " Reports are kept without their per-episode arrays (the manifest's `drop`: "
+                   + ", ".join(sorted({f"`{k}`" for r in reports for k in r.get("drop", [])}))
+                   + "; the page reads the rates and medians).")) + [""]
+    used = []
+    for name, prefix, what, goals in LOCALMAP_SCENARIOS:
+        mine = [(r, r.json()) for r in reports]
+        mine = [(r, d) for r, d in mine if d["worlds"].split(":")[0] == prefix]
+        if not mine:
+            continue
+        used += [r for r, _ in mine]
+        worlds = sorted({d["worlds"] for r, d in mine if "per_mission" not in d})
+        hil = [(r, d) for r, d in mine if "per_mission" in d]
+        seeds = [f"`{w}`" for w in worlds] + [f"HIL {soak_range(d)}" for _, d in hil]
+        out += para(f"{name.capitalize()}: {what} ({', '.join(seeds)}).") + [""]
+        out += table(["ref", "controller", "run", "success", "collision (at fault)",
+                      "timeout", "to goal", "path", "n", "commit"],
+                     [localmap_row(r, d) for r, d in mine]) + [""]
+        ana = [(r, d) for r, d in mine if localmap_kind(r, d) == ("dqn", "grid", "analytic")]
+        hil = [(r, d) for r, d in hil if localmap_kind(r, d)[:2] == ("dqn", "grid")]
+        if ana:
+            out += localmap_targets(name, goals, ana[0], hil[0] if hil else None) + [""]
+    out += reproduce(used)
+    n = notes(used)
+    return out + ([""] + n if n else [])
+
+
 def section_perception(reports):
     rows = []
     for r in reports:
@@ -473,6 +568,18 @@ def section_summary(s):
             n, rate = pooled(dqn, "dqn")
             rows.append((f"policy, {what}, {n} episodes", f"success {pct(rate['goal'])}, "
                          f"collision {pct(rate['collision'])}", dqn))
+    if "localmap" in s:
+        for name, prefix, _, _ in LOCALMAP_SCENARIOS:
+            rs = [r for r in s["localmap"] if r.json()["worlds"].split(":")[0] == prefix]
+            for r in rs:
+                d = r.json()
+                kind = localmap_kind(r, d)
+                if kind[:2] == ("dqn", "grid"):
+                    n = d["episodes"] if kind[2] == "analytic" else d["missions"]
+                    what = "episodes" if kind[2] == "analytic" else "HIL missions"
+                    rows.append((f"local map, grid DQN, {name}, {n} {what}",
+                                 f"success {pct(d['success_rate'])}, collision "
+                                 f"{pct(d['collision_rate'])}", [r]))
     if "perception" in s:
         m = [r.json()["map50_int8"] for r in s["perception"]]
         rows.append((f"detector int8 mAP@0.5, {len(m)} seeds", f"{min(m):.3f}–{max(m):.3f}",
@@ -515,6 +622,8 @@ def generate(root):
     if "policy" in s or "policy_rendered" in s or "policy_train" in s:
         parts.append(section_policy(s.get("policy", []), s.get("policy_rendered", []),
                                     s.get("policy_train", [])))
+    if "localmap" in s:
+        parts.append(section_localmap(s["localmap"]))
     if "perception" in s:
         parts.append(section_perception(s["perception"]))
     if "latency" in s or "dds" in s:
@@ -548,14 +657,22 @@ def write_manifest(path, manifest):
         f.write("\n".join(lines) + "\n")
 
 
-def copy_report(src, dst, root):
+def copy_report(src, dst, root, drop=()):
     """Copies a report, the checkout's absolute paths in it made relative to the repository
-    (a report names the programs and models it ran; the machine's folders are no figure)."""
+    (a report names the programs and models it ran; the machine's folders are no figure).
+    drop: top-level keys of a JSON report left out (per-episode arrays the page does not
+    read, which would not fit the folder's budget)."""
     with open(src, "rb") as f:
         data = f.read()
     prefix = (os.path.abspath(root).rstrip("/") + "/").encode()
+    data = data.replace(prefix, b"")
+    if drop:
+        d = json.loads(data)
+        for key in drop:
+            d.pop(key, None)
+        data = (json.dumps(d, indent=1, sort_keys=True, ensure_ascii=False) + "\n").encode()
     with open(dst, "wb") as f:
-        f.write(data.replace(prefix, b""))
+        f.write(data)
 
 
 def take(root, names):
@@ -598,13 +715,14 @@ def take(root, names):
                     os.remove(old)
                 dest = os.path.dirname(os.path.join(reports, e["files"]))
                 for src in fresh:
-                    copy_report(src, os.path.join(dest, os.path.basename(src)), root)
+                    copy_report(src, os.path.join(dest, os.path.basename(src)), root,
+                                e.get("drop", ()))
                 print(f"took {len(fresh)} reports from {e['output']}")
             else:
                 src = os.path.join(root, e["output"])
                 if not os.path.isfile(src):
                     sys.exit(f"make_results: {e['output']} is missing: run `{e['command']}`")
-                copy_report(src, os.path.join(reports, e["file"]), root)
+                copy_report(src, os.path.join(reports, e["file"]), root, e.get("drop", ()))
                 print(f"took {e['output']} → docs/reports/{e['file']}")
             e["commit"], e["commit_from"] = head, "run"
             if e["output"] in e["command"]:
