@@ -19,6 +19,7 @@ add_library(parallax_sim_world STATIC
   crowd_world.cpp
   walkers.cpp
   clutter_world.cpp
+  world_spec.cpp
   dead_ends.cpp
   make_world.cpp
   map_image.cpp)

@@ -3,7 +3,6 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
-#include <charconv>
 #include <cmath>
 #include <numbers>
 #include <set>
@@ -13,6 +12,7 @@
 #include "sim_hal/world/rng.hpp"
 #include "sim_hal/world/text_format.hpp"
 #include "sim_hal/world/validate.hpp"
+#include "sim_hal/world/world_spec.hpp"
 
 namespace parallax::sim {
 namespace {
@@ -40,13 +40,6 @@ constexpr double kStructureGap_m = 0.3;
 constexpr double kClumpsPerM2 = 0.12;  // at density 1
 constexpr double kPostsPerM2 = 0.15;   // single posts at density 1
 constexpr int kPlacementTries = 30;
-
-template <typename T>
-bool parse_number(const std::string& s, T& out) {
-  const char* end = s.data() + s.size();
-  const auto [ptr, ec] = std::from_chars(s.data(), end, out);
-  return ec == std::errc() && ptr == end;
-}
 
 // The floor footprint of a one-part obstacle (every obstacle this generator makes).
 Footprint footprint_of_obstacle(const Obstacle& o) {
@@ -457,27 +450,18 @@ std::string first_gap_violation(const World& w, const GapRule& rule) {
 
 ClutterSpec parse_clutter_spec(const std::string& spec) {
   ClutterSpec out;
-  const std::string prefix = "clutter:";
-  if (spec.rfind(prefix, 0) != 0) {
-    out.error = "\"" + spec + "\": a clutter course spec starts with \"clutter:\"";
+  const SpecHead head = parse_spec_head(spec, "clutter:", "clutter course");
+  if (!head.error.empty()) {
+    out.error = head.error;
     return out;
   }
-  std::vector<std::string> items;
-  const std::string rest = spec.substr(prefix.size());
-  for (std::size_t pos = 0;;) {
-    const std::size_t comma = rest.find(',', pos);
-    items.push_back(rest.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos));
-    if (comma == std::string::npos) break;
-    pos = comma + 1;
-  }
+  const std::vector<std::string>& items = head.items;
   ClutterOptions o;
+  o.seed = head.seed;
   auto fail = [&](const std::string& what) {
     out.error = spec + ": " + what;
     return out;
   };
-  if (!parse_number(items[0], o.seed)) {
-    return fail("seed must be a non-negative integer, got \"" + items[0] + "\"");
-  }
   struct Key {
     const char* name;
     double* value;

@@ -1,7 +1,6 @@
 #include "sim_hal/world/crowd_world.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <numbers>
 #include <set>
@@ -11,6 +10,7 @@
 #include "sim_hal/world/rng.hpp"
 #include "sim_hal/world/text_format.hpp"
 #include "sim_hal/world/validate.hpp"
+#include "sim_hal/world/world_spec.hpp"
 
 namespace parallax::sim {
 namespace {
@@ -18,13 +18,6 @@ namespace {
 using Vec = Eigen::Vector2d;
 constexpr int kPlacementTries = 200;  // per walker, before the attempt is abandoned
 constexpr double kStartGap_m = 0.05;  // between two walkers' bounding circles at t = 0
-
-template <typename T>
-bool parse_number(const std::string& s, T& out) {
-  const char* end = s.data() + s.size();
-  const auto [ptr, ec] = std::from_chars(s.data(), end, out);
-  return ec == std::errc() && ptr == end;
-}
 
 std::optional<World> draw(const CrowdWorldOptions& o, Rng& rng) {
   World w;
@@ -75,27 +68,18 @@ std::optional<World> draw(const CrowdWorldOptions& o, Rng& rng) {
 
 CrowdSpec parse_crowd_spec(const std::string& spec) {
   CrowdSpec out;
-  const std::string prefix = "crowd:";
-  if (spec.rfind(prefix, 0) != 0) {
-    out.error = "\"" + spec + "\": a crowd world spec starts with \"crowd:\"";
+  const SpecHead head = parse_spec_head(spec, "crowd:", "crowd world");
+  if (!head.error.empty()) {
+    out.error = head.error;
     return out;
   }
-  std::vector<std::string> items;
-  const std::string rest = spec.substr(prefix.size());
-  for (std::size_t pos = 0;;) {
-    const std::size_t comma = rest.find(',', pos);
-    items.push_back(rest.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos));
-    if (comma == std::string::npos) break;
-    pos = comma + 1;
-  }
+  const std::vector<std::string>& items = head.items;
   CrowdWorldOptions o;
+  o.seed = head.seed;
   auto fail = [&](const std::string& what) {
     out.error = spec + ": " + what;
     return out;
   };
-  if (!parse_number(items[0], o.seed)) {
-    return fail("seed must be a non-negative integer, got \"" + items[0] + "\"");
-  }
   std::set<std::string> seen;
   for (std::size_t i = 1; i < items.size(); ++i) {
     const std::size_t eq = items[i].find('=');

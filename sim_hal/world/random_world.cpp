@@ -1,7 +1,6 @@
 #include "sim_hal/world/random_world.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -10,6 +9,7 @@
 #include "sim_hal/world/rng.hpp"
 #include "sim_hal/world/text_format.hpp"
 #include "sim_hal/world/validate.hpp"
+#include "sim_hal/world/world_spec.hpp"
 
 namespace parallax::sim {
 namespace {
@@ -21,13 +21,6 @@ constexpr double kObstacleGap_m = 0.02;  // ... and from each other (bounding ci
 constexpr double kEndGap_m = 0.30;       // robot circle to any obstacle at start and goal
 constexpr int kPlacementTries = 60;      // per obstacle, before the attempt is abandoned
 const double kRobotRadius_m = RobotDisc{}.radius_m;
-
-template <typename T>
-bool parse_number(const std::string& s, T& out) {
-  const char* end = s.data() + s.size();
-  const auto [ptr, ec] = std::from_chars(s.data(), end, out);
-  return ec == std::errc() && ptr == end;
-}
 
 double segment_point_distance_m(const Vec& a, const Vec& b, const Vec& p) {
   const Vec ab = b - a;
@@ -174,27 +167,18 @@ std::optional<World> draw(const RandomWorldOptions& o, Rng& rng) {
 
 RandomSpec parse_random_spec(const std::string& spec) {
   RandomSpec out;
-  const std::string prefix = "random:";
-  if (spec.rfind(prefix, 0) != 0) {
-    out.error = "\"" + spec + "\": a random world spec starts with \"random:\"";
+  const SpecHead head = parse_spec_head(spec, "random:", "random world");
+  if (!head.error.empty()) {
+    out.error = head.error;
     return out;
   }
-  std::vector<std::string> items;
-  std::string rest = spec.substr(prefix.size());
-  for (std::size_t pos = 0;;) {
-    const std::size_t comma = rest.find(',', pos);
-    items.push_back(rest.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos));
-    if (comma == std::string::npos) break;
-    pos = comma + 1;
-  }
+  const std::vector<std::string>& items = head.items;
   RandomWorldOptions o;
+  o.seed = head.seed;
   auto fail = [&](const std::string& what) {
     out.error = spec + ": " + what;
     return out;
   };
-  if (!parse_number(items[0], o.seed)) {
-    return fail("seed must be a non-negative integer, got \"" + items[0] + "\"");
-  }
   for (std::size_t i = 1; i < items.size(); ++i) {
     const std::string& item = items[i];
     const std::size_t eq = item.find('=');
