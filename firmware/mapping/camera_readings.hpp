@@ -4,17 +4,25 @@
 // so that the firmware's stereo pipeline (perception::camera_readings) and the training
 // tool's analytic camera (tools/dqn) feed the grid the same way.
 //
+// Each box carries what the detector called it (BoxKind): the grid takes every box alike,
+// while the local map, with LocalMapConfig::exclude_people, hands person boxes to the person
+// tracker instead of the grid (docs/person-tracker.md).
+//
 // Units: columns in full-resolution left-image pixels (inclusive spans, any order), depth Z
 // in metres along the optical axis from the left eye. Fixed capacity; no heap.
 #pragma once
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 
 namespace parallax::mapping {
 
 inline constexpr std::size_t kMaxBandReadings = 1024;  // dense band + near band columns
 inline constexpr std::size_t kMaxBoxReadings = 64;
+
+// What a box reading is: a person (the detector's person class) or any other obstacle.
+enum class BoxKind : std::uint8_t { kObstacle = 0, kPerson = 1 };
 
 struct ColumnReading {
   float u_left_px = 0.0F;
@@ -27,6 +35,7 @@ struct CameraReadings {
   std::size_t band_count = 0;
   std::array<ColumnReading, kMaxBoxReadings> boxes{};
   std::size_t box_count = 0;
+  std::array<BoxKind, kMaxBoxReadings> box_kind{};  // boxes[i]'s kind
   std::size_t dropped = 0;  // readings beyond the capacity (not stored)
 
   void clear() {
@@ -43,11 +52,13 @@ struct CameraReadings {
     band[band_count++] = {u_left_px, u_right_px, depth_m};
     return true;
   }
-  bool add_box(float u_left_px, float u_right_px, float depth_m) {
+  bool add_box(float u_left_px, float u_right_px, float depth_m,
+               BoxKind kind = BoxKind::kObstacle) {
     if (box_count >= boxes.size()) {
       ++dropped;
       return false;
     }
+    box_kind[box_count] = kind;
     boxes[box_count++] = {u_left_px, u_right_px, depth_m};
     return true;
   }

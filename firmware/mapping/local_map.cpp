@@ -1,5 +1,9 @@
 #include "firmware/mapping/local_map.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <span>
+
 namespace parallax::mapping {
 
 LocalMapConfig local_map_config_for(const config::RobotParams& robot, bool use_subgoal,
@@ -9,22 +13,69 @@ LocalMapConfig local_map_config_for(const config::RobotParams& robot, bool use_s
   c.planner = planner_config_for(robot);
   c.planner.inflation_margin_m = clearance_margin_m;
   c.use_subgoal = use_subgoal;
+  c.tracker = person_tracker_config_for(c.grid);
   return c;
 }
 
-LocalMap::LocalMap(const LocalMapConfig& c) : cfg_(c), grid_(c.grid), planner_(c.planner) {}
+LocalMap::LocalMap(const LocalMapConfig& c)
+    : cfg_(c), grid_(c.grid), planner_(c.planner), tracker_(c.tracker) {}
 
 void LocalMap::reset() {
   grid_.reset();
+  tracker_.reset();
   view_ = {};
+}
+
+void LocalMap::add_readings_without_people(const CameraReadings& readings) {
+  const std::span<const PersonSpan> people = tracker_.person_spans();
+  const double tol = cfg_.person_depth_tolerance_m;
+  const std::size_t nb = std::min(readings.band_count, readings.band.size());
+  for (std::size_t i = 0; i < nb; ++i) {
+    const ColumnReading& b = readings.band[i];
+    bool person = false;
+    if (b.depth_m > 0.0F) {
+      const float lo = std::min(b.u_left_px, b.u_right_px);
+      const float hi = std::max(b.u_left_px, b.u_right_px);
+      for (const PersonSpan& p : people) {
+        if (lo <= p.u_right_px && p.u_left_px <= hi && std::fabs(b.depth_m - p.depth_m) <= tol) {
+          person = true;
+          break;
+        }
+      }
+    }
+    if (person) {
+      ++counters_.person_columns_cleared;
+      (void)grid_.add_clear_column(b.u_left_px, b.u_right_px, b.depth_m);
+    } else {
+      (void)grid_.add_band_column(b.u_left_px, b.u_right_px, b.depth_m);
+    }
+  }
+  const std::size_t nx = std::min(readings.box_count, readings.boxes.size());
+  for (std::size_t i = 0; i < nx; ++i) {
+    if (readings.box_kind[i] == BoxKind::kPerson) {
+      ++counters_.person_boxes_excluded;
+      continue;
+    }
+    (void)grid_.add_box(readings.boxes[i].u_left_px, readings.boxes[i].u_right_px,
+                        readings.boxes[i].depth_m);
+  }
 }
 
 const LocalMapView& LocalMap::update(const CameraReadings& readings, const GridPose& robot,
                                      double t_s, double goal_x_m, double goal_y_m) {
   ++counters_.frames;
   grid_.begin_frame();
-  grid_.add_readings(readings);
-  grid_.integrate(robot, t_s);
+  if (cfg_.exclude_people) {
+    tracker_.update(readings, robot, t_s);
+    add_readings_without_people(readings);
+    const std::uint32_t jumps = grid_.counters().odometry_jumps;
+    grid_.integrate(robot, t_s);
+    // The grid forgot everything at an odometry jump; the tracks, in the same frame, too.
+    if (grid_.counters().odometry_jumps != jumps) tracker_.reset();
+  } else {
+    grid_.add_readings(readings);
+    grid_.integrate(robot, t_s);
+  }
   view_.sectors = grid_.sectors(robot);
   view_.target_x_m = goal_x_m;
   view_.target_y_m = goal_y_m;

@@ -19,7 +19,7 @@
 // to the goal, with the shield still in charge of contact).
 //
 // Frames and units: odometry frame (x forward at start, y left, yaw CCW, radians), metres,
-// seconds. Fixed capacity: the grid and the planner are members (about 1 MB: construct once
+// seconds. Fixed capacity: the grid, the planner and the person tracker are members (about 1 MB: construct once
 // at init, statically or on the heap). No allocation, no exceptions.
 #pragma once
 
@@ -28,6 +28,7 @@
 #include "firmware/config/robot_params.hpp"
 #include "firmware/mapping/camera_readings.hpp"
 #include "firmware/mapping/occupancy_grid.hpp"
+#include "firmware/mapping/person_tracker.hpp"
 #include "firmware/mapping/subgoal_planner.hpp"
 
 namespace parallax::mapping {
@@ -37,6 +38,15 @@ struct LocalMapConfig {
   PlannerConfig planner{};
   // Plan a subgoal (the policy file's kPolicyFlagSubgoal); off: the target is the goal.
   bool use_subgoal = true;
+  // Keep people out of the static grid (docs/person-tracker.md): the person tracker runs on
+  // the frame's person boxes; person boxes are not added to the grid, and the band columns
+  // inside a confirmed person's columns whose depth is within person_depth_tolerance_m of
+  // the person's only clear the cells up to the person (no hit). Off (the default): every
+  // reading goes into the grid as it is and the tracker does not run, as the shipped
+  // policies were trained.
+  bool exclude_people = false;
+  double person_depth_tolerance_m = 0.5;
+  PersonTrackerConfig tracker{};  // its camera: local_map_config_for() sets the grid's
 };
 
 // The grid's camera and the planner's footprint from `robot`, the rest at the defaults; the
@@ -60,6 +70,10 @@ struct LocalMapCounters {
   std::uint32_t subgoal_frames = 0;  // frames whose target was a subgoal
   std::uint32_t plan_failures = 0;   // frames whose plan gave no subgoal (per reason: planner)
   std::uint32_t tight_plans = 0;     // frames planned again with the footprint alone
+  // exclude_people: person boxes kept out of the grid, and band columns that only cleared
+  // up to a confirmed person.
+  std::uint32_t person_boxes_excluded = 0;
+  std::uint32_t person_columns_cleared = 0;
 };
 
 class LocalMap {
@@ -76,6 +90,8 @@ class LocalMap {
   [[nodiscard]] const LocalMapView& view() const { return view_; }
   [[nodiscard]] const OccupancyGrid& grid() const { return grid_; }
   [[nodiscard]] const SubgoalPlanner& planner() const { return planner_; }
+  // The person tracker (runs only with exclude_people).
+  [[nodiscard]] const PersonTracker& tracker() const { return tracker_; }
   [[nodiscard]] const LocalMapCounters& counters() const { return counters_; }
   [[nodiscard]] const LocalMapConfig& config() const { return cfg_; }
 
@@ -83,6 +99,9 @@ class LocalMap {
   LocalMapConfig cfg_;
   OccupancyGrid grid_;
   SubgoalPlanner planner_;
+  PersonTracker tracker_;
+  void add_readings_without_people(const CameraReadings& readings);
+
   LocalMapView view_{};
   LocalMapCounters counters_{};
 };

@@ -139,6 +139,7 @@ void OccupancyGrid::reset() {
 
 void OccupancyGrid::begin_frame() {
   std::fill_n(ray_depth_m_.begin(), cfg_.ray_count, kNoReading);
+  std::fill_n(ray_clear_only_.begin(), cfg_.ray_count, std::uint8_t{0});
 }
 
 bool OccupancyGrid::accept_depth(double depth_m, bool zero_means_empty) {
@@ -168,10 +169,13 @@ bool OccupancyGrid::bin_span(double u_left_px, double u_right_px, int& first, in
   return true;
 }
 
-void OccupancyGrid::take(int first, int last, float depth_m) {
+void OccupancyGrid::take(int first, int last, float depth_m, bool clear_only) {
   for (int i = first; i <= last; ++i) {
     float& d = ray_depth_m_[static_cast<std::size_t>(i)];
-    if (d < 0.0F || depth_m < d) d = depth_m;
+    if (d < 0.0F || depth_m < d) {
+      d = depth_m;
+      ray_clear_only_[static_cast<std::size_t>(i)] = clear_only ? 1 : 0;
+    }
   }
 }
 
@@ -195,6 +199,14 @@ bool OccupancyGrid::add_box(double u_left_px, double u_right_px, double depth_m)
   int last = 0;
   if (!accept_depth(depth_m, false) || !bin_span(u_left_px, u_right_px, first, last)) return false;
   take(first, last, static_cast<float>(depth_m));
+  return true;
+}
+
+bool OccupancyGrid::add_clear_column(double u_left_px, double u_right_px, double depth_m) {
+  int first = 0;
+  int last = 0;
+  if (!accept_depth(depth_m, false) || !bin_span(u_left_px, u_right_px, first, last)) return false;
+  take(first, last, static_cast<float>(depth_m), true);
   return true;
 }
 
@@ -345,8 +357,9 @@ void OccupancyGrid::cast_rays(const GridPose& robot) {
 void OccupancyGrid::cast_one(double eye_x, double eye_y, double c, double s, int ray) {
   const auto r = static_cast<std::size_t>(ray);
   const double d = ray_depth_m_[r];
-  const bool hit = d < cfg_.max_depth_m;
-  const double z_end = hit ? d : cfg_.empty_range_m;
+  const bool clear_only = ray_clear_only_[r] != 0;
+  const bool hit = !clear_only && d < cfg_.max_depth_m;
+  const double z_end = hit ? d : (clear_only ? std::min(d, cfg_.empty_range_m) : cfg_.empty_range_m);
   if (!(z_end > 0.0)) return;
   const double lat = z_end * plan_[r].tan_lateral;
   const double end_x = eye_x + c * z_end - s * lat;
@@ -363,6 +376,7 @@ void OccupancyGrid::cast_one(double eye_x, double eye_y, double c, double s, int
       mark(lx, ly, kMarkHit);
       return false;
     }
+    if (is_end && clear_only) return false;
     if (t >= t_clear) mark(lx, ly, kMarkMiss);
     return true;
   });

@@ -160,6 +160,12 @@ class OccupancyGrid {
   void add_band(std::span<const float> nearest_m, int scale);
   // A detected box's depth Z (m, > 0) over its columns.
   bool add_box(double u_left_px, double u_right_px, double depth_m);
+  // Free space up to depth Z (m, > 0) over the columns, with no hit at its end: what the
+  // camera saw there is not part of the static map (a tracked person stands there, see
+  // LocalMapConfig::exclude_people). The cells before it are cleared as a band reading's
+  // are; the cell at the depth itself is left alone. A nearer reading of the same ray wins,
+  // as for any reading. Returns false if refused (counted as above).
+  bool add_clear_column(double u_left_px, double u_right_px, double depth_m);
   // Every reading of `r` (band columns, then boxes); refused ones are counted as above.
   void add_readings(const CameraReadings& r);
   // Fades, recentres on `robot` and casts the frame's rays from the eye at time t_s, then
@@ -210,7 +216,7 @@ class OccupancyGrid {
   };
   bool accept_depth(double depth_m, bool zero_means_empty);
   bool bin_span(double u_left_px, double u_right_px, int& first, int& last);
-  void take(int first, int last, float depth_m);
+  void take(int first, int last, float depth_m, bool clear_only = false);
   void decay(double t_s);
   void recentre(int robot_ix, int robot_iy);
   void clear_column(int lx);
@@ -243,6 +249,7 @@ class OccupancyGrid {
 
   std::array<RayPlan, kMaxRays> plan_{};
   std::array<float, kMaxRays> ray_depth_m_{};  // < 0: no reading; kEmptyRay: nothing seen
+  std::array<std::uint8_t, kMaxRays> ray_clear_only_{};  // 1: the reading clears, no hit
   std::array<std::int8_t, kGridCells> logodds_{};
   // Per-frame marks (0 none, 1 miss, 2 hit) and the slots they touched.
   std::array<std::uint8_t, kGridCells> mark_{};

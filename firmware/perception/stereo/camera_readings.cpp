@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 
 namespace parallax::perception {
 
@@ -12,7 +13,10 @@ void camera_readings(const StereoFrameDepth& frame, const Detections& detections
   for (std::size_t i = 0; i < n; ++i) {
     if (!frame.boxes[i].ok()) continue;
     const Detection& d = detections.items[i];
-    (void)out.add_box(d.x0, d.x1, frame.boxes[i].distance_m);
+    const mapping::BoxKind kind = d.class_id == static_cast<std::uint8_t>(DetectorClass::kPerson)
+                                      ? mapping::BoxKind::kPerson
+                                      : mapping::BoxKind::kObstacle;
+    (void)out.add_box(d.x0, d.x1, frame.boxes[i].distance_m, kind);
   }
   if (frame.mode != DepthMode::kFused) return;
   struct Source {

@@ -12,7 +12,8 @@ namespace parallax::perception {
 // Clears `out`, then fills it from `frame` and the detections it was measured for:
 //   - boxes: every box with a measurement (BoxDepth::ok()) over its detection's columns
 //     [x0, x1] at its distance, the same columns accumulate_sectors() gives it (detections
-//     are in full-resolution left-image pixels, the frame's own). A box without a
+//     are in full-resolution left-image pixels, the frame's own), of kind kPerson for the
+//     detector's person class and kObstacle otherwise. A box without a
 //     measurement (kOccluded included) adds nothing: absence is not evidence of free space.
 //   - fused mode, the dense band (status kOk): every column, 0 included (the band looked
 //     there and saw nothing within its range; the grid clears such a ray);
