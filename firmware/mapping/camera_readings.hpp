@@ -36,7 +36,7 @@ struct CameraReadings {
   std::array<ColumnReading, kMaxBoxReadings> boxes{};
   std::size_t box_count = 0;
   std::array<BoxKind, kMaxBoxReadings> box_kind{};  // boxes[i]'s kind
-  std::size_t dropped = 0;  // readings beyond the capacity (not stored)
+  std::size_t dropped = 0;                          // readings beyond the capacity (not stored)
 
   void clear() {
     band_count = 0;

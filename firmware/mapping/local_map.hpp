@@ -19,8 +19,8 @@
 // to the goal, with the shield still in charge of contact).
 //
 // Frames and units: odometry frame (x forward at start, y left, yaw CCW, radians), metres,
-// seconds. Fixed capacity: the grid, the planner and the person tracker are members (about 1 MB: construct once
-// at init, statically or on the heap). No allocation, no exceptions.
+// seconds. Fixed capacity: the grid, the planner and the person tracker are members (about 1 MB:
+// construct once at init, statically or on the heap). No allocation, no exceptions.
 #pragma once
 
 #include <cstdint>

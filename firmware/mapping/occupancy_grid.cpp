@@ -359,7 +359,8 @@ void OccupancyGrid::cast_one(double eye_x, double eye_y, double c, double s, int
   const double d = ray_depth_m_[r];
   const bool clear_only = ray_clear_only_[r] != 0;
   const bool hit = !clear_only && d < cfg_.max_depth_m;
-  const double z_end = hit ? d : (clear_only ? std::min(d, cfg_.empty_range_m) : cfg_.empty_range_m);
+  const double z_end =
+      hit ? d : (clear_only ? std::min(d, cfg_.empty_range_m) : cfg_.empty_range_m);
   if (!(z_end > 0.0)) return;
   const double lat = z_end * plan_[r].tan_lateral;
   const double end_x = eye_x + c * z_end - s * lat;

@@ -248,7 +248,7 @@ class OccupancyGrid {
   mutable GridCounters counters_{};
 
   std::array<RayPlan, kMaxRays> plan_{};
-  std::array<float, kMaxRays> ray_depth_m_{};  // < 0: no reading; kEmptyRay: nothing seen
+  std::array<float, kMaxRays> ray_depth_m_{};            // < 0: no reading; kEmptyRay: nothing seen
   std::array<std::uint8_t, kMaxRays> ray_clear_only_{};  // 1: the reading clears, no hit
   std::array<std::int8_t, kGridCells> logodds_{};
   // Per-frame marks (0 none, 1 miss, 2 hit) and the slots they touched.

@@ -228,8 +228,8 @@ void PersonTracker::associate(std::size_t n_det, double t_s) {
   for (std::size_t i = 0; i < count_; ++i) {
     const Track& t = tracks_[i];
     const Mat2 pp = t.p.topLeftCorner<2, 2>();
-    const double reach_m = cfg_.max_speed_mps * std::max(t_s - t.last_seen_t_s, 0.0) +
-                           cfg_.jump_slack_m;
+    const double reach_m =
+        cfg_.max_speed_mps * std::max(t_s - t.last_seen_t_s, 0.0) + cfg_.jump_slack_m;
     for (std::size_t j = 0; j < n_det; ++j) {
       const Measurement& m = det_[j];
       const Vec2 y = m.z - t.x.head<2>();
@@ -311,8 +311,7 @@ bool PersonTracker::project(const GridPose& robot, double x_m, double y_m, float
   return std::isfinite(u_c);
 }
 
-void PersonTracker::age_unseen(const CameraReadings& readings, const GridPose& robot,
-                               double dt_s) {
+void PersonTracker::age_unseen(const CameraReadings& readings, const GridPose& robot, double dt_s) {
   const double w = cfg_.image_width_px;
   const std::size_t nb = std::min(readings.band_count, readings.band.size());
   const std::size_t nx = std::min(readings.box_count, readings.boxes.size());
@@ -329,12 +328,14 @@ void PersonTracker::age_unseen(const CameraReadings& readings, const GridPose& r
     const auto nearer = static_cast<float>(face - cfg_.occlusion_margin_m);
     for (std::size_t k = 0; visible && k < nb; ++k) {
       const ColumnReading& b = readings.band[k];
-      if (b.depth_m > 0.0F && b.depth_m < nearer && spans_overlap(b.u_left_px, b.u_right_px, lo, hi))
+      if (b.depth_m > 0.0F && b.depth_m < nearer &&
+          spans_overlap(b.u_left_px, b.u_right_px, lo, hi))
         visible = false;
     }
     for (std::size_t k = 0; visible && k < nx; ++k) {
       const ColumnReading& b = readings.boxes[k];
-      if (b.depth_m > 0.0F && b.depth_m < nearer && spans_overlap(b.u_left_px, b.u_right_px, lo, hi))
+      if (b.depth_m > 0.0F && b.depth_m < nearer &&
+          spans_overlap(b.u_left_px, b.u_right_px, lo, hi))
         visible = false;
     }
     t.in_view = visible;

@@ -76,8 +76,8 @@ struct PersonTrackerConfig {
   double max_speed_mps = 2.5;
   double jump_slack_m = 0.5;
   // Lifecycle.
-  int confirm_hits = 3;     // M: hits needed ...
-  int confirm_window = 5;   // ... within a tentative track's first N frames (M ≤ N ≤ 32)
+  int confirm_hits = 3;    // M: hits needed ...
+  int confirm_window = 5;  // ... within a tentative track's first N frames (M ≤ N ≤ 32)
   double max_missed_visible_s = 0.6;  // confirmed, should be seen, is not: deleted after
   double max_coast_s = 2.0;           // unseen for this long (any reason): deleted
   double max_position_sigma_m = 3.0;  // position sigma (sqrt of the larger eigenvalue)
@@ -103,7 +103,7 @@ struct Track {
   int hits = 0;                   // frames with a detection, since birth
   bool seen = false;              // updated by a detection this frame
   bool in_view = false;           // predicted in the view this frame (and not hidden)
-  int detection = -1;  // this frame's accepted person box that updated it (-1: none)
+  int detection = -1;             // this frame's accepted person box that updated it (-1: none)
   [[nodiscard]] double x_m() const { return x(0); }
   [[nodiscard]] double y_m() const { return x(1); }
   [[nodiscard]] double vx_mps() const { return x(2); }
@@ -130,15 +130,15 @@ struct TrackerCounters {
   std::uint32_t bad_column = 0;          // refused: columns not finite or off the image
   std::uint32_t detections_dropped = 0;  // beyond kMaxPersonDetections in one frame
   std::uint32_t births = 0;
-  std::uint32_t births_dropped = 0;      // no free track (at kMaxTracks)
+  std::uint32_t births_dropped = 0;  // no free track (at kMaxTracks)
   std::uint32_t confirmations = 0;
-  std::uint32_t tentative_deleted = 0;   // never confirmed
-  std::uint32_t deleted_missed = 0;      // confirmed, missed in view for max_missed_visible_s
-  std::uint32_t deleted_coasted = 0;     // unseen for max_coast_s
-  std::uint32_t deleted_uncertain = 0;   // position sigma beyond max_position_sigma_m
-  std::uint32_t jumps_refused = 0;       // pairs inside the gate, farther than a person walks
-  std::uint32_t nonfinite_pose = 0;      // frame dropped
-  std::uint32_t bad_time = 0;            // time NaN / inf or going back: frame not predicted
+  std::uint32_t tentative_deleted = 0;  // never confirmed
+  std::uint32_t deleted_missed = 0;     // confirmed, missed in view for max_missed_visible_s
+  std::uint32_t deleted_coasted = 0;    // unseen for max_coast_s
+  std::uint32_t deleted_uncertain = 0;  // position sigma beyond max_position_sigma_m
+  std::uint32_t jumps_refused = 0;      // pairs inside the gate, farther than a person walks
+  std::uint32_t nonfinite_pose = 0;     // frame dropped
+  std::uint32_t bad_time = 0;           // time NaN / inf or going back: frame not predicted
   std::uint32_t resets = 0;
 };
 
@@ -178,8 +178,8 @@ class PersonTracker {
   void prune();
   // Predicted face depth (m) and image span of a point in the odometry frame; false when
   // it is behind the eye.
-  bool project(const GridPose& robot, double x_m, double y_m, float& u_left_px,
-               float& u_right_px, float& face_depth_m) const;
+  bool project(const GridPose& robot, double x_m, double y_m, float& u_left_px, float& u_right_px,
+               float& face_depth_m) const;
 
   PersonTrackerConfig cfg_;
   double fx_px_ = 1.0;

@@ -1,5 +1,5 @@
-# Unit tests of firmware/mapping (host and aarch64 under qemu), plus the grid benchmark
-# (tests/bench/occupancy_grid_bench.cpp). Wired in by tests/CMakeLists.txt.
+# Unit tests of firmware/mapping (host and aarch64 under qemu), plus the grid, planner and
+# person-tracker benchmarks (tests/bench/). Wired in by tests/CMakeLists.txt.
 add_executable(parallax_mapping_tests
   grid_ray_test.cpp
   occupancy_grid_test.cpp
@@ -23,5 +23,9 @@ if(PARALLAX_BUILD_BENCH)
   add_executable(parallax_bench_subgoal_planner
                  ${CMAKE_CURRENT_SOURCE_DIR}/../../bench/subgoal_planner_bench.cpp)
   target_link_libraries(parallax_bench_subgoal_planner PRIVATE parallax_mapping
+                        benchmark::benchmark)
+  add_executable(parallax_bench_person_tracker
+                 ${CMAKE_CURRENT_SOURCE_DIR}/../../bench/person_tracker_bench.cpp)
+  target_link_libraries(parallax_bench_person_tracker PRIVATE parallax_mapping
                         benchmark::benchmark)
 endif()

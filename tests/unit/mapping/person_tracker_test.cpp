@@ -7,9 +7,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <random>
-#include <cstdio>
 #include <vector>
 
 #include "firmware/core/heap_monitor.hpp"
@@ -367,9 +367,8 @@ TEST(PersonTracker, UpdateDoesNotAllocate) {
   std::vector<CameraReadings> frames;
   for (int k = 0; k < 30; ++k) {
     const double t = k * kFrame_s;
-    frames.push_back(render({0.0, 0.0, 0.0},
-                            {{3.0, 1.5 - t}, {4.0, -1.5 + t}, {2.0, 0.5}, {4.5, 0.2 * t}}, {},
-                            &rng));
+    frames.push_back(render(
+        {0.0, 0.0, 0.0}, {{3.0, 1.5 - t}, {4.0, -1.5 + t}, {2.0, 0.5}, {4.5, 0.2 * t}}, {}, &rng));
   }
   ASSERT_TRUE(core::heap_monitor_active());
   const core::HeapRegion region;
@@ -411,7 +410,8 @@ WalkResult walk_through_map(bool exclude_people) {
     const Person p{2.5, 1.2 - 1.2 * t};
     path.push_back(p);
     (void)map->update(render(robot, {p}, {post}, &rng), robot, t, 4.0, 0.0);
-    if (k >= 4) out.occupied_at_person_after_confirm += occupied_within(map->grid(), p.x_m, p.y_m, 0.35);
+    if (k >= 4)
+      out.occupied_at_person_after_confirm += occupied_within(map->grid(), p.x_m, p.y_m, 0.35);
   }
   for (const Person& p : path)
     out.occupied_on_path_at_end += occupied_within(map->grid(), p.x_m, p.y_m, 0.3);
@@ -445,8 +445,7 @@ TEST(LocalMapPeople, UpdateWithExcludePeopleDoesNotAllocate) {
   ASSERT_TRUE(core::heap_monitor_active());
   const core::HeapRegion region;
   for (int k = 0; k < 20; ++k)
-    (void)map->update(frames[static_cast<std::size_t>(k)], {0.0, 0.0, 0.0}, k * kFrame_s, 4.0,
-                      0.0);
+    (void)map->update(frames[static_cast<std::size_t>(k)], {0.0, 0.0, 0.0}, k * kFrame_s, 4.0, 0.0);
   EXPECT_EQ(region.allocations(), 0U);
   EXPECT_EQ(map->tracker().confirmed_count(), 1U);
 }

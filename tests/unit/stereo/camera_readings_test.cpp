@@ -68,6 +68,27 @@ Frame fused_frame() {
   return f;
 }
 
+// Each box carries its detection's kind: the person class becomes kPerson, box and pillar
+// kObstacle (the grid takes both alike; the local map's exclude_people tells them apart).
+TEST(CameraReadings, BoxesCarryThePersonKind) {
+  Frame f = fused_frame();
+  f.depth.boxes[1] = measured(3.0F);
+  f.dets.items[0].class_id = static_cast<std::uint8_t>(DetectorClass::kPerson);
+  f.dets.items[1].class_id = static_cast<std::uint8_t>(DetectorClass::kPillar);
+  f.dets.items[2] = box(10.0F, 30.0F);
+  f.dets.items[2].class_id = static_cast<std::uint8_t>(DetectorClass::kBox);
+  f.depth.boxes[2] = measured(4.0F);
+  f.dets.count = 3;
+  f.depth.box_count = 3;
+  mapping::CameraReadings r;
+  camera_readings(f.depth, f.dets, r);
+  ASSERT_EQ(r.box_count, 3U);
+  EXPECT_EQ(r.box_kind[0], mapping::BoxKind::kPerson);
+  EXPECT_EQ(r.box_kind[1], mapping::BoxKind::kObstacle);
+  EXPECT_EQ(r.box_kind[2], mapping::BoxKind::kObstacle);
+  EXPECT_FLOAT_EQ(r.boxes[0].depth_m, 2.0F);
+}
+
 TEST(CameraReadings, FusedFrameGivesMeasuredBoxesEveryBandColumnAndNearBandObstacles) {
   const Frame f = fused_frame();
   mapping::CameraReadings r;
