@@ -17,8 +17,23 @@ LocalMapConfig local_map_config_for(const config::RobotParams& robot, bool use_s
   return c;
 }
 
+namespace {
+
+// The tracker sees through the grid's camera, whatever camera fields its own config holds
+// (the perception task sets the grid's image width after local_map_config_for()).
+PersonTrackerConfig tracker_on_grid_camera(const LocalMapConfig& c) {
+  PersonTrackerConfig t = c.tracker;
+  const PersonTrackerConfig cam = person_tracker_config_for(c.grid);
+  t.image_width_px = cam.image_width_px;
+  t.hfov_rad = cam.hfov_rad;
+  t.mount_forward_m = cam.mount_forward_m;
+  return t;
+}
+
+}  // namespace
+
 LocalMap::LocalMap(const LocalMapConfig& c)
-    : cfg_(c), grid_(c.grid), planner_(c.planner), tracker_(c.tracker) {}
+    : cfg_(c), grid_(c.grid), planner_(c.planner), tracker_(tracker_on_grid_camera(c)) {}
 
 void LocalMap::reset() {
   grid_.reset();

@@ -46,7 +46,7 @@ struct LocalMapConfig {
   // policies were trained.
   bool exclude_people = false;
   double person_depth_tolerance_m = 0.5;
-  PersonTrackerConfig tracker{};  // its camera: local_map_config_for() sets the grid's
+  PersonTrackerConfig tracker{};  // its camera fields are ignored: the grid's are used
 };
 
 // The grid's camera and the planner's footprint from `robot`, the rest at the defaults; the

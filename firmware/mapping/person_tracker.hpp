@@ -50,9 +50,9 @@ struct PersonTrackerConfig {
   // Motion model: continuous white-noise acceleration, per axis, of this power spectral
   // density (m²/s³): the velocity's variance grows by this much per second unseen (σ 0.7
   // m/s after 1 s), the position's by a third of it times t³. Walkers change speed or
-  // heading by about 1 m/s within a second or two. With stereo depth noise of about 0.1 m at
-  // 3 m, 0.5 gave the smallest velocity error on a straight walk short of a lag after turns
-  // (docs/person-tracker.md has the figures for 0.25, 0.5, 1 and 2).
+  // heading by about 1 m/s within a second or two; a smaller value smooths the velocity
+  // but narrows the gate for a person who stops or dodges (docs/person-tracker.md has the
+  // figures for 0.25, 0.5, 1 and 2).
   double accel_psd_m2_per_s3 = 0.5;
   double initial_speed_sigma_mps = 1.5;  // a new track's velocity sigma (walking pace)
   // Measurement: stereo depth sigma grows with the square of the depth (disparity noise),

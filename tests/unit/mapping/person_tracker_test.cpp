@@ -484,3 +484,22 @@ TEST(LocalMapPeople, DefaultIgnoresBoxKinds) {
 
 }  // namespace
 }  // namespace parallax::mapping
+
+namespace parallax::mapping {
+namespace {
+
+// The local map's tracker sees through the grid's camera even when the grid's is changed
+// after local_map_config_for() (as the perception task sets the image width).
+TEST(LocalMapPeople, TrackerUsesTheGridsCamera) {
+  LocalMapConfig cfg = local_map_config_for(config::kDefaultRobot, false, 0.0);
+  cfg.grid.image_width_px = 640;
+  cfg.grid.mount_forward_m = 0.2;
+  cfg.tracker.image_width_px = 100;
+  auto map = std::make_unique<LocalMap>(cfg);
+  EXPECT_EQ(map->tracker().config().image_width_px, 640);
+  EXPECT_DOUBLE_EQ(map->tracker().config().mount_forward_m, 0.2);
+  EXPECT_DOUBLE_EQ(map->tracker().config().hfov_rad, map->grid().config().hfov_rad);
+}
+
+}  // namespace
+}  // namespace parallax::mapping
