@@ -16,7 +16,8 @@ add_library(parallax_hal_linux STATIC
   linux/open_can_bus.cpp
   linux/v4l2_stereo_camera.cpp
   linux/realtime.cpp
-  linux/key_file.cpp)
+  linux/key_file.cpp
+  linux/counter_file.cpp)
 target_link_libraries(parallax_hal_linux PUBLIC parallax_hal)
 
 # hal/sim_link: the firmware's link to the simulator (its side of parallax-sim's channels):

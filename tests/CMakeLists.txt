@@ -14,6 +14,7 @@ add_executable(parallax_unit_tests
   unit/can/messages_test.cpp
   unit/can/candump_format_test.cpp
   unit/can/secoc_test.cpp
+  unit/can/secoc_sync_test.cpp
   unit/can/key_holder_test.cpp
   unit/core/crc32_test.cpp
   unit/core/heap_monitor_test.cpp
@@ -52,7 +53,8 @@ if(NOT PARALLAX_FIRMWARE_ONLY)
   add_executable(parallax_hal_linux_tests
     host/v4l2_stereo_camera_test.cpp
     host/realtime_test.cpp
-    host/key_file_test.cpp)
+    host/key_file_test.cpp
+    host/counter_file_test.cpp)
   target_link_libraries(parallax_hal_linux_tests PRIVATE parallax_hal_linux GTest::gtest
                         GTest::gtest_main)
   gtest_discover_tests(parallax_hal_linux_tests DISCOVERY_MODE PRE_TEST)

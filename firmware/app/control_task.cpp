@@ -46,7 +46,9 @@ ControlTask::ControlTask(const ControlConfig& config, hal::Clock& clock, hal::Ca
       telemetry_(telemetry),
       inbox_({can::ids::kWheelFbLeft, can::ids::kWheelFbRight, can::ids::kEStop,
               can::ids::kHeartbeatLeft, can::ids::kHeartbeatRight, can::ids::kOperatorReset}),
-      odo_(config.odometry) {}
+      odo_(config.odometry) {
+  (void)cmd_secoc_.start_trip(1);  // set_command_trip replaces it at init
+}
 
 std::uint32_t ControlTask::e2e_errors() const {
   return inbox_.counters().e2e_rejected;
@@ -259,6 +261,17 @@ void ControlTask::send_command(hal::TimeNs now_ns, const control::BodyVelocity& 
       control::to_wheels(current_, cfg_.limits.wheel_radius_m, cfg_.limits.track_width_m);
   last_cmd_ =
       can::WheelCommand{enabled ? ws.left_rad_s : 0.0, enabled ? ws.right_rad_s : 0.0, enabled};
+  if (cmd_secoc_.sync_due()) {
+    // Before the command that follows it: a controller that (re)started takes the sync and
+    // then this command (firmware/can/SECOC.md, "Trips and synchronisation").
+    hal::CanFrame sync;
+    (void)cmd_secoc_.make_sync(sync);  // unkeyed: zero MAC, as the commands (counted there)
+    if (bus_.send(sync) == hal::CanStatus::kOk) {
+      ++counters_.syncs_sent;
+    } else {
+      ++counters_.send_errors;
+    }
+  }
   hal::CanFrame cmd = can::encode(last_cmd_);
   if (!cmd_secoc_.protect(cmd)) ++counters_.commands_unauthenticated;
   if (bus_.send(cmd) == hal::CanStatus::kOk) {

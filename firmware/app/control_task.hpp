@@ -9,8 +9,9 @@
 //   3. SafetyInputs → SafetySupervisor::step;
 //   4. the newest Decision (DoubleBuffer from perception) → (v, ω) × speed_scale → zero at
 //      the goal or for a stale decision → clamp_velocity + ramp_velocity → wheel speeds →
-//      WHEEL_CMD with E2E counter and CRC → send. When the supervisor does not enable the
-//      wheels: zero speed with the enable bit off, and the ramp state reset to zero;
+//      WHEEL_CMD, authenticated (SecOC; a SECOC_SYNC first when one is due: the trip's
+//      first cycle, then every 128th freshness value) → send. When the supervisor does not enable
+//      the wheels: zero speed with the enable bit off, and the ramp state reset to zero;
 //   5. telemetry records into the SPSC queue (never blocks; a full queue drops and counts).
 // Mission end: goal reached by odometry → the robot is stopped → after stop_hold_cycles
 // the host is asked to stop. Nothing allocates after construction.
@@ -65,6 +66,7 @@ struct ControlCounters {
   std::uint64_t commands_enabled = 0;
   std::uint64_t send_errors = 0;
   std::uint64_t commands_unauthenticated = 0;  // sent without a valid MAC (no key)
+  std::uint64_t syncs_sent = 0;                // SECOC_SYNC frames sent
   std::uint64_t decisions_used = 0;            // distinct decisions that reached a wheel command
   std::uint64_t decisions_stale = 0;           // cycles whose newest decision was too old
   std::uint64_t telemetry_dropped = 0;         // records the full queue refused
@@ -97,6 +99,11 @@ class ControlTask final : public exec::Runnable {
     const bool cmd = cmd_secoc_.set_key(key);
     return reset_secoc_.set_key(key) && cmd;
   }
+  // Init: this run's SecOC trip (firmware/can/SECOC.md: one more than the last run's, from
+  // non-volatile storage); the commands' freshness starts at the trip's first value. Without
+  // it the trip is 1, so a restarted firmware is refused until the controllers restart too.
+  bool set_command_trip(std::uint32_t trip) { return cmd_secoc_.start_trip(trip); }
+  [[nodiscard]] std::uint32_t command_trip() const { return cmd_secoc_.trip(); }
 
   // Init only: the clock time at which the run ends (time limit).
   void set_end_time(hal::TimeNs t_ns) { cfg_.end_time_ns = t_ns; }

@@ -25,6 +25,7 @@ struct MessageSpec {
 namespace ids {
 inline constexpr std::uint32_t kEStop = 0x080;
 inline constexpr std::uint32_t kOperatorReset = 0x090;
+inline constexpr std::uint32_t kSecOcSync = 0x0A0;
 inline constexpr std::uint32_t kWheelCmd = 0x100;
 inline constexpr std::uint32_t kWheelFbLeft = 0x181;
 inline constexpr std::uint32_t kWheelFbRight = 0x182;
@@ -61,6 +62,12 @@ inline constexpr std::array kOperatorReset{
     SignalSpec{"Freshness", 33, 7, BO::kLittleEndian, false, 1, 0, 0, 127, ""},
     SignalSpec{"MAC", 40, 24, BO::kLittleEndian, false, 1, 0, 0, 16777215, ""},
 };
+// WHEEL_CMD's freshness synchronisation (SECOC.md, "Trips and synchronisation"): the
+// sender's freshness value >> 7 (its low 7 bits are 0) and the MAC over the full value.
+inline constexpr std::array kSecOcSync{
+    SignalSpec{"Freshness", 0, 40, BO::kLittleEndian, false, 1, 0, 0, 1099511627775.0, ""},
+    SignalSpec{"MAC", 40, 24, BO::kLittleEndian, false, 1, 0, 0, 16777215, ""},
+};
 inline constexpr std::array kWheelFb{
     kCrc,
     kCounter,
@@ -82,9 +89,10 @@ inline constexpr std::array kHeartbeat{
 };
 }  // namespace sig
 
-inline constexpr std::array<MessageSpec, 7> kMessages{{
+inline constexpr std::array<MessageSpec, 8> kMessages{{
     {"ESTOP", "EStop", ids::kEStop, 4, "FW", 0x0A80, 0, sig::kEStop},
     {"OP_RESET", "OpReset", ids::kOperatorReset, 8, "OP", 0, 0, sig::kOperatorReset},  // SecOC
+    {"SECOC_SYNC", "SecOcSync", ids::kSecOcSync, 8, "FW", 0, 1270, sig::kSecOcSync},   // SecOC
     {"WHEEL_CMD", "WheelCmd", ids::kWheelCmd, 8, "FW", 0, 10, sig::kWheelCmd},         // SecOC
     {"WHEEL_FB_L", "WheelFbL", ids::kWheelFbLeft, 8, "MCL", 0x0B81, 10, sig::kWheelFb},
     {"WHEEL_FB_R", "WheelFbR", ids::kWheelFbRight, 8, "MCR", 0x0B82, 10, sig::kWheelFb},

@@ -18,6 +18,15 @@ static_assert(wheel_cmd_signal(3).name == "Freshness" &&
 static_assert(wheel_cmd_signal(4).name == "MAC" &&
               wheel_cmd_signal(4).start_bit == 8 * kSecOcMacOffset &&
               wheel_cmd_signal(4).length == 8 * kSecOcMacBytes);
+// SECOC_SYNC: the announced value's bits 7..46 in bytes 0..4, the MAC where WHEEL_CMD has it.
+static_assert(sig::kSecOcSync[0].name == "Freshness" && sig::kSecOcSync[0].start_bit == 0 &&
+              sig::kSecOcSync[0].length == 8 * kSecOcSyncValueBytes);
+static_assert(sig::kSecOcSync[1].name == "MAC" &&
+              sig::kSecOcSync[1].start_bit == 8 * kSecOcMacOffset &&
+              sig::kSecOcSync[1].length == 8 * kSecOcMacBytes);
+static_assert(kSecOcSyncValueBytes == kSecOcMacOffset);
+static_assert(secoc_trip_start(kSecOcMaxTrip + 1) >> kSecOcFreshnessTxBits ==
+              std::uint64_t{1} << (8 * kSecOcSyncValueBytes));
 
 constexpr std::uint64_t kLowMask = kSecOcFreshnessTxModulo - 1;
 
@@ -45,12 +54,54 @@ std::uint8_t secoc_freshness_tx(const hal::CanFrame& frame) {
   return static_cast<std::uint8_t>(frame.data[kSecOcAuthenticBytes - 1] >> 1);
 }
 
+std::uint64_t secoc_sync_freshness(const hal::CanFrame& frame) {
+  std::uint64_t v = 0;
+  for (std::size_t i = 0; i < kSecOcSyncValueBytes; ++i)
+    v |= std::uint64_t{frame.data[i]} << (8 * i);
+  return v << kSecOcFreshnessTxBits;
+}
+
+bool SecOcSender::start_trip(std::uint32_t trip) {
+  if (trip == 0 || trip > kSecOcMaxTrip) return false;
+  trip_ = trip;
+  next_ = secoc_trip_start(trip);
+  return true;
+}
+
+bool SecOcSender::in_trip(std::uint64_t fv) const {
+  return trip_ == 0 || secoc_trip_of(fv) == trip_;
+}
+
+bool SecOcSender::sync_due() const {
+  return trip_ != 0 && (next_ & kLowMask) == 0;
+}
+
 bool SecOcSender::protect(hal::CanFrame& frame) {
   const std::uint64_t fv = next_++;
   std::uint8_t& b = frame.data[kSecOcAuthenticBytes - 1];
   b = static_cast<std::uint8_t>((b & kSecOcAuthenticLastByteMask) | ((fv & kLowMask) << 1));
-  CmacTag tag;
-  const bool ok = cmac_.compute(secoc_mac_input(frame, fv), tag);  // zero tag on failure
+  CmacTag tag{};
+  // A value past the trip's end would be the next start's: never used (zero tag).
+  const bool ok = in_trip(fv) && cmac_.compute(secoc_mac_input(frame, fv), tag);
+  if (!ok) tag.fill(0);  // zero tag on failure
+  for (std::size_t i = 0; i < kSecOcMacBytes; ++i)
+    frame.data[kSecOcMacOffset + i] = tag[i];
+  return ok;
+}
+
+bool SecOcSender::make_sync(hal::CanFrame& frame) {
+  const std::uint64_t fv = next_++;
+  frame = hal::CanFrame{};
+  frame.can_id = ids::kSecOcSync;
+  frame.len = hal::kCanMaxDlen;
+  const std::uint64_t announced = fv >> kSecOcFreshnessTxBits;
+  for (std::size_t i = 0; i < kSecOcSyncValueBytes; ++i)
+    frame.data[i] = static_cast<std::uint8_t>(announced >> (8 * i));
+  CmacTag tag{};
+  // Only a value whose low bits are 0 can be announced whole; sync_due() says when.
+  const bool ok =
+      (fv & kLowMask) == 0 && in_trip(fv) && cmac_.compute(secoc_mac_input(frame, fv), tag);
+  if (!ok) tag.fill(0);
   for (std::size_t i = 0; i < kSecOcMacBytes; ++i)
     frame.data[kSecOcMacOffset + i] = tag[i];
   return ok;
@@ -70,6 +121,8 @@ const char* to_string(SecOcStatus s) {
       return "bad_frame";
     case SecOcStatus::kLockedOut:
       return "locked_out";
+    case SecOcStatus::kNotSynced:
+      return "not_synced";
   }
   return "?";
 }
@@ -104,6 +157,9 @@ SecOcStatus SecOcReceiver::count(SecOcStatus s) {
     case SecOcStatus::kLockedOut:
       ++counters_.locked_out;
       break;
+    case SecOcStatus::kNotSynced:
+      ++counters_.not_synced;
+      break;
   }
   return s;
 }
@@ -111,6 +167,8 @@ SecOcStatus SecOcReceiver::count(SecOcStatus s) {
 SecOcStatus SecOcReceiver::verify(const hal::CanFrame& frame) {
   if (!frame_ok(frame, can_id_)) return count(SecOcStatus::kBadFrame);
   if (!cmac_.keyed()) return count(SecOcStatus::kNoKey);
+  // Not synchronised: refused without a CMAC (no candidate is known to be of this trip).
+  if (config_.require_sync && !synced_) return count(SecOcStatus::kNotSynced);
   const std::uint64_t low = secoc_freshness_tx(frame);
   const std::uint64_t ahead = last_ == 0 ? config_.boot_window_frames : config_.window_frames;
   // The smallest value above last_ with these low bits, then one modulo step at a time:
@@ -144,12 +202,39 @@ void SecOcReceiver::leak(hal::TimeNs now_ns) {
   failures_ -= static_cast<std::uint32_t>(std::min<hal::TimeNs>(steps, failures_));
 }
 
+SecOcStatus SecOcReceiver::verify_sync(const hal::CanFrame& frame) {
+  if (!frame_ok(frame, ids::kSecOcSync)) return count(SecOcStatus::kBadFrame);
+  if (!cmac_.keyed()) return count(SecOcStatus::kNoKey);
+  // One candidate: the frame carries the value whole (its low bits are 0).
+  const std::uint64_t fv = secoc_sync_freshness(frame);
+  if (!mac_matches(frame, fv)) return count(SecOcStatus::kBadMac);
+  // An earlier sync (this trip's or an earlier trip's), or one of a trip this receiver
+  // knows to be over: a replay.
+  if (fv <= last_ || fv < config_.sync_floor) return count(SecOcStatus::kReplayed);
+  last_ = fv;
+  last_sync_ = fv;
+  synced_ = true;
+  ++counters_.syncs;
+  return SecOcStatus::kOk;
+}
+
+SecOcStatus SecOcReceiver::verify_sync(const hal::CanFrame& frame, hal::TimeNs now_ns) {
+  if (config_.failure_limit == 0) return verify_sync(frame);
+  leak(now_ns);
+  if (locked_out(now_ns) && frame_ok(frame, ids::kSecOcSync)) return count(SecOcStatus::kLockedOut);
+  return limited(verify_sync(frame), now_ns);
+}
+
 SecOcStatus SecOcReceiver::verify(const hal::CanFrame& frame, hal::TimeNs now_ns) {
   if (config_.failure_limit == 0) return verify(frame);
   leak(now_ns);
   // Locked out: not even the MAC is computed (a flood costs no CMACs either).
   if (locked_out(now_ns) && frame_ok(frame, can_id_)) return count(SecOcStatus::kLockedOut);
-  const SecOcStatus s = verify(frame);
+  return limited(verify(frame), now_ns);
+}
+
+// Attempt limiting: a bad MAC that finds the bucket full starts a lockout.
+SecOcStatus SecOcReceiver::limited(SecOcStatus s, hal::TimeNs now_ns) {
   if (s == SecOcStatus::kBadMac) {
     if (failures_ >= config_.failure_limit) {
       lockout_until_ns_ = now_ns + config_.lockout_ns;

@@ -8,7 +8,15 @@
 //
 // The sender counts up from 1; the receiver rebuilds the full value from the low bits and
 // its own last accepted value and accepts only a strictly newer one inside a window.
-// Nothing here allocates after set_key().
+//
+// Freshness synchronisation (SECOC.md, "Trips and synchronisation"): a sender started with
+// start_trip(T) counts from T << kSecOcTripShift (T from non-volatile storage, one more
+// per start) and sends a SECOC_SYNC frame whenever its next value is a multiple of
+// kSecOcFreshnessTxModulo (every 128th value): the value's bits above the low 7, with a
+// MAC over the full value. A receiver configured with require_sync accepts no command
+// before an authentic sync, and takes any authentic sync newer than its last value (a
+// restarted sender's higher trip) as its new last value. Nothing here allocates after
+// set_key().
 #pragma once
 
 #include <array>
@@ -32,6 +40,19 @@ inline constexpr std::size_t kSecOcMacOffset = 5;                  // bytes 5..7
 // id (4) + authentic part (5) + freshness (8): the data the MAC covers.
 inline constexpr std::size_t kSecOcMacInputBytes = 4 + kSecOcAuthenticBytes + 8;
 
+// Freshness value of a trip: trip << kSecOcTripShift | frame count (< 2^30 per trip: 124
+// days at 100 Hz). Trips 1 .. 2^17 - 1 keep every value below 2^47, so a sync frame's 40
+// bits carry it whole.
+inline constexpr unsigned kSecOcTripShift = 30;
+inline constexpr std::uint32_t kSecOcMaxTrip = (std::uint32_t{1} << 17) - 1;
+inline constexpr std::size_t kSecOcSyncValueBytes = 5;  // SecOcSync_Freshness: value >> 7
+constexpr std::uint64_t secoc_trip_start(std::uint32_t trip) {
+  return std::uint64_t{trip} << kSecOcTripShift;
+}
+constexpr std::uint32_t secoc_trip_of(std::uint64_t freshness) {
+  return static_cast<std::uint32_t>(freshness >> kSecOcTripShift);
+}
+
 using SecOcMacInput = std::array<std::uint8_t, kSecOcMacInputBytes>;
 SecOcMacInput secoc_mac_input(const hal::CanFrame& frame, std::uint64_t freshness);
 // The low freshness bits carried by a secured frame.
@@ -44,16 +65,33 @@ class SecOcSender {
   bool set_key(const SecOcKey& key) { return cmac_.set_key(key); }
   [[nodiscard]] bool keyed() const { return cmac_.keyed(); }
 
+  // Init: counts from secoc_trip_start(trip) and sends sync frames (sync_due). trip must
+  // be 1 .. kSecOcMaxTrip and higher than any earlier start's (the caller keeps it in
+  // non-volatile storage); false (and nothing changed) otherwise.
+  bool start_trip(std::uint32_t trip);
+  [[nodiscard]] std::uint32_t trip() const { return trip_; }  // 0: no trip (no syncs)
+
   // Writes the freshness bits and the MAC into an encoded WHEEL_CMD and advances the
-  // counter. Unkeyed (or mbed TLS failed): the MAC is left zero, which no receiver
-  // accepts, and false is returned for the caller to count.
+  // counter. Unkeyed (or mbed TLS failed), or past the end of the trip's values: the MAC is
+  // left zero, which no receiver accepts, and false is returned for the caller to count.
   bool protect(hal::CanFrame& frame);
+  // True when the next value is a sync's (a trip's first, then every 128th): send
+  // make_sync()'s frame before the next protect().
+  [[nodiscard]] bool sync_due() const;
+  // The SECOC_SYNC frame for the next value, which it uses up. False as for protect().
+  bool make_sync(hal::CanFrame& frame);
   [[nodiscard]] std::uint64_t next_freshness() const { return next_; }
 
  private:
+  bool in_trip(std::uint64_t fv) const;
+
   Cmac cmac_;
   std::uint64_t next_;
+  std::uint32_t trip_ = 0;
 };
+
+// The value a SECOC_SYNC frame announces (its 40 bits << 7).
+std::uint64_t secoc_sync_freshness(const hal::CanFrame& frame);
 
 enum class SecOcStatus : std::uint8_t {
   kOk,         // MAC right for a freshness value newer than the last accepted one
@@ -62,6 +100,7 @@ enum class SecOcStatus : std::uint8_t {
   kNoKey,      // this receiver has no key: every command is refused
   kBadFrame,   // not a data frame of the secured id and length
   kLockedOut,  // refused unchecked: too many bad MACs recently (attempt limiting)
+  kNotSynced,  // refused unchecked: no authentic sync yet (require_sync)
 };
 const char* to_string(SecOcStatus s);
 
@@ -74,6 +113,10 @@ struct SecOcCounters {
   std::uint32_t bad_frame = 0;
   std::uint32_t locked_out = 0;  // frames refused unchecked during a lockout
   std::uint32_t lockouts = 0;    // lockouts begun
+  std::uint32_t syncs = 0;       // sync frames accepted (bad or old ones count above)
+  // Commands refused while waiting for the first sync (require_sync): what a restarted
+  // receiver refuses until the sender's next sync, expected, not counted as rejected.
+  std::uint32_t not_synced = 0;
   [[nodiscard]] std::uint32_t rejected() const {
     return bad_mac + replayed + no_key + bad_frame + locked_out;
   }
@@ -95,6 +138,13 @@ struct SecOcReceiverConfig {
   std::uint32_t failure_limit = 16;
   hal::TimeNs failure_leak_ns = 100 * hal::kNsPerMs;
   hal::TimeNs lockout_ns = hal::kNsPerS;
+  // Accept commands only after an authentic sync (then boot_window_frames is unused): a
+  // restarted receiver cannot be walked through a recorded session from value 0.
+  bool require_sync = false;
+  // Syncs below this value are refused as replays (kReplayed): one more than the last sync
+  // this receiver accepted before it restarted, kept in its non-volatile storage (0: none
+  // kept; then a recorded earlier sync is taken until the sender's next one).
+  std::uint64_t sync_floor = 0;
 };
 
 // Receiver side: keeps its own freshness (the last accepted value) for one stream.
@@ -109,6 +159,14 @@ class SecOcReceiver {
   SecOcStatus verify(const hal::CanFrame& frame, hal::TimeNs now_ns);
   // The same without a clock and without attempt limiting (offline decoding, tests).
   SecOcStatus verify(const hal::CanFrame& frame);
+  // A SECOC_SYNC frame, the same ways. kOk: authentic and newer than the last value, which
+  // it becomes (a higher trip resets the window there); kReplayed: authentic but not newer
+  // (or below the floor); kBadMac: forged or corrupted (attempt limiting counts it).
+  SecOcStatus verify_sync(const hal::CanFrame& frame, hal::TimeNs now_ns);
+  SecOcStatus verify_sync(const hal::CanFrame& frame);
+  [[nodiscard]] bool synced() const { return synced_; }
+  // The value of the last accepted sync (0: none); its trip is what a receiver persists.
+  [[nodiscard]] std::uint64_t last_sync_freshness() const { return last_sync_; }
 
   [[nodiscard]] std::uint64_t last_freshness() const { return last_; }
   [[nodiscard]] bool locked_out(hal::TimeNs now_ns) const { return now_ns < lockout_until_ns_; }
@@ -118,11 +176,14 @@ class SecOcReceiver {
   bool mac_matches(const hal::CanFrame& frame, std::uint64_t freshness);
   SecOcStatus count(SecOcStatus s);
   void leak(hal::TimeNs now_ns);
+  SecOcStatus limited(SecOcStatus s, hal::TimeNs now_ns);
 
   std::uint32_t can_id_;
   SecOcReceiverConfig config_;
   Cmac cmac_;
   std::uint64_t last_ = 0;  // 0: nothing accepted yet (the sender starts at 1)
+  std::uint64_t last_sync_ = 0;
+  bool synced_ = false;
   SecOcCounters counters_{};
   std::uint32_t failures_ = 0;  // the attempt-limiting bucket
   hal::TimeNs leak_ns_ = -1;    // time of the last leak step (-1: no timed verify yet)

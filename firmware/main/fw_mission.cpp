@@ -12,6 +12,7 @@
 #include "firmware/core/heap_monitor.hpp"
 #include "firmware/main/fw_config.hpp"
 #include "firmware/mapping/grid_snapshot.hpp"
+#include "hal/counter_file.hpp"
 #include "hal/key_file.hpp"
 #include "hal/realtime.hpp"
 
@@ -154,6 +155,14 @@ Refusal wire_tasks(const Options& o, hal::Board& board, long cpus, Mission& m, c
   const bool keyed = m.control->set_command_key(key);
   can::secure_zero(key);  // the cipher context holds the schedule; no other copy stays around
   if (!keyed) return {kExitKey, "mbed TLS refused the CAN key"};
+  if (!o.secoc_trip_file.empty()) {
+    // Stored before the first command: a crash may skip a trip, never reuse one.
+    std::uint64_t trip = 0;
+    std::string trip_error;
+    if (!hal::next_counter_file(o.secoc_trip_file, can::kSecOcMaxTrip, trip, trip_error) ||
+        !m.control->set_command_trip(static_cast<std::uint32_t>(trip)))
+      return {kExitKey, trip_error.empty() ? "SecOC trip out of range" : trip_error};
+  }
   if (o.dds) m.control->set_operator_commands(&m.operator_commands);
 
   const control::PolicyMeta& meta = m.models.policy().meta();

@@ -31,6 +31,7 @@ struct Options {
   double clock_timeout_ms{};
   double attach_timeout_s{};
   std::string can_key{};
+  std::string secoc_trip_file{};  // the SecOC trip counter (firmware/can/SECOC.md); empty: trip 1
   // Models.
   std::string models{};
   std::string detector{};

@@ -70,7 +70,7 @@ const hal::BoardConfig kBoard{};
 const exec::SafetyConfig kSafety{};
 constexpr control::ShieldConfig kShield = control::deployed_shield_config();
 
-const std::array<Param, 38> kTable = {{
+const std::array<Param, 39> kTable = {{
     {.key = "profile",
      .kind = K::kChoice,
      .metavar = "NAME",
@@ -122,6 +122,15 @@ const std::array<Param, 38> kTable = {{
      .help = "WHEEL_CMD authentication key: 16 raw bytes, mode 0600 (firmware/can/SECOC.md); "
              "missing or refused: the mission is refused",
      .field = &Options::can_key},
+    {.key = "secoc-trip-file",
+     .kind = K::kText,
+     .metavar = "FILE",
+     .def = text(""),
+     .default_note = "none: trip 1",
+     .help = "WHEEL_CMD freshness trip counter, one more per run, stored before the first "
+             "command (mode 0600, firmware/can/SECOC.md); without it a restarted firmware is "
+             "refused until the motor controllers restart too",
+     .field = &Options::secoc_trip_file},
     // ---- models ----
     {.key = "models",
      .kind = K::kText,

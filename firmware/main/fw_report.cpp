@@ -193,6 +193,8 @@ void control_section(Json& j, const app::ControlTask& c, const RunParts& p) {
   j.u64("commands_enabled", k.commands_enabled);
   j.u64("send_errors", k.send_errors);
   j.u64("commands_unauthenticated", k.commands_unauthenticated);  // no key: MAC zero
+  j.u64("secoc_syncs_sent", k.syncs_sent);
+  j.u64("secoc_trip", c.command_trip());
   j.u64("rx_frames", k.rx_frames);
   j.u64("rx_budget_exhausted", k.rx_budget_exhausted);
   j.u64("feedback_frames_left", k.feedback_frames[0]);

@@ -31,7 +31,14 @@ MotorController::MotorController(can::Wheel wheel, hal::CanBus& bus, DiffDrivePl
       bus_(bus),
       plant_(plant),
       config_(config),
-      inbox_({can::ids::kWheelCmd, can::ids::kEStop}),
+      inbox_({can::ids::kWheelCmd, can::ids::kEStop, can::ids::kSecOcSync}),
+      secoc_(can::ids::kWheelCmd,
+             [&config] {
+               can::SecOcReceiverConfig c;
+               c.require_sync = config.secoc_require_sync;
+               c.sync_floor = config.secoc_sync_floor;
+               return c;
+             }()),
       feedback_e2e_(can::e2e_data_id(can::feedback_id(wheel))),
       heartbeat_e2e_(can::e2e_data_id(can::heartbeat_id(wheel))),
       pi_(config.gains),
@@ -77,10 +84,12 @@ void MotorController::step(hal::TimeNs now_ns) {
 void MotorController::handle_frame(const hal::CanFrame& frame, hal::TimeNs now_ns) {
   if (!booted_) boot(now_ns);
   const can::RxResult r = inbox_.accept(frame, now_ns);
-  const bool is_cmd = r.stream == kCmdStream;
+  const bool is_cmd = r.stream == kCmdStream || r.stream == kSyncStream;
   switch (r.verdict) {
     case can::RxVerdict::kAccepted:
-      if (is_cmd) {
+      if (r.stream == kSyncStream) {
+        on_sync(frame, now_ns);
+      } else if (is_cmd) {
         on_command(frame, now_ns);
       } else {
         on_estop(frame, true);
@@ -104,8 +113,30 @@ void MotorController::handle_frame(const hal::CanFrame& frame, hal::TimeNs now_n
   }
 }
 
+void MotorController::note_refused() {
+  e2e_fault_ = true;
+  e2e_fault_reported_ = false;
+}
+
+// A sync moves the command freshness on (a restarted firmware's higher trip, or this node's
+// first after its own start). One that fails is refused and reported like a command.
+void MotorController::on_sync(const hal::CanFrame& frame, hal::TimeNs now_ns) {
+  if (secoc_.verify_sync(frame, now_ns) == can::SecOcStatus::kOk) {
+    ++counters_.syncs_accepted;
+    return;
+  }
+  ++counters_.syncs_rejected;
+  note_refused();
+}
+
 void MotorController::on_command(const hal::CanFrame& frame, hal::TimeNs now_ns) {
   const can::SecOcStatus auth = secoc_.verify(frame, now_ns);  // with attempt limiting
+  if (auth == can::SecOcStatus::kNotSynced) {
+    // Waiting for the sender's next sync after this node's start: expected, not an error
+    // (no FaultE2E, not in the heartbeat's E2EErrors); the node brakes meanwhile.
+    ++counters_.command_not_synced;
+    return;
+  }
   if (auth != can::SecOcStatus::kOk) {
     // Ignored: the setpoint stays, and the command timeout brakes if no authentic command
     // follows. Reported like an E2E failure (FaultE2E, heartbeat E2EErrors).
@@ -115,8 +146,7 @@ void MotorController::on_command(const hal::CanFrame& frame, hal::TimeNs now_ns)
     if (auth == can::SecOcStatus::kBadMac || auth == can::SecOcStatus::kBadFrame)
       ++counters_.command_spoofed;
     if (auth == can::SecOcStatus::kLockedOut) ++counters_.command_locked_out;
-    e2e_fault_ = true;
-    e2e_fault_reported_ = false;
+    note_refused();
     return;
   }
   can::WheelCommand cmd;

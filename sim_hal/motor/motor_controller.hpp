@@ -3,7 +3,8 @@
 // DiffDrivePlant, each its own motor.
 //
 //   receives  WHEEL_CMD (its wheel's setpoint), authenticated (firmware/can/SECOC.md: MAC
-//             and freshness; a forged or replayed command is counted and ignored), and
+//             and freshness; a forged or replayed command is counted and ignored; none is
+//             accepted before an authentic SECOC_SYNC), SECOC_SYNC, and
 //             ESTOP, E2E-checked via CanInbox. Without a key (set_key) it refuses every
 //             command and stays braked.
 //   runs      a velocity PI on the encoder-measured speed, output = plant motor voltage
@@ -41,6 +42,9 @@ struct MotorControllerCounters {
   std::uint32_t command_replayed = 0;    // ... of which: MAC right for an old freshness value
   std::uint32_t command_unkeyed = 0;     // ... of which: refused because this node has no key
   std::uint32_t command_locked_out = 0;  // ... of which: refused unchecked (too many bad MACs)
+  std::uint32_t command_not_synced = 0;  // refused before the first sync (not in rejected)
+  std::uint32_t syncs_accepted = 0;      // SECOC_SYNC taken
+  std::uint32_t syncs_rejected = 0;      // SECOC_SYNC forged, replayed or locked out
   std::uint32_t feedback_sent = 0;
   std::uint32_t heartbeats_sent = 0;
   std::uint32_t tx_failed = 0;  // bus.send() did not return kOk
@@ -82,15 +86,21 @@ class MotorController {
   [[nodiscard]] const can::InboxCounters& inbox_counters() const { return inbox_.counters(); }
   [[nodiscard]] const MotorControllerCounters& counters() const { return counters_; }
   [[nodiscard]] const can::SecOcCounters& secoc_counters() const { return secoc_.counters(); }
+  // The last accepted sync's freshness value (0: none): what the node would keep in its
+  // non-volatile storage (+1 is the next start's secoc_sync_floor).
+  [[nodiscard]] std::uint64_t secoc_last_sync() const { return secoc_.last_sync_freshness(); }
   [[nodiscard]] const MotorControllerConfig& config() const { return config_; }
   [[nodiscard]] can::Wheel wheel() const { return wheel_; }
 
  private:
   static constexpr std::size_t kCmdStream = 0;
   static constexpr std::size_t kEStopStream = 1;
+  static constexpr std::size_t kSyncStream = 2;
 
   void boot(hal::TimeNs now_ns);
   void on_command(const hal::CanFrame& frame, hal::TimeNs now_ns);
+  void on_sync(const hal::CanFrame& frame, hal::TimeNs now_ns);
+  void note_refused();
   void on_estop(const hal::CanFrame& frame, bool fully_accepted);
   void update_timeout(hal::TimeNs now_ns);
   void control(hal::TimeNs now_ns);
@@ -103,8 +113,8 @@ class MotorController {
   hal::CanBus& bus_;
   DiffDrivePlant& plant_;
   MotorControllerConfig config_;
-  can::CanInbox<2> inbox_;
-  can::SecOcReceiver secoc_{can::ids::kWheelCmd};
+  can::CanInbox<3> inbox_;
+  can::SecOcReceiver secoc_;
   can::E2eSender feedback_e2e_;
   can::E2eSender heartbeat_e2e_;
   PiController pi_;

@@ -21,6 +21,12 @@ struct MotorControllerConfig {
   double stall_omega_rad_s = 0.5;
   hal::TimeNs stall_time_ns = 300 * hal::kNsPerMs;
   std::int32_t encoder_ticks_per_rev = 4096;
+  // WHEEL_CMD freshness (firmware/can/SECOC.md, "Trips and synchronisation"): commands are
+  // accepted only after an authentic SECOC_SYNC; syncs below secoc_sync_floor (one more
+  // than the last sync accepted before a restart, from the node's non-volatile storage;
+  // 0: none) are replays.
+  bool secoc_require_sync = true;
+  std::uint64_t secoc_sync_floor = 0;
 };
 
 // Defaults for `params`. The PI is designed for a wheel of inertia design_inertia_kg_m2

@@ -40,7 +40,10 @@ std::string report_to_json(const SimReport& r) {
                                     {"commands_replayed", r.mc_commands_replayed[w]},
                                     {"commands_unkeyed", r.mc_commands_unkeyed[w]},
                                     {"commands_locked_out", r.mc_commands_locked_out[w]},
-                                    {"auth_lockouts", r.mc_auth_lockouts[w]}};
+                                    {"auth_lockouts", r.mc_auth_lockouts[w]},
+                                    {"commands_not_synced", r.mc_commands_not_synced[w]},
+                                    {"syncs_accepted", r.mc_syncs_accepted[w]},
+                                    {"syncs_rejected", r.mc_syncs_rejected[w]}};
   }
   if (!r.faults_json.empty()) j["faults"] = nlohmann::ordered_json::parse(r.faults_json);
   return j.dump(2) + "\n";

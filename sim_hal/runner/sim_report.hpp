@@ -41,6 +41,9 @@ struct SimReport {
   // Refused WHEEL_CMDs by kind (firmware/can/SECOC.md) and the key file's status.
   std::uint32_t mc_commands_spoofed[2] = {0, 0};
   std::uint32_t mc_commands_replayed[2] = {0, 0};
+  std::uint32_t mc_commands_not_synced[2] = {0, 0};  // refused before the first SECOC_SYNC
+  std::uint32_t mc_syncs_accepted[2] = {0, 0};
+  std::uint32_t mc_syncs_rejected[2] = {0, 0};
   std::uint32_t mc_commands_unkeyed[2] = {0, 0};
   std::uint32_t mc_commands_locked_out[2] = {0, 0};  // refused unchecked (attempt limiting)
   std::uint32_t mc_auth_lockouts[2] = {0, 0};

@@ -399,6 +399,9 @@ struct SimRunner::Impl {
       r.mc_command_timeouts[w] = mc[w]->command_timeouts();
       r.mc_commands_spoofed[w] = c.command_spoofed;
       r.mc_commands_replayed[w] = c.command_replayed;
+      r.mc_commands_not_synced[w] = c.command_not_synced;
+      r.mc_syncs_accepted[w] = c.syncs_accepted;
+      r.mc_syncs_rejected[w] = c.syncs_rejected;
       r.mc_commands_unkeyed[w] = c.command_unkeyed;
       r.mc_commands_locked_out[w] = c.command_locked_out;
       r.mc_auth_lockouts[w] = mc[w]->secoc_counters().lockouts;

@@ -78,6 +78,7 @@ TEST(DbcMatchesCodec, E2eLayoutIsTheSameForEveryMessage) {
 TEST(DbcMatchesCodec, OnlyWheelCmdAndOpResetAreSecuredWithTheSecOcLayout) {
   for (const auto& m : dbc().messages) {
     SCOPED_TRACE(m.name);
+    if (m.id == can::ids::kSecOcSync) continue;  // the sync layout, below
     const bool secured = m.id == can::ids::kWheelCmd || m.id == can::ids::kOperatorReset;
     EXPECT_EQ(m.attribute("SecOC_MacBits").value_or(0), secured ? 8 * can::kSecOcMacBytes : 0);
     EXPECT_EQ(m.attribute("SecOC_FreshnessTxBits").value_or(0),
@@ -95,6 +96,37 @@ TEST(DbcMatchesCodec, OnlyWheelCmdAndOpResetAreSecuredWithTheSecOcLayout) {
     EXPECT_EQ(mac->start_bit, 8 * can::kSecOcMacOffset);
     EXPECT_EQ(mac->length, 8 * can::kSecOcMacBytes);
     EXPECT_EQ(m.dlc, hal::kCanMaxDlen);
+  }
+}
+
+double dbc_value(const tools::DbcMessage& m, const std::string& sig, const hal::CanFrame& f);
+
+// SECOC_SYNC: the announced value whole in bits 0..39 (>> 7), the MAC where WHEEL_CMD has it.
+TEST(DbcMatchesCodec, SecOcSyncCarriesTheFreshnessValueAndTheMac) {
+  const tools::DbcMessage* m = dbc().message(can::ids::kSecOcSync);
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(m->attribute("SecOC_MacBits").value_or(0), 8 * can::kSecOcMacBytes);
+  EXPECT_EQ(m->attribute("E2E_DataID").value_or(0), 0);
+  EXPECT_EQ(m->dlc, hal::kCanMaxDlen);
+  const can::SecOcKey key{1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16};
+  can::SecOcSender tx;
+  ASSERT_TRUE(tx.set_key(key));
+  ASSERT_TRUE(tx.start_trip(can::kSecOcMaxTrip));  // the largest value a sync can carry
+  can::Cmac cmac;
+  ASSERT_TRUE(cmac.set_key(key));
+  for (int i = 0; i < 3; ++i) {
+    while (!tx.sync_due()) {
+      hal::CanFrame c = can::encode(can::WheelCommand{});
+      ASSERT_TRUE(tx.protect(c));
+    }
+    const std::uint64_t fv = tx.next_freshness();
+    hal::CanFrame f;
+    ASSERT_TRUE(tx.make_sync(f));
+    EXPECT_EQ(f.id(), can::ids::kSecOcSync);
+    EXPECT_EQ(dbc_value(*m, "SecOcSync_Freshness", f), static_cast<double>(fv >> 7));
+    can::CmacTag tag;
+    ASSERT_TRUE(cmac.compute(can::secoc_mac_input(f, fv), tag));
+    EXPECT_EQ(dbc_value(*m, "SecOcSync_MAC", f), tag[0] | (tag[1] << 8) | (tag[2] << 16));
   }
 }
 

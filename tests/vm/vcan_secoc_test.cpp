@@ -37,6 +37,7 @@ TEST(VcanSecOc, RogueNodeForgesAndReplaysButNoWheelMoves) {
   other[3] ^= 0x10;
   ASSERT_TRUE(left.set_key(kKey) && right.set_key(kKey) && tx.set_key(kKey) &&
               wrong_key.set_key(other));
+  ASSERT_TRUE(tx.start_trip(1));  // the controllers take commands after its syncs (SECOC.md)
   std::vector<hal::CanFrame> recorded;
   hal::CanFrame last{};
   int genuine = 0, forged = 0, replayed = 0;
@@ -53,6 +54,11 @@ TEST(VcanSecOc, RogueNodeForgesAndReplaysButNoWheelMoves) {
   for (int ms = 0; ms < 1500; ++ms) {
     if (ms % 10 == 0) {
       const double w = ms < 300 ? 2.0 : 4.0;
+      if (tx.sync_due()) {
+        hal::CanFrame sync;
+        ASSERT_TRUE(tx.make_sync(sync));
+        ASSERT_EQ(fw.send(sync), hal::CanStatus::kOk);
+      }
       last = can::encode(can::WheelCommand{w, w, true});
       tx.protect(last);
       ASSERT_EQ(fw.send(last), hal::CanStatus::kOk);

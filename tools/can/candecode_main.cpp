@@ -42,8 +42,15 @@ void declare_options(CLI::App& app, Options& o) {
 // Decodes and checks every line of `in`, printing them and the per-message summary; false
 // when a line was not a candump line.
 // Secured messages (SECOC.md): one receiver per id, each with its own freshness.
+// WHEEL_CMD as a motor controller takes it: commands only after an authentic SECOC_SYNC,
+// which the firmware sends first in a run and every 128th freshness value.
 struct Auth {
-  can::SecOcReceiver wheel_cmd{can::ids::kWheelCmd};
+  static can::SecOcReceiverConfig synced() {
+    can::SecOcReceiverConfig c;
+    c.require_sync = true;
+    return c;
+  }
+  can::SecOcReceiver wheel_cmd{can::ids::kWheelCmd, synced()};
   can::SecOcReceiver operator_reset{can::ids::kOperatorReset};
   [[nodiscard]] bool keyed() const { return wheel_cmd.keyed(); }
   bool set_key(const can::SecOcKey& key) {
@@ -51,7 +58,9 @@ struct Auth {
     return operator_reset.set_key(key) && cmd;
   }
   can::SecOcStatus verify(const hal::CanFrame& f) {
-    return f.id() == can::ids::kOperatorReset ? operator_reset.verify(f) : wheel_cmd.verify(f);
+    if (f.id() == can::ids::kOperatorReset) return operator_reset.verify(f);
+    if (f.id() == can::ids::kSecOcSync) return wheel_cmd.verify_sync(f);
+    return wheel_cmd.verify(f);
   }
 };
 

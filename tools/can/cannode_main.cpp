@@ -93,6 +93,7 @@ int run_controller(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) 
   hal::linux_backend::PosixClock clock;
   can::SecOcSender cmd_secoc;
   cmd_secoc.set_key(o.key);
+  cmd_secoc.start_trip(1);  // SECOC_SYNC first, then every 128th value (SECOC.md)
   CanInbox<4> inbox({can::ids::kWheelFbLeft, can::ids::kWheelFbRight, can::ids::kHeartbeatLeft,
                      can::ids::kHeartbeatRight});
   const hal::TimeNs start = clock.now_ns();
@@ -111,6 +112,11 @@ int run_controller(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) 
     cmd.enable = true;
     cmd.left_omega_rad_s = 4.0 + 2.0 * std::sin(2.0 * M_PI * 0.5 * t);
     cmd.right_omega_rad_s = 4.0 - 2.0 * std::sin(2.0 * M_PI * 0.5 * t);
+    if (cmd_secoc.sync_due()) {
+      hal::CanFrame sync;
+      cmd_secoc.make_sync(sync);
+      if (bus.send(sync) == hal::CanStatus::kOk) log.write(wall_ns(), sync);
+    }
     hal::CanFrame f = can::encode(cmd);
     cmd_secoc.protect(f);
     if (bus.send(f) == hal::CanStatus::kOk) {
@@ -230,8 +236,10 @@ int run_reset(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) {
 
 int run_wheels(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) {
   hal::linux_backend::PosixClock clock;
-  CanInbox<2> inbox({can::ids::kWheelCmd, can::ids::kEStop});
-  can::SecOcReceiver auth(can::ids::kWheelCmd);
+  CanInbox<3> inbox({can::ids::kWheelCmd, can::ids::kEStop, can::ids::kSecOcSync});
+  can::SecOcReceiverConfig auth_config;
+  auth_config.require_sync = true;  // as the motor controllers (SECOC.md)
+  can::SecOcReceiver auth(can::ids::kWheelCmd, auth_config);
   auth.set_key(o.key);
   can::E2eSender fb_e2e[2] = {can::E2eSender(can::e2e_data_id(can::ids::kWheelFbLeft)),
                               can::E2eSender(can::e2e_data_id(can::ids::kWheelFbRight))};
@@ -260,8 +268,14 @@ int run_wheels(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) {
       log.write(wall_ns(), rx);
       const auto r = inbox.accept(rx, now);
       e2e_fault = r.verdict == RxVerdict::kE2eRejected;
+      if (r.verdict == RxVerdict::kAccepted && r.stream == 2) {
+        if (auth.verify_sync(rx, now) != can::SecOcStatus::kOk) e2e_fault = true;
+        continue;
+      }
       if (r.verdict != RxVerdict::kAccepted || r.stream != 0) continue;
-      if (auth.verify(rx, now) != can::SecOcStatus::kOk) {  // forged, replayed, locked out
+      const can::SecOcStatus a = auth.verify(rx, now);
+      if (a == can::SecOcStatus::kNotSynced) continue;  // waiting for the controller's sync
+      if (a != can::SecOcStatus::kOk) {                 // forged, replayed, locked out
         e2e_fault = true;
         continue;
       }

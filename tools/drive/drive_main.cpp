@@ -132,6 +132,7 @@ int main(int argc, char** argv) {
   can::CanInbox<2> inbox({can::ids::kWheelFbLeft, can::ids::kWheelFbRight});
   can::SecOcSender cmd_secoc;
   cmd_secoc.set_key(key);
+  cmd_secoc.start_trip(1);  // a fresh simulator's controllers wait for its first sync
   const control::Pose2 start{world.start.x_m, world.start.y_m, world.start.yaw_rad};
   std::int32_t ticks[2] = {0, 0};
   bool have[2] = {false, false};
@@ -169,6 +170,11 @@ int main(int argc, char** argv) {
     current = control::ramp_velocity(current, control::clamp_velocity(target, klim), klim, 0.01);
     const control::WheelSpeeds ws =
         control::to_wheels(current, chassis.wheel_radius_m, chassis.track_width_m);
+    if (cmd_secoc.sync_due()) {  // firmware/can/SECOC.md, as the firmware does
+      hal::CanFrame sync;
+      cmd_secoc.make_sync(sync);
+      bus.send(sync);
+    }
     hal::CanFrame cmd = can::encode(can::WheelCommand{ws.left_rad_s, ws.right_rad_s, true});
     cmd_secoc.protect(cmd);
     bus.send(cmd);

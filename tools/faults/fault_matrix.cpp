@@ -126,6 +126,17 @@ std::string restart_problem(const json& report, Verdict& v) {
   if (reattached < 1.0) return "the firmware did not re-attach to the restarted simulator";
   if (steps <= 0.0) return "the firmware did not step the restarted simulator";
   if (moved_m < 0.0 || moved_m > 0.001) return "the robot moved after the restart";
+  // The new controllers follow the firmware's freshness after its next SECOC_SYNC (at most
+  // 128 values away, firmware/can/SECOC.md), then take every command: none refused.
+  const double applied = number("wheel_commands_applied");
+  const double refused = number("wheel_commands_refused");
+  const double waited = number("wheel_commands_not_synced");
+  v.observed += ", commands applied " + fmt("%.0f", applied) + ", refused " + fmt("%.0f", refused) +
+                ", waiting for the sync " + fmt("%.0f", waited);
+  if (applied <= 0.0) return "the restarted controllers applied no command";
+  if (refused != 0.0) return "the restarted controllers refused commands";
+  if (waited < 0.0 || waited > 2.0 * 128.0)
+    return "the restarted controllers waited longer than one sync period";
   const std::string final_state = report.contains("supervisor") &&
                                           report["supervisor"].contains("final_state") &&
                                           report["supervisor"]["final_state"].is_string()

@@ -331,6 +331,8 @@ ordered_json sim_restart_summary(const json& fw, const MissionInfo& info) {
       {"wheel_commands_applied", num_or_null(both("commands_applied"))},
       {"wheel_commands_refused", num_or_null(both("commands_rejected") + both("commands_replayed") +
                                              both("commands_spoofed") + both("commands_unkeyed"))},
+      // Commands the new controllers refused while waiting for the firmware's next SECOC_SYNC.
+      {"wheel_commands_not_synced", num_or_null(both("commands_not_synced"))},
       {"sim_report", s2.is_object() ? ordered_json(s2) : ordered_json(nullptr)}};
 }
 

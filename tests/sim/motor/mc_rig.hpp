@@ -54,6 +54,7 @@ class McRig {
     right_ = std::make_unique<MotorController>(can::Wheel::kRight, *right_bus_, plant_);
     // The firmware's and both nodes' WHEEL_CMD key (a fixed test key: runs are compared).
     cmd_secoc_.set_key(kTestKey);
+    cmd_secoc_.start_trip(1);  // a trip's first frame is a sync, then every 128th
     if (key_nodes) {
       left_->set_key(kTestKey);
       right_->set_key(kTestKey);
@@ -90,12 +91,37 @@ class McRig {
   // Collects what may still be in flight (UDP only; the memory bus is synchronous).
   void settle() { drain(udp_[0] ? 20 * hal::kNsPerMs : 0); }
 
+  // The next command, secured; the sync due before it (firmware/can/SECOC.md) goes out first.
   hal::CanFrame protected_command(const can::WheelCommand& c) {
+    if (cmd_secoc_.sync_due()) fw_->send(make_sync());
     hal::CanFrame f = can::encode(c);
     cmd_secoc_.protect(f);
     return f;
   }
   void send_command(const can::WheelCommand& c) { send_raw(protected_command(c)); }
+  // Both controllers power-cycled: new nodes on the same buses, keyed, keeping only
+  // `config`'s secoc_sync_floor (their non-volatile storage).
+  void restart_controllers(const MotorControllerConfig& config) {
+    left_ = std::make_unique<MotorController>(can::Wheel::kLeft, *left_bus_, plant_, config);
+    right_ = std::make_unique<MotorController>(can::Wheel::kRight, *right_bus_, plant_, config);
+    left_->set_key(kTestKey);
+    right_->set_key(kTestKey);
+  }
+  // The firmware's freshness moved on by n commands that reached no controller (as if
+  // they had been off the bus, or as after n / 100 s of running).
+  void advance_sender(int n) {
+    for (int i = 0; i < n; ++i) {
+      if (cmd_secoc_.sync_due()) (void)make_sync();
+      hal::CanFrame f = can::encode(can::WheelCommand{});
+      cmd_secoc_.protect(f);
+    }
+  }
+  [[nodiscard]] bool sender_sync_due() const { return cmd_secoc_.sync_due(); }
+  hal::CanFrame make_sync() {
+    hal::CanFrame sync;
+    cmd_secoc_.make_sync(sync);
+    return sync;
+  }
   hal::CanFrame send_estop(bool latch) {
     can::EStop e;
     e.latch = latch;

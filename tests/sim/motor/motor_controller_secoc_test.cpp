@@ -158,5 +158,75 @@ TEST(MotorControllerSecOc, NodeWithoutKeyRefusesAllCommandsAndStaysBraked) {
   EXPECT_TRUE(rig.feedback[0].faults.e2e_error);
 }
 
+// Controllers restarted while the firmware runs on (firmware/can/SECOC.md, "Trips and
+// synchronisation"): after 3 s, and with the firmware's freshness 600 s on (60 000 values,
+// beyond the old boot window of 16 384), the new nodes brake until the firmware's next
+// SECOC_SYNC (at most 128 values = 1.27 s away) and then apply every command; nothing is
+// reported as refused. Before the fix the 600 s case refused every command (bad_mac).
+TEST(MotorControllerSecOc, ControllersRestartedAt3sAnd600sFollowWithinOneSyncPeriod) {
+  for (const int skipped : {0, 60000 - 300}) {
+    SCOPED_TRACE(skipped);
+    McRig rig(Transport::kMemory);
+    rig.drive(2.0, 2.0);
+    rig.run_for(3000 * kMs);
+    ASSERT_EQ(rig.left().counters().commands_applied, 300U);
+    rig.advance_sender(skipped);
+    const std::uint64_t kept = rig.left().secoc_last_sync();
+    EXPECT_GT(kept, 0U);
+    MotorControllerConfig cfg = rig.left().config();
+    cfg.secoc_sync_floor = kept + 1;
+    rig.restart_controllers(cfg);
+    rig.run_for(2000 * kMs);
+    for (const MotorController* mc : {&rig.left(), &rig.right()}) {
+      const MotorControllerCounters& c = mc->counters();
+      EXPECT_LE(c.command_not_synced, 127U);
+      EXPECT_EQ(c.commands_applied + c.command_not_synced, 200U);
+      EXPECT_EQ(c.command_rejected, 0U);
+      EXPECT_EQ(c.syncs_accepted, 1U + (c.command_not_synced < 73U ? 1U : 0U));
+      EXPECT_EQ(mc->e2e_errors(), 0U);
+      EXPECT_FALSE(mc->command_timed_out());
+    }
+    EXPECT_NEAR(rig.left().setpoint_rad_s(), 2.0, 1e-9);
+  }
+}
+
+// A session recorded before the controllers' restart, replayed to them afterwards in order
+// (its syncs first): with the last sync kept as the floor, nothing of it is accepted and the
+// wheels stay braked; the genuine sender is followed once it syncs.
+TEST(MotorControllerSecOc, ARecordedSessionReplayedAfterARestartMovesNoWheel) {
+  McRig rig(Transport::kMemory);
+  std::vector<hal::CanFrame> recorded;
+  rig.drive(3.0, 3.0);
+  rig.sending = false;
+  for (int i = 0; i < 300; ++i) {  // 3 s of the firmware's traffic, sync frames included
+    if (rig.sender_sync_due()) {
+      recorded.push_back(rig.make_sync());
+      rig.send_raw(recorded.back());
+    }
+    const hal::CanFrame f = rig.protected_command(rig.command);
+    rig.send_raw(f);
+    recorded.push_back(f);
+    rig.run_for(10 * kMs);
+  }
+  ASSERT_EQ(rig.left().counters().commands_applied, 300U);
+  MotorControllerConfig cfg = rig.left().config();
+  cfg.secoc_sync_floor = rig.left().secoc_last_sync() + 1;
+  rig.restart_controllers(cfg);
+  for (const hal::CanFrame& f : recorded) {
+    rig.extra_node().send(f);
+    rig.run_for(10 * kMs);
+  }
+  for (const MotorController* mc : {&rig.left(), &rig.right()}) {
+    EXPECT_EQ(mc->counters().commands_applied, 0U);
+    EXPECT_EQ(mc->counters().syncs_accepted, 0U);
+    EXPECT_EQ(mc->counters().syncs_rejected, 3U);  // the recording's syncs: replays
+    EXPECT_EQ(mc->target_rad_s(), 0.0);
+  }
+  rig.sending = true;
+  rig.run_for(2000 * kMs);
+  EXPECT_GT(rig.left().counters().commands_applied, 0U);
+  EXPECT_NEAR(rig.left().setpoint_rad_s(), 3.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace parallax::sim::testing

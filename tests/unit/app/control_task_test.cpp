@@ -85,7 +85,8 @@ TEST_F(ControlFixture, NoWheelMotionBeforeTheSupervisorEnablesIt) {
   EXPECT_FALSE(c.enable);
   EXPECT_EQ(c.left_omega_rad_s, 0.0);
   EXPECT_EQ(c.right_omega_rad_s, 0.0);
-  EXPECT_EQ(bus_.sent(), 20U);  // a command every cycle, even when disabled
+  EXPECT_EQ(bus_.sent() - bus_.syncs(), 20U);  // a command every cycle, even when disabled
+  EXPECT_EQ(bus_.syncs(), 1U);                 // and the trip's first sync before the first
 }
 
 TEST_F(ControlFixture, DrivesOnDecisionsAndTracksOdometry) {
@@ -330,15 +331,79 @@ TEST_F(ControlFixture, NoHeapAllocationAfterInitOver3000Cycles) {
 
 // Every wheel command carries a MAC the motor controllers accept with the same key, and
 // a fresh freshness value each cycle (firmware/can/SECOC.md).
+can::SecOcReceiverConfig synced_receiver() {
+  can::SecOcReceiverConfig c;
+  c.require_sync = true;
+  return c;
+}
+
+// Takes what one cycle sent as a motor controller does: the sync (if one came), then the
+// command.
+can::SecOcStatus take_cycle(can::SecOcReceiver& mc, const FakeCanBus& bus,
+                            std::uint64_t& syncs_seen) {
+  if (bus.syncs() != syncs_seen) {
+    syncs_seen = bus.syncs();
+    if (mc.verify_sync(bus.last_sync()) != can::SecOcStatus::kOk) return can::SecOcStatus::kBadMac;
+  }
+  return mc.verify(bus.last_sent());
+}
+
 TEST_F(ControlFixture, WheelCommandsAreAuthenticatedEveryCycle) {
-  can::SecOcReceiver mc(can::ids::kWheelCmd);
+  can::SecOcReceiver mc(can::ids::kWheelCmd, synced_receiver());
   ASSERT_TRUE(mc.set_key(kCmdKey));
+  std::uint64_t syncs = 0;
   for (int i = 0; i < 300; ++i) {
     cycle();
-    ASSERT_EQ(mc.verify(bus_.last_sent()), can::SecOcStatus::kOk) << i;
+    ASSERT_EQ(take_cycle(mc, bus_, syncs), can::SecOcStatus::kOk) << i;
   }
-  EXPECT_EQ(mc.last_freshness(), 300U);
+  // Trip 1 (no trip file): its first value is the first sync's, then 300 commands and the
+  // syncs at values 128 and 256 of the trip.
+  EXPECT_EQ(mc.last_freshness(), can::secoc_trip_start(1) + 302U);
+  EXPECT_EQ(task_.counters().syncs_sent, 3U);
   EXPECT_EQ(task_.counters().commands_unauthenticated, 0U);
+}
+
+// A motor controller restarted while the firmware runs (after 600 s of commands, beyond
+// the old 16 384-value boot window): it refuses (not_synced, not as an attack) until the
+// next sync, at most 127 commands later, then accepts every command. A restarted firmware
+// with a higher trip is accepted by a controller that ran on, from its first command.
+TEST_F(ControlFixture, CommandsAreAcceptedAfterARestartOfEitherEndWithinOneSyncPeriod) {
+  can::SecOcReceiver before(can::ids::kWheelCmd, synced_receiver());
+  ASSERT_TRUE(before.set_key(kCmdKey));
+  std::uint64_t syncs = 0;
+  for (int i = 0; i < 60000; ++i) {
+    cycle();
+    ASSERT_EQ(take_cycle(before, bus_, syncs), can::SecOcStatus::kOk) << i;
+  }
+  can::SecOcReceiver restarted(can::ids::kWheelCmd, synced_receiver());
+  ASSERT_TRUE(restarted.set_key(kCmdKey));
+  syncs = bus_.syncs();
+  int waited = 0;
+  for (int i = 0; i < 300; ++i) {
+    cycle();
+    const can::SecOcStatus st = take_cycle(restarted, bus_, syncs);
+    if (st == can::SecOcStatus::kNotSynced && restarted.counters().accepted == 0) {
+      ++waited;
+      continue;
+    }
+    ASSERT_EQ(st, can::SecOcStatus::kOk) << i;
+  }
+  EXPECT_LE(waited, 127);
+  EXPECT_EQ(restarted.counters().rejected(), 0U);
+
+  // The firmware restarted with its trip counter one higher: `before` ran on.
+  exec::SafetySupervisor sup;
+  FakeHost host;
+  ControlTask next_run(make_config(), clock_, bus_, sup, decisions_, camera_, pose_, host, nullptr);
+  ASSERT_TRUE(next_run.set_command_key(kCmdKey));
+  ASSERT_TRUE(next_run.set_command_trip(2));
+  EXPECT_FALSE(next_run.set_command_trip(0));
+  for (int i = 0; i < 5; ++i) {
+    clock_.advance(kPeriod);
+    next_run.run(clock_.now_ns());
+    EXPECT_EQ(take_cycle(before, bus_, syncs), can::SecOcStatus::kOk) << i;
+  }
+  EXPECT_EQ(can::secoc_trip_of(before.last_freshness()), 2U);
 }
 
 TEST_F(ControlFixture, WithoutAKeyCommandsAreSentButCountedAndRefused) {

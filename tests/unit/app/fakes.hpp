@@ -9,6 +9,7 @@
 #include <span>
 
 #include "firmware/app/mission_host.hpp"
+#include "firmware/can/protocol.hpp"
 #include "hal/can_bus.hpp"
 #include "hal/clock.hpp"
 #include "hal/stereo_camera.hpp"
@@ -34,7 +35,12 @@ class FakeCanBus final : public hal::CanBus {
   static constexpr std::size_t kRing = 64;
 
   hal::CanStatus send(const hal::CanFrame& frame) override {
-    last_sent_ = frame;
+    if (frame.id() == parallax::can::ids::kSecOcSync) {
+      last_sync_ = frame;
+      ++syncs_;
+    } else {
+      last_sent_ = frame;
+    }
     ++sent_;
     ++counters_.tx_frames;
     return hal::CanStatus::kOk;
@@ -56,14 +62,19 @@ class FakeCanBus final : public hal::CanBus {
     if (head_ - tail_ < kRing) ring_[head_++ % kRing] = f;
   }
   [[nodiscard]] const hal::CanFrame& last_sent() const { return last_sent_; }
-  [[nodiscard]] std::uint64_t sent() const { return sent_; }
+  [[nodiscard]] std::uint64_t sent() const { return sent_; }  // every frame, syncs too
+  // SECOC_SYNC frames are kept apart, so last_sent() stays the last other frame.
+  [[nodiscard]] const hal::CanFrame& last_sync() const { return last_sync_; }
+  [[nodiscard]] std::uint64_t syncs() const { return syncs_; }
 
  private:
   std::array<hal::CanFrame, kRing> ring_{};
   std::uint64_t head_ = 0;
   std::uint64_t tail_ = 0;
   hal::CanFrame last_sent_{};
+  hal::CanFrame last_sync_{};
   std::uint64_t sent_ = 0;
+  std::uint64_t syncs_ = 0;
   hal::CanCounters counters_{};
 };
 
