@@ -42,12 +42,14 @@
 #include "firmware/mapping/local_map.hpp"
 #include "firmware/perception/stereo/camera_readings.hpp"
 #include "tests/budget/stage_pipeline.hpp"
+#include "tests/unit/mapping/ideal_world.hpp"
 
 namespace {
 
 namespace pb = parallax::budget;
 namespace pm = parallax::mapping;
 namespace pc = parallax::control;
+using parallax::mapping::test::Post;
 
 double thread_cpu_us() {
   timespec ts{};
@@ -107,38 +109,13 @@ struct Runner {
   }
 };
 
-// An ideal dense band: each column's depth (along the optical axis) to the nearest post,
-// 0 where the column sees none within 8 m.
-struct Post {
-  double x_m;
-  double y_m;
-  double r_m;
-};
-
+// An ideal dense band (tests/unit/mapping/ideal_world.hpp) as the frame's readings.
 void ideal_band(const std::vector<Post>& world, const pm::GridConfig& gc, const pm::GridPose& p,
                 pm::CameraReadings& out) {
-  const double fx = 0.5 * gc.image_width_px / std::tan(0.5 * gc.hfov_rad);
-  const double cx = 0.5 * (gc.image_width_px - 1);
-  const double ex = p.x_m + gc.mount_forward_m * std::cos(p.yaw_rad);
-  const double ey = p.y_m + gc.mount_forward_m * std::sin(p.yaw_rad);
   out.clear();
-  for (int u = 0; u < gc.image_width_px; ++u) {
-    const double theta = std::atan((cx - u) / fx);
-    const double dx = std::cos(p.yaw_rad + theta);
-    const double dy = std::sin(p.yaw_rad + theta);
-    double best = 8.0;
-    for (const Post& c : world) {
-      const double ox = ex - c.x_m;
-      const double oy = ey - c.y_m;
-      const double b = ox * dx + oy * dy;
-      const double disc = b * b - (ox * ox + oy * oy - c.r_m * c.r_m);
-      if (disc < 0.0) continue;
-      const double s = -b - std::sqrt(disc);
-      if (s > 0.0) best = std::min(best, s);
-    }
-    const double z = best < 8.0 ? best * std::cos(theta) : 0.0;
-    (void)out.add_band(static_cast<float>(u), static_cast<float>(u), static_cast<float>(z));
-  }
+  pm::test::ideal_band(world, gc, p, [&](int u, double depth_m) {
+    (void)out.add_band(static_cast<float>(u), static_cast<float>(u), static_cast<float>(depth_m));
+  });
 }
 
 // Runs `frames` cyclically on `r`, one timed frame per iteration. Every `period` frames the

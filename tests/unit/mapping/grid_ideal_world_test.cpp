@@ -11,48 +11,24 @@
 
 #include "firmware/mapping/occupancy_grid.hpp"
 #include "tests/unit/mapping/grid_test_util.hpp"
+#include "tests/unit/mapping/ideal_world.hpp"
 
 namespace parallax::mapping {
 namespace {
 
 using test::make_grid;
-
-struct Circle {
-  double x_m;
-  double y_m;
-  double r_m;
-};
-
-// Depth Z along the optical axis of the nearest circle on the ray of column u; 0: none
-// within 8 m (the band's "nothing").
-double ideal_depth(const std::vector<Circle>& world, double ex, double ey, double yaw, double u,
-                   double fx, double cx) {
-  const double theta = std::atan((cx - u) / fx);
-  const double dx = std::cos(yaw + theta);
-  const double dy = std::sin(yaw + theta);
-  double best = 8.0;
-  for (const Circle& c : world) {
-    const double ox = ex - c.x_m;
-    const double oy = ey - c.y_m;
-    const double b = ox * dx + oy * dy;
-    const double disc = b * b - (ox * ox + oy * oy - c.r_m * c.r_m);
-    if (disc < 0.0) continue;
-    const double s = -b - std::sqrt(disc);
-    if (s > 0.0) best = std::min(best, s);
-  }
-  return best < 8.0 ? best * std::cos(theta) : 0.0;
-}
+using test::Post;
 
 // The true five sectors: the nearest boundary point of any circle, sampled every ~5 mm.
 // widen_m > 0 widens each sector by the bearing a lateral error of widen_m makes at the
 // point's range: a hit is placed at its ray bin's centre (up to 1 px, 2 cm at 4.6 m, off)
 // in a cell whose centre is up to 3.5 cm from it, so near a sector edge a cell of the
 // neighbouring sector's surface can count.
-std::array<double, kGridSectors> true_sectors(const std::vector<Circle>& world, const GridPose& p,
+std::array<double, kGridSectors> true_sectors(const std::vector<Post>& world, const GridPose& p,
                                               const GridConfig& cfg, double widen_m) {
   std::array<double, kGridSectors> out{};
   out.fill(cfg.sector_max_range_m);
-  for (const Circle& c : world) {
+  for (const Post& c : world) {
     for (int k = 0; k < 400; ++k) {
       const double a = 2.0 * 3.14159265358979323846 * k / 400.0;
       const double x = c.x_m + c.r_m * std::cos(a) - p.x_m;
@@ -72,7 +48,7 @@ std::array<double, kGridSectors> true_sectors(const std::vector<Circle>& world, 
 TEST(GridIdealWorld, SectorsNeverReadNearerThanTheWorldAndTheCentreSectorMatchesIt) {
   std::mt19937 rng(31);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::vector<Circle> world;
+  std::vector<Post> world;
   for (int k = 0; k < 14; ++k) {
     const double side = k % 2 == 0 ? 1.0 : -1.0;
     world.push_back(
@@ -81,8 +57,6 @@ TEST(GridIdealWorld, SectorsNeverReadNearerThanTheWorldAndTheCentreSectorMatches
   world.push_back({9.5, 0.2, 0.3});  // the end of the corridor, ahead on the path
   auto g = make_grid();
   const GridConfig& cfg = g->config();
-  const double fx = 0.5 * cfg.image_width_px / std::tan(0.5 * cfg.hfov_rad);
-  const double cx = 0.5 * (cfg.image_width_px - 1.0);
   GridPose p{0.0, 0.0, 0.0};
   int centre_checked = 0;
   int side_remembered = 0;
@@ -90,11 +64,9 @@ TEST(GridIdealWorld, SectorsNeverReadNearerThanTheWorldAndTheCentreSectorMatches
     p.yaw_rad = 0.35 * std::sin(0.05 * k);  // weaving, so the camera sweeps the sides
     p.x_m += 0.03 * std::cos(p.yaw_rad);
     p.y_m += 0.03 * std::sin(p.yaw_rad) * 0.2;  // mostly along the corridor's axis
-    const double ex = p.x_m + cfg.mount_forward_m * std::cos(p.yaw_rad);
-    const double ey = p.y_m + cfg.mount_forward_m * std::sin(p.yaw_rad);
     g->begin_frame();
-    for (int u = 0; u < cfg.image_width_px; ++u)
-      (void)g->add_band_column(u, u, ideal_depth(world, ex, ey, p.yaw_rad, u, fx, cx));
+    test::ideal_band(world, cfg, p,
+                     [&](int u, double depth_m) { (void)g->add_band_column(u, u, depth_m); });
     g->integrate(p, 0.1 * k);
     const SectorRanges s = g->sectors(p);
     ASSERT_TRUE(s.valid);

@@ -9,6 +9,7 @@
 
 #include "firmware/core/heap_monitor.hpp"
 #include "tests/unit/mapping/grid_test_util.hpp"
+#include "tests/unit/mapping/ideal_world.hpp"
 
 namespace parallax::mapping {
 namespace {
@@ -447,32 +448,8 @@ TEST(SubgoalPlanner, ReadsTheOccupancyGridsWallAndPlansAroundIt) {
 // GridIdealWorld does) in a U-shaped pocket of posts, the robot inside facing the closed end
 // and the goal beyond it. Each frame: grid, set_map, plan, and a unicycle that turns toward
 // the subgoal (the mission goal without one) and drives only when facing it.
-struct Post {
-  double x_m;
-  double y_m;
-  double r_m;
-};
-
-double ideal_depth(const std::vector<Post>& world, double ex, double ey, double yaw, double u,
-                   double fx, double cx) {
-  const double theta = std::atan((cx - u) / fx);
-  const double dx = std::cos(yaw + theta);
-  const double dy = std::sin(yaw + theta);
-  double best = 8.0;
-  for (const Post& c : world) {
-    const double ox = ex - c.x_m;
-    const double oy = ey - c.y_m;
-    const double b = ox * dx + oy * dy;
-    const double disc = b * b - (ox * ox + oy * oy - c.r_m * c.r_m);
-    if (disc < 0.0) continue;
-    const double s = -b - std::sqrt(disc);
-    if (s > 0.0) best = std::min(best, s);
-  }
-  return best < 8.0 ? best * std::cos(theta) : 0.0;
-}
-
 TEST(SubgoalPlanner, OnTheGridARobotInADeadEndLeavesItAndReachesTheGoal) {
-  std::vector<Post> world;
+  std::vector<test::Post> world;
   const auto wall = [&world](double x0, double y0, double x1, double y1) {
     const int n = static_cast<int>(std::hypot(x1 - x0, y1 - y0) / 0.1);
     for (int k = 0; k <= n; ++k)
@@ -486,8 +463,6 @@ TEST(SubgoalPlanner, OnTheGridARobotInADeadEndLeavesItAndReachesTheGoal) {
   auto g = test::make_grid();
   auto p = std::make_unique<SubgoalPlanner>();
   const GridConfig& gc = g->config();
-  const double fx = 0.5 * gc.image_width_px / std::tan(0.5 * gc.hfov_rad);
-  const double cx = 0.5 * (gc.image_width_px - 1);
   GridPose pose{0.012, 0.013, 0.0};
   std::vector<float> band(static_cast<std::size_t>(gc.image_width_px));
   double min_clearance = 10.0;
@@ -496,11 +471,9 @@ TEST(SubgoalPlanner, OnTheGridARobotInADeadEndLeavesItAndReachesTheGoal) {
   int with_subgoal = 0;
   bool reached = false;
   for (; frames < 900 && !reached; ++frames) {
-    const double ex = pose.x_m + gc.mount_forward_m * std::cos(pose.yaw_rad);
-    const double ey = pose.y_m + gc.mount_forward_m * std::sin(pose.yaw_rad);
-    for (int u = 0; u < gc.image_width_px; ++u)
-      band[static_cast<std::size_t>(u)] =
-          static_cast<float>(ideal_depth(world, ex, ey, pose.yaw_rad, u, fx, cx));
+    test::ideal_band(world, gc, pose, [&](int u, double depth_m) {
+      band[static_cast<std::size_t>(u)] = static_cast<float>(depth_m);
+    });
     g->begin_frame();
     g->add_band(band, 1);
     g->integrate(pose, 0.1 * frames);
@@ -516,7 +489,7 @@ TEST(SubgoalPlanner, OnTheGridARobotInADeadEndLeavesItAndReachesTheGoal) {
     pose.yaw_rad += w * 0.1;
     pose.x_m += v * 0.1 * std::cos(pose.yaw_rad);
     pose.y_m += v * 0.1 * std::sin(pose.yaw_rad);
-    for (const Post& c : world) {
+    for (const test::Post& c : world) {
       const double cl = std::hypot(pose.x_m - c.x_m, pose.y_m - c.y_m) - c.r_m;
       min_clearance = std::min(min_clearance, cl);
     }
