@@ -29,7 +29,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <ctime>
 #include <memory>
 #include <vector>
@@ -64,18 +63,8 @@ double quantile(std::vector<double> v, double q) {
   return v[i];
 }
 
-// The budget probe's pipeline: setup and the stages up to depth, once.
 pb::Pipeline& pipeline() {
-  static pb::Pipeline* p = [] {
-    static pb::Pipeline storage;
-    if (!pb::setup(storage, PARALLAX_MODELS_DIR)) std::fprintf(stderr, "stage setup failed\n");
-    for (const pb::StageFn& s : pb::kStages) {
-      if (s.prepare != nullptr) s.prepare(storage);
-      (void)s.fn(storage);
-    }
-    return &storage;
-  }();
-  return *p;
+  return pb::shared_pipeline(PARALLAX_MODELS_DIR);
 }
 
 // One frame of readings and the pose and goal it is seen from.

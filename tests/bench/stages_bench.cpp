@@ -13,7 +13,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <ctime>
 #include <string>
 #include <utility>
@@ -28,16 +27,7 @@ namespace pb = parallax::budget;
 namespace pe = parallax::exec;
 
 pb::Pipeline& pipeline() {
-  static pb::Pipeline* p = [] {
-    static pb::Pipeline storage;
-    if (!pb::setup(storage, PARALLAX_MODELS_DIR)) std::fprintf(stderr, "stage setup failed\n");
-    for (const pb::StageFn& s : pb::kStages) {
-      if (s.prepare != nullptr) s.prepare(storage);
-      (void)s.fn(storage);  // every stage's inputs exist before any one is repeated
-    }
-    return &storage;
-  }();
-  return *p;
+  return pb::shared_pipeline(PARALLAX_MODELS_DIR);
 }
 
 double thread_cpu_us() {

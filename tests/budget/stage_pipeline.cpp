@@ -246,4 +246,17 @@ bool stage_control_cycle(Pipeline& p) {
   return ok;
 }
 
+Pipeline& shared_pipeline(const std::string& models_dir) {
+  static Pipeline* p = [&] {
+    static Pipeline storage;
+    if (!setup(storage, models_dir)) std::fprintf(stderr, "stage setup failed\n");
+    for (const StageFn& s : kStages) {
+      if (s.prepare != nullptr) s.prepare(storage);
+      (void)s.fn(storage);
+    }
+    return &storage;
+  }();
+  return *p;
+}
+
 }  // namespace parallax::budget

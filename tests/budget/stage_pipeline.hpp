@@ -138,4 +138,9 @@ inline constexpr std::array<StageFn, 8> kStages{{
     {"control_cycle", stage_control_cycle},
 }};
 
+// The benchmarks' pipeline, one per process: on first use set up from models_dir and every
+// stage run once in kStages order, so that each stage's inputs exist before any one is
+// repeated. A failed setup is reported on stderr.
+Pipeline& shared_pipeline(const std::string& models_dir);
+
 }  // namespace parallax::budget
