@@ -4,6 +4,7 @@
 
 #include "sim_hal/world/make_world.hpp"
 #include "sim_hal/world/obstacles.hpp"
+#include "tests/dqn/test_util.hpp"
 #include "tools/dqn/baselines.hpp"
 #include "tools/dqn/env.hpp"
 #include "tools/dqn/evaluate.hpp"
@@ -14,15 +15,7 @@
 namespace parallax::dqn {
 namespace {
 
-sim::World empty_world() {
-  sim::World w;
-  w.name = "empty";
-  w.size_x_m = 10;
-  w.size_y_m = 10;
-  w.start = {1, 5, 0};
-  w.goal_m = {9, 5};
-  return w;
-}
+using test::empty_world;
 
 EnvConfig quiet() {
   EnvConfig c;

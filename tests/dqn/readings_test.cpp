@@ -12,21 +12,16 @@
 #include "firmware/mapping/occupancy_grid.hpp"
 #include "sim_hal/world/make_world.hpp"
 #include "sim_hal/world/obstacles.hpp"
+#include "tests/dqn/test_util.hpp"
 #include "tools/dqn/observation.hpp"
 #include "tools/dqn/rendered_observation.hpp"
 
 namespace parallax::dqn {
 namespace {
 
-sim::World empty_world() {
-  sim::World w;
-  w.name = "empty";
-  w.size_x_m = 10;
-  w.size_y_m = 10;
-  w.start = {1, 5, 0};
-  w.goal_m = {9, 5};
-  return w;
-}
+using test::empty_world;
+using test::room_with_pillar;
+using test::shipped_models;
 
 AnalyticObsConfig exact(bool walls) {
   AnalyticObsConfig c;
@@ -299,25 +294,12 @@ TEST(AnalyticReadings, OneFrameIntoTheOccupancyGrid) {
   EXPECT_EQ(grid->state_at(4.5, 5.6), mapping::CellState::kFree);
 }
 
-const RenderedModels& shipped_models() {
-  static RenderedModels m;
-  static const std::string error = m.load(PARALLAX_MODELS_DIR);
-  EXPECT_EQ(error, "");
-  return m;
-}
-
 // The rendered source's readings are the firmware's: a pillar ahead (front 1.75 m from the
 // eye) in a 6 × 6 room, fused mode: a box reading near its depth, the dense band's 160
 // columns, and the band's columns across the pillar near that depth; the analytic band of
 // the same view agrees with it there.
 TEST(RenderedReadings, PillarAheadInTheFirmwaresBoxAndBandReadings) {
-  sim::World w;
-  w.name = "pillar";
-  w.size_x_m = 6;
-  w.size_y_m = 6;
-  w.start = {1, 3, 0};
-  w.goal_m = {5, 3};
-  w.obstacles.push_back(sim::make_pillar(1, {3, 3}, 0.15, 2.0, 1));
+  const sim::World w = room_with_pillar();
   RenderedObservation obs(shipped_models(), config::kDefaultRobot, {},
                           perception::DepthMode::kFused, false);
   obs.reset(w, 1);

@@ -4,30 +4,15 @@
 
 #include <cmath>
 
-#include "sim_hal/world/obstacles.hpp"
+#include "tests/dqn/test_util.hpp"
 #include "tools/dqn/observation.hpp"
 #include "tools/dqn/rendered_observation.hpp"
 
 namespace parallax::dqn {
 namespace {
 
-sim::World room_with_pillar() {
-  sim::World w;
-  w.name = "pillar";
-  w.size_x_m = 6;
-  w.size_y_m = 6;
-  w.start = {1, 3, 0};
-  w.goal_m = {5, 3};
-  w.obstacles.push_back(sim::make_pillar(1, {3, 3}, 0.15, 2.0, 1));
-  return w;
-}
-
-const RenderedModels& shipped_models() {
-  static RenderedModels m;
-  static const std::string error = m.load(PARALLAX_MODELS_DIR);
-  EXPECT_EQ(error, "");
-  return m;
-}
+using test::room_with_pillar;
+using test::shipped_models;
 
 TEST(RenderedObservation, PillarAheadIsInTheCentreSectorNearItsTrueDepth) {
   const sim::World w = room_with_pillar();
