@@ -242,7 +242,8 @@ void control_section(Json& j, const app::ControlTask& c, const RunParts& p) {
   latency(j, "end_to_end_latency", c.end_to_end());
 }
 
-// The local map's bad input and events per reason (the grid's, the planner's), totals.
+// The local map's bad input and events per reason (the grid's, the planner's, and with
+// exclude_people the person tracker's), totals.
 void local_map_section(Json& j, const mapping::LocalMap& m) {
   const mapping::GridCounters& g = m.grid().counters();
   j.open("local_map");
@@ -272,6 +273,30 @@ void local_map_section(Json& j, const mapping::LocalMap& m) {
   j.u64("start_relocated", p.start_relocated);
   j.u64("expansions", p.expansions);
   j.close();
+  if (m.config().exclude_people) {  // the tracker runs only then; the default report is as before
+    const mapping::TrackerCounters& t = m.tracker().counters();
+    j.open("people");
+    j.u64("person_boxes_excluded", m.counters().person_boxes_excluded);
+    j.u64("person_columns_cleared", m.counters().person_columns_cleared);
+    j.u64("detections", t.detections);
+    j.u64("nonfinite_depth", t.nonfinite_depth);
+    j.u64("depth_out_of_range", t.depth_out_of_range);
+    j.u64("bad_column", t.bad_column);
+    j.u64("detections_dropped", t.detections_dropped);
+    j.u64("births", t.births);
+    j.u64("births_dropped", t.births_dropped);
+    j.u64("confirmations", t.confirmations);
+    j.u64("tentative_deleted", t.tentative_deleted);
+    j.u64("deleted_missed", t.deleted_missed);
+    j.u64("deleted_coasted", t.deleted_coasted);
+    j.u64("deleted_uncertain", t.deleted_uncertain);
+    j.u64("jumps_refused", t.jumps_refused);
+    j.u64("nonfinite_pose", t.nonfinite_pose);
+    j.u64("bad_time", t.bad_time);
+    j.u64("resets", t.resets);
+    j.u64("tracks_at_end", static_cast<std::uint64_t>(m.tracker().tracks().size()));
+    j.close();
+  }
   j.close();
 }
 

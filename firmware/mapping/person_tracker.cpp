@@ -143,16 +143,17 @@ void PersonTracker::update(const CameraReadings& readings, const GridPose& robot
   }
 }
 
-void PersonTracker::predict(double dt_s) {
-  if (!(dt_s > 0.0)) return;
-  Mat4 f = Mat4::Identity();
+namespace {
+
+// The constant-velocity transition and the white-noise-acceleration process noise over dt_s.
+void motion_model(double dt_s, double q, Mat4& f, Mat4& qm) {
+  f = Mat4::Identity();
   f(0, 2) = dt_s;
   f(1, 3) = dt_s;
-  const double q = cfg_.accel_psd_m2_per_s3;
   const double q_pp = q * dt_s * dt_s * dt_s / 3.0;
   const double q_pv = q * dt_s * dt_s / 2.0;
   const double q_vv = q * dt_s;
-  Mat4 qm = Mat4::Zero();
+  qm = Mat4::Zero();
   qm(0, 0) = q_pp;
   qm(1, 1) = q_pp;
   qm(0, 2) = q_pv;
@@ -161,11 +162,34 @@ void PersonTracker::predict(double dt_s) {
   qm(3, 1) = q_pv;
   qm(2, 2) = q_vv;
   qm(3, 3) = q_vv;
+}
+
+}  // namespace
+
+void PersonTracker::predict(double dt_s) {
+  if (!(dt_s > 0.0)) return;
+  Mat4 f;
+  Mat4 qm;
+  motion_model(dt_s, cfg_.accel_psd_m2_per_s3, f, qm);
   for (std::size_t i = 0; i < count_; ++i) {
     Track& t = tracks_[i];
     t.x = f * t.x;
     t.p = f * t.p * f.transpose() + qm;
   }
+}
+
+TrackPrediction PersonTracker::predict(const Track& t, double dt_s) const {
+  const double dt = std::isfinite(dt_s) ? std::clamp(dt_s, 0.0, 60.0) : 0.0;
+  Mat4 f;
+  Mat4 qm;
+  motion_model(dt, cfg_.accel_psd_m2_per_s3, f, qm);
+  const Eigen::Matrix<double, 4, 1> x = f * t.x;
+  const Mat4 p = f * t.p * f.transpose() + qm;
+  TrackPrediction out;
+  out.x_m = x(0);
+  out.y_m = x(1);
+  out.cov_m2 = p.topLeftCorner<2, 2>();
+  return out;
 }
 
 std::size_t PersonTracker::collect(const CameraReadings& readings, const GridPose& robot) {

@@ -112,6 +112,13 @@ struct Track {
   [[nodiscard]] bool confirmed() const { return status == TrackStatus::kConfirmed; }
 };
 
+// A track rolled forward without measurements (PersonTracker::predict).
+struct TrackPrediction {
+  double x_m = 0.0;
+  double y_m = 0.0;
+  Eigen::Matrix<double, 2, 2> cov_m2 = Eigen::Matrix<double, 2, 2>::Zero();  // position
+};
+
 // Image columns where a confirmed person stands this frame, with the depth (m, face) it
 // stands at: the local map keeps these columns' band readings out of the static grid.
 struct PersonSpan {
@@ -158,6 +165,9 @@ class PersonTracker {
   [[nodiscard]] std::span<const PersonSpan> person_spans() const {
     return {spans_.data(), span_count_};
   }
+  // `t` rolled forward by dt_s (s, clamped to [0, 60]; NaN reads 0) under the motion model,
+  // with no measurement: for a look-ahead over the next seconds. The track is not changed.
+  [[nodiscard]] TrackPrediction predict(const Track& t, double dt_s) const;
   [[nodiscard]] const TrackerCounters& counters() const { return counters_; }
   [[nodiscard]] const PersonTrackerConfig& config() const { return cfg_; }
 

@@ -503,3 +503,34 @@ TEST(LocalMapPeople, TrackerUsesTheGridsCamera) {
 
 }  // namespace
 }  // namespace parallax::mapping
+
+namespace parallax::mapping {
+namespace {
+
+// predict(): the position moves with the velocity, its covariance grows with the horizon,
+// the track itself is unchanged; a NaN or negative horizon reads 0.
+TEST(PersonTracker, PredictRollsATrackForward) {
+  PersonTracker tr(default_config());
+  std::mt19937 rng(21);
+  for (int k = 0; k <= 12; ++k) {
+    const double t = k * kFrame_s;
+    tr.update(render({0.0, 0.0, 0.0}, {{3.0, 1.0 - 1.2 * t}}, {}, &rng), {0.0, 0.0, 0.0}, t);
+  }
+  ASSERT_EQ(tr.confirmed_count(), 1U);
+  const Track t = tr.tracks()[0];
+  double last_trace = -1.0;
+  for (double h : {0.0, 0.5, 1.0, 2.0}) {
+    const TrackPrediction p = tr.predict(t, h);
+    EXPECT_NEAR(p.x_m, t.x_m() + t.vx_mps() * h, 1e-9);
+    EXPECT_NEAR(p.y_m, t.y_m() + t.vy_mps() * h, 1e-9);
+    EXPECT_GT(p.cov_m2.trace(), last_trace);
+    last_trace = p.cov_m2.trace();
+  }
+  EXPECT_NEAR(tr.predict(t, 1.0).y_m, t.y_m() - 1.2, 0.25);  // it walks on at about 1.2 m/s
+  EXPECT_DOUBLE_EQ(tr.predict(t, NAN).x_m, t.x_m());
+  EXPECT_DOUBLE_EQ(tr.predict(t, -1.0).y_m, t.y_m());
+  EXPECT_DOUBLE_EQ(tr.tracks()[0].x_m(), t.x_m());
+}
+
+}  // namespace
+}  // namespace parallax::mapping
