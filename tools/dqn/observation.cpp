@@ -14,6 +14,26 @@ namespace {
 constexpr double kNearZ_m = 1e-3;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// Slab test in a box's own frame: the first parameter t > 0 at which the ray o + t·dir
+// enters the box |x_k| <= h_k; kInf when it misses (or starts inside).
+double slab_hit(const double (&o)[2], const double (&h)[2], const double (&dir)[2]) {
+  double t0 = 0.0;
+  double t1 = kInf;
+  for (int k = 0; k < 2; ++k) {
+    if (std::fabs(dir[k]) < 1e-12) {
+      if (std::fabs(o[k]) > h[k]) return kInf;
+      continue;
+    }
+    double ta = (-h[k] - o[k]) / dir[k];
+    double tb = (h[k] - o[k]) / dir[k];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return kInf;
+  }
+  return t0 > 0.0 ? t0 : kInf;
+}
+
 // First hit (depth = parameter, the direction has unit forward component) of the ray
 // e + t·(f + s·l) with the footprint, in the camera frame: point (Z, Y) = t·(1, s).
 double ray_hit_depth(const sim::Footprint& f, const Eigen::Vector2d& c_cam, double s,
@@ -32,22 +52,7 @@ double ray_hit_depth(const sim::Footprint& f, const Eigen::Vector2d& c_cam, doub
   const Eigen::Matrix2d axes = to_cam * rot.toRotationMatrix();  // columns: box axes (cam)
   const Eigen::Vector2d o = axes.transpose() * (-c_cam);         // eye in the box frame
   const Eigen::Vector2d dir = axes.transpose() * d;
-  double t0 = 0.0;
-  double t1 = kInf;
-  for (int k = 0; k < 2; ++k) {
-    const double h = f.half_extent_m(k);
-    if (std::fabs(dir(k)) < 1e-12) {
-      if (std::fabs(o(k)) > h) return kInf;
-      continue;
-    }
-    double ta = (-h - o(k)) / dir(k);
-    double tb = (h - o(k)) / dir(k);
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
-    if (t0 > t1) return kInf;
-  }
-  return t0 > 0.0 ? t0 : kInf;
+  return slab_hit({o(0), o(1)}, {f.half_extent_m(0), f.half_extent_m(1)}, {dir(0), dir(1)});
 }
 
 }  // namespace
@@ -268,22 +273,7 @@ double cylinder_hit(double cz, double cy, double r, double s) {
 // the box frame d0 + s·d1 (slab test).
 double box_hit(const double (&o)[2], const double (&h)[2], const double (&d0)[2],
                const double (&d1)[2], double s) {
-  double t0 = 0.0;
-  double t1 = kInf;
-  for (int k = 0; k < 2; ++k) {
-    const double dir = d0[k] + s * d1[k];
-    if (std::fabs(dir) < 1e-12) {
-      if (std::fabs(o[k]) > h[k]) return kInf;
-      continue;
-    }
-    double ta = (-h[k] - o[k]) / dir;
-    double tb = (h[k] - o[k]) / dir;
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
-    if (t0 > t1) return kInf;
-  }
-  return t0 > 0.0 ? t0 : kInf;
+  return slab_hit(o, h, {d0[0] + s * d1[0], d0[1] + s * d1[1]});
 }
 
 }  // namespace
