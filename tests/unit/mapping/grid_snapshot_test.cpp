@@ -14,17 +14,12 @@
 #include <vector>
 
 #include "firmware/core/heap_monitor.hpp"
+#include "tests/unit/mapping/grid_test_util.hpp"
 
 namespace parallax::mapping {
 namespace {
 
-// A wall `depth_m` ahead over the whole image (dense band).
-CameraReadings wall_ahead(double depth_m) {
-  CameraReadings r;
-  for (int u = 0; u < config::kDefaultRobot.camera.width_px; u += 2)
-    r.add_band(static_cast<float>(u), static_cast<float>(u + 1), static_cast<float>(depth_m));
-  return r;
-}
+using test::wall_ahead;
 
 std::unique_ptr<OccupancyGrid> grid_with_wall(const GridPose& pose) {
   auto g = std::make_unique<OccupancyGrid>(grid_config_for(config::kDefaultRobot));

@@ -21,6 +21,15 @@ inline void add_uniform_band(OccupancyGrid& g, double depth_m) {
     (void)g.add_band_column(u, u, depth_m);
 }
 
+// The default robot's camera sees depth_m over the whole image: the dense band's 2-px
+// columns (0 = nothing seen), nothing else.
+inline CameraReadings wall_ahead(double depth_m) {
+  CameraReadings r;
+  for (int u = 0; u < config::kDefaultRobot.camera.width_px; u += 2)
+    r.add_band(static_cast<float>(u), static_cast<float>(u + 1), static_cast<float>(depth_m));
+  return r;
+}
+
 // One frame: a band reading band_m everywhere (< 0: no band) and one box.
 inline void frame(OccupancyGrid& g, const GridPose& pose, double t_s, double band_m,
                   double box_left_px = -1.0, double box_right_px = -1.0, double box_m = 0.0) {

@@ -8,23 +8,15 @@
 #include <memory>
 
 #include "firmware/core/heap_monitor.hpp"
+#include "tests/unit/mapping/grid_test_util.hpp"
 
 namespace parallax::mapping {
 namespace {
 
-// A wall 1.5 m ahead over the whole image (band), nothing else.
-CameraReadings wall_ahead(double depth_m) {
-  CameraReadings r;
-  for (int u = 0; u < config::kDefaultRobot.camera.width_px; u += 2)
-    r.add_band(static_cast<float>(u), static_cast<float>(u + 1), static_cast<float>(depth_m));
-  return r;
-}
+using test::wall_ahead;
 
 CameraReadings nothing_seen() {
-  CameraReadings r;
-  for (int u = 0; u < config::kDefaultRobot.camera.width_px; u += 2)
-    r.add_band(static_cast<float>(u), static_cast<float>(u + 1), 0.0F);
-  return r;
+  return wall_ahead(0.0);
 }
 
 TEST(LocalMap, FreeWayTargetsTheGoal) {
