@@ -24,6 +24,7 @@
 #include "hal/sim_link/shared_memory.hpp"
 #include "hal/sim_link/shm_stereo_camera.hpp"
 #include "sim_hal/camera/camera_writer.hpp"
+#include "tests/sim/shm_test_util.hpp"
 
 namespace parallax::sim {
 namespace {
@@ -37,10 +38,7 @@ constexpr std::uint16_t kW = 32;
 constexpr std::uint16_t kH = 24;
 
 std::string channel(const char* tag) {
-  std::string n = "trust-";  // (appended piecewise: GCC 12 warns falsely on a + b + c here)
-  n += std::to_string(getpid());
-  n += tag;
-  return n;
+  return test::unique_shm_name("trust-", tag);
 }
 
 std::string dev_shm(const std::string& ch) {

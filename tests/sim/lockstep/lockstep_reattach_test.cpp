@@ -2,7 +2,6 @@
 // died, re-attaches to the second one and keeps the firmware's time monotonic; it never
 // takes the dead simulator's leftover block for a new one, and an orderly end is final.
 #include <sys/mman.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
@@ -12,6 +11,8 @@
 
 #include "hal/sim_link/lockstep_client.hpp"
 #include "sim_hal/lockstep/lockstep_channel.hpp"
+#include "tests/sim/lockstep/simulator_process.hpp"
+#include "tests/sim/shm_test_util.hpp"
 
 namespace parallax::sim {
 namespace {
@@ -21,37 +22,11 @@ using hal::sim_link::LockstepClientOptions;
 constexpr hal::TimeNs kMs = hal::kNsPerMs;
 
 std::string name(const char* tag) {
-  std::string n = "reat-";  // (appended piecewise: GCC 12 warns falsely on a + b + c here)
-  n += std::to_string(getpid());
-  n += tag;
-  return n;
+  return test::unique_shm_name("reat-", tag);
 }
 
-// A simulator in a child process that publishes `t_ns` and hangs until it is killed.
-pid_t start_simulator(const std::string& n, hal::TimeNs t_ns) {
-  int ready[2];
-  if (pipe(ready) != 0) return -1;
-  const pid_t sim = fork();
-  if (sim == 0) {
-    close(ready[0]);
-    LockstepServer server(n);
-    server.publish_time(t_ns);
-    (void)!write(ready[1], "x", 1);
-    pause();
-    _exit(0);
-  }
-  close(ready[1]);
-  char c = 0;
-  if (read(ready[0], &c, 1) != 1) return -1;
-  close(ready[0]);
-  return sim;
-}
-
-void kill_and_reap(pid_t pid) {
-  kill(pid, SIGKILL);
-  int status = 0;
-  waitpid(pid, &status, 0);
-}
+using test::kill_and_reap;
+using test::start_simulator;
 
 TEST(LockstepReattach, FollowsARestartedSimulatorWithMonotonicTime) {
   const std::string n = name("r");

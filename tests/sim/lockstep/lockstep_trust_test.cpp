@@ -2,18 +2,18 @@
 // attach and at re-attach alike: another local user cannot plant a block that the
 // firmware takes for its simulator's.
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
 
 #include <atomic>
-#include <csignal>
 #include <string>
 
 #include "hal/sim_link/lockstep_client.hpp"
 #include "hal/sim_link/shared_memory.hpp"
 #include "sim_hal/lockstep/lockstep_channel.hpp"
+#include "tests/sim/lockstep/simulator_process.hpp"
+#include "tests/sim/shm_test_util.hpp"
 
 namespace parallax::sim {
 namespace {
@@ -25,10 +25,7 @@ using hal::sim_link::LockstepClientOptions;
 constexpr hal::TimeNs kMs = hal::kNsPerMs;
 
 std::string name(const char* tag) {
-  std::string n = "ltrust-";  // (appended piecewise: GCC 12 warns falsely on a + b + c here)
-  n += std::to_string(getpid());
-  n += tag;
-  return n;
+  return test::unique_shm_name("ltrust-", tag);
 }
 
 std::string dev_shm(const std::string& n) {
@@ -65,25 +62,8 @@ TEST(LockstepTrust, RefusesABlockOfAnotherUser) {
   EXPECT_NE(clock.error().find("owned by another user"), std::string::npos) << clock.error();
 }
 
-// A simulator in a child process that publishes `t_ns` and hangs until it is killed.
-pid_t start_simulator(const std::string& n, hal::TimeNs t_ns) {
-  int ready[2];
-  if (pipe(ready) != 0) return -1;
-  const pid_t sim = fork();
-  if (sim == 0) {
-    close(ready[0]);
-    LockstepServer server(n);
-    server.publish_time(t_ns);
-    (void)!write(ready[1], "x", 1);
-    pause();
-    _exit(0);
-  }
-  close(ready[1]);
-  char c = 0;
-  if (read(ready[0], &c, 1) != 1) return -1;
-  close(ready[0]);
-  return sim;
-}
+using test::kill_and_reap;
+using test::start_simulator;
 
 TEST(LockstepTrust, ReattachIgnoresABlockOtherUsersCanReach) {
   const std::string n = name("r");
@@ -93,9 +73,7 @@ TEST(LockstepTrust, ReattachIgnoresABlockOtherUsersCanReach) {
   o.stall_timeout_ns = 60 * hal::kNsPerS;
   LockstepClient clock(n, o);
   ASSERT_TRUE(clock.valid()) << clock.error();
-  kill(first, SIGKILL);
-  int status = 0;
-  waitpid(first, &status, 0);
+  kill_and_reap(first);
   EXPECT_FALSE(clock.sleep_until_ns(50 * kMs));
   ASSERT_EQ(clock.loss(), hal::ClockLoss::kSourceGone);
 
