@@ -12,6 +12,7 @@
 #include "sim_hal/world/rng.hpp"
 #include "sim_hal/world/text_format.hpp"
 #include "sim_hal/world/validate.hpp"
+#include "sim_hal/world/world_draw.hpp"
 #include "sim_hal/world/world_spec.hpp"
 
 namespace parallax::sim {
@@ -511,18 +512,16 @@ LoadResult make_clutter_world(const ClutterOptions& o, const RobotDisc& robot) {
   // Clutter streams differ from random-world streams of the same seed.
   const std::uint64_t base = Rng::mix(o.seed, 0x434c5554ull);  // "CLUT"
   std::string last;
-  for (int attempt = 0; attempt < kClutterAttempts; ++attempt) {
-    Rng rng(Rng::mix(base, static_cast<std::uint64_t>(attempt)));
-    World w = draw(o, rule, rng);
-    last = first_gap_violation(w, rule);
-    if (!last.empty()) continue;
-    const Validation v = validate_world(w, planner);
-    if (v.ok) {
-      result.world = std::move(w);
-      return result;
-    }
-    last = v.error;
-  }
+  result.world = first_feasible_world(
+      base, kClutterAttempts, last,
+      [&](Rng& rng) -> std::optional<World> {
+        World w = draw(o, rule, rng);
+        last = first_gap_violation(w, rule);
+        if (!last.empty()) return std::nullopt;
+        return w;
+      },
+      planner);
+  if (result.world) return result;
   result.error = clutter_spec_string(o) + ": no feasible course in " +
                  std::to_string(kClutterAttempts) + " attempts (last problem: " + last +
                  "); try a lower density or a wider course";

@@ -10,6 +10,7 @@
 #include "sim_hal/world/rng.hpp"
 #include "sim_hal/world/text_format.hpp"
 #include "sim_hal/world/validate.hpp"
+#include "sim_hal/world/world_draw.hpp"
 #include "sim_hal/world/world_spec.hpp"
 
 namespace parallax::sim {
@@ -36,31 +37,25 @@ std::optional<World> draw(const CrowdWorldOptions& o, Rng& rng) {
   w.goal_m = goal;
   w.goal_radius_m = 0.25;
   std::vector<std::pair<Vec, double>> firsts;  // each walker's start and bounding radius
-  for (int k = 0; k < o.walkers_n; ++k) {
-    const std::uint64_t style = rng.next_u64();
-    const double speed = rng.uniform(kCrowdMinSpeed_m_s, kCrowdMaxSpeed_m_s);
-    const double r = bounding_radius_m(make_person(0, {0, 0}, 0.0, style));
-    bool placed = false;
-    for (int t = 0; t < kPlacementTries && !placed; ++t) {
-      const double theta = rng.uniform(-std::numbers::pi, std::numbers::pi);
-      const Vec on(std::cos(theta), std::sin(theta));
-      auto jitter = [&] {
-        return Vec(rng.uniform(-kCrowdJitter_m, kCrowdJitter_m),
-                   rng.uniform(-kCrowdJitter_m, kCrowdJitter_m));
-      };
-      const Vec a = centre + o.radius_m * on + jitter();
-      const Vec b = centre - o.radius_m * on + jitter();
-      const bool apart = std::all_of(firsts.begin(), firsts.end(), [&](const auto& q) {
-        return (q.first - a).norm() >= q.second + r + kStartGap_m;
+  const bool walkers_placed = add_walkers(
+      w, o.walkers_n, kCrowdMinSpeed_m_s, kCrowdMaxSpeed_m_s, o.walkers, kPlacementTries, rng,
+      [&](double r) -> std::optional<WalkPath> {
+        const double theta = rng.uniform(-std::numbers::pi, std::numbers::pi);
+        const Vec on(std::cos(theta), std::sin(theta));
+        auto jitter = [&] {
+          return Vec(rng.uniform(-kCrowdJitter_m, kCrowdJitter_m),
+                     rng.uniform(-kCrowdJitter_m, kCrowdJitter_m));
+        };
+        const Vec a = centre + o.radius_m * on + jitter();
+        const Vec b = centre - o.radius_m * on + jitter();
+        const bool apart = std::all_of(firsts.begin(), firsts.end(), [&](const auto& q) {
+          return (q.first - a).norm() >= q.second + r + kStartGap_m;
+        });
+        if (!apart) return std::nullopt;
+        firsts.emplace_back(a, r);
+        return WalkPath{a, b};
       });
-      if (!apart) continue;
-      w.obstacles.push_back(make_walking_person(next_obstacle_id(w), {a, b}, speed, style));
-      w.obstacles.back().walker = o.walkers;
-      firsts.emplace_back(a, r);
-      placed = true;
-    }
-    if (!placed) return std::nullopt;
-  }
+  if (!walkers_placed) return std::nullopt;
   return w;
 }
 
@@ -124,17 +119,9 @@ LoadResult make_crowd_world(const CrowdWorldOptions& o) {
   // Crowd streams differ from the other generators' streams of the same seed.
   const std::uint64_t base = Rng::mix(o.seed, 0x43524f57ull);  // "CROW"
   std::string last = "no walker layout fitted";
-  for (int attempt = 0; attempt < kCrowdWorldAttempts; ++attempt) {
-    Rng rng(Rng::mix(base, static_cast<std::uint64_t>(attempt)));
-    std::optional<World> w = draw(o, rng);
-    if (!w) continue;
-    const Validation v = validate_world(*w);
-    if (v.ok) {
-      result.world = std::move(w);
-      return result;
-    }
-    last = v.error;
-  }
+  result.world =
+      first_feasible_world(base, kCrowdWorldAttempts, last, [&](Rng& rng) { return draw(o, rng); });
+  if (result.world) return result;
   result.error = crowd_spec_string(o) + ": no feasible world in " +
                  std::to_string(kCrowdWorldAttempts) + " attempts (last problem: " + last + ")";
   return result;

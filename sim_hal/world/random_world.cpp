@@ -9,6 +9,7 @@
 #include "sim_hal/world/rng.hpp"
 #include "sim_hal/world/text_format.hpp"
 #include "sim_hal/world/validate.hpp"
+#include "sim_hal/world/world_draw.hpp"
 #include "sim_hal/world/world_spec.hpp"
 
 namespace parallax::sim {
@@ -125,41 +126,36 @@ std::optional<World> draw(const RandomWorldOptions& o, Rng& rng) {
     if (!placed) return std::nullopt;
   }
 
-  std::vector<std::pair<Vec, Vec>> walks;
-  for (int k = 0; k < o.moving; ++k) {
-    const std::uint64_t style = rng.next_u64();
-    const double speed = rng.uniform(0.3, 1.2);
-    const double r = bounding_radius_m(make_person(0, {0, 0}, 0.0, style));
-    bool placed = false;
-    for (int t = 0; t < kPlacementTries && !placed; ++t) {
-      // A walk across the start-to-goal line, roughly at right angles to it.
-      const Vec mid = start + rng.uniform(0.3, 0.7) * line;
-      const double turn = rng.uniform(-0.5, 0.5);
-      const Vec dir(std::cos(turn) * left.x() - std::sin(turn) * left.y(),
-                    std::sin(turn) * left.x() + std::cos(turn) * left.y());
-      const Vec a = mid + rng.uniform(-2.0, -0.6) * dir;
-      const Vec b = mid + rng.uniform(0.6, 2.0) * dir;
-      if (!inside(a, r) || !inside(b, r)) continue;
-      if (!clear_of_ends(segment_point_distance_m(a, b, start),
-                         segment_point_distance_m(a, b, goal), r)) {
-        continue;
-      }
-      const bool apart_static = std::all_of(statics.begin(), statics.end(), [&](const Placed& q) {
-        return segment_point_distance_m(a, b, q.p) >= q.r + r + kObstacleGap_m;
+  std::vector<WalkPath> walks;
+  const bool walkers_placed = add_walkers(
+      w, o.moving, 0.3, 1.2, o.walkers, kPlacementTries, rng,
+      [&](double r) -> std::optional<WalkPath> {
+        // A walk across the start-to-goal line, roughly at right angles to it.
+        const Vec mid = start + rng.uniform(0.3, 0.7) * line;
+        const double turn = rng.uniform(-0.5, 0.5);
+        const Vec dir(std::cos(turn) * left.x() - std::sin(turn) * left.y(),
+                      std::sin(turn) * left.x() + std::cos(turn) * left.y());
+        const Vec a = mid + rng.uniform(-2.0, -0.6) * dir;
+        const Vec b = mid + rng.uniform(0.6, 2.0) * dir;
+        if (!inside(a, r) || !inside(b, r)) return std::nullopt;
+        if (!clear_of_ends(segment_point_distance_m(a, b, start),
+                           segment_point_distance_m(a, b, goal), r)) {
+          return std::nullopt;
+        }
+        const bool apart_static = std::all_of(statics.begin(), statics.end(), [&](const Placed& q) {
+          return segment_point_distance_m(a, b, q.p) >= q.r + r + kObstacleGap_m;
+        });
+        // Blind walkers do not avoid each other, so their paths must not meet (unless asked).
+        const bool apart_walks =
+            o.walks_cross || std::all_of(walks.begin(), walks.end(), [&](const auto& q) {
+              return segment_segment_distance_m(a, b, q.first, q.second) >=
+                     2.0 * r + kObstacleGap_m;
+            });
+        if (!apart_static || !apart_walks) return std::nullopt;
+        walks.emplace_back(a, b);
+        return WalkPath{a, b};
       });
-      // Blind walkers do not avoid each other, so their paths must not meet (unless asked).
-      const bool apart_walks =
-          o.walks_cross || std::all_of(walks.begin(), walks.end(), [&](const auto& q) {
-            return segment_segment_distance_m(a, b, q.first, q.second) >= 2.0 * r + kObstacleGap_m;
-          });
-      if (!apart_static || !apart_walks) continue;
-      w.obstacles.push_back(make_walking_person(next_obstacle_id(w), {a, b}, speed, style));
-      w.obstacles.back().walker = o.walkers;
-      walks.emplace_back(a, b);
-      placed = true;
-    }
-    if (!placed) return std::nullopt;
-  }
+  if (!walkers_placed) return std::nullopt;
   return w;
 }
 
@@ -237,17 +233,9 @@ LoadResult make_random_world(const RandomWorldOptions& o) {
     return result;
   }
   std::string last = "no obstacle layout fitted";
-  for (int attempt = 0; attempt < kRandomWorldAttempts; ++attempt) {
-    Rng rng(Rng::mix(o.seed, static_cast<std::uint64_t>(attempt)));
-    std::optional<World> w = draw(o, rng);
-    if (!w) continue;
-    const Validation v = validate_world(*w);
-    if (v.ok) {
-      result.world = std::move(w);
-      return result;
-    }
-    last = v.error;
-  }
+  result.world = first_feasible_world(o.seed, kRandomWorldAttempts, last,
+                                      [&](Rng& rng) { return draw(o, rng); });
+  if (result.world) return result;
   result.error = random_spec_string(o) + ": no feasible world in " +
                  std::to_string(kRandomWorldAttempts) + " attempts (last problem: " + last +
                  "); try fewer obstacles or a larger arena";
