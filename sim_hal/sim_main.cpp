@@ -62,6 +62,10 @@ void declare_options(CLI::App& app, Options& o) {
              {.metavar = "FILE.json"});
   cli::value(app, "--can-key", c.can_key_path, "WHEEL_CMD key, 16 bytes, mode 0600",
              {.metavar = "FILE", .default_text = "$PARALLAX_CAN_KEY"});
+  cli::value(app, "--secoc-state", c.secoc_state_path,
+             "motor controllers' kept SecOC state (last accepted sync), read at start and "
+             "written on every accepted sync (firmware/can/SECOC.md)",
+             {.metavar = "FILE"});
   cli::flag(app, "--quiet", c.quiet, "no summary line");
 }
 

@@ -45,6 +45,10 @@ struct SimConfig {
   // WHEEL_CMD authentication key file (firmware/can/SECOC.md; default $PARALLAX_CAN_KEY).
   // Missing or refused: reported, and the motor controllers refuse every wheel command.
   std::string can_key_path;
+  // The motor controllers' non-volatile SecOC state (sim_hal/motor/secoc_state.hpp): read
+  // at start as their sync floors, written whenever a controller accepts a sync. Empty:
+  // nothing kept (a restarted simulator's controllers take the first authentic sync).
+  std::string secoc_state_path;
   bool quiet = false;
 };
 

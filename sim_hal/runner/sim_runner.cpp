@@ -24,6 +24,7 @@
 #include "sim_hal/faults/operator_node.hpp"
 #include "sim_hal/lockstep/lockstep_channel.hpp"
 #include "sim_hal/motor/motor_controller.hpp"
+#include "sim_hal/motor/secoc_state.hpp"
 #include "sim_hal/plant/diff_drive_plant.hpp"
 #include "sim_hal/render/stereo_renderer.hpp"
 #include "sim_hal/runner/key_nodes.hpp"
@@ -82,6 +83,7 @@ struct SimRunner::Impl {
   std::unique_ptr<hal::CanBus> mc_bus[2];
   std::unique_ptr<hal::CanBus> log_bus;
   std::unique_ptr<MotorController> mc[2];
+  SecOcState secoc_kept{0, 0};  // as in cfg.secoc_state_path
   hal::KeyFileStatus key_status = hal::KeyFileStatus::kMissing;
   // Fault injection (only with --faults): the nodes' buses are wrapped, the rest is
   // applied in the tick. See sim_hal/faults/FAULTS.md.
@@ -141,6 +143,8 @@ struct SimRunner::Impl {
 
   // The two motor-controller nodes, each on a bus of its own (wrapped under a fault scenario).
   bool open_motor_controllers(std::string& error) {
+    if (!cfg.secoc_state_path.empty() && !load_secoc_state(cfg.secoc_state_path, secoc_kept, error))
+      return false;
     for (int w = 0; w < 2; ++w) {
       auto opened = open_bus(cfg.can_spec);
       if (!opened.bus) {
@@ -153,8 +157,11 @@ struct SimRunner::Impl {
         fault_bus[w] = std::make_unique<CanFaultBus>(*mc_bus[w], faults, tally, w);
         node_bus = fault_bus[w].get();
       }
+      MotorControllerConfig mc_cfg =
+          motor_controller_config(plant->params(), plant->straight_line_inertia_kg_m2());
+      if (secoc_kept[w] > 0) mc_cfg.secoc_sync_floor = secoc_kept[w] + 1;
       mc[w] = std::make_unique<MotorController>(w == 0 ? can::Wheel::kLeft : can::Wheel::kRight,
-                                                *node_bus, *plant);
+                                                *node_bus, *plant, mc_cfg);
     }
     return true;
   }
@@ -287,6 +294,23 @@ struct SimRunner::Impl {
         mc[w]->step(t);
       }
     }
+  }
+
+  // Writes the controllers' last accepted syncs when one changed (about every 1.27 s).
+  void keep_secoc_state() {
+    if (cfg.secoc_state_path.empty()) return;
+    const SecOcState now{mc[0]->secoc_last_sync(), mc[1]->secoc_last_sync()};
+    SecOcState next = secoc_kept;
+    for (int w = 0; w < 2; ++w)
+      if (now[w] > next[w]) next[w] = now[w];
+    if (next == secoc_kept) return;
+    std::string error;
+    if (!store_secoc_state(cfg.secoc_state_path, next, error)) {
+      std::fprintf(stderr, "parallax-sim: %s\n", error.c_str());
+      cfg.secoc_state_path.clear();  // said once
+      return;
+    }
+    secoc_kept = next;
   }
 
   void drain_log(hal::TimeNs t, SimReport& r) {
@@ -480,6 +504,7 @@ SimReport SimRunner::run() {
       s.step_faulty_nodes(t, t_s);
     }
     s.drain_log(t, r);
+    s.keep_secoc_state();
     const Pose2d p = s.advance_plant(t_s, collided, r);
     if (t >= next_sample) {
       next_sample += kTrajectoryPeriodNs;

@@ -229,7 +229,11 @@ bool prepare_out_dir(const std::string& dir) {
     return false;
   }
   for (const char* f : {"sim.json", "firmware.json", "telemetry.jsonl", "progress.jsonl",
-                        "trajectory.json", "can.log", "map.png", "frames.png", "latency.png"})
+                        "trajectory.json", "can.log", "map.png", "frames.png", "latency.png",
+                        // A mission is a fresh robot (both processes start anew, the
+                        // firmware at trip 1): the controllers' state is kept only across
+                        // this mission's own simulator restart.
+                        "mc-secoc.state"})
     fs::remove(fs::path(dir) / f, ec);
   fs::remove_all(fs::path(dir) / "frames", ec);
   fs::remove_all(fs::path(dir) / "grid", ec);
@@ -311,6 +315,10 @@ std::vector<std::string> sim_command(const MissionOptions& o, const MissionSetup
                                 "0.01",
                                 "--can-key",
                                 s.key_path};
+  // Kept across a restarted simulator (the mission's directory, not `out`): its controllers
+  // refuse what was recorded before (firmware/can/SECOC.md).
+  a.emplace_back("--secoc-state");
+  a.push_back(s.dir + "/mc-secoc.state");
   if (o.save_every > 0) {
     for (const auto& x : {std::string("--save-frames"), out + "/frames",
                           std::string("--save-every"), std::to_string(o.save_every)})

@@ -5,7 +5,14 @@
 
 #include <vector>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
 #include "firmware/can/secoc.hpp"
+#include "sim_hal/motor/secoc_state.hpp"
 #include "tests/sim/motor/mc_rig.hpp"
 
 namespace parallax::sim::testing {
@@ -226,6 +233,33 @@ TEST(MotorControllerSecOc, ARecordedSessionReplayedAfterARestartMovesNoWheel) {
   rig.run_for(2000 * kMs);
   EXPECT_GT(rig.left().counters().commands_applied, 0U);
   EXPECT_NEAR(rig.left().setpoint_rad_s(), 3.0, 1e-9);
+}
+
+// The state parallax-sim keeps for its controllers (--secoc-state): written 0600, read
+// back equal; a missing file is nothing kept; a file others may read is refused.
+TEST(MotorControllerSecOc, TheKeptSyncStateRoundTripsAndUnsafeFilesAreRefused) {
+  const std::string dir = (std::filesystem::temp_directory_path() /
+                           ("parallax-secoc-state-" + std::to_string(getpid())))
+                              .string();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/mc-secoc.state";
+  SecOcState s{};
+  std::string err;
+  ASSERT_TRUE(load_secoc_state(path, s, err)) << err;
+  EXPECT_EQ(s, (SecOcState{0, 0}));
+  ASSERT_TRUE(store_secoc_state(path, {can::secoc_trip_start(3) + 128, 7}, err)) << err;
+  ASSERT_TRUE(load_secoc_state(path, s, err)) << err;
+  EXPECT_EQ(s, (SecOcState{can::secoc_trip_start(3) + 128, 7}));
+  struct stat st {};
+  ASSERT_EQ(::stat(path.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0600U);
+  ::chmod(path.c_str(), 0644);
+  EXPECT_FALSE(load_secoc_state(path, s, err));
+  std::ofstream(dir + "/bad") << "left right\n";
+  ::chmod((dir + "/bad").c_str(), 0600);
+  EXPECT_FALSE(load_secoc_state(dir + "/bad", s, err));
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
