@@ -221,7 +221,12 @@ SecOcStatus SecOcReceiver::verify_sync(const hal::CanFrame& frame) {
 SecOcStatus SecOcReceiver::verify_sync(const hal::CanFrame& frame, hal::TimeNs now_ns) {
   if (config_.failure_limit == 0) return verify_sync(frame);
   leak(now_ns);
-  if (locked_out(now_ns) && frame_ok(frame, ids::kSecOcSync)) return count(SecOcStatus::kLockedOut);
+  if (locked_out(now_ns) && frame_ok(frame, ids::kSecOcSync)) {
+    // Only a sync can bring back a receiver that lost more than the window (its sender's
+    // commands fail their MACs and keep it locked out): one is checked per interval.
+    if (now_ns < next_locked_sync_check_ns_) return count(SecOcStatus::kLockedOut);
+    next_locked_sync_check_ns_ = now_ns + config_.lockout_sync_check_ns;
+  }
   return limited(verify_sync(frame), now_ns);
 }
 

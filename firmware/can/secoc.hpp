@@ -138,6 +138,11 @@ struct SecOcReceiverConfig {
   std::uint32_t failure_limit = 16;
   hal::TimeNs failure_leak_ns = 100 * hal::kNsPerMs;
   hal::TimeNs lockout_ns = hal::kNsPerS;
+  // During a lockout one SECOC_SYNC per this interval is still checked (one CMAC each): a
+  // receiver that lost more than the window refuses the sender's commands as bad MACs and
+  // locks itself out, and only a sync can bring it back. A forger flooding syncs gets at
+  // most one guess per interval at 2^-24 each.
+  hal::TimeNs lockout_sync_check_ns = 500 * hal::kNsPerMs;
   // Accept commands only after an authentic sync (then boot_window_frames is unused): a
   // restarted receiver cannot be walked through a recorded session from value 0.
   bool require_sync = false;
@@ -188,6 +193,7 @@ class SecOcReceiver {
   std::uint32_t failures_ = 0;  // the attempt-limiting bucket
   hal::TimeNs leak_ns_ = -1;    // time of the last leak step (-1: no timed verify yet)
   hal::TimeNs lockout_until_ns_ = -1;
+  hal::TimeNs next_locked_sync_check_ns_ = -1;  // lockout_sync_check_ns
 };
 
 }  // namespace parallax::can

@@ -147,7 +147,9 @@ TEST_P(SecOcRestart, ASenderRestartedAtTWithAHigherTripIsAcceptedAtOnce) {
   EXPECT_EQ(r.rx.counters().syncs, before.syncs);
   // (Its commands are too far back to be told from forgeries: bad_mac, then locked out.)
   EXPECT_EQ(r.rx.counters().rejected() - before.rejected(), session1.size());
-  EXPECT_EQ(r.rx.counters().replayed - before.replayed, 1U);  // the first sync, then limited
+  // The first sync, then once locked out at most one sync per check interval.
+  EXPECT_GE(r.rx.counters().replayed - before.replayed, 1U);
+  EXPECT_LE(r.rx.counters().replayed - before.replayed, 2U);
 }
 
 // Both ends restart together (the whole robot power-cycled): the receiver waits for the
@@ -280,6 +282,28 @@ TEST(SecOcSync, TripLimitsAndNoAllocation) {
   // A sync out of turn (low bits not 0) is refused by the sender itself.
   hal::CanFrame s;
   EXPECT_FALSE(tx.make_sync(s));
+}
+
+// Frames lost for longer than the window (20 s here, 2000 values): the genuine commands
+// that follow fail their MAC and lock the receiver out (attempt limiting), which then
+// refuses even the sender's syncs unchecked. One sync per lockout_sync_check_ns is still
+// checked, so the next sync resynchronises the receiver: commands are accepted again within
+// one sync period + one check interval + the rest of the lockout (1.27 + 0.5 + 1 s).
+TEST(SecOcSync, AfterALossLongerThanTheWindowTheNextSyncResynchronisesDespiteTheLockout) {
+  for (const double restart_s : {3.0, 600.0}) {
+    SCOPED_TRACE(restart_s);
+    Sender s(1);
+    Receiver r;
+    hal::TimeNs t = 0;
+    (void)drive(s, r, t, cycles_for(restart_s));
+    Receiver off_bus;  // the frames of the next 20 s reach nobody we check
+    (void)drive(s, off_bus, t, 2000);
+    const Outcome back = drive(s, r, t, cycles_for(10.0));
+    ASSERT_TRUE(back.first_accepted.has_value());
+    EXPECT_LE(*back.first_accepted, 127 + 50 + 100 + 1);
+    EXPECT_EQ(back.refused_after_first, 0);
+    EXPECT_GT(r.rx.counters().lockouts, 0U);
+  }
 }
 
 }  // namespace
