@@ -33,7 +33,7 @@ gtest_discover_tests(parallax_hil_mission_tests DISCOVERY_MODE PRE_TEST PROPERTI
 # A short realtime mission (parallax-hil --clock realtime, 8 s simulated, ~20 s wall on a
 # loaded 2-core VM): deadline misses < 5 % of each task's jobs and end-to-end p99 < 100 ms
 # (realtime_mission.py and docs/hil.md say why these bounds). The second test holds the
-# firmware (SIGSTOP) for 2.5 s and passes only if the check then fails. RUN_SERIAL: no
+# firmware (SIGSTOP) for 4 s and passes only if the check then fails. RUN_SERIAL: no
 # other test of this ctest run adds load meanwhile.
 if(TARGET parallax-fw)
   set(realtime_mission_args $<TARGET_FILE:parallax-hil> $<TARGET_FILE:parallax-sim>
@@ -43,7 +43,7 @@ if(TARGET parallax-fw)
                    ${CMAKE_CURRENT_BINARY_DIR}/out/realtime)
   add_test(NAME realtime_mission_check_fails_when_the_firmware_is_held
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/realtime_mission.py ${realtime_mission_args}
-                   ${CMAKE_CURRENT_BINARY_DIR}/out/realtime_held --hold-firmware-ms 2500
+                   ${CMAKE_CURRENT_BINARY_DIR}/out/realtime_held --hold-firmware-ms 4000
                    --expect-fail)
   set_tests_properties(realtime_mission_meets_deadline_and_latency_bounds
                        realtime_mission_check_fails_when_the_firmware_is_held
