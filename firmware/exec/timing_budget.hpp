@@ -128,7 +128,11 @@ inline constexpr TimingBudget kTimingBudget{
         // state is evicted by the other processes; the median is 106-112 µs). The planner's
         // worst case, its whole budget of 6000 expansions spent, is about that budget
         // (parallax_bench_local_map BM_LocalMapWorst: median 410-440 µs, p99 440-560 µs).
-        budget_detail::stage("local_map", BudgetTask::kPerception, 1'975'563, 550, 1, true),
+        // Budget 1 ms, the local map's own target per frame: in ten realtime paper6x6
+        // missions (tools/parallax latency --runs 10, the grid policy) the stage's p99 was
+        // 606 µs and its max 638 µs, over the 550 µs the benchmark rule gave; the planner's
+        // replan on the footprint alone (an enclosed robot) doubles its worst case.
+        budget_detail::stage("local_map", BudgetTask::kPerception, 1'975'563, 1'000, 1, true),
         // state: sector fusion, goal relative to the odometry pose, 7-value state
         budget_detail::stage("state", BudgetTask::kPerception, 15'707, 20, 1),
         // policy: 7→32→32→5 MLP + argmax
@@ -143,8 +147,8 @@ inline constexpr TimingBudget kTimingBudget{
         // the A72 allowance is 2.5× that. To be replaced by parallax-fw's measured job time.
         {"control", 10 * hal::kNsPerMs, 200, 500},
         // the perception stages' sum (+6 %) for I/O, hand-over, telemetry; local_map
-        // included (+700 µs host, +1'300 µs A72), as if every policy ran it
-        {"perception", 100 * hal::kNsPerMs, 25'200, 196'300},
+        // included (+1'200 µs host, +1'300 µs A72), as if every policy ran it
+        {"perception", 100 * hal::kNsPerMs, 25'700, 196'300},
     }},
 };
 
