@@ -69,14 +69,15 @@ TEST(TelemetryIsolation, ADrainStuckInItsSinkDropsTelemetryNeverControl) {
   rig.cycle();  // the first job: init over
   while (sink.writes.load() == 0)
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  const std::uint64_t sent_before = rig.bus_.sent();
+  // One WHEEL_CMD per job, whatever the telemetry does; SECOC_SYNC frames come on top.
+  const std::uint64_t sent_before = rig.bus_.sent() - rig.bus_.syncs();
   const core::HeapRegion heap;
   run_jobs(rig, stuck);
   const std::uint64_t allocations = heap.allocations();
   sink.release = true;
   drain.stop();
 
-  EXPECT_EQ(rig.bus_.sent() - sent_before, static_cast<std::uint64_t>(kCycles));
+  EXPECT_EQ(rig.bus_.sent() - rig.bus_.syncs() - sent_before, static_cast<std::uint64_t>(kCycles));
   EXPECT_EQ(rig.task_.counters().cycles, static_cast<std::uint64_t>(kCycles + 1));
   EXPECT_NE(rig.sup_.state(), exec::SafetyState::kSafeStop);
   EXPECT_GT(queue->dropped(), 0U);
