@@ -51,10 +51,8 @@ PerceptionTask::InitError PerceptionTask::init(const perception::Model& model,
     return init_error("%s", e.message.data());
   }
   if (!policy.loaded()) return init_error("policy not loaded");
-  const std::uint32_t flags = (cfg_.use_memory ? control::kPolicyFlagSectorMemory : 0U) |
-                              (cfg_.use_shield ? control::kPolicyFlagActionShield : 0U) |
-                              (cfg_.use_grid ? control::kPolicyFlagOccupancyGrid : 0U) |
-                              (cfg_.use_subgoal ? control::kPolicyFlagSubgoal : 0U);
+  const std::uint32_t flags =
+      control::policy_flags(cfg_.use_memory, cfg_.use_shield, cfg_.use_grid, cfg_.use_subgoal);
   if (!control::policy_flags_consistent(flags)) {
     return init_error(
         "state source: sector memory %s, occupancy grid %s, subgoal %s "
@@ -253,12 +251,10 @@ control::PolicyState PerceptionTask::policy_state(const hal::StereoFrameInfo& in
     map_update_ns_ = prof_.now_ns() - t0;
     if (snapshots_)
       snapshots_->after_frame(map_->grid(), t_capture_s, {pose.x_m, pose.y_m, pose.yaw_rad});
-    control::SectorDistances sectors;
-    std::copy(v.sectors.nearest_m.begin(), v.sectors.nearest_m.end(), sectors.nearest_m.begin());
     target_x_m_ = v.target_x_m;
     target_y_m_ = v.target_y_m;
     goal = control::goal_relative(pose, target_x_m_, target_y_m_);
-    return control::build_state(sectors, goal, cfg_.state);
+    return control::build_state(mapping::sector_distances(v), goal, cfg_.state);
   }
   control::SectorDistances sectors = pipeline_.sectors(cfg_.state);
   if (cfg_.use_memory) memory_.update(sectors, pose, t_capture_s);

@@ -127,21 +127,26 @@ constexpr ShieldConfig deployed_shield_config() {
   return c;
 }
 
-// The shield on the rolling occupancy grid: the deployed shield, plus the two options that
-// keep it from ever creeping into contact (contact_only_when_closer, stop_when_blocked).
+// A shield config made fit for the rolling occupancy grid: the two options that keep it
+// from ever creeping into contact (contact_only_when_closer, stop_when_blocked) and the
+// grid's margin. The one place both consumers (parallax-fw, the DQN tool's environment) turn
+// a preset into the grid's shield, so they cannot drift apart.
+constexpr ShieldConfig on_grid(ShieldConfig c, double margin_m) {
+  c.contact_only_when_closer = true;
+  c.stop_when_blocked = true;
+  c.margin_m = margin_m;
+  return c;
+}
+
+// The shield on the rolling occupancy grid: the deployed shield on the grid.
 // The grid's obstacles are remembered outside the view, so the memory_* fields do not apply.
 // Margin 0.06 m: it must cover a cell centre's offset from the surface it holds (up to
 // res·√2/2 = 0.035 m at 5 cm); the grid planner inflates by the same margin, so each gap it
-// plans through is one the shield lets the robot drive. With the memory shield's 0.10 m
-// gaps of 0.5 m are closed: on clutter:1-40 (analytic, the 60-episode grid policy) 0.10 m
-// reached the goal in 38 %, 0.08 m in 63 %, 0.06 m in 78 % (2.5 % collisions), 0.05 m in
-// 80 % (5 % collisions).
+// plans through is one the shield lets the robot drive. The memory shield's 0.10 m closes
+// most of the clutter courses' 0.5 m gaps (the margins measured against each other:
+// docs/experiments/local-map-2026-12-24.md).
 constexpr ShieldConfig grid_shield_config() {
-  ShieldConfig c = deployed_shield_config();
-  c.margin_m = 0.06;
-  c.contact_only_when_closer = true;
-  c.stop_when_blocked = true;
-  return c;
+  return on_grid(deployed_shield_config(), 0.06);
 }
 
 // Why the shield allowed what it allowed, for the telemetry.

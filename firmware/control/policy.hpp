@@ -108,6 +108,14 @@ struct PolicyMeta {
 // grid, not both), and a subgoal needs the grid.
 [[nodiscard]] bool policy_flags_consistent(std::uint32_t flags);
 
+// The header flags of a consumer that runs the state and shield so (kPolicyFlag* bits).
+constexpr std::uint32_t policy_flags(bool sector_memory, bool action_shield, bool occupancy_grid,
+                                     bool subgoal) {
+  return (sector_memory ? kPolicyFlagSectorMemory : 0U) |
+         (action_shield ? kPolicyFlagActionShield : 0U) |
+         (occupancy_grid ? kPolicyFlagOccupancyGrid : 0U) | (subgoal ? kPolicyFlagSubgoal : 0U);
+}
+
 // flags = 0 (camera sectors, no shield) unless given (kPolicyFlag* bits).
 PolicyMeta make_policy_meta(const StateConfig& s, const ActionConfig& a, std::uint32_t flags = 0);
 

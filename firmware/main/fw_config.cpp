@@ -71,11 +71,7 @@ app::PerceptionConfig perception_config(const Options& o, const config::RobotPar
   pc.shield = shield_config(o, robot);
   // On the grid the shield never creeps into contact (control::grid_shield_config()), and
   // its margin is the grid's.
-  if (policy.occupancy_grid) {
-    pc.shield.contact_only_when_closer = true;
-    pc.shield.stop_when_blocked = true;
-    pc.shield.margin_m = o.grid_margin_m;
-  }
+  if (policy.occupancy_grid) pc.shield = control::on_grid(pc.shield, o.grid_margin_m);
   pc.map = mapping::local_map_config_for(robot, policy.subgoal, pc.shield.margin_m);
   pc.shield_governor = o.shield_governor;
   pc.depth_mode =

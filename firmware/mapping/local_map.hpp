@@ -26,6 +26,7 @@
 #include <cstdint>
 
 #include "firmware/config/robot_params.hpp"
+#include "firmware/control/state_builder.hpp"
 #include "firmware/mapping/camera_readings.hpp"
 #include "firmware/mapping/occupancy_grid.hpp"
 #include "firmware/mapping/person_tracker.hpp"
@@ -64,6 +65,14 @@ struct LocalMapView {
   double target_y_m = 0.0;
   bool subgoal_active = false;  // target is the subgoal, not the goal
 };
+
+// The view's sectors as the state builder takes them (same order and units).
+inline control::SectorDistances sector_distances(const LocalMapView& v) {
+  control::SectorDistances d;
+  for (std::size_t k = 0; k < kGridSectors; ++k)
+    d.nearest_m[k] = v.sectors.nearest_m[k];
+  return d;
+}
 
 struct LocalMapCounters {
   std::uint32_t frames = 0;

@@ -23,9 +23,7 @@ EnvConfig with_memory_geometry(EnvConfig c) {
   // (control::grid_shield_config()'s two options, on top of any preset).
   if (c.use_grid) {
     c.obs.band_readings = true;
-    c.shield.contact_only_when_closer = true;
-    c.shield.stop_when_blocked = true;
-    c.shield.margin_m = c.grid_margin_m;
+    c.shield = control::on_grid(c.shield, c.grid_margin_m);
   }
   return c;
 }
@@ -40,10 +38,7 @@ control::SectorMemoryConfig NavEnv::shield_memory_config(const EnvConfig& c) {
 }
 
 std::uint32_t NavEnv::policy_flags(const EnvConfig& c) {
-  return (c.use_memory ? control::kPolicyFlagSectorMemory : 0U) |
-         (c.use_shield ? control::kPolicyFlagActionShield : 0U) |
-         (c.use_grid ? control::kPolicyFlagOccupancyGrid : 0U) |
-         (c.use_grid && c.use_subgoal ? control::kPolicyFlagSubgoal : 0U);
+  return control::policy_flags(c.use_memory, c.use_shield, c.use_grid, c.use_grid && c.use_subgoal);
 }
 
 bool NavEnv::shield_active() const {
@@ -98,7 +93,7 @@ void NavEnv::observe() {
   if (cfg_.use_grid) {
     const mapping::LocalMapView& v = map_->update(source_->readings(), {p.x_m, p.y_m, p.yaw_rad},
                                                   time_s_, world_.goal_m.x(), world_.goal_m.y());
-    std::copy(v.sectors.nearest_m.begin(), v.sectors.nearest_m.end(), sectors_.nearest_m.begin());
+    sectors_ = mapping::sector_distances(v);
     goal_ = v.subgoal_active ? control::goal_relative(p, v.target_x_m, v.target_y_m) : mission_;
     state_ = control::build_state(sectors_, goal_, cfg_.state);
     return;
