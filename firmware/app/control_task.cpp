@@ -47,7 +47,7 @@ ControlTask::ControlTask(const ControlConfig& config, hal::Clock& clock, hal::Ca
       inbox_({can::ids::kWheelFbLeft, can::ids::kWheelFbRight, can::ids::kEStop,
               can::ids::kHeartbeatLeft, can::ids::kHeartbeatRight, can::ids::kOperatorReset}),
       odo_(config.odometry) {
-  (void)cmd_secoc_.start_trip(1);  // set_command_trip replaces it at init
+  (void)set_command_trip(1);  // set_command_trip replaces it at init
 }
 
 std::uint32_t ControlTask::e2e_errors() const {

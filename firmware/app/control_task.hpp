@@ -100,9 +100,14 @@ class ControlTask final : public exec::Runnable {
     return reset_secoc_.set_key(key) && cmd;
   }
   // Init: this run's SecOC trip (firmware/can/SECOC.md: one more than the last run's, from
-  // non-volatile storage); the commands' freshness starts at the trip's first value. Without
-  // it the trip is 1, so a restarted firmware is refused until the controllers restart too.
-  bool set_command_trip(std::uint32_t trip) { return cmd_secoc_.start_trip(trip); }
+  // non-volatile storage); the commands' freshness starts at the trip's first value, and
+  // OP_RESET is accepted only with a value of this trip (so a reset recorded in an earlier
+  // run is refused). Without it the trip is 1, so a restarted firmware is refused until the
+  // controllers restart too, and a reset recorded in an earlier run can be taken once.
+  bool set_command_trip(std::uint32_t trip) {
+    if (!cmd_secoc_.start_trip(trip)) return false;
+    return reset_secoc_.bind_trip(trip);
+  }
   [[nodiscard]] std::uint32_t command_trip() const { return cmd_secoc_.trip(); }
 
   // Init only: the clock time at which the run ends (time limit).
@@ -173,7 +178,8 @@ class ControlTask final : public exec::Runnable {
   // 5 OP_RESET.
   can::CanInbox<6> inbox_;
   can::SecOcSender cmd_secoc_;  // WHEEL_CMD authentication (firmware/can/SECOC.md)
-  can::SecOcReceiver reset_secoc_{can::ids::kOperatorReset};  // OP_RESET verification
+  // OP_RESET verification, bound to cmd_secoc_'s trip (SECOC.md, "OP_RESET freshness").
+  can::SecOcReceiver reset_secoc_{can::ids::kOperatorReset};
   control::Odometry odo_;
   std::array<std::int32_t, 2> ticks_{0, 0};
   std::array<bool, 2> have_ticks_{false, false};

@@ -175,7 +175,7 @@ SecOcStatus SecOcReceiver::verify(const hal::CanFrame& frame) {
   // frames lost for longer than one wrap of the low bits are still followed.
   std::uint64_t fv = (last_ & ~kLowMask) | low;
   if (fv <= last_) fv += kSecOcFreshnessTxModulo;
-  for (; fv - last_ <= ahead; fv += kSecOcFreshnessTxModulo) {
+  for (; fv - last_ <= ahead && fv < end_; fv += kSecOcFreshnessTxModulo) {
     if (mac_matches(frame, fv)) {
       counters_.lost_frames += static_cast<std::uint32_t>(fv - last_ - 1);
       last_ = fv;
@@ -186,11 +186,20 @@ SecOcStatus SecOcReceiver::verify(const hal::CanFrame& frame) {
   // an older value; anything else is forged or corrupted.
   std::uint64_t old = (last_ & ~kLowMask) | low;
   if (old > last_) old = old >= kSecOcFreshnessTxModulo ? old - kSecOcFreshnessTxModulo : 0;
-  for (; old > 0 && last_ - old <= config_.window_frames; old -= kSecOcFreshnessTxModulo) {
+  for (; old > floor_ && last_ - old <= config_.window_frames; old -= kSecOcFreshnessTxModulo) {
     if (mac_matches(frame, old)) return count(SecOcStatus::kReplayed);
     if (old < kSecOcFreshnessTxModulo) break;
   }
   return count(SecOcStatus::kBadMac);
+}
+
+bool SecOcReceiver::bind_trip(std::uint32_t trip) {
+  if (trip == 0 || trip > kSecOcMaxTrip) return false;
+  bound_trip_ = trip;
+  floor_ = secoc_trip_start(trip);
+  end_ = secoc_trip_start(trip + 1);
+  last_ = floor_;  // nothing of this trip accepted yet: its first value + 1 is the earliest
+  return true;
 }
 
 void SecOcReceiver::leak(hal::TimeNs now_ns) {
@@ -249,6 +258,33 @@ SecOcStatus SecOcReceiver::limited(SecOcStatus s, hal::TimeNs now_ns) {
     }
   }
   return s;
+}
+
+SecOcTripFollower::SecOcTripFollower() : sync_(ids::kSecOcSync) {}
+
+bool SecOcTripFollower::hear(const hal::CanFrame& frame, hal::TimeNs now_ns) {
+  if (frame.is_error() || frame.id() != ids::kSecOcSync) return false;
+  if (sync_.verify_sync(frame, now_ns) != SecOcStatus::kOk) return false;
+  const std::uint32_t trip = secoc_trip_of(sync_.last_sync_freshness());
+  if (trip == trip_) return false;
+  // A newer trip: the firmware restarted, and its receiver counts from the trip's first.
+  trip_ = trip;
+  sender_.set_next_freshness(secoc_trip_start(trip) + 1);
+  return true;
+}
+
+void SecOcTripFollower::resume_after(std::uint64_t last) {
+  if (trip_ != 0 && secoc_trip_of(last) == trip_ && last + 1 > sender_.next_freshness())
+    sender_.set_next_freshness(last + 1);
+}
+
+bool SecOcTripFollower::protect(hal::CanFrame& frame) {
+  if (trip_ != 0 && secoc_trip_of(sender_.next_freshness()) == trip_) return sender_.protect(frame);
+  // No trip known yet, or past the trip's end (the next trip's values): a zero MAC, which no
+  // receiver accepts, as an unkeyed sender's.
+  for (std::size_t i = 0; i < kSecOcMacBytes; ++i)
+    frame.data[kSecOcMacOffset + i] = 0;
+  return false;
 }
 
 }  // namespace parallax::can

@@ -15,8 +15,10 @@
 // kSecOcFreshnessTxModulo (every 128th value): the value's bits above the low 7, with a
 // MAC over the full value. A receiver configured with require_sync accepts no command
 // before an authentic sync, and takes any authentic sync newer than its last value (a
-// restarted sender's higher trip) as its new last value. Nothing here allocates after
-// set_key().
+// restarted sender's higher trip) as its new last value. A stream without syncs (OP_RESET,
+// operator node → firmware) is bound to the firmware's trip instead: its sender
+// (SecOcTripFollower) learns the trip from the firmware's syncs, and the firmware's receiver
+// (bind_trip) accepts only values of its own trip. Nothing here allocates after set_key().
 #pragma once
 
 #include <array>
@@ -81,6 +83,8 @@ class SecOcSender {
   // The SECOC_SYNC frame for the next value, which it uses up. False as for protect().
   bool make_sync(hal::CanFrame& frame);
   [[nodiscard]] std::uint64_t next_freshness() const { return next_; }
+  // The next value protect() uses (a sender without a trip: SecOcTripFollower below).
+  void set_next_freshness(std::uint64_t fv) { next_ = fv; }
 
  private:
   bool in_trip(std::uint64_t fv) const;
@@ -173,6 +177,15 @@ class SecOcReceiver {
   // The value of the last accepted sync (0: none); its trip is what a receiver persists.
   [[nodiscard]] std::uint64_t last_sync_freshness() const { return last_sync_; }
 
+  // Init, for a stream without syncs whose sender numbers its frames within the trip of
+  // this receiver's own node (the firmware's OP_RESET receiver; SECOC.md, "OP_RESET
+  // freshness"): accepts only values of `trip` above its first, counting from that first
+  // (the window, not the boot window, applies), and looks for replays no further back. A
+  // frame recorded in an earlier run carries an earlier trip's value: never accepted.
+  // False (nothing changed) for trip 0 or above kSecOcMaxTrip.
+  bool bind_trip(std::uint32_t trip);
+  [[nodiscard]] std::uint32_t bound_trip() const { return bound_trip_; }  // 0: none
+
   [[nodiscard]] std::uint64_t last_freshness() const { return last_; }
   [[nodiscard]] bool locked_out(hal::TimeNs now_ns) const { return now_ns < lockout_until_ns_; }
   [[nodiscard]] const SecOcCounters& counters() const { return counters_; }
@@ -188,12 +201,51 @@ class SecOcReceiver {
   Cmac cmac_;
   std::uint64_t last_ = 0;  // 0: nothing accepted yet (the sender starts at 1)
   std::uint64_t last_sync_ = 0;
+  // bind_trip: values at or below floor_ or at or above end_ are never tried.
+  std::uint32_t bound_trip_ = 0;
+  std::uint64_t floor_ = 0;
+  std::uint64_t end_ = ~std::uint64_t{0};
   bool synced_ = false;
   SecOcCounters counters_{};
   std::uint32_t failures_ = 0;  // the attempt-limiting bucket
   hal::TimeNs leak_ns_ = -1;    // time of the last leak step (-1: no timed verify yet)
   hal::TimeNs lockout_until_ns_ = -1;
   hal::TimeNs next_locked_sync_check_ns_ = -1;  // lockout_sync_check_ns
+};
+
+// The operator node's side of OP_RESET (SECOC.md, "OP_RESET freshness"): its values are
+// trip << 30 | m in the firmware's current trip T, learnt from the firmware's authentic
+// SECOC_SYNC frames (the newest heard; a forged or older one is refused), m = 1, 2, ...
+// within T. So the firmware, whose OP_RESET receiver is bound to its own trip, refuses
+// every frame recorded in an earlier run of its own, and needs nothing kept for it.
+class SecOcTripFollower {
+ public:
+  SecOcTripFollower();
+  bool set_key(const SecOcKey& key) {
+    const bool rx = sync_.set_key(key);
+    return sender_.set_key(key) && rx;
+  }
+  [[nodiscard]] bool keyed() const { return sender_.keyed(); }
+  // A frame heard on the bus at now_ns (never decreasing): an authentic SECOC_SYNC newer than
+  // any heard before gives the firmware's trip. True when that trip changed.
+  bool hear(const hal::CanFrame& frame, hal::TimeNs now_ns);
+  [[nodiscard]] std::uint32_t trip() const { return trip_; }  // 0: no authentic sync yet
+  // The last value used (a counter kept across runs): the next one follows it if it is of
+  // the current trip; otherwise the trip's first value + 1 is next. Call after hear().
+  void resume_after(std::uint64_t last);
+  // Writes the freshness bits and the MAC into an encoded frame with the next value of the
+  // current trip. False (zero MAC, refused) without a trip or a key.
+  bool protect(hal::CanFrame& frame);
+  // The value the next protect() uses (0: no trip yet).
+  [[nodiscard]] std::uint64_t next_freshness() const {
+    return trip_ == 0 ? 0 : sender_.next_freshness();
+  }
+  [[nodiscard]] const SecOcCounters& sync_counters() const { return sync_.counters(); }
+
+ private:
+  SecOcReceiver sync_;  // verify_sync only: the firmware's syncs
+  SecOcSender sender_;
+  std::uint32_t trip_ = 0;
 };
 
 }  // namespace parallax::can

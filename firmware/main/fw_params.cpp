@@ -128,8 +128,9 @@ const std::array<Param, 39> kTable = {{
      .def = text(""),
      .default_note = "none: trip 1",
      .help = "WHEEL_CMD freshness trip counter, one more per run, stored before the first "
-             "command (mode 0600, firmware/can/SECOC.md); without it a restarted firmware is "
-             "refused until the motor controllers restart too",
+             "command (mode 0600, firmware/can/SECOC.md); OP_RESET is accepted only in this "
+             "run's trip; without it a restarted firmware is refused until the motor "
+             "controllers restart too, and takes an earlier run's recorded OP_RESET again",
      .field = &Options::secoc_trip_file},
     // ---- models ----
     {.key = "models",

@@ -1,6 +1,7 @@
 #include "sim_hal/faults/operator_node.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "firmware/can/messages.hpp"
 
@@ -43,13 +44,26 @@ void OperatorNode::send(const Pending& p) {
   }
 }
 
+void OperatorNode::hear(hal::TimeNs now_ns) {
+  hal::CanFrame f;
+  // Bounded: one 10 ms cycle of the firmware's traffic is a few frames; the rest waits.
+  for (int k = 0; k < 64 && bus_.receive(f, 0) == hal::CanStatus::kOk; ++k)
+    (void)reset_secoc_.hear(f, now_ns);
+}
+
 void OperatorNode::step(double t_s) {
-  std::size_t done = 0;
-  while (done < pending_.size() && pending_[done].at_s <= t_s) {
-    send(pending_[done]);
-    ++done;
+  hear(static_cast<hal::TimeNs>(std::llround(t_s * 1e9)));
+  // A keyed node's reset waits for the firmware's trip; the other actions go on time.
+  const bool reset_ready = !reset_secoc_.keyed() || reset_secoc_.trip() != 0;
+  auto it = pending_.begin();
+  while (it != pending_.end() && it->at_s <= t_s) {
+    if (!it->estop && !reset_ready) {
+      ++it;
+      continue;
+    }
+    send(*it);
+    it = pending_.erase(it);
   }
-  pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(done));
 }
 
 }  // namespace parallax::sim

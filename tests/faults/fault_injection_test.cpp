@@ -248,7 +248,9 @@ TEST(CanFaultBus, ForgeHandsTheNodeForgedCommandsAtItsRate) {
 }
 
 // The operator node: ESTOP engage at start_s and release at end_s, one OP_RESET at its time,
-// authenticated with the key (firmware/exec/SAFETY.md, operator reset).
+// authenticated with the key and numbered in the firmware's trip, which it learns from the
+// firmware's syncs on its bus (firmware/exec/SAFETY.md, operator reset; SECOC.md). A keyed
+// node holds the reset until it has heard a sync; the e-stop goes on time.
 TEST(OperatorNode, SendsEstopAndAnAuthenticatedResetOnceEachAtTheirTimes) {
   const FaultScenario s = scenario(R"({"kind": "operator_estop", "start_s": 1, "end_s": 2},
                                       {"kind": "operator_reset", "start_s": 1.5, "end_s": 1.6})");
@@ -259,8 +261,19 @@ TEST(OperatorNode, SendsEstopAndAnAuthenticatedResetOnceEachAtTheirTimes) {
   OperatorNode node(bus, s, tally);
   const can::SecOcKey key{1, 2, 3, 4};
   ASSERT_TRUE(node.set_key(key));
-  for (int ms = 0; ms <= 3000; ++ms)
+  can::SecOcSender firmware;  // the firmware's command stream, trip 3
+  ASSERT_TRUE(firmware.set_key(key));
+  ASSERT_TRUE(firmware.start_trip(3));
+  hal::CanFrame sync;
+  ASSERT_TRUE(firmware.make_sync(sync));
+  for (int ms = 0; ms <= 3000; ++ms) {
+    if (ms == 1700) bus.inbox.push_back(sync);  // the firmware's first sync, late
     node.step(ms * 1e-3);
+    if (ms == 1600) {
+      EXPECT_EQ(bus.sent.size(), 1U);  // the engage; the reset waits
+    }
+  }
+  EXPECT_EQ(node.firmware_trip(), 3U);
   ASSERT_EQ(bus.sent.size(), 3U);
   can::EStop e;
   ASSERT_EQ(can::decode(bus.sent[0], e), can::DecodeStatus::kOk);
@@ -270,7 +283,12 @@ TEST(OperatorNode, SendsEstopAndAnAuthenticatedResetOnceEachAtTheirTimes) {
   EXPECT_TRUE(r.request);
   can::SecOcReceiver fw(can::ids::kOperatorReset);
   ASSERT_TRUE(fw.set_key(key));
+  ASSERT_TRUE(fw.bind_trip(3));
   EXPECT_EQ(fw.verify(bus.sent[1]), can::SecOcStatus::kOk);
+  can::SecOcReceiver other_run(can::ids::kOperatorReset);
+  ASSERT_TRUE(other_run.set_key(key));
+  ASSERT_TRUE(other_run.bind_trip(4));
+  EXPECT_EQ(other_run.verify(bus.sent[1]), can::SecOcStatus::kBadMac);
   ASSERT_EQ(can::decode(bus.sent[2], e), can::DecodeStatus::kOk);
   EXPECT_FALSE(e.latch);
   can::E2eReceiver estop_rx({can::e2e_data_id(can::ids::kEStop)});

@@ -243,7 +243,9 @@ TEST(HilMission, KillingTheSimulatorStopsTheFirmwareSafely) {
 
 // firmware/exec/SAFETY.md, operator reset: the simulator's operator node presses the e-stop
 // at 3 s and releases it at 4 s, and sends an authenticated OP_RESET at 3.5 s (button still
-// pressed: refused) and at 5 s (released, robot still: accepted). The robot stops, stays
+// pressed: refused) and at 5 s (released, robot still: accepted), each numbered in the
+// firmware's trip, which the node learnt from the firmware's syncs (neither is refused by
+// SecOC: reset_frames_rejected 0). The robot stops, stays
 // stopped through the release, and resumes only after the second reset; it still reaches the
 // goal.
 TEST(HilMission, OperatorResetLeavesSafeStopOnlyWhenSafeAndTheMissionResumes) {

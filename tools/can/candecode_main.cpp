@@ -43,7 +43,10 @@ void declare_options(CLI::App& app, Options& o) {
 // when a line was not a candump line.
 // Secured messages (SECOC.md): one receiver per id, each with its own freshness.
 // WHEEL_CMD as a motor controller takes it: commands only after an authentic SECOC_SYNC,
-// which the firmware sends first in a run and every 128th freshness value.
+// which the firmware sends first in a run and every 128th freshness value. OP_RESET as the
+// firmware takes it: values of the firmware's trip only, the trip of the newest authentic
+// sync (a higher trip is a restarted firmware, whose receiver starts again at the trip's
+// first value); before any sync, values of trip 1 (a firmware without a trip file).
 struct Auth {
   static can::SecOcReceiverConfig synced() {
     can::SecOcReceiverConfig c;
@@ -52,6 +55,7 @@ struct Auth {
   }
   can::SecOcReceiver wheel_cmd{can::ids::kWheelCmd, synced()};
   can::SecOcReceiver operator_reset{can::ids::kOperatorReset};
+  Auth() { (void)operator_reset.bind_trip(1); }
   [[nodiscard]] bool keyed() const { return wheel_cmd.keyed(); }
   bool set_key(const can::SecOcKey& key) {
     const bool cmd = wheel_cmd.set_key(key);
@@ -59,7 +63,13 @@ struct Auth {
   }
   can::SecOcStatus verify(const hal::CanFrame& f) {
     if (f.id() == can::ids::kOperatorReset) return operator_reset.verify(f);
-    if (f.id() == can::ids::kSecOcSync) return wheel_cmd.verify_sync(f);
+    if (f.id() == can::ids::kSecOcSync) {
+      const can::SecOcStatus st = wheel_cmd.verify_sync(f);
+      const std::uint32_t trip = can::secoc_trip_of(wheel_cmd.last_sync_freshness());
+      if (st == can::SecOcStatus::kOk && trip > operator_reset.bound_trip())
+        (void)operator_reset.bind_trip(trip);
+      return st;
+    }
     return wheel_cmd.verify(f);
   }
 };

@@ -11,9 +11,12 @@
 //       valid command came for 200 ms. (The physical motor controllers are sim_hal's.)
 //   parallax-cannode reset --can udp:demo --freshness-file op.fv
 //       the operator node: one authenticated OP_RESET (firmware/exec/SAFETY.md, operator
-//       reset; firmware/can/SECOC.md). Its freshness counter lives in --freshness-file
-//       (mode 0600), advanced and written back before the frame goes out, so that a second
-//       invocation is never taken for a replay of the first.
+//       reset; firmware/can/SECOC.md, "OP_RESET freshness"). It listens for the firmware's
+//       next authentic SECOC_SYNC (one per 1.27 s; --sync-timeout-s) to learn the
+//       firmware's trip, and numbers the reset in that trip. The last value used lives in
+//       --freshness-file (mode 0600), advanced and written back before the frame goes out,
+//       so that a second invocation in the same trip is never taken for a replay of the
+//       first.
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -57,6 +60,7 @@ struct Options {
   double print_period_s = 0.5;
   std::string can_key;  // WHEEL_CMD key (firmware/can/SECOC.md); default $PARALLAX_CAN_KEY
   std::string freshness_file = "parallax-operator.freshness";  // reset: the OP_RESET counter
+  double sync_timeout_s = 3.0;  // reset: how long to wait for the firmware's sync
   can::SecOcKey key{};
 };
 
@@ -75,6 +79,9 @@ void declare_options(CLI::App& app, Options& o) {
   cli::value(app, "--freshness-file", o.freshness_file,
              "reset: the OP_RESET freshness counter, kept across runs (created mode 0600)",
              {.metavar = "FILE"});
+  cli::value(app, "--sync-timeout-s", o.sync_timeout_s,
+             "reset: wait this long for the firmware's SECOC_SYNC (its trip) before giving up",
+             {.unit = "s", .above = 0.0});
   cli::value(app, "--can", o.bus, "bus: udp:NAME or socketcan:IFACE", {.metavar = "SPEC"});
   cli::value(app, "--duration-s", o.duration_s, "run time", {.unit = "s", .above = 0.0});
   cli::value(app, "--log", o.log_path, "candump log of every frame sent and received",
@@ -175,31 +182,36 @@ int run_controller(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) 
 }
 
 // The operator node's OP_RESET freshness: the last value used, as decimal text in a file
-// only the owner may read or write. The next value is written back (temporary file,
-// rename) before it is used, so a crash can skip a value but never reuse one.
-bool next_reset_freshness(const std::string& path, std::uint64_t& out) {
-  std::uint64_t last = 0;
-  if (std::FILE* f = std::fopen(path.c_str(), "r"); f != nullptr) {
-    unsigned long long v = 0;
-    const bool ok = std::fscanf(f, "%llu", &v) == 1;
-    std::fclose(f);
-    if (!ok) {
-      std::fprintf(stderr, "parallax-cannode: %s: not a freshness counter\n", path.c_str());
-      return false;
-    }
-    last = v;
-  } else if (errno != ENOENT) {
+// only the owner may read or write (0 when there is none yet).
+bool last_reset_freshness(const std::string& path, std::uint64_t& last) {
+  last = 0;
+  std::FILE* f = std::fopen(path.c_str(), "r");
+  if (f == nullptr) {
+    if (errno == ENOENT) return true;
     std::fprintf(stderr, "parallax-cannode: %s: %s\n", path.c_str(), std::strerror(errno));
     return false;
   }
-  out = last + 1;
+  unsigned long long v = 0;
+  const bool ok = std::fscanf(f, "%llu", &v) == 1;
+  std::fclose(f);
+  if (!ok) {
+    std::fprintf(stderr, "parallax-cannode: %s: not a freshness counter\n", path.c_str());
+    return false;
+  }
+  last = v;
+  return true;
+}
+
+// The value about to be used, written back (temporary file, rename) before it is, so a
+// crash can skip a value but never reuse one.
+bool store_reset_freshness(const std::string& path, std::uint64_t value) {
   const std::string tmp = path + ".tmp";
   const int fd = open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW, 0600);
   if (fd < 0) {
     std::fprintf(stderr, "parallax-cannode: %s: %s\n", tmp.c_str(), std::strerror(errno));
     return false;
   }
-  const std::string text = std::to_string(out) + "\n";
+  const std::string text = std::to_string(value) + "\n";
   const bool written =
       write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size()) && fsync(fd) == 0;
   close(fd);
@@ -213,24 +225,47 @@ bool next_reset_freshness(const std::string& path, std::uint64_t& out) {
 }
 
 int run_reset(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) {
-  std::uint64_t fv = 0;
-  if (!next_reset_freshness(o.freshness_file, fv)) return 1;
-  can::SecOcSender secoc(fv);
+  std::uint64_t last = 0;
+  if (!last_reset_freshness(o.freshness_file, last)) return 1;
+  can::SecOcTripFollower secoc;
   if (!secoc.set_key(o.key)) {
     std::fprintf(stderr, "parallax-cannode: the CAN key was refused by the cipher\n");
     return 1;
   }
+  // The firmware's trip, from its next authentic sync: a reset of any other trip is refused.
+  hal::linux_backend::PosixClock clock;
+  const hal::TimeNs give_up = clock.now_ns() + static_cast<hal::TimeNs>(o.sync_timeout_s * 1e9);
+  hal::CanFrame rx;
+  while (secoc.trip() == 0 && g_stop == 0 && clock.now_ns() < give_up) {
+    if (bus.receive(rx, 10 * hal::kNsPerMs) == hal::CanStatus::kOk) {
+      log.write(wall_ns(), rx);
+      (void)secoc.hear(rx, clock.now_ns());
+    }
+  }
+  if (secoc.trip() == 0) {
+    std::fprintf(stderr,
+                 "parallax-cannode: no authentic SECOC_SYNC from the firmware on %s within %.1f s "
+                 "(its trip is unknown): OP_RESET not sent\n",
+                 bus.name(), o.sync_timeout_s);
+    return 1;
+  }
+  secoc.resume_after(last);
+  const std::uint64_t fv = secoc.next_freshness();
+  if (!store_reset_freshness(o.freshness_file, fv)) return 1;
   constexpr std::uint8_t kOperatorNode = 0x0F;
   hal::CanFrame f = can::encode(can::OperatorReset{true, kOperatorNode});
-  secoc.protect(f);
+  if (!secoc.protect(f)) {
+    std::fprintf(stderr, "parallax-cannode: OP_RESET could not be authenticated\n");
+    return 1;
+  }
   if (bus.send(f) != hal::CanStatus::kOk) {
     std::fprintf(stderr, "parallax-cannode: OP_RESET not sent on %s\n", bus.name());
     return 1;
   }
   log.write(wall_ns(), f);
   log.flush();
-  std::printf("reset on %s: OP_RESET sent, freshness %llu\n", bus.name(),
-              static_cast<unsigned long long>(fv));
+  std::printf("reset on %s: OP_RESET sent, firmware trip %u, freshness %llu\n", bus.name(),
+              secoc.trip(), static_cast<unsigned long long>(fv));
   return 0;
 }
 

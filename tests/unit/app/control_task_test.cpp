@@ -47,13 +47,19 @@ class ControlFixture : public ::testing::Test, protected QueueOwner, protected t
     bus_.inject(f);
   }
 
-  // An OP_RESET from the operator node, authenticated with `sender` (the rig's key by
-  // default); returns the frame sent.
-  hal::CanFrame send_reset(can::SecOcSender& sender, bool request = true) {
+  // An OP_RESET authenticated with `sender`; returns the frame sent.
+  template <class Sender>
+  hal::CanFrame send_reset(Sender& sender, bool request = true) {
     hal::CanFrame f = can::encode(can::OperatorReset{request, 9});
     sender.protect(f);
     bus_.inject(f);
     return f;
+  }
+  // An OP_RESET from the operator node, which first hears the firmware's last sync (its
+  // trip; firmware/can/SECOC.md, "OP_RESET freshness").
+  hal::CanFrame send_reset(bool request = true) {
+    (void)operator_.hear(bus_.last_sync(), clock_.now_ns());
+    return send_reset(operator_, request);
   }
   // The wheels stop (measured speed 0, no more ticks) and stay so for `cycles` cycles.
   void stand_still(int cycles) {
@@ -73,7 +79,7 @@ class ControlFixture : public ::testing::Test, protected QueueOwner, protected t
   }
 
   can::E2eSender estop_e2e_{can::e2e_data_id(can::ids::kEStop)};
-  can::SecOcSender operator_{};
+  can::SecOcTripFollower operator_;
 };
 
 TEST_F(ControlFixture, NoWheelMotionBeforeTheSupervisorEnablesIt) {
@@ -142,7 +148,7 @@ TEST_F(ControlFixture, OperatorResetLeavesSafeStopOnlyWhenReleasedAndStill) {
   cycle();
   ASSERT_EQ(sup_.state(), exec::SafetyState::kSafeStop);
   stand_still(20);
-  send_reset(operator_);  // still pressed: refused
+  send_reset();  // still pressed: refused
   cycle();
   EXPECT_EQ(sup_.state(), exec::SafetyState::kSafeStop);
   EXPECT_EQ(sup_.reset_refused_by(), exec::SafetyCause::kEstop);
@@ -150,13 +156,13 @@ TEST_F(ControlFixture, OperatorResetLeavesSafeStopOnlyWhenReleasedAndStill) {
   omega_rad_s_ = 0.4;  // released, but a wheel is still turning (pushed, rolling)
   for (int i = 0; i < 20; ++i)
     cycle();
-  send_reset(operator_);
+  send_reset();
   cycle();
   EXPECT_EQ(sup_.state(), exec::SafetyState::kSafeStop);
   EXPECT_EQ(sup_.reset_refused_by(), exec::SafetyCause::kWheelsMoving);
   EXPECT_FALSE(last_command().enable);
   stand_still(40);  // the speed's mean decays (time constant 100 ms), then 100 ms still
-  send_reset(operator_);
+  send_reset();
   cycle();
   EXPECT_EQ(sup_.state(), exec::SafetyState::kReady);
   EXPECT_EQ(sup_.last_cause(), exec::SafetyCause::kOperatorReset);
@@ -177,7 +183,7 @@ TEST_F(ControlFixture, ForgedOrReplayedResetIsRefused) {
   for (int i = 0; i < 15; ++i)
     cycle();
   ASSERT_EQ(sup_.state(), exec::SafetyState::kSafeStop);
-  const hal::CanFrame refused = send_reset(operator_);  // while feedback is still lost
+  const hal::CanFrame refused = send_reset();  // while feedback is still lost
   cycle();
   EXPECT_EQ(sup_.reset_refused_by(), exec::SafetyCause::kCanFeedbackTimeout);
   feedback_ = true;
@@ -195,12 +201,65 @@ TEST_F(ControlFixture, ForgedOrReplayedResetIsRefused) {
   EXPECT_EQ(task_.counters().reset_frames_rejected, 3U);
   EXPECT_EQ(task_.reset_auth_counters().replayed, 1U);
   EXPECT_EQ(task_.reset_auth_counters().bad_mac, 2U);
-  send_reset(operator_, false);  // authentic, but no request: nothing happens
+  send_reset(false);  // authentic, but no request: nothing happens
   cycle();
   EXPECT_EQ(sup_.state(), exec::SafetyState::kSafeStop);
-  send_reset(operator_);
+  send_reset();
   cycle();
   EXPECT_EQ(sup_.state(), exec::SafetyState::kReady);
+}
+
+// A firmware restarted with its trip one higher (--secoc-trip-file) refuses an OP_RESET
+// recorded in its earlier run, and accepts the operator's next one as soon as the operator
+// has heard one of its syncs (the first is the new run's first frame).
+TEST_F(ControlFixture, AResetRecordedBeforeAFirmwareRestartIsRefusedAfterIt) {
+  ASSERT_TRUE(task_.set_command_trip(3));
+  ASSERT_TRUE(operator_.set_key(kCmdKey));
+  run_until_driving();
+  send_estop(true);
+  cycle();
+  send_estop(false);
+  stand_still(60);  // 3 rad/s before: the mean decays, then 100 ms still
+  const hal::CanFrame recorded = send_reset();
+  cycle();
+  EXPECT_EQ(sup_.state(), exec::SafetyState::kReady);
+  EXPECT_EQ(task_.counters().reset_frames, 1U);
+  EXPECT_EQ(operator_.trip(), 3U);
+  // A reset numbered from 1 without a trip, as the operator node did before: such a frame,
+  // recorded once, was new again to every restarted firmware. Now it is never accepted.
+  can::SecOcSender untripped;
+  ASSERT_TRUE(untripped.set_key(kCmdKey));
+  hal::CanFrame recorded_untripped = can::encode(can::OperatorReset{true, 9});
+  untripped.protect(recorded_untripped);
+
+  exec::SafetySupervisor sup;
+  FakeHost host;
+  ControlTask next_run(make_config(), clock_, bus_, sup, decisions_, camera_, pose_, host, nullptr);
+  ASSERT_TRUE(next_run.set_command_key(kCmdKey));
+  ASSERT_TRUE(next_run.set_command_trip(4));
+  const auto job = [&] {
+    clock_.advance(kPeriod);
+    next_run.run(clock_.now_ns());
+  };
+  job();  // its first frames: trip 4's sync, then a command
+  bus_.inject(recorded);
+  job();
+  bus_.inject(recorded_untripped);
+  job();
+  EXPECT_EQ(next_run.counters().reset_frames, 0U);
+  EXPECT_EQ(next_run.counters().reset_frames_rejected, 2U);
+  // The recorded frame again, later in the run (the trip is what refuses it, not time).
+  for (int i = 0; i < 500; ++i)
+    job();
+  bus_.inject(recorded);
+  job();
+  EXPECT_EQ(next_run.counters().reset_frames_rejected, 3U);
+  EXPECT_EQ(next_run.counters().reset_frames, 0U);
+  send_reset();  // the operator hears trip 4's latest sync first
+  job();
+  EXPECT_EQ(operator_.trip(), 4U);
+  EXPECT_EQ(next_run.counters().reset_frames, 1U);
+  EXPECT_EQ(next_run.reset_auth_counters().accepted, 1U);
 }
 
 TEST_F(ControlFixture, WithoutAKeyNoResetIsAccepted) {
@@ -208,7 +267,7 @@ TEST_F(ControlFixture, WithoutAKeyNoResetIsAccepted) {
   FakeHost host;
   ControlTask unkeyed(make_config(), clock_, bus_, sup, decisions_, camera_, pose_, host, nullptr);
   ASSERT_TRUE(operator_.set_key(kCmdKey));
-  send_reset(operator_);
+  send_reset();
   clock_.advance(kPeriod);
   unkeyed.run(clock_.now_ns());
   EXPECT_EQ(unkeyed.counters().reset_frames, 0U);

@@ -306,5 +306,135 @@ TEST(SecOcSync, AfterALossLongerThanTheWindowTheNextSyncResynchronisesDespiteThe
   }
 }
 
+// OP_RESET (SECOC.md, "OP_RESET freshness"): the operator numbers its resets in the
+// firmware's trip, learnt from the firmware's syncs; the firmware's receiver, bound to its
+// own trip, refuses a reset recorded in an earlier run (before, its receiver counted from 0
+// in every run and took such a frame once as new).
+struct Operator {
+  Operator() { EXPECT_TRUE(node.set_key(kKey)); }
+  // A node on the bus: hears every frame of n of the firmware's cycles.
+  void listen(Sender& firmware, hal::TimeNs& t_ns, int n) {
+    for (int i = 0; i < n; ++i, t_ns += kPeriodNs) {
+      for (const hal::CanFrame& f : firmware.cycle())
+        (void)node.hear(f, t_ns);
+    }
+  }
+  hal::CanFrame reset() {
+    hal::CanFrame f = encode(OperatorReset{true, 0x0F});
+    EXPECT_TRUE(node.protect(f));
+    return f;
+  }
+  SecOcTripFollower node;
+};
+
+// The firmware's OP_RESET receiver in a run of trip `trip` (ControlTask::set_command_trip).
+struct ResetReceiver {
+  explicit ResetReceiver(std::uint32_t trip) {
+    EXPECT_TRUE(rx.set_key(kKey));
+    EXPECT_TRUE(rx.bind_trip(trip));
+  }
+  SecOcReceiver rx{ids::kOperatorReset};
+};
+
+TEST(SecOcOperatorReset, AResetOfTripTIsRefusedAtTripTPlusOneAndAFreshOneAccepted) {
+  for (const double restart_s : {3.0, 600.0}) {
+    SCOPED_TRACE(restart_s);
+    Operator op;
+    hal::TimeNs t = 0;
+    Sender run1(7);
+    ResetReceiver fw1(7);
+    op.listen(run1, t, cycles_for(restart_s));
+    EXPECT_EQ(op.node.trip(), 7U);
+    const hal::CanFrame recorded = op.reset();
+    EXPECT_EQ(fw1.rx.verify(recorded, t), SecOcStatus::kOk);
+    EXPECT_EQ(fw1.rx.verify(recorded, t), SecOcStatus::kReplayed);  // within the run: a replay
+
+    // The firmware restarts with trip 8: its receiver refuses the recorded frame, early in
+    // the run and late, and takes the operator's next reset once the operator heard a sync
+    // (the run's first frame; a node that joins later waits at most one sync period).
+    Sender run2(8);
+    ResetReceiver fw2(8);
+    EXPECT_NE(fw2.rx.verify(recorded, t), SecOcStatus::kOk);
+    op.listen(run2, t, 1);
+    EXPECT_EQ(op.node.trip(), 8U);
+    const hal::CanFrame fresh = op.reset();
+    EXPECT_EQ(secoc_trip_of(op.node.next_freshness()), 8U);
+    op.listen(run2, t, cycles_for(restart_s));
+    EXPECT_NE(fw2.rx.verify(recorded, t), SecOcStatus::kOk);
+    EXPECT_EQ(fw2.rx.verify(fresh, t), SecOcStatus::kOk);
+    EXPECT_NE(fw2.rx.verify(recorded, t), SecOcStatus::kOk);
+    EXPECT_EQ(fw2.rx.verify(op.reset(), t), SecOcStatus::kOk);  // and the one after
+    EXPECT_EQ(fw2.rx.counters().accepted, 2U);
+    // A reset numbered from 1 without a trip (as the operator node did before) is refused.
+    SecOcSender untripped;
+    ASSERT_TRUE(untripped.set_key(kKey));
+    hal::CanFrame old_style = encode(OperatorReset{true, 0x0F});
+    ASSERT_TRUE(untripped.protect(old_style));
+    EXPECT_EQ(fw2.rx.verify(old_style, t), SecOcStatus::kBadMac);
+  }
+}
+
+// The operator's side: only an authentic sync newer than the last heard moves its trip (a
+// forged one, or a replayed sync of an earlier run, does not); no trip, no authentic reset.
+TEST(SecOcOperatorReset, TheOperatorFollowsOnlyTheNewestAuthenticSync) {
+  Operator op;
+  hal::CanFrame f = encode(OperatorReset{true, 0x0F});
+  EXPECT_FALSE(op.node.protect(f));  // no sync heard: zero MAC
+  EXPECT_EQ(op.node.next_freshness(), 0U);
+  ResetReceiver fw(1);
+  EXPECT_EQ(fw.rx.verify(f), SecOcStatus::kBadMac);
+
+  Sender run1(2);
+  const std::vector<hal::CanFrame> first = run1.cycle();  // trip 2's sync and a command
+  ASSERT_EQ(first.size(), 2U);
+  Sender run2(3);
+  hal::TimeNs t = 0;
+  op.listen(run2, t, 1);
+  EXPECT_EQ(op.node.trip(), 3U);
+  EXPECT_FALSE(op.node.hear(first[0], t));  // the earlier run's sync, replayed
+  EXPECT_EQ(op.node.trip(), 3U);
+  Sender rogue(kSecOcMaxTrip);
+  SecOcKey other = kKey;
+  other[0] ^= 1;
+  ASSERT_TRUE(rogue.tx.set_key(other));
+  hal::CanFrame forged;
+  ASSERT_TRUE(rogue.tx.make_sync(forged));
+  EXPECT_FALSE(op.node.hear(forged, t));
+  EXPECT_EQ(op.node.trip(), 3U);
+  // A counter kept across runs (parallax-cannode's file) continues within the same trip and
+  // is ignored for another one.
+  op.node.resume_after(secoc_trip_start(3) + 40);
+  EXPECT_EQ(op.node.next_freshness(), secoc_trip_start(3) + 41);
+  op.node.resume_after(secoc_trip_start(2) + 900);
+  EXPECT_EQ(op.node.next_freshness(), secoc_trip_start(3) + 41);
+}
+
+// The firmware's receiver counts from its trip's first value with the normal window: 8
+// candidates per frame (not the boot window's 128), so the 1024th reset of a trip is the
+// last one a fresh receiver can take, and values of another trip are never tried.
+TEST(SecOcOperatorReset, TheBoundReceiverTakesOnlyItsTripsValuesWithinTheWindow) {
+  SecOcReceiver unbound(ids::kOperatorReset);
+  EXPECT_FALSE(unbound.bind_trip(0));
+  EXPECT_FALSE(unbound.bind_trip(kSecOcMaxTrip + 1));
+  EXPECT_EQ(unbound.bound_trip(), 0U);
+  const auto frame = [](std::uint64_t fv) {
+    SecOcSender tx(fv);
+    EXPECT_TRUE(tx.set_key(kKey));
+    hal::CanFrame f = encode(OperatorReset{true, 0x0F});
+    EXPECT_TRUE(tx.protect(f));
+    return f;
+  };
+  const std::uint64_t start = secoc_trip_start(5);
+  ResetReceiver fw(5);
+  EXPECT_EQ(fw.rx.bound_trip(), 5U);
+  EXPECT_EQ(fw.rx.verify(frame(start)), SecOcStatus::kBadMac);  // the trip's first: never used
+  EXPECT_EQ(fw.rx.verify(frame(start + 1025)), SecOcStatus::kBadMac);  // beyond the window
+  EXPECT_EQ(fw.rx.verify(frame(secoc_trip_start(4) + 1)), SecOcStatus::kBadMac);
+  EXPECT_EQ(fw.rx.verify(frame(secoc_trip_start(6) + 1)), SecOcStatus::kBadMac);
+  EXPECT_EQ(fw.rx.verify(frame(start + 1024)), SecOcStatus::kOk);
+  EXPECT_EQ(fw.rx.counters().lost_frames, 1023U);
+  EXPECT_EQ(fw.rx.verify(frame(start + 1000)), SecOcStatus::kReplayed);
+}
+
 }  // namespace
 }  // namespace parallax::can
