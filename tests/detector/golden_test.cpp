@@ -109,4 +109,30 @@ TEST(DetectorMap, PerfectAndImperfectDetections) {
   EXPECT_NEAR(e.map(), 1.0, 1e-12);  // precision envelope at recall 1 is 1
 }
 
+TEST(DetectorMap, PrecisionAndRecallAtAnOperatingThreshold) {
+  pd::MapAccumulator a(2);
+  // class 0: a true positive at 0.9, a false positive at 0.5, a true positive at 0.2 (below
+  // 0.25) and one box never found; class 1: a false positive at 0.3 on a class-0 box.
+  a.add_image(dets({{0, 0, 10, 10, 0.9F, 0},
+                    {50, 50, 60, 60, 0.5F, 0},
+                    {40, 40, 50, 50, 0.3F, 1},
+                    {20, 20, 30, 30, 0.2F, 0}}),
+              {{0, 0, 0, 10, 10}, {0, 20, 20, 30, 30}, {0, 40, 40, 50, 50}});
+  const auto p0 = a.at_threshold(0, 0.25F);
+  EXPECT_EQ(p0.tp, 1);
+  EXPECT_EQ(p0.fp, 1);
+  EXPECT_EQ(p0.gt, 3);
+  EXPECT_DOUBLE_EQ(p0.precision(), 0.5);
+  EXPECT_DOUBLE_EQ(p0.recall(), 1.0 / 3.0);
+  const auto all0 = a.at_threshold(0, 0.0F);
+  EXPECT_EQ(all0.tp, 2);
+  EXPECT_EQ(all0.fp, 1);
+  const auto p1 = a.at_threshold(1, 0.25F);
+  EXPECT_EQ(p1.tp, 0);
+  EXPECT_EQ(p1.fp, 1);
+  EXPECT_EQ(p1.gt, 0);
+  EXPECT_DOUBLE_EQ(p1.precision(), 0.0);
+  EXPECT_DOUBLE_EQ(a.at_threshold(1, 0.5F).precision(), 1.0);  // nothing detected
+}
+
 }  // namespace

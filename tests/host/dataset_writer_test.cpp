@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "tools/dataset/dataset_writer.hpp"
+#include "tools/dataset/scene_sampler.hpp"
 
 namespace parallax::tools {
 namespace {
@@ -52,6 +53,82 @@ TEST(DatasetWriter, WritesTheUltralyticsLayout) {
   const std::string text((std::istreambuf_iterator<char>(yaml)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("2: pillar"), std::string::npos);
   std::filesystem::remove_all(dir);
+}
+
+// The frames of the random mix are what the shipped detector's evaluation seeds were
+// measured on: the first world and pose of seed 2718's test split stay where they were.
+TEST(SceneSampler, RandomMixDrawsTheWorldsItAlwaysDrew) {
+  SceneSampler a(2718, 2, 8);
+  sim::World w;
+  sim::Pose2d p;
+  double t_s = 0.0;
+  std::string err;
+  ASSERT_TRUE(a.next(0, w, p, t_s, err)) << err;
+  EXPECT_EQ(w.name, "random:2718200000,size=6x4,obstacles=13,moving=0");
+  EXPECT_NEAR(p.x_m, 4.839898295612, 1e-9);
+  EXPECT_NEAR(p.y_m, 2.805570487009, 1e-9);
+  EXPECT_NEAR(p.yaw_rad, -2.692860438219, 1e-9);
+  EXPECT_NEAR(t_s, 2.206519318883, 1e-9);
+}
+
+// Tracking scenes: world k is a random world with two or more walkers (k % 3 == 0), a
+// clutter course of posts with walkers (1) or a crowd (2); the same seed gives the same
+// frames.
+TEST(SceneSampler, TrackingMixHasWalkersClutterAndCrowds) {
+  SceneSampler a(5, 0, 2, SceneMix::kTracking);
+  SceneSampler b(5, 0, 2, SceneMix::kTracking);
+  sim::World wa, wb;
+  for (int k = 0; k < 12; ++k) {
+    sim::Pose2d pa, pb;
+    double ta = 0.0, tb = 0.0;
+    std::string err;
+    ASSERT_TRUE(a.next(k, wa, pa, ta, err)) << err;
+    ASSERT_TRUE(b.next(k, wb, pb, tb, err)) << err;
+    EXPECT_EQ(wa.name, wb.name);
+    EXPECT_EQ(pa.x_m, pb.x_m);
+    EXPECT_EQ(pa.yaw_rad, pb.yaw_rad);
+    EXPECT_EQ(ta, tb);
+    EXPECT_GE(sim::clearance_at(wa, {pa.x_m, pa.y_m}, ta).distance_m, 0.05);
+    if (k % 2 != 0) continue;
+    int walkers = 0, pillars = 0;
+    for (const auto& o : wa.obstacles) {
+      walkers += o.moving() ? 1 : 0;
+      pillars += o.kind == sim::ObstacleKind::kPillar ? 1 : 0;
+    }
+    switch ((k / 2) % 3) {
+      case 0:
+        EXPECT_EQ(wa.name.rfind("random:", 0), 0U) << wa.name;
+        EXPECT_GE(walkers, 2) << wa.name;
+        break;
+      case 1:
+        EXPECT_EQ(wa.name.rfind("clutter:", 0), 0U) << wa.name;
+        EXPECT_GE(walkers, 1) << wa.name;
+        EXPECT_GE(pillars, 5) << wa.name;
+        break;
+      default:
+        EXPECT_EQ(wa.name.rfind("crowd:", 0), 0U) << wa.name;
+        EXPECT_GE(walkers, 3) << wa.name;
+    }
+  }
+}
+
+// The mixed mix alternates: even worlds from the random mix's generator, odd ones tracking.
+TEST(SceneSampler, MixedMixAlternatesWorldByWorld) {
+  SceneSampler m(9, 1, 1, SceneMix::kMixed);
+  sim::World w;
+  for (int k = 0; k < 6; ++k) {
+    sim::Pose2d p;
+    double t_s = 0.0;
+    std::string err;
+    ASSERT_TRUE(m.next(k, w, p, t_s, err)) << err;
+    const char* expected[6] = {"random:", "random:", "random:", "clutter:", "random:", "crowd:"};
+    EXPECT_EQ(w.name.rfind(expected[k], 0), 0U) << k << " " << w.name;
+  }
+  SceneMix mix = SceneMix::kRandom;
+  EXPECT_TRUE(parse_scene_mix("mixed", mix));
+  EXPECT_EQ(mix, SceneMix::kMixed);
+  EXPECT_FALSE(parse_scene_mix("crowds", mix));
+  EXPECT_EQ(mix, SceneMix::kMixed);
 }
 
 }  // namespace

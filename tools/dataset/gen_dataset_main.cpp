@@ -27,6 +27,7 @@ struct Options {
   int counts[3] = {2000, 300, 300};
   std::uint64_t seed = 1;
   int views_per_world = 8;
+  std::string scenes = "random";
 };
 
 void declare_options(CLI::App& app, Options& o) {
@@ -38,6 +39,9 @@ void declare_options(CLI::App& app, Options& o) {
   cli::value(app, "--test", o.counts[2], "test frames", {.min = 0});
   cli::value(app, "--seed", o.seed, "seed S: world seeds S*1e6 + split*1e5 + k");
   cli::value(app, "--views-per-world", o.views_per_world, "frames per world", {.min = 1});
+  cli::choice(app, "--scenes", o.scenes, {"random", "tracking", "mixed"},
+              "scene mix (tools/dataset/scene_sampler.hpp): random worlds; tracking: walkers, "
+              "clutter courses with walkers, crowds; mixed: the two world by world");
 }
 
 }  // namespace
@@ -55,6 +59,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   const char* splits[3] = {"train", "val", "test"};
+  parallax::tools::SceneMix mix = parallax::tools::SceneMix::kRandom;
+  (void)parallax::tools::parse_scene_mix(o.scenes, mix);
   parallax::sim::StereoRenderer renderer;
   parallax::sim::RenderTarget frame;
   const parallax::tools::LabelPolicy policy;
@@ -63,7 +69,7 @@ int main(int argc, char** argv) {
   long labels = 0;
   const auto t0 = std::chrono::steady_clock::now();
   for (int s = 0; s < 3; ++s) {
-    parallax::tools::SceneSampler sampler(o.seed, s, o.views_per_world);
+    parallax::tools::SceneSampler sampler(o.seed, s, o.views_per_world, mix);
     World world;
     for (int k = 0; k < o.counts[s]; ++k) {
       Pose2d pose;

@@ -225,6 +225,17 @@ std::vector<double> MapAccumulator::per_class_ap() const {
   return ap;
 }
 
+MapAccumulator::PrecisionRecall MapAccumulator::at_threshold(int c, float score_threshold) const {
+  PrecisionRecall r;
+  if (c < 0 || c >= classes_) return r;
+  r.gt = gt_count_[static_cast<size_t>(c)];
+  for (const Det& x : dets_[static_cast<size_t>(c)]) {
+    if (!(x.score > score_threshold)) continue;
+    (x.tp ? r.tp : r.fp) += 1;
+  }
+  return r;
+}
+
 double MapAccumulator::map() const {
   double s = 0;
   int n = 0;

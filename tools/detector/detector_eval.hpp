@@ -53,6 +53,15 @@ class MapAccumulator {
   void add_image(const perception::Detections& d, const std::vector<GtBox>& gt, float iou = 0.5F);
   [[nodiscard]] std::vector<double> per_class_ap() const;
   [[nodiscard]] double map() const;
+  // Precision and recall of class c counting only detections with score > score_threshold
+  // (an operating point). Detections are matched greedily by decreasing score, so the
+  // matches of those above the threshold are the same as if only they had been decoded.
+  struct PrecisionRecall {
+    int tp = 0, fp = 0, gt = 0;
+    [[nodiscard]] double precision() const { return tp + fp > 0 ? double(tp) / (tp + fp) : 1.0; }
+    [[nodiscard]] double recall() const { return gt > 0 ? double(tp) / gt : 1.0; }
+  };
+  [[nodiscard]] PrecisionRecall at_threshold(int c, float score_threshold) const;
 
  private:
   struct Det {

@@ -2,9 +2,11 @@
 //
 //   parallax-eval-perception --seed S --count N --report FILE.json (the options: --help)
 //
-// Frames are the test split of parallax-gen-dataset for the same seed (random worlds and
-// poses, tools/dataset/scene_sampler.hpp). Reports mAP@0.5 of the int8 engine (firmware
-// decode + NMS) and of the fp32 libtorch model (--run DIR, default the shipped
+// Frames are the test split of parallax-gen-dataset for the same seed and scene mix (random
+// worlds and poses, tools/dataset/scene_sampler.hpp; --scenes tracking: walkers, clutter
+// courses and crowds). Per class also precision and recall at the firmware's score
+// threshold (DecodeOptions) and a class confusion of those detections. Reports mAP@0.5 of the int8
+// engine (firmware decode + NMS) and of the fp32 libtorch model (--run DIR, default the shipped
 // models/detector_fp32/; --run none: no libtorch); latencies (one thread,
 // median); box distance errors of the stereo stage on detector boxes and on ground-truth
 // boxes; the Middlebury Cones scores. A strip of frames with boxes goes to FILE.png.
@@ -68,6 +70,8 @@ struct Options {
   std::string objects;
   bool occlusion = true;
   std::string occlusion_text = "on";
+  std::string scenes_text = "random";
+  parallax::tools::SceneMix scenes = parallax::tools::SceneMix::kRandom;
   pp::BoxDepthConfig box{};  // --box KEY=VALUE overrides (for sweeps; defaults = firmware's)
 };
 
@@ -191,6 +195,9 @@ void declare_options(CLI::App& app, Options& o, std::vector<std::string>& box) {
   cli::value(app, "--cones", o.cones, "Middlebury Cones data", {.metavar = "DIR"});
   cli::value(app, "--objects", o.objects, "one CSV line per scored object",
              {.metavar = "FILE.csv"});
+  cli::choice(app, "--scenes", o.scenes_text, {"random", "tracking", "mixed"},
+              "scene mix of the frames (tools/dataset/scene_sampler.hpp); random: the test "
+              "split parallax-gen-dataset --seed S writes");
   cli::choice(app, "--occlusion", o.occlusion_text, {"on", "off"},
               "off: measure every box alone (no masking of nearer boxes)");
   cli::list(app, "--box", box,
@@ -234,7 +241,40 @@ struct Tally {
   int depth_occluded = 0, depth_occluded_gt = 0, depth_partly_gt = 0;
   std::vector<parallax::perception_eval::OpTime> op_times;
   std::vector<cv::Mat> tiles;
+  // Operating-point confusion: rows the labelled class (person, box, pillar, none = a
+  // detection on no labelled object), columns the detected class (person, box, pillar,
+  // none = a labelled object no detection covers with IoU >= 0.5, whatever the class).
+  std::array<std::array<int, 4>, 4> confusion{};
 };
+
+// The deployment detections of a frame against its labelled boxes, class-agnostic: each
+// detection (by decreasing score) takes the unused labelled box it overlaps most (IoU >=
+// 0.5) and counts in that box's row, else in the "none" row; labelled boxes left unused
+// count in the "none" column.
+void add_confusion(const pp::Detections& dets_run, const std::vector<pd::GtBox>& gt,
+                   std::array<std::array<int, 4>, 4>& m) {
+  std::vector<bool> used(gt.size(), false);
+  for (std::size_t i = 0; i < dets_run.count; ++i) {
+    const pp::Detection& d = dets_run.items[i];
+    const int dc = std::min<int>(d.class_id, 3);
+    float best = 0.5F;
+    int bi = -1;
+    for (std::size_t g = 0; g < gt.size(); ++g) {
+      if (used[g]) continue;
+      const float v = iou(d, gt[g]);
+      if (v >= best) best = v, bi = static_cast<int>(g);
+    }
+    if (bi < 0) {
+      ++m[3][static_cast<std::size_t>(dc)];
+      continue;
+    }
+    used[static_cast<std::size_t>(bi)] = true;
+    ++m[static_cast<std::size_t>(std::clamp(gt[static_cast<std::size_t>(bi)].cls, 0, 2))]
+       [static_cast<std::size_t>(dc)];
+  }
+  for (std::size_t g = 0; g < gt.size(); ++g)
+    if (!used[g]) ++m[static_cast<std::size_t>(std::clamp(gt[g].cls, 0, 2))][3];
+}
 
 // One frame's detector pass: the optimised path timed every frame, the reference path on
 // the first 30, mAP detections (low threshold) and deployment detections (`dets_run`).
@@ -251,6 +291,7 @@ void run_detector(const Options& o, Int8Stack& s, const std::vector<std::uint8_t
   s.decoder.decode(s.engine, map_opt, dets);
   s.decoder.decode(s.engine, run_opt, dets_run);
   t.map8.add_image(dets, gt_boxes);
+  add_confusion(dets_run, gt_boxes, t.confusion);
   if (k < 30) {
     s0 = Clock::now();
     (void)s.engine.set_input(input, kInputW, kInputH, kInputW);
@@ -393,7 +434,7 @@ std::string eval_frames(const Options& o, Int8Stack& s, pp::BoxDepthEstimator& e
                         std::FILE* objects_csv, Tally& tl) {
   parallax::sim::StereoRenderer renderer;
   parallax::sim::RenderTarget frame;
-  parallax::tools::SceneSampler sampler(o.seed, 2, 8);  // the test split of gen-dataset
+  parallax::tools::SceneSampler sampler(o.seed, 2, 8, o.scenes);  // gen-dataset's test split
   parallax::sim::World world;
   std::array<pp::BoxDepth, pp::kMaxDetections> gt_depth{}, det_depth{};
   const int tile_every = std::max(1, o.count / 6);
@@ -444,7 +485,8 @@ std::string eval_frames(const Options& o, Int8Stack& s, pp::BoxDepthEstimator& e
 // mAP@0.5 and latency of the fp32 libtorch model of --run on the same frames (NaN when
 // there is none; `notes` says why).
 void eval_fp32(const Options& o, const std::vector<pd::Sample>& samples, double& map32,
-               double& lat32, std::vector<std::string>& notes) {
+               double& lat32, std::optional<pd::MapAccumulator>& acc32,
+               std::vector<std::string>& notes) {
   if (o.run.empty()) {
     notes.push_back("map50_fp32 and latency_ms_torch_fp32 are null: no --run DIR given");
     return;
@@ -489,6 +531,7 @@ void eval_fp32(const Options& o, const std::vector<pd::Sample>& samples, double&
     }
   }
   map32 = map_f.map();
+  acc32 = map_f;
   std::vector<double> t32;
   const auto x1 = pd::pixels_batch(samples, {0}, cfg.input_width, cfg.input_height)
                       .to(torch::kFloat)
@@ -503,6 +546,7 @@ void eval_fp32(const Options& o, const std::vector<pd::Sample>& samples, double&
   (void)samples;
   (void)map32;
   (void)lat32;
+  (void)acc32;
   notes.push_back("map50_fp32 is null: built without libtorch");
 #endif
 }
@@ -528,9 +572,26 @@ void write_strip(const std::vector<cv::Mat>& tiles, const fs::path& png,
 
 // The JSON report (hand-written: the key order and number format are what the results
 // table reads). False when it cannot be written.
+// Per-class precision and recall at the firmware's score threshold, as a JSON object.
+void put_pr(std::FILE* f, const char* key, const pd::MapAccumulator* acc, float threshold) {
+  if (acc == nullptr) {
+    std::fprintf(f, "  \"%s\": null,\n", key);
+    return;
+  }
+  std::fprintf(f, "  \"%s\": {", key);
+  for (int c = 0; c < 3; ++c) {
+    const auto pr = acc->at_threshold(c, threshold);
+    std::fprintf(f,
+                 "%s\n    \"%s\": {\"precision\": %.6g, \"recall\": %.6g, \"tp\": %d, "
+                 "\"fp\": %d, \"gt\": %d}",
+                 c ? "," : "", kClassNames[c], pr.precision(), pr.recall(), pr.tp, pr.fp, pr.gt);
+  }
+  std::fprintf(f, "\n  },\n");
+}
+
 bool write_report(const Options& o, const Tally& tl, double map32, double lat32,
-                  const parallax::eval::ConesResult& cones, const fs::path& png,
-                  const std::vector<std::string>& notes) {
+                  const pd::MapAccumulator* acc32, const parallax::eval::ConesResult& cones,
+                  const fs::path& png, const std::vector<std::string>& notes) {
   std::FILE* f = std::fopen(o.report.c_str(), "w");
   if (f == nullptr) return false;
   const double nan = std::nan("");
@@ -580,6 +641,18 @@ bool write_report(const Options& o, const Tally& tl, double map32, double lat32,
   put_json(f, "cones_bad2_bm", cones.ok ? cones.bm.bad2 : nan);
   put_json(f, "cones_density_bm", cones.ok ? cones.bm.density : nan);
   put_json(f, "cones_ms_bm", cones.ok ? cones.bm.ms : nan);
+  std::fprintf(f, "  \"scenes\": \"%s\",\n", parallax::tools::to_string(o.scenes));
+  const float thr = pp::DecodeOptions{}.score_threshold;
+  std::fprintf(f, "  \"operating_score_threshold\": %.6g,\n", static_cast<double>(thr));
+  put_pr(f, "pr_int8_per_class", &tl.map8, thr);
+  put_pr(f, "pr_fp32_per_class", acc32, thr);
+  std::fprintf(f,
+               "  \"confusion_int8\": {\"rows\": \"labelled person, box, pillar, none\", "
+               "\"columns\": \"detected person, box, pillar, none\", \"counts\": [");
+  for (std::size_t r = 0; r < 4; ++r)
+    std::fprintf(f, "%s[%d, %d, %d, %d]", r ? ", " : "", tl.confusion[r][0], tl.confusion[r][1],
+                 tl.confusion[r][2], tl.confusion[r][3]);
+  std::fprintf(f, "]},\n");
   std::fprintf(f, "  \"picture\": \"%s\",\n  \"notes\": [", json_escape(png.string()).c_str());
   for (std::size_t i = 0; i < notes.size(); ++i)
     std::fprintf(f, "%s\"%s\"", i ? ", " : "", json_escape(notes[i]).c_str());
@@ -612,6 +685,7 @@ std::optional<int> parse_options(int argc, char** argv, Options& o) {
   if (const auto exit = cli.parse(argc, argv)) return exit;
   if (o.run == "none") o.run.clear();
   o.occlusion = o.occlusion_text != "off";
+  (void)parallax::tools::parse_scene_mix(o.scenes_text, o.scenes);
   for (const std::string& kv : box) {
     if (!set_box_option(o.box, kv)) {
       std::fprintf(stderr, "parallax-eval-perception: unknown --box option '%s'\n", kv.c_str());
@@ -647,7 +721,8 @@ int main(int argc, char** argv) {
     return fail("\n" + e);
   if (objects_csv != nullptr) std::fclose(objects_csv);
   double map32 = std::nan(""), lat32 = std::nan("");
-  eval_fp32(o, tl.samples, map32, lat32, notes);
+  std::optional<pd::MapAccumulator> acc32;
+  eval_fp32(o, tl.samples, map32, lat32, acc32, notes);
   const parallax::eval::ConesResult cones = parallax::eval::evaluate_cones(o.cones);
   if (!cones.ok) notes.push_back("cones_* are null: " + cones.error);
   const fs::path report(o.report);
@@ -655,12 +730,15 @@ int main(int argc, char** argv) {
   fs::path png = report;
   png.replace_extension(".png");
   write_strip(tl.tiles, png, notes);
-  if (!write_report(o, tl, map32, lat32, cones, png, notes))
+  if (!write_report(o, tl, map32, lat32, acc32 ? &*acc32 : nullptr, cones, png, notes))
     return fail("cannot write " + o.report);
+  const auto person = tl.map8.at_threshold(0, pp::DecodeOptions{}.score_threshold);
   std::printf(
-      "parallax-eval-perception: mAP@0.5 int8 %.4f, %.2f ms/frame, depth error median %.2f %% "
-      "(gt boxes %.2f %%); wrote %s and %s\n",
-      tl.map8.map(), percentile(tl.lat_opt, 0.5), 100 * percentile(tl.err_det, 0.5),
-      100 * percentile(tl.err_gt, 0.5), o.report.c_str(), png.string().c_str());
+      "parallax-eval-perception: mAP@0.5 int8 %.4f (fp32 %.4f), person P %.4f R %.4f at score > "
+      "%.2f, %.2f ms/frame, depth error median %.2f %% (gt boxes %.2f %%); wrote %s and %s\n",
+      tl.map8.map(), map32, person.precision(), person.recall(),
+      static_cast<double>(pp::DecodeOptions{}.score_threshold), percentile(tl.lat_opt, 0.5),
+      100 * percentile(tl.err_det, 0.5), 100 * percentile(tl.err_gt, 0.5), o.report.c_str(),
+      png.string().c_str());
   return 0;
 }
