@@ -509,7 +509,7 @@ def section_faults(reports, root):
         expect = v["expect"].replace("_", " ")
         if v.get("within_s"):
             expect += f" ≤ {v['within_s']:.2f} s"
-        observed = v["observed"].split(";")[0]  # the rest is in the report
+        observed = v["observed"].split(";")[0]  # the rest is in the report (restart: below)
         rows.append([f"`{v['name']}`", expect, observed, "yes" if v["holds"] else "**no**",
                      r.commit()])
     held = sum(1 for _, v in verdicts if v["holds"])
@@ -529,6 +529,12 @@ def section_faults(reports, root):
     else:
         header = ["row", "expected", "observed", "holds", "commit"]
     out += table(header, rows)
+    # A restart row's point is what the restarted simulator's controllers did afterwards.
+    for _, v in verdicts:
+        for part in v["observed"].split("; ")[1:]:
+            if part.startswith("restarted: "):
+                out += [""] + para(f"`{v['name']}`, after the restart: "
+                                   f"{part[len('restarted: '):]}.")
     return out + [""] + reproduce(reports)
 
 
