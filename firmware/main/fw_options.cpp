@@ -271,6 +271,25 @@ bool read_config_json(const std::string& path, nlohmann::json& j, std::string& e
 
 // ---- resolution --------------------------------------------------------------------------
 
+// A SocketCAN bus is a real one: motor controllers that outlive a firmware restart and
+// other nodes that can record. Trip 1 in every run would let a restart accept an earlier
+// run's frames there (firmware/can/SECOC.md, "Trips and synchronisation"), so it needs the
+// trip file or the explicit opt-out. The user-space bus is the simulator's, whose harness
+// starts both ends fresh.
+bool check_secoc_trip(const Options& o, std::string& error) {
+  if (!o.secoc_trip_file.empty() && o.secoc_no_trip) {
+    error = "--secoc-no-trip contradicts --secoc-trip-file " + o.secoc_trip_file;
+    return false;
+  }
+  const bool socketcan = o.can.substr(0, o.can.find(':')) == "socketcan";
+  if (!socketcan || !o.secoc_trip_file.empty() || o.secoc_no_trip) return true;
+  error = "--can " + o.can +
+          ": a SocketCAN bus needs --secoc-trip-file FILE (the SecOC trip counter, one more "
+          "per run; firmware/can/SECOC.md): without it every run reuses trip 1, so a restart "
+          "accepts an earlier run's frames. --secoc-no-trip runs without it (tests only)";
+  return false;
+}
+
 void resolve_defaults(Options& o) {
   if (o.dds_domain < 0) {
     const char* env = std::getenv("ROS_DOMAIN_ID");
@@ -546,6 +565,7 @@ ParseResult parse_options(int argc, char** argv, Options& o, std::string& error)
       return ParseResult::kError;
     }
   }
+  if (!check_secoc_trip(o, error)) return ParseResult::kError;
   resolve_defaults(o);
   return ParseResult::kOk;
 }
@@ -577,9 +597,10 @@ std::string usage_text() {
             std::string(pr.help) + ". Sets: " + profile_values_text(pr) + ".", 28);
   }
   t += "\nexit status: 0 mission ended normally (goal reached, time limit, or the simulator\n"
-       "ended the run), 1 safety stop / fault / clock lost / signal, 2 usage error,\n"
-       "3 a model file failed its checks (mission refused), 4 the hardware did not open,\n"
-       "5 the CAN key was refused (mission refused)\n";
+       "ended the run), 1 safety stop / fault / clock lost / signal, 2 usage error (also a\n"
+       "SocketCAN bus without --secoc-trip-file or --secoc-no-trip), 3 a model file failed\n"
+       "its checks (mission refused), 4 the hardware did not open, 5 the CAN key was refused\n"
+       "(mission refused)\n";
   return t;
 }
 

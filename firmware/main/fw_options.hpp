@@ -32,6 +32,7 @@ struct Options {
   double attach_timeout_s{};
   std::string can_key{};
   std::string secoc_trip_file{};  // the SecOC trip counter (firmware/can/SECOC.md); empty: trip 1
+  bool secoc_no_trip{};           // a SocketCAN bus without a trip file (tests only)
   // Models.
   std::string models{};
   std::string detector{};
@@ -150,7 +151,8 @@ enum class ParseResult { kOk, kHelp, kHelpMarkdown, kError };
 // Fills `o` from the profile, the --config file and the flags, then resolves the defaults
 // that depend on the environment or on other values (model paths under --models, the CAN
 // key from $PARALLAX_CAN_KEY, the DDS domain from $ROS_DOMAIN_ID). On kError `error` names
-// the key or option and says why.
+// the key or option and says why. A SocketCAN bus (--can socketcan:IFACE) without
+// --secoc-trip-file is an error unless --secoc-no-trip is given (firmware/can/SECOC.md).
 ParseResult parse_options(int argc, char** argv, Options& o, std::string& error);
 
 // Applies a named profile's values to `o`; false for an unknown name.

@@ -70,7 +70,7 @@ const hal::BoardConfig kBoard{};
 const exec::SafetyConfig kSafety{};
 constexpr control::ShieldConfig kShield = control::deployed_shield_config();
 
-const std::array<Param, 39> kTable = {{
+const std::array<Param, 40> kTable = {{
     {.key = "profile",
      .kind = K::kChoice,
      .metavar = "NAME",
@@ -129,9 +129,18 @@ const std::array<Param, 39> kTable = {{
      .default_note = "none: trip 1",
      .help = "WHEEL_CMD freshness trip counter, one more per run, stored before the first "
              "command (mode 0600, firmware/can/SECOC.md); OP_RESET is accepted only in this "
-             "run's trip; without it a restarted firmware is refused until the motor "
-             "controllers restart too, and takes an earlier run's recorded OP_RESET again",
+             "run's trip. Required on a SocketCAN bus (else --secoc-no-trip); without it "
+             "(the user-space bus, where parallax-hil starts both ends fresh) a restarted "
+             "firmware is refused until the motor controllers restart too, and takes an "
+             "earlier run's recorded OP_RESET again",
      .field = &Options::secoc_trip_file},
+    {.key = "secoc-no-trip",
+     .kind = K::kBool,
+     .def = on(false),
+     .help = "tests only: run a SocketCAN bus without --secoc-trip-file. Every run reuses "
+             "trip 1, so a restart accepts an earlier run's frames (a recorded OP_RESET, or "
+             "a recorded session at controllers that restarted too)",
+     .field = &Options::secoc_no_trip},
     // ---- models ----
     {.key = "models",
      .kind = K::kText,

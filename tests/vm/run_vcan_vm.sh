@@ -134,6 +134,9 @@ done
 cat > "$newroot/mission.sh" <<EOF
 #!/bin/sh
 # Runs inside the chroot: candump records vcan0 while parallax-hil flies the mission.
+# parallax-fw refuses a SocketCAN bus without a SecOC trip file; this one is on the
+# chroot's fresh tmpfs, owned by the guest's root, so the trip is 1 as in the host's run
+# over the user-space bus (no trip file) and the two CAN logs stay comparable.
 # Lockstep relies on a sent frame being in the receiver's socket queue when send returns.
 # SocketCAN loops frames back through the NET_RX softirq, which a busy (TCG-slow) guest
 # defers to ksoftirqd; a real-time ksoftirqd runs before the sender continues.
@@ -149,7 +152,8 @@ start=\$(date +%s.%N)
   '$hil' --world '$HIL_WORLD' --can vcan --clock lockstep --channel vmhil \\
     --out '$out/mission' --sim '$sim' --firmware '$fw' --models '$repo/models' \\
     --timeout-s $HIL_TIMEOUT_S --wall-timeout-s $HIL_WALL_S --save-every 0 \\
-    --fw-arg --clock-timeout-ms --fw-arg $HIL_CLOCK_STALL_MS --can-key '$out/can.key' 2>&1
+    --fw-arg --clock-timeout-ms --fw-arg $HIL_CLOCK_STALL_MS --can-key '$out/can.key' \\
+    --fw-arg --secoc-trip-file --fw-arg /tmp/fw-secoc.trip 2>&1
   echo \$? > /tmp/hil.rc
 } | tr '\\r' '\\n' | grep -v '^\\[hil\\] sim '
 rc=\$(cat /tmp/hil.rc)

@@ -33,6 +33,12 @@ if(TARGET parallax-fw AND NOT CMAKE_CROSSCOMPILING)
   add_test(NAME fw_parameters_doc
            COMMAND sh -c "\"$1\" --help-markdown | diff -u \"$2\" - && echo docs/parameters.md is current"
                    sh $<TARGET_FILE:parallax-fw> ${PROJECT_SOURCE_DIR}/docs/parameters.md)
+  # A SocketCAN bus without --secoc-trip-file is refused as a usage error (exit 2) before
+  # anything is opened: the interface named here does not exist, so a start that got past
+  # the check would fail differently (4, the hardware did not open).
+  add_test(NAME fw_socketcan_needs_trip_file
+           COMMAND sh -c "err=$(\"$1\" --can socketcan:parallax-none0 --start 0 0 0 --goal 1 1 2>&1 >/dev/null); rc=$?; echo \"$err\"; [ $rc -eq 2 ] && case \"$err\" in *--secoc-trip-file*--secoc-no-trip*) true ;; *) false ;; esac"
+                   sh $<TARGET_FILE:parallax-fw>)
 endif()
 
 # A hand-made policy file for plumbing runs of parallax-fw (not a model; never shipped).

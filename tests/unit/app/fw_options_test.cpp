@@ -114,6 +114,66 @@ TEST(FwOptions, ClockReattachIsOffByDefaultAndRangeChecked) {
   }
 }
 
+// A real bus (SocketCAN) without the trip file would reuse trip 1 in every run, so that a
+// restart accepts an earlier run's frames: refused unless the opt-out is explicit. The
+// user-space bus (the simulator's, both ends fresh per mission) keeps trip 1 by default.
+TEST(FwOptions, SocketCanNeedsATripFileOrAnExplicitOptOut) {
+  for (const char* bus : {"socketcan:can0", "socketcan:vcan0"}) {
+    Options o;
+    std::string err;
+    EXPECT_EQ(parse_posed({"--can", bus}, o, err), ParseResult::kError) << bus;
+    EXPECT_NE(err.find(bus), std::string::npos) << err;
+    EXPECT_NE(err.find("--secoc-trip-file"), std::string::npos) << err;
+    EXPECT_NE(err.find("--secoc-no-trip"), std::string::npos) << err;
+  }
+  // The same through a configuration file: the check is on the resolved values.
+  {
+    const ConfigFile f(R"({"can": "socketcan:can0"})");
+    Options o;
+    std::string err;
+    EXPECT_EQ(parse_posed({"--config", f.path()}, o, err), ParseResult::kError);
+    EXPECT_NE(err.find("--secoc-trip-file"), std::string::npos) << err;
+  }
+  {
+    Options o;
+    std::string err;
+    ASSERT_EQ(
+        parse_posed({"--can", "socketcan:can0", "--secoc-trip-file", "/var/lib/fw.trip"}, o, err),
+        ParseResult::kOk)
+        << err;
+    EXPECT_EQ(o.secoc_trip_file, "/var/lib/fw.trip");
+    EXPECT_FALSE(o.secoc_no_trip);
+  }
+  {
+    Options o;
+    std::string err;
+    ASSERT_EQ(parse_posed({"--can", "socketcan:vcan0", "--secoc-no-trip"}, o, err),
+              ParseResult::kOk)
+        << err;
+    EXPECT_TRUE(o.secoc_no_trip);
+    EXPECT_TRUE(o.secoc_trip_file.empty());
+  }
+  {
+    Options o;
+    std::string err;
+    EXPECT_EQ(parse_posed({"--can", "socketcan:can0", "--secoc-no-trip", "--secoc-trip-file",
+                           "/var/lib/fw.trip"},
+                          o, err),
+              ParseResult::kError);
+    EXPECT_NE(err.find("contradicts"), std::string::npos) << err;
+  }
+  for (const char* bus : {"udp:x", "udp:sim"}) {
+    Options o;
+    std::string err;
+    EXPECT_EQ(parse_posed({"--can", bus}, o, err), ParseResult::kOk) << bus << ": " << err;
+    EXPECT_TRUE(o.secoc_trip_file.empty());
+    EXPECT_FALSE(o.secoc_no_trip);
+  }
+  Options o;
+  std::string err;
+  EXPECT_EQ(parse_posed({}, o, err), ParseResult::kOk) << err;  // the default bus is udp:sim
+}
+
 // The defaults are the components' own: the supervisor's feedback timeout (100 ms, not
 // the 20 ms an earlier comment claimed), the deployed shield, the board's timeouts.
 TEST(FwOptions, DefaultsAreTheComponentsDefaults) {
