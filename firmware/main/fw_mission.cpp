@@ -161,7 +161,8 @@ Refusal wire_tasks(const Options& o, hal::Board& board, long cpus, Mission& m, c
     std::string trip_error;
     if (!hal::next_counter_file(o.secoc_trip_file, can::kSecOcMaxTrip, trip, trip_error) ||
         !m.control->set_command_trip(static_cast<std::uint32_t>(trip)))
-      return {kExitKey, trip_error.empty() ? "SecOC trip out of range" : trip_error};
+      return {kExitKey, trip_error.empty() ? "SecOC trip out of range" : trip_error,
+              "--secoc-trip-file"};
   }
   if (o.dds) m.control->set_operator_commands(&m.operator_commands);
 
@@ -344,7 +345,7 @@ int refuse(const Options& o, Mission* m, const Refusal& r) {
   const bool models = r.exit_code == kExitModels;
   f.outcome = models ? "model_check_failed" : "can_key_refused";
   f.exit_code = r.exit_code;
-  f.message = "mission refused: " + r.message + (models ? "" : " (see --can-key)");
+  f.message = "mission refused: " + r.message + (models ? "" : std::string(" (see ") + r.see + ")");
   std::fprintf(stderr, "parallax-fw: %s\n", f.message.c_str());
   RunParts parts;
   // A model refusal reports the supervisor's FAULT; a key refusal starts nothing.

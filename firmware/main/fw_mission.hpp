@@ -95,6 +95,9 @@ struct Mission {
 struct Refusal {
   int exit_code = kExitOk;  // kExitOk: not refused
   std::string message;
+  // The option to look at, for a key refusal's message (the trip file's is refused the same
+  // way: kExitKey, outcome can_key_refused).
+  const char* see = "--can-key";
 };
 
 // CLOCK_MONOTONIC in seconds.

@@ -2,7 +2,11 @@
 // bus that never answers, a camera that never delivers): the shipped models are wired, the
 // run ends by the time limit or the simulator's orderly end, and the outcome follows.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -136,6 +140,53 @@ TEST(FwMission, NoWheelFeedbackEndsInASafetyStopWhenTheSimulatorEnds) {
   const std::string report = report_json(facts, run_parts(*m, board));
   EXPECT_NE(report.find("\"outcome\":\"safe_stop\""), std::string::npos);
   EXPECT_NE(report.find("\"parameters\":{\"profile\":\"deployed\""), std::string::npos);
+}
+
+// --secoc-trip-file (firmware/can/SECOC.md, "Trips and synchronisation"): each run takes
+// the next trip from the file, stored before its first command, and its first frame is the
+// sync of that trip's first value; without the option the trip is 1. A file others may
+// read refuses the mission, pointing at the option.
+TEST(FwMission, EachRunTakesTheNextTripFromTheTripFileBeforeItsFirstCommand) {
+  const std::string dir = ::testing::TempDir() + "fw_trip_" + std::to_string(getpid());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string trip = dir + "/fw.trip";
+  for (std::uint32_t run_no = 1; run_no <= 2; ++run_no) {
+    FakeBoard board(0, kShipped);
+    const Options o = options({"--secoc-trip-file", trip, "--duration-s", "0.05"});
+    auto m = wired(o, board);
+    ASSERT_NE(m->control, nullptr);
+    EXPECT_EQ(m->control->command_trip(), run_no);
+    std::string stored;
+    std::getline(std::ifstream(trip), stored);
+    EXPECT_EQ(stored, std::to_string(run_no));
+    EXPECT_EQ(board.can_.sent(), 0U);  // stored before anything was sent
+    RunFacts facts = base_facts(o);
+    (void)run(o, board, 1, *m, facts);
+    ASSERT_EQ(board.can_.syncs(), 1U);  // 5 cycles: the trip's first value only
+    EXPECT_EQ(can::secoc_sync_freshness(board.can_.last_sync()), can::secoc_trip_start(run_no));
+  }
+  {
+    FakeBoard board(0, kShipped);
+    auto m = wired(options({}), board);
+    EXPECT_EQ(m->control->command_trip(), 1U);
+  }
+  ASSERT_EQ(::chmod(trip.c_str(), 0644), 0);
+  FakeBoard board(0, kShipped);
+  const Options o = options({"--secoc-trip-file", trip});
+  Mission m(safety_config(o));
+  const app::ModelPaths paths{o.detector.c_str(), o.policy.c_str(), o.calibration.c_str()};
+  ASSERT_TRUE(m.models.load(paths)) << m.models.error();
+  can::SecOcKey key{};
+  key.fill(1);
+  const Refusal r = wire_tasks(o, board, 1, m, key);
+  EXPECT_EQ(r.exit_code, kExitKey);
+  EXPECT_NE(r.message.find(trip), std::string::npos) << r.message;
+  EXPECT_STREQ(r.see, "--secoc-trip-file");
+  std::string stored;
+  std::getline(std::ifstream(trip), stored);
+  EXPECT_EQ(stored, "2");  // a refused file is left as it was
+  std::filesystem::remove_all(dir);
 }
 
 TEST(FwMission, ACameraThatDoesNotFitTheCalibrationRefusesTheMission) {
