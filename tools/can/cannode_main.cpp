@@ -99,7 +99,10 @@ const char* iface_of(const std::string& spec) {
 int run_controller(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) {
   hal::linux_backend::PosixClock clock;
   can::SecOcSender cmd_secoc;
-  cmd_secoc.set_key(o.key);
+  if (!cmd_secoc.set_key(o.key)) {
+    std::fprintf(stderr, "parallax-cannode: the CAN key was refused by the cipher\n");
+    return 1;
+  }
   cmd_secoc.start_trip(1);  // SECOC_SYNC first, then every 128th value (SECOC.md)
   CanInbox<4> inbox({can::ids::kWheelFbLeft, can::ids::kWheelFbRight, can::ids::kHeartbeatLeft,
                      can::ids::kHeartbeatRight});
@@ -275,7 +278,10 @@ int run_wheels(const Options& o, hal::CanBus& bus, can::CandumpWriter& log) {
   can::SecOcReceiverConfig auth_config;
   auth_config.require_sync = true;  // as the motor controllers (SECOC.md)
   can::SecOcReceiver auth(can::ids::kWheelCmd, auth_config);
-  auth.set_key(o.key);
+  if (!auth.set_key(o.key)) {
+    std::fprintf(stderr, "parallax-cannode: the CAN key was refused by the cipher\n");
+    return 1;
+  }
   can::E2eSender fb_e2e[2] = {can::E2eSender(can::e2e_data_id(can::ids::kWheelFbLeft)),
                               can::E2eSender(can::e2e_data_id(can::ids::kWheelFbRight))};
   can::E2eSender hb_e2e[2] = {can::E2eSender(can::e2e_data_id(can::ids::kHeartbeatLeft)),

@@ -131,7 +131,10 @@ int main(int argc, char** argv) {
   parallax::tools::PurePursuit pursuit(plan.path_m, {});
   can::CanInbox<2> inbox({can::ids::kWheelFbLeft, can::ids::kWheelFbRight});
   can::SecOcSender cmd_secoc;
-  cmd_secoc.set_key(key);
+  if (!cmd_secoc.set_key(key)) {
+    std::fprintf(stderr, "parallax-drive: the CAN key was refused by the cipher\n");
+    return 1;
+  }
   cmd_secoc.start_trip(1);  // a fresh simulator's controllers wait for its first sync
   const control::Pose2 start{world.start.x_m, world.start.y_m, world.start.yaw_rad};
   std::int32_t ticks[2] = {0, 0};
