@@ -44,7 +44,7 @@ enum class SafetyCause : std::uint8_t {
   kE2eErrors,             // -> SAFE_STOP
   kDeadlineMisses,        // -> SAFE_STOP
   kEstop,                 // -> SAFE_STOP, latched until released and operator reset
-  kClockLost,             // -> FAULT
+  kClockLost,             // -> SAFE_STOP (time source stopped); -> FAULT (time went back)
   kRepeatedFaults,        // a fault stop that would be the Nth in the window -> FAULT
   kOperatorReset,         // SAFE_STOP -> READY
   kStartRefused,          // event only: start while not healthy (stays READY)
