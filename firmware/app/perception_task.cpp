@@ -16,6 +16,26 @@ PerceptionTask::InitError init_error(const char* format, Args... args) {
   return e;
 }
 
+static_assert(channels::kDecisionPeople >= mapping::kMaxTracks,
+              "a decision carries every track the person tracker can hold");
+
+// The tracker's live tracks into the decision (people_tracked false when it does not run).
+void publish_people(const mapping::LocalMap* map, channels::Decision& d) {
+  d.people_tracked = map != nullptr && map->config().exclude_people;
+  d.people_kept = 0;
+  if (!d.people_tracked) return;
+  for (const mapping::Track& t : map->tracker().tracks()) {
+    if (d.people_kept >= d.people.size()) break;
+    d.people[d.people_kept++] = {t.id,
+                                 static_cast<float>(t.x_m()),
+                                 static_cast<float>(t.y_m()),
+                                 static_cast<float>(t.vx_mps()),
+                                 static_cast<float>(t.vy_mps()),
+                                 static_cast<float>(t.position_sigma_m()),
+                                 t.confirmed()};
+  }
+}
+
 }  // namespace
 
 PerceptionTask::PerceptionTask(const PerceptionConfig& config, hal::Clock& clock,
@@ -340,6 +360,7 @@ void PerceptionTask::publish(const hal::StereoFrameInfo& info, const control::Po
     d.detections[i] = {
         det.x0, det.y0, det.x1, det.y1, det.score, bd.ok() ? bd.distance_m : -1.0F, det.class_id};
   }
+  publish_people(map_.get(), d);
   decisions_out_.write(d);
   if (cfg_.decision_event != nullptr) cfg_.decision_event->signal();
 }

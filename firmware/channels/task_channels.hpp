@@ -29,6 +29,22 @@ struct DetectionSummary {
   std::uint8_t class_id = 0;
 };
 
+// The person tracker's live tracks carried with a decision (telemetry): all of them, as the
+// tracker holds at most mapping::kMaxTracks (perception_task.cpp checks the two agree).
+inline constexpr std::size_t kDecisionPeople = 16;
+
+// One track, odometry frame: position (m), velocity (m/s) and the position's sigma (m, the
+// larger axis of its covariance).
+struct PersonSummary {
+  std::uint32_t id = 0;
+  float x_m = 0.0F;
+  float y_m = 0.0F;
+  float vx_mps = 0.0F;
+  float vy_mps = 0.0F;
+  float sigma_m = 0.0F;
+  bool confirmed = false;
+};
+
 // One output of the perception/decision task.
 struct Decision {
   std::uint64_t sequence = 0;        // 1, 2, ... (0 = none yet)
@@ -58,6 +74,12 @@ struct Decision {
   // Why the shield allowed what it allowed (control::ShieldReason; kClear without a shield):
   // a robot that stops because nothing is free says so.
   std::uint8_t shield_reason = 0;
+  // The local map's person tracker (LocalMapConfig's people tracking on): its live tracks
+  // after this frame. people_tracked false: the tracker does not run, and telemetry leaves
+  // the field out.
+  bool people_tracked = false;
+  std::uint8_t people_kept = 0;  // those in `people`
+  std::array<PersonSummary, kDecisionPeople> people{};
 };
 
 // Control's odometry, for the state builder, and the goal control is driving to: perception

@@ -65,11 +65,27 @@ void JsonlSink::write(const TelemetryRecord& r) {
                      static_cast<double>(s.y1_px), static_cast<double>(s.distance_m));
       }
       // The local map's target (the subgoal or the goal) and plan outcome.
-      std::fprintf(f,
-                   "],\"shield\":\"%s\",\"target\":[%.4f,%.4f],\"subgoal\":%s,\"plan\":\"%s\"}\n",
+      std::fprintf(f, "],\"shield\":\"%s\",\"target\":[%.4f,%.4f],\"subgoal\":%s,\"plan\":\"%s\"",
                    control::to_string(static_cast<control::ShieldReason>(d.shield_reason)),
                    d.target_x_m, d.target_y_m, d.subgoal_active ? "true" : "false",
                    mapping::to_string(static_cast<mapping::PlanStatus>(d.plan_status)));
+      // The person tracker's tracks, only when it runs: without it the line is as it was.
+      if (d.people_tracked) {
+        std::fprintf(f, ",\"people\":[");
+        for (std::size_t i = 0; i < d.people_kept && i < d.people.size(); ++i) {
+          const channels::PersonSummary& p = d.people[i];
+          std::fprintf(f,
+                       "%s{\"id\":%" PRIu32
+                       ",\"x\":%.3f,\"y\":%.3f,\"vx\":%.3f,\"vy\":%.3f,\"sigma\":%.3f,"
+                       "\"confirmed\":%s}",
+                       i == 0 ? "" : ",", p.id, static_cast<double>(p.x_m),
+                       static_cast<double>(p.y_m), static_cast<double>(p.vx_mps),
+                       static_cast<double>(p.vy_mps), static_cast<double>(p.sigma_m),
+                       p.confirmed ? "true" : "false");
+        }
+        std::fprintf(f, "]");
+      }
+      std::fprintf(f, "}\n");
       break;
     }
     case RecordKind::kTransition:

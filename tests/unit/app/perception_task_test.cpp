@@ -265,6 +265,56 @@ TEST_F(PerceptionFixture, BandHelperGivesTheSameDecisionsAndAllocatesNothing) {
   EXPECT_EQ(helped->counters().decisions, task_->counters().decisions);
 }
 
+// The occupancy grid without and with the person tracker: only with it does the decision say
+// it carries the tracks (telemetry's "people"), every one a live track of the tracker's, and
+// nothing is allocated after init either way.
+TEST_F(PerceptionFixture, DecisionCarriesTheTrackerTracksOnlyWhenPeopleAreTracked) {
+  control::Policy grid_policy;
+  grid_policy.set(policy_.weights(),
+                  control::make_policy_meta(control::StateConfig{}, control::ActionConfig{},
+                                            control::kPolicyFlagOccupancyGrid));
+  for (const bool people : {false, true}) {
+    PerceptionConfig pc;
+    pc.goal_x_m = 5.0;
+    pc.goal_y_m = 5.0;
+    pc.start = {0.5, 0.5, 0.0};
+    pc.use_grid = true;
+    pc.use_memory = false;
+    pc.map.exclude_people = people;
+    exec::DoubleBuffer<Decision> out;
+    auto task = std::make_unique<PerceptionTask>(pc, clock_, clock_, camera_, out, health_, pose_);
+    const auto e = task->init(model_, calibration_, grid_policy);
+    ASSERT_TRUE(e.ok()) << e.message.data();
+    camera_.stage(1, 0);
+    clock_.set(1 * kMs);
+    task->run(1 * kMs);
+    std::array<std::vector<std::uint8_t>, 2> imgs{
+        perception::testing::synthetic_image(FakeCamera::kW, FakeCamera::kH, 31),
+        perception::testing::synthetic_image(FakeCamera::kW, FakeCamera::kH, 32)};
+    const core::HeapRegion region;
+    for (std::uint64_t k = 2; k < 52; ++k) {
+      std::copy(imgs[k % 2].begin(), imgs[k % 2].end(), camera_.left().begin());
+      camera_.left()[0] = static_cast<std::uint8_t>(k);
+      const auto capture_ms = static_cast<hal::TimeNs>(k) * 100;
+      camera_.stage(k, capture_ms * kMs);
+      clock_.set((capture_ms + 1) * kMs);
+      task->run((capture_ms + 1) * kMs);
+      Decision d;
+      ASSERT_TRUE(out.read(d));
+      ASSERT_EQ(d.frame_counter, k);
+      EXPECT_EQ(d.people_tracked, people);
+      const mapping::LocalMap* map = task->local_map();
+      ASSERT_NE(map, nullptr);
+      ASSERT_EQ(d.people_kept, people ? map->tracker().tracks().size() : 0U);
+      for (std::size_t i = 0; i < d.people_kept; ++i) {
+        EXPECT_EQ(d.people[i].id, map->tracker().tracks()[i].id);
+        EXPECT_NE(d.people[i].id, 0U);
+      }
+    }
+    EXPECT_EQ(region.allocations(), 0U) << (people ? "people on" : "people off");
+  }
+}
+
 TEST_F(PerceptionFixture, MismatchedCalibrationIsRefusedAtInit) {
   PerceptionTask other({}, clock_, clock_, camera_, decisions_, health_, pose_);
   const auto e =

@@ -85,5 +85,49 @@ TEST(JsonlSink, WritesOneLinePerRecordThroughTheDrain) {
   std::remove(path.c_str());
 }
 
+// One decision line as the sink writes it.
+std::string decision_line(const TelemetryRecord& r) {
+  const std::string path = "/tmp/parallax-telemetry-line-" + std::to_string(getpid()) + ".jsonl";
+  std::string line;
+  {
+    JsonlSink sink;
+    EXPECT_TRUE(sink.open(path.c_str()));
+    sink.write(r);
+  }
+  std::ifstream in(path);
+  std::getline(in, line);
+  std::remove(path.c_str());
+  return line;
+}
+
+// Without the person tracker the line ends as it always did (the plan is the last field); with
+// it, the live tracks follow as "people", odometry frame.
+TEST(JsonlSink, DecisionCarriesTheTracksOnlyWhenTheTrackerRuns) {
+  TelemetryRecord r;
+  r.kind = RecordKind::kDecision;
+  const std::string plain = decision_line(r);
+  EXPECT_EQ(plain.find("people"), std::string::npos) << plain;
+  const std::string tail = "\"subgoal\":false,\"plan\":\"no_map\"}";
+  ASSERT_GE(plain.size(), tail.size());
+  EXPECT_EQ(plain.substr(plain.size() - tail.size()), tail) << plain;
+
+  r.decision.people_tracked = true;
+  EXPECT_NE(decision_line(r).find(",\"people\":[]}"), std::string::npos) << decision_line(r);
+
+  r.decision.people_kept = 2;
+  r.decision.people[0] = {7, 1.25F, -0.5F, 0.8F, -0.1F, 0.12F, true};
+  r.decision.people[1] = {9, 3.0F, 2.0F, 0.0F, 0.0F, 0.4F, false};
+  r.decision.people[2] = {11, 9.0F, 9.0F, 0.0F, 0.0F, 0.4F, true};  // not kept: not written
+  const std::string with = decision_line(r);
+  EXPECT_EQ(with.substr(0, with.find(",\"people\"")), plain.substr(0, plain.size() - 1));
+  EXPECT_NE(with.find("\"people\":[{\"id\":7,\"x\":1.250,\"y\":-0.500,\"vx\":0.800,"
+                      "\"vy\":-0.100,\"sigma\":0.120,\"confirmed\":true},{\"id\":9,"
+                      "\"x\":3.000,\"y\":2.000,\"vx\":0.000,\"vy\":0.000,\"sigma\":0.400,"
+                      "\"confirmed\":false}]}"),
+            std::string::npos)
+      << with;
+  EXPECT_EQ(with.find("\"id\":11"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace parallax::telemetry
