@@ -1,5 +1,6 @@
 #include "sim_hal/runner/sim_report.hpp"
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 namespace parallax::sim {
@@ -49,7 +50,7 @@ std::string report_to_json(const SimReport& r) {
   return j.dump(2) + "\n";
 }
 
-std::string trajectory_to_json(const SimReport& r) {
+std::string trajectory_to_json(const SimReport& r, const World* walked) {
   nlohmann::json samples = nlohmann::json::array();
   for (const auto& s : r.trajectory) {
     samples.push_back({s.t_s, s.pose.x_m, s.pose.y_m, s.pose.yaw_rad});
@@ -57,6 +58,18 @@ std::string trajectory_to_json(const SimReport& r) {
   nlohmann::ordered_json j;
   j["columns"] = {"t_s", "x_m", "y_m", "yaw_rad"};
   j["samples"] = samples;
+  if (walked != nullptr) {
+    nlohmann::json walkers = nlohmann::json::array();
+    for (const Obstacle& o : walked->obstacles) {
+      if (!o.stepped()) continue;
+      nlohmann::json poses = nlohmann::json::array();
+      for (const Pose2d& q : o.track.poses)
+        poses.push_back({std::round(q.x_m * 1e3) / 1e3, std::round(q.y_m * 1e3) / 1e3,
+                         std::round(q.yaw_rad * 1e3) / 1e3});
+      walkers.push_back({{"id", o.id}, {"step_s", o.track.step_s}, {"poses", poses}});
+    }
+    if (!walkers.empty()) j["walkers"] = walkers;
+  }
   return j.dump() + "\n";
 }
 

@@ -53,6 +53,9 @@ struct SimReport {
 };
 
 std::string report_to_json(const SimReport& r);
-std::string trajectory_to_json(const SimReport& r);
+// {"columns", "samples"}: the robot's pose samples; with `walked`, also "walkers": each
+// reactive walker that was stepped, {"id", "step_s", "poses": [[x_m, y_m, yaw_rad], ...]} (its pose
+// every step_s from t = 0: where it actually walked, which only the simulator knows).
+std::string trajectory_to_json(const SimReport& r, const World* walked = nullptr);
 
 }  // namespace parallax::sim

@@ -437,7 +437,8 @@ struct SimRunner::Impl {
   // The report, trajectory and map files that were asked for.
   void write_outputs(const SimReport& r) const {
     if (!cfg.report_path.empty()) write_text(cfg.report_path, report_to_json(r));
-    if (!cfg.trajectory_path.empty()) write_text(cfg.trajectory_path, trajectory_to_json(r));
+    if (!cfg.trajectory_path.empty())
+      write_text(cfg.trajectory_path, trajectory_to_json(r, &world));
     if (!cfg.map_path.empty()) {
       MapImageOptions mo;
       mo.robot = robot->disc();

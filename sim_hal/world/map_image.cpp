@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <utility>
@@ -33,7 +34,10 @@ const cv::Scalar kText(40, 40, 40);
 const cv::Scalar kGridFree(252, 252, 252);
 const cv::Scalar kGridUnknown(198, 200, 202);
 const cv::Scalar kGridOccupied(110, 30, 110);  // dark purple
-constexpr int kShift = 4;                      // sub-pixel bits for anti-aliased drawing
+const cv::Scalar kTrack(150, 20, 230);         // pink-magenta: the firmware's tracked people
+const cv::Scalar kTrackPredicted = 0.55 * kTrack + 0.45 * cv::Scalar(255, 255, 255);
+constexpr double kTrackArrowS = 0.5;  // a velocity arrow is this much of the velocity
+constexpr int kShift = 4;             // sub-pixel bits for anti-aliased drawing
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 
 cv::Scalar kind_colour(ObstacleKind k) {
@@ -280,6 +284,61 @@ void draw_obstacles(cv::Mat& img, const View& v, const World& w, double t_s) {
   }
 }
 
+bool any_walked(const World& w) {
+  return std::any_of(w.obstacles.begin(), w.obstacles.end(),
+                     [](const Obstacle& o) { return o.stepped(); });
+}
+
+// Per track: the trail (a thin line through its samples, a dot every trail_every_s, hollow
+// while tentative), and every arrow_every_s and at its last sample, when confirmed, its
+// position with the sigma ring, the velocity arrow and the predicted path (dashed, to where
+// constant velocity takes it in predict_s); its id by the last sample.
+void draw_tracks(cv::Mat& img, const View& v, const MapTracksLayer& layer) {
+  std::map<std::uint32_t, std::vector<const MapTrackSample*>> by_id;
+  for (const MapTrackSample& s : layer.samples) {
+    if (std::isfinite(s.position_m.x()) && std::isfinite(s.position_m.y()))
+      by_id[s.id].push_back(&s);
+  }
+  for (auto& [id, track] : by_id) {
+    std::stable_sort(
+        track.begin(), track.end(),
+        [](const MapTrackSample* a, const MapTrackSample* b) { return a->t_s < b->t_s; });
+    std::vector<cv::Point> trail;
+    for (const MapTrackSample* s : track)
+      trail.push_back(v.fx(s->position_m));
+    cv::polylines(img, trail, false, kTrack, 1, cv::LINE_AA, kShift);
+    double last_dot_s = -1e300, last_arrow_s = -1e300;
+    for (std::size_t i = 0; i < track.size(); ++i) {
+      const MapTrackSample& s = *track[i];
+      const bool last = i + 1 == track.size();
+      if (s.t_s >= last_dot_s + layer.trail_every_s - 1e-9 || last) {
+        last_dot_s = s.t_s;
+        cv::circle(img, v.fx(s.position_m), v.len(0.025), kTrack, s.confirmed ? cv::FILLED : 1,
+                   cv::LINE_AA, kShift);
+      }
+      if (!s.confirmed || !(s.t_s >= last_arrow_s + layer.arrow_every_s - 1e-9 || last)) continue;
+      last_arrow_s = s.t_s;
+      const Vec p = s.position_m;
+      Vec vel = s.velocity_m_s;
+      if (!std::isfinite(vel.x()) || !std::isfinite(vel.y())) vel = Vec::Zero();
+      if (s.sigma_m > 0.0 && s.sigma_m < 2.0)
+        cv::circle(img, v.fx(p), v.len(s.sigma_m), kTrackPredicted, 1, cv::LINE_AA, kShift);
+      if (vel.norm() > 0.05) {
+        const Vec end = p + layer.predict_s * vel;
+        dashed_line(img, v, p, end, kTrackPredicted, 2, 0.05);
+        cv::circle(img, v.fx(end), v.len(0.03), kTrackPredicted, 2, cv::LINE_AA, kShift);
+        cv::arrowedLine(img, v.fx(p), v.fx(p + kTrackArrowS * vel), kTrack, 2, cv::LINE_AA, kShift,
+                        0.35);
+      }
+      cv::circle(img, v.fx(p), v.len(0.05), kTrack, cv::FILLED, cv::LINE_AA, kShift);
+      if (last) {
+        const cv::Point2d c = v.px(p);
+        text(img, "T" + std::to_string(id), {int(c.x) + 8, int(c.y) + 18}, 0.45, kTrack, 1);
+      }
+    }
+  }
+}
+
 void draw_robot(cv::Mat& img, const View& v, const Pose2d& pose, const cv::Scalar& c, double r) {
   const Vec p(pose.x_m, pose.y_m);
   cv::circle(img, v.fx(p), v.len(r), 0.35 * c + 0.65 * cv::Scalar(255, 255, 255), cv::FILLED,
@@ -391,6 +450,7 @@ cv::Mat render_map(const World& w, const MapImageOptions& options) {
   if (plan.feasible) draw_path(img, v, plan.path_m, kPlan, 2, true);
   if (options.driven_path_m.size() >= 2)
     draw_path(img, v, options.driven_path_m, kDriven, 2, false);
+  if (!options.tracks.samples.empty()) draw_tracks(img, v, options.tracks);
   draw_robot(img, v, w.start, kStart, options.robot.radius_m);
   const cv::Point2d sp = v.px({w.start.x_m, w.start.y_m});
   text(img, "start", {int(sp.x) + 18, int(sp.y) + 30}, 0.5, kStart, 1);
@@ -421,12 +481,15 @@ cv::Mat render_map(const World& w, const MapImageOptions& options) {
       {LegendEntry::Swatch::kFill, kBox, "box"},
       {LegendEntry::Swatch::kFill, kPillar, "pillar"},
       {LegendEntry::Swatch::kDashed, kPerson, "walking path"},
-      {LegendEntry::Swatch::kFill, 0.25 * kNoGo + 0.75 * kFloor, "no-go for robot centre"},
+      {LegendEntry::Swatch::kFill, 0.5 * kNoGo + 0.5 * kFloor, "no-go for robot centre"},
       {LegendEntry::Swatch::kRing, kStart,
        "start, " + fmt_m2(options.robot.radius_m) + " footprint"},
       {LegendEntry::Swatch::kRing, kGoal, "goal, r = " + fmt_num(w.goal_radius_m) + " m"},
   };
-  legend[4].colour = 0.5 * kNoGo + 0.5 * kFloor;
+  if (any_walked(w)) {
+    legend.insert(legend.begin() + 4,
+                  {LegendEntry::Swatch::kLine, kPerson, "walked (reactive walker)"});
+  }
   if (options.draw_shortest_path) {
     legend.push_back({LegendEntry::Swatch::kLine, kPlan,
                       plan.feasible
@@ -445,10 +508,25 @@ cv::Mat render_map(const World& w, const MapImageOptions& options) {
     legend.push_back(
         {LegendEntry::Swatch::kFill, kGridOccupied, options.grid.label + ": occupied"});
   }
+  if (!options.tracks.samples.empty()) {
+    const MapTracksLayer& t = options.tracks;
+    legend.push_back({LegendEntry::Swatch::kFill, kTrack,
+                      t.label + ", every " + fmt_num(t.trail_every_s) + " s"});
+    legend.push_back({LegendEntry::Swatch::kLine, kTrack,
+                      "its velocity (arrow: " + fmt_num(kTrackArrowS) + " s of it)"});
+    legend.push_back({LegendEntry::Swatch::kDashed, kTrackPredicted,
+                      "predicted " + fmt_num(t.predict_s) + " s, sigma ring"});
+  }
   const int lx = left + static_cast<int>(std::ceil(sx * ppm)) + 50;
   draw_legend(img, lx, top + 20, legend);
   draw_scale_bar(img, v, lx, top + 20 + 26 * int(legend.size()) + 40);
   return img;
+}
+
+int map_legend_rows(const World& w, const MapImageOptions& options) {
+  return 7 + (any_walked(w) ? 1 : 0) + (options.draw_shortest_path ? 1 : 0) +
+         (options.driven_path_m.size() >= 2 ? 1 : 0) + (has_grid(options.grid) ? 3 : 0) +
+         (options.tracks.samples.empty() ? 0 : 3);
 }
 
 std::string write_map_png(const World& w, const std::string& path, const MapImageOptions& options) {

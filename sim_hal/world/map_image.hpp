@@ -3,6 +3,7 @@
 // optional driven path, a legend and a scale bar. For reports and for eyeballing worlds.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
@@ -26,6 +27,28 @@ struct MapGridLayer {
   std::string label = "grid";  // the legend's name for it
 };
 
+// People a tracker followed (the firmware's person tracker, from its telemetry), drawn over
+// the world: per track a sparse trail of where it was, and every arrow_every_s (and at its
+// last sample) its position with its sigma, a velocity arrow and the path it was predicted
+// to take over predict_s at constant velocity (the shield's forecast). World frame, metres,
+// m/s (the firmware's odometry frame is the world frame up to drift).
+struct MapTrackSample {
+  std::uint32_t id = 0;  // the tracker's track id
+  double t_s = 0.0;      // the decision's time
+  Eigen::Vector2d position_m{0, 0};
+  Eigen::Vector2d velocity_m_s{0, 0};
+  double sigma_m = 0.0;  // position standard deviation (larger axis)
+  bool confirmed = false;
+};
+
+struct MapTracksLayer {
+  std::vector<MapTrackSample> samples;  // any order; drawn per id in time order
+  double predict_s = 1.0;               // the predicted path's look-ahead
+  double arrow_every_s = 1.0;           // velocity arrows per track at most this often
+  double trail_every_s = 0.2;           // trail dots per track at most this often
+  std::string label = "tracked person";
+};
+
 struct MapImageOptions {
   double px_per_m = 100.0;         // 10..400
   double t_s = 0.0;                // walking persons are drawn where they are at this time
@@ -37,7 +60,12 @@ struct MapImageOptions {
   // Drawn inside the arena: free cells light, unknown ones grey, occupied ones dark (also
   // over the obstacles, half transparent, so that both show). cols == 0: none.
   MapGridLayer grid;
+  MapTracksLayer tracks;  // no samples: none
 };
+
+// Rows in render_map's legend for this world and these options (the panel is 26 px a row,
+// starting 90 px from the top; the scale bar 40 px below it), for callers that draw below it.
+int map_legend_rows(const World& w, const MapImageOptions& options);
 
 // BGR, 8 bit. Arena of S m is S * px_per_m pixels plus margins and a legend panel.
 cv::Mat render_map(const World& w, const MapImageOptions& options = {});

@@ -239,6 +239,66 @@ TEST(MissionMap, DrawsTheGridUnderTheWorldAndTheSubgoals) {
   EXPECT_GT(cv::norm(sub(around), img(around), cv::NORM_INF), 50.0) << "the subgoal's ring";
 }
 
+// Pixels within 30 of `bgr` in every channel, inside `roi`.
+int count_colour(const cv::Mat& img, const cv::Rect& roi, cv::Vec3b bgr) {
+  int n = 0;
+  for (int y = roi.y; y < roi.y + roi.height; ++y) {
+    for (int x = roi.x; x < roi.x + roi.width; ++x) {
+      const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
+      n += std::abs(p[0] - bgr[0]) < 30 && std::abs(p[1] - bgr[1]) < 30 &&
+           std::abs(p[2] - bgr[2]) < 30;
+    }
+  }
+  return n;
+}
+
+// The firmware's tracks ("people") on the map: a person tracked walking +x at 0.8 m/s along
+// y = 4 from x = 1 for 3 s: its trail and marks in the track colour, its predicted path (1 s
+// ahead of its last position: to x = 4.2) drawn beyond where it was ever seen, and nothing in
+// the track colour without the field.
+TEST(MissionMap, DrawsTheTrackedPeopleWithVelocityAndPredictedPath) {
+  const fs::path dir = temp_dir("parallax_hil_map_people_test");
+  const auto world = empty_world();
+  const std::vector<Eigen::Vector2d> path{{0.5, 0.5}, {2.0, 2.0}};
+  std::vector<TelemetryRecord> with = decisions(true, false);
+  for (std::size_t i = 0; i < with.size(); ++i) {
+    with[i].has_people = true;
+    parallax::hil::TelemetryPerson p;
+    p.id = 4;
+    p.x_m = 1.0 + 0.08 * static_cast<double>(i);  // 0.8 m/s over the 0.1 s decisions
+    p.y_m = 4.0;
+    p.vx_m_s = 0.8;
+    p.sigma_m = 0.1;
+    p.confirmed = i >= 2;
+    with[i].people.push_back(p);
+  }
+  ASSERT_EQ(parallax::hil::write_mission_map(world, path, decisions(true, false), "t",
+                                             (dir / "plain.png").string()),
+            "");
+  ASSERT_EQ(parallax::hil::write_mission_map(world, path, with, "t", (dir / "people.png").string()),
+            "");
+  const cv::Mat plain = cv::imread((dir / "plain.png").string());
+  const cv::Mat img = cv::imread((dir / "people.png").string());
+  ASSERT_FALSE(img.empty());
+  const cv::Rect arena(50, 70, 600, 600);
+  const cv::Vec3b track(150, 20, 230);
+  EXPECT_EQ(count_colour(plain, arena, track), 0);
+  // Along the walked stretch, x 1..3.3 m at y = 4 (pixels 150..380, row 270).
+  EXPECT_GT(count_colour(img, cv::Rect(150, 262, 230, 16), track), 150);
+  // Past its last velocity arrow (3.32 m + 0.5 s of 0.8 m/s): only the prediction, x 3.8..4.2
+  // m, lighter.
+  const cv::Rect ahead(432, 262, 36, 16);
+  EXPECT_EQ(count_colour(img, ahead, track), 0);
+  EXPECT_GT(cv::norm(img(ahead), plain(ahead), cv::NORM_INF), 50.0) << "the predicted path";
+  EXPECT_EQ(
+      cv::norm(img(cv::Rect(480, 262, 40, 16)), plain(cv::Rect(480, 262, 40, 16)), cv::NORM_INF),
+      0.0)
+      << "nothing past the 1 s prediction (4.2 m)";
+  // The legend's three rows for the tracks.
+  EXPECT_GT(count_colour(img, cv::Rect(650, 70, img.cols - 650, img.rows - 70), track),
+            count_colour(plain, cv::Rect(650, 70, img.cols - 650, img.rows - 70), track) + 100);
+}
+
 TEST(FrameStrip, ShowsTheSubgoalsHeading) {
   const auto& cam = parallax::config::kDefaultRobot.camera;
   const cv::Mat blank(cam.height_px * 2, cam.width_px * 2, CV_8UC3, cv::Scalar(0, 0, 0));

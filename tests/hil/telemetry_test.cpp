@@ -41,6 +41,30 @@ TEST(Telemetry, ParsesTheAgreedFields) {
   EXPECT_LT(r.detections[1].distance_m, 0.0);  // unknown
 }
 
+TEST(Telemetry, ParsesTheTrackedPeopleOnlyWhereTheLineHasThem) {
+  const auto r = parse_telemetry(json::parse(R"({"kind": "decision", "t": 2.0,
+    "people": [{"id": 7, "x": 1.25, "y": -0.5, "vx": 0.8, "vy": -0.1, "sigma": 0.12,
+                "confirmed": true},
+               {"id": 9, "x": 3.0, "y": 2.0, "vx": 0.0, "vy": 0.0, "sigma": 0.4,
+                "confirmed": false}]})"));
+  EXPECT_TRUE(r.has_people);
+  ASSERT_EQ(r.people.size(), 2U);
+  EXPECT_EQ(r.people[0].id, 7U);
+  EXPECT_DOUBLE_EQ(r.people[0].x_m, 1.25);
+  EXPECT_DOUBLE_EQ(r.people[0].y_m, -0.5);
+  EXPECT_DOUBLE_EQ(r.people[0].vx_m_s, 0.8);
+  EXPECT_DOUBLE_EQ(r.people[0].vy_m_s, -0.1);
+  EXPECT_DOUBLE_EQ(r.people[0].sigma_m, 0.12);
+  EXPECT_TRUE(r.people[0].confirmed);
+  EXPECT_FALSE(r.people[1].confirmed);
+  const auto none = parse_telemetry(json::parse(R"({"kind": "decision", "t": 2.0})"));
+  EXPECT_FALSE(none.has_people);
+  EXPECT_TRUE(none.people.empty());
+  const auto empty = parse_telemetry(json::parse(R"({"kind": "decision", "people": []})"));
+  EXPECT_TRUE(empty.has_people);
+  EXPECT_TRUE(empty.people.empty());
+}
+
 TEST(Telemetry, AcceptsNanosecondsArrayPosesAndASupervisorObject) {
   const auto r = parse_telemetry(json::parse(
       R"({"t_ns": 2500000000, "pose": [3, 4, 1.5], "supervisor": {"state": "DEGRADED"}})"));

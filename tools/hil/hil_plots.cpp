@@ -83,6 +83,19 @@ sim::MapGridLayer grid_layer(const FirmwareGrid& grid) {
   return g;
 }
 
+sim::MapTracksLayer tracks_layer(const std::vector<TelemetryRecord>& telemetry) {
+  sim::MapTracksLayer layer;
+  layer.label = "firmware track";
+  for (const auto& r : telemetry) {
+    if (r.kind != "decision") continue;
+    for (const auto& p : r.people) {
+      layer.samples.push_back(
+          {p.id, r.t_s, {p.x_m, p.y_m}, {p.vx_m_s, p.vy_m_s}, p.sigma_m, p.confirmed});
+    }
+  }
+  return layer;
+}
+
 namespace {
 
 const cv::Scalar kSubgoal(150, 140, 0);  // teal
@@ -158,6 +171,7 @@ std::string write_mission_map(const sim::World& world,
   mo.driven_path_m = driven_path_m;
   mo.title = title;
   if (grid != nullptr) mo.grid = grid_layer(*grid);
+  mo.tracks = tracks_layer(telemetry);
   cv::Mat img = sim::render_map(world, mo);
   const int subgoal_decisions = draw_subgoals(img, world, telemetry);
   if (subgoal_decisions > 0) {  // the driven path again, over the subgoal marks
@@ -177,8 +191,8 @@ std::string write_mission_map(const sim::World& world,
   }
   // Below render_map's legend panel and scale bar, right of the arena.
   const int x0 = 50 + static_cast<int>(std::ceil(world.size_x_m * kMapPxPerM)) + 40;
-  // render_map's legend has three more rows with a grid.
-  const int y = grid != nullptr ? 440 + 3 * 26 : 440;
+  // 440 below render_map's usual nine legend rows; 26 px more for each further row.
+  const int y = 440 + 26 * (sim::map_legend_rows(world, mo) - 9);
   label(img, "firmware detections, projected: " + std::to_string(shown), {x0, y}, 0.5,
         cv::Scalar(0, 0, 0));
   int x = x0;

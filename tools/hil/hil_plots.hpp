@@ -27,11 +27,16 @@ std::optional<Eigen::Vector2d> project_detection(const TelemetryRecord& r,
 // odometry drift: the cells are placed as the sidecar says, unmoved.
 sim::MapGridLayer grid_layer(const FirmwareGrid& grid);
 
+// The firmware's tracked people of every decision that has them ("people") as a map layer:
+// odometry frame taken as the world frame, as grid_layer does.
+sim::MapTracksLayer tracks_layer(const std::vector<TelemetryRecord>& telemetry);
+
 // Each function returns an error message, empty on success.
 // The map: the world, the driven path, the firmware's detections; with `grid` (an
 // occupancy-grid policy's files) the grid under the world; where the telemetry says a
 // subgoal was active, the poses marked and the subgoals drawn (with a thin line from the
-// pose every second of subgoal).
+// pose every second of subgoal); where it has "people", the tracks with their velocities
+// and predicted paths (tracks_layer).
 std::string write_mission_map(const sim::World& world,
                               const std::vector<Eigen::Vector2d>& driven_path_m,
                               const std::vector<TelemetryRecord>& telemetry,

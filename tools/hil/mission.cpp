@@ -127,6 +127,35 @@ std::vector<Eigen::Vector2d> driven_path(const json& trajectory, const std::stri
   return out;
 }
 
+// `world` with where its reactive walkers walked up to t_max_s (the simulator's trajectory
+// file, "walkers"): the HIL's own copy of the world was never stepped, so without this its
+// maps show only the walkers' planned polylines.
+sim::World with_walked_paths(const sim::World& world, const json& trajectory,
+                             double t_max_s = HUGE_VAL) {
+  sim::World w = world;
+  if (!trajectory.is_object() || !trajectory.contains("walkers") ||
+      !trajectory["walkers"].is_array())
+    return w;
+  for (const auto& walker : trajectory["walkers"]) {
+    const int id = static_cast<int>(number_or(walker, {"id"}, 0.0));
+    const double step_s = number_or(walker, {"step_s"}, 0.0);
+    const json* poses = find_any(walker, {"poses"});
+    if (!(step_s > 0.0) || poses == nullptr || !poses->is_array()) continue;
+    for (sim::Obstacle& o : w.obstacles) {
+      if (o.id != id || !o.reactive()) continue;
+      o.track.step_s = step_s;
+      o.track.poses.clear();
+      for (const auto& q : *poses) {
+        if (static_cast<double>(o.track.poses.size()) * step_s > t_max_s + 1e-9) break;
+        if (q.is_array() && q.size() >= 2 && q[0].is_number() && q[1].is_number())
+          o.track.poses.push_back({q[0].get<double>(), q[1].get<double>(),
+                                   q.size() >= 3 && q[2].is_number() ? q[2].get<double>() : 0.0});
+      }
+    }
+  }
+  return w;
+}
+
 // The last lines of a child's log, so that a failed run says why without opening files.
 void print_tail(const std::string& path, std::size_t lines) {
   std::ifstream f(path);
@@ -504,8 +533,9 @@ nlohmann::ordered_json write_outputs(const MissionOptions& o, const MissionSetup
   const json trajectory = read_json_file(s.p_traj);
   const FirmwareGrid* end_grid =
       !grids.empty() && grids.back().kind == "end" ? &grids.back() : nullptr;
+  const sim::World walked = with_walked_paths(world, trajectory);
   picture("map", s.dir + "/map.png",
-          write_mission_map(world, driven_path(trajectory, s.p_prog), telemetry, title,
+          write_mission_map(walked, driven_path(trajectory, s.p_prog), telemetry, title,
                             s.dir + "/map.png", end_grid));
   nlohmann::ordered_json grid_maps = nlohmann::ordered_json::array();
   for (const FirmwareGrid& g : grids) {
@@ -518,7 +548,8 @@ nlohmann::ordered_json write_outputs(const MissionOptions& o, const MissionSetup
     const std::string file =
         s.dir + "/map_" + (g.stem.rfind("grid_", 0) == 0 ? g.stem.substr(5) : g.stem) + ".png";
     const std::string err =
-        write_mission_map(world, driven_path(trajectory, s.p_prog, g.mission_t_s), until,
+        write_mission_map(with_walked_paths(world, trajectory, g.mission_t_s),
+                          driven_path(trajectory, s.p_prog, g.mission_t_s), until,
                           title + fmt(", grid at %.1f s", g.mission_t_s), file, &g);
     if (err.empty()) {
       grid_maps.push_back(file);

@@ -99,6 +99,22 @@ TelemetryRecord parse_telemetry(const json& line) {
     r.plan = p->get<std::string>();
   if (const json* sh = find_any(line, {"shield", "shield_reason"}); sh && sh->is_string())
     r.shield = sh->get<std::string>();
+  if (const json* ps = find_any(line, {"people", "tracks"}); ps && ps->is_array()) {
+    r.has_people = true;
+    for (const auto& p : *ps) {
+      if (!p.is_object() || find_any(p, {"x", "x_m"}) == nullptr) continue;
+      TelemetryPerson t;
+      t.id = static_cast<std::uint32_t>(number_or(p, {"id"}, 0.0));
+      t.x_m = number_or(p, {"x", "x_m"}, 0.0);
+      t.y_m = number_or(p, {"y", "y_m"}, 0.0);
+      t.vx_m_s = number_or(p, {"vx", "vx_m_s", "vx_mps"}, 0.0);
+      t.vy_m_s = number_or(p, {"vy", "vy_m_s", "vy_mps"}, 0.0);
+      t.sigma_m = number_or(p, {"sigma", "sigma_m"}, 0.0);
+      if (const json* c = find_any(p, {"confirmed"}); c && c->is_boolean())
+        t.confirmed = c->get<bool>();
+      r.people.push_back(t);
+    }
+  }
   if (const json* ds = find_any(line, {"detections", "dets"}); ds && ds->is_array()) {
     for (const auto& d : *ds) {
       if (d.is_object()) r.detections.push_back(parse_detection(d));

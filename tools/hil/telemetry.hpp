@@ -8,7 +8,8 @@
 //    "detections": [{"class": "person"|id, "score", "box": [x0, y0, x1, y1] |
 //                    {"x0","y0","x1","y1"}, "distance": m}],
 //    "supervisor": "RUN" | {"state": "RUN", ...}, "e2e_us": µs,
-//    "target": [x, y], "subgoal": bool, "plan": "...", "shield": "..."}
+//    "target": [x, y], "subgoal": bool, "plan": "...", "shield": "...",
+//    "people": [{"id", "x", "y", "vx", "vy", "sigma", "confirmed"}]}
 // parallax-fw writes {"kind": "decision", "t", "state": "RUN" (the supervisor's; the
 // 7-vector is "state7"), "pose": [x, y, yaw], "frame", "t_capture", ...}, and also
 // "transition" and "diagnostics" lines, which carry no detections.
@@ -27,6 +28,16 @@ struct TelemetryDetection {
   double score = 0.0;
   double x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // box corners, image pixels
   double distance_m = -1.0;               // < 0: unknown
+};
+
+// One of the person tracker's tracks in a decision ("people", parallax-fw with people tracked):
+// odometry frame, metres, m/s.
+struct TelemetryPerson {
+  std::uint32_t id = 0;
+  double x_m = 0, y_m = 0;
+  double vx_m_s = 0, vy_m_s = 0;
+  double sigma_m = 0;
+  bool confirmed = false;
 };
 
 struct TelemetryRecord {
@@ -48,6 +59,8 @@ struct TelemetryRecord {
   std::string plan;    // mapping::PlanStatus name; empty: none in the line
   std::string shield;  // control::ShieldReason name; empty: none in the line
   std::vector<TelemetryDetection> detections;
+  bool has_people = false;  // the line had "people" (the tracker ran), maybe empty
+  std::vector<TelemetryPerson> people;
 };
 
 TelemetryRecord parse_telemetry(const nlohmann::json& line);

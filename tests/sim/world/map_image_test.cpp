@@ -71,6 +71,39 @@ TEST(MapImage, DrawsStartGoalAndPathInTheirColours) {
   EXPECT_GT(count({20, 120, 240}), 500);  // person outlines (orange)
 }
 
+// Tracks drawn in their colour (with three legend rows) only when given; a reactive walker
+// that was stepped adds the walked-path legend row.
+TEST(MapImage, DrawsTracksOnlyWhenGivenAndNamesTheWalkedPaths) {
+  const LoadResult r = make_world("random:9001,moving=2,walkers=reactive");
+  ASSERT_TRUE(r.ok()) << r.error;
+  World w = *r.world;
+  MapImageOptions plain;
+  plain.draw_shortest_path = false;
+  MapImageOptions tracked = plain;
+  for (int i = 0; i < 30; ++i) {
+    tracked.tracks.samples.push_back({3, 0.1 * i, {1.0 + 0.05 * i, 3.0}, {0.5, 0.0}, 0.1, i > 2});
+  }
+  auto count = [](const cv::Mat& img) {
+    int n = 0;
+    for (int y = 0; y < img.rows; ++y) {
+      for (int x = 0; x < img.cols; ++x) {
+        const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
+        n += std::abs(p[0] - 150) < 30 && std::abs(p[1] - 20) < 30 && std::abs(p[2] - 230) < 30;
+      }
+    }
+    return n;
+  };
+  const int without = count(render_map(w, plain));
+  EXPECT_GT(count(render_map(w, tracked)), without + 300);
+  EXPECT_EQ(map_legend_rows(w, tracked), map_legend_rows(w, plain) + 3);
+  const int rows_unstepped = map_legend_rows(w, plain);
+  for (Obstacle& o : w.obstacles) {
+    if (o.reactive()) o.track.poses = {{1.0, 1.0, 0.0}, {1.1, 1.0, 0.0}};
+  }
+  EXPECT_EQ(map_legend_rows(w, plain), rows_unstepped + 1);
+  ASSERT_EQ(write_map_png(w, maps_dir() + "/tracks_random_9001.png", tracked), "");
+}
+
 TEST(MapImage, BadPathIsAnError) {
   const LoadResult r = make_world("paper6x6");
   ASSERT_TRUE(r.ok());
