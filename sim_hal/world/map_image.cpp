@@ -251,7 +251,7 @@ void draw_obstacles(cv::Mat& img, const View& v, const World& w, double t_s) {
       std::vector<cv::Point> walked;
       for (const Pose2d& q : o.track.poses)
         walked.push_back(v.fx({q.x_m, q.y_m}));
-      cv::polylines(img, walked, false, kPerson, 1, cv::LINE_AA, kShift);
+      cv::polylines(img, walked, false, kPerson, 2, cv::LINE_AA, kShift);
     }
   }
   for (const PlacedPart& p : parts) {
@@ -289,10 +289,11 @@ bool any_walked(const World& w) {
                      [](const Obstacle& o) { return o.stepped(); });
 }
 
-// Per track: the trail (a thin line through its samples, a dot every trail_every_s, hollow
-// while tentative), and every arrow_every_s and at its last sample, when confirmed, its
-// position with the sigma ring, the velocity arrow and the predicted path (dashed, to where
-// constant velocity takes it in predict_s); its id by the last sample.
+// Per track, where its sigma is within max_marked_sigma_m: the trail (a thin line through its
+// samples, a dot every trail_every_s, hollow while tentative), and every arrow_every_s and at
+// its last sample, when confirmed, its position with the sigma ring, the velocity arrow and
+// the predicted path (dashed, to where constant velocity takes it in predict_s); its id by
+// the last such sample.
 void draw_tracks(cv::Mat& img, const View& v, const MapTracksLayer& layer) {
   std::map<std::uint32_t, std::vector<const MapTrackSample*>> by_id;
   for (const MapTrackSample& s : layer.samples) {
@@ -303,25 +304,32 @@ void draw_tracks(cv::Mat& img, const View& v, const MapTracksLayer& layer) {
     std::stable_sort(
         track.begin(), track.end(),
         [](const MapTrackSample* a, const MapTrackSample* b) { return a->t_s < b->t_s; });
-    std::vector<cv::Point> trail;
-    for (const MapTrackSample* s : track)
-      trail.push_back(v.fx(s->position_m));
-    cv::polylines(img, trail, false, kTrack, 1, cv::LINE_AA, kShift);
+    // The trail only where the track was sure of itself: coasting unseen, it drifts along
+    // its last velocity, and that is the motion model's line, not the person's.
+    auto sure = [&](const MapTrackSample* s) { return s->sigma_m <= layer.max_marked_sigma_m; };
+    for (std::size_t i = 1; i < track.size(); ++i) {
+      if (sure(track[i - 1]) && sure(track[i])) {
+        cv::line(img, v.fx(track[i - 1]->position_m), v.fx(track[i]->position_m), kTrack, 1,
+                 cv::LINE_AA, kShift);
+      }
+    }
     double last_dot_s = -1e300, last_arrow_s = -1e300;
     for (std::size_t i = 0; i < track.size(); ++i) {
       const MapTrackSample& s = *track[i];
       const bool last = i + 1 == track.size();
-      if (s.t_s >= last_dot_s + layer.trail_every_s - 1e-9 || last) {
+      if (sure(&s) && (s.t_s >= last_dot_s + layer.trail_every_s - 1e-9 || last)) {
         last_dot_s = s.t_s;
         cv::circle(img, v.fx(s.position_m), v.len(0.025), kTrack, s.confirmed ? cv::FILLED : 1,
                    cv::LINE_AA, kShift);
       }
-      if (!s.confirmed || !(s.t_s >= last_arrow_s + layer.arrow_every_s - 1e-9 || last)) continue;
+      if (!s.confirmed || !sure(&s) ||
+          !(s.t_s >= last_arrow_s + layer.arrow_every_s - 1e-9 || last))
+        continue;
       last_arrow_s = s.t_s;
       const Vec p = s.position_m;
       Vec vel = s.velocity_m_s;
       if (!std::isfinite(vel.x()) || !std::isfinite(vel.y())) vel = Vec::Zero();
-      if (s.sigma_m > 0.0 && s.sigma_m < 2.0)
+      if (s.sigma_m > 0.0)
         cv::circle(img, v.fx(p), v.len(s.sigma_m), kTrackPredicted, 1, cv::LINE_AA, kShift);
       if (vel.norm() > 0.05) {
         const Vec end = p + layer.predict_s * vel;
@@ -331,10 +339,15 @@ void draw_tracks(cv::Mat& img, const View& v, const MapTracksLayer& layer) {
                         0.35);
       }
       cv::circle(img, v.fx(p), v.len(0.05), kTrack, cv::FILLED, cv::LINE_AA, kShift);
-      if (last) {
-        const cv::Point2d c = v.px(p);
-        text(img, "T" + std::to_string(id), {int(c.x) + 8, int(c.y) + 18}, 0.45, kTrack, 1);
-      }
+    }
+    // Named where it was last sure of itself, if it was ever confirmed (tentative ones come
+    // and go).
+    const auto named = std::find_if(track.rbegin(), track.rend(), sure);
+    if (named != track.rend() &&
+        std::any_of(track.begin(), track.end(),
+                    [](const MapTrackSample* s) { return s->confirmed; })) {
+      const cv::Point2d c = v.px((*named)->position_m);
+      text(img, "T" + std::to_string(id), {int(c.x) + 8, int(c.y) + 18}, 0.45, kTrack, 1);
     }
   }
 }
@@ -450,7 +463,12 @@ cv::Mat render_map(const World& w, const MapImageOptions& options) {
   if (plan.feasible) draw_path(img, v, plan.path_m, kPlan, 2, true);
   if (options.driven_path_m.size() >= 2)
     draw_path(img, v, options.driven_path_m, kDriven, 2, false);
-  if (!options.tracks.samples.empty()) draw_tracks(img, v, options.tracks);
+  if (!options.tracks.samples.empty()) {  // clipped to the arena: a track may stray past a wall
+    cv::Mat over = img.clone();
+    draw_tracks(over, v, options.tracks);
+    const cv::Rect arena = cv::Rect(v.px({0.0, sy}), v.px({sx, 0.0})) & cv::Rect({}, img.size());
+    over(arena).copyTo(img(arena));
+  }
   draw_robot(img, v, w.start, kStart, options.robot.radius_m);
   const cv::Point2d sp = v.px({w.start.x_m, w.start.y_m});
   text(img, "start", {int(sp.x) + 18, int(sp.y) + 30}, 0.5, kStart, 1);

@@ -31,7 +31,7 @@ struct MapGridLayer {
 // the world: per track a sparse trail of where it was, and every arrow_every_s (and at its
 // last sample) its position with its sigma, a velocity arrow and the path it was predicted
 // to take over predict_s at constant velocity (the shield's forecast). World frame, metres,
-// m/s (the firmware's odometry frame is the world frame up to drift).
+// m/s (the firmware's odometry frame is the world frame up to drift); clipped to the arena.
 struct MapTrackSample {
   std::uint32_t id = 0;  // the tracker's track id
   double t_s = 0.0;      // the decision's time
@@ -46,6 +46,10 @@ struct MapTracksLayer {
   double predict_s = 1.0;               // the predicted path's look-ahead
   double arrow_every_s = 1.0;           // velocity arrows per track at most this often
   double trail_every_s = 0.2;           // trail dots per track at most this often
+  // Arrows, predictions and sigma rings only where the track is this sure of its position: a
+  // track coasting unseen keeps a velocity but its sigma grows past this within a second or
+  // so, and its arrows would mostly show the motion model, not the person.
+  double max_marked_sigma_m = 0.5;
   std::string label = "tracked person";
 };
 
