@@ -18,6 +18,7 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -148,6 +149,46 @@ TEST(HilMission, AGridPolicysGridIsDrawnAtTheEndAndAtTheSnapshots) {
     EXPECT_TRUE(fs::exists(r.dir + "/" + f)) << f;
   ASSERT_EQ(r.report["outputs"]["grid_maps"].size(), 1U);
   EXPECT_EQ(r.report["outputs"]["grid_maps"][0], r.dir + "/map_t010.png");
+}
+
+// Decision lines of a mission's telemetry.jsonl.
+std::vector<json> decision_lines(const std::string& dir) {
+  std::vector<json> out;
+  std::ifstream f(dir + "/telemetry.jsonl");
+  for (std::string line; std::getline(f, line);) {
+    json j = json::parse(line, nullptr, false);
+    if (j.is_object() && j.value("kind", "") == "decision") out.push_back(std::move(j));
+  }
+  return out;
+}
+
+// Two reactive walkers with the shipped grid policy: the simulator writes where each walker
+// walked into trajectory.json (parallax-hil draws it on map.png), a pose every step from
+// t = 0; the firmware, not tracking people, writes no "people".
+TEST(HilMission, ReactiveWalkersWalkedPathsAreInTheTrajectory) {
+  if (!real_firmware()) GTEST_SKIP() << "the grid policy needs parallax-fw";
+  const MissionRun r =
+      mission("walkers",
+              "--world random:9002,moving=2,walkers=reactive --timeout-s 6 --save-every 0 "
+              "--channel " +
+                  channel("w") + " --fw-arg --policy --fw-arg " + PARALLAX_MODELS_DIR +
+                  "/policy_dqn_grid.pxpl");
+  ASSERT_TRUE(r.report.is_object()) << "no report; see " << r.dir << ".txt";
+  std::ifstream tf(r.dir + "/trajectory.json");
+  const json traj = json::parse(tf, nullptr, false);
+  ASSERT_TRUE(traj.is_object() && traj.contains("walkers")) << "no walkers in trajectory.json";
+  ASSERT_EQ(traj["walkers"].size(), 2U);
+  for (const json& w : traj["walkers"]) {
+    EXPECT_GT(w["id"].get<int>(), 0);
+    const double step_s = w["step_s"].get<double>();
+    ASSERT_GT(step_s, 0.0);
+    EXPECT_NEAR(static_cast<double>(w["poses"].size()) * step_s, 6.0, 0.5);
+    EXPECT_EQ(w["poses"][0].size(), 3U);  // x, y, yaw
+  }
+  const std::vector<json> decisions = decision_lines(r.dir);
+  ASSERT_GT(decisions.size(), 30U);
+  for (const json& d : decisions)
+    EXPECT_FALSE(d.contains("people")) << d.dump();
 }
 
 TEST_F(HilPaper6x6, FirmwareMissesNoDeadlineAndAllocatesNothingAfterInit) {
