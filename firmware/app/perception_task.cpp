@@ -71,14 +71,14 @@ PerceptionTask::InitError PerceptionTask::init(const perception::Model& model,
     return init_error("%s", e.message.data());
   }
   if (!policy.loaded()) return init_error("policy not loaded");
-  const std::uint32_t flags =
-      control::policy_flags(cfg_.use_memory, cfg_.use_shield, cfg_.use_grid, cfg_.use_subgoal);
+  const std::uint32_t flags = control::policy_flags(cfg_.use_memory, cfg_.use_shield, cfg_.use_grid,
+                                                    cfg_.use_subgoal, cfg_.map.track_people);
   if (!control::policy_flags_consistent(flags)) {
     return init_error(
-        "state source: sector memory %s, occupancy grid %s, subgoal %s "
-        "contradict each other (one sector source; a subgoal needs the grid)",
+        "state source: sector memory %s, occupancy grid %s, subgoal %s, people %s "
+        "contradict each other (one sector source; a subgoal or tracked people need the grid)",
         cfg_.use_memory ? "on" : "off", cfg_.use_grid ? "on" : "off",
-        cfg_.use_subgoal ? "on" : "off");
+        cfg_.use_subgoal ? "on" : "off", cfg_.map.track_people ? "on" : "off");
   }
   if (const control::PolicyStatus s = policy.check_compatible(cfg_.state, cfg_.actions, flags);
       s != control::PolicyStatus::kOk) {
@@ -297,8 +297,10 @@ PerceptionTask::Choice PerceptionTask::choose(const control::PolicyState& state,
   control::ShieldResult shield;
   if (cfg_.use_shield && cfg_.use_grid) {
     const hal::TimeNs t0 = prof_.now_ns();
-    shield = mapping::shield_actions(map_->grid(), pose, goal.heading_error_rad, pose_.v_m_s,
-                                     cfg_.actions, cfg_.shield, c.q, nullptr, pose_.omega_rad_s);
+    shield = mapping::shield_actions(
+        map_->grid(), pose, goal.heading_error_rad, pose_.v_m_s, cfg_.actions, cfg_.shield, c.q,
+        nullptr, pose_.omega_rad_s,
+        map_->forecast_people({pose.x_m, pose.y_m, pose.yaw_rad}, cfg_.shield));
     grid_shield_ns_ = prof_.now_ns() - t0;
   } else if (cfg_.use_shield) {
     shield = control::shield_actions(

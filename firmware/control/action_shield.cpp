@@ -56,7 +56,8 @@ class MemoryProbe final : public ContactProbe {
 };
 
 // First rollout step (1-based) whose pose touches an obstacle (nearer than `limit`, in the
-// probe's measure) or enters unseen space; steps + 1 if none.
+// probe's measure, or a moving one where it will be) or enters unseen space; steps + 1 if
+// none.
 int first_contact(const ContactProbe& obstacles, double limit, const ViewMemory* views,
                   const Pose2& pose, double v_now, double v_target, double omega,
                   const ShieldConfig& c, int steps) {
@@ -75,6 +76,7 @@ int first_contact(const ContactProbe& obstacles, double limit, const ViewMemory*
     th += omega * dt;
     v = v_next;
     if (obstacles.nearer_than(x, y, limit)) return s;
+    if (obstacles.touches_moving(x, y, s)) return s;
     if (views != nullptr && enters_unseen(*views, pose, x, y, th, c)) return s;
   }
   return steps + 1;

@@ -42,6 +42,11 @@
 // ShieldResult::reason says which case the decision was (clear, governed, turn in place,
 // stopped, latest-contact fallback) for the telemetry.
 //
+// Moving obstacles (the grid's probe with a people forecast, mapping::PeopleForecast): each
+// sample is also tested against the forecast people at the sample's time
+// (ContactProbe::touches_moving), so an action is refused when it would meet a walker
+// where the walker will be, not only where it was seen.
+//
 // Bounded: kActions × speed_levels (≤ kMaxSpeedLevels) × rollout_steps (≤ kMaxShieldSteps)
 // probe tests (the memory's: kMemoryCapacity distance tests each; the grid's: one
 // nearest_occupied_m of radius reach), no heap, no exceptions.
@@ -185,6 +190,15 @@ class ContactProbe {
   // The measure of the nearest obstacle's distance from (x_m, y_m) when it is below
   // `limit`, else `limit`.
   [[nodiscard]] virtual double nearest(double x_m, double y_m, double limit) const = 0;
+  // True when a robot centred at (x_m, y_m) at rollout sample `step` (1-based, at
+  // step·horizon_s/rollout_steps from now) touches a moving obstacle where it will be then
+  // (mapping::PeopleForecast). The probes of static obstacles have none.
+  [[nodiscard]] virtual bool touches_moving(double x_m, double y_m, int step) const {
+    (void)x_m;
+    (void)y_m;
+    (void)step;
+    return false;
+  }
 
  protected:
   ContactProbe() = default;

@@ -146,7 +146,8 @@ bool policy_flags_consistent(std::uint32_t flags) {
   const bool memory = (flags & kPolicyFlagSectorMemory) != 0;
   const bool grid = (flags & kPolicyFlagOccupancyGrid) != 0;
   const bool subgoal = (flags & kPolicyFlagSubgoal) != 0;
-  return !(memory && grid) && (!subgoal || grid);
+  const bool people = (flags & kPolicyFlagPeople) != 0;
+  return !(memory && grid) && (!subgoal || grid) && (!people || grid);
 }
 
 PolicyMeta make_policy_meta(const StateConfig& s, const ActionConfig& a, std::uint32_t flags) {

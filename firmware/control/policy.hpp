@@ -15,8 +15,11 @@
 //              occupancy grid (mapping::LocalMap, default config; excludes bit 0), and with
 //              bit 1 the shield rolled out against that grid; bit 3 kPolicyFlagSubgoal = the
 //              state's goal distance and heading were the grid planner's subgoal's (needs
-//              bit 2); other bits must be 0 (a file with unknown flags, or bits 0 and 2
-//              together, or bit 3 without bit 2, is refused)
+//              bit 2); bit 4 kPolicyFlagPeople = people were tracked (walking people
+//              out of the grid, into the sectors from their tracks, and the shield tested
+//              where they would be: mapping::LocalMapConfig::track_people; needs bit 2);
+//              other bits must be 0 (a file with unknown flags, or bits 0 and 2 together,
+//              or bit 3 or 4 without bit 2, is refused)
 //    20    12  f32 state min_range_m, max_range_m, goal_range_m (StateConfig it was trained on)
 //    32    28  f32 input_offset[7]   network input x' = (state − offset) · scale
 //    60    28  f32 input_scale[7]
@@ -51,9 +54,11 @@ inline constexpr std::uint32_t kPolicyFlagSectorMemory = 1U << 0U;
 inline constexpr std::uint32_t kPolicyFlagActionShield = 1U << 1U;
 inline constexpr std::uint32_t kPolicyFlagOccupancyGrid = 1U << 2U;
 inline constexpr std::uint32_t kPolicyFlagSubgoal = 1U << 3U;
+inline constexpr std::uint32_t kPolicyFlagPeople = 1U << 4U;
 inline constexpr std::uint32_t kPolicyKnownFlags = kPolicyFlagSectorMemory |
                                                    kPolicyFlagActionShield |
-                                                   kPolicyFlagOccupancyGrid | kPolicyFlagSubgoal;
+                                                   kPolicyFlagOccupancyGrid | kPolicyFlagSubgoal |
+                                                   kPolicyFlagPeople;
 inline constexpr std::size_t kPolicyHeaderBytes = 124;
 inline constexpr std::size_t kPolicyWeightCount = kHidden1 * kStateSize + kHidden1 +
                                                   kHidden2 * kHidden1 + kHidden2 +
@@ -102,18 +107,20 @@ struct PolicyMeta {
   [[nodiscard]] bool uses_action_shield() const { return (flags & kPolicyFlagActionShield) != 0; }
   [[nodiscard]] bool uses_occupancy_grid() const { return (flags & kPolicyFlagOccupancyGrid) != 0; }
   [[nodiscard]] bool uses_subgoal() const { return (flags & kPolicyFlagSubgoal) != 0; }
+  [[nodiscard]] bool tracks_people() const { return (flags & kPolicyFlagPeople) != 0; }
 };
 
 // True unless the bits contradict each other: the sectors come from one source (memory or
-// grid, not both), and a subgoal needs the grid.
+// grid, not both), and a subgoal or tracked people need the grid.
 [[nodiscard]] bool policy_flags_consistent(std::uint32_t flags);
 
 // The header flags of a consumer that runs the state and shield so (kPolicyFlag* bits).
 constexpr std::uint32_t policy_flags(bool sector_memory, bool action_shield, bool occupancy_grid,
-                                     bool subgoal) {
+                                     bool subgoal, bool people = false) {
   return (sector_memory ? kPolicyFlagSectorMemory : 0U) |
          (action_shield ? kPolicyFlagActionShield : 0U) |
-         (occupancy_grid ? kPolicyFlagOccupancyGrid : 0U) | (subgoal ? kPolicyFlagSubgoal : 0U);
+         (occupancy_grid ? kPolicyFlagOccupancyGrid : 0U) | (subgoal ? kPolicyFlagSubgoal : 0U) |
+         (people ? kPolicyFlagPeople : 0U);
 }
 
 // flags = 0 (camera sectors, no shield) unless given (kPolicyFlag* bits).

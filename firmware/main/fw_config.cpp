@@ -73,6 +73,7 @@ app::PerceptionConfig perception_config(const Options& o, const config::RobotPar
   // its margin is the grid's.
   if (policy.occupancy_grid) pc.shield = control::on_grid(pc.shield, o.grid_margin_m);
   pc.map = mapping::local_map_config_for(robot, policy.subgoal, pc.shield.margin_m);
+  pc.map.track_people = o.people == "policy" ? policy.people : o.people == "on";
   pc.shield_governor = o.shield_governor;
   pc.depth_mode =
       o.depth == "objects" ? perception::DepthMode::kObjectsOnly : perception::DepthMode::kFused;

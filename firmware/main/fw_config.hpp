@@ -27,6 +27,7 @@ struct PolicyFlags {
   bool action_shield = false;
   bool occupancy_grid = false;
   bool subgoal = false;
+  bool people = false;
 };
 // Without the links to other objects (decision event, band helper): the wiring sets them.
 app::PerceptionConfig perception_config(const Options& o, const config::RobotParams& robot,

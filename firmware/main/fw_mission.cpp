@@ -170,7 +170,7 @@ Refusal wire_tasks(const Options& o, hal::Board& board, long cpus, Mission& m, c
   app::PerceptionConfig pc =
       perception_config(o, m.robot,
                         {meta.uses_sector_memory(), meta.uses_action_shield(),
-                         meta.uses_occupancy_grid(), meta.uses_subgoal()});
+                         meta.uses_occupancy_grid(), meta.uses_subgoal(), meta.tracks_people()});
   m.use_memory = pc.use_memory;
   if (!lockstep) pc.decision_event = &m.decision_ready;
   if (o.band_helper && cpus > 1) {

@@ -57,6 +57,7 @@ struct Options {
   // Perception and the controller (the profile's group).
   std::string depth{};   // fused | objects
   std::string memory{};  // policy | on | off
+  std::string people{};  // policy | on | off (tracked people, a policy on the grid)
   double shield_margin_m{};
   double grid_margin_m{};
   bool shield_unseen{};

@@ -291,6 +291,15 @@ const std::array<Param, 40> kTable = {{
      .help = "sector memory in the policy's state: as the policy file says, or forced (a "
              "contradiction with the file refuses the mission)",
      .field = &Options::memory},
+    {.key = "people",
+     .kind = K::kChoice,
+     .metavar = "MODE",
+     .choices = "policy|on|off",
+     .def = text("policy"),
+     .help = "track people (a policy on the grid): walkers out of the grid, into the sectors "
+             "from their tracks, and the shield tests where they will be; as the policy file "
+             "says, or forced",
+     .field = &Options::people},
     {.key = "shield-margin-m",
      .kind = K::kNumber,
      .flag = false,

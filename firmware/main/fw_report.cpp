@@ -243,7 +243,7 @@ void control_section(Json& j, const app::ControlTask& c, const RunParts& p) {
 }
 
 // The local map's bad input and events per reason (the grid's, the planner's, and with
-// exclude_people the person tracker's), totals.
+// track_people the person tracker's), totals.
 void local_map_section(Json& j, const mapping::LocalMap& m) {
   const mapping::GridCounters& g = m.grid().counters();
   j.open("local_map");
@@ -273,7 +273,7 @@ void local_map_section(Json& j, const mapping::LocalMap& m) {
   j.u64("start_relocated", p.start_relocated);
   j.u64("expansions", p.expansions);
   j.close();
-  if (m.config().exclude_people) {  // the tracker runs only then; the default report is as before
+  if (m.config().track_people) {  // the tracker runs only then; the default report is as before
     const mapping::TrackerCounters& t = m.tracker().counters();
     j.open("people");
     j.u64("person_boxes_excluded", m.counters().person_boxes_excluded);

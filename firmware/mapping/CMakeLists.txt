@@ -9,6 +9,8 @@ add_library(parallax_mapping STATIC
   grid_sectors.cpp
   subgoal_planner.cpp
   person_tracker.cpp
+  people_forecast.cpp
+  people_sectors.cpp
   local_map.cpp
   grid_shield.cpp
   grid_snapshot.cpp)

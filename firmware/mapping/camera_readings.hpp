@@ -5,7 +5,7 @@
 // tool's analytic camera (tools/dqn) feed the grid the same way.
 //
 // Each box carries what the detector called it (BoxKind): the grid takes every box alike,
-// while the local map, with LocalMapConfig::exclude_people, hands person boxes to the person
+// while the local map, with LocalMapConfig::track_people, hands person boxes to the person
 // tracker instead of the grid (docs/person-tracker.md).
 //
 // Units: columns in full-resolution left-image pixels (inclusive spans, any order), depth Z

@@ -1,12 +1,15 @@
 #include "firmware/mapping/grid_shield.hpp"
 
+#include "firmware/mapping/people_forecast.hpp"
+
 namespace parallax::mapping {
 namespace {
 
 // The grid's occupied cells as the rollout's obstacles, in metres.
 class GridProbe final : public control::ContactProbe {
  public:
-  explicit GridProbe(const OccupancyGrid& grid) : grid_(grid) {}
+  GridProbe(const OccupancyGrid& grid, const PeopleForecast* people)
+      : grid_(grid), people_(people) {}
   [[nodiscard]] double measure(double distance_m) const override { return distance_m; }
   [[nodiscard]] bool nearer_than(double x_m, double y_m, double limit) const override {
     return grid_.nearest_occupied_m(x_m, y_m, limit) < limit;
@@ -14,9 +17,13 @@ class GridProbe final : public control::ContactProbe {
   [[nodiscard]] double nearest(double x_m, double y_m, double limit) const override {
     return grid_.nearest_occupied_m(x_m, y_m, limit);
   }
+  [[nodiscard]] bool touches_moving(double x_m, double y_m, int step) const override {
+    return people_ != nullptr && people_->touches(x_m, y_m, step);
+  }
 
  private:
   const OccupancyGrid& grid_;
+  const PeopleForecast* people_;
 };
 
 }  // namespace
@@ -25,9 +32,10 @@ control::ShieldResult shield_actions(const OccupancyGrid& grid, const control::P
                                      double heading_error_rad, double speed_m_s,
                                      const control::ActionConfig& a, const control::ShieldConfig& c,
                                      const std::array<float, control::kActions>& q,
-                                     const control::ViewMemory* views, double omega_rad_s) {
-  return control::shield_actions(GridProbe(grid), pose, heading_error_rad, speed_m_s, a, c, q,
-                                 views, omega_rad_s);
+                                     const control::ViewMemory* views, double omega_rad_s,
+                                     const PeopleForecast* people) {
+  return control::shield_actions(GridProbe(grid, people), pose, heading_error_rad, speed_m_s, a, c,
+                                 q, views, omega_rad_s);
 }
 
 }  // namespace parallax::mapping

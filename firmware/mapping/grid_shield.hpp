@@ -12,6 +12,9 @@
 // that (the deployed 0.10 m does at 5 cm cells). Cells off the window, and unknown cells,
 // are no obstacle; the optional ViewMemory adds the unseen-space test as for the memory.
 //
+// With a PeopleForecast (people_forecast.hpp) each sample is also tested against the tracked
+// people where they will be at the sample's time (people_forecast.hpp has the rule).
+//
 // Bounded: kActions × speed_levels × rollout_steps nearest_occupied_m queries (each
 // (2·reach/res + 3)² cells at most; at the defaults 5 × 4 × 10 queries of 15 × 15 cells),
 // plus one at the start pose. No allocation, no exceptions; reads the grid only.
@@ -24,16 +27,20 @@
 
 namespace parallax::mapping {
 
+class PeopleForecast;
+
 // The allowed actions and governed speeds against `grid`'s occupied cells. The arguments are
 // control::shield_actions': `pose` the robot's (odometry frame, the grid's),
 // `heading_error_rad` as for action_velocity, `speed_m_s` and `omega_rad_s` the robot's
 // current forward speed and turn rate (odometry), `q` orders the fallback, `views`
-// (optional) adds the unseen-space test when c.avoid_unseen.
+// (optional) adds the unseen-space test when c.avoid_unseen, `people` (optional) the tracked
+// people's forecast over the same horizon and steps (PeopleForecast::update with `c`).
 control::ShieldResult shield_actions(const OccupancyGrid& grid, const control::Pose2& pose,
                                      double heading_error_rad, double speed_m_s,
                                      const control::ActionConfig& a, const control::ShieldConfig& c,
                                      const std::array<float, control::kActions>& q,
                                      const control::ViewMemory* views = nullptr,
-                                     double omega_rad_s = 0.0);
+                                     double omega_rad_s = 0.0,
+                                     const PeopleForecast* people = nullptr);
 
 }  // namespace parallax::mapping

@@ -1,5 +1,7 @@
 #include "firmware/mapping/local_map.hpp"
 
+#include "firmware/mapping/people_sectors.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <span>
@@ -33,12 +35,28 @@ PersonTrackerConfig tracker_on_grid_camera(const LocalMapConfig& c) {
 }  // namespace
 
 LocalMap::LocalMap(const LocalMapConfig& c)
-    : cfg_(c), grid_(c.grid), planner_(c.planner), tracker_(tracker_on_grid_camera(c)) {}
+    : cfg_(c),
+      grid_(c.grid),
+      planner_(c.planner),
+      tracker_(tracker_on_grid_camera(c)),
+      forecast_(c.people) {}
+
+const PeopleForecast* LocalMap::forecast_people(const GridPose& robot,
+                                                const control::ShieldConfig& c) {
+  if (!cfg_.track_people) return nullptr;
+  forecast_.update(tracker_, robot, c);
+  return &forecast_;
+}
 
 void LocalMap::reset() {
   grid_.reset();
   tracker_.reset();
+  forecast_.clear();
   view_ = {};
+}
+
+bool LocalMap::walking(const PersonSpan& p) const {
+  return p.speed_mps >= cfg_.walking_min_speed_mps;
 }
 
 void LocalMap::add_readings_without_people(const CameraReadings& readings) {
@@ -52,6 +70,7 @@ void LocalMap::add_readings_without_people(const CameraReadings& readings) {
       const float lo = std::min(b.u_left_px, b.u_right_px);
       const float hi = std::max(b.u_left_px, b.u_right_px);
       for (const PersonSpan& p : people) {
+        if (!walking(p)) continue;
         if (lo <= p.u_right_px && p.u_left_px <= hi && std::fabs(b.depth_m - p.depth_m) <= tol) {
           person = true;
           break;
@@ -68,8 +87,16 @@ void LocalMap::add_readings_without_people(const CameraReadings& readings) {
   const std::size_t nx = std::min(readings.box_count, readings.boxes.size());
   for (std::size_t i = 0; i < nx; ++i) {
     if (readings.box_kind[i] == BoxKind::kPerson) {
-      ++counters_.person_boxes_excluded;
-      continue;
+      const ColumnReading& b = readings.boxes[i];
+      const float lo = std::min(b.u_left_px, b.u_right_px);
+      const float hi = std::max(b.u_left_px, b.u_right_px);
+      bool of_walker = false;
+      for (const PersonSpan& p : people)
+        of_walker = of_walker || (walking(p) && lo <= p.u_right_px && p.u_left_px <= hi);
+      if (of_walker) {
+        ++counters_.person_boxes_excluded;
+        continue;
+      }
     }
     (void)grid_.add_box(readings.boxes[i].u_left_px, readings.boxes[i].u_right_px,
                         readings.boxes[i].depth_m);
@@ -80,7 +107,7 @@ const LocalMapView& LocalMap::update(const CameraReadings& readings, const GridP
                                      double t_s, double goal_x_m, double goal_y_m) {
   ++counters_.frames;
   grid_.begin_frame();
-  if (cfg_.exclude_people) {
+  if (cfg_.track_people) {
     tracker_.update(readings, robot, t_s);
     add_readings_without_people(readings);
     const std::uint32_t jumps = grid_.counters().odometry_jumps;
@@ -92,6 +119,9 @@ const LocalMapView& LocalMap::update(const CameraReadings& readings, const GridP
     grid_.integrate(robot, t_s);
   }
   view_.sectors = grid_.sectors(robot);
+  if (cfg_.track_people)
+    add_people_to_sectors(view_.sectors, tracker_, robot, grid_.config(),
+                          cfg_.walking_min_speed_mps);
   view_.target_x_m = goal_x_m;
   view_.target_y_m = goal_y_m;
   view_.subgoal_active = false;

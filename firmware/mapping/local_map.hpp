@@ -29,6 +29,7 @@
 #include "firmware/control/state_builder.hpp"
 #include "firmware/mapping/camera_readings.hpp"
 #include "firmware/mapping/occupancy_grid.hpp"
+#include "firmware/mapping/people_forecast.hpp"
 #include "firmware/mapping/person_tracker.hpp"
 #include "firmware/mapping/subgoal_planner.hpp"
 
@@ -39,14 +40,21 @@ struct LocalMapConfig {
   PlannerConfig planner{};
   // Plan a subgoal (the policy file's kPolicyFlagSubgoal); off: the target is the goal.
   bool use_subgoal = true;
-  // Keep people out of the static grid (docs/person-tracker.md): the person tracker runs on
-  // the frame's person boxes; person boxes are not added to the grid, and the band columns
-  // inside a confirmed person's columns whose depth is within person_depth_tolerance_m of
-  // the person's only clear the cells up to the person (no hit). Off (the default): every
-  // reading goes into the grid as it is and the tracker does not run, as the shipped
-  // policies were trained.
-  bool exclude_people = false;
+  // Track people (docs/person-tracker.md): the person tracker runs on the frame's person
+  // boxes; person boxes are not added to the grid, and the band columns inside a confirmed
+  // person's columns whose depth is within person_depth_tolerance_m of the person's only
+  // clear the cells up to the person (no hit), so a walker leaves no trail of occupied
+  // cells; the sectors hold the tracked people where they are now (people_sectors.hpp), and
+  // forecast_people() gives the shield where they will be (people_forecast.hpp). Off (the
+  // default): every reading goes into the grid as it is and the tracker does not run, as the
+  // shipped policies were trained.
+  bool track_people = false;
   double person_depth_tolerance_m = 0.5;
+  // Only walking people are kept out of the grid: a confirmed track at least this fast. A
+  // person standing still is an obstacle like any other, and the grid remembers it after the
+  // tracker has let it go (a track unseen for max_coast_s is deleted).
+  double walking_min_speed_mps = 0.3;
+  PeopleForecastConfig people{};
   PersonTrackerConfig tracker{};  // its camera fields are ignored: the grid's are used
 };
 
@@ -79,7 +87,7 @@ struct LocalMapCounters {
   std::uint32_t subgoal_frames = 0;  // frames whose target was a subgoal
   std::uint32_t plan_failures = 0;   // frames whose plan gave no subgoal (per reason: planner)
   std::uint32_t tight_plans = 0;     // frames planned again with the footprint alone
-  // exclude_people: person boxes kept out of the grid, and band columns that only cleared
+  // track_people: person boxes kept out of the grid, and band columns that only cleared
   // up to a confirmed person.
   std::uint32_t person_boxes_excluded = 0;
   std::uint32_t person_columns_cleared = 0;
@@ -99,8 +107,12 @@ class LocalMap {
   [[nodiscard]] const LocalMapView& view() const { return view_; }
   [[nodiscard]] const OccupancyGrid& grid() const { return grid_; }
   [[nodiscard]] const SubgoalPlanner& planner() const { return planner_; }
-  // The person tracker (runs only with exclude_people).
+  // The person tracker (runs only with track_people).
   [[nodiscard]] const PersonTracker& tracker() const { return tracker_; }
+  // With track_people: the tracked people rolled forward over the shield `c`'s horizon and
+  // steps, seen from `robot` (for mapping::shield_actions); nullptr without track_people.
+  const PeopleForecast* forecast_people(const GridPose& robot, const control::ShieldConfig& c);
+  [[nodiscard]] const PeopleForecast& people_forecast() const { return forecast_; }
   [[nodiscard]] const LocalMapCounters& counters() const { return counters_; }
   [[nodiscard]] const LocalMapConfig& config() const { return cfg_; }
 
@@ -109,7 +121,9 @@ class LocalMap {
   OccupancyGrid grid_;
   SubgoalPlanner planner_;
   PersonTracker tracker_;
+  PeopleForecast forecast_;
   void add_readings_without_people(const CameraReadings& readings);
+  [[nodiscard]] bool walking(const PersonSpan& p) const;
 
   LocalMapView view_{};
   LocalMapCounters counters_{};

@@ -162,7 +162,7 @@ class OccupancyGrid {
   bool add_box(double u_left_px, double u_right_px, double depth_m);
   // Free space up to depth Z (m, > 0) over the columns, with no hit at its end: what the
   // camera saw there is not part of the static map (a tracked person stands there, see
-  // LocalMapConfig::exclude_people). The cells before it are cleared as a band reading's
+  // LocalMapConfig::track_people). The cells before it are cleared as a band reading's
   // are; the cell at the depth itself is left alone. A nearer reading of the same ray wins,
   // as for any reading. Returns false if refused (counted as above).
   bool add_clear_column(double u_left_px, double u_right_px, double depth_m);

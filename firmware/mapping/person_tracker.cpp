@@ -130,6 +130,7 @@ void PersonTracker::update(const CameraReadings& readings, const GridPose& robot
     if (!t.confirmed()) continue;
     PersonSpan s;
     s.track_id = t.id;
+    s.speed_mps = static_cast<float>(std::hypot(t.vx_mps(), t.vy_mps()));
     if (t.detection >= 0) {
       const Measurement& m = det_[static_cast<std::size_t>(t.detection)];
       s.u_left_px = m.u_left_px;

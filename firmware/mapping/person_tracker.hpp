@@ -125,6 +125,7 @@ struct PersonSpan {
   float u_left_px = 0.0F;
   float u_right_px = 0.0F;
   float depth_m = 0.0F;
+  float speed_mps = 0.0F;  // the track's speed (the local map keeps standing people in the grid)
   std::uint32_t track_id = 0;
 };
 

@@ -1,6 +1,6 @@
 // parallax_bench_person_tracker: host time of one person-tracker update
 // (mapping::PersonTracker::update, the default robot's camera and the default parameters),
-// and of one local-map frame with and without exclude_people.
+// and of one local-map frame with and without track_people.
 //   BM_TrackerUpdate/N      N walkers (1, 4, 8, 16) pacing to and fro across the view at
 //                           0.6–1.4 m/s, 2–5 m ahead of a standing robot, each a person box
 //                           (columns and near-face depth) plus the dense band (160 columns,
@@ -9,7 +9,7 @@
 //                           frame on one tracker, so its tracks are confirmed and live.
 //   BM_LocalMapPeople/F     the same frames with 4 walkers through mapping::LocalMap::update
 //                           (the firmware's local_map_config_for, subgoal on, goal 4 m ahead)
-//                           with exclude_people F (0: the default path, 1: tracker + masks).
+//                           with track_people F (0: the default path, 1: tracker + masks).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -113,7 +113,7 @@ BENCHMARK(BM_TrackerUpdate)->Arg(1)->Arg(4)->Arg(8)->Arg(16)->Unit(benchmark::kM
 void BM_LocalMapPeople(benchmark::State& state) {
   const std::vector<pm::CameraReadings> fs = frames(4);
   pm::LocalMapConfig cfg = pm::local_map_config_for(pc::kDefaultRobot, true, 0.06);
-  cfg.exclude_people = state.range(0) != 0;
+  cfg.track_people = state.range(0) != 0;
   auto map = std::make_unique<pm::LocalMap>(cfg);
   const pm::GridPose robot{0.0, 0.0, 0.0};
   long k = 0;

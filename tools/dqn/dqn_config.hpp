@@ -67,6 +67,10 @@ struct EnvConfig {
   bool use_subgoal = false;
   // The shield's margin on the grid (replaces shield.margin_m when use_grid).
   double grid_margin_m = control::grid_shield_config().margin_m;
+  // With use_grid: track the people (mapping::LocalMapConfig::track_people): walkers out of
+  // the grid, into the sectors from their tracks, and the shield tests the forecast people
+  // at each rollout sample's time. The analytic camera labels walkers as people.
+  bool track_people = false;
   ShapingConfig shaping{};
   // Action shield (firmware/control/action_shield.hpp) over the memory's points: the
   // policy (training and evaluation) may only take the actions it allows. Needs use_memory.

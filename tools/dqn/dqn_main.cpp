@@ -67,6 +67,10 @@ void declare_env_options(CLI::App& app, EnvOptions& o, const char* shield_preset
   cli::value(app, "--grid-margin", e.grid_margin_m,
              "with --grid: the shield's clearance beyond the footprint (also the planner's)",
              {.unit = "m", .min = 0.0});
+  cli::flag(app, "--dynamic", e.dynamic, "worlds with moving obstacles (walkers walk)");
+  cli::flag(app, "--people", e.track_people,
+            "with --grid: track people (out of the grid, into the sectors from their tracks; "
+            "the shield tests where they will be)");
   cli::flag(app, "--subgoal", e.use_subgoal,
             "with --grid: the state's goal is the grid planner's subgoal when the way is "
             "blocked");
@@ -454,7 +458,6 @@ void declare_eval_options(CLI::App& app, EvalOptions& o) {
   cli::value(app, "--worlds", o.worlds,
              "evaluation worlds (random:A-B | crowd:A-B | clutter:A-B | paper6x6 | ...)",
              {.metavar = "SPEC"});
-  cli::flag(app, "--dynamic", o.env.env.dynamic, "worlds with moving obstacles");
   cli::choice(app, "--controller", o.controller, {"dqn", "apf", "dwa"}, "controller");
   cli::value(app, "--model", o.model, "policy file (--controller dqn)", {.metavar = "FILE"});
   cli::flag(app, "--memory", o.memory, "with the sector memory (default: as the policy file says)");
@@ -531,7 +534,30 @@ int trace_failures(const std::vector<sim::World>& worlds, const control::Policy&
                     sh.allowed[0], sh.allowed[1], sh.allowed[2], sh.allowed[3], sh.allowed[4],
                     sh.any_safe, cl, clr.obstacle_id, nb * 57.2958, env.memory().size(),
                     env.shield_memory().size(), near.first, near.second * 57.2958);
-      lines.emplace_back(b);
+      std::string line = b;
+      for (const sim::Footprint& f : fp) {
+        if (f.obstacle_id != clr.obstacle_id) continue;
+        char kb[64];
+        std::snprintf(kb, sizeof kb, " [nearest %s]",
+                      f.kind == sim::ObstacleKind::kPerson ? "person" : "static");
+        line += kb;
+        break;
+      }
+      if (const mapping::LocalMap* m = env.local_map(); m != nullptr && m->config().track_people) {
+        // The tracked people (id, status, range, bearing, speed) and the shield's reason.
+        line += std::string(" | ") + control::to_string(sh.reason) + " tracks";
+        for (const mapping::Track& t : m->tracker().tracks()) {
+          char tb[96];
+          std::snprintf(
+              tb, sizeof tb, " #%u%s %.2fm@%+.0fdeg %.2fm/s", t.id, t.confirmed() ? "" : "?",
+              std::hypot(t.x_m() - p.x_m, t.y_m() - p.y_m),
+              control::wrap_angle_rad(std::atan2(t.y_m() - p.y_m, t.x_m() - p.x_m) - p.yaw_rad) *
+                  57.2958,
+              std::hypot(t.vx_mps(), t.vy_mps()));
+          line += tb;
+        }
+      }
+      lines.push_back(line);
       env.step_velocity(choice.velocity);
     }
     const auto oc = env.stats().outcome;
@@ -603,6 +629,7 @@ std::string make_controller(const EvalOptions& o, const CLI::App& app, EnvConfig
   if (!given(app, "--no-memory") && !o.memory) cfg.use_memory = policy.meta().uses_sector_memory();
   if (!given(app, "--grid")) cfg.use_grid = policy.meta().uses_occupancy_grid();
   if (!given(app, "--subgoal")) cfg.use_subgoal = policy.meta().uses_subgoal();
+  if (!given(app, "--people")) cfg.track_people = policy.meta().tracks_people();
   if (!given(app, "--shield") && !o.no_shield) cfg.use_shield = policy.meta().uses_action_shield();
   const auto cs = policy.check_compatible(cfg.state, cfg.actions, NavEnv::policy_flags(cfg));
   if (cs != control::PolicyStatus::kOk)
@@ -634,6 +661,7 @@ json eval_report(const EvalOptions& o, const EnvConfig& cfg, const EvalSummary& 
   j["use_grid"] = cfg.use_grid;
   j["use_subgoal"] = cfg.use_subgoal;
   if (cfg.use_grid) j["grid_margin_m"] = cfg.grid_margin_m;
+  if (cfg.use_grid) j["track_people"] = cfg.track_people;
   j["memory"] = {{"horizon_s", cfg.memory.horizon_s},
                  {"keep_within_m", cfg.memory.keep_within_m},
                  {"stereo_baseline_m", cfg.memory.stereo_baseline_m}};

@@ -38,7 +38,8 @@ control::SectorMemoryConfig NavEnv::shield_memory_config(const EnvConfig& c) {
 }
 
 std::uint32_t NavEnv::policy_flags(const EnvConfig& c) {
-  return control::policy_flags(c.use_memory, c.use_shield, c.use_grid, c.use_grid && c.use_subgoal);
+  return control::policy_flags(c.use_memory, c.use_shield, c.use_grid, c.use_grid && c.use_subgoal,
+                               c.use_grid && c.track_people);
 }
 
 bool NavEnv::shield_active() const {
@@ -53,9 +54,11 @@ control::ShieldResult NavEnv::shield(const control::QValues& q) const {
     return r;
   }
   if (cfg_.use_grid) {
-    return mapping::shield_actions(map_->grid(), plant_.pose(), goal_.heading_error_rad,
+    const control::Pose2& p = plant_.pose();
+    return mapping::shield_actions(map_->grid(), p, goal_.heading_error_rad,
                                    plant_.velocity().v_m_s, cfg_.actions, cfg_.shield, q, nullptr,
-                                   plant_.velocity().omega_rad_s);
+                                   plant_.velocity().omega_rad_s,
+                                   map_->forecast_people({p.x_m, p.y_m, p.yaw_rad}, cfg_.shield));
   }
   return control::shield_actions(
       shield_memory_, plant_.pose(), goal_.heading_error_rad, plant_.velocity().v_m_s, cfg_.actions,
@@ -73,8 +76,10 @@ NavEnv::NavEnv(sim::World world, const EnvConfig& cfg, std::uint64_t seed,
       shield_memory_(shield_memory_config(cfg_)),
       views_(shield_memory_config(cfg_)) {
   if (cfg_.use_grid) {
-    map_ = std::make_unique<mapping::LocalMap>(
-        mapping::local_map_config_for(cfg_.robot, cfg_.use_subgoal, cfg_.shield.margin_m));
+    mapping::LocalMapConfig m =
+        mapping::local_map_config_for(cfg_.robot, cfg_.use_subgoal, cfg_.shield.margin_m);
+    m.track_people = cfg_.track_people;
+    map_ = std::make_unique<mapping::LocalMap>(m);
   }
   if (!source_)
     source_ = std::make_unique<AnalyticObservation>(cfg_.robot, cfg_.state, cfg_.obs, cfg_.dynamic);

@@ -199,6 +199,11 @@ control::SectorDistances AnalyticObservation::observe(const sim::World& w, const
   std::size_t i = 0;
   while (i < footprints_.size()) {
     const int id = footprints_[i].obstacle_id;
+    // The detector's person class for persons (the local map's person tracker takes them;
+    // the grid takes every box alike).
+    const mapping::BoxKind kind = footprints_[i].kind == sim::ObstacleKind::kPerson
+                                      ? mapping::BoxKind::kPerson
+                                      : mapping::BoxKind::kObstacle;
     Detection all;
     for (; i < footprints_.size() && footprints_[i].obstacle_id == id; ++i) {
       const Detection d = see(footprints_[i], ex, ey, robot.yaw_rad);
@@ -220,7 +225,7 @@ control::SectorDistances AnalyticObservation::observe(const sim::World& w, const
     const double z = std::max(noisy(all.depth_m), kNearZ_m);
     acc.add(all.u_left_px, all.u_right_px, z);
     (void)readings_.add_box(static_cast<float>(all.u_left_px), static_cast<float>(all.u_right_px),
-                            static_cast<float>(z));
+                            static_cast<float>(z), kind);
   }
   if (obs_.include_walls) {
     // Depth along the ray through column u to the arena border (eye inside the arena).

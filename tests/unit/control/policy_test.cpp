@@ -167,10 +167,12 @@ TEST(Policy, RefusesCorruptFilesWithClearStatus) {
     refresh_crc(im.span());
     EXPECT_EQ(p.load(im.span()), PolicyStatus::kUnknownFlags);
   }
-  // Contradicting state sources: memory and grid together, a subgoal without the grid.
+  // Contradicting state sources: memory and grid together, a subgoal or tracked people
+  // without the grid.
   for (const std::uint32_t flags :
        {kPolicyFlagSectorMemory | kPolicyFlagOccupancyGrid, kPolicyFlagSubgoal,
-        kPolicyFlagSectorMemory | kPolicyFlagSubgoal}) {
+        kPolicyFlagSectorMemory | kPolicyFlagSubgoal, kPolicyFlagPeople,
+        kPolicyFlagSectorMemory | kPolicyFlagPeople}) {
     Image im = make_image(1);
     put_u32(im.span(), 16, flags);
     refresh_crc(im.span());
@@ -179,13 +181,16 @@ TEST(Policy, RefusesCorruptFilesWithClearStatus) {
   }
   for (const std::uint32_t flags :
        {kPolicyFlagOccupancyGrid, kPolicyFlagOccupancyGrid | kPolicyFlagSubgoal,
-        kPolicyFlagOccupancyGrid | kPolicyFlagSubgoal | kPolicyFlagActionShield}) {
+        kPolicyFlagOccupancyGrid | kPolicyFlagSubgoal | kPolicyFlagActionShield,
+        kPolicyFlagOccupancyGrid | kPolicyFlagSubgoal | kPolicyFlagActionShield |
+            kPolicyFlagPeople}) {
     Image im = make_image(1);
     put_u32(im.span(), 16, flags);
     refresh_crc(im.span());
     EXPECT_EQ(p.load(im.span()), PolicyStatus::kOk) << flags;
     EXPECT_EQ(p.meta().uses_occupancy_grid(), true);
     EXPECT_EQ(p.meta().uses_subgoal(), (flags & kPolicyFlagSubgoal) != 0);
+    EXPECT_EQ(p.meta().tracks_people(), (flags & kPolicyFlagPeople) != 0);
   }
   {
     Image im = make_image(1);

@@ -1,6 +1,6 @@
 // PersonTracker: people rendered through the grid's camera model (a cylinder of radius
 // kBodyRadius_m seen by the default robot's camera: its box columns and near-face depth,
-// with pixel and stereo-like depth noise), and the local map's exclude_people path.
+// with pixel and stereo-like depth noise), and the local map's track_people path.
 #include "firmware/mapping/person_tracker.hpp"
 
 #include <gtest/gtest.h>
@@ -14,112 +14,15 @@
 
 #include "firmware/core/heap_monitor.hpp"
 #include "firmware/mapping/local_map.hpp"
+#include "tests/unit/mapping/person_render.hpp"
 
 namespace parallax::mapping {
 namespace {
 
-constexpr double kBodyRadius_m = 0.2;
-constexpr double kFrame_s = 0.1;  // the camera's 10 Hz
-
-struct Person {
-  double x_m;
-  double y_m;
-};
-
-struct Camera {
-  double w = config::kDefaultRobot.camera.width_px;
-  double fx = 0.5 * w / std::tan(0.5 * config::kDefaultRobot.camera.hfov_rad);
-  double cx = 0.5 * (w - 1.0);
-  double mount = config::kDefaultRobot.camera.mount_forward_m;
-};
-
-// The person's centre in the eye frame (depth along the axis, left).
-void eye_frame(const GridPose& robot, const Person& p, double& z, double& left) {
-  const Camera cam;
-  const double c = std::cos(robot.yaw_rad);
-  const double s = std::sin(robot.yaw_rad);
-  const double dx = p.x_m - robot.x_m;
-  const double dy = p.y_m - robot.y_m;
-  z = c * dx + s * dy - cam.mount;
-  left = -s * dx + c * dy;
-}
-
-// A detector's box for `p`: its columns (clipped to the image) and near-face depth, when its
-// centre is in the image. Noise: centre column sigma 1.5 px, depth sigma 0.01 + 0.01·Z².
-bool person_box(const GridPose& robot, const Person& p, std::mt19937* rng, float& lo, float& hi,
-                float& depth) {
-  const Camera cam;
-  double z = 0.0;
-  double left = 0.0;
-  eye_frame(robot, p, z, left);
-  if (z < 0.5) return false;
-  double u = cam.cx - cam.fx * left / z;
-  double face = z - kBodyRadius_m;
-  if (rng != nullptr) {
-    std::normal_distribution<double> n01(0.0, 1.0);
-    u += 1.5 * n01(*rng);
-    face += (0.01 + 0.01 * face * face) * n01(*rng);
-  }
-  if (u < 0.0 || u > cam.w - 1.0) return false;
-  const double half = cam.fx * kBodyRadius_m / z;
-  lo = static_cast<float>(std::max(u - half, 0.0));
-  hi = static_cast<float>(std::min(u + half, cam.w - 1.0));
-  depth = static_cast<float>(face);
-  return true;
-}
-
-// Depth along the axis where the ray of column u meets the cylinder at (z, left); 0 if not.
-double ray_depth(double u, double z, double left, double radius) {
-  const Camera cam;
-  const double a = (cam.cx - u) / cam.fx;  // left per metre of depth
-  const double qa = 1.0 + a * a;
-  const double qb = -2.0 * (z + a * left);
-  const double qc = z * z + left * left - radius * radius;
-  const double disc = qb * qb - 4.0 * qa * qc;
-  if (disc < 0.0) return 0.0;
-  const double d = (-qb - std::sqrt(disc)) / (2.0 * qa);
-  return d > 0.0 ? d : 0.0;
-}
-
-// A frame: the dense band (160 columns of 2 px, 0 where nothing is within range) seeing the
-// people and the static posts, and a person box per visible person (noisy when rng).
-CameraReadings render(const GridPose& robot, const std::vector<Person>& people,
-                      const std::vector<Person>& posts, std::mt19937* rng,
-                      bool occlude_boxes = true) {
-  const Camera cam;
-  CameraReadings r;
-  for (int u = 0; u < static_cast<int>(cam.w); u += 2) {
-    double best = 0.0;
-    auto see = [&](const Person& p, double radius) {
-      double z = 0.0;
-      double left = 0.0;
-      eye_frame(robot, p, z, left);
-      if (z <= 0.0) return;
-      const double d = ray_depth(u + 0.5, z, left, radius);
-      if (d > 0.0 && d < 5.0 && (best == 0.0 || d < best)) best = d;
-    };
-    for (const Person& p : people)
-      see(p, kBodyRadius_m);
-    for (const Person& p : posts)
-      see(p, 0.1);
-    r.add_band(static_cast<float>(u), static_cast<float>(u + 1), static_cast<float>(best));
-  }
-  struct Box {
-    float lo, hi, depth;
-  };
-  std::vector<Box> boxes;
-  for (const Person& p : people) {
-    Box b{};
-    if (person_box(robot, p, rng, b.lo, b.hi, b.depth)) boxes.push_back(b);
-  }
-  for (const Box& b : boxes) {
-    bool hidden = false;
-    for (const Box& o : boxes)
-      if (occlude_boxes && o.depth < b.depth - 0.3F && o.lo <= b.hi && b.lo <= o.hi) hidden = true;
-    if (!hidden) r.add_box(b.lo, b.hi, b.depth, BoxKind::kPerson);
-  }
-  return r;
-}
+using test::kBodyRadius_m;
+using test::kFrame_s;
+using test::Person;
+using test::render;
 
 PersonTrackerConfig default_config() {
   return person_tracker_config_for(grid_config_for(config::kDefaultRobot));
@@ -378,7 +281,7 @@ TEST(PersonTracker, UpdateDoesNotAllocate) {
   EXPECT_GE(tr.confirmed_count(), 3U);
 }
 
-// --- the local map with exclude_people ----------------------------------------------------
+// --- the local map with track_people ----------------------------------------------------
 
 int occupied_within(const OccupancyGrid& g, double x_m, double y_m, double radius_m) {
   int n = 0;
@@ -396,9 +299,9 @@ struct WalkResult {
   std::uint32_t columns_cleared = 0;
 };
 
-WalkResult walk_through_map(bool exclude_people) {
+WalkResult walk_through_map(bool track_people) {
   LocalMapConfig cfg = local_map_config_for(config::kDefaultRobot, false, 0.0);
-  cfg.exclude_people = exclude_people;
+  cfg.track_people = track_people;
   auto map = std::make_unique<LocalMap>(cfg);
   std::mt19937 rng(13);
   const Person post{3.5, 1.6};
@@ -420,10 +323,10 @@ WalkResult walk_through_map(bool exclude_people) {
   return out;
 }
 
-// A walker crossing 2.5 m ahead: without exclude_people the grid marks the person where it
+// A walker crossing 2.5 m ahead: without track_people the grid marks the person where it
 // stands; with it, no cell near the person is occupied once the track is confirmed, none
 // is left on the path at the end, and a static post beside the path is still mapped.
-TEST(LocalMapPeople, WalkingPersonLeavesNoTrailWithExcludePeople) {
+TEST(LocalMapPeople, WalkingPersonLeavesNoTrailWithTrackPeople) {
   const WalkResult off = walk_through_map(false);
   const WalkResult on = walk_through_map(true);
   EXPECT_GT(off.occupied_at_person_after_confirm, 20);
@@ -435,9 +338,9 @@ TEST(LocalMapPeople, WalkingPersonLeavesNoTrailWithExcludePeople) {
   EXPECT_GT(on.columns_cleared, 100U);
 }
 
-TEST(LocalMapPeople, UpdateWithExcludePeopleDoesNotAllocate) {
+TEST(LocalMapPeople, UpdateWithTrackPeopleDoesNotAllocate) {
   LocalMapConfig cfg = local_map_config_for(config::kDefaultRobot, true, 0.0);
-  cfg.exclude_people = true;
+  cfg.track_people = true;
   auto map = std::make_unique<LocalMap>(cfg);
   std::vector<CameraReadings> frames;
   for (int k = 0; k < 20; ++k)
@@ -456,11 +359,11 @@ TEST(LocalMapPeople, UpdateWithExcludePeopleDoesNotAllocate) {
 namespace parallax::mapping {
 namespace {
 
-// exclude_people off (the default): a frame whose boxes are marked as people builds the very
+// track_people off (the default): a frame whose boxes are marked as people builds the very
 // grid the same frame without kinds builds, cell for cell.
 TEST(LocalMapPeople, DefaultIgnoresBoxKinds) {
   const LocalMapConfig cfg = local_map_config_for(config::kDefaultRobot, true, 0.0);
-  ASSERT_FALSE(cfg.exclude_people);
+  ASSERT_FALSE(cfg.track_people);
   auto with_kinds = std::make_unique<LocalMap>(cfg);
   auto without = std::make_unique<LocalMap>(cfg);
   for (int k = 0; k < 10; ++k) {

@@ -69,7 +69,7 @@ Frame fused_frame() {
 }
 
 // Each box carries its detection's kind: the person class becomes kPerson, box and pillar
-// kObstacle (the grid takes both alike; the local map's exclude_people tells them apart).
+// kObstacle (the grid takes both alike; the local map's track_people tells them apart).
 TEST(CameraReadings, BoxesCarryThePersonKind) {
   Frame f = fused_frame();
   f.depth.boxes[1] = measured(3.0F);

@@ -1,0 +1,78 @@
+// Where the tracked people will be over the shield's horizon: each live track of the person
+// tracker (confirmed, or seen this frame) rolled forward under its constant-velocity model
+// to every rollout sample time of the action shield, with its position uncertainty turned
+// into a wider reach. The shield (mapping::shield_actions with a forecast) then tests each
+// sample of each candidate action against the people where they will be at that sample's
+// time, not only against the static cells where they were (docs/person-tracker.md,
+// "Prediction and the time-indexed shield").
+//
+// Contact with person i at sample s (time s·horizon/steps from the frame):
+//   d_s < reach_i(s)  and  d_s < d_0,i
+// where d_s is the distance from the sampled robot centre to person i's predicted centre,
+// d_0,i the distance from the robot's start pose to person i's centre now, and
+//   reach_i(s) = footprint_radius_m + person_radius_m + margin_m   (the tracker's radius)
+//                + min(sigma_scale · σ_i(s), max_inflation_m),
+// σ_i(s) the predicted position sigma (square root of the larger eigenvalue). The second
+// condition is the grid shield's contact_only_when_closer, per person and in time: an
+// action is refused for a person only when it brings the robot nearer to where that person
+// will be than the robot is to them now, so a robot a walker is closing on may still
+// step aside, and one standing between two people is not frozen by both.
+//
+// Frames and units: the odometry frame (the tracker's), metres, seconds. Fixed capacity
+// (kMaxTracks × kMaxShieldSteps predictions); no allocation, no exceptions.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "firmware/control/action_shield.hpp"
+#include "firmware/mapping/person_tracker.hpp"
+
+namespace parallax::mapping {
+
+struct PeopleForecastConfig {
+  double margin_m = 0.05;         // clearance kept beyond robot + person
+  double sigma_scale = 1.0;       // reach grows by this many position sigmas ...
+  double max_inflation_m = 0.30;  // ... up to this much
+  // Tracks farther than this from the robot (m) are left out: they cannot reach it within
+  // the horizon (2.5 m/s walking plus the robot's speed, over 1 s, is well inside).
+  double max_range_m = 5.0;
+};
+
+// One person's forecast.
+struct PersonForecast {
+  std::uint32_t track_id = 0;
+  double start_distance_m = 0.0;  // d_0: robot start pose to the person now
+  std::array<double, control::kMaxShieldSteps + 1> x_m{};  // [s]: predicted centre at sample s
+  std::array<double, control::kMaxShieldSteps + 1> y_m{};
+  std::array<double, control::kMaxShieldSteps + 1> reach_m{};  // reach_i(s)
+};
+
+class PeopleForecast {
+ public:
+  explicit PeopleForecast(const PeopleForecastConfig& c = {}) : cfg_(c) {}
+
+  // Rolls the tracker's live tracks forward to the shield's samples (c.horizon_s over
+  // c.rollout_steps) from the tracker's last frame, seen from the robot at `robot`; the
+  // reach uses c.footprint_radius_m. A non-finite pose or config forecasts nobody.
+  void update(const PersonTracker& tracker, const GridPose& robot, const control::ShieldConfig& c);
+  void clear() { count_ = 0; }
+
+  // True when a robot centred at (x_m, y_m) at rollout sample `step` (1-based) touches a
+  // forecast person (the rule in the header comment). Steps outside 1..steps: false.
+  [[nodiscard]] bool touches(double x_m, double y_m, int step) const;
+
+  [[nodiscard]] std::size_t size() const { return count_; }
+  [[nodiscard]] const PersonForecast& person(std::size_t i) const { return people_[i]; }
+  [[nodiscard]] int steps() const { return steps_; }
+  [[nodiscard]] const PeopleForecastConfig& config() const { return cfg_; }
+
+ private:
+  PeopleForecastConfig cfg_;
+  std::array<PersonForecast, kMaxTracks> people_{};
+  std::size_t count_ = 0;
+  int steps_ = 0;
+};
+
+}  // namespace parallax::mapping

@@ -1,0 +1,28 @@
+// The tracked people in the policy's five sectors. With LocalMapConfig::track_people the
+// people are kept out of the static grid (a walker would leave a trail of occupied cells
+// there), so the sectors the policy sees are the grid's plus the people where the tracker
+// holds them now, also those who left the camera's view (they coast, docs/person-tracker.md).
+//
+// A person is a disc of the tracker's person_radius_m at its track's position: its range is the
+// distance from the axle centre to the disc's near edge (never below 0), and it counts in
+// every sector its disc overlaps in bearing (the grid's cells count in the one sector of
+// their centre; a person is larger than a cell). Live tracks only: confirmed, or seen this
+// frame (a new person is in the sectors from its first detection, as it was in the grid),
+// and at least min_speed_mps fast (the local map leaves people standing still in the grid).
+//
+// Frames and units: the odometry frame, metres, radians (the grid's sector edges, sector
+// 0 left). No allocation.
+#pragma once
+
+#include "firmware/mapping/occupancy_grid.hpp"
+#include "firmware/mapping/person_tracker.hpp"
+
+namespace parallax::mapping {
+
+// `sectors` with the people of `tracker` seen from `robot` (edges and range as the grid's
+// `cfg`). A pose or a track that is not finite adds nothing.
+void add_people_to_sectors(SectorRanges& sectors, const PersonTracker& tracker,
+                           const GridPose& robot, const GridConfig& cfg,
+                           double min_speed_mps = 0.0);
+
+}  // namespace parallax::mapping
