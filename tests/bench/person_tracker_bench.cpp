@@ -10,6 +10,11 @@
 //   BM_LocalMapPeople/F     the same frames with 4 walkers through mapping::LocalMap::update
 //                           (the firmware's local_map_config_for, subgoal on, goal 4 m ahead)
 //                           with track_people F (0: the default path, 1: tracker + masks).
+//   BM_PeopleShield/N       what tracking people adds per frame: the tracker's update with N
+//                           walkers (1, 4, 8, 16), the forecast (PeopleForecast::update) and
+//                           the grid shield with it (mapping::shield_actions, the firmware's
+//                           grid_shield_config, the robot at 0.3 m/s); the local map's grid
+//                           update is not in it (BM_LocalMapPeople has it).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -18,7 +23,10 @@
 #include <vector>
 
 #include "firmware/config/robot_params.hpp"
+#include "firmware/control/robot_configs.hpp"
+#include "firmware/mapping/grid_shield.hpp"
 #include "firmware/mapping/local_map.hpp"
+#include "firmware/mapping/people_forecast.hpp"
 #include "firmware/mapping/person_tracker.hpp"
 
 namespace {
@@ -128,6 +136,34 @@ void BM_LocalMapPeople(benchmark::State& state) {
   state.counters["occupied_cells"] = static_cast<double>(map->grid().occupied_cells());
 }
 BENCHMARK(BM_LocalMapPeople)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+void BM_PeopleShield(benchmark::State& state) {
+  const std::vector<pm::CameraReadings> fs = frames(static_cast<int>(state.range(0)));
+  auto tr = std::make_unique<pm::PersonTracker>(
+      pm::person_tracker_config_for(pm::grid_config_for(pc::kDefaultRobot)));
+  auto grid = std::make_unique<pm::OccupancyGrid>(pm::grid_config_for(pc::kDefaultRobot));
+  pm::PeopleForecast forecast;
+  const parallax::control::ShieldConfig sc =
+      parallax::control::with_robot(parallax::control::grid_shield_config(), pc::kDefaultRobot);
+  const parallax::control::ActionConfig ac =
+      parallax::control::with_robot(parallax::control::ActionConfig{}, pc::kDefaultRobot);
+  const std::array<float, parallax::control::kActions> q{};
+  const pm::GridPose robot{0.0, 0.0, 0.0};
+  grid->begin_frame();
+  grid->integrate(robot, 0.0);
+  long k = 0;
+  for (int i = 0; i < kFrames; ++i, ++k)
+    tr->update(fs[static_cast<std::size_t>(i)], robot, static_cast<double>(k) * kFrame_s);
+  for (auto _ : state) {
+    tr->update(fs[static_cast<std::size_t>(k % kFrames)], robot, static_cast<double>(k) * kFrame_s);
+    forecast.update(*tr, robot, sc);
+    benchmark::DoNotOptimize(
+        pm::shield_actions(*grid, {0.0, 0.0, 0.0}, 0.0, 0.3, ac, sc, q, nullptr, 0.0, &forecast));
+    ++k;
+  }
+  state.counters["forecast"] = static_cast<double>(forecast.size());
+}
+BENCHMARK(BM_PeopleShield)->Arg(1)->Arg(4)->Arg(8)->Arg(16)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
