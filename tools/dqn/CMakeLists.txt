@@ -6,6 +6,7 @@ add_library(parallax_dqn_env STATIC
   observation.cpp
   env.cpp
   baselines.cpp
+  vo_controller.cpp
   evaluate.cpp
   plots.cpp
   rendered_observation.cpp

@@ -18,6 +18,7 @@
 #include "tools/dqn/plots.hpp"
 #include "tools/dqn/rendered_observation.hpp"
 #include "tools/dqn/trainer.hpp"
+#include "tools/dqn/vo_controller.hpp"
 
 namespace {
 
@@ -458,7 +459,9 @@ void declare_eval_options(CLI::App& app, EvalOptions& o) {
   cli::value(app, "--worlds", o.worlds,
              "evaluation worlds (random:A-B | crowd:A-B | clutter:A-B | paper6x6 | ...)",
              {.metavar = "SPEC"});
-  cli::choice(app, "--controller", o.controller, {"dqn", "apf", "dwa"}, "controller");
+  cli::choice(app, "--controller", o.controller, {"dqn", "apf", "dwa", "vo"},
+              "controller (vo: velocity obstacles on the grid and the tracked people; needs --grid "
+              "--people)");
   cli::value(app, "--model", o.model, "policy file (--controller dqn)", {.metavar = "FILE"});
   cli::flag(app, "--memory", o.memory, "with the sector memory (default: as the policy file says)");
   cli::flag(app, "--no-shield", o.no_shield,
@@ -617,6 +620,11 @@ std::string make_controller(const EvalOptions& o, const CLI::App& app, EnvConfig
   }
   if (o.controller == "dwa") {
     c = std::make_unique<DwaController>(o.dwa);
+    return {};
+  }
+  if (o.controller == "vo") {
+    if (!cfg.use_grid || !cfg.track_people) return "--controller vo needs --grid --people";
+    c = std::make_unique<VoController>();
     return {};
   }
   static std::array<std::uint8_t, control::kPolicyFileBytes + 1> buf{};
