@@ -459,9 +459,9 @@ void declare_eval_options(CLI::App& app, EvalOptions& o) {
   cli::value(app, "--worlds", o.worlds,
              "evaluation worlds (random:A-B | crowd:A-B | clutter:A-B | paper6x6 | ...)",
              {.metavar = "SPEC"});
-  cli::choice(app, "--controller", o.controller, {"dqn", "apf", "dwa", "vo"},
+  cli::choice(app, "--controller", o.controller, {"dqn", "apf", "dwa", "vo", "vo-oracle"},
               "controller (vo: velocity obstacles on the grid and the tracked people; needs --grid "
-              "--people)");
+              "--people; vo-oracle: the same with every walker's true future, an upper bound)");
   cli::value(app, "--model", o.model, "policy file (--controller dqn)", {.metavar = "FILE"});
   cli::flag(app, "--memory", o.memory, "with the sector memory (default: as the policy file says)");
   cli::flag(app, "--no-shield", o.no_shield,
@@ -622,9 +622,9 @@ std::string make_controller(const EvalOptions& o, const CLI::App& app, EnvConfig
     c = std::make_unique<DwaController>(o.dwa);
     return {};
   }
-  if (o.controller == "vo") {
+  if (o.controller == "vo" || o.controller == "vo-oracle") {
     if (!cfg.use_grid || !cfg.track_people) return "--controller vo needs --grid --people";
-    c = std::make_unique<VoController>();
+    c = std::make_unique<VoController>(VoConfig{.oracle = o.controller == "vo-oracle"});
     return {};
   }
   static std::array<std::uint8_t, control::kPolicyFileBytes + 1> buf{};

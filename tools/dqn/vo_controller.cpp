@@ -4,8 +4,10 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "firmware/mapping/local_map.hpp"
+#include "sim_hal/world/footprint.hpp"
 
 namespace parallax::dqn {
 namespace {
@@ -55,6 +57,16 @@ control::BodyVelocity VoController::act(const NavEnv& env) {
                                              std::min(sigma_of(p.cov_m2), c_.max_inflation_m);
     }
   }
+  // The oracle's people: every person's footprints at each step's time.
+  std::array<std::vector<sim::Footprint>, kMaxSteps + 1> truth;
+  if (c_.oracle) {
+    n = 0;
+    for (int s = 1; s <= steps; ++s) {
+      for (sim::Footprint& f : sim::robot_level_footprints(env.world(), env.time_s() + s * h, {},
+                                                           sim::Movers::kInclude))
+        if (f.kind == sim::ObstacleKind::kPerson) truth[static_cast<std::size_t>(s)].push_back(f);
+    }
+  }
   const double tx = map->view().target_x_m;
   const double ty = map->view().target_y_m;
   double best = -std::numeric_limits<double>::infinity();
@@ -75,6 +87,8 @@ control::BodyVelocity VoController::act(const NavEnv& env) {
         th += w * h;
         const double cap = radius + c_.clearance_cap_m;
         clear = std::min(clear, map->grid().nearest_occupied_m(x, y, cap) - radius);
+        for (const sim::Footprint& f : truth[static_cast<std::size_t>(s)])
+          clear = std::min(clear, sim::signed_distance_m(f, {x, y}) - radius);
         for (std::size_t k = 0; k < n; ++k) {
           const auto si = static_cast<std::size_t>(s);
           clear = std::min(

@@ -8,7 +8,8 @@
 // the local map's target (the subgoal or the goal), clearance (capped) and speed wins; with
 // none, the robot turns in place towards the target. One-sided, non-reciprocal (the robot
 // does not assume that people yield): the ORCA-style baseline of the people-tracking
-// evaluation (docs/person-tracker.md).
+// evaluation (docs/person-tracker.md). With VoConfig::oracle it sees every person's true
+// future instead: what perfect 360° perception and prediction would allow this robot.
 #pragma once
 
 #include "tools/dqn/baselines.hpp"
@@ -26,6 +27,10 @@ struct VoConfig {
   double clearance_cap_m = 0.6;
   double admit_clearance_m = 0.05;  // beyond the footprint (and the person's radius)
   double max_inflation_m = 0.3;     // a person's reach grows by its sigma up to this much
+  // An upper bound, not a controller: the people are the simulator's, at their true
+  // positions at each step's time (every walker, seen or not, and its future exactly as it
+  // will walk: a blind walker's polyline), instead of the tracker's forecast.
+  bool oracle = false;
 };
 
 class VoController final : public Controller {
@@ -33,7 +38,7 @@ class VoController final : public Controller {
   explicit VoController(VoConfig c = {}) : c_(c) {}
   // Needs the env's local map with people (use_grid and track_people).
   control::BodyVelocity act(const NavEnv& env) override;
-  [[nodiscard]] std::string name() const override { return "vo"; }
+  [[nodiscard]] std::string name() const override { return c_.oracle ? "vo-oracle" : "vo"; }
 
  private:
   VoConfig c_;
