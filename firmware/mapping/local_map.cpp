@@ -32,6 +32,13 @@ PersonTrackerConfig tracker_on_grid_camera(const LocalMapConfig& c) {
   return t;
 }
 
+// The forecast takes the people the local map keeps out of the grid.
+PeopleForecastConfig forecast_config(const LocalMapConfig& c) {
+  PeopleForecastConfig f = c.people;
+  f.min_speed_mps = c.walking_min_speed_mps;
+  return f;
+}
+
 }  // namespace
 
 LocalMap::LocalMap(const LocalMapConfig& c)
@@ -39,7 +46,7 @@ LocalMap::LocalMap(const LocalMapConfig& c)
       grid_(c.grid),
       planner_(c.planner),
       tracker_(tracker_on_grid_camera(c)),
-      forecast_(c.people) {}
+      forecast_(forecast_config(c)) {}
 
 const PeopleForecast* LocalMap::forecast_people(const GridPose& robot,
                                                 const control::ShieldConfig& c) {
@@ -56,7 +63,7 @@ void LocalMap::reset() {
 }
 
 bool LocalMap::walking(const PersonSpan& p) const {
-  return p.speed_mps >= cfg_.walking_min_speed_mps;
+  return p.speed_mps >= cfg_.walking_min_speed_mps;  // spans are of confirmed tracks
 }
 
 void LocalMap::add_readings_without_people(const CameraReadings& readings) {

@@ -31,7 +31,7 @@ void PeopleForecast::update(const PersonTracker& tracker, const GridPose& robot,
   const double base = c.footprint_radius_m + tracker.config().person_radius_m + cfg_.margin_m;
   for (const Track& t : tracker.tracks()) {
     if (count_ >= people_.size()) break;
-    if (!t.confirmed() && !t.seen) continue;
+    if (!t.walking(cfg_.min_speed_mps)) continue;
     if (!finite(t.x_m()) || !finite(t.y_m())) continue;
     const double d0 = std::hypot(t.x_m() - robot.x_m, t.y_m() - robot.y_m);
     if (!(d0 <= cfg_.max_range_m)) continue;

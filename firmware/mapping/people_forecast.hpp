@@ -1,6 +1,7 @@
-// Where the tracked people will be over the shield's horizon: each live track of the person
-// tracker (confirmed, or seen this frame) rolled forward under its constant-velocity model
-// to every rollout sample time of the action shield, with its position uncertainty turned
+// Where the tracked people will be over the shield's horizon: each walking track of the
+// person tracker (Track::walking: confirmed, at least min_speed_mps fast; new and standing
+// people are in the grid, which the shield tests anyway) rolled forward under its constant-velocity
+// model to every rollout sample time of the action shield, with its position uncertainty turned
 // into a wider reach. The shield (mapping::shield_actions with a forecast) then tests each
 // sample of each candidate action against the people where they will be at that sample's
 // time, not only against the static cells where they were (docs/person-tracker.md,
@@ -38,6 +39,7 @@ struct PeopleForecastConfig {
   // Tracks farther than this from the robot (m) are left out: they cannot reach it within
   // the horizon (2.5 m/s walking plus the robot's speed, over 1 s, is well inside).
   double max_range_m = 5.0;
+  double min_speed_mps = 0.3;  // LocalMapConfig::walking_min_speed_mps (the local map sets it)
 };
 
 // One person's forecast.

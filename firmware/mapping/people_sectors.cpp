@@ -13,8 +13,7 @@ void add_people_to_sectors(SectorRanges& sectors, const PersonTracker& tracker,
   const double r = tracker.config().person_radius_m;  // sanitized: finite, > 0
   const auto& edges = cfg.sector_edges_rad;
   for (const Track& t : tracker.tracks()) {
-    if (!t.confirmed() && !t.seen) continue;
-    if (!(std::hypot(t.vx_mps(), t.vy_mps()) >= min_speed_mps)) continue;
+    if (!t.walking(min_speed_mps)) continue;
     const double dx = t.x_m() - robot.x_m;
     const double dy = t.y_m() - robot.y_m;
     const double d = std::hypot(dx, dy);

@@ -6,9 +6,9 @@
 // A person is a disc of the tracker's person_radius_m at its track's position: its range is the
 // distance from the axle centre to the disc's near edge (never below 0), and it counts in
 // every sector its disc overlaps in bearing (the grid's cells count in the one sector of
-// their centre; a person is larger than a cell). Live tracks only: confirmed, or seen this
-// frame (a new person is in the sectors from its first detection, as it was in the grid),
-// and at least min_speed_mps fast (the local map leaves people standing still in the grid).
+// their centre; a person is larger than a cell). Walking tracks only (Track::walking:
+// confirmed, at least min_speed_mps fast): the local map leaves new and standing people in
+// the grid.
 //
 // Frames and units: the odometry frame, metres, radians (the grid's sector edges, sector
 // 0 left). No allocation.

@@ -30,6 +30,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -110,6 +111,13 @@ struct Track {
   [[nodiscard]] double vy_mps() const { return x(3); }
   [[nodiscard]] double position_sigma_m() const;  // sqrt of the larger eigenvalue
   [[nodiscard]] bool confirmed() const { return status == TrackStatus::kConfirmed; }
+  [[nodiscard]] double speed_mps() const { return std::hypot(x(2), x(3)); }
+  // A walking person: confirmed, at least min_speed_mps fast. The local map keeps walking
+  // people out of the grid and in its sectors and the shield's forecast; people standing
+  // still are obstacles in the grid like any other.
+  [[nodiscard]] bool walking(double min_speed_mps) const {
+    return confirmed() && speed_mps() >= min_speed_mps;
+  }
 };
 
 // A track rolled forward without measurements (PersonTracker::predict).

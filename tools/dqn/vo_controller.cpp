@@ -47,7 +47,7 @@ control::BodyVelocity VoController::act(const NavEnv& env) {
   std::array<Future, mapping::kMaxTracks> people{};
   std::size_t n = 0;
   for (const mapping::Track& t : tracker.tracks()) {
-    if ((!t.confirmed() && !t.seen) || n >= people.size()) continue;
+    if (!t.walking(map->config().walking_min_speed_mps) || n >= people.size()) continue;
     Future& f = people[n++];
     for (int s = 0; s <= steps; ++s) {
       const mapping::TrackPrediction p = tracker.predict(t, s * h);

@@ -122,7 +122,7 @@ TEST(PeopleForecast, RollsTheTrackForwardWithGrowingReach) {
 // Bad input: a NaN pose forecasts nobody (and touches nothing); steps outside the rollout
 // touch nothing; without track_people there is no forecast.
 TEST(PeopleForecast, BadInputForecastsNobody) {
-  auto map = watch_walker({1.5, 0.0}, 0.0, 0.0);
+  auto map = watch_walker({1.5, 0.0}, 0.0, -0.8);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const PeopleForecast* f = map->forecast_people({nan, 0.0, 0.0}, shield());
   ASSERT_NE(f, nullptr);
@@ -130,9 +130,9 @@ TEST(PeopleForecast, BadInputForecastsNobody) {
   EXPECT_FALSE(f->touches(1.5, 0.0, 1));
   f = map->forecast_people({0.0, 0.0, 0.0}, shield());
   ASSERT_EQ(f->size(), 1U);
-  EXPECT_TRUE(f->touches(1.4, 0.0, 1));
-  EXPECT_FALSE(f->touches(1.4, 0.0, 0));
-  EXPECT_FALSE(f->touches(1.4, 0.0, f->steps() + 1));
+  EXPECT_TRUE(f->touches(1.4, -0.08, 1));
+  EXPECT_FALSE(f->touches(1.4, -0.08, 0));
+  EXPECT_FALSE(f->touches(1.4, -0.08, f->steps() + 1));
 
   auto plain = std::make_unique<LocalMap>(local_map_config_for(config::kDefaultRobot, false, 0.06));
   EXPECT_EQ(plain->forecast_people({0.0, 0.0, 0.0}, shield()), nullptr);
@@ -160,7 +160,7 @@ TEST(PeopleSectors, WalkingPersonIsInTheSectorsItOverlaps) {
 }
 
 // A person standing still is an obstacle in the grid, a walker is not (it would leave a
-// trail of cells); both are tracked.
+// trail of cells); both are tracked, only the walker is forecast.
 TEST(PeopleSectors, StandingPersonStaysInTheGrid) {
   auto standing = watch_walker({2.0, 0.0}, 0.0, 0.0);
   auto walking = watch_walker({2.0, 0.0}, 0.0, -0.8);
@@ -170,6 +170,8 @@ TEST(PeopleSectors, StandingPersonStaysInTheGrid) {
   // velocity is still noisy just after confirmation), the walker's from confirmation on.
   EXPECT_LE(standing->counters().person_boxes_excluded, 2U);
   EXPECT_GE(walking->counters().person_boxes_excluded, 10U);
+  EXPECT_EQ(standing->forecast_people({0.0, 0.0, 0.0}, shield())->size(), 0U);
+  EXPECT_EQ(walking->forecast_people({0.0, 0.0, 0.0}, shield())->size(), 1U);
 }
 
 TEST(PeopleShield, ForecastAndShieldDoNotAllocate) {
