@@ -21,7 +21,7 @@ static_assert(channels::kDecisionPeople >= mapping::kMaxTracks,
 
 // The tracker's live tracks into the decision (people_tracked false when it does not run).
 void publish_people(const mapping::LocalMap* map, channels::Decision& d) {
-  d.people_tracked = map != nullptr && map->config().exclude_people;
+  d.people_tracked = map != nullptr && map->config().track_people;
   d.people_kept = 0;
   if (!d.people_tracked) return;
   for (const mapping::Track& t : map->tracker().tracks()) {

@@ -70,7 +70,7 @@ const hal::BoardConfig kBoard{};
 const exec::SafetyConfig kSafety{};
 constexpr control::ShieldConfig kShield = control::deployed_shield_config();
 
-const std::array<Param, 40> kTable = {{
+const std::array<Param, 41> kTable = {{
     {.key = "profile",
      .kind = K::kChoice,
      .metavar = "NAME",

@@ -280,7 +280,7 @@ TEST_F(PerceptionFixture, DecisionCarriesTheTrackerTracksOnlyWhenPeopleAreTracke
     pc.start = {0.5, 0.5, 0.0};
     pc.use_grid = true;
     pc.use_memory = false;
-    pc.map.exclude_people = people;
+    pc.map.track_people = people;
     exec::DoubleBuffer<Decision> out;
     auto task = std::make_unique<PerceptionTask>(pc, clock_, clock_, camera_, out, health_, pose_);
     const auto e = task->init(model_, calibration_, grid_policy);
