@@ -12,6 +12,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -189,6 +190,46 @@ TEST(HilMission, ReactiveWalkersWalkedPathsAreInTheTrajectory) {
   ASSERT_GT(decisions.size(), 30U);
   for (const json& d : decisions)
     EXPECT_FALSE(d.contains("people")) << d.dump();
+}
+
+// The same world with the firmware's person tracker (--people on): every decision line
+// carries "people", and the tracker follows a walker: a confirmed, walking track within
+// 0.5 m of where a walker truly was at that decision's time (the odometry frame is the
+// world frame up to drift), with nothing allocated after init.
+TEST(HilMission, TrackedPeopleFollowTheWalkersInTheTelemetry) {
+  if (!real_firmware()) GTEST_SKIP() << "the person tracker needs parallax-fw";
+  const MissionRun r =
+      mission("walkers_people",
+              "--world random:9002,moving=2,walkers=reactive --timeout-s 6 "
+              "--save-every 0 --channel " +
+                  channel("p") + " --fw-arg --policy --fw-arg " + PARALLAX_MODELS_DIR +
+                  "/policy_dqn_grid.pxpl --fw-arg --people --fw-arg on");
+  ASSERT_TRUE(r.report.is_object()) << "no report; see " << r.dir << ".txt";
+  EXPECT_EQ(r.report["heap_allocs_after_init"], 0);
+  EXPECT_EQ(r.report["deadline_misses"], 0);
+  std::ifstream tf(r.dir + "/trajectory.json");
+  const json traj = json::parse(tf, nullptr, false);
+  ASSERT_TRUE(traj.is_object() && traj.contains("walkers"));
+  const std::vector<json> decisions = decision_lines(r.dir);
+  ASSERT_GT(decisions.size(), 30U);
+  int followed = 0;
+  for (const json& d : decisions) {
+    ASSERT_TRUE(d.contains("people") && d["people"].is_array()) << d.dump();
+    const double t = d["t"].get<double>();
+    for (const json& p : d["people"]) {
+      const double speed = std::hypot(p["vx"].get<double>(), p["vy"].get<double>());
+      if (!p["confirmed"].get<bool>() || speed < 0.3 || p["sigma"].get<double>() > 0.5) continue;
+      for (const json& w : traj["walkers"]) {
+        const auto k = static_cast<std::size_t>(std::lround(t / w["step_s"].get<double>()));
+        if (k >= w["poses"].size()) continue;
+        const json& q = w["poses"][k];
+        if (std::hypot(q[0].get<double>() - p["x"].get<double>(),
+                       q[1].get<double>() - p["y"].get<double>()) < 0.5)
+          ++followed;
+      }
+    }
+  }
+  EXPECT_GT(followed, 10) << "decisions with a walking track on a walker";
 }
 
 TEST_F(HilPaper6x6, FirmwareMissesNoDeadlineAndAllocatesNothingAfterInit) {
