@@ -82,12 +82,7 @@ control::BodyVelocity ApfController::act(const NavEnv& env) {
 control::BodyVelocity DwaController::act(const NavEnv& env) {
   const Decoded d = decode(env);
   const EnvConfig& cfg = env.config();
-  const double dt = cfg.actions.decision_period_s;
-  const double vmax = cfg.robot.limits.max_linear_m_s;
   const double wmax = cfg.robot.limits.max_angular_rad_s;
-  const double dv = cfg.robot.limits.max_linear_accel_m_s2 * dt;
-  const double dw = cfg.robot.limits.max_angular_accel_rad_s2 * dt;
-  const control::BodyVelocity cur = env.velocity();
   // Obstacle points in the body frame, only real readings: each sector reading becomes an
   // arc of kArc points across the sector's bearing span (the reading may be anywhere in
   // it), at range d from the robot centre (memory sectors) or depth d from the eye
@@ -118,42 +113,27 @@ control::BodyVelocity DwaController::act(const NavEnv& env) {
                                      d.d_m[k] * std::tan(th));
     }
   }
-  const Eigen::Vector2d goal(d.goal_m * std::cos(d.heading_rad),
-                             d.goal_m * std::sin(d.heading_rad));
-  double best = -std::numeric_limits<double>::infinity();
-  control::BodyVelocity pick{0.0, d.heading_rad > 0 ? wmax : -wmax};
   const double radius = cfg.robot.chassis.footprint_radius_m;
-  for (int i = 0; i < c_.v_samples; ++i) {
-    const double v =
-        std::clamp(cur.v_m_s - dv + 2 * dv * i / std::max(c_.v_samples - 1, 1), 0.0, vmax);
-    for (int j = 0; j < c_.w_samples; ++j) {
-      const double w = std::clamp(cur.omega_rad_s - dw + 2 * dw * j / std::max(c_.w_samples - 1, 1),
-                                  -wmax, wmax);
-      double x = 0, y = 0, th = 0, clear = c_.clearance_cap_m;
-      const int steps = 10;
-      const double h = c_.horizon_s / steps;
-      for (int s = 0; s < steps; ++s) {
-        x += v * h * std::cos(th + 0.5 * w * h);
-        y += v * h * std::sin(th + 0.5 * w * h);
-        th += w * h;
-        for (std::size_t k = 0; k < pts.size(); ++k) {
-          if (!real[k]) continue;
-          clear = std::min(clear, (pts[k] - Eigen::Vector2d(x, y)).norm() - radius);
-        }
-      }
-      if (clear <= 0.02) continue;  // inadmissible: would hit a reading
-      const double to_goal = std::atan2(goal.y() - y, goal.x() - x) - th;
-      const double head = 1.0 - std::fabs(std::remainder(to_goal, 2 * M_PI)) / M_PI;
-      const double score = c_.heading_weight * head +
-                           c_.clearance_weight * clear / c_.clearance_cap_m +
-                           c_.speed_weight * v / vmax;
-      if (score > best) {
-        best = score;
-        pick = {v, w};
+  // The arc in the body frame against the points: the clearance reached over horizon_s.
+  auto rollout = [&](double v, double w) {
+    WindowRollout r{c_.clearance_cap_m, 0.0, 0.0, 0.0};
+    const int steps = 10;
+    const double h = c_.horizon_s / steps;
+    for (int s = 0; s < steps; ++s) {
+      r.x_m += v * h * std::cos(r.yaw_rad + 0.5 * w * h);
+      r.y_m += v * h * std::sin(r.yaw_rad + 0.5 * w * h);
+      r.yaw_rad += w * h;
+      for (std::size_t k = 0; k < pts.size(); ++k) {
+        if (!real[k]) continue;
+        r.clearance_m =
+            std::min(r.clearance_m, (pts[k] - Eigen::Vector2d(r.x_m, r.y_m)).norm() - radius);
       }
     }
-  }
-  return pick;
+    return r;
+  };
+  return best_in_window(env, c_, 0.02, d.goal_m * std::cos(d.heading_rad),
+                        d.goal_m * std::sin(d.heading_rad), rollout,
+                        {0.0, d.heading_rad > 0 ? wmax : -wmax});
 }
 
 }  // namespace parallax::dqn

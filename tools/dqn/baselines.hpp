@@ -8,6 +8,9 @@
 //                  speed (Fox et al. 1997 weights form).
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -64,6 +67,25 @@ struct DwaConfig {
   double clearance_cap_m = 0.6;
 };
 
+// One dynamic-window sample after its rollout: its clearance (m beyond the footprint,
+// capped) and its end pose, in the frame of the goal given to best_in_window.
+struct WindowRollout {
+  double clearance_m = 0.0;
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double yaw_rad = 0.0;
+};
+
+// The dynamic window's best (v, ω): c.v_samples × c.w_samples samples reachable within one
+// decision under the robot's limits, each rolled out by `rollout` (a sample whose clearance
+// is at most admit_m is inadmissible), scored heading to (goal_x_m, goal_y_m) from the end
+// pose + clearance (capped at c.clearance_cap_m) + speed with c's weights. `fallback` when
+// none is admissible. The DWA and VO baselines differ only in their rollouts.
+template <class Rollout>
+control::BodyVelocity best_in_window(const NavEnv& env, const DwaConfig& c, double admit_m,
+                                     double goal_x_m, double goal_y_m, Rollout&& rollout,
+                                     control::BodyVelocity fallback);
+
 class DwaController final : public Controller {
  public:
   explicit DwaController(DwaConfig c = {}) : c_(c) {}
@@ -76,5 +98,40 @@ class DwaController final : public Controller {
 
 // Bearing (rad, CCW positive) of sector k's centre column.
 double sector_bearing_rad(std::size_t k, const EnvConfig& cfg);
+
+template <class Rollout>
+control::BodyVelocity best_in_window(const NavEnv& env, const DwaConfig& c, double admit_m,
+                                     double goal_x_m, double goal_y_m, Rollout&& rollout,
+                                     control::BodyVelocity fallback) {
+  const EnvConfig& cfg = env.config();
+  const double dt = cfg.actions.decision_period_s;
+  const double vmax = cfg.robot.limits.max_linear_m_s;
+  const double wmax = cfg.robot.limits.max_angular_rad_s;
+  const double dv = cfg.robot.limits.max_linear_accel_m_s2 * dt;
+  const double dw = cfg.robot.limits.max_angular_accel_rad_s2 * dt;
+  const control::BodyVelocity cur = env.velocity();
+  double best = -std::numeric_limits<double>::infinity();
+  control::BodyVelocity pick = fallback;
+  for (int i = 0; i < c.v_samples; ++i) {
+    const double v =
+        std::clamp(cur.v_m_s - dv + 2 * dv * i / std::max(c.v_samples - 1, 1), 0.0, vmax);
+    for (int j = 0; j < c.w_samples; ++j) {
+      const double w =
+          std::clamp(cur.omega_rad_s - dw + 2 * dw * j / std::max(c.w_samples - 1, 1), -wmax, wmax);
+      const WindowRollout r = rollout(v, w);
+      if (r.clearance_m <= admit_m) continue;
+      const double to_goal = std::atan2(goal_y_m - r.y_m, goal_x_m - r.x_m) - r.yaw_rad;
+      const double head = 1.0 - std::fabs(std::remainder(to_goal, 2 * M_PI)) / M_PI;
+      const double score = c.heading_weight * head +
+                           c.clearance_weight * r.clearance_m / c.clearance_cap_m +
+                           c.speed_weight * v / vmax;
+      if (score > best) {
+        best = score;
+        pick = {v, w};
+      }
+    }
+  }
+  return pick;
+}
 
 }  // namespace parallax::dqn

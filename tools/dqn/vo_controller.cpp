@@ -27,17 +27,12 @@ control::BodyVelocity VoController::act(const NavEnv& env) {
   const EnvConfig& cfg = env.config();
   const mapping::LocalMap* map = env.local_map();
   const double wmax = cfg.robot.limits.max_angular_rad_s;
-  const double toward = env.heading_error_rad() > 0 ? wmax : -wmax;
-  if (map == nullptr) return {0.0, toward};
-  const double dt = cfg.actions.decision_period_s;
-  const double vmax = cfg.robot.limits.max_linear_m_s;
-  const double dv = cfg.robot.limits.max_linear_accel_m_s2 * dt;
-  const double dw = cfg.robot.limits.max_angular_accel_rad_s2 * dt;
-  const control::BodyVelocity cur = env.velocity();
+  const control::BodyVelocity turn{0.0, env.heading_error_rad() > 0 ? wmax : -wmax};
+  if (map == nullptr) return turn;
   const control::Pose2& pose = env.pose();
   const double radius = cfg.robot.chassis.footprint_radius_m;
   const int steps = std::clamp(c_.steps, 1, kMaxSteps);
-  const double h = c_.horizon_s / steps;
+  const double h = c_.window.horizon_s / steps;
 
   // The people where they will be at each step: centre and reach (robot + person + sigma).
   const mapping::PersonTracker& tracker = map->tracker();
@@ -67,47 +62,27 @@ control::BodyVelocity VoController::act(const NavEnv& env) {
         if (f.kind == sim::ObstacleKind::kPerson) truth[static_cast<std::size_t>(s)].push_back(f);
     }
   }
-  const double tx = map->view().target_x_m;
-  const double ty = map->view().target_y_m;
-  double best = -std::numeric_limits<double>::infinity();
-  control::BodyVelocity pick{0.0, toward};
-  for (int i = 0; i < c_.v_samples; ++i) {
-    const double v =
-        std::clamp(cur.v_m_s - dv + 2 * dv * i / std::max(c_.v_samples - 1, 1), 0.0, vmax);
-    for (int j = 0; j < c_.w_samples; ++j) {
-      const double w = std::clamp(cur.omega_rad_s - dw + 2 * dw * j / std::max(c_.w_samples - 1, 1),
-                                  -wmax, wmax);
-      double x = pose.x_m;
-      double y = pose.y_m;
-      double th = pose.yaw_rad;
-      double clear = c_.clearance_cap_m;
-      for (int s = 1; s <= steps && clear > c_.admit_clearance_m; ++s) {
-        x += v * h * std::cos(th + 0.5 * w * h);
-        y += v * h * std::sin(th + 0.5 * w * h);
-        th += w * h;
-        const double cap = radius + c_.clearance_cap_m;
-        clear = std::min(clear, map->grid().nearest_occupied_m(x, y, cap) - radius);
-        for (const sim::Footprint& f : truth[static_cast<std::size_t>(s)])
-          clear = std::min(clear, sim::signed_distance_m(f, {x, y}) - radius);
-        for (std::size_t k = 0; k < n; ++k) {
-          const auto si = static_cast<std::size_t>(s);
-          clear = std::min(
-              clear, std::hypot(x - people[k].x[si], y - people[k].y[si]) - people[k].reach[si]);
-        }
-      }
-      if (clear <= c_.admit_clearance_m) continue;
-      const double to_goal = std::atan2(ty - y, tx - x) - th;
-      const double head = 1.0 - std::fabs(std::remainder(to_goal, 2 * M_PI)) / M_PI;
-      const double score = c_.heading_weight * head +
-                           c_.clearance_weight * clear / c_.clearance_cap_m +
-                           c_.speed_weight * v / vmax;
-      if (score > best) {
-        best = score;
-        pick = {v, w};
-      }
+  // The arc from the pose (odometry frame) against the grid and the people in time.
+  auto rollout = [&](double v, double w) {
+    WindowRollout r{c_.window.clearance_cap_m, pose.x_m, pose.y_m, pose.yaw_rad};
+    for (int s = 1; s <= steps && r.clearance_m > c_.admit_clearance_m; ++s) {
+      r.x_m += v * h * std::cos(r.yaw_rad + 0.5 * w * h);
+      r.y_m += v * h * std::sin(r.yaw_rad + 0.5 * w * h);
+      r.yaw_rad += w * h;
+      const auto si = static_cast<std::size_t>(s);
+      double c =
+          map->grid().nearest_occupied_m(r.x_m, r.y_m, radius + c_.window.clearance_cap_m) - radius;
+      for (const sim::Footprint& f : truth[si])
+        c = std::min(c, sim::signed_distance_m(f, {r.x_m, r.y_m}) - radius);
+      for (std::size_t k = 0; k < n; ++k)
+        c = std::min(
+            c, std::hypot(r.x_m - people[k].x[si], r.y_m - people[k].y[si]) - people[k].reach[si]);
+      r.clearance_m = std::min(r.clearance_m, c);
     }
-  }
-  return pick;
+    return r;
+  };
+  return best_in_window(env, c_.window, c_.admit_clearance_m, map->view().target_x_m,
+                        map->view().target_y_m, rollout, turn);
 }
 
 }  // namespace parallax::dqn

@@ -17,14 +17,14 @@
 namespace parallax::dqn {
 
 struct VoConfig {
-  double horizon_s = 2.0;
-  int steps = 10;
-  int v_samples = 6;
-  int w_samples = 11;
-  double heading_weight = 1.0;
-  double clearance_weight = 0.5;
-  double speed_weight = 1.0;
-  double clearance_cap_m = 0.6;
+  // The window, its weights and the horizon (DWA's, over 2 s: a walker needs looking
+  // further ahead than a wall).
+  DwaConfig window = [] {
+    DwaConfig w;
+    w.horizon_s = 2.0;
+    return w;
+  }();
+  int steps = 10;                   // rollout samples over the horizon (1..32)
   double admit_clearance_m = 0.05;  // beyond the footprint (and the person's radius)
   double max_inflation_m = 0.3;     // a person's reach grows by its sigma up to this much
   // An upper bound, not a controller: the people are the simulator's, at their true
