@@ -55,10 +55,9 @@ inline constexpr std::uint32_t kPolicyFlagActionShield = 1U << 1U;
 inline constexpr std::uint32_t kPolicyFlagOccupancyGrid = 1U << 2U;
 inline constexpr std::uint32_t kPolicyFlagSubgoal = 1U << 3U;
 inline constexpr std::uint32_t kPolicyFlagPeople = 1U << 4U;
-inline constexpr std::uint32_t kPolicyKnownFlags = kPolicyFlagSectorMemory |
-                                                   kPolicyFlagActionShield |
-                                                   kPolicyFlagOccupancyGrid | kPolicyFlagSubgoal |
-                                                   kPolicyFlagPeople;
+inline constexpr std::uint32_t kPolicyKnownFlags =
+    kPolicyFlagSectorMemory | kPolicyFlagActionShield | kPolicyFlagOccupancyGrid |
+    kPolicyFlagSubgoal | kPolicyFlagPeople;
 inline constexpr std::size_t kPolicyHeaderBytes = 124;
 inline constexpr std::size_t kPolicyWeightCount = kHidden1 * kStateSize + kHidden1 +
                                                   kHidden2 * kHidden1 + kHidden2 +
