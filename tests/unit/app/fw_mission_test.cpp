@@ -100,6 +100,16 @@ std::unique_ptr<Mission> wired(const Options& o, hal::Board& board) {
   return m;
 }
 
+// The refusal wire_tasks gives `o` on `board` (its models loaded, a key of ones).
+Refusal refusal_of(const Options& o, hal::Board& board) {
+  Mission m(safety_config(o));
+  const app::ModelPaths paths{o.detector.c_str(), o.policy.c_str(), o.calibration.c_str()};
+  EXPECT_TRUE(m.models.load(paths)) << m.models.error();
+  can::SecOcKey key{};
+  key.fill(1);
+  return wire_tasks(o, board, 1, m, key);
+}
+
 constexpr hal::ImageGeometry kShipped{320, 240};  // models/camera_sim.yaml
 
 TEST(FwMission, ARunEndsAtItsTimeLimitOnTheFirmwareClock) {
@@ -174,12 +184,7 @@ TEST(FwMission, EachRunTakesTheNextTripFromTheTripFileBeforeItsFirstCommand) {
   ASSERT_EQ(::chmod(trip.c_str(), 0644), 0);
   FakeBoard board(0, kShipped);
   const Options o = options({"--secoc-trip-file", trip});
-  Mission m(safety_config(o));
-  const app::ModelPaths paths{o.detector.c_str(), o.policy.c_str(), o.calibration.c_str()};
-  ASSERT_TRUE(m.models.load(paths)) << m.models.error();
-  can::SecOcKey key{};
-  key.fill(1);
-  const Refusal r = wire_tasks(o, board, 1, m, key);
+  const Refusal r = refusal_of(o, board);
   EXPECT_EQ(r.exit_code, kExitKey);
   EXPECT_NE(r.message.find(trip), std::string::npos) << r.message;
   EXPECT_STREQ(r.see, "--secoc-trip-file");
@@ -192,12 +197,7 @@ TEST(FwMission, EachRunTakesTheNextTripFromTheTripFileBeforeItsFirstCommand) {
 TEST(FwMission, ACameraThatDoesNotFitTheCalibrationRefusesTheMission) {
   FakeBoard board(0, {64, 48});
   const Options o = options({});
-  Mission m(safety_config(o));
-  const app::ModelPaths paths{o.detector.c_str(), o.policy.c_str(), o.calibration.c_str()};
-  ASSERT_TRUE(m.models.load(paths)) << m.models.error();
-  can::SecOcKey key{};
-  key.fill(1);
-  const Refusal r = wire_tasks(o, board, 1, m, key);
+  const Refusal r = refusal_of(o, board);
   EXPECT_EQ(r.exit_code, kExitModels);
   EXPECT_NE(r.message.find("calibration"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find(o.policy), std::string::npos) << r.message;
