@@ -15,6 +15,65 @@ const char* state_name(std::uint8_t s) {
 double seconds(hal::TimeNs t) {
   return static_cast<double>(t) * 1e-9;
 }
+
+// The person tracker's tracks, only when it runs: without it the line is as it was.
+void write_people(std::FILE* f, const channels::Decision& d) {
+  if (!d.people_tracked) return;
+  std::fprintf(f, ",\"people\":[");
+  for (std::size_t i = 0; i < d.people_kept && i < d.people.size(); ++i) {
+    const channels::PersonSummary& p = d.people[i];
+    std::fprintf(f,
+                 "%s{\"id\":%" PRIu32
+                 ",\"x\":%.3f,\"y\":%.3f,\"vx\":%.3f,\"vy\":%.3f,\"sigma\":%.3f,"
+                 "\"confirmed\":%s}",
+                 i == 0 ? "" : ",", p.id, static_cast<double>(p.x_m), static_cast<double>(p.y_m),
+                 static_cast<double>(p.vx_mps), static_cast<double>(p.vy_mps),
+                 static_cast<double>(p.sigma_m), p.confirmed ? "true" : "false");
+  }
+  std::fprintf(f, "]");
+}
+
+// One decision line.
+void write_decision(std::FILE* f, double t, const TelemetryRecord& r) {
+  const channels::Decision& d = r.decision;
+  std::fprintf(f,
+               "{\"kind\":\"decision\",\"t\":%.4f,\"state\":\"%s\",\"pose\":[%.4f,%.4f,%.4f],"
+               "\"v\":%.4f,\"w\":%.4f,\"seq\":%" PRIu64 ",\"frame\":%" PRIu64
+               ",\"t_capture\":%.4f,\"state7\":[",
+               t, state_name(r.supervisor_state), r.pose.x_m, r.pose.y_m, r.pose.yaw_rad, r.v_m_s,
+               r.w_rad_s, d.sequence, d.frame_counter, seconds(d.t_capture_ns));
+  for (std::size_t i = 0; i < d.state.size(); ++i) {
+    std::fprintf(f, "%s%.5f", i == 0 ? "" : ",", static_cast<double>(d.state[i]));
+  }
+  std::fprintf(f, "],\"q\":[");
+  for (std::size_t i = 0; i < d.q.size(); ++i) {
+    std::fprintf(f, "%s%.5f", i == 0 ? "" : ",", static_cast<double>(d.q[i]));
+  }
+  std::fprintf(f,
+               "],\"action\":%u,\"allowed\":%u,\"shield_fallback\":%s,\"cmd\":[%.4f,%.4f],"
+               "\"detection_count\":%u,\"detections\":[",
+               static_cast<unsigned>(d.action), static_cast<unsigned>(d.allowed_mask),
+               d.shield_fallback ? "true" : "false", d.v_m_s, d.w_rad_s,
+               static_cast<unsigned>(d.detection_count));
+  for (std::size_t i = 0; i < d.detections_kept && i < d.detections.size(); ++i) {
+    const channels::DetectionSummary& s = d.detections[i];
+    std::fprintf(f,
+                 "%s{\"class\":%u,\"score\":%.3f,\"box\":[%.1f,%.1f,%.1f,%.1f],"
+                 "\"distance_m\":%.3f}",
+                 i == 0 ? "" : ",", static_cast<unsigned>(s.class_id), static_cast<double>(s.score),
+                 static_cast<double>(s.x0_px), static_cast<double>(s.y0_px),
+                 static_cast<double>(s.x1_px), static_cast<double>(s.y1_px),
+                 static_cast<double>(s.distance_m));
+  }
+  // The local map's target (the subgoal or the goal) and plan outcome.
+  std::fprintf(f, "],\"shield\":\"%s\",\"target\":[%.4f,%.4f],\"subgoal\":%s,\"plan\":\"%s\"",
+               control::to_string(static_cast<control::ShieldReason>(d.shield_reason)),
+               d.target_x_m, d.target_y_m, d.subgoal_active ? "true" : "false",
+               mapping::to_string(static_cast<mapping::PlanStatus>(d.plan_status)));
+  write_people(f, d);
+  std::fprintf(f, "}\n");
+}
+
 }  // namespace
 
 JsonlSink::~JsonlSink() {
@@ -33,61 +92,9 @@ void JsonlSink::write(const TelemetryRecord& r) {
   std::FILE* f = file_;
   const double t = seconds(r.t_ns);
   switch (r.kind) {
-    case RecordKind::kDecision: {
-      const channels::Decision& d = r.decision;
-      std::fprintf(f,
-                   "{\"kind\":\"decision\",\"t\":%.4f,\"state\":\"%s\",\"pose\":[%.4f,%.4f,%.4f],"
-                   "\"v\":%.4f,\"w\":%.4f,\"seq\":%" PRIu64 ",\"frame\":%" PRIu64
-                   ",\"t_capture\":%.4f,\"state7\":[",
-                   t, state_name(r.supervisor_state), r.pose.x_m, r.pose.y_m, r.pose.yaw_rad,
-                   r.v_m_s, r.w_rad_s, d.sequence, d.frame_counter, seconds(d.t_capture_ns));
-      for (std::size_t i = 0; i < d.state.size(); ++i) {
-        std::fprintf(f, "%s%.5f", i == 0 ? "" : ",", static_cast<double>(d.state[i]));
-      }
-      std::fprintf(f, "],\"q\":[");
-      for (std::size_t i = 0; i < d.q.size(); ++i) {
-        std::fprintf(f, "%s%.5f", i == 0 ? "" : ",", static_cast<double>(d.q[i]));
-      }
-      std::fprintf(f,
-                   "],\"action\":%u,\"allowed\":%u,\"shield_fallback\":%s,\"cmd\":[%.4f,%.4f],"
-                   "\"detection_count\":%u,\"detections\":[",
-                   static_cast<unsigned>(d.action), static_cast<unsigned>(d.allowed_mask),
-                   d.shield_fallback ? "true" : "false", d.v_m_s, d.w_rad_s,
-                   static_cast<unsigned>(d.detection_count));
-      for (std::size_t i = 0; i < d.detections_kept && i < d.detections.size(); ++i) {
-        const channels::DetectionSummary& s = d.detections[i];
-        std::fprintf(f,
-                     "%s{\"class\":%u,\"score\":%.3f,\"box\":[%.1f,%.1f,%.1f,%.1f],"
-                     "\"distance_m\":%.3f}",
-                     i == 0 ? "" : ",", static_cast<unsigned>(s.class_id),
-                     static_cast<double>(s.score), static_cast<double>(s.x0_px),
-                     static_cast<double>(s.y0_px), static_cast<double>(s.x1_px),
-                     static_cast<double>(s.y1_px), static_cast<double>(s.distance_m));
-      }
-      // The local map's target (the subgoal or the goal) and plan outcome.
-      std::fprintf(f, "],\"shield\":\"%s\",\"target\":[%.4f,%.4f],\"subgoal\":%s,\"plan\":\"%s\"",
-                   control::to_string(static_cast<control::ShieldReason>(d.shield_reason)),
-                   d.target_x_m, d.target_y_m, d.subgoal_active ? "true" : "false",
-                   mapping::to_string(static_cast<mapping::PlanStatus>(d.plan_status)));
-      // The person tracker's tracks, only when it runs: without it the line is as it was.
-      if (d.people_tracked) {
-        std::fprintf(f, ",\"people\":[");
-        for (std::size_t i = 0; i < d.people_kept && i < d.people.size(); ++i) {
-          const channels::PersonSummary& p = d.people[i];
-          std::fprintf(f,
-                       "%s{\"id\":%" PRIu32
-                       ",\"x\":%.3f,\"y\":%.3f,\"vx\":%.3f,\"vy\":%.3f,\"sigma\":%.3f,"
-                       "\"confirmed\":%s}",
-                       i == 0 ? "" : ",", p.id, static_cast<double>(p.x_m),
-                       static_cast<double>(p.y_m), static_cast<double>(p.vx_mps),
-                       static_cast<double>(p.vy_mps), static_cast<double>(p.sigma_m),
-                       p.confirmed ? "true" : "false");
-        }
-        std::fprintf(f, "]");
-      }
-      std::fprintf(f, "}\n");
+    case RecordKind::kDecision:
+      write_decision(f, t, r);
       break;
-    }
     case RecordKind::kTransition:
       std::fprintf(f,
                    "{\"kind\":\"transition\",\"t\":%.4f,\"from\":\"%s\",\"to\":\"%s\","
