@@ -6,14 +6,6 @@
 namespace parallax::mapping {
 namespace {
 
-// Square root of the larger eigenvalue of a symmetric 2×2 covariance.
-double sigma_of(const Eigen::Matrix<double, 2, 2>& p) {
-  const double m = 0.5 * (p(0, 0) + p(1, 1));
-  const double d = 0.5 * (p(0, 0) - p(1, 1));
-  const double l = m + std::sqrt(d * d + p(0, 1) * p(0, 1));
-  return std::sqrt(std::max(l, 0.0));
-}
-
 bool finite(double v) {
   return std::isfinite(v);
 }
@@ -40,7 +32,7 @@ void PeopleForecast::update(const PersonTracker& tracker, const GridPose& robot,
     f.start_distance_m = d0;
     for (int s = 0; s <= steps_; ++s) {
       const TrackPrediction p = tracker.predict(t, dt * s);
-      const double sigma = sigma_of(p.cov_m2);
+      const double sigma = position_sigma_m(p.cov_m2);
       f.x_m[static_cast<std::size_t>(s)] = p.x_m;
       f.y_m[static_cast<std::size_t>(s)] = p.y_m;
       f.reach_m[static_cast<std::size_t>(s)] =

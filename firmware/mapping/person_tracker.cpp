@@ -28,13 +28,16 @@ bool spans_overlap(float a_lo, float a_hi, float b_lo, float b_hi) {
 
 }  // namespace
 
-double Track::position_sigma_m() const {
-  const Mat2 pp = p.topLeftCorner<2, 2>();
+double position_sigma_m(const Mat2& pp) {
   // Larger eigenvalue of a symmetric 2×2 in closed form.
   const double m = 0.5 * (pp(0, 0) + pp(1, 1));
   const double d = 0.5 * (pp(0, 0) - pp(1, 1));
   const double l = m + std::sqrt(d * d + pp(0, 1) * pp(0, 1));
   return std::sqrt(std::max(l, 0.0));
+}
+
+double Track::position_sigma_m() const {
+  return mapping::position_sigma_m(p.topLeftCorner<2, 2>());
 }
 
 PersonTrackerConfig person_tracker_config_for(const GridConfig& grid) {
@@ -130,7 +133,7 @@ void PersonTracker::update(const CameraReadings& readings, const GridPose& robot
     if (!t.confirmed()) continue;
     PersonSpan s;
     s.track_id = t.id;
-    s.speed_mps = static_cast<float>(std::hypot(t.vx_mps(), t.vy_mps()));
+    s.speed_mps = static_cast<float>(t.speed_mps());
     if (t.detection >= 0) {
       const Measurement& m = det_[static_cast<std::size_t>(t.detection)];
       s.u_left_px = m.u_left_px;

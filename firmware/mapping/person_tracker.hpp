@@ -120,6 +120,10 @@ struct Track {
   }
 };
 
+// The position sigma of a 2×2 position covariance (m): the square root of its larger
+// eigenvalue, the semi-major axis of the 1-sigma ellipse.
+double position_sigma_m(const Eigen::Matrix<double, 2, 2>& cov_m2);
+
 // A track rolled forward without measurements (PersonTracker::predict).
 struct TrackPrediction {
   double x_m = 0.0;

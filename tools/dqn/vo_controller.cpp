@@ -7,19 +7,13 @@
 #include <vector>
 
 #include "firmware/mapping/local_map.hpp"
+#include "firmware/mapping/people_forecast.hpp"
 #include "sim_hal/world/footprint.hpp"
 
 namespace parallax::dqn {
 namespace {
 
-constexpr int kMaxSteps = 32;
-
-// Largest eigenvalue's square root of a 2×2 covariance.
-double sigma_of(const Eigen::Matrix<double, 2, 2>& p) {
-  const double m = 0.5 * (p(0, 0) + p(1, 1));
-  const double d = 0.5 * (p(0, 0) - p(1, 1));
-  return std::sqrt(std::max(m + std::sqrt(d * d + p(0, 1) * p(0, 1)), 0.0));
-}
+constexpr int kMaxSteps = control::kMaxShieldSteps;  // the forecast's capacity
 
 }  // namespace
 
@@ -34,24 +28,21 @@ control::BodyVelocity VoController::act(const NavEnv& env) {
   const int steps = std::clamp(c_.steps, 1, kMaxSteps);
   const double h = c_.window.horizon_s / steps;
 
-  // The people where they will be at each step: centre and reach (robot + person + sigma).
-  const mapping::PersonTracker& tracker = map->tracker();
-  struct Future {
-    std::array<double, kMaxSteps + 1> x{}, y{}, reach{};
-  };
-  std::array<Future, mapping::kMaxTracks> people{};
-  std::size_t n = 0;
-  for (const mapping::Track& t : tracker.tracks()) {
-    if (!t.walking(map->config().walking_min_speed_mps) || n >= people.size()) continue;
-    Future& f = people[n++];
-    for (int s = 0; s <= steps; ++s) {
-      const mapping::TrackPrediction p = tracker.predict(t, s * h);
-      f.x[static_cast<std::size_t>(s)] = p.x_m;
-      f.y[static_cast<std::size_t>(s)] = p.y_m;
-      f.reach[static_cast<std::size_t>(s)] = radius + tracker.config().person_radius_m +
-                                             std::min(sigma_of(p.cov_m2), c_.max_inflation_m);
-    }
-  }
+  // The walking people where they will be at each step: the shield's forecast over this
+  // rollout's horizon, its reach without the shield's margin (the admit clearance is the
+  // margin here), from any range.
+  control::ShieldConfig horizon;
+  horizon.horizon_s = c_.window.horizon_s;
+  horizon.rollout_steps = steps;
+  horizon.footprint_radius_m = radius;
+  mapping::PeopleForecastConfig fc;
+  fc.margin_m = 0.0;
+  fc.max_inflation_m = c_.max_inflation_m;
+  fc.max_range_m = std::numeric_limits<double>::infinity();
+  fc.min_speed_mps = map->config().walking_min_speed_mps;
+  mapping::PeopleForecast people(fc);
+  people.update(map->tracker(), {pose.x_m, pose.y_m, pose.yaw_rad}, horizon);
+  std::size_t n = people.size();
   // The oracle's people: every person's footprints at each step's time.
   std::array<std::vector<sim::Footprint>, kMaxSteps + 1> truth;
   if (c_.oracle) {
@@ -74,9 +65,10 @@ control::BodyVelocity VoController::act(const NavEnv& env) {
           map->grid().nearest_occupied_m(r.x_m, r.y_m, radius + c_.window.clearance_cap_m) - radius;
       for (const sim::Footprint& f : truth[si])
         c = std::min(c, sim::signed_distance_m(f, {r.x_m, r.y_m}) - radius);
-      for (std::size_t k = 0; k < n; ++k)
-        c = std::min(
-            c, std::hypot(r.x_m - people[k].x[si], r.y_m - people[k].y[si]) - people[k].reach[si]);
+      for (std::size_t k = 0; k < n; ++k) {
+        const mapping::PersonForecast& p = people.person(k);
+        c = std::min(c, std::hypot(r.x_m - p.x_m[si], r.y_m - p.y_m[si]) - p.reach_m[si]);
+      }
       r.clearance_m = std::min(r.clearance_m, c);
     }
     return r;
