@@ -52,7 +52,7 @@ struct PlannerConfig {
   // step: the camera sees 70°, so most of the window is unknown and must be plannable.
   double unknown_penalty = 1.0;
   // Node expansions per plan() call, [1, kGridCells].
-  int max_expansions = 6000;
+  int max_expansions = 12000;
   // The heuristic (octile distance, cost 1 per cell) times this, [1, 5]: 1 is A* proper
   // (cheapest path, but with most of the window unknown at cost 2 it floods every cell of
   // f below twice the distance); w > 1 is weighted A*, a path at most w times the cheapest
