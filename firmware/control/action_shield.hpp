@@ -28,9 +28,9 @@
 // turn_in_place_when_blocked, first the turning actions at v = 0). The speeds do not depend
 // on Q.
 //
-// Two options make a shield that never creeps into contact (both off by default, so the
-// memory shield the shipped policy was selected with is unchanged; grid_shield_config()
-// turns them on):
+// Two options make a shield that never creeps into contact (both off in ShieldConfig's own
+// defaults, the bare shield the shipped policy was selected with; deployed_shield_config()
+// and grid_shield_config() turn them on):
 // - contact_only_when_closer: a sample touches only when it is within reach AND nearer the
 //   nearest obstacle than the start pose is. A robot already inside the reach of an obstacle
 //   (a person stepped beside it) may turn in place or drive away, never closer; without it
@@ -165,6 +165,12 @@ struct ShieldConfig {
 //   walker_step_in) is seen a frame later (0.1 s, 0.05 m at 0.5 m/s) by a box whose median
 //   depth lay 0.15 m beyond their nearest limb there; braking from 0.5 m/s takes 0.125 m
 //   (measured there: stopped on the first frame after the step-in, standing 0.45 m off).
+// - never creeps into contact (contact_only_when_closer, stop_when_blocked): a robot that
+//   found itself within the margin of a remembered obstacle (one seen late, beside it while
+//   it turned) had every rollout touch at its first sample, turning in place included, and
+//   the latest-contact fallback then drove 0.1 m/s at a full-rate turn, decision after
+//   decision, until it touched (docs/experiments/realtime-collisions-fallback.md). Now it
+//   turns in place or drives away without coming nearer, or, with nothing free, stands.
 constexpr ShieldConfig deployed_shield_config() {
   ShieldConfig c;
   c.margin_m = 0.10;
@@ -174,6 +180,8 @@ constexpr ShieldConfig deployed_shield_config() {
   c.turn_in_place_when_blocked = true;
   c.keep_turn_direction_when_blocked = true;
   c.person_stop_distance_m = 0.8;
+  c.contact_only_when_closer = true;
+  c.stop_when_blocked = true;
   return c;
 }
 

@@ -36,6 +36,8 @@ control::ShieldConfig shield_config(const Options& o, const config::RobotParams&
   c.avoid_unseen = o.shield_unseen;
   c.turn_in_place_when_blocked = o.shield_turn_in_place;
   c.keep_turn_direction_when_blocked = o.shield_keep_turn;
+  c.stop_when_blocked = o.shield_stop_when_blocked;
+  c.contact_only_when_closer = o.shield_only_closer;
   c.memory_keep_within_m = o.shield_memory_keep_m;
   c.memory_body_depth_m = o.shield_memory_body_m;
   c.person_stop_distance_m = o.shield_person_stop_m;

@@ -68,6 +68,8 @@ struct Options {
   bool shield_unseen{};
   bool shield_turn_in_place{};
   bool shield_keep_turn{};
+  bool shield_stop_when_blocked{};
+  bool shield_only_closer{};
   double shield_memory_keep_m{};
   double shield_memory_body_m{};
   double shield_person_stop_m{};

@@ -73,7 +73,7 @@ const hal::BoardConfig kBoard{};
 const exec::SafetyConfig kSafety{};
 constexpr control::ShieldConfig kShield = control::deployed_shield_config();
 
-const std::array<Param, 49> kTable = {{
+const std::array<Param, 51> kTable = {{
     {.key = "profile",
      .kind = K::kChoice,
      .metavar = "NAME",
@@ -386,6 +386,21 @@ const std::array<Param, 49> kTable = {{
      .help = "action shield: when blocked, keep the sense the robot already turns in (off: the "
              "best-Q turn afresh each decision)",
      .field = &Options::shield_keep_turn},
+    {.key = "shield-stop-when-blocked",
+     .kind = K::kBool,
+     .flag = false,
+     .def = on(kShield.stop_when_blocked),
+     .help = "action shield: when no action and no turn in place is contact-free, stop (off: "
+             "drive the action whose contact comes latest at the floor speed)",
+     .field = &Options::shield_stop_when_blocked},
+    {.key = "shield-only-closer",
+     .kind = K::kBool,
+     .flag = false,
+     .def = on(kShield.contact_only_when_closer),
+     .help = "action shield: a rollout touches only where it comes nearer the nearest obstacle "
+             "than the robot is now (a robot already within the margin may turn in place or "
+             "drive away; off: every pose within the margin touches)",
+     .field = &Options::shield_only_closer},
     {.key = "shield-memory-keep-m",
      .kind = K::kNumber,
      .flag = false,
@@ -476,13 +491,15 @@ const std::array<Param, 49> kTable = {{
 // policy was selected), Eq. 7's speed, sector distances from the detected boxes only.
 // Whether the state has sector memory and whether the shield runs at all are the policy
 // file's flags (how it was trained), not the profile's.
-const std::array<ProfileValue, 9>& paper_values() {
+const std::array<ProfileValue, 11>& paper_values() {
   static constexpr control::ShieldConfig bare{};
-  static const std::array<ProfileValue, 9> v = {{
+  static const std::array<ProfileValue, 11> v = {{
       {"shield-margin-m", num(bare.margin_m)},
       {"shield-unseen", on(bare.avoid_unseen)},
       {"shield-turn-in-place", on(bare.turn_in_place_when_blocked)},
       {"shield-keep-turn", on(bare.keep_turn_direction_when_blocked)},
+      {"shield-stop-when-blocked", on(bare.stop_when_blocked)},
+      {"shield-only-closer", on(bare.contact_only_when_closer)},
       {"shield-memory-keep-m", num(bare.memory_keep_within_m)},
       {"shield-memory-body-m", num(bare.memory_body_depth_m)},
       {"shield-person-stop-m", num(bare.person_stop_distance_m)},

@@ -47,6 +47,8 @@ struct EnvOptions {
   bool shield_unseen = false, no_shield_unseen = false;
   bool turn_in_place = false, no_turn_in_place = false;
   bool keep_turn = false, no_keep_turn = false;
+  bool stop_blocked = false, no_stop_blocked = false;
+  bool only_closer = false, no_only_closer = false;
   // The observation source: analytic model, or the renderer and the firmware's own
   // perception pipeline (tools/dqn/rendered_observation.hpp).
   std::string observation = "analytic";
@@ -128,6 +130,15 @@ void declare_env_options(CLI::App& app, EnvOptions& o, const char* shield_preset
   cli::flag(app, "--shield-keep-turn", o.keep_turn, "keep the turn direction when blocked");
   cli::flag(app, "--no-shield-keep-turn", o.no_keep_turn,
             "do not keep the turn direction when blocked");
+  cli::flag(app, "--shield-stop-when-blocked", o.stop_blocked,
+            "stop (v = 0, w = 0) when nothing is free, instead of the latest contact at the floor "
+            "speed");
+  cli::flag(app, "--no-shield-stop-when-blocked", o.no_stop_blocked,
+            "when nothing is free, drive the latest contact at the floor speed");
+  cli::flag(app, "--shield-only-closer", o.only_closer,
+            "a rollout sample touches only when it is also nearer than the start pose");
+  cli::flag(app, "--no-shield-only-closer", o.no_only_closer,
+            "every rollout sample within reach touches");
   cli::flag(app, "--half-occlusion", e.obs.half_occlusion,
             "analytic model of stereo's left-border half-occlusion");
   cli::value(app, "--max-steps", e.max_steps,
@@ -163,6 +174,10 @@ void apply_env_options(EnvOptions& o) {
   if (o.no_turn_in_place) e.shield.turn_in_place_when_blocked = false;
   if (o.keep_turn) e.shield.keep_turn_direction_when_blocked = true;
   if (o.no_keep_turn) e.shield.keep_turn_direction_when_blocked = false;
+  if (o.stop_blocked) e.shield.stop_when_blocked = true;
+  if (o.no_stop_blocked) e.shield.stop_when_blocked = false;
+  if (o.only_closer) e.shield.contact_only_when_closer = true;
+  if (o.no_only_closer) e.shield.contact_only_when_closer = false;
   // The memory clears what the source measures: both eyes' fields with real stereo (the
   // rendered source, the firmware) or the analytic model of its half-occlusion; the left
   // eye's field with the analytic model that sees all of it.
@@ -361,6 +376,8 @@ json train_report(const TrainOptions& o, const TrainResult& r) {
            {"shield_memory_body_depth_m", in.env.shield.memory_body_depth_m},
            {"shield_turn_in_place", in.env.shield.turn_in_place_when_blocked},
            {"shield_keep_turn", in.env.shield.keep_turn_direction_when_blocked},
+           {"shield_stop_when_blocked", in.env.shield.stop_when_blocked},
+           {"shield_contact_only_when_closer", in.env.shield.contact_only_when_closer},
            {"shield_avoid_unseen", in.env.shield.avoid_unseen},
            {"shield_person_stop_distance_m", in.env.shield.person_stop_distance_m},
            {"validate_with_shield", in.validate_with_shield}}},
@@ -727,6 +744,8 @@ json eval_report(const EvalOptions& o, const EnvConfig& cfg, const EvalSummary& 
         {"memory_body_depth_m", cfg.shield.memory_body_depth_m},
         {"turn_in_place_when_blocked", cfg.shield.turn_in_place_when_blocked},
         {"keep_turn_direction_when_blocked", cfg.shield.keep_turn_direction_when_blocked},
+        {"stop_when_blocked", cfg.shield.stop_when_blocked},
+        {"contact_only_when_closer", cfg.shield.contact_only_when_closer},
         {"avoid_unseen", cfg.shield.avoid_unseen},
         {"unseen_exempt_m", cfg.shield.unseen_exempt_m},
         // On the grid, on_grid() turns it off unless --grid-person-stop sets it.

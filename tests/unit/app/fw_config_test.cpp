@@ -32,6 +32,8 @@ TEST(FwConfig, TheDeployedProfileRunsTheDeployedShield) {
   EXPECT_EQ(s.avoid_unseen, d.avoid_unseen);
   EXPECT_EQ(s.turn_in_place_when_blocked, d.turn_in_place_when_blocked);
   EXPECT_EQ(s.keep_turn_direction_when_blocked, d.keep_turn_direction_when_blocked);
+  EXPECT_EQ(s.stop_when_blocked, d.stop_when_blocked);
+  EXPECT_EQ(s.contact_only_when_closer, d.contact_only_when_closer);
   EXPECT_EQ(s.memory_keep_within_m, d.memory_keep_within_m);
   EXPECT_EQ(s.memory_body_depth_m, d.memory_body_depth_m);
   EXPECT_EQ(s.horizon_s, d.horizon_s);
@@ -56,6 +58,8 @@ TEST(FwConfig, ThePaperProfileRunsTheBareShieldAtEq7SpeedOnObjectDepth) {
   EXPECT_EQ(s.avoid_unseen, bare.avoid_unseen);
   EXPECT_EQ(s.turn_in_place_when_blocked, bare.turn_in_place_when_blocked);
   EXPECT_EQ(s.keep_turn_direction_when_blocked, bare.keep_turn_direction_when_blocked);
+  EXPECT_EQ(s.stop_when_blocked, bare.stop_when_blocked);
+  EXPECT_EQ(s.contact_only_when_closer, bare.contact_only_when_closer);
   EXPECT_EQ(s.memory_keep_within_m, bare.memory_keep_within_m);
   EXPECT_EQ(s.memory_body_depth_m, bare.memory_body_depth_m);
   const app::PerceptionConfig pc = perception_config(o, config::kDefaultRobot, {true, true});

@@ -218,6 +218,8 @@ TEST(FwOptions, DefaultsAreTheComponentsDefaults) {
   EXPECT_EQ(o.shield_unseen, d.avoid_unseen);
   EXPECT_EQ(o.shield_turn_in_place, d.turn_in_place_when_blocked);
   EXPECT_EQ(o.shield_keep_turn, d.keep_turn_direction_when_blocked);
+  EXPECT_EQ(o.shield_stop_when_blocked, d.stop_when_blocked);
+  EXPECT_EQ(o.shield_only_closer, d.contact_only_when_closer);
   EXPECT_EQ(o.shield_memory_keep_m, d.memory_keep_within_m);
   EXPECT_EQ(o.shield_memory_body_m, d.memory_body_depth_m);
   EXPECT_EQ(o.shield_margin_m, d.margin_m);
@@ -396,6 +398,10 @@ TEST(FwProfiles, PaperIsTheBareShieldEq7SpeedAndObjectDepth) {
   EXPECT_NE(o.shield_turn_in_place, d.shield_turn_in_place);
   EXPECT_EQ(o.shield_keep_turn, bare.keep_turn_direction_when_blocked);
   EXPECT_NE(o.shield_keep_turn, d.shield_keep_turn);
+  EXPECT_EQ(o.shield_stop_when_blocked, bare.stop_when_blocked);
+  EXPECT_NE(o.shield_stop_when_blocked, d.shield_stop_when_blocked);
+  EXPECT_EQ(o.shield_only_closer, bare.contact_only_when_closer);
+  EXPECT_NE(o.shield_only_closer, d.shield_only_closer);
   EXPECT_EQ(o.shield_memory_keep_m, bare.memory_keep_within_m);
   EXPECT_NE(o.shield_memory_keep_m, d.shield_memory_keep_m);
   EXPECT_EQ(o.shield_memory_body_m, bare.memory_body_depth_m);

@@ -36,6 +36,8 @@ TEST(ActionShield, DeployedConfigIsTheBareOneWithEveryOptionOn) {
   EXPECT_EQ(bare.memory_keep_within_m, 0.0);
   EXPECT_EQ(bare.memory_body_depth_m, 0.0);
   EXPECT_TRUE(d.avoid_unseen && d.turn_in_place_when_blocked && d.keep_turn_direction_when_blocked);
+  EXPECT_FALSE(bare.contact_only_when_closer || bare.stop_when_blocked);
+  EXPECT_TRUE(d.contact_only_when_closer && d.stop_when_blocked);
   EXPECT_DOUBLE_EQ(d.margin_m, 0.10);
   EXPECT_DOUBLE_EQ(d.memory_keep_within_m, 0.6);
   EXPECT_DOUBLE_EQ(d.memory_body_depth_m, 0.2);
@@ -114,12 +116,26 @@ TEST(PersonStop, TheTurnsInPlaceAreOnlyThoseThatAreFree) {
   close.update(cam, {0, 0, 0}, 0.0);
   ShieldConfig seen = c;
   seen.avoid_unseen = false;
-  const ShieldResult r =
-      shield_actions(close, {0, 0, 0}, 0.0, 0.0, {}, seen, kPreferStraight, nullptr, 0.0, &p);
-  // A circular robot turning in place sweeps nothing new: the turns stay free unless the
-  // robot already touches; at 0.12 m from the eye it does.
+  // A circular robot turning in place sweeps nothing new. With every sample within reach
+  // touching, the turns are not free once the robot is within reach (0.12 m from the eye):
+  // it stands.
+  ShieldConfig within_reach_touches = seen;
+  within_reach_touches.contact_only_when_closer = false;
+  const ShieldResult r = shield_actions(close, {0, 0, 0}, 0.0, 0.0, {}, within_reach_touches,
+                                        kPreferStraight, nullptr, 0.0, &p);
   EXPECT_TRUE(r.stopped);
   EXPECT_EQ(r.reason, ShieldReason::kPersonStopped);
+  // The deployed shield counts only samples that come nearer: at rest the turns are free.
+  const ShieldResult turns =
+      shield_actions(close, {0, 0, 0}, 0.0, 0.0, {}, seen, kPreferStraight, nullptr, 0.0, &p);
+  EXPECT_FALSE(turns.stopped);
+  EXPECT_EQ(turns.reason, ShieldReason::kPersonTurnInPlace);
+  EXPECT_FALSE(turns.allowed[2]);
+  EXPECT_EQ(shielded_velocity(shielded_greedy(kPreferStraight, turns), turns, {}).v_m_s, 0.0);
+  // Still braking from 0.3 m/s it does not turn yet (person_turn_below_m_s): it stands.
+  const ShieldResult braking =
+      shield_actions(close, {0, 0, 0}, 0.0, 0.3, {}, seen, kPreferStraight, nullptr, 0.0, &p);
+  EXPECT_TRUE(braking.stopped);
 }
 
 TEST(PersonStop, OutsideTheCorridorBeyondTheDistanceOrStandingDoesNotStop) {
@@ -353,8 +369,9 @@ TEST(ActionShield, UnseenSpaceCountsAsContactWithAViewMemory) {
   EXPECT_NEAR(off.speed_m_s[0], action_velocity(0, 0.0, {}).v_m_s, 1e-12);
 }
 
-// The memory shield's defaults never stop; its result says which case each decision was.
-TEST(ActionShield, TheResultSaysWhyAndTheDefaultsNeverStop) {
+// The bare shield's defaults never stop (the deployed one does, below); its result says which
+// case each decision was.
+TEST(ActionShield, TheResultSaysWhyAndTheBareDefaultsNeverStop) {
   const SectorMemory empty;
   EXPECT_EQ(shield_actions(empty, {0, 0, 0}, 0.0, 0.5, {}, {}, kPreferStraight).reason,
             ShieldReason::kClear);
@@ -367,8 +384,9 @@ TEST(ActionShield, TheResultSaysWhyAndTheDefaultsNeverStop) {
   SectorMemory close;
   cam.nearest_m.fill(0.12);
   close.update(cam, {0, 0, 0}, 0.0);
-  for (const ShieldConfig& c : {ShieldConfig{}, deployed_shield_config()}) {
-    const ShieldResult r = shield_actions(close, {0, 0, 0}, 0.0, 0.5, {}, c, kPreferStraight);
+  {
+    const ShieldResult r =
+        shield_actions(close, {0, 0, 0}, 0.0, 0.5, {}, ShieldConfig{}, kPreferStraight);
     EXPECT_FALSE(r.stopped);
     EXPECT_EQ(r.reason, ShieldReason::kLatestContact);
     EXPECT_GT(choose_action(kPreferStraight, &r, 0.0, {}).velocity.v_m_s, 0.0);
@@ -383,6 +401,122 @@ TEST(ActionShield, TheResultSaysWhyAndTheDefaultsNeverStop) {
     EXPECT_EQ(shielded_velocity(k, s, {}).v_m_s, 0.0);
     EXPECT_EQ(shielded_velocity(k, s, {}).omega_rad_s, 0.0);
   }
+}
+
+// The memory shield the firmware deployed before it had contact_only_when_closer and
+// stop_when_blocked: every rollout sample within reach touches, and with nothing free the
+// latest contact is driven at the floor speed.
+constexpr ShieldConfig creeping_deployed_shield() {
+  ShieldConfig c = deployed_shield_config();
+  c.contact_only_when_closer = false;
+  c.stop_when_blocked = false;
+  return c;
+}
+
+// Distance from (x, y) to the nearest point of the memory (the obstacles it holds).
+double memory_clearance_m(const SectorMemory& m, double x_m, double y_m) {
+  double best = 1e9;
+  for (std::size_t i = 0; i < m.size(); ++i)
+    best = std::min(best, std::hypot(m.point(i).x_m - x_m, m.point(i).y_m - y_m));
+  return best;
+}
+
+// A wall across the whole view 0.17 m ahead of the eye (0.27 m from the centre: inside the
+// deployed reach, 0.2 m footprint + 0.1 m margin, but not yet touching), found while the robot
+// drives at 0.25 m/s turning right at full rate, its goal straight ahead beyond the wall.
+// Every rollout touches at its first sample, turning in place included, so nothing is free.
+struct BlockedScene {
+  SectorMemory memory;
+  double start_v_m_s = 0.25;
+  double start_omega_rad_s = -1.5;
+  BlockedScene() {
+    SectorDistances wall;
+    wall.nearest_m.fill(0.17);
+    memory.update(wall, {0, 0, 0}, 0.0);
+  }
+};
+
+// One decision in the blocked scene: the shield the robot deployed drove the best-Q action on
+// at the floor speed (every action touches at step 1, so Q alone broke the tie); the deployed
+// shield stops while moving, and at rest turns in place (nothing comes nearer).
+TEST(ActionShield, BlockedTheDeployedShieldStopsInsteadOfCreepingAtTheFloorSpeed) {
+  const BlockedScene s;
+  const ActionConfig a;
+  ASSERT_LT(memory_clearance_m(s.memory, 0, 0), 0.2 + deployed_shield_config().margin_m);
+  ASSERT_GT(memory_clearance_m(s.memory, 0, 0), 0.2);
+  const ShieldResult old =
+      shield_actions(s.memory, {0, 0, 0}, 0.0, s.start_v_m_s, a, creeping_deployed_shield(),
+                     kPreferStraight, nullptr, s.start_omega_rad_s);
+  ASSERT_EQ(old.reason, ShieldReason::kLatestContact);
+  EXPECT_EQ(choose_action(kPreferStraight, &old, 0.0, a).action, 2U);  // into the wall
+  EXPECT_GT(choose_action(kPreferStraight, &old, 0.0, a).velocity.v_m_s, 0.09);
+
+  const ShieldResult moving =
+      shield_actions(s.memory, {0, 0, 0}, 0.0, s.start_v_m_s, a, deployed_shield_config(),
+                     kPreferStraight, nullptr, s.start_omega_rad_s);
+  EXPECT_EQ(moving.reason, ShieldReason::kStoppedBlocked);
+  EXPECT_EQ(choose_action(kPreferStraight, &moving, 0.0, a).velocity.v_m_s, 0.0);
+  EXPECT_EQ(choose_action(kPreferStraight, &moving, 0.0, a).velocity.omega_rad_s, 0.0);
+
+  const ShieldResult at_rest = shield_actions(
+      s.memory, {0, 0, 0}, 0.0, 0.0, a, deployed_shield_config(), kPreferStraight, nullptr, 0.0);
+  EXPECT_EQ(at_rest.reason, ShieldReason::kTurnInPlace);
+  const BodyVelocity turn = choose_action(kPreferStraight, &at_rest, 0.0, a).velocity;
+  EXPECT_EQ(turn.v_m_s, 0.0);
+  EXPECT_NE(turn.omega_rad_s, 0.0);
+}
+
+// The same scene in closed loop (10 Hz decisions, the firmware's ramp, the policy asking for
+// the goal beyond the wall every decision): the old fallback crept into the wall at the floor
+// speed; the deployed shield brakes without touching, and from rest never comes nearer.
+TEST(ActionShield, BlockedInClosedLoopTheDeployedShieldNeverCreepsIntoContact) {
+  const BlockedScene s;
+  const ActionConfig a;
+  struct Drive {
+    double least_clearance_m = 1e9;
+    double least_clearance_at_rest_m = 1e9;  // from the first decision at rest on
+    double clearance_when_first_at_rest_m = -1.0;
+    double final_clearance_m = 0.0;
+    int latest_contact_decisions = 0;
+  };
+  const auto drive = [&](const ShieldConfig& c) {
+    Drive out;
+    Pose2 p{0, 0, 0};
+    double v = s.start_v_m_s;
+    double omega = s.start_omega_rad_s;
+    const double dt = a.decision_period_s;
+    for (int i = 0; i < 80; ++i) {
+      const double clear = memory_clearance_m(s.memory, p.x_m, p.y_m);
+      out.least_clearance_m = std::min(out.least_clearance_m, clear);
+      if (v == 0.0 && out.clearance_when_first_at_rest_m < 0.0)
+        out.clearance_when_first_at_rest_m = clear;
+      if (out.clearance_when_first_at_rest_m >= 0.0)
+        out.least_clearance_at_rest_m = std::min(out.least_clearance_at_rest_m, clear);
+      if (clear < c.footprint_radius_m) break;  // contact
+      const ShieldResult r =
+          shield_actions(s.memory, p, 0.0 - p.yaw_rad, v, a, c, kPreferStraight, nullptr, omega);
+      out.latest_contact_decisions += r.reason == ShieldReason::kLatestContact ? 1 : 0;
+      const BodyVelocity cmd = choose_action(kPreferStraight, &r, -p.yaw_rad, a).velocity;
+      const double v_next = std::clamp(cmd.v_m_s, v - c.accel_m_s2 * dt, v + c.accel_m_s2 * dt);
+      const double vm = 0.5 * (v + v_next);
+      p.x_m += vm * dt * std::cos(p.yaw_rad + 0.5 * cmd.omega_rad_s * dt);
+      p.y_m += vm * dt * std::sin(p.yaw_rad + 0.5 * cmd.omega_rad_s * dt);
+      p.yaw_rad += cmd.omega_rad_s * dt;
+      v = v_next;
+      omega = cmd.omega_rad_s;
+    }
+    out.final_clearance_m = memory_clearance_m(s.memory, p.x_m, p.y_m);
+    return out;
+  };
+  const Drive old = drive(creeping_deployed_shield());
+  EXPECT_GT(old.latest_contact_decisions, 3);
+  EXPECT_LT(old.least_clearance_m, 0.2);  // the old fallback: contact
+  const Drive now = drive(deployed_shield_config());
+  EXPECT_EQ(now.latest_contact_decisions, 0);
+  EXPECT_GT(now.least_clearance_m, 0.2);               // braking from 0.25 m/s: no contact
+  ASSERT_GE(now.clearance_when_first_at_rest_m, 0.0);  // it came to rest
+  EXPECT_GE(now.least_clearance_at_rest_m, now.clearance_when_first_at_rest_m - 1e-9);
+  EXPECT_GT(now.final_clearance_m, 0.2 + deployed_shield_config().margin_m);  // and got away
 }
 
 TEST(ActionShield, DoesNotAllocate) {

@@ -31,9 +31,16 @@ constexpr double kRes = 0.05;
 constexpr std::array<float, kActions> kPreferStraight{0, 1, 5, 1, 0};
 constexpr std::array<float, kActions> kPreferLeft{5, 3, 1, 0, 0};
 
-// The shield the firmware deploys on the memory (the old semantics: every sample within reach
-// touches, the latest contact creeps at the floor speed) and the grid's.
-constexpr ShieldConfig kOld = control::deployed_shield_config();
+// The memory shield the firmware deployed before it took the grid's two options (the old
+// semantics: every sample within reach touches, the latest contact creeps at the floor speed)
+// and the grid's.
+constexpr ShieldConfig old_memory_shield() {
+  ShieldConfig c = control::deployed_shield_config();
+  c.contact_only_when_closer = false;
+  c.stop_when_blocked = false;
+  return c;
+}
+constexpr ShieldConfig kOld = old_memory_shield();
 // The scenes below are laid out for a 0.10 m margin (the memory shield's); the grid's own
 // margin is a parameter, the rules under test do not depend on it.
 constexpr ShieldConfig grid_shield_with_memory_margin() {
