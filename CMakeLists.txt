@@ -126,3 +126,5 @@ endif()
 # install() rules and CPack DEB: the robot's package (tools/parallax package, from the aarch64
 # cross build; docs/deployment.md), after the programs it installs.
 add_subdirectory(tools/package)
+# After every target: the sources the sanitizer presets' unity builds compile on their own.
+include(${PROJECT_SOURCE_DIR}/cmake/ParallaxUnity.cmake)
