@@ -1,18 +1,18 @@
-# Unity builds for the ASan + UBSan preset (asan: CMAKE_UNITY_BUILD=ON in CMakePresets.json;
-# tests/SANITIZERS.md). A unity build compiles up to CMAKE_UNITY_BUILD_BATCH_SIZE sources of
-# a target as one translation unit, so the headers they share (gtest, Eigen, nlohmann-json,
-# OpenCV, CLI11) are parsed, and their templates instantiated and instrumented, once per
-# batch instead of once per file. The release and aarch64 builds stay one unit per file:
-# clang-tidy reads build/release/compile_commands.json, and per-file units catch a missing
-# #include that a batch would hide.
+# Unity builds for the sanitizer presets (asan and tsan: CMAKE_UNITY_BUILD=ON in
+# CMakePresets.json; tests/SANITIZERS.md). A unity build compiles up to
+# CMAKE_UNITY_BUILD_BATCH_SIZE sources of a target as one translation unit, so the headers
+# they share (gtest, Eigen, nlohmann-json, OpenCV, CLI11) are parsed, and their templates
+# instantiated and instrumented, once per batch instead of once per file. The release and
+# aarch64 builds stay one unit per file: clang-tidy reads build/release/compile_commands.json,
+# and per-file units catch a missing #include that a batch would hide.
 #
-# The sources below define a helper, constant or type alias of the same name as another
-# source of their target (each in its own anonymous namespace, or an internal-linkage
-# constant), which one unit cannot hold twice: they stay units of their own. The list comes
-# from a scan of every target's sources (universal-ctags); the build of the lane's programs
-# (ASAN_TARGETS in tools/parallax) is what proves it complete, the other targets of the tree
-# were only scanned. A new collision shows as a "redefinition" error in the asan build only:
-# add the file here or give the helper a distinct name.
+# The sources below define a helper, constant or type alias of the same name as another source
+# of their target (each in its own anonymous namespace, or an internal-linkage constant),
+# which one unit cannot hold twice: they stay units of their own. The list comes from a scan
+# of every target's sources (universal-ctags); the builds of the lanes' programs (ASAN_TARGETS
+# and TSAN_TESTS in tools/parallax) are what prove it complete, the other targets of the tree
+# were only scanned. A new collision shows as a "redefinition" error in the asan or tsan build
+# only: add the file here or give the helper a distinct name.
 if(NOT CMAKE_UNITY_BUILD)
   return()
 endif()
