@@ -82,6 +82,7 @@ PlannerConfig sanitized(const PlannerConfig& in) {
   c.max_expansions = std::clamp(in.max_expansions, 1, kGridCells);
   c.heuristic_weight = clamped(in.heuristic_weight, d.heuristic_weight, 1.0, 5.0);
   c.path_stickiness = clamped(in.path_stickiness, d.path_stickiness, 0.0, 0.9);
+  c.block_min_logodds = clamped(in.block_min_logodds, d.block_min_logodds, 0.0, 10.0);
   c.lookahead_m = clamped(in.lookahead_m, d.lookahead_m, 0.05, 5.0);
   c.start_search_radius_m = clamped(in.start_search_radius_m, d.start_search_radius_m, 0.0, 1.5);
   c.goal_search_radius_m = clamped(in.goal_search_radius_m, d.goal_search_radius_m, 0.0, 1.5);
@@ -150,10 +151,12 @@ void SubgoalPlanner::set_map(const OccupancyGrid& grid) {
   oy_ = grid.origin_iy();
   // The grid's own occupied threshold (OccupancyGrid::state_at), in its int8 units.
   const auto occ_q = static_cast<std::int8_t>(std::clamp(grid.occupied_units(), 1, 127));
+  const auto strong_q = static_cast<int>(std::lround(cfg_.block_min_logodds / kLogOddsUnit));
   (void)grid.copy_window_units(units_);
   for (std::size_t i = 0; i < units_.size(); ++i) {
     const std::int8_t v = units_[i];
     cls_[i] = v >= occ_q ? kOccupiedCell : (v >= 0 ? kUnknownCell : std::uint8_t{0});
+    if (v >= occ_q && v < strong_q) cls_[i] |= kWeakCell;
   }
   classify_from_occupied();
 }
@@ -207,6 +210,14 @@ void SubgoalPlanner::classify_from_occupied() {
           (cls_[i + 1] & kOccupiedCell) != 0 && (cls_[i - kN] & kOccupiedCell) != 0 &&
           (cls_[i + kN] & kOccupiedCell) != 0;
       if (interior) continue;
+      if ((cls_[i] & kWeakCell) != 0) {  // weak evidence: dearer around it, not blocked
+        if (near_r_ > block_r_) {
+          stamp(lx, ly, near_half_, near_r_, kNear);
+        } else {
+          stamp(lx, ly, block_half_, block_r_, kNear);
+        }
+        continue;
+      }
       if (near_r_ > block_r_) stamp(lx, ly, near_half_, near_r_, kNear);
       stamp(lx, ly, block_half_, block_r_, kBlocked);
     }

@@ -62,6 +62,12 @@ struct PlannerConfig {
   // their class's cost, [0, 0.9], so that of two nearly equal ways (around either side of an
   // obstacle) the one already taken stays chosen instead of flipping with every frame.
   double path_stickiness = 0.3;
+  // An occupied cell whose log-odds (nats) is below this is weak evidence (seen once, or
+  // faded): it blocks only itself and makes its footprint's reach dearer (near) instead of
+  // blocking it, so that a gap narrowed by the stereo depth's scatter is still planned
+  // through; the grid shield, which reads every occupied cell, still keeps the robot off
+  // it. At or below the grid's occupied threshold every occupied cell blocks. [0, 10]
+  double block_min_logodds = 1.5;
   // The subgoal: the first path point at least this far from the robot (m)...
   double lookahead_m = 1.2;
   // ...unless the straight line to it crosses a blocked cell earlier.
@@ -154,7 +160,7 @@ class SubgoalPlanner {
 
  private:
   static constexpr std::uint8_t kBlocked = 1, kNear = 2, kUnknownCell = 4, kOccupiedCell = 8,
-                                kPreviousPath = 16;
+                                kPreviousPath = 16, kWeakCell = 32;
   struct HeapEntry {  // the open list holds its key beside the cell: no lookup per compare
     float f = 0.0F;
     std::uint16_t cell = 0;

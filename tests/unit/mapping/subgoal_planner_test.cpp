@@ -444,6 +444,29 @@ TEST(SubgoalPlanner, ReadsTheOccupancyGridsWallAndPlansAroundIt) {
   EXPECT_GT(std::fabs(r.subgoal_y_m), 0.3);  // around one end of the wall
 }
 
+// Weak evidence (an occupied cell below block_min_logodds: one hit of 0.85 nats) blocks only
+// its own cell and makes its footprint's reach dearer; a second look (1.7 nats) inflates it
+// as before. With block_min_logodds at 0 one hit already inflates.
+TEST(SubgoalPlanner, AWallSeenOnceBlocksOnlyItsOwnCellsUntilSeenAgain) {
+  auto g = test::make_grid();
+  test::frame(*g, kStart, 0.0, 1.5);
+  ASSERT_TRUE(g->occupied_at(1.625, 0.0));
+  ASSERT_LT(g->logodds_at(1.625, 0.0), PlannerConfig{}.block_min_logodds);
+  auto p = std::make_unique<SubgoalPlanner>();
+  p->set_map(*g);
+  EXPECT_TRUE(p->blocked_at(1.625, 0.0));  // the cell itself
+  EXPECT_FALSE(p->blocked_at(1.45, 0.0));  // its reach: dearer, not blocked
+  PlannerConfig every_hit;
+  every_hit.block_min_logodds = 0.0;
+  auto q = std::make_unique<SubgoalPlanner>(every_hit);
+  q->set_map(*g);
+  EXPECT_TRUE(q->blocked_at(1.45, 0.0));
+  test::frame(*g, kStart, 0.1, 1.5);
+  ASSERT_GE(g->logodds_at(1.625, 0.0), PlannerConfig{}.block_min_logodds);
+  p->set_map(*g);
+  EXPECT_TRUE(p->blocked_at(1.45, 0.0));  // seen twice: inflated
+}
+
 // Closed loop on the real grid: the grid fed an ideal band (exact ray–circle depths, as
 // GridIdealWorld does) in a U-shaped pocket of posts, the robot inside facing the closed end
 // and the goal beyond it. Each frame: grid, set_map, plan, and a unicycle that turns toward
