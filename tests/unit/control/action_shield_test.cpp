@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "firmware/core/heap_monitor.hpp"
+#include "tests/unit/control/shield_drive_step.hpp"
 
 namespace parallax::control {
 namespace {
@@ -497,12 +498,7 @@ TEST(ActionShield, BlockedInClosedLoopTheDeployedShieldNeverCreepsIntoContact) {
           shield_actions(s.memory, p, 0.0 - p.yaw_rad, v, a, c, kPreferStraight, nullptr, omega);
       out.latest_contact_decisions += r.reason == ShieldReason::kLatestContact ? 1 : 0;
       const BodyVelocity cmd = choose_action(kPreferStraight, &r, -p.yaw_rad, a).velocity;
-      const double v_next = std::clamp(cmd.v_m_s, v - c.accel_m_s2 * dt, v + c.accel_m_s2 * dt);
-      const double vm = 0.5 * (v + v_next);
-      p.x_m += vm * dt * std::cos(p.yaw_rad + 0.5 * cmd.omega_rad_s * dt);
-      p.y_m += vm * dt * std::sin(p.yaw_rad + 0.5 * cmd.omega_rad_s * dt);
-      p.yaw_rad += cmd.omega_rad_s * dt;
-      v = v_next;
+      test::shield_drive_step(p, v, cmd, c.accel_m_s2, dt);
       omega = cmd.omega_rad_s;
     }
     out.final_clearance_m = memory_clearance_m(s.memory, p.x_m, p.y_m);

@@ -15,6 +15,7 @@
 
 #include "firmware/core/heap_monitor.hpp"
 #include "firmware/mapping/local_map.hpp"
+#include "tests/unit/control/shield_drive_step.hpp"
 #include "tests/unit/mapping/grid_test_util.hpp"
 
 namespace parallax::mapping {
@@ -375,12 +376,7 @@ TEST(GridShield, InClosedLoopTheClearanceNeverShrinks) {
     for (int i = 0; i < 40; ++i) {
       const ShieldResult r = run(s, p, v, c, kPreferLeft, 0.0);
       const control::BodyVelocity cmd = command(r, kPreferLeft);
-      const double v_next = std::clamp(cmd.v_m_s, v - c.accel_m_s2 * dt, v + c.accel_m_s2 * dt);
-      const double vm = 0.5 * (v + v_next);
-      p.x_m += vm * dt * std::cos(p.yaw_rad + 0.5 * cmd.omega_rad_s * dt);
-      p.y_m += vm * dt * std::sin(p.yaw_rad + 0.5 * cmd.omega_rad_s * dt);
-      p.yaw_rad += cmd.omega_rad_s * dt;
-      v = v_next;
+      control::test::shield_drive_step(p, v, cmd, c.accel_m_s2, dt);
       out.least_clearance_m = std::min(out.least_clearance_m, s.clearance(p.x_m, p.y_m));
     }
     out.travelled_m = std::hypot(p.x_m, p.y_m);
