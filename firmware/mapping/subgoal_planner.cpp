@@ -210,9 +210,16 @@ void SubgoalPlanner::classify_from_occupied() {
           (cls_[i + 1] & kOccupiedCell) != 0 && (cls_[i - kN] & kOccupiedCell) != 0 &&
           (cls_[i + kN] & kOccupiedCell) != 0;
       if (interior) continue;
+      if ((cls_[i] & kWeakCell) != 0) {  // weak evidence: dearer around it, not blocked
+        if (near_r_ > block_r_) {
+          stamp(lx, ly, near_half_, near_r_, kNear);
+        } else {
+          stamp(lx, ly, block_half_, block_r_, kNear);
+        }
+        continue;
+      }
       if (near_r_ > block_r_) stamp(lx, ly, near_half_, near_r_, kNear);
-      // Weak evidence makes its footprint's reach dearer instead of blocking it.
-      stamp(lx, ly, block_half_, block_r_, (cls_[i] & kWeakCell) != 0 ? kNear : kBlocked);
+      stamp(lx, ly, block_half_, block_r_, kBlocked);
     }
   // The window's outermost ring is blocked: every cell the search expands then has its
   // eight neighbours inside the window, and the inner loop needs no bounds checks.
