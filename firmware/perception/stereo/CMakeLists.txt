@@ -70,4 +70,8 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   if(PARALLAX_STEREO_X86_64_V2)
     set_source_files_properties(census_matcher.cpp PROPERTIES COMPILE_OPTIONS "-O3;-march=x86-64-v2")
   endif()
+  # The AVX2 census and costs: only this file gets -mavx2; the matcher checks the CPU at
+  # run time (__builtin_cpu_supports) and keeps the scalar path for CPUs without it.
+  target_sources(parallax_stereo PRIVATE census_x86_avx2.cpp)
+  set_source_files_properties(census_x86_avx2.cpp PROPERTIES COMPILE_OPTIONS "-O3;-mavx2")
 endif()

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "firmware/perception/stereo/census_neon.hpp"
+#include "firmware/perception/stereo/census_x86.hpp"
 
 namespace parallax::perception {
 
@@ -23,6 +24,13 @@ bool config_ok(const MatcherConfig& c) {
          c.p2 < 4096 && std::isfinite(c.texture_min_grey);
 }
 
+#if defined(PARALLAX_STEREO_X86_CENSUS)
+bool cpu_has_avx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+#endif
+
 }  // namespace
 
 StereoStatus CensusMatcher::init(int max_width_px, const MatcherConfig& config) {
@@ -35,9 +43,11 @@ StereoStatus CensusMatcher::init(int max_width_px, const MatcherConfig& config) 
   const auto k = 2 * static_cast<std::size_t>(config.window_radius_px) + 1;
   census_l_.assign(w, 0);
   census_r_.assign(w, 0);
-  pixel_cost_.assign(w * d + 16, 0);  // + 16: the NEON cost rows' last vector store
+  pixel_cost_.assign(w * d + 32, 0);  // + 32: the SIMD cost rows' last vector store
 #if defined(PARALLAX_STEREO_NEON_CENSUS)
   census_planes_.assign(2 * census_neon::kPlanes * census_neon::plane_stride(max_width_px), 0);
+#elif defined(PARALLAX_STEREO_X86_CENSUS)
+  census_planes_.assign(2 * census_x86::kPlanes * census_x86::plane_stride(max_width_px), 0);
 #endif
   h_ring_.assign(k * w * d, 0);
   v_sum_.assign(w * d, 0);
@@ -51,6 +61,7 @@ StereoStatus CensusMatcher::init(int max_width_px, const MatcherConfig& config) 
   init_radius_ = config.window_radius_px;
   d_ = config.max_disparity_px;
   r_ = config.window_radius_px;
+  set_simd();
   max_width_px_ = max_width_px;
   return StereoStatus::kOk;
 }
@@ -64,7 +75,16 @@ StereoStatus CensusMatcher::reconfigure(const MatcherConfig& config) {
   cfg_ = config;
   d_ = config.max_disparity_px;
   r_ = config.window_radius_px;
+  set_simd();
   return StereoStatus::kOk;
+}
+
+void CensusMatcher::set_simd() {
+#if defined(PARALLAX_STEREO_X86_CENSUS)
+  use_avx2_ = cfg_.simd && cpu_has_avx2();
+#else
+  use_avx2_ = false;
+#endif
 }
 
 // 7×7 census of row y (rows clamped to the image), columns [xa, xb]: bit set where the
@@ -102,6 +122,29 @@ void CensusMatcher::census_row(const GreyView& img, int y, int xa, int xb,
   }
 }
 
+// Hamming cost of every candidate of pixel-cost columns [pa, pb] of image row y_img into
+// pixel_cost_[x·d + disparity], 48 for candidates beyond the left border: the definition the
+// SIMD paths reproduce.
+void CensusMatcher::scalar_pixel_costs(int y_img, int pa, int pb, const GreyView& left,
+                                       const GreyView& right) {
+  const int d = d_;
+  census_row(left, y_img, pa, pb, census_l_.data());
+  census_row(right, y_img, std::max(0, pa - d + 1), pb, census_r_.data());
+
+  const std::uint64_t* cl = census_l_.data();
+  const std::uint64_t* cr = census_r_.data();
+  for (int x = pa; x <= pb; ++x) {
+    std::uint8_t* p = &pixel_cost_[static_cast<std::size_t>(x) * static_cast<std::size_t>(d)];
+    const int dmax = std::min(d - 1, x);
+    const std::uint64_t c = cl[x];
+    for (int k = 0; k <= dmax; ++k) {
+      p[k] = static_cast<std::uint8_t>(std::popcount(c ^ cr[x - k]));
+    }
+    for (int k = dmax + 1; k < d; ++k)
+      p[k] = static_cast<std::uint8_t>(kCensusBits);
+  }
+}
+
 // Horizontal window sums of the Hamming costs of image row y_img for left columns
 // [xa, xb] (into h_out[x·d + disparity]) and of the texture measure (into t_out[x]).
 void CensusMatcher::cost_row(int y_img, int xa, int xb, const GreyView& left, const GreyView& right,
@@ -118,22 +161,28 @@ void CensusMatcher::cost_row(int y_img, int xa, int xb, const GreyView& left, co
   census_neon::census_planes(left, y_img, pa, pb, false, planes_l, stride);
   census_neon::census_planes(right, y_img, std::max(0, pa - d + 1), pb, true, planes_r, stride);
   census_neon::pixel_costs(planes_l, planes_r, stride, w, pa, pb, d, pixel_cost_.data());
-#else
-  census_row(left, y_img, pa, pb, census_l_.data());
-  census_row(right, y_img, std::max(0, pa - d + 1), pb, census_r_.data());
-
-  const std::uint64_t* cl = census_l_.data();
-  const std::uint64_t* cr = census_r_.data();
-  for (int x = pa; x <= pb; ++x) {
-    std::uint8_t* p = &pixel_cost_[static_cast<std::size_t>(x) * static_cast<std::size_t>(d)];
-    const int dmax = std::min(d - 1, x);
-    const std::uint64_t c = cl[x];
-    for (int k = 0; k <= dmax; ++k) {
-      p[k] = static_cast<std::uint8_t>(std::popcount(c ^ cr[x - k]));
+#elif defined(PARALLAX_STEREO_X86_CENSUS)
+  if (use_avx2_) {
+    const std::size_t stride = census_x86::plane_stride(max_width_px_);
+    std::uint8_t* planes_l = census_planes_.data();
+    std::uint8_t* planes_r = planes_l + census_x86::kPlanes * stride;
+    census_x86::CensusRows rows_l{};
+    census_x86::CensusRows rows_r{};
+    for (int k = -kCensusRadius; k <= kCensusRadius; ++k) {
+      const int yy = clampi(y_img + k, 0, left.height_px - 1);
+      rows_l.row[k + kCensusRadius] = left.row(yy);
+      rows_r.row[k + kCensusRadius] = right.row(yy);
     }
-    for (int k = dmax + 1; k < d; ++k)
-      p[k] = static_cast<std::uint8_t>(kCensusBits);
+    rows_l.width_px = w;
+    rows_r.width_px = w;
+    census_x86::census_planes_avx2(rows_l, pa, pb, false, planes_l, stride);
+    census_x86::census_planes_avx2(rows_r, std::max(0, pa - d + 1), pb, true, planes_r, stride);
+    census_x86::pixel_costs_avx2(planes_l, planes_r, stride, w, pa, pb, d, pixel_cost_.data());
+  } else {
+    scalar_pixel_costs(y_img, pa, pb, left, right);
   }
+#else
+  scalar_pixel_costs(y_img, pa, pb, left, right);
 #endif
 
   // Running horizontal sum with replicated border columns.

@@ -40,6 +40,9 @@ struct MatcherConfig {
   bool scanline = false;
   int p1 = 8;
   int p2 = 32;
+  // x86-64: the AVX2 census and costs when the CPU has AVX2 (equal to the scalar ones);
+  // false forces the scalar path (the tests compare the two). aarch64 always uses NEON.
+  bool simd = true;
 };
 
 struct MatchStats {
@@ -68,6 +71,8 @@ class CensusMatcher {
 
  private:
   void census_row(const GreyView& img, int y, int xa, int xb, std::uint64_t* out) const;
+  void scalar_pixel_costs(int y_img, int pa, int pb, const GreyView& left, const GreyView& right);
+  void set_simd();
   void cost_row(int y_img, int xa, int xb, const GreyView& left, const GreyView& right,
                 std::uint16_t* h_out, std::uint16_t* t_out);
   void scanline_row(int xa, int xb, bool first_row);
@@ -79,13 +84,14 @@ class CensusMatcher {
   int max_width_px_ = 0;
   int init_disparities_ = 0;
   int init_radius_ = 0;
-  int d_ = 0;  // candidates in use
-  int r_ = 0;  // window radius in use
+  int d_ = 0;              // candidates in use
+  int r_ = 0;              // window radius in use
+  bool use_avx2_ = false;  // cfg_.simd and the CPU has AVX2
 
   std::vector<std::uint64_t> census_l_;  // one row
   std::vector<std::uint64_t> census_r_;
-  std::vector<std::uint8_t> census_planes_;  // aarch64: left and right census byte planes
-  std::vector<std::uint8_t> pixel_cost_;     // width × d (+ 16)
+  std::vector<std::uint8_t> census_planes_;  // SIMD paths: left and right census byte planes
+  std::vector<std::uint8_t> pixel_cost_;     // width × d (+ 32)
   std::vector<std::uint16_t> h_ring_;        // (2r+1) × width × d, horizontal window sums
   std::vector<std::uint16_t> v_sum_;         // width × d, window sums (the aggregated cost)
   std::vector<std::uint16_t> tex_ring_;      // (2r+1) × width, horizontal |gradient| sums

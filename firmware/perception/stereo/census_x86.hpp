@@ -1,0 +1,50 @@
+// Internal to the census matcher on x86-64: the 7×7 census and the per-pixel Hamming costs
+// with AVX2, 32 pixels or 32 candidate disparities per vector, in the byte-plane layout of
+// census_neon.hpp (plane j holds bits 47 − 8j .. 40 − 8j of census_matcher.cpp's 48-bit word),
+// so the popcount of the XOR is the sum over the planes and the costs equal the scalar
+// matcher's. census_x86_avx2.cpp is the only file built with -mavx2; the matcher calls these
+// entry points only after its __builtin_cpu_supports("avx2") check, so the firmware still runs
+// (scalar) on a CPU without AVX2.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#if defined(__x86_64__)
+#define PARALLAX_STEREO_X86_CENSUS 1
+
+namespace parallax::perception::census_x86 {
+
+inline constexpr int kPlanes = 6;
+
+// Bytes per plane for images up to max_width_px wide: the reversed right planes are read up
+// to 127 + 31 entries past the pixel (candidates beyond the image are replaced afterwards).
+inline constexpr std::size_t plane_stride(int max_width_px) {
+  return static_cast<std::size_t>(max_width_px) + 128U + 32U;
+}
+
+// Bytes the cost rows need beyond (pb + 1) · d: the last vector store of a row may run past
+// its d entries.
+inline constexpr std::size_t kCostPadBytes = 32;
+
+// The seven image rows y − 3 .. y + 3 (clamped to the image by the caller) and the width.
+struct CensusRows {
+  const std::uint8_t* row[7];
+  int width_px;
+};
+
+// Census of the centre row, columns [xa, xb] (neighbour columns clamped at the border), into
+// planes[j · stride + i] with i = x, or i = width − 1 − x when reversed.
+void census_planes_avx2(const CensusRows& rows, int xa, int xb, bool reversed, std::uint8_t* planes,
+                        std::size_t stride);
+
+// cost[x · d + k] for x in [pa, pb], k in [0, d): popcount(L(x) ^ R(x − k)) for k <= x, else
+// 48 (the scalar matcher's rule). left: census_planes of the left row over [pa, pb];
+// right_rev: reversed census_planes of the right row over [max(0, pa − d + 1), pb]. cost needs
+// kCostPadBytes beyond (pb + 1) · d.
+void pixel_costs_avx2(const std::uint8_t* left, const std::uint8_t* right_rev, std::size_t stride,
+                      int width_px, int pa, int pb, int d, std::uint8_t* cost);
+
+}  // namespace parallax::perception::census_x86
+
+#endif
