@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstddef>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 
 #include "firmware/perception/stereo/census_neon.hpp"
@@ -43,14 +45,17 @@ StereoStatus CensusMatcher::init(int max_width_px, const MatcherConfig& config) 
   const auto k = 2 * static_cast<std::size_t>(config.window_radius_px) + 1;
   census_l_.assign(w, 0);
   census_r_.assign(w, 0);
-  pixel_cost_.assign(w * d + 32, 0);  // + 32: the SIMD cost rows' last vector store
+  // + 2 · kMaxWindowRadius columns: the AVX2 path's replicated border columns; + 32: the SIMD
+  // cost rows' last vector store.
+  pixel_cost_.assign((w + 2 * static_cast<std::size_t>(kMaxWindowRadius)) * d + 32, 0);
+  right_best_.assign(w + static_cast<std::size_t>(kMaxDisparityCandidates) + 8, 0);
 #if defined(PARALLAX_STEREO_NEON_CENSUS)
   census_planes_.assign(2 * census_neon::kPlanes * census_neon::plane_stride(max_width_px), 0);
 #elif defined(PARALLAX_STEREO_X86_CENSUS)
   census_planes_.assign(2 * census_x86::kPlanes * census_x86::plane_stride(max_width_px), 0);
 #endif
   h_ring_.assign(k * w * d, 0);
-  v_sum_.assign(w * d, 0);
+  v_sum_.assign(w * d + 8, 0);  // + 8: the AVX2 select's last vector load
   tex_ring_.assign(k * w, 0);
   tex_sum_.assign(w, 0);
   sgm_prev_.assign(w * d, 0);
@@ -145,46 +150,11 @@ void CensusMatcher::scalar_pixel_costs(int y_img, int pa, int pb, const GreyView
   }
 }
 
-// Horizontal window sums of the Hamming costs of image row y_img for left columns
-// [xa, xb] (into h_out[x·d + disparity]) and of the texture measure (into t_out[x]).
-void CensusMatcher::cost_row(int y_img, int xa, int xb, const GreyView& left, const GreyView& right,
-                             std::uint16_t* h_out, std::uint16_t* t_out) {
-  const int w = left.width_px;
+// Running horizontal window sums of pixel_cost_ (columns [pa, pb], replicated beyond) for
+// columns [xa, xb] into h_out and v_sum_ (leaving row out, new row in).
+void CensusMatcher::scalar_window_sums(int xa, int xb, int pa, int pb, std::uint16_t* h_out) {
   const int d = d_;
   const int r = r_;
-  const int pa = std::max(0, xa - r);  // pixel-cost columns
-  const int pb = std::min(w - 1, xb + r);
-#if defined(PARALLAX_STEREO_NEON_CENSUS)
-  const std::size_t stride = census_neon::plane_stride(max_width_px_);
-  std::uint8_t* planes_l = census_planes_.data();
-  std::uint8_t* planes_r = planes_l + census_neon::kPlanes * stride;
-  census_neon::census_planes(left, y_img, pa, pb, false, planes_l, stride);
-  census_neon::census_planes(right, y_img, std::max(0, pa - d + 1), pb, true, planes_r, stride);
-  census_neon::pixel_costs(planes_l, planes_r, stride, w, pa, pb, d, pixel_cost_.data());
-#elif defined(PARALLAX_STEREO_X86_CENSUS)
-  if (use_avx2_) {
-    const std::size_t stride = census_x86::plane_stride(max_width_px_);
-    std::uint8_t* planes_l = census_planes_.data();
-    std::uint8_t* planes_r = planes_l + census_x86::kPlanes * stride;
-    census_x86::CensusRows rows_l{};
-    census_x86::CensusRows rows_r{};
-    for (int k = -kCensusRadius; k <= kCensusRadius; ++k) {
-      const int yy = clampi(y_img + k, 0, left.height_px - 1);
-      rows_l.row[k + kCensusRadius] = left.row(yy);
-      rows_r.row[k + kCensusRadius] = right.row(yy);
-    }
-    rows_l.width_px = w;
-    rows_r.width_px = w;
-    census_x86::census_planes_avx2(rows_l, pa, pb, false, planes_l, stride);
-    census_x86::census_planes_avx2(rows_r, std::max(0, pa - d + 1), pb, true, planes_r, stride);
-    census_x86::pixel_costs_avx2(planes_l, planes_r, stride, w, pa, pb, d, pixel_cost_.data());
-  } else {
-    scalar_pixel_costs(y_img, pa, pb, left, right);
-  }
-#else
-  scalar_pixel_costs(y_img, pa, pb, left, right);
-#endif
-
   // Running horizontal sum with replicated border columns.
   std::uint16_t acc[kMaxDisparityCandidates];
   for (int k = 0; k < d; ++k)
@@ -210,6 +180,66 @@ void CensusMatcher::cost_row(int y_img, int xa, int xb, const GreyView& left, co
     for (int k = 0; k < d; ++k)
       acc[k] = static_cast<std::uint16_t>(acc[k] + add[k] - sub[k]);
   }
+}
+
+// Horizontal window sums of the Hamming costs of image row y_img for left columns
+// [xa, xb] (into h_out[x·d + disparity]) and of the texture measure (into t_out[x]).
+void CensusMatcher::cost_row(int y_img, int xa, int xb, const GreyView& left, const GreyView& right,
+                             std::uint16_t* h_out, std::uint16_t* t_out) {
+  const int w = left.width_px;
+  const int d = d_;
+  const int r = r_;
+  const int pa = std::max(0, xa - r);  // pixel-cost columns
+  const int pb = std::min(w - 1, xb + r);
+  bool summed = false;  // the window sums done with the pixel costs
+#if defined(PARALLAX_STEREO_NEON_CENSUS)
+  const std::size_t stride = census_neon::plane_stride(max_width_px_);
+  std::uint8_t* planes_l = census_planes_.data();
+  std::uint8_t* planes_r = planes_l + census_neon::kPlanes * stride;
+  census_neon::census_planes(left, y_img, pa, pb, false, planes_l, stride);
+  census_neon::census_planes(right, y_img, std::max(0, pa - d + 1), pb, true, planes_r, stride);
+  census_neon::pixel_costs(planes_l, planes_r, stride, w, pa, pb, d, pixel_cost_.data());
+#elif defined(PARALLAX_STEREO_X86_CENSUS)
+  if (use_avx2_) {
+    const std::size_t stride = census_x86::plane_stride(max_width_px_);
+    std::uint8_t* planes_l = census_planes_.data();
+    std::uint8_t* planes_r = planes_l + census_x86::kPlanes * stride;
+    census_x86::CensusRows rows_l{};
+    census_x86::CensusRows rows_r{};
+    for (int k = -kCensusRadius; k <= kCensusRadius; ++k) {
+      const int yy = clampi(y_img + k, 0, left.height_px - 1);
+      rows_l.row[k + kCensusRadius] = left.row(yy);
+      rows_r.row[k + kCensusRadius] = right.row(yy);
+    }
+    rows_l.width_px = w;
+    rows_r.width_px = w;
+    census_x86::census_planes_avx2(rows_l, pa, pb, false, planes_l, stride);
+    census_x86::census_planes_avx2(rows_r, std::max(0, pa - d + 1), pb, true, planes_r, stride);
+    // d >= 16: the window sums are vectorised over the flat row (x · d + k), reading the
+    // columns x − r .. x + r unclamped, so the costs sit kMaxWindowRadius columns into the
+    // buffer and the image's border columns are replicated on each side.
+    const bool vector_sums = d >= 16;
+    const std::size_t du = static_cast<std::size_t>(d);
+    std::uint8_t* pc = pixel_cost_.data() + (vector_sums ? kMaxWindowRadius * du : 0U);
+    census_x86::pixel_costs_avx2(planes_l, planes_r, stride, w, pa, pb, d, pc);
+    if (vector_sums) {
+      for (int x = xa - r; x < pa; ++x)
+        std::memcpy(pc + static_cast<std::ptrdiff_t>(x) * d, pc + static_cast<std::size_t>(pa) * du,
+                    du);
+      for (int x = pb + 1; x <= xb + r; ++x)
+        std::memcpy(pc + static_cast<std::size_t>(x) * du, pc + static_cast<std::size_t>(pb) * du,
+                    du);
+      census_x86::window_sums_avx2(pc, xa, xb, r, d, h_out, v_sum_.data());
+      summed = true;
+    }
+  } else {
+    scalar_pixel_costs(y_img, pa, pb, left, right);
+  }
+#else
+  scalar_pixel_costs(y_img, pa, pb, left, right);
+#endif
+
+  if (!summed) scalar_window_sums(xa, xb, pa, pb, h_out);
 
   // Texture: |I(x+1) − I(x−1)| summed over the window's columns.
   const std::uint8_t* row = left.row(clampi(y_img, 0, left.height_px - 1));
@@ -438,6 +468,24 @@ StereoStatus CensusMatcher::match(const GreyView& left, const GreyView& right, P
     if (cfg_.scanline) {
       scanline_row(xa, xb, first_out_row);
       select_row(sgm_total_.data(), x0, x1, xb, tex_min, orow, st);
+    } else if (use_avx2_) {
+#if defined(PARALLAX_STEREO_X86_CENSUS)
+      census_x86::SelectParams sp;
+      sp.d = d;
+      sp.x0 = x0;
+      sp.x1 = x1;
+      sp.xb = xb;
+      sp.tex_min = tex_min;
+      sp.uniqueness_percent = cfg_.uniqueness_percent;
+      sp.lr_tolerance_px = cfg_.lr_tolerance_px;
+      sp.search_left_border = cfg_.search_left_border;
+      sp.subpixel = cfg_.subpixel;
+      census_x86::SelectCounts sc{st.pixels, st.textured, st.valid};
+      census_x86::select_row_avx2(v_sum_.data(), tex_sum_.data(), sp, right_best_.data(), orow, sc);
+      st.pixels = sc.pixels;
+      st.textured = sc.textured;
+      st.valid = sc.valid;
+#endif
     } else {
       select_row(v_sum_.data(), x0, x1, xb, tex_min, orow, st);
     }

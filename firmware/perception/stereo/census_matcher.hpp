@@ -72,6 +72,7 @@ class CensusMatcher {
  private:
   void census_row(const GreyView& img, int y, int xa, int xb, std::uint64_t* out) const;
   void scalar_pixel_costs(int y_img, int pa, int pb, const GreyView& left, const GreyView& right);
+  void scalar_window_sums(int xa, int xb, int pa, int pb, std::uint16_t* h_out);
   void set_simd();
   void cost_row(int y_img, int xa, int xb, const GreyView& left, const GreyView& right,
                 std::uint16_t* h_out, std::uint16_t* t_out);
@@ -94,6 +95,7 @@ class CensusMatcher {
   std::vector<std::uint8_t> pixel_cost_;     // width × d (+ 32)
   std::vector<std::uint16_t> h_ring_;        // (2r+1) × width × d, horizontal window sums
   std::vector<std::uint16_t> v_sum_;         // width × d, window sums (the aggregated cost)
+  std::vector<std::uint32_t> right_best_;    // AVX2 select: the right image's packed winners
   std::vector<std::uint16_t> tex_ring_;      // (2r+1) × width, horizontal |gradient| sums
   std::vector<std::uint32_t> tex_sum_;       // width
   std::vector<std::uint16_t> sgm_prev_;      // width × d, ↓ path costs of the previous row

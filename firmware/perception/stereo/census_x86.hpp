@@ -45,6 +45,38 @@ void census_planes_avx2(const CensusRows& rows, int xa, int xb, bool reversed, s
 void pixel_costs_avx2(const std::uint8_t* left, const std::uint8_t* right_rev, std::size_t stride,
                       int width_px, int pa, int pb, int d, std::uint8_t* cost);
 
+// The window sums of one cost row: for the flat entries i of columns [xa, xb] (i = x · d + k),
+// h_new = Σ_{o = −r..r} pcost[i + o · d]; v[i] += h_new − h[i] (modulo 2^16, the matcher's
+// arithmetic); h[i] = h_new. pcost, h and v point at column 0; pcost columns xa − r .. xb + r
+// must hold costs (the caller replicates the image's border columns). d >= 16.
+void window_sums_avx2(const std::uint8_t* pcost, int xa, int xb, int r, int d, std::uint16_t* h,
+                      std::uint16_t* v);
+
+struct SelectParams {
+  int d = 0;            // candidates
+  int x0 = 0, x1 = -1;  // output columns
+  int xb = 0;           // last column with costs (cost columns max(0, x0 − d + 1) .. xb)
+  std::uint32_t tex_min = 0;
+  int uniqueness_percent = 0;
+  int lr_tolerance_px = 0;  // < 0: no left-right check
+  bool search_left_border = true;
+  bool subpixel = true;
+};
+
+struct SelectCounts {
+  int pixels = 0;
+  int textured = 0;
+  int valid = 0;
+};
+
+// census_matcher.cpp's select_row for 16-bit costs (same checks, same ties, same floats):
+// orow[x − x0] for x in [x0, x1]. right_best: scratch of at least xb − max(0, x0 − d + 1) + 1
+// words, where the right image's packed winners are built for the whole row at once
+// (vectorised along the candidates) instead of per pixel. cost is read up to 8 entries past
+// column xb's (lanes that are not used).
+void select_row_avx2(const std::uint16_t* cost, const std::uint32_t* tex_sum, const SelectParams& p,
+                     std::uint32_t* right_best, float* orow, SelectCounts& st);
+
 }  // namespace parallax::perception::census_x86
 
 #endif

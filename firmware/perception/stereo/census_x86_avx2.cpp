@@ -15,6 +15,8 @@
 
 #include <immintrin.h>
 
+#include "firmware/perception/stereo/stereo_types.hpp"
+
 namespace parallax::perception::census_x86 {
 namespace {
 
@@ -110,6 +112,140 @@ __m128i popcount_bytes(__m128i v, __m128i table, __m128i low_nibbles) {
   return _mm_add_epi8(_mm_shuffle_epi8(table, lo), _mm_shuffle_epi8(table, hi));
 }
 
+template <int R>
+void window_sums_r(const std::uint8_t* pcost, int xa, int xb, int d, std::uint16_t* h,
+                   std::uint16_t* v) {
+  const std::size_t du = sz(d);
+  const std::size_t end = sz(xb + 1) * du;
+  std::size_t i = sz(xa) * du;
+  const std::uint8_t* p = pcost - sz(R) * du;  // column x − R
+  for (; i + 16 <= end; i += 16) {
+    __m256i sum = _mm256_cvtepu8_epi16(load16(p + i));
+#pragma GCC unroll 10
+    for (int o = 1; o <= 2 * R; ++o)
+      sum = _mm256_add_epi16(sum, _mm256_cvtepu8_epi16(load16(p + i + sz(o) * du)));
+    auto* hp = reinterpret_cast<__m256i*>(h + i);
+    auto* vp = reinterpret_cast<__m256i*>(v + i);
+    const __m256i old = _mm256_loadu_si256(hp);
+    _mm256_storeu_si256(vp, _mm256_add_epi16(_mm256_loadu_si256(vp), _mm256_sub_epi16(sum, old)));
+    _mm256_storeu_si256(hp, sum);
+  }
+  for (; i < end; ++i) {
+    unsigned sum = 0;
+    for (int o = 0; o <= 2 * R; ++o)
+      sum += p[i + sz(o) * du];
+    v[i] = static_cast<std::uint16_t>(v[i] + sum - h[i]);
+    h[i] = static_cast<std::uint16_t>(sum);
+  }
+}
+
+// Horizontal minimum of eight unsigned words.
+std::uint32_t hmin_u32(__m256i v) {
+  __m128i m = _mm_min_epu32(_mm256_castsi256_si128(v), _mm256_extracti128_si256(v, 1));
+  m = _mm_min_epu32(m, _mm_shuffle_epi32(m, 0x4E));
+  m = _mm_min_epu32(m, _mm_shuffle_epi32(m, 0xB1));
+  return static_cast<std::uint32_t>(_mm_cvtsi128_si32(m));
+}
+
+__m256i load8_u16_as_u32(const std::uint16_t* p) {
+  return _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
+}
+
+constexpr std::uint32_t kInf = 0xFFFFFFFFU;
+
+// min over k in [0, n) of (t[k] << 8 | k): the cost and its candidate, lowest first on ties.
+// Eight candidates a vector, the last vector overlapping (a minimum may count an entry twice).
+std::uint32_t packed_min(const std::uint16_t* t, int n) {
+  if (n < 8) {
+    std::uint32_t m = kInf;
+    for (int k = 0; k < n; ++k) {
+      const std::uint32_t pk =
+          (static_cast<std::uint32_t>(t[k]) << 8U) | static_cast<std::uint32_t>(k);
+      m = pk < m ? pk : m;
+    }
+    return m;
+  }
+  const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  __m256i m = _mm256_set1_epi32(-1);
+  for (int k = 0;; k += 8) {
+    if (k > n - 8) k = n - 8;
+    const __m256i kv = _mm256_add_epi32(lanes, _mm256_set1_epi32(k));
+    m = _mm256_min_epu32(m, _mm256_or_si256(_mm256_slli_epi32(load8_u16_as_u32(t + k), 8), kv));
+    if (k == n - 8) break;
+  }
+  return hmin_u32(m);
+}
+
+// min over k in [0, n), |k − best| > 1, of t[k]; kInf when there is none.
+std::uint32_t runner_up(const std::uint16_t* t, int n, int best) {
+  if (n < 8) {
+    std::uint32_t m = kInf;
+    for (int k = 0; k < n; ++k) {
+      if (k >= best - 1 && k <= best + 1) continue;
+      m = t[k] < m ? t[k] : m;
+    }
+    return m;
+  }
+  const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256i lo = _mm256_set1_epi32(best - 2);  // excluded: lo < k < hi
+  const __m256i hi = _mm256_set1_epi32(best + 2);
+  __m256i m = _mm256_set1_epi32(-1);
+  for (int k = 0;; k += 8) {
+    if (k > n - 8) k = n - 8;
+    const __m256i kv = _mm256_add_epi32(lanes, _mm256_set1_epi32(k));
+    const __m256i excluded =
+        _mm256_and_si256(_mm256_cmpgt_epi32(kv, lo), _mm256_cmpgt_epi32(hi, kv));
+    m = _mm256_min_epu32(m, _mm256_or_si256(load8_u16_as_u32(t + k), excluded));
+    if (k == n - 8) break;
+  }
+  return hmin_u32(m);
+}
+
+// right_best[xr − xr_lo] = min over k in [0, min(d − 1, xb − xr)] of (C(xr + k, k) << 8 | k)
+// for xr in [xr_lo, xb], C(x, k) = cost[x · d + k]. Column by column, a window w holds in lane
+// j the winner so far of xr = x − j: each column shifts it up one lane and adds its own
+// candidates (C(x, j) for lane j), and lane d − 1 (xr = x − d + 1) is then final. Kept in
+// vectors because a store-and-reload of the window one lane off per column stalls on store
+// forwarding. Lanes from d on hold junk (the next column's costs) and never move down.
+void right_winners(const std::uint16_t* cost, int d, int xr_lo, int xb, std::uint32_t* right_best) {
+  constexpr int kMaxVectors = 16;  // 128 candidates
+  const int nv = (d + 7) / 8;
+  __m256i w[kMaxVectors];
+  for (int i = 0; i < nv; ++i)
+    w[i] = _mm256_set1_epi32(-1);
+  const __m256i up = _mm256_setr_epi32(7, 0, 1, 2, 3, 4, 5, 6);
+  const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256i last_lane = _mm256_set1_epi32((d - 1) & 7);
+  const int last_vec = (d - 1) >> 3;
+  const std::size_t du = sz(d);
+  for (int x = xr_lo; x <= xb; ++x) {
+    const std::uint16_t* t = cost + sz(x) * du;
+    __m256i carry = _mm256_set1_epi32(-1);  // lane 0 of the first vector: xr = x, nothing yet
+    for (int i = 0; i < nv; ++i) {
+      const __m256i rot = _mm256_permutevar8x32_epi32(w[i], up);
+      const __m256i shifted = _mm256_blend_epi32(rot, carry, 0x01);
+      carry = rot;  // its lane 0 is this vector's lane 7, the next vector's new lane 0
+      const __m256i kv = _mm256_add_epi32(lanes, _mm256_set1_epi32(8 * i));
+      const __m256i pk = _mm256_or_si256(_mm256_slli_epi32(load8_u16_as_u32(t + 8 * i), 8), kv);
+      w[i] = _mm256_min_epu32(shifted, pk);
+    }
+    const int done = x - d + 1;
+    if (done >= xr_lo) {
+      right_best[done - xr_lo] = static_cast<std::uint32_t>(
+          _mm256_cvtsi256_si32(_mm256_permutevar8x32_epi32(w[last_vec], last_lane)));
+    }
+  }
+  // xr > xb − d + 1 have fewer than d candidates (columns up to xb): their lanes as they are.
+  alignas(32) std::uint32_t lanes_out[8 * kMaxVectors];
+  for (int i = 0; i < nv; ++i)
+    _mm256_store_si256(reinterpret_cast<__m256i*>(lanes_out + 8 * i), w[i]);
+  for (int j = 0; j < d - 1; ++j) {
+    const int xr = xb - j;
+    if (xr < xr_lo) break;
+    right_best[xr - xr_lo] = lanes_out[j];
+  }
+}
+
 }  // namespace
 
 void census_planes_avx2(const CensusRows& rows, int xa, int xb, bool reversed, std::uint8_t* planes,
@@ -168,6 +304,67 @@ void pixel_costs_avx2(const std::uint8_t* left, const std::uint8_t* right_rev, s
     }
     for (int kk = x + 1; kk < d; ++kk)
       out[kk] = kOutsideCost;
+  }
+}
+
+void window_sums_avx2(const std::uint8_t* pcost, int xa, int xb, int r, int d, std::uint16_t* h,
+                      std::uint16_t* v) {
+  switch (r) {
+    case 0:
+      return window_sums_r<0>(pcost, xa, xb, d, h, v);
+    case 1:
+      return window_sums_r<1>(pcost, xa, xb, d, h, v);
+    case 2:
+      return window_sums_r<2>(pcost, xa, xb, d, h, v);
+    case 3:
+      return window_sums_r<3>(pcost, xa, xb, d, h, v);
+    case 4:
+      return window_sums_r<4>(pcost, xa, xb, d, h, v);
+    default:
+      return window_sums_r<5>(pcost, xa, xb, d, h, v);
+  }
+}
+
+void select_row_avx2(const std::uint16_t* cost, const std::uint32_t* tex_sum, const SelectParams& p,
+                     std::uint32_t* right_best, float* orow, SelectCounts& st) {
+  const int d = p.d;
+  const std::size_t du = sz(d);
+  const auto unique_num = static_cast<std::uint64_t>(100 - p.uniqueness_percent);
+  const int xr_lo = maxi(0, p.x0 - (d - 1));
+  if (p.lr_tolerance_px >= 0) right_winners(cost, d, xr_lo, p.xb, right_best);
+  for (int x = p.x0; x <= p.x1; ++x) {
+    float& o = orow[x - p.x0];
+    o = kNoDisparity;
+    ++st.pixels;
+    if (tex_sum[x] < p.tex_min) continue;
+    ++st.textured;
+    if (!p.search_left_border && x < d - 1) continue;
+    const std::uint16_t* t = cost + sz(x) * du;
+    const int dmax = mini(d - 1, x);
+    if (dmax < 1) continue;
+    const std::uint32_t packed = packed_min(t, dmax + 1);
+    const int best = static_cast<int>(packed & 0xFFU);
+    const std::uint32_t c1 = packed >> 8U;
+    const std::uint32_t c2 = runner_up(t, dmax + 1, best);
+    if (c2 != kInf &&
+        static_cast<std::uint64_t>(c2) * unique_num < static_cast<std::uint64_t>(c1) * 100U) {
+      continue;
+    }
+    if (p.lr_tolerance_px >= 0) {
+      const int rd = static_cast<int>(right_best[x - best - xr_lo] & 0xFFU);
+      const int diff = rd > best ? rd - best : best - rd;
+      if (diff > p.lr_tolerance_px) continue;
+    }
+    float disp = static_cast<float>(best);
+    if (p.subpixel && best > 0 && best < dmax) {
+      const auto cm = static_cast<float>(t[best - 1]);
+      const auto c0 = static_cast<float>(t[best]);
+      const auto cp = static_cast<float>(t[best + 1]);
+      const float rise = (cm > cp ? cm : cp) - c0;
+      if (rise > 0.0F) disp += 0.5F * (cm - cp) / rise;
+    }
+    o = disp;
+    ++st.valid;
   }
 }
 
