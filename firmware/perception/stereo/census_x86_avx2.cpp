@@ -236,7 +236,7 @@ void right_winners(const std::uint16_t* cost, int d, int xr_lo, int xb, std::uin
     }
   }
   // xr > xb − d + 1 have fewer than d candidates (columns up to xb): their lanes as they are.
-  alignas(32) std::uint32_t lanes_out[8 * kMaxVectors];
+  alignas(32) std::uint32_t lanes_out[8 * kMaxVectors] = {};
   for (int i = 0; i < nv; ++i)
     _mm256_store_si256(reinterpret_cast<__m256i*>(lanes_out + 8 * i), w[i]);
   for (int j = 0; j < d - 1; ++j) {
