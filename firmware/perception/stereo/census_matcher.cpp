@@ -31,6 +31,13 @@ bool cpu_has_avx2() {
   static const bool has = __builtin_cpu_supports("avx2");
   return has;
 }
+
+bool cpu_has_avx512_bitalg() {
+  static const bool has =
+      cpu_has_avx2() && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+      __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bitalg");
+  return has;
+}
 #endif
 
 }  // namespace
@@ -87,8 +94,10 @@ StereoStatus CensusMatcher::reconfigure(const MatcherConfig& config) {
 void CensusMatcher::set_simd() {
 #if defined(PARALLAX_STEREO_X86_CENSUS)
   use_avx2_ = cfg_.simd && cpu_has_avx2();
+  use_avx512_ = use_avx2_ && cfg_.avx512 && cpu_has_avx512_bitalg();
 #else
   use_avx2_ = false;
+  use_avx512_ = false;
 #endif
 }
 
@@ -221,7 +230,11 @@ void CensusMatcher::cost_row(int y_img, int xa, int xb, const GreyView& left, co
     const bool vector_sums = d >= 16;
     const std::size_t du = static_cast<std::size_t>(d);
     std::uint8_t* pc = pixel_cost_.data() + (vector_sums ? kMaxWindowRadius * du : 0U);
-    census_x86::pixel_costs_avx2(planes_l, planes_r, stride, w, pa, pb, d, pc);
+    if (use_avx512_) {
+      census_x86::pixel_costs_avx512bitalg(planes_l, planes_r, stride, w, pa, pb, d, pc);
+    } else {
+      census_x86::pixel_costs_avx2(planes_l, planes_r, stride, w, pa, pb, d, pc);
+    }
     if (vector_sums) {
       for (int x = xa - r; x < pa; ++x)
         std::memcpy(pc + static_cast<std::ptrdiff_t>(x) * d, pc + static_cast<std::size_t>(pa) * du,

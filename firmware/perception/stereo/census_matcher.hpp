@@ -43,6 +43,9 @@ struct MatcherConfig {
   // x86-64: the AVX2 census and costs when the CPU has AVX2 (equal to the scalar ones);
   // false forces the scalar path (the tests compare the two). aarch64 always uses NEON.
   bool simd = true;
+  // ... and with it, the costs with AVX-512's byte popcount where the CPU has AVX512_BITALG
+  // (the same bytes; false: the AVX2 costs, for the tests).
+  bool avx512 = true;
 };
 
 struct MatchStats {
@@ -85,9 +88,10 @@ class CensusMatcher {
   int max_width_px_ = 0;
   int init_disparities_ = 0;
   int init_radius_ = 0;
-  int d_ = 0;              // candidates in use
-  int r_ = 0;              // window radius in use
-  bool use_avx2_ = false;  // cfg_.simd and the CPU has AVX2
+  int d_ = 0;                // candidates in use
+  int r_ = 0;                // window radius in use
+  bool use_avx2_ = false;    // cfg_.simd and the CPU has AVX2
+  bool use_avx512_ = false;  // ... and cfg_.avx512 and the CPU has AVX512_BITALG
 
   std::vector<std::uint64_t> census_l_;  // one row
   std::vector<std::uint64_t> census_r_;

@@ -52,6 +52,12 @@ void pixel_costs_avx2(const std::uint8_t* left, const std::uint8_t* right_rev, s
 void window_sums_avx2(const std::uint8_t* pcost, int xa, int xb, int r, int d, std::uint16_t* h,
                       std::uint16_t* v);
 
+// pixel_costs_avx2 with AVX512_BITALG's byte popcount (census_x86_avx512.cpp): the same bytes.
+// Only on a CPU with AVX512BW, AVX512VL and AVX512_BITALG.
+void pixel_costs_avx512bitalg(const std::uint8_t* left, const std::uint8_t* right_rev,
+                              std::size_t stride, int width_px, int pa, int pb, int d,
+                              std::uint8_t* cost);
+
 struct SelectParams {
   int d = 0;            // candidates
   int x0 = 0, x1 = -1;  // output columns

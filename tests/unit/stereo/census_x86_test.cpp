@@ -31,6 +31,11 @@ bool have_avx2() {
   return __builtin_cpu_supports("avx2");
 }
 
+bool have_avx512_bitalg() {
+  return have_avx2() && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+         __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bitalg");
+}
+
 struct Lcg {
   std::uint32_t state;
   std::uint32_t next() {
@@ -95,12 +100,19 @@ TEST(CensusX86, CostsEqualTheScalarDefinition) {
     census_x86::census_planes_avx2(rows_of(right, c.w, c.h, c.y), std::max(0, c.pa - c.d + 1), c.pb,
                                    true, pr, stride);
     std::vector<std::uint8_t> cost(sz(c.w) * sz(c.d) + census_x86::kCostPadBytes, 0);
+    std::vector<std::uint8_t> cost512(cost.size(), 0);
     census_x86::pixel_costs_avx2(pl, pr, stride, c.w, c.pa, c.pb, c.d, cost.data());
+    if (have_avx512_bitalg()) {
+      census_x86::pixel_costs_avx512bitalg(pl, pr, stride, c.w, c.pa, c.pb, c.d, cost512.data());
+    }
     for (int x = c.pa; x <= c.pb; ++x) {
       const std::uint64_t l = census_at(left, c.w, c.h, c.y, x);
       for (int k = 0; k < c.d; ++k) {
         const int want = k <= x ? std::popcount(l ^ census_at(right, c.w, c.h, c.y, x - k)) : 48;
         ASSERT_EQ(cost[sz(x) * sz(c.d) + sz(k)], want) << "x " << x << " k " << k;
+        if (have_avx512_bitalg()) {
+          ASSERT_EQ(cost512[sz(x) * sz(c.d) + sz(k)], want) << "AVX-512, x " << x << " k " << k;
+        }
       }
     }
   }
@@ -159,8 +171,8 @@ Pair texture_pair(int w, int h, std::uint32_t seed) {
   return p;
 }
 
-// The matcher's output and counts with the SIMD path and with the scalar one, bit for bit.
-// Returns the valid pixels.
+// The matcher's output and counts with the SIMD paths (AVX-512 costs where the CPU has them,
+// AVX2 costs) and with the scalar one, bit for bit. Returns the valid pixels.
 int expect_paths_equal(const Pair& p, MatcherConfig cfg, PixelRect roi) {
   SCOPED_TRACE(::testing::Message()
                << "w " << p.w << " roi " << roi.x0 << ".." << roi.x1 << " × " << roi.y0 << ".."
@@ -168,24 +180,29 @@ int expect_paths_equal(const Pair& p, MatcherConfig cfg, PixelRect roi) {
                << " left border " << cfg.search_left_border << " scanline " << cfg.scanline);
   const GreyView lv{p.left.data(), p.w, p.h, sz(p.w)};
   const GreyView rv{p.right.data(), p.w, p.h, sz(p.w)};
-  std::vector<float> out[2];
-  MatchStats st[2];
-  for (int path = 0; path < 2; ++path) {
-    cfg.simd = path == 0;
+  constexpr int kScalar = 2;
+  std::vector<float> out[3];
+  MatchStats st[3];
+  for (int path = 0; path < 3; ++path) {
+    cfg.simd = path != kScalar;
+    cfg.avx512 = path == 0;
     CensusMatcher m;
     EXPECT_EQ(m.init(p.w, cfg), StereoStatus::kOk);
     out[path].assign(sz(p.w) * sz(p.h), -7.0F);
     EXPECT_EQ(m.match(lv, rv, roi, DisparityView{out[path].data(), p.w, p.h, sz(p.w)}, &st[path]),
               StereoStatus::kOk);
   }
-  EXPECT_EQ(st[0].pixels, st[1].pixels);
-  EXPECT_EQ(st[0].textured, st[1].textured);
-  EXPECT_EQ(st[0].valid, st[1].valid);
-  int differ = 0;
-  for (std::size_t i = 0; i < out[0].size(); ++i)
-    differ += std::memcmp(&out[0][i], &out[1][i], sizeof(float)) != 0 ? 1 : 0;
-  EXPECT_EQ(differ, 0) << "pixels whose disparity differs between the paths";
-  return st[1].valid;
+  for (int path = 0; path < kScalar; ++path) {
+    SCOPED_TRACE(path == 0 ? "AVX-512 costs" : "AVX2 costs");
+    EXPECT_EQ(st[path].pixels, st[kScalar].pixels);
+    EXPECT_EQ(st[path].textured, st[kScalar].textured);
+    EXPECT_EQ(st[path].valid, st[kScalar].valid);
+    int differ = 0;
+    for (std::size_t i = 0; i < out[path].size(); ++i)
+      differ += std::memcmp(&out[path][i], &out[kScalar][i], sizeof(float)) != 0 ? 1 : 0;
+    EXPECT_EQ(differ, 0) << "pixels whose disparity differs from the scalar path";
+  }
+  return st[kScalar].valid;
 }
 
 TEST(CensusX86, MatcherEqualsScalarPath) {
