@@ -133,9 +133,12 @@ inline constexpr TimingBudget kTimingBudget{
         budget_detail::stage("detect", BudgetTask::kPerception, 96'122'477, 13'100, 77'199'729,
                              29'758),
         // depth: census box depth of every detection + the dense lower band + the
-        // quarter-resolution near band (re-measured with it: 86.2 M → 92.3 M Ir;
-        // parallax_bench_stages on the quiet VM: p99 5.8 ms, within the 8.6 ms)
-        budget_detail::stage("depth", BudgetTask::kPerception, 92'272'099, 8'600, 35'756'638,
+        // quarter-resolution near band, with the matcher's AVX2 census, costs, window sums
+        // and select (census_x86_avx2.cpp; the scalar matcher counted 92.3 M Ir; callgrind
+        // has no AVX-512, so the AVX-512 costs are not what it counts). host_us is still the
+        // scalar matcher's (parallax_bench_stages then: p99 5.8 ms; with AVX2 + AVX-512 on the
+        // quiet VM: p50 2.0-2.3 ms)
+        budget_detail::stage("depth", BudgetTask::kPerception, 34'262'344, 8'600, 35'756'638,
                              13'519),
         // local_map: with an occupancy-grid policy only (conditional): the frame's readings,
         // mapping::LocalMap::update (grid update, sectors, subgoal planner) and the grid
