@@ -246,6 +246,9 @@ StereoStatus ObstacleBand::init(const StereoCalibration& calibration, const Band
   }
   cal_ = calibration;
   cfg_ = config;
+  // Once, not per band pixel (sin and cos were 4 % of the depth stage).
+  cos_pitch_ = std::cos(cal_.mount_pitch_rad);
+  sin_pitch_ = std::sin(cal_.mount_pitch_rad);
   // The horizon row: where the floor disparity reaches 0.
   const double horizon = cal_.cy_px - cal_.fy_px * std::tan(cal_.mount_pitch_rad);
   top_ = clampi(static_cast<int>(std::floor(horizon)) - config.rows_above_horizon_px, 0,
@@ -264,42 +267,52 @@ StereoStatus ObstacleBand::init(const StereoCalibration& calibration, const Band
 }
 
 double ObstacleBand::floor_disparity_px(double v_px) const {
-  const double k = (v_px - cal_.cy_px) / cal_.fy_px * std::cos(cal_.mount_pitch_rad) +
-                   std::sin(cal_.mount_pitch_rad);
+  const double k = (v_px - cal_.cy_px) / cal_.fy_px * cos_pitch_ + sin_pitch_;
   return cal_.fx_px * cal_.baseline_m * k / cal_.mount_height_m;
 }
 
 double ObstacleBand::height_above_floor_m(double v_px, double depth_m) const {
   // Ray through row v per unit depth drops k metres; the floor is mount_height below.
-  const double k = (v_px - cal_.cy_px) / cal_.fy_px * std::cos(cal_.mount_pitch_rad) +
-                   std::sin(cal_.mount_pitch_rad);
+  const double k = (v_px - cal_.cy_px) / cal_.fy_px * cos_pitch_ + sin_pitch_;
   return cal_.mount_height_m - depth_m * k;
 }
 
-// The band of both images at 1/scale: scale × scale box averages (rounded).
-void ObstacleBand::downscale(const GreyView& left, const GreyView& right) {
-  const int sw = small_l_.cols;
-  const int sh = small_l_.rows;
-  const int k = cfg_.scale;
-  const int half = k * k / 2;
-  const int shift = k == 2 ? 2 : 4;
-  for (int y = 0; y < sh; ++y) {
-    std::uint8_t* sl = small_l_.ptr<std::uint8_t>(y);
-    std::uint8_t* sr = small_r_.ptr<std::uint8_t>(y);
+namespace {
+
+// K × K box averages (rounded) of rows top + K·y .., columns K·x ..; K a constant, so the
+// loops unroll.
+template <int K>
+void box_downscale(const GreyView& img, int top, cv::Mat& small) {
+  constexpr int kHalf = K * K / 2;
+  constexpr int kShift = K == 2 ? 2 : 4;
+  static_assert(K == 2 || K == 4, "scale 2 or 4");
+  const int sw = small.cols;
+  for (int y = 0; y < small.rows; ++y) {
+    std::uint8_t* s = small.ptr<std::uint8_t>(y);
+    const std::uint8_t* rows[K];
+    for (int dy = 0; dy < K; ++dy)
+      rows[dy] = img.row(top + K * y + dy);
     for (int x = 0; x < sw; ++x) {
-      int suml = half;
-      int sumr = half;
-      for (int dy = 0; dy < k; ++dy) {
-        const std::uint8_t* la = left.row(top_ + k * y + dy) + k * x;
-        const std::uint8_t* ra = right.row(top_ + k * y + dy) + k * x;
-        for (int dx = 0; dx < k; ++dx) {
-          suml += la[dx];
-          sumr += ra[dx];
-        }
+      int sum = kHalf;
+      for (int dy = 0; dy < K; ++dy) {
+        for (int dx = 0; dx < K; ++dx)
+          sum += rows[dy][K * x + dx];
       }
-      sl[x] = static_cast<std::uint8_t>(suml >> shift);
-      sr[x] = static_cast<std::uint8_t>(sumr >> shift);
+      s[x] = static_cast<std::uint8_t>(sum >> kShift);
     }
+  }
+}
+
+}  // namespace
+
+// The band of both images at 1/scale (init allows 2 and 4).
+void ObstacleBand::downscale(const GreyView& left, const GreyView& right) {
+  if (cfg_.scale == 2) {
+    box_downscale<2>(left, top_, small_l_);
+    box_downscale<2>(right, top_, small_r_);
+  } else {
+    box_downscale<4>(left, top_, small_l_);
+    box_downscale<4>(right, top_, small_r_);
   }
 }
 

@@ -214,6 +214,8 @@ class ObstacleBand {
   void downscale(const GreyView& left, const GreyView& right);
 
   StereoCalibration cal_{};
+  double cos_pitch_ = 1.0;  // of cal_.mount_pitch_rad
+  double sin_pitch_ = 0.0;
   BandConfig cfg_{};
   CensusMatcher matcher_;
   cv::Mat small_l_, small_r_, disp_, mask_;
