@@ -65,6 +65,7 @@ StereoStatus CensusMatcher::init(int max_width_px, const MatcherConfig& config) 
   v_sum_.assign(w * d + 8, 0);  // + 8: the AVX2 select's last vector load
   tex_ring_.assign(k * w, 0);
   tex_sum_.assign(w, 0);
+  grad_.assign(w + 2 * static_cast<std::size_t>(kGradOffset), 0);
   sgm_prev_.assign(w * d, 0);
   sgm_lr_.assign(w * d, 0);
   sgm_total_.assign(w * d, 0);
@@ -254,20 +255,32 @@ void CensusMatcher::cost_row(int y_img, int xa, int xb, const GreyView& left, co
 
   if (!summed) scalar_window_sums(xa, xb, pa, pb, h_out);
 
-  // Texture: |I(x+1) − I(x−1)| summed over the window's columns.
+  // Texture: |I(x+1) − I(x−1)| summed over the window's columns. The gradients of columns
+  // xa − r .. xb + r + 1 first (clamped only at the border, so the interior vectorises).
   const std::uint8_t* row = left.row(clampi(y_img, 0, left.height_px - 1));
-  std::uint32_t t = 0;
-  auto grad = [&](int x) -> std::uint32_t {
+  std::uint16_t* g = grad_.data() + kGradOffset;  // g[x], x from −kGradOffset
+  auto grad = [&](int x) -> std::uint16_t {
     const int xc = clampi(x, 0, w - 1);
-    return static_cast<std::uint32_t>(std::abs(static_cast<int>(row[clampi(xc + 1, 0, w - 1)]) -
+    return static_cast<std::uint16_t>(std::abs(static_cast<int>(row[clampi(xc + 1, 0, w - 1)]) -
                                                static_cast<int>(row[clampi(xc - 1, 0, w - 1)])));
   };
+  const int ga = xa - r;
+  const int gb = xb + r + 1;
+  for (int x = ga; x <= gb && x < 1; ++x)
+    g[x] = grad(x);
+  for (int x = std::max(ga, 1); x <= std::min(gb, w - 2); ++x) {
+    g[x] = static_cast<std::uint16_t>(
+        std::abs(static_cast<int>(row[x + 1]) - static_cast<int>(row[x - 1])));
+  }
+  for (int x = std::max(std::max(ga, 1), w - 1); x <= gb; ++x)
+    g[x] = grad(x);
+  std::uint32_t t = 0;
   for (int o = -r; o <= r; ++o)
-    t += grad(xa + o);
+    t += g[xa + o];
   for (int x = xa; x <= xb; ++x) {
     tex_sum_[static_cast<std::size_t>(x)] += t - t_out[x];
     t_out[x] = static_cast<std::uint16_t>(t);
-    t = t + grad(x + r + 1) - grad(x - r);
+    t = t + g[x + r + 1] - g[x - r];
   }
 }
 

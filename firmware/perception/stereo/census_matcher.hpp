@@ -102,9 +102,11 @@ class CensusMatcher {
   std::vector<std::uint32_t> right_best_;    // AVX2 select: the right image's packed winners
   std::vector<std::uint16_t> tex_ring_;      // (2r+1) × width, horizontal |gradient| sums
   std::vector<std::uint32_t> tex_sum_;       // width
-  std::vector<std::uint16_t> sgm_prev_;      // width × d, ↓ path costs of the previous row
-  std::vector<std::uint16_t> sgm_lr_;        // width × d, → path
-  std::vector<std::uint32_t> sgm_total_;     // width × d, sum of paths (the cost WTA sees)
+  static constexpr int kGradOffset = kMaxWindowRadius + 1;
+  std::vector<std::uint16_t> grad_;  // |I(x+1) − I(x−1)| of one row, columns −kGradOffset ..
+  std::vector<std::uint16_t> sgm_prev_;   // width × d, ↓ path costs of the previous row
+  std::vector<std::uint16_t> sgm_lr_;     // width × d, → path
+  std::vector<std::uint32_t> sgm_total_;  // width × d, sum of paths (the cost WTA sees)
 };
 
 }  // namespace parallax::perception
