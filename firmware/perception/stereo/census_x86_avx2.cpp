@@ -201,6 +201,50 @@ std::uint32_t runner_up(const std::uint16_t* t, int n, int best) {
   return hmin_u32(m);
 }
 
+__m256i load16_u16(const std::uint16_t* p) {
+  return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
+}
+
+// Horizontal minimum of sixteen unsigned 16-bit words (PHMINPOSUW on the halves' minimum).
+std::uint32_t hmin_u16(__m256i v) {
+  const __m128i m = _mm_min_epu16(_mm256_castsi256_si128(v), _mm256_extracti128_si256(v, 1));
+  return static_cast<std::uint32_t>(_mm_cvtsi128_si32(_mm_minpos_epu16(m))) & 0xFFFFU;
+}
+
+// packed_min for n >= 16 on 16-bit lanes: the minimum, then the first candidate holding it.
+std::uint32_t packed_min16(const std::uint16_t* t, int n) {
+  __m256i m = load16_u16(t);
+  for (int k = 16; k < n; k += 16)
+    m = _mm256_min_epu16(m, load16_u16(t + (k > n - 16 ? n - 16 : k)));
+  const std::uint32_t c1 = hmin_u16(m);
+  const __m256i cv = _mm256_set1_epi16(static_cast<short>(c1));
+  int k = 0;
+  for (;; k += 16) {
+    if (k > n - 16) k = n - 16;
+    const auto hits =
+        static_cast<unsigned>(_mm256_movemask_epi8(_mm256_cmpeq_epi16(load16_u16(t + k), cv)));
+    if (hits != 0U) return (c1 << 8U) | static_cast<std::uint32_t>(k + __builtin_ctz(hits) / 2);
+  }
+}
+
+// runner_up for n >= 16 on 16-bit lanes (costs are below 2^15, so 0xFFFF means none).
+std::uint32_t runner_up16(const std::uint16_t* t, int n, int best) {
+  const __m256i lanes = _mm256_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m256i lo = _mm256_set1_epi16(static_cast<short>(best - 2));  // excluded: lo < k < hi
+  const __m256i hi = _mm256_set1_epi16(static_cast<short>(best + 2));
+  __m256i m = _mm256_set1_epi16(-1);
+  for (int k = 0;; k += 16) {
+    if (k > n - 16) k = n - 16;
+    const __m256i kv = _mm256_add_epi16(lanes, _mm256_set1_epi16(static_cast<short>(k)));
+    const __m256i excluded =
+        _mm256_and_si256(_mm256_cmpgt_epi16(kv, lo), _mm256_cmpgt_epi16(hi, kv));
+    m = _mm256_min_epu16(m, _mm256_or_si256(load16_u16(t + k), excluded));
+    if (k == n - 16) break;
+  }
+  const std::uint32_t c2 = hmin_u16(m);
+  return c2 == 0xFFFFU ? kInf : c2;
+}
+
 // right_best[xr − xr_lo] = min over k in [0, min(d − 1, xb − xr)] of (C(xr + k, k) << 8 | k)
 // for xr in [xr_lo, xb], C(x, k) = cost[x · d + k]. Column by column, a window w holds in lane
 // j the winner so far of xr = x − j: each column shifts it up one lane and adds its own
@@ -342,10 +386,11 @@ void select_row_avx2(const std::uint16_t* cost, const std::uint32_t* tex_sum, co
     const std::uint16_t* t = cost + sz(x) * du;
     const int dmax = mini(d - 1, x);
     if (dmax < 1) continue;
-    const std::uint32_t packed = packed_min(t, dmax + 1);
+    const int n = dmax + 1;
+    const std::uint32_t packed = n >= 16 ? packed_min16(t, n) : packed_min(t, n);
     const int best = static_cast<int>(packed & 0xFFU);
     const std::uint32_t c1 = packed >> 8U;
-    const std::uint32_t c2 = runner_up(t, dmax + 1, best);
+    const std::uint32_t c2 = n >= 16 ? runner_up16(t, n, best) : runner_up(t, n, best);
     if (c2 != kInf &&
         static_cast<std::uint64_t>(c2) * unique_num < static_cast<std::uint64_t>(c1) * 100U) {
       continue;
