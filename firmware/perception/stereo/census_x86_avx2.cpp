@@ -119,6 +119,30 @@ void window_sums_r(const std::uint8_t* pcost, int xa, int xb, int d, std::uint16
   const std::size_t end = sz(xb + 1) * du;
   std::size_t i = sz(xa) * du;
   const std::uint8_t* p = pcost - sz(R) * du;  // column x − R
+  // 32 entries at a time, the first up to five terms added as bytes (pixel costs are at
+  // most 48, 5 · 48 < 256), the rest after widening.
+  constexpr int kByteTerms = 2 * R + 1 < 5 ? 2 * R + 1 : 5;
+  for (; i + 32 <= end; i += 32) {
+    __m256i bytes = load32(p + i);
+#pragma GCC unroll 4
+    for (int o = 1; o < kByteTerms; ++o)
+      bytes = _mm256_add_epi8(bytes, load32(p + i + sz(o) * du));
+    __m256i sum[2] = {_mm256_cvtepu8_epi16(_mm256_castsi256_si128(bytes)),
+                      _mm256_cvtepu8_epi16(_mm256_extracti128_si256(bytes, 1))};
+#pragma GCC unroll 6
+    for (int o = kByteTerms; o <= 2 * R; ++o) {
+      sum[0] = _mm256_add_epi16(sum[0], _mm256_cvtepu8_epi16(load16(p + i + sz(o) * du)));
+      sum[1] = _mm256_add_epi16(sum[1], _mm256_cvtepu8_epi16(load16(p + i + sz(o) * du + 16)));
+    }
+    for (int half = 0; half < 2; ++half) {
+      auto* hp = reinterpret_cast<__m256i*>(h + i + sz(16 * half));
+      auto* vp = reinterpret_cast<__m256i*>(v + i + sz(16 * half));
+      const __m256i old = _mm256_loadu_si256(hp);
+      _mm256_storeu_si256(
+          vp, _mm256_add_epi16(_mm256_loadu_si256(vp), _mm256_sub_epi16(sum[half], old)));
+      _mm256_storeu_si256(hp, sum[half]);
+    }
+  }
   for (; i + 16 <= end; i += 16) {
     __m256i sum = _mm256_cvtepu8_epi16(load16(p + i));
 #pragma GCC unroll 10

@@ -216,8 +216,9 @@ TEST(CensusX86, MatcherEqualsScalarPath) {
     bool left_border, scanline;
   };
   const std::vector<Setting> settings{
-      {64, 3, true, false}, {33, 2, true, false},  {35, 2, false, false}, {17, 0, true, false},
-      {2, 1, true, false},  {128, 5, true, false}, {48, 4, true, true},   {31, 3, false, true}};
+      {64, 3, true, false},  {33, 2, true, false}, {35, 2, false, false},
+      {17, 0, true, false},  {2, 1, true, false},  {40, 1, false, false},
+      {128, 5, true, false}, {48, 4, true, true},  {31, 3, false, true}};
   int cases = 0;
   int cases_with_matches = 0;
   for (const Pair& p : pairs) {
