@@ -2,13 +2,17 @@
 // input, 16..64 channels, C2f depths 1/2/2/1, DFL head on strides 8/16/32): whole
 // inference on the reference and the optimised kernels, model load (CRC + validation) and
 // decode + NMS. After the benchmarks a per-layer table (reference vs optimised time) is
-// printed, so it is visible where the time goes.
+// printed, so it is visible where the time goes. With PARALLAX_BENCH_MODEL=FILE.pxq8 the
+// same runs use that model (e.g. models/detector_int8.pxq8) on a synthetic image of its size.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
 #include <vector>
 
 #include "firmware/perception/detection_decoder.hpp"
@@ -19,26 +23,36 @@
 namespace parallax::perception {
 namespace {
 
-constexpr int kWidth = 256;
-constexpr int kHeight = 192;
-
 struct Fixture {
   std::vector<std::uint8_t> file;
   std::vector<std::uint8_t> image;
   Model model;
   std::vector<std::uint8_t> arena;
   Engine engine;
+  int width = 256;
+  int height = 192;
   Fixture() {
-    testing::SyntheticDetectorConfig c;
-    c.input_width = kWidth;
-    c.input_height = kHeight;
-    c.widths = {16, 32, 64, 64, 64};
-    c.backbone_depth = {1, 2, 2, 1};
-    c.neck_depth = 1;
-    file = testing::build_synthetic_detector(c);
-    image = testing::synthetic_image(kWidth, kHeight, 5);
+    if (const char* path = std::getenv("PARALLAX_BENCH_MODEL"); path != nullptr) {
+      std::ifstream in(path, std::ios::binary);
+      file.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    } else {
+      testing::SyntheticDetectorConfig c;
+      c.input_width = width;
+      c.input_height = height;
+      c.widths = {16, 32, 64, 64, 64};
+      c.backbone_depth = {1, 2, 2, 1};
+      c.neck_depth = 1;
+      file = testing::build_synthetic_detector(c);
+    }
     const Status s = model.load(file);
-    if (!s.ok()) std::fprintf(stderr, "load failed: %s\n", s.what());
+    if (!s.ok()) {
+      std::fprintf(stderr, "load failed: %s\n", s.what());
+      std::exit(1);
+    }
+    const Shape& input = model.tensor(model.input_tensor()).shape;
+    width = input.width;
+    height = input.height;
+    image = testing::synthetic_image(width, height, 5);
     arena.resize(model.arena_bytes_required());
     (void)engine.init(model, arena);
   }
@@ -52,7 +66,7 @@ Fixture& fixture() {
 void BM_Invoke(benchmark::State& state, KernelPath path) {
   Fixture& f = fixture();
   for (auto _ : state) {
-    (void)f.engine.set_input(f.image, kWidth, kHeight, kWidth);
+    (void)f.engine.set_input(f.image, f.width, f.height, f.width);
     f.engine.invoke(path);
     benchmark::ClobberMemory();
   }
@@ -73,7 +87,7 @@ BENCHMARK(BM_LoadModel)->Unit(benchmark::kMicrosecond);
 
 void BM_DecodeNms(benchmark::State& state) {
   Fixture& f = fixture();
-  (void)f.engine.set_input(f.image, kWidth, kHeight, kWidth);
+  (void)f.engine.set_input(f.image, f.width, f.height, f.width);
   f.engine.invoke(KernelPath::kOptimised);
   static DetectionDecoder decoder;
   (void)decoder.configure(f.engine);
@@ -102,7 +116,7 @@ std::vector<std::array<double, 2>> time_layers(int reps) {
   for (int r = 0; r < reps; ++r) {
     for (int p = 0; p < 2; ++p) {
       const KernelPath path = p == 0 ? KernelPath::kReference : KernelPath::kOptimised;
-      (void)f.engine.set_input(f.image, kWidth, kHeight, kWidth);
+      (void)f.engine.set_input(f.image, f.width, f.height, f.width);
       for (std::size_t i = 0; i < f.model.layer_count(); ++i) {
         const auto t0 = std::chrono::steady_clock::now();
         f.engine.run_layer(i, path);
@@ -122,7 +136,7 @@ void print_layer_table() {
   std::printf(
       "\nPer-layer time (best of 3), %dx%d input, optimised = %s, arena %zu bytes (tensors %zu + "
       "scratch %zu)\n",
-      kWidth, kHeight, optimised_isa(), f.model.arena_bytes_required(),
+      f.width, f.height, optimised_isa(), f.model.arena_bytes_required(),
       f.model.arena_plan().tensor_bytes, f.model.arena_plan().scratch_bytes);
   std::printf("%5s %-17s %-13s %9s %10s %10s %8s\n", "layer", "op", "output", "MMAC", "ref ms",
               "opt ms", "speedup");

@@ -3,6 +3,7 @@
 #include "firmware/perception/kernels/optimised_kernels.hpp"
 
 #include <array>
+#include <atomic>
 #include <cstring>
 
 #include "firmware/perception/kernel_path.hpp"
@@ -17,20 +18,50 @@ std::size_t sz(int v) {
   return static_cast<std::size_t>(v);
 }
 
+// The widest instruction set kOptimised may use (cap_optimised_isa); relaxed atomics because
+// tests set it between invocations, never during one.
+enum class Isa : int { kNone = 0, kBaseline = 1, kVnni = 2 };
+std::atomic<int> g_isa_cap{static_cast<int>(Isa::kVnni)};
+
+bool capped_below(Isa isa) {
+  return g_isa_cap.load(std::memory_order_relaxed) < static_cast<int>(isa);
+}
+
 #if defined(PARALLAX_PERCEPTION_HAVE_AVX2_TU)
 bool cpu_has_avx2() {
   // -mfma is part of the AVX2 file's flags, so require FMA too.
   static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
   return has;
 }
+// Everything the VNNI file is compiled for (its flags in CMakeLists.txt); libgcc's check also
+// asks the OS (XCR0) whether it saves the AVX-512 registers.
+bool cpu_has_vnni() {
+  static const bool has =
+      cpu_has_avx2() && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+      __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vnni") &&
+      __builtin_cpu_supports("avx512vbmi");
+  return has;
+}
+bool use_avx2() {
+  return cpu_has_avx2() && !capped_below(Isa::kBaseline);
+}
+bool use_vnni() {
+  return cpu_has_vnni() && !capped_below(Isa::kVnni);
+}
+#endif
+#if defined(PARALLAX_PERCEPTION_HAVE_NEON_TU)
+bool use_neon() {
+  return !capped_below(Isa::kBaseline);
+}
 #endif
 }  // namespace
 
 const char* optimised_isa() {
 #if defined(PARALLAX_PERCEPTION_HAVE_AVX2_TU)
-  return cpu_has_avx2() ? "avx2" : "none";
+  if (use_vnni()) return "avx512vnni";
+  return use_avx2() ? "avx2" : "none";
 #elif defined(PARALLAX_PERCEPTION_HAVE_NEON_TU)
-  return "neon";
+  return use_neon() ? "neon" : "none";
 #else
   return "none";
 #endif
@@ -38,6 +69,32 @@ const char* optimised_isa() {
 
 bool optimised_simd_available() {
   return std::strcmp(optimised_isa(), "none") != 0;
+}
+
+bool cap_optimised_isa(const char* isa) {
+  Isa cap = Isa::kNone;
+  bool runs = true;
+  if (std::strcmp(isa, "best") == 0) {
+    cap = Isa::kVnni;
+  } else if (std::strcmp(isa, "none") == 0) {
+    cap = Isa::kNone;
+#if defined(PARALLAX_PERCEPTION_HAVE_AVX2_TU)
+  } else if (std::strcmp(isa, "avx2") == 0) {
+    cap = Isa::kBaseline;
+    runs = cpu_has_avx2();
+  } else if (std::strcmp(isa, "avx512vnni") == 0) {
+    cap = Isa::kVnni;
+    runs = cpu_has_vnni();
+#elif defined(PARALLAX_PERCEPTION_HAVE_NEON_TU)
+  } else if (std::strcmp(isa, "neon") == 0) {
+    cap = Isa::kBaseline;
+#endif
+  } else {
+    runs = false;
+  }
+  if (!runs) return false;
+  g_isa_cap.store(static_cast<int>(cap), std::memory_order_relaxed);
+  return true;
 }
 
 namespace optimised {
@@ -54,9 +111,12 @@ void conv2d_rows(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scra
   // Never trust a short scratch: fall back rather than write past it.
   if (scratch.bytes >= conv_scratch_bytes(p.kernel, in.channels, out.channels)) {
 #if defined(PARALLAX_PERCEPTION_HAVE_AVX2_TU)
-    if (cpu_has_avx2()) return simd::avx2::conv2d(p, in, out, scratch, rows);
+    // The VNNI patch stores x − z_in + 128 of a padded tap as a byte: z_in must be int8.
+    if (use_vnni() && p.input_zero_point >= -128 && p.input_zero_point <= 127)
+      return simd::vnni::conv2d(p, in, out, scratch, rows);
+    if (use_avx2()) return simd::avx2::conv2d(p, in, out, scratch, rows);
 #elif defined(PARALLAX_PERCEPTION_HAVE_NEON_TU)
-    return simd::neon::conv2d(p, in, out, scratch, rows);
+    if (use_neon()) return simd::neon::conv2d(p, in, out, scratch, rows);
 #endif
   }
   reference::conv2d_rows(p, in, out, rows);
@@ -65,9 +125,9 @@ void conv2d_rows(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scra
 void max_pool(const PoolParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch) {
   if (p.stride == 1 && scratch.bytes >= max_pool_scratch_bytes(in.width, in.channels)) {
 #if defined(PARALLAX_PERCEPTION_HAVE_AVX2_TU)
-    if (cpu_has_avx2()) return simd::avx2::max_pool_s1(p, in, out, scratch);
+    if (use_avx2()) return simd::avx2::max_pool_s1(p, in, out, scratch);
 #elif defined(PARALLAX_PERCEPTION_HAVE_NEON_TU)
-    return simd::neon::max_pool_s1(p, in, out, scratch);
+    if (use_neon()) return simd::neon::max_pool_s1(p, in, out, scratch);
 #endif
   }
   reference::max_pool(p, in, out);
@@ -75,9 +135,9 @@ void max_pool(const PoolParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch
 
 void add(const AddParams& p, ConstTensor8 a, ConstTensor8 b, Tensor8 out) {
 #if defined(PARALLAX_PERCEPTION_HAVE_AVX2_TU)
-  if (cpu_has_avx2()) return simd::avx2::add(p, a, b, out);
+  if (use_avx2()) return simd::avx2::add(p, a, b, out);
 #elif defined(PARALLAX_PERCEPTION_HAVE_NEON_TU)
-  return simd::neon::add(p, a, b, out);
+  if (use_neon()) return simd::neon::add(p, a, b, out);
 #endif
   reference::add(p, a, b, out);
 }

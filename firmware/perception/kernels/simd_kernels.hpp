@@ -1,6 +1,6 @@
 // Internal: the ISA-specific kernels behind optimised_kernels.hpp. Each set lives in its
-// own translation unit (optimised_avx2.cpp, optimised_neon.cpp); only the dispatcher
-// (optimised_kernels.cpp) calls them, after checking the CPU.
+// own translation unit (optimised_avx2.cpp, optimised_vnni.cpp, optimised_neon.cpp); only the
+// dispatcher (optimised_kernels.cpp) calls them, after checking the CPU.
 #pragma once
 
 #include "firmware/perception/kernels/kernel_params.hpp"
@@ -14,6 +14,10 @@ void conv2d(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch, 
 void max_pool_s1(const PoolParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch);
 void add(const AddParams& p, ConstTensor8 a, ConstTensor8 b, Tensor8 out);
 }  // namespace avx2
+// AVX-512 VNNI convolution (optimised_vnni.cpp); pooling and add stay with the AVX2 set.
+namespace vnni {
+void conv2d(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch, OutputRows rows);
+}  // namespace vnni
 #endif
 
 #if defined(__aarch64__) && defined(__ARM_NEON)

@@ -1,14 +1,15 @@
-// The optimised kernels (AVX2 on x86-64, NEON on aarch64) give the same bytes as the
-// reference kernels on random tensors of many shapes: odd widths, channel counts that are
-// not multiples of 4/8/16/32, strides 1 and 2, padding, windows wider than the image,
+// The optimised kernels (AVX-512 VNNI convolutions and AVX2 on x86-64, NEON on aarch64) give the
+// same bytes as the reference kernels on random tensors of many shapes: odd widths, channel counts
+// that are not multiples of 4/8/16/32, strides 1 and 2, padding, windows wider than the image,
 // realistic and extreme requantisation parameters (saturation, every shift 1..62),
-// misaligned scratch memory.
+// misaligned scratch memory. Convolutions are checked on every SIMD set this CPU runs.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "firmware/perception/kernel_path.hpp"
@@ -48,6 +49,36 @@ std::array<std::int8_t, 256> random_table(Rng& rng) {
   GTEST_SKIP() << "no AVX2+FMA or NEON on this CPU: the optimised kernels are the " \
                   "reference ones"
 
+// Runs `check` once per SIMD set this CPU runs (the widest first), with kOptimised capped
+// at it, and lifts the cap afterwards.
+template <class Check>
+void for_each_isa(Check check) {
+  for (const char* isa : {"avx512vnni", "avx2", "neon"}) {
+    if (!cap_optimised_isa(isa)) continue;
+    SCOPED_TRACE(isa);
+    check();
+  }
+  ASSERT_TRUE(cap_optimised_isa("best"));
+}
+
+TEST(OptimisedKernels, CapSelectsEachPathAndBestRestoresTheWidest) {
+  const std::string best = optimised_isa();
+  ASSERT_TRUE(cap_optimised_isa("none"));
+  EXPECT_STREQ(optimised_isa(), "none");
+  EXPECT_FALSE(cap_optimised_isa("sse9"));
+  EXPECT_STREQ(optimised_isa(), "none") << "a refused cap must change nothing";
+  ASSERT_TRUE(cap_optimised_isa("best"));
+  EXPECT_EQ(optimised_isa(), best);
+#if defined(__x86_64__)
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) {
+    ASSERT_TRUE(cap_optimised_isa("avx2"));
+    EXPECT_STREQ(optimised_isa(), "avx2");
+  }
+  EXPECT_FALSE(cap_optimised_isa("neon"));
+  ASSERT_TRUE(cap_optimised_isa("best"));
+#endif
+}
+
 TEST(OptimisedKernels, SimdIsActiveOnTheTargets) {
   RecordProperty("optimised_isa", optimised_isa());
 #if defined(__aarch64__)
@@ -55,7 +86,10 @@ TEST(OptimisedKernels, SimdIsActiveOnTheTargets) {
 #elif defined(__x86_64__)
   if (!(__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")))
     GTEST_SKIP() << "this x86-64 CPU has no AVX2+FMA";
-  EXPECT_STREQ(optimised_isa(), "avx2");
+  const bool vnni = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+                    __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vnni") &&
+                    __builtin_cpu_supports("avx512vbmi");
+  EXPECT_STREQ(optimised_isa(), vnni ? "avx512vnni" : "avx2");
 #endif
 }
 
@@ -128,8 +162,11 @@ void check_conv(const ConvCase& c, Rng& rng, RequantMode mode, bool with_table,
   reference::conv2d(p, in.view(), ref.mut());
   // Deliberately misaligned scratch: the kernel must align it itself.
   std::vector<std::uint8_t> scratch(conv_scratch_bytes(c.k, c.cin, c.cout) + 3);
-  optimised::conv2d(p, in.view(), opt.mut(), {scratch.data() + 3, scratch.size() - 3});
-  ASSERT_EQ(ref.data, opt.data);
+  for_each_isa([&] {
+    std::fill(opt.data.begin(), opt.data.end(), std::int8_t{0x55});
+    optimised::conv2d(p, in.view(), opt.mut(), {scratch.data() + 3, scratch.size() - 3});
+    ASSERT_EQ(ref.data, opt.data);
+  });
 }
 
 TEST(OptimisedConv, HandPickedShapes) {
@@ -214,8 +251,10 @@ TEST(OptimisedConv, Int8KernelPairSumExtremesAndMinus128Fallback) {
         OwnedTensor opt(oh, ow, c.cout);
         reference::conv2d(p, in.view(), ref.mut());
         std::vector<std::uint8_t> scratch(conv_scratch_bytes(c.k, c.cin, c.cout));
-        optimised::conv2d(p, in.view(), opt.mut(), {scratch.data(), scratch.size()});
-        EXPECT_EQ(ref.data, opt.data);
+        for_each_isa([&] {
+          optimised::conv2d(p, in.view(), opt.mut(), {scratch.data(), scratch.size()});
+          EXPECT_EQ(ref.data, opt.data);
+        });
       }
     }
   }
@@ -241,8 +280,10 @@ TEST(OptimisedConv, EveryShiftAndExtremeAccumulators) {
   OwnedTensor opt(4, 4, 8);
   reference::conv2d(p, in.view(), ref.mut());
   std::vector<std::uint8_t> scratch(conv_scratch_bytes(3, 64, 8));
-  optimised::conv2d(p, in.view(), opt.mut(), {scratch.data(), scratch.size()});
-  EXPECT_EQ(ref.data, opt.data);
+  for_each_isa([&] {
+    optimised::conv2d(p, in.view(), opt.mut(), {scratch.data(), scratch.size()});
+    EXPECT_EQ(ref.data, opt.data);
+  });
 }
 
 TEST(OptimisedMaxPool, RandomShapesStridesAndPadding) {

@@ -1,0 +1,269 @@
+// AVX-512 VNNI convolution: eight output channels per 256-bit vector, four products summed
+// into each int32 lane by one VPDPBUSD. This file alone is compiled with the AVX-512 flags
+// (firmware/perception/CMakeLists.txt), and its entry point runs only after the
+// dispatcher's __builtin_cpu_supports checks; everything else here has internal linkage and
+// it includes only plain-data headers and always_inline helpers, so no AVX-512-encoded copy
+// of shared inline code can leak into the portable code.
+//
+// Why the results equal the reference bytes:
+// - VPDPBUSD multiplies unsigned by signed bytes. The patch holds u = x + 128 (x ^ 0x80), and
+//   padding holds z_in + 128 (the reference's x - z_in = 0 there), so
+//     sum (x - z_in) w = sum u w - (128 + z_in) sum w;
+//   the second term, with the bias, is each output channel's start value.
+// - VPDPBUSD adds its products without saturation and int32 addition wraps modulo 2^32, so in
+//   any order the lane ends at the reference's accumulator, which the loader keeps below 2^31
+//   (capacities.hpp); the start value is computed in 64 bits and reduced modulo 2^32.
+// - Requantisation is quant.hpp's single 64-bit product and rounding; AVX-512 has the 64-bit
+//   arithmetic shift and 64-bit min/max, so it is written as the reference states it.
+// - The activation table is a byte permutation over its four 64-byte quarters.
+#include "firmware/perception/kernels/simd_kernels.hpp"
+
+#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__) && \
+    defined(__AVX512VNNI__) && defined(__AVX512VBMI__)
+
+#include <immintrin.h>
+
+// GCC 12's AVX-512 headers build set1 and the masked loads from an explicitly undefined
+// vector, which -Wuninitialized reports at every use (GCC bug 105593); the values are defined.
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+namespace parallax::perception::simd::vnni {
+namespace {
+
+constexpr int kLanes = 8;   // output channels per vector
+constexpr int kGroup = 4;   // products per int32 lane
+constexpr int kPixels = 8;  // output pixels whose patches are built together
+
+std::size_t sz(int v) {
+  return static_cast<std::size_t>(v);
+}
+
+std::uint8_t* align_up64(std::uint8_t* p) {
+  const auto misalignment = reinterpret_cast<std::uintptr_t>(p) & 63U;
+  return p + ((64U - misalignment) & 63U);
+}
+
+// Scratch carved for one conv layer (sizes as in vnni_conv_scratch_bytes).
+struct ConvScratch {
+  std::uint8_t* weights;  // [vector][group][8 channels][4 taps], zero padded
+  std::uint8_t* patches;  // [kPixels][k4]: u = x + 128
+  std::int32_t* start;    // [oc8]: bias − (128 + z_in) · Σw, modulo 2^32
+  std::int64_t* multiplier;
+  std::int64_t* shift;
+  std::int64_t* half;  // 2^(shift − 1)
+};
+
+ConvScratch carve(Scratch s, int k4, int oc8) {
+  std::uint8_t* p = align_up64(s.data);
+  ConvScratch c{};
+  c.weights = p;
+  p = align_up64(p + sz(k4) * sz(oc8));
+  c.patches = p;
+  p = align_up64(p + sz(kPixels) * sz(k4));
+  c.start = reinterpret_cast<std::int32_t*>(p);
+  p = align_up64(p + 4 * sz(oc8));
+  c.multiplier = reinterpret_cast<std::int64_t*>(p);
+  c.shift = c.multiplier + oc8;
+  c.half = c.shift + oc8;
+  return c;
+}
+
+void prepare(const ConvParams& p, int kk, int k4, int cout, int oc8, const ConvScratch& s) {
+  const int groups = k4 / kGroup;
+  std::memset(s.weights, 0, sz(k4) * sz(oc8));
+  for (int oc = 0; oc < oc8; ++oc) {
+    const bool real = oc < cout;
+    std::int64_t sum = 0;
+    if (real) {
+      const std::int8_t* w = p.weights + sz(oc) * sz(kk);
+      std::uint8_t* dst =
+          s.weights + sz(oc / kLanes) * sz(groups) * (kLanes * kGroup) + sz(oc % kLanes) * kGroup;
+      for (int k = 0; k < kk; ++k) {
+        sum += w[k];
+        dst[sz(k / kGroup) * (kLanes * kGroup) + sz(k % kGroup)] = static_cast<std::uint8_t>(w[k]);
+      }
+    }
+    const int t = real ? p.shift[oc] : 1;
+    const std::int64_t start = (real ? std::int64_t{load_i32le(p.bias, oc)} : 0) -
+                               (128 + std::int64_t{p.input_zero_point}) * sum;
+    s.start[oc] = static_cast<std::int32_t>(static_cast<std::uint32_t>(start));
+    s.multiplier[oc] = real ? load_i32le(p.multiplier, oc) : 0;
+    s.shift[oc] = t;
+    s.half[oc] = std::int64_t{1} << (t - 1);
+  }
+}
+
+__mmask32 first_bytes(int n) {
+  return n >= 32 ? ~__mmask32{0} : static_cast<__mmask32>((1U << static_cast<unsigned>(n)) - 1U);
+}
+
+// dst[i] = src[i] + 128 as unsigned bytes, n elements (masked loads: never past src + n).
+void copy_offset(const std::int8_t* src, int n, std::uint8_t* dst) {
+  const __m256i flip = _mm256_set1_epi8(static_cast<char>(0x80));
+  for (int i = 0; i < n; i += 32) {
+    const __mmask32 m = first_bytes(n - i);
+    const __m256i v = _mm256_maskz_loadu_epi8(m, src + i);
+    _mm256_mask_storeu_epi8(dst + i, m, _mm256_xor_si256(v, flip));
+  }
+}
+
+void im2col(const ConvParams& p, ConstTensor8 in, int oy, int ox, int kk, int k4,
+            std::uint8_t* patch) {
+  const int k = p.kernel;
+  const int cin = in.channels;
+  const auto pad = static_cast<std::uint8_t>(p.input_zero_point + 128);
+  const int iy0 = oy * p.stride - p.pad;
+  const int ix0 = ox * p.stride - p.pad;
+  const bool columns_inside = ix0 >= 0 && ix0 + k <= in.width;
+  std::uint8_t* d = patch;
+  for (int ky = 0; ky < k; ++ky) {
+    const int iy = iy0 + ky;
+    if (iy < 0 || iy >= in.height) {
+      std::memset(d, pad, sz(k) * sz(cin));
+      d += k * cin;
+      continue;
+    }
+    const std::int8_t* row = in.data + sz(iy) * sz(in.width) * sz(cin);
+    if (columns_inside) {  // the k taps of this row are one contiguous run in NHWC
+      copy_offset(row + sz(ix0) * sz(cin), k * cin, d);
+      d += k * cin;
+      continue;
+    }
+    for (int kx = 0; kx < k; ++kx) {
+      const int ix = ix0 + kx;
+      if (ix < 0 || ix >= in.width) {
+        std::memset(d, pad, sz(cin));
+      } else {
+        copy_offset(row + sz(ix) * sz(cin), cin, d);
+      }
+      d += cin;
+    }
+  }
+  std::memset(d, 0, sz(k4 - kk));  // their weights are zero
+}
+
+std::int32_t load_u32(const std::uint8_t* p) {
+  std::int32_t v = 0;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+// acc[i][v]: pixel i's patch against output-channel vector v, over all groups.
+template <int P, int V>
+[[gnu::always_inline]] inline void tile(const std::uint8_t* x, int k4, const std::uint8_t* w,
+                                        int groups, const std::int32_t* start,
+                                        __m256i (&acc)[P][V]) {
+  const std::size_t w_stride = sz(groups) * (kLanes * kGroup);
+  for (int v = 0; v < V; ++v) {
+    const __m256i s = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(start + v * kLanes));
+    for (int i = 0; i < P; ++i)
+      acc[i][v] = s;
+  }
+  for (int g = 0; g < groups; ++g) {
+    __m256i wv[V];
+    for (int v = 0; v < V; ++v) {
+      wv[v] = _mm256_load_si256(
+          reinterpret_cast<const __m256i*>(w + sz(v) * w_stride + sz(g) * (kLanes * kGroup)));
+    }
+    for (int i = 0; i < P; ++i) {
+      const __m256i xb = _mm256_set1_epi32(load_u32(x + sz(i) * sz(k4) + sz(g) * kGroup));
+      for (int v = 0; v < V; ++v)
+        acc[i][v] = _mm256_dpbusd_epi32(acc[i][v], xb, wv[v]);
+    }
+  }
+}
+
+// Eight accumulators → eight int8 (quant.hpp's requantize), in the low 8 bytes.
+__m128i requant8(__m256i acc, const ConvScratch& s, int oc, std::int32_t zero_point) {
+  const __m512i prod =
+      _mm512_mul_epi32(_mm512_cvtepi32_epi64(acc), _mm512_loadu_si512(s.multiplier + oc));
+  const __m512i neg = _mm512_srai_epi64(prod, 63);  // −1 where the product is negative
+  const __m512i rounded = _mm512_srav_epi64(
+      _mm512_add_epi64(_mm512_add_epi64(prod, _mm512_loadu_si512(s.half + oc)), neg),
+      _mm512_loadu_si512(s.shift + oc));
+  __m512i q = _mm512_add_epi64(rounded, _mm512_set1_epi64(zero_point));
+  q = _mm512_min_epi64(_mm512_max_epi64(q, _mm512_set1_epi64(-128)), _mm512_set1_epi64(127));
+  return _mm512_cvtepi64_epi8(q);
+}
+
+template <int P, int V>
+void tile_and_store(const ConvScratch& s, int k4, int groups, int vector0, int pixel0, int pixels,
+                    int cout, std::int32_t zero_point, std::int8_t* dst) {
+  __m256i acc[P][V];
+  const int oc0 = vector0 * kLanes;
+  tile<P, V>(s.patches + sz(pixel0) * sz(k4), k4, s.weights + sz(vector0) * sz(groups) * 32, groups,
+             s.start + oc0, acc);
+  for (int i = 0; i < P && pixel0 + i < pixels; ++i) {
+    std::int8_t* o = dst + sz(pixel0 + i) * sz(cout);
+    for (int v = 0; v < V; ++v) {
+      const int oc = oc0 + v * kLanes;
+      const int count = cout - oc < kLanes ? cout - oc : kLanes;
+      _mm_mask_storeu_epi8(o + oc,
+                           static_cast<__mmask16>((1U << static_cast<unsigned>(count)) - 1U),
+                           requant8(acc[i][v], s, oc, zero_point));
+    }
+  }
+}
+
+// data[i] = table[data[i] + 128] for n bytes.
+void apply_table_run(const std::int8_t* table, std::int8_t* data, std::size_t n) {
+  const __m512i t0 = _mm512_loadu_si512(table);
+  const __m512i t1 = _mm512_loadu_si512(table + 64);
+  const __m512i t2 = _mm512_loadu_si512(table + 128);
+  const __m512i t3 = _mm512_loadu_si512(table + 192);
+  const __m512i flip = _mm512_set1_epi8(static_cast<char>(0x80));
+  for (std::size_t i = 0; i < n; i += 64) {
+    const std::size_t left = n - i;
+    const __mmask64 m = left >= 64 ? ~__mmask64{0} : (__mmask64{1} << left) - 1U;
+    const __m512i idx = _mm512_xor_si512(_mm512_maskz_loadu_epi8(m, data + i), flip);
+    const __m512i lo = _mm512_permutex2var_epi8(t0, idx, t1);  // bits 0..6 pick the byte
+    const __m512i hi = _mm512_permutex2var_epi8(t2, idx, t3);
+    _mm512_mask_storeu_epi8(data + i, m, _mm512_mask_blend_epi8(_mm512_movepi8_mask(idx), lo, hi));
+  }
+}
+
+}  // namespace
+
+void conv2d(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch, OutputRows rows) {
+  const int kk = p.kernel * p.kernel * in.channels;
+  const int k4 = (kk + kGroup - 1) & ~(kGroup - 1);
+  const int groups = k4 / kGroup;
+  const int cout = out.channels;
+  const int vectors = (cout + kLanes - 1) / kLanes;
+  const int oc8 = vectors * kLanes;
+  const ConvScratch s = carve(scratch, k4, oc8);
+  prepare(p, kk, k4, cout, oc8, s);
+  const int first = rows.begin * out.width;
+  const int end = rows.end * out.width;
+  for (int pixel = first; pixel < end; pixel += kPixels) {
+    const int pixels = end - pixel < kPixels ? end - pixel : kPixels;
+    for (int i = 0; i < pixels; ++i) {
+      im2col(p, in, (pixel + i) / out.width, (pixel + i) % out.width, kk, k4,
+             s.patches + sz(i) * sz(k4));
+    }
+    if (pixels < kPixels) {  // the last tile's unused rows: computed, never stored
+      std::memset(s.patches + sz(pixels) * sz(k4), 0, sz(kPixels - pixels) * sz(k4));
+    }
+    std::int8_t* dst = out.data + sz(pixel) * sz(cout);
+    const std::int32_t zp = p.output_zero_point;
+    int v = 0;
+    for (; v + 4 <= vectors; v += 4) {
+      tile_and_store<4, 4>(s, k4, groups, v, 0, pixels, cout, zp, dst);
+      if (pixels > 4) tile_and_store<4, 4>(s, k4, groups, v, 4, pixels, cout, zp, dst);
+    }
+    for (; v + 2 <= vectors; v += 2)
+      tile_and_store<kPixels, 2>(s, k4, groups, v, 0, pixels, cout, zp, dst);
+    for (; v < vectors; ++v)
+      tile_and_store<kPixels, 1>(s, k4, groups, v, 0, pixels, cout, zp, dst);
+    if (p.table != nullptr) apply_table_run(p.table, dst, sz(pixels) * sz(cout));
+  }
+}
+
+}  // namespace parallax::perception::simd::vnni
+
+#endif
