@@ -73,8 +73,27 @@ ConvScratch carve(Scratch s, int k4, int oc8) {
   return c;
 }
 
+// Σ w[i] over n int8 weights (|Σ| < 2^31: n · 128 is far below it).
+std::int32_t weight_sum(const std::int8_t* w, int n) {
+  __m256i acc = _mm256_setzero_si256();
+  int i = 0;
+  for (; i + 32 <= n; i += 32) {
+    const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(w + i));
+    acc = _mm256_add_epi32(acc, _mm256_madd_epi16(_mm256_cvtepi8_epi16(_mm256_castsi256_si128(v)),
+                                                  _mm256_set1_epi16(1)));
+    acc = _mm256_add_epi32(acc,
+                           _mm256_madd_epi16(_mm256_cvtepi8_epi16(_mm256_extracti128_si256(v, 1)),
+                                             _mm256_set1_epi16(1)));
+  }
+  std::int32_t sum = _mm512_reduce_add_epi32(_mm512_castsi256_si512(acc));
+  for (; i < n; ++i)
+    sum += w[i];
+  return sum;
+}
+
 void prepare(const ConvParams& p, int kk, int k4, int cout, int oc8, const ConvScratch& s) {
   const int groups = k4 / kGroup;
+  const int whole = kk / kGroup;  // groups with four real taps
   std::memset(s.weights, 0, sz(k4) * sz(oc8));
   for (int oc = 0; oc < oc8; ++oc) {
     const bool real = oc < cout;
@@ -83,10 +102,11 @@ void prepare(const ConvParams& p, int kk, int k4, int cout, int oc8, const ConvS
       const std::int8_t* w = p.weights + sz(oc) * sz(kk);
       std::uint8_t* dst =
           s.weights + sz(oc / kLanes) * sz(groups) * (kLanes * kGroup) + sz(oc % kLanes) * kGroup;
-      for (int k = 0; k < kk; ++k) {
-        sum += w[k];
-        dst[sz(k / kGroup) * (kLanes * kGroup) + sz(k % kGroup)] = static_cast<std::uint8_t>(w[k]);
-      }
+      for (int g = 0; g < whole; ++g)
+        std::memcpy(dst + sz(g) * (kLanes * kGroup), w + sz(g) * kGroup, kGroup);
+      for (int k = whole * kGroup; k < kk; ++k)
+        dst[sz(whole) * (kLanes * kGroup) + sz(k % kGroup)] = static_cast<std::uint8_t>(w[k]);
+      sum = weight_sum(w, kk);
     }
     const int t = real ? p.shift[oc] : 1;
     const std::int64_t start = (real ? std::int64_t{load_i32le(p.bias, oc)} : 0) -
