@@ -39,6 +39,24 @@ constexpr int kLanes = 8;   // output channels per vector
 constexpr int kGroup = 4;   // products per int32 lane
 constexpr int kPixels = 8;  // output pixels whose patches are built together
 
+// How the K = k·k·cin taps of a window fill the groups of four. Flat: in the weights' order,
+// zero padded at the end. Rows (a kernel row of at most four bytes, e.g. 3x3 on one channel):
+// each kernel row alone in a group, zero padded, so an interior pixel reads each group as four
+// consecutive bytes of one input row.
+struct Layout {
+  bool rows;
+  int row_bytes;  // k · cin
+  int k4;         // bytes of one patch
+  int groups;
+};
+
+Layout layout_of(int k, int cin) {
+  const int kk = k * k * cin;
+  const bool rows = k * cin <= kGroup && cin % kGroup != 0;
+  const int k4 = rows ? k * kGroup : (kk + kGroup - 1) & ~(kGroup - 1);
+  return {rows, k * cin, k4, k4 / kGroup};
+}
+
 std::size_t sz(int v) {
   return static_cast<std::size_t>(v);
 }
@@ -55,7 +73,8 @@ struct ConvScratch {
   std::int32_t* start;    // [oc8]: bias − (128 + z_in) · Σw, modulo 2^32
   std::int64_t* multiplier;
   std::int64_t* shift;
-  std::int64_t* half;  // 2^(shift − 1)
+  std::int64_t* half;    // 2^(shift − 1)
+  std::int32_t* offset;  // [groups]: byte offset of each group's taps from the window's corner
 };
 
 ConvScratch carve(Scratch s, int k4, int oc8) {
@@ -70,6 +89,7 @@ ConvScratch carve(Scratch s, int k4, int oc8) {
   c.multiplier = reinterpret_cast<std::int64_t*>(p);
   c.shift = c.multiplier + oc8;
   c.half = c.shift + oc8;
+  c.offset = reinterpret_cast<std::int32_t*>(c.half + oc8);
   return c;
 }
 
@@ -91,21 +111,27 @@ std::int32_t weight_sum(const std::int8_t* w, int n) {
   return sum;
 }
 
-void prepare(const ConvParams& p, int kk, int k4, int cout, int oc8, const ConvScratch& s) {
-  const int groups = k4 / kGroup;
-  const int whole = kk / kGroup;  // groups with four real taps
-  std::memset(s.weights, 0, sz(k4) * sz(oc8));
+void prepare(const ConvParams& p, int kk, const Layout& l, int cout, int oc8,
+             const ConvScratch& s) {
+  const int whole = kk / kGroup;  // flat: groups with four real taps
+  std::memset(s.weights, 0, sz(l.k4) * sz(oc8));
   for (int oc = 0; oc < oc8; ++oc) {
     const bool real = oc < cout;
     std::int64_t sum = 0;
     if (real) {
       const std::int8_t* w = p.weights + sz(oc) * sz(kk);
       std::uint8_t* dst =
-          s.weights + sz(oc / kLanes) * sz(groups) * (kLanes * kGroup) + sz(oc % kLanes) * kGroup;
-      for (int g = 0; g < whole; ++g)
-        std::memcpy(dst + sz(g) * (kLanes * kGroup), w + sz(g) * kGroup, kGroup);
-      for (int k = whole * kGroup; k < kk; ++k)
-        dst[sz(whole) * (kLanes * kGroup) + sz(k % kGroup)] = static_cast<std::uint8_t>(w[k]);
+          s.weights + sz(oc / kLanes) * sz(l.groups) * (kLanes * kGroup) + sz(oc % kLanes) * kGroup;
+      if (l.rows) {
+        for (int g = 0; g < l.groups; ++g)
+          std::memcpy(dst + sz(g) * (kLanes * kGroup), w + sz(g) * sz(l.row_bytes),
+                      sz(l.row_bytes));
+      } else {
+        for (int g = 0; g < whole; ++g)
+          std::memcpy(dst + sz(g) * (kLanes * kGroup), w + sz(g) * kGroup, kGroup);
+        for (int k = whole * kGroup; k < kk; ++k)
+          dst[sz(whole) * (kLanes * kGroup) + sz(k % kGroup)] = static_cast<std::uint8_t>(w[k]);
+      }
       sum = weight_sum(w, kk);
     }
     const int t = real ? p.shift[oc] : 1;
@@ -132,7 +158,7 @@ void copy_offset(const std::int8_t* src, int n, std::uint8_t* dst) {
   }
 }
 
-void im2col(const ConvParams& p, ConstTensor8 in, int oy, int ox, int kk, int k4,
+void im2col(const ConvParams& p, ConstTensor8 in, int oy, int ox, const Layout& l,
             std::uint8_t* patch) {
   const int k = p.kernel;
   const int cin = in.channels;
@@ -140,31 +166,32 @@ void im2col(const ConvParams& p, ConstTensor8 in, int oy, int ox, int kk, int k4
   const int iy0 = oy * p.stride - p.pad;
   const int ix0 = ox * p.stride - p.pad;
   const bool columns_inside = ix0 >= 0 && ix0 + k <= in.width;
+  const int row_gap = l.rows ? kGroup - l.row_bytes : 0;  // zero bytes after each kernel row
   std::uint8_t* d = patch;
   for (int ky = 0; ky < k; ++ky) {
     const int iy = iy0 + ky;
     if (iy < 0 || iy >= in.height) {
       std::memset(d, pad, sz(k) * sz(cin));
-      d += k * cin;
-      continue;
-    }
-    const std::int8_t* row = in.data + sz(iy) * sz(in.width) * sz(cin);
-    if (columns_inside) {  // the k taps of this row are one contiguous run in NHWC
-      copy_offset(row + sz(ix0) * sz(cin), k * cin, d);
-      d += k * cin;
-      continue;
-    }
-    for (int kx = 0; kx < k; ++kx) {
-      const int ix = ix0 + kx;
-      if (ix < 0 || ix >= in.width) {
-        std::memset(d, pad, sz(cin));
-      } else {
-        copy_offset(row + sz(ix) * sz(cin), cin, d);
+    } else if (columns_inside) {  // the k taps of this row are one contiguous run in NHWC
+      copy_offset(in.data + (sz(iy) * sz(in.width) + sz(ix0)) * sz(cin), k * cin, d);
+    } else {
+      const std::int8_t* row = in.data + sz(iy) * sz(in.width) * sz(cin);
+      for (int kx = 0; kx < k; ++kx) {
+        const int ix = ix0 + kx;
+        if (ix < 0 || ix >= in.width) {
+          std::memset(d + sz(kx) * sz(cin), pad, sz(cin));
+        } else {
+          copy_offset(row + sz(ix) * sz(cin), cin, d + sz(kx) * sz(cin));
+        }
       }
-      d += cin;
+    }
+    d += k * cin;
+    if (row_gap > 0) {
+      std::memset(d, 0, sz(row_gap));
+      d += row_gap;
     }
   }
-  std::memset(d, 0, sz(k4 - kk));  // their weights are zero
+  std::memset(d, 0, sz(l.k4 - static_cast<int>(d - patch)));  // their weights are zero
 }
 
 std::int32_t load_u32(const std::uint8_t* p) {
@@ -173,12 +200,24 @@ std::int32_t load_u32(const std::uint8_t* p) {
   return v;
 }
 
-// acc[i][v]: pixel i's patch against output-channel vector v, over all groups.
-template <int P, int V>
-[[gnu::always_inline]] inline void tile(const std::uint8_t* x, int k4, const std::uint8_t* w,
+// Where a tile's pixels read their taps: each pixel's first byte, and the byte offset of
+// group g from it (patch: 4g, unsigned already; direct: a tap of the input tensor, int8, so the
+// broadcast is offset by 128 as im2col would have done).
+struct Source {
+  const std::uint8_t* pixel[kPixels];
+  const std::int32_t* offset;  // [groups], direct only
+};
+
+// acc[i][v]: pixel i's taps against output-channel vector v, over all groups.
+template <int P, int V, bool Direct>
+[[gnu::always_inline]] inline void tile(const Source& src, int pixel0, const std::uint8_t* w,
                                         int groups, const std::int32_t* start,
                                         __m256i (&acc)[P][V]) {
   const std::size_t w_stride = sz(groups) * (kLanes * kGroup);
+  const __m256i flip = _mm256_set1_epi8(static_cast<char>(0x80));
+  const std::uint8_t* x[P];
+  for (int i = 0; i < P; ++i)
+    x[i] = src.pixel[pixel0 + i];
   for (int v = 0; v < V; ++v) {
     const __m256i s = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(start + v * kLanes));
     for (int i = 0; i < P; ++i)
@@ -190,8 +229,10 @@ template <int P, int V>
       wv[v] = _mm256_load_si256(
           reinterpret_cast<const __m256i*>(w + sz(v) * w_stride + sz(g) * (kLanes * kGroup)));
     }
+    const std::size_t off = Direct ? static_cast<std::size_t>(src.offset[g]) : sz(g) * kGroup;
     for (int i = 0; i < P; ++i) {
-      const __m256i xb = _mm256_set1_epi32(load_u32(x + sz(i) * sz(k4) + sz(g) * kGroup));
+      __m256i xb = _mm256_set1_epi32(load_u32(x[i] + off));
+      if constexpr (Direct) xb = _mm256_xor_si256(xb, flip);
       for (int v = 0; v < V; ++v)
         acc[i][v] = _mm256_dpbusd_epi32(acc[i][v], xb, wv[v]);
     }
@@ -211,13 +252,13 @@ __m128i requant8(__m256i acc, const ConvScratch& s, int oc, std::int32_t zero_po
   return _mm512_cvtepi64_epi8(q);
 }
 
-template <int P, int V>
-void tile_and_store(const ConvScratch& s, int k4, int groups, int vector0, int pixel0, int pixels,
-                    int cout, std::int32_t zero_point, std::int8_t* dst) {
+template <int P, int V, bool Direct>
+void tile_and_store(const ConvScratch& s, const Source& src, int groups, int vector0, int pixel0,
+                    int pixels, int cout, std::int32_t zero_point, std::int8_t* dst) {
   __m256i acc[P][V];
   const int oc0 = vector0 * kLanes;
-  tile<P, V>(s.patches + sz(pixel0) * sz(k4), k4, s.weights + sz(vector0) * sz(groups) * 32, groups,
-             s.start + oc0, acc);
+  tile<P, V, Direct>(src, pixel0, s.weights + sz(vector0) * sz(groups) * 32, groups, s.start + oc0,
+                     acc);
   for (int i = 0; i < P && pixel0 + i < pixels; ++i) {
     std::int8_t* o = dst + sz(pixel0 + i) * sz(cout);
     for (int v = 0; v < V; ++v) {
@@ -228,6 +269,21 @@ void tile_and_store(const ConvScratch& s, int k4, int groups, int vector0, int p
                            requant8(acc[i][v], s, oc, zero_point));
     }
   }
+}
+
+// Up to kPixels consecutive output pixels of one row, every output channel.
+template <bool Direct>
+void run_pixels(const ConvScratch& s, const Source& src, int groups, int vectors, int pixels,
+                int cout, std::int32_t zp, std::int8_t* dst) {
+  int v = 0;
+  for (; v + 4 <= vectors; v += 4) {
+    tile_and_store<4, 4, Direct>(s, src, groups, v, 0, pixels, cout, zp, dst);
+    if (pixels > 4) tile_and_store<4, 4, Direct>(s, src, groups, v, 4, pixels, cout, zp, dst);
+  }
+  for (; v + 2 <= vectors; v += 2)
+    tile_and_store<kPixels, 2, Direct>(s, src, groups, v, 0, pixels, cout, zp, dst);
+  for (; v < vectors; ++v)
+    tile_and_store<kPixels, 1, Direct>(s, src, groups, v, 0, pixels, cout, zp, dst);
 }
 
 // data[i] = table[data[i] + 128] for n bytes.
@@ -250,37 +306,70 @@ void apply_table_run(const std::int8_t* table, std::int8_t* data, std::size_t n)
 }  // namespace
 
 void conv2d(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch, OutputRows rows) {
-  const int kk = p.kernel * p.kernel * in.channels;
-  const int k4 = (kk + kGroup - 1) & ~(kGroup - 1);
-  const int groups = k4 / kGroup;
+  const int k = p.kernel;
+  const int cin = in.channels;
+  const int kk = k * k * cin;
+  const Layout l = layout_of(k, cin);
+  const int k4 = l.k4;
+  const int groups = l.groups;
   const int cout = out.channels;
   const int vectors = (cout + kLanes - 1) / kLanes;
   const int oc8 = vectors * kLanes;
   const ConvScratch s = carve(scratch, k4, oc8);
-  prepare(p, kk, k4, cout, oc8, s);
-  const int first = rows.begin * out.width;
-  const int end = rows.end * out.width;
-  for (int pixel = first; pixel < end; pixel += kPixels) {
-    const int pixels = end - pixel < kPixels ? end - pixel : kPixels;
-    for (int i = 0; i < pixels; ++i) {
-      im2col(p, in, (pixel + i) / out.width, (pixel + i) % out.width, kk, k4,
-             s.patches + sz(i) * sz(k4));
+  prepare(p, kk, l, cout, oc8, s);
+  // Interior pixels read their taps where they are when every group is four bytes of one input
+  // row: always with the rows layout, with the flat one when cin is a multiple of four. Reading
+  // in place costs a byte flip per broadcast, and splitting rows into border and interior runs
+  // leaves more short tiles: it pays for few output channels and for wide 1x1 layers (measured
+  // per layer on the shipped detector), the rest go through im2col.
+  const bool direct =
+      l.rows || (cin % kGroup == 0 && (vectors <= 2 || (k == 1 && out.width >= 32)));
+  int need_cols = k;  // input columns an in-place pixel reads from ix0
+  if (direct) {
+    for (int g = 0; g < groups; ++g) {
+      const int tap = g * kGroup / cin;
+      s.offset[g] =
+          l.rows ? g * in.width * cin : ((tap / k) * in.width + tap % k) * cin + (g * kGroup) % cin;
     }
-    if (pixels < kPixels) {  // the last tile's unused rows: computed, never stored
-      std::memset(s.patches + sz(pixels) * sz(k4), 0, sz(kPixels - pixels) * sz(k4));
+    if (l.rows) need_cols = (kGroup + cin - 1) / cin;
+  }
+  const int ox_lo = (p.pad + p.stride - 1) / p.stride;  // first ox with ix0 >= 0
+  const int ox_hi =
+      in.width + p.pad - need_cols < 0 ? -1 : (in.width + p.pad - need_cols) / p.stride;
+  const std::int32_t zp = p.output_zero_point;
+  for (int oy = rows.begin; oy < rows.end; ++oy) {
+    const int iy0 = oy * p.stride - p.pad;
+    const bool rows_inside = direct && iy0 >= 0 && iy0 + k <= in.height;
+    for (int ox = 0; ox < out.width;) {
+      const bool inside = rows_inside && ox >= ox_lo && ox <= ox_hi;
+      // The run of pixels of the same kind, at most one tile.
+      const int run_end = inside ? ox_hi + 1 : (rows_inside && ox < ox_lo ? ox_lo : out.width);
+      const int pixels = run_end - ox < kPixels ? run_end - ox : kPixels;
+      Source src{};
+      if (inside) {
+        const std::uint8_t* first = reinterpret_cast<const std::uint8_t*>(
+            in.data + (sz(iy0) * sz(in.width) + sz(ox * p.stride - p.pad)) * sz(cin));
+        for (int i = 0; i < kPixels; ++i)  // a short tile repeats its last pixel
+          src.pixel[i] = first + sz(i < pixels ? i : pixels - 1) * sz(p.stride) * sz(cin);
+        src.offset = s.offset;
+      } else {
+        for (int i = 0; i < kPixels; ++i) {
+          src.pixel[i] = s.patches + sz(i) * sz(k4);
+          if (i < pixels) im2col(p, in, oy, ox + i, l, s.patches + sz(i) * sz(k4));
+        }
+        if (pixels < kPixels) {  // the tile's unused rows: computed, never stored
+          std::memset(s.patches + sz(pixels) * sz(k4), 0, sz(kPixels - pixels) * sz(k4));
+        }
+      }
+      std::int8_t* dst = out.data + (sz(oy) * sz(out.width) + sz(ox)) * sz(cout);
+      if (inside) {
+        run_pixels<true>(s, src, groups, vectors, pixels, cout, zp, dst);
+      } else {
+        run_pixels<false>(s, src, groups, vectors, pixels, cout, zp, dst);
+      }
+      if (p.table != nullptr) apply_table_run(p.table, dst, sz(pixels) * sz(cout));
+      ox += pixels;
     }
-    std::int8_t* dst = out.data + sz(pixel) * sz(cout);
-    const std::int32_t zp = p.output_zero_point;
-    int v = 0;
-    for (; v + 4 <= vectors; v += 4) {
-      tile_and_store<4, 4>(s, k4, groups, v, 0, pixels, cout, zp, dst);
-      if (pixels > 4) tile_and_store<4, 4>(s, k4, groups, v, 4, pixels, cout, zp, dst);
-    }
-    for (; v + 2 <= vectors; v += 2)
-      tile_and_store<kPixels, 2>(s, k4, groups, v, 0, pixels, cout, zp, dst);
-    for (; v < vectors; ++v)
-      tile_and_store<kPixels, 1>(s, k4, groups, v, 0, pixels, cout, zp, dst);
-    if (p.table != nullptr) apply_table_run(p.table, dst, sz(pixels) * sz(cout));
   }
 }
 
