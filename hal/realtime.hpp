@@ -8,7 +8,7 @@
 // decides whether that is acceptable (a bench run on a laptop: yes; the robot: log it).
 //
 // The definition is a backend's: hal/linux/realtime.cpp (pthread_setschedparam SCHED_FIFO,
-// pthread_setaffinity_np, mlockall).
+// pthread_setaffinity_np, mlockall, the PM QoS file /dev/cpu_dma_latency).
 #pragma once
 
 #include <array>
@@ -40,5 +40,34 @@ struct RealtimeResult {
 // Applies `request` to the calling thread (memory locking is process-wide). Never aborts;
 // does not allocate.
 RealtimeResult apply_realtime(const RealtimeRequest& request);
+
+// Caps how long an idle CPU may take to wake up, for as long as this object holds the
+// request (process-wide, every CPU). Why: a job released by a frame or a timer starts on a
+// CPU that was idle; from a deep idle state (or, in a virtual machine, a halted vCPU the host
+// descheduled) it starts late and on cold caches. With a cap of 0 µs the kernel's cpuidle
+// governor uses only the polling state. The cost is power: idle CPUs spin. Linux: the PM QoS
+// file /dev/cpu_dma_latency, which needs root (or write access to it); the kernel drops the
+// request when the file is closed, so the destructor (or the process's end) releases it.
+class CpuWakeupLatency {
+ public:
+  CpuWakeupLatency() = default;
+  ~CpuWakeupLatency();
+  CpuWakeupLatency(const CpuWakeupLatency&) = delete;
+  CpuWakeupLatency& operator=(const CpuWakeupLatency&) = delete;
+
+  // Requests max_us (>= 0). False, with the reason in text(), when the system refuses; a
+  // second call replaces the first request.
+  bool hold(int max_us);
+  void release();
+  [[nodiscard]] bool held() const { return fd_ >= 0; }
+  [[nodiscard]] int max_us() const { return max_us_; }
+  // Why the last hold() failed (empty after a success). Always NUL-terminated.
+  [[nodiscard]] const char* text() const { return message_.data(); }
+
+ private:
+  int fd_ = -1;
+  int max_us_ = -1;
+  std::array<char, 192> message_{};
+};
 
 }  // namespace hal

@@ -12,6 +12,7 @@
 #include "firmware/core/heap_monitor.hpp"
 #include "firmware/main/fw_config.hpp"
 #include "firmware/mapping/grid_snapshot.hpp"
+#include "firmware/perception/kernel_path.hpp"
 #include "hal/counter_file.hpp"
 #include "hal/key_file.hpp"
 #include "hal/realtime.hpp"
@@ -246,6 +247,16 @@ RunEnd run(const Options& o, hal::Board& board, long cpus, Mission& m, RunFacts&
   const hal::TimeNs t_start = clock.now_ns();
   const bool lockstep = board.clock_kind() == hal::ClockKind::kLockstep;
   facts.executive = lockstep ? "cyclic" : "threaded";
+  facts.kernel_isa = perception::optimised_isa();
+  if (o.realtime && o.cpu_wakeup_latency_us >= 0) {
+    if (m.wakeup_latency.hold(o.cpu_wakeup_latency_us)) {
+      facts.cpu_wakeup_latency = std::to_string(o.cpu_wakeup_latency_us) + " us held";
+    } else {
+      facts.cpu_wakeup_latency = m.wakeup_latency.text();
+    }
+    std::printf("parallax-fw: realtime CPU wake-up latency: %s\n",
+                facts.cpu_wakeup_latency.c_str());
+  }
   if (lockstep && o.realtime) {
     const hal::RealtimeResult res = hal::apply_realtime({80, -1, true});
     facts.realtime = res.all_granted() ? "granted" : res.text();

@@ -29,6 +29,7 @@
 #include "firmware/telemetry/tee_sink.hpp"
 #include "firmware/telemetry/telemetry_drain.hpp"
 #include "hal/board.hpp"
+#include "hal/realtime.hpp"
 
 namespace parallax::fw {
 
@@ -104,7 +105,8 @@ struct Mission {
   int control_cpu = -1;          // with --realtime and detect workers; -1: the band helper rule
   exec::WorkerPool detect_pool;  // declared after the tasks: stopped before they go
   app::DetectWorkers detect_workers{detect_pool};
-  exec::HelperThread band_helper;  // declared last: stopped first, before the tasks go
+  exec::HelperThread band_helper;        // declared last: stopped first, before the tasks go
+  hal::CpuWakeupLatency wakeup_latency;  // --realtime's PM QoS request, held for the run
 };
 
 // What a refused start-up says: the exit status and the message (the report is written).

@@ -56,8 +56,9 @@ struct Options {
   // Execution.
   bool realtime{};
   bool band_helper{};
-  int detect_workers{};     // 0: the detector on the perception thread alone
-  bool hold_until_reset{};  // start latched in SAFE_STOP until an operator reset
+  int detect_workers{};         // 0: the detector on the perception thread alone
+  int cpu_wakeup_latency_us{};  // with realtime: the PM QoS cap held; < 0: none
+  bool hold_until_reset{};      // start latched in SAFE_STOP until an operator reset
   // Perception and the controller (the profile's group).
   std::string depth{};   // fused | objects
   std::string memory{};  // policy | on | off

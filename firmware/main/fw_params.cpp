@@ -73,7 +73,7 @@ const hal::BoardConfig kBoard{};
 const exec::SafetyConfig kSafety{};
 constexpr control::ShieldConfig kShield = control::deployed_shield_config();
 
-const std::array<Param, 51> kTable = {{
+const std::array<Param, 52> kTable = {{
     {.key = "profile",
      .kind = K::kChoice,
      .metavar = "NAME",
@@ -314,6 +314,16 @@ const std::array<Param, 51> kTable = {{
              "on the ones below it, then the band helper, then control on a CPU of its own "
              "when one is left",
      .field = &Options::detect_workers},
+    {.key = "cpu-wakeup-latency-us",
+     .kind = K::kInteger,
+     .metavar = "US",
+     .unit = "us",
+     .range = {-1.0, 100000.0},
+     .def = num(0.0),
+     .help = "with --realtime: hold a PM QoS request that idle CPUs wake within this time "
+             "(/dev/cpu_dma_latency; 0: they poll instead of halting, so a frame's job starts "
+             "on an awake CPU with warm caches, at the cost of power); -1: no request",
+     .field = &Options::cpu_wakeup_latency_us},
     // ---- perception and controller ----
     {.key = "depth",
      .kind = K::kChoice,

@@ -116,6 +116,7 @@ void config_section(Json& j, const RunFacts& f) {
   j.str("executive", f.executive);
   j.boolean("band_helper", f.band_helper);
   j.u64("detect_workers", f.detect_workers);
+  j.str("kernel_isa", f.kernel_isa);
   j.str("detector", f.detector);
   j.str("policy", f.policy);
   j.str("calibration", f.calibration);
@@ -130,6 +131,7 @@ void config_section(Json& j, const RunFacts& f) {
     j.num(nullptr, v);
   j.close_array();
   j.str("realtime", f.realtime);
+  j.str("cpu_wakeup_latency", f.cpu_wakeup_latency);
   j.num("feedback_timeout_ms", f.feedback_timeout_ms);
   j.close();
   if (!f.parameters_json.empty()) j.raw("parameters", f.parameters_json);

@@ -40,10 +40,12 @@ struct RunFacts {
   std::string clock_spec;
   std::string can_spec;
   std::string camera_spec;
-  std::string executive;        // cyclic | threaded
-  bool band_helper = false;     // the dense bands ran on a helper thread (band-helper)
-  unsigned detect_workers = 0;  // the detector's helper threads (detect-workers)
-  std::string clock_loss;       // hal::to_string(ClockLoss)
+  std::string executive;                   // cyclic | threaded
+  bool band_helper = false;                // the dense bands ran on a helper thread (band-helper)
+  unsigned detect_workers = 0;             // the detector's helper threads (detect-workers)
+  std::string kernel_isa;                  // what the detector's optimised kernels use on this CPU
+  std::string cpu_wakeup_latency = "off";  // "<N> us held", "off", or why it was refused
+  std::string clock_loss;                  // hal::to_string(ClockLoss)
   // Lost clocks (not counting an orderly shutdown) and how often a restarted simulator
   // was re-attached (--clock-reattach-s).
   std::uint64_t clock_losses = 0;

@@ -1,6 +1,7 @@
 // Linux backend of hal/realtime.hpp.
 #include "hal/realtime.hpp"
 
+#include <fcntl.h>
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
@@ -8,6 +9,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 
@@ -125,6 +127,48 @@ RealtimeResult apply_realtime(const RealtimeRequest& request) {
   if (request.cpu >= 0) apply_affinity(request.cpu, r);
   if (request.priority != 0) apply_fifo(request.priority, r);
   return r;
+}
+
+CpuWakeupLatency::~CpuWakeupLatency() {
+  release();
+}
+
+void CpuWakeupLatency::release() {
+  if (fd_ >= 0) (void)close(fd_);
+  fd_ = -1;
+  max_us_ = -1;
+}
+
+bool CpuWakeupLatency::hold(int max_us) {
+  release();
+  message_[0] = '\0';
+  if (max_us < 0) {
+    (void)std::snprintf(message_.data(), message_.size(), "wake-up latency %d us is negative",
+                        max_us);
+    return false;
+  }
+  const int fd = open("/dev/cpu_dma_latency", O_WRONLY | O_CLOEXEC);
+  if (fd < 0) {
+    const int e = errno;
+    (void)std::snprintf(message_.data(), message_.size(),
+                        "/dev/cpu_dma_latency: %s (%s): idle CPUs keep their deep states",
+                        std::strerror(e), errno_name(e));
+    return false;
+  }
+  // The kernel reads a binary int32 (a decimal string is accepted too).
+  const std::int32_t value = max_us;
+  if (write(fd, &value, sizeof value) != static_cast<ssize_t>(sizeof value)) {
+    const int e = errno;
+    (void)close(fd);
+    (void)std::snprintf(message_.data(), message_.size(),
+                        "/dev/cpu_dma_latency: write refused (%s): idle CPUs keep their deep "
+                        "states",
+                        std::strerror(e));
+    return false;
+  }
+  fd_ = fd;
+  max_us_ = max_us;
+  return true;
 }
 
 }  // namespace hal

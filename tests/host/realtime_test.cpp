@@ -6,12 +6,14 @@
 // tests the same thing whether the suite runs as root or not.
 #include "hal/realtime.hpp"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sched.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdint>
 #include <cstring>
 #include <string>
 
@@ -105,6 +107,66 @@ TEST(Realtime, WhatThisHostGrantsIsConsistent) {
   std::printf("this host: fifo %s, cpu %s, mlock %s%s%s\n", rep.result.fifo_granted ? "yes" : "no",
               rep.result.cpu_granted ? "yes" : "no", rep.result.memory_locked ? "yes" : "no",
               rep.result.all_granted() ? "" : ": ", rep.result.text());
+}
+
+// The PM QoS aggregate the kernel applies now (reading /dev/cpu_dma_latency gives it), or -1
+// when the file cannot be read.
+std::int64_t current_cpu_latency_us() {
+  const int fd = open("/dev/cpu_dma_latency", O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return -1;
+  std::int32_t v = -1;
+  const auto n = read(fd, &v, sizeof v);
+  close(fd);
+  return n == static_cast<ssize_t>(sizeof v) ? v : -1;
+}
+
+TEST(CpuWakeupLatency, HeldWhileTheObjectLivesAndReleasedAfter) {
+  if (access("/dev/cpu_dma_latency", W_OK) != 0)
+    GTEST_SKIP() << "no write access to /dev/cpu_dma_latency (needs root)";
+  const std::int64_t before = current_cpu_latency_us();
+  ASSERT_GT(before, 7) << "another process already holds a cap of 7 us or less";
+  {
+    hal::CpuWakeupLatency cap;
+    ASSERT_TRUE(cap.hold(7)) << cap.text();
+    EXPECT_TRUE(cap.held());
+    EXPECT_EQ(cap.max_us(), 7);
+    EXPECT_STREQ(cap.text(), "");
+    EXPECT_EQ(current_cpu_latency_us(), 7);
+    ASSERT_TRUE(cap.hold(5)) << "a second hold replaces the first";
+    EXPECT_EQ(current_cpu_latency_us(), 5);
+  }
+  EXPECT_EQ(current_cpu_latency_us(), before) << "the destructor releases the request";
+}
+
+TEST(CpuWakeupLatency, NegativeOrNotPermittedIsReportedAndNothingIsHeld) {
+  hal::CpuWakeupLatency cap;
+  EXPECT_FALSE(cap.hold(-1));
+  EXPECT_FALSE(cap.held());
+  EXPECT_NE(std::strstr(cap.text(), "negative"), nullptr) << cap.text();
+  // Without the right to open the file (as nobody, in a child): a plain message.
+  int fds[2];
+  ASSERT_EQ(pipe(fds), 0);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fds[0]);
+    if (geteuid() == 0 && setuid(65534) != 0) _exit(3);
+    hal::CpuWakeupLatency c;
+    const bool ok = c.hold(0);
+    char msg[192] = {};
+    std::snprintf(msg, sizeof msg, "%d %s", ok ? 1 : 0, c.text());
+    const auto n = write(fds[1], msg, sizeof msg);
+    _exit(n == static_cast<ssize_t>(sizeof msg) ? 0 : 4);
+  }
+  close(fds[1]);
+  char msg[192] = {};
+  const auto n = read(fds[0], msg, sizeof msg);
+  close(fds[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "child status " << status;
+  ASSERT_EQ(n, static_cast<ssize_t>(sizeof msg));
+  EXPECT_EQ(msg[0], '0') << msg;
+  EXPECT_NE(std::strstr(msg, "/dev/cpu_dma_latency"), nullptr) << msg;
 }
 
 }  // namespace
