@@ -218,8 +218,14 @@ void PerceptionTask::BandJob::run_on_helper() {
   task_.stages_.bands.record(task_.prof_.now_ns() - t0);
 }
 
+void PerceptionTask::BoxJob::run_on_helper() {
+  while (task_.pipeline_.match_next_box(1))
+    ++matched;
+}
+
 // Rectify, detect, and measure the boxes' depth and the bands (the bands on the helper
-// while the detector runs); false, counted, when a stage fails. `t` is the stage clock.
+// while the detector runs, then the helper shares the boxes' matching once it is free);
+// false, counted, when a stage fails. `t` is the stage clock.
 bool PerceptionTask::perceive(hal::TimeNs& t) {
   using perception::GreyView;
   const int w = geometry_.width_px;
@@ -241,11 +247,24 @@ bool PerceptionTask::perceive(hal::TimeNs& t) {
   t_next = prof_.now_ns();
   stages_.detect.record(t_next - t);
   t = t_next;
-  const bool boxes_ok = detected && pipeline_.depth_boxes();
+  const bool boxes_ok = detected && pipeline_.begin_boxes();
+  if (boxes_ok) {
+    bool boxes_posted = false;
+    box_job_.matched = 0;
+    for (;;) {  // bounded: each pass claims one of at most kMaxDetections boxes
+      if (on_helper && !boxes_posted && cfg_.band_helper->idle())
+        boxes_posted = cfg_.band_helper->post(box_job_);
+      if (!pipeline_.match_next_box(0)) break;
+    }
+  }
   if (on_helper) {
-    cfg_.band_helper->wait();  // before any return: the job reads this frame's pair
+    cfg_.band_helper->wait();  // before any return: the jobs read this frame's pair
   } else {
     band_job_.run_on_helper();
+  }
+  if (boxes_ok) {
+    pipeline_.finish_boxes();
+    counters_.boxes_matched_on_helper += box_job_.matched;
   }
   if (!detected) {
     ++counters_.detector_errors;

@@ -123,6 +123,7 @@ struct PerceptionCounters {
   std::uint64_t detector_errors = 0;
   std::uint64_t depth_errors = 0;
   std::uint64_t detections = 0;
+  std::uint64_t boxes_matched_on_helper = 0;  // box depths the band helper matched
   std::uint64_t decisions = 0;
   std::uint64_t skipped_frames = 0;  // frame-counter gaps (frames the camera made, unseen)
   std::uint64_t test_stalled = 0;    // jobs stalled by the test hook (test_stall_ns)
@@ -187,6 +188,16 @@ class PerceptionTask final : public exec::Runnable {
    private:
     PerceptionTask& task_;
   };
+  // After the bands, the helper takes boxes to match from the same counter as this thread.
+  class BoxJob final : public exec::HelperJob {
+   public:
+    explicit BoxJob(PerceptionTask& task) : task_(task) {}
+    void run_on_helper() override;
+    std::uint64_t matched = 0;
+
+   private:
+    PerceptionTask& task_;
+  };
 
   // One frame's steps: perception, the policy's state, the choice, the decision record.
   struct Choice {
@@ -242,6 +253,7 @@ class PerceptionTask final : public exec::Runnable {
   hal::TimeNs first_job_ns_ = -1;  // the test stall counts from it
   StageStats stages_{};
   BandJob band_job_{*this};
+  BoxJob box_job_{*this};
 
   alignas(64) std::array<std::uint8_t, kMaxFramePx> left_{};
   alignas(64) std::array<std::uint8_t, kMaxFramePx> right_{};

@@ -47,6 +47,9 @@ class HelperThread {
   // Until the last posted job has finished; at once when none is in flight.
   void wait();
 
+  // The posting thread only: true when the last posted job has finished (wait() would
+  // return at once) or none was posted.
+  [[nodiscard]] bool idle() const { return done_.load(std::memory_order_acquire) == last_posted_; }
   [[nodiscard]] std::uint64_t jobs_done() const { return done_.load(std::memory_order_acquire); }
   [[nodiscard]] std::uint64_t refused_posts() const { return refused_; }
 

@@ -326,6 +326,7 @@ void perception_section(Json& j, const app::PerceptionTask& t, const exec::TaskS
   j.u64("detector_errors", k.detector_errors);
   j.u64("depth_errors", k.depth_errors);
   j.u64("detections", k.detections);
+  j.u64("boxes_matched_on_helper", k.boxes_matched_on_helper);
   const app::StageStats& st = t.stages();
   j.open("stages_real");
   latency(j, "capture", st.capture);

@@ -106,6 +106,16 @@ bool FramePipeline::depth_boxes() {
   return true;
 }
 
+bool FramePipeline::begin_boxes() {
+  if (frame_depth_.status != StereoStatus::kOk) return false;
+  (void)depth_.begin_boxes(detections_, frame_depth_);
+  return true;
+}
+
+void FramePipeline::finish_boxes() {
+  depth_.finish_boxes(frame_depth_);
+}
+
 bool FramePipeline::depth_bands() {
   if (frame_depth_.status != StereoStatus::kOk) return false;
   depth_.measure_bands(frame_depth_);

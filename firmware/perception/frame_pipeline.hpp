@@ -56,6 +56,13 @@ class FramePipeline {
   // returned before sectors() or the next rectify().
   bool depth_boxes();
   bool depth_bands();
+  // depth_boxes() with its matching shared by two threads (StereoDepth::begin_boxes):
+  // begin_boxes() (false: no rectified pair, as depth_boxes()), then match_next_box(0) here
+  // and match_next_box(1) on the other thread until both return false, then finish_boxes()
+  // once both have stopped. The same results as depth_boxes().
+  bool begin_boxes();
+  bool match_next_box(int worker) { return depth_.match_next_box(worker); }
+  void finish_boxes();
   // The camera sectors of the last depth(): nearest per sector (StateConfig's geometry).
   [[nodiscard]] control::SectorDistances sectors(const control::StateConfig& state) const;
   // The last depth()'s readings for the occupancy grid (perception::camera_readings: ok

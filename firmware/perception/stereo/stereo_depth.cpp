@@ -32,11 +32,14 @@ StereoStatus BoxDepthEstimator::init(const StereoCalibration& calibration,
         config.shrink_top + config.shrink_bottom < 1.0F)) {
     return StereoStatus::kBadInput;
   }
-  const StereoStatus s = matcher_.init(calibration.width_px, config.matcher);
+  StereoStatus s = matcher_.init(calibration.width_px, config.matcher);
+  if (s == StereoStatus::kOk) s = helper_matcher_.init(calibration.width_px, config.matcher);
   if (s != StereoStatus::kOk) return s;
   cal_ = calibration;
   cfg_ = config;
   disp_.create(config.max_roi_height_px, config.max_roi_width_px, CV_32FC1);
+  slot_disp_.create(static_cast<int>(kMaxDetections) * config.max_roi_height_px,
+                    config.max_roi_width_px, CV_32FC1);
   samples_.assign(static_cast<std::size_t>(kMaxBoxRoiPx), 0.0F);
   histogram_.assign(2 * static_cast<std::size_t>(config.matcher.max_disparity_px) + 2, 0);
   ready_ = true;
@@ -51,16 +54,54 @@ BoxDepth BoxDepthEstimator::measure(const GreyView& left, const GreyView& right,
 std::size_t BoxDepthEstimator::measure_frame(const GreyView& left, const GreyView& right,
                                              const Detections& dets,
                                              std::array<BoxDepth, kMaxDetections>& out) {
-  const std::size_t n = occlusion_order(dets, order_);
+  begin_frame(left, right, dets);
+  while (match_next(0)) {
+  }
+  return finish_frame(out);
+}
+
+std::size_t BoxDepthEstimator::begin_frame(const GreyView& left, const GreyView& right,
+                                           const Detections& dets) {
+  frame_boxes_ = occlusion_order(dets, order_);
+  frame_dets_ = &dets;
+  frame_left_ = left;
+  frame_right_ = right;
+  next_slot_.store(0, std::memory_order_relaxed);
+  return frame_boxes_;
+}
+
+bool BoxDepthEstimator::match_next(int worker) {
+  if (frame_dets_ == nullptr || worker < 0 || worker >= kMatchWorkers) return false;
+  const int k = next_slot_.fetch_add(1, std::memory_order_relaxed);
+  if (k < 0 || static_cast<std::size_t>(k) >= frame_boxes_) return false;
+  Slot& slot = slots_[static_cast<std::size_t>(k)];
+  slot.result = BoxDepth{};
+  slot.disparity = DisparityView{};
+  const int rows = cfg_.max_roi_height_px;
+  auto* buffer = reinterpret_cast<float*>(slot_disp_.ptr(k * rows));
+  slot.matched = match_box(worker == 0 ? matcher_ : helper_matcher_, frame_left_, frame_right_,
+                           frame_dets_->items[order_[static_cast<std::size_t>(k)]], buffer,
+                           slot_disp_.step / sizeof(float), slot.result, slot.disparity);
+  return true;
+}
+
+std::size_t BoxDepthEstimator::finish_frame(std::array<BoxDepth, kMaxDetections>& out) {
+  if (frame_dets_ == nullptr) return 0;
+  const std::size_t n = frame_boxes_;
   for (std::size_t k = 0; k < n; ++k) {
     const std::size_t i = order_[k];
-    const Detection& d = dets.items[i];
-    out[i] = measure(left, right, d, std::span<const Occluder>(occluders_.data(), k));
+    const Detection& d = frame_dets_->items[i];
+    Slot& slot = slots_[k];
+    if (slot.matched) {
+      evaluate(slot.result, slot.disparity, std::span<const Occluder>(occluders_.data(), k));
+    }
+    out[i] = slot.result;
     const BoxDepth& r = out[i];
     occluders_[k] = make_occluder(d, r.ok(), r.disparity_px, r.distance_m, cfg_.occluder_margin_px,
                                   cfg_.occluder_band_fraction, cfg_.occluder_band_px, cal_.width_px,
                                   cal_.height_px);
   }
+  frame_dets_ = nullptr;
   return n;
 }
 
@@ -171,63 +212,81 @@ bool BoxDepthEstimator::nearest_cluster(const DisparityView& out, BoxDepth& r) {
   return true;
 }
 
-BoxDepth BoxDepthEstimator::measure(const GreyView& left, const GreyView& right,
-                                    const Detection& det, std::span<const Occluder> nearer) {
-  BoxDepth r;
-  last_ = DisparityView{};
-  if (!ready_) return r;
+bool BoxDepthEstimator::match_box(CensusMatcher& matcher, const GreyView& left,
+                                  const GreyView& right, const Detection& det, float* buffer,
+                                  std::size_t stride, BoxDepth& r, DisparityView& out) const {
+  if (!ready_) return false;
   r.status = StereoStatus::kBadInput;
   if (!left.valid() || !right.valid() || left.width_px != cal_.width_px ||
       left.height_px != cal_.height_px || right.width_px != left.width_px ||
       right.height_px != left.height_px) {
-    return r;
+    return false;
   }
   if (!std::isfinite(det.x0) || !std::isfinite(det.x1) || !std::isfinite(det.y0) ||
       !std::isfinite(det.y1)) {
-    return r;
+    return false;
   }
-  if (!box_roi(det, left.width_px, left.height_px, r)) return r;
-  const DisparityView out{reinterpret_cast<float*>(disp_.data), r.roi.width_px(), r.roi.height_px(),
-                          disp_.step / sizeof(float)};
+  if (!box_roi(det, left.width_px, left.height_px, r)) return false;
+  out = DisparityView{buffer, r.roi.width_px(), r.roi.height_px(), stride};
   MatchStats st;
-  const StereoStatus ms = matcher_.match(left, right, r.roi, out, &st);
+  const StereoStatus ms = matcher.match(left, right, r.roi, out, &st);
   if (ms != StereoStatus::kOk) {
     r.status = ms;
-    return r;
+    out = DisparityView{};
+    return false;
   }
-  last_ = out;
   r.roi_px = st.pixels;
   r.textured_px = st.textured;
   r.valid_px = st.valid;
-  if (static_cast<float>(st.textured) < cfg_.min_texture_fraction * static_cast<float>(st.pixels)) {
+  return true;
+}
+
+void BoxDepthEstimator::evaluate(BoxDepth& r, const DisparityView& out,
+                                 std::span<const Occluder> nearer) {
+  if (static_cast<float>(r.textured_px) <
+      cfg_.min_texture_fraction * static_cast<float>(r.roi_px)) {
     r.status = StereoStatus::kNoTexture;
-    return r;
+    return;
   }
-  if (st.valid < cfg_.min_valid_px ||
-      static_cast<float>(st.valid) < cfg_.min_valid_fraction * static_cast<float>(st.textured)) {
+  if (r.valid_px < cfg_.min_valid_px ||
+      static_cast<float>(r.valid_px) <
+          cfg_.min_valid_fraction * static_cast<float>(r.textured_px)) {
     r.status = StereoStatus::kNoValidDisparity;
-    return r;
+    return;
   }
   if (!nearer.empty()) {
     const MaskResult mk = mask_occluded(out, r.roi, nearer);
-    const int kept = st.valid - mk.masked_px;
+    const int kept = r.valid_px - mk.masked_px;
     r.occluded_px = mk.masked_px;
     r.occluder_m = mk.nearest_m;
-    r.visible_fraction = static_cast<float>(kept) / static_cast<float>(st.valid);
+    r.visible_fraction = static_cast<float>(kept) / static_cast<float>(r.valid_px);
     if (kept < cfg_.min_valid_px || r.visible_fraction < cfg_.min_visible_fraction) {
       r.status = StereoStatus::kOccluded;
-      return r;
+      return;
     }
   }
 
-  if (!nearest_cluster(out, r)) return r;
+  if (!nearest_cluster(out, r)) return;
   const float d = r.disparity_px;
   if (!(d >= cfg_.min_disparity_px)) {
     r.status = StereoStatus::kOutOfRange;
-    return r;
+    return;
   }
   r.distance_m = static_cast<float>(cal_.depth_m(static_cast<double>(d)));
   r.status = StereoStatus::kOk;
+}
+
+BoxDepth BoxDepthEstimator::measure(const GreyView& left, const GreyView& right,
+                                    const Detection& det, std::span<const Occluder> nearer) {
+  BoxDepth r;
+  last_ = DisparityView{};
+  DisparityView out;
+  if (!match_box(matcher_, left, right, det, reinterpret_cast<float*>(disp_.data),
+                 disp_.step / sizeof(float), r, out)) {
+    return r;
+  }
+  last_ = out;
+  evaluate(r, out, nearer);
   return r;
 }
 
@@ -489,6 +548,16 @@ StereoStatus StereoDepth::begin_rectified(const GreyView& left, const GreyView& 
 void StereoDepth::measure_boxes(const Detections& detections, StereoFrameDepth& out) {
   if (out.status != StereoStatus::kOk) return;
   out.box_count = boxes_.measure_frame(rect_l_, rect_r_, detections, out.boxes);
+}
+
+std::size_t StereoDepth::begin_boxes(const Detections& detections, const StereoFrameDepth& out) {
+  if (out.status != StereoStatus::kOk) return 0;
+  return boxes_.begin_frame(rect_l_, rect_r_, detections);
+}
+
+void StereoDepth::finish_boxes(StereoFrameDepth& out) {
+  if (out.status != StereoStatus::kOk) return;
+  out.box_count = boxes_.finish_frame(out.boxes);
 }
 
 void StereoDepth::measure_bands(StereoFrameDepth& out) {

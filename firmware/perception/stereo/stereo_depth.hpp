@@ -23,6 +23,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <opencv2/core.hpp>
@@ -107,17 +108,50 @@ class BoxDepthEstimator {
   // (min(dets.count, kMaxDetections)).
   std::size_t measure_frame(const GreyView& left, const GreyView& right, const Detections& dets,
                             std::array<BoxDepth, kMaxDetections>& out);
+  // measure_frame() in three steps, so that two threads can share the matching, which is
+  // nearly all of the work and needs no other box: begin_frame() fixes the order and returns
+  // the box count; match_next(worker) claims the next unmatched box (an atomic counter) and
+  // matches it with that worker's own matcher into the box's own buffer, false when none is
+  // left — call it on worker 0 and, at the same time, on worker 1 until both return false;
+  // finish_frame(), after both have stopped (a happens-before edge, e.g. HelperThread::wait),
+  // removes the nearer boxes' pixels nearest first and aggregates. The results are
+  // measure_frame()'s. The pair must stay unchanged until finish_frame() has returned.
+  static constexpr int kMatchWorkers = 2;
+  std::size_t begin_frame(const GreyView& left, const GreyView& right, const Detections& dets);
+  bool match_next(int worker);
+  std::size_t finish_frame(std::array<BoxDepth, kMaxDetections>& out);
   // The disparities of the last measure() (ROI-relative, roi_w × roi_h).
   [[nodiscard]] DisparityView last_disparity() const { return last_; }
   [[nodiscard]] const BoxDepthConfig& config() const { return cfg_; }
 
  private:
   bool box_roi(const Detection& det, int width_px, int height_px, BoxDepth& r) const;
+  // The matching half of measure(): checks, ROI, census matching into `buffer` (a max-ROI
+  // float image of `stride` floats per row); false with r.status set when it failed.
+  bool match_box(CensusMatcher& matcher, const GreyView& left, const GreyView& right,
+                 const Detection& det, float* buffer, std::size_t stride, BoxDepth& r,
+                 DisparityView& out) const;
+  // The rest: the texture and validity checks, occlusion by `nearer`, the cluster.
+  void evaluate(BoxDepth& r, const DisparityView& out, std::span<const Occluder> nearer);
   bool nearest_cluster(const DisparityView& out, BoxDepth& r);
+
+  // One box of the frame being measured in steps (slot = its place in the order).
+  struct Slot {
+    BoxDepth result;
+    DisparityView disparity{};
+    bool matched = false;
+  };
 
   StereoCalibration cal_{};
   BoxDepthConfig cfg_{};
   CensusMatcher matcher_;
+  CensusMatcher helper_matcher_;  // match_next(1)'s
+  cv::Mat slot_disp_;             // kMaxDetections max-ROI images stacked, CV_32F
+  std::array<Slot, kMaxDetections> slots_{};
+  std::atomic<int> next_slot_{0};
+  std::size_t frame_boxes_ = 0;
+  const Detections* frame_dets_ = nullptr;
+  GreyView frame_left_{}, frame_right_{};
   cv::Mat disp_;                // max ROI, CV_32F
   std::vector<float> samples_;  // kMaxBoxRoiPx
   std::vector<int> histogram_;  // 2 bins per disparity px
@@ -263,6 +297,11 @@ class StereoDepth {
   // box_count / band and near_band). The pair must stay unchanged until both are done.
   StereoStatus begin_rectified(const GreyView& left, const GreyView& right, StereoFrameDepth& out);
   void measure_boxes(const Detections& detections, StereoFrameDepth& out);
+  // measure_boxes() in BoxDepthEstimator's three steps (begin_frame, match_next on two
+  // threads, finish_frame); begin_boxes() returns the box count (0 when out has no pair).
+  std::size_t begin_boxes(const Detections& detections, const StereoFrameDepth& out);
+  bool match_next_box(int worker) { return boxes_.match_next(worker); }
+  void finish_boxes(StereoFrameDepth& out);
   void measure_bands(StereoFrameDepth& out);
   void set_mode(DepthMode m) { cfg_.mode = m; }
   [[nodiscard]] const StereoCalibration& calibration() const { return cal_; }

@@ -316,9 +316,13 @@ TEST_F(PerceptionFixture, BandHelperGivesTheSameDecisionsAndAllocatesNothing) {
   }
   EXPECT_EQ(region.allocations(), 0U);
   EXPECT_GT(differing_states, 10);  // the frames did change the state: not a trivial match
-  EXPECT_EQ(helper.jobs_done(), 51U);
+  // The bands on every frame; the boxes' matching too on frames where the bands were done
+  // before the last box was claimed (timing decides how often).
+  EXPECT_GE(helper.jobs_done(), 51U);
+  EXPECT_LE(helper.jobs_done(), 102U);
   EXPECT_EQ(helper.refused_posts(), 0U);
   EXPECT_EQ(helped->stages().bands.count(), 51U);
+  EXPECT_LE(helped->counters().boxes_matched_on_helper, helped->counters().detections);
   EXPECT_EQ(helped->counters().decisions, task_->counters().decisions);
 }
 

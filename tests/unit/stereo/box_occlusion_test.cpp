@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <thread>
 #include <vector>
 
 #include "firmware/core/heap_monitor.hpp"
@@ -202,6 +203,65 @@ TEST(BoxDepthOcclusion, PartlyHiddenObjectGetsItsOwnDistance) {
   EXPECT_EQ(again[0].disparity_px, out[1].disparity_px);
   EXPECT_EQ(again[1].disparity_px, out[0].disparity_px);
   EXPECT_EQ(again[1].occluded_px, out[0].occluded_px);
+}
+
+void expect_same(const std::array<BoxDepth, kMaxDetections>& a,
+                 const std::array<BoxDepth, kMaxDetections>& b, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(a[i].status, b[i].status);
+    EXPECT_EQ(a[i].disparity_px, b[i].disparity_px);
+    EXPECT_EQ(a[i].distance_m, b[i].distance_m);
+    EXPECT_EQ(a[i].valid_px, b[i].valid_px);
+    EXPECT_EQ(a[i].occluded_px, b[i].occluded_px);
+    EXPECT_EQ(a[i].inliers, b[i].inliers);
+  }
+}
+
+// The matching shared by two threads (begin_frame, match_next on workers 0 and 1,
+// finish_frame) gives measure_frame's results: every box matched by the second worker's
+// matcher alone, and both workers at once on two threads; the occlusion between the two
+// objects depends on the nearer one's result, so finish_frame's order matters too.
+TEST(BoxDepthOcclusion, MatchingSharedByTwoWorkersGivesTheSameResults) {
+  const StereoCalibration c = StereoCalibration::identity(config::StereoCamera{});
+  BoxDepthEstimator est;
+  ASSERT_EQ(est.init(c), StereoStatus::kOk);
+  const TwoObjects s = two_objects(80, 165);
+  Detections dets = list({s.b, s.a, box(0, 0, 60, 60), box(230, 100, 300, 220)});
+  std::array<BoxDepth, kMaxDetections> whole{};
+  const std::size_t n = est.measure_frame(s.l(), s.r(), dets, whole);
+  ASSERT_EQ(n, 4U);
+  ASSERT_TRUE(whole[0].partly_occluded()) << "the case must exercise the occlusion";
+
+  std::array<BoxDepth, kMaxDetections> by_helper{};
+  ASSERT_EQ(est.begin_frame(s.l(), s.r(), dets), n);
+  std::size_t claimed = 0;
+  while (est.match_next(1))
+    ++claimed;
+  EXPECT_EQ(claimed, n);
+  EXPECT_FALSE(est.match_next(0)) << "nothing left for the other worker";
+  EXPECT_FALSE(est.match_next(2)) << "no third worker";
+  ASSERT_EQ(est.finish_frame(by_helper), n);
+  expect_same(whole, by_helper, n);
+
+  for (int round = 0; round < 20; ++round) {
+    std::array<BoxDepth, kMaxDetections> shared{};
+    est.begin_frame(s.l(), s.r(), dets);
+    std::size_t on_thread = 0;
+    std::thread helper([&] {
+      while (est.match_next(1))
+        ++on_thread;
+    });
+    std::size_t here = 0;
+    while (est.match_next(0))
+      ++here;
+    helper.join();
+    EXPECT_EQ(here + on_thread, n);
+    ASSERT_EQ(est.finish_frame(shared), n);
+    expect_same(whole, shared, n);
+  }
+  std::array<BoxDepth, kMaxDetections> none{};
+  EXPECT_EQ(est.finish_frame(none), 0U) << "finish without begin measures nothing";
 }
 
 TEST(BoxDepthOcclusion, MostlyHiddenObjectIsFlaggedNotGivenTheOccludersDistance) {
