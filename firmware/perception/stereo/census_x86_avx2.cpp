@@ -275,26 +275,30 @@ std::uint32_t runner_up16(const std::uint16_t* t, int n, int best) {
 // candidates (C(x, j) for lane j), and lane d − 1 (xr = x − d + 1) is then final. Kept in
 // vectors because a store-and-reload of the window one lane off per column stalls on store
 // forwarding. Lanes from d on hold junk (the next column's costs) and never move down.
-void right_winners(const std::uint16_t* cost, int d, int xr_lo, int xb, std::uint32_t* right_best) {
-  constexpr int kMaxVectors = 16;  // 128 candidates
-  const int nv = (d + 7) / 8;
-  __m256i w[kMaxVectors];
-  for (int i = 0; i < nv; ++i)
+// NV = ⌈d / 8⌉ a constant, so the window stays in registers.
+template <int NV>
+void right_winners_n(const std::uint16_t* cost, int d, int xr_lo, int xb,
+                     std::uint32_t* right_best) {
+  __m256i w[NV];
+  __m256i kv[NV];  // the candidates of each vector's lanes
+  for (int i = 0; i < NV; ++i) {
     w[i] = _mm256_set1_epi32(-1);
+    kv[i] = _mm256_setr_epi32(8 * i, 8 * i + 1, 8 * i + 2, 8 * i + 3, 8 * i + 4, 8 * i + 5,
+                              8 * i + 6, 8 * i + 7);
+  }
   const __m256i up = _mm256_setr_epi32(7, 0, 1, 2, 3, 4, 5, 6);
-  const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const __m256i last_lane = _mm256_set1_epi32((d - 1) & 7);
   const int last_vec = (d - 1) >> 3;
   const std::size_t du = sz(d);
   for (int x = xr_lo; x <= xb; ++x) {
     const std::uint16_t* t = cost + sz(x) * du;
     __m256i carry = _mm256_set1_epi32(-1);  // lane 0 of the first vector: xr = x, nothing yet
-    for (int i = 0; i < nv; ++i) {
+#pragma GCC unroll 16
+    for (int i = 0; i < NV; ++i) {
       const __m256i rot = _mm256_permutevar8x32_epi32(w[i], up);
       const __m256i shifted = _mm256_blend_epi32(rot, carry, 0x01);
       carry = rot;  // its lane 0 is this vector's lane 7, the next vector's new lane 0
-      const __m256i kv = _mm256_add_epi32(lanes, _mm256_set1_epi32(8 * i));
-      const __m256i pk = _mm256_or_si256(_mm256_slli_epi32(load8_u16_as_u32(t + 8 * i), 8), kv);
+      const __m256i pk = _mm256_or_si256(_mm256_slli_epi32(load8_u16_as_u32(t + 8 * i), 8), kv[i]);
       w[i] = _mm256_min_epu32(shifted, pk);
     }
     const int done = x - d + 1;
@@ -304,13 +308,50 @@ void right_winners(const std::uint16_t* cost, int d, int xr_lo, int xb, std::uin
     }
   }
   // xr > xb − d + 1 have fewer than d candidates (columns up to xb): their lanes as they are.
-  alignas(32) std::uint32_t lanes_out[8 * kMaxVectors] = {};
-  for (int i = 0; i < nv; ++i)
+  alignas(32) std::uint32_t lanes_out[8 * NV] = {};
+  for (int i = 0; i < NV; ++i)
     _mm256_store_si256(reinterpret_cast<__m256i*>(lanes_out + 8 * i), w[i]);
   for (int j = 0; j < d - 1; ++j) {
     const int xr = xb - j;
     if (xr < xr_lo) break;
     right_best[xr - xr_lo] = lanes_out[j];
+  }
+}
+
+void right_winners(const std::uint16_t* cost, int d, int xr_lo, int xb, std::uint32_t* right_best) {
+  switch ((d + 7) / 8) {
+    case 1:
+      return right_winners_n<1>(cost, d, xr_lo, xb, right_best);
+    case 2:
+      return right_winners_n<2>(cost, d, xr_lo, xb, right_best);
+    case 3:
+      return right_winners_n<3>(cost, d, xr_lo, xb, right_best);
+    case 4:
+      return right_winners_n<4>(cost, d, xr_lo, xb, right_best);
+    case 5:
+      return right_winners_n<5>(cost, d, xr_lo, xb, right_best);
+    case 6:
+      return right_winners_n<6>(cost, d, xr_lo, xb, right_best);
+    case 7:
+      return right_winners_n<7>(cost, d, xr_lo, xb, right_best);
+    case 8:
+      return right_winners_n<8>(cost, d, xr_lo, xb, right_best);
+    case 9:
+      return right_winners_n<9>(cost, d, xr_lo, xb, right_best);
+    case 10:
+      return right_winners_n<10>(cost, d, xr_lo, xb, right_best);
+    case 11:
+      return right_winners_n<11>(cost, d, xr_lo, xb, right_best);
+    case 12:
+      return right_winners_n<12>(cost, d, xr_lo, xb, right_best);
+    case 13:
+      return right_winners_n<13>(cost, d, xr_lo, xb, right_best);
+    case 14:
+      return right_winners_n<14>(cost, d, xr_lo, xb, right_best);
+    case 15:
+      return right_winners_n<15>(cost, d, xr_lo, xb, right_best);
+    default:
+      return right_winners_n<16>(cost, d, xr_lo, xb, right_best);  // 128 candidates at most
   }
 }
 
