@@ -15,6 +15,8 @@
 
 #include <immintrin.h>
 
+#include <cstring>
+
 #include "firmware/perception/stereo/stereo_types.hpp"
 
 namespace parallax::perception::census_x86 {
@@ -64,11 +66,12 @@ void census_pixel(const CensusRows& rows, int x, bool reversed, std::uint8_t* pl
     planes[sz(j) * stride + i] = static_cast<std::uint8_t>(bits >> (40U - 8U * sz(j)));
 }
 
-// Pixels x .. x + 31, every neighbour inside the image.
-void census32(const CensusRows& rows, int x, bool reversed, std::uint8_t* planes,
-              std::size_t stride) {
+// Pixels x .. x + 31 of an image w wide, read from src[dy] + sx .. (sx = x for the image's
+// own rows; a border block reads rows with replicated border columns instead).
+void census32(const std::uint8_t* const* src, int sx, int x, int w, bool reversed,
+              std::uint8_t* planes, std::size_t stride) {
   const __m256i flip = _mm256_set1_epi8(static_cast<char>(0x80));
-  const __m256i c = _mm256_xor_si256(load32(rows.row[kRadius] + x), flip);
+  const __m256i c = _mm256_xor_si256(load32(src[kRadius] + sx), flip);
   __m256i acc[kPlanes];
   for (__m256i& a : acc)
     a = _mm256_setzero_si256();
@@ -78,7 +81,7 @@ void census32(const CensusRows& rows, int x, bool reversed, std::uint8_t* planes
 #pragma GCC unroll 7
     for (int dx = -kRadius; dx <= kRadius; ++dx) {
       if (dy == kRadius && dx == 0) continue;
-      const __m256i nb = _mm256_xor_si256(load32(rows.row[dy] + x + dx), flip);
+      const __m256i nb = _mm256_xor_si256(load32(src[dy] + sx + dx), flip);
       const __m256i darker = _mm256_cmpgt_epi8(c, nb);
       __m256i& a = acc[n >> 3];
       a = _mm256_sub_epi8(_mm256_add_epi8(a, a), darker);
@@ -93,7 +96,7 @@ void census32(const CensusRows& rows, int x, bool reversed, std::uint8_t* planes
     std::size_t i = sz(x);
     if (reversed) {
       v = _mm256_permute4x64_epi64(_mm256_shuffle_epi8(v, rev_in_lane), 0x4E);
-      i = sz(rows.width_px - 32 - x);
+      i = sz(w - 32 - x);
     }
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(planes + sz(j) * stride + i), v);
   }
@@ -367,14 +370,32 @@ void census_planes_avx2(const CensusRows& rows, int xa, int xb, bool reversed, s
       census_pixel(rows, x, reversed, planes, stride);
     return;
   }
-  for (int x = xa; x < ia; ++x)
-    census_pixel(rows, x, reversed, planes, stride);
+  // The border pixels as one block of 32 from rows with the border column replicated
+  // kRadius times (what the clamp reads), pixels 0 .. 31 or w − 32 .. w − 1; the block's
+  // other pixels get their own census again (or one outside [xa, xb], which is unused).
+  constexpr int kPadded = 32 + 2 * kRadius;
+  std::uint8_t border[2 * kRadius + 1][kPadded];
+  const std::uint8_t* border_rows[2 * kRadius + 1];
+  for (int dy = 0; dy <= 2 * kRadius; ++dy)
+    border_rows[dy] = border[dy];
+  if (xa < ia) {
+    for (int dy = 0; dy <= 2 * kRadius; ++dy) {
+      std::memset(border[dy], rows.row[dy][0], kRadius);
+      std::memcpy(border[dy] + kRadius, rows.row[dy], 32 + kRadius);
+    }
+    census32(border_rows, kRadius, 0, w, reversed, planes, stride);
+  }
   int x = ia;
   for (; x + 31 <= ib; x += 32)
-    census32(rows, x, reversed, planes, stride);
-  if (x <= ib) census32(rows, ib - 31, reversed, planes, stride);  // overlaps, same bytes
-  for (x = ib + 1; x <= xb; ++x)
-    census_pixel(rows, x, reversed, planes, stride);
+    census32(rows.row, x, x, w, reversed, planes, stride);
+  if (x <= ib) census32(rows.row, ib - 31, ib - 31, w, reversed, planes, stride);  // overlaps
+  if (xb > ib) {
+    for (int dy = 0; dy <= 2 * kRadius; ++dy) {
+      std::memcpy(border[dy], rows.row[dy] + (w - 32 - kRadius), 32 + kRadius);
+      std::memset(border[dy] + 32 + kRadius, rows.row[dy][w - 1], kRadius);
+    }
+    census32(border_rows, kRadius, w - 32, w, reversed, planes, stride);
+  }
 }
 
 void pixel_costs_avx2(const std::uint8_t* left, const std::uint8_t* right_rev, std::size_t stride,
