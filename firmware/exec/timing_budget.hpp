@@ -138,7 +138,7 @@ inline constexpr TimingBudget kTimingBudget{
         // has no AVX-512, so it counts the AVX2 costs, not the AVX-512 ones the host runs).
         // host_us is still the scalar matcher's (parallax_bench_stages then: p99 5.8 ms; now
         // thread-CPU p50 1.4-1.8 ms on the VM, docs/experiments/census-avx2-2026-12-24.md)
-        budget_detail::stage("depth", BudgetTask::kPerception, 25'180'659, 8'600, 35'756'638,
+        budget_detail::stage("depth", BudgetTask::kPerception, 24'453'084, 8'600, 35'756'638,
                              13'519),
         // local_map: with an occupancy-grid policy only (conditional): the frame's readings,
         // mapping::LocalMap::update (grid update, sectors, subgoal planner) and the grid
