@@ -3,8 +3,10 @@
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <sys/uio.h>
 #include <unistd.h>
 
+#include <array>
 #include <cerrno>
 #include <cstring>
 
@@ -125,13 +127,28 @@ CanStatus UdpCanBus::send(const CanFrame& frame) {
     wire.data[bit / 8] = static_cast<std::uint8_t>(wire.data[bit / 8] ^ (1U << (bit % 8)));
     ++fault_counters_.injected_corruptions;
   }
+  // One system call for the kSlots − 1 datagrams (sendmmsg): a call per slot cost the
+  // control task most of its cycle. An unbound slot answers with ICMP port-unreachable, which
+  // an unconnected UDP socket does not report: sending to empty slots is free of errors.
+  std::array<sockaddr_in, kSlots> to{};
+  std::array<iovec, kSlots> iov{};
+  std::array<mmsghdr, kSlots> msgs{};
+  unsigned n = 0;
   for (int s = 0; s < kSlots; ++s) {
     if (s == slot_) continue;
-    const sockaddr_in a = loopback(static_cast<std::uint16_t>(base_ + s));
-    // An unbound slot answers with ICMP port-unreachable, which an unconnected UDP socket
-    // does not report: sending to empty slots is free of errors.
-    (void)sendto(fd_, &wire, sizeof(wire), 0, reinterpret_cast<const sockaddr*>(&a), sizeof(a));
+    to[n] = loopback(static_cast<std::uint16_t>(base_ + s));
+    iov[n] = {&wire, sizeof(wire)};
+    msgs[n].msg_hdr.msg_name = &to[n];
+    msgs[n].msg_hdr.msg_namelen = sizeof(sockaddr_in);
+    msgs[n].msg_hdr.msg_iov = &iov[n];
+    msgs[n].msg_hdr.msg_iovlen = 1;
+    ++n;
   }
+  // sendmmsg stops at the first datagram that fails (none should, see above); the rest
+  // then go one call each, so a failure never silences the slots after it.
+  const int sent = sendmmsg(fd_, msgs.data(), n, 0);
+  for (unsigned i = sent < 0 ? 0U : static_cast<unsigned>(sent); i < n; ++i)
+    (void)sendmsg(fd_, &msgs[i].msg_hdr, 0);
   ++counters_.tx_frames;
   return CanStatus::kOk;
 }
