@@ -7,12 +7,15 @@
 // Writes DIR/latency.json (tools/latency/latency_report.hpp says what is in it) and
 // DIR/latency.png, prints one line per stage and task. Exit status: 0 within every budget,
 // 3 over one, 1 when it could not measure, 2 usage.
+#include <sched.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -38,6 +41,8 @@ struct Options {
   int runs = 3;
   double timeout_s = 45.0;  // paper6x6 needs ~34 s: the mission reaches its goal
   bool realtime = true;
+  bool share_cpus = false;
+  std::string world_cpus = "all";  // where the simulator and the harness ran
   std::vector<std::string> fw_args, reports;
 };
 
@@ -56,6 +61,11 @@ void declare_options(parallax::cli::Cli& cli, Options& o) {
   cli_ns::value(run, "--timeout-s", o.timeout_s, "each mission's time limit",
                 {.unit = "s", .above = 0.0});
   cli_ns::flag(run, "--no-realtime", o.realtime, "parallax-fw without --realtime", false);
+  cli_ns::flag(run, "--share-cpus", o.share_cpus,
+               "let the simulator and the harness run on every CPU (default with --realtime: "
+               "not on the last CPU, where parallax-fw pins its perception thread; a robot's "
+               "camera and motors take no time on its perception core)",
+               true);
   cli_ns::value(run, "--models", o.models, "model directory for parallax-fw", {.metavar = "DIR"});
   cli_ns::value(run, "--hil", o.hil, "parallax-hil", here);
   cli_ns::value(run, "--sim", o.sim, "parallax-sim", here);
@@ -80,6 +90,26 @@ std::string fmt_us(const ordered_json& j, const char* k) {
   char b[32];
   std::snprintf(b, sizeof b, "%.0f", j[k].get<double>());
   return b;
+}
+
+// With --realtime (and without --share-cpus) on more than one CPU: this process, and so the
+// harness and the simulator it starts, on every CPU but the last. parallax-fw --realtime pins
+// its own threads (perception on the last CPU) whatever it inherits. Returns the CPUs the
+// world runs on ("0-2"), or "all".
+std::string keep_world_off_perception_cpu(const Options& o) {
+  if (!o.realtime || o.share_cpus) return "all";
+  const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+  if (cpus < 2 || cpus > CPU_SETSIZE) return "all";
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  for (long c = 0; c + 1 < cpus; ++c)
+    CPU_SET(static_cast<std::size_t>(c), &set);
+  if (sched_setaffinity(0, sizeof set, &set) != 0) {
+    std::fprintf(stderr, "parallax-latency: could not keep the simulator off CPU %ld: %s\n",
+                 cpus - 1, std::strerror(errno));
+    return "all";
+  }
+  return cpus == 2 ? "0" : "0-" + std::to_string(cpus - 2);
 }
 
 // One realtime mission per run; false when a run wrote no firmware report.
@@ -213,6 +243,7 @@ int main(int argc, char** argv) {
   double load_end = NAN;
   if (o.mode == "run") {
     load_start = loadavg_1min();
+    o.world_cpus = keep_world_off_perception_cpu(o);
     if (!run_missions(o, reports, names)) return 1;
     load_end = loadavg_1min();
   } else {
@@ -234,7 +265,8 @@ int main(int argc, char** argv) {
   if (std::isfinite(load_start)) {
     ev.report["machine"] = {{"loadavg_1min_start", load_start},
                             {"loadavg_1min_end", load_end},
-                            {"cpus", static_cast<int>(std::thread::hardware_concurrency())}};
+                            {"cpus", static_cast<int>(std::thread::hardware_concurrency())},
+                            {"simulator_cpus", o.world_cpus}};
   }
   const fs::path json_path = fs::path(o.out) / "latency.json";
   std::ofstream(json_path) << ev.report.dump(2) << "\n";

@@ -157,6 +157,36 @@ void upsample_nearest(int factor, ConstTensor8 in, Tensor8 out) {
   }
 }
 
+namespace {
+// Each pixel's c channels of src into dst, whose pixels are out_c apart: a compile-time c
+// lets memcpy become a few moves instead of a library call per pixel.
+template <std::size_t C>
+void copy_channels(std::int8_t* dst, const std::int8_t* src, std::size_t pixels,
+                   std::size_t out_c) {
+  for (std::size_t px = 0; px < pixels; ++px)
+    std::memcpy(dst + px * out_c, src + px * C, C);
+}
+
+void copy_channels(std::int8_t* dst, const std::int8_t* src, std::size_t pixels, std::size_t out_c,
+                   std::size_t c) {
+  switch (c) {
+    case 8:
+      return copy_channels<8>(dst, src, pixels, out_c);
+    case 16:
+      return copy_channels<16>(dst, src, pixels, out_c);
+    case 32:
+      return copy_channels<32>(dst, src, pixels, out_c);
+    case 48:
+      return copy_channels<48>(dst, src, pixels, out_c);
+    case 64:
+      return copy_channels<64>(dst, src, pixels, out_c);
+    default:
+      for (std::size_t px = 0; px < pixels; ++px)
+        std::memcpy(dst + px * out_c, src + px * c, c);
+  }
+}
+}  // namespace
+
 void concat(const ConcatParams& p, Tensor8 out) {
   // Requantisation of one int8 input is a function of 256 values: tabulate it with the
   // reference rule, and copy runs outright where the table is the identity.
@@ -179,8 +209,7 @@ void concat(const ConcatParams& p, Tensor8 out) {
     const std::int8_t* src = p.inputs[i].data;
     std::int8_t* dst = out.data + offset;
     if (identity[sz(i)]) {
-      for (std::size_t px = 0; px < pixels; ++px)
-        std::memcpy(dst + px * out_c, src + px * c, c);
+      copy_channels(dst, src, pixels, out_c, c);
     } else {
       const std::int8_t* t = lut[sz(i)].data();
       for (std::size_t px = 0; px < pixels; ++px) {
