@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "firmware/perception/stereo/remap_pixel.hpp"
+
 namespace parallax::perception {
 
 namespace {
@@ -303,52 +305,29 @@ void build_rectify_maps(const StereoCalibration& c, const EyeCalibration& e, cv:
 
 namespace {
 
-// cv::remap INTER_LINEAR for 8-bit images with CV_16SC2 + CV_16UC1 maps and
-// BORDER_REPLICATE: the fraction index f = fy·32 + fx, weights (32−fx)(32−fy)·32 etc.
-// (exact in 15 bits), result (Σ v·w + 2^14) >> 15.
+// cv::remap INTER_LINEAR with BORDER_REPLICATE, bit-exact (remap_pixel.hpp): AVX2 rows when
+// the CPU has it, else remap_pixel per pixel.
 void remap_fixed(const GreyView& src, const cv::Mat& map_xy, const cv::Mat& map_frac,
                  cv::Mat& dst) {
-  const int w = src.width_px;
-  const int h = src.height_px;
+#if defined(__x86_64__)
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+#else
+  constexpr bool avx2 = false;
+#endif
   for (int y = 0; y < dst.rows; ++y) {
     const auto* xy = map_xy.ptr<std::int16_t>(y);
     const auto* fr = map_frac.ptr<std::uint16_t>(y);
     std::uint8_t* out = dst.ptr<std::uint8_t>(y);
+#if defined(__x86_64__)
+    if (avx2) {
+      remap_detail::remap_row_avx2(src.data, src.stride_bytes, src.width_px, src.height_px, xy, fr,
+                                   dst.cols, out);
+      continue;
+    }
+#endif
     for (int x = 0; x < dst.cols; ++x) {
-      const int sx = xy[2 * x];
-      const int sy = xy[2 * x + 1];
-      const int f = fr[x] & 1023;
-      const int fx = f & 31;
-      const int fy = f >> 5;
-      const int w00 = (32 - fx) * (32 - fy) * 32;
-      const int w01 = fx * (32 - fy) * 32;
-      const int w10 = (32 - fx) * fy * 32;
-      const int w11 = fx * fy * 32;
-      int v00 = 0;
-      int v01 = 0;
-      int v10 = 0;
-      int v11 = 0;
-      if (sx >= 0 && sy >= 0 && sx < w - 1 && sy < h - 1) {
-        const std::uint8_t* r0 = src.row(sy) + sx;
-        const std::uint8_t* r1 = src.row(sy + 1) + sx;
-        v00 = r0[0];
-        v01 = r0[1];
-        v10 = r1[0];
-        v11 = r1[1];
-      } else {
-        auto cl = [](int v, int hi) { return v < 0 ? 0 : (v > hi ? hi : v); };
-        const int x0 = cl(sx, w - 1);
-        const int x1 = cl(sx + 1, w - 1);
-        const std::uint8_t* r0 = src.row(cl(sy, h - 1));
-        const std::uint8_t* r1 = src.row(cl(sy + 1, h - 1));
-        v00 = r0[x0];
-        v01 = r0[x1];
-        v10 = r1[x0];
-        v11 = r1[x1];
-      }
-      const int acc = v00 * w00 + v01 * w01 + v10 * w10 + v11 * w11 + (1 << 14);
-      const int v = acc >> 15;
-      out[x] = static_cast<std::uint8_t>(v > 255 ? 255 : v);
+      out[x] = remap_detail::remap_pixel(src.data, src.stride_bytes, src.width_px, src.height_px,
+                                         xy[2 * x], xy[2 * x + 1], fr[x]);
     }
   }
 }
