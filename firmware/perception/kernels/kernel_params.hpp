@@ -95,7 +95,7 @@ struct Scratch {
 // conv, int16 kernels (AVX2, NEON's fallback): int16 weights repacked into zero-padded rows of
 // align16(K) for align4(out_c) channels, two int16 im2col patches (two output pixels share each
 // weight load), and per-channel requantisation constants (40 bytes per channel at most).
-// conv, VNNI kernel: int8 weights in groups of four taps for align8(out_c) channels, eight
+// conv, VNNI kernel: int8 weights in groups of four taps for align16(out_c) channels, eight
 // unsigned-byte patches of align4(K), 28 bytes of constants per channel, one int32 offset per
 // group of four taps, 64-byte alignment of each part. conv_scratch_bytes is the larger of the two,
 // so one plan fits either CPU. max-pool (stride 1): one row of vertical maxima.
@@ -107,8 +107,8 @@ struct Scratch {
 }
 [[gnu::always_inline]] inline std::size_t vnni_conv_scratch_bytes(int kernel, int in_c, int out_c) {
   const std::size_t k4 = (static_cast<std::size_t>(kernel * kernel * in_c) + 3U) & ~3U;
-  const std::size_t oc8 = (static_cast<std::size_t>(out_c) + 7U) & ~7U;
-  return k4 * oc8 + 8U * k4 + 28U * oc8 + k4 + 4U * 64U;
+  const std::size_t oc16 = (static_cast<std::size_t>(out_c) + 15U) & ~15U;
+  return k4 * oc16 + 8U * k4 + 28U * oc16 + k4 + 4U * 64U;
 }
 [[gnu::always_inline]] inline std::size_t conv_scratch_bytes(int kernel, int in_c, int out_c) {
   const std::size_t a = int16_conv_scratch_bytes(kernel, in_c, out_c);

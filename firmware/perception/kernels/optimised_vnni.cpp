@@ -35,7 +35,6 @@
 namespace parallax::perception::simd::vnni {
 namespace {
 
-constexpr int kLanes = 8;   // output channels per vector
 constexpr int kGroup = 4;   // products per int32 lane
 constexpr int kPixels = 8;  // output pixels whose patches are built together
 
@@ -66,30 +65,59 @@ std::uint8_t* align_up64(std::uint8_t* p) {
   return p + ((64U - misalignment) & 63U);
 }
 
+// The two vector widths: 8 output channels per 256-bit vector, or 16 per 512-bit vector for
+// layers whose channels come in sixteens (one VPDPBUSD then does twice the work).
+template <int L>
+struct Lanes;
+template <>
+struct Lanes<8> {
+  using V = __m256i;
+  static V load(const std::uint8_t* p) { return _mm256_load_si256(reinterpret_cast<const V*>(p)); }
+  static V load_start(const std::int32_t* p) {
+    return _mm256_loadu_si256(reinterpret_cast<const V*>(p));
+  }
+  static V broadcast(std::int32_t x) { return _mm256_set1_epi32(x); }
+  static V flip(V x) { return _mm256_xor_si256(x, _mm256_set1_epi8(static_cast<char>(0x80))); }
+  static V dot(V acc, V x, V w) { return _mm256_dpbusd_epi32(acc, x, w); }
+  static __m256i half(V v, int /*h*/) { return v; }
+};
+template <>
+struct Lanes<16> {
+  using V = __m512i;
+  static V load(const std::uint8_t* p) { return _mm512_load_si512(p); }
+  static V load_start(const std::int32_t* p) { return _mm512_loadu_si512(p); }
+  static V broadcast(std::int32_t x) { return _mm512_set1_epi32(x); }
+  static V flip(V x) { return _mm512_xor_si512(x, _mm512_set1_epi8(static_cast<char>(0x80))); }
+  static V dot(V acc, V x, V w) { return _mm512_dpbusd_epi32(acc, x, w); }
+  static __m256i half(V v, int h) {
+    return h == 0 ? _mm512_castsi512_si256(v) : _mm512_extracti64x4_epi64(v, 1);
+  }
+};
+
 // Scratch carved for one conv layer (sizes as in vnni_conv_scratch_bytes).
 struct ConvScratch {
-  std::uint8_t* weights;  // [vector][group][8 channels][4 taps], zero padded
+  std::uint8_t* weights;  // [vector][group][L channels][4 taps], zero padded
   std::uint8_t* patches;  // [kPixels][k4]: u = x + 128
-  std::int32_t* start;    // [oc8]: bias − (128 + z_in) · Σw, modulo 2^32
+  std::int32_t* start;    // [padded_cout]: bias − (128 + z_in) · Σw, modulo 2^32
   std::int64_t* multiplier;
   std::int64_t* shift;
   std::int64_t* half;    // 2^(shift − 1)
   std::int32_t* offset;  // [groups]: byte offset of each group's taps from the window's corner
 };
 
-ConvScratch carve(Scratch s, int k4, int oc8) {
+ConvScratch carve(Scratch s, int k4, int padded_cout) {
   std::uint8_t* p = align_up64(s.data);
   ConvScratch c{};
   c.weights = p;
-  p = align_up64(p + sz(k4) * sz(oc8));
+  p = align_up64(p + sz(k4) * sz(padded_cout));
   c.patches = p;
   p = align_up64(p + sz(kPixels) * sz(k4));
   c.start = reinterpret_cast<std::int32_t*>(p);
-  p = align_up64(p + 4 * sz(oc8));
+  p = align_up64(p + 4 * sz(padded_cout));
   c.multiplier = reinterpret_cast<std::int64_t*>(p);
-  c.shift = c.multiplier + oc8;
-  c.half = c.shift + oc8;
-  c.offset = reinterpret_cast<std::int32_t*>(c.half + oc8);
+  c.shift = c.multiplier + padded_cout;
+  c.half = c.shift + padded_cout;
+  c.offset = reinterpret_cast<std::int32_t*>(c.half + padded_cout);
   return c;
 }
 
@@ -111,26 +139,26 @@ std::int32_t weight_sum(const std::int8_t* w, int n) {
   return sum;
 }
 
-void prepare(const ConvParams& p, int kk, const Layout& l, int cout, int oc8,
+template <int L>
+void prepare(const ConvParams& p, int kk, const Layout& l, int cout, int padded_cout,
              const ConvScratch& s) {
   const int whole = kk / kGroup;  // flat: groups with four real taps
-  std::memset(s.weights, 0, sz(l.k4) * sz(oc8));
-  for (int oc = 0; oc < oc8; ++oc) {
+  std::memset(s.weights, 0, sz(l.k4) * sz(padded_cout));
+  for (int oc = 0; oc < padded_cout; ++oc) {
     const bool real = oc < cout;
     std::int64_t sum = 0;
     if (real) {
       const std::int8_t* w = p.weights + sz(oc) * sz(kk);
       std::uint8_t* dst =
-          s.weights + sz(oc / kLanes) * sz(l.groups) * (kLanes * kGroup) + sz(oc % kLanes) * kGroup;
+          s.weights + sz(oc / L) * sz(l.groups) * (L * kGroup) + sz(oc % L) * kGroup;
       if (l.rows) {
         for (int g = 0; g < l.groups; ++g)
-          std::memcpy(dst + sz(g) * (kLanes * kGroup), w + sz(g) * sz(l.row_bytes),
-                      sz(l.row_bytes));
+          std::memcpy(dst + sz(g) * (L * kGroup), w + sz(g) * sz(l.row_bytes), sz(l.row_bytes));
       } else {
         for (int g = 0; g < whole; ++g)
-          std::memcpy(dst + sz(g) * (kLanes * kGroup), w + sz(g) * kGroup, kGroup);
+          std::memcpy(dst + sz(g) * (L * kGroup), w + sz(g) * kGroup, kGroup);
         for (int k = whole * kGroup; k < kk; ++k)
-          dst[sz(whole) * (kLanes * kGroup) + sz(k % kGroup)] = static_cast<std::uint8_t>(w[k]);
+          dst[sz(whole) * (L * kGroup) + sz(k % kGroup)] = static_cast<std::uint8_t>(w[k]);
       }
       sum = weight_sum(w, kk);
     }
@@ -208,33 +236,31 @@ struct Source {
   const std::int32_t* offset;  // [groups], direct only
 };
 
-// acc[i][v]: pixel i's taps against output-channel vector v, over all groups.
-template <int P, int V, bool Direct>
+// acc[i][v]: pixel i's taps against output-channel vector v (L channels), over all groups.
+template <int L, int P, int V, bool Direct>
 [[gnu::always_inline]] inline void tile(const Source& src, int pixel0, const std::uint8_t* w,
                                         int groups, const std::int32_t* start,
-                                        __m256i (&acc)[P][V]) {
-  const std::size_t w_stride = sz(groups) * (kLanes * kGroup);
-  const __m256i flip = _mm256_set1_epi8(static_cast<char>(0x80));
+                                        typename Lanes<L>::V (&acc)[P][V]) {
+  using Op = Lanes<L>;
+  const std::size_t w_stride = sz(groups) * (L * kGroup);
   const std::uint8_t* x[P];
   for (int i = 0; i < P; ++i)
     x[i] = src.pixel[pixel0 + i];
   for (int v = 0; v < V; ++v) {
-    const __m256i s = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(start + v * kLanes));
+    const typename Op::V s = Op::load_start(start + v * L);
     for (int i = 0; i < P; ++i)
       acc[i][v] = s;
   }
   for (int g = 0; g < groups; ++g) {
-    __m256i wv[V];
-    for (int v = 0; v < V; ++v) {
-      wv[v] = _mm256_load_si256(
-          reinterpret_cast<const __m256i*>(w + sz(v) * w_stride + sz(g) * (kLanes * kGroup)));
-    }
+    typename Op::V wv[V];
+    for (int v = 0; v < V; ++v)
+      wv[v] = Op::load(w + sz(v) * w_stride + sz(g) * (L * kGroup));
     const std::size_t off = Direct ? static_cast<std::size_t>(src.offset[g]) : sz(g) * kGroup;
     for (int i = 0; i < P; ++i) {
-      __m256i xb = _mm256_set1_epi32(load_u32(x[i] + off));
-      if constexpr (Direct) xb = _mm256_xor_si256(xb, flip);
+      typename Op::V xb = Op::broadcast(load_u32(x[i] + off));
+      if constexpr (Direct) xb = Op::flip(xb);
       for (int v = 0; v < V; ++v)
-        acc[i][v] = _mm256_dpbusd_epi32(acc[i][v], xb, wv[v]);
+        acc[i][v] = Op::dot(acc[i][v], xb, wv[v]);
     }
   }
 }
@@ -252,38 +278,41 @@ __m128i requant8(__m256i acc, const ConvScratch& s, int oc, std::int32_t zero_po
   return _mm512_cvtepi64_epi8(q);
 }
 
-template <int P, int V, bool Direct>
+template <int L, int P, int V, bool Direct>
 void tile_and_store(const ConvScratch& s, const Source& src, int groups, int vector0, int pixel0,
                     int pixels, int cout, std::int32_t zero_point, std::int8_t* dst) {
-  __m256i acc[P][V];
-  const int oc0 = vector0 * kLanes;
-  tile<P, V, Direct>(src, pixel0, s.weights + sz(vector0) * sz(groups) * 32, groups, s.start + oc0,
-                     acc);
+  typename Lanes<L>::V acc[P][V];
+  const int oc0 = vector0 * L;
+  tile<L, P, V, Direct>(src, pixel0, s.weights + sz(vector0) * sz(groups) * (L * kGroup), groups,
+                        s.start + oc0, acc);
   for (int i = 0; i < P && pixel0 + i < pixels; ++i) {
     std::int8_t* o = dst + sz(pixel0 + i) * sz(cout);
     for (int v = 0; v < V; ++v) {
-      const int oc = oc0 + v * kLanes;
-      const int count = cout - oc < kLanes ? cout - oc : kLanes;
-      _mm_mask_storeu_epi8(o + oc,
-                           static_cast<__mmask16>((1U << static_cast<unsigned>(count)) - 1U),
-                           requant8(acc[i][v], s, oc, zero_point));
+      for (int h = 0; h < L / 8; ++h) {  // eight channels at a time
+        const int oc = oc0 + v * L + h * 8;
+        if (oc >= cout) break;
+        const int count = cout - oc < 8 ? cout - oc : 8;
+        _mm_mask_storeu_epi8(o + oc,
+                             static_cast<__mmask16>((1U << static_cast<unsigned>(count)) - 1U),
+                             requant8(Lanes<L>::half(acc[i][v], h), s, oc, zero_point));
+      }
     }
   }
 }
 
 // Up to kPixels consecutive output pixels of one row, every output channel.
-template <bool Direct>
+template <int L, bool Direct>
 void run_pixels(const ConvScratch& s, const Source& src, int groups, int vectors, int pixels,
                 int cout, std::int32_t zp, std::int8_t* dst) {
   int v = 0;
   for (; v + 4 <= vectors; v += 4) {
-    tile_and_store<4, 4, Direct>(s, src, groups, v, 0, pixels, cout, zp, dst);
-    if (pixels > 4) tile_and_store<4, 4, Direct>(s, src, groups, v, 4, pixels, cout, zp, dst);
+    tile_and_store<L, 4, 4, Direct>(s, src, groups, v, 0, pixels, cout, zp, dst);
+    if (pixels > 4) tile_and_store<L, 4, 4, Direct>(s, src, groups, v, 4, pixels, cout, zp, dst);
   }
   for (; v + 2 <= vectors; v += 2)
-    tile_and_store<kPixels, 2, Direct>(s, src, groups, v, 0, pixels, cout, zp, dst);
+    tile_and_store<L, kPixels, 2, Direct>(s, src, groups, v, 0, pixels, cout, zp, dst);
   for (; v < vectors; ++v)
-    tile_and_store<kPixels, 1, Direct>(s, src, groups, v, 0, pixels, cout, zp, dst);
+    tile_and_store<L, kPixels, 1, Direct>(s, src, groups, v, 0, pixels, cout, zp, dst);
 }
 
 // data[i] = table[data[i] + 128] for n bytes.
@@ -303,9 +332,9 @@ void apply_table_run(const std::int8_t* table, std::int8_t* data, std::size_t n)
   }
 }
 
-}  // namespace
-
-void conv2d(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch, OutputRows rows) {
+template <int L>
+void conv2d_lanes(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch,
+                  OutputRows rows) {
   const int k = p.kernel;
   const int cin = in.channels;
   const int kk = k * k * cin;
@@ -313,17 +342,16 @@ void conv2d(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch, 
   const int k4 = l.k4;
   const int groups = l.groups;
   const int cout = out.channels;
-  const int vectors = (cout + kLanes - 1) / kLanes;
-  const int oc8 = vectors * kLanes;
-  const ConvScratch s = carve(scratch, k4, oc8);
-  prepare(p, kk, l, cout, oc8, s);
+  const int vectors = (cout + L - 1) / L;
+  const int padded_cout = vectors * L;
+  const ConvScratch s = carve(scratch, k4, padded_cout);
+  prepare<L>(p, kk, l, cout, padded_cout, s);
   // Interior pixels read their taps where they are when every group is four bytes of one input
   // row: always with the rows layout, with the flat one when cin is a multiple of four. Reading
   // in place costs a byte flip per broadcast, and splitting rows into border and interior runs
   // leaves more short tiles: it pays for few output channels and for wide 1x1 layers (measured
   // per layer on the shipped detector), the rest go through im2col.
-  const bool direct =
-      l.rows || (cin % kGroup == 0 && (vectors <= 2 || (k == 1 && out.width >= 32)));
+  const bool direct = l.rows || (cin % kGroup == 0 && (cout <= 16 || (k == 1 && out.width >= 32)));
   int need_cols = k;  // input columns an in-place pixel reads from ix0
   if (direct) {
     for (int g = 0; g < groups; ++g) {
@@ -363,14 +391,21 @@ void conv2d(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch, 
       }
       std::int8_t* dst = out.data + (sz(oy) * sz(out.width) + sz(ox)) * sz(cout);
       if (inside) {
-        run_pixels<true>(s, src, groups, vectors, pixels, cout, zp, dst);
+        run_pixels<L, true>(s, src, groups, vectors, pixels, cout, zp, dst);
       } else {
-        run_pixels<false>(s, src, groups, vectors, pixels, cout, zp, dst);
+        run_pixels<L, false>(s, src, groups, vectors, pixels, cout, zp, dst);
       }
       if (p.table != nullptr) apply_table_run(p.table, dst, sz(pixels) * sz(cout));
       ox += pixels;
     }
   }
+}
+
+}  // namespace
+
+void conv2d(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch, OutputRows rows) {
+  if (out.channels % 16 == 0) return conv2d_lanes<16>(p, in, out, scratch, rows);
+  conv2d_lanes<8>(p, in, out, scratch, rows);
 }
 
 }  // namespace parallax::perception::simd::vnni
