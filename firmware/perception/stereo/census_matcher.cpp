@@ -197,12 +197,12 @@ void CensusMatcher::scalar_window_sums(int xa, int xb, int pa, int pb, std::uint
 void CensusMatcher::cost_row(int y_img, int xa, int xb, const GreyView& left, const GreyView& right,
                              std::uint16_t* h_out, std::uint16_t* t_out) {
   const int w = left.width_px;
-  const int d = d_;
   const int r = r_;
   const int pa = std::max(0, xa - r);  // pixel-cost columns
   const int pb = std::min(w - 1, xb + r);
   bool summed = false;  // the window sums done with the pixel costs
 #if defined(PARALLAX_STEREO_NEON_CENSUS)
+  const int d = d_;
   const std::size_t stride = census_neon::plane_stride(max_width_px_);
   std::uint8_t* planes_l = census_planes_.data();
   std::uint8_t* planes_r = planes_l + census_neon::kPlanes * stride;
@@ -211,52 +211,68 @@ void CensusMatcher::cost_row(int y_img, int xa, int xb, const GreyView& left, co
   census_neon::pixel_costs(planes_l, planes_r, stride, w, pa, pb, d, pixel_cost_.data());
 #elif defined(PARALLAX_STEREO_X86_CENSUS)
   if (use_avx2_) {
-    const std::size_t stride = census_x86::plane_stride(max_width_px_);
-    std::uint8_t* planes_l = census_planes_.data();
-    std::uint8_t* planes_r = planes_l + census_x86::kPlanes * stride;
-    census_x86::CensusRows rows_l{};
-    census_x86::CensusRows rows_r{};
-    for (int k = -kCensusRadius; k <= kCensusRadius; ++k) {
-      const int yy = clampi(y_img + k, 0, left.height_px - 1);
-      rows_l.row[k + kCensusRadius] = left.row(yy);
-      rows_r.row[k + kCensusRadius] = right.row(yy);
-    }
-    rows_l.width_px = w;
-    rows_r.width_px = w;
-    census_x86::census_planes_avx2(rows_l, pa, pb, false, planes_l, stride);
-    census_x86::census_planes_avx2(rows_r, std::max(0, pa - d + 1), pb, true, planes_r, stride);
-    // d >= 16: the window sums are vectorised over the flat row (x · d + k), reading the
-    // columns x − r .. x + r unclamped, so the costs sit kMaxWindowRadius columns into the
-    // buffer and the image's border columns are replicated on each side.
-    const bool vector_sums = d >= 16;
-    const std::size_t du = static_cast<std::size_t>(d);
-    std::uint8_t* pc = pixel_cost_.data() + (vector_sums ? kMaxWindowRadius * du : 0U);
-    if (use_avx512_) {
-      census_x86::pixel_costs_avx512bitalg(planes_l, planes_r, stride, w, pa, pb, d, pc);
-    } else {
-      census_x86::pixel_costs_avx2(planes_l, planes_r, stride, w, pa, pb, d, pc);
-    }
-    if (vector_sums) {
-      for (int x = xa - r; x < pa; ++x)
-        std::memcpy(pc + static_cast<std::ptrdiff_t>(x) * d, pc + static_cast<std::size_t>(pa) * du,
-                    du);
-      for (int x = pb + 1; x <= xb + r; ++x)
-        std::memcpy(pc + static_cast<std::size_t>(x) * du, pc + static_cast<std::size_t>(pb) * du,
-                    du);
-      census_x86::window_sums_avx2(pc, xa, xb, r, d, h_out, v_sum_.data());
-      summed = true;
-    }
+    summed = x86_costs(y_img, xa, xb, pa, pb, left, right, h_out);
   } else {
     scalar_pixel_costs(y_img, pa, pb, left, right);
   }
 #else
   scalar_pixel_costs(y_img, pa, pb, left, right);
 #endif
-
   if (!summed) scalar_window_sums(xa, xb, pa, pb, h_out);
+  texture_sums(y_img, xa, xb, left, t_out);
+}
 
-  // Texture: |I(x+1) − I(x−1)| summed over the window's columns. The gradients of columns
-  // xa − r .. xb + r + 1 first (clamped only at the border, so the interior vectorises).
+bool CensusMatcher::x86_costs(int y_img, int xa, int xb, int pa, int pb, const GreyView& left,
+                              const GreyView& right, std::uint16_t* h_out) {
+#if defined(PARALLAX_STEREO_X86_CENSUS)
+  const int w = left.width_px;
+  const int d = d_;
+  const int r = r_;
+  const std::size_t stride = census_x86::plane_stride(max_width_px_);
+  std::uint8_t* planes_l = census_planes_.data();
+  std::uint8_t* planes_r = planes_l + census_x86::kPlanes * stride;
+  census_x86::CensusRows rows_l{};
+  census_x86::CensusRows rows_r{};
+  for (int k = -kCensusRadius; k <= kCensusRadius; ++k) {
+    const int yy = clampi(y_img + k, 0, left.height_px - 1);
+    rows_l.row[k + kCensusRadius] = left.row(yy);
+    rows_r.row[k + kCensusRadius] = right.row(yy);
+  }
+  rows_l.width_px = w;
+  rows_r.width_px = w;
+  census_x86::census_planes_avx2(rows_l, pa, pb, false, planes_l, stride);
+  census_x86::census_planes_avx2(rows_r, std::max(0, pa - d + 1), pb, true, planes_r, stride);
+  // d >= 16: the window sums are vectorised over the flat row (x · d + k), reading the
+  // columns x − r .. x + r unclamped, so the costs sit kMaxWindowRadius columns into the
+  // buffer and the image's border columns are replicated on each side.
+  const bool vector_sums = d >= 16;
+  const std::size_t du = static_cast<std::size_t>(d);
+  std::uint8_t* pc = pixel_cost_.data() + (vector_sums ? kMaxWindowRadius * du : 0U);
+  if (use_avx512_) {
+    census_x86::pixel_costs_avx512bitalg(planes_l, planes_r, stride, w, pa, pb, d, pc);
+  } else {
+    census_x86::pixel_costs_avx2(planes_l, planes_r, stride, w, pa, pb, d, pc);
+  }
+  if (!vector_sums) return false;
+  for (int x = xa - r; x < pa; ++x)
+    std::memcpy(pc + static_cast<std::ptrdiff_t>(x) * d, pc + static_cast<std::size_t>(pa) * du,
+                du);
+  for (int x = pb + 1; x <= xb + r; ++x)
+    std::memcpy(pc + static_cast<std::size_t>(x) * du, pc + static_cast<std::size_t>(pb) * du, du);
+  census_x86::window_sums_avx2(pc, xa, xb, r, d, h_out, v_sum_.data());
+  return true;
+#else
+  (void)y_img, (void)xa, (void)xb, (void)pa, (void)pb, (void)left, (void)right, (void)h_out;
+  return false;
+#endif
+}
+
+// Texture: |I(x+1) − I(x−1)| summed over the window's columns. The gradients of columns
+// xa − r .. xb + r + 1 first (clamped only at the border, so the interior vectorises).
+void CensusMatcher::texture_sums(int y_img, int xa, int xb, const GreyView& left,
+                                 std::uint16_t* t_out) {
+  const int w = left.width_px;
+  const int r = r_;
   const std::uint8_t* row = left.row(clampi(y_img, 0, left.height_px - 1));
   std::uint16_t* g = grad_.data() + kGradOffset;  // g[x], x from −kGradOffset
   auto grad = [&](int x) -> std::uint16_t {
@@ -424,6 +440,52 @@ void CensusMatcher::select_row(const Cost* cost, int x0, int x1, int xb, std::ui
   }
 }
 
+// Zero the vertical sums, the texture sums and their rings for columns [xa, xb].
+void CensusMatcher::reset_sums(int xa, int xb) {
+  const auto du = static_cast<std::size_t>(d_);
+  const int k_rows = 2 * r_ + 1;
+  const auto wd = static_cast<std::size_t>(max_width_px_) * du;
+  for (int x = xa; x <= xb; ++x) {
+    std::uint16_t* v = &v_sum_[static_cast<std::size_t>(x) * du];
+    for (std::size_t k = 0; k < du; ++k)
+      v[k] = 0;
+    tex_sum_[static_cast<std::size_t>(x)] = 0;
+  }
+  for (int s = 0; s < k_rows; ++s) {
+    std::uint16_t* hr = &h_ring_[static_cast<std::size_t>(s) * wd];
+    for (int x = xa; x <= xb; ++x) {
+      std::uint16_t* hx = hr + static_cast<std::size_t>(x) * du;
+      for (std::size_t k = 0; k < du; ++k)
+        hx[k] = 0;
+      tex_ring_[static_cast<std::size_t>(s) * static_cast<std::size_t>(max_width_px_) +
+                static_cast<std::size_t>(x)] = 0;
+    }
+  }
+}
+
+void CensusMatcher::select_row_x86(int x0, int x1, int xb, std::uint32_t tex_min, float* orow,
+                                   MatchStats& st) {
+#if defined(PARALLAX_STEREO_X86_CENSUS)
+  census_x86::SelectParams sp;
+  sp.d = d_;
+  sp.x0 = x0;
+  sp.x1 = x1;
+  sp.xb = xb;
+  sp.tex_min = tex_min;
+  sp.uniqueness_percent = cfg_.uniqueness_percent;
+  sp.lr_tolerance_px = cfg_.lr_tolerance_px;
+  sp.search_left_border = cfg_.search_left_border;
+  sp.subpixel = cfg_.subpixel;
+  census_x86::SelectCounts sc{st.pixels, st.textured, st.valid};
+  census_x86::select_row_avx2(v_sum_.data(), tex_sum_.data(), sp, right_best_.data(), orow, sc);
+  st.pixels = sc.pixels;
+  st.textured = sc.textured;
+  st.valid = sc.valid;
+#else
+  (void)x0, (void)x1, (void)xb, (void)tex_min, (void)orow, (void)st;
+#endif
+}
+
 StereoStatus CensusMatcher::match(const GreyView& left, const GreyView& right, PixelRect roi,
                                   const DisparityView& out, MatchStats* stats) {
   if (stats != nullptr) *stats = MatchStats{};
@@ -461,22 +523,7 @@ StereoStatus CensusMatcher::match(const GreyView& left, const GreyView& right, P
   const auto tex_min =
       static_cast<std::uint32_t>(std::max(0.0F, std::ceil(cfg_.texture_min_grey * 2.0F * area)));
 
-  for (int x = xa; x <= xb; ++x) {
-    std::uint16_t* v = &v_sum_[static_cast<std::size_t>(x) * du];
-    for (int k = 0; k < d; ++k)
-      v[k] = 0;
-    tex_sum_[static_cast<std::size_t>(x)] = 0;
-  }
-  for (int s = 0; s < k_rows; ++s) {
-    std::uint16_t* hr = &h_ring_[static_cast<std::size_t>(s) * wd];
-    for (int x = xa; x <= xb; ++x) {
-      std::uint16_t* hx = hr + static_cast<std::size_t>(x) * du;
-      for (int k = 0; k < d; ++k)
-        hx[k] = 0;
-      tex_ring_[static_cast<std::size_t>(s) * static_cast<std::size_t>(max_width_px_) +
-                static_cast<std::size_t>(x)] = 0;
-    }
-  }
+  reset_sums(xa, xb);
 
   MatchStats st{};
   bool first_out_row = true;
@@ -495,23 +542,7 @@ StereoStatus CensusMatcher::match(const GreyView& left, const GreyView& right, P
       scanline_row(xa, xb, first_out_row);
       select_row(sgm_total_.data(), x0, x1, xb, tex_min, orow, st);
     } else if (use_avx2_) {
-#if defined(PARALLAX_STEREO_X86_CENSUS)
-      census_x86::SelectParams sp;
-      sp.d = d;
-      sp.x0 = x0;
-      sp.x1 = x1;
-      sp.xb = xb;
-      sp.tex_min = tex_min;
-      sp.uniqueness_percent = cfg_.uniqueness_percent;
-      sp.lr_tolerance_px = cfg_.lr_tolerance_px;
-      sp.search_left_border = cfg_.search_left_border;
-      sp.subpixel = cfg_.subpixel;
-      census_x86::SelectCounts sc{st.pixels, st.textured, st.valid};
-      census_x86::select_row_avx2(v_sum_.data(), tex_sum_.data(), sp, right_best_.data(), orow, sc);
-      st.pixels = sc.pixels;
-      st.textured = sc.textured;
-      st.valid = sc.valid;
-#endif
+      select_row_x86(x0, x1, xb, tex_min, orow, st);
     } else {
       select_row(v_sum_.data(), x0, x1, xb, tex_min, orow, st);
     }

@@ -79,6 +79,13 @@ class CensusMatcher {
   void set_simd();
   void cost_row(int y_img, int xa, int xb, const GreyView& left, const GreyView& right,
                 std::uint16_t* h_out, std::uint16_t* t_out);
+  // cost_row's parts: the x86 SIMD census and costs (true when it also did the window sums),
+  // the texture sums, and match()'s reset of the sums and its x86 select.
+  bool x86_costs(int y_img, int xa, int xb, int pa, int pb, const GreyView& left,
+                 const GreyView& right, std::uint16_t* h_out);
+  void texture_sums(int y_img, int xa, int xb, const GreyView& left, std::uint16_t* t_out);
+  void reset_sums(int xa, int xb);
+  void select_row_x86(int x0, int x1, int xb, std::uint32_t tex_min, float* orow, MatchStats& st);
   void scanline_row(int xa, int xb, bool first_row);
   template <typename Cost>
   void select_row(const Cost* cost, int x0, int x1, int xb, std::uint32_t tex_min, float* orow,
