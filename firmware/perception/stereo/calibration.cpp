@@ -311,8 +311,6 @@ void remap_fixed(const GreyView& src, const cv::Mat& map_xy, const cv::Mat& map_
                  cv::Mat& dst) {
 #if defined(__x86_64__)
   static const bool avx2 = __builtin_cpu_supports("avx2");
-#else
-  constexpr bool avx2 = false;
 #endif
   for (int y = 0; y < dst.rows; ++y) {
     const auto* xy = map_xy.ptr<std::int16_t>(y);
