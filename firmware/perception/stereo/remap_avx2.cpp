@@ -32,7 +32,7 @@ void remap_row_avx2(const std::uint8_t* src, std::size_t stride, int w, int h,
     const __m256i outside = _mm256_or_si256(
         _mm256_or_si256(_mm256_cmpgt_epi32(sx, sx_hi), _mm256_cmpgt_epi32(zero, sx)),
         _mm256_or_si256(_mm256_cmpgt_epi32(sy, sy_hi), _mm256_cmpgt_epi32(zero, sy)));
-    if (!_mm256_testz_si256(outside, outside)) {
+    if (_mm256_testz_si256(outside, outside) == 0) {
       for (int i = 0; i < 8; ++i) {
         out[x + i] =
             remap_pixel(src, stride, w, h, xy[2 * (x + i)], xy[2 * (x + i) + 1], frac[x + i]);
