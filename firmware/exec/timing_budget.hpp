@@ -51,7 +51,7 @@
 // the grid shield after the policy's Q values, the probe runs them as one stage), state,
 // policy. The control stage: control_cycle.
 //
-// Result, stated plainly: on the host the two tasks use U = Σ C/T = 0.27, far below the
+// Result, stated plainly: on the host the two tasks use U = Σ C/T = 0.31, far below the
 // Liu–Layland bound for two tasks (0.828). On the A72 model the perception stages need
 // ~47 ms per frame on one core (detector 29.8 ms with the int8 SMULL/SADALP kernels, depth
 // 13.5 ms with the NEON census, rectify 2.6 ms, local map 0.7 ms): within the 100 ms period
@@ -124,10 +124,12 @@ constexpr StageBudget stage(const char* name, BudgetTask task, std::uint64_t mea
 inline constexpr TimingBudget kTimingBudget{
     {{
         // capture: side-by-side YUYV 640×240 → two grey 320×240 images (V4L2 backend)
-        // (host: BM_StageCold wall p99 56 µs; realtime missions p99 49 µs)
-        budget_detail::stage("capture", BudgetTask::kPerception, 105'476, 90, 66'574, 29),
-        // rectify: fixed-point remap of both eyes (Rectifier, camera_sim.yaml)
-        budget_detail::stage("rectify", BudgetTask::kPerception, 9'094'629, 1'400, 6'784'035,
+        // (host: BM_StageCold wall p99 56 µs; realtime missions p99 126 µs, the largest of six
+        // quiet-machine paper6x6 missions, docs/experiments/host-latency-2026-12-24.md)
+        budget_detail::stage("capture", BudgetTask::kPerception, 105'476, 190, 66'574, 29),
+        // rectify: fixed-point remap of both eyes (Rectifier, camera_sim.yaml); on x86-64 the
+        // AVX2 rows (remap_avx2.cpp: 9.09 M Ir before them, the portable loop)
+        budget_detail::stage("rectify", BudgetTask::kPerception, 1'377'437, 1'400, 6'784'035,
                              2'570),
         // detect: int8 detector 320×256 (optimised kernels) + decode + NMS
         budget_detail::stage("detect", BudgetTask::kPerception, 96'122'477, 13'100, 77'199'729,
@@ -158,12 +160,14 @@ inline constexpr TimingBudget kTimingBudget{
         // sectors through the sector memory, the shield's memory and its views (each
         // holding 6 s of frames), the frame's person boxes into the shield's person
         // sightings, goal relative to the pose, 7-value state. (host:
-        // BM_StageCold wall p99 21 µs; realtime missions p99 38 µs)
-        budget_detail::stage("state", BudgetTask::kPerception, 31'401, 60, 27'781, 10),
+        // BM_StageCold wall p99 21 µs; realtime missions p99 83 µs, the largest of six
+        // quiet-machine missions; 38 µs in missions on a machine at load 7, whose caches
+        // other jobs kept warm)
+        budget_detail::stage("state", BudgetTask::kPerception, 31'401, 130, 27'781, 10),
         // policy: 7→32→32→5 MLP, the sector-memory shield with its views (the deployed
         // profile's rollouts), the shielded choice. (host: BM_StageCold wall p99 32 µs;
-        // realtime missions p99 42 µs)
-        budget_detail::stage("policy", BudgetTask::kPerception, 66'512, 70, 59'487, 23),
+        // realtime missions p99 82 µs, the largest of six quiet-machine missions)
+        budget_detail::stage("policy", BudgetTask::kPerception, 66'512, 130, 59'487, 23),
         // control_cycle: decode + E2E-check 2 feedback frames, odometry, safety supervisor
         // step, limits + ramp, wheel speeds, encode + authenticate WHEEL_CMD (AES-128-CMAC,
         // ~1'600 Ir of it; can/SECOC.md) (no HAL I/O)
@@ -171,12 +175,15 @@ inline constexpr TimingBudget kTimingBudget{
         budget_detail::stage("control_cycle", BudgetTask::kControl, 6'888, 30, 8'668, 3),
     }},
     {{
-        // 30 µs of stage + 170 µs for CAN receive ×2 / send (syscalls), hand-over and stats;
-        // the A72 allowance is 2.5× that. To be replaced by parallax-fw's measured job time.
-        {"control", 10 * hal::kNsPerMs, 200, 500},
+        // host: 1.5 × the job's realtime p99, 324 µs, the largest of six quiet-machine
+        // paper6x6 missions (p50 118-178 µs): the stage is ~10 µs of it, the rest the CAN
+        // I/O. The host's user-space bus sends every frame as 15 datagrams, one per node slot
+        // (one sendmmsg; the kernel's work per datagram, the ICMP for each empty slot, is
+        // most of the job). The A72 allowance (SocketCAN: one write per frame): 500 µs.
+        {"control", 10 * hal::kNsPerMs, 490, 500},
         // the perception stages' sum (+6 %) for I/O, hand-over, telemetry; local_map
         // included (+1'200 µs host, +722 µs A72 model), as if every policy ran it
-        {"perception", 100 * hal::kNsPerMs, 25'700, 49'400},
+        {"perception", 100 * hal::kNsPerMs, 26'100, 49'400},
     }},
 };
 

@@ -96,14 +96,15 @@ TEST(LatencyReport, EndToEndOverFifteenMillisecondsFailsTheCheck) {
 }
 
 TEST(LatencyReport, TheControlJobIsHeldToTheTaskBudgetNotTheStage) {
-  // The job measured includes the CAN I/O, so 150 µs is over control_cycle's 10 µs but
-  // within the control task's 200 µs: reported, not failed.
+  // The job measured includes the CAN I/O, so 150 µs is over control_cycle's 30 µs but
+  // within the control task's budget: reported, not failed.
+  const auto task_budget_us = static_cast<double>(exec::kTimingBudget.tasks[0].host_us);
   json r = run(1.0, 12000);
   r["control"]["exec_real"] = stat(100, 150, 190);
   const Evaluation ev = evaluate({r}, {"a"});
   EXPECT_TRUE(ev.within_budget);
   EXPECT_FALSE((*stage(ev.report, "control_cycle"))["checked"].get<bool>());
-  r["control"]["task"]["exec_firmware_clock"] = stat(100, 201, 250);  // task budget 200
+  r["control"]["task"]["exec_firmware_clock"] = stat(100, task_budget_us + 1, task_budget_us + 50);
   EXPECT_FALSE(evaluate({r}, {"a"}).within_budget);
 }
 

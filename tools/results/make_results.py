@@ -469,10 +469,15 @@ def section_latency(reports, dds):
                            f"{'schedulable' if d['schedulable'] else 'not schedulable'}.")
         if "machine" in d:
             mc = d["machine"]
+            quiet = max(mc["loadavg_1min_start"], mc["loadavg_1min_end"]) < 1.5
+            where = (f" The simulator ran on CPU {mc['simulator_cpus']}."
+                     if mc.get("simulator_cpus", "all") != "all" else "")
             out += [""] + para(f"Load average {mc['loadavg_1min_start']:.2f} at the start and "
                                f"{mc['loadavg_1min_end']:.2f} at the end on {mc['cpus']} CPUs: "
-                               "not a quiet machine (the end-to-end p99 target of 5 ms is for "
-                               "one).")
+                               + ("nothing else running (the end-to-end p99 target is 5 ms)."
+                                  if quiet else
+                                  "not a quiet machine (the end-to-end p99 target of 5 ms is "
+                                  "for one).") + where)
         out.append("")
     if dds:
         out += para("`tests/dds/realtime_flood.sh`: realtime paper6x6 with `--dds`, alone "
