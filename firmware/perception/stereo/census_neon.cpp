@@ -11,6 +11,8 @@
 
 #include <algorithm>
 
+#include "firmware/perception/stereo/census_pixel.hpp"
+
 namespace parallax::perception::census_neon {
 namespace {
 
@@ -29,20 +31,10 @@ struct Rows {
   const std::uint8_t* r[2 * kRadius + 1];
 };
 
-// One pixel with clamped columns, exactly census_matcher.cpp's census_row bit order.
+// One pixel with clamped columns (census_pixel.hpp).
 void census_pixel(const Rows& rows, int x, int w, bool reversed, std::uint8_t* planes,
                   std::size_t stride) {
-  const std::uint8_t c = rows.r[kRadius][x];
-  std::uint64_t bits = 0;
-  for (int dy = 0; dy <= 2 * kRadius; ++dy) {
-    for (int dx = -kRadius; dx <= kRadius; ++dx) {
-      if (dy == kRadius && dx == 0) continue;
-      bits = (bits << 1U) | static_cast<std::uint64_t>(rows.r[dy][clampi(x + dx, 0, w - 1)] < c);
-    }
-  }
-  const std::size_t i = reversed ? sz(w - 1 - x) : sz(x);
-  for (int j = 0; j < kPlanes; ++j)
-    planes[sz(j) * stride + i] = static_cast<std::uint8_t>(bits >> (40U - 8U * sz(j)));
+  census_detail::census_pixel(rows.r, x, w, reversed, planes, stride);
 }
 
 // Pixels x .. x + 15, every neighbour inside the image.

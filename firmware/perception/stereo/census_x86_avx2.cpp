@@ -17,6 +17,7 @@
 
 #include <cstring>
 
+#include "firmware/perception/stereo/census_pixel.hpp"
 #include "firmware/perception/stereo/stereo_types.hpp"
 
 namespace parallax::perception::census_x86 {
@@ -24,10 +25,6 @@ namespace {
 
 constexpr int kRadius = 3;
 constexpr std::uint8_t kOutsideCost = 48;  // kCensusBits: a candidate beyond the image
-
-int clampi(int v, int lo, int hi) {
-  return v < lo ? lo : (v > hi ? hi : v);
-}
 
 int maxi(int a, int b) {
   return a > b ? a : b;
@@ -49,21 +46,10 @@ __m128i load16(const std::uint8_t* p) {
   return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
 }
 
-// One pixel with clamped columns, exactly census_matcher.cpp's census_row bit order.
+// One pixel with clamped columns (census_pixel.hpp).
 void census_pixel(const CensusRows& rows, int x, bool reversed, std::uint8_t* planes,
                   std::size_t stride) {
-  const int w = rows.width_px;
-  const std::uint8_t c = rows.row[kRadius][x];
-  std::uint64_t bits = 0;
-  for (int dy = 0; dy <= 2 * kRadius; ++dy) {
-    for (int dx = -kRadius; dx <= kRadius; ++dx) {
-      if (dy == kRadius && dx == 0) continue;
-      bits = (bits << 1U) | static_cast<std::uint64_t>(rows.row[dy][clampi(x + dx, 0, w - 1)] < c);
-    }
-  }
-  const std::size_t i = reversed ? sz(w - 1 - x) : sz(x);
-  for (int j = 0; j < kPlanes; ++j)
-    planes[sz(j) * stride + i] = static_cast<std::uint8_t>(bits >> (40U - 8U * sz(j)));
+  census_detail::census_pixel(rows.row, x, rows.width_px, reversed, planes, stride);
 }
 
 // Pixels x .. x + 31 of an image w wide, read from src[dy] + sx .. (sx = x for the image's

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "firmware/perception/stereo/census_neon.hpp"
+#include "tests/unit/stereo/census_reference.hpp"
 
 namespace parallax::perception {
 namespace {
@@ -21,21 +22,7 @@ std::size_t sz(int v) {
   return static_cast<std::size_t>(v);
 }
 
-std::uint64_t census_at(const std::vector<std::uint8_t>& img, int w, int h, int y, int x) {
-  auto at = [&](int yy, int xx) {
-    yy = std::clamp(yy, 0, h - 1);
-    xx = std::clamp(xx, 0, w - 1);
-    return img[sz(yy) * sz(w) + sz(xx)];
-  };
-  std::uint64_t bits = 0;
-  for (int dy = -3; dy <= 3; ++dy) {
-    for (int dx = -3; dx <= 3; ++dx) {
-      if (dy == 0 && dx == 0) continue;
-      bits = (bits << 1U) | static_cast<std::uint64_t>(at(y + dy, x + dx) < at(y, x));
-    }
-  }
-  return bits;
-}
+using testing::census_at;
 
 TEST(CensusNeon, CostsEqualTheScalarDefinition) {
   std::uint32_t state = 12345;

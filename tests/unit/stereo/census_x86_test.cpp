@@ -16,6 +16,7 @@
 
 #include "firmware/perception/stereo/census_matcher.hpp"
 #include "firmware/perception/stereo/census_x86.hpp"
+#include "tests/unit/stereo/census_reference.hpp"
 #include "tests/unit/stereo/synthetic_pair.hpp"
 
 namespace parallax::perception {
@@ -44,21 +45,7 @@ struct Lcg {
   }
 };
 
-std::uint64_t census_at(const std::vector<std::uint8_t>& img, int w, int h, int y, int x) {
-  auto at = [&](int yy, int xx) {
-    yy = std::clamp(yy, 0, h - 1);
-    xx = std::clamp(xx, 0, w - 1);
-    return img[sz(yy) * sz(w) + sz(xx)];
-  };
-  std::uint64_t bits = 0;
-  for (int dy = -3; dy <= 3; ++dy) {
-    for (int dx = -3; dx <= 3; ++dx) {
-      if (dy == 0 && dx == 0) continue;
-      bits = (bits << 1U) | static_cast<std::uint64_t>(at(y + dy, x + dx) < at(y, x));
-    }
-  }
-  return bits;
-}
+using testing::census_at;
 
 census_x86::CensusRows rows_of(const std::vector<std::uint8_t>& img, int w, int h, int y) {
   census_x86::CensusRows rows{};
