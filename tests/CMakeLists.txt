@@ -69,7 +69,10 @@ if(NOT PARALLAX_FIRMWARE_ONLY)
     host/counter_file_test.cpp)
   target_link_libraries(parallax_hal_linux_tests PRIVATE parallax_hal_linux GTest::gtest
                         GTest::gtest_main)
-  gtest_discover_tests(parallax_hal_linux_tests DISCOVERY_MODE PRE_TEST)
+  # CpuWakeupLatency.* reads the kernel's aggregate PM QoS request, which any parallax-fw
+  # --realtime of another test changes (the fault matrix's realtime row holds the same lock).
+  gtest_discover_tests(parallax_hal_linux_tests DISCOVERY_MODE PRE_TEST
+                       PROPERTIES RESOURCE_LOCK cpu_dma_latency)
   add_subdirectory(budget)
 
   add_test(NAME cannode_pair_on_udp_bus

@@ -26,6 +26,12 @@ if(TARGET parallax-fw)
                      --models ${PROJECT_SOURCE_DIR}/models --hil $<TARGET_FILE:parallax-hil>
                      --sim $<TARGET_FILE:parallax-sim> --firmware $<TARGET_FILE:parallax-fw>)
     set_tests_properties(fault_matrix.${row} PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED fault_rows)
+    # A realtime row's parallax-fw --realtime holds a PM QoS request (cpu-wakeup-latency-us):
+    # not at the same time as the test that reads the kernel's aggregate of those requests.
+    string(JSON clock ERROR_VARIABLE no_clock GET "${matrix_text}" rows ${i} clock)
+    if(NOT no_clock AND clock STREQUAL "realtime")
+      set_tests_properties(fault_matrix.${row} PROPERTIES RESOURCE_LOCK cpu_dma_latency)
+    endif()
   endforeach()
   add_test(NAME faulted_run_repeats
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/faulted_run_repeats.sh $<TARGET_FILE:parallax-hil>
