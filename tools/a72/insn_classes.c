@@ -84,7 +84,9 @@ static void classify_ldst(uint32_t x, Vec* v) {
     uops = 2;
     if (vec && bits(x, 31, 30) == 2) uops = load ? 2 : 4;  // Q pair
   } else if (bits(x, 29, 27) == 7) {                       // single register
-    if (!vec) {
+    if (!vec && bits(x, 24, 24) == 0 && bits(x, 21, 21) == 1 && bits(x, 11, 10) == 0) {
+      load = 1;  // atomic memory operation (LDADD, SWP, ...): reads the old value
+    } else if (!vec) {
       load = bits(x, 23, 22) != 0;
     } else if (bits(x, 31, 30) == 0 && bits(x, 23, 23) == 1 && !load) {
       uops = 2;  // STR Qt

@@ -22,12 +22,28 @@ namespace parallax::perception::remap_detail {
   const int w01 = fx * (32 - fy) * 32;
   const int w10 = (32 - fx) * fy * 32;
   const int w11 = fx * fy * 32;
-  auto cl = [](int v, int hi) { return v < 0 ? 0 : (v > hi ? hi : v); };
-  const int x0 = cl(sx, w - 1);
-  const int x1 = cl(sx + 1, w - 1);
-  const std::uint8_t* r0 = src + static_cast<std::size_t>(cl(sy, h - 1)) * stride;
-  const std::uint8_t* r1 = src + static_cast<std::size_t>(cl(sy + 1, h - 1)) * stride;
-  const int acc = r0[x0] * w00 + r0[x1] * w01 + r1[x0] * w10 + r1[x1] * w11 + (1 << 14);
+  int v00 = 0;
+  int v01 = 0;
+  int v10 = 0;
+  int v11 = 0;
+  if (sx >= 0 && sy >= 0 && sx < w - 1 && sy < h - 1) {  // the common case: no clamping
+    const std::uint8_t* r0 = src + static_cast<std::size_t>(sy) * stride + sx;
+    v00 = r0[0];
+    v01 = r0[1];
+    v10 = r0[stride];
+    v11 = r0[stride + 1];
+  } else {
+    auto cl = [](int v, int hi) { return v < 0 ? 0 : (v > hi ? hi : v); };
+    const int x0 = cl(sx, w - 1);
+    const int x1 = cl(sx + 1, w - 1);
+    const std::uint8_t* r0 = src + static_cast<std::size_t>(cl(sy, h - 1)) * stride;
+    const std::uint8_t* r1 = src + static_cast<std::size_t>(cl(sy + 1, h - 1)) * stride;
+    v00 = r0[x0];
+    v01 = r0[x1];
+    v10 = r1[x0];
+    v11 = r1[x1];
+  }
+  const int acc = v00 * w00 + v01 * w01 + v10 * w10 + v11 * w11 + (1 << 14);
   const int v = acc >> 15;
   return static_cast<std::uint8_t>(v > 255 ? 255 : v);
 }
