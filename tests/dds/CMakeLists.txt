@@ -73,8 +73,12 @@ if(TARGET parallax-fw AND TARGET parallax-hil AND TARGET parallax-sim)
     PARALLAX_DDS_LOOPBACK_XML="${PARALLAX_DDS_LOOPBACK_XML}"
     PARALLAX_HIL_OUT="${CMAKE_CURRENT_BINARY_DIR}/out")
   add_dependencies(parallax_dds_hil_tests parallax-hil parallax-sim parallax-fw)
+  # One DDS mission at a time (dds_hil_load, with the security missions below): the flood
+  # and the attackers each load the loopback interface and both CPUs on purpose, and a clean
+  # clone's CI once saw the flood and the security mission, running side by side, both end
+  # short of their goals (not reproduced here; failure_context now prints what they leave).
   gtest_discover_tests(parallax_dds_hil_tests DISCOVERY_MODE PRE_TEST
-                       PROPERTIES TIMEOUT 600 LABELS "dds;hil")
+                       PROPERTIES TIMEOUT 600 LABELS "dds;hil" RESOURCE_LOCK dds_hil_load)
 
   # DDS Security (README.md of firmware/telemetry/dds, "Security"): keystores from
   # tools/keystore/keystore.sh, attackers in their own processes (secure_peer), the
@@ -106,5 +110,5 @@ if(TARGET parallax-fw AND TARGET parallax-hil AND TARGET parallax-sim)
   add_dependencies(parallax_dds_security_tests parallax-hil parallax-sim parallax-fw
                    parallax-monitor parallax_dds_secure_peer)
   gtest_discover_tests(parallax_dds_security_tests DISCOVERY_MODE PRE_TEST
-                       PROPERTIES TIMEOUT 300 LABELS "dds;hil")
+                       PROPERTIES TIMEOUT 300 LABELS "dds;hil" RESOURCE_LOCK dds_hil_load)
 endif()

@@ -116,8 +116,39 @@ class HilRun {
   int exit_code_ = -1;
 };
 
+// The last `lines` lines of a text file ("(missing)" when it cannot be read).
+inline std::string file_tail(const std::string& path, std::size_t lines) {
+  std::ifstream f(path);
+  if (!f) return "    (missing)\n";
+  std::vector<std::string> tail;
+  for (std::string l; std::getline(f, l);) {
+    tail.push_back(std::move(l));
+    if (tail.size() > lines) tail.erase(tail.begin());
+  }
+  std::string out;
+  for (const std::string& l : tail)
+    out += "    " + l + "\n";
+  return out;
+}
+
+// What a failed mission leaves, inline: CI keeps only the test's output, not the files.
 inline std::string failure_context(const HilRun& run) {
-  return "see " + run.dir() + "/{firmware.txt,sim.txt,report.json}";
+  std::string out = "see " + run.dir() + "/{firmware.txt,sim.txt,report.json}\n";
+  const json r = run.report();
+  if (r.is_object()) {
+    for (const char* k : {"outcome", "time_s", "final_goal_distance_m", "deadline_misses",
+                          "dropped_frames_detail", "can_errors_detail", "supervisor",
+                          "standstills", "exit_codes"})
+      if (r.contains(k)) out += std::string("  report ") + k + ": " + r[k].dump() + "\n";
+  }
+  const json fw = run.firmware_report();
+  if (fw.is_object()) {
+    for (const char* k : {"outcome", "message", "supervisor", "can", "clock_losses"})
+      if (fw.contains(k)) out += std::string("  firmware ") + k + ": " + fw[k].dump() + "\n";
+  }
+  out += "  sim.txt (end):\n" + file_tail(run.dir() + "/sim.txt", 12);
+  out += "  firmware.txt (end):\n" + file_tail(run.dir() + "/firmware.txt", 12);
+  return out;
 }
 
 // Telemetry (cmd_vel, odom, diagnostics) flowing and the run at least `sim_s` in (firmware
