@@ -21,11 +21,14 @@ target_compile_features(parallax_perception PUBLIC cxx_std_20)
 # The AVX2 kernels: only this file gets -mavx2 -mfma; the dispatcher checks the CPU at run
 # time. On aarch64 NEON is baseline, so its file needs no flags.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
-  target_sources(parallax_perception PRIVATE kernels/optimised_avx2.cpp kernels/optimised_vnni.cpp)
+  target_sources(parallax_perception PRIVATE kernels/optimised_avx2.cpp kernels/optimised_vnni.cpp
+                 kernels/table_lookup_vbmi.cpp)
   set_source_files_properties(kernels/optimised_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
   # The VNNI convolution: the same arrangement, for CPUs with AVX-512 VNNI and VBMI.
   set_source_files_properties(kernels/optimised_vnni.cpp PROPERTIES COMPILE_OPTIONS
     "-mavx2;-mfma;-mavx512f;-mavx512vl;-mavx512bw;-mavx512vnni;-mavx512vbmi")
+  set_source_files_properties(kernels/table_lookup_vbmi.cpp PROPERTIES COMPILE_OPTIONS
+    "-mavx512f;-mavx512bw;-mavx512vbmi")
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
   target_sources(parallax_perception PRIVATE kernels/optimised_neon.cpp kernels/neon_conv_s8.cpp)
 endif()

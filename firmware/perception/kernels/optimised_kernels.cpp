@@ -1,5 +1,6 @@
 // Dispatcher for the optimised path plus its portable kernels (data movement needs no
-// SIMD: memcpy runs and 256-entry tables already beat per-element arithmetic).
+// SIMD: memcpy runs; requantisation is a 256-entry table, applied with the SIMD set's byte
+// lookups where there is one).
 #include "firmware/perception/kernels/optimised_kernels.hpp"
 
 #include <array>
@@ -10,6 +11,9 @@
 #include "firmware/perception/kernels/reference_kernels.hpp"
 #include "firmware/perception/kernels/simd_kernels.hpp"
 #include "firmware/perception/quant.hpp"
+#if defined(PARALLAX_PERCEPTION_HAVE_NEON_TU)
+#include "firmware/perception/kernels/neon_requant.hpp"
+#endif
 
 namespace parallax::perception {
 
@@ -158,31 +162,65 @@ void upsample_nearest(int factor, ConstTensor8 in, Tensor8 out) {
 }
 
 namespace {
-// Each pixel's c channels of src into dst, whose pixels are out_c apart: a compile-time c
-// lets memcpy become a few moves instead of a library call per pixel.
+// Each pixel's c channels from src, whose pixels are src_step apart, into dst, whose pixels
+// are dst_step apart (concat spreads inputs out, split gathers outputs in): a compile-time
+// c lets memcpy become a few moves instead of a library call per pixel.
 template <std::size_t C>
-void copy_channels(std::int8_t* dst, const std::int8_t* src, std::size_t pixels,
-                   std::size_t out_c) {
+void copy_channels(std::int8_t* dst, std::size_t dst_step, const std::int8_t* src,
+                   std::size_t src_step, std::size_t pixels) {
   for (std::size_t px = 0; px < pixels; ++px)
-    std::memcpy(dst + px * out_c, src + px * C, C);
+    std::memcpy(dst + px * dst_step, src + px * src_step, C);
 }
 
-void copy_channels(std::int8_t* dst, const std::int8_t* src, std::size_t pixels, std::size_t out_c,
-                   std::size_t c) {
+void copy_channels(std::int8_t* dst, std::size_t dst_step, const std::int8_t* src,
+                   std::size_t src_step, std::size_t pixels, std::size_t c) {
   switch (c) {
     case 8:
-      return copy_channels<8>(dst, src, pixels, out_c);
+      return copy_channels<8>(dst, dst_step, src, src_step, pixels);
     case 16:
-      return copy_channels<16>(dst, src, pixels, out_c);
+      return copy_channels<16>(dst, dst_step, src, src_step, pixels);
     case 32:
-      return copy_channels<32>(dst, src, pixels, out_c);
+      return copy_channels<32>(dst, dst_step, src, src_step, pixels);
     case 48:
-      return copy_channels<48>(dst, src, pixels, out_c);
+      return copy_channels<48>(dst, dst_step, src, src_step, pixels);
     case 64:
-      return copy_channels<64>(dst, src, pixels, out_c);
+      return copy_channels<64>(dst, dst_step, src, src_step, pixels);
     default:
       for (std::size_t px = 0; px < pixels; ++px)
-        std::memcpy(dst + px * out_c, src + px * c, c);
+        std::memcpy(dst + px * dst_step, src + px * src_step, c);
+  }
+}
+
+// dst[px · out_c + ch] = t[src[px · c + ch] + 128]: one input's requantisation into its
+// channels of the output. The SIMD lookups want contiguous bytes, so whole pixels go through
+// a stack buffer and are then spread out like an identity input's.
+void lookup_channels(const std::int8_t* t, const std::int8_t* src, std::size_t pixels,
+                     std::size_t c, std::int8_t* dst, std::size_t out_c) {
+  constexpr std::size_t kBufferBytes = 4096;
+  bool simd = false;
+#if defined(PARALLAX_PERCEPTION_HAVE_AVX2_TU)
+  simd = use_vnni();
+#elif defined(PARALLAX_PERCEPTION_HAVE_NEON_TU)
+  simd = use_neon();
+#endif
+  if (simd && c <= kBufferBytes) {
+    alignas(64) std::array<std::int8_t, kBufferBytes> buffer;
+    const std::size_t step = kBufferBytes / c;  // pixels per pass, at least one
+    for (std::size_t px = 0; px < pixels; px += step) {
+      const std::size_t k = pixels - px < step ? pixels - px : step;
+#if defined(PARALLAX_PERCEPTION_HAVE_AVX2_TU)
+      simd::vbmi::table_lookup(t, src + px * c, k * c, buffer.data());
+#elif defined(PARALLAX_PERCEPTION_HAVE_NEON_TU)
+      std::memcpy(buffer.data(), src + px * c, k * c);
+      apply_table_n(t, buffer.data(), k * c);
+#endif
+      copy_channels(dst + px * out_c, out_c, buffer.data(), c, k, c);
+    }
+    return;
+  }
+  for (std::size_t px = 0; px < pixels; ++px) {
+    for (std::size_t ch = 0; ch < c; ++ch)
+      dst[px * out_c + ch] = apply_table(t, src[px * c + ch]);
   }
 }
 }  // namespace
@@ -209,13 +247,9 @@ void concat(const ConcatParams& p, Tensor8 out) {
     const std::int8_t* src = p.inputs[i].data;
     std::int8_t* dst = out.data + offset;
     if (identity[sz(i)]) {
-      copy_channels(dst, src, pixels, out_c, c);
+      copy_channels(dst, out_c, src, c, pixels, c);
     } else {
-      const std::int8_t* t = lut[sz(i)].data();
-      for (std::size_t px = 0; px < pixels; ++px) {
-        for (std::size_t ch = 0; ch < c; ++ch)
-          dst[px * out_c + ch] = apply_table(t, src[px * c + ch]);
-      }
+      lookup_channels(lut[sz(i)].data(), src, pixels, c, dst, out_c);
     }
     offset += c;
   }
@@ -227,15 +261,22 @@ void split(ConstTensor8 in, const SplitParams& p) {
   std::size_t offset = 0;
   for (int i = 0; i < p.output_count; ++i) {
     const std::size_t c = sz(p.outputs[i].channels);
-    for (std::size_t px = 0; px < pixels; ++px) {
-      std::memcpy(p.outputs[i].data + px * c, in.data + px * in_c + offset, c);
-    }
+    copy_channels(p.outputs[i].data, c, in.data + offset, in_c, pixels, c);
     offset += c;
   }
 }
 
 void table_lookup(const std::int8_t* table, ConstTensor8 in, Tensor8 out) {
-  reference::table_lookup(table, in, out);  // already one load per element
+  const std::size_t n = sz(out.height) * sz(out.width) * sz(out.channels);
+#if defined(PARALLAX_PERCEPTION_HAVE_AVX2_TU)
+  if (use_vnni()) return simd::vbmi::table_lookup(table, in.data, n, out.data);
+#elif defined(PARALLAX_PERCEPTION_HAVE_NEON_TU)
+  if (use_neon()) {
+    if (out.data != in.data) std::memmove(out.data, in.data, n);
+    return apply_table_n(table, out.data, n);
+  }
+#endif
+  reference::table_lookup(table, in, out);
 }
 
 }  // namespace optimised

@@ -3,6 +3,9 @@
 // dispatcher (optimised_kernels.cpp) calls them, after checking the CPU.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
+
 #include "firmware/perception/kernels/kernel_params.hpp"
 
 namespace parallax::perception::simd {
@@ -18,6 +21,11 @@ void add(const AddParams& p, ConstTensor8 a, ConstTensor8 b, Tensor8 out);
 namespace vnni {
 void conv2d(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch, OutputRows rows);
 }  // namespace vnni
+// dst[i] = table[src[i] + 128] for n bytes (table_lookup_vbmi.cpp; part of the VNNI set).
+namespace vbmi {
+void table_lookup(const std::int8_t* table, const std::int8_t* src, std::size_t n,
+                  std::int8_t* dst);
+}  // namespace vbmi
 #endif
 
 #if defined(__aarch64__) && defined(__ARM_NEON)

@@ -353,42 +353,80 @@ TEST(OptimisedAdd, RandomLengthsAndParameters) {
   }
 }
 
+// One concat case: n inputs of random channel counts in [1, max_c] over h × w pixels, each
+// either of the output's quantisation (an identity copy) or requantised (a table).
+void check_concat_case(Rng& rng, int h, int w, int max_c, int case_index) {
+  const int n = rng.uniform(2, static_cast<int>(kMaxLayerInputs));
+  std::vector<OwnedTensor> ins;
+  ConcatParams p{};
+  p.input_count = n;
+  p.output_zero_point = rng.uniform(-128, 127);
+  int channels = 0;
+  for (int k = 0; k < n; ++k) {
+    ins.emplace_back(h, w, rng.uniform(1, max_c));
+    fill(ins.back(), rng);
+    channels += ins.back().channels;
+  }
+  for (int k = 0; k < n; ++k) {
+    p.inputs[k] = ins[sz(k)].view();
+    if (rng.uniform(0, 2) == 0) {  // identity: same quantisation as the output
+      p.zero_point[k] = p.output_zero_point;
+      p.multiplier[k] = 1 << 30;
+      p.shift[k] = 30;
+    } else {
+      const FixedMultiplier m = quantize_multiplier(0.1 + 2.0 * rng.uniform01());
+      p.zero_point[k] = rng.uniform(-128, 127);
+      p.multiplier[k] = m.multiplier;
+      p.shift[k] = m.shift;
+    }
+  }
+  OwnedTensor ref(h, w, channels);
+  OwnedTensor opt(h, w, channels);
+  reference::concat(p, ref.mut());
+  optimised::concat(p, opt.mut());
+  ASSERT_EQ(ref.data, opt.data) << "case " << case_index;
+}
+
 TEST(OptimisedConcat, IdentityAndRequantisedInputs) {
   PARALLAX_SKIP_WITHOUT_SIMD();
-  Rng rng(41);
-  for (int i = 0; i < 100; ++i) {
-    const int h = rng.uniform(1, 7);
-    const int w = rng.uniform(1, 7);
-    const int n = rng.uniform(2, static_cast<int>(kMaxLayerInputs));
-    std::vector<OwnedTensor> ins;
-    ConcatParams p{};
-    p.input_count = n;
-    p.output_zero_point = rng.uniform(-128, 127);
-    int channels = 0;
-    for (int k = 0; k < n; ++k) {
-      ins.emplace_back(h, w, rng.uniform(1, 20));
-      fill(ins.back(), rng);
-      channels += ins.back().channels;
+  for_each_isa([] {
+    Rng rng(41);
+    for (int i = 0; i < 100; ++i)
+      check_concat_case(rng, rng.uniform(1, 7), rng.uniform(1, 7), 20, i);
+  });
+}
+
+// The detector's shapes: whole 64-byte vectors, masked tails, and inputs larger than the
+// requantisation's stack buffer (4096 bytes), so that it takes several passes.
+TEST(OptimisedConcat, DetectorSizedInputs) {
+  PARALLAX_SKIP_WITHOUT_SIMD();
+  for_each_isa([] {
+    Rng rng(43);
+    for (int i = 0; i < 12; ++i)
+      check_concat_case(rng, rng.uniform(8, 64), rng.uniform(10, 80), 96, i);
+  });
+}
+
+// The table_lookup op on contiguous tensors of every length class (< 16, < 64, several
+// vectors with a tail), in place and not.
+TEST(OptimisedTableLookup, EqualsTheReferenceInPlaceAndNot) {
+  PARALLAX_SKIP_WITHOUT_SIMD();
+  for_each_isa([] {
+    Rng rng(47);
+    for (int i = 0; i < 40; ++i) {
+      OwnedTensor in(rng.uniform(1, 9), rng.uniform(1, 9), rng.uniform(1, 70));
+      fill(in, rng);
+      const auto table = random_table(rng);
+      OwnedTensor ref(in.height, in.width, in.channels);
+      OwnedTensor opt(in.height, in.width, in.channels);
+      reference::table_lookup(table.data(), in.view(), ref.mut());
+      optimised::table_lookup(table.data(), in.view(), opt.mut());
+      ASSERT_EQ(ref.data, opt.data) << "case " << i;
+      OwnedTensor inplace = in;
+      optimised::table_lookup(table.data(), inplace.view(), inplace.mut());
+      ASSERT_EQ(ref.data, inplace.data) << "in place, case " << i;
     }
-    for (int k = 0; k < n; ++k) {
-      p.inputs[k] = ins[sz(k)].view();
-      if (rng.uniform(0, 2) == 0) {  // identity: same quantisation as the output
-        p.zero_point[k] = p.output_zero_point;
-        p.multiplier[k] = 1 << 30;
-        p.shift[k] = 30;
-      } else {
-        const FixedMultiplier m = quantize_multiplier(0.1 + 2.0 * rng.uniform01());
-        p.zero_point[k] = rng.uniform(-128, 127);
-        p.multiplier[k] = m.multiplier;
-        p.shift[k] = m.shift;
-      }
-    }
-    OwnedTensor ref(h, w, channels);
-    OwnedTensor opt(h, w, channels);
-    reference::concat(p, ref.mut());
-    optimised::concat(p, opt.mut());
-    ASSERT_EQ(ref.data, opt.data) << "case " << i;
-  }
+  });
 }
 
 TEST(OptimisedSplitAndUpsample, RandomShapes) {
