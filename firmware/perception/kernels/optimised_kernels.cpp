@@ -212,7 +212,7 @@ void lookup_channels(const std::int8_t* t, const std::int8_t* src, std::size_t p
       simd::vbmi::table_lookup(t, src + px * c, k * c, buffer.data());
 #elif defined(PARALLAX_PERCEPTION_HAVE_NEON_TU)
       std::memcpy(buffer.data(), src + px * c, k * c);
-      apply_table_n(t, buffer.data(), k * c);
+      simd::neon::apply_table_n(t, buffer.data(), k * c);
 #endif
       copy_channels(dst + px * out_c, out_c, buffer.data(), c, k, c);
     }
@@ -273,7 +273,7 @@ void table_lookup(const std::int8_t* table, ConstTensor8 in, Tensor8 out) {
 #elif defined(PARALLAX_PERCEPTION_HAVE_NEON_TU)
   if (use_neon()) {
     if (out.data != in.data) std::memmove(out.data, in.data, n);
-    return apply_table_n(table, out.data, n);
+    return simd::neon::apply_table_n(table, out.data, n);
   }
 #endif
   reference::table_lookup(table, in, out);
