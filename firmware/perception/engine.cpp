@@ -74,6 +74,55 @@ Status Engine::set_parallel(ParallelFor* parallel, std::span<std::uint8_t> worke
   return ok_status();
 }
 
+// Conv layer `layer`'s kernel parameters (without packed weights), with its input and
+// output channel counts.
+ConvParams Engine::conv_params(const Model& model, std::size_t layer, int& in_c, int& out_c) {
+  const LayerInfo& l = model.layer(layer);
+  const TensorInfo& in = model.tensor(l.inputs[0]);
+  in_c = in.shape.channels;
+  out_c = model.tensor(l.outputs[0]).shape.channels;
+  return {
+      l.kernel,     l.stride, l.pad,  in.quant.zero_point, l.requant_zero_point, l.weights, l.bias,
+      l.multiplier, l.shift,  l.table};
+}
+
+std::size_t Engine::packed_weights_bytes(const Model& model) {
+  std::size_t total = 0;
+  for (std::size_t i = 0; i < model.layer_count() && i < kMaxLayers; ++i) {
+    if (model.layer(i).op != Op::kConv2d) continue;
+    int in_c = 0;
+    int out_c = 0;
+    const ConvParams p = conv_params(model, i, in_c, out_c);
+    total += optimised::conv_packed_bytes(p, in_c, out_c);
+  }
+  return total;
+}
+
+Status Engine::set_packed_weights(std::span<std::uint8_t> storage) {
+  packed_.fill(nullptr);
+  if (model_ == nullptr)
+    return make_status(StatusCode::kNotReady, "set_packed_weights before a successful init");
+  const std::size_t need = packed_weights_bytes(*model_);
+  if (storage.size() < need) {
+    return make_status(StatusCode::kArenaTooSmall,
+                       "packed weights storage has %zu bytes, the model needs %zu", storage.size(),
+                       need);
+  }
+  std::size_t used = 0;
+  for (std::size_t i = 0; i < model_->layer_count() && i < kMaxLayers; ++i) {
+    if (model_->layer(i).op != Op::kConv2d) continue;
+    int in_c = 0;
+    int out_c = 0;
+    const ConvParams p = conv_params(*model_, i, in_c, out_c);
+    const std::size_t bytes = optimised::conv_packed_bytes(p, in_c, out_c);
+    if (bytes == 0) continue;
+    if (optimised::pack_conv(p, in_c, out_c, storage.subspan(used, bytes)))
+      packed_[i] = storage.data() + used;
+    used += bytes;
+  }
+  return ok_status();
+}
+
 bool Engine::splits_layer(std::size_t layer) const {
   if (model_ == nullptr || layer >= model_->layer_count()) return false;
   const LayerInfo& l = model_->layer(layer);
@@ -89,6 +138,7 @@ bool Engine::splits_layer(std::size_t layer) const {
 Status Engine::init(const Model& model, std::span<std::uint8_t> arena) {
   model_ = nullptr;
   parallel_ = nullptr;
+  packed_.fill(nullptr);
   worker_scratch_ = nullptr;
   input_fresh_ = false;
   if (!model.loaded())
@@ -189,8 +239,10 @@ void Engine::run_layer(std::size_t layer, KernelPath path) {
 
   switch (l.op) {
     case Op::kConv2d: {
-      const ConvParams p{l.kernel,  l.stride, l.pad,        in_zp(0), l.requant_zero_point,
-                         l.weights, l.bias,   l.multiplier, l.shift,  l.table};
+      int in_c = 0;
+      int out_c = 0;
+      ConvParams p = conv_params(*model_, layer, in_c, out_c);
+      p.packed = layer < kMaxLayers ? packed_[layer] : nullptr;
       run_conv(layer, p, in_view(0), out_view(0), scratch, ref);
       return;
     }

@@ -8,10 +8,12 @@
 //   e.head_level(i) -> the raw int8 box/class logits for the decoder.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
 
+#include "firmware/perception/capacities.hpp"
 #include "firmware/perception/kernel_path.hpp"
 #include "firmware/perception/kernels/kernel_params.hpp"
 #include "firmware/perception/model.hpp"
@@ -51,6 +53,12 @@ class Engine {
   Status set_parallel(ParallelFor* parallel, std::span<std::uint8_t> worker_scratch,
                       std::uint64_t min_split_macs = kMinSplitMacs);
   [[nodiscard]] static std::size_t worker_scratch_bytes(const Model& model, unsigned parts);
+  // Init only (after init()): the optimised convolutions' weight repacking done once, into
+  // `storage` (packed_weights_bytes(model) bytes, any alignment, outliving the engine's use),
+  // instead of on every invoke; the same outputs. 0 bytes: this CPU's kernels pack nothing.
+  // A short storage is refused and nothing is packed.
+  [[nodiscard]] static std::size_t packed_weights_bytes(const Model& model);
+  Status set_packed_weights(std::span<std::uint8_t> storage);
   // Whether the optimised path splits `layer` when parallel (a convolution with enough work
   // and four output rows); the same answer for any thread count above one.
   [[nodiscard]] bool splits_layer(std::size_t layer) const;
@@ -74,13 +82,16 @@ class Engine {
   void run_conv(std::size_t layer, const ConvParams& p, const ConstTensor8& in, const Tensor8& out,
                 const Scratch& scratch, bool reference_path);
   [[nodiscard]] std::int8_t* data(std::size_t tensor) const;
+  [[nodiscard]] static ConvParams conv_params(const Model& model, std::size_t layer, int& in_c,
+                                              int& out_c);
   [[nodiscard]] static std::size_t worker_scratch_stride(const Model& model);
 
   const Model* model_ = nullptr;
   ParallelFor* parallel_ = nullptr;
   std::uint64_t min_split_macs_ = kMinSplitMacs;
-  std::uint8_t* worker_scratch_ = nullptr;  // aligned to kTensorAlignment
-  std::uint8_t* base_ = nullptr;            // arena aligned to kArenaBaseAlignment
+  std::uint8_t* worker_scratch_ = nullptr;                // aligned to kTensorAlignment
+  std::uint8_t* base_ = nullptr;                          // arena aligned to kArenaBaseAlignment
+  std::array<const std::uint8_t*, kMaxLayers> packed_{};  // per layer, or nullptr
   bool input_fresh_ = false;
 };
 

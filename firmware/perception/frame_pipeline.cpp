@@ -36,6 +36,19 @@ FramePipeline::InitError FramePipeline::init(const Model& model,
   if (const Status s = engine_.init(model, arena_); !s.ok()) {
     return init_error("detector engine: %s", s.what());
   }
+  // The convolutions' repacked weights once, here, in the arena's tail after the model's
+  // plan (the detector workers' scratch follows them).
+  const std::size_t plan_bytes = model.arena_bytes_required();
+  packed_bytes_ = Engine::packed_weights_bytes(model);
+  if (plan_bytes + packed_bytes_ > arena_.size()) {
+    return init_error("detector arena: %zu bytes, the plan and the packed weights need %zu",
+                      arena_.size(), plan_bytes + packed_bytes_);
+  }
+  if (const Status s =
+          engine_.set_packed_weights(std::span(arena_).subspan(plan_bytes, packed_bytes_));
+      !s.ok()) {
+    return init_error("detector packed weights: %s", s.what());
+  }
   if (const Status s = decoder_.configure(engine_); !s.ok()) {
     return init_error("detector decoder: %s", s.what());
   }
@@ -55,7 +68,7 @@ FramePipeline::InitError FramePipeline::init(const Model& model,
 FramePipeline::InitError FramePipeline::set_parallel(ParallelFor* parallel,
                                                      std::uint64_t min_split_macs) {
   if (!engine_.ready()) return init_error("detector workers before the pipeline's init");
-  const std::size_t used = engine_.model().arena_bytes_required();
+  const std::size_t used = engine_.model().arena_bytes_required() + packed_bytes_;
   const std::span<std::uint8_t> tail = std::span(arena_).subspan(std::min(used, arena_.size()));
   if (const Status s = engine_.set_parallel(parallel, tail, min_split_macs); !s.ok()) {
     return init_error("detector workers: %s", s.what());

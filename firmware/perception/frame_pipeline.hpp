@@ -40,7 +40,7 @@ class FramePipeline {
   InitError init(const Model& model, const StereoCalibration& calibration, DepthMode mode);
   // Init only, after init(): detect() splits the detector's large convolutions across
   // `parallel` (Engine::set_parallel; the same detections); the helpers' scratch is the
-  // arena's tail beyond the model's plan. nullptr: one thread (the default).
+  // arena's tail beyond the model's plan and the packed weights. nullptr: one thread (the default).
   InitError set_parallel(ParallelFor* parallel,
                          std::uint64_t min_split_macs = Engine::kMinSplitMacs);
 
@@ -85,6 +85,7 @@ class FramePipeline {
   int height_ = 0;
   int input_w_ = 0;
   int input_h_ = 0;
+  std::size_t packed_bytes_ = 0;  // the arena's packed weights, after the model's plan
   Detections detections_{};
   StereoFrameDepth frame_depth_{};
   alignas(64) std::array<std::uint8_t, kMaxDetectorInputPx> input_{};

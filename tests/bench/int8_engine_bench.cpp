@@ -29,6 +29,10 @@ struct Fixture {
   Model model;
   std::vector<std::uint8_t> arena;
   Engine engine;
+  // The firmware's arrangement (FramePipeline): the weights packed once at init.
+  std::vector<std::uint8_t> packed_arena;
+  std::vector<std::uint8_t> packed;
+  Engine packed_engine;
   int width = 256;
   int height = 192;
   Fixture() {
@@ -55,6 +59,10 @@ struct Fixture {
     image = testing::synthetic_image(width, height, 5);
     arena.resize(model.arena_bytes_required());
     (void)engine.init(model, arena);
+    packed_arena.resize(model.arena_bytes_required());
+    packed.resize(Engine::packed_weights_bytes(model));
+    (void)packed_engine.init(model, packed_arena);
+    (void)packed_engine.set_packed_weights(packed);
   }
 };
 
@@ -63,17 +71,23 @@ Fixture& fixture() {
   return f;
 }
 
-void BM_Invoke(benchmark::State& state, KernelPath path) {
+void BM_Invoke(benchmark::State& state, KernelPath path, bool packed) {
   Fixture& f = fixture();
+  Engine& e = packed ? f.packed_engine : f.engine;
   for (auto _ : state) {
-    (void)f.engine.set_input(f.image, f.width, f.height, f.width);
-    f.engine.invoke(path);
+    (void)e.set_input(f.image, f.width, f.height, f.width);
+    e.invoke(path);
     benchmark::ClobberMemory();
   }
   state.SetLabel(path == KernelPath::kReference ? "reference" : optimised_isa());
+  state.counters["packed_bytes"] = static_cast<double>(packed ? f.packed.size() : 0);
 }
-BENCHMARK_CAPTURE(BM_Invoke, reference, KernelPath::kReference)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Invoke, optimised, KernelPath::kOptimised)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Invoke, reference, KernelPath::kReference, false)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Invoke, optimised, KernelPath::kOptimised, false)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Invoke, optimised_packed, KernelPath::kOptimised, true)
+    ->Unit(benchmark::kMillisecond);
 
 void BM_LoadModel(benchmark::State& state) {
   Fixture& f = fixture();

@@ -136,9 +136,9 @@ inline std::string failure_context(const HilRun& run) {
   std::string out = "see " + run.dir() + "/{firmware.txt,sim.txt,report.json}\n";
   const json r = run.report();
   if (r.is_object()) {
-    for (const char* k : {"outcome", "time_s", "final_goal_distance_m", "deadline_misses",
-                          "dropped_frames_detail", "can_errors_detail", "supervisor",
-                          "standstills", "exit_codes"})
+    for (const char* k :
+         {"outcome", "time_s", "final_goal_distance_m", "deadline_misses", "dropped_frames_detail",
+          "can_errors_detail", "supervisor", "standstills", "exit_codes"})
       if (r.contains(k)) out += std::string("  report ") + k + ": " + r[k].dump() + "\n";
   }
   const json fw = run.firmware_report();

@@ -46,6 +46,10 @@ struct ConvParams {
   const std::uint8_t* multiplier;  // int32 LE [out_c]
   const std::uint8_t* shift;       // uint8 [out_c]
   const std::int8_t* table;        // 256 entries, or nullptr for none
+  // The layer's weights and constants as the optimised kernel of this CPU reads them, made
+  // once at init by optimised::pack_conv (Engine::set_packed_weights), or nullptr: the
+  // kernel then builds them in its scratch on every call. The other paths ignore it.
+  const std::uint8_t* packed = nullptr;
 };
 
 // Output rows [begin, end) of a convolution: workers that split a layer's rows each compute
@@ -105,10 +109,24 @@ struct Scratch {
   const std::size_t oc_padded = (static_cast<std::size_t>(out_c) + 3U) & ~3U;
   return 2U * k_padded * (oc_padded + 2U) + 40U * oc_padded + 64U;
 }
+// Bytes of one VNNI patch (optimised_vnni.cpp's layout_of): a kernel row of at most four
+// bytes of fewer than four channels gets a group of its own, else the taps are padded to four.
+[[gnu::always_inline]] inline std::size_t vnni_patch_bytes(int kernel, int in_c) {
+  const bool rows = kernel * in_c <= 4 && in_c % 4 != 0;
+  return rows ? static_cast<std::size_t>(kernel) * 4U
+              : (static_cast<std::size_t>(kernel * kernel * in_c) + 3U) & ~std::size_t{3};
+}
 [[gnu::always_inline]] inline std::size_t vnni_conv_scratch_bytes(int kernel, int in_c, int out_c) {
-  const std::size_t k4 = (static_cast<std::size_t>(kernel * kernel * in_c) + 3U) & ~3U;
+  const std::size_t k4 = vnni_patch_bytes(kernel, in_c);
   const std::size_t oc16 = (static_cast<std::size_t>(out_c) + 15U) & ~15U;
   return k4 * oc16 + 8U * k4 + 28U * oc16 + k4 + 4U * 64U;
+}
+// The VNNI kernel's packed part alone (optimised::pack_conv): weights and 28 bytes of
+// constants per channel, with 64-byte alignment of the start and of each part.
+[[gnu::always_inline]] inline std::size_t vnni_packed_bytes(int kernel, int in_c, int out_c) {
+  const std::size_t k4 = vnni_patch_bytes(kernel, in_c);
+  const std::size_t oc16 = (static_cast<std::size_t>(out_c) + 15U) & ~15U;
+  return k4 * oc16 + 28U * oc16 + 3U * 64U;
 }
 [[gnu::always_inline]] inline std::size_t conv_scratch_bytes(int kernel, int in_c, int out_c) {
   const std::size_t a = int16_conv_scratch_bytes(kernel, in_c, out_c);

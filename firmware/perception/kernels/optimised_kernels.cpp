@@ -126,6 +126,30 @@ void conv2d_rows(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scra
   reference::conv2d_rows(p, in, out, rows);
 }
 
+std::size_t conv_packed_bytes(const ConvParams& p, int in_c, int out_c) {
+#if defined(PARALLAX_PERCEPTION_HAVE_AVX2_TU)
+  // The VNNI kernel's condition in conv2d_rows: only its layout is packed.
+  if (use_vnni() && p.input_zero_point >= -128 && p.input_zero_point <= 127)
+    return vnni_packed_bytes(p.kernel, in_c, out_c);
+#else
+  (void)p;
+  (void)in_c;
+  (void)out_c;
+#endif
+  return 0;
+}
+
+bool pack_conv(const ConvParams& p, int in_c, int out_c, std::span<std::uint8_t> dst) {
+  const std::size_t need = conv_packed_bytes(p, in_c, out_c);
+  if (need == 0 || dst.size() < need) return false;
+#if defined(PARALLAX_PERCEPTION_HAVE_AVX2_TU)
+  simd::vnni::pack(p, in_c, out_c, dst.data());
+  return true;
+#else
+  return false;
+#endif
+}
+
 void max_pool(const PoolParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch) {
   if (p.stride == 1 && scratch.bytes >= max_pool_scratch_bytes(in.width, in.channels)) {
 #if defined(PARALLAX_PERCEPTION_HAVE_AVX2_TU)

@@ -4,6 +4,10 @@
 // faster version (e.g. max-pool with stride > 1) calls the reference kernel.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
 #include "firmware/perception/kernels/kernel_params.hpp"
 
 namespace parallax::perception::optimised {
@@ -12,9 +16,15 @@ namespace parallax::perception::optimised {
 void conv2d(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch);
 // Output rows [rows.begin, rows.end) only (clamped to the tensor), the bytes conv2d writes
 // there; each caller at the same time needs its own scratch. The weights are repacked per
-// call.
+// call unless p.packed holds them (pack_conv).
 void conv2d_rows(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch,
                  OutputRows rows);
+// The repacking done once, at init: the bytes a layer of this shape needs for it on this CPU
+// (0: its optimised convolution reads no packed part, e.g. without AVX-512 VNNI), and the
+// packing into dst. pack_conv is false, and writes nothing, when there is nothing to pack or
+// dst is short; else set p.packed = dst.data(). The same output bytes either way.
+[[nodiscard]] std::size_t conv_packed_bytes(const ConvParams& p, int in_c, int out_c);
+bool pack_conv(const ConvParams& p, int in_c, int out_c, std::span<std::uint8_t> dst);
 // scratch.bytes >= max_pool_scratch_bytes(in.width, in.channels).
 void max_pool(const PoolParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch);
 void upsample_nearest(int factor, ConstTensor8 in, Tensor8 out);

@@ -94,30 +94,67 @@ struct Lanes<16> {
   }
 };
 
-// Scratch carved for one conv layer (sizes as in vnni_conv_scratch_bytes).
+// A layer's repacked weights and per-channel constants, written by prepare(): in the call's
+// scratch, or once at init in storage the engine keeps (pack(), ConvParams::packed).
+template <class Byte, class I32, class I64>
+struct PreparedT {
+  Byte* weights;  // [vector][group][L channels][4 taps], zero padded
+  I32* start;     // [padded_cout]: bias − (128 + z_in) · Σw, modulo 2^32
+  I64* multiplier;
+  I64* shift;
+  I64* half;  // 2^(shift − 1)
+};
+using Prepared = PreparedT<std::uint8_t, std::int32_t, std::int64_t>;  // being written
+using PreparedView = PreparedT<const std::uint8_t, const std::int32_t, const std::int64_t>;
+
+PreparedView view(const Prepared& w) {
+  return {w.weights, w.start, w.multiplier, w.shift, w.half};
+}
+
+// Byte offsets of the prepared parts from `base`: weights, then the int32 starts, then the
+// three int64 arrays, each part 64-byte aligned (vnni_packed_bytes).
+struct PreparedOffsets {
+  std::size_t weights, start, constants;
+};
+PreparedOffsets prepared_offsets(std::uintptr_t base, int k4, int padded_cout) {
+  auto up = [base](std::size_t off) { return off + ((64U - ((base + off) & 63U)) & 63U); };
+  PreparedOffsets o{};
+  o.weights = up(0);
+  o.start = up(o.weights + sz(k4) * sz(padded_cout));
+  o.constants = up(o.start + 4 * sz(padded_cout));
+  return o;
+}
+
+template <class P, class Byte>
+P prepared_at(Byte* base, int k4, int padded_cout) {
+  const PreparedOffsets o =
+      prepared_offsets(reinterpret_cast<std::uintptr_t>(base), k4, padded_cout);
+  P w{};
+  w.weights = base + o.weights;
+  w.start = reinterpret_cast<decltype(w.start)>(base + o.start);
+  w.multiplier = reinterpret_cast<decltype(w.multiplier)>(base + o.constants);
+  w.shift = w.multiplier + padded_cout;
+  w.half = w.shift + padded_cout;
+  return w;
+}
+
+// Scratch carved for one conv layer (sizes as in vnni_conv_scratch_bytes): the patches, the
+// group offsets, and room for the prepared part when the layer has no packed one.
 struct ConvScratch {
-  std::uint8_t* weights;  // [vector][group][L channels][4 taps], zero padded
+  PreparedView w;
   std::uint8_t* patches;  // [kPixels][k4]: u = x + 128
-  std::int32_t* start;    // [padded_cout]: bias − (128 + z_in) · Σw, modulo 2^32
-  std::int64_t* multiplier;
-  std::int64_t* shift;
-  std::int64_t* half;    // 2^(shift − 1)
-  std::int32_t* offset;  // [groups]: byte offset of each group's taps from the window's corner
+  std::int32_t* offset;   // [groups]: byte offset of each group's taps from the window's corner
 };
 
-ConvScratch carve(Scratch s, int k4, int padded_cout) {
+ConvScratch carve(Scratch s, int k4, int padded_cout, Prepared& own) {
   std::uint8_t* p = align_up64(s.data);
   ConvScratch c{};
-  c.weights = p;
-  p = align_up64(p + sz(k4) * sz(padded_cout));
   c.patches = p;
-  p = align_up64(p + sz(kPixels) * sz(k4));
-  c.start = reinterpret_cast<std::int32_t*>(p);
-  p = align_up64(p + 4 * sz(padded_cout));
-  c.multiplier = reinterpret_cast<std::int64_t*>(p);
-  c.shift = c.multiplier + padded_cout;
-  c.half = c.shift + padded_cout;
-  c.offset = reinterpret_cast<std::int32_t*>(c.half + padded_cout);
+  p += sz(kPixels) * sz(k4);  // k4 is a multiple of four: the offsets stay 4-byte aligned
+  c.offset = reinterpret_cast<std::int32_t*>(p);
+  p += sz(k4);  // one int32 per group of four bytes
+  own = prepared_at<Prepared>(p, k4, padded_cout);
+  c.w = view(own);
   return c;
 }
 
@@ -141,7 +178,7 @@ std::int32_t weight_sum(const std::int8_t* w, int n) {
 
 template <int L>
 void prepare(const ConvParams& p, int kk, const Layout& l, int cout, int padded_cout,
-             const ConvScratch& s) {
+             const Prepared& s) {
   const int whole = kk / kGroup;  // flat: groups with four real taps
   std::memset(s.weights, 0, sz(l.k4) * sz(padded_cout));
   for (int oc = 0; oc < padded_cout; ++oc) {
@@ -268,11 +305,11 @@ template <int L, int P, int V, bool Direct>
 // Eight accumulators → eight int8 (quant.hpp's requantize), in the low 8 bytes.
 __m128i requant8(__m256i acc, const ConvScratch& s, int oc, std::int32_t zero_point) {
   const __m512i prod =
-      _mm512_mul_epi32(_mm512_cvtepi32_epi64(acc), _mm512_loadu_si512(s.multiplier + oc));
+      _mm512_mul_epi32(_mm512_cvtepi32_epi64(acc), _mm512_loadu_si512(s.w.multiplier + oc));
   const __m512i neg = _mm512_srai_epi64(prod, 63);  // −1 where the product is negative
   const __m512i rounded = _mm512_srav_epi64(
-      _mm512_add_epi64(_mm512_add_epi64(prod, _mm512_loadu_si512(s.half + oc)), neg),
-      _mm512_loadu_si512(s.shift + oc));
+      _mm512_add_epi64(_mm512_add_epi64(prod, _mm512_loadu_si512(s.w.half + oc)), neg),
+      _mm512_loadu_si512(s.w.shift + oc));
   __m512i q = _mm512_add_epi64(rounded, _mm512_set1_epi64(zero_point));
   q = _mm512_min_epi64(_mm512_max_epi64(q, _mm512_set1_epi64(-128)), _mm512_set1_epi64(127));
   return _mm512_cvtepi64_epi8(q);
@@ -283,8 +320,8 @@ void tile_and_store(const ConvScratch& s, const Source& src, int groups, int vec
                     int pixels, int cout, std::int32_t zero_point, std::int8_t* dst) {
   typename Lanes<L>::V acc[P][V];
   const int oc0 = vector0 * L;
-  tile<L, P, V, Direct>(src, pixel0, s.weights + sz(vector0) * sz(groups) * (L * kGroup), groups,
-                        s.start + oc0, acc);
+  tile<L, P, V, Direct>(src, pixel0, s.w.weights + sz(vector0) * sz(groups) * (L * kGroup), groups,
+                        s.w.start + oc0, acc);
   for (int i = 0; i < P && pixel0 + i < pixels; ++i) {
     std::int8_t* o = dst + sz(pixel0 + i) * sz(cout);
     for (int v = 0; v < V; ++v) {
@@ -344,8 +381,13 @@ void conv2d_lanes(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scr
   const int cout = out.channels;
   const int vectors = (cout + L - 1) / L;
   const int padded_cout = vectors * L;
-  const ConvScratch s = carve(scratch, k4, padded_cout);
-  prepare<L>(p, kk, l, cout, padded_cout, s);
+  Prepared own{};
+  ConvScratch s = carve(scratch, k4, padded_cout, own);
+  if (p.packed != nullptr) {
+    s.w = prepared_at<PreparedView>(p.packed, k4, padded_cout);
+  } else {
+    prepare<L>(p, kk, l, cout, padded_cout, own);
+  }
   // Interior pixels read their taps where they are when every group is four bytes of one input
   // row: always with the rows layout, with the flat one when cin is a multiple of four. Reading
   // in place costs a byte flip per broadcast, and splitting rows into border and interior runs
@@ -406,6 +448,19 @@ void conv2d_lanes(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scr
 void conv2d(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch, OutputRows rows) {
   if (out.channels % 16 == 0) return conv2d_lanes<16>(p, in, out, scratch, rows);
   conv2d_lanes<8>(p, in, out, scratch, rows);
+}
+
+void pack(const ConvParams& p, int in_c, int out_c, std::uint8_t* dst) {
+  const int kk = p.kernel * p.kernel * in_c;
+  const Layout l = layout_of(p.kernel, in_c);
+  const int lanes = out_c % 16 == 0 ? 16 : 8;  // as conv2d chooses
+  const int padded_cout = (out_c + lanes - 1) / lanes * lanes;
+  const Prepared w = prepared_at<Prepared>(dst, l.k4, padded_cout);
+  if (lanes == 16) {
+    prepare<16>(p, kk, l, out_c, padded_cout, w);
+  } else {
+    prepare<8>(p, kk, l, out_c, padded_cout, w);
+  }
 }
 
 }  // namespace parallax::perception::simd::vnni

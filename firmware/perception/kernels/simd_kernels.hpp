@@ -20,6 +20,9 @@ void add(const AddParams& p, ConstTensor8 a, ConstTensor8 b, Tensor8 out);
 // AVX-512 VNNI convolution (optimised_vnni.cpp); pooling and add stay with the AVX2 set.
 namespace vnni {
 void conv2d(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch, OutputRows rows);
+// The layer's prepared weights and constants into dst (any alignment, vnni_packed_bytes),
+// for conv2d to read through ConvParams::packed.
+void pack(const ConvParams& p, int in_c, int out_c, std::uint8_t* dst);
 }  // namespace vnni
 // dst[i] = table[src[i] + 128] for n bytes (table_lookup_vbmi.cpp; part of the VNNI set).
 namespace vbmi {

@@ -15,7 +15,8 @@ add_executable(parallax_perception_tests
   engine_test.cpp
   detection_decoder_test.cpp
   format_example_test.cpp
-  engine_parallel_test.cpp)
+  engine_parallel_test.cpp
+  engine_packed_test.cpp)
 target_link_libraries(parallax_perception_tests PRIVATE parallax_perception_test_models
                       parallax_heap_monitor parallax_exec GTest::gtest GTest::gtest_main)
 get_filename_component(PARALLAX_PERCEPTION_TEST_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../../.." ABSOLUTE)

@@ -1,0 +1,179 @@
+// Engine::set_packed_weights: the optimised convolutions' weights repacked once at init
+// instead of on every invoke. The head bytes equal the per-call packing's on synthetic
+// models (8- and 16-lane layers, odd channel counts) and on the committed detector's golden
+// pair, alone and with the rows split over helper threads; the kernels really read the
+// packed bytes (spoiling one changes the heads); a packed invoke allocates nothing; a short
+// storage is refused and leaves the engine packing per call. On a CPU whose kernels pack
+// nothing (no AVX-512 VNNI, or aarch64) packed_weights_bytes is 0 and the tests say so.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "firmware/app/detect_workers.hpp"
+#include "firmware/core/heap_monitor.hpp"
+#include "firmware/exec/worker_pool.hpp"
+#include "firmware/perception/engine.hpp"
+#include "firmware/perception/model.hpp"
+#include "tests/unit/perception/engine_test_util.hpp"
+#include "tests/unit/perception/synthetic_detector.hpp"
+
+namespace parallax::perception {
+namespace {
+
+using testing::head_crc;
+using testing::SyntheticDetectorConfig;
+
+// Channel counts with and without a multiple of sixteen (the two vector widths).
+const SyntheticDetectorConfig kMixedWidths{.input_width = 64,
+                                           .input_height = 96,
+                                           .widths = {8, 16, 24, 32, 48},
+                                           .backbone_depth = {1, 2, 2, 1},
+                                           .seed = 9};
+const SyntheticDetectorConfig kOddWidths{.input_width = 64,
+                                         .input_height = 96,
+                                         .widths = {6, 10, 18, 22, 30},
+                                         .backbone_depth = {1, 1, 2, 1},
+                                         .seed = 13};
+
+std::vector<std::uint8_t> read_file(const std::string& p) {
+  std::ifstream f(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+// One engine on `m` with its arena, optionally packed (into misaligned storage) and split
+// over `parts` parts.
+struct Rig {
+  exec::WorkerPool pool;
+  app::DetectWorkers workers{pool};
+  std::vector<std::uint8_t> arena;
+  std::vector<std::uint8_t> packed;
+  std::vector<std::uint8_t> scratch;
+  Engine engine;
+  Rig(const Model& m, bool pack, unsigned parts = 1) : arena(m.arena_bytes_required()) {
+    EXPECT_TRUE(engine.init(m, arena).ok());
+    if (pack) {
+      packed.assign(Engine::packed_weights_bytes(m) + 5, 0x5A);
+      const Status s = engine.set_packed_weights(std::span(packed).subspan(5));
+      EXPECT_TRUE(s.ok()) << s.what();
+    }
+    if (parts > 1) {
+      scratch.assign(Engine::worker_scratch_bytes(m, parts), 0);
+      EXPECT_TRUE(pool.start(parts - 1));
+      EXPECT_TRUE(engine.set_parallel(&workers, scratch, 0).ok());
+    }
+  }
+};
+
+std::uint32_t invoke_crc(Rig& r, std::span<const std::uint8_t> image, int w, int h) {
+  EXPECT_TRUE(r.engine.set_input(image, w, h, static_cast<std::size_t>(w)).ok());
+  EXPECT_TRUE(r.engine.invoke(KernelPath::kOptimised));
+  return head_crc(r.engine);
+}
+
+#define PARALLAX_SKIP_WITHOUT_PACKING(model)                                               \
+  if (Engine::packed_weights_bytes(model) == 0)                                            \
+  GTEST_SKIP() << "this CPU's optimised convolutions pack nothing (no AVX-512 VNNI): the " \
+                  "packed and per-call paths are the same code"
+
+TEST(EnginePacked, SyntheticModelsGiveTheSameHeadBytesPackedAndSplit) {
+  for (const SyntheticDetectorConfig& cfg : {kMixedWidths, kOddWidths}) {
+    const std::vector<std::uint8_t> file = testing::build_synthetic_detector(cfg);
+    const std::vector<std::uint8_t> image =
+        testing::synthetic_image(cfg.input_width, cfg.input_height, 17);
+    Model m;
+    const Status loaded = m.load(file);
+    ASSERT_TRUE(loaded.ok()) << loaded.what();
+    PARALLAX_SKIP_WITHOUT_PACKING(m);
+    Rig per_call(m, false);
+    const std::uint32_t want = invoke_crc(per_call, image, cfg.input_width, cfg.input_height);
+    Rig packed(m, true);
+    Rig packed_split(m, true, 3);
+    for (int frame = 0; frame < 2; ++frame) {
+      EXPECT_EQ(invoke_crc(packed, image, cfg.input_width, cfg.input_height), want) << frame;
+      EXPECT_EQ(invoke_crc(packed_split, image, cfg.input_width, cfg.input_height), want) << frame;
+    }
+    EXPECT_GT(packed_split.pool.jobs_run(), 0U);
+  }
+}
+
+TEST(EnginePacked, CommittedDetectorGivesItsGoldenHeadBytes) {
+  const auto file = read_file(PARALLAX_DETECTOR_MODEL);
+  const auto input = read_file(std::string(PARALLAX_DETECTOR_GOLDEN) + "/input_320x256.gray");
+  const auto heads = read_file(std::string(PARALLAX_DETECTOR_GOLDEN) + "/heads.i8");
+  ASSERT_FALSE(file.empty() || input.empty() || heads.empty()) << "committed model / golden pair";
+  Model m;
+  const Status loaded = m.load(file);
+  ASSERT_TRUE(loaded.ok()) << loaded.what();
+  PARALLAX_SKIP_WITHOUT_PACKING(m);
+  const Shape& in = m.tensor(m.input_tensor()).shape;
+  Rig r(m, true);
+  invoke_crc(r, input, in.width, in.height);
+  std::size_t off = 0;
+  std::size_t bad = 0;
+  for (std::size_t l = 0; l < r.engine.level_count(); ++l) {
+    const HeadLevel h = r.engine.head_level(l);
+    for (const TensorView* v : {&h.box, &h.cls}) {
+      ASSERT_LE(off + v->shape.elements(), heads.size());
+      for (std::size_t i = 0; i < v->shape.elements(); ++i)
+        bad += v->data[i] != static_cast<std::int8_t>(heads[off + i]) ? 1 : 0;
+      off += v->shape.elements();
+    }
+  }
+  EXPECT_EQ(bad, 0U);
+  RecordProperty("packed_bytes", static_cast<int>(Engine::packed_weights_bytes(m)));
+}
+
+// Without this the two paths could agree because the kernels ignored the packed bytes.
+TEST(EnginePacked, TheKernelsReadThePackedBytes) {
+  const std::vector<std::uint8_t> file = testing::build_synthetic_detector(kMixedWidths);
+  const std::vector<std::uint8_t> image =
+      testing::synthetic_image(kMixedWidths.input_width, kMixedWidths.input_height, 17);
+  Model m;
+  ASSERT_TRUE(m.load(file).ok());
+  PARALLAX_SKIP_WITHOUT_PACKING(m);
+  Rig r(m, true);
+  const std::uint32_t good =
+      invoke_crc(r, image, kMixedWidths.input_width, kMixedWidths.input_height);
+  for (std::size_t i = 5; i < r.packed.size(); i += 7)
+    r.packed[i] = static_cast<std::uint8_t>(r.packed[i] ^ 0x11U);
+  EXPECT_NE(invoke_crc(r, image, kMixedWidths.input_width, kMixedWidths.input_height), good);
+}
+
+TEST(EnginePacked, APackedInvokeAllocatesNothing) {
+  ASSERT_TRUE(core::heap_monitor_active());
+  const std::vector<std::uint8_t> file = testing::build_synthetic_detector(kMixedWidths);
+  const std::vector<std::uint8_t> image =
+      testing::synthetic_image(kMixedWidths.input_width, kMixedWidths.input_height, 17);
+  Model m;
+  ASSERT_TRUE(m.load(file).ok());
+  Rig r(m, true);
+  invoke_crc(r, image, kMixedWidths.input_width, kMixedWidths.input_height);
+  core::HeapRegion region;
+  invoke_crc(r, image, kMixedWidths.input_width, kMixedWidths.input_height);
+  EXPECT_EQ(region.allocations(), 0U);
+}
+
+TEST(EnginePacked, AShortStorageIsRefusedAndTheEnginePacksPerCall) {
+  const std::vector<std::uint8_t> file = testing::build_synthetic_detector(kMixedWidths);
+  const std::vector<std::uint8_t> image =
+      testing::synthetic_image(kMixedWidths.input_width, kMixedWidths.input_height, 17);
+  Model m;
+  ASSERT_TRUE(m.load(file).ok());
+  Engine before_init;
+  EXPECT_EQ(before_init.set_packed_weights({}).code, StatusCode::kNotReady);
+  PARALLAX_SKIP_WITHOUT_PACKING(m);
+  Rig per_call(m, false);
+  const std::uint32_t want =
+      invoke_crc(per_call, image, kMixedWidths.input_width, kMixedWidths.input_height);
+  Rig r(m, false);
+  std::vector<std::uint8_t> storage(Engine::packed_weights_bytes(m) - 1, 0xFF);
+  EXPECT_EQ(r.engine.set_packed_weights(storage).code, StatusCode::kArenaTooSmall);
+  EXPECT_EQ(invoke_crc(r, image, kMixedWidths.input_width, kMixedWidths.input_height), want);
+}
+
+}  // namespace
+}  // namespace parallax::perception
