@@ -73,11 +73,14 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   # The AVX2 census and costs: only this file gets -mavx2; the matcher checks the CPU at
   # run time (__builtin_cpu_supports) and keeps the scalar path for CPUs without it.
   # The costs with AVX-512's byte popcount get a file of their own with those flags, called
-  # only when the CPU has AVX512BW, AVX512VL and AVX512_BITALG.
-  target_sources(parallax_stereo PRIVATE census_x86_avx2.cpp census_x86_avx512.cpp remap_avx2.cpp)
+  # only when the CPU has AVX512BW, AVX512VL and AVX512_BITALG; so are the AVX-512 window sums
+  # and winner selection (census_x86_avx512_select.cpp), the same flags.
+  target_sources(parallax_stereo PRIVATE census_x86_avx2.cpp census_x86_avx512.cpp
+                 census_x86_avx512_select.cpp remap_avx2.cpp)
   # The rectifier's AVX2 rows, the same arrangement (calibration.cpp checks the CPU).
   set_source_files_properties(remap_avx2.cpp PROPERTIES COMPILE_OPTIONS "-O3;-mavx2")
   set_source_files_properties(census_x86_avx2.cpp PROPERTIES COMPILE_OPTIONS "-O3;-mavx2")
-  set_source_files_properties(census_x86_avx512.cpp PROPERTIES COMPILE_OPTIONS
+  set_source_files_properties(census_x86_avx512.cpp census_x86_avx512_select.cpp
+                              PROPERTIES COMPILE_OPTIONS
                               "-O3;-mavx2;-mavx512f;-mavx512bw;-mavx512vl;-mavx512bitalg")
 endif()

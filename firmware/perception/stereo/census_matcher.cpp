@@ -259,7 +259,11 @@ bool CensusMatcher::x86_costs(int y_img, int xa, int xb, int pa, int pb, const G
                 du);
   for (int x = pb + 1; x <= xb + r; ++x)
     std::memcpy(pc + static_cast<std::size_t>(x) * du, pc + static_cast<std::size_t>(pb) * du, du);
-  census_x86::window_sums_avx2(pc, xa, xb, r, d, h_out, v_sum_.data());
+  if (use_avx512_) {
+    census_x86::window_sums_avx512(pc, xa, xb, r, d, h_out, v_sum_.data());
+  } else {
+    census_x86::window_sums_avx2(pc, xa, xb, r, d, h_out, v_sum_.data());
+  }
   return true;
 #else
   (void)y_img, (void)xa, (void)xb, (void)pa, (void)pb, (void)left, (void)right, (void)h_out;
@@ -477,7 +481,11 @@ void CensusMatcher::select_row_x86(int x0, int x1, int xb, std::uint32_t tex_min
   sp.search_left_border = cfg_.search_left_border;
   sp.subpixel = cfg_.subpixel;
   census_x86::SelectCounts sc{st.pixels, st.textured, st.valid};
-  census_x86::select_row_avx2(v_sum_.data(), tex_sum_.data(), sp, right_best_.data(), orow, sc);
+  if (use_avx512_) {
+    census_x86::select_row_avx512(v_sum_.data(), tex_sum_.data(), sp, right_best_.data(), orow, sc);
+  } else {
+    census_x86::select_row_avx2(v_sum_.data(), tex_sum_.data(), sp, right_best_.data(), orow, sc);
+  }
   st.pixels = sc.pixels;
   st.textured = sc.textured;
   st.valid = sc.valid;

@@ -43,8 +43,9 @@ struct MatcherConfig {
   // x86-64: the AVX2 census and costs when the CPU has AVX2 (equal to the scalar ones);
   // false forces the scalar path (the tests compare the two). aarch64 always uses NEON.
   bool simd = true;
-  // ... and with it, the costs with AVX-512's byte popcount where the CPU has AVX512_BITALG
-  // (the same bytes; false: the AVX2 costs, for the tests).
+  // ... and with it, the costs with AVX-512's byte popcount, the window sums and the winner
+  // selection on AVX-512 vectors where the CPU has AVX512_BITALG (the same results; false: the
+  // AVX2 ones, for the tests).
   bool avx512 = true;
 };
 

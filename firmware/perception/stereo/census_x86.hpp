@@ -83,6 +83,16 @@ struct SelectCounts {
 void select_row_avx2(const std::uint16_t* cost, const std::uint32_t* tex_sum, const SelectParams& p,
                      std::uint32_t* right_best, float* orow, SelectCounts& st);
 
+// window_sums_avx2 and select_row_avx2 on 512-bit vectors with AVX-512BW masks for the tails
+// (census_x86_avx512_select.cpp): the same sums modulo 2^16, the same orow, counts and
+// right_best words. They read nothing past the cost rows (masked loads). Only on a CPU with
+// AVX512F, AVX512BW and AVX512VL.
+void window_sums_avx512(const std::uint8_t* pcost, int xa, int xb, int r, int d, std::uint16_t* h,
+                        std::uint16_t* v);
+void select_row_avx512(const std::uint16_t* cost, const std::uint32_t* tex_sum,
+                       const SelectParams& p, std::uint32_t* right_best, float* orow,
+                       SelectCounts& st);
+
 }  // namespace parallax::perception::census_x86
 
 #endif

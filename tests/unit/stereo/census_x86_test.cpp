@@ -8,7 +8,9 @@
 
 #include <algorithm>
 #include <bit>
+#include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <string>
@@ -230,6 +232,215 @@ TEST(CensusX86, MatcherEqualsScalarPath) {
   }
   // Comparing maps without matches proves nothing: most cases must have some.
   EXPECT_GT(cases_with_matches, cases * 3 / 4) << cases << " cases";
+}
+
+// The window sums' definition (census_x86.hpp): h_new = Σ_{o = −r..r} pcost[i + o · d],
+// v += h_new − h, h = h_new, modulo 2^16, for the flat entries of columns [xa, xb].
+void window_sums_reference(const std::uint8_t* pcost, int xa, int xb, int r, int d,
+                           std::uint16_t* h, std::uint16_t* v) {
+  for (std::size_t i = sz(xa) * sz(d); i < sz(xb + 1) * sz(d); ++i) {
+    unsigned sum = 0;
+    for (int o = -r; o <= r; ++o)
+      sum += pcost[static_cast<std::ptrdiff_t>(i) + static_cast<std::ptrdiff_t>(o) * d];
+    v[i] = static_cast<std::uint16_t>(v[i] + sum - h[i]);
+    h[i] = static_cast<std::uint16_t>(sum);
+  }
+}
+
+TEST(CensusX86, WindowSumsAvx512EqualAvx2AndTheDefinition) {
+  if (!have_avx512_bitalg()) GTEST_SKIP() << "this CPU has no AVX-512 BW/VL/BITALG";
+  Lcg rng{777};
+  const std::vector<int> ds{16, 17, 24, 31, 32, 33, 35, 48, 63, 64, 65, 97, 112, 127, 128};
+  struct Cols {
+    int xa, xb;
+  };
+  const std::vector<Cols> cols{{0, 0}, {0, 1}, {3, 3}, {1, 6}, {2, 40}, {5, 70}, {0, 13}};
+  constexpr int kGuard = 80;  // entries either side that must stay untouched
+  int cases = 0;
+  for (const int d : ds) {
+    for (int r = 0; r <= 5; ++r) {
+      for (const Cols& c : cols) {
+        SCOPED_TRACE(::testing::Message()
+                     << "d " << d << " r " << r << " columns " << c.xa << ".." << c.xb);
+        // pcost columns −5 .. xb + 5, costs 0..48 (48: the most a pixel cost can be).
+        std::vector<std::uint8_t> pcost(sz(c.xb + 11) * sz(d));
+        for (std::uint8_t& b : pcost)
+          b = static_cast<std::uint8_t>(rng.next() % 49U);
+        const std::uint8_t* p0 = pcost.data() + 5 * sz(d);
+        const std::size_t n = sz(c.xb + 1) * sz(d) + 2 * kGuard;
+        std::vector<std::uint16_t> h_init(n);
+        std::vector<std::uint16_t> v_init(n);
+        for (std::size_t i = 0; i < n; ++i) {
+          h_init[i] = static_cast<std::uint16_t>(rng.next() << 8U | rng.next());
+          v_init[i] = static_cast<std::uint16_t>(rng.next() << 8U | rng.next());
+        }
+        std::vector<std::uint16_t> h[3] = {h_init, h_init, h_init};
+        std::vector<std::uint16_t> v[3] = {v_init, v_init, v_init};
+        window_sums_reference(p0, c.xa, c.xb, r, d, h[0].data() + kGuard, v[0].data() + kGuard);
+        census_x86::window_sums_avx2(p0, c.xa, c.xb, r, d, h[1].data() + kGuard,
+                                     v[1].data() + kGuard);
+        census_x86::window_sums_avx512(p0, c.xa, c.xb, r, d, h[2].data() + kGuard,
+                                       v[2].data() + kGuard);
+        ASSERT_EQ(h[1], h[0]) << "AVX2";
+        ASSERT_EQ(v[1], v[0]) << "AVX2";
+        ASSERT_EQ(h[2], h[0]) << "AVX-512";
+        ASSERT_EQ(v[2], v[0]) << "AVX-512";
+        ++cases;
+      }
+    }
+  }
+  EXPECT_EQ(cases, 15 * 6 * 7);
+}
+
+// census_matcher.cpp's select_row on 16-bit costs, written out plainly: the definition both
+// SIMD selections must reproduce (winner, ties, checks and the float fit).
+void select_row_reference(const std::uint16_t* cost, const std::uint32_t* tex_sum,
+                          const census_x86::SelectParams& p, float* orow,
+                          census_x86::SelectCounts& st) {
+  const int d = p.d;
+  constexpr std::uint32_t kInf = 0xFFFFFFFFU;
+  for (int x = p.x0; x <= p.x1; ++x) {
+    float& o = orow[x - p.x0];
+    o = kNoDisparity;
+    ++st.pixels;
+    if (tex_sum[x] < p.tex_min) continue;
+    ++st.textured;
+    if (!p.search_left_border && x < d - 1) continue;
+    const std::uint16_t* t = cost + sz(x) * sz(d);
+    const int dmax = std::min(d - 1, x);
+    if (dmax < 1) continue;
+    int best = 0;
+    for (int k = 1; k <= dmax; ++k)
+      best = t[k] < t[best] ? k : best;
+    const std::uint32_t c1 = t[best];
+    std::uint32_t c2 = kInf;
+    for (int k = 0; k <= dmax; ++k) {
+      if (std::abs(k - best) > 1) c2 = std::min<std::uint32_t>(c2, t[k]);
+    }
+    if (c2 != kInf && static_cast<std::uint64_t>(c2) * sz(100 - p.uniqueness_percent) <
+                          static_cast<std::uint64_t>(c1) * 100U) {
+      continue;
+    }
+    if (p.lr_tolerance_px >= 0) {
+      const int xr = x - best;
+      int rd = 0;
+      for (int k = 1; k <= std::min(d - 1, p.xb - xr); ++k) {
+        rd = cost[sz(xr + k) * sz(d) + sz(k)] < cost[sz(xr + rd) * sz(d) + sz(rd)] ? k : rd;
+      }
+      if (std::abs(rd - best) > p.lr_tolerance_px) continue;
+    }
+    float disp = static_cast<float>(best);
+    if (p.subpixel && best > 0 && best < dmax) {
+      const auto cm = static_cast<float>(t[best - 1]);
+      const auto c0 = static_cast<float>(t[best]);
+      const auto cp = static_cast<float>(t[best + 1]);
+      const float rise = std::max(cm, cp) - c0;
+      if (rise > 0.0F) disp += 0.5F * (cm - cp) / rise;
+    }
+    o = disp;
+    ++st.valid;
+  }
+}
+
+// Aggregated costs like the matcher's: per column a V around a true disparity with noise, or
+// (one column in four) few levels with many ties; scale 1 (small sums) or up to the largest
+// 11 × 11 window sum (121 · 48).
+std::vector<std::uint16_t> random_cost_volume(Lcg& rng, int columns, int d, int scale) {
+  std::vector<std::uint16_t> cost(sz(columns) * sz(d) + 8);  // + 8: AVX2's last vector load
+  for (int x = 0; x < columns; ++x) {
+    const int truth = static_cast<int>(rng.next() % sz(d));
+    const bool ties = rng.next() % 4U == 0U;
+    const int base = static_cast<int>(rng.next() % 40U);
+    for (int k = 0; k < d; ++k) {
+      const int c = ties ? static_cast<int>(rng.next() % 4U)
+                         : base + 3 * std::abs(k - truth) + static_cast<int>(rng.next() % 8U);
+      cost[sz(x) * sz(d) + sz(k)] = static_cast<std::uint16_t>(std::min(c * scale, 121 * 48));
+    }
+  }
+  return cost;
+}
+
+TEST(CensusX86, SelectRowAvx512EqualsAvx2AndTheDefinition) {
+  if (!have_avx512_bitalg()) GTEST_SKIP() << "this CPU has no AVX-512 BW/VL/BITALG";
+  Lcg rng{4242};
+  const std::vector<int> ds{2,  3,  7,  8,  9,  15, 16,  17,  31,  32, 33,
+                            35, 48, 63, 64, 65, 97, 100, 112, 127, 128};
+  constexpr int kWidth = 300;
+  int cases = 0;
+  int valid = 0;
+  for (const int d : ds) {
+    for (const int scale : {1, 40}) {
+      const std::vector<std::uint16_t> cost = random_cost_volume(rng, kWidth, d, scale);
+      std::vector<std::uint32_t> tex(kWidth);
+      for (std::uint32_t& t : tex)
+        t = rng.next() % 100U;
+      struct Cols {
+        int x0, x1;
+      };
+      const std::vector<Cols> cols{{0, kWidth - 1}, {0, 0},         {1, 2},
+                                   {5, 37},         {d + 3, d + 3}, {kWidth - 9, kWidth - 1}};
+      for (const Cols& c : cols) {
+        for (const int lr : {-1, 0, 1, 3}) {
+          for (const int uniq : {0, 15, 33, 60, 99}) {
+            for (int flags = 0; flags < 4; ++flags) {
+              census_x86::SelectParams sp;
+              sp.d = d;
+              sp.x0 = c.x0;
+              sp.x1 = c.x1;
+              sp.xb = std::min(kWidth - 1, c.x1 + d - 1);
+              sp.tex_min = 20;
+              sp.uniqueness_percent = uniq;
+              sp.lr_tolerance_px = lr;
+              sp.subpixel = (flags & 1) != 0;
+              sp.search_left_border = (flags & 2) != 0;
+              SCOPED_TRACE(::testing::Message()
+                           << "d " << d << " scale " << scale << " columns " << c.x0 << ".." << c.x1
+                           << " lr " << lr << " uniqueness " << uniq << " subpixel " << sp.subpixel
+                           << " left border " << sp.search_left_border);
+              const std::size_t n = sz(c.x1 - c.x0 + 1);
+              std::vector<float> out[3];
+              census_x86::SelectCounts st[3];
+              std::vector<std::uint32_t> right_best[2];
+              for (int path = 0; path < 3; ++path) {
+                out[path].assign(n, -7.0F);
+                st[path] = census_x86::SelectCounts{3, 2, 1};  // the counts accumulate
+              }
+              for (int path = 1; path < 3; ++path)
+                right_best[path - 1].assign(kWidth + 128 + 8, 0xA5A5A5A5U);
+              select_row_reference(cost.data(), tex.data(), sp, out[0].data(), st[0]);
+              census_x86::select_row_avx2(cost.data(), tex.data(), sp, right_best[0].data(),
+                                          out[1].data(), st[1]);
+              census_x86::select_row_avx512(cost.data(), tex.data(), sp, right_best[1].data(),
+                                            out[2].data(), st[2]);
+              for (int path = 1; path < 3; ++path) {
+                SCOPED_TRACE(path == 1 ? "AVX2" : "AVX-512");
+                ASSERT_EQ(st[path].pixels, st[0].pixels);
+                ASSERT_EQ(st[path].textured, st[0].textured);
+                ASSERT_EQ(st[path].valid, st[0].valid);
+                for (std::size_t i = 0; i < n; ++i) {
+                  ASSERT_EQ(std::memcmp(&out[path][i], &out[0][i], sizeof(float)), 0)
+                      << "column " << c.x0 + static_cast<int>(i) << ": " << out[path][i]
+                      << " instead of " << out[0][i];
+                }
+              }
+              if (lr >= 0) {
+                const int xr_lo = std::max(0, c.x0 - (d - 1));
+                for (int xr = xr_lo; xr <= sp.xb; ++xr) {
+                  ASSERT_EQ(right_best[1][sz(xr - xr_lo)], right_best[0][sz(xr - xr_lo)])
+                      << "right winner of column " << xr;
+                }
+              }
+              ++cases;
+              valid += st[0].valid - 1;
+            }
+          }
+        }
+      }
+    }
+  }
+  EXPECT_EQ(cases, 21 * 2 * 6 * 4 * 5 * 4);
+  // Comparing rejections only proves little: many pixels must pass every check.
+  EXPECT_GT(valid, cases * 5);
 }
 
 #else
