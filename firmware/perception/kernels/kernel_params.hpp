@@ -36,16 +36,16 @@ struct Tensor8 {
 }
 
 struct ConvParams {
-  int kernel;
-  int stride;
-  int pad;
-  std::int32_t input_zero_point;
-  std::int32_t output_zero_point;  // of the requantised value, i.e. before the table
-  const std::int8_t* weights;      // [out_c][kernel][kernel][in_c]
-  const std::uint8_t* bias;        // int32 LE [out_c]
-  const std::uint8_t* multiplier;  // int32 LE [out_c]
-  const std::uint8_t* shift;       // uint8 [out_c]
-  const std::int8_t* table;        // 256 entries, or nullptr for none
+  int kernel = 0;
+  int stride = 0;
+  int pad = 0;
+  std::int32_t input_zero_point = 0;
+  std::int32_t output_zero_point = 0;        // of the requantised value, i.e. before the table
+  const std::int8_t* weights = nullptr;      // [out_c][kernel][kernel][in_c]
+  const std::uint8_t* bias = nullptr;        // int32 LE [out_c]
+  const std::uint8_t* multiplier = nullptr;  // int32 LE [out_c]
+  const std::uint8_t* shift = nullptr;       // uint8 [out_c]
+  const std::int8_t* table = nullptr;        // 256 entries, or nullptr for none
   // The layer's weights and constants as the optimised kernel of this CPU reads them, made
   // once at init by optimised::pack_conv (Engine::set_packed_weights), or nullptr: the
   // kernel then builds them in its scratch on every call. The other paths ignore it.

@@ -228,7 +228,7 @@ void lookup_channels(const std::int8_t* t, const std::int8_t* src, std::size_t p
   simd = use_neon();
 #endif
   if (simd && c <= kBufferBytes) {
-    alignas(64) std::array<std::int8_t, kBufferBytes> buffer;
+    alignas(64) std::array<std::int8_t, kBufferBytes> buffer{};
     const std::size_t step = kBufferBytes / c;  // pixels per pass, at least one
     for (std::size_t px = 0; px < pixels; px += step) {
       const std::size_t k = pixels - px < step ? pixels - px : step;
