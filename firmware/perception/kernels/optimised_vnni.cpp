@@ -15,7 +15,8 @@
 //   (capacities.hpp); the start value is computed in 64 bits and reduced modulo 2^32.
 // - Requantisation is quant.hpp's single 64-bit product and rounding; AVX-512 has the 64-bit
 //   arithmetic shift and 64-bit min/max, so it is written as the reference states it.
-// - The activation table is a byte permutation over its four 64-byte quarters.
+// - The activation table is a byte permutation over its four 64-byte quarters
+//   (vbmi::table_lookup, table_lookup_vbmi.cpp).
 #include "firmware/perception/kernels/simd_kernels.hpp"
 
 #if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__) && \
@@ -352,23 +353,6 @@ void run_pixels(const ConvScratch& s, const Source& src, int groups, int vectors
     tile_and_store<L, kPixels, 1, Direct>(s, src, groups, v, 0, pixels, cout, zp, dst);
 }
 
-// data[i] = table[data[i] + 128] for n bytes.
-void apply_table_run(const std::int8_t* table, std::int8_t* data, std::size_t n) {
-  const __m512i t0 = _mm512_loadu_si512(table);
-  const __m512i t1 = _mm512_loadu_si512(table + 64);
-  const __m512i t2 = _mm512_loadu_si512(table + 128);
-  const __m512i t3 = _mm512_loadu_si512(table + 192);
-  const __m512i flip = _mm512_set1_epi8(static_cast<char>(0x80));
-  for (std::size_t i = 0; i < n; i += 64) {
-    const std::size_t left = n - i;
-    const __mmask64 m = left >= 64 ? ~__mmask64{0} : (__mmask64{1} << left) - 1U;
-    const __m512i idx = _mm512_xor_si512(_mm512_maskz_loadu_epi8(m, data + i), flip);
-    const __m512i lo = _mm512_permutex2var_epi8(t0, idx, t1);  // bits 0..6 pick the byte
-    const __m512i hi = _mm512_permutex2var_epi8(t2, idx, t3);
-    _mm512_mask_storeu_epi8(data + i, m, _mm512_mask_blend_epi8(_mm512_movepi8_mask(idx), lo, hi));
-  }
-}
-
 template <int L>
 void conv2d_lanes(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scratch,
                   OutputRows rows) {
@@ -437,7 +421,7 @@ void conv2d_lanes(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scr
       } else {
         run_pixels<L, false>(s, src, groups, vectors, pixels, cout, zp, dst);
       }
-      if (p.table != nullptr) apply_table_run(p.table, dst, sz(pixels) * sz(cout));
+      if (p.table != nullptr) vbmi::table_lookup(p.table, dst, sz(pixels) * sz(cout), dst);
       ox += pixels;
     }
   }

@@ -8,8 +8,6 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
-#include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
@@ -25,6 +23,8 @@ namespace parallax::perception {
 namespace {
 
 using testing::head_crc;
+using testing::head_mismatches;
+using testing::read_file;
 using testing::SyntheticDetectorConfig;
 
 // Channel counts with and without a multiple of sixteen (the two vector widths).
@@ -38,11 +38,6 @@ const SyntheticDetectorConfig kOddWidths{.input_width = 64,
                                          .widths = {6, 10, 18, 22, 30},
                                          .backbone_depth = {1, 1, 2, 1},
                                          .seed = 13};
-
-std::vector<std::uint8_t> read_file(const std::string& p) {
-  std::ifstream f(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
-}
 
 // One engine on `m` with its arena, optionally packed (into misaligned storage) and split
 // over `parts` parts.
@@ -112,18 +107,7 @@ TEST(EnginePacked, CommittedDetectorGivesItsGoldenHeadBytes) {
   const Shape& in = m.tensor(m.input_tensor()).shape;
   Rig r(m, true);
   invoke_crc(r, input, in.width, in.height);
-  std::size_t off = 0;
-  std::size_t bad = 0;
-  for (std::size_t l = 0; l < r.engine.level_count(); ++l) {
-    const HeadLevel h = r.engine.head_level(l);
-    for (const TensorView* v : {&h.box, &h.cls}) {
-      ASSERT_LE(off + v->shape.elements(), heads.size());
-      for (std::size_t i = 0; i < v->shape.elements(); ++i)
-        bad += v->data[i] != static_cast<std::int8_t>(heads[off + i]) ? 1 : 0;
-      off += v->shape.elements();
-    }
-  }
-  EXPECT_EQ(bad, 0U);
+  EXPECT_EQ(head_mismatches(r.engine, heads), 0U);
   RecordProperty("packed_bytes", static_cast<int>(Engine::packed_weights_bytes(m)));
 }
 

@@ -8,8 +8,6 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
-#include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
@@ -26,6 +24,8 @@ namespace parallax::perception {
 namespace {
 
 using testing::head_crc;
+using testing::head_mismatches;
+using testing::read_file;
 using testing::SyntheticDetectorConfig;
 
 // Row counts that 3 (80, 40, 20, 10) or 2, 3 and 4 (5) do not divide.
@@ -34,11 +34,6 @@ const SyntheticDetectorConfig kOddRows{.input_width = 64,
                                        .widths = {6, 10, 18, 22, 30},
                                        .backbone_depth = {1, 2, 2, 1},
                                        .seed = 5};
-
-std::vector<std::uint8_t> read_file(const std::string& p) {
-  std::ifstream f(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
-}
 
 // One engine with `parts` parts (1: no pool), its arena and worker scratch.
 struct Split {
@@ -104,18 +99,7 @@ TEST(EngineParallel, CommittedDetectorGivesTheGoldenBytesAndDetectionsWithHelper
   for (const unsigned parts : {1U, 2U, 3U}) {
     Split s(m, parts, Engine::kMinSplitMacs);  // the firmware's rule
     const std::uint32_t crc = invoke_crc(s, input, in.width, in.height);
-    std::size_t off = 0;
-    std::size_t bad = 0;
-    for (std::size_t l = 0; l < s.engine.level_count(); ++l) {
-      const HeadLevel h = s.engine.head_level(l);
-      for (const TensorView* v : {&h.box, &h.cls}) {
-        ASSERT_LE(off + v->shape.elements(), heads.size());
-        for (std::size_t i = 0; i < v->shape.elements(); ++i)
-          bad += v->data[i] != static_cast<std::int8_t>(heads[off + i]) ? 1 : 0;
-        off += v->shape.elements();
-      }
-    }
-    EXPECT_EQ(bad, 0U) << parts << " parts";
+    EXPECT_EQ(head_mismatches(s.engine, heads), 0U) << parts << " parts";
     DetectionDecoder dec;
     ASSERT_TRUE(dec.configure(s.engine).ok());
     Detections d;
