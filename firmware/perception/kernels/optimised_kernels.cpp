@@ -52,6 +52,11 @@ bool use_avx2() {
 bool use_vnni() {
   return cpu_has_vnni() && !capped_below(Isa::kVnni);
 }
+// Whether conv2d_rows runs the VNNI kernel on p (and so whether pack_conv packs it): its patch
+// stores x − z_in + 128 of a padded tap as a byte, so z_in must be int8.
+bool vnni_conv(const ConvParams& p) {
+  return use_vnni() && p.input_zero_point >= -128 && p.input_zero_point <= 127;
+}
 #endif
 #if defined(PARALLAX_PERCEPTION_HAVE_NEON_TU)
 bool use_neon() {
@@ -115,9 +120,7 @@ void conv2d_rows(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scra
   // Never trust a short scratch: fall back rather than write past it.
   if (scratch.bytes >= conv_scratch_bytes(p.kernel, in.channels, out.channels)) {
 #if defined(PARALLAX_PERCEPTION_HAVE_AVX2_TU)
-    // The VNNI patch stores x − z_in + 128 of a padded tap as a byte: z_in must be int8.
-    if (use_vnni() && p.input_zero_point >= -128 && p.input_zero_point <= 127)
-      return simd::vnni::conv2d(p, in, out, scratch, rows);
+    if (vnni_conv(p)) return simd::vnni::conv2d(p, in, out, scratch, rows);
     if (use_avx2()) return simd::avx2::conv2d(p, in, out, scratch, rows);
 #elif defined(PARALLAX_PERCEPTION_HAVE_NEON_TU)
     if (use_neon()) return simd::neon::conv2d(p, in, out, scratch, rows);
@@ -128,9 +131,7 @@ void conv2d_rows(const ConvParams& p, ConstTensor8 in, Tensor8 out, Scratch scra
 
 std::size_t conv_packed_bytes(const ConvParams& p, int in_c, int out_c) {
 #if defined(PARALLAX_PERCEPTION_HAVE_AVX2_TU)
-  // The VNNI kernel's condition in conv2d_rows: only its layout is packed.
-  if (use_vnni() && p.input_zero_point >= -128 && p.input_zero_point <= 127)
-    return vnni_packed_bytes(p.kernel, in_c, out_c);
+  if (vnni_conv(p)) return vnni_packed_bytes(p.kernel, in_c, out_c);  // only its layout packs
 #else
   (void)p;
   (void)in_c;
@@ -228,7 +229,9 @@ void lookup_channels(const std::int8_t* t, const std::int8_t* src, std::size_t p
   simd = use_neon();
 #endif
   if (simd && c <= kBufferBytes) {
-    alignas(64) std::array<std::int8_t, kBufferBytes> buffer{};
+    // Not zeroed: each pass writes the k · c bytes it then reads.
+    // NOLINTNEXTLINE(cppcoreguidelines-pro-type-member-init)
+    alignas(64) std::array<std::int8_t, kBufferBytes> buffer;
     const std::size_t step = kBufferBytes / c;  // pixels per pass, at least one
     for (std::size_t px = 0; px < pixels; px += step) {
       const std::size_t k = pixels - px < step ? pixels - px : step;

@@ -69,6 +69,18 @@ std::uint32_t invoke_crc(Rig& r, std::span<const std::uint8_t> image, int w, int
   return head_crc(r.engine);
 }
 
+// kMixedWidths loaded, with its test image.
+struct Mixed {
+  std::vector<std::uint8_t> file = testing::build_synthetic_detector(kMixedWidths);
+  std::vector<std::uint8_t> image =
+      testing::synthetic_image(kMixedWidths.input_width, kMixedWidths.input_height, 17);
+  Model model;
+  bool loaded = model.load(file).ok();
+  std::uint32_t crc(Rig& r) const {
+    return invoke_crc(r, image, kMixedWidths.input_width, kMixedWidths.input_height);
+  }
+};
+
 #define PARALLAX_SKIP_WITHOUT_PACKING(model)                                               \
   if (Engine::packed_weights_bytes(model) == 0)                                            \
   GTEST_SKIP() << "this CPU's optimised convolutions pack nothing (no AVX-512 VNNI): the " \
@@ -113,50 +125,42 @@ TEST(EnginePacked, CommittedDetectorGivesItsGoldenHeadBytes) {
 
 // Without this the two paths could agree because the kernels ignored the packed bytes.
 TEST(EnginePacked, TheKernelsReadThePackedBytes) {
-  const std::vector<std::uint8_t> file = testing::build_synthetic_detector(kMixedWidths);
-  const std::vector<std::uint8_t> image =
-      testing::synthetic_image(kMixedWidths.input_width, kMixedWidths.input_height, 17);
-  Model m;
-  ASSERT_TRUE(m.load(file).ok());
+  const Mixed mixed;
+  const Model& m = mixed.model;
+  ASSERT_TRUE(mixed.loaded);
   PARALLAX_SKIP_WITHOUT_PACKING(m);
   Rig r(m, true);
-  const std::uint32_t good =
-      invoke_crc(r, image, kMixedWidths.input_width, kMixedWidths.input_height);
+  const std::uint32_t good = mixed.crc(r);
   for (std::size_t i = 5; i < r.packed.size(); i += 7)
     r.packed[i] = static_cast<std::uint8_t>(r.packed[i] ^ 0x11U);
-  EXPECT_NE(invoke_crc(r, image, kMixedWidths.input_width, kMixedWidths.input_height), good);
+  EXPECT_NE(mixed.crc(r), good);
 }
 
 TEST(EnginePacked, APackedInvokeAllocatesNothing) {
   ASSERT_TRUE(core::heap_monitor_active());
-  const std::vector<std::uint8_t> file = testing::build_synthetic_detector(kMixedWidths);
-  const std::vector<std::uint8_t> image =
-      testing::synthetic_image(kMixedWidths.input_width, kMixedWidths.input_height, 17);
-  Model m;
-  ASSERT_TRUE(m.load(file).ok());
+  const Mixed mixed;
+  const Model& m = mixed.model;
+  ASSERT_TRUE(mixed.loaded);
   Rig r(m, true);
-  invoke_crc(r, image, kMixedWidths.input_width, kMixedWidths.input_height);
+  mixed.crc(r);
   core::HeapRegion region;
-  invoke_crc(r, image, kMixedWidths.input_width, kMixedWidths.input_height);
+  mixed.crc(r);
   EXPECT_EQ(region.allocations(), 0U);
 }
 
 TEST(EnginePacked, AShortStorageIsRefusedAndTheEnginePacksPerCall) {
-  const std::vector<std::uint8_t> file = testing::build_synthetic_detector(kMixedWidths);
-  const std::vector<std::uint8_t> image =
-      testing::synthetic_image(kMixedWidths.input_width, kMixedWidths.input_height, 17);
-  Model m;
-  ASSERT_TRUE(m.load(file).ok());
+  const Mixed mixed;
+  const Model& m = mixed.model;
+  ASSERT_TRUE(mixed.loaded);
   Engine before_init;
   EXPECT_EQ(before_init.set_packed_weights({}).code, StatusCode::kNotReady);
   PARALLAX_SKIP_WITHOUT_PACKING(m);
   Rig per_call(m, false);
-  const std::uint32_t want =
-      invoke_crc(per_call, image, kMixedWidths.input_width, kMixedWidths.input_height);
+  const std::uint32_t want = mixed.crc(per_call);
   Rig r(m, false);
   std::vector<std::uint8_t> storage(Engine::packed_weights_bytes(m) - 1, 0xFF);
   EXPECT_EQ(r.engine.set_packed_weights(storage).code, StatusCode::kArenaTooSmall);
-  EXPECT_EQ(invoke_crc(r, image, kMixedWidths.input_width, kMixedWidths.input_height), want);
+  EXPECT_EQ(mixed.crc(r), want);
 }
 
 }  // namespace
