@@ -46,7 +46,7 @@ class ModelStore {
   std::array<std::uint8_t, kMaxDetectorFileBytes> detector_file_{};
   std::size_t detector_size_ = 0;
   perception::Model detector_{};
-  std::array<std::uint8_t, control::kPolicyFileBytes + 1> policy_buffer_{};
+  std::array<std::uint8_t, control::kPolicyMaxFileBytes + 1> policy_buffer_{};
   control::Policy policy_{};
   perception::StereoCalibration calibration_{};
 };

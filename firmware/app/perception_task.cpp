@@ -24,6 +24,9 @@ void publish_people(const mapping::LocalMap* map, channels::Decision& d) {
   d.people_tracked = map != nullptr && map->config().track_people;
   d.people_kept = 0;
   if (!d.people_tracked) return;
+  const mapping::TrackerCounters& c = map->tracker().counters();
+  d.people_refused = {c.nonfinite_depth, c.depth_out_of_range + c.bad_column,
+                      c.detections_dropped + c.births_dropped, c.jumps_refused};
   for (const mapping::Track& t : map->tracker().tracks()) {
     if (d.people_kept >= d.people.size()) break;
     d.people[d.people_kept++] = {t.id,
@@ -78,14 +81,16 @@ PerceptionTask::InitError PerceptionTask::init(const perception::Model& model,
     }
   }
   if (!policy.loaded()) return init_error("policy not loaded");
-  const std::uint32_t flags = control::policy_flags(cfg_.use_memory, cfg_.use_shield, cfg_.use_grid,
-                                                    cfg_.use_subgoal, cfg_.map.track_people);
+  const std::uint32_t flags =
+      control::policy_flags(cfg_.use_memory, cfg_.use_shield, cfg_.use_grid, cfg_.use_subgoal,
+                            cfg_.map.track_people, cfg_.use_motion);
   if (!control::policy_flags_consistent(flags)) {
     return init_error(
-        "state source: sector memory %s, occupancy grid %s, subgoal %s, people %s "
-        "contradict each other (one sector source; a subgoal or tracked people need the grid)",
+        "state source: memory %s, grid %s, subgoal %s, people %s, motion %s contradict each "
+        "other (one sector source; subgoal, people need the grid; motion needs people)",
         cfg_.use_memory ? "on" : "off", cfg_.use_grid ? "on" : "off",
-        cfg_.use_subgoal ? "on" : "off", cfg_.map.track_people ? "on" : "off");
+        cfg_.use_subgoal ? "on" : "off", cfg_.map.track_people ? "on" : "off",
+        cfg_.use_motion ? "on" : "off");
   }
   if (const control::PolicyStatus s = policy.check_compatible(cfg_.state, cfg_.actions, flags);
       s != control::PolicyStatus::kOk) {
@@ -313,7 +318,9 @@ control::PolicyState PerceptionTask::policy_state(const hal::StereoFrameInfo& in
     target_x_m_ = v.target_x_m;
     target_y_m_ = v.target_y_m;
     goal = control::goal_relative(pose, target_x_m_, target_y_m_);
-    return control::build_state(mapping::sector_distances(v), goal, cfg_.state);
+    control::PolicyState s = control::build_state(mapping::sector_distances(v), goal, cfg_.state);
+    if (cfg_.use_motion) control::set_closing_speeds(s, mapping::sector_closing(v));
+    return s;
   }
   control::SectorDistances sectors = pipeline_.sectors(cfg_.state);
   if (cfg_.use_memory) memory_.update(sectors, pose, t_capture_s);
@@ -384,6 +391,7 @@ void PerceptionTask::publish(const hal::StereoFrameInfo& info, const control::Po
   d.v_m_s = c.vel.v_m_s;
   d.w_rad_s = c.vel.omega_rad_s;
   d.state = state;
+  d.state_size = static_cast<std::uint8_t>(policy_->meta().inputs());
   d.q = c.q;
   d.action = static_cast<std::uint8_t>(c.action);
   d.allowed_mask = c.allowed_mask;

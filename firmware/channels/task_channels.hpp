@@ -45,16 +45,29 @@ struct PersonSummary {
   bool confirmed = false;
 };
 
+// What the person tracker refused since the mission began, per reason (mapping::
+// TrackerCounters): a detection with a NaN or infinite depth, one outside the tracker's depth
+// range or image columns, a detection or a new track with no room left (at capacity), and a
+// pairing farther than a person can walk in the time. Cumulative, so a line that is dropped
+// loses no count; the line where one grows is the frame it happened.
+struct PeopleRefusals {
+  std::uint32_t nonfinite_depth = 0;
+  std::uint32_t out_of_range = 0;
+  std::uint32_t at_capacity = 0;
+  std::uint32_t jumps = 0;
+};
+
 // One output of the perception/decision task.
 struct Decision {
-  std::uint64_t sequence = 0;        // 1, 2, ... (0 = none yet)
-  std::uint64_t frame_counter = 0;   // camera frame it was made from
-  hal::TimeNs t_capture_ns = 0;      // that frame's capture time (HAL clock)
-  hal::TimeNs t_decided_ns = 0;      // when the policy finished
-  double v_m_s = 0.0;                // commanded forward speed (before the supervisor's scale)
-  double w_rad_s = 0.0;              // commanded yaw rate
-  control::PolicyState state{};      // the 7 policy inputs
-  control::QValues q{};              // the 5 Q-values
+  std::uint64_t sequence = 0;       // 1, 2, ... (0 = none yet)
+  std::uint64_t frame_counter = 0;  // camera frame it was made from
+  hal::TimeNs t_capture_ns = 0;     // that frame's capture time (HAL clock)
+  hal::TimeNs t_decided_ns = 0;     // when the policy finished
+  double v_m_s = 0.0;               // commanded forward speed (before the supervisor's scale)
+  double w_rad_s = 0.0;             // commanded yaw rate
+  control::PolicyState state{};     // the policy inputs: the first state_size are used
+  std::uint8_t state_size = control::kStateSize;  // 7, or 12 with the motion state
+  control::QValues q{};                           // the 5 Q-values
   std::uint8_t action = 0;           // argmax (over the shield's allowed actions when on)
   std::uint8_t allowed_mask = 0x1F;  // action shield: bit a = action a allowed (all: no shield)
   bool shield_fallback = false;      // the shield allowed no action; its fallback was taken
@@ -80,6 +93,7 @@ struct Decision {
   bool people_tracked = false;
   std::uint8_t people_kept = 0;  // those in `people`
   std::array<PersonSummary, kDecisionPeople> people{};
+  PeopleRefusals people_refused{};
 };
 
 // Control's odometry, for the state builder, and the goal control is driving to: perception

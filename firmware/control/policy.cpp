@@ -85,6 +85,32 @@ bool read_matrix(Reader& rd, M& m) {
   return finite;
 }
 
+// The motion columns a file of n inputs (7 or 12) holds: 0 or 5.
+Eigen::Index motion_columns(std::size_t n) {
+  return n > kStateSize ? static_cast<Eigen::Index>(n - kStateSize) : 0;
+}
+
+// W1 row by row over the n inputs: the paper's seven columns, then the motion columns.
+void write_w1(Writer& w, const PolicyWeights& pw, std::size_t n) {
+  for (Eigen::Index r = 0; r < pw.w1.rows(); ++r) {
+    for (Eigen::Index c = 0; c < pw.w1.cols(); ++c)
+      w.f32(pw.w1(r, c));
+    for (Eigen::Index c = 0; c < motion_columns(n); ++c)
+      w.f32(pw.w1_motion(r, c));
+  }
+}
+
+bool read_w1(Reader& rd, PolicyWeights& pw, std::size_t n) {
+  bool finite = true;
+  for (Eigen::Index r = 0; r < pw.w1.rows(); ++r) {
+    for (Eigen::Index c = 0; c < pw.w1.cols(); ++c)
+      finite = std::isfinite(pw.w1(r, c) = rd.f32()) && finite;
+    for (Eigen::Index c = 0; c < motion_columns(n); ++c)
+      finite = std::isfinite(pw.w1_motion(r, c) = rd.f32()) && finite;
+  }
+  return finite;
+}
+
 bool close_rel(float a, double b) {
   return std::fabs(static_cast<double>(a) - b) <= 1e-6 * std::max(1.0, std::fabs(b));
 }
@@ -103,9 +129,10 @@ const char* to_string(PolicyStatus s) {
       return "unsupported policy format version (this firmware reads version 2; a version-1 "
              "file does not record its state source: re-export it with parallax-dqn)";
     case PolicyStatus::kBadHeaderSize:
-      return "policy header size is not 124 bytes";
+      return "policy header size does not match its input count (124 bytes for 7 inputs, 164 "
+             "for 12)";
     case PolicyStatus::kShapeMismatch:
-      return "network shape is not 7-32-32-5";
+      return "network shape is not 7-32-32-5, or 12-32-32-5 with the motion flag (bit 5)";
     case PolicyStatus::kBadWeightCount:
       return "weight count does not match the shape";
     case PolicyStatus::kSizeMismatch:
@@ -124,10 +151,11 @@ const char* to_string(PolicyStatus s) {
       return "policy header has unknown flag bits (written by a newer tool)";
     case PolicyStatus::kInconsistentFlags:
       return "policy header flags contradict each other (sector memory and occupancy grid "
-             "together, or a subgoal without the grid)";
+             "together, a subgoal or people without the grid, or the motion state without "
+             "people)";
     case PolicyStatus::kStateSourceMismatch:
-      return "policy was trained with another state source (sector memory, occupancy grid or "
-             "subgoal on/off differs)";
+      return "policy was trained with another state source (sector memory, occupancy grid, "
+             "subgoal or motion state on/off differs)";
     case PolicyStatus::kShieldMismatch:
       return "policy was trained with another action shield setting (shield on/off differs)";
     case PolicyStatus::kBufferTooSmall:
@@ -147,7 +175,8 @@ bool policy_flags_consistent(std::uint32_t flags) {
   const bool grid = (flags & kPolicyFlagOccupancyGrid) != 0;
   const bool subgoal = (flags & kPolicyFlagSubgoal) != 0;
   const bool people = (flags & kPolicyFlagPeople) != 0;
-  return !(memory && grid) && (!subgoal || grid) && (!people || grid);
+  const bool motion = (flags & kPolicyFlagMotion) != 0;
+  return !(memory && grid) && (!subgoal || grid) && (!people || grid) && (!motion || people);
 }
 
 PolicyMeta make_policy_meta(const StateConfig& s, const ActionConfig& a, std::uint32_t flags) {
@@ -166,12 +195,13 @@ PolicyMeta make_policy_meta(const StateConfig& s, const ActionConfig& a, std::ui
 
 std::size_t serialize_policy(const PolicyWeights& w, const PolicyMeta& m,
                              std::span<std::uint8_t> out) {
-  if (out.size() < kPolicyFileBytes) return 0;
+  const std::size_t n = m.inputs();
+  if (out.size() < policy_file_bytes(n)) return 0;
   Writer wr(out);
   wr.bytes(kMagic);
   wr.u16(kPolicyFormatVersion);
-  wr.u16(static_cast<std::uint16_t>(kPolicyHeaderBytes));
-  wr.u16(static_cast<std::uint16_t>(kStateSize));
+  wr.u16(static_cast<std::uint16_t>(policy_header_bytes(n)));
+  wr.u16(static_cast<std::uint16_t>(n));
   wr.u16(static_cast<std::uint16_t>(kHidden1));
   wr.u16(static_cast<std::uint16_t>(kHidden2));
   wr.u16(static_cast<std::uint16_t>(kActions));
@@ -179,17 +209,17 @@ std::size_t serialize_policy(const PolicyWeights& w, const PolicyMeta& m,
   wr.f32(m.min_range_m);
   wr.f32(m.max_range_m);
   wr.f32(m.goal_range_m);
-  for (const float v : m.input_offset)
-    wr.f32(v);
-  for (const float v : m.input_scale)
-    wr.f32(v);
+  for (std::size_t i = 0; i < n; ++i)
+    wr.f32(m.input_offset[i]);
+  for (std::size_t i = 0; i < n; ++i)
+    wr.f32(m.input_scale[i]);
   for (const float v : m.angular_rad_s)
     wr.f32(v);
   wr.f32(m.v_base_m_s);
   wr.f32(m.min_speed_fraction);
   wr.f32(m.decision_period_s);
-  wr.u32(static_cast<std::uint32_t>(kPolicyWeightCount));
-  write_matrix(wr, w.w1);
+  wr.u32(static_cast<std::uint32_t>(policy_weight_count(n)));
+  write_w1(wr, w, n);
   write_matrix(wr, w.b1);
   write_matrix(wr, w.w2);
   write_matrix(wr, w.b2);
@@ -207,19 +237,26 @@ PolicyStatus Policy::load(std::span<const std::uint8_t> bytes) {
   Reader rd(bytes);
   rd.seek(4);
   if (rd.u16() != kPolicyFormatVersion) return PolicyStatus::kUnsupportedVersion;
-  if (rd.u16() != kPolicyHeaderBytes) return PolicyStatus::kBadHeaderSize;
+  const std::uint16_t header_bytes = rd.u16();
   const std::uint16_t n_in = rd.u16();
   const std::uint16_t n_h1 = rd.u16();
   const std::uint16_t n_h2 = rd.u16();
   const std::uint16_t n_out = rd.u16();
-  if (n_in != kStateSize || n_h1 != kHidden1 || n_h2 != kHidden2 || n_out != kActions)
+  // The sizes follow from the input count (7, or 12 for the motion state); the flags are
+  // read once the CRC has vouched for them, and must agree with it.
+  const std::size_t n = n_in;
+  if ((n != kStateSize && n != kMotionStateSize) || n_h1 != kHidden1 || n_h2 != kHidden2 ||
+      n_out != kActions)
     return PolicyStatus::kShapeMismatch;
-  rd.seek(120);
-  if (rd.u32() != kPolicyWeightCount) return PolicyStatus::kBadWeightCount;
-  if (bytes.size() != kPolicyFileBytes) return PolicyStatus::kSizeMismatch;
+  if (header_bytes != policy_header_bytes(n)) return PolicyStatus::kBadHeaderSize;
+  if (bytes.size() < policy_header_bytes(n)) return PolicyStatus::kTooShort;
+  rd.seek(policy_header_bytes(n) - 4);
+  if (rd.u32() != policy_weight_count(n)) return PolicyStatus::kBadWeightCount;
+  const std::size_t file_bytes = policy_file_bytes(n);
+  if (bytes.size() != file_bytes) return PolicyStatus::kSizeMismatch;
   Reader crc_rd(bytes);
-  crc_rd.seek(kPolicyFileBytes - 4);
-  if (crc_rd.u32() != core::crc32_ieee(bytes.first(kPolicyFileBytes - 4)))
+  crc_rd.seek(file_bytes - 4);
+  if (crc_rd.u32() != core::crc32_ieee(bytes.first(file_bytes - 4)))
     return PolicyStatus::kCrcMismatch;
 
   PolicyMeta m;
@@ -227,16 +264,18 @@ PolicyStatus Policy::load(std::span<const std::uint8_t> bytes) {
   m.flags = rd.u32();
   if ((m.flags & ~kPolicyKnownFlags) != 0) return PolicyStatus::kUnknownFlags;
   if (!policy_flags_consistent(m.flags)) return PolicyStatus::kInconsistentFlags;
+  if (m.inputs() != n) return PolicyStatus::kShapeMismatch;  // motion flag ⇔ 12 inputs
   m.min_range_m = rd.f32();
   m.max_range_m = rd.f32();
   m.goal_range_m = rd.f32();
   bool finite =
       std::isfinite(m.min_range_m) && std::isfinite(m.max_range_m) && std::isfinite(m.goal_range_m);
   bool scales_ok = true;
-  for (float& v : m.input_offset)
-    finite = finite && std::isfinite(v = rd.f32());
-  for (float& v : m.input_scale) {
-    v = rd.f32();
+  for (std::size_t i = 0; i < n; ++i)
+    finite = finite && std::isfinite(m.input_offset[i] = rd.f32());
+  for (std::size_t i = 0; i < n; ++i) {
+    const float v = rd.f32();
+    m.input_scale[i] = v;
     finite = finite && std::isfinite(v);
     scales_ok = scales_ok && v != 0.0F;
   }
@@ -247,9 +286,9 @@ PolicyStatus Policy::load(std::span<const std::uint8_t> bytes) {
   m.decision_period_s = rd.f32();
   finite = finite && std::isfinite(m.v_base_m_s) && std::isfinite(m.min_speed_fraction) &&
            std::isfinite(m.decision_period_s);
-  rd.seek(kPolicyHeaderBytes);
+  rd.seek(policy_header_bytes(n));
   PolicyWeights w;
-  finite = read_matrix(rd, w.w1) && finite;
+  finite = read_w1(rd, w, n) && finite;
   finite = read_matrix(rd, w.b1) && finite;
   finite = read_matrix(rd, w.w2) && finite;
   finite = read_matrix(rd, w.b2) && finite;
@@ -265,11 +304,11 @@ PolicyStatus Policy::load(std::span<const std::uint8_t> bytes) {
 
 PolicyStatus Policy::load_file(const char* path, std::span<std::uint8_t> buffer) {
   loaded_ = false;
-  if (buffer.size() < kPolicyFileBytes + 1) return PolicyStatus::kBufferTooSmall;
+  if (buffer.size() < kPolicyMaxFileBytes + 1) return PolicyStatus::kBufferTooSmall;
   std::FILE* f = std::fopen(path, "rb");
   if (f == nullptr) return PolicyStatus::kFileOpenFailed;
   // One byte more than a valid file, so a longer file is seen as a size mismatch.
-  const std::size_t n = std::fread(buffer.data(), 1, kPolicyFileBytes + 1, f);
+  const std::size_t n = std::fread(buffer.data(), 1, kPolicyMaxFileBytes + 1, f);
   const bool err = std::ferror(f) != 0;
   std::fclose(f);
   if (err) return PolicyStatus::kFileReadFailed;
@@ -297,7 +336,7 @@ PolicyStatus Policy::check_compatible(const StateConfig& s, const ActionConfig& 
   const PolicyStatus st = check_compatible(s, a);
   if (st != PolicyStatus::kOk) return st;
   constexpr std::uint32_t kStateSource =
-      kPolicyFlagSectorMemory | kPolicyFlagOccupancyGrid | kPolicyFlagSubgoal;
+      kPolicyFlagSectorMemory | kPolicyFlagOccupancyGrid | kPolicyFlagSubgoal | kPolicyFlagMotion;
   if (((meta_.flags ^ flags) & kStateSource) != 0) return PolicyStatus::kStateSourceMismatch;
   if (((meta_.flags ^ flags) & kPolicyFlagActionShield) != 0) return PolicyStatus::kShieldMismatch;
   return PolicyStatus::kOk;
@@ -310,7 +349,17 @@ QValues Policy::q_values(const PolicyState& state) const {
   for (std::size_t i = 0; i < kStateSize; ++i)
     x(static_cast<Eigen::Index>(i)) = (state[i] - meta_.input_offset[i]) * meta_.input_scale[i];
   // lazyProduct: coefficient-wise fixed-size kernels (no GEMV dispatch, no temporaries).
-  const Eigen::Matrix<float, kHidden1, 1> h1 = (w_.w1.lazyProduct(x) + w_.b1).cwiseMax(0.0F);
+  Eigen::Matrix<float, kHidden1, 1> h1;
+  if (meta_.uses_motion()) {
+    Eigen::Matrix<float, kSectors, 1> xm;
+    for (std::size_t i = 0; i < kSectors; ++i) {
+      const std::size_t k = kStateSize + i;
+      xm(static_cast<Eigen::Index>(i)) = (state[k] - meta_.input_offset[k]) * meta_.input_scale[k];
+    }
+    h1 = (w_.w1.lazyProduct(x) + w_.w1_motion.lazyProduct(xm) + w_.b1).cwiseMax(0.0F);
+  } else {
+    h1 = (w_.w1.lazyProduct(x) + w_.b1).cwiseMax(0.0F);
+  }
   const Eigen::Matrix<float, kHidden2, 1> h2 = (w_.w2.lazyProduct(h1) + w_.b2).cwiseMax(0.0F);
   const Eigen::Matrix<float, kActions, 1> out = w_.w3.lazyProduct(h2) + w_.b3;
   for (std::size_t i = 0; i < kActions; ++i)

@@ -1,12 +1,15 @@
-// The frozen DQN policy: a 7 → 32 → 32 → 5 ReLU MLP (paper §2.2) run with fixed-size Eigen
-// (no heap, no exceptions), and its versioned file format (.pxpl).
+// The frozen DQN policy: a 7 → 32 → 32 → 5 ReLU MLP (paper §2.2), or 12 → 32 → 32 → 5 on
+// the motion state (state_builder.hpp), run with fixed-size Eigen (no heap, no exceptions),
+// and its versioned file format (.pxpl).
 //
-// File format, version 2, all fields little-endian, total kPolicyFileBytes = 6036 bytes:
+// File format, version 2, all fields little-endian; n = inputs (7, or 12 with flag bit 5),
+// header_bytes = 68 + 8·n (124 or 164), total = header_bytes + 4·weight count + 4 bytes
+// (kPolicyFileBytes = 6036 for n = 7, 6716 for n = 12):
 //   off  size  field
 //     0     4  magic "PXPL"
 //     4     2  u16 version = 2
-//     6     2  u16 header_bytes = 124 (offset of the weights)
-//     8     8  u16 inputs = 7, hidden1 = 32, hidden2 = 32, outputs = 5
+//     6     2  u16 header_bytes (offset of the weights)
+//     8     8  u16 inputs = n, hidden1 = 32, hidden2 = 32, outputs = 5
 //    16     4  u32 flags: bit 0 kPolicyFlagSectorMemory = the state's 5 sectors were the
 //              SectorMemory's virtual sectors (sector_memory.hpp, default config), not the
 //              camera's; bit 1 kPolicyFlagActionShield = the actions were masked by
@@ -18,19 +21,21 @@
 //              bit 2); bit 4 kPolicyFlagPeople = people were tracked (walking people
 //              out of the grid, into the sectors from their tracks, and the shield tested
 //              where they would be: mapping::LocalMapConfig::track_people; needs bit 2);
+//              bit 5 kPolicyFlagMotion = the motion state: 5 more inputs, the tracked
+//              people's closing speed per sector (needs bit 4, and n = 12; n = 7 without);
 //              other bits must be 0 (a file with unknown flags, or bits 0 and 2 together,
-//              or bit 3 or 4 without bit 2, is refused)
+//              or bit 3 or 4 without bit 2, or bit 5 without bit 4, is refused)
 //    20    12  f32 state min_range_m, max_range_m, goal_range_m (StateConfig it was trained on)
-//    32    28  f32 input_offset[7]   network input x' = (state − offset) · scale
-//    60    28  f32 input_scale[7]
-//    88    20  f32 action angular_rad_s[5] (ActionConfig it was trained with)
-//   108    12  f32 v_base_m_s, min_speed_fraction, decision_period_s
-//   120     4  u32 weight count = 1477
-//   124  5908  f32 W1[32][7] b1[32] W2[32][32] b2[32] W3[5][32] b3[5]  (row-major [out][in],
+//    32    4n  f32 input_offset[n]   network input x' = (state − offset) · scale
+//  32+4n   4n  f32 input_scale[n]
+//  32+8n   20  f32 action angular_rad_s[5] (ActionConfig it was trained with)
+//  52+8n   12  f32 v_base_m_s, min_speed_fraction, decision_period_s
+//  64+8n    4  u32 weight count = 32·n + 1253 (1477 for n = 7)
+//  68+8n       f32 W1[32][n] b1[32] W2[32][32] b2[32] W3[5][32] b3[5]  (row-major [out][in],
 //              PyTorch nn.Linear layout)
-//  6032     4  u32 CRC-32/ISO-HDLC of bytes [0, 6032)  (parallax::core::crc32_ieee)
-// Version 1 (same layout, flags always 0) did not record the state source and is refused
-// (kUnsupportedVersion): the consumer could not know which state the policy expects.
+//   end−4   4  u32 CRC-32/ISO-HDLC of every byte before it (parallax::core::crc32_ieee)
+// Version 1 (the seven-input layout, flags always 0) did not record the state source and is
+// refused (kUnsupportedVersion): the consumer could not know which state the policy expects.
 // A dueling network is exported folded into this plain form (its head is linear in the
 // last hidden layer: Q = V + A − mean(A)), so the firmware needs one network shape only.
 #pragma once
@@ -55,14 +60,30 @@ inline constexpr std::uint32_t kPolicyFlagActionShield = 1U << 1U;
 inline constexpr std::uint32_t kPolicyFlagOccupancyGrid = 1U << 2U;
 inline constexpr std::uint32_t kPolicyFlagSubgoal = 1U << 3U;
 inline constexpr std::uint32_t kPolicyFlagPeople = 1U << 4U;
+inline constexpr std::uint32_t kPolicyFlagMotion = 1U << 5U;
 inline constexpr std::uint32_t kPolicyKnownFlags =
     kPolicyFlagSectorMemory | kPolicyFlagActionShield | kPolicyFlagOccupancyGrid |
-    kPolicyFlagSubgoal | kPolicyFlagPeople;
-inline constexpr std::size_t kPolicyHeaderBytes = 124;
-inline constexpr std::size_t kPolicyWeightCount = kHidden1 * kStateSize + kHidden1 +
-                                                  kHidden2 * kHidden1 + kHidden2 +
-                                                  kActions * kHidden2 + kActions;
-inline constexpr std::size_t kPolicyFileBytes = kPolicyHeaderBytes + 4 * kPolicyWeightCount + 4;
+    kPolicyFlagSubgoal | kPolicyFlagPeople | kPolicyFlagMotion;
+
+// The network's input count for a file's flags: the motion state's 12, else the paper's 7.
+constexpr std::size_t policy_inputs(std::uint32_t flags) {
+  return (flags & kPolicyFlagMotion) != 0 ? kMotionStateSize : kStateSize;
+}
+constexpr std::size_t policy_header_bytes(std::size_t inputs) {
+  return 68 + 8 * inputs;
+}
+constexpr std::size_t policy_weight_count(std::size_t inputs) {
+  return kHidden1 * inputs + kHidden1 + kHidden2 * kHidden1 + kHidden2 + kActions * kHidden2 +
+         kActions;
+}
+constexpr std::size_t policy_file_bytes(std::size_t inputs) {
+  return policy_header_bytes(inputs) + 4 * policy_weight_count(inputs) + 4;
+}
+// The seven-input file's sizes (the paper's state), and the largest file (buffers).
+inline constexpr std::size_t kPolicyHeaderBytes = policy_header_bytes(kStateSize);
+inline constexpr std::size_t kPolicyWeightCount = policy_weight_count(kStateSize);
+inline constexpr std::size_t kPolicyFileBytes = policy_file_bytes(kStateSize);
+inline constexpr std::size_t kPolicyMaxFileBytes = policy_file_bytes(kMotionStateSize);
 
 enum class PolicyStatus : std::uint8_t {
   kOk,
@@ -95,8 +116,9 @@ struct PolicyMeta {
   float min_range_m = 0.2F;
   float max_range_m = 5.0F;
   float goal_range_m = 10.0F;
-  std::array<float, kStateSize> input_offset{};
-  std::array<float, kStateSize> input_scale{1, 1, 1, 1, 1, 1, 1};
+  // The first inputs() values are the file's; the rest are unused.
+  std::array<float, kMotionStateSize> input_offset{};
+  std::array<float, kMotionStateSize> input_scale{1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1};
   std::array<float, kActions> angular_rad_s{1.5F, 0.75F, 0.0F, -0.75F, -1.5F};
   float v_base_m_s = 0.5F;
   float min_speed_fraction = 0.2F;
@@ -107,19 +129,22 @@ struct PolicyMeta {
   [[nodiscard]] bool uses_occupancy_grid() const { return (flags & kPolicyFlagOccupancyGrid) != 0; }
   [[nodiscard]] bool uses_subgoal() const { return (flags & kPolicyFlagSubgoal) != 0; }
   [[nodiscard]] bool tracks_people() const { return (flags & kPolicyFlagPeople) != 0; }
+  [[nodiscard]] bool uses_motion() const { return (flags & kPolicyFlagMotion) != 0; }
+  [[nodiscard]] std::size_t inputs() const { return policy_inputs(flags); }
 };
 
 // True unless the bits contradict each other: the sectors come from one source (memory or
-// grid, not both), and a subgoal or tracked people need the grid.
+// grid, not both), a subgoal or tracked people need the grid, and the motion state needs
+// tracked people.
 [[nodiscard]] bool policy_flags_consistent(std::uint32_t flags);
 
 // The header flags of a consumer that runs the state and shield so (kPolicyFlag* bits).
 constexpr std::uint32_t policy_flags(bool sector_memory, bool action_shield, bool occupancy_grid,
-                                     bool subgoal, bool people = false) {
+                                     bool subgoal, bool people = false, bool motion = false) {
   return (sector_memory ? kPolicyFlagSectorMemory : 0U) |
          (action_shield ? kPolicyFlagActionShield : 0U) |
          (occupancy_grid ? kPolicyFlagOccupancyGrid : 0U) | (subgoal ? kPolicyFlagSubgoal : 0U) |
-         (people ? kPolicyFlagPeople : 0U);
+         (people ? kPolicyFlagPeople : 0U) | (motion ? kPolicyFlagMotion : 0U);
 }
 
 // flags = 0 (camera sectors, no shield) unless given (kPolicyFlag* bits).
@@ -128,6 +153,10 @@ PolicyMeta make_policy_meta(const StateConfig& s, const ActionConfig& a, std::ui
 struct PolicyWeights {
   Eigen::Matrix<float, kHidden1, kStateSize, Eigen::RowMajor> w1 =
       Eigen::Matrix<float, kHidden1, kStateSize, Eigen::RowMajor>::Zero();
+  // W1's columns for the motion state's five inputs (used only with kPolicyFlagMotion): kept
+  // apart so that a seven-input policy runs exactly the arithmetic it always ran.
+  Eigen::Matrix<float, kHidden1, kSectors, Eigen::RowMajor> w1_motion =
+      Eigen::Matrix<float, kHidden1, kSectors, Eigen::RowMajor>::Zero();
   Eigen::Matrix<float, kHidden1, 1> b1 = Eigen::Matrix<float, kHidden1, 1>::Zero();
   Eigen::Matrix<float, kHidden2, kHidden1, Eigen::RowMajor> w2 =
       Eigen::Matrix<float, kHidden2, kHidden1, Eigen::RowMajor>::Zero();
@@ -137,8 +166,8 @@ struct PolicyWeights {
   Eigen::Matrix<float, kActions, 1> b3 = Eigen::Matrix<float, kActions, 1>::Zero();
 };
 
-// Writes the file image into `out` (at least kPolicyFileBytes); returns the byte count, or
-// 0 if `out` is too small. No heap.
+// Writes the file image into `out` (at least policy_file_bytes(m.inputs())); returns the byte
+// count, or 0 if `out` is too small. No heap.
 std::size_t serialize_policy(const PolicyWeights& w, const PolicyMeta& m,
                              std::span<std::uint8_t> out);
 
@@ -147,18 +176,18 @@ class Policy {
   // Parses and verifies a file image (magic, version, shapes, size, CRC, finite values,
   // non-zero scales). On failure the policy is left unloaded.
   PolicyStatus load(std::span<const std::uint8_t> bytes);
-  // Reads a file through `buffer` (≥ kPolicyFileBytes + 1, caller-owned) and loads it.
+  // Reads a file through `buffer` (≥ kPolicyMaxFileBytes + 1, caller-owned) and loads it.
   PolicyStatus load_file(const char* path, std::span<std::uint8_t> buffer);
   // Refuses a policy trained with another state normalisation or action table (1e-6 rel).
   [[nodiscard]] PolicyStatus check_compatible(const StateConfig& s, const ActionConfig& a) const;
   // The same, and also refuses a policy whose flags differ from the consumer's `flags`
-  // (kPolicyFlag* bits it uses): kStateSourceMismatch (sector memory, occupancy grid or
-  // subgoal on/off),
-  // kShieldMismatch (action shield on/off).
+  // (kPolicyFlag* bits it uses): kStateSourceMismatch (sector memory, occupancy grid,
+  // subgoal or motion state on/off), kShieldMismatch (action shield on/off).
   [[nodiscard]] PolicyStatus check_compatible(const StateConfig& s, const ActionConfig& a,
                                               std::uint32_t flags) const;
 
-  // Q-values for a state from build_state(); all zero when not loaded.
+  // Q-values for a state from build_state() (and set_closing_speeds() for a motion policy:
+  // the first meta().inputs() values are read); all zero when not loaded.
   [[nodiscard]] QValues q_values(const PolicyState& state) const;
   // argmax of q_values (lowest index on ties); the straight action when not loaded.
   [[nodiscard]] std::size_t greedy_action(const PolicyState& state) const;

@@ -50,4 +50,12 @@ PolicyState build_state(const SectorDistances& sectors, const GoalRelative& goal
   return s;
 }
 
+void set_closing_speeds(PolicyState& state, const SectorClosing& closing) {
+  for (std::size_t k = 0; k < kSectors; ++k) {
+    const double c = closing.closing_mps[k];
+    state[kStateSize + k] =
+        static_cast<float>(std::isfinite(c) ? std::clamp(c, 0.0, kMaxClosingSpeedMps) : 0.0);
+  }
+}
+
 }  // namespace parallax::control

@@ -12,6 +12,13 @@
 //   state[0..4] = clamp(sector distance, min_range_m, max_range_m) / max_range_m
 //   state[5]    = min(goal distance, goal_range_m) / goal_range_m
 //   state[6]    = heading error / pi, heading error = bearing to goal − yaw, in (-pi, pi]
+//
+// The motion state (a policy file with kPolicyFlagMotion, control/policy.hpp) has five more
+// values, per sector (same order): how fast the tracked people in it come at the robot,
+//   state[7..11] = clamp(closing speed, 0, kMaxClosingSpeedMps), m/s
+// (mapping::add_people_closing; 0 with nobody walking there). They are raw metres per second;
+// the policy file's input scale normalises them. The paper's seven values stay first, so a
+// seven-input policy reads the same state it always read.
 #pragma once
 
 #include <array>
@@ -23,7 +30,10 @@
 namespace parallax::control {
 
 inline constexpr std::size_t kSectors = 5;
-inline constexpr std::size_t kStateSize = kSectors + 2;
+inline constexpr std::size_t kStateSize = kSectors + 2;  // the paper's seven values
+inline constexpr std::size_t kMotionStateSize = kStateSize + kSectors;
+// Closing speeds saturate here: a running person, more than the walkers' 1.4 m/s.
+inline constexpr double kMaxClosingSpeedMps = 3.0;
 
 struct StateConfig {
   int image_width_px = config::kDefaultRobot.camera.width_px;  // with_robot sets another's
@@ -38,7 +48,14 @@ struct SectorDistances {
   std::array<double, kSectors> nearest_m{};
 };
 
-using PolicyState = std::array<float, kStateSize>;
+// Room for the motion state; a seven-input policy reads (and build_state writes) the first
+// kStateSize values, the rest stay 0.
+using PolicyState = std::array<float, kMotionStateSize>;
+
+// Per sector, the fastest closing speed of the tracked people in it (m/s, ≥ 0).
+struct SectorClosing {
+  std::array<double, kSectors> closing_mps{};
+};
 
 class SectorAccumulator {
  public:
@@ -71,5 +88,7 @@ GoalRelative goal_relative(const Pose2& pose, double goal_x_m, double goal_y_m);
 
 PolicyState build_state(const SectorDistances& sectors, const GoalRelative& goal,
                         const StateConfig& c);
+// The motion state's five values (state[7..11]); a value that is not finite reads 0.
+void set_closing_speeds(PolicyState& state, const SectorClosing& closing);
 
 }  // namespace parallax::control

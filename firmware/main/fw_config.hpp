@@ -28,6 +28,7 @@ struct PolicyFlags {
   bool occupancy_grid = false;
   bool subgoal = false;
   bool people = false;
+  bool motion = false;  // the motion state (needs people)
 };
 // Without the links to other objects (decision event, band helper): the wiring sets them.
 app::PerceptionConfig perception_config(const Options& o, const config::RobotParams& robot,

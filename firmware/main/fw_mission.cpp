@@ -179,10 +179,10 @@ Refusal wire_tasks(const Options& o, hal::Board& board, long cpus, Mission& m, c
   if (o.dds) m.control->set_operator_commands(&m.operator_commands);
 
   const control::PolicyMeta& meta = m.models.policy().meta();
-  app::PerceptionConfig pc =
-      perception_config(o, m.robot,
-                        {meta.uses_sector_memory(), meta.uses_action_shield(),
-                         meta.uses_occupancy_grid(), meta.uses_subgoal(), meta.tracks_people()});
+  app::PerceptionConfig pc = perception_config(
+      o, m.robot,
+      {meta.uses_sector_memory(), meta.uses_action_shield(), meta.uses_occupancy_grid(),
+       meta.uses_subgoal(), meta.tracks_people(), meta.uses_motion()});
   m.use_memory = pc.use_memory;
   if (!lockstep) pc.decision_event = &m.decision_ready;
   pc.test_stall_blocks = !lockstep;  // its own thread only in the threaded executive

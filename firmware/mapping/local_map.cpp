@@ -130,9 +130,12 @@ const LocalMapView& LocalMap::update(const CameraReadings& readings, const GridP
     grid_.integrate(robot, t_s);
   }
   view_.sectors = grid_.sectors(robot);
-  if (cfg_.track_people)
+  if (cfg_.track_people) {
     add_people_to_sectors(view_.sectors, tracker_, robot, grid_.config(),
                           cfg_.walking_min_speed_mps);
+    people_closing_speeds(view_.closing_mps, tracker_, robot, grid_.config(),
+                          cfg_.walking_min_speed_mps);
+  }
   view_.target_x_m = goal_x_m;
   view_.target_y_m = goal_y_m;
   view_.subgoal_active = false;

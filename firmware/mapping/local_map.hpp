@@ -23,6 +23,7 @@
 // construct once at init, statically or on the heap). No allocation, no exceptions.
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 #include "firmware/config/robot_params.hpp"
@@ -67,7 +68,10 @@ LocalMapConfig local_map_config_for(const config::RobotParams& robot, bool use_s
 
 // What one frame leaves for the state and the shield.
 struct LocalMapView {
-  SectorRanges sectors{};   // around the pose, sector 0 left; never NaN
+  SectorRanges sectors{};  // around the pose, sector 0 left; never NaN
+  // With track_people: per sector, the walking people's fastest closing speed (m/s, ≥ 0;
+  // people_sectors.hpp), for the motion state; all 0 without.
+  std::array<double, kGridSectors> closing_mps{};
   PlanResult plan{};        // this frame's plan (status kNoMap when use_subgoal is off)
   double target_x_m = 0.0;  // the subgoal or the mission goal (odometry frame)
   double target_y_m = 0.0;
@@ -80,6 +84,14 @@ inline control::SectorDistances sector_distances(const LocalMapView& v) {
   for (std::size_t k = 0; k < kGridSectors; ++k)
     d.nearest_m[k] = v.sectors.nearest_m[k];
   return d;
+}
+
+// The view's closing speeds as the state builder takes them (same order and units).
+inline control::SectorClosing sector_closing(const LocalMapView& v) {
+  control::SectorClosing c;
+  for (std::size_t k = 0; k < kGridSectors; ++k)
+    c.closing_mps[k] = v.closing_mps[k];
+  return c;
 }
 
 struct LocalMapCounters {

@@ -10,9 +10,16 @@
 // confirmed, at least min_speed_mps fast): the local map leaves new and standing people in
 // the grid.
 //
-// Frames and units: the odometry frame, metres, radians (the grid's sector edges, sector
+// The motion state (control/state_builder.hpp) adds, per sector, the fastest closing speed of
+// the walking people in it: the component of a track's velocity toward the robot's axle
+// centre, in the odometry frame (the person's own motion; the robot's is the action's). A
+// person walking away, across at constant range or standing still closes at 0.
+//
+// Frames and units: the odometry frame, metres, radians, m/s (the grid's sector edges, sector
 // 0 left). No allocation.
 #pragma once
+
+#include <array>
 
 #include "firmware/mapping/occupancy_grid.hpp"
 #include "firmware/mapping/person_tracker.hpp"
@@ -24,5 +31,11 @@ namespace parallax::mapping {
 void add_people_to_sectors(SectorRanges& sectors, const PersonTracker& tracker,
                            const GridPose& robot, const GridConfig& cfg,
                            double min_speed_mps = 0.0);
+
+// Per sector, the fastest closing speed (m/s, ≥ 0; 0 with no walker there) of the walking
+// people of `tracker` seen from `robot`, with the same sectors and range as the grid's `cfg`.
+void people_closing_speeds(std::array<double, kGridSectors>& closing_mps,
+                           const PersonTracker& tracker, const GridPose& robot,
+                           const GridConfig& cfg, double min_speed_mps = 0.0);
 
 }  // namespace parallax::mapping

@@ -30,7 +30,11 @@ void write_people(std::FILE* f, const channels::Decision& d) {
                  static_cast<double>(p.vx_mps), static_cast<double>(p.vy_mps),
                  static_cast<double>(p.sigma_m), p.confirmed ? "true" : "false");
   }
-  std::fprintf(f, "]");
+  const channels::PeopleRefusals& r = d.people_refused;
+  std::fprintf(f,
+               "],\"people_refused\":{\"nonfinite_depth\":%" PRIu32 ",\"out_of_range\":%" PRIu32
+               ",\"at_capacity\":%" PRIu32 ",\"jumps\":%" PRIu32 "}",
+               r.nonfinite_depth, r.out_of_range, r.at_capacity, r.jumps);
 }
 
 // One decision line.
@@ -42,8 +46,16 @@ void write_decision(std::FILE* f, double t, const TelemetryRecord& r) {
                ",\"t_capture\":%.4f,\"state7\":[",
                t, state_name(r.supervisor_state), r.pose.x_m, r.pose.y_m, r.pose.yaw_rad, r.v_m_s,
                r.w_rad_s, d.sequence, d.frame_counter, seconds(d.t_capture_ns));
-  for (std::size_t i = 0; i < d.state.size(); ++i) {
+  for (std::size_t i = 0; i < control::kStateSize; ++i) {
     std::fprintf(f, "%s%.5f", i == 0 ? "" : ",", static_cast<double>(d.state[i]));
+  }
+  // The motion state's closing speeds (m/s per sector), only with a motion policy.
+  if (d.state_size > control::kStateSize) {
+    std::fprintf(f, "],\"closing_mps\":[");
+    for (std::size_t i = control::kStateSize; i < d.state.size(); ++i) {
+      std::fprintf(f, "%s%.3f", i == control::kStateSize ? "" : ",",
+                   static_cast<double>(d.state[i]));
+    }
   }
   std::fprintf(f, "],\"q\":[");
   for (std::size_t i = 0; i < d.q.size(); ++i) {

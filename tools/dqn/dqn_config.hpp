@@ -72,6 +72,9 @@ struct EnvConfig {
   // the grid, into the sectors from their tracks, and the shield tests the forecast people
   // at each rollout sample's time. The analytic camera labels walkers as people.
   bool track_people = false;
+  // With track_people: the motion state (control::kMotionStateSize inputs, kPolicyFlagMotion):
+  // the tracked people's closing speed per sector after the paper's seven values.
+  bool motion_state = false;
   // With use_grid: the person stop's distance on the grid (ShieldConfig::
   // person_stop_distance_m after on_grid(), which turns it off; 0 keeps it off). For
   // measuring the rule there; the firmware's grid shield does not run it.

@@ -82,6 +82,9 @@ void declare_env_options(CLI::App& app, EnvOptions& o, const char* shield_preset
   cli::flag(app, "--people", e.track_people,
             "with --grid: track people (out of the grid, into the sectors from their tracks; "
             "the shield tests where they will be)");
+  cli::flag(app, "--motion", e.motion_state,
+            "with --people: the motion state (the tracked people's closing speed per sector "
+            "after the paper's seven values; a 12-input policy)");
   cli::flag(app, "--subgoal", e.use_subgoal,
             "with --grid: the state's goal is the grid planner's subgoal when the way is "
             "blocked");
@@ -288,7 +291,9 @@ void declare_train_options(CLI::App& app, TrainOptions& o) {
              {.min = 0.0, .default_text = "30 (teach with the shield), else 0"});
   cli::flag(app, "--quiet", o.quiet, "no progress lines");
   cli::value(app, "--init-model", o.init_model,
-             "warm start from this policy file (same state and flags)", {.metavar = "FILE"});
+             "warm start from this policy file (same state and flags; a --motion run may start "
+             "from a seven-input file)",
+             {.metavar = "FILE"});
   cli::value(app, "--snapshot-every", o.in.snapshot_every,
              "checkpoint <report stem>_epNNNNN.pxpl every N episodes",
              {.min = 1, .default_text = "none"});
@@ -437,16 +442,20 @@ int train_cmd(TrainOptions& o, const CLI::App& app) {
   // The flags of the file this run writes (and of a --init-model it starts from).
   const std::uint32_t flags = NavEnv::policy_flags(in.env) |
                               (in.validate_with_shield ? control::kPolicyFlagActionShield : 0U);
-  // --init-model: warm start from a policy file whose state and flags match this run's.
+  // --init-model: warm start from a policy file whose state and flags match this run's. A
+  // motion run may start from a seven-input file of the same state otherwise: its net begins
+  // as that policy, the closing speeds' weights at 0.
   control::Policy init_policy;
-  static std::array<std::uint8_t, control::kPolicyFileBytes + 1> init_buf{};
+  static std::array<std::uint8_t, control::kPolicyMaxFileBytes + 1> init_buf{};
   if (!o.init_model.empty()) {
     const std::string& m = o.init_model;
     if (in.trainer.dueling) return fail("--init-model needs a plain (not dueling) net");
     if (const auto st = init_policy.load_file(m.c_str(), init_buf);
         st != control::PolicyStatus::kOk)
       return fail(m + ": " + control::to_string(st));
-    if (const auto cs = init_policy.check_compatible(in.env.state, in.env.actions, flags);
+    const std::uint32_t init_flags =
+        init_policy.meta().uses_motion() ? flags : flags & ~control::kPolicyFlagMotion;
+    if (const auto cs = init_policy.check_compatible(in.env.state, in.env.actions, init_flags);
         cs != control::PolicyStatus::kOk)
       return fail(m + ": " + control::to_string(cs));
     in.init = &init_policy.weights();
@@ -686,7 +695,7 @@ std::string make_controller(const EvalOptions& o, const CLI::App& app, EnvConfig
     c = std::make_unique<VoController>(VoConfig{.oracle = o.controller == "vo-oracle"});
     return {};
   }
-  static std::array<std::uint8_t, control::kPolicyFileBytes + 1> buf{};
+  static std::array<std::uint8_t, control::kPolicyMaxFileBytes + 1> buf{};
   const std::string& m = o.model;
   const auto st = policy.load_file(m.c_str(), buf);
   if (st != control::PolicyStatus::kOk) return m + ": " + control::to_string(st);
@@ -697,6 +706,7 @@ std::string make_controller(const EvalOptions& o, const CLI::App& app, EnvConfig
   if (!given(app, "--grid")) cfg.use_grid = policy.meta().uses_occupancy_grid();
   if (!given(app, "--subgoal")) cfg.use_subgoal = policy.meta().uses_subgoal();
   if (!given(app, "--people")) cfg.track_people = policy.meta().tracks_people();
+  if (!given(app, "--motion")) cfg.motion_state = policy.meta().uses_motion();
   if (!given(app, "--shield") && !o.no_shield) cfg.use_shield = policy.meta().uses_action_shield();
   const auto cs = policy.check_compatible(cfg.state, cfg.actions, NavEnv::policy_flags(cfg));
   if (cs != control::PolicyStatus::kOk)
@@ -730,6 +740,7 @@ json eval_report(const EvalOptions& o, const EnvConfig& cfg, const EvalSummary& 
   if (cfg.use_grid) j["grid_margin_m"] = cfg.grid_margin_m;
   if (cfg.use_grid) j["grid_margin_per_speed_s"] = cfg.grid_margin_per_speed_s;
   if (cfg.use_grid) j["track_people"] = cfg.track_people;
+  if (cfg.motion_state) j["motion_state"] = true;
   j["memory"] = {{"horizon_s", cfg.memory.horizon_s},
                  {"keep_within_m", cfg.memory.keep_within_m},
                  {"stereo_baseline_m", cfg.memory.stereo_baseline_m}};

@@ -39,8 +39,9 @@ control::SectorMemoryConfig NavEnv::shield_memory_config(const EnvConfig& c) {
 }
 
 std::uint32_t NavEnv::policy_flags(const EnvConfig& c) {
+  const bool people = c.use_grid && c.track_people;
   return control::policy_flags(c.use_memory, c.use_shield, c.use_grid, c.use_grid && c.use_subgoal,
-                               c.use_grid && c.track_people);
+                               people, people && c.motion_state);
 }
 
 bool NavEnv::shield_active() const {
@@ -109,6 +110,8 @@ void NavEnv::observe() {
     sectors_ = mapping::sector_distances(v);
     goal_ = v.subgoal_active ? control::goal_relative(p, v.target_x_m, v.target_y_m) : mission_;
     state_ = control::build_state(sectors_, goal_, cfg_.state);
+    if (cfg_.motion_state && cfg_.track_people)
+      control::set_closing_speeds(state_, mapping::sector_closing(v));
     return;
   }
   if (cfg_.use_memory) {

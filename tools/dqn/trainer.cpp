@@ -11,8 +11,8 @@
 
 namespace parallax::dqn {
 
-QNetImpl::QNetImpl(int hidden, bool duel) : dueling(duel) {
-  l1 = register_module("l1", torch::nn::Linear(static_cast<int64_t>(control::kStateSize), hidden));
+QNetImpl::QNetImpl(int hidden, bool duel, int inputs) : dueling(duel) {
+  l1 = register_module("l1", torch::nn::Linear(inputs, hidden));
   l2 = register_module("l2", torch::nn::Linear(hidden, hidden));
   l3 = register_module("l3", torch::nn::Linear(hidden, static_cast<int64_t>(control::kActions)));
   if (dueling) value = register_module("value", torch::nn::Linear(hidden, 1));
@@ -28,17 +28,29 @@ torch::Tensor QNetImpl::forward(torch::Tensor x) {
 
 namespace {
 
-constexpr std::size_t kS = control::kStateSize;
+// The network's input count for a run's environment (the file's flags decide it).
+std::size_t inputs_of(const EnvConfig& e) {
+  return control::policy_inputs(NavEnv::policy_flags(e));
+}
 
-// Fixed-capacity ring of (s, a, R, s', done, γ^n, shield mask of s') transitions.
+// Fixed-capacity ring of (s, a, R, s', done, γ^n, shield mask of s') transitions; a state
+// is its first inputs_ values (the network's inputs).
 class Replay {
  public:
-  explicit Replay(std::size_t cap)
-      : cap_(cap), s_(cap * kS), s2_(cap * kS), a_(cap), r_(cap), d_(cap), g_(cap), m_(cap) {}
+  Replay(std::size_t cap, std::size_t inputs)
+      : inputs_(inputs),
+        cap_(cap),
+        s_(cap * inputs_),
+        s2_(cap * inputs_),
+        a_(cap),
+        r_(cap),
+        d_(cap),
+        g_(cap),
+        m_(cap) {}
   void push(const control::PolicyState& s, std::size_t a, double r, const control::PolicyState& s2,
             bool done, double disc, std::uint8_t mask2) {
-    std::copy(s.begin(), s.end(), s_.begin() + static_cast<std::ptrdiff_t>(head_ * kS));
-    std::copy(s2.begin(), s2.end(), s2_.begin() + static_cast<std::ptrdiff_t>(head_ * kS));
+    std::copy_n(s.begin(), inputs_, s_.begin() + static_cast<std::ptrdiff_t>(head_ * inputs_));
+    std::copy_n(s2.begin(), inputs_, s2_.begin() + static_cast<std::ptrdiff_t>(head_ * inputs_));
     a_[head_] = static_cast<int64_t>(a);
     r_[head_] = static_cast<float>(r);
     d_[head_] = done ? 1.0F : 0.0F;
@@ -51,8 +63,8 @@ class Replay {
   void sample(std::mt19937_64& rng, std::size_t n, torch::Tensor& s, torch::Tensor& a,
               torch::Tensor& r, torch::Tensor& s2, torch::Tensor& d, torch::Tensor& g,
               torch::Tensor* mask2) {
-    s = torch::empty({static_cast<int64_t>(n), static_cast<int64_t>(kS)});
-    s2 = torch::empty({static_cast<int64_t>(n), static_cast<int64_t>(kS)});
+    s = torch::empty({static_cast<int64_t>(n), static_cast<int64_t>(inputs_)});
+    s2 = torch::empty({static_cast<int64_t>(n), static_cast<int64_t>(inputs_)});
     a = torch::empty({static_cast<int64_t>(n), 1}, torch::kInt64);
     r = torch::empty({static_cast<int64_t>(n)});
     d = torch::empty({static_cast<int64_t>(n)});
@@ -71,8 +83,9 @@ class Replay {
     std::uniform_int_distribution<std::size_t> u(0, size_ - 1);
     for (std::size_t i = 0; i < n; ++i) {
       const std::size_t k = u(rng);
-      std::copy_n(s_.begin() + static_cast<std::ptrdiff_t>(k * kS), kS, ps + i * kS);
-      std::copy_n(s2_.begin() + static_cast<std::ptrdiff_t>(k * kS), kS, ps2 + i * kS);
+      std::copy_n(s_.begin() + static_cast<std::ptrdiff_t>(k * inputs_), inputs_, ps + i * inputs_);
+      std::copy_n(s2_.begin() + static_cast<std::ptrdiff_t>(k * inputs_), inputs_,
+                  ps2 + i * inputs_);
       pa[i] = a_[k];
       pr[i] = r_[k];
       pd[i] = d_[k];
@@ -84,6 +97,7 @@ class Replay {
   }
 
  private:
+  std::size_t inputs_;  // floats per state
   std::size_t cap_, head_ = 0, size_ = 0;
   std::vector<float> s_, s2_;
   std::vector<int64_t> a_;
@@ -142,10 +156,11 @@ class Training {
         tc_(in.trainer),
         rng_(in.seed ^ 0xD1B54A32D192ED03ULL),
         uworld_(0, in.worlds.size() - 1),
-        net_(tc_.hidden, tc_.dueling),
-        target_(tc_.hidden, tc_.dueling),
+        n_in_(inputs_of(in.env)),
+        net_(tc_.hidden, tc_.dueling, static_cast<int>(n_in_)),
+        target_(tc_.hidden, tc_.dueling, static_cast<int>(n_in_)),
         opt_(net_->parameters(), torch::optim::AdamOptions(tc_.learning_rate)),
-        mem_(static_cast<std::size_t>(tc_.replay_capacity)),
+        mem_(static_cast<std::size_t>(tc_.replay_capacity), n_in_),
         n_envs_(static_cast<std::size_t>(std::max(tc_.envs, 1))),
         vec_(make_envs(in, rng_, uworld_), tc_.threads),
         states_(n_envs_),
@@ -188,10 +203,10 @@ class Training {
   // Act: ε-greedy (one batched forward for the greedy ones).
   void choose_actions() {
     torch::NoGradGuard ng;
-    torch::Tensor x = torch::empty({static_cast<int64_t>(n_envs_), static_cast<int64_t>(kS)});
+    torch::Tensor x = torch::empty({static_cast<int64_t>(n_envs_), static_cast<int64_t>(n_in_)});
     float* px = x.data_ptr<float>();
     for (std::size_t i = 0; i < n_envs_; ++i)
-      std::copy(states_[i].begin(), states_[i].end(), px + i * kS);
+      std::copy_n(states_[i].begin(), n_in_, px + i * n_in_);
     const torch::Tensor qv = net_->forward(x).contiguous();
     const torch::Tensor q = qv.argmax(1);
     const int64_t* pq = q.data_ptr<int64_t>();
@@ -398,6 +413,7 @@ class Training {
   std::uniform_real_distribution<double> u01_{0.0, 1.0};
   std::uniform_int_distribution<std::size_t> uact_{0, control::kActions - 1};
   std::uniform_int_distribution<std::size_t> uworld_;
+  std::size_t n_in_;  // the network's inputs: 7, or 12 with the motion state
   QNet net_;
   QNet target_;
   torch::optim::Adam opt_;

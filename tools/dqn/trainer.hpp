@@ -1,8 +1,8 @@
 // The DQN trainer (libtorch, CPU): replay memory, policy and target networks
-// 7 → 32 → 32 → 5 ReLU (optionally dueling), ε-greedy linear in env steps, Adam, MSE (or
-// Huber), one optimisation step per environment step once the memory holds a minibatch,
-// hard target copy every target_sync_steps optimiser steps, optional Double DQN and n-step
-// returns. Deterministic by seed single-threaded (torch::manual_seed, one intra-op thread,
+// 7 (or 12, the motion state) → 32 → 32 → 5 ReLU (optionally dueling), ε-greedy linear in env
+// steps, Adam, MSE (or Huber), one optimisation step per environment step once the memory holds a
+// minibatch, hard target copy every target_sync_steps optimiser steps, optional Double DQN and
+// n-step returns. Deterministic by seed single-threaded (torch::manual_seed, one intra-op thread,
 // our own RNG for ε, replay sampling and world draws).
 #pragma once
 
@@ -20,14 +20,16 @@
 namespace parallax::dqn {
 
 struct QNetImpl : torch::nn::Module {
-  QNetImpl(int hidden, bool dueling);
+  // `inputs`: the paper's 7, or control::kMotionStateSize for the motion state.
+  QNetImpl(int hidden, bool dueling, int inputs = static_cast<int>(control::kStateSize));
   torch::Tensor forward(torch::Tensor x);
   torch::nn::Linear l1{nullptr}, l2{nullptr}, l3{nullptr}, value{nullptr};
   bool dueling = false;
 };
 TORCH_MODULE(QNet);
 
-// Plain or dueling net → the firmware's 7-32-32-5 weights (dueling head folded).
+// Plain or dueling net → the firmware's weights (dueling head folded; a 12-input net's last
+// five input columns into w1_motion).
 control::PolicyWeights to_policy_weights(QNet& net);
 // The firmware's weights → a plain (not dueling) net: warm starts from a shipped file.
 void load_policy_weights(QNet& net, const control::PolicyWeights& w);

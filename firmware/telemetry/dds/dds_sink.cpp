@@ -64,7 +64,9 @@ void DdsSink::publish_decision(const TelemetryRecord& r) {
   const channels::Decision& d = r.decision;
   decision_.stamp_ns = d.t_capture_ns + cfg_.stamp_offset_ns;
   decision_.decision_index = d.sequence;
-  std::copy(d.state.begin(), d.state.end(), decision_.state.begin());
+  // The paper's seven values (Decision.msg); a motion policy's closing speeds are in the
+  // JSONL decision line.
+  std::copy_n(d.state.begin(), decision_.state.size(), decision_.state.begin());
   std::copy(d.q.begin(), d.q.end(), decision_.q_values.begin());
   decision_.action = d.action;
   decision_.v_m_s = d.v_m_s;

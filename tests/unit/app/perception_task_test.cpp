@@ -421,6 +421,10 @@ TEST_F(PerceptionFixture, DecisionCarriesTheTrackerTracksOnlyWhenPeopleAreTracke
         EXPECT_EQ(d.people[i].id, map->tracker().tracks()[i].id);
         EXPECT_NE(d.people[i].id, 0U);
       }
+      // The refusals are the tracker's counters, per reason (zero here: good detections).
+      const mapping::TrackerCounters& tc = map->tracker().counters();
+      EXPECT_EQ(d.people_refused.nonfinite_depth, people ? tc.nonfinite_depth : 0U);
+      EXPECT_EQ(d.people_refused.jumps, people ? tc.jumps_refused : 0U);
     }
     EXPECT_EQ(region.allocations(), 0U) << (people ? "people on" : "people off");
   }

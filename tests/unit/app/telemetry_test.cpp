@@ -101,7 +101,8 @@ std::string decision_line(const TelemetryRecord& r) {
 }
 
 // Without the person tracker the line ends as it always did (the plan is the last field); with
-// it, the live tracks follow as "people", odometry frame.
+// it, the live tracks follow as "people", odometry frame, and what the tracker refused so
+// far, per reason, as "people_refused".
 TEST(JsonlSink, DecisionCarriesTheTracksOnlyWhenTheTrackerRuns) {
   TelemetryRecord r;
   r.kind = RecordKind::kDecision;
@@ -112,7 +113,15 @@ TEST(JsonlSink, DecisionCarriesTheTracksOnlyWhenTheTrackerRuns) {
   EXPECT_EQ(plain.substr(plain.size() - tail.size()), tail) << plain;
 
   r.decision.people_tracked = true;
-  EXPECT_NE(decision_line(r).find(",\"people\":[]}"), std::string::npos) << decision_line(r);
+  EXPECT_NE(decision_line(r).find(",\"people\":[],\"people_refused\":{\"nonfinite_depth\":0,"
+                                  "\"out_of_range\":0,\"at_capacity\":0,\"jumps\":0}}"),
+            std::string::npos)
+      << decision_line(r);
+  r.decision.people_refused = {3, 1, 2, 5};
+  EXPECT_NE(decision_line(r).find("\"people_refused\":{\"nonfinite_depth\":3,"
+                                  "\"out_of_range\":1,\"at_capacity\":2,\"jumps\":5}}"),
+            std::string::npos)
+      << decision_line(r);
 
   r.decision.people_kept = 2;
   r.decision.people[0] = {7, 1.25F, -0.5F, 0.8F, -0.1F, 0.12F, true};
@@ -123,7 +132,7 @@ TEST(JsonlSink, DecisionCarriesTheTracksOnlyWhenTheTrackerRuns) {
   EXPECT_NE(with.find("\"people\":[{\"id\":7,\"x\":1.250,\"y\":-0.500,\"vx\":0.800,"
                       "\"vy\":-0.100,\"sigma\":0.120,\"confirmed\":true},{\"id\":9,"
                       "\"x\":3.000,\"y\":2.000,\"vx\":0.000,\"vy\":0.000,\"sigma\":0.400,"
-                      "\"confirmed\":false}]}"),
+                      "\"confirmed\":false}],\"people_refused\":"),
             std::string::npos)
       << with;
   EXPECT_EQ(with.find("\"id\":11"), std::string::npos);

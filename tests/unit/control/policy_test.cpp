@@ -19,6 +19,8 @@ PolicyWeights random_weights(std::uint32_t seed) {
   PolicyWeights w;
   for (Eigen::Index i = 0; i < w.w1.size(); ++i)
     w.w1.data()[i] = u(rng);
+  for (Eigen::Index i = 0; i < w.w1_motion.size(); ++i)
+    w.w1_motion.data()[i] = u(rng);
   for (Eigen::Index i = 0; i < w.b1.size(); ++i)
     w.b1.data()[i] = u(rng);
   for (Eigen::Index i = 0; i < w.w2.size(); ++i)
@@ -35,14 +37,19 @@ PolicyWeights random_weights(std::uint32_t seed) {
 // Straightforward double-precision reference of the MLP.
 std::array<double, kActions> reference_q(const PolicyWeights& w, const PolicyMeta& m,
                                          const PolicyState& s) {
-  std::array<double, kStateSize> x{};
-  for (std::size_t i = 0; i < kStateSize; ++i)
+  const std::size_t n = m.inputs();
+  std::array<double, kMotionStateSize> x{};
+  for (std::size_t i = 0; i < n; ++i)
     x[i] = (double{s[i]} - m.input_offset[i]) * m.input_scale[i];
   std::array<double, kHidden1> h1{};
   for (std::size_t o = 0; o < kHidden1; ++o) {
-    double a = w.b1(static_cast<Eigen::Index>(o));
-    for (std::size_t i = 0; i < kStateSize; ++i)
-      a += double{w.w1(static_cast<Eigen::Index>(o), static_cast<Eigen::Index>(i))} * x[i];
+    const auto r = static_cast<Eigen::Index>(o);
+    double a = w.b1(r);
+    for (std::size_t i = 0; i < n; ++i) {
+      const float wi = i < kStateSize ? w.w1(r, static_cast<Eigen::Index>(i))
+                                      : w.w1_motion(r, static_cast<Eigen::Index>(i - kStateSize));
+      a += double{wi} * x[i];
+    }
     h1[o] = std::max(a, 0.0);
   }
   std::array<double, kHidden2> h2{};
@@ -63,7 +70,7 @@ std::array<double, kActions> reference_q(const PolicyWeights& w, const PolicyMet
 }
 
 struct Image {
-  std::array<std::uint8_t, kPolicyFileBytes + 16> bytes{};
+  std::array<std::uint8_t, kPolicyMaxFileBytes + 16> bytes{};
   std::size_t size = 0;
   std::span<std::uint8_t> span() { return {bytes.data(), size}; }
 };
@@ -280,13 +287,111 @@ TEST(Policy, LoadsFromFileThroughCallerBuffer) {
   ASSERT_NE(f, nullptr);
   ASSERT_EQ(std::fwrite(im.bytes.data(), 1, im.size, f), im.size);
   std::fclose(f);
-  static std::array<std::uint8_t, kPolicyFileBytes + 1> buffer{};
+  static std::array<std::uint8_t, kPolicyMaxFileBytes + 1> buffer{};
   Policy p;
   EXPECT_EQ(p.load_file(path.c_str(), buffer), PolicyStatus::kOk);
   EXPECT_EQ(p.load_file("/nonexistent/x.pxpl", buffer), PolicyStatus::kFileOpenFailed);
   EXPECT_EQ(p.load_file(path.c_str(), std::span<std::uint8_t>(buffer).first(10)),
             PolicyStatus::kBufferTooSmall);
   std::remove(path.c_str());
+}
+
+// The motion state's policy: 12 inputs (the closing speeds after the paper's seven), a larger
+// header and file, the same checks; it reads the five extra values, a seven-input policy
+// never does.
+constexpr std::uint32_t kMotionFlags = kPolicyFlagOccupancyGrid | kPolicyFlagSubgoal |
+                                       kPolicyFlagActionShield | kPolicyFlagPeople |
+                                       kPolicyFlagMotion;
+
+TEST(PolicyMotion, FileHasDocumentedSizeAndMatchesTheReference) {
+  EXPECT_EQ(policy_header_bytes(kMotionStateSize), 164U);
+  EXPECT_EQ(policy_weight_count(kMotionStateSize), 1637U);
+  EXPECT_EQ(kPolicyMaxFileBytes, 6716U);
+  PolicyMeta meta = make_policy_meta({}, {}, kMotionFlags);
+  meta.input_scale[kStateSize + 1] = 0.5F;
+  meta.input_offset[kStateSize + 4] = 0.25F;
+  Image im = make_image(21, meta);
+  ASSERT_EQ(im.size, kPolicyMaxFileBytes);
+  EXPECT_EQ(im.bytes[6], 164U);  // header bytes
+  EXPECT_EQ(im.bytes[8], 12U);   // inputs
+  Policy p;
+  ASSERT_EQ(p.load(im.span()), PolicyStatus::kOk);
+  EXPECT_TRUE(p.meta().uses_motion());
+  EXPECT_EQ(p.meta().inputs(), kMotionStateSize);
+  EXPECT_EQ(p.meta().input_scale[kStateSize + 1], 0.5F);
+  EXPECT_EQ(p.check_compatible({}, {}, kMotionFlags), PolicyStatus::kOk);
+  EXPECT_EQ(p.check_compatible({}, {}, kMotionFlags & ~kPolicyFlagMotion),
+            PolicyStatus::kStateSourceMismatch);
+  const PolicyWeights w = random_weights(21);
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<float> u(0.0F, 1.0F);
+  double worst = 0;
+  bool motion_matters = false;
+  for (int k = 0; k < 500; ++k) {
+    PolicyState s{};
+    for (float& v : s)
+      v = u(rng);
+    const QValues q = p.q_values(s);
+    const auto r = reference_q(w, p.meta(), s);
+    for (std::size_t a = 0; a < kActions; ++a)
+      worst = std::max(worst, std::fabs(q[a] - r[a]));
+    PolicyState still = s;
+    for (std::size_t i = kStateSize; i < kMotionStateSize; ++i)
+      still[i] = 0.0F;
+    motion_matters = motion_matters || p.q_values(still) != q;
+  }
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_TRUE(motion_matters);
+  // A seven-input policy ignores the five extra values.
+  Policy seven;
+  ASSERT_EQ(seven.load(make_image(21).span()), PolicyStatus::kOk);
+  PolicyState a{0.1F, 0.2F, 0.3F, 0.4F, 0.5F, 0.6F, 0.7F};
+  PolicyState b = a;
+  for (std::size_t i = kStateSize; i < kMotionStateSize; ++i)
+    b[i] = 1.0F;
+  EXPECT_EQ(seven.q_values(a), seven.q_values(b));
+}
+
+TEST(PolicyMotion, RefusesAMotionFlagThatDisagreesWithTheShape) {
+  Policy p;
+  {
+    // The flag on a seven-input file: the shape does not match.
+    Image im = make_image(2, make_policy_meta({}, {}, kMotionFlags & ~kPolicyFlagMotion));
+    put_u32(im.span(), 16, kMotionFlags);
+    refresh_crc(im.span());
+    EXPECT_EQ(p.load(im.span()), PolicyStatus::kShapeMismatch);
+  }
+  {
+    // Twelve inputs without the flag.
+    Image im = make_image(2, make_policy_meta({}, {}, kMotionFlags));
+    put_u32(im.span(), 16, kMotionFlags & ~kPolicyFlagMotion);
+    refresh_crc(im.span());
+    EXPECT_EQ(p.load(im.span()), PolicyStatus::kShapeMismatch);
+  }
+  {
+    // The motion state without tracked people.
+    Image im = make_image(2, make_policy_meta({}, {}, kMotionFlags));
+    put_u32(im.span(), 16, kMotionFlags & ~kPolicyFlagPeople);
+    refresh_crc(im.span());
+    EXPECT_EQ(p.load(im.span()), PolicyStatus::kInconsistentFlags);
+  }
+  {
+    // A header size that is not the twelve-input one.
+    Image im = make_image(2, make_policy_meta({}, {}, kMotionFlags));
+    im.bytes[6] = 124;
+    refresh_crc(im.span());
+    EXPECT_EQ(p.load(im.span()), PolicyStatus::kBadHeaderSize);
+  }
+  {
+    Image im = make_image(2, make_policy_meta({}, {}, kMotionFlags));
+    EXPECT_EQ(p.load(im.span().first(kPolicyFileBytes)), PolicyStatus::kSizeMismatch);
+    im.bytes[4000] ^= 4U;
+    EXPECT_EQ(p.load(im.span()), PolicyStatus::kCrcMismatch);
+  }
+  EXPECT_FALSE(p.loaded());
+  std::array<std::uint8_t, kPolicyFileBytes> seven_sized{};
+  EXPECT_EQ(serialize_policy(PolicyWeights{}, make_policy_meta({}, {}, kMotionFlags), seven_sized),
+            0U);
 }
 
 }  // namespace

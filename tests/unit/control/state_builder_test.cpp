@@ -64,6 +64,26 @@ TEST(StateBuilder, GoalRelativeAndNormalisation) {
   const PolicyState nan = build_state(s, {NAN, NAN}, c);
   EXPECT_FLOAT_EQ(nan[5], 1.0F);
   EXPECT_FLOAT_EQ(nan[6], 0.0F);
+  // The motion state's five values stay 0 until set_closing_speeds.
+  for (std::size_t i = kStateSize; i < kMotionStateSize; ++i)
+    EXPECT_FLOAT_EQ(st[i], 0.0F) << i;
+}
+
+// The closing speeds follow the paper's seven values, in m/s, clamped to [0, 3]; a value
+// that is not finite reads 0. The seven are not touched.
+TEST(StateBuilder, ClosingSpeedsFollowThePapersSevenValues) {
+  PolicyState st = build_state({}, {5.0, 0.5}, StateConfig{});
+  const PolicyState before = st;
+  SectorClosing c;
+  c.closing_mps = {0.8, -0.5, 7.0, NAN, 1.4};
+  set_closing_speeds(st, c);
+  for (std::size_t i = 0; i < kStateSize; ++i)
+    EXPECT_EQ(st[i], before[i]) << i;
+  EXPECT_FLOAT_EQ(st[kStateSize + 0], 0.8F);
+  EXPECT_FLOAT_EQ(st[kStateSize + 1], 0.0F);
+  EXPECT_FLOAT_EQ(st[kStateSize + 2], static_cast<float>(kMaxClosingSpeedMps));
+  EXPECT_FLOAT_EQ(st[kStateSize + 3], 0.0F);
+  EXPECT_FLOAT_EQ(st[kStateSize + 4], 1.4F);
 }
 
 }  // namespace

@@ -159,6 +159,42 @@ TEST(PeopleSectors, WalkingPersonIsInTheSectorsItOverlaps) {
   EXPECT_DOUBLE_EQ(slow.nearest_m[2], 5.0);
 }
 
+// The motion state's closing speed: a walker coming straight at the robot closes at its
+// speed in its sector (and the local map's view says so); one walking away, or across at
+// constant range, closes at 0; sectors without a walker read 0.
+TEST(PeopleSectors, ClosingSpeedIsTheVelocityTowardTheRobot) {
+  auto coming = watch_walker({2.0, 0.0}, -0.8, 0.0);
+  ASSERT_EQ(coming->tracker().confirmed_count(), 1U);
+  const Track& t = coming->tracker().tracks()[0];
+  std::array<double, kGridSectors> c{};
+  people_closing_speeds(c, coming->tracker(), {0.0, 0.0, 0.0}, coming->grid().config(), 0.3);
+  const double d = std::hypot(t.x_m(), t.y_m());
+  EXPECT_NEAR(c[2], -(t.vx_mps() * t.x_m() + t.vy_mps() * t.y_m()) / d, 1e-12);
+  EXPECT_NEAR(c[2], 0.8, 0.3);
+  EXPECT_DOUBLE_EQ(c[0], 0.0);
+  EXPECT_DOUBLE_EQ(c[4], 0.0);
+  for (std::size_t k = 0; k < kGridSectors; ++k)
+    EXPECT_DOUBLE_EQ(coming->view().closing_mps[k], c[k]) << k;
+  // The view's closing speeds go into the motion state's five values.
+  control::PolicyState s{};
+  control::set_closing_speeds(s, sector_closing(coming->view()));
+  EXPECT_FLOAT_EQ(s[control::kStateSize + 2], static_cast<float>(c[2]));
+
+  auto leaving = watch_walker({2.0, 0.0}, 0.8, 0.0);
+  auto across = watch_walker({2.0, 0.0}, 0.0, -0.8);
+  for (const auto* m : {leaving.get(), across.get()}) {
+    ASSERT_EQ(m->tracker().confirmed_count(), 1U);
+    people_closing_speeds(c, m->tracker(), {0.0, 0.0, 0.0}, m->grid().config(), 0.3);
+    EXPECT_LT(c[2], 0.15);  // across: only the track's velocity noise toward the robot
+  }
+  people_closing_speeds(c, leaving->tracker(), {0.0, 0.0, 0.0}, leaving->grid().config(), 0.3);
+  EXPECT_DOUBLE_EQ(c[2], 0.0);
+  // A pose that is not finite adds nothing.
+  people_closing_speeds(c, coming->tracker(), {std::nan(""), 0.0, 0.0}, coming->grid().config());
+  for (const double v : c)
+    EXPECT_DOUBLE_EQ(v, 0.0);
+}
+
 // A person standing still is an obstacle in the grid, a walker is not (it would leave a
 // trail of cells); both are tracked, only the walker is forecast.
 TEST(PeopleSectors, StandingPersonStaysInTheGrid) {
