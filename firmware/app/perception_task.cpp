@@ -95,10 +95,11 @@ PerceptionTask::InitError PerceptionTask::init(const perception::Model& model,
   if (const control::PolicyStatus s = policy.check_compatible(cfg_.state, cfg_.actions, flags);
       s != control::PolicyStatus::kOk) {
     return init_error(
-        "policy does not match the firmware's state (sector memory %s, occupancy grid %s, "
-        "subgoal %s, action shield %s) or action tables: %s",
+        "policy does not match the firmware (memory %s, grid %s, subgoal %s, motion state %s, "
+        "shield %s): %s",
         cfg_.use_memory ? "on" : "off", cfg_.use_grid ? "on" : "off",
-        cfg_.use_subgoal ? "on" : "off", cfg_.use_shield ? "on" : "off", control::to_string(s));
+        cfg_.use_subgoal ? "on" : "off", cfg_.use_motion ? "on" : "off",
+        cfg_.use_shield ? "on" : "off", control::to_string(s));
   }
   if (cfg_.use_grid) {
     cfg_.map.use_subgoal = cfg_.use_subgoal;

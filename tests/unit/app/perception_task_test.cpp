@@ -217,7 +217,7 @@ TEST_F(PerceptionFixture, PolicyTrainedWithoutMemoryIsRefusedWhenMemoryIsOn) {
   PerceptionTask other({}, clock_, clock_, camera_, decisions_, health_, pose_);
   const auto e = other.init(model_, calibration_, camera_only);
   EXPECT_FALSE(e.ok());
-  EXPECT_NE(std::string(e.message.data()).find("sector memory on"), std::string::npos)
+  EXPECT_NE(std::string(e.message.data()).find("(memory on"), std::string::npos)
       << e.message.data();
 }
 
@@ -428,6 +428,62 @@ TEST_F(PerceptionFixture, DecisionCarriesTheTrackerTracksOnlyWhenPeopleAreTracke
     }
     EXPECT_EQ(region.allocations(), 0U) << (people ? "people on" : "people off");
   }
+}
+
+// A motion policy (12 inputs) runs only with tracked people and the motion state on, and then
+// its decisions carry twelve values: the closing speeds, finite and in [0, 3] m/s. A seven-input
+// policy's decisions carry seven.
+TEST_F(PerceptionFixture, MotionPolicyNeedsTrackedPeopleAndGetsTheClosingSpeeds) {
+  const std::uint32_t flags =
+      control::kPolicyFlagOccupancyGrid | control::kPolicyFlagPeople | control::kPolicyFlagMotion;
+  control::Policy motion;
+  motion.set(policy_.weights(),
+             control::make_policy_meta(control::StateConfig{}, control::ActionConfig{}, flags));
+  PerceptionConfig pc;
+  pc.use_grid = true;
+  pc.use_memory = false;
+  pc.map.track_people = true;
+  {
+    PerceptionConfig no_motion = pc;  // the state source differs
+    PerceptionTask t(no_motion, clock_, clock_, camera_, decisions_, health_, pose_);
+    const auto e = t.init(model_, calibration_, motion);
+    EXPECT_FALSE(e.ok());
+    EXPECT_NE(std::string(e.message.data()).find("motion state"), std::string::npos)
+        << e.message.data();
+  }
+  {
+    PerceptionConfig no_people = pc;  // motion without people contradicts itself
+    no_people.use_motion = true;
+    no_people.map.track_people = false;
+    PerceptionTask t(no_people, clock_, clock_, camera_, decisions_, health_, pose_);
+    const auto e = t.init(model_, calibration_, motion);
+    EXPECT_FALSE(e.ok());
+    EXPECT_NE(std::string(e.message.data()).find("motion needs people"), std::string::npos)
+        << e.message.data();
+  }
+  pc.use_motion = true;
+  exec::DoubleBuffer<Decision> out;
+  auto task = std::make_unique<PerceptionTask>(pc, clock_, clock_, camera_, out, health_, pose_);
+  const auto e = task->init(model_, calibration_, motion);
+  ASSERT_TRUE(e.ok()) << e.message.data();
+  camera_.stage(1, 0);
+  clock_.set(1 * kMs);
+  task->run(1 * kMs);
+  Decision d;
+  ASSERT_TRUE(out.read(d));
+  EXPECT_EQ(d.state_size, control::kMotionStateSize);
+  for (std::size_t i = control::kStateSize; i < control::kMotionStateSize; ++i) {
+    EXPECT_TRUE(std::isfinite(d.state[i]));
+    EXPECT_GE(d.state[i], 0.0F);
+    EXPECT_LE(d.state[i], static_cast<float>(control::kMaxClosingSpeedMps));
+  }
+  EXPECT_EQ(d.q, motion.q_values(d.state));
+  camera_.stage(2, 100 * kMs);
+  clock_.set(101 * kMs);
+  task_->run(101 * kMs);
+  Decision seven;
+  ASSERT_TRUE(decisions_.read(seven));
+  EXPECT_EQ(seven.state_size, control::kStateSize);
 }
 
 TEST_F(PerceptionFixture, MismatchedCalibrationIsRefusedAtInit) {
