@@ -241,6 +241,36 @@ TEST(HilMission, TrackedPeopleFollowTheWalkersInTheTelemetry) {
   EXPECT_GT(followed, 10) << "decisions with a walking track on a walker";
 }
 
+// The shipped motion policy (models/policy_dqn_motion.pxpl: twelve inputs, people tracked from
+// its flags): every decision line carries the five closing speeds, each in [0, 3] m/s, and
+// walkers coming at the robot show as a positive closing speed; nothing allocated after init.
+TEST(HilMission, AMotionPolicySeesTheWalkersClosingIn) {
+  if (!real_firmware()) GTEST_SKIP() << "the motion state needs parallax-fw";
+  const MissionRun r = mission("walkers_motion",
+                               "--world random:9001,moving=4,walks=cross,walkers=reactive "
+                               "--timeout-s 8 --save-every 0 --channel " +
+                                   channel("m") + " --fw-arg --policy --fw-arg " +
+                                   PARALLAX_MODELS_DIR + "/policy_dqn_motion.pxpl");
+  ASSERT_TRUE(r.report.is_object()) << "no report; see " << r.dir << ".txt";
+  EXPECT_EQ(r.report["heap_allocs_after_init"], 0);
+  EXPECT_EQ(r.report["deadline_misses"], 0);
+  const std::vector<json> decisions = decision_lines(r.dir);
+  ASSERT_GT(decisions.size(), 30U);
+  int closing = 0;
+  for (const json& d : decisions) {
+    ASSERT_TRUE(d.contains("closing_mps") && d["closing_mps"].size() == 5U) << d.dump();
+    ASSERT_TRUE(d.contains("people")) << d.dump();
+    double most = 0.0;
+    for (const json& c : d["closing_mps"]) {
+      EXPECT_GE(c.get<double>(), 0.0);
+      EXPECT_LE(c.get<double>(), 3.0);
+      most = std::max(most, c.get<double>());
+    }
+    closing += most > 0.2 ? 1 : 0;
+  }
+  EXPECT_GT(closing, 0) << "no decision saw a walker closing in";
+}
+
 TEST_F(HilPaper6x6, FirmwareMissesNoDeadlineAndAllocatesNothingAfterInit) {
   const MissionRun r = run();
   ASSERT_TRUE(r.report.is_object());

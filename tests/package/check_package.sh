@@ -35,6 +35,7 @@ dpkg-deb -c "$deb" | awk '{ print $6 }' > "$work/contents.txt"
 for path in ./usr/bin/parallax-fw ./usr/bin/parallax-monitor \
     ./usr/share/parallax/cyclonedds-loopback.xml ./usr/share/parallax/models/detector_int8.pxq8 \
     ./usr/share/parallax/models/policy_dqn.pxpl ./usr/share/parallax/models/policy_dqn_grid.pxpl \
+    ./usr/share/parallax/models/policy_dqn_motion.pxpl \
     ./usr/share/parallax/models/camera_sim.yaml ./etc/parallax/parallax.json \
     ./etc/parallax/parallax.env ./lib/systemd/system/parallax.service \
     ./usr/share/doc/parallax/copyright ./usr/share/doc/parallax/changelog.gz \

@@ -22,12 +22,13 @@ if(TARGET parallax_dds)
   install(FILES ${PROJECT_SOURCE_DIR}/firmware/telemetry/dds/config/cyclonedds-loopback.xml
           DESTINATION ${CMAKE_INSTALL_DATADIR}/parallax)
 endif()
-# What parallax-fw loads (ModelStore): the int8 detector, the two policies (sector memory,
-# occupancy grid) and the simulator's stereo calibration. Training reports, plots and the
+# What parallax-fw loads (ModelStore): the int8 detector, the three policies (sector memory,
+# occupancy grid, occupancy grid with the motion state) and the simulator's stereo calibration. Training reports, plots and the
 # fp32 detector are the repository's, not the robot's.
 install(FILES ${PROJECT_SOURCE_DIR}/models/detector_int8.pxq8
               ${PROJECT_SOURCE_DIR}/models/policy_dqn.pxpl
               ${PROJECT_SOURCE_DIR}/models/policy_dqn_grid.pxpl
+              ${PROJECT_SOURCE_DIR}/models/policy_dqn_motion.pxpl
               ${PROJECT_SOURCE_DIR}/models/camera_sim.yaml
         DESTINATION ${PARALLAX_PKG_MODELS})
 # Absolute destinations: /etc and /lib do not move with the install prefix.
