@@ -70,10 +70,10 @@ struct PerceptionConfig {
   // file. map.use_subgoal is set from use_subgoal at init.
   bool use_grid = false;
   bool use_subgoal = false;
-  mapping::LocalMapConfig map{};
   // The motion state (kPolicyFlagMotion): the tracked people's closing speed per sector after
   // the paper's seven values. Needs map.track_people; must match the file.
   bool use_motion = false;
+  mapping::LocalMapConfig map{};
   // With use_grid: copy the grid about every this many seconds of frame time into storage
   // made at init (mapping::GridSnapshots, for the mission's map pictures); 0: none.
   double grid_snapshot_every_s = 0.0;
