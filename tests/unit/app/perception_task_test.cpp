@@ -57,6 +57,21 @@ class PerceptionFixture : public ::testing::Test {
     set_images(1);
   }
 
+  // A task on `pc` and `policy` deciding into `out`, initialised and run on frame 1; null
+  // (and a failure) when init refuses.
+  std::unique_ptr<PerceptionTask> run_first_frame(const PerceptionConfig& pc,
+                                                  const control::Policy& policy,
+                                                  exec::DoubleBuffer<Decision>& out) {
+    auto task = std::make_unique<PerceptionTask>(pc, clock_, clock_, camera_, out, health_, pose_);
+    const auto e = task->init(model_, calibration_, policy);
+    EXPECT_TRUE(e.ok()) << e.message.data();
+    if (!e.ok()) return nullptr;
+    camera_.stage(1, 0);
+    clock_.set(1 * kMs);
+    task->run(1 * kMs);
+    return task;
+  }
+
   void set_images(std::uint64_t seed) {
     const auto img = perception::testing::synthetic_image(FakeCamera::kW, FakeCamera::kH, seed);
     std::copy(img.begin(), img.end(), camera_.left().begin());
@@ -393,12 +408,8 @@ TEST_F(PerceptionFixture, DecisionCarriesTheTrackerTracksOnlyWhenPeopleAreTracke
     pc.use_memory = false;
     pc.map.track_people = people;
     exec::DoubleBuffer<Decision> out;
-    auto task = std::make_unique<PerceptionTask>(pc, clock_, clock_, camera_, out, health_, pose_);
-    const auto e = task->init(model_, calibration_, grid_policy);
-    ASSERT_TRUE(e.ok()) << e.message.data();
-    camera_.stage(1, 0);
-    clock_.set(1 * kMs);
-    task->run(1 * kMs);
+    auto task = run_first_frame(pc, grid_policy, out);
+    ASSERT_NE(task, nullptr);
     std::array<std::vector<std::uint8_t>, 2> imgs{
         perception::testing::synthetic_image(FakeCamera::kW, FakeCamera::kH, 31),
         perception::testing::synthetic_image(FakeCamera::kW, FakeCamera::kH, 32)};
@@ -463,12 +474,8 @@ TEST_F(PerceptionFixture, MotionPolicyNeedsTrackedPeopleAndGetsTheClosingSpeeds)
   }
   pc.use_motion = true;
   exec::DoubleBuffer<Decision> out;
-  auto task = std::make_unique<PerceptionTask>(pc, clock_, clock_, camera_, out, health_, pose_);
-  const auto e = task->init(model_, calibration_, motion);
-  ASSERT_TRUE(e.ok()) << e.message.data();
-  camera_.stage(1, 0);
-  clock_.set(1 * kMs);
-  task->run(1 * kMs);
+  auto task = run_first_frame(pc, motion, out);
+  ASSERT_NE(task, nullptr);
   Decision d;
   ASSERT_TRUE(out.read(d));
   EXPECT_EQ(d.state_size, control::kMotionStateSize);
