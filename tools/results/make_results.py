@@ -65,7 +65,7 @@ def load_reports(root):
         manifest = json.load(f)
     prefix = {"demo": "D", "hil": "H", "policy": "P", "policy_rendered": "R", "policy_train": "N",
               "perception": "E", "latency": "L", "dds": "T", "faults": "F", "localmap": "M",
-              "a72": "A"}
+              "people": "W", "a72": "A"}
     count = {}
     by_section = {}
     for entry in manifest["reports"]:
@@ -333,17 +333,22 @@ def verdict(ok):
     return "met" if ok else "**not met**"
 
 
-def localmap_targets(name, goals, ana, hil):
-    """One line: the issue's targets for a scenario beside the grid DQN's measured values."""
+def localmap_targets(name, goals, ana, hil, who="DQN, grid"):
+    """One line: the issue's targets for a scenario beside the measured values of `who` (the
+    grid DQN's in Local map)."""
     r, d = ana
     parts = [f"success ≥ {100 * goals['success']:.0f} %: {pct(d['success_rate'])}, "
              f"{verdict(d['success_rate'] >= goals['success'])}",
              f"collisions ≤ {100 * goals['collision']:.0f} %: {pct(d['collision_rate'])}, "
              f"{verdict(d['collision_rate'] <= goals['collision'])}"]
+    if "at_fault" in goals:
+        parts.append(f"at-fault collisions ≤ {100 * goals['at_fault']:.0f} %: "
+                     f"{pct(d['at_fault_collision_rate'])}, "
+                     f"{verdict(d['at_fault_collision_rate'] <= goals['at_fault'])}")
     if "path_ratio" in goals:
         parts.append(f"path ratio ≤ {goals['path_ratio']:.2f}: {d['path_ratio_median']:.3f}, "
                      f"{verdict(d['path_ratio_median'] <= goals['path_ratio'])}")
-    text = f"Targets, {name} (DQN, grid, {r.ref}): " + "; ".join(parts)
+    text = f"Targets, {name} ({who}, {r.ref}): " + "; ".join(parts)
     if hil:
         h, hd = hil
         gaps = {k: abs(hd[f"{k}_rate"] - d[f"{k}_rate"])
@@ -392,6 +397,111 @@ def section_localmap(reports):
         hil = [(r, d) for r, d in hil if localmap_kind(r, d)[:2] == ("dqn", "grid")]
         if ana:
             out += localmap_targets(name, goals, ana[0], hil[0] if hil else None) + [""]
+    out += reproduce(used)
+    n = notes(used)
+    return out + ([""] + n if n else [])
+
+
+PEOPLE_SCENARIOS = (  # scenario, worlds without their seeds, what it is, the issue's targets
+    ("blind2", "random,moving=2", "two blind walkers in random 6×6 worlds with 8 obstacles",
+     {"success": 0.85, "collision": 0.05, "at_fault": 0.01}),
+    ("blind4", "random,moving=4,walks=cross", "four blind walkers, walks that may cross", None),
+    ("blind6", "random,moving=6,walks=cross", "six blind walkers, walks that may cross", None),
+    ("reactive2", "random,moving=2,walkers=reactive", "two reactive walkers", None),
+    ("reactive4", "random,moving=4,walks=cross,walkers=reactive",
+     "four reactive walkers, walks that may cross", {"success": 0.95, "collision": 0.02}),
+    ("reactive6", "random,moving=6,walks=cross,walkers=reactive",
+     "six reactive walkers, walks that may cross", None),
+    ("crowd", "crowd", "CrowdNav's circle crossing, five blind walkers in a 9 m room", None),
+    ("crowdreactive", "crowd,walkers=reactive", "the crowd with reactive walkers", None),
+    ("static", "random", "random 6×6 worlds with 8 obstacles, no walkers", None),
+    ("clutter", "clutter", "clutter courses (the generator's defaults), 100 s episodes", None),
+)
+PEOPLE_TARGETS = ("dqn", "motion")  # whose values the targets are measured against
+
+
+def worlds_kind(w):
+    """A worlds spec without its seeds: `random:5001-5500,moving=2` and `random:{seed},moving=2`
+    are both `random,moving=2`; `random` (a soak's kind alone) stays `random`."""
+    kind, _, rest = w.partition(":")
+    return ",".join([kind] + rest.split(",")[1:])
+
+
+def soak_seeds(d):
+    """A soak summary's worlds, also when its `per_mission` array was dropped (the missions'
+    seeds are first_seed, first_seed + 1, ...)."""
+    if "per_mission" in d:
+        return soak_range(d)
+    first = d["first_seed"]
+    spec = d["worlds"]
+    world = spec.replace("{seed}", str(first)) if "{seed}" in spec else f"{spec}:{first}"
+    return f"`{world}`…`{first + d['missions'] - 1}`"
+
+
+def people_kind(r, d):
+    """(controller, state, run) of an eval-policy report or a parallax-soak summary."""
+    if "missions" in d:  # the summary names no controller: the manifest entry does
+        return r["controller"], r["state"], "HIL"
+    state = ("motion" if d.get("motion_state") else "grid" if d.get("use_grid") else
+             "memory" if d.get("use_memory") else "camera")
+    if not d.get("use_shield", True):
+        state += ", no shield"
+    return d["controller"], state, "analytic"
+
+
+def people_row(r, d):
+    ctrl, state, run = people_kind(r, d)
+    n = d["episodes"] if run == "analytic" else d["missions"]
+    some = d["success_rate"] > 0  # the median is over the successes
+    return (f"{ctrl.upper()}, {state}", run, pct(d["success_rate"]),
+            f"{pct(d['collision_rate'])} ({pct(d['at_fault_collision_rate'])})",
+            pct(d["timeout_rate"]), f"{d['time_to_goal_s_median']:.1f} s" if some else "–",
+            n, r.commit(), r.ref)
+
+
+def people_mine(reports, kind):
+    mine = [(r, r.json()) for r in reports]
+    return [(r, d) for r, d in mine if worlds_kind(d["worlds"]) == kind]
+
+
+def section_people(reports):
+    out = ["## People who walk", ""]
+    out += para("`eval-policy --dynamic` (analytic observation, as in Policy; the walkers walk) "
+                "and `parallax-soak` (lockstep HIL, as in HIL on unseen worlds) per scenario, "
+                "500 worlds each (seeds 5001–5500). Blind walkers keep to their paths whatever "
+                "happens; reactive ones see the robot and avoid it (sim_hal/world/"
+                "WORLD_FORMAT.md, Walkers). DQN, motion: `models/policy_dqn_motion.pxpl`, whose "
+                "header selects the rolling occupancy grid, the subgoal, the tracked people and "
+                "the motion state (per sector, the tracked people's closing speed); DQN, grid: "
+                "`models/policy_dqn_grid.pxpl` with `--people`; APF and DWA: `--grid --subgoal "
+                "--people --shield`; VO: `--grid --subgoal --people`, no shield. Collision: all "
+                "collisions (at fault in brackets); to goal: the median time to goal over the "
+                "successes; n: episodes (analytic, 60 s; clutter 100 s) or missions (HIL). The "
+                "targets are the motion policy's."
+                + ("" if not any(r.get("drop") for r in reports) else
+                   " Reports are kept without their per-episode arrays (the manifest's `drop`: "
+                   + ", ".join(sorted({f"`{k}`" for r in reports for k in r.get("drop", [])}))
+                   + "; the page reads the rates and medians).")) + [""]
+    used = []
+    for name, kind, what, goals in PEOPLE_SCENARIOS:
+        mine = people_mine(reports, kind)
+        if not mine:
+            continue
+        used += [r for r, _ in mine]
+        worlds = sorted({d["worlds"] for r, d in mine if "missions" not in d})
+        hil = [(r, d) for r, d in mine if "missions" in d]
+        seeds = [f"`{w}`" for w in worlds] + [f"HIL {soak_seeds(d)}" for _, d in hil]
+        out += para(f"{name}: {what} ({', '.join(seeds)}).") + [""]
+        out += table(["controller", "run", "success", "collision (at fault)", "timeout",
+                      "to goal", "n", "commit", "ref"],
+                     [people_row(r, d) for r, d in mine]) + [""]
+        if goals:
+            ana = [(r, d) for r, d in mine
+                   if people_kind(r, d) == PEOPLE_TARGETS + ("analytic",)]
+            hil = [(r, d) for r, d in hil if people_kind(r, d)[:2] == PEOPLE_TARGETS]
+            if ana:
+                out += localmap_targets(name, goals, ana[0], hil[0] if hil else None,
+                                        "DQN, motion") + [""]
     out += reproduce(used)
     n = notes(used)
     return out + ([""] + n if n else [])
@@ -680,6 +790,18 @@ def section_summary(s):
                     rows.append((f"local map, grid DQN, {name}, {n} {what}",
                                  f"success {pct(d['success_rate'])}, collision "
                                  f"{pct(d['collision_rate'])}", [r]))
+    if "people" in s:
+        for name, kind, _, goals in PEOPLE_SCENARIOS:
+            if not goals:
+                continue
+            for r, d in people_mine(s["people"], kind):
+                ctrl, state, run = people_kind(r, d)
+                if (ctrl, state) == PEOPLE_TARGETS:
+                    n = d["episodes"] if run == "analytic" else d["missions"]
+                    what = "episodes" if run == "analytic" else "HIL missions"
+                    rows.append((f"motion DQN, {name}, {n} {what}",
+                                 f"success {pct(d['success_rate'])}, collision "
+                                 f"{pct(d['collision_rate'])}", [r]))
     if "perception" in s:
         m = [r.json()["map50_int8"] for r in s["perception"]]
         rows.append((f"detector int8 mAP@0.5, {len(m)} seeds", f"{min(m):.3f}–{max(m):.3f}",
@@ -724,6 +846,8 @@ def generate(root):
                                     s.get("policy_train", [])))
     if "localmap" in s:
         parts.append(section_localmap(s["localmap"]))
+    if "people" in s:
+        parts.append(section_people(s["people"]))
     if "perception" in s:
         parts.append(section_perception(s["perception"]))
     if "latency" in s or "dds" in s:
