@@ -364,6 +364,15 @@ def localmap_targets(name, goals, ana, hil, who="DQN, grid"):
     return para(text + ".")
 
 
+def dropped_note(reports):
+    """The sentence saying which per-episode arrays the section's reports were kept without."""
+    dropped = sorted({f"`{k}`" for r in reports for k in r.get("drop", [])})
+    if not dropped:
+        return ""
+    return (" Reports are kept without their per-episode arrays (the manifest's `drop`: "
+            + ", ".join(dropped) + "; the page reads the rates and medians).")
+
+
 def section_localmap(reports):
     out = ["## Local map (occupancy grid + subgoal)", ""]
     out += para("`eval-policy` (analytic observation, as in Policy) and `parallax-soak` "
@@ -375,10 +384,7 @@ def section_localmap(reports):
                 "collisions (at fault in brackets); to goal, path: the median time to goal and "
                 "path ratio over the successes; n: episodes "
                 "(analytic) or missions (HIL). The targets are the grid DQN's."
-                + ("" if not any(r.get("drop") for r in reports) else
-                   " Reports are kept without their per-episode arrays (the manifest's `drop`: "
-                   + ", ".join(sorted({f"`{k}`" for r in reports for k in r.get("drop", [])}))
-                   + "; the page reads the rates and medians).")) + [""]
+                + dropped_note(reports)) + [""]
     used = []
     for name, prefix, what, goals in LOCALMAP_SCENARIOS:
         mine = [(r, r.json()) for r in reports]
@@ -478,10 +484,7 @@ def section_people(reports):
                 "collisions (at fault in brackets); to goal: the median time to goal over the "
                 "successes; n: episodes (analytic, 60 s; clutter 100 s) or missions (HIL). The "
                 "targets are the motion policy's."
-                + ("" if not any(r.get("drop") for r in reports) else
-                   " Reports are kept without their per-episode arrays (the manifest's `drop`: "
-                   + ", ".join(sorted({f"`{k}`" for r in reports for k in r.get("drop", [])}))
-                   + "; the page reads the rates and medians).")) + [""]
+                + dropped_note(reports)) + [""]
     used = []
     for name, kind, what, goals in PEOPLE_SCENARIOS:
         mine = people_mine(reports, kind)
