@@ -373,6 +373,15 @@ def dropped_note(reports):
             + ", ".join(dropped) + "; the page reads the rates and medians).")
 
 
+def scenario_heading(title, what, mine, is_hil, hil_seeds):
+    """A scenario's HIL reports and its heading paragraph: what it is, the analytic worlds
+    and the HIL seeds."""
+    worlds = sorted({d["worlds"] for r, d in mine if not is_hil(d)})
+    hil = [(r, d) for r, d in mine if is_hil(d)]
+    seeds = [f"`{w}`" for w in worlds] + [f"HIL {hil_seeds(d)}" for _, d in hil]
+    return hil, para(f"{title}: {what} ({', '.join(seeds)}).") + [""]
+
+
 def section_localmap(reports):
     out = ["## Local map (occupancy grid + subgoal)", ""]
     out += para("`eval-policy` (analytic observation, as in Policy) and `parallax-soak` "
@@ -392,10 +401,9 @@ def section_localmap(reports):
         if not mine:
             continue
         used += [r for r, _ in mine]
-        worlds = sorted({d["worlds"] for r, d in mine if "per_mission" not in d})
-        hil = [(r, d) for r, d in mine if "per_mission" in d]
-        seeds = [f"`{w}`" for w in worlds] + [f"HIL {soak_range(d)}" for _, d in hil]
-        out += para(f"{name.capitalize()}: {what} ({', '.join(seeds)}).") + [""]
+        hil, heading = scenario_heading(name.capitalize(), what, mine,
+                                        lambda d: "per_mission" in d, soak_range)
+        out += heading
         out += table(["ref", "controller", "run", "success", "collision (at fault)",
                       "timeout", "to goal", "path", "n", "commit"],
                      [localmap_row(r, d) for r, d in mine]) + [""]
@@ -491,10 +499,8 @@ def section_people(reports):
         if not mine:
             continue
         used += [r for r, _ in mine]
-        worlds = sorted({d["worlds"] for r, d in mine if "missions" not in d})
-        hil = [(r, d) for r, d in mine if "missions" in d]
-        seeds = [f"`{w}`" for w in worlds] + [f"HIL {soak_seeds(d)}" for _, d in hil]
-        out += para(f"{name}: {what} ({', '.join(seeds)}).") + [""]
+        hil, heading = scenario_heading(name, what, mine, lambda d: "missions" in d, soak_seeds)
+        out += heading
         out += table(["controller", "run", "success", "collision (at fault)", "timeout",
                       "to goal", "n", "commit", "ref"],
                      [people_row(r, d) for r, d in mine]) + [""]
