@@ -179,6 +179,9 @@ int parse(int argc, char** argv, fw::Options& o) {
 
 // Models and key, board, tasks, telemetry, run, report: the mission from its options.
 int run_mission(const fw::Options& o, double wall_start_s) {
+  // Declared before the mission, so it outlives it: the mission's destructor stops the
+  // telemetry drain, whose DDS sink reads the board's clock.
+  hal::OpenedBoard opened;
   auto m = std::make_unique<fw::Mission>(fw::safety_config(o));
   m->wall_start_s = wall_start_s;
   // Wiped on every return below, a refusal included (wire_tasks wipes it once keyed).
@@ -193,7 +196,7 @@ int run_mission(const fw::Options& o, double wall_start_s) {
 #else
   const dds::DdsSecurityFiles* security = nullptr;
 #endif
-  hal::OpenedBoard opened = hal::open_board(fw::board_config(o));
+  opened = hal::open_board(fw::board_config(o));
   if (!opened.board) return fw::refuse(o, m.get(), {fw::kExitBoard, opened.error});
   hal::Board& board = *opened.board;
   const long cpus = sysconf(_SC_NPROCESSORS_ONLN);

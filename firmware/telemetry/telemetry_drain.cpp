@@ -14,6 +14,7 @@ constexpr int kDrainNice = 10;
 void TelemetryDrain::start() {
   if (thread_.joinable()) return;
   stop_.store(false);
+  stopped_ = false;
   thread_ = std::thread([this] {
     // Below the tasks even without SCHED_FIFO (Linux: the nice value is per thread). Best
     // effort: a refusal leaves it at the default priority.
@@ -26,6 +27,8 @@ void TelemetryDrain::start() {
 }
 
 void TelemetryDrain::stop() {
+  if (stopped_) return;
+  stopped_ = true;
   if (thread_.joinable()) {
     stop_.store(true);
     thread_.join();

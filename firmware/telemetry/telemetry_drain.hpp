@@ -26,7 +26,9 @@ class TelemetryDrain {
 
   // Init only (creates the thread).
   void start();
-  // Drains what is left, flushes the sink and joins the thread. Idempotent.
+  // Joins the thread, drains what is left and flushes the sink, once: later calls (the
+  // destructor's after the owner's) touch neither the queue nor the sink, which may hold
+  // references to objects already gone (DdsSink polls the board's clock).
   void stop();
   // Pops everything queued into the sink (the thread's body; also usable without a thread).
   std::size_t drain_once();
@@ -37,6 +39,7 @@ class TelemetryDrain {
   TelemetrySink& sink_;
   std::thread thread_;
   std::atomic<bool> stop_{false};
+  bool stopped_ = false;  // stop() has run (owner's thread only)
   std::atomic<std::uint64_t> written_{0};
 };
 

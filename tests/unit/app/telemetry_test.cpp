@@ -12,6 +12,7 @@
 #include "firmware/telemetry/jsonl_sink.hpp"
 #include "firmware/telemetry/telemetry_drain.hpp"
 #include "firmware/telemetry/telemetry_queue.hpp"
+#include "firmware/telemetry/telemetry_sink.hpp"
 
 namespace parallax::telemetry {
 namespace {
@@ -83,6 +84,39 @@ TEST(JsonlSink, WritesOneLinePerRecordThroughTheDrain) {
   }
   EXPECT_EQ(lines, 3);
   std::remove(path.c_str());
+}
+
+// A sink that counts what reaches it.
+struct CountingSink final : TelemetrySink {
+  void write(const TelemetryRecord&) override { ++writes; }
+  void flush() override { ++flushes; }
+  void poll() override { ++polls; }
+  int writes = 0, flushes = 0, polls = 0;
+};
+
+// The owner stops the drain, then the drain's destructor runs: only the first stop touches
+// the sink (parallax-fw's DDS sink reads the board's clock in poll(), and the board may be
+// gone by the time the destructor runs).
+TEST(TelemetryDrain, OnlyTheFirstStopTouchesTheSink) {
+  auto queue = std::make_unique<TelemetryQueue>();
+  CountingSink sink;
+  {
+    TelemetryDrain drain(*queue, sink);
+    drain.start();
+    ASSERT_TRUE(queue->try_push(TelemetryRecord{}));
+    drain.stop();
+    EXPECT_EQ(sink.writes, 1);
+    EXPECT_EQ(sink.flushes, 1);
+    const int polls = sink.polls;
+    EXPECT_GE(polls, 1);
+    ASSERT_TRUE(queue->try_push(TelemetryRecord{}));  // too late: nobody drains it
+    drain.stop();
+    EXPECT_EQ(sink.polls, polls);
+    EXPECT_EQ(sink.writes, 1);
+    sink.polls = -100;  // the destructor must not poll either
+  }
+  EXPECT_EQ(sink.polls, -100);
+  EXPECT_EQ(sink.flushes, 1);
 }
 
 // One decision line as the sink writes it.
