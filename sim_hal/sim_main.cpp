@@ -90,6 +90,11 @@ void declare_options(CLI::App& app, Options& o) {
   cli::value(app, "--firmware-timeout-s", c.firmware_timeout_s,
              "lockstep: real time a firmware step may take before it counts as lost",
              {.unit = "s", .min = 0.0});
+  cli::value(
+      app, "--max-speed", c.lockstep_max_speed,
+      "lockstep: at most this many times real time (the run is the same, only slower; "
+      "for watching, or for an operator outside the lockstep)",
+      {.unit = "x real time", .min = 0.0, .default_text = "as fast as the firmware answers"});
   cli::flag(app, "--run-on-firmware-lost", c.run_on_firmware_lost,
             "lockstep: a lost firmware does not end the run; the world goes on without it in "
             "real time (its motor controllers brake on their command timeout) until it answers "

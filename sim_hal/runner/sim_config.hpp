@@ -26,6 +26,11 @@ struct SimConfig {
   double realtime_speed = 1.0;
   double attach_timeout_s = 30.0;    // lockstep: how long to wait for a firmware
   double firmware_timeout_s = 10.0;  // lockstep: real time a firmware step may take
+  // Lockstep: at most this many times real time (0: as fast as the firmware answers). The
+  // run is the same, tick for tick; only the wall clock stretches. For watching a run, and
+  // for what lives outside the lockstep on the wall clock: an operator over DDS, whose
+  // secure handshake alone takes about a second.
+  double lockstep_max_speed = 0.0;
   // Lockstep: a firmware that stays busy past firmware_timeout_s (stopped, hung, killed) ends
   // the run (outcome firmware_hung) unless run_on_firmware_lost: then the world goes on
   // without it, paced in real time as a robot's physics would, the motor controllers on

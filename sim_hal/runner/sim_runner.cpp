@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include <fstream>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <thread>
 
 #include "firmware/can/candump_writer.hpp"
 #include "firmware/can/key_holder.hpp"
@@ -114,6 +116,7 @@ struct SimRunner::Impl {
   // run_on_firmware_lost: the firmware is not answering; the world goes on, paced from
   // (absent_sim_ns, absent_mono_ns) in real time, until it sleeps again after absent_steps.
   bool fw_absent = false;
+  hal::TimeNs pace_start_ns = -1;  // lockstep_max_speed: the wall clock at tick 0
   hal::TimeNs absent_sim_ns = 0;
   hal::TimeNs absent_mono_ns = 0;
   std::uint64_t absent_steps = 0;
@@ -392,6 +395,7 @@ struct SimRunner::Impl {
       note_lag(t, r.realtime_keeping);
       return go_on;
     }
+    pace(t);
     const hal::TimeNs t_fw = clock_jitter ? clock_jitter->published_ns(t) : t;
     lockstep->publish_time(t_fw);
     if (fw_absent) return run_without_firmware(t, t_fw, r);
@@ -405,6 +409,17 @@ struct SimRunner::Impl {
       return false;
     }
     return true;
+  }
+
+  // Lockstep with lockstep_max_speed: tick t is not published before t / speed of wall time
+  // has passed since tick 0 (a slow firmware is not made up for: it only never runs ahead).
+  void pace(hal::TimeNs t) {
+    if (cfg.lockstep_max_speed <= 0.0) return;
+    const hal::TimeNs now = RealtimeClock::monotonic_ns();
+    if (pace_start_ns < 0) pace_start_ns = now;
+    const auto due =
+        pace_start_ns + static_cast<hal::TimeNs>(static_cast<double>(t) / cfg.lockstep_max_speed);
+    if (due > now) std::this_thread::sleep_for(std::chrono::nanoseconds(due - now));
   }
 
   // Realtime: how late tick t starts on the wall clock (sleep_until_ns returns at once

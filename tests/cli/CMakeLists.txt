@@ -38,7 +38,7 @@ cli_smoke(Hil parallax-hil "" --timeout-s -1 --world --can --clock --out --repor
 cli_smoke(Sim parallax-sim "" --duration-s -1 --world --dump --convert-sdf --can --clock --channel
           --duration-s --no-stop-at-goal --log --report --trajectory --map --encoder-noise
           --save-frames --save-every --progress --progress-every-s --faults --can-key
-          --firmware-timeout-s --run-on-firmware-lost --quiet)
+          --firmware-timeout-s --max-speed --run-on-firmware-lost --quiet)
 cli_smoke(Soak parallax-soak "--out ${CMAKE_CURRENT_BINARY_DIR}/not-written" --sim-hours 0 --out --sim-hours --first-seed --timeout-s --models
           --hil --sim --firmware --worlds --missions --fw-arg --realtime --fw-realtime
           --no-compare-lockstep)

@@ -37,6 +37,9 @@ PeerProcess::PeerProcess(const std::vector<std::string>& argv) {
   posix_spawn_file_actions_adddup2(&fa, out[1], STDOUT_FILENO);
   posix_spawn_file_actions_addclose(&fa, in[1]);
   posix_spawn_file_actions_addclose(&fa, out[0]);
+  // Nothing else of the test's: not its own DDS participant's sockets, not the pipes to the
+  // other children (a child holding one open would keep its reader from seeing the end).
+  posix_spawn_file_actions_addclosefrom_np(&fa, STDERR_FILENO + 1);
   std::vector<char*> args;
   args.reserve(argv.size() + 1);
   for (const auto& a : argv)

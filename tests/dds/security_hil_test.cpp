@@ -119,7 +119,11 @@ TEST_F(DdsSecurity, OnlyTheMonitorEnclaveCommandsTheRobot) {
   EXPECT_EQ(attackers[3].first, "refused writer");
   EXPECT_EQ(attackers[4].first, "ready");
 
-  HilRun run("dds_security", domain, "--world paper6x6 --timeout-s 60",
+  // At most 3x real time: the attack and the operator act on the wall clock (the monitor's
+  // handshake alone takes about a second), and an unpaced lockstep run of paper6x6 can end
+  // in 2 s of wall time, before the operator has spoken.
+  HilRun run("dds_security", domain,
+             "--world paper6x6 --timeout-s 60 --sim-arg --max-speed --sim-arg 3",
              {"--dds-security", enclave("robot", "firmware")});
   ASSERT_TRUE(run.started());
   ASSERT_TRUE(wait_for_telemetry(run, observer, 0.5)) << failure_context(run);

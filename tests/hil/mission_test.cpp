@@ -337,8 +337,10 @@ TEST(HilMission, SameWorldAndSeedGiveAByteIdenticalCanLog) {
   const std::string opts = "--world random --seed 7 --timeout-s 6 --save-every 0 --can-key " + key +
                            " --channel " + name;
   const MissionRun a = mission("det_a", opts);
-  const MissionRun b = mission("det_b", opts);
+  // The second paced (parallax-sim --max-speed): slower on the wall clock, the same run.
+  const MissionRun b = mission("det_b", opts + " --sim-arg --max-speed --sim-arg 4");
   ASSERT_TRUE(a.report.is_object() && b.report.is_object());
+  EXPECT_GE(b.report["wall_s"].get<double>(), b.report["time_s"].get<double>() / 4.0);
   EXPECT_EQ(a.report["world"], "random:7");
   const std::string log_a = bytes_of(a.dir + "/can.log");
   EXPECT_GT(log_a.size(), 10000U);
