@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <csignal>
+
 namespace {
 
 using nlohmann::json;
@@ -157,6 +159,25 @@ TEST(ReportMerge, StoppingTheRunOverridesTheSimulatorsOutcome) {
   EXPECT_EQ(parallax::hil::merge_reports(sim_report(), firmware_report(), i)["outcome"],
             "wall_timeout");
   EXPECT_EQ(parallax::hil::merge_reports(nullptr, nullptr, info())["outcome"], "sim_failed");
+}
+
+// A firmware that reached the goal and then died of a segmentation fault (in its teardown, as
+// parallax-fw once did after DDS missions) has crashed; one that a stop killed has not.
+TEST(ReportMerge, AFaultSignalIsACrashEvenAfterTheGoal) {
+  auto i = info();
+  i.sim_exit = 0;
+  i.firmware_exit = 128 + SIGSEGV;
+  EXPECT_EQ(parallax::hil::merge_reports(sim_report(), firmware_report(), i)["outcome"],
+            "firmware_crashed");
+  i.firmware_exit = 128 + SIGABRT;
+  EXPECT_EQ(parallax::hil::merge_reports(sim_report(), firmware_report(), i)["outcome"],
+            "firmware_crashed");
+  i.firmware_exit = 128 + SIGKILL;
+  EXPECT_EQ(parallax::hil::merge_reports(sim_report(), firmware_report(), i)["outcome"], "goal");
+  i.firmware_exit = 0;
+  i.sim_exit = 128 + SIGBUS;
+  EXPECT_EQ(parallax::hil::merge_reports(sim_report(), firmware_report(), i)["outcome"],
+            "sim_crashed");
 }
 
 TEST(ReportMerge, SupervisorTransitionsInSecondsAndTheFinalState) {

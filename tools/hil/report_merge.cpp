@@ -1,6 +1,7 @@
 #include "tools/hil/report_merge.hpp"
 
 #include <cmath>
+#include <csignal>
 #include <limits>
 #include <vector>
 
@@ -143,6 +144,14 @@ double transition_delay_s(const json& transitions, std::initializer_list<const c
 
 namespace {
 
+// An exit status (ChildProcess: 128 + signal) of a process that died of a fault signal:
+// segmentation fault, abort, bus error, illegal instruction, arithmetic error. Not the
+// signals a stop sends (SIGTERM, SIGKILL, SIGINT).
+bool died_of_fault(int exit_code) {
+  const int sig = exit_code - 128;
+  return sig == SIGSEGV || sig == SIGABRT || sig == SIGBUS || sig == SIGILL || sig == SIGFPE;
+}
+
 // The run as the simulator saw it: outcome (parallax-hil's stop overrides it), world, time,
 // path and clearance. Returns the simulated time.
 double merge_run(const json& sim, const MissionInfo& info, ordered_json& r) {
@@ -152,6 +161,14 @@ double merge_run(const json& sim, const MissionInfo& info, ordered_json& r) {
                             : "sim_failed";
   // parallax-hil stopping the run overrides what the simulator made of it.
   if (!info.stopped_by.empty()) outcome = info.stopped_by;
+  // A crash is a defect whatever the robot did, even one after the goal (the firmware's
+  // teardown): it is the outcome, so that parallax-hil exits non-zero; what the simulator
+  // saw stays in sim_report.
+  if (died_of_fault(info.firmware_exit)) {
+    outcome = "firmware_crashed";
+  } else if (died_of_fault(info.sim_exit)) {
+    outcome = "sim_crashed";
+  }
   r["outcome"] = outcome;
   r["world"] = info.world;
   r["world_name"] = info.world_name;
