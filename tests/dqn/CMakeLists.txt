@@ -2,7 +2,7 @@
 # the trainer's determinism and the firmware-vs-libtorch policy agreement. Wired in by
 # tests/CMakeLists.txt (add_subdirectory(dqn) inside if(NOT PARALLAX_FIRMWARE_ONLY)).
 add_executable(parallax_dqn_tests env_test.cpp rendered_observation_test.cpp walkers_env_test.cpp
-               readings_test.cpp grid_env_test.cpp)
+               readings_test.cpp grid_env_test.cpp space_time_planner_test.cpp)
 target_link_libraries(parallax_dqn_tests PRIVATE parallax_dqn_env GTest::gtest GTest::gtest_main)
 target_compile_definitions(parallax_dqn_tests PRIVATE
   PARALLAX_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")

@@ -7,6 +7,7 @@ add_library(parallax_dqn_env STATIC
   env.cpp
   baselines.cpp
   vo_controller.cpp
+  space_time_planner.cpp
   evaluate.cpp
   plots.cpp
   rendered_observation.cpp

@@ -17,6 +17,7 @@
 #include "tools/dqn/observation_gap.hpp"
 #include "tools/dqn/plots.hpp"
 #include "tools/dqn/rendered_observation.hpp"
+#include "tools/dqn/space_time_planner.hpp"
 #include "tools/dqn/trainer.hpp"
 #include "tools/dqn/vo_controller.hpp"
 
@@ -507,9 +508,12 @@ void declare_eval_options(CLI::App& app, EvalOptions& o) {
   cli::value(app, "--worlds", o.worlds,
              "evaluation worlds (random:A-B | crowd:A-B | clutter:A-B | paper6x6 | ...)",
              {.metavar = "SPEC"});
-  cli::choice(app, "--controller", o.controller, {"dqn", "apf", "dwa", "vo", "vo-oracle"},
+  cli::choice(app, "--controller", o.controller,
+              {"dqn", "apf", "dwa", "vo", "vo-oracle", "st", "st-oracle"},
               "controller (vo: velocity obstacles on the grid and the tracked people; needs --grid "
-              "--people; vo-oracle: the same with every walker's true future, an upper bound)");
+              "--people; vo-oracle: the same with every walker's true future, an upper bound; "
+              "st: a beam search in space and time on the grid and the tracks; st-oracle: the "
+              "same over every walker's true future)");
   cli::value(app, "--model", o.model, "policy file (--controller dqn)", {.metavar = "FILE"});
   cli::flag(app, "--memory", o.memory, "with the sector memory (default: as the policy file says)");
   cli::flag(app, "--no-shield", o.no_shield,
@@ -688,6 +692,11 @@ std::string make_controller(const EvalOptions& o, const CLI::App& app, EnvConfig
   }
   if (o.controller == "dwa") {
     c = std::make_unique<DwaController>(o.dwa);
+    return {};
+  }
+  if (o.controller == "st" || o.controller == "st-oracle") {
+    if (!cfg.use_grid || !cfg.track_people) return "--controller st needs --grid --people";
+    c = std::make_unique<SpaceTimePlanner>(SpaceTimeConfig{.oracle = o.controller == "st-oracle"});
     return {};
   }
   if (o.controller == "vo" || o.controller == "vo-oracle") {

@@ -1,0 +1,159 @@
+#include "tools/dqn/space_time_planner.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <unordered_map>
+#include <vector>
+
+#include "firmware/mapping/local_map.hpp"
+#include "firmware/mapping/people_forecast.hpp"
+#include "sim_hal/world/footprint.hpp"
+
+namespace parallax::dqn {
+namespace {
+
+// One sequence of the beam: where the robot is after its segments, how fast, its first
+// command, the least clearance so far and the distances to the target summed.
+struct Node {
+  double x_m = 0.0, y_m = 0.0, yaw_rad = 0.0;
+  double v_m_s = 0.0, w_rad_s = 0.0;
+  control::BodyVelocity first{};
+  double clearance_m = std::numeric_limits<double>::infinity();
+  double progress = 0.0;
+  double cost = 0.0;
+};
+
+double approach(double from, double to, double max_step) {
+  return from + std::clamp(to - from, -max_step, max_step);
+}
+
+// The primitives: v in {0, ½, 1} × the speed limit, ω in {-1, -½, 0, ½, 1} × the turn limit.
+constexpr std::array<double, 3> kV{0.0, 0.5, 1.0};
+constexpr std::array<double, 5> kW{-1.0, -0.5, 0.0, 0.5, 1.0};
+
+}  // namespace
+
+control::BodyVelocity SpaceTimePlanner::act(const NavEnv& env) {
+  const EnvConfig& cfg = env.config();
+  const mapping::LocalMap* map = env.local_map();
+  const double vmax = cfg.robot.limits.max_linear_m_s;
+  const double wmax = cfg.robot.limits.max_angular_rad_s;
+  if (map == nullptr) return {0.0, env.heading_error_rad() > 0 ? wmax : -wmax};
+  const double radius = cfg.robot.chassis.footprint_radius_m;
+  const double tx = map->view().target_x_m;
+  const double ty = map->view().target_y_m;
+  const int per_segment = std::max(1, static_cast<int>(std::lround(c_.segment_s / c_.step_s)));
+  const int depth = std::max(1, c_.depth);
+  const std::size_t checks =
+      static_cast<std::size_t>(depth) * static_cast<std::size_t>(per_segment);
+  const double horizon_s = static_cast<double>(checks) * c_.step_s;
+  const double dv = cfg.robot.limits.max_linear_accel_m_s2 * c_.step_s;
+  const double dw = cfg.robot.limits.max_angular_accel_rad_s2 * c_.step_s;
+  const control::Pose2& pose = env.pose();
+
+  // Clearance at check k (time k · step_s from now) of a robot centred at (x, y).
+  std::function<double(double, double, std::size_t)> clearance;
+  std::vector<std::vector<sim::Footprint>> truth;
+  mapping::PeopleForecastConfig fc;
+  fc.margin_m = 0.0;
+  fc.max_inflation_m = c_.max_inflation_m;
+  fc.max_range_m = std::numeric_limits<double>::infinity();
+  fc.min_speed_mps = map->config().walking_min_speed_mps;
+  mapping::PeopleForecast people(fc);
+  control::ShieldConfig forecast;  // the tracks over the whole horizon, at the forecast's capacity
+  forecast.horizon_s = horizon_s;
+  forecast.rollout_steps = control::kMaxShieldSteps;
+  forecast.footprint_radius_m = radius;
+  if (c_.oracle) {
+    const sim::World& world = env.world();
+    truth.resize(checks + 1);
+    for (std::size_t k = 1; k <= checks; ++k)
+      truth[k] = sim::robot_level_footprints(
+          world, env.time_s() + static_cast<double>(k) * c_.step_s, {}, sim::Movers::kInclude);
+    clearance = [&](double x, double y, std::size_t k) {
+      double c = std::min({x, world.size_x_m - x, y, world.size_y_m - y}) - radius;
+      for (const sim::Footprint& f : truth[k])
+        c = std::min(c, sim::signed_distance_m(f, {x, y}) - radius);
+      return c;
+    };
+  } else {
+    people.update(map->tracker(), {pose.x_m, pose.y_m, pose.yaw_rad}, forecast);
+    const double cap_m = 0.5;  // the grid is searched this far beyond the footprint
+    // The grid's clearance per 5 cm cell, looked up once per decision: the beam's sequences
+    // pass the same cells many times, and each search costs microseconds.
+    clearance = [&, memo = std::unordered_map<std::int64_t, double>{}](double x, double y,
+                                                                       std::size_t k) mutable {
+      const auto key = (static_cast<std::int64_t>(std::floor(x / 0.05)) << 32) ^
+                       static_cast<std::int64_t>(std::floor(y / 0.05) + (1LL << 31));
+      auto [it, fresh] = memo.try_emplace(key, 0.0);
+      if (fresh) it->second = map->grid().nearest_occupied_m(x, y, radius + cap_m) - radius;
+      double c = it->second;
+      // The forecast sample nearest check k's time.
+      const auto s = std::min<std::size_t>(
+          control::kMaxShieldSteps,
+          static_cast<std::size_t>(std::lround(static_cast<double>(k) * control::kMaxShieldSteps /
+                                               static_cast<double>(checks))));
+      for (std::size_t i = 0; i < people.size(); ++i) {
+        const mapping::PersonForecast& p = people.person(i);
+        c = std::min(c, std::hypot(x - p.x_m[s], y - p.y_m[s]) - p.reach_m[s]);
+      }
+      return c;
+    };
+  }
+
+  const control::BodyVelocity cur = env.velocity();
+  Node root;
+  root.x_m = pose.x_m;
+  root.y_m = pose.y_m;
+  root.yaw_rad = pose.yaw_rad;
+  root.v_m_s = cur.v_m_s;
+  root.w_rad_s = cur.omega_rad_s;
+  std::vector<Node> beam{root};
+  std::vector<Node> next;
+  bool moved = false;  // one segment at least lived
+  for (int d = 0; d < depth; ++d) {
+    next.clear();
+    for (const Node& n : beam) {
+      for (const double fv : kV) {
+        for (const double fw : kW) {
+          Node m = n;
+          const control::BodyVelocity cmd{fv * vmax, fw * wmax};
+          if (d == 0) m.first = cmd;
+          bool alive = true;
+          for (int s = 1; s <= per_segment && alive; ++s) {
+            m.v_m_s = approach(m.v_m_s, cmd.v_m_s, dv);
+            m.w_rad_s = approach(m.w_rad_s, cmd.omega_rad_s, dw);
+            m.x_m += m.v_m_s * c_.step_s * std::cos(m.yaw_rad + 0.5 * m.w_rad_s * c_.step_s);
+            m.y_m += m.v_m_s * c_.step_s * std::sin(m.yaw_rad + 0.5 * m.w_rad_s * c_.step_s);
+            m.yaw_rad += m.w_rad_s * c_.step_s;
+            const auto k = static_cast<std::size_t>(d) * static_cast<std::size_t>(per_segment) +
+                           static_cast<std::size_t>(s);
+            m.clearance_m = std::min(m.clearance_m, clearance(m.x_m, m.y_m, k));
+            alive = m.clearance_m > c_.admit_clearance_m;
+          }
+          if (!alive) continue;
+          // Nearest the target wins; a little clearance breaks ties towards open space.
+          m.progress += std::hypot(tx - m.x_m, ty - m.y_m);
+          m.cost = m.progress - 0.1 * std::min(m.clearance_m, 0.5);
+          next.push_back(m);
+        }
+      }
+    }
+    if (next.empty()) break;  // nothing lives a segment longer: keep the deepest beam
+    moved = true;
+    const auto keep = std::min(next.size(), static_cast<std::size_t>(std::max(1, c_.beam)));
+    std::partial_sort(next.begin(), next.begin() + static_cast<std::ptrdiff_t>(keep), next.end(),
+                      [](const Node& a, const Node& b) { return a.cost < b.cost; });
+    next.resize(keep);
+    beam.swap(next);
+  }
+  if (!moved) return {0.0, 0.0};  // every primitive meets something within a segment
+  // The beam is sorted: its first sequence is the best of the deepest that lived.
+  return beam.front().first;
+}
+
+}  // namespace parallax::dqn
