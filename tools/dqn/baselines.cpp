@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "firmware/mapping/local_map.hpp"
+
 namespace parallax::dqn {
 namespace {
 // The memory's and the grid's sectors are ranges from the robot centre over bearings
@@ -15,6 +17,24 @@ double sector_edge_rad(std::size_t i, const EnvConfig& cfg) {
   return cfg.use_grid ? mapping::GridConfig{}.sector_edges_rad[i] : cfg.memory.edges_rad[i];
 }
 }  // namespace
+
+mapping::PeopleForecast forecast_tracked_people(const mapping::LocalMap& map,
+                                                const control::Pose2& pose, double horizon_s,
+                                                int steps, double footprint_radius_m,
+                                                double max_inflation_m) {
+  control::ShieldConfig horizon;
+  horizon.horizon_s = horizon_s;
+  horizon.rollout_steps = steps;
+  horizon.footprint_radius_m = footprint_radius_m;
+  mapping::PeopleForecastConfig fc;
+  fc.margin_m = 0.0;
+  fc.max_inflation_m = max_inflation_m;
+  fc.max_range_m = std::numeric_limits<double>::infinity();
+  fc.min_speed_mps = map.config().walking_min_speed_mps;
+  mapping::PeopleForecast people(fc);
+  people.update(map.tracker(), {pose.x_m, pose.y_m, pose.yaw_rad}, horizon);
+  return people;
+}
 
 double sector_bearing_rad(std::size_t k, const EnvConfig& cfg) {
   if (robot_centred(cfg)) {

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "firmware/control/policy.hpp"
+#include "firmware/mapping/people_forecast.hpp"
 #include "tools/dqn/env.hpp"
 
 namespace parallax::dqn {
@@ -95,6 +96,15 @@ class DwaController final : public Controller {
  private:
   DwaConfig c_;
 };
+
+// The tracked people rolled forward for a walker baseline's rollouts (VO, st): every track
+// from any range, its reach without the shield's margin (the baseline's admit clearance is
+// its margin), widened by the predicted sigma up to max_inflation_m; `steps` samples over
+// horizon_s from `pose`.
+mapping::PeopleForecast forecast_tracked_people(const mapping::LocalMap& map,
+                                                const control::Pose2& pose, double horizon_s,
+                                                int steps, double footprint_radius_m,
+                                                double max_inflation_m);
 
 // Bearing (rad, CCW positive) of sector k's centre column.
 double sector_bearing_rad(std::size_t k, const EnvConfig& cfg);

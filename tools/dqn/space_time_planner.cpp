@@ -58,16 +58,7 @@ control::BodyVelocity SpaceTimePlanner::act(const NavEnv& env) {
   // Clearance at check k (time k · step_s from now) of a robot centred at (x, y).
   std::function<double(double, double, std::size_t)> clearance;
   std::vector<std::vector<sim::Footprint>> truth;
-  mapping::PeopleForecastConfig fc;
-  fc.margin_m = 0.0;
-  fc.max_inflation_m = c_.max_inflation_m;
-  fc.max_range_m = std::numeric_limits<double>::infinity();
-  fc.min_speed_mps = map->config().walking_min_speed_mps;
-  mapping::PeopleForecast people(fc);
-  control::ShieldConfig forecast;  // the tracks over the whole horizon, at the forecast's capacity
-  forecast.horizon_s = horizon_s;
-  forecast.rollout_steps = control::kMaxShieldSteps;
-  forecast.footprint_radius_m = radius;
+  mapping::PeopleForecast people;
   if (c_.oracle) {
     const sim::World& world = env.world();
     truth.resize(checks + 1);
@@ -81,7 +72,9 @@ control::BodyVelocity SpaceTimePlanner::act(const NavEnv& env) {
       return c;
     };
   } else {
-    people.update(map->tracker(), {pose.x_m, pose.y_m, pose.yaw_rad}, forecast);
+    // The tracks over the whole horizon, at the forecast's capacity.
+    people = forecast_tracked_people(*map, pose, horizon_s, control::kMaxShieldSteps, radius,
+                                     c_.max_inflation_m);
     const double cap_m = 0.5;  // the grid is searched this far beyond the footprint
     // The grid's clearance per 5 cm cell, looked up once per decision: the beam's sequences
     // pass the same cells many times, and each search costs microseconds.

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <limits>
 #include <vector>
 
 #include "firmware/mapping/local_map.hpp"
@@ -28,20 +27,9 @@ control::BodyVelocity VoController::act(const NavEnv& env) {
   const int steps = std::clamp(c_.steps, 1, kMaxSteps);
   const double h = c_.window.horizon_s / steps;
 
-  // The walking people where they will be at each step: the shield's forecast over this
-  // rollout's horizon, its reach without the shield's margin (the admit clearance is the
-  // margin here), from any range.
-  control::ShieldConfig horizon;
-  horizon.horizon_s = c_.window.horizon_s;
-  horizon.rollout_steps = steps;
-  horizon.footprint_radius_m = radius;
-  mapping::PeopleForecastConfig fc;
-  fc.margin_m = 0.0;
-  fc.max_inflation_m = c_.max_inflation_m;
-  fc.max_range_m = std::numeric_limits<double>::infinity();
-  fc.min_speed_mps = map->config().walking_min_speed_mps;
-  mapping::PeopleForecast people(fc);
-  people.update(map->tracker(), {pose.x_m, pose.y_m, pose.yaw_rad}, horizon);
+  // The walking people where they will be at each step, over this rollout's horizon.
+  const mapping::PeopleForecast people =
+      forecast_tracked_people(*map, pose, c_.window.horizon_s, steps, radius, c_.max_inflation_m);
   std::size_t n = people.size();
   // The oracle's people: every person's footprints at each step's time.
   std::array<std::vector<sim::Footprint>, kMaxSteps + 1> truth;
