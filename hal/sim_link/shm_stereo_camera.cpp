@@ -88,7 +88,7 @@ hal::CameraStatus ShmStereoCamera::wait_frame(TimeNs timeout_ns) {
   for (int pass = 0; pass < 64; ++pass) {
     if (!header_intact()) return hal::CameraStatus::kDisconnected;
     const std::uint32_t seen_seq = header_->publish_seq.load(std::memory_order_acquire);
-    if (header_->latest_frame.load(std::memory_order_acquire) > last_frame_)
+    if (is_new(header_->latest_frame.load(std::memory_order_acquire)))
       return hal::CameraStatus::kOk;
     if (writer_gone()) return hal::CameraStatus::kDisconnected;
     const TimeNs left = end - mono_ns();
@@ -118,7 +118,7 @@ hal::CameraStatus ShmStereoCamera::capture(hal::StereoFrameBuffers buffers,
     if (!header_intact()) return hal::CameraStatus::kDisconnected;
     const std::uint32_t seen_seq = header_->publish_seq.load(std::memory_order_acquire);
     const std::uint64_t latest = header_->latest_frame.load(std::memory_order_acquire);
-    if (latest == 0 || latest <= last_frame_) {
+    if (latest == 0 || !is_new(latest)) {
       if (writer_gone()) return hal::CameraStatus::kDisconnected;
       const TimeNs left = end - mono_ns();
       if (left <= 0) return hal::CameraStatus::kNoFrame;
@@ -154,10 +154,10 @@ hal::CameraStatus ShmStereoCamera::capture(hal::StereoFrameBuffers buffers,
       continue;
     }
     if (check != stored_check) {
-      // Consistent by its seqlock, yet not what the writer wrote: refused, and taken as
-      // seen (the same bytes would fail again), so the next frame is the next one tried.
+      // Consistent by its seqlock, yet not what the writer wrote: refused and not retried
+      // (the same bytes would fail again), so the next frame is the next one tried.
       ++counters_.corrupt_slots;
-      last_frame_ = latest;
+      refused_frame_ = latest;
       return hal::CameraStatus::kCorrupt;
     }
     if (last_frame_ != 0 && frame > last_frame_ + 1) counters_.skipped += frame - last_frame_ - 1;
@@ -170,9 +170,9 @@ hal::CameraStatus ShmStereoCamera::capture(hal::StereoFrameBuffers buffers,
   }
   if (torn != 0) {
     // The newest frame stayed marked as being written through every pass (a writer that
-    // laps the reader publishes a newer frame meanwhile): refused, taken as seen.
+    // laps the reader publishes a newer frame meanwhile): refused, not retried.
     ++counters_.torn_frames;
-    last_frame_ = torn;
+    refused_frame_ = torn;
     return hal::CameraStatus::kCorrupt;
   }
   return hal::CameraStatus::kNoFrame;

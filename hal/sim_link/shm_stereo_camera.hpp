@@ -58,13 +58,21 @@ class ShmStereoCamera final : public hal::StereoCamera {
  private:
   [[nodiscard]] bool writer_gone() const;
   [[nodiscard]] bool header_intact();
+  // A frame number the reader has not taken yet and may try (see last_frame_).
+  [[nodiscard]] bool is_new(std::uint64_t latest) const {
+    return latest > last_frame_ && latest != refused_frame_;
+  }
   SharedMemory shm_;
   const CameraChannelHeader* header_ = nullptr;
   CameraLayout layout_{};
   std::int32_t writer_pid_ = 0;
   ShmTimestamps timestamps_ = ShmTimestamps::kSimulated;
   std::string error_;
+  // The newest frame handed out, so only a frame that passed every check moves it: a
+  // refused frame number may be garbage (a latest_frame another process scribbled), and
+  // taking it as seen would make every real frame after it look old for good.
   std::uint64_t last_frame_ = 0;
+  std::uint64_t refused_frame_ = 0;  // the last refused frame (torn or corrupt), not retried
   CameraReaderCounters counters_{};
 };
 

@@ -253,6 +253,54 @@ TEST(CameraChannelTrust, GarbageInALiveHeaderMovesNeitherSidesCopies) {
   EXPECT_EQ(buf.right[0], 4);
 }
 
+// A garbage frame number that the reader refuses (its slot looks half-written, or its check
+// fails) must not become the reader's "newest frame": it would make every real frame after it
+// look old, and the camera would stay dark after the garbage is gone (seen once in CI: 0 of
+// 78 387 captures accepted under the scribbler below).
+TEST(CameraChannelTrust, ARefusedGarbageFrameNumberDoesNotStallTheReader) {
+  const std::string ch = channel("g");
+  CameraWriter w(ch, kW, kH);
+  ASSERT_TRUE(w.valid()) << w.error();
+  ShmStereoCamera cam(ch);
+  ASSERT_TRUE(cam.valid()) << cam.error();
+  auto m = scribbler(ch);
+  ASSERT_TRUE(m.valid());
+  hal::StereoFrameStorage<kW, kH> buf;
+  hal::StereoFrameInfo info;
+  ASSERT_TRUE(w.publish(image(1), image(1), 10));
+  ASSERT_EQ(cam.capture(buf.buffers(), info, 0), hal::CameraStatus::kOk);
+
+  CameraChannelHeader& h = header_of(m);
+  const ipc::CameraLayout layout = ipc::layout_in_header(h);
+  auto* base = static_cast<std::uint8_t*>(m.data());
+  constexpr std::uint64_t kGarbage = std::uint64_t{1} << 40;
+  auto& slot = *reinterpret_cast<ipc::CameraSlotHeader*>(base + layout.slot_offset(kGarbage));
+
+  // 1. Torn: the garbage frame's slot stays odd (being written) through every pass.
+  h.latest_frame.store(kGarbage);
+  slot.seq.store(slot.seq.load() | 1U);
+  EXPECT_EQ(cam.capture(buf.buffers(), info, 0), hal::CameraStatus::kCorrupt);
+  EXPECT_EQ(cam.integrity().torn_frames, 1U);
+  ASSERT_TRUE(w.publish(image(2), image(2), 20));  // the writer puts latest_frame back
+  ASSERT_EQ(cam.capture(buf.buffers(), info, 0), hal::CameraStatus::kOk);
+  EXPECT_EQ(info.frame_counter, 2U);
+
+  // 2. Corrupt: the slot claims the garbage number and is complete, but its check fails.
+  ASSERT_TRUE(w.publish(image(3), image(3), 30));
+  h.latest_frame.store(kGarbage);
+  auto& newest = *reinterpret_cast<ipc::CameraSlotHeader*>(base + layout.slot_offset(3));
+  auto& moved = *reinterpret_cast<ipc::CameraSlotHeader*>(base + layout.slot_offset(kGarbage));
+  moved.seq.store(newest.seq.load() & ~std::uint64_t{1});
+  moved.frame_counter = kGarbage;
+  EXPECT_EQ(cam.capture(buf.buffers(), info, 0), hal::CameraStatus::kCorrupt);
+  EXPECT_EQ(cam.integrity().corrupt_slots, 1U);
+  ASSERT_TRUE(w.publish(image(4), image(4), 40));
+  EXPECT_EQ(cam.wait_frame(0), hal::CameraStatus::kOk);
+  ASSERT_EQ(cam.capture(buf.buffers(), info, 0), hal::CameraStatus::kOk);
+  EXPECT_EQ(info.frame_counter, 4U);
+  EXPECT_EQ(buf.left[0], 4);
+}
+
 TEST(CameraChannelTrust, GarbageFromAnotherProcessWhileTheReaderCaptures) {
   const std::string ch = channel("c");
   CameraWriter w(ch, kW, kH);
