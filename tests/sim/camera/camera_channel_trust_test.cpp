@@ -293,7 +293,7 @@ TEST(CameraChannelTrust, ARefusedGarbageFrameNumberDoesNotStallTheReader) {
   moved.seq.store(newest.seq.load() & ~std::uint64_t{1});
   moved.frame_counter = kGarbage;
   EXPECT_EQ(cam.capture(buf.buffers(), info, 0), hal::CameraStatus::kCorrupt);
-  EXPECT_EQ(cam.integrity().corrupt_slots, 1U);
+  EXPECT_EQ(cam.integrity().corrupt_frames, 1U);
   ASSERT_TRUE(w.publish(image(4), image(4), 40));
   EXPECT_EQ(cam.wait_frame(0), hal::CameraStatus::kOk);
   ASSERT_EQ(cam.capture(buf.buffers(), info, 0), hal::CameraStatus::kOk);
