@@ -285,13 +285,12 @@ TEST(CameraChannelTrust, ARefusedGarbageFrameNumberDoesNotStallTheReader) {
   ASSERT_EQ(cam.capture(buf.buffers(), info, 0), hal::CameraStatus::kOk);
   EXPECT_EQ(info.frame_counter, 2U);
 
-  // 2. Corrupt: the slot claims the garbage number and is complete, but its check fails.
+  // 2. Corrupt: the slot claims another garbage number and is complete; its check fails.
   ASSERT_TRUE(w.publish(image(3), image(3), 30));
-  h.latest_frame.store(kGarbage);
-  auto& newest = *reinterpret_cast<ipc::CameraSlotHeader*>(base + layout.slot_offset(3));
-  auto& moved = *reinterpret_cast<ipc::CameraSlotHeader*>(base + layout.slot_offset(kGarbage));
-  moved.seq.store(newest.seq.load() & ~std::uint64_t{1});
-  moved.frame_counter = kGarbage;
+  constexpr std::uint64_t kOtherGarbage = kGarbage + 4;  // the same slot
+  h.latest_frame.store(kOtherGarbage);
+  slot.seq.store(slot.seq.load() + 1U);  // even: complete
+  slot.frame_counter = kOtherGarbage;
   EXPECT_EQ(cam.capture(buf.buffers(), info, 0), hal::CameraStatus::kCorrupt);
   EXPECT_EQ(cam.integrity().corrupt_frames, 1U);
   ASSERT_TRUE(w.publish(image(4), image(4), 40));
