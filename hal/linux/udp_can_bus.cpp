@@ -45,9 +45,23 @@ std::uint16_t UdpCanBus::base_port(const std::string& bus_name) {
   return static_cast<std::uint16_t>(kPortBase + (h % kPortBlocks) * kSlots);
 }
 
+std::uint32_t UdpCanBus::bus_tag(const std::string& bus_name) {
+  std::uint64_t h = 14695981039346656037ULL;  // FNV-1a, 64 bit (not the block's hash)
+  for (const char c : bus_name) {
+    h ^= static_cast<std::uint8_t>(c);
+    h *= 1099511628211ULL;
+  }
+  return static_cast<std::uint32_t>(h ^ (h >> 32U));
+}
+
 UdpCanBus::UdpCanBus(const std::string& bus_name, UdpBusFaults faults)
     : label_("udp:" + bus_name), base_(base_port(bus_name)) {
   set_faults(faults);
+  const std::uint32_t tag = bus_tag(bus_name);
+  for (std::size_t i = 0; i < kMagic.size(); ++i)
+    header_[i] = kMagic[i];
+  for (std::size_t i = 0; i < 4; ++i)
+    header_[kMagic.size() + i] = static_cast<std::uint8_t>(tag >> (8U * i));
   if (bus_name.empty()) {
     error_ = "udp bus needs a name (udp:NAME)";
     return;
@@ -68,7 +82,9 @@ UdpCanBus::UdpCanBus(const std::string& bus_name, UdpBusFaults faults)
   }
   if (slot_ < 0) {
     error_ = "udp bus '" + bus_name + "': all " + std::to_string(kSlots) + " node slots (ports " +
-             std::to_string(base_) + ".." + std::to_string(base_ + kSlots - 1) + ") are taken";
+             std::to_string(base_) + ".." + std::to_string(base_ + kSlots - 1) +
+             ") are taken (by its nodes, those of another bus whose name has the same block, "
+             "or another program)";
     close(fd);
     return;
   }
@@ -127,6 +143,9 @@ CanStatus UdpCanBus::send(const CanFrame& frame) {
     wire.data[bit / 8] = static_cast<std::uint8_t>(wire.data[bit / 8] ^ (1U << (bit % 8)));
     ++fault_counters_.injected_corruptions;
   }
+  std::array<std::uint8_t, kDatagramSize> datagram{};
+  std::memcpy(datagram.data(), header_.data(), kHeaderSize);
+  std::memcpy(datagram.data() + kHeaderSize, &wire, sizeof(wire));
   // One system call for the kSlots − 1 datagrams (sendmmsg): a call per slot cost the
   // control task most of its cycle. An unbound slot answers with ICMP port-unreachable, which
   // an unconnected UDP socket does not report: sending to empty slots is free of errors.
@@ -137,7 +156,7 @@ CanStatus UdpCanBus::send(const CanFrame& frame) {
   for (int s = 0; s < kSlots; ++s) {
     if (s == slot_) continue;
     to[n] = loopback(static_cast<std::uint16_t>(base_ + s));
-    iov[n] = {&wire, sizeof(wire)};
+    iov[n] = {datagram.data(), datagram.size()};
     msgs[n].msg_hdr.msg_name = &to[n];
     msgs[n].msg_hdr.msg_namelen = sizeof(sockaddr_in);
     msgs[n].msg_hdr.msg_iov = &iov[n];
@@ -174,12 +193,18 @@ CanStatus UdpCanBus::receive(CanFrame& out, TimeNs timeout_ns) {
       ++fault_counters_.rx_foreign;
       continue;
     }
-    CanFrame f;
-    if (n != static_cast<ssize_t>(sizeof(f))) {
+    if (n != static_cast<ssize_t>(kDatagramSize) ||
+        std::memcmp(buf.data(), kMagic.data(), kMagic.size()) != 0) {
       ++counters_.rx_malformed;
       continue;
     }
-    std::memcpy(&f, buf.data(), sizeof(f));
+    if (std::memcmp(buf.data() + kMagic.size(), header_.data() + kMagic.size(),
+                    kHeaderSize - kMagic.size()) != 0) {
+      ++fault_counters_.rx_other_bus;  // a bus sharing the block: not ours, not an error
+      continue;
+    }
+    CanFrame f;
+    std::memcpy(&f, buf.data() + kHeaderSize, sizeof(f));
     if (f.len > kCanMaxDlen) {
       ++counters_.rx_malformed;
       continue;
