@@ -1,6 +1,8 @@
 // A telemetry sink that writes one JSON object per line (JSON Lines) to a file, for the
-// HIL tools and for plotting. Buffered through a fixed buffer given to stdio at open, so
-// writing does not allocate after open().
+// HIL tools and for plotting. Buffered through a fixed buffer given to stdio at open, and
+// formatted without printf (std::to_chars into a line buffer), so writing does not allocate
+// after open(): a printf hook anywhere in the process (libquadmath's, in parallax-fw) sends
+// every printf through glibc's positional path, which mallocs for a long format.
 //
 //   {"kind":"decision","t":12.300,"state":"RUN","pose":[x,y,yaw],"v":..,"w":..,
 //    "seq":..,"frame":..,"t_capture":..,"state7":[..7..],"q":[..5..],"action":a,

@@ -281,6 +281,10 @@ TEST_F(HilPaper6x6, FirmwareMissesNoDeadlineAndAllocatesNothingAfterInit) {
   }
   EXPECT_EQ(r.report["deadline_misses"], 0);
   EXPECT_EQ(r.report["heap_allocs_after_init"], 0);
+  // Without --dds no thread of parallax-fw allocates either: the task threads above, and the
+  // telemetry drain, which writes a diagnostics line every second (it used to allocate for
+  // each one, through glibc's printf, telemetry_test.cpp).
+  EXPECT_EQ(r.report["heap_allocs_after_init_all_threads"], 0);
   EXPECT_TRUE(r.report["e2e_latency_us"].is_object());
   EXPECT_TRUE(r.report["latency_us"].is_object() && !r.report["latency_us"].empty());
   EXPECT_TRUE(r.report["missing_from_firmware"].empty()) << r.report["missing_from_firmware"];

@@ -1,6 +1,8 @@
 // The telemetry path: the SPSC queue drops (and counts) instead of blocking, keeps order
-// across threads, and the JSON-lines sink writes one parsable line per record.
+// across threads, and the JSON-lines sink writes one parsable line per record without
+// allocating.
 #include <gtest/gtest.h>
+#include <printf.h>
 
 #include <unistd.h>
 #include <cstdio>
@@ -9,6 +11,8 @@
 #include <string>
 #include <thread>
 
+#include "firmware/core/heap_monitor.hpp"
+#include "firmware/exec/safety_supervisor.hpp"
 #include "firmware/telemetry/jsonl_sink.hpp"
 #include "firmware/telemetry/telemetry_drain.hpp"
 #include "firmware/telemetry/telemetry_queue.hpp"
@@ -170,6 +174,83 @@ TEST(JsonlSink, DecisionCarriesTheTracksOnlyWhenTheTrackerRuns) {
             std::string::npos)
       << with;
   EXPECT_EQ(with.find("\"id\":11"), std::string::npos);
+}
+
+// A printf hook, as libquadmath registers one when it is loaded (parallax-fw loads it through
+// OpenCV, LAPACK and libgfortran): from then on glibc formats every printf-family call on its
+// positional slow path, which mallocs a 2 KB scratch buffer for a format of more than about
+// 14 conversions. Registered here too so that the test does not depend on what this binary
+// happens to link. The conversion ('Y') is one no code uses.
+int unused_printf_hook(FILE* /*stream*/, const printf_info* /*info*/, const void* const* /*args*/) {
+  return 0;
+}
+int unused_printf_arginfo(const printf_info* /*info*/, std::size_t n, int* argtypes,
+                          int* /*size*/) {
+  if (n > 0) argtypes[0] = PA_INT;
+  return 1;
+}
+
+// Every kind of line, with the most a decision line carries (the motion state, all
+// detections, all people), is written without a heap allocation once the sink is open: the
+// drain thread writes a diagnostics line every second of the mission, and each one used to
+// allocate (parallax-fw's "heap allocations after init" grew by one per second).
+TEST(JsonlSink, WritingAnyLineAllocatesNothing) {
+  ASSERT_TRUE(core::heap_monitor_active());
+  ASSERT_EQ(register_printf_specifier('Y', unused_printf_hook, unused_printf_arginfo), 0);
+  const std::string path = "/tmp/parallax-telemetry-heap-" + std::to_string(getpid()) + ".jsonl";
+  auto sink = std::make_unique<JsonlSink>();
+  ASSERT_TRUE(sink->open(path.c_str()));
+  auto r = std::make_unique<TelemetryRecord>();
+  r->t_ns = 123'456'789'000;
+  r->pose = {1.5, -2.25, 0.75};
+  r->diagnostics.control_cycles = 18'446'744'073'709'551'615ULL;
+  r->diagnostics.can_errors = 33'000;
+  r->diagnostics.e2e_errors = 31'999;
+  channels::Decision& d = r->decision;
+  d.state_size = static_cast<std::uint8_t>(d.state.size());
+  d.detections_kept = static_cast<std::uint8_t>(d.detections.size());
+  d.people_tracked = true;
+  d.people_kept = static_cast<std::uint8_t>(d.people.size());
+  for (auto& p : d.people)
+    p = {4'000'000'000U, -1e30F, 1e30F, 0.1F, -0.1F, 0.3F, true};
+  const core::HeapRegion region;
+  for (int i = 0; i < 100; ++i) {
+    for (const RecordKind k :
+         {RecordKind::kDiagnostics, RecordKind::kTransition, RecordKind::kDecision}) {
+      r->kind = k;
+      sink->write(*r);
+    }
+  }
+  EXPECT_EQ(region.allocations(), 0U);
+  sink.reset();
+  std::ifstream in(path);
+  std::string line;
+  int lines = 0;
+  while (std::getline(in, line)) {
+    ++lines;
+    ASSERT_EQ(line.front(), '{');
+    ASSERT_EQ(line.back(), '}');
+  }
+  EXPECT_EQ(lines, 300);
+  std::remove(path.c_str());
+}
+
+// The diagnostics line, digit for digit (the text printf gave).
+TEST(JsonlSink, DiagnosticsLineIsTheSameTextAsBefore) {
+  TelemetryRecord r;
+  r.kind = RecordKind::kDiagnostics;
+  r.t_ns = 35'410'000'000;
+  r.supervisor_state = static_cast<std::uint8_t>(exec::SafetyState::kSafeStop);
+  r.pose = {5.49996, -0.00004, -3.14159};
+  r.diagnostics = {};
+  r.diagnostics.control_cycles = 3542;
+  r.diagnostics.can_errors = 33'000;
+  r.diagnostics.loop_gaps = 2;
+  EXPECT_EQ(decision_line(r),
+            "{\"kind\":\"diagnostics\",\"t\":35.4100,\"state\":\"SAFE_STOP\",\"pose\":[5.5000,"
+            "-0.0000,-3.1416],\"control_cycles\":3542,\"can_rx\":0,\"can_tx\":0,\"can_errors\":"
+            "33000,\"e2e_errors\":0,\"frames\":0,\"frames_dropped_late\":0,\"decisions\":0,"
+            "\"telemetry_dropped\":0,\"loop_gaps\":2}");
 }
 
 }  // namespace
