@@ -1,6 +1,7 @@
 #include "hal/linux/udp_can_bus.hpp"
 
 #include <arpa/inet.h>
+#include <linux/filter.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <sys/uio.h>
@@ -32,6 +33,34 @@ bool from_block(const sockaddr_in& from, socklen_t from_len, std::uint16_t base)
   if (from.sin_addr.s_addr != htonl(INADDR_LOOPBACK)) return false;
   const unsigned port = ntohs(from.sin_port);
   return port >= base && port < static_cast<unsigned>(base) + UdpCanBus::kSlots;
+}
+
+// A socket filter (classic BPF, no privileges needed) that drops, in the kernel, a datagram
+// of another bus sharing the block: the datagram's size, this format's magic and another
+// tag. Such datagrams then never take room in the receive queue, nor one of receive()'s 64
+// reads: a busy bus sharing the block (another HIL mission) had its datagrams queued ahead of
+// this bus's frames, receive() gave up after 64 of them, and this bus's frames were read
+// cycles late — a lockstep run then depended on how fast the other mission ran. Anything
+// else (malformed, from outside the block) still reaches receive() and is counted there.
+// A UDP socket's filter sees the packet from the UDP header (8 bytes) on.
+bool attach_other_bus_filter(int fd, const std::array<std::uint8_t, UdpCanBus::kHeaderSize>& h) {
+  constexpr std::uint32_t kUdpHeader = 8;
+  const auto word = [&h](std::size_t at) {  // bytes at..at+3 as BPF loads them (big-endian)
+    return (std::uint32_t{h[at]} << 24U) | (std::uint32_t{h[at + 1]} << 16U) |
+           (std::uint32_t{h[at + 2]} << 8U) | std::uint32_t{h[at + 3]};
+  };
+  std::array<sock_filter, 8> code = {{
+      BPF_STMT(BPF_LD | BPF_W | BPF_LEN, 0),
+      BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, kUdpHeader + UdpCanBus::kDatagramSize, 0, 5),
+      BPF_STMT(BPF_LD | BPF_W | BPF_ABS, kUdpHeader),
+      BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, word(0), 0, 3),  // not this format: keep
+      BPF_STMT(BPF_LD | BPF_W | BPF_ABS, kUdpHeader + 4),
+      BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, word(4), 1, 0),  // this bus's tag: keep
+      BPF_STMT(BPF_RET | BPF_K, 0),                        // another bus's: drop
+      BPF_STMT(BPF_RET | BPF_K, 0xFFFFFFFFU),              // keep
+  }};
+  const sock_fprog prog{static_cast<unsigned short>(code.size()), code.data()};
+  return setsockopt(fd, SOL_SOCKET, SO_ATTACH_FILTER, &prog, sizeof(prog)) == 0;
 }
 
 }  // namespace
@@ -73,6 +102,7 @@ UdpCanBus::UdpCanBus(const std::string& bus_name, UdpBusFaults faults)
   }
   const int rcvbuf = 1 << 20;  // ~ 1 s of a fully loaded 500 kbit/s bus
   (void)setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof(rcvbuf));
+  kernel_filter_ = attach_other_bus_filter(fd, header_);
   for (int s = 0; s < kSlots; ++s) {
     const sockaddr_in a = loopback(static_cast<std::uint16_t>(base_ + s));
     if (bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof(a)) == 0) {

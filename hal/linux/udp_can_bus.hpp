@@ -12,9 +12,13 @@
 // So every frame reaches every other node, a node never hears itself (like SocketCAN without
 // CAN_RAW_RECV_OWN_MSGS), nothing needs privileges, and tcpdump/tshark on lo can watch the
 // bus. There are kPortBlocks blocks only, so two buses with different names can share one
-// (m25469 and m25472 do): the tag tells them apart. A receiver drops a datagram whose tag is
-// not its own bus's and counts it in rx_other_bus (not a CAN error: it is another bus's
-// frame, not a broken one); one of another size, magic or version is rx_malformed. Buses that
+// (m25469 and m25472 do): the tag tells them apart. A socket filter drops a datagram whose
+// tag is not its own bus's in the kernel, so that a busy bus sharing the block neither fills
+// this node's receive queue nor delays its frames (it did: a lockstep mission's run changed
+// with the speed of another mission sharing its block); should the filter not attach
+// (kernel_filter() false), receive() drops them and counts them in rx_other_bus (not a CAN
+// error: another bus's frame, not a broken one). One of another size, magic or version is
+// rx_malformed. Buses that
 // share a block do share its kSlots ports: together they hold at most kSlots nodes, and the
 // node that finds no free port is not opened (error() says so). Two names with the same block
 // and the same tag (about one pair in 2^32 of those sharing a block) would still hear each
@@ -58,8 +62,10 @@ struct UdpBusFaults {
 struct UdpBusCounters {
   std::uint64_t injected_losses = 0;
   std::uint64_t injected_corruptions = 0;
-  std::uint64_t rx_foreign = 0;    // datagrams from outside the bus's port block, dropped
-  std::uint64_t rx_other_bus = 0;  // datagrams of another bus sharing the block, dropped
+  std::uint64_t rx_foreign = 0;  // datagrams from outside the bus's port block, dropped
+  // Datagrams of another bus sharing the block that reached receive(), dropped (0 while the
+  // kernel filter drops them first, UdpCanBus::kernel_filter()).
+  std::uint64_t rx_other_bus = 0;
 };
 
 class UdpCanBus final : public CanBus {
@@ -85,6 +91,8 @@ class UdpCanBus final : public CanBus {
   [[nodiscard]] bool is_open() const { return fd_ >= 0; }
   [[nodiscard]] const std::string& error() const { return error_; }
   [[nodiscard]] int slot() const { return slot_; }
+  // The socket filter that drops other buses' datagrams in the kernel is attached.
+  [[nodiscard]] bool kernel_filter() const { return kernel_filter_; }
   void set_faults(const UdpBusFaults& faults);
   // Injected faults, refused senders and other buses' datagrams (UdpBusCounters).
   [[nodiscard]] const UdpBusCounters& fault_counters() const { return fault_counters_; }
@@ -107,6 +115,7 @@ class UdpCanBus final : public CanBus {
   std::array<std::uint8_t, kHeaderSize> header_{};  // magic and this bus's tag
   int slot_ = -1;
   int fd_ = -1;
+  bool kernel_filter_ = false;
   CanBusState state_ = CanBusState::kClosed;
   CanCounters counters_{};
   UdpBusFaults faults_{};

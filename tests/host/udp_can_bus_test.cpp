@@ -297,7 +297,8 @@ TEST(UdpCanBus, BusesSharingAPortBlockDoNotHearEachOther) {
   EXPECT_EQ(a2.receive(f, 50 * hal::kNsPerMs), hal::CanStatus::kTimeout);
   EXPECT_EQ(b2.receive(f, 50 * hal::kNsPerMs), hal::CanStatus::kTimeout);
   for (const UdpCanBus* n : {&a1, &a2, &b1, &b2}) {
-    EXPECT_EQ(n->fault_counters().rx_other_bus, 1U) << n->name();
+    EXPECT_TRUE(n->kernel_filter()) << n->name();
+    EXPECT_EQ(n->fault_counters().rx_other_bus, 0U) << n->name();  // dropped in the kernel
     EXPECT_EQ(n->fault_counters().rx_foreign, 0U) << n->name();
     EXPECT_EQ(n->counters().rx_malformed, 0U) << n->name();  // not a CAN error either
   }
@@ -312,7 +313,7 @@ TEST(UdpCanBus, BusesSharingAPortBlockDoNotHearEachOther) {
   EXPECT_EQ(b1.receive(f, 100 * hal::kNsPerMs), hal::CanStatus::kTimeout);
   EXPECT_EQ(b1.state(), hal::CanBusState::kErrorActive);
   EXPECT_EQ(b1.counters().rx_error_frames, 0U);
-  EXPECT_EQ(b1.fault_counters().rx_other_bus, 2U);
+  EXPECT_EQ(b1.fault_counters().rx_other_bus, 0U);
 
   // The limit that stays: the two buses share the block's kSlots ports.
   std::vector<std::unique_ptr<UdpCanBus>> more;
@@ -323,6 +324,46 @@ TEST(UdpCanBus, BusesSharingAPortBlockDoNotHearEachOther) {
   UdpCanBus extra(b);
   EXPECT_FALSE(extra.is_open());
   EXPECT_NE(extra.error().find("another bus"), std::string::npos) << extra.error();
+}
+
+// Two buses sharing a block, one of them busy (another HIL mission): its datagrams reach every
+// port of the block, so before the kernel filter they were queued ahead of this bus's frames,
+// receive() gave up after 64 of them (its bound) and a frame of this bus sent before the
+// reader woke was read calls later. A lockstep mission then ran differently with another
+// mission on a bus sharing its block (paper6x6: goal at 41.8 s instead of 35.4 s under such
+// a flood). Now the other bus's datagrams never reach the queue.
+TEST(UdpCanBus, ABusyBusSharingTheBlockDelaysNoFrameOfThisBus) {
+  std::map<std::uint16_t, std::string> seen;
+  std::string a;
+  std::string b;
+  for (int i = 0; i < 100000 && a.empty(); ++i) {
+    const std::string name = unique_bus() + "-busy-" + std::to_string(i);
+    const auto [it, fresh] = seen.emplace(UdpCanBus::base_port(name), name);
+    if (!fresh) {
+      a = it->second;
+      b = name;
+    }
+  }
+  ASSERT_FALSE(a.empty());
+  UdpCanBus reader(a);
+  UdpCanBus writer(a);
+  UdpCanBus busy(b);
+  for (const UdpCanBus* n : {&reader, &writer, &busy})
+    ASSERT_TRUE(n->is_open()) << n->error();
+  const std::uint8_t d[] = {0xB};
+  for (int i = 0; i < 500; ++i)
+    ASSERT_EQ(busy.send(hal::make_frame(0x181, d, 1)), hal::CanStatus::kOk);
+  const std::uint8_t mine[] = {0xA};
+  ASSERT_EQ(writer.send(hal::make_frame(0x100, mine, 1)), hal::CanStatus::kOk);
+  hal::CanFrame f;
+  ASSERT_EQ(reader.receive(f, 200 * hal::kNsPerMs), hal::CanStatus::kOk)
+      << "this bus's frame is stuck behind " << reader.fault_counters().rx_other_bus
+      << " datagrams of the other bus";
+  EXPECT_EQ(f.id(), 0x100U);
+  EXPECT_EQ(f.data[0], 0xA);
+  EXPECT_EQ(reader.fault_counters().rx_other_bus, 0U);
+  EXPECT_EQ(reader.counters().rx_frames, 1U);
+  EXPECT_EQ(reader.receive(f, 0), hal::CanStatus::kTimeout);
 }
 
 TEST(OpenCanBus, UnknownSpecsAreRefusedClearly) {
