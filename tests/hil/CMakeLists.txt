@@ -14,8 +14,8 @@ target_link_libraries(parallax_hil_tests PRIVATE parallax_tools_hil parallax_map
 gtest_discover_tests(parallax_hil_tests DISCOVERY_MODE PRE_TEST)
 
 add_executable(parallax_hil_mission_tests mission_test.cpp)
-target_link_libraries(parallax_hil_mission_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest
-                      GTest::gtest_main)
+target_link_libraries(parallax_hil_mission_tests PRIVATE parallax_hal_linux
+                      nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 target_compile_definitions(parallax_hil_mission_tests PRIVATE
   PARALLAX_HIL_BIN="$<TARGET_FILE:parallax-hil>"
   PARALLAX_SIM_BIN="$<TARGET_FILE:parallax-sim>"

@@ -12,6 +12,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -19,7 +21,10 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 #include <vector>
+
+#include "hal/linux/udp_can_bus.hpp"
 
 namespace {
 
@@ -350,6 +355,53 @@ TEST(HilMission, SameWorldAndSeedGiveAByteIdenticalCanLog) {
   EXPECT_GT(log_a.size(), 10000U);
   EXPECT_TRUE(log_a == bytes_of(b.dir + "/can.log")) << "the two candump logs differ";
   EXPECT_EQ(a.report["sim_report"]["image_hash"], b.report["sim_report"]["image_hash"]);
+}
+
+// Another bus whose name shares the mission's UDP port block (m25469 and m25472 do), busy
+// all along: here a thread that sends its frames to every port of the block about 3000
+// times a second, what a second mission's simulator and firmware do at 15 times real time.
+// The lockstep run is byte for byte the one without it. Before the kernel drop of other
+// buses' datagrams (udp_can_bus.hpp) they were queued ahead of the mission's frames, a
+// node's receive() stopped after 64 of them, and frames were read ticks late: two missions
+// run at once on m25469 and m25472 reached the goal at 35.41 s and 34.56 s.
+TEST(HilMission, ABusySharingBusChangesNothingInALockstepRun) {
+  using hal::linux_backend::UdpCanBus;
+  const std::string name = channel("b");
+  std::string other;
+  for (int i = 0; i < 100000 && other.empty(); ++i) {
+    const std::string candidate = name + "-" + std::to_string(i);
+    if (UdpCanBus::base_port(candidate) == UdpCanBus::base_port(name)) other = candidate;
+  }
+  ASSERT_FALSE(other.empty());
+  const std::string key = key_file("busy.key", fs::perms::owner_read | fs::perms::owner_write);
+  const std::string opts =
+      "--world paper6x6 --timeout-s 6 --save-every 0 --can-key " + key + " --channel " + name;
+  const MissionRun quiet = mission("shared_quiet", opts);
+  std::atomic<bool> stop{false};
+  std::atomic<std::uint64_t> sent{0};
+  std::thread busy([&] {
+    UdpCanBus bus(other);
+    if (!bus.is_open()) return;
+    const std::uint8_t d[8] = {};
+    const hal::CanFrame f = hal::make_frame(0x181, d, sizeof(d));
+    while (!stop.load()) {
+      if (bus.send(f) == hal::CanStatus::kOk) sent.fetch_add(1);
+      std::this_thread::sleep_for(std::chrono::microseconds(300));
+    }
+  });
+  const MissionRun shared = mission("shared_busy", opts);
+  stop = true;
+  busy.join();
+  ASSERT_TRUE(quiet.report.is_object() && shared.report.is_object());
+  EXPECT_GT(sent.load(), 1000U) << "the other bus was not busy";
+  EXPECT_EQ(quiet.report["time_s"], shared.report["time_s"]);
+  const std::string log = bytes_of(quiet.dir + "/can.log");
+  EXPECT_GT(log.size(), 10000U);
+  EXPECT_TRUE(log == bytes_of(shared.dir + "/can.log")) << "the two candump logs differ";
+  EXPECT_TRUE(bytes_of(quiet.dir + "/trajectory.json") ==
+              bytes_of(shared.dir + "/trajectory.json"));
+  EXPECT_TRUE(bytes_of(quiet.dir + "/telemetry.jsonl") ==
+              bytes_of(shared.dir + "/telemetry.jsonl"));
 }
 
 // A key file others may read is refused by both processes: the firmware refuses the
