@@ -88,7 +88,7 @@ std::string channel(const char* tag) {
 
 // A WHEEL_CMD key file (firmware/can/SECOC.md) with fixed bytes and the given mode.
 std::string key_file(const std::string& name, fs::perms mode) {
-  const std::string path = std::string(PARALLAX_HIL_OUT) + "/" + name;
+  std::string path = std::string(PARALLAX_HIL_OUT) + "/" + name;
   fs::create_directories(PARALLAX_HIL_OUT);
   fs::remove(path);
   std::ofstream(path, std::ios::binary) << "parallax-hil-key";  // 16 bytes, for tests only
