@@ -59,7 +59,7 @@ TEST(SpaceTimePlanner, ReachesTheGoalWhereDrivingStraightMeetsTheWalker) {
 
   NavEnv env(crossing(), tracked_people_env(), 1);
   env.reset();
-  SpaceTimePlanner oracle(SpaceTimeConfig{.oracle = true});
+  SpaceTimePlanner oracle(SpaceTimeConfig{.knowledge = Knowledge::kTruth});
   const StepResult r = drive(env, [&](const NavEnv& e) { return oracle.act(e); });
   EXPECT_EQ(r.outcome, control::StepOutcome::kGoal);
   EXPECT_FALSE(r.timeout);
@@ -70,6 +70,14 @@ TEST(SpaceTimePlanner, ReachesTheGoalWhereDrivingStraightMeetsTheWalker) {
   const StepResult t = drive(tracked, [&](const NavEnv& e) { return planner.act(e); });
   EXPECT_EQ(t.outcome, control::StepOutcome::kGoal);
   EXPECT_FALSE(t.timeout);
+
+  NavEnv now_env(crossing(), tracked_people_env(), 1);
+  now_env.reset();
+  SpaceTimePlanner now(SpaceTimeConfig{.knowledge = Knowledge::kTruth, .constant_velocity = true});
+  EXPECT_EQ(now.name(), "st-now");
+  const StepResult n = drive(now_env, [&](const NavEnv& e) { return now.act(e); });
+  EXPECT_EQ(n.outcome, control::StepOutcome::kGoal);
+  EXPECT_FALSE(n.timeout);
 }
 
 }  // namespace

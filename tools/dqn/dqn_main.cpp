@@ -495,6 +495,7 @@ struct EvalOptions {
   bool no_shield = false;
   ApfConfig apf;
   DwaConfig dwa;
+  SpaceTimeConfig st;
   std::optional<int> trace;
   bool gap = false;
   std::string maps;
@@ -508,12 +509,18 @@ void declare_eval_options(CLI::App& app, EvalOptions& o) {
   cli::value(app, "--worlds", o.worlds,
              "evaluation worlds (random:A-B | crowd:A-B | clutter:A-B | paper6x6 | ...)",
              {.metavar = "SPEC"});
-  cli::choice(app, "--controller", o.controller,
-              {"dqn", "apf", "dwa", "vo", "vo-oracle", "st", "st-oracle"},
-              "controller (vo: velocity obstacles on the grid and the tracked people; needs --grid "
-              "--people; vo-oracle: the same with every walker's true future, an upper bound; "
-              "st: a beam search in space and time on the grid and the tracks; st-oracle: the "
-              "same over every walker's true future)");
+  cli::choice(
+      app, "--controller", o.controller,
+      {"dqn", "apf", "dwa", "vo", "vo-oracle", "st", "st-walks", "st-look", "st-oracle", "st-seen",
+       "st-now", "st-seen-now"},
+      "controller (vo: velocity obstacles on the grid and the tracked people; needs --grid "
+      "--people; vo-oracle: the same with every walker's true future, an upper bound; "
+      "st: a beam search in space and time on the grid and the tracks; st-walks: the same "
+      "with the walks remembered (mapping::WalkMemory); st-look: st-walks that watches the "
+      "walks from the start first; st-oracle: the "
+      "same over every walker's true future; st-seen: the true future of the walkers the "
+      "view held in the last --seen-for s; st-now: every walker's true position and velocity "
+      "now, rolled forward at that velocity; st-seen-now: both)");
   cli::value(app, "--model", o.model, "policy file (--controller dqn)", {.metavar = "FILE"});
   cli::flag(app, "--memory", o.memory, "with the sector memory (default: as the policy file says)");
   cli::flag(app, "--no-shield", o.no_shield,
@@ -531,6 +538,9 @@ void declare_eval_options(CLI::App& app, EvalOptions& o) {
   cli::value(app, "--dwa-cap", o.dwa.clearance_cap_m, "DWA clearance cap",
              {.unit = "m", .min = 0.0});
   cli::value(app, "--dwa-horizon", o.dwa.horizon_s, "DWA horizon", {.unit = "s", .min = 0.0});
+  cli::value(app, "--seen-for", o.st.seen_for_s,
+             "st-seen, st-seen-now: a walker counts as known this long after the view held it",
+             {.unit = "s", .min = 0.0});
   cli::value(app, "--trace", o.trace,
              "print the last K decisions of every failed DQN episode instead of evaluating",
              {.min = 1, .metavar = "K"});
@@ -694,9 +704,17 @@ std::string make_controller(const EvalOptions& o, const CLI::App& app, EnvConfig
     c = std::make_unique<DwaController>(o.dwa);
     return {};
   }
-  if (o.controller == "st" || o.controller == "st-oracle") {
+  if (o.controller.starts_with("st")) {
     if (!cfg.use_grid || !cfg.track_people) return "--controller st needs --grid --people";
-    c = std::make_unique<SpaceTimePlanner>(SpaceTimeConfig{.oracle = o.controller == "st-oracle"});
+    const std::string& n = o.controller;
+    SpaceTimeConfig st = o.st;
+    st.knowledge = n == "st"                           ? Knowledge::kTracks
+                   : n == "st-walks" || n == "st-look" ? Knowledge::kWalks
+                                                       : Knowledge::kTruth;
+    st.seen_only = n.starts_with("st-seen");
+    st.constant_velocity = n.ends_with("-now");
+    st.look_first = n == "st-look";
+    c = std::make_unique<SpaceTimePlanner>(st);
     return {};
   }
   if (o.controller == "vo" || o.controller == "vo-oracle") {
@@ -738,6 +756,7 @@ json eval_report(const EvalOptions& o, const EnvConfig& cfg, const EvalSummary& 
   const std::string& obs = o.env.observation;
   json j = summary_json(s);
   j["controller"] = o.controller;
+  if (o.controller.starts_with("st-seen")) j["seen_for_s"] = o.st.seen_for_s;
   j["worlds"] = o.worlds;
   j["dynamic"] = cfg.dynamic;
   j["observation"] = obs;

@@ -6,7 +6,9 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <numbers>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "firmware/mapping/local_map.hpp"
@@ -35,7 +37,58 @@ double approach(double from, double to, double max_step) {
 constexpr std::array<double, 3> kV{0.0, 0.5, 1.0};
 constexpr std::array<double, 5> kW{-1.0, -0.5, 0.0, 0.5, 1.0};
 
+// truth[1..]: the footprints now, each walker's moved on at its velocity of the last
+// step_s (footprints come in the same order at every time: by obstacle, then part).
+void truth_now_rolled_forward(const sim::World& world, double t_s, double step_s,
+                              std::vector<std::vector<sim::Footprint>>& truth) {
+  const auto now = sim::robot_level_footprints(world, t_s, {}, sim::Movers::kInclude);
+  const auto before =
+      sim::robot_level_footprints(world, std::max(0.0, t_s - step_s), {}, sim::Movers::kInclude);
+  const bool paired = before.size() == now.size();
+  for (std::size_t k = 1; k < truth.size(); ++k) {
+    truth[k] = now;
+    if (!paired) continue;
+    const double ahead_s = static_cast<double>(k) * step_s;
+    for (std::size_t i = 0; i < now.size(); ++i) {
+      if (before[i].obstacle_id != now[i].obstacle_id || t_s < step_s) continue;
+      const Eigen::Vector2d v = (now[i].centre_m - before[i].centre_m) / step_s;
+      truth[k][i].centre_m += v * ahead_s;
+    }
+  }
+}
+
 }  // namespace
+
+void SpaceTimePlanner::note_seen(const NavEnv& env) {
+  const double t = env.time_s();
+  if (t < last_t_s_) last_seen_t_s_.clear();
+  last_t_s_ = t;
+  const control::Pose2& pose = env.pose();
+  const config::RobotParams& robot = env.config().robot;
+  const double ex = pose.x_m + robot.camera.mount_forward_m * std::cos(pose.yaw_rad);
+  const double ey = pose.y_m + robot.camera.mount_forward_m * std::sin(pose.yaw_rad);
+  for (const sim::Footprint& f :
+       sim::robot_level_footprints(env.world(), t, {}, sim::Movers::kInclude)) {
+    if (f.kind != sim::ObstacleKind::kPerson) continue;
+    const double bearing =
+        std::remainder(std::atan2(f.centre_m.y() - ey, f.centre_m.x() - ex) - pose.yaw_rad,
+                       2.0 * std::numbers::pi);
+    if (std::abs(bearing) <= 0.5 * robot.camera.hfov_rad) last_seen_t_s_[f.obstacle_id] = t;
+  }
+}
+
+bool SpaceTimePlanner::known(const sim::Footprint& f, double t_s) const {
+  if (f.kind != sim::ObstacleKind::kPerson) return true;
+  const auto it = last_seen_t_s_.find(f.obstacle_id);
+  return it != last_seen_t_s_.end() && t_s - it->second <= c_.seen_for_s;
+}
+
+std::string SpaceTimePlanner::name() const {
+  if (c_.knowledge == Knowledge::kTracks) return "st";
+  if (c_.knowledge == Knowledge::kWalks) return c_.look_first ? "st-look" : "st-walks";
+  if (c_.seen_only) return c_.constant_velocity ? "st-seen-now" : "st-seen";
+  return c_.constant_velocity ? "st-now" : "st-oracle";
+}
 
 control::BodyVelocity SpaceTimePlanner::act(const NavEnv& env) {
   const EnvConfig& cfg = env.config();
@@ -59,12 +112,25 @@ control::BodyVelocity SpaceTimePlanner::act(const NavEnv& env) {
   std::function<double(double, double, std::size_t)> clearance;
   std::vector<std::vector<sim::Footprint>> truth;
   mapping::PeopleForecast people;
-  if (c_.oracle) {
+  // st-walks: each trusted walk's person at every check, and the tracks they stand for.
+  std::vector<std::vector<Eigen::Vector2d>> walk_paths;
+  std::unordered_set<std::uint32_t> walked;
+  const double walk_reach_m = radius + map->tracker().config().person_radius_m;
+  if (c_.knowledge == Knowledge::kTruth) {
     const sim::World& world = env.world();
     truth.resize(checks + 1);
-    for (std::size_t k = 1; k <= checks; ++k)
-      truth[k] = sim::robot_level_footprints(
-          world, env.time_s() + static_cast<double>(k) * c_.step_s, {}, sim::Movers::kInclude);
+    if (c_.constant_velocity) {
+      truth_now_rolled_forward(world, env.time_s(), c_.step_s, truth);
+    } else {
+      for (std::size_t k = 1; k <= checks; ++k)
+        truth[k] = sim::robot_level_footprints(
+            world, env.time_s() + static_cast<double>(k) * c_.step_s, {}, sim::Movers::kInclude);
+    }
+    if (c_.seen_only) {
+      note_seen(env);
+      for (auto& at_k : truth)
+        std::erase_if(at_k, [&](const sim::Footprint& f) { return !known(f, env.time_s()); });
+    }
     clearance = [&](double x, double y, std::size_t k) {
       double c = std::min({x, world.size_x_m - x, y, world.size_y_m - y}) - radius;
       for (const sim::Footprint& f : truth[k])
@@ -75,6 +141,36 @@ control::BodyVelocity SpaceTimePlanner::act(const NavEnv& env) {
     // The tracks over the whole horizon, at the forecast's capacity.
     people = forecast_tracked_people(*map, pose, horizon_s, control::kMaxShieldSteps, radius,
                                      c_.max_inflation_m);
+    if (c_.knowledge == Knowledge::kWalks) {
+      if (env.time_s() < last_t_s_) going_ = false;  // a new episode
+      last_t_s_ = env.time_s();
+      walks_.update(map->tracker(), env.time_s());
+      if (c_.look_first && !going_) {
+        bool learnt = true;
+        for (const mapping::Walk& w : walks_.walks())
+          if (walks_.walked(w) && !(walks_.trusted(w) && w.lo_is_end && w.hi_is_end))
+            learnt = false;
+        going_ = env.time_s() >= c_.look_max_s || (learnt && env.time_s() >= c_.look_min_s);
+        if (!going_) {
+          const double e = env.heading_error_rad();  // goal bearing − heading
+          if (e < -c_.look_sweep_rad) sweep_ = -1;
+          if (e > c_.look_sweep_rad) sweep_ = 1;
+          return {0.0, sweep_ * c_.look_rate_rad_s};
+        }
+      }
+      for (const mapping::Walk& w : walks_.walks()) {
+        std::vector<Eigen::Vector2d> path(checks + 1);
+        mapping::WalkPrediction p;
+        bool ok = walks_.usable(w, env.time_s());
+        for (std::size_t k = 0; k <= checks && ok; ++k) {
+          ok = walks_.predict(w, env.time_s() + static_cast<double>(k) * c_.step_s, p);
+          path[k] = {p.x_m, p.y_m};
+        }
+        if (!ok) continue;
+        walk_paths.push_back(std::move(path));
+        if (w.track_id != 0) walked.insert(w.track_id);
+      }
+    }
     const double cap_m = 0.5;  // the grid is searched this far beyond the footprint
     // The grid's clearance per 5 cm cell, looked up once per decision: the beam's sequences
     // pass the same cells many times, and each search costs microseconds.
@@ -92,8 +188,11 @@ control::BodyVelocity SpaceTimePlanner::act(const NavEnv& env) {
                                                static_cast<double>(checks))));
       for (std::size_t i = 0; i < people.size(); ++i) {
         const mapping::PersonForecast& p = people.person(i);
+        if (walked.contains(p.track_id)) continue;
         c = std::min(c, std::hypot(x - p.x_m[s], y - p.y_m[s]) - p.reach_m[s]);
       }
+      for (const auto& path : walk_paths)
+        c = std::min(c, std::hypot(x - path[k].x(), y - path[k].y()) - walk_reach_m);
       return c;
     };
   }

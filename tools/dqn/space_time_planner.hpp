@@ -15,11 +15,36 @@
 //              every walker seen or not, its future exactly as it will walk (VoConfig::oracle's
 //              truth): what perfect 360° foresight and a planner in time would allow this
 //              robot (docs/experiments/space-time-planner-2026-12-25.md).
+// Between the two, ablations of the oracle that take away one thing it knows at a time:
+//   st-seen      only the walkers the camera's view (its HFOV, any range, occlusion ignored)
+//                held within seen_for_s (by default the tracker's coast time; eval-policy
+//                --seen-for); the others are not there;
+//   st-now       every walker where it is now with its true velocity of the last step_s,
+//                rolled forward at that velocity (a perfect 360° tracker that cannot know
+//                where a walk turns);
+//   st-seen-now  both: a perfect tracker of what the view held.
+// And one that knows only what the robot knows, like st, with more of it remembered:
+//   st-walks     st with mapping::WalkMemory: a person who paces a line is predicted along
+//                it, turning back at the ends seen, also for memory_s after the tracker lost
+//                them (the tracks without a trusted walk as in st);
+//   st-look      st-walks that first stands at the start and sweeps its view about the goal's
+//                bearing until every walk it trusts has both its ends seen (at least
+//                look_min_s, at most look_max_s), then goes.
 #pragma once
 
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+
+#include "firmware/mapping/walk_memory.hpp"
+#include "sim_hal/world/footprint.hpp"
 #include "tools/dqn/baselines.hpp"
 
 namespace parallax::dqn {
+
+// What the planner knows of the walkers: the tracks (st), the tracks and the walks remembered
+// (st-walks) or the simulator's truth (the oracle and its ablations).
+enum class Knowledge : std::uint8_t { kTracks, kWalks, kTruth };
 
 struct SpaceTimeConfig {
   // Measured on random:3001-3050,moving=2 with the oracle (docs/experiments): a 3 s horizon
@@ -30,7 +55,15 @@ struct SpaceTimeConfig {
   double step_s = 0.1;              // collision checks along a segment
   double admit_clearance_m = 0.05;  // beyond the footprint (and the person's radius)
   double max_inflation_m = 0.3;     // st: a person's reach grows by its sigma up to this much
-  bool oracle = false;
+  double seen_for_s = 2.0;          // seen_only: PersonTrackerConfig::max_coast_s
+  Knowledge knowledge = Knowledge::kTracks;
+  bool seen_only = false;          // kTruth: only the walkers the view held (st-seen)
+  bool constant_velocity = false;  // kTruth: walkers at their velocity now (st-now)
+  bool look_first = false;         // kWalks: watch the walks from the start first (st-look)
+  double look_min_s = 4.0;
+  double look_max_s = 25.0;
+  double look_sweep_rad = 0.7;  // either side of the goal's bearing
+  double look_rate_rad_s = 1.0;
 };
 
 class SpaceTimePlanner final : public Controller {
@@ -38,10 +71,19 @@ class SpaceTimePlanner final : public Controller {
   explicit SpaceTimePlanner(SpaceTimeConfig c = {}) : c_(c) {}
   // Needs the env's local map with people (use_grid and track_people).
   control::BodyVelocity act(const NavEnv& env) override;
-  [[nodiscard]] std::string name() const override { return c_.oracle ? "st-oracle" : "st"; }
+  [[nodiscard]] std::string name() const override;
 
  private:
+  // st-seen: when the view last held each walker (by obstacle id), and the time of the last
+  // decision (a time that goes back is a new episode).
+  void note_seen(const NavEnv& env);
+  [[nodiscard]] bool known(const sim::Footprint& f, double t_s) const;
   SpaceTimeConfig c_;
+  std::unordered_map<int, double> last_seen_t_s_;
+  mapping::WalkMemory walks_;
+  bool going_ = false;  // st-look: done looking
+  int sweep_ = 1;       // st-look: +1 turning left, -1 right
+  double last_t_s_ = -1.0;
 };
 
 }  // namespace parallax::dqn

@@ -161,7 +161,7 @@ TEST(CameraChannelTrust, TheReaderMapsTheSegmentReadOnly) {
     EXPECT_EQ(perms, (std::vector<std::string>{"r--s", "rw-s"}));
     // ...and still waits on the futex word and captures through it.
     ASSERT_TRUE(w.publish(image(9), image(10), 7));
-    hal::StereoFrameStorage<kW, kH> buf;
+    hal::StereoFrameStorage<kW, kH> buf{};
     hal::StereoFrameInfo info;
     EXPECT_EQ(cam.wait_frame(0), hal::CameraStatus::kOk);
     ASSERT_EQ(cam.capture(buf.buffers(), info, 0), hal::CameraStatus::kOk);
@@ -220,19 +220,26 @@ TEST(CameraChannelTrust, RefusesAGeometryThatIsNotTheLayoutOrDoesNotFit) {
   EXPECT_LE(smaller.layout().end_bytes(), smaller.mapping_bytes());
 }
 
-TEST(CameraChannelTrust, GarbageInALiveHeaderMovesNeitherSidesCopies) {
+// A live channel: a writer, a reader that has taken its first frame (left 1, right 2), and a
+// second, writable view of the segment for the garbage.
+class CameraChannelUnderGarbage : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(w.valid()) << w.error();
+    ASSERT_TRUE(cam.valid()) << cam.error();
+    ASSERT_TRUE(m.valid());
+    ASSERT_TRUE(w.publish(image(1), image(2), 10));
+    ASSERT_EQ(cam.capture(buf.buffers(), info, 0), hal::CameraStatus::kOk);
+  }
   const std::string ch = channel("h");
-  CameraWriter w(ch, kW, kH);
-  ASSERT_TRUE(w.valid()) << w.error();
-  ShmStereoCamera cam(ch);
-  ASSERT_TRUE(cam.valid()) << cam.error();
-  auto m = scribbler(ch);
-  ASSERT_TRUE(m.valid());
-  hal::StereoFrameStorage<kW, kH> buf;
+  CameraWriter w{ch, kW, kH};
+  ShmStereoCamera cam{ch};
+  ipc::SharedMemory m = scribbler(ch);
+  hal::StereoFrameStorage<kW, kH> buf{};
   hal::StereoFrameInfo info;
-  ASSERT_TRUE(w.publish(image(1), image(2), 10));
-  ASSERT_EQ(cam.capture(buf.buffers(), info, 0), hal::CameraStatus::kOk);
+};
 
+TEST_F(CameraChannelUnderGarbage, GarbageInALiveHeaderMovesNeitherSidesCopies) {
   CameraChannelHeader& h = header_of(m);
   const ipc::CameraLayout good = ipc::layout_in_header(h);
   h.slot_count = 0;                         // was: a division by zero on both sides
@@ -257,19 +264,7 @@ TEST(CameraChannelTrust, GarbageInALiveHeaderMovesNeitherSidesCopies) {
 // fails) must not become the reader's "newest frame": it would make every real frame after it
 // look old, and the camera would stay dark after the garbage is gone (seen once in CI: 0 of
 // 78 387 captures accepted under the scribbler below).
-TEST(CameraChannelTrust, ARefusedGarbageFrameNumberDoesNotStallTheReader) {
-  const std::string ch = channel("g");
-  CameraWriter w(ch, kW, kH);
-  ASSERT_TRUE(w.valid()) << w.error();
-  ShmStereoCamera cam(ch);
-  ASSERT_TRUE(cam.valid()) << cam.error();
-  auto m = scribbler(ch);
-  ASSERT_TRUE(m.valid());
-  hal::StereoFrameStorage<kW, kH> buf;
-  hal::StereoFrameInfo info;
-  ASSERT_TRUE(w.publish(image(1), image(1), 10));
-  ASSERT_EQ(cam.capture(buf.buffers(), info, 0), hal::CameraStatus::kOk);
-
+TEST_F(CameraChannelUnderGarbage, ARefusedGarbageFrameNumberDoesNotStallTheReader) {
   CameraChannelHeader& h = header_of(m);
   const ipc::CameraLayout layout = ipc::layout_in_header(h);
   auto* base = static_cast<std::uint8_t*>(m.data());
@@ -331,7 +326,7 @@ TEST(CameraChannelTrust, GarbageFromAnotherProcessWhileTheReaderCaptures) {
     _exit(0);
   }
   ASSERT_GT(child, 0);
-  hal::StereoFrameStorage<kW, kH> buf;
+  hal::StereoFrameStorage<kW, kH> buf{};
   hal::StereoFrameInfo info;
   int captures = 0;
   int ok = 0;

@@ -1,0 +1,279 @@
+#include "firmware/mapping/walk_memory.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace parallax::mapping {
+namespace {
+
+bool finite_track(const Track& t) {
+  return std::isfinite(t.x_m()) && std::isfinite(t.y_m()) && std::isfinite(t.vx_mps()) &&
+         std::isfinite(t.vy_mps());
+}
+
+// The scatter's eigenvalues, larger first.
+void eigenvalues(const Walk& w, double& major_m2, double& minor_m2) {
+  const double half_trace = 0.5 * (w.sxx_m2 + w.syy_m2);
+  const double d = std::hypot(0.5 * (w.sxx_m2 - w.syy_m2), w.sxy_m2);
+  major_m2 = half_trace + d;
+  minor_m2 = std::max(0.0, half_trace - d);
+}
+
+}  // namespace
+
+void WalkMemory::reset() {
+  count_ = 0;
+  last_t_s_ = -std::numeric_limits<double>::infinity();
+}
+
+bool WalkMemory::walked(const Walk& w) const {
+  return w.samples >= cfg_.min_samples && w.hi_m() - w.lo_m() >= cfg_.min_extent_m;
+}
+
+bool WalkMemory::trusted(const Walk& w) const {
+  if (!walked(w) || w.direction == 0 || !(w.pace_mps > 0.0)) return false;
+  double major = 0.0;
+  double minor = 0.0;
+  eigenvalues(w, major, minor);
+  return major > 0.0 && std::sqrt(minor / major) <= cfg_.max_line_ratio;
+}
+
+bool WalkMemory::usable(const Walk& w, double now_s) const {
+  return trusted(w) &&
+         ((w.lo_is_end && w.hi_is_end) || now_s - w.last_seen_t_s <= cfg_.open_walk_s);
+}
+
+bool WalkMemory::predict(const Walk& w, double t_s, WalkPrediction& out) const {
+  if (!trusted(w) || !std::isfinite(t_s)) return false;
+  const double dt = std::max(0.0, t_s - w.last_seen_t_s);
+  const bool both_ends = w.lo_is_end && w.hi_is_end;
+  const double lo = w.lo_m();
+  const double hi = w.hi_m();
+  double s = w.along_m(w.last_x_m, w.last_y_m);
+  const double d = w.pace_mps * dt;
+  const int dir = w.direction;
+  if (both_ends && hi - lo > 1e-3) {
+    // To and fro for ever: unfold the line into a loop of twice its length.
+    const double len = hi - lo;
+    const double at = std::clamp(s - lo, 0.0, len);
+    const double unfolded = std::fmod((dir > 0 ? at : 2.0 * len - at) + d, 2.0 * len);
+    s = unfolded <= len ? lo + unfolded : lo + 2.0 * len - unfolded;
+  } else if (dir > 0 && w.hi_is_end && s < hi) {
+    s = s + d <= hi ? s + d : hi - (s + d - hi);  // back from the end seen, then on for ever
+  } else if (dir < 0 && w.lo_is_end && s > lo) {
+    s = s - d >= lo ? s - d : lo + (lo - (s - d));
+  } else {
+    s += dir * d;  // towards an end not seen: on, as constant velocity would
+  }
+  out.x_m = w.mean_x_m + s * w.ux;
+  out.y_m = w.mean_y_m + s * w.uy;
+  out.unseen_s = dt;
+  return true;
+}
+
+void WalkMemory::feed(Walk& w, const Track& t, double t_s) {
+  const double x = t.x_m();
+  const double y = t.y_m();
+  if (w.samples == 0) {
+    w.mean_x_m = x;
+    w.mean_y_m = y;
+    const double v = t.speed_mps();
+    w.ux = v > 0.0 ? t.vx_mps() / v : 1.0;
+    w.uy = v > 0.0 ? t.vy_mps() / v : 0.0;
+    w.lo_x_m = w.hi_x_m = x;
+    w.lo_y_m = w.hi_y_m = y;
+  }
+  ++w.samples;
+  const double n = w.samples;
+  const double dx = x - w.mean_x_m;
+  const double dy = y - w.mean_y_m;
+  w.mean_x_m += dx / n;
+  w.mean_y_m += dy / n;
+  w.sxx_m2 += dx * (x - w.mean_x_m);
+  w.sxy_m2 += dx * (y - w.mean_y_m);
+  w.syy_m2 += dy * (y - w.mean_y_m);
+  if (w.samples >= 3) {
+    // The principal axis, kept pointing the way it did so that lo and hi keep their sides.
+    const double theta = 0.5 * std::atan2(2.0 * w.sxy_m2, w.sxx_m2 - w.syy_m2);
+    double ux = std::cos(theta);
+    double uy = std::sin(theta);
+    if (ux * w.ux + uy * w.uy < 0.0) {
+      ux = -ux;
+      uy = -uy;
+    }
+    w.ux = ux;
+    w.uy = uy;
+  }
+  // The stretch seen; a person seen well past an end did not turn there after all.
+  constexpr double kPastEnd_m = 0.3;
+  const double s = w.along_m(x, y);
+  if (s > w.hi_m()) {
+    if (s > w.hi_m() + kPastEnd_m) w.hi_is_end = false;
+    w.hi_x_m = x;
+    w.hi_y_m = y;
+  }
+  if (s < w.lo_m()) {
+    if (s < w.lo_m() - kPastEnd_m) w.lo_is_end = false;
+    w.lo_x_m = x;
+    w.lo_y_m = y;
+  }
+  const double v_along = t.vx_mps() * w.ux + t.vy_mps() * w.uy;
+  if (std::abs(v_along) > cfg_.turn_speed_mps) {
+    const int dir = v_along > 0.0 ? 1 : -1;
+    w.against = w.direction != 0 && dir != w.direction ? w.against + 1 : 0;
+    // A turn is the other way for turn_frames seen frames in a row: one noisy velocity is not.
+    if (w.direction == 0 || w.against >= cfg_.turn_frames) {
+      if (w.direction != 0) turned(w, t_s);
+      w.direction = dir;
+      w.against = 0;
+    }
+    if (dir == w.direction)
+      w.speed_mps = w.speed_mps > 0.0
+                        ? w.speed_mps + cfg_.pace_gain * (std::abs(v_along) - w.speed_mps)
+                        : std::abs(v_along);
+    if (!w.pace_timed) w.pace_mps = w.speed_mps;
+  }
+  w.last_x_m = x;
+  w.last_y_m = y;
+  w.last_seen_t_s = t_s;
+}
+
+void WalkMemory::turned(Walk& w, double t_s) {
+  (w.direction > 0 ? w.hi_is_end : w.lo_is_end) = true;
+  ++counters_.turns;
+  // From one end to the other: the pace over the whole stretch, which the filtered velocity
+  // (lagging at every turn) gives less well; both turns are seen with the same lag, so it
+  // cancels. An end-to-end time far from the filtered speed is a turn that was not one.
+  if (w.last_turn_end == -w.direction && t_s > w.last_turn_t_s) {
+    const double timed = (w.hi_m() - w.lo_m()) / (t_s - w.last_turn_t_s);
+    if (timed > 0.5 * w.speed_mps && timed < 2.0 * w.speed_mps) {
+      w.pace_mps = timed;
+      w.pace_timed = true;
+    }
+  }
+  w.last_turn_end = w.direction;
+  w.last_turn_t_s = t_s;
+}
+
+// Two walks of one line (the same person, whose new track was not adopted): the one seen
+// less gives way, its live track going to the other.
+void WalkMemory::merge_duplicates() {
+  const double parallel = std::cos(0.45);
+  for (std::size_t i = 0; i < count_; ++i) {
+    for (std::size_t j = i + 1; j < count_; ++j) {
+      Walk& a = walks_[i];
+      Walk& b = walks_[j];
+      if (!walked(a) || !walked(b)) continue;
+      if (a.track_id != 0 && b.track_id != 0) continue;  // two people at once
+      if (std::abs(a.ux * b.ux + a.uy * b.uy) < parallel) continue;
+      const double across =
+          std::abs(-(b.mean_x_m - a.mean_x_m) * a.uy + (b.mean_y_m - a.mean_y_m) * a.ux);
+      if (across > cfg_.adopt_line_m) continue;
+      const double b_lo = std::min(a.along_m(b.lo_x_m, b.lo_y_m), a.along_m(b.hi_x_m, b.hi_y_m));
+      const double b_hi = std::max(a.along_m(b.lo_x_m, b.lo_y_m), a.along_m(b.hi_x_m, b.hi_y_m));
+      if (b_hi < a.lo_m() || b_lo > a.hi_m()) continue;  // end to end on one line: two walks
+      Walk& keep = a.samples >= b.samples ? a : b;
+      Walk& drop = a.samples >= b.samples ? b : a;
+      if (keep.track_id == 0) keep.track_id = drop.track_id;
+      drop.samples = -1;  // removed below
+      ++counters_.merged;
+    }
+  }
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < count_; ++i) {
+    if (walks_[i].samples < 0) continue;
+    if (kept != i) walks_[kept] = walks_[i];
+    ++kept;
+  }
+  count_ = kept;
+}
+
+Walk* WalkMemory::adopt(const Track& t, double t_s) {
+  Walk* best = nullptr;
+  double best_d = cfg_.adopt_radius_m;
+  for (std::size_t i = 0; i < count_; ++i) {
+    Walk& w = walks_[i];
+    WalkPrediction p;
+    if (w.track_id != 0 || !predict(w, t_s, p)) continue;
+    const double across = std::abs(-(t.x_m() - w.mean_x_m) * w.uy + (t.y_m() - w.mean_y_m) * w.ux);
+    const double d = std::hypot(t.x_m() - p.x_m, t.y_m() - p.y_m);
+    if (across <= cfg_.adopt_line_m && d <= best_d) {
+      best = &w;
+      best_d = d;
+    }
+  }
+  if (best != nullptr) {
+    best->track_id = t.id;
+    ++counters_.adopted;
+  }
+  return best;
+}
+
+Walk* WalkMemory::start(const Track& t, double /*t_s*/) {
+  Walk* w = nullptr;
+  if (count_ < walks_.size()) {
+    w = &walks_[count_++];
+  } else {
+    // Full: the walk unfed the longest makes way, if any is unfed.
+    for (std::size_t i = 0; i < count_; ++i) {
+      Walk& c = walks_[i];
+      if (c.track_id == 0 && (w == nullptr || c.last_seen_t_s < w->last_seen_t_s)) w = &c;
+    }
+    ++counters_.dropped;
+    if (w == nullptr) return nullptr;
+  }
+  *w = Walk{};
+  w->track_id = t.id;
+  ++counters_.started;
+  return w;
+}
+
+void WalkMemory::update(const PersonTracker& tracker, double t_s) {
+  if (!std::isfinite(t_s)) {
+    ++counters_.bad_input;
+    return;
+  }
+  if (t_s < last_t_s_) reset();  // time went back: a new mission
+  last_t_s_ = t_s;
+  const std::span<const Track> tracks = tracker.tracks();
+  for (std::size_t i = 0; i < count_; ++i) {
+    Walk& w = walks_[i];
+    if (w.track_id == 0) continue;
+    const bool live = std::any_of(tracks.begin(), tracks.end(),
+                                  [&](const Track& t) { return t.id == w.track_id; });
+    if (!live) w.track_id = 0;
+  }
+  for (const Track& t : tracks) {
+    if (!t.confirmed()) continue;
+    if (!finite_track(t)) {
+      ++counters_.bad_input;
+      continue;
+    }
+    Walk* w = nullptr;
+    for (std::size_t i = 0; i < count_ && w == nullptr; ++i)
+      if (walks_[i].track_id == t.id) w = &walks_[i];
+    if (w == nullptr) {
+      if (!t.seen || !t.walking(cfg_.min_speed_mps)) continue;
+      w = adopt(t, t_s);
+      if (w == nullptr) w = start(t, t_s);
+      if (w == nullptr) continue;
+    }
+    if (t.seen) feed(*w, t, t_s);
+  }
+  merge_duplicates();
+  // Forget the walks unseen for memory_s (keeping the others in order).
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < count_; ++i) {
+    const Walk& w = walks_[i];
+    if (w.track_id == 0 && t_s - w.last_seen_t_s > cfg_.memory_s) {
+      ++counters_.forgotten;
+      continue;
+    }
+    if (kept != i) walks_[kept] = w;
+    ++kept;
+  }
+  count_ = kept;
+}
+
+}  // namespace parallax::mapping

@@ -1,0 +1,128 @@
+// People who walk to and fro along a line, remembered after the camera has lost them.
+//
+// The tracker's constant-velocity forecast sends a person who turns back on straight ahead,
+// and the tracker deletes a person max_coast_s after the view last held them. People in a
+// room often pace a line (a corridor, between two doors; the simulator's blind walkers do
+// exactly that), and then a person seen once is predictable long after. This memory keeps,
+// per walking person: the line walked (the principal axis of the tracked positions), the
+// stretch of it seen, the ends where the person was seen to turn back, and the pace. A walk
+// outlives its track (memory_s), adopts a new track that appears where the walk says the
+// person is and near its line, and predicts the person along the line, turning back at the
+// ends seen to be ends (an end not yet seen is walked past, as constant velocity would).
+//
+// Frames and units: the odometry frame (the tracker's), metres, seconds. Fixed capacity
+// (kMaxWalks walks), members only; no allocation, no exceptions. Single-threaded.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <span>
+
+#include "firmware/mapping/person_tracker.hpp"
+
+namespace parallax::mapping {
+
+inline constexpr std::size_t kMaxWalks = 16;
+
+struct WalkMemoryConfig {
+  double memory_s = 20.0;  // a walk unseen for this long is forgotten
+  // A walk with an end not yet seen is predicted only this long after its person was last
+  // seen (PersonTrackerConfig::max_coast_s): past an unseen end, it is a guess.
+  double open_walk_s = 2.0;
+  int min_samples = 5;           // seen frames before the line is trusted ...
+  double min_extent_m = 0.5;     // ... and a stretch of it at least this long seen ...
+  double max_line_ratio = 0.5;   // ... and the positions this close to a line (minor / major sigma)
+  double turn_speed_mps = 0.15;  // the speed along the line beyond which a direction counts
+  double adopt_radius_m = 0.8;   // a new track this near where a walk puts its person ...
+  double adopt_line_m = 0.4;     // ... and this near the walk's line is that person
+  double min_speed_mps = 0.3;    // a walk starts from a walking track (Track::walking)
+  int turn_frames = 3;           // seen frames the other way in a row that make a turn
+  double pace_gain = 0.2;        // weight of each seen frame in the pace's running mean
+};
+
+struct Walk {
+  std::uint32_t track_id = 0;  // the track feeding it (0: none now, the person is remembered)
+  int samples = 0;             // seen frames
+  // The line: running mean and scatter of the seen positions (Welford), and its direction.
+  double mean_x_m = 0.0;
+  double mean_y_m = 0.0;
+  double sxx_m2 = 0.0;
+  double sxy_m2 = 0.0;
+  double syy_m2 = 0.0;
+  double ux = 1.0;  // unit vector along the line
+  double uy = 0.0;
+  // The seen stretch: the seen positions farthest each way along the line.
+  double lo_x_m = 0.0, lo_y_m = 0.0, hi_x_m = 0.0, hi_y_m = 0.0;
+  bool lo_is_end = false;  // the person was seen to turn back there
+  bool hi_is_end = false;
+  double pace_mps = 0.0;       // speed along the line (end to end, once timed)
+  double last_turn_t_s = 0.0;  // when the person was last seen to turn back ...
+  int last_turn_end = 0;       // ... and at which end (+1 hi, -1 lo, 0 none yet)
+  bool pace_timed = false;     // the pace is an end-to-end time's
+  double speed_mps = 0.0;      // running mean of the filtered speed along the line
+  int against = 0;             // seen frames in a row going against `direction`
+  int direction = 0;           // +1 towards hi, -1 towards lo, 0 not yet known
+  double last_x_m = 0.0;       // where the person was last seen ...
+  double last_y_m = 0.0;
+  double last_seen_t_s = 0.0;  // ... and when
+  // Where along the line (m from the mean) a point lies.
+  [[nodiscard]] double along_m(double x_m, double y_m) const {
+    return (x_m - mean_x_m) * ux + (y_m - mean_y_m) * uy;
+  }
+  [[nodiscard]] double lo_m() const { return along_m(lo_x_m, lo_y_m); }
+  [[nodiscard]] double hi_m() const { return along_m(hi_x_m, hi_y_m); }
+};
+
+struct WalkPrediction {
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double unseen_s = 0.0;  // time since the person was last seen
+};
+
+struct WalkCounters {
+  std::uint32_t started = 0;
+  std::uint32_t adopted = 0;    // a new track taken as a remembered walk's person
+  std::uint32_t forgotten = 0;  // unseen for memory_s
+  std::uint32_t dropped = 0;    // no free walk (at kMaxWalks): the oldest unfed one made way
+  std::uint32_t turns = 0;      // ends seen
+  std::uint32_t merged = 0;     // two walks of one line made one
+  std::uint32_t bad_input = 0;  // a non-finite time or track state, ignored
+};
+
+class WalkMemory {
+ public:
+  explicit WalkMemory(const WalkMemoryConfig& c = {}) : cfg_(c) {}
+  void reset();
+
+  // After the tracker's frame at t_s: feeds each walk from its track, adopts or starts walks
+  // for walking tracks without one, and forgets the walks unseen for memory_s.
+  void update(const PersonTracker& tracker, double t_s);
+
+  // True when the walk's line is trusted (WalkMemoryConfig): then `out` is where the walk
+  // puts its person at t_s (a later time: the look-ahead).
+  [[nodiscard]] bool predict(const Walk& w, double t_s, WalkPrediction& out) const;
+  [[nodiscard]] bool trusted(const Walk& w) const;
+  // Trusted, and worth predicting from `now_s`: both ends seen, or seen within open_walk_s.
+  [[nodiscard]] bool usable(const Walk& w, double now_s) const;
+  // Seen often enough over a long enough stretch to be a walk (trusted or not yet).
+  [[nodiscard]] bool walked(const Walk& w) const;
+
+  [[nodiscard]] std::span<const Walk> walks() const { return {walks_.data(), count_}; }
+  [[nodiscard]] const WalkCounters& counters() const { return counters_; }
+
+ private:
+  void feed(Walk& w, const Track& t, double t_s);
+  void turned(Walk& w, double t_s);
+  void merge_duplicates();
+  Walk* adopt(const Track& t, double t_s);
+  Walk* start(const Track& t, double t_s);
+  WalkMemoryConfig cfg_;
+  std::array<Walk, kMaxWalks> walks_{};
+  std::size_t count_ = 0;
+  WalkCounters counters_{};
+  double last_t_s_ = -std::numeric_limits<double>::infinity();
+};
+
+}  // namespace parallax::mapping

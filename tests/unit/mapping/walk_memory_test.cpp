@@ -1,0 +1,156 @@
+// WalkMemory: a person pacing a line, rendered through the grid's camera (person_render.hpp)
+// and tracked by the PersonTracker, is predicted across its turns, remembered while the
+// camera looks away and taken up again by its next track; bad input and old walks are
+// counted and dropped; nothing is allocated.
+#include "firmware/mapping/walk_memory.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "firmware/core/heap_monitor.hpp"
+#include "firmware/mapping/person_tracker.hpp"
+#include "tests/unit/mapping/person_render.hpp"
+
+namespace parallax::mapping {
+namespace {
+
+using test::kFrame_s;
+using test::Person;
+using test::render;
+
+// To and fro between (3, -1) and (3, 1) at 0.8 m/s, starting at (3, -1): in front of a robot
+// at the origin facing +x, within its view.
+constexpr double kPace_mps = 0.8;
+constexpr double kLength_m = 2.0;
+
+Person pacer(double t_s) {
+  const double u = std::fmod(kPace_mps * t_s, 2.0 * kLength_m);
+  const double along = u <= kLength_m ? u : 2.0 * kLength_m - u;
+  return {3.0, -1.0 + along};
+}
+
+struct Rig {
+  PersonTracker tracker;
+  WalkMemory walks;
+  std::mt19937 rng{11};
+  double t_s = 0.0;
+  // Frames from t_s for `seconds`, the robot at the origin facing yaw_rad.
+  void run(double seconds, double yaw_rad) {
+    const int frames = static_cast<int>(std::lround(seconds / kFrame_s));
+    const GridPose robot{0.0, 0.0, yaw_rad};
+    for (int k = 0; k < frames; ++k) {
+      t_s += kFrame_s;
+      tracker.update(render(robot, {pacer(t_s)}, {}, &rng), robot, t_s);
+      walks.update(tracker, t_s);
+    }
+  }
+};
+
+double error_m(const WalkPrediction& p, double t_s) {
+  const Person truth = pacer(t_s);
+  return std::hypot(p.x_m - truth.x_m, p.y_m - truth.y_m);
+}
+
+TEST(WalkMemory, PredictsAPacingPersonAcrossItsTurnsWhereConstantVelocityCannot) {
+  Rig rig;
+  rig.run(8.0, 0.0);  // more than a period (5 s): both ends seen
+  ASSERT_EQ(rig.walks.walks().size(), 1U);
+  const Walk& w = rig.walks.walks()[0];
+  EXPECT_TRUE(rig.walks.trusted(w));
+  EXPECT_TRUE(w.lo_is_end && w.hi_is_end);
+  EXPECT_NEAR(w.hi_m() - w.lo_m(), kLength_m, 0.3);
+  EXPECT_NEAR(w.pace_mps, kPace_mps, 0.1);
+  ASSERT_EQ(rig.tracker.confirmed_count(), 1U);
+  const Track& track = rig.tracker.tracks()[0];
+  double worst_walk_m = 0.0;
+  double worst_cv_m = 0.0;
+  for (int half_s = 1; half_s <= 10; ++half_s) {  // a whole period ahead: two turns
+    const double ahead = 0.5 * half_s;
+    WalkPrediction p;
+    ASSERT_TRUE(rig.walks.predict(w, rig.t_s + ahead, p));
+    worst_walk_m = std::max(worst_walk_m, error_m(p, rig.t_s + ahead));
+    const TrackPrediction cv = rig.tracker.predict(track, ahead);
+    const Person truth = pacer(rig.t_s + ahead);
+    worst_cv_m = std::max(worst_cv_m, std::hypot(cv.x_m - truth.x_m, cv.y_m - truth.y_m));
+  }
+  EXPECT_LT(worst_walk_m, 0.5);
+  EXPECT_GT(worst_cv_m, 1.5);
+}
+
+TEST(WalkMemory, RemembersThePersonOutOfViewAndTakesUpItsNextTrack) {
+  Rig rig;
+  rig.run(8.0, 0.0);
+  ASSERT_EQ(rig.walks.walks().size(), 1U);
+  rig.run(6.0, std::acos(-1.0));  // looking the other way: the tracker lets the person go
+  EXPECT_EQ(rig.tracker.confirmed_count(), 0U);
+  ASSERT_EQ(rig.walks.walks().size(), 1U);
+  const Walk& remembered = rig.walks.walks()[0];
+  EXPECT_EQ(remembered.track_id, 0U);
+  WalkPrediction p;
+  ASSERT_TRUE(rig.walks.usable(remembered, rig.t_s));
+  ASSERT_TRUE(rig.walks.predict(remembered, rig.t_s, p));
+  EXPECT_LT(error_m(p, rig.t_s), 0.6);
+  EXPECT_NEAR(p.unseen_s, 6.0, 0.3);
+
+  rig.run(2.0, 0.0);  // looking again: a new track, the same walk
+  ASSERT_EQ(rig.walks.walks().size(), 1U);
+  EXPECT_NE(rig.walks.walks()[0].track_id, 0U);
+  EXPECT_EQ(rig.walks.counters().adopted, 1U);
+  EXPECT_EQ(rig.walks.counters().started, 1U);
+}
+
+TEST(WalkMemory, AWalkWithAnEndNotSeenIsUsedOnlyShortlyAfterItsPersonWasSeen) {
+  Rig rig;
+  rig.run(1.5, 0.0);  // 1.2 m of the 2 m walked: no turn seen yet
+  ASSERT_EQ(rig.walks.walks().size(), 1U);
+  const Walk& w = rig.walks.walks()[0];
+  EXPECT_FALSE(w.lo_is_end || w.hi_is_end);
+  EXPECT_TRUE(rig.walks.usable(w, rig.t_s));
+  EXPECT_FALSE(rig.walks.usable(w, rig.t_s + WalkMemoryConfig{}.open_walk_s + 0.1));
+}
+
+TEST(WalkMemory, ForgetsOldWalksAndCountsBadInput) {
+  Rig rig;
+  rig.run(8.0, 0.0);
+  ASSERT_EQ(rig.walks.walks().size(), 1U);
+  rig.walks.update(rig.tracker, std::numeric_limits<double>::quiet_NaN());
+  EXPECT_EQ(rig.walks.counters().bad_input, 1U);
+  EXPECT_EQ(rig.walks.walks().size(), 1U);  // nothing recorded is lost
+  rig.run(WalkMemoryConfig{}.memory_s + 1.0, std::acos(-1.0));
+  EXPECT_EQ(rig.walks.walks().size(), 0U);
+  EXPECT_EQ(rig.walks.counters().forgotten, 1U);
+
+  Rig back;
+  back.run(3.0, 0.0);
+  ASSERT_EQ(back.walks.walks().size(), 1U);
+  ASSERT_GT(back.walks.walks()[0].samples, 10);
+  back.walks.update(back.tracker, 1.0);  // time went back: a new mission, walks start again
+  ASSERT_EQ(back.walks.walks().size(), 1U);
+  EXPECT_EQ(back.walks.walks()[0].samples, 1);
+  EXPECT_EQ(back.walks.counters().started, 2U);
+}
+
+TEST(WalkMemory, AllocatesNothing) {
+  Rig rig;
+  std::vector<CameraReadings> frames;
+  for (int k = 1; k <= 100; ++k)
+    frames.push_back(render({0.0, 0.0, 0.0}, {pacer(k * kFrame_s)}, {}, &rig.rng));
+  ASSERT_TRUE(core::heap_monitor_active());
+  const core::HeapRegion region;
+  for (int k = 1; k <= 100; ++k) {
+    rig.tracker.update(frames[static_cast<std::size_t>(k - 1)], {0.0, 0.0, 0.0}, k * kFrame_s);
+    rig.walks.update(rig.tracker, k * kFrame_s);
+    WalkPrediction p;
+    for (const Walk& w : rig.walks.walks())
+      (void)rig.walks.predict(w, k * kFrame_s + 2.0, p);
+  }
+  EXPECT_EQ(region.allocations(), 0U);
+  EXPECT_EQ(rig.walks.walks().size(), 1U);
+}
+
+}  // namespace
+}  // namespace parallax::mapping
