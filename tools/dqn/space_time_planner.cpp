@@ -90,26 +90,72 @@ std::string SpaceTimePlanner::name() const {
   return c_.constant_velocity ? "st-now" : "st-oracle";
 }
 
+void SpaceTimePlanner::truth_over_horizon(const NavEnv& env, std::size_t checks,
+                                          std::vector<std::vector<sim::Footprint>>& truth) {
+  const sim::World& world = env.world();
+  truth.resize(checks + 1);
+  if (c_.constant_velocity) {
+    truth_now_rolled_forward(world, env.time_s(), c_.step_s, truth);
+  } else {
+    for (std::size_t k = 1; k <= checks; ++k)
+      truth[k] = sim::robot_level_footprints(
+          world, env.time_s() + static_cast<double>(k) * c_.step_s, {}, sim::Movers::kInclude);
+  }
+  if (c_.seen_only) {
+    note_seen(env);
+    for (auto& at_k : truth)
+      std::erase_if(at_k, [&](const sim::Footprint& f) { return !known(f, env.time_s()); });
+  }
+}
+
+bool SpaceTimePlanner::update_walks_and_look(const NavEnv& env, control::BodyVelocity& look) {
+  if (env.time_s() < last_t_s_) going_ = false;  // a new episode
+  last_t_s_ = env.time_s();
+  walks_.update(env.local_map()->tracker(), env.time_s());
+  if (!c_.look_first || going_) return false;
+  bool learnt = true;
+  for (const mapping::Walk& w : walks_.walks())
+    if (walks_.walked(w) && !(walks_.trusted(w) && w.lo_is_end && w.hi_is_end)) learnt = false;
+  going_ = env.time_s() >= c_.look_max_s || (learnt && env.time_s() >= c_.look_min_s);
+  if (going_) return false;
+  const double e = env.heading_error_rad();  // goal bearing − heading
+  if (e < -c_.look_sweep_rad) sweep_ = -1;
+  if (e > c_.look_sweep_rad) sweep_ = 1;
+  look = {0.0, sweep_ * c_.look_rate_rad_s};
+  return true;
+}
+
+void SpaceTimePlanner::walks_over_horizon(const NavEnv& env, std::size_t checks,
+                                          std::vector<std::vector<Eigen::Vector2d>>& paths,
+                                          std::unordered_set<std::uint32_t>& walked) const {
+  for (const mapping::Walk& w : walks_.walks()) {
+    std::vector<Eigen::Vector2d> path(checks + 1);
+    mapping::WalkPrediction p;
+    bool ok = walks_.usable(w, env.time_s());
+    for (std::size_t k = 0; k <= checks && ok; ++k) {
+      ok = walks_.predict(w, env.time_s() + static_cast<double>(k) * c_.step_s, p);
+      path[k] = {p.x_m, p.y_m};
+    }
+    if (!ok) continue;
+    paths.push_back(std::move(path));
+    if (w.track_id != 0) walked.insert(w.track_id);
+  }
+}
+
 control::BodyVelocity SpaceTimePlanner::act(const NavEnv& env) {
   const EnvConfig& cfg = env.config();
   const mapping::LocalMap* map = env.local_map();
-  const double vmax = cfg.robot.limits.max_linear_m_s;
   const double wmax = cfg.robot.limits.max_angular_rad_s;
   if (map == nullptr) return {0.0, env.heading_error_rad() > 0 ? wmax : -wmax};
   const double radius = cfg.robot.chassis.footprint_radius_m;
-  const double tx = map->view().target_x_m;
-  const double ty = map->view().target_y_m;
   const int per_segment = std::max(1, static_cast<int>(std::lround(c_.segment_s / c_.step_s)));
   const int depth = std::max(1, c_.depth);
   const std::size_t checks =
       static_cast<std::size_t>(depth) * static_cast<std::size_t>(per_segment);
   const double horizon_s = static_cast<double>(checks) * c_.step_s;
-  const double dv = cfg.robot.limits.max_linear_accel_m_s2 * c_.step_s;
-  const double dw = cfg.robot.limits.max_angular_accel_rad_s2 * c_.step_s;
-  const control::Pose2& pose = env.pose();
 
   // Clearance at check k (time k · step_s from now) of a robot centred at (x, y).
-  std::function<double(double, double, std::size_t)> clearance;
+  Clearance clearance;
   std::vector<std::vector<sim::Footprint>> truth;
   mapping::PeopleForecast people;
   // st-walks: each trusted walk's person at every check, and the tracks they stand for.
@@ -117,20 +163,8 @@ control::BodyVelocity SpaceTimePlanner::act(const NavEnv& env) {
   std::unordered_set<std::uint32_t> walked;
   const double walk_reach_m = radius + map->tracker().config().person_radius_m;
   if (c_.knowledge == Knowledge::kTruth) {
+    truth_over_horizon(env, checks, truth);
     const sim::World& world = env.world();
-    truth.resize(checks + 1);
-    if (c_.constant_velocity) {
-      truth_now_rolled_forward(world, env.time_s(), c_.step_s, truth);
-    } else {
-      for (std::size_t k = 1; k <= checks; ++k)
-        truth[k] = sim::robot_level_footprints(
-            world, env.time_s() + static_cast<double>(k) * c_.step_s, {}, sim::Movers::kInclude);
-    }
-    if (c_.seen_only) {
-      note_seen(env);
-      for (auto& at_k : truth)
-        std::erase_if(at_k, [&](const sim::Footprint& f) { return !known(f, env.time_s()); });
-    }
     clearance = [&](double x, double y, std::size_t k) {
       double c = std::min({x, world.size_x_m - x, y, world.size_y_m - y}) - radius;
       for (const sim::Footprint& f : truth[k])
@@ -139,37 +173,12 @@ control::BodyVelocity SpaceTimePlanner::act(const NavEnv& env) {
     };
   } else {
     // The tracks over the whole horizon, at the forecast's capacity.
-    people = forecast_tracked_people(*map, pose, horizon_s, control::kMaxShieldSteps, radius,
+    people = forecast_tracked_people(*map, env.pose(), horizon_s, control::kMaxShieldSteps, radius,
                                      c_.max_inflation_m);
     if (c_.knowledge == Knowledge::kWalks) {
-      if (env.time_s() < last_t_s_) going_ = false;  // a new episode
-      last_t_s_ = env.time_s();
-      walks_.update(map->tracker(), env.time_s());
-      if (c_.look_first && !going_) {
-        bool learnt = true;
-        for (const mapping::Walk& w : walks_.walks())
-          if (walks_.walked(w) && !(walks_.trusted(w) && w.lo_is_end && w.hi_is_end))
-            learnt = false;
-        going_ = env.time_s() >= c_.look_max_s || (learnt && env.time_s() >= c_.look_min_s);
-        if (!going_) {
-          const double e = env.heading_error_rad();  // goal bearing − heading
-          if (e < -c_.look_sweep_rad) sweep_ = -1;
-          if (e > c_.look_sweep_rad) sweep_ = 1;
-          return {0.0, sweep_ * c_.look_rate_rad_s};
-        }
-      }
-      for (const mapping::Walk& w : walks_.walks()) {
-        std::vector<Eigen::Vector2d> path(checks + 1);
-        mapping::WalkPrediction p;
-        bool ok = walks_.usable(w, env.time_s());
-        for (std::size_t k = 0; k <= checks && ok; ++k) {
-          ok = walks_.predict(w, env.time_s() + static_cast<double>(k) * c_.step_s, p);
-          path[k] = {p.x_m, p.y_m};
-        }
-        if (!ok) continue;
-        walk_paths.push_back(std::move(path));
-        if (w.track_id != 0) walked.insert(w.track_id);
-      }
+      control::BodyVelocity look{};
+      if (update_walks_and_look(env, look)) return look;
+      walks_over_horizon(env, checks, walk_paths, walked);
     }
     const double cap_m = 0.5;  // the grid is searched this far beyond the footprint
     // The grid's clearance per 5 cm cell, looked up once per decision: the beam's sequences
@@ -196,7 +205,19 @@ control::BodyVelocity SpaceTimePlanner::act(const NavEnv& env) {
       return c;
     };
   }
+  return search(env, clearance, per_segment, depth);
+}
 
+control::BodyVelocity SpaceTimePlanner::search(const NavEnv& env, Clearance& clearance,
+                                               int per_segment, int depth) const {
+  const EnvConfig& cfg = env.config();
+  const double vmax = cfg.robot.limits.max_linear_m_s;
+  const double wmax = cfg.robot.limits.max_angular_rad_s;
+  const double dv = cfg.robot.limits.max_linear_accel_m_s2 * c_.step_s;
+  const double dw = cfg.robot.limits.max_angular_accel_rad_s2 * c_.step_s;
+  const double tx = env.local_map()->view().target_x_m;
+  const double ty = env.local_map()->view().target_y_m;
+  const control::Pose2& pose = env.pose();
   const control::BodyVelocity cur = env.velocity();
   Node root;
   root.x_m = pose.x_m;

@@ -33,8 +33,11 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
+#include <vector>
 
 #include "firmware/mapping/walk_memory.hpp"
 #include "sim_hal/world/footprint.hpp"
@@ -76,6 +79,20 @@ class SpaceTimePlanner final : public Controller {
  private:
   // st-seen: when the view last held each walker (by obstacle id), and the time of the last
   // decision (a time that goes back is a new episode).
+  // Clearance (m) at check k (time k · step_s from now) of a robot centred at (x, y).
+  using Clearance = std::function<double(double, double, std::size_t)>;
+  // The oracles' footprints at every check (truth[k], k ≥ 1).
+  void truth_over_horizon(const NavEnv& env, std::size_t checks,
+                          std::vector<std::vector<sim::Footprint>>& truth);
+  // st-walks: feeds the walk memory; st-look: true with the command while still looking.
+  bool update_walks_and_look(const NavEnv& env, control::BodyVelocity& look);
+  // Each usable walk's person at every check, and the tracks the walks stand for.
+  void walks_over_horizon(const NavEnv& env, std::size_t checks,
+                          std::vector<std::vector<Eigen::Vector2d>>& paths,
+                          std::unordered_set<std::uint32_t>& walked) const;
+  // The beam search: the first command of the best sequence that lives longest.
+  control::BodyVelocity search(const NavEnv& env, Clearance& clearance, int per_segment,
+                               int depth) const;
   void note_seen(const NavEnv& env);
   [[nodiscard]] bool known(const sim::Footprint& f, double t_s) const;
   SpaceTimeConfig c_;
