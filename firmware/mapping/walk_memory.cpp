@@ -210,7 +210,7 @@ Walk* WalkMemory::adopt(const Track& t, double t_s) {
   return best;
 }
 
-Walk* WalkMemory::start(const Track& t, double /*t_s*/) {
+Walk* WalkMemory::start(const Track& t) {
   Walk* w = nullptr;
   if (count_ < walks_.size()) {
     w = &walks_[count_++];
@@ -256,7 +256,7 @@ void WalkMemory::update(const PersonTracker& tracker, double t_s) {
     if (w == nullptr) {
       if (!t.seen || !t.walking(cfg_.min_speed_mps)) continue;
       w = adopt(t, t_s);
-      if (w == nullptr) w = start(t, t_s);
+      if (w == nullptr) w = start(t);
       if (w == nullptr) continue;
     }
     if (t.seen) feed(*w, t, t_s);

@@ -85,7 +85,7 @@ struct WalkCounters {
   std::uint32_t started = 0;
   std::uint32_t adopted = 0;    // a new track taken as a remembered walk's person
   std::uint32_t forgotten = 0;  // unseen for memory_s
-  std::uint32_t dropped = 0;    // no free walk (at kMaxWalks): the oldest unfed one made way
+  std::uint32_t dropped = 0;    // at kMaxWalks: the oldest unfed walk made way (or none could)
   std::uint32_t turns = 0;      // ends seen
   std::uint32_t merged = 0;     // two walks of one line made one
   std::uint32_t bad_input = 0;  // a non-finite time or track state, ignored
@@ -117,7 +117,7 @@ class WalkMemory {
   void turned(Walk& w, double t_s);
   void merge_duplicates();
   Walk* adopt(const Track& t, double t_s);
-  Walk* start(const Track& t, double t_s);
+  Walk* start(const Track& t);
   WalkMemoryConfig cfg_;
   std::array<Walk, kMaxWalks> walks_{};
   std::size_t count_ = 0;
