@@ -229,14 +229,13 @@ Walk* WalkMemory::start(const Track& t) {
   return w;
 }
 
-void WalkMemory::update(const PersonTracker& tracker, double t_s) {
+void WalkMemory::update(std::span<const Track> tracks, double t_s) {
   if (!std::isfinite(t_s)) {
     ++counters_.bad_input;
     return;
   }
   if (t_s < last_t_s_) reset();  // time went back: a new mission
   last_t_s_ = t_s;
-  const std::span<const Track> tracks = tracker.tracks();
   for (std::size_t i = 0; i < count_; ++i) {
     Walk& w = walks_[i];
     if (w.track_id == 0) continue;

@@ -98,7 +98,9 @@ class WalkMemory {
 
   // After the tracker's frame at t_s: feeds each walk from its track, adopts or starts walks
   // for walking tracks without one, and forgets the walks unseen for memory_s.
-  void update(const PersonTracker& tracker, double t_s);
+  void update(const PersonTracker& tracker, double t_s) { update(tracker.tracks(), t_s); }
+  // The same from any tracks (ids unique and stable while a track lives).
+  void update(std::span<const Track> tracks, double t_s);
 
   // True when the walk's line is trusted (WalkMemoryConfig): then `out` is where the walk
   // puts its person at t_s (a later time: the look-ahead).

@@ -512,7 +512,7 @@ void declare_eval_options(CLI::App& app, EvalOptions& o) {
   cli::choice(
       app, "--controller", o.controller,
       {"dqn", "apf", "dwa", "vo", "vo-oracle", "st", "st-walks", "st-look", "st-oracle", "st-seen",
-       "st-now", "st-seen-now"},
+       "st-now", "st-seen-now", "st-seen-walks", "st-seen-look"},
       "controller (vo: velocity obstacles on the grid and the tracked people; needs --grid "
       "--people; vo-oracle: the same with every walker's true future, an upper bound; "
       "st: a beam search in space and time on the grid and the tracks; st-walks: the same "
@@ -520,7 +520,8 @@ void declare_eval_options(CLI::App& app, EvalOptions& o) {
       "walks from the start first; st-oracle: the "
       "same over every walker's true future; st-seen: the true future of the walkers the "
       "view held in the last --seen-for s; st-now: every walker's true position and velocity "
-      "now, rolled forward at that velocity; st-seen-now: both)");
+      "now, rolled forward at that velocity; st-seen-now: both; st-seen-walks, st-seen-look: "
+      "st-walks, st-look with the walk memory fed perfect tracks of the walkers in view)");
   cli::value(app, "--model", o.model, "policy file (--controller dqn)", {.metavar = "FILE"});
   cli::flag(app, "--memory", o.memory, "with the sector memory (default: as the policy file says)");
   cli::flag(app, "--no-shield", o.no_shield,
@@ -708,12 +709,14 @@ std::string make_controller(const EvalOptions& o, const CLI::App& app, EnvConfig
     if (!cfg.use_grid || !cfg.track_people) return "--controller st needs --grid --people";
     const std::string& n = o.controller;
     SpaceTimeConfig st = o.st;
+    const bool seen_walks = n == "st-seen-walks" || n == "st-seen-look";
     st.knowledge = n == "st"                           ? Knowledge::kTracks
                    : n == "st-walks" || n == "st-look" ? Knowledge::kWalks
+                   : seen_walks                        ? Knowledge::kSeenWalks
                                                        : Knowledge::kTruth;
-    st.seen_only = n.starts_with("st-seen");
+    st.seen_only = n.starts_with("st-seen") && !seen_walks;
     st.constant_velocity = n.ends_with("-now");
-    st.look_first = n == "st-look";
+    st.look_first = n == "st-look" || n == "st-seen-look";
     c = std::make_unique<SpaceTimePlanner>(st);
     return {};
   }

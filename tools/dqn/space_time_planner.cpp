@@ -83,9 +83,42 @@ bool SpaceTimePlanner::known(const sim::Footprint& f, double t_s) const {
   return it != last_seen_t_s_.end() && t_s - it->second <= c_.seen_for_s;
 }
 
+void SpaceTimePlanner::perfect_tracks(const NavEnv& env) {
+  const double t = env.time_s();
+  const control::Pose2& pose = env.pose();
+  const config::RobotParams& robot = env.config().robot;
+  const double ex = pose.x_m + robot.camera.mount_forward_m * std::cos(pose.yaw_rad);
+  const double ey = pose.y_m + robot.camera.mount_forward_m * std::sin(pose.yaw_rad);
+  const auto now = sim::robot_level_footprints(env.world(), t, {}, sim::Movers::kInclude);
+  const auto before = sim::robot_level_footprints(env.world(), std::max(0.0, t - c_.step_s), {},
+                                                  sim::Movers::kInclude);
+  perfect_.clear();
+  for (std::size_t i = 0; i < now.size(); ++i) {
+    const sim::Footprint& f = now[i];
+    if (f.kind != sim::ObstacleKind::kPerson) continue;
+    const double bearing =
+        std::remainder(std::atan2(f.centre_m.y() - ey, f.centre_m.x() - ex) - pose.yaw_rad,
+                       2.0 * std::numbers::pi);
+    if (std::abs(bearing) > 0.5 * robot.camera.hfov_rad) continue;
+    Eigen::Vector2d v = Eigen::Vector2d::Zero();
+    if (t >= c_.step_s && i < before.size() && before[i].obstacle_id == f.obstacle_id)
+      v = (f.centre_m - before[i].centre_m) / c_.step_s;
+    mapping::Track tr;
+    tr.id = static_cast<std::uint32_t>(f.obstacle_id) + 1U;
+    tr.status = mapping::TrackStatus::kConfirmed;
+    tr.x << f.centre_m.x(), f.centre_m.y(), v.x(), v.y();
+    tr.last_seen_t_s = t;
+    tr.seen = true;
+    tr.in_view = true;
+    perfect_.push_back(tr);
+  }
+}
+
 std::string SpaceTimePlanner::name() const {
   if (c_.knowledge == Knowledge::kTracks) return "st";
   if (c_.knowledge == Knowledge::kWalks) return c_.look_first ? "st-look" : "st-walks";
+  if (c_.knowledge == Knowledge::kSeenWalks)
+    return c_.look_first ? "st-seen-look" : "st-seen-walks";
   if (c_.seen_only) return c_.constant_velocity ? "st-seen-now" : "st-seen";
   return c_.constant_velocity ? "st-now" : "st-oracle";
 }
@@ -111,7 +144,12 @@ void SpaceTimePlanner::truth_over_horizon(const NavEnv& env, std::size_t checks,
 bool SpaceTimePlanner::update_walks_and_look(const NavEnv& env, control::BodyVelocity& look) {
   if (env.time_s() < last_t_s_) going_ = false;  // a new episode
   last_t_s_ = env.time_s();
-  walks_.update(env.local_map()->tracker(), env.time_s());
+  if (c_.knowledge == Knowledge::kSeenWalks) {
+    perfect_tracks(env);
+    walks_.update(perfect_, env.time_s());
+  } else {
+    walks_.update(env.local_map()->tracker(), env.time_s());
+  }
   if (!c_.look_first || going_) return false;
   bool learnt = true;
   for (const mapping::Walk& w : walks_.walks())
@@ -139,6 +177,16 @@ void SpaceTimePlanner::walks_over_horizon(const NavEnv& env, std::size_t checks,
     if (!ok) continue;
     paths.push_back(std::move(path));
     if (w.track_id != 0) walked.insert(w.track_id);
+  }
+  // st-seen-walks: the walkers in view without a usable walk, at constant velocity.
+  for (const mapping::Track& t : perfect_) {
+    if (walked.contains(t.id)) continue;
+    std::vector<Eigen::Vector2d> path(checks + 1);
+    for (std::size_t k = 0; k <= checks; ++k) {
+      const double ahead_s = static_cast<double>(k) * c_.step_s;
+      path[k] = {t.x_m() + t.vx_mps() * ahead_s, t.y_m() + t.vy_mps() * ahead_s};
+    }
+    paths.push_back(std::move(path));
   }
 }
 
@@ -172,10 +220,11 @@ control::BodyVelocity SpaceTimePlanner::act(const NavEnv& env) {
       return c;
     };
   } else {
-    // The tracks over the whole horizon, at the forecast's capacity.
-    people = forecast_tracked_people(*map, env.pose(), horizon_s, control::kMaxShieldSteps, radius,
-                                     c_.max_inflation_m);
-    if (c_.knowledge == Knowledge::kWalks) {
+    // The tracks over the whole horizon, at the forecast's capacity (st-seen-walks: none).
+    if (c_.knowledge != Knowledge::kSeenWalks)
+      people = forecast_tracked_people(*map, env.pose(), horizon_s, control::kMaxShieldSteps,
+                                       radius, c_.max_inflation_m);
+    if (c_.knowledge == Knowledge::kWalks || c_.knowledge == Knowledge::kSeenWalks) {
       control::BodyVelocity look{};
       if (update_walks_and_look(env, look)) return look;
       walks_over_horizon(env, checks, walk_paths, walked);

@@ -30,6 +30,12 @@
 //   st-look      st-walks that first stands at the start and sweeps its view about the goal's
 //                bearing until every walk it trusts has both its ends seen (at least
 //                look_min_s, at most look_max_s), then goes.
+// And between st-walks and st-seen, to tell the memory's faults from the tracker's:
+//   st-seen-walks  st-walks with the memory fed perfect tracks: each walker the view holds
+//                (its HFOV, any range, occlusion ignored) at its true position and velocity,
+//                under a stable id; the walkers in view and not in a usable walk rolled
+//                forward at that velocity, as st-seen-now; the grid as st;
+//   st-seen-look   the same, watching first as st-look.
 #pragma once
 
 #include <cstdint>
@@ -46,8 +52,9 @@
 namespace parallax::dqn {
 
 // What the planner knows of the walkers: the tracks (st), the tracks and the walks remembered
-// (st-walks) or the simulator's truth (the oracle and its ablations).
-enum class Knowledge : std::uint8_t { kTracks, kWalks, kTruth };
+// (st-walks), the walks learnt from perfect tracks (st-seen-walks) or the simulator's truth
+// (the oracle and its ablations).
+enum class Knowledge : std::uint8_t { kTracks, kWalks, kSeenWalks, kTruth };
 
 struct SpaceTimeConfig {
   // Measured on random:3001-3050,moving=2 with the oracle (docs/experiments): a 3 s horizon
@@ -62,7 +69,7 @@ struct SpaceTimeConfig {
   Knowledge knowledge = Knowledge::kTracks;
   bool seen_only = false;          // kTruth: only the walkers the view held (st-seen)
   bool constant_velocity = false;  // kTruth: walkers at their velocity now (st-now)
-  bool look_first = false;         // kWalks: watch the walks from the start first (st-look)
+  bool look_first = false;         // kWalks, kSeenWalks: watch the walks from the start first (st-look)
   double look_min_s = 4.0;
   double look_max_s = 25.0;
   double look_sweep_rad = 0.7;  // either side of the goal's bearing
@@ -86,6 +93,8 @@ class SpaceTimePlanner final : public Controller {
                           std::vector<std::vector<sim::Footprint>>& truth);
   // st-walks: feeds the walk memory; st-look: true with the command while still looking.
   bool update_walks_and_look(const NavEnv& env, control::BodyVelocity& look);
+  // st-seen-walks: the walkers the view holds now as tracks (id: obstacle id + 1).
+  void perfect_tracks(const NavEnv& env);
   // Each usable walk's person at every check, and the tracks the walks stand for.
   void walks_over_horizon(const NavEnv& env, std::size_t checks,
                           std::vector<std::vector<Eigen::Vector2d>>& paths,
@@ -98,6 +107,7 @@ class SpaceTimePlanner final : public Controller {
   SpaceTimeConfig c_;
   std::unordered_map<int, double> last_seen_t_s_;
   mapping::WalkMemory walks_;
+  std::vector<mapping::Track> perfect_;  // st-seen-walks: this decision's perfect tracks
   bool going_ = false;  // st-look: done looking
   int sweep_ = 1;       // st-look: +1 turning left, -1 right
   double last_t_s_ = -1.0;
