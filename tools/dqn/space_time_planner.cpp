@@ -89,24 +89,20 @@ void SpaceTimePlanner::perfect_tracks(const NavEnv& env) {
   const config::RobotParams& robot = env.config().robot;
   const double ex = pose.x_m + robot.camera.mount_forward_m * std::cos(pose.yaw_rad);
   const double ey = pose.y_m + robot.camera.mount_forward_m * std::sin(pose.yaw_rad);
-  const auto now = sim::robot_level_footprints(env.world(), t, {}, sim::Movers::kInclude);
-  const auto before = sim::robot_level_footprints(env.world(), std::max(0.0, t - c_.step_s), {},
-                                                  sim::Movers::kInclude);
   perfect_.clear();
-  for (std::size_t i = 0; i < now.size(); ++i) {
-    const sim::Footprint& f = now[i];
-    if (f.kind != sim::ObstacleKind::kPerson) continue;
-    const double bearing =
-        std::remainder(std::atan2(f.centre_m.y() - ey, f.centre_m.x() - ex) - pose.yaw_rad,
-                       2.0 * std::numbers::pi);
+  for (const sim::Obstacle& o : env.world().obstacles) {
+    if (o.kind != sim::ObstacleKind::kPerson || !o.moving()) continue;
+    const sim::Pose2d now = sim::obstacle_pose_at(o, t);
+    const double bearing = std::remainder(
+        std::atan2(now.y_m - ey, now.x_m - ex) - pose.yaw_rad, 2.0 * std::numbers::pi);
     if (std::abs(bearing) > 0.5 * robot.camera.hfov_rad) continue;
-    Eigen::Vector2d v = Eigen::Vector2d::Zero();
-    if (t >= c_.step_s && i < before.size() && before[i].obstacle_id == f.obstacle_id)
-      v = (f.centre_m - before[i].centre_m) / c_.step_s;
+    const sim::Pose2d before = sim::obstacle_pose_at(o, std::max(0.0, t - c_.step_s));
+    const double dt = t - std::max(0.0, t - c_.step_s);
     mapping::Track tr;
-    tr.id = static_cast<std::uint32_t>(f.obstacle_id) + 1U;
+    tr.id = static_cast<std::uint32_t>(o.id) + 1U;
     tr.status = mapping::TrackStatus::kConfirmed;
-    tr.x << f.centre_m.x(), f.centre_m.y(), v.x(), v.y();
+    tr.x << now.x_m, now.y_m, dt > 0.0 ? (now.x_m - before.x_m) / dt : 0.0,
+        dt > 0.0 ? (now.y_m - before.y_m) / dt : 0.0;
     tr.last_seen_t_s = t;
     tr.seen = true;
     tr.in_view = true;
