@@ -105,16 +105,17 @@ void WalkMemory::feed(Walk& w, const Track& t, double t_s) {
     w.ux = ux;
     w.uy = uy;
   }
-  // The stretch seen; a person seen well past an end did not turn there after all.
-  constexpr double kPastEnd_m = 0.3;
+  // The stretch seen. Past an end by more than the tracks' noise, the person did not turn
+  // there after all; within it, the end stays where the turn was seen (were it moved with
+  // each noisy sighting, a person walking on past it would carry the end along).
   const double s = w.along_m(x, y);
-  if (s > w.hi_m()) {
-    if (s > w.hi_m() + kPastEnd_m) w.hi_is_end = false;
+  if (s > w.hi_m() && (!w.hi_is_end || s > w.hi_m() + cfg_.end_noise_m)) {
+    w.hi_is_end = false;
     w.hi_x_m = x;
     w.hi_y_m = y;
   }
-  if (s < w.lo_m()) {
-    if (s < w.lo_m() - kPastEnd_m) w.lo_is_end = false;
+  if (s < w.lo_m() && (!w.lo_is_end || s < w.lo_m() - cfg_.end_noise_m)) {
+    w.lo_is_end = false;
     w.lo_x_m = x;
     w.lo_y_m = y;
   }
@@ -128,10 +129,12 @@ void WalkMemory::feed(Walk& w, const Track& t, double t_s) {
       w.direction = dir;
       w.against = 0;
     }
-    if (dir == w.direction)
+    if (dir == w.direction) {
       w.speed_mps = w.speed_mps > 0.0
                         ? w.speed_mps + cfg_.pace_gain * (std::abs(v_along) - w.speed_mps)
                         : std::abs(v_along);
+      if (w.against == 0) w.direction_seen_t_s = t_s;
+    }
     if (!w.pace_timed) w.pace_mps = w.speed_mps;
   }
   w.last_x_m = x;
@@ -140,6 +143,13 @@ void WalkMemory::feed(Walk& w, const Track& t, double t_s) {
 }
 
 void WalkMemory::turned(Walk& w, double t_s) {
+  // Seen going the old way until turn_frames before now: the turn was seen, where the
+  // stretch seen ends. Otherwise the person turned out of view, somewhere past it: no end
+  // is known, and no end-to-end time.
+  if (t_s - w.direction_seen_t_s > cfg_.turn_gap_s) {
+    w.last_turn_end = 0;
+    return;
+  }
   (w.direction > 0 ? w.hi_is_end : w.lo_is_end) = true;
   ++counters_.turns;
   // From one end to the other: the pace over the whole stretch, which the filtered velocity

@@ -38,7 +38,12 @@ struct WalkMemoryConfig {
   double adopt_radius_m = 0.8;   // a new track this near where a walk puts its person ...
   double adopt_line_m = 0.4;     // ... and this near the walk's line is that person
   double min_speed_mps = 0.3;    // a walk starts from a walking track (Track::walking)
-  int turn_frames = 3;           // seen frames the other way in a row that make a turn
+  int turn_frames = 3;           // seen frames the other way in a row that make a turn ...
+  // ... and the longest time from the last frame seen going the old way to that turn: a
+  // longer one is a turn made out of view, whose end was not seen (turn_frames frames at
+  // the tracker's 10 Hz, and a few frames missed).
+  double turn_gap_s = 0.6;
+  double end_noise_m = 0.15;  // an end seen moves only for a person seen this far past it
   double pace_gain = 0.2;        // weight of each seen frame in the pace's running mean
 };
 
@@ -64,6 +69,7 @@ struct Walk {
   double speed_mps = 0.0;      // running mean of the filtered speed along the line
   int against = 0;             // seen frames in a row going against `direction`
   int direction = 0;           // +1 towards hi, -1 towards lo, 0 not yet known
+  double direction_seen_t_s = 0.0;  // when last seen going `direction`
   double last_x_m = 0.0;       // where the person was last seen ...
   double last_y_m = 0.0;
   double last_seen_t_s = 0.0;  // ... and when
