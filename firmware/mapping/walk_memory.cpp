@@ -20,6 +20,17 @@ void eigenvalues(const Walk& w, double& major_m2, double& minor_m2) {
   minor_m2 = std::max(0.0, half_trace - d);
 }
 
+// Where along a line a person is who left s going dir (+1 towards hi) and walked d further,
+// turning back at lo and hi for ever.
+double to_and_fro(double s, int dir, double d, double lo, double hi) {
+  const double len = hi - lo;
+  if (!(len > 1e-3)) return lo;
+  // Unfold the line into a loop of twice its length.
+  const double at = std::clamp(s - lo, 0.0, len);
+  const double unfolded = std::fmod((dir > 0 ? at : 2.0 * len - at) + d, 2.0 * len);
+  return unfolded <= len ? lo + unfolded : lo + 2.0 * len - unfolded;
+}
+
 }  // namespace
 
 void WalkMemory::reset() {
@@ -54,11 +65,7 @@ bool WalkMemory::predict(const Walk& w, double t_s, WalkPrediction& out) const {
   const double d = w.pace_mps * dt;
   const int dir = w.direction;
   if (both_ends && hi - lo > 1e-3) {
-    // To and fro for ever: unfold the line into a loop of twice its length.
-    const double len = hi - lo;
-    const double at = std::clamp(s - lo, 0.0, len);
-    const double unfolded = std::fmod((dir > 0 ? at : 2.0 * len - at) + d, 2.0 * len);
-    s = unfolded <= len ? lo + unfolded : lo + 2.0 * len - unfolded;
+    s = to_and_fro(s, dir, d, lo, hi);
   } else if (dir > 0 && w.hi_is_end && s < hi) {
     s = s + d <= hi ? s + d : hi - (s + d - hi);  // back from the end seen, then on for ever
   } else if (dir < 0 && w.lo_is_end && s > lo) {
@@ -68,6 +75,41 @@ bool WalkMemory::predict(const Walk& w, double t_s, WalkPrediction& out) const {
   }
   out.x_m = w.mean_x_m + s * w.ux;
   out.y_m = w.mean_y_m + s * w.uy;
+  out.unseen_s = dt;
+  return true;
+}
+
+bool WalkMemory::predict_span(const Walk& w, double t_s, WalkSpan& out) const {
+  if (!trusted(w) || !std::isfinite(t_s)) return false;
+  const double dt = std::max(0.0, t_s - w.last_seen_t_s);
+  const double lo = w.lo_m();
+  const double hi = w.hi_m();
+  const double s = w.along_m(w.last_x_m, w.last_y_m);
+  const double d = w.pace_mps * dt;
+  // Each pair of turning points the ends allow: the seen end, or for an end not seen each of
+  // end_hypotheses points from the stretch's extent out to a walk max_walk_m long. The
+  // person's place is continuous in the turning points, so the span runs from the least to
+  // the most of them.
+  const double free_m = std::max(0.0, cfg_.max_walk_m - (hi - lo));
+  const int n = std::max(2, cfg_.end_hypotheses);
+  const int n_lo = w.lo_is_end ? 1 : n;
+  const int n_hi = w.hi_is_end ? 1 : n;
+  double least = std::numeric_limits<double>::infinity();
+  double most = -least;
+  for (int i = 0; i < n_lo; ++i) {
+    const double e_lo = lo - free_m * i / (n - 1);
+    for (int j = 0; j < n_hi; ++j) {
+      const double e_hi = hi + free_m * j / (n - 1);
+      if (e_hi - e_lo > std::max(cfg_.max_walk_m, hi - lo) + 1e-9) continue;
+      const double at = to_and_fro(s, w.direction, d, e_lo, e_hi);
+      least = std::min(least, at);
+      most = std::max(most, at);
+    }
+  }
+  out.x0_m = w.mean_x_m + least * w.ux;
+  out.y0_m = w.mean_y_m + least * w.uy;
+  out.x1_m = w.mean_x_m + most * w.ux;
+  out.y1_m = w.mean_y_m + most * w.uy;
   out.unseen_s = dt;
   return true;
 }

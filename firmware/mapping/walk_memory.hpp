@@ -45,6 +45,9 @@ struct WalkMemoryConfig {
   double turn_gap_s = 0.6;
   double end_noise_m = 0.15;  // an end seen moves only for a person seen this far past it
   double pace_gain = 0.2;        // weight of each seen frame in the pace's running mean
+  // predict_span: the longest walk it allows for (a corridor's stretch, a room's width).
+  double max_walk_m = 4.0;
+  int end_hypotheses = 9;  // turning points tried per end not seen (from its extent)
 };
 
 struct Walk {
@@ -87,6 +90,17 @@ struct WalkPrediction {
   double unseen_s = 0.0;  // time since the person was last seen
 };
 
+// Where a walk's person may be at a time: a stretch of its line, from (x0, y0) to (x1, y1)
+// (one point when both ends are known). Ends not seen are somewhere past the stretch seen,
+// the whole walk at most max_walk_m long.
+struct WalkSpan {
+  double x0_m = 0.0;
+  double y0_m = 0.0;
+  double x1_m = 0.0;
+  double y1_m = 0.0;
+  double unseen_s = 0.0;  // time since the person was last seen
+};
+
 struct WalkCounters {
   std::uint32_t started = 0;
   std::uint32_t adopted = 0;    // a new track taken as a remembered walk's person
@@ -111,6 +125,9 @@ class WalkMemory {
   // True when the walk's line is trusted (WalkMemoryConfig): then `out` is where the walk
   // puts its person at t_s (a later time: the look-ahead).
   [[nodiscard]] bool predict(const Walk& w, double t_s, WalkPrediction& out) const;
+  // True when the walk's line is trusted: then `out` is every place along its line where the
+  // person may be at t_s, whatever the ends not seen (each turning point up to max_walk_m).
+  [[nodiscard]] bool predict_span(const Walk& w, double t_s, WalkSpan& out) const;
   [[nodiscard]] bool trusted(const Walk& w) const;
   // Trusted, and worth predicting from `now_s`: both ends seen, or seen within open_walk_s.
   [[nodiscard]] bool usable(const Walk& w, double now_s) const;

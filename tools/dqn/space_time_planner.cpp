@@ -57,6 +57,14 @@ void truth_now_rolled_forward(const sim::World& world, double t_s, double step_s
   }
 }
 
+double distance_to_stretch_m(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                             const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double u = len2 > 1e-12 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (p - (a + u * ab)).norm();
+}
+
 }  // namespace
 
 void SpaceTimePlanner::note_seen(const NavEnv& env) {
@@ -160,27 +168,28 @@ bool SpaceTimePlanner::update_walks_and_look(const NavEnv& env, control::BodyVel
 }
 
 void SpaceTimePlanner::walks_over_horizon(const NavEnv& env, std::size_t checks,
-                                          std::vector<std::vector<Eigen::Vector2d>>& paths,
+                                          std::vector<WalkerPath>& paths,
                                           std::unordered_set<std::uint32_t>& walked) const {
   for (const mapping::Walk& w : walks_.walks()) {
-    std::vector<Eigen::Vector2d> path(checks + 1);
-    mapping::WalkPrediction p;
-    bool ok = walks_.usable(w, env.time_s());
+    WalkerPath path(checks + 1);
+    mapping::WalkSpan p;
+    bool ok = true;
     for (std::size_t k = 0; k <= checks && ok; ++k) {
-      ok = walks_.predict(w, env.time_s() + static_cast<double>(k) * c_.step_s, p);
-      path[k] = {p.x_m, p.y_m};
+      ok = walks_.predict_span(w, env.time_s() + static_cast<double>(k) * c_.step_s, p);
+      path[k] = {{p.x0_m, p.y0_m}, {p.x1_m, p.y1_m}};
     }
     if (!ok) continue;
     paths.push_back(std::move(path));
     if (w.track_id != 0) walked.insert(w.track_id);
   }
-  // st-seen-walks: the walkers in view without a usable walk, at constant velocity.
+  // st-seen-walks: the walkers in view without a trusted walk, at constant velocity.
   for (const mapping::Track& t : perfect_) {
     if (walked.contains(t.id)) continue;
-    std::vector<Eigen::Vector2d> path(checks + 1);
+    WalkerPath path(checks + 1);
     for (std::size_t k = 0; k <= checks; ++k) {
       const double ahead_s = static_cast<double>(k) * c_.step_s;
-      path[k] = {t.x_m() + t.vx_mps() * ahead_s, t.y_m() + t.vy_mps() * ahead_s};
+      const Eigen::Vector2d at{t.x_m() + t.vx_mps() * ahead_s, t.y_m() + t.vy_mps() * ahead_s};
+      path[k] = {at, at};
     }
     paths.push_back(std::move(path));
   }
@@ -203,7 +212,7 @@ control::BodyVelocity SpaceTimePlanner::act(const NavEnv& env) {
   std::vector<std::vector<sim::Footprint>> truth;
   mapping::PeopleForecast people;
   // st-walks: each trusted walk's person at every check, and the tracks they stand for.
-  std::vector<std::vector<Eigen::Vector2d>> walk_paths;
+  std::vector<WalkerPath> walk_paths;
   std::unordered_set<std::uint32_t> walked;
   const double walk_reach_m = radius + map->tracker().config().person_radius_m;
   if (c_.knowledge == Knowledge::kTruth) {
@@ -245,8 +254,8 @@ control::BodyVelocity SpaceTimePlanner::act(const NavEnv& env) {
         if (walked.contains(p.track_id)) continue;
         c = std::min(c, std::hypot(x - p.x_m[s], y - p.y_m[s]) - p.reach_m[s]);
       }
-      for (const auto& path : walk_paths)
-        c = std::min(c, std::hypot(x - path[k].x(), y - path[k].y()) - walk_reach_m);
+      for (const WalkerPath& path : walk_paths)
+        c = std::min(c, distance_to_stretch_m({x, y}, path[k].a, path[k].b) - walk_reach_m);
       return c;
     };
   }

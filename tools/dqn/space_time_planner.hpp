@@ -95,9 +95,16 @@ class SpaceTimePlanner final : public Controller {
   bool update_walks_and_look(const NavEnv& env, control::BodyVelocity& look);
   // st-seen-walks: the walkers the view holds now as tracks (id: obstacle id + 1).
   void perfect_tracks(const NavEnv& env);
-  // Each usable walk's person at every check, and the tracks the walks stand for.
-  void walks_over_horizon(const NavEnv& env, std::size_t checks,
-                          std::vector<std::vector<Eigen::Vector2d>>& paths,
+  // Where a walker may be at one check: the stretch from a to b of its line (a point, a == b,
+  // when its walk's ends are known or for a track at constant velocity).
+  struct Stretch {
+    Eigen::Vector2d a;
+    Eigen::Vector2d b;
+  };
+  using WalkerPath = std::vector<Stretch>;  // per check
+  // Each trusted walk's person at every check (WalkMemory::predict_span), and the tracks the
+  // walks stand for.
+  void walks_over_horizon(const NavEnv& env, std::size_t checks, std::vector<WalkerPath>& paths,
                           std::unordered_set<std::uint32_t>& walked) const;
   // The beam search: the first command of the best sequence that lives longest.
   control::BodyVelocity search(const NavEnv& env, Clearance& clearance, int per_segment,
