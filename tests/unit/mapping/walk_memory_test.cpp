@@ -6,9 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
+#include <span>
 #include <vector>
 
 #include "firmware/core/heap_monitor.hpp"
@@ -111,6 +113,106 @@ TEST(WalkMemory, AWalkWithAnEndNotSeenIsUsedOnlyShortlyAfterItsPersonWasSeen) {
   EXPECT_FALSE(w.lo_is_end || w.hi_is_end);
   EXPECT_TRUE(rig.walks.usable(w, rig.t_s));
   EXPECT_FALSE(rig.walks.usable(w, rig.t_s + WalkMemoryConfig{}.open_walk_s + 0.1));
+}
+
+// A perfect track of the pacer at t_s (position and velocity exact), seen or coasting.
+Track perfect_track(double t_s, bool seen) {
+  const Person now = pacer(t_s);
+  const Person before = pacer(t_s - kFrame_s);
+  Track t;
+  t.id = 7;
+  t.status = TrackStatus::kConfirmed;
+  t.x << now.x_m, now.y_m, (now.x_m - before.x_m) / kFrame_s, (now.y_m - before.y_m) / kFrame_s;
+  t.seen = seen;
+  return t;
+}
+
+// Feeds the pacer's perfect track from frame `from` to frame `to` (times k · kFrame_s).
+void feed_perfect(WalkMemory& walks, int from, int to, bool seen) {
+  for (int k = from; k <= to; ++k) {
+    const Track t = perfect_track(k * kFrame_s, seen);
+    walks.update(std::span<const Track>(&t, 1), k * kFrame_s);
+  }
+}
+
+TEST(WalkMemory, ATurnMadeOutOfViewMarksNoEnd) {
+  WalkMemory walks;
+  feed_perfect(walks, 1, 15, true);    // 1.2 m towards +y, seen
+  feed_perfect(walks, 16, 40, false);  // unseen while it turns at y = 1 (t = 2.5 s)
+  feed_perfect(walks, 41, 50, true);   // seen again, coming back
+  ASSERT_EQ(walks.walks().size(), 1U);
+  const Walk& w = walks.walks()[0];
+  EXPECT_EQ(w.direction, w.uy > 0.0 ? -1 : 1);  // it knows the person came back ...
+  EXPECT_FALSE(w.lo_is_end || w.hi_is_end);     // ... but not where they turned
+  EXPECT_EQ(walks.counters().turns, 0U);
+}
+
+TEST(WalkMemory, AnEndIsLetGoWhenThePersonIsSeenWalkingOnPastIt) {
+  WalkMemory walks;
+  // Towards +y to 0.2 m short of the end, back for 0.3 s, then on again through the end:
+  // someone who stopped short and went on. Built from the pacer's positions with a turn.
+  auto track_at = [](double y_m, double vy_mps) {
+    Track t;
+    t.id = 3;
+    t.status = TrackStatus::kConfirmed;
+    t.x << 3.0, y_m, 0.0, vy_mps;
+    t.seen = true;
+    return t;
+  };
+  double y = -1.0;
+  double t_s = 0.0;
+  auto step = [&](double vy_mps, int frames) {
+    for (int k = 0; k < frames; ++k) {
+      t_s += kFrame_s;
+      y += vy_mps * kFrame_s;
+      const Track t = track_at(y, vy_mps);
+      walks.update(std::span<const Track>(&t, 1), t_s);
+    }
+  };
+  step(0.8, 20);  // to y = 0.6
+  step(-0.8, 5);  // a turn seen at y = 0.6
+  ASSERT_EQ(walks.walks().size(), 1U);
+  const bool up = walks.walks()[0].uy > 0.0;
+  EXPECT_TRUE(up ? walks.walks()[0].hi_is_end : walks.walks()[0].lo_is_end);
+  step(0.8, 15);  // on, in small steps, to y = 1.4: well past the end
+  const Walk& w = walks.walks()[0];
+  EXPECT_FALSE(up ? w.hi_is_end : w.lo_is_end);
+  EXPECT_NEAR(up ? w.hi_m() - w.along_m(3.0, 1.4) : w.lo_m() - w.along_m(3.0, 1.4), 0.0, 1e-6);
+}
+
+double distance_to_span_m(const WalkSpan& s, const Person& p) {
+  const double ax = s.x1_m - s.x0_m;
+  const double ay = s.y1_m - s.y0_m;
+  const double len2 = ax * ax + ay * ay;
+  const double u =
+      len2 > 1e-12 ? std::clamp(((p.x_m - s.x0_m) * ax + (p.y_m - s.y0_m) * ay) / len2, 0.0, 1.0)
+                   : 0.0;
+  return std::hypot(p.x_m - (s.x0_m + u * ax), p.y_m - (s.y0_m + u * ay));
+}
+
+TEST(WalkMemory, ASpanHoldsThePersonWhereverAnEndNotSeenIs) {
+  WalkMemory walks;
+  feed_perfect(walks, 1, 15, true);  // 1.2 m of the 2 m walk, towards its far end, then lost
+  ASSERT_EQ(walks.walks().size(), 1U);
+  const Walk& open = walks.walks()[0];
+  ASSERT_FALSE(open.lo_is_end || open.hi_is_end);
+  for (int k = 0; k <= 80; ++k) {  // 8 s unseen: the far end, its turn and the near end
+    const double t_s = 1.5 + k * kFrame_s;
+    WalkSpan span;
+    ASSERT_TRUE(walks.predict_span(open, t_s, span));
+    EXPECT_LT(distance_to_span_m(span, pacer(t_s)), 0.05) << "at " << t_s << " s";
+    EXPECT_LE(std::hypot(span.x1_m - span.x0_m, span.y1_m - span.y0_m),
+              WalkMemoryConfig{}.max_walk_m + 1e-6);
+  }
+  WalkMemory both;
+  feed_perfect(both, 1, 60, true);  // 6 s: both turns seen
+  ASSERT_EQ(both.walks().size(), 1U);
+  const Walk& closed = both.walks()[0];
+  ASSERT_TRUE(closed.lo_is_end && closed.hi_is_end);
+  WalkSpan span;
+  ASSERT_TRUE(both.predict_span(closed, 9.0, span));  // 3 s unseen: one point, the person
+  EXPECT_LT(std::hypot(span.x1_m - span.x0_m, span.y1_m - span.y0_m), 1e-6);
+  EXPECT_LT(distance_to_span_m(span, pacer(9.0)), 0.15);
 }
 
 TEST(WalkMemory, ForgetsOldWalksAndCountsBadInput) {
