@@ -201,8 +201,9 @@ TEST(WalkMemory, ASpanHoldsThePersonWhereverAnEndNotSeenIs) {
     WalkSpan span;
     ASSERT_TRUE(walks.predict_span(open, t_s, span));
     EXPECT_LT(distance_to_span_m(span, pacer(t_s)), 0.05) << "at " << t_s << " s";
+    // Within a walk max_walk_m long that holds the stretch seen, wherever that walk lies.
     EXPECT_LE(std::hypot(span.x1_m - span.x0_m, span.y1_m - span.y0_m),
-              WalkMemoryConfig{}.max_walk_m + 1e-6);
+              2.0 * WalkMemoryConfig{}.max_walk_m - (open.hi_m() - open.lo_m()) + 1e-6);
   }
   WalkMemory both;
   feed_perfect(both, 1, 60, true);  // 6 s: both turns seen
