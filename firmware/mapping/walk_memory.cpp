@@ -43,7 +43,7 @@ bool WalkMemory::walked(const Walk& w) const {
 }
 
 bool WalkMemory::trusted(const Walk& w) const {
-  if (!walked(w) || w.direction == 0 || !(w.pace_mps > 0.0)) return false;
+  if (!walked(w) || !w.ran || w.direction == 0 || !(w.pace_mps > 0.0)) return false;
   double major = 0.0;
   double minor = 0.0;
   eigenvalues(w, major, minor);
@@ -170,12 +170,24 @@ void WalkMemory::feed(Walk& w, const Track& t, double t_s) {
       if (w.direction != 0) turned(w, t_s);
       w.direction = dir;
       w.against = 0;
+      w.run_from_m = s;
+      w.run_from_t_s = t_s;
     }
     if (dir == w.direction) {
       w.speed_mps = w.speed_mps > 0.0
                         ? w.speed_mps + cfg_.pace_gain * (std::abs(v_along) - w.speed_mps)
                         : std::abs(v_along);
-      if (w.against == 0) w.direction_seen_t_s = t_s;
+      if (w.against == 0) {
+        if (t_s - w.direction_seen_t_s > cfg_.turn_gap_s) {  // a gap: a new run from here
+          w.run_from_m = s;
+          w.run_from_t_s = t_s;
+        }
+        w.direction_seen_t_s = t_s;
+        const double run_m = std::abs(s - w.run_from_m);
+        if (run_m >= cfg_.min_run_m && t_s > w.run_from_t_s &&
+            run_m / (t_s - w.run_from_t_s) >= cfg_.min_speed_mps)
+          w.ran = true;
+      }
     }
     if (!w.pace_timed) w.pace_mps = w.speed_mps;
   }

@@ -44,6 +44,10 @@ struct WalkMemoryConfig {
   // the tracker's 10 Hz, and a few frames missed).
   double turn_gap_s = 0.6;
   double end_noise_m = 0.15;  // an end seen moves only for a person seen this far past it
+  // A walk is trusted once its person was seen to cover this much of its line one way, without
+  // a gap longer than turn_gap_s, at least at min_speed_mps on average: a standing person's
+  // track wanders with the depth noise over as long a stretch, but not steadily one way.
+  double min_run_m = 0.8;
   double pace_gain = 0.2;        // weight of each seen frame in the pace's running mean
   // predict_span: the longest walk it allows for (a corridor's stretch, a room's width).
   double max_walk_m = 4.0;
@@ -73,6 +77,9 @@ struct Walk {
   int against = 0;             // seen frames in a row going against `direction`
   int direction = 0;           // +1 towards hi, -1 towards lo, 0 not yet known
   double direction_seen_t_s = 0.0;  // when last seen going `direction`
+  double run_from_m = 0.0;          // where (along) and when the present run one way began
+  double run_from_t_s = 0.0;
+  bool ran = false;  // a run of min_run_m was seen (WalkMemoryConfig::min_run_m)
   double last_x_m = 0.0;       // where the person was last seen ...
   double last_y_m = 0.0;
   double last_seen_t_s = 0.0;  // ... and when
