@@ -170,7 +170,8 @@ void WalkMemory::feed(Walk& w, const Track& t, double t_s) {
       if (w.direction != 0) turned(w, t_s);
       w.direction = dir;
       w.against = 0;
-      w.run_from_m = s;
+      w.run_from_x_m = x;
+      w.run_from_y_m = y;
       w.run_from_t_s = t_s;
     }
     if (dir == w.direction) {
@@ -179,11 +180,12 @@ void WalkMemory::feed(Walk& w, const Track& t, double t_s) {
                         : std::abs(v_along);
       if (w.against == 0) {
         if (t_s - w.direction_seen_t_s > cfg_.turn_gap_s) {  // a gap: a new run from here
-          w.run_from_m = s;
+          w.run_from_x_m = x;
+          w.run_from_y_m = y;
           w.run_from_t_s = t_s;
         }
         w.direction_seen_t_s = t_s;
-        const double run_m = std::abs(s - w.run_from_m);
+        const double run_m = std::abs((x - w.run_from_x_m) * w.ux + (y - w.run_from_y_m) * w.uy);
         if (run_m >= cfg_.min_run_m && t_s > w.run_from_t_s &&
             run_m / (t_s - w.run_from_t_s) >= cfg_.min_speed_mps)
           w.ran = true;

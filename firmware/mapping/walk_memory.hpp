@@ -77,7 +77,8 @@ struct Walk {
   int against = 0;             // seen frames in a row going against `direction`
   int direction = 0;           // +1 towards hi, -1 towards lo, 0 not yet known
   double direction_seen_t_s = 0.0;  // when last seen going `direction`
-  double run_from_m = 0.0;          // where (along) and when the present run one way began
+  double run_from_x_m = 0.0;  // where and when the present run one way began
+  double run_from_y_m = 0.0;
   double run_from_t_s = 0.0;
   bool ran = false;  // a run of min_run_m was seen (WalkMemoryConfig::min_run_m)
   double last_x_m = 0.0;       // where the person was last seen ...
