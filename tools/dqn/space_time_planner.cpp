@@ -282,6 +282,11 @@ control::BodyVelocity SpaceTimePlanner::search(const NavEnv& env, Clearance& cle
   std::vector<Node> beam{root};
   std::vector<Node> next;
   bool moved = false;  // one segment at least lived
+  // When no first segment lives, the first command that lives longest (and then keeps the
+  // most clearance): standing still in a blind walker's way is a collision too.
+  control::BodyVelocity escape{};
+  int escape_steps = -1;
+  double escape_clearance_m = -std::numeric_limits<double>::infinity();
   for (int d = 0; d < depth; ++d) {
     next.clear();
     for (const Node& n : beam) {
@@ -301,6 +306,12 @@ control::BodyVelocity SpaceTimePlanner::search(const NavEnv& env, Clearance& cle
                            static_cast<std::size_t>(s);
             m.clearance_m = std::min(m.clearance_m, clearance(m.x_m, m.y_m, k));
             alive = m.clearance_m > c_.admit_clearance_m;
+            if (d == 0 && !alive &&
+                (s > escape_steps || (s == escape_steps && m.clearance_m > escape_clearance_m))) {
+              escape = cmd;
+              escape_steps = s;
+              escape_clearance_m = m.clearance_m;
+            }
           }
           if (!alive) continue;
           // Nearest the target wins; a little clearance breaks ties towards open space.
@@ -318,7 +329,7 @@ control::BodyVelocity SpaceTimePlanner::search(const NavEnv& env, Clearance& cle
     next.resize(keep);
     beam.swap(next);
   }
-  if (!moved) return {0.0, 0.0};  // every primitive meets something within a segment
+  if (!moved) return escape;  // every primitive meets something within a segment
   // The beam is sorted: its first sequence is the best of the deepest that lived.
   return beam.front().first;
 }
