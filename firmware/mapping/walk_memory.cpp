@@ -50,11 +50,6 @@ bool WalkMemory::trusted(const Walk& w) const {
   return major > 0.0 && std::sqrt(minor / major) <= cfg_.max_line_ratio;
 }
 
-bool WalkMemory::usable(const Walk& w, double now_s) const {
-  return trusted(w) &&
-         ((w.lo_is_end && w.hi_is_end) || now_s - w.last_seen_t_s <= cfg_.open_walk_s);
-}
-
 bool WalkMemory::predict(const Walk& w, double t_s, WalkPrediction& out) const {
   if (!trusted(w) || !std::isfinite(t_s)) return false;
   const double dt = std::max(0.0, t_s - w.last_seen_t_s);

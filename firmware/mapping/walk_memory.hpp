@@ -8,7 +8,10 @@
 // stretch of it seen, the ends where the person was seen to turn back, and the pace. A walk
 // outlives its track (memory_s), adopts a new track that appears where the walk says the
 // person is and near its line, and predicts the person along the line, turning back at the
-// ends seen to be ends (an end not yet seen is walked past, as constant velocity would).
+// ends seen to be ends. An end is seen only when the turn is: a person who turned out of
+// view turned somewhere past the stretch seen. predict() walks past such an end, as constant
+// velocity would; predict_span() gives every place the person may be wherever that end is,
+// for a walk at most max_walk_m long (a planner that must not meet them uses the span).
 //
 // Frames and units: the odometry frame (the tracker's), metres, seconds. Fixed capacity
 // (kMaxWalks walks), members only; no allocation, no exceptions. Single-threaded.
@@ -27,10 +30,7 @@ namespace parallax::mapping {
 inline constexpr std::size_t kMaxWalks = 16;
 
 struct WalkMemoryConfig {
-  double memory_s = 20.0;  // a walk unseen for this long is forgotten
-  // A walk with an end not yet seen is predicted only this long after its person was last
-  // seen (PersonTrackerConfig::max_coast_s): past an unseen end, it is a guess.
-  double open_walk_s = 2.0;
+  double memory_s = 20.0;        // a walk unseen for this long is forgotten
   int min_samples = 5;           // seen frames before the line is trusted ...
   double min_extent_m = 0.5;     // ... and a stretch of it at least this long seen ...
   double max_line_ratio = 0.5;   // ... and the positions this close to a line (minor / major sigma)
@@ -48,7 +48,7 @@ struct WalkMemoryConfig {
   // a gap longer than turn_gap_s, at least at min_speed_mps on average: a standing person's
   // track wanders with the depth noise over as long a stretch, but not steadily one way.
   double min_run_m = 0.8;
-  double pace_gain = 0.2;        // weight of each seen frame in the pace's running mean
+  double pace_gain = 0.2;  // weight of each seen frame in the pace's running mean
   // predict_span: the longest walk it allows for (a corridor's stretch, a room's width).
   double max_walk_m = 4.0;
   int end_hypotheses = 9;  // turning points tried per end not seen (from its extent)
@@ -69,19 +69,19 @@ struct Walk {
   double lo_x_m = 0.0, lo_y_m = 0.0, hi_x_m = 0.0, hi_y_m = 0.0;
   bool lo_is_end = false;  // the person was seen to turn back there
   bool hi_is_end = false;
-  double pace_mps = 0.0;       // speed along the line (end to end, once timed)
-  double last_turn_t_s = 0.0;  // when the person was last seen to turn back ...
-  int last_turn_end = 0;       // ... and at which end (+1 hi, -1 lo, 0 none yet)
-  bool pace_timed = false;     // the pace is an end-to-end time's
-  double speed_mps = 0.0;      // running mean of the filtered speed along the line
-  int against = 0;             // seen frames in a row going against `direction`
-  int direction = 0;           // +1 towards hi, -1 towards lo, 0 not yet known
+  double pace_mps = 0.0;            // speed along the line (end to end, once timed)
+  double last_turn_t_s = 0.0;       // when the person was last seen to turn back ...
+  int last_turn_end = 0;            // ... and at which end (+1 hi, -1 lo, 0 none yet)
+  bool pace_timed = false;          // the pace is an end-to-end time's
+  double speed_mps = 0.0;           // running mean of the filtered speed along the line
+  int against = 0;                  // seen frames in a row going against `direction`
+  int direction = 0;                // +1 towards hi, -1 towards lo, 0 not yet known
   double direction_seen_t_s = 0.0;  // when last seen going `direction`
-  double run_from_x_m = 0.0;  // where and when the present run one way began
+  double run_from_x_m = 0.0;        // where and when the present run one way began
   double run_from_y_m = 0.0;
   double run_from_t_s = 0.0;
-  bool ran = false;  // a run of min_run_m was seen (WalkMemoryConfig::min_run_m)
-  double last_x_m = 0.0;       // where the person was last seen ...
+  bool ran = false;       // a run of min_run_m was seen (WalkMemoryConfig::min_run_m)
+  double last_x_m = 0.0;  // where the person was last seen ...
   double last_y_m = 0.0;
   double last_seen_t_s = 0.0;  // ... and when
   // Where along the line (m from the mean) a point lies.
@@ -137,8 +137,6 @@ class WalkMemory {
   // person may be at t_s, whatever the ends not seen (each turning point up to max_walk_m).
   [[nodiscard]] bool predict_span(const Walk& w, double t_s, WalkSpan& out) const;
   [[nodiscard]] bool trusted(const Walk& w) const;
-  // Trusted, and worth predicting from `now_s`: both ends seen, or seen within open_walk_s.
-  [[nodiscard]] bool usable(const Walk& w, double now_s) const;
   // Seen often enough over a long enough stretch to be a walk (trusted or not yet).
   [[nodiscard]] bool walked(const Walk& w) const;
 

@@ -101,8 +101,8 @@ void SpaceTimePlanner::perfect_tracks(const NavEnv& env) {
   for (const sim::Obstacle& o : env.world().obstacles) {
     if (o.kind != sim::ObstacleKind::kPerson || !o.moving()) continue;
     const sim::Pose2d now = sim::obstacle_pose_at(o, t);
-    const double bearing = std::remainder(
-        std::atan2(now.y_m - ey, now.x_m - ex) - pose.yaw_rad, 2.0 * std::numbers::pi);
+    const double bearing = std::remainder(std::atan2(now.y_m - ey, now.x_m - ex) - pose.yaw_rad,
+                                          2.0 * std::numbers::pi);
     if (std::abs(bearing) > 0.5 * robot.camera.hfov_rad) continue;
     const sim::Pose2d before = sim::obstacle_pose_at(o, std::max(0.0, t - c_.step_s));
     const double dt = t - std::max(0.0, t - c_.step_s);

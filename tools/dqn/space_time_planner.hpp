@@ -69,7 +69,7 @@ struct SpaceTimeConfig {
   Knowledge knowledge = Knowledge::kTracks;
   bool seen_only = false;          // kTruth: only the walkers the view held (st-seen)
   bool constant_velocity = false;  // kTruth: walkers at their velocity now (st-now)
-  bool look_first = false;         // kWalks, kSeenWalks: watch the walks from the start first (st-look)
+  bool look_first = false;  // kWalks, kSeenWalks: watch the walks from the start first (st-look)
   double look_min_s = 4.0;
   double look_max_s = 25.0;
   double look_sweep_rad = 0.7;  // either side of the goal's bearing
@@ -115,8 +115,8 @@ class SpaceTimePlanner final : public Controller {
   std::unordered_map<int, double> last_seen_t_s_;
   mapping::WalkMemory walks_;
   std::vector<mapping::Track> perfect_;  // st-seen-walks: this decision's perfect tracks
-  bool going_ = false;  // st-look: done looking
-  int sweep_ = 1;       // st-look: +1 turning left, -1 right
+  bool going_ = false;                   // st-look: done looking
+  int sweep_ = 1;                        // st-look: +1 turning left, -1 right
   double last_t_s_ = -1.0;
 };
 

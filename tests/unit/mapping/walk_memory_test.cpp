@@ -93,7 +93,7 @@ TEST(WalkMemory, RemembersThePersonOutOfViewAndTakesUpItsNextTrack) {
   const Walk& remembered = rig.walks.walks()[0];
   EXPECT_EQ(remembered.track_id, 0U);
   WalkPrediction p;
-  ASSERT_TRUE(rig.walks.usable(remembered, rig.t_s));
+  ASSERT_TRUE(rig.walks.trusted(remembered));
   ASSERT_TRUE(rig.walks.predict(remembered, rig.t_s, p));
   EXPECT_LT(error_m(p, rig.t_s), 0.6);
   EXPECT_NEAR(p.unseen_s, 6.0, 0.3);
@@ -103,16 +103,6 @@ TEST(WalkMemory, RemembersThePersonOutOfViewAndTakesUpItsNextTrack) {
   EXPECT_NE(rig.walks.walks()[0].track_id, 0U);
   EXPECT_EQ(rig.walks.counters().adopted, 1U);
   EXPECT_EQ(rig.walks.counters().started, 1U);
-}
-
-TEST(WalkMemory, AWalkWithAnEndNotSeenIsUsedOnlyShortlyAfterItsPersonWasSeen) {
-  Rig rig;
-  rig.run(1.5, 0.0);  // 1.2 m of the 2 m walked: no turn seen yet
-  ASSERT_EQ(rig.walks.walks().size(), 1U);
-  const Walk& w = rig.walks.walks()[0];
-  EXPECT_FALSE(w.lo_is_end || w.hi_is_end);
-  EXPECT_TRUE(rig.walks.usable(w, rig.t_s));
-  EXPECT_FALSE(rig.walks.usable(w, rig.t_s + WalkMemoryConfig{}.open_walk_s + 0.1));
 }
 
 // A perfect track of the pacer at t_s (position and velocity exact), seen or coasting.
