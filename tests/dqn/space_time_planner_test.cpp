@@ -1,4 +1,4 @@
-// The space-time planner (eval-policy --controller st|st-oracle): with a blind walker timed to
+// The space-time planner (eval-policy --controller st|st-oracle|st-walks|...): with a blind walker timed to
 // cross the robot's straight way to the goal, driving straight collides; the oracle, which
 // knows where the walker will be, and the planner on the tracks, which sees it coming, reach
 // the goal without touching it.
@@ -78,6 +78,17 @@ TEST(SpaceTimePlanner, ReachesTheGoalWhereDrivingStraightMeetsTheWalker) {
   const StepResult n = drive(now_env, [&](const NavEnv& e) { return now.act(e); });
   EXPECT_EQ(n.outcome, control::StepOutcome::kGoal);
   EXPECT_FALSE(n.timeout);
+
+  // The walk memory, fed by the tracks or by perfect tracks of the walkers in view.
+  for (const Knowledge k : {Knowledge::kWalks, Knowledge::kSeenWalks}) {
+    NavEnv walks_env(crossing(), tracked_people_env(), 1);
+    walks_env.reset();
+    SpaceTimePlanner walks(SpaceTimeConfig{.knowledge = k});
+    EXPECT_EQ(walks.name(), k == Knowledge::kWalks ? "st-walks" : "st-seen-walks");
+    const StepResult w = drive(walks_env, [&](const NavEnv& e) { return walks.act(e); });
+    EXPECT_EQ(w.outcome, control::StepOutcome::kGoal) << walks.name();
+    EXPECT_FALSE(w.timeout);
+  }
 }
 
 }  // namespace
