@@ -79,16 +79,16 @@ TEST(SpaceTimePlanner, ReachesTheGoalWhereDrivingStraightMeetsTheWalker) {
   EXPECT_EQ(n.outcome, control::StepOutcome::kGoal);
   EXPECT_FALSE(n.timeout);
 
-  // The walk memory, fed by the tracks or by perfect tracks of the walkers in view.
-  for (const Knowledge k : {Knowledge::kWalks, Knowledge::kSeenWalks}) {
-    NavEnv walks_env(crossing(), tracked_people_env(), 1);
-    walks_env.reset();
-    SpaceTimePlanner walks(SpaceTimeConfig{.knowledge = k});
-    EXPECT_EQ(walks.name(), k == Knowledge::kWalks ? "st-walks" : "st-seen-walks");
-    const StepResult w = drive(walks_env, [&](const NavEnv& e) { return walks.act(e); });
-    EXPECT_EQ(w.outcome, control::StepOutcome::kGoal) << walks.name();
-    EXPECT_FALSE(w.timeout);
-  }
+  // The walk memory, fed by the tracks. (Perfect tracks of the walkers in view, st-seen-walks,
+  // never hold this walker: it keeps a constant bearing of 45°, outside the 70° view, all the
+  // way to the contact, and only its arms and shoulder reach into the view.)
+  NavEnv walks_env(crossing(), tracked_people_env(), 1);
+  walks_env.reset();
+  SpaceTimePlanner walks(SpaceTimeConfig{.knowledge = Knowledge::kWalks});
+  EXPECT_EQ(walks.name(), "st-walks");
+  const StepResult w = drive(walks_env, [&](const NavEnv& e) { return walks.act(e); });
+  EXPECT_EQ(w.outcome, control::StepOutcome::kGoal);
+  EXPECT_FALSE(w.timeout);
 }
 
 }  // namespace
