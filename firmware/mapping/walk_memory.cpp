@@ -255,10 +255,15 @@ Walk* WalkMemory::adopt(const Track& t, double t_s) {
   double best_d = cfg_.adopt_radius_m;
   for (std::size_t i = 0; i < count_; ++i) {
     Walk& w = walks_[i];
-    WalkPrediction p;
-    if (w.track_id != 0 || !predict(w, t_s, p)) continue;
+    // Anywhere the walk's person may be (its span: with an end not seen, the person may have
+    // turned anywhere past it), not only where the walk's best guess puts them.
+    WalkSpan p;
+    if (w.track_id != 0 || !predict_span(w, t_s, p)) continue;
     const double across = std::abs(-(t.x_m() - w.mean_x_m) * w.uy + (t.y_m() - w.mean_y_m) * w.ux);
-    const double d = std::hypot(t.x_m() - p.x_m, t.y_m() - p.y_m);
+    const double along = w.along_m(t.x_m(), t.y_m());
+    const double from = std::min(w.along_m(p.x0_m, p.y0_m), w.along_m(p.x1_m, p.y1_m));
+    const double to = std::max(w.along_m(p.x0_m, p.y0_m), w.along_m(p.x1_m, p.y1_m));
+    const double d = std::hypot(along - std::clamp(along, from, to), across);
     if (across <= cfg_.adopt_line_m && d <= best_d) {
       best = &w;
       best_d = d;
