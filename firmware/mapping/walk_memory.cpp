@@ -156,7 +156,15 @@ void WalkMemory::feed(Walk& w, const Track& t, double t_s) {
     w.lo_x_m = x;
     w.lo_y_m = y;
   }
-  const double v_along = t.vx_mps() * w.ux + t.vy_mps() * w.uy;
+  follow(w, t.vx_mps() * w.ux + t.vy_mps() * w.uy, x, y, t_s);
+  w.last_x_m = x;
+  w.last_y_m = y;
+  w.last_seen_t_s = t_s;
+}
+
+// The way the person goes along the line (v_along, m/s, + towards hi): turns, the pace, and
+// the run one way that makes the walk trusted.
+void WalkMemory::follow(Walk& w, double v_along, double x, double y, double t_s) {
   if (std::abs(v_along) > cfg_.turn_speed_mps) {
     const int dir = v_along > 0.0 ? 1 : -1;
     w.against = w.direction != 0 && dir != w.direction ? w.against + 1 : 0;
@@ -188,9 +196,6 @@ void WalkMemory::feed(Walk& w, const Track& t, double t_s) {
     }
     if (!w.pace_timed) w.pace_mps = w.speed_mps;
   }
-  w.last_x_m = x;
-  w.last_y_m = y;
-  w.last_seen_t_s = t_s;
 }
 
 void WalkMemory::turned(Walk& w, double t_s) {

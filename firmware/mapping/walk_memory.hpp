@@ -145,6 +145,7 @@ class WalkMemory {
 
  private:
   void feed(Walk& w, const Track& t, double t_s);
+  void follow(Walk& w, double v_along_mps, double x_m, double y_m, double t_s);
   void turned(Walk& w, double t_s);
   void merge_duplicates();
   Walk* adopt(const Track& t, double t_s);
