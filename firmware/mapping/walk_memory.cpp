@@ -162,33 +162,34 @@ void WalkMemory::feed(Walk& w, const Track& t, double t_s) {
   w.last_seen_t_s = t_s;
 }
 
-// The way the person goes along the line (v_along, m/s, + towards hi): turns, the pace, and
+// The way the person goes along the line (v_along_mps: + towards hi): turns, the pace, and
 // the run one way that makes the walk trusted.
-void WalkMemory::follow(Walk& w, double v_along, double x, double y, double t_s) {
-  if (std::abs(v_along) > cfg_.turn_speed_mps) {
-    const int dir = v_along > 0.0 ? 1 : -1;
+void WalkMemory::follow(Walk& w, double v_along_mps, double x_m, double y_m, double t_s) {
+  if (std::abs(v_along_mps) > cfg_.turn_speed_mps) {
+    const int dir = v_along_mps > 0.0 ? 1 : -1;
     w.against = w.direction != 0 && dir != w.direction ? w.against + 1 : 0;
     // A turn is the other way for turn_frames seen frames in a row: one noisy velocity is not.
     if (w.direction == 0 || w.against >= cfg_.turn_frames) {
       if (w.direction != 0) turned(w, t_s);
       w.direction = dir;
       w.against = 0;
-      w.run_from_x_m = x;
-      w.run_from_y_m = y;
+      w.run_from_x_m = x_m;
+      w.run_from_y_m = y_m;
       w.run_from_t_s = t_s;
     }
     if (dir == w.direction) {
       w.speed_mps = w.speed_mps > 0.0
-                        ? w.speed_mps + cfg_.pace_gain * (std::abs(v_along) - w.speed_mps)
-                        : std::abs(v_along);
+                        ? w.speed_mps + cfg_.pace_gain * (std::abs(v_along_mps) - w.speed_mps)
+                        : std::abs(v_along_mps);
       if (w.against == 0) {
         if (t_s - w.direction_seen_t_s > cfg_.turn_gap_s) {  // a gap: a new run from here
-          w.run_from_x_m = x;
-          w.run_from_y_m = y;
+          w.run_from_x_m = x_m;
+          w.run_from_y_m = y_m;
           w.run_from_t_s = t_s;
         }
         w.direction_seen_t_s = t_s;
-        const double run_m = std::abs((x - w.run_from_x_m) * w.ux + (y - w.run_from_y_m) * w.uy);
+        const double run_m =
+            std::abs((x_m - w.run_from_x_m) * w.ux + (y_m - w.run_from_y_m) * w.uy);
         if (run_m >= cfg_.min_run_m && t_s > w.run_from_t_s &&
             run_m / (t_s - w.run_from_t_s) >= cfg_.min_speed_mps)
           w.ran = true;
