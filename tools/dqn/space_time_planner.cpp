@@ -57,6 +57,18 @@ void truth_now_rolled_forward(const sim::World& world, double t_s, double step_s
   }
 }
 
+// True when a point (world frame) is within the camera's HFOV seen from its mount (any range,
+// occlusion ignored): what the st-seen ablations count as "the view holds it".
+bool centre_in_view(const NavEnv& env, double x_m, double y_m) {
+  const control::Pose2& pose = env.pose();
+  const config::RobotParams& robot = env.config().robot;
+  const double ex = pose.x_m + robot.camera.mount_forward_m * std::cos(pose.yaw_rad);
+  const double ey = pose.y_m + robot.camera.mount_forward_m * std::sin(pose.yaw_rad);
+  const double bearing =
+      std::remainder(std::atan2(y_m - ey, x_m - ex) - pose.yaw_rad, 2.0 * std::numbers::pi);
+  return std::abs(bearing) <= 0.5 * robot.camera.hfov_rad;
+}
+
 double distance_to_stretch_m(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
                              const Eigen::Vector2d& b) {
   const Eigen::Vector2d ab = b - a;
@@ -71,17 +83,10 @@ void SpaceTimePlanner::note_seen(const NavEnv& env) {
   const double t = env.time_s();
   if (t < last_t_s_) last_seen_t_s_.clear();
   last_t_s_ = t;
-  const control::Pose2& pose = env.pose();
-  const config::RobotParams& robot = env.config().robot;
-  const double ex = pose.x_m + robot.camera.mount_forward_m * std::cos(pose.yaw_rad);
-  const double ey = pose.y_m + robot.camera.mount_forward_m * std::sin(pose.yaw_rad);
   for (const sim::Footprint& f :
        sim::robot_level_footprints(env.world(), t, {}, sim::Movers::kInclude)) {
-    if (f.kind != sim::ObstacleKind::kPerson) continue;
-    const double bearing =
-        std::remainder(std::atan2(f.centre_m.y() - ey, f.centre_m.x() - ex) - pose.yaw_rad,
-                       2.0 * std::numbers::pi);
-    if (std::abs(bearing) <= 0.5 * robot.camera.hfov_rad) last_seen_t_s_[f.obstacle_id] = t;
+    if (f.kind == sim::ObstacleKind::kPerson && centre_in_view(env, f.centre_m.x(), f.centre_m.y()))
+      last_seen_t_s_[f.obstacle_id] = t;
   }
 }
 
@@ -93,17 +98,11 @@ bool SpaceTimePlanner::known(const sim::Footprint& f, double t_s) const {
 
 void SpaceTimePlanner::perfect_tracks(const NavEnv& env) {
   const double t = env.time_s();
-  const control::Pose2& pose = env.pose();
-  const config::RobotParams& robot = env.config().robot;
-  const double ex = pose.x_m + robot.camera.mount_forward_m * std::cos(pose.yaw_rad);
-  const double ey = pose.y_m + robot.camera.mount_forward_m * std::sin(pose.yaw_rad);
   perfect_.clear();
   for (const sim::Obstacle& o : env.world().obstacles) {
     if (o.kind != sim::ObstacleKind::kPerson || !o.moving()) continue;
     const sim::Pose2d now = sim::obstacle_pose_at(o, t);
-    const double bearing = std::remainder(std::atan2(now.y_m - ey, now.x_m - ex) - pose.yaw_rad,
-                                          2.0 * std::numbers::pi);
-    if (std::abs(bearing) > 0.5 * robot.camera.hfov_rad) continue;
+    if (!centre_in_view(env, now.x_m, now.y_m)) continue;
     const sim::Pose2d before = sim::obstacle_pose_at(o, std::max(0.0, t - c_.step_s));
     const double dt = t - std::max(0.0, t - c_.step_s);
     mapping::Track tr;
