@@ -1,7 +1,7 @@
-// The space-time planner (eval-policy --controller st|st-oracle|st-walks|...): with a blind walker timed to
-// cross the robot's straight way to the goal, driving straight collides; the oracle, which
-// knows where the walker will be, and the planner on the tracks, which sees it coming, reach
-// the goal without touching it.
+// The space-time planner (eval-policy --controller st|st-oracle|st-walks|...): with a blind
+// walker timed to cross the robot's straight way to the goal, driving straight collides; the
+// oracle, which knows where the walker will be, and the planners on the tracks, which see it
+// coming, reach the goal without touching it.
 #include "tools/dqn/space_time_planner.hpp"
 
 #include <gtest/gtest.h>
