@@ -50,31 +50,7 @@ bool WalkMemory::trusted(const Walk& w) const {
   return major > 0.0 && std::sqrt(minor / major) <= cfg_.max_line_ratio;
 }
 
-bool WalkMemory::predict(const Walk& w, double t_s, WalkPrediction& out) const {
-  if (!trusted(w) || !std::isfinite(t_s)) return false;
-  const double dt = std::max(0.0, t_s - w.last_seen_t_s);
-  const bool both_ends = w.lo_is_end && w.hi_is_end;
-  const double lo = w.lo_m();
-  const double hi = w.hi_m();
-  double s = w.along_m(w.last_x_m, w.last_y_m);
-  const double d = w.pace_mps * dt;
-  const int dir = w.direction;
-  if (both_ends && hi - lo > 1e-3) {
-    s = to_and_fro(s, dir, d, lo, hi);
-  } else if (dir > 0 && w.hi_is_end && s < hi) {
-    s = s + d <= hi ? s + d : hi - (s + d - hi);  // back from the end seen, then on for ever
-  } else if (dir < 0 && w.lo_is_end && s > lo) {
-    s = s - d >= lo ? s - d : lo + (lo - (s - d));
-  } else {
-    s += dir * d;  // towards an end not seen: on, as constant velocity would
-  }
-  out.x_m = w.mean_x_m + s * w.ux;
-  out.y_m = w.mean_y_m + s * w.uy;
-  out.unseen_s = dt;
-  return true;
-}
-
-bool WalkMemory::predict_span(const Walk& w, double t_s, WalkSpan& out) const {
+bool WalkMemory::span_along(const Walk& w, double t_s, double& least_m, double& most_m) const {
   if (!trusted(w) || !std::isfinite(t_s)) return false;
   const double dt = std::max(0.0, t_s - w.last_seen_t_s);
   const double lo = w.lo_m();
@@ -89,23 +65,30 @@ bool WalkMemory::predict_span(const Walk& w, double t_s, WalkSpan& out) const {
   const int n = std::max(2, cfg_.end_hypotheses);
   const int n_lo = w.lo_is_end ? 1 : n;
   const int n_hi = w.hi_is_end ? 1 : n;
-  double least = std::numeric_limits<double>::infinity();
-  double most = -least;
+  least_m = std::numeric_limits<double>::infinity();
+  most_m = -least_m;
   for (int i = 0; i < n_lo; ++i) {
     const double e_lo = lo - free_m * i / (n - 1);
     for (int j = 0; j < n_hi; ++j) {
       const double e_hi = hi + free_m * j / (n - 1);
       if (e_hi - e_lo > std::max(cfg_.max_walk_m, hi - lo) + 1e-9) continue;
       const double at = to_and_fro(s, w.direction, d, e_lo, e_hi);
-      least = std::min(least, at);
-      most = std::max(most, at);
+      least_m = std::min(least_m, at);
+      most_m = std::max(most_m, at);
     }
   }
+  return true;
+}
+
+bool WalkMemory::predict_span(const Walk& w, double t_s, WalkSpan& out) const {
+  double least = 0.0;
+  double most = 0.0;
+  if (!span_along(w, t_s, least, most)) return false;
   out.x0_m = w.mean_x_m + least * w.ux;
   out.y0_m = w.mean_y_m + least * w.uy;
   out.x1_m = w.mean_x_m + most * w.ux;
   out.y1_m = w.mean_y_m + most * w.uy;
-  out.unseen_s = dt;
+  out.unseen_s = std::max(0.0, t_s - w.last_seen_t_s);
   return true;
 }
 
@@ -263,12 +246,11 @@ Walk* WalkMemory::adopt(const Track& t, double t_s) {
     Walk& w = walks_[i];
     // Anywhere the walk's person may be (its span: with an end not seen, the person may have
     // turned anywhere past it), not only where the walk's best guess puts them.
-    WalkSpan p;
-    if (w.track_id != 0 || !predict_span(w, t_s, p)) continue;
+    double from = 0.0;
+    double to = 0.0;
+    if (w.track_id != 0 || !span_along(w, t_s, from, to)) continue;
     const double across = std::abs(-(t.x_m() - w.mean_x_m) * w.uy + (t.y_m() - w.mean_y_m) * w.ux);
     const double along = w.along_m(t.x_m(), t.y_m());
-    const double from = std::min(w.along_m(p.x0_m, p.y0_m), w.along_m(p.x1_m, p.y1_m));
-    const double to = std::max(w.along_m(p.x0_m, p.y0_m), w.along_m(p.x1_m, p.y1_m));
     const double d = std::hypot(along - std::clamp(along, from, to), across);
     if (across <= cfg_.adopt_line_m && d <= best_d) {
       best = &w;

@@ -9,9 +9,9 @@
 // outlives its track (memory_s), adopts a new track that appears where the walk says the
 // person is and near its line, and predicts the person along the line, turning back at the
 // ends seen to be ends. An end is seen only when the turn is: a person who turned out of
-// view turned somewhere past the stretch seen. predict() walks past such an end, as constant
-// velocity would; predict_span() gives every place the person may be wherever that end is,
-// for a walk at most max_walk_m long (a planner that must not meet them uses the span).
+// view turned somewhere past the stretch seen. predict_span() gives every place the person
+// may be wherever such an end is, for a walk at most max_walk_m long; once both ends are
+// seen, it is one point.
 //
 // Frames and units: the odometry frame (the tracker's), metres, seconds. Fixed capacity
 // (kMaxWalks walks), members only; no allocation, no exceptions. Single-threaded.
@@ -92,12 +92,6 @@ struct Walk {
   [[nodiscard]] double hi_m() const { return along_m(hi_x_m, hi_y_m); }
 };
 
-struct WalkPrediction {
-  double x_m = 0.0;
-  double y_m = 0.0;
-  double unseen_s = 0.0;  // time since the person was last seen
-};
-
 // Where a walk's person may be at a time: a stretch of its line, from (x0, y0) to (x1, y1)
 // (one point when both ends are known). Ends not seen are somewhere past the stretch seen,
 // the whole walk at most max_walk_m long.
@@ -130,9 +124,6 @@ class WalkMemory {
   // The same from any tracks (ids unique and stable while a track lives).
   void update(std::span<const Track> tracks, double t_s);
 
-  // True when the walk's line is trusted (WalkMemoryConfig): then `out` is where the walk
-  // puts its person at t_s (a later time: the look-ahead).
-  [[nodiscard]] bool predict(const Walk& w, double t_s, WalkPrediction& out) const;
   // True when the walk's line is trusted: then `out` is every place along its line where the
   // person may be at t_s, whatever the ends not seen (each turning point up to max_walk_m).
   [[nodiscard]] bool predict_span(const Walk& w, double t_s, WalkSpan& out) const;
@@ -147,6 +138,8 @@ class WalkMemory {
   void feed(Walk& w, const Track& t, double t_s);
   void follow(Walk& w, double v_along_mps, double x_m, double y_m, double t_s);
   void turned(Walk& w, double t_s);
+  // predict_span's stretch as places along the walk's line (m from its mean).
+  bool span_along(const Walk& w, double t_s, double& least_m, double& most_m) const;
   void merge_duplicates();
   Walk* adopt(const Track& t, double t_s);
   Walk* start(const Track& t);

@@ -170,14 +170,13 @@ void SpaceTimePlanner::walks_over_horizon(const NavEnv& env, std::size_t checks,
                                           std::vector<WalkerPath>& paths,
                                           std::unordered_set<std::uint32_t>& walked) const {
   for (const mapping::Walk& w : walks_.walks()) {
+    if (!walks_.trusted(w)) continue;
     WalkerPath path(checks + 1);
     mapping::WalkSpan p;
-    bool ok = true;
-    for (std::size_t k = 0; k <= checks && ok; ++k) {
-      ok = walks_.predict_span(w, env.time_s() + static_cast<double>(k) * c_.step_s, p);
+    for (std::size_t k = 0; k <= checks; ++k) {
+      (void)walks_.predict_span(w, env.time_s() + static_cast<double>(k) * c_.step_s, p);
       path[k] = {{p.x0_m, p.y0_m}, {p.x1_m, p.y1_m}};
     }
-    if (!ok) continue;
     paths.push_back(std::move(path));
     if (w.track_id != 0) walked.insert(w.track_id);
   }

@@ -33,7 +33,7 @@
 // And between st-walks and st-seen, to tell the memory's faults from the tracker's:
 //   st-seen-walks  st-walks with the memory fed perfect tracks: each walker the view holds
 //                (its HFOV, any range, occlusion ignored) at its true position and velocity,
-//                under a stable id; the walkers in view and not in a usable walk rolled
+//                under a stable id; the walkers in view and not in a trusted walk rolled
 //                forward at that velocity, as st-seen-now; the grid as st;
 //   st-seen-look   the same, watching first as st-look.
 #pragma once

@@ -52,9 +52,20 @@ struct Rig {
   }
 };
 
-double error_m(const WalkPrediction& p, double t_s) {
-  const Person truth = pacer(t_s);
-  return std::hypot(p.x_m - truth.x_m, p.y_m - truth.y_m);
+double distance_to_span_m(const WalkSpan& s, const Person& p) {
+  const double ax = s.x1_m - s.x0_m;
+  const double ay = s.y1_m - s.y0_m;
+  const double len2 = ax * ax + ay * ay;
+  const double u =
+      len2 > 1e-12 ? std::clamp(((p.x_m - s.x0_m) * ax + (p.y_m - s.y0_m) * ay) / len2, 0.0, 1.0)
+                   : 0.0;
+  return std::hypot(p.x_m - (s.x0_m + u * ax), p.y_m - (s.y0_m + u * ay));
+}
+
+// How far the pacer at t_s is from where the walk may put them (one point once both ends
+// are seen).
+double error_m(const WalkSpan& p, double t_s) {
+  return distance_to_span_m(p, pacer(t_s));
 }
 
 TEST(WalkMemory, PredictsAPacingPersonAcrossItsTurnsWhereConstantVelocityCannot) {
@@ -72,8 +83,8 @@ TEST(WalkMemory, PredictsAPacingPersonAcrossItsTurnsWhereConstantVelocityCannot)
   double worst_cv_m = 0.0;
   for (int half_s = 1; half_s <= 10; ++half_s) {  // a whole period ahead: two turns
     const double ahead = 0.5 * half_s;
-    WalkPrediction p;
-    ASSERT_TRUE(rig.walks.predict(w, rig.t_s + ahead, p));
+    WalkSpan p;
+    ASSERT_TRUE(rig.walks.predict_span(w, rig.t_s + ahead, p));
     worst_walk_m = std::max(worst_walk_m, error_m(p, rig.t_s + ahead));
     const TrackPrediction cv = rig.tracker.predict(track, ahead);
     const Person truth = pacer(rig.t_s + ahead);
@@ -92,9 +103,9 @@ TEST(WalkMemory, RemembersThePersonOutOfViewAndTakesUpItsNextTrack) {
   ASSERT_EQ(rig.walks.walks().size(), 1U);
   const Walk& remembered = rig.walks.walks()[0];
   EXPECT_EQ(remembered.track_id, 0U);
-  WalkPrediction p;
+  WalkSpan p;
   ASSERT_TRUE(rig.walks.trusted(remembered));
-  ASSERT_TRUE(rig.walks.predict(remembered, rig.t_s, p));
+  ASSERT_TRUE(rig.walks.predict_span(remembered, rig.t_s, p));
   EXPECT_LT(error_m(p, rig.t_s), 0.6);
   EXPECT_NEAR(p.unseen_s, 6.0, 0.3);
 
@@ -139,8 +150,8 @@ TEST(WalkMemory, ATurnMadeOutOfViewMarksNoEnd) {
 
 TEST(WalkMemory, AnEndIsLetGoWhenThePersonIsSeenWalkingOnPastIt) {
   WalkMemory walks;
-  // Towards +y to 0.2 m short of the end, back for 0.3 s, then on again through the end:
-  // someone who stopped short and went on. Built from the pacer's positions with a turn.
+  // Towards +y to y = 0.6, back for 0.5 s (a turn seen there), then on past it to y = 1.4:
+  // someone who turned short of the end of their walk once, and walked on the next time.
   auto track_at = [](double y_m, double vy_mps) {
     Track t;
     t.id = 3;
@@ -168,16 +179,6 @@ TEST(WalkMemory, AnEndIsLetGoWhenThePersonIsSeenWalkingOnPastIt) {
   const Walk& w = walks.walks()[0];
   EXPECT_FALSE(up ? w.hi_is_end : w.lo_is_end);
   EXPECT_NEAR(up ? w.hi_m() - w.along_m(3.0, 1.4) : w.lo_m() - w.along_m(3.0, 1.4), 0.0, 1e-6);
-}
-
-double distance_to_span_m(const WalkSpan& s, const Person& p) {
-  const double ax = s.x1_m - s.x0_m;
-  const double ay = s.y1_m - s.y0_m;
-  const double len2 = ax * ax + ay * ay;
-  const double u =
-      len2 > 1e-12 ? std::clamp(((p.x_m - s.x0_m) * ax + (p.y_m - s.y0_m) * ay) / len2, 0.0, 1.0)
-                   : 0.0;
-  return std::hypot(p.x_m - (s.x0_m + u * ax), p.y_m - (s.y0_m + u * ay));
 }
 
 TEST(WalkMemory, ASpanHoldsThePersonWhereverAnEndNotSeenIs) {
@@ -237,9 +238,9 @@ TEST(WalkMemory, AllocatesNothing) {
   for (int k = 1; k <= 100; ++k) {
     rig.tracker.update(frames[static_cast<std::size_t>(k - 1)], {0.0, 0.0, 0.0}, k * kFrame_s);
     rig.walks.update(rig.tracker, k * kFrame_s);
-    WalkPrediction p;
+    WalkSpan p;
     for (const Walk& w : rig.walks.walks())
-      (void)rig.walks.predict(w, k * kFrame_s + 2.0, p);
+      (void)rig.walks.predict_span(w, k * kFrame_s + 2.0, p);
   }
   EXPECT_EQ(region.allocations(), 0U);
   EXPECT_EQ(rig.walks.walks().size(), 1U);
