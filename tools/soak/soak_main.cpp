@@ -3,8 +3,8 @@
 // each), each mission's report kept, and a summary that says how the missions ended
 // (success, collision, timeout rates, time to goal, path ratio) and whether anything
 // drifted: deadline misses, heap allocations after init, parallax-fw's resident memory
-// (sampled from /proc while each mission's simulated time runs: first and last sample), CAN
-// errors, and the per-sim-second rates of control cycles and CAN frames.
+// (sampled from /proc from each mission's first simulated second: first and last sample),
+// CAN errors, and the per-sim-second rates of control cycles and CAN frames.
 //
 // --realtime: each world on the realtime clock (parallax-hil --clock realtime), and first
 // the same world in lockstep, so that the summary compares the two world by world: the
@@ -350,6 +350,24 @@ struct RssSamples {
   int samples = 0;
 };
 
+// Simulated time of the last line of the simulator's progress file, s (NaN before one).
+double last_progress_t_s(const fs::path& progress) {
+  std::ifstream f(progress, std::ios::binary | std::ios::ate);
+  const std::streamoff size = f ? static_cast<std::streamoff>(f.tellg()) : 0;
+  if (size <= 0) return NAN;
+  const std::streamoff tail = std::min<std::streamoff>(size, 256);
+  std::string b(static_cast<std::size_t>(tail), '\0');
+  f.seekg(size - tail);
+  f.read(b.data(), tail);
+  const std::size_t at = b.rfind("\"t_s\":");
+  return at == std::string::npos ? NAN : std::atof(b.c_str() + at + 6);
+}
+
+// The simulated time before "start" is sampled: the firmware's first control cycles touch
+// its arenas' pages for the first time (18.8 → 26.7 MiB within the first 0.5 s of a
+// clutter mission, then +36 KiB to 6 s), which is not the loop's memory growing.
+constexpr double kRssWarmupSimS = 1.0;
+
 // Waits for the mission to end, sampling the firmware's memory.
 RssSamples follow_mission(parallax::hil::ChildProcess& hil, const fs::path& dir, bool realtime) {
   RssSamples r;
@@ -358,8 +376,10 @@ RssSamples follow_mission(parallax::hil::ChildProcess& hil, const fs::path& dir,
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     if (fw < 0) fw = firmware_child(hil.pid());
     if (fw < 0) continue;
-    // "Start" is the first sample once simulated time runs (the simulator's first progress
-    // line: the firmware has loaded its models, planned its arenas and attached), "end"
+    // "Start" is the first sample once kRssWarmupSimS of simulated time has run (the
+    // firmware has loaded its models, planned its arenas, attached and run its first
+    // cycles; sampling at the simulator's first progress line caught that first touch
+    // under load: +1048 KiB in a 3 s mission on a busy CI machine), "end"
     // the last one before the simulator wrote its report: after that the firmware is
     // shutting down and frees its arenas (a drop of ~8 MiB was sampled there, which is
     // not the loop's memory). In real time the simulator does not wait for the firmware:
@@ -368,7 +388,7 @@ RssSamples follow_mission(parallax::hil::ChildProcess& hil, const fs::path& dir,
     // for the firmware's telemetry file too (stdio-buffered: its first 4 KiB reach the file
     // ~2 s into the mission, well after the first control job).
     std::error_code ec;
-    if (fs::file_size(dir / "progress.jsonl", ec) == 0 || ec) continue;
+    if (r.samples == 0 && !(last_progress_t_s(dir / "progress.jsonl") >= kRssWarmupSimS)) continue;
     if (realtime && (fs::file_size(dir / "telemetry.jsonl", ec) == 0 || ec)) continue;
     if (fs::exists(dir / "sim.json", ec)) continue;
     const long kib = rss_kib(fw);
