@@ -46,19 +46,22 @@ LocalMap::LocalMap(const LocalMapConfig& c)
       grid_(c.grid),
       planner_(c.planner),
       tracker_(tracker_on_grid_camera(c)),
+      walks_(c.walks),
       forecast_(forecast_config(c)) {}
 
 const PeopleForecast* LocalMap::forecast_people(const GridPose& robot,
                                                 const control::ShieldConfig& c) {
   if (!cfg_.track_people) return nullptr;
-  forecast_.update(tracker_, robot, c);
+  forecast_.update(tracker_, robot, c, cfg_.remember_walks ? &walks_ : nullptr, frame_t_s_);
   return &forecast_;
 }
 
 void LocalMap::reset() {
   grid_.reset();
   tracker_.reset();
+  walks_.reset();
   forecast_.clear();
+  frame_t_s_ = 0.0;
   view_ = {};
 }
 
@@ -117,14 +120,20 @@ void LocalMap::add_readings_without_people(const CameraReadings& readings) {
 const LocalMapView& LocalMap::update(const CameraReadings& readings, const GridPose& robot,
                                      double t_s, double goal_x_m, double goal_y_m) {
   ++counters_.frames;
+  frame_t_s_ = t_s;
   grid_.begin_frame();
   if (cfg_.track_people) {
     tracker_.update(readings, robot, t_s);
     add_readings_without_people(readings);
     const std::uint32_t jumps = grid_.counters().odometry_jumps;
     grid_.integrate(robot, t_s);
-    // The grid forgot everything at an odometry jump; the tracks, in the same frame, too.
-    if (grid_.counters().odometry_jumps != jumps) tracker_.reset();
+    // The grid forgot everything at an odometry jump; the tracks and walks, in the same
+    // frame, too.
+    if (grid_.counters().odometry_jumps != jumps) {
+      tracker_.reset();
+      walks_.reset();
+    }
+    if (cfg_.remember_walks) walks_.update(tracker_, t_s);
   } else {
     grid_.add_readings(readings);
     grid_.integrate(robot, t_s);

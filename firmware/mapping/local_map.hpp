@@ -33,6 +33,7 @@
 #include "firmware/mapping/people_forecast.hpp"
 #include "firmware/mapping/person_tracker.hpp"
 #include "firmware/mapping/subgoal_planner.hpp"
+#include "firmware/mapping/walk_memory.hpp"
 
 namespace parallax::mapping {
 
@@ -57,6 +58,11 @@ struct LocalMapConfig {
   double walking_min_speed_mps = 0.3;
   PeopleForecastConfig people{};
   PersonTrackerConfig tracker{};  // its camera fields are ignored: the grid's are used
+  // With track_people: remember the people who pace a line (walk_memory.hpp) and give the
+  // shield each trusted walk's stretch instead of its track's constant-velocity forecast,
+  // also after the tracker has let the person go (people_forecast.hpp).
+  bool remember_walks = false;
+  WalkMemoryConfig walks{};
 };
 
 // The grid's camera and the planner's footprint from `robot`, the rest at the defaults; the
@@ -121,6 +127,8 @@ class LocalMap {
   [[nodiscard]] const SubgoalPlanner& planner() const { return planner_; }
   // The person tracker (runs only with track_people).
   [[nodiscard]] const PersonTracker& tracker() const { return tracker_; }
+  // The walks remembered (fed only with track_people and remember_walks).
+  [[nodiscard]] const WalkMemory& walks() const { return walks_; }
   // With track_people: the tracked people rolled forward over the shield `c`'s horizon and
   // steps, seen from `robot` (for mapping::shield_actions); nullptr without track_people.
   const PeopleForecast* forecast_people(const GridPose& robot, const control::ShieldConfig& c);
@@ -133,7 +141,9 @@ class LocalMap {
   OccupancyGrid grid_;
   SubgoalPlanner planner_;
   PersonTracker tracker_;
+  WalkMemory walks_;
   PeopleForecast forecast_;
+  double frame_t_s_ = 0.0;  // the last frame's time
   void add_readings_without_people(const CameraReadings& readings);
   [[nodiscard]] bool walking(const PersonSpan& p) const;
 

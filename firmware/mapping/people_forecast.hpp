@@ -19,8 +19,16 @@
 // will be than the robot is to them now, so a robot a walker is closing on may still
 // step aside, and one standing between two people is not frozen by both.
 //
+// With a walk memory (walk_memory.hpp; LocalMapConfig::remember_walks) each trusted walk is
+// forecast instead of its track, and also once the tracker has let its person go: at each
+// sample the stretch of its line where the person may be then (WalkMemory::predict_span), with
+// d_s and d_0 the distances to that stretch and the reach without the sigma term (the stretch
+// is the walk's uncertainty). A track is a stretch of no length. Walkers who came beside the
+// robot out of the 70° view were lost to the constant-velocity forecast
+// (docs/experiments/walk-spans-2026-12-25.md); a walk holds them.
+//
 // Frames and units: the odometry frame (the tracker's), metres, seconds. Fixed capacity
-// (kMaxTracks × kMaxShieldSteps predictions); no allocation, no exceptions.
+// ((kMaxTracks + kMaxWalks) × kMaxShieldSteps predictions); no allocation, no exceptions.
 #pragma once
 
 #include <array>
@@ -29,6 +37,7 @@
 
 #include "firmware/control/action_shield.hpp"
 #include "firmware/mapping/person_tracker.hpp"
+#include "firmware/mapping/walk_memory.hpp"
 
 namespace parallax::mapping {
 
@@ -42,13 +51,19 @@ struct PeopleForecastConfig {
   double min_speed_mps = 0.3;  // LocalMapConfig::walking_min_speed_mps (the local map sets it)
 };
 
-// One person's forecast.
+// One person's forecast: at each sample the stretch from (x_m, y_m) to (x1_m, y1_m) where the
+// person's centre may be (a track's: one point, the two ends equal).
 struct PersonForecast {
-  std::uint32_t track_id = 0;
+  std::uint32_t track_id = 0;     // the track forecast, or a walk's track (0: none now)
+  bool walk = false;              // a remembered walk's stretch
   double start_distance_m = 0.0;  // d_0: robot start pose to the person now
   std::array<double, control::kMaxShieldSteps + 1> x_m{};  // [s]: predicted centre at sample s
   std::array<double, control::kMaxShieldSteps + 1> y_m{};
+  std::array<double, control::kMaxShieldSteps + 1> x1_m{};  // [s]: the stretch's other end
+  std::array<double, control::kMaxShieldSteps + 1> y1_m{};
   std::array<double, control::kMaxShieldSteps + 1> reach_m{};  // reach_i(s)
+  // Distance (m) from (x, y) to the stretch at sample s.
+  [[nodiscard]] double distance_m(double x, double y, std::size_t s) const;
 };
 
 class PeopleForecast {
@@ -57,8 +72,11 @@ class PeopleForecast {
 
   // Rolls the tracker's live tracks forward to the shield's samples (c.horizon_s over
   // c.rollout_steps) from the tracker's last frame, seen from the robot at `robot`; the
-  // reach uses c.footprint_radius_m. A non-finite pose or config forecasts nobody.
-  void update(const PersonTracker& tracker, const GridPose& robot, const control::ShieldConfig& c);
+  // reach uses c.footprint_radius_m. With `walks` (fed by the same tracker up to its frame
+  // at frame_t_s), the trusted walks' stretches instead of their tracks. A non-finite pose,
+  // time or config forecasts nobody.
+  void update(const PersonTracker& tracker, const GridPose& robot, const control::ShieldConfig& c,
+              const WalkMemory* walks = nullptr, double frame_t_s = 0.0);
   void clear() { count_ = 0; }
 
   // True when a robot centred at (x_m, y_m) at rollout sample `step` (1-based) touches a
@@ -72,7 +90,10 @@ class PeopleForecast {
 
  private:
   PeopleForecastConfig cfg_;
-  std::array<PersonForecast, kMaxTracks> people_{};
+  // The trusted walks' stretches at every sample; false when none is (then nothing added).
+  bool add_walk(const WalkMemory& walks, const Walk& w, const GridPose& robot, double frame_t_s,
+                double dt_s, double reach_m);
+  std::array<PersonForecast, kMaxTracks + kMaxWalks> people_{};
   std::size_t count_ = 0;
   int steps_ = 0;
 };

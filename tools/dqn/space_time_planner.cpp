@@ -250,7 +250,7 @@ control::BodyVelocity SpaceTimePlanner::act(const NavEnv& env) {
       for (std::size_t i = 0; i < people.size(); ++i) {
         const mapping::PersonForecast& p = people.person(i);
         if (walked.contains(p.track_id)) continue;
-        c = std::min(c, std::hypot(x - p.x_m[s], y - p.y_m[s]) - p.reach_m[s]);
+        c = std::min(c, p.distance_m(x, y, s) - p.reach_m[s]);
       }
       for (const WalkerPath& path : walk_paths)
         c = std::min(c, distance_to_stretch_m({x, y}, path[k].a, path[k].b) - walk_reach_m);

@@ -55,7 +55,7 @@ control::BodyVelocity VoController::act(const NavEnv& env) {
         c = std::min(c, sim::signed_distance_m(f, {r.x_m, r.y_m}) - radius);
       for (std::size_t k = 0; k < n; ++k) {
         const mapping::PersonForecast& p = people.person(k);
-        c = std::min(c, std::hypot(r.x_m - p.x_m[si], r.y_m - p.y_m[si]) - p.reach_m[si]);
+        c = std::min(c, p.distance_m(r.x_m, r.y_m, si) - p.reach_m[si]);
       }
       r.clearance_m = std::min(r.clearance_m, c);
     }
