@@ -60,8 +60,9 @@ struct LocalMapConfig {
   PersonTrackerConfig tracker{};  // its camera fields are ignored: the grid's are used
   // With track_people: remember the people who pace a line (walk_memory.hpp) and give the
   // shield each trusted walk's stretch instead of its track's constant-velocity forecast,
-  // also after the tracker has let the person go (people_forecast.hpp).
-  bool remember_walks = false;
+  // also after the tracker has let the person go (people_forecast.hpp). Off: the tracks'
+  // forecast alone (the ablation, eval-policy --no-walks).
+  bool remember_walks = true;
   WalkMemoryConfig walks{};
 };
 

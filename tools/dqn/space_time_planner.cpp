@@ -249,7 +249,9 @@ control::BodyVelocity SpaceTimePlanner::act(const NavEnv& env) {
                                                static_cast<double>(checks))));
       for (std::size_t i = 0; i < people.size(); ++i) {
         const mapping::PersonForecast& p = people.person(i);
-        if (walked.contains(p.track_id)) continue;
+        // The map's own walk stretches (LocalMapConfig::remember_walks) are not the tracks:
+        // st-walks has its memory, st has none.
+        if (p.walk || walked.contains(p.track_id)) continue;
         c = std::min(c, p.distance_m(x, y, s) - p.reach_m[s]);
       }
       for (const WalkerPath& path : walk_paths)
