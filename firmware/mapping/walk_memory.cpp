@@ -65,6 +65,9 @@ bool WalkMemory::span_along(const Walk& w, double t_s, double& least_m, double& 
   const int n = std::max(2, cfg_.end_hypotheses);
   const int n_lo = w.lo_is_end ? 1 : n;
   const int n_hi = w.hi_is_end ? 1 : n;
+  // A person last seen this near the end they walked to may have turned there already: the
+  // turn is noticed only turn_frames frames later, after the track's velocity has turned.
+  const double may_have_turned_m = w.pace_mps * cfg_.turn_noticed_s + cfg_.end_noise_m;
   least_m = std::numeric_limits<double>::infinity();
   most_m = -least_m;
   for (int i = 0; i < n_lo; ++i) {
@@ -75,6 +78,12 @@ bool WalkMemory::span_along(const Walk& w, double t_s, double& least_m, double& 
       const double at = to_and_fro(s, w.direction, d, e_lo, e_hi);
       least_m = std::min(least_m, at);
       most_m = std::max(most_m, at);
+      const double to_end_m = w.direction > 0 ? e_hi - s : s - e_lo;
+      if (to_end_m <= may_have_turned_m) {  // turned already: coming back from s
+        const double back = to_and_fro(s, -w.direction, d, e_lo, e_hi);
+        least_m = std::min(least_m, back);
+        most_m = std::max(most_m, back);
+      }
     }
   }
   return true;

@@ -43,6 +43,12 @@ struct WalkMemoryConfig {
   // longer one is a turn made out of view, whose end was not seen (turn_frames frames at
   // the tracker's 10 Hz, and a few frames missed).
   double turn_gap_s = 0.6;
+  // The time from a turn to its being noticed (turn_frames frames against, once the track's
+  // velocity has turned): predict_span also allows a person last seen within this time (at
+  // their pace, plus end_noise_m) of the end they walked to to have turned there already.
+  // Without it a pacer last seen 0.3 s after an unnoticed turn was forecast 0.55 m off 3 s
+  // later (tests/unit/mapping/walk_forecast_test.cpp).
+  double turn_noticed_s = 0.6;
   double end_noise_m = 0.15;  // an end seen moves only for a person seen this far past it
   // A walk is trusted once its person was seen to cover this much of its line one way, without
   // a gap longer than turn_gap_s, at least at min_speed_mps on average: a standing person's

@@ -12,7 +12,8 @@ add_executable(parallax_mapping_tests
   grid_snapshot_test.cpp
   person_tracker_test.cpp
   people_forecast_test.cpp
-  walk_memory_test.cpp)
+  walk_memory_test.cpp
+  walk_forecast_test.cpp)
 target_link_libraries(parallax_mapping_tests PRIVATE parallax_mapping parallax_heap_monitor
                       GTest::gtest GTest::gtest_main)
 gtest_discover_tests(parallax_mapping_tests DISCOVERY_MODE PRE_TEST)
