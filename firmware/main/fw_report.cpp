@@ -303,6 +303,19 @@ void local_map_section(Json& j, const mapping::LocalMap& m) {
     j.u64("bad_time", t.bad_time);
     j.u64("resets", t.resets);
     j.u64("tracks_at_end", static_cast<std::uint64_t>(m.tracker().tracks().size()));
+    if (m.config().remember_walks) {
+      const mapping::WalkCounters& w = m.walks().counters();
+      j.open("walks");
+      j.u64("started", w.started);
+      j.u64("adopted", w.adopted);
+      j.u64("turns", w.turns);
+      j.u64("merged", w.merged);
+      j.u64("forgotten", w.forgotten);
+      j.u64("dropped", w.dropped);
+      j.u64("bad_input", w.bad_input);
+      j.u64("walks_at_end", static_cast<std::uint64_t>(m.walks().walks().size()));
+      j.close();
+    }
     j.close();
   }
   j.close();
