@@ -25,7 +25,6 @@ add_executable(parallax_unit_tests
   unit/control/policy_test.cpp
   unit/control/sector_memory_test.cpp
   unit/control/action_shield_test.cpp
-  unit/control/flee_walker_test.cpp
   unit/control/view_memory_test.cpp
   unit/control/robot_configs_test.cpp)
 target_link_libraries(parallax_unit_tests PRIVATE parallax_can parallax_control parallax_heap_monitor

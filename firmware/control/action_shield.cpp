@@ -85,10 +85,8 @@ Reach reach_for(const ContactProbe& obstacles, const Pose2& pose, const ShieldCo
 
 // First rollout step (1-based) whose pose touches an obstacle (nearer than the rollout's
 // Reach limit, or a moving one where it will be) or enters unseen space; steps + 1 if none.
-// moving_only: only the moving obstacles count.
 int first_contact(const Reach& reach, const ViewMemory* views, const Pose2& pose, double v_now,
-                  double v_target, double omega, const ShieldConfig& c, int steps,
-                  bool moving_only = false) {
+                  double v_target, double omega, const ShieldConfig& c, int steps) {
   const ContactProbe& obstacles = reach.probe;
   // One reach for the whole rollout, of the faster of its start and its target speed.
   const double limit = reach.limit(std::max(v_now, v_target));
@@ -106,9 +104,8 @@ int first_contact(const Reach& reach, const ViewMemory* views, const Pose2& pose
     y += vm * dt * std::sin(thm);
     th += omega * dt;
     v = v_next;
-    if (obstacles.touches_moving(x, y, s)) return s;
-    if (moving_only) continue;
     if (obstacles.nearer_than(x, y, limit)) return s;
+    if (obstacles.touches_moving(x, y, s)) return s;
     if (views != nullptr && enters_unseen(*views, pose, x, y, th, c)) return s;
   }
   return steps + 1;
@@ -158,36 +155,6 @@ ShieldResult person_stop(const Reach& reach, const ViewMemory* views, const Pose
   return r;
 }
 
-// ShieldConfig::flee_walkers_when_blocked: nothing is free, and standing would be met by a
-// forecast walker; the action at its full speed whose first contact of any kind comes later
-// than standing's (latest; ties: higher Q) is the one allowed. False (r untouched) when
-// standing is not met or no action outlasts it.
-bool flee_walker(const Reach& reach, const ViewMemory* views, const Pose2& pose,
-                 double heading_error_rad, double v_now, const ActionConfig& a,
-                 const ShieldConfig& c, const std::array<float, kActions>& q, int steps,
-                 ShieldResult& r) {
-  const int standing = first_contact(reach, views, pose, v_now, 0.0, 0.0, c, steps, true);
-  if (standing > steps) return false;
-  std::size_t flee = kActions;
-  int latest = standing;
-  for (std::size_t k = 0; k < kActions; ++k) {
-    const BodyVelocity bv = action_velocity(k, heading_error_rad, a);
-    const int contact =
-        first_contact(reach, views, pose, v_now, bv.v_m_s, bv.omega_rad_s, c, steps);
-    if (contact > latest || (flee != kActions && contact == latest && q[k] > q[flee])) {
-      flee = k;
-      latest = contact;
-    }
-  }
-  if (flee == kActions) return false;
-  r.allowed.fill(false);
-  r.allowed[flee] = true;
-  r.speed_m_s[flee] = action_velocity(flee, heading_error_rad, a).v_m_s;
-  r.contact_step[flee] = latest;
-  r.reason = ShieldReason::kFleeWalker;
-  return true;
-}
-
 }  // namespace
 
 bool person_ahead(const PersonSightings* people, const Pose2& pose, const ShieldConfig& c) {
@@ -211,8 +178,6 @@ const char* to_string(ShieldReason r) {
       return "stopped-bad-pose";
     case ShieldReason::kLatestContact:
       return "latest-contact";
-    case ShieldReason::kFleeWalker:
-      return "flee-walker";
     case ShieldReason::kPersonTurnInPlace:
       return "person-turn-in-place";
     case ShieldReason::kPersonStopped:
@@ -293,9 +258,6 @@ ShieldResult shield_actions(const ContactProbe& obstacles, const Pose2& pose,
   }
   r.allowed[best] = true;
   r.reason = ShieldReason::kLatestContact;
-  if (c.stop_when_blocked && c.flee_walkers_when_blocked &&
-      flee_walker(reach, views, pose, heading_error_rad, v_now, a, c, q, steps, r))
-    return r;
   if (c.stop_when_blocked) {
     r.stopped = true;
     r.speed_m_s[best] = 0.0;

@@ -133,14 +133,6 @@ struct ShieldConfig {
   // Nothing free (no action, no turn in place where that is tried): stop, v = 0, ω = 0
   // (ShieldResult::stopped), instead of the latest contact at the floor speed.
   bool stop_when_blocked = false;
-  // With stop_when_blocked: when nothing is free and a forecast walker would meet the robot
-  // where it stands (a blind walker does not stop for it), the action at its own full speed
-  // whose first contact comes latest, later than standing's, instead of the stop
-  // (ShieldReason::kFleeWalker). Only moving obstacles make standing unsafe, so a static
-  // scene stops as before. On the grid with tracked people two blind walkers had 35 of 100
-  // tuning missions end in an at-fault collision without it and 17 with it (with the walk
-  // memory; docs/experiments/walk-shield-2026-12-25.md).
-  bool flee_walkers_when_blocked = false;
   // The person stop (see the header comment; 0 = off, the bare shield's): a walking person
   // sighted in the corridor ahead within this distance of the robot's front (m) → no forward
   // motion.
@@ -202,7 +194,6 @@ constexpr ShieldConfig deployed_shield_config() {
 constexpr ShieldConfig on_grid(ShieldConfig c, double margin_m, double margin_per_speed_s) {
   c.contact_only_when_closer = true;
   c.stop_when_blocked = true;
-  c.flee_walkers_when_blocked = true;
   c.person_stop_distance_m = 0.0;
   c.margin_m = margin_m;
   c.margin_per_speed_s = margin_per_speed_s;
@@ -233,9 +224,8 @@ enum class ShieldReason : std::uint8_t {
   kLatestContact,      // nothing free: the latest contact at the floor speed (the old fallback)
   kPersonTurnInPlace,  // a person in the corridor within the stop distance: turns at v = 0
   kPersonStopped,      // a person in the corridor within the stop distance, no turn free: stopped
-  kFleeWalker,         // nothing free, a walker would meet the robot standing: the latest contact
 };
-inline constexpr std::size_t kShieldReasonCount = 9;
+inline constexpr std::size_t kShieldReasonCount = 8;
 const char* to_string(ShieldReason r);
 
 struct ShieldResult {

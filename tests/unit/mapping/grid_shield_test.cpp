@@ -404,11 +404,10 @@ TEST(GridShield, ReasonsHaveNames) {
   for (const ShieldReason r :
        {ShieldReason::kClear, ShieldReason::kGoverned, ShieldReason::kTurnInPlace,
         ShieldReason::kStoppedBlocked, ShieldReason::kStoppedBadPose, ShieldReason::kLatestContact,
-        ShieldReason::kPersonTurnInPlace, ShieldReason::kPersonStopped, ShieldReason::kFleeWalker})
+        ShieldReason::kPersonTurnInPlace, ShieldReason::kPersonStopped})
     EXPECT_NE(std::string(control::to_string(r)), "?");
   EXPECT_STREQ(control::to_string(ShieldReason::kGoverned), "governed");
   EXPECT_STREQ(control::to_string(ShieldReason::kLatestContact), "latest-contact");
-  EXPECT_STREQ(control::to_string(ShieldReason::kFleeWalker), "flee-walker");
 }
 
 TEST(GridShield, DoesNotAllocate) {

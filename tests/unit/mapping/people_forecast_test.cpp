@@ -27,9 +27,10 @@ using test::render;
 
 constexpr std::size_t kStraight = control::kActions / 2;
 
-std::unique_ptr<LocalMap> people_map() {
+std::unique_ptr<LocalMap> people_map(bool remember_walks = true) {
   LocalMapConfig cfg = local_map_config_for(config::kDefaultRobot, false, 0.06);
   cfg.track_people = true;
+  cfg.remember_walks = remember_walks;
   return std::make_unique<LocalMap>(cfg);
 }
 
@@ -39,8 +40,9 @@ control::ShieldConfig shield() {
 
 // A robot standing at the origin facing +x watches a walker for 1.5 s; the walker's last
 // position is `end`, its velocity (vx, vy) m/s. Returns the map after the last frame.
-std::unique_ptr<LocalMap> watch_walker(const Person& end, double vx, double vy) {
-  auto map = people_map();
+std::unique_ptr<LocalMap> watch_walker(const Person& end, double vx, double vy,
+                                       bool remember_walks = true) {
+  auto map = people_map(remember_walks);
   std::mt19937 rng(5);
   const GridPose robot{0.0, 0.0, 0.0};
   constexpr int kFrames = 15;
@@ -98,9 +100,11 @@ TEST(PeopleShield, WalkerWalkingAwayDoesNotSlowTheRobot) {
   EXPECT_DOUBLE_EQ(timed.speed_m_s[kStraight], full.v_m_s);
 }
 
-// The forecast follows the track's velocity and widens with time, up to max_inflation_m.
+// The forecast follows the track's velocity and widens with time, up to max_inflation_m
+// (without the walk memory: with it, this 1.5 m walk is trusted and forecast as a stretch
+// instead, walk_forecast_test.cpp).
 TEST(PeopleForecast, RollsTheTrackForwardWithGrowingReach) {
-  auto map = watch_walker({2.0, 0.3}, 0.0, -1.0);
+  auto map = watch_walker({2.0, 0.3}, 0.0, -1.0, false);
   const control::ShieldConfig c = shield();
   const PeopleForecast* f = map->forecast_people({0.0, 0.0, 0.0}, c);
   ASSERT_NE(f, nullptr);
