@@ -81,6 +81,7 @@ app::PerceptionConfig perception_config(const Options& o, const config::RobotPar
     pc.shield = control::on_grid(pc.shield, o.grid_margin_m, o.grid_margin_per_speed_s);
   pc.map = mapping::local_map_config_for(robot, policy.subgoal, pc.shield.margin_m);
   pc.map.track_people = o.people == "policy" ? policy.people : o.people == "on";
+  pc.map.remember_walks = o.walks;
   pc.use_motion = policy.motion;
   pc.shield_governor = o.shield_governor;
   pc.depth_mode =

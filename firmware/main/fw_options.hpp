@@ -63,6 +63,7 @@ struct Options {
   std::string depth{};   // fused | objects
   std::string memory{};  // policy | on | off
   std::string people{};  // policy | on | off (tracked people, a policy on the grid)
+  bool walks{};          // with tracked people: the walk memory in the shield's forecast
   double shield_margin_m{};
   double grid_margin_m{};
   double grid_margin_per_speed_s{};

@@ -350,6 +350,13 @@ const std::array<Param, 52> kTable = {{
              "from their tracks, and the shield tests where they will be; as the policy file "
              "says, or forced",
      .field = &Options::people},
+    {.key = "walks",
+     .kind = K::kBool,
+     .def = on(true),
+     .help = "with tracked people: remember the people who pace a line, and let the shield "
+             "test where each trusted walk may put its person, also after the tracker has "
+             "let them go (docs/person-tracker.md, \"Walks in the shield\")",
+     .field = &Options::walks},
     {.key = "shield-margin-m",
      .kind = K::kNumber,
      .flag = false,
