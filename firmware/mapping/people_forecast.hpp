@@ -19,13 +19,15 @@
 // will be than the robot is to them now, so a robot a walker is closing on may still
 // step aside, and one standing between two people is not frozen by both.
 //
-// With a walk memory (walk_memory.hpp; LocalMapConfig::remember_walks) each trusted walk is
-// forecast instead of its track, and also once the tracker has let its person go: at each
-// sample the stretch of its line where the person may be then (WalkMemory::predict_span), with
-// d_s and d_0 the distances to that stretch and the reach without the sigma term (the stretch
-// is the walk's uncertainty). A track is a stretch of no length. Walkers who came beside the
-// robot out of the 70° view were lost to the constant-velocity forecast
-// (docs/experiments/walk-spans-2026-12-25.md); a walk holds them.
+// With a walk memory (walk_memory.hpp; LocalMapConfig::remember_walks) a trusted walk whose
+// person the tracker has let go is still forecast, and one with both ends seen is forecast
+// instead of its track: at each sample the stretch of its line where the person may be then
+// (WalkMemory::predict_span; one point once both ends are seen), with d_s and d_0 the
+// distances to that stretch and the reach without the sigma term (the stretch is the walk's
+// uncertainty). A track is a stretch of no length. Walkers who came beside the robot out of
+// the 70° view were lost to the constant-velocity forecast
+// (docs/experiments/walk-spans-2026-12-25.md); a walk holds them. In view, a walk with an end
+// not seen is left to its track (docs/experiments/walk-shield-2026-12-25.md).
 //
 // Frames and units: the odometry frame (the tracker's), metres, seconds. Fixed capacity
 // ((kMaxTracks + kMaxWalks) × kMaxShieldSteps predictions); no allocation, no exceptions.
@@ -73,8 +75,8 @@ class PeopleForecast {
   // Rolls the tracker's live tracks forward to the shield's samples (c.horizon_s over
   // c.rollout_steps) from the tracker's last frame, seen from the robot at `robot`; the
   // reach uses c.footprint_radius_m. With `walks` (fed by the same tracker up to its frame
-  // at frame_t_s), the trusted walks' stretches instead of their tracks. A non-finite pose,
-  // time or config forecasts nobody.
+  // at frame_t_s), also the walks' stretches (the rule in the header comment). A non-finite
+  // pose, time or config forecasts nobody.
   void update(const PersonTracker& tracker, const GridPose& robot, const control::ShieldConfig& c,
               const WalkMemory* walks = nullptr, double frame_t_s = 0.0);
   void clear() { count_ = 0; }
@@ -90,7 +92,7 @@ class PeopleForecast {
 
  private:
   PeopleForecastConfig cfg_;
-  // The trusted walks' stretches at every sample; false when none is (then nothing added).
+  // Walk w's stretches at every sample; false when it has none (then nothing is added).
   bool add_walk(const WalkMemory& walks, const Walk& w, const GridPose& robot, double frame_t_s,
                 double dt_s, double reach_m);
   std::array<PersonForecast, kMaxTracks + kMaxWalks> people_{};

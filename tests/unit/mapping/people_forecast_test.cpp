@@ -100,11 +100,13 @@ TEST(PeopleShield, WalkerWalkingAwayDoesNotSlowTheRobot) {
   EXPECT_DOUBLE_EQ(timed.speed_m_s[kStraight], full.v_m_s);
 }
 
-// The forecast follows the track's velocity and widens with time, up to max_inflation_m
-// (without the walk memory: with it, this 1.5 m walk is trusted and forecast as a stretch
-// instead, walk_forecast_test.cpp).
+// The forecast follows the track's velocity and widens with time, up to max_inflation_m.
+// The walk memory trusts this 1.5 m walk, but has seen neither of its ends: the track
+// forecasts it (walk_forecast_test.cpp has the walks that do).
 TEST(PeopleForecast, RollsTheTrackForwardWithGrowingReach) {
-  auto map = watch_walker({2.0, 0.3}, 0.0, -1.0, false);
+  auto map = watch_walker({2.0, 0.3}, 0.0, -1.0);
+  ASSERT_EQ(map->walks().walks().size(), 1U);
+  EXPECT_TRUE(map->walks().trusted(map->walks().walks()[0]));
   const control::ShieldConfig c = shield();
   const PeopleForecast* f = map->forecast_people({0.0, 0.0, 0.0}, c);
   ASSERT_NE(f, nullptr);
@@ -121,6 +123,7 @@ TEST(PeopleForecast, RollsTheTrackForwardWithGrowingReach) {
   }
   EXPECT_GT(p.reach_m[last], p.reach_m[0]);
   EXPECT_NEAR(p.start_distance_m, std::hypot(p.x_m[0], p.y_m[0]), 1e-9);
+  EXPECT_FALSE(p.walk);
 }
 
 // Bad input: a NaN pose forecasts nobody (and touches nothing); steps outside the rollout
