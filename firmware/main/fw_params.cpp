@@ -73,7 +73,7 @@ const hal::BoardConfig kBoard{};
 const exec::SafetyConfig kSafety{};
 constexpr control::ShieldConfig kShield = control::deployed_shield_config();
 
-const std::array<Param, 52> kTable = {{
+const std::array<Param, 53> kTable = {{
     {.key = "profile",
      .kind = K::kChoice,
      .metavar = "NAME",
