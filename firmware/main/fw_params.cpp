@@ -352,7 +352,7 @@ const std::array<Param, 53> kTable = {{
      .field = &Options::people},
     {.key = "walks",
      .kind = K::kBool,
-     .def = on(true),
+     .def = on(false),
      .help = "with tracked people: remember the people who pace a line, and let the shield "
              "test where each trusted walk may put its person, also after the tracker has "
              "let them go (docs/person-tracker.md, \"Walks in the shield\")",

@@ -60,9 +60,11 @@ struct LocalMapConfig {
   PersonTrackerConfig tracker{};  // its camera fields are ignored: the grid's are used
   // With track_people: remember the people who pace a line (walk_memory.hpp) and give the
   // shield each trusted walk's stretch instead of its track's constant-velocity forecast,
-  // also after the tracker has let the person go (people_forecast.hpp). Off: the tracks'
-  // forecast alone (the ablation, eval-policy --no-walks).
-  bool remember_walks = true;
+  // also after the tracker has let the person go (people_forecast.hpp). Off by default: with
+  // the shipped DQN it halved the at-fault collisions with blind walkers but made the robot
+  // wait for reactive ones (docs/experiments/walk-shield-2026-12-25.md; parallax-fw
+  // --walks, eval-policy --walks).
+  bool remember_walks = false;
   WalkMemoryConfig walks{};
 };
 

@@ -19,19 +19,11 @@ double distance_to_stretch_m(double x, double y, double ax, double ay, double bx
   return std::hypot(x - (ax + u * abx), y - (ay + u * aby));
 }
 
-// True when the walk forecasts its person instead of a track: a trusted walk whose person the
-// tracker has let go, or one with both ends seen (then one point, turning where its track
-// would walk on). In view, a walk with an end not seen is left to its track: its span
-// blocked up to 4 m of line and made the robot wait for reactive walkers who step round it.
-bool forecast_by_walk(const WalkMemory& walks, const Walk& w) {
-  return walks.trusted(w) && (w.track_id == 0 || (w.lo_is_end && w.hi_is_end));
-}
-
-// True when a walk forecasts track `id`'s person.
+// True when a trusted walk stands for track `id` (its person is forecast by the walk).
 bool walked(const WalkMemory* walks, std::uint32_t id) {
   if (walks == nullptr || id == 0) return false;
   for (const Walk& w : walks->walks()) {
-    if (w.track_id == id && forecast_by_walk(*walks, w)) return true;
+    if (w.track_id == id && walks->trusted(w)) return true;
   }
   return false;
 }
@@ -76,7 +68,7 @@ void PeopleForecast::update(const PersonTracker& tracker, const GridPose& robot,
   if (walks != nullptr) {
     for (const Walk& w : walks->walks()) {
       if (count_ >= people_.size()) break;
-      if (forecast_by_walk(*walks, w)) (void)add_walk(*walks, w, robot, frame_t_s, dt, base);
+      if (walks->trusted(w)) (void)add_walk(*walks, w, robot, frame_t_s, dt, base);
     }
   }
   for (const Track& t : tracker.tracks()) {

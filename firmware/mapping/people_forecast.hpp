@@ -19,15 +19,15 @@
 // will be than the robot is to them now, so a robot a walker is closing on may still
 // step aside, and one standing between two people is not frozen by both.
 //
-// With a walk memory (walk_memory.hpp; LocalMapConfig::remember_walks) a trusted walk whose
-// person the tracker has let go is still forecast, and one with both ends seen is forecast
-// instead of its track: at each sample the stretch of its line where the person may be then
+// With a walk memory (walk_memory.hpp; LocalMapConfig::remember_walks, off by default) each
+// trusted walk is forecast instead of its track, and also once the tracker has let its person
+// go: at each sample the stretch of its line where the person may be then
 // (WalkMemory::predict_span; one point once both ends are seen), with d_s and d_0 the
 // distances to that stretch and the reach without the sigma term (the stretch is the walk's
 // uncertainty). A track is a stretch of no length. Walkers who came beside the robot out of
 // the 70° view were lost to the constant-velocity forecast
-// (docs/experiments/walk-spans-2026-12-25.md); a walk holds them. In view, a walk with an end
-// not seen is left to its track (docs/experiments/walk-shield-2026-12-25.md).
+// (docs/experiments/walk-spans-2026-12-25.md); a walk holds them. Why it is off:
+// docs/experiments/walk-shield-2026-12-25.md.
 //
 // Frames and units: the odometry frame (the tracker's), metres, seconds. Fixed capacity
 // ((kMaxTracks + kMaxWalks) × kMaxShieldSteps predictions); no allocation, no exceptions.

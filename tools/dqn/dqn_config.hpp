@@ -72,9 +72,9 @@ struct EnvConfig {
   // the grid, into the sectors from their tracks, and the shield tests the forecast people
   // at each rollout sample's time. The analytic camera labels walkers as people.
   bool track_people = false;
-  // With track_people: leave the walk memory's stretches out of the shield's people
-  // forecast (mapping::LocalMapConfig::remember_walks off; the firmware keeps them).
-  bool forget_walks = false;
+  // With track_people: the walk memory's stretches in the shield's people forecast
+  // (mapping::LocalMapConfig::remember_walks; parallax-fw --walks).
+  bool remember_walks = false;
   // With track_people: the motion state (control::kMotionStateSize inputs, kPolicyFlagMotion):
   // the tracked people's closing speed per sector after the paper's seven values.
   bool motion_state = false;

@@ -83,9 +83,10 @@ void declare_env_options(CLI::App& app, EnvOptions& o, const char* shield_preset
   cli::flag(app, "--people", e.track_people,
             "with --grid: track people (out of the grid, into the sectors from their tracks; "
             "the shield tests where they will be)");
-  cli::flag(app, "--no-walks", e.forget_walks,
-            "with --people: the shield tests the tracks' forecast only, not the stretches of "
-            "the walks remembered (the firmware's ablation)");
+  cli::flag(app, "--walks", e.remember_walks,
+            "with --people: remember the people who pace a line; the shield tests each trusted "
+            "walk's stretch instead of its track, also after the tracker has let the person go "
+            "(parallax-fw --walks)");
   cli::flag(app, "--motion", e.motion_state,
             "with --people: the motion state (the tracked people's closing speed per sector "
             "after the paper's seven values; a 12-input policy)");
@@ -774,7 +775,7 @@ json eval_report(const EvalOptions& o, const EnvConfig& cfg, const EvalSummary& 
   if (cfg.use_grid) j["grid_margin_m"] = cfg.grid_margin_m;
   if (cfg.use_grid) j["grid_margin_per_speed_s"] = cfg.grid_margin_per_speed_s;
   if (cfg.use_grid) j["track_people"] = cfg.track_people;
-  if (cfg.use_grid && cfg.track_people) j["remember_walks"] = !cfg.forget_walks;
+  if (cfg.use_grid && cfg.remember_walks) j["remember_walks"] = true;
   if (cfg.motion_state) j["motion_state"] = true;
   j["memory"] = {{"horizon_s", cfg.memory.horizon_s},
                  {"keep_within_m", cfg.memory.keep_within_m},

@@ -84,7 +84,7 @@ NavEnv::NavEnv(sim::World world, const EnvConfig& cfg, std::uint64_t seed,
     mapping::LocalMapConfig m =
         mapping::local_map_config_for(cfg_.robot, cfg_.use_subgoal, cfg_.shield.margin_m);
     m.track_people = cfg_.track_people;
-    m.remember_walks = !cfg_.forget_walks;
+    m.remember_walks = cfg_.remember_walks;
     map_ = std::make_unique<mapping::LocalMap>(m);
   }
   if (!source_)

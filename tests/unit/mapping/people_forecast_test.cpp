@@ -27,10 +27,9 @@ using test::render;
 
 constexpr std::size_t kStraight = control::kActions / 2;
 
-std::unique_ptr<LocalMap> people_map(bool remember_walks = true) {
+std::unique_ptr<LocalMap> people_map() {
   LocalMapConfig cfg = local_map_config_for(config::kDefaultRobot, false, 0.06);
   cfg.track_people = true;
-  cfg.remember_walks = remember_walks;
   return std::make_unique<LocalMap>(cfg);
 }
 
@@ -40,9 +39,8 @@ control::ShieldConfig shield() {
 
 // A robot standing at the origin facing +x watches a walker for 1.5 s; the walker's last
 // position is `end`, its velocity (vx, vy) m/s. Returns the map after the last frame.
-std::unique_ptr<LocalMap> watch_walker(const Person& end, double vx, double vy,
-                                       bool remember_walks = true) {
-  auto map = people_map(remember_walks);
+std::unique_ptr<LocalMap> watch_walker(const Person& end, double vx, double vy) {
+  auto map = people_map();
   std::mt19937 rng(5);
   const GridPose robot{0.0, 0.0, 0.0};
   constexpr int kFrames = 15;
@@ -101,12 +99,8 @@ TEST(PeopleShield, WalkerWalkingAwayDoesNotSlowTheRobot) {
 }
 
 // The forecast follows the track's velocity and widens with time, up to max_inflation_m.
-// The walk memory trusts this 1.5 m walk, but has seen neither of its ends: the track
-// forecasts it (walk_forecast_test.cpp has the walks that do).
 TEST(PeopleForecast, RollsTheTrackForwardWithGrowingReach) {
   auto map = watch_walker({2.0, 0.3}, 0.0, -1.0);
-  ASSERT_EQ(map->walks().walks().size(), 1U);
-  EXPECT_TRUE(map->walks().trusted(map->walks().walks()[0]));
   const control::ShieldConfig c = shield();
   const PeopleForecast* f = map->forecast_people({0.0, 0.0, 0.0}, c);
   ASSERT_NE(f, nullptr);
@@ -123,7 +117,6 @@ TEST(PeopleForecast, RollsTheTrackForwardWithGrowingReach) {
   }
   EXPECT_GT(p.reach_m[last], p.reach_m[0]);
   EXPECT_NEAR(p.start_distance_m, std::hypot(p.x_m[0], p.y_m[0]), 1e-9);
-  EXPECT_FALSE(p.walk);
 }
 
 // Bad input: a NaN pose forecasts nobody (and touches nothing); steps outside the rollout
