@@ -10,15 +10,6 @@ bool finite(double v) {
   return std::isfinite(v);
 }
 
-double distance_to_stretch_m(double x, double y, double ax, double ay, double bx, double by) {
-  const double abx = bx - ax;
-  const double aby = by - ay;
-  const double len2 = abx * abx + aby * aby;
-  const double u =
-      len2 > 1e-12 ? std::clamp(((x - ax) * abx + (y - ay) * aby) / len2, 0.0, 1.0) : 0.0;
-  return std::hypot(x - (ax + u * abx), y - (ay + u * aby));
-}
-
 // True when a trusted walk stands for track `id` (its person is forecast by the walk).
 bool walked(const WalkMemory* walks, std::uint32_t id) {
   if (walks == nullptr || id == 0) return false;
@@ -29,6 +20,15 @@ bool walked(const WalkMemory* walks, std::uint32_t id) {
 }
 
 }  // namespace
+
+double distance_to_stretch_m(double x, double y, double ax, double ay, double bx, double by) {
+  const double abx = bx - ax;
+  const double aby = by - ay;
+  const double len2 = abx * abx + aby * aby;
+  const double u =
+      len2 > 1e-12 ? std::clamp(((x - ax) * abx + (y - ay) * aby) / len2, 0.0, 1.0) : 0.0;
+  return std::hypot(x - (ax + u * abx), y - (ay + u * aby));
+}
 
 double PersonForecast::distance_m(double x, double y, std::size_t s) const {
   return distance_to_stretch_m(x, y, x_m[s], y_m[s], x1_m[s], y1_m[s]);

@@ -53,6 +53,11 @@ struct PeopleForecastConfig {
   double min_speed_mps = 0.3;  // LocalMapConfig::walking_min_speed_mps (the local map sets it)
 };
 
+// Distance (m) from (x, y) to the stretch from (ax, ay) to (bx, by) (a point when they are
+// equal).
+[[nodiscard]] double distance_to_stretch_m(double x, double y, double ax, double ay, double bx,
+                                           double by);
+
 // One person's forecast: at each sample the stretch from (x_m, y_m) to (x1_m, y1_m) where the
 // person's centre may be (a track's: one point, the two ends equal).
 struct PersonForecast {

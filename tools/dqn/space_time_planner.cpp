@@ -69,14 +69,6 @@ bool centre_in_view(const NavEnv& env, double x_m, double y_m) {
   return std::abs(bearing) <= 0.5 * robot.camera.hfov_rad;
 }
 
-double distance_to_stretch_m(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
-                             const Eigen::Vector2d& b) {
-  const Eigen::Vector2d ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double u = len2 > 1e-12 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return (p - (a + u * ab)).norm();
-}
-
 }  // namespace
 
 void SpaceTimePlanner::note_seen(const NavEnv& env) {
@@ -255,7 +247,9 @@ control::BodyVelocity SpaceTimePlanner::act(const NavEnv& env) {
         c = std::min(c, p.distance_m(x, y, s) - p.reach_m[s]);
       }
       for (const WalkerPath& path : walk_paths)
-        c = std::min(c, distance_to_stretch_m({x, y}, path[k].a, path[k].b) - walk_reach_m);
+        c = std::min(c, mapping::distance_to_stretch_m(x, y, path[k].a.x(), path[k].a.y(),
+                                                       path[k].b.x(), path[k].b.y()) -
+                            walk_reach_m);
       return c;
     };
   }
