@@ -18,7 +18,9 @@
 #include "firmware/mapping/people_forecast.hpp"
 #include "tests/unit/mapping/person_render.hpp"
 
-namespace parallax::mapping {
+// A named namespace: the sanitizer lanes' unity builds compile this file with
+// walk_memory_test.cpp and people_forecast_test.cpp, whose helpers have the same names.
+namespace parallax::mapping::walk_forecast_test {
 namespace {
 
 using test::kFrame_s;
@@ -121,4 +123,4 @@ TEST(WalkForecast, TheMapWithWalksDoesNotAllocate) {
 }
 
 }  // namespace
-}  // namespace parallax::mapping
+}  // namespace parallax::mapping::walk_forecast_test
