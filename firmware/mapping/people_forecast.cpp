@@ -21,17 +21,28 @@ bool walked(const WalkMemory* walks, std::uint32_t id) {
 
 }  // namespace
 
-double distance_to_stretch_m(double x, double y, double ax, double ay, double bx, double by) {
+double squared_distance_to_stretch_m2(double x, double y, double ax, double ay, double bx,
+                                      double by) {
   const double abx = bx - ax;
   const double aby = by - ay;
   const double len2 = abx * abx + aby * aby;
   const double u =
       len2 > 1e-12 ? std::clamp(((x - ax) * abx + (y - ay) * aby) / len2, 0.0, 1.0) : 0.0;
-  return std::hypot(x - (ax + u * abx), y - (ay + u * aby));
+  const double dx = x - (ax + u * abx);
+  const double dy = y - (ay + u * aby);
+  return dx * dx + dy * dy;
+}
+
+double distance_to_stretch_m(double x, double y, double ax, double ay, double bx, double by) {
+  return std::sqrt(squared_distance_to_stretch_m2(x, y, ax, ay, bx, by));
+}
+
+double PersonForecast::squared_distance_m2(double x, double y, std::size_t s) const {
+  return squared_distance_to_stretch_m2(x, y, x_m[s], y_m[s], x1_m[s], y1_m[s]);
 }
 
 double PersonForecast::distance_m(double x, double y, std::size_t s) const {
-  return distance_to_stretch_m(x, y, x_m[s], y_m[s], x1_m[s], y1_m[s]);
+  return std::sqrt(squared_distance_m2(x, y, s));
 }
 
 bool PeopleForecast::add_walk(const WalkMemory& walks, const Walk& w, const GridPose& robot,
@@ -99,7 +110,9 @@ bool PeopleForecast::touches(double x_m, double y_m, int step) const {
   const auto s = static_cast<std::size_t>(step);
   for (std::size_t i = 0; i < count_; ++i) {
     const PersonForecast& f = people_[i];
-    if (f.distance_m(x_m, y_m, s) < std::min(f.reach_m[s], f.start_distance_m)) return true;
+    // Squared: this runs for every rollout sample of every action the shield tries.
+    const double r = std::min(f.reach_m[s], f.start_distance_m);
+    if (f.squared_distance_m2(x_m, y_m, s) < r * r) return true;
   }
   return false;
 }

@@ -54,7 +54,9 @@ struct PeopleForecastConfig {
 };
 
 // Distance (m) from (x, y) to the stretch from (ax, ay) to (bx, by) (a point when they are
-// equal).
+// equal), and its square (m²).
+[[nodiscard]] double squared_distance_to_stretch_m2(double x, double y, double ax, double ay,
+                                                    double bx, double by);
 [[nodiscard]] double distance_to_stretch_m(double x, double y, double ax, double ay, double bx,
                                            double by);
 
@@ -69,8 +71,9 @@ struct PersonForecast {
   std::array<double, control::kMaxShieldSteps + 1> x1_m{};  // [s]: the stretch's other end
   std::array<double, control::kMaxShieldSteps + 1> y1_m{};
   std::array<double, control::kMaxShieldSteps + 1> reach_m{};  // reach_i(s)
-  // Distance (m) from (x, y) to the stretch at sample s.
+  // Distance (m) from (x, y) to the stretch at sample s, and its square (m²).
   [[nodiscard]] double distance_m(double x, double y, std::size_t s) const;
+  [[nodiscard]] double squared_distance_m2(double x, double y, std::size_t s) const;
 };
 
 class PeopleForecast {

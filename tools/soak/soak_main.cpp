@@ -40,6 +40,7 @@
 #include "sim_hal/world/make_world.hpp"
 #include "tools/cli/cli.hpp"
 #include "tools/hil/child_process.hpp"
+#include "tools/hil/json_lines.hpp"
 #include "tools/hil/tool_files.hpp"
 #include "tools/soak/soak_compare.hpp"
 
@@ -350,19 +351,6 @@ struct RssSamples {
   int samples = 0;
 };
 
-// Simulated time of the last line of the simulator's progress file, s (NaN before one).
-double last_progress_t_s(const fs::path& progress) {
-  std::ifstream f(progress, std::ios::binary | std::ios::ate);
-  const std::streamoff size = f ? static_cast<std::streamoff>(f.tellg()) : 0;
-  if (size <= 0) return NAN;
-  const std::streamoff tail = std::min<std::streamoff>(size, 256);
-  std::string b(static_cast<std::size_t>(tail), '\0');
-  f.seekg(size - tail);
-  f.read(b.data(), tail);
-  const std::size_t at = b.rfind("\"t_s\":");
-  return at == std::string::npos ? NAN : std::atof(b.c_str() + at + 6);
-}
-
 // The simulated time before "start" is sampled: the firmware's first control cycles touch
 // its arenas' pages for the first time (18.8 → 26.7 MiB within the first 0.5 s of a
 // clutter mission, then +36 KiB to 6 s), which is not the loop's memory growing.
@@ -372,6 +360,8 @@ constexpr double kRssWarmupSimS = 1.0;
 RssSamples follow_mission(parallax::hil::ChildProcess& hil, const fs::path& dir, bool realtime) {
   RssSamples r;
   pid_t fw = -1;
+  parallax::hil::JsonLinesTail progress((dir / "progress.jsonl").string());
+  double sim_t_s = NAN;  // the simulator's last progress line's time
   while (!hil.poll()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     if (fw < 0) fw = firmware_child(hil.pid());
@@ -388,7 +378,12 @@ RssSamples follow_mission(parallax::hil::ChildProcess& hil, const fs::path& dir,
     // for the firmware's telemetry file too (stdio-buffered: its first 4 KiB reach the file
     // ~2 s into the mission, well after the first control job).
     std::error_code ec;
-    if (r.samples == 0 && !(last_progress_t_s(dir / "progress.jsonl") >= kRssWarmupSimS)) continue;
+    if (r.samples == 0) {
+      for (const nlohmann::json& line : progress.read_new())
+        if (line.is_object() && line.contains("t_s") && line["t_s"].is_number())
+          sim_t_s = line["t_s"].get<double>();
+      if (!(sim_t_s >= kRssWarmupSimS)) continue;
+    }
     if (realtime && (fs::file_size(dir / "telemetry.jsonl", ec) == 0 || ec)) continue;
     if (fs::exists(dir / "sim.json", ec)) continue;
     const long kib = rss_kib(fw);
